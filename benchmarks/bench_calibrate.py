@@ -1,6 +1,6 @@
 """Benchmark: kD calibration run time vs accuracy (not a test).
 
-1. Spherical pin (Si3N4, SPEC 3.4): fitted kD vs the GIWM output resolution n_steps
+1. Spherical pin (Si3N4, theory §3.4): fitted kD vs the GIWM output resolution n_steps
    (the closed-form GIWM is sampled on n_steps points and interpolated to the data).
 2. Run time vs number of data points (sphere, profile CI) and CI method (profile vs bootstrap).
 3. Real TE67 file (3600 rows): read + fit time.
@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from lifepredict import giwm
-from lifepredict.calibrate import fit_kd
-from lifepredict.testdata import WearTest, read_test
+from lifepredict.physics import giwm
+from lifepredict.calibration.fit import fit_kd
+from lifepredict.calibration.readers import WearTest, read_test
 
 EC = 1.0 / (2 * (1 - 0.24**2) / 304000.0)
 KD = 13.5e-9

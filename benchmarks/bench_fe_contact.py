@@ -1,9 +1,9 @@
 """Benchmark of the FE contact core: run time, peak memory and error vs mesh size (issue 3).
 
-Cases (Si3N4 on Si3N4, 304 GPa / 0.24, FN = 200 mN, R = 0.794 mm, SPEC 3.4 / 6.2):
+Cases (Si3N4 on Si3N4, 304 GPa / 0.24, FN = 200 mN, R = 0.794 mm, theory §3.4 / 6.2):
   1. axisymmetric Hertz (sphere-axi, half-space far field, Q2). Target: <= 0.1 % error in <= 0.5 s.
   2. 3D pin-on-disc half model (Hex1): frictionless half-space blocks against Hertz, the same model
-     re-solved with mu = 0.5, and the SPEC 6.2 test rig (clamped slice, mu = 0.5; mesh grading 1.5 and 2).
+     re-solved with mu = 0.5, and the theory §6.2 test rig (clamped slice, mu = 0.5; mesh grading 1.5 and 2).
      Target: p_max <= 0.5 %, a <= 1 % in <= 5 s and <= 1 GB.
   3. the same Hertz case with the BEM library tamaas (benchmark-only extra, ``pip install tamaas``;
      periodic FFT half-space, Polonsky-Keer CG) on several grids, and the time ratio at equal error.
@@ -25,8 +25,8 @@ R_MM, LOAD_N = 0.794, 0.2
 
 
 def _hertz():
-    from lifepredict.hertz import sphere_on_flat
-    from lifepredict.materials import effective_modulus_mpa, get_material
+    from lifepredict.physics.hertz import sphere_on_flat
+    from lifepredict.physics.materials import effective_modulus_mpa, get_material
 
     si = get_material("si3n4")
     return si, sphere_on_flat(LOAD_N, R_MM, effective_modulus_mpa(si, si))
@@ -144,7 +144,7 @@ def main():
     if want("3d"):
         d3 = _3d_part(d3_h, hdr)
     if want("rig"):
-        print("\n   SPEC 6.2 test rig (pin tip 0.45 R wide and high, disc slice 1 mm, clamped), mu = 0.5:")
+        print("\n   theory §6.2 test rig (pin tip 0.45 R wide and high, disc slice 1 mm, clamped), mu = 0.5:")
         print(hdr)
         for case, h in (("3d-rig-g2.0", 0.3), ("3d-rig", 0.3)) if a.quick else \
                 (("3d-rig-g2.0", 0.3), ("3d-rig-g2.0", 0.2), ("3d-rig", 0.3), ("3d-rig", 0.2)):

@@ -1,10 +1,10 @@
-"""Benchmark of the FE Wear-Processor: run time vs error, and the SPEC 6 runs end to end.
+"""Benchmark of the FE Wear-Processor: run time vs error, and the theory §6 runs end to end.
 
 Prints tables (timings are wall clock on a shared 2-core machine: noisy).
-  1. pin-on-disc Si3N4 200 mN (SPEC 6.2, axisymmetric, friction 0) to 71.36 mm: the default run
+  1. pin-on-disc Si3N4 200 mN (theory §6.2, axisymmetric, friction 0) to 71.36 mm: the default run
      against the GIWM, then run time vs error (step tolerance x mesh size) against a converged
      reference (mesh size 0.025, tolerance 1e-3). Target: <= 30 s.
-  2. ring-on-ring (SPEC 6.1), 6e5 rotations: the default run, then run time vs error against a
+  2. ring-on-ring (theory §6.1), 6e5 rotations: the default run, then run time vs error against a
      converged reference (mesh size 0.05, tolerance 1e-3). Target: <= 30 s. Then the worn-profile
      re-mesh (default) against the gap-offset (small-slope) approximation, and with more re-meshes.
   3. the whole 500 m Si3N4 test at 200 mN (default settings) next to the GIWM: table, CSV and PNG
@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from fem.wear_scenes import build_wear_run, load_scene
-from lifepredict.giwm import pin_wear
+from lifepredict.physics.giwm import pin_wear
 
 OUT = Path(__file__).resolve().parent / "out"
 
@@ -140,7 +140,7 @@ def whole_test(n_out=51):
     frame.to_csv(OUT / "fe_wear_500m.csv", index=False)
     fig, (ax, dax) = plt.subplots(2, 1, figsize=(6.4, 5.6), dpi=100, sharex=True, height_ratios=(2.2, 1))
     ax.plot(s / 1e3, fe * 1e3, "o-", ms=3, label=f"FE wear-processor (axisymmetric), {wall:.0f} s")
-    ax.plot(s / 1e3, giwm * 1e3, "--", label="GIWM (SPEC 3.1)")
+    ax.plot(s / 1e3, giwm * 1e3, "--", label="GIWM (theory §3.1)")
     ax.plot(s / 1e3, np.array(h.max_wear_mm["disc"]) * 1e3, ":", label="FE disc wear")
     ax.set_ylabel("max. linear wear [um]")
     ax.set_title("Si3N4 pin on Si3N4 disc, 200 mN, kD 13.5e-9 mm^3/(N mm)")

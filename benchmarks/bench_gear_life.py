@@ -5,8 +5,8 @@ of the shipped Si3N4 planetary stage. Timings are wall clock on a shared 2-core 
 """
 import time
 
-from lifepredict.gear_wear import simulate_wear
-from lifepredict.gears import load_scene
+from lifepredict.gears.wear import simulate_wear
+from lifepredict.gears.geometry import load_scene
 
 SIZES = [(61, 31, 0.2), (121, 61, 0.1), (241, 121, 0.05), (481, 241, 0.025), (961, 481, 0.0125)]
 
@@ -29,7 +29,7 @@ def main():
         for n, p, tol, dt, life, jumps in rows:
             print(f"{n:6d} {p:9d} {tol:7.4f} {jumps:6d} {dt:8.3f} {life:12.6g} {abs(life / ref - 1):9.2e}")
     t = time.perf_counter()
-    from lifepredict.report import run_demo_report
+    from lifepredict.report.page import run_demo_report
     import tempfile
 
     with tempfile.TemporaryDirectory() as d:

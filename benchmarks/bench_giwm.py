@@ -1,6 +1,6 @@
 """Benchmark: GIWM run time against error, with problem size (not a test).
 
-pin : Si3N4 200 mN, kD 13.5e-9, 500 m. Closed form (lifepredict.giwm.pin_wear) at several output
+pin : Si3N4 200 mN, kD 13.5e-9, 500 m. Closed form (lifepredict.physics.giwm.pin_wear) at several output
       steps, and the dissertation's explicit Euler loop (pin_wear_euler). Error: final wear depth
       against the Richardson extrapolation of Euler at 1 mm and 0.5 mm (second-order reference).
 disc: WC pin on DLC, 20 N, kD 21e-11, r = 3 mm, 1e6 revolutions. Closed form (disc_wear) every
@@ -13,8 +13,8 @@ Timings: best of N wall-clock runs on a shared 2-core machine (noisy).
 import math
 import time
 
-from lifepredict import giwm
-from lifepredict.materials import effective_modulus_mpa, get_material
+from lifepredict.physics import giwm
+from lifepredict.physics.materials import effective_modulus_mpa, get_material
 
 
 def best(fn, repeat):

@@ -1,6 +1,6 @@
 """Surrogate benchmark: the same queries answered by FE, the GIWM and the shipped surrogate.
 
-FE (``fem.wear.simulate_pin_wear`` through ``surrogate.simulators.run_fe_wear_processor``,
+FE (``fem.wear_scenes.simulate_pin_wear`` through ``surrogate.simulators.run_fe_wear_processor``,
 at the shipped model's own solver settings) is the reference. The queries are a fresh
 Latin hypercube (``--seed``, never trained on) in the shipped model's design space; each
 FE run gives the wear curve at 11 log-spaced distances, and every point of it that lies
@@ -29,8 +29,8 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from lifepredict.giwm import pin_wear
-from lifepredict.window import OperatingWindow
+from lifepredict.physics.giwm import pin_wear
+from lifepredict.calibration.window import OperatingWindow
 from surrogate.build import DEFAULT_CARD, DEFAULT_MODEL, default_space
 from surrogate.doe import latin_hypercube, realise
 from surrogate.model import INPUT_COLUMNS, closed_form_depth_mm, dimensionless

@@ -1,7 +1,7 @@
 """Build the shipped default surrogate: surrogate/data/default_surrogate.skops (+ .json model card).
 
-FE-trained (fem.wear.simulate_pin_wear) with the settings of ``surrogate.build.DEFAULT_BUILD``,
-carrying the Si3N4 calibration window of SPEC 3.4 (lifepredict/data/si3n4_calibration.json).
+FE-trained (fem.wear_scenes.simulate_pin_wear) with the settings of ``surrogate.build.DEFAULT_BUILD``,
+carrying the Si3N4 calibration window of theory §3.4 (lifepredict/data/si3n4_calibration.json).
 The sweep cache lives in --work (default ./default-surrogate-build), so a rerun is quick.
 Takes ~1-2 min on 2 cores (cases ~1-5 s each). Equivalent CLI call:
 
@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from lifepredict.window import WearCalibration
+from lifepredict.calibration.window import WearCalibration
 from surrogate.build import DEFAULT_BUILD, DEFAULT_CALIBRATION, DEFAULT_CARD, DEFAULT_MODEL, build_surrogate, \
     default_space, write_card
 from surrogate.simulators import SolverSettings

@@ -1,8 +1,8 @@
-"""Calibrate the GIWM-or-FE threshold of the criterion (SPEC 4, 6.4) on 3D frictional FE wear runs.
+"""Calibrate the GIWM-or-FE threshold of the criterion (theory §4, 6.4) on 3D frictional FE wear runs.
 
 A family of pin-on-disc runs spanning Pi_s ~ 0.005 .. 1 (sliding distance, load, kD and the
-material pair varied), each on the 3D half model with Coulomb friction mu = 0.5 (the SPEC 6.2
-mean; the dissertation gives none for point A). For each run: Pi_s (lifepredict.criterion.pi_s),
+material pair varied), each on the 3D half model with Coulomb friction mu = 0.5 (the theory §6.2
+mean; the dissertation gives none for point A). For each run: Pi_s (lifepredict.physics.criterion.pi_s),
 the asymmetry of the worn pin (fem.asymmetry: centroid shift of the worn volume along the
 sliding direction over the contact radius, I), the same measure for the unworn pressure
 (I_el, the Pi_s -> infinity limit) and the surviving fraction f = I / I_el.
@@ -29,8 +29,8 @@ import numpy as np
 
 from fem.asymmetry import elastic_asymmetry, run_asymmetry
 from fem.wear_scenes import build_wear_run, load_scene
-from lifepredict.criterion import distance_for_pi_s, pi_s
-from lifepredict.materials import Material, effective_modulus_mpa, get_material
+from lifepredict.physics.criterion import distance_for_pi_s, pi_s
+from lifepredict.physics.materials import Material, effective_modulus_mpa, get_material
 
 ROOT = Path(__file__).resolve().parents[1]
 CSV = ROOT / "lifepredict" / "data" / "pi_threshold_calibration.csv"

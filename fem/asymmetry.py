@@ -1,4 +1,4 @@
-"""Front/back asymmetry of a worn pin (SPEC 6.4, dissertation sec. 5.3 and Fig. 5.14).
+"""Front/back asymmetry of a worn pin (theory §6.4, dissertation sec. 5.3 and Fig. 5.14).
 
 The GIWM assumes axisymmetric wear. With friction, a compliant pin on a stiffer disc sees its
 pressure shifted toward the leading edge (normal-tangential coupling through the Dundurs

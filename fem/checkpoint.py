@@ -1,19 +1,18 @@
 """Checkpoints of a wear run: everything the stepping needs to continue bit-for-bit.
 
-A checkpoint is one ``.npz`` (numpy arrays, no pickle) written atomically (temporary file +
-``os.replace``), so a run killed while writing leaves the previous checkpoint intact. The run
+A checkpoint is one ``.npz`` (numpy arrays, no pickle) written atomically (``lifepredict.files.atomic_write``), so a run killed while writing leaves the previous checkpoint intact. The run
 is deterministic given its state (distance, wear per body, last pressure, next step, mesh
 refinement radius, counters, recorded history), so resuming reproduces the uninterrupted run.
 """
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 
 from lifepredict.errors import InputError
+from lifepredict.files import atomic_write
 
 FORMAT_VERSION = 1
 
@@ -22,14 +21,14 @@ def save_checkpoint(path: str | Path, arrays: dict[str, np.ndarray], meta: dict)
     """Write ``arrays`` and a JSON ``meta`` dict atomically to ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.npz")
     payload = {f"a_{k}": np.asarray(v) for k, v in arrays.items()}
     payload["meta_json"] = np.frombuffer(json.dumps({"format": FORMAT_VERSION, **meta}).encode(), dtype=np.uint8)
-    with open(tmp, "wb") as fh:
-        np.savez(fh, **payload)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+
+    def write(tmp: Path) -> None:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **payload)
+
+    atomic_write(path, write)
 
 
 def load_checkpoint(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:

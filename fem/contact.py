@@ -1,10 +1,10 @@
-"""Frictional deformable-deformable contact on condensed compliance (SPEC 2, 5).
+"""Frictional deformable-deformable contact on condensed compliance (theory §2, 5).
 
 Model (small strain, infinitesimal sliding, node-to-node on coincident surface
 grids): candidate node i of the pin faces node i of the disc. With nodal contact
 force f_i >= 0 (pin pushed up, disc pushed down) and, in gross sliding, Coulomb
 friction mu*f_i opposing the sliding of the pin (pin slides in +x: -mu*f_i on
-the pin, +mu*f_i on the disc; SPEC eq. 2.4 with |q| = mu*p), the gap is
+the pin, +mu*f_i on the disc; eq. 2.4 with |q| = mu*p), the gap is
 
     g = b - delta + M f,   M = sum_bodies (C_nn + s_t mu C_nt) + diag(extra)
 
@@ -12,7 +12,7 @@ where C_nn / C_nt are each body's normal displacement (into the body) at the
 candidates from unit normal / unit +x tangential nodal forces, s_t = -1 (pin) /
 +1 (disc), b the initial gap plus any offset (wear) and the far-field response,
 and delta the rigid approach of the pin, a Lagrange multiplier for the load
-sum(f) = F. Signorini (SPEC eqs. 2.1-2.3): f >= 0, g >= 0, f.g = 0. This small
+sum(f) = F. Signorini (eqs. 2.1-2.3): f >= 0, g >= 0, f.g = 0. This small
 dense (non-symmetric when mu != 0) LCP is solved exactly by a primal-dual
 active-set (semi-smooth Newton) method, no penalty.
 
@@ -31,13 +31,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from lifepredict.errors import ConvergenceError, InputError, require_array, require_nonnegative, require_positive
-from lifepredict.materials import Material
+from lifepredict.physics.materials import Material
 
-from .elasticity import Stiffness, assemble_stiffness
-from .halfspace import boussinesq, cerruti
-from .meshes import BodyMesh
-from .ordering import SchurFactor, nested_dissection, node_adjacency
-from .results import ContactResult
+from fem.elasticity import Stiffness, assemble_stiffness
+from fem.halfspace import boussinesq, cerruti
+from fem.meshes import BodyMesh
+from fem.ordering import SchurFactor, nested_dissection, node_adjacency
+from fem.results import ContactResult
 
 FAR_FIELDS = ("half-space", "clamped")
 
@@ -76,7 +76,7 @@ def tributary_areas(body: BodyMesh, stiffness: Stiffness, nodes: np.ndarray) -> 
     """A_i = integral of the nodal shape function over the contact face [mm^2] (x 2 pi r for axisymmetric).
 
     A consistent nodal load for a uniform pressure p is p*A_i, so p_i = f_i/A_i is exact for
-    uniform pressure and the "tributary area" route of SPEC 5 for any element order.
+    uniform pressure and the "tributary area" route of theory §5 for any element order.
     """
     from skfem import FacetBasis, LinearForm, asm
 
@@ -163,7 +163,7 @@ def _boundary_conditions(body: BodyMesh, material: Material, kind: str, far_fiel
             src = 2 if c == vert else c
             fix(nodes, c, un[src] * (vsign if c == vert else 1.0), ut[src] * (vsign if c == vert else 1.0))
         rigid_nodes = nodes if body.is_pin else np.zeros(0, dtype=int)
-    else:  # clamped test rig (SPEC 6.2): disc bottom fixed; pin top kept parallel, held laterally
+    else:  # clamped test rig (theory §6.2): disc bottom fixed; pin top kept parallel, held laterally
         if body.is_pin:
             lateral = [] if kind == "axisymmetric" else list(range(dim - 1))
         else:
@@ -317,7 +317,7 @@ class ContactModel:
         return self.disc.area_mm2
 
     def nodal_pressure(self, f: np.ndarray, which: str = "disc") -> np.ndarray:
-        """Force route (SPEC 5): p_i = f_i / A_i [MPa] on the pin or disc surface.
+        """Force route (theory §5): p_i = f_i / A_i [MPa] on the pin or disc surface.
 
         The axis node of a quadratic axisymmetric face has A_i = integral of 2 pi r N_i = 0 exactly
         (and f_i ~ 0); there the pressure, even in r, is extrapolated as c0 + c2 r^2 from the two

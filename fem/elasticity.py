@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lifepredict.errors import InputError
-from lifepredict.materials import Material
+from lifepredict.physics.materials import Material
 
 KINDS = ("axisymmetric", "plane-strain", "3d")
 

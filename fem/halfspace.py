@@ -2,7 +2,7 @@
 
 Prescribing these on the truncated outer boundary of a body makes the finite
 block behave like the half-space that Hertz theory assumes, so the computed
-approach is the approach of distant points (SPEC eq. 3.2) and not that of a
+approach is the approach of distant points (eq. 3.2) and not that of a
 clamped block (a ~a/L error). Formulas: Johnson, Contact Mechanics (1985),
 eq. 3.19 (Cerruti, tangential force) and 3.22 (Boussinesq, normal force); depth
 z points into the body, ``rho = sqrt(x^2+y^2+z^2)``, G the shear modulus.
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lifepredict.materials import Material
+from lifepredict.physics.materials import Material
 
 
 def _g(material: Material) -> float:

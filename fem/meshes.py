@@ -5,7 +5,7 @@ elements are fine (size ``h``) in the contact zone and grow geometrically away
 from it, then mapped so its contact face follows a profile. Both bodies of a
 contact pair are built on the SAME in-plane grid in the refined zone, so their
 surface nodes coincide there and node-to-node pairing is exact for small
-strain / infinitesimal sliding (SPEC 5).
+strain / infinitesimal sliding (theory §5).
 
 Quadratic geometry (MeshQuad2 / MeshHex2) is used with quadratic elements so
 that mid-side nodes sit on the true profile: with straight chords the gap at a

@@ -1,9 +1,9 @@
-"""Pressure from the stress tensor (SPEC 5, eqs. 4.1-4.6) and nodal normals."""
+"""Pressure from the stress tensor (theory §5, eqs. 4.1-4.6) and nodal normals."""
 from __future__ import annotations
 
 import numpy as np
 
-from .elasticity import Stiffness, stress_at_quadrature
+from fem.elasticity import Stiffness, stress_at_quadrature
 
 
 def _mass_factor(stiff: Stiffness):
@@ -66,9 +66,9 @@ def _facet_nodes(mesh, facets: np.ndarray) -> list[np.ndarray]:
 def nodal_normals(mesh, surface_nodes: np.ndarray) -> np.ndarray:
     """Unit INWARD normals at every node, (dim, n_nodes); zero off the contact face.
 
-    SPEC eqs. 4.3-4.5 (2D): the average of the adjacent edge normals; eq. 4.6 (3D): the average of
+    eqs. 4.3-4.5 (2D): the average of the adjacent edge normals; eq. 4.6 (3D): the average of
     the adjacent face normals (cross product of the face diagonals). Each facet normal is oriented
-    inward by n.s >= 0 with s pointing from the facet centre into its element (the SPEC's rule with
+    inward by n.s >= 0 with s pointing from the facet centre into its element (the the theory's rule with
     an interior node).
     """
     pts = mesh.doflocs
@@ -96,9 +96,9 @@ def nodal_normals(mesh, surface_nodes: np.ndarray) -> np.ndarray:
 
 
 def stress_route_pressure(stiff: Stiffness, body_mesh, u: np.ndarray, nodes: np.ndarray) -> np.ndarray:
-    """Contact pressure [MPa] at ``nodes`` from the stress tensor (SPEC eqs. 4.1, 4.2).
+    """Contact pressure [MPa] at ``nodes`` from the stress tensor (eqs. 4.1, 4.2).
 
-    t_j = sigma_ij n_i, p = -t_j n_j with n the unit inward normal: the SPEC's p = t.n with compression
+    t_j = sigma_ij n_i, p = -t_j n_j with n the unit inward normal: the the theory's p = t.n with compression
     counted positive (sigma_nn = -p on a loaded face; n.sigma.n does not depend on the sign of n).
     """
     sig = nodal_stress(stiff, u)

@@ -1,4 +1,4 @@
-"""Re-meshing only when needed, and mapping the wear state onto a new mesh (SPEC 5 sec. 4.4).
+"""Re-meshing only when needed, and mapping the wear state onto a new mesh (theory §5 sec. 4.4).
 
 With small-strain contact the worn profile enters only through the gap, so wear is carried as
 a gap offset on a fixed mesh (factorisation reused) until either

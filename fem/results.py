@@ -13,7 +13,7 @@ class ContactResult:
 
     coords_mm (n_c, dim): reference coordinates of the disc surface nodes (the pin node of a pair has
     the same lateral coordinates). pressure_pin_mpa / pressure_disc_mpa: nodal force over the tributary
-    area of each surface (force route, SPEC 5). shear_mpa: Coulomb shear mu*p in gross sliding (on the
+    area of each surface (force route, theory §5). shear_mpa: Coulomb shear mu*p in gross sliding (on the
     disc, along +x; the pin sees the opposite). gap_mm: deformed gap. nodal_force_n: contact force per
     node pair [N] (whole ring for axisymmetric, per mm length for plane strain, half model in 3D).
     displacement_*_mm: vertical displacement of the surface nodes (global sign, pin includes the rigid
@@ -77,7 +77,7 @@ def export_deformed(model, result: ContactResult, directory, fmt: str = "vtu", s
     """
     import meshio
 
-    from .pressure import nodal_stress
+    from fem.pressure import nodal_stress
 
     check_export_format(fmt)
 

@@ -13,11 +13,11 @@ from typing import Callable
 import numpy as np
 
 from lifepredict.errors import InputError, require_positive
-from lifepredict.hertz import line_contact, sphere_on_flat
-from lifepredict.materials import Material, effective_modulus_mpa
+from lifepredict.physics.hertz import line_contact, sphere_on_flat
+from lifepredict.physics.materials import Material, effective_modulus_mpa
 
-from .contact import ContactModel
-from .meshes import block_2d, block_3d, graded_coordinates, sphere_profile, symmetric_coordinates
+from fem.contact import ContactModel
+from fem.meshes import block_2d, block_3d, graded_coordinates, sphere_profile, symmetric_coordinates
 
 SCENES = ("sphere-axi", "cylinder-2d", "pin-on-disc-3d", "ring-on-ring")
 
@@ -120,11 +120,11 @@ def build_pin_on_disc_3d(load_n: float, radius_mm: float, pin: Material, disc: M
                          far_field: str = "half-space", friction: float = 0.0, quadratic: bool = False,
                          disc_thickness_mm: float = 1.0, pin_height_mm: float | None = None,
                          pin_width_mm: float | None = None) -> Scene:
-    """Pin-on-disc, 3D half model cut on the sliding plane y = 0 (SPEC 6.2); sliding along +x.
+    """Pin-on-disc, 3D half model cut on the sliding plane y = 0 (theory §6.2); sliding along +x.
 
     'half-space' (default, the Hertz setting): flat blocks of size ``domain*a`` with the sphere profile
     as initial gap and Boussinesq + Cerruti displacements on the truncated boundary (Johnson eqs.
-    3.19, 3.22), so the approach is that of distant points. 'clamped' (the test rig of SPEC 6.2): a slice
+    3.19, 3.22), so the approach is that of distant points. 'clamped' (the test rig of theory §6.2): a slice
     of the disc around the track, thickness ``disc_thickness_mm`` with its bottom fixed, and the pin
     tip (face on the real sphere, half width ``pin_width_mm`` default 0.45 R, height ``pin_height_mm``,
     default the width) with its top kept parallel to the disc and held laterally. The disc slice has
@@ -162,7 +162,7 @@ def build_pin_on_disc_3d(load_n: float, radius_mm: float, pin: Material, disc: M
     return Scene("pin-on-disc-3d", model, hz, load, a, h)
 
 
-# SPEC 6.1 defaults (dissertation Fig. 5.1): brass half ring of section radius 3 mm on a flat steel
+# theory §6.1 defaults (dissertation Fig. 5.1): brass half ring of section radius 3 mm on a flat steel
 # ring spanning radii 5..15 mm, contact at r = 10 mm, 3000 N/mm^2 on the 6 mm wide top face,
 # i.e. 18 000 N per mm of circumference. The lower ring thickness is not given: 5 mm is assumed.
 RING_MEAN_RADIUS_MM = 10.0
@@ -176,7 +176,7 @@ RING_DEFAULT_LOAD_N = RING_TOP_PRESSURE_MPA * 2.0 * RING_SECTION_RADIUS_MM * 2.0
 def build_ring_on_ring(load_n: float | None, pin: Material, disc: Material, *, radius_mm: float | None = None,
                        mesh_size: float = 0.05, zone: float = 1.3, growth: float = 1.25,
                        friction: float = 0.0) -> Scene:
-    """Ring-on-ring, axisymmetric (SPEC 6.1): upper half ring (pin) on a flat lower ring (disc).
+    """Ring-on-ring, axisymmetric (theory §6.1): upper half ring (pin) on a flat lower ring (disc).
 
     load_n: total normal force on the whole ring [N] (default: 3000 MPa on the 6 mm top face,
     1.13e6 N). The upper ring section is the semicircle truncated at +-80 deg (vertical flanks
@@ -184,7 +184,7 @@ def build_ring_on_ring(load_n: float | None, pin: Material, disc: Material, *, r
     kept flat (rigid approach) instead of carrying a uniform pressure -- same resultant, differences
     only near the top, 3 mm from the contact. Lower ring bottom fixed. Reference: Hertz line contact
     with the load per circumference F/(2 pi r_mean) (the contact is 1.9 mm wide, b/R = 0.31, so
-    this is the SPEC's 'Hertzian-like' initial state rather than a strict validation).
+    this is the the theory's 'Hertzian-like' initial state rather than a strict validation).
     Friction acts circumferentially and does not couple with the axisymmetric normal problem.
     """
     load = RING_DEFAULT_LOAD_N if load_n is None else require_positive("load", load_n, "N")

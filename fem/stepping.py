@@ -1,4 +1,4 @@
-"""Sliding-distance stepping for local Archard wear (SPEC 1 eq. 4.9, SPEC 5 sec. 4.5).
+"""Sliding-distance stepping for local Archard wear (theory §1 eq. 4.9, theory §5 sec. 4.5).
 
 Everything here works against an abstract contact solve
 
@@ -53,7 +53,7 @@ class WearOperator:
     ``diag`` [mm^2/N per node] is the part that is local (pin surface points, ring surfaces:
     wear where the pressure acts); it can be treated implicitly. ``nonlocal_rate`` (optional)
     maps a pressure field to a wear-rate field that is not local, e.g. the disc of a
-    pin-on-disc test, which integrates the pressure along its circular streamline (SPEC 5,
+    pin-on-disc test, which integrates the pressure along its circular streamline (theory §5,
     eq. 4.10); it is integrated explicitly (its rate is smaller than the pin's by ~2a/(2 pi R_wt),
     so its explicit limit is far above the steps the pin needs).
     """
@@ -157,7 +157,7 @@ def implicit_step(solve: SolveFn, ops: list[WearOperator], offset_mm: np.ndarray
 
 def explicit_step(solve: SolveFn, ops: list[WearOperator], offset_mm: np.ndarray, p_old: np.ndarray,
                   ds_mm: float) -> StepResult:
-    """Forward Euler (SPEC eq. 3.5 / 4.10): wear from the OLD pressure, then one contact solve."""
+    """Forward Euler (eq. 3.5 / 4.10): wear from the OLD pressure, then one contact solve."""
     incs = {op.name: ds_mm * op.rate(p_old) for op in ops}
     total = sum(incs.values(), np.zeros_like(offset_mm))
     p_new = np.maximum(solve(offset_mm + total, np.zeros_like(offset_mm)), 0.0)

@@ -1,4 +1,4 @@
-"""Disc wear in a pin-on-disc test by integration along circular streamlines (SPEC 5, eq. 4.10).
+"""Disc wear in a pin-on-disc test by integration along circular streamlines (theory §5, eq. 4.10).
 
 Each disc point at radius r passes under the pin once per revolution, so per revolution
     dh_disc(r) = kD_disc * integral_0^{2 pi} p(r, phi) r dphi .
@@ -75,7 +75,7 @@ class StreamlineTrack:
         With nodal areas set (``set_areas``), the field is scaled so that it carries the nodal
         contact force sum(p_i A_i): the linear interpolant on the streamline grid integrates to it
         only up to the interpolation/quadrature error, and equilibrium is what the disc's Archard
-        volume kD F s rests on (SPEC eq. 2.34).
+        volume kD F s rests on (eq. 2.34).
         """
         pg = self.pressure_on_grid(p_nodes)
         line = np.trapezoid(pg, self._x, axis=1)

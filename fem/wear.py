@@ -1,4 +1,4 @@
-"""The FE Wear-Processor (SPEC 5, dissertation ch. 4): local Archard wear on both surfaces.
+"""The FE Wear-Processor (theory §5, dissertation ch. 4): local Archard wear on both surfaces.
 
 Loop (Fig. 4.1): contact solve -> pressure on the contact nodes -> local Archard wear
 dh/ds = kD*p per body (eq. 4.9; disc of a pin-on-disc test by streamline integration, eq. 4.10)
@@ -26,11 +26,11 @@ import numpy as np
 
 from lifepredict.errors import InputError, require_nonnegative, require_positive
 
-from .checkpoint import load_checkpoint, save_checkpoint
-from .remesh import RemeshPolicy, ZoneExceeded, map_nodal_field, wear_knots
-from .stepping import (StepControl, WearOperator, explicit_delta_step_mm, explicit_eps_step_mm,
+from fem.checkpoint import load_checkpoint, save_checkpoint
+from fem.remesh import RemeshPolicy, ZoneExceeded, map_nodal_field, wear_knots
+from fem.stepping import (StepControl, WearOperator, explicit_delta_step_mm, explicit_eps_step_mm,
                        explicit_step, implicit_step)
-from .streamlines import AxisymmetricStreamlineTrack, StreamlineTrack
+from fem.streamlines import AxisymmetricStreamlineTrack, StreamlineTrack
 
 
 class ContactModel(Protocol):
@@ -269,7 +269,7 @@ class WearProcessor:
         track = StreamlineTrack(y, body.track_radius_mm, coords, ext, half_model=body.half_model)
         # The streamline grid integrates an interpolant of the nodal pressures (eqs. 4.11-4.13),
         # ~1 % off sum(p_i A_i) on a coarse mesh: with the nodal areas the track is scaled to
-        # carry the nodal force, so the disc's worn volume is kD F s (SPEC eq. 2.34).
+        # carry the nodal force, so the disc's worn volume is kD F s (eq. 2.34).
         track.set_areas(model.area_mm2)
         return track
 
@@ -592,24 +592,3 @@ def write_outputs(hist: WearHistory, directory: str | Path, model_kind: str = ""
     written.append(out / "wear_log.txt")
     return written
 
-
-def simulate_pin_wear(load_n: float, radius_mm: float, pin_material, disc_material, kd_pin: float,
-                      kd_disc: float, friction: float, distance_mm: float, n_out: int = 11, *,
-                      track_radius_mm: float = 3.0, mesh_size: float = 0.1, tolerance: float = 0.03):
-    """FE pin-on-disc wear for surrogate training data -> pandas.DataFrame.
-
-    Columns: distance_mm, pin_wear_mm, disc_wear_mm (max linear wear per body), contact_radius_mm,
-    max_pressure_mpa, at ``n_out`` equally spaced sliding distances from 0. Materials: names of the
-    built-in library or ``Material``. Fast settings by default (mesh_size 0.1 of the contact
-    radius, step tolerance 3 %: ~2 % on the wear depth). friction must be 0 for now (the 3D model
-    is not available from the contact core; the axisymmetric model is used).
-    """
-    from .wear_scenes import build_wear_run, load_scene
-
-    sc = load_scene("pin-on-disc", load_n=load_n, pin_radius_mm=radius_mm, pin_material=pin_material,
-                    disc_material=disc_material, kd_pin=kd_pin, kd_disc=kd_disc, friction=friction,
-                    distance_mm=distance_mm, track_radius_mm=track_radius_mm, mesh_size=mesh_size,
-                    tolerance=tolerance)
-    hist = build_wear_run(sc).processor.run(sc.distance_mm, n_out=n_out)
-    df = hist.to_frame()
-    return df[["distance_mm", "pin_wear_mm", "disc_wear_mm", "contact_radius_mm", "max_pressure_mpa"]]

@@ -1,9 +1,9 @@
-"""Wear scenes: presets (SPEC 6.1, 6.2, Argatov sphere-on-flat), TOML overrides, model factories.
+"""Wear scenes: presets (theory §6.1, 6.2, Argatov sphere-on-flat), TOML overrides, model factories.
 
 A scene says what is sliding on what; ``build_wear_run`` turns it into a ``WearProcessor`` on the
 scikit-fem contact core (``fem.contact.ContactModel``), deciding what the scene does not need:
   * friction 0 and an axisymmetric geometry -> the axisymmetric model (2D instead of 3D);
-    friction > 0 (or ``model = "3d"``) -> the 3D half model of the pin-on-disc test (SPEC 6.2,
+    friction > 0 (or ``model = "3d"``) -> the 3D half model of the pin-on-disc test (theory §6.2,
     ``fem.scenes.build_pin_on_disc_3d``, cut on the sliding plane) with Coulomb friction in gross
     sliding: pin wear dh/ds = kD p at every pin surface node, disc wear along circular
     streamlines once per revolution (eq. 4.10, ``fem.streamlines.StreamlineTrack``);
@@ -43,12 +43,12 @@ from pathlib import Path
 import numpy as np
 
 from lifepredict.errors import InputError, require_nonnegative, require_positive
-from lifepredict.hertz import line_contact, sphere_on_flat
-from lifepredict.materials import Material, effective_modulus_mpa, get_material
+from lifepredict.physics.hertz import line_contact, sphere_on_flat
+from lifepredict.physics.materials import Material, effective_modulus_mpa, get_material
 
-from .remesh import RemeshPolicy, ZoneExceeded
-from .stepping import StepControl
-from .wear import WearBody, WearProcessor, contact_radius_from_pressure
+from fem.remesh import RemeshPolicy, ZoneExceeded
+from fem.stepping import StepControl
+from fem.wear import WearBody, WearProcessor, contact_radius_from_pressure
 
 WEAR_SCENES = ("pin-on-disc", "ring-on-ring", "sphere-on-flat")
 MODEL_CHOICES = ("auto", "axisymmetric", "3d")
@@ -83,7 +83,7 @@ class WearScene:
     # carrying all wear as a gap offset; None: per scene (ring-on-ring true, axisymmetric
     # sphere/pin false: its half-space pin face is flat by construction; 3D: not available).
     worn_geometry: bool | None = None
-    # ring-on-ring only (SPEC 6.1)
+    # ring-on-ring only (theory §6.1)
     mean_radius_mm: float = 10.0
     top_pressure_mpa: float = 3000.0
     lower_inner_radius_mm: float = 5.0
@@ -142,16 +142,16 @@ class WearScene:
 
     @property
     def ring_load_n(self) -> float:
-        """Ring-on-ring total normal force: top pressure x top face annulus (SPEC 6.1)."""
+        """Ring-on-ring total normal force: top pressure x top face annulus (theory §6.1)."""
         r0, r1 = self.mean_radius_mm - self.pin_radius_mm, self.mean_radius_mm + self.pin_radius_mm
         return self.top_pressure_mpa * math.pi * (r1 * r1 - r0 * r0)
 
 
 PRESETS = {
-    # SPEC 6.2 / Table 5.1: Si3N4 pin (RP = 0.794 mm) on Si3N4 disc, 200 mN, kD = 13.5e-9, track 3 mm.
+    # theory §6.2 / Table 5.1: Si3N4 pin (RP = 0.794 mm) on Si3N4 disc, 200 mN, kD = 13.5e-9, track 3 mm.
     "pin-on-disc": WearScene("pin-on-disc", 0.2, 0.794, "si3n4", "si3n4", 13.5e-9, 13.5e-9, friction=0.0,
                              track_radius_mm=3.0, distance_mm=71.36),
-    # SPEC 6.1: brass semicircular ring (R 3 mm) on a flat steel ring at mean radius 10 mm, 3000 MPa on
+    # theory §6.1: brass semicircular ring (R 3 mm) on a flat steel ring at mean radius 10 mm, 3000 MPa on
     # the 6 mm top face, kD brass 8e-13, steel 2e-13, 6e5 rotations.
     "ring-on-ring": WearScene("ring-on-ring", 0.0, 3.0, "brass", "steel-200", 8e-13, 2e-13, friction=0.0,
                               distance_mm=6e5 * 2 * math.pi * 10.0, mesh_size=0.1, zone=1.6),
@@ -219,7 +219,7 @@ class FEWearModel:
         # Degenerate tributary areas: the axis vertex of a quadratic axisymmetric face integrates
         # 2 pi r N_i to ~0, yet the node carries contact force. Give such nodes the area of their
         # nearest regular neighbour, for the pressure f/A AND as volume weight, so that
-        # sum(h*A) = kD*ds*sum(f) holds exactly (Archard's global law, SPEC eq. 2.34).
+        # sum(h*A) = kD*ds*sum(f) holds exactly (Archard's global law, eq. 2.34).
         tiny = self.area_mm2 <= 1e-9 * np.max(self.area_mm2)
         regular = np.flatnonzero(~tiny)
         for i in np.flatnonzero(tiny):
@@ -267,7 +267,7 @@ class FEWearModel:
 
 
 def _sphere_axi_factory(sc: WearScene, log):
-    from .scenes import build_sphere_axi
+    from fem.scenes import build_sphere_axi
 
     pin, disc = sc.pin, sc.disc
     a0 = sphere_on_flat(sc.load_n, sc.pin_radius_mm, sc.ec_mpa).a_mm
@@ -301,14 +301,14 @@ def _worn_profile(knots, name):
 def _projected_disc_areas(disc_body, lateral_mm) -> np.ndarray:
     """Axisymmetric nodal areas of a worn (curved) disc face, projected on the contact plane, at the
     candidates' lateral positions: the vertical wear is weighed with the face's projection."""
-    from .meshes import projected_face_areas
+    from fem.meshes import projected_face_areas
 
     face = np.sort(disc_body.nodes[0, disc_body.surface_nodes])
     return projected_face_areas(face, axisymmetric=True)[np.searchsorted(face, lateral_mm)]
 
 
 def _ring_factory(sc: WearScene, log):
-    """2D axisymmetric ring-on-ring (SPEC 6.1) built from the core's graded blocks.
+    """2D axisymmetric ring-on-ring (theory §6.1) built from the core's graded blocks.
 
     ``factory(refined_radius_mm, worn=None)``; ``worn``: {body: (lateral knots, vertical wear)}
     of the piecewise-linear accumulated wear, which the new mesh then carries in its geometry
@@ -320,8 +320,8 @@ def _ring_factory(sc: WearScene, log):
     isoparametric inverse map (``FacetBasis``) stalls at round-off above its absolute 1e-12
     Newton tolerance: the 'Newton iteration didn't converge' of a re-mesh at mesh 0.05, tol 0.03.
     """
-    from .contact import ContactModel
-    from .meshes import block_2d, graded_coordinates, sphere_profile
+    from fem.contact import ContactModel
+    from fem.meshes import block_2d, graded_coordinates, sphere_profile
 
     pin, disc = sc.pin, sc.disc
     rm, rs = sc.mean_radius_mm, sc.pin_radius_mm
@@ -365,14 +365,14 @@ def _cached_pin_on_disc_3d(sizing_load, radius_mm, pin, disc, mesh_size, zone, d
     """The condensed 3D model does not depend on the friction coefficient (passed per solve) nor on
     the sliding distance: runs of a family (same pair, load, mesh) share the factorisation. Reuse
     is safe: a solve leaves only the active-set warm start behind, and the LCP's solution is unique."""
-    from .scenes import build_pin_on_disc_3d
+    from fem.scenes import build_pin_on_disc_3d
 
     return build_pin_on_disc_3d(sizing_load, radius_mm, pin, disc, mesh_size=mesh_size, zone=zone,
                                 candidates=zone, domain=domain, friction=0.0, quadratic=quadratic)
 
 
 def _pin_on_disc_3d_factory(sc: WearScene, log):
-    """3D half model of the pin-on-disc contact (SPEC 6.2) with Coulomb friction, pin sliding in +x.
+    """3D half model of the pin-on-disc contact (theory §6.2) with Coulomb friction, pin sliding in +x.
 
     Half-space far field (flat blocks, the sphere profile as initial gap, Boussinesq + Cerruti
     displacements on the truncated boundary): the Hertz setting, in which the only
@@ -454,7 +454,7 @@ def build_wear_run(sc: WearScene, stepping: str = "implicit", tolerance: float |
         kind = "3d"
         why = f"friction {sc.friction:g} > 0" if sc.friction > 0 else "model = 3d asked for"
         note(f"{sc.scene}: {why} -> 3D half model (cut on the sliding plane y = 0) with Coulomb friction in "
-             f"gross sliding along +x (SPEC 6.2); pin wear dh/ds = kD p at each pin surface node")
+             f"gross sliding along +x (theory §6.2); pin wear dh/ds = kD p at each pin surface node")
         bodies = _pin_and_disc_bodies(
             sc, note, "disc wear: integrated along circular streamlines once per revolution (eq. 4.10): each disc "
             "point passes under the pin once per revolution, the pin is always in contact; the 3D "
@@ -484,3 +484,23 @@ def build_wear_run(sc: WearScene, stepping: str = "implicit", tolerance: float |
         if line not in proc.log_lines:
             proc.log_lines.insert(0, line)
     return WearRun(sc, proc, kind, decisions)
+
+
+def simulate_pin_wear(load_n: float, radius_mm: float, pin_material, disc_material, kd_pin: float,
+                      kd_disc: float, friction: float, distance_mm: float, n_out: int = 11, *,
+                      track_radius_mm: float = 3.0, mesh_size: float = 0.1, tolerance: float = 0.03):
+    """FE pin-on-disc wear for surrogate training data -> pandas.DataFrame.
+
+    Columns: distance_mm, pin_wear_mm, disc_wear_mm (max linear wear per body), contact_radius_mm,
+    max_pressure_mpa, at ``n_out`` equally spaced sliding distances from 0. Materials: names of the
+    built-in library or ``Material``. Fast settings by default (mesh_size 0.1 of the contact
+    radius, step tolerance 3 %: ~2 % on the wear depth). friction must be 0 for now (the 3D model
+    is not available from the contact core; the axisymmetric model is used).
+    """
+    sc = load_scene("pin-on-disc", load_n=load_n, pin_radius_mm=radius_mm, pin_material=pin_material,
+                    disc_material=disc_material, kd_pin=kd_pin, kd_disc=kd_disc, friction=friction,
+                    distance_mm=distance_mm, track_radius_mm=track_radius_mm, mesh_size=mesh_size,
+                    tolerance=tolerance)
+    hist = build_wear_run(sc).processor.run(sc.distance_mm, n_out=n_out)
+    df = hist.to_frame()
+    return df[["distance_mm", "pin_wear_mm", "disc_wear_mm", "contact_radius_mm", "max_pressure_mpa"]]

@@ -17,11 +17,11 @@ from pathlib import Path
 
 from lifepredict.errors import InputError
 
-from .dataset import SweepResult, build_dataset
-from .doe import DesignSpace
-from .model import WearSurrogate
-from .persist import save_model
-from .simulators import SolverSettings
+from surrogate.dataset import SweepResult, build_dataset
+from surrogate.doe import DesignSpace
+from surrogate.model import WearSurrogate
+from surrogate.persist import save_model
+from surrogate.simulators import SolverSettings
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 DEFAULT_MODEL = DATA_DIR / "default_surrogate.skops"

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import subprocess
 import time
 from dataclasses import dataclass
@@ -27,9 +26,10 @@ import pandas as pd
 
 from lifepredict import __version__
 from lifepredict.errors import InputError
+from lifepredict.files import atomic_write
 
-from .doe import DesignSpace, PhysicalCase, ReferenceScales, latin_hypercube, realise
-from .simulators import SolverSettings, get_simulator
+from surrogate.doe import DesignSpace, PhysicalCase, ReferenceScales, latin_hypercube, realise
+from surrogate.simulators import SolverSettings, get_simulator
 
 TABLE_NAME = "training"
 PROVENANCE_NAME = "provenance.json"
@@ -77,9 +77,8 @@ def run_case(case: PhysicalCase, simulator: str, settings: SolverSettings, key: 
 
 
 def _write_atomic(frame: pd.DataFrame, path: Path) -> None:
-    tmp = path.with_suffix(f".tmp{os.getpid()}")
-    frame.to_parquet(tmp, index=False)
-    os.replace(tmp, path)  # a crash mid-write never leaves a half case behind
+    # a crash mid-write never leaves a half case behind
+    atomic_write(path, lambda tmp: frame.to_parquet(tmp, index=False))
 
 
 @dataclass

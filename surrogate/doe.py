@@ -1,10 +1,10 @@
 """Design of experiments for the surrogate training sweep, in dimensionless form.
 
-The pin wear problem of the GIWM (SPEC 3.1) depends on the inputs FN, RP, Ec, kD and s
-only through two groups (plus friction through Sarkar's law, SPEC eq. 2.36):
+The pin wear problem of the GIWM (theory §3.1) depends on the inputs FN, RP, Ec, kD and s
+only through two groups (plus friction through Sarkar's law, eq. 2.36):
 
-* ``Pi_s = sqrt(FN / (Ec^2 RP kD s))`` -- SPEC 4, the system parameter of the FE criterion;
-* the load group ``lambda = FN / (Ec RP^2)`` -- it sets a0/RP = (3 lambda/4)^(1/3) (SPEC eq. 3.2)
+* ``Pi_s = sqrt(FN / (Ec^2 RP kD s))`` -- theory §4, the system parameter of the FE criterion;
+* the load group ``lambda = FN / (Ec RP^2)`` -- it sets a0/RP = (3 lambda/4)^(1/3) (eq. 3.2)
   and with it how deep the pin cap is worn relative to its radius.
 
 The Latin hypercube (``scipy.stats.qmc``, seeded) therefore samples Pi_s, lambda and the
@@ -24,6 +24,8 @@ import numpy as np
 import pandas as pd
 
 from lifepredict.errors import InputError, require_positive
+from lifepredict.physics.criterion import pi_s
+from lifepredict.physics.sarkar import sarkar_factor
 
 GEOMETRIES = ("sphere", "cylinder", "tooth")
 
@@ -32,19 +34,12 @@ DESIGN_COLUMNS = ("pi_s", "load_group", "friction", "geometry", "kd_ratio")
 
 
 def sarkar_kd(kd, friction):
-    """Friction-modified Archard coefficient, SPEC eq. 2.36: kD_eff = kD * sqrt(1 + 3 mu^2)."""
-    mu = np.asarray(friction, dtype=float)
-    return np.asarray(kd, dtype=float) * np.sqrt(1.0 + 3.0 * mu * mu)
-
-
-def pi_s(load_n, radius_mm, ec_mpa, kd, distance_mm):
-    """Vectorised SPEC 4: Pi_s = sqrt(FN / (Ec^2 RP kD s)) (criterion.pi_s is the scalar one)."""
-    f, r, e, k, s = (np.asarray(v, dtype=float) for v in (load_n, radius_mm, ec_mpa, kd, distance_mm))
-    return np.sqrt(f / (e * e * r * k * s))
+    """Friction-modified Archard coefficient kD_eff = kD sqrt(1 + 3 mu^2) (eq. 2.36)."""
+    return np.asarray(kd, dtype=float) * sarkar_factor(friction)
 
 
 def load_group(load_n, radius_mm, ec_mpa):
-    """lambda = FN / (Ec RP^2): sets a0/RP (SPEC eq. 3.2) and the worn depth per radius."""
+    """lambda = FN / (Ec RP^2): sets a0/RP (eq. 3.2) and the worn depth per radius."""
     f, r, e = (np.asarray(v, dtype=float) for v in (load_n, radius_mm, ec_mpa))
     return f / (e * r * r)
 
@@ -57,7 +52,7 @@ class DesignSpace:
     sampled log-uniformly, as is ``load_group``; ``friction`` and ``kd_ratio`` are uniform;
     ``geometry`` is a categorical choice among GEOMETRIES. The defaults keep the worn cap
     shallow (closed-form depth / RP = lambda / (sqrt(pi) Pi_s) <= 0.06) and reach from the
-    elastic-dominated start (Pi_s ~ 0.3, near point A of SPEC 4) to Pi_s = 1e-3, well past
+    elastic-dominated start (Pi_s ~ 0.3, near point A of theory §4) to Pi_s = 1e-3, well past
     point B (Pi_s = 0.009).
     """
 
@@ -88,15 +83,15 @@ class DesignSpace:
 class ReferenceScales:
     """The physical pin on which each dimensionless case is realised.
 
-    Defaults: the Si3N4 pin of SPEC 3.4 / 6.2 (RP = 0.794 mm; Ec of Si3N4 on Si3N4 from
-    SPEC eq. 3.1 = 161.3 GPa) run to 100 mm. Any other choice gives the same
+    Defaults: the Si3N4 pin of theory §3.4 / 6.2 (RP = 0.794 mm; Ec of Si3N4 on Si3N4 from
+    eq. 3.1 = 161.3 GPa) run to 100 mm. Any other choice gives the same
     dimensionless answer (only the groups above enter); the scales only set the numbers.
-    ``sliding_per_cycle_mm`` (one revolution on the 3 mm track of SPEC 6.2) converts
+    ``sliding_per_cycle_mm`` (one revolution on the 3 mm track of theory §6.2) converts
     distance to cycles in the table; the GIWM twin's wear depends on distance only.
     """
 
     radius_mm: float = 0.794
-    ec_mpa: float = 161_290.322580645  # 1/(2*(1-0.24^2)/304000), SPEC eq. 3.1
+    ec_mpa: float = 161_290.322580645  # 1/(2*(1-0.24^2)/304000), eq. 3.1
     distance_mm: float = 100.0
     sliding_per_cycle_mm: float = 2.0 * math.pi * 3.0
 
@@ -154,7 +149,7 @@ class PhysicalCase:
 def realise(design: pd.DataFrame, scales: ReferenceScales = ReferenceScales()) -> list[PhysicalCase]:
     """Physical cases for a design table: FN = lambda Ec RP^2; kD from Pi_s at the end distance.
 
-    Inverting SPEC 4 at s = distance: kD_eff = FN / (Ec^2 RP s Pi_s^2); the base kD then
+    Inverting theory §4 at s = distance: kD_eff = FN / (Ec^2 RP s Pi_s^2); the base kD then
     follows from Sarkar's factor (eq. 2.36) so that Pi_s is that of the effective coefficient.
     """
     missing = [c for c in DESIGN_COLUMNS if c not in design.columns]

@@ -4,7 +4,7 @@ Prediction of the pin's maximum linear wear depth hw at sliding distance s:
 
     hw = h_cf(s) * r,    log r = GP(log10 zeta, log10 lambda, mu)
 
-* ``h_cf`` is the rigid Kauzlarich & Williams closed form (SPEC 3.3) on the spherical cap
+* ``h_cf`` is the rigid Kauzlarich & Williams closed form (theory §3.3) on the spherical cap
   that the GIWM uses (eq. 3.6b, a^2 = 2 RP h - h^2): the worn cap volume
   pi (RP h^2 - h^3/3) equals kD_eff FN s. For h << RP it is eq. 3.14,
   h = sqrt(FN kD s / (pi RP)). kD_eff is Sarkar's (eq. 2.36).
@@ -21,7 +21,7 @@ Prediction of the pin's maximum linear wear depth hw at sliding distance s:
 
 Every fitted model carries its training envelope (Pi_s, lambda, mu, geometry, kD ratio)
 and, optionally, the calibration window (contact pressure, sliding velocity, checked with
-lifepredict.window.OperatingWindow). Queries outside are refused with OutOfWindowError
+lifepredict.calibration.window.OperatingWindow). Queries outside are refused with OutOfWindowError
 naming the variable and range, unless extrapolation is allowed; then they are flagged.
 """
 from __future__ import annotations
@@ -35,10 +35,11 @@ import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
 
 from lifepredict.errors import InputError, OutOfWindowError, require_array
-from lifepredict.hertz import sphere_on_flat
-from lifepredict.window import OperatingWindow
+from lifepredict.physics.hertz import sphere_on_flat
+from lifepredict.calibration.window import OperatingWindow
 
-from .doe import load_group, pi_s, sarkar_kd
+from lifepredict.physics.criterion import pi_s
+from surrogate.doe import load_group, sarkar_kd
 
 INPUT_COLUMNS = ("load_n", "radius_mm", "ec_mpa", "kd", "friction", "distance_mm")
 FEATURE_NAMES = ("log10_zeta", "log10_load_group", "friction")
@@ -98,7 +99,7 @@ def closed_form_depth_mm(load_n, radius_mm, kd_eff, distance_mm):
 def mean_pressure_from_wear_mpa(load_n, radius_mm, ec_mpa, wear_depth_mm):
     """Mean contact pressure FN/(pi a^2) of the worn pin, with a and he coupled as in the GIWM.
 
-    SPEC eq. 3.6: a^2 = 2 R h - h^2, h = hw + he, he = FN/(2 Ec a) (eq. 3.3). Solved by a
+    eq. 3.6: a^2 = 2 R h - h^2, h = hw + he, he = FN/(2 Ec a) (eq. 3.3). Solved by a
     vectorised Newton iteration on a, started from the rigid cap plus the Hertz radius.
     """
     f, r, e, hw = _float_arrays(load_n, radius_mm, ec_mpa, wear_depth_mm)
@@ -376,7 +377,7 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         if ps_min < lo * (1 - 1e-9):
             notes.append(f"Pi_s down to {ps_min:.4g} is below the trained minimum {lo:.4g}: longer "
                          "sliding than trained, elastic correction carried to the closed-form asymptote "
-                         "(SPEC eq. 3.14) with a widened band")
+                         "(eq. 3.14) with a widened band")
         for key, label, vals in (("load_group", "load group FN/(Ec*RP^2)", lam), ("friction", "friction coefficient", mu)):
             lo, hi = env[key]
             span = max(abs(hi), 1e-300)
@@ -510,7 +511,7 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         velocity window: the mean contact pressure over the whole run up to each queried
         cycle count (from the unworn Hertz contact down to the worn one) and the sliding
         velocity must lie inside. Without any window the query is refused: a kD is only
-        valid where it was measured (SPEC 7).
+        valid where it was measured (theory §7).
 
         ``geometry="flat"`` (with ``area_mm2``; radius and Ec unused): a flat-ended pin of
         constant contact area, see :meth:`_flat_pin`.
@@ -542,8 +543,8 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         problems, notes = self.envelope_violations(d, geometry, float(kd_ratio))
         p = self._predict_parts(d)
         p_run = self.contact_pressure_mpa(d, p["mean"])
-        # The unworn pin starts at the Hertz contact (GIWM init, SPEC eq. 3.2); as in the kD fit's
-        # window (lifepredict.calibrate) the run's upper pressure is the Hertz maximum.
+        # The unworn pin starts at the Hertz contact (GIWM init, eq. 3.2); as in the kD fit's
+        # window (lifepredict.calibration.fit) the run's upper pressure is the Hertz maximum.
         p_start = np.array([sphere_on_flat(load_n, radius_mm, ec_mpa).p_max_mpa])
         pressures = np.concatenate([p_start, p_run])
         problems += window.violations(pressures, np.full(pressures.shape, v))
@@ -558,7 +559,7 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
 
         The contact area does not change as the pin wears and the elastic deformation does
         not change it either, so the learned elastic correction is identically 1 and the
-        surrogate is the closed form h = kD_eff FN s / A (SPEC eq. 2.35 with p = FN/A; Sarkar
+        surrogate is the closed form h = kD_eff FN s / A (eq. 2.35 with p = FN/A; Sarkar
         kD_eff, eq. 2.36), the same function the flat-pin kD fit uses
         (``giwm.flat_pin_wear``). Nothing of the training envelope (Pi_s, load group) enters;
         the calibration window does: the pressure FN/A and the velocity must lie inside it.
@@ -566,7 +567,7 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         the calibration's ``kd_ci95``).
         """
         from lifepredict.errors import require_positive
-        from lifepredict.giwm import flat_pin_wear
+        from lifepredict.physics.giwm import flat_pin_wear
 
         if area_mm2 is None:
             raise InputError("a flat pin needs its contact area [mm^2] (area_mm2 / --pin-area)")
@@ -578,7 +579,7 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         p = np.full(s.shape, f / area)
         flags = self._guard(window.violations(p, np.full(s.shape, velocity_mm_s)), allow_extrapolation)
         note = (f"flat pin, constant contact area {area:g} mm^2: no elastic correction, closed form "
-                "h = kD_eff FN s / A (SPEC eq. 2.35); the band is zero wide (kD's uncertainty is the calibration's)")
+                "h = kD_eff FN s / A (eq. 2.35); the band is zero wide (kD's uncertainty is the calibration's)")
         return SurrogatePrediction(cycles=n, distance_mm=s, wear_depth_mm=h, wear_depth_lo_mm=h.copy(),
                                    wear_depth_hi_mm=h.copy(), mean_pressure_mpa=p, pi_s=np.full(s.shape, np.nan),
                                    extrapolated=np.full(s.shape, bool(flags)), in_window=not flags,

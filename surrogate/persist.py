@@ -11,7 +11,7 @@ from pathlib import Path
 
 from lifepredict.errors import InputError
 
-from .model import WearSurrogate
+from surrogate.model import WearSurrogate
 
 MODEL_FILE = "model.skops"
 

@@ -1,12 +1,12 @@
 """Simulators that turn one training case into wear depth at a few output distances.
 
-``giwm`` (low fidelity): the Global Incremental Wear Model of SPEC 3.1,
-``lifepredict.giwm.pin_wear``, soft spherical pin on a hard disc (wear on the pin only).
-Friction enters through Sarkar's law (SPEC eq. 2.36) as kD_eff = kD sqrt(1 + 3 mu^2);
+``giwm`` (low fidelity): the Global Incremental Wear Model of theory §3.1,
+``lifepredict.physics.giwm.pin_wear``, soft spherical pin on a hard disc (wear on the pin only).
+Friction enters through Sarkar's law (eq. 2.36) as kD_eff = kD sqrt(1 + 3 mu^2);
 for a constant mu that is exactly the friction-modified GIWM.
 
 ``fe`` (high fidelity, the default of ``lifepredict surrogate build``): the FE wear
-processor, ``fem.wear.simulate_pin_wear`` (local Archard wear, SPEC 5 / eq. 4.9, on the
+processor, ``fem.wear_scenes.simulate_pin_wear`` (local Archard wear, theory §5 / eq. 4.9, on the
 scikit-fem contact core). The case's friction and disc kD (kD ratio x pin kD) are passed
 through unchanged; which FE model answers them is fem's choice (the 2D axisymmetric one at
 friction 0, seconds per case; a frictional case needs a 3D model, far costlier, which is
@@ -21,7 +21,8 @@ import pandas as pd
 
 from lifepredict.errors import InputError
 
-from .doe import PhysicalCase, pi_s, sarkar_kd
+from lifepredict.physics.criterion import pi_s
+from surrogate.doe import PhysicalCase, sarkar_kd
 
 # Columns every simulator returns, one row per output distance (units in the names).
 OUTPUT_COLUMNS = ("distance_mm", "cycles", "wear_depth_mm", "pi_s", "contact_radius_mm",
@@ -33,7 +34,7 @@ class SolverSettings:
     """Numerical settings of a sweep (part of every case's cache hash and the provenance).
 
     ``n_steps``: GIWM sliding increments per run (step = distance / n_steps);
-    ``pressure``: GIWM pressure variant, "mean" (SPEC eq. 3.4) or "max" (1.5x);
+    ``pressure``: GIWM pressure variant, "mean" (eq. 3.4) or "max" (1.5x);
     ``n_outputs`` output distances, log-spaced over ``output_span`` (end / first).
     """
 
@@ -75,14 +76,14 @@ def output_steps(settings: SolverSettings) -> np.ndarray:
 
 
 def run_giwm(case: PhysicalCase, settings: SolverSettings) -> pd.DataFrame:
-    """One GIWM pin-wear run (SPEC 3.1), sampled at the output distances of ``settings``."""
+    """One GIWM pin-wear run (theory §3.1), sampled at the output distances of ``settings``."""
     if case.geometry != "sphere":
         raise InputError(f"the GIWM simulator covers geometry 'sphere' only (pin on disc), got "
                          f"{case.geometry!r}; cylinder and tooth need the FE simulator")
     if case.kd_ratio != 0.0:
-        raise InputError("the GIWM pin-wear model assumes a hard disc that does not wear (SPEC 3.1): "
+        raise InputError("the GIWM pin-wear model assumes a hard disc that does not wear (theory §3.1): "
                          f"kD ratio must be 0, got {case.kd_ratio:g}")
-    from lifepredict.giwm import pin_wear
+    from lifepredict.physics.giwm import pin_wear
 
     kd_eff = float(sarkar_kd(case.kd, case.friction))
     step = case.run_distance_mm / settings.n_steps
@@ -115,16 +116,16 @@ def fe_output_indices(settings: SolverSettings) -> tuple[int, np.ndarray]:
 
 
 def fe_material(ec_mpa: float, nu: float):
-    """An elastic body that, paired with itself, has the case's Ec (SPEC eq. 3.1:
+    """An elastic body that, paired with itself, has the case's Ec (eq. 3.1:
     1/Ec = 2 (1 - nu^2)/E, so E = 2 (1 - nu^2) Ec). The GIWM and the closed forms see only Ec;
     the FE also sees nu, fixed by the settings (Si3N4's 0.24 by default)."""
-    from lifepredict.materials import Material
+    from lifepredict.physics.materials import Material
 
     return Material("surrogate-body", 2.0 * (1.0 - nu * nu) * float(ec_mpa), float(nu), source="surrogate sweep")
 
 
 def run_fe_wear_processor(case: PhysicalCase, settings: SolverSettings) -> pd.DataFrame:
-    """One FE pin-on-disc wear run (``fem.wear.simulate_pin_wear``), sampled at log-spaced distances.
+    """One FE pin-on-disc wear run (``fem.wear_scenes.simulate_pin_wear``), sampled at log-spaced distances.
 
     Both bodies get the case's Ec (``fe_material``); the disc's kD is kD ratio x the pin's
     (ratio 0: a hard disc, its wear not tracked); the wear-track radius is the one that gives
@@ -133,7 +134,7 @@ def run_fe_wear_processor(case: PhysicalCase, settings: SolverSettings) -> pd.Da
     """
     if case.geometry != "sphere":
         raise InputError(f"the FE pin-on-disc simulator covers geometry 'sphere' only, got {case.geometry!r}")
-    from fem.wear import simulate_pin_wear
+    from fem.wear_scenes import simulate_pin_wear
 
     n_out, idx = fe_output_indices(settings)
     body = fe_material(case.ec_mpa, settings.fe_poisson)

@@ -4,16 +4,16 @@ import math
 import numpy as np
 import pytest
 
-from lifepredict import giwm
-from lifepredict.calibrate import fit_friction, fit_kd
+from lifepredict.physics import giwm
+from lifepredict.calibration.fit import fit_friction, fit_kd
 from lifepredict.errors import InputError
-from lifepredict.testdata import WearTest, read_test, trim_run_in
-from lifepredict.window import WearCalibration
+from lifepredict.calibration.readers import WearTest, read_test, trim_run_in
+from lifepredict.calibration.window import WearCalibration
 from datapaths import TE67_DIR
 
 DATA = TE67_DIR
-# Si3N4 pin and disc (SPEC 3.4): E = 304 GPa, nu = 0.24 both; RP = 0.794 mm; 200 mN; 500 m.
-EC_SI3N4 = 1.0 / (2 * (1 - 0.24**2) / 304000.0)   # SPEC eq. 3.1 written out, not via materials.py
+# Si3N4 pin and disc (theory §3.4): E = 304 GPa, nu = 0.24 both; RP = 0.794 mm; 200 mN; 500 m.
+EC_SI3N4 = 1.0 / (2 * (1 - 0.24**2) / 304000.0)   # eq. 3.1 written out, not via materials.py
 R_SI3N4 = 0.794
 KD_SI3N4 = 13.5e-9
 
@@ -27,14 +27,14 @@ def _si3n4_data(rng, noise_mm=1e-3, n=100, kd=KD_SI3N4, sarkar=None):
 
 def test_si3n4_recovers_kd_and_window():
     rng = np.random.default_rng(12345)
-    t = _si3n4_data(rng, noise_mm=1e-3, n=200)   # +-1 um: the test rig's wear resolution (SPEC 3.4)
+    t = _si3n4_data(rng, noise_mm=1e-3, n=200)   # +-1 um: the test rig's wear resolution (theory §3.4)
     fit = fit_kd(t, radius_mm=R_SI3N4, ec_mpa=EC_SI3N4)
     lo, hi = fit.kd_ci95
     assert lo <= KD_SI3N4 <= hi
     # Standard error ~ 1 um / (23 um * sqrt(200)) * ~2 (concave curve) ~ 0.6 %: 2 % is > 3 SE.
     assert fit.kd == pytest.approx(KD_SI3N4, rel=0.02)
     assert fit.rmse_mm == pytest.approx(1e-3, rel=0.15)   # the residual is the injected noise
-    # Window: Hertz p_max at 200 mN, SPEC eq. 3.2 by hand: a0 = (3 F R / (4 Ec))^(1/3).
+    # Window: Hertz p_max at 200 mN, eq. 3.2 by hand: a0 = (3 F R / (4 Ec))^(1/3).
     a0 = (3 * 0.2 * R_SI3N4 / (4 * EC_SI3N4)) ** (1 / 3)
     p_max = 1.5 * 0.2 / (math.pi * a0**2)
     assert p_max == pytest.approx(1169.0, abs=1.0)        # the brief's published value
@@ -67,7 +67,7 @@ def test_ci_coverage_over_seeded_trials(geometry):
         else:
             kd_true = 4e-8
             s = np.linspace(0, 2e5, 61)[1:]
-            y = kd_true * 50.0 * s / 20.0 + rng.normal(0, 2e-3, s.size)   # SPEC: dh/ds = kD FN/A
+            y = kd_true * 50.0 * s / 20.0 + rng.normal(0, 2e-3, s.size)   # theory §3: dh/ds = kD FN/A
             fit = fit_kd(WearTest(s, y, 50.0, 150.0), flat_pin_area_mm2=20.0)
         lo, hi = fit.kd_ci95
         hits += lo <= kd_true <= hi
@@ -103,12 +103,12 @@ def test_bootstrap_ci_agrees_with_profile():
 
 def test_sarkar_model_and_friction_fit():
     sk = giwm.SARKAR_SI3N4[0.2]
-    # mu(s) fit (SPEC eq. 3.16) recovers Table 3.1 from noise-free friction data.
+    # mu(s) fit (eq. 3.16) recovers Table 3.1 from noise-free friction data.
     s = np.linspace(0, 500e3, 400)
     f = fit_friction(s, sk.mu(s))
     assert (f.a, f.b, f.c_m) == pytest.approx((sk.a, sk.b, sk.c_m), rel=1e-4)
-    # GIWM data generated with Sarkar's law at kD = 10.2e-9 (SPEC 1): the Sarkar fit recovers
-    # it; the plain Archard fit gives kD x mean sqrt(1+3 mu^2), i.e. ~13-14e-9 (SPEC: 13.5e-9).
+    # GIWM data generated with Sarkar's law at kD = 10.2e-9 (theory §1): the Sarkar fit recovers
+    # it; the plain Archard fit gives kD x mean sqrt(1+3 mu^2), i.e. ~13-14e-9 (reference: 13.5e-9).
     rng = np.random.default_rng(3)
     t = _si3n4_data(rng, noise_mm=2e-4, n=200, kd=10.2e-9, sarkar=sk)
     t.friction = sk.mu(t.distance_mm)

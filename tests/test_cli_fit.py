@@ -6,15 +6,15 @@ import math
 import numpy as np
 import pytest
 
-from lifepredict import giwm
+from lifepredict.physics import giwm
 from lifepredict.cli import main
-from lifepredict.testdata import WearTest, write_csv_test
-from lifepredict.window import WearCalibration
+from lifepredict.calibration.readers import WearTest, write_csv_test
+from lifepredict.calibration.window import WearCalibration
 from datapaths import TE67_DIR
 
 DATA = TE67_DIR
 TE67_60 = str(DATA / "PPS_60N_1.tsv")
-EC_SI3N4 = 1.0 / (2 * (1 - 0.24**2) / 304000.0)   # SPEC eq. 3.1
+EC_SI3N4 = 1.0 / (2 * (1 - 0.24**2) / 304000.0)   # eq. 3.1
 
 
 @pytest.fixture(scope="module")
@@ -46,7 +46,7 @@ def test_fit_csv_sphere_json_and_out(capsys, tmp_path, si3n4_csv):
     lo, hi = d["kd_ci95"]
     assert lo <= 13.5e-9 <= hi and d["kd"] == pytest.approx(13.5e-9, rel=0.02)   # 1 um noise: ~0.7 % SE
     assert d["load_n"] == 0.2                                         # taken from the file's load_n
-    assert d["window"]["pressure_mpa"][1] == pytest.approx(1169.0, abs=1.0)   # Hertz p_max, SPEC 3.2
+    assert d["window"]["pressure_mpa"][1] == pytest.approx(1169.0, abs=1.0)   # Hertz p_max, theory §3.2
     assert d["window"]["velocity_mm_s"] == [400.0, 400.0]
     cal = WearCalibration.load(out_json)                              # what report --calibration reads
     assert cal.kd == d["kd"] and list(cal.kd_ci95) == d["kd_ci95"]

@@ -8,8 +8,8 @@ import math
 import pytest
 
 from lifepredict.cli import main
-from lifepredict.hertz import sphere_on_flat
-from lifepredict.materials import effective_modulus_mpa, get_material
+from lifepredict.physics.hertz import sphere_on_flat
+from lifepredict.physics.materials import effective_modulus_mpa, get_material
 
 SI = ["--pin-material", "si3n4", "--disc-material", "si3n4"]
 CASE = ["--load", "0.2", "--radius", "0.794", *SI, "--kd", "13.5e-9"]

@@ -1,11 +1,13 @@
-"""Pi_s / Pi_e criterion (SPEC 4) against the dissertation's points A and B and closed-form limits."""
+"""Pi_s / Pi_e criterion (theory §4) against the dissertation's points A and B and closed-form limits."""
 import math
 
 import pytest
 
-from lifepredict import criterion, giwm
+from lifepredict.physics import criterion
+
+from lifepredict.physics import giwm
 from lifepredict.errors import InputError
-from lifepredict.materials import effective_modulus_mpa, get_material
+from lifepredict.physics.materials import effective_modulus_mpa, get_material
 
 SI = get_material("si3n4")
 EC_SI = effective_modulus_mpa(SI, SI)
@@ -13,7 +15,7 @@ EC_A = effective_modulus_mpa(get_material("ptfe"), get_material("steel"))
 
 
 def test_pi_s_point_b():
-    # SPEC 4: Pi_s = 0.009148 at B (FN 0.2 N, RP 0.794 mm, kD 13.5e-9, s 8.6 mm). We get
+    # theory §4: Pi_s = 0.009148 at B (FN 0.2 N, RP 0.794 mm, kD 13.5e-9, s 8.6 mm). We get
     # 0.009132 (-0.17 %) with Ec = 161.29 GPa from eq. 3.1; the dissertation's value follows
     # exactly with Ec rounded to 161 GPa, so +-0.5 % covers that rounding (0.18 %) with margin.
     assert criterion.pi_s(0.2, 0.794, EC_SI, 13.5e-9, 8.6) == pytest.approx(0.009148, rel=0.005)
@@ -49,7 +51,7 @@ def test_pi_e_wear_dominated_limit():
 
 
 def test_point_a_pi_values_and_fe_decision():
-    # Point A (SPEC 4): PTFE pin on steel, 200 mN, s = 0.55 mm: Pi_s = 0.349, Pi_e ~ 0.3 (one digit).
+    # Point A (theory §4): PTFE pin on steel, 200 mN, s = 0.55 mm: Pi_s = 0.349, Pi_e ~ 0.3 (one digit).
     d = criterion.decide(0.2, 0.794, EC_A, 92e-8, 0.55)
     assert d.pi_s == pytest.approx(0.349, rel=0.01)
     assert d.pi_e == pytest.approx(0.3, abs=0.05)
@@ -88,7 +90,7 @@ def test_default_threshold_is_the_fe_calibration():
     import csv
     from pathlib import Path
 
-    path = Path(criterion.__file__).parent / "data" / "pi_threshold_calibration.csv"
+    path = Path(criterion.__file__).parents[1] / "data" / "pi_threshold_calibration.csv"
     families = {}
     with path.open(encoding="utf-8") as fh:
         for r in csv.DictReader(fh):

@@ -1,7 +1,7 @@
-"""Asymmetric pin wear (SPEC 6.4, dissertation sec. 5.3 / Fig. 5.14) on the 3D frictional model.
+"""Asymmetric pin wear (theory §6.4, dissertation sec. 5.3 / Fig. 5.14) on the 3D frictional model.
 
 Point A: PTFE pin on steel, FN 200 mN, RP 0.794 mm, kD 92e-8, s 0.55 mm (Pi_s = 0.349), mu 0.5
-(the SPEC 6.2 mean; the dissertation gives none for A). The asymmetry comes from the
+(the theory §6.2 mean; the dissertation gives none for A). The asymmetry comes from the
 normal-tangential coupling of dissimilar materials (Dundurs beta = 0.07 for PTFE/steel, Johnson
 1985 sec. 7.2): a compliant pin sliding in +x has its pressure shifted to its front.
 Tolerances rest on symmetry: at mu = 0 the model (symmetric grid about x = 0, symmetric
@@ -13,7 +13,7 @@ import pytest
 
 from fem.asymmetry import elastic_asymmetry, run_asymmetry, wear_asymmetry
 from fem.wear_scenes import build_wear_run, load_scene
-from lifepredict.criterion import distance_for_pi_s, pi_s
+from lifepredict.physics.criterion import distance_for_pi_s, pi_s
 from lifepredict.errors import InputError
 
 POINT_A = dict(pin_material="ptfe", disc_material="steel", kd_pin=92e-8, kd_disc=0.0, distance_mm=0.55,

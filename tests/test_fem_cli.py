@@ -24,7 +24,7 @@ def test_sphere_axi_json_contract(capsys):
     assert KEYS <= set(d)
     assert set(d["pressure_profile"]) == {"x_mm", "p_mpa"}
     assert len(d["pressure_profile"]["x_mm"]) == len(d["pressure_profile"]["p_mpa"]) > 10
-    # Hertz values in the JSON are the closed form (SPEC eq. 3.2), FE within the documented error
+    # Hertz values in the JSON are the closed form (eq. 3.2), FE within the documented error
     assert d["hertz"]["max_pressure_mpa"] == pytest.approx(1168.88, rel=1e-4)
     assert d["max_pressure_mpa"] == pytest.approx(d["hertz"]["max_pressure_mpa"], rel=0.005)
     assert d["contact_radius_mm"] == pytest.approx(9.0386e-3, rel=0.01)
@@ -42,7 +42,7 @@ def test_cylinder_and_ring_and_export(capsys, tmp_path):
     assert json.loads((tmp_path / "result.json").read_text())["scene"] == "cylinder-2d"
     r = run_json(capsys, "--scene", "ring-on-ring", "--mesh-size", 0.2)
     assert r["load_n"] == pytest.approx(3000 * 6 * 2 * np.pi * 10)
-    assert 11000 < r["max_pressure_mpa"] < 13500  # SPEC 6.1: peak ~12 GPa
+    assert 11000 < r["max_pressure_mpa"] < 13500  # theory §6.1: peak ~12 GPa
 
 
 @pytest.mark.parametrize("argv,word", [

@@ -9,7 +9,7 @@ from fem.elasticity import assemble_stiffness, skfem_axisymmetric_stiffness, skf
 from fem.meshes import block_2d, block_3d, graded_coordinates, sphere_profile, symmetric_coordinates
 from fem.scenes import build_cylinder_2d, build_pin_on_disc_3d, build_ring_on_ring, build_sphere_axi
 from lifepredict.errors import ConvergenceError, InputError
-from lifepredict.materials import get_material
+from lifepredict.physics.materials import get_material
 
 SI = get_material("si3n4")
 BRASS, STEEL200 = get_material("brass"), get_material("steel-200")
@@ -121,7 +121,7 @@ def test_nonconvergence_raises_with_history(axi):
 
 
 def test_ring_on_ring_is_hertzian_like():
-    """SPEC 6.1: initial pressure Hertzian (line-contact like, peak ~12 GPa). b/R = 0.31 and the
+    """theory §6.1: initial pressure Hertzian (line-contact like, peak ~12 GPa). b/R = 0.31 and the
     ring curvature make it differ from the line-contact Hertz values by a few per cent."""
     sc = build_ring_on_ring(None, BRASS, STEEL200, mesh_size=0.1)
     res = sc.model.solve(sc.load_n)

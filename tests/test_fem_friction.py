@@ -16,7 +16,7 @@ import pytest
 from scipy.integrate import quad
 
 from fem.scenes import build_cylinder_2d, build_pin_on_disc_3d
-from lifepredict.materials import Material, effective_modulus_mpa, get_material
+from lifepredict.physics.materials import Material, effective_modulus_mpa, get_material
 
 STEEL = get_material("steel")
 PTFE = get_material("ptfe")
@@ -93,7 +93,7 @@ def test_identical_materials_no_shift_in_half_space():
 
 
 def test_seed_steel_case_leading_edge():
-    """SPEC 6.3: steel on steel (207 GPa, 0.29), RP = 1.5 mm, FN = 4.5 N, mu = 0.5, 0.75, 1 on the
+    """theory §6.3: steel on steel (207 GPa, 0.29), RP = 1.5 mm, FN = 4.5 N, mu = 0.5, 0.75, 1 on the
     3D test rig (pin tip 0.675 mm wide and high, top parallel and held; disc slice 1 mm thick,
     bottom fixed), compared with the seed's +60 % (leading) / -80 % (trailing edge) at mu = 1.
 
@@ -111,7 +111,7 @@ def test_seed_steel_case_leading_edge():
     assert p0.max_pressure_mpa == pytest.approx(sc.hertz.p_max_mpa, rel=0.01)
     x = p0.profile_x_mm / a
     lead, trail = np.argmin(np.abs(x - 0.75)), np.argmin(np.abs(x + 0.75))
-    print(f"\nSPEC 6.3 steel/steel rig, deviation from frictionless (seed at mu = 1: +60 % leading, -80 % trailing)")
+    print(f"\ntheory §6.3 steel/steel rig, deviation from frictionless (seed at mu = 1: +60 % leading, -80 % trailing)")
     print(f"{'mu':>5} {'lead x/a':>8} {'dp/p0(x)':>9} {'dp/p0max':>9} {'trail x/a':>9} {'dp/p0(x)':>9} "
           f"{'dp/p0max':>9} {'centroid/a':>10}")
     per_mu = []

@@ -1,4 +1,4 @@
-"""FE contact against the Hertz closed forms (SPEC 2, eq. 3.2; Johnson eq. 4.45), with convergence.
+"""FE contact against the Hertz closed forms (theory §2, eq. 3.2; Johnson eq. 4.45), with convergence.
 
 Each case runs two mesh sizes; the finer one must be closer to Hertz, and both must be within a
 tolerance set from the discretisation error measured when the solver was built (stated per case).
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from fem.scenes import build_cylinder_2d, build_pin_on_disc_3d, build_sphere_axi
-from lifepredict.materials import get_material
+from lifepredict.physics.materials import get_material
 
 SI = get_material("si3n4")
 STEEL = get_material("steel")

@@ -1,4 +1,4 @@
-"""Pressure on both surfaces two ways (SPEC 5): nodal forces over tributary areas vs the
+"""Pressure on both surfaces two ways (theory §5): nodal forces over tributary areas vs the
 stress route t = sigma.n, p = t.n with inward nodal normals (eqs. 4.1-4.6)."""
 import numpy as np
 import pytest
@@ -6,7 +6,7 @@ import pytest
 from fem.meshes import block_3d, graded_coordinates, sphere_profile, symmetric_coordinates
 from fem.pressure import nodal_normals, stress_route_pressure
 from fem.scenes import build_cylinder_2d, build_pin_on_disc_3d, build_sphere_axi
-from lifepredict.materials import get_material
+from lifepredict.physics.materials import get_material
 
 SI = get_material("si3n4")
 STEEL = get_material("steel")

@@ -1,6 +1,6 @@
-"""3D frictional pin-on-disc wear (issue 4, SPEC 5 and 6.2): the 3D half model with Coulomb friction.
+"""3D frictional pin-on-disc wear (issue 4, theory §5 and 6.2): the 3D half model with Coulomb friction.
 
-Point B of SPEC 4 / 6.2 (Si3N4 pin on Si3N4 disc, 200 mN, RP 0.794 mm, kD 13.5e-9 on both, track
+Point B of theory §4 / 6.2 (Si3N4 pin on Si3N4 disc, 200 mN, RP 0.794 mm, kD 13.5e-9 on both, track
 radius 3 mm, s = 8.6 mm) with mu = 0.5. Identical materials have Dundurs beta = 0: in the
 half-space setting friction does not couple with the normal problem (Johnson 1985 sec. 7.2), so
 the frictional 3D run must reproduce the frictionless axisymmetric one up to discretisation.
@@ -14,7 +14,7 @@ import pytest
 from fem.streamlines import StreamlineTrack
 from fem.wear_scenes import build_wear_run, load_scene
 from lifepredict.cli import main
-from lifepredict.giwm import pin_wear
+from lifepredict.physics.giwm import pin_wear
 
 # zone 2 (refined zone / Hertz radius): the contact grows 1.3x to 8.6 mm, no re-mesh is needed
 POINT_B = dict(friction=0.5, distance_mm=8.6, tolerance=0.05, zone=2.0)
@@ -45,7 +45,7 @@ def test_friction_selects_the_3d_model_and_logs_it(b3d):
 
 
 def test_archard_volume_per_body_3d(b3d):
-    # Global Archard (SPEC eq. 2.34): worn volume of each body == kD F s within 0.5 % (issue 4).
+    # Global Archard (eq. 2.34): worn volume of each body == kD F s within 0.5 % (issue 4).
     # Pin: each implicit step puts kD ds p_i A_i on node i and the solve balances sum(p_i A_i) = F;
     # disc: the streamline field is scaled to carry the nodal force (fem.streamlines).
     sc, _, hist = b3d
@@ -67,7 +67,7 @@ def test_pin_wear_matches_frictionless_axisymmetric_and_giwm(b3d, b_axi):
     from fem.asymmetry import run_asymmetry
 
     assert abs(run_asymmetry(b3d[1], hist).index) < 1e-9
-    # SPEC 6.2 / Fig. 5.12: FE faster than the GIWM early on (Hertz peak vs GIWM mean pressure),
+    # theory §6.2 / Fig. 5.12: FE faster than the GIWM early on (Hertz peak vs GIWM mean pressure),
     # by "tens of nm" (dissertation ~25 nm at 71 mm)
     g = pin_wear(sc.load_n, sc.pin_radius_mm, sc.ec_mpa, sc.kd_pin, sc.distance_mm, step_mm=sc.distance_mm / 2000)
     diff = fe3 - np.interp(hist.distance_mm[1:], g.distance_mm, g.wear_depth_mm)
@@ -109,7 +109,7 @@ def test_disc_wears_once_per_revolution(b3d):
     assert lines[0] > lines[1] > lines[2]
     depth = hist.max_wear_mm["disc"][-1]
     assert sc.kd_disc * revs[-1] * lines[-1] < depth < sc.kd_disc * revs[-1] * lines[0]
-    # the disc track is ~2a/(2 pi R_wt) of the pin's depth: negligible (SPEC 6.2)
+    # the disc track is ~2a/(2 pi R_wt) of the pin's depth: negligible (theory §6.2)
     assert depth < 2e-3 * hist.max_wear_mm["pin"][-1]
     assert isinstance(track, StreamlineTrack) and track.half_model
 

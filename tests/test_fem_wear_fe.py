@@ -8,7 +8,7 @@ import pytest
 from fem.wear import argatov_contact_radius_mm, ring_rigid_flattening
 from fem.wear_scenes import build_wear_run, load_scene
 from lifepredict.cli import main
-from lifepredict.hertz import line_contact, sphere_on_flat
+from lifepredict.physics.hertz import line_contact, sphere_on_flat
 
 
 def _run(sc, n_out=11, **kw):
@@ -42,15 +42,15 @@ def test_pin_on_disc_volumes_and_negligible_disc_wear():
     for body, kd in (("pin", sc.kd_pin), ("disc", sc.kd_disc)):
         # disc: eq. 4.10 streamline integral; trapezoid on 121 x 161 points (< 0.5 %).
         assert abs(h.volume_mm3[body][-1] / (kd * sc.load_n * s) - 1) < 0.005, body
-    # Disc depth ~ 2a/(2 pi R_wt) of the pin's for equal kD: negligible (SPEC 6.2).
+    # Disc depth ~ 2a/(2 pi R_wt) of the pin's for equal kD: negligible (theory §6.2).
     assert h.max_wear_mm["disc"][-1] < 0.02 * h.max_wear_mm["pin"][-1]
     assert h.max_pressure_mpa[-1] < 0.5 * h.max_pressure_mpa[0]       # pressure flattens
 
 
 def test_ring_on_ring_ratio_rigid_limit_and_pressure():
-    # SPEC 6.1 geometry at 1/10 of the top pressure and 10x kD, so that the worn half width
+    # theory §6.1 geometry at 1/10 of the top pressure and 10x kD, so that the worn half width
     # reaches several Hertz half widths (a/b ~ 4.6) before the 3 mm section is worn through.
-    # (At the SPEC load b = 0.93 mm and a/b <= 1.7 at 6e5 rotations: elasticity always matters.)
+    # (At the reference load b = 0.93 mm and a/b <= 1.7 at 6e5 rotations: elasticity always matters.)
     sc = load_scene("ring-on-ring", kd_pin=8e-12, kd_disc=2e-12, top_pressure_mpa=300.0, distance_mm=3.0e7,
                     mesh_size=0.15)
     run, h = _run(sc, n_out=11)
@@ -82,7 +82,7 @@ def test_ring_on_ring_ratio_rigid_limit_and_pressure():
 
 
 def test_ring_on_ring_spec_load_start():
-    # SPEC 6.1 as specified (3000 MPa on the top face): initial pressure Hertzian, peak ~12 GPa
+    # theory §6.1 as specified (3000 MPa on the top face): initial pressure Hertzian, peak ~12 GPa
     # (line contact 12.3 GPa, 5 %: the edge elements at mesh size 0.1 b); it falls as wear
     # conforms the rings; brass wears 4x steel; at a ~ 1.1 b the rigid flattening closed form
     # overestimates the wear strongly (elastic regime, FE/rigid measured 0.59).
@@ -120,9 +120,9 @@ def test_cli_json_contract(capsys, tmp_path):
 
 
 def test_pin_on_disc_against_giwm():
-    # SPEC 6.2 / Fig. 5.12: FE faster early (Hertz peak vs GIWM mean pressure), then parallel,
+    # theory §6.2 / Fig. 5.12: FE faster early (Hertz peak vs GIWM mean pressure), then parallel,
     # difference "tens of nm" at 71.36 mm (dissertation ~25 nm).
-    from lifepredict.giwm import pin_wear
+    from lifepredict.physics.giwm import pin_wear
 
     sc = load_scene("pin-on-disc", distance_mm=71.36)
     _, h = _run(sc, n_out=9)

@@ -1,4 +1,4 @@
-"""Re-meshing of the FE Wear-Processor (issue 4, SPEC 5 sec. 4.4): only when needed, state mapped
+"""Re-meshing of the FE Wear-Processor (issue 4, theory §5 sec. 4.4): only when needed, state mapped
 consistently, factorisations reused while the mesh is unchanged, counts reported.
 
 Reference for each scene: the same run on ONE fixed mesh whose refined zone covers the whole worn
@@ -15,7 +15,7 @@ from fem.remesh import RemeshPolicy, map_nodal_field
 from fem.wear import argatov_contact_radius_mm, ring_rigid_flattening
 from fem.wear_scenes import build_wear_run, load_scene
 from lifepredict.cli import main
-from lifepredict.hertz import line_contact, sphere_on_flat
+from lifepredict.physics.hertz import line_contact, sphere_on_flat
 
 
 def _run(sc, remesh=None, n_out=6):
@@ -64,7 +64,7 @@ def test_sphere_on_flat_remeshed_matches_fixed_fine_mesh():
 
 
 def test_ring_on_ring_remeshed_matches_fixed_fine_mesh():
-    # SPEC 6.1 geometry at 1/10 of the top pressure and 10x kD (as in test_fem_wear_fe): the half
+    # theory §6.1 geometry at 1/10 of the top pressure and 10x kD (as in test_fem_wear_fe): the half
     # width grows 4.6x. Re-meshed (5 times): element 0.15 b0 at the start, scaled with the zone to
     # ~0.5 b0 at the end. Reference: zone 6 b0 at element 0.1 b0 throughout. Tolerances: wear 1 %
     # (step tolerance; measured 0.06 %), half width 1 % (measured 0.65 %).
@@ -122,7 +122,7 @@ def _total(h):
 
 
 def test_ring_worn_geometry_carries_wear_and_matches_gap_offset_at_spec_end():
-    # SPEC 6.1 as specified, 6e5 rotations (brass wears 0.26 mm = 0.09 R). After a worn-profile
+    # theory §6.1 as specified, 6e5 rotations (brass wears 0.26 mm = 0.09 R). After a worn-profile
     # re-mesh the mesh carries the wear: the pin face sits at circle + h_pin, the disc face at
     # -h_disc, and the unworn gap the processor sees is the circle again (u_wear moved from the
     # gap offset into the geometry, nothing lost or counted twice).
@@ -147,7 +147,7 @@ def test_ring_worn_geometry_carries_wear_and_matches_gap_offset_at_spec_end():
     for body, kd in (("pin", sc.kd_pin), ("disc", sc.kd_disc)):
         np.testing.assert_allclose(worn.volume_mm3[body][1:], kd * sc.ring_load_n * s, rtol=0.005)
     np.testing.assert_allclose(np.array(worn.max_wear_mm["pin"][1:]) / worn.max_wear_mm["disc"][1:], 4.0, rtol=1e-6)
-    # Worn geometry vs the small-slope gap offset at the SPEC end: the difference (measured +0.18 %
+    # Worn geometry vs the small-slope gap offset at the reference end: the difference (measured +0.18 %
     # total wear, -0.06 to -0.3 % half width, +0.6 % peak pressure; docs/fe_wear.md) is the stiffness of the worn
     # rings. It must lie inside the runs' own discretisation error at mesh 0.1 (0.2-0.9 % on the wear,
     # benchmark table), and must not be zero (else the geometry would not carry the wear).
@@ -159,7 +159,7 @@ def test_ring_worn_geometry_carries_wear_and_matches_gap_offset_at_spec_end():
 
 
 def test_ring_worn_geometry_rigid_flattening_regime():
-    # 1/10 of the SPEC top pressure, 10x kD: the half width reaches 4.6 Hertz half widths (5
+    # 1/10 of the reference top pressure, 10x kD: the half width reaches 4.6 Hertz half widths (5
     # re-meshes on the worn profile). Independent reference: the rigid flattening closed form
     # (both surfaces wearing), FE/rigid within 1 % where a_rigid >= 4 b (the FE's own mesh/step
     # error, test_ring_on_ring_remeshed_matches_fixed_fine_mesh); the gap-offset run agrees with

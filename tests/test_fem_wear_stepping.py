@@ -14,10 +14,10 @@ from fem.remesh import RemeshPolicy
 from fem.stepping import StepControl, explicit_stability_limit_mm
 from fem.wear import (WearBody, WearProcessor, argatov_contact_radius_mm,
                       contact_radius_from_pressure)
-from lifepredict.hertz import sphere_on_flat
-from lifepredict.materials import effective_modulus_mpa, get_material
+from lifepredict.physics.hertz import sphere_on_flat
+from lifepredict.physics.materials import effective_modulus_mpa, get_material
 
-R_MM, F_N, KD = 0.794, 0.2, 13.5e-9          # SPEC 6.2 Si3N4 pin
+R_MM, F_N, KD = 0.794, 0.2, 13.5e-9          # theory §6.2 Si3N4 pin
 EC = effective_modulus_mpa(get_material("si3n4"), get_material("si3n4"))
 HERTZ = sphere_on_flat(F_N, R_MM, EC)
 

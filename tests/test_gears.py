@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from lifepredict.errors import InputError
-from lifepredict.gear_contact import hertz_line_arrays, load_sharing, path_of_contact
-from lifepredict.gears import Gear, build_mesh, load_scene, scene_from_dict
-from lifepredict.hertz import line_contact
-from lifepredict.materials import get_material, effective_modulus_mpa
+from lifepredict.gears.contact import hertz_line_arrays, load_sharing, path_of_contact
+from lifepredict.gears.geometry import Gear, build_mesh, load_scene, scene_from_dict
+from lifepredict.physics.hertz import line_contact
+from lifepredict.physics.materials import get_material, effective_modulus_mpa
 
 STEEL = get_material("steel")
 SCENE = "lifepredict/data/planetary_si3n4.toml"
@@ -124,7 +124,7 @@ def test_invalid_scenes_name_the_parameter(changes, word):
 
 
 def test_contact_ratio_below_one_is_refused():
-    from lifepredict.gear_contact import MeshGeometry
+    from lifepredict.gears.contact import MeshGeometry
 
     # stub teeth: z = 20, m = 1, tip radius 10.4 mm (addendum 0.4 m): eps_alpha = 0.70
     a = math.radians(20)

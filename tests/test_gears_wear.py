@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from lifepredict.gear_contact import path_of_contact
-from lifepredict.gear_fe import EquivalentCylinders, fe_contact_at_mesh
-from lifepredict.gear_wear import flank_grids, mesh_pass
-from lifepredict.gears import load_scene
+from lifepredict.gears.contact import path_of_contact
+from lifepredict.gears.fe import EquivalentCylinders, fe_contact_at_mesh
+from lifepredict.gears.wear import flank_grids, mesh_pass
+from lifepredict.gears.geometry import load_scene
 
 SCENE = "lifepredict/data/planetary_si3n4.toml"
 
@@ -69,8 +69,8 @@ def test_worn_sharing_equalises_clearance_growth():
     n1, n2 = 1.0, 1.0
     # a pair in the double zone near the root and its partner one base pitch later
     xi = g.xi_start_mm + 0.2 * (g.xi_end_mm - g.base_pitch_mm - g.xi_start_mm)
-    from lifepredict.gear_wear import worn_load_sharing
-    from lifepredict.gear_contact import pairs_at
+    from lifepredict.gears.wear import worn_load_sharing
+    from lifepredict.gears.contact import pairs_at
 
     pos, k = pairs_at(g, [xi])
     share = worn_load_sharing(g, st.omega1_rad_s, pos, st.load_n_mm, (n1, n2))[0]

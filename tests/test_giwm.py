@@ -1,4 +1,4 @@
-"""GIWM pin and disc wear (SPEC 3) against independent references.
+"""GIWM pin and disc wear (theory §3) against independent references.
 
 References used: the dissertation's explicit Euler loop at fine steps (converged, Richardson),
 closed-form limits (Kauzlarich & Williams eq. 3.14, constant elastic area, large-wear disc law),
@@ -14,10 +14,10 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from lifepredict import giwm
+from lifepredict.physics import giwm
 from lifepredict.errors import InputError
-from lifepredict.hertz import line_contact, sphere_on_flat
-from lifepredict.materials import effective_modulus_mpa, get_material
+from lifepredict.physics.hertz import line_contact, sphere_on_flat
+from lifepredict.physics.materials import effective_modulus_mpa, get_material
 
 SI = get_material("si3n4")
 EC_SI = effective_modulus_mpa(SI, SI)
@@ -133,7 +133,7 @@ def test_max_pressure_variant_is_faster_wear():
 def test_sarkar_10_2_matches_plain_13_5():
     # Sec. 3.2.5: Sarkar's law with Table 3.1 mu(s) (200 mN) and kD = 10.2e-9 gives curves "in
     # exact agreement" with the plain 13.5e-9 fit -- on a plot of 0..50 um whose data carry
-    # +-1 um measurement accuracy (SPEC 3.4). So: the two curves must agree to better than 1 um
+    # +-1 um measurement accuracy (theory §3.4). So: the two curves must agree to better than 1 um
     # everywhere on 0..500 m, and to 1 % at 500 m (the fit target). Measured: max 0.37 um near
     # 40 m (the early mu(s) transient), 0.48 % at 500 m.
     plain = giwm.pin_wear(0.2, R_SI, EC_SI, 13.5e-9, 500e3, 10.0)
@@ -186,7 +186,7 @@ def test_disc_large_wear_closed_form_and_volume():
     ref = (3 * kd * 20.0 * n / (math.pi * math.sqrt(2 * r))) ** (2 / 3)
     assert f["wear_depth_mm"] == pytest.approx(ref, rel=0.01)
     # Volume: the GIWM deepens the track centre by the centre-line sliding 2 aH of an elliptic
-    # footprint, so the circular groove it implies holds 4/pi x Archard's kD FN s (SPEC 3.2
+    # footprint, so the circular groove it implies holds 4/pi x Archard's kD FN s (theory §3.2
     # model property, see docs/giwm.md). Groove cross-section: circular segment of depth hw.
     hw = f["wear_depth_mm"]
     seg = r * r * math.acos((r - hw) / r) - (r - hw) * math.sqrt(2 * r * hw - hw * hw)

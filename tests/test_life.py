@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from lifepredict.errors import OutOfWindowError
-from lifepredict.gear_wear import simulate_wear
-from lifepredict.gears import load_scene
-from lifepredict.life import kd_quantiles, predict_life
-from lifepredict.window import OperatingWindow, WearCalibration
+from lifepredict.gears.wear import simulate_wear
+from lifepredict.gears.geometry import load_scene
+from lifepredict.gears.life import kd_quantiles, predict_life
+from lifepredict.calibration.window import OperatingWindow, WearCalibration
 
 SCENE = "lifepredict/data/planetary_si3n4.toml"
 WIDE = OperatingWindow((1e-3, 1e5), (1e-3, 1e5))
@@ -70,9 +70,9 @@ def test_window_refuses_and_force_marks():
 
 
 def test_shipped_calibration_is_the_documented_derivation():
-    from lifepredict.giwm import kauzlarich_williams
-    from lifepredict.hertz import sphere_on_flat
-    from lifepredict.report import si3n4_calibration
+    from lifepredict.physics.giwm import kauzlarich_williams
+    from lifepredict.physics.hertz import sphere_on_flat
+    from lifepredict.report.page import si3n4_calibration
 
     shipped = json.load(open("lifepredict/data/si3n4_calibration.json"))
     fresh = si3n4_calibration()

@@ -1,11 +1,11 @@
-"""Materials library and Hertz closed forms against published values (SPEC 2, 3.4)."""
+"""Materials library and Hertz closed forms against published values (theory §2, 3.4)."""
 import math
 
 import pytest
 
 from lifepredict.errors import InputError
-from lifepredict.hertz import line_contact, sphere_on_flat
-from lifepredict.materials import effective_modulus_mpa, get_material, material_names, resolve_material
+from lifepredict.physics.hertz import line_contact, sphere_on_flat
+from lifepredict.physics.materials import effective_modulus_mpa, get_material, material_names, resolve_material
 
 
 def test_library_has_required_materials():
@@ -16,7 +16,7 @@ def test_library_has_required_materials():
 
 
 def test_hertz_si3n4_initial_state():
-    # SPEC 3.4 / Issue: a0 = 9.04 um, p_max = 1.169 GPa for 200 mN, RP = 0.794 mm.
+    # theory §3.4 / Issue: a0 = 9.04 um, p_max = 1.169 GPa for 200 mN, RP = 0.794 mm.
     si = get_material("si3n4")
     h = sphere_on_flat(0.2, 0.794, effective_modulus_mpa(si, si))
     assert h.a_mm * 1e3 == pytest.approx(9.04, abs=0.005)     # 3 significant digits given
@@ -25,7 +25,7 @@ def test_hertz_si3n4_initial_state():
 
 
 def test_ptfe_reproduces_point_a_modulus():
-    # Point A (SPEC 4): Pi_s = 0.349 with FN 0.2 N, RP 0.794, kD 92e-8, s 0.55 => Ec ~ 2.02 GPa.
+    # Point A (theory §4): Pi_s = 0.349 with FN 0.2 N, RP 0.794, kD 92e-8, s 0.55 => Ec ~ 2.02 GPa.
     ec = effective_modulus_mpa(get_material("ptfe"), get_material("steel"))
     pi_s = math.sqrt(0.2 / (ec**2 * 0.794 * 92e-8 * 0.55))
     assert pi_s == pytest.approx(0.349, rel=0.01)

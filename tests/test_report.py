@@ -6,7 +6,7 @@ from html.parser import HTMLParser
 import pytest
 
 from lifepredict.cli import main
-from lifepredict.report import REPORT_KEYS, run_demo_report
+from lifepredict.report.page import REPORT_KEYS, run_demo_report
 
 SCENE = "lifepredict/data/planetary_si3n4.toml"
 CAL = "lifepredict/data/si3n4_calibration.json"

@@ -8,9 +8,9 @@ import shutil
 import pytest
 
 from lifepredict.cli import main
-from lifepredict.giwm import pin_wear
-from lifepredict.materials import effective_modulus_mpa, get_material
-from lifepredict.window import OperatingWindow, WearCalibration
+from lifepredict.physics.giwm import pin_wear
+from lifepredict.physics.materials import effective_modulus_mpa, get_material
+from lifepredict.calibration.window import OperatingWindow, WearCalibration
 from datapaths import TE67_DIR
 
 CONTRACT_KEYS = {"cycles", "wear_depth_mm", "wear_depth_lo_mm", "wear_depth_hi_mm", "in_window", "warnings"}
@@ -20,7 +20,7 @@ CONTRACT_KEYS = {"cycles", "wear_depth_mm", "wear_depth_lo_mm", "wear_depth_hi_m
 def built(tmp_path_factory):
     """A small GIWM-twin surrogate built through the CLI (8 cases, 2 jobs) carrying a calibration window."""
     root = tmp_path_factory.mktemp("cli")
-    # Window of a 200 mN Si3N4 test at 400 mm/s (SPEC 3.4), generous in pressure.
+    # Window of a 200 mN Si3N4 test at 400 mm/s (theory §3.4), generous in pressure.
     cal = WearCalibration(kd=13.5e-9, kd_ci95=(12e-9, 15e-9), window=OperatingWindow((1.0, 2000.0), (350.0, 450.0)),
                           model="sarkar")
     cal.save(root / "fit.json")
@@ -63,7 +63,7 @@ def test_predict_json_contract_and_values(built, capsys):
     res = json.loads(out)
     assert CONTRACT_KEYS <= set(res)
     assert res["cycles"] == [2.0, 20.0, 200.0] and res["in_window"] is True
-    # Against the simulator itself (Sarkar kD, SPEC eq. 2.36), at the same distances.
+    # Against the simulator itself (Sarkar kD, eq. 2.36), at the same distances.
     ec = effective_modulus_mpa(get_material("si3n4"), get_material("si3n4"))
     kd_eff = 13.5e-9 * math.sqrt(1 + 3 * 0.5**2)
     spc = 2 * math.pi * 3
@@ -135,7 +135,7 @@ def test_predict_defaults_to_the_shipped_model(capsys):
 def test_predict_flat_pin_from_a_te67_fit(tmp_path, capsys):
     """End to end: 'lifepredict fit' on the TE67 PPS 60 N export as a flat pin, then 'surrogate predict
     --geometry flat' at the 100 N test's load: pressure FN/A outside the one-load window -> refused,
-    flagged when allowed; the answer is the closed form kD FN s / A (SPEC eq. 2.35), area from the fit."""
+    flagged when allowed; the answer is the closed form kD FN s / A (eq. 2.35), area from the fit."""
     from pathlib import Path
 
     te67 = TE67_DIR / "PPS_60N_1.tsv"

@@ -7,9 +7,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from lifepredict import criterion
+from lifepredict.physics import criterion
 from lifepredict.errors import InputError
-from lifepredict.giwm import pin_wear
+from lifepredict.physics.giwm import pin_wear
 from surrogate.dataset import build_dataset, case_hash, load_dataset, table_hash
 from surrogate.doe import DesignSpace, PhysicalCase, ReferenceScales, latin_hypercube, load_group, realise, sarkar_kd
 from surrogate.simulators import SolverSettings, get_simulator, output_steps, run_fe_wear_processor, run_giwm
@@ -39,7 +39,7 @@ def test_realised_cases_have_the_designed_dimensionless_groups():
     scales = ReferenceScales()
     for (_, row), case in zip(design.iterrows(), realise(design, scales)):
         kd_eff = float(sarkar_kd(case.kd, case.friction))
-        # Independent reference: criterion.pi_s (SPEC 4) with the Sarkar coefficient (eq. 2.36).
+        # Independent reference: criterion.pi_s (theory §4) with the Sarkar coefficient (eq. 2.36).
         ps = criterion.pi_s(case.load_n, case.radius_mm, case.ec_mpa, kd_eff, case.run_distance_mm)
         assert ps == pytest.approx(row["pi_s"], rel=1e-12)
         assert load_group(case.load_n, case.radius_mm, case.ec_mpa) == pytest.approx(row["load_group"], rel=1e-12)
@@ -91,16 +91,16 @@ def test_fe_simulator_follows_hertz_when_elastic_and_the_giwm_when_wear_dominate
 
     Elastic end (lambda 1e-7, Pi_s >= 0.03, zeta ~ 500): the wear is tiny next to the elastic
     approach, the contact stays Hertzian, so the central (maximum) wear is kD p_max s with
-    p_max = 3 FN / (2 pi a0^2) (SPEC eq. 3.2). Tolerance 1.5 %: the fast FE's p_max is 0.2 % off
+    p_max = 3 FN / (2 pi a0^2) (eq. 3.2). Tolerance 1.5 %: the fast FE's p_max is 0.2 % off
     Hertz at s = 0 and its wear 0.2-0.6 % off a 4x finer run here (docs/surrogate.md); the wear
     itself has lowered the pressure by < 1 % by the first output.
-    Wear-dominated end (lambda 1e-4, Pi_s 1e-3 at the end, zeta 3e-3): SPEC 6.2, the FE pin wear
+    Wear-dominated end (lambda 1e-4, Pi_s 1e-3 at the end, zeta 3e-3): theory §6.2, the FE pin wear
     follows the GIWM; FE/GIWM - 1 there is < 0.1 % at a converged FE (the elastic part is
     ~zeta of the depth), and the fast FE is within 1 % of a finer run: tolerance 1.5 %.
     """
     from joblib import Parallel, delayed
 
-    from lifepredict.hertz import sphere_on_flat
+    from lifepredict.physics.hertz import sphere_on_flat
 
     elastic, worn = _fe_case(1e-7, 0.03), _fe_case(1e-4, 1e-3)
     rows, worn_rows = Parallel(n_jobs=2)(delayed(run_fe_wear_processor)(c, FE_FAST) for c in (elastic, worn))
@@ -126,7 +126,7 @@ def test_fe_simulator_passes_its_inputs_through(monkeypatch):
     """Friction, the disc's kD (ratio x pin kD), track radius and FE settings reach fem.wear unchanged
     (which FE model answers them, axisymmetric or the 3D frictional one, is fem's choice, and a
     refusal there is raised to the caller). fem.wear is replaced by a recorder: this is wiring only."""
-    import fem.wear
+    import fem.wear_scenes
 
     seen = {}
 
@@ -136,22 +136,22 @@ def test_fe_simulator_passes_its_inputs_through(monkeypatch):
         return pd.DataFrame({"distance_mm": s, "pin_wear_mm": 1e-6 * (s + 1.0), "disc_wear_mm": 0.0,
                              "contact_radius_mm": 0.01, "max_pressure_mpa": 1.0})
 
-    monkeypatch.setattr(fem.wear, "simulate_pin_wear", recorder)
+    monkeypatch.setattr(fem.wear_scenes, "simulate_pin_wear", recorder)
     case = _fe_case(2e-6, 0.01, friction=0.5)
     case = PhysicalCase(**{**case.to_dict(), "kd_ratio": 0.25})
     rows = run_fe_wear_processor(case, FE_FAST)
     assert seen["friction"] == 0.5 and seen["kd_pin"] == case.kd and seen["kd_disc"] == 0.25 * case.kd
     assert seen["track_radius_mm"] == pytest.approx(case.sliding_per_cycle_mm / (2 * math.pi), rel=1e-15)
     assert seen["mesh_size"] == FE_FAST.fe_mesh_size and seen["tolerance"] == FE_FAST.fe_tolerance
-    assert seen["E"] == pytest.approx(2 * (1 - FE_FAST.fe_poisson**2) * case.ec_mpa, rel=1e-15)  # SPEC eq. 3.1
-    # Pi_s of the table uses Sarkar's kD_eff (SPEC eq. 2.36), as the DOE does.
+    assert seen["E"] == pytest.approx(2 * (1 - FE_FAST.fe_poisson**2) * case.ec_mpa, rel=1e-15)  # eq. 3.1
+    # Pi_s of the table uses Sarkar's kD_eff (eq. 2.36), as the DOE does.
     np.testing.assert_allclose(rows["pi_s"], np.sqrt(case.load_n / (case.ec_mpa**2 * case.radius_mm * case.kd
                                                                      * math.sqrt(1 + 3 * 0.25) * rows["distance_mm"])))
 
     def refusing(*a, **k):
         raise InputError("friction 0.5: not modelled")
 
-    monkeypatch.setattr(fem.wear, "simulate_pin_wear", refusing)
+    monkeypatch.setattr(fem.wear_scenes, "simulate_pin_wear", refusing)
     with pytest.raises(InputError, match="not modelled"):
         run_fe_wear_processor(case, FE_FAST)
     with pytest.raises(InputError, match="fe_mesh_size"):

@@ -1,5 +1,5 @@
 """The shipped FE-trained surrogate (surrogate/data/default_surrogate.skops) against FE runs it
-never saw, a long FE run at 10x the trained cycles, the multi-fidelity option, the SPEC 3.4
+never saw, a long FE run at 10x the trained cycles, the multi-fidelity option, the theory §3.4
 Si3N4 experiments and the TE67 exports.
 
 FE runs here use the shipped model's own solver settings (read from its provenance), so the
@@ -17,11 +17,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from lifepredict.calibrate import fit_kd
+from lifepredict.calibration.fit import fit_kd
 from lifepredict.errors import OutOfWindowError
-from lifepredict.giwm import pin_wear
-from lifepredict.testdata import read_test
-from lifepredict.window import OperatingWindow, WearCalibration
+from lifepredict.physics.giwm import pin_wear
+from lifepredict.calibration.readers import read_test
+from lifepredict.calibration.window import OperatingWindow, WearCalibration
 from surrogate.build import DEFAULT_CALIBRATION, DEFAULT_CARD, DEFAULT_MODEL, default_space
 from surrogate.dataset import build_dataset
 from surrogate.doe import latin_hypercube
@@ -30,8 +30,8 @@ from surrogate.persist import load_model, save_model
 from surrogate.simulators import SolverSettings
 from datapaths import TE67_DIR
 
-SI3N4_EC = 161_290.32258064515  # SPEC eq. 3.1, Si3N4 on Si3N4 (304 GPa, 0.24)
-SPC = 2 * math.pi * 3.0  # SPEC 6.2 wear track, 3 mm radius
+SI3N4_EC = 161_290.32258064515  # eq. 3.1, Si3N4 on Si3N4 (304 GPa, 0.24)
+SPC = 2 * math.pi * 3.0  # theory §6.2 wear track, 3 mm radius
 WIDE = OperatingWindow((1e-3, 1e5), (1.0, 1e4))  # model tests: the envelope, not the kD window, is under test
 TE67 = TE67_DIR
 
@@ -154,7 +154,7 @@ def test_multi_fidelity_learns_the_fe_giwm_ratio(fe_runs, held_out, tmp_path):
 
     Independent references for the learned ratio (the residual GP), at friction 0:
     * zeta -> 0 (long sliding): both wear like the rigid cap, FE/GIWM -> 1 (< 0.3 % at zeta 3e-3,
-      the GIWM's own elastic term is ~zeta there and the FE's is smaller, SPEC 6.2);
+      the GIWM's own elastic term is ~zeta there and the FE's is smaller, theory §6.2);
     * zeta -> infinity (elastic contact, tiny wear): the FE wears the centre at the Hertz p_max
       = 1.5 FN/(pi a0^2) (eq. 3.2), the GIWM at FN/(pi a^2) with its coupled a^3 = FN RP/Ec
       (eqs. 3.3, 3.6b with hw = 0), i.e. a^2 = (4/3)^(2/3) a0^2; so FE/GIWM -> 1.5 (4/3)^(2/3) = 1.817.
@@ -188,7 +188,7 @@ def test_multi_fidelity_learns_the_fe_giwm_ratio(fe_runs, held_out, tmp_path):
     # within a few zeta of 1 and far below the elastic limit.
     assert 1.0 <= r_lo <= 1.0 + 5 * d["zeta"][i_lo]
     # Long run (400 mN Si3N4 at 500 m, zeta ~ 1e-5, far past the trained Pi_s): the carried
-    # correction reaches the rigid cap, as the GIWM does: 1 % (as in the SPEC 3.4 test).
+    # correction reaches the rigid cap, as the GIWM does: 1 % (as in the theory §3.4 test).
     s_long = 5e5
     long = model.query(load_n=0.4, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=13.5e-9, friction=0.0, cycles=[s_long / SPC],
                        sliding_per_cycle_mm=SPC, velocity_mm_s=400.0)
@@ -218,12 +218,12 @@ def test_shipped_model_saved_and_loaded_predicts_identically(shipped, held_out, 
 
 
 def test_spec_3_4_si3n4_200_400_800_mN(shipped):
-    """SPEC 3.4 (Herz et al. 2004): kD 13.5e-9 fitted at 200 mN, 400 mm/s, 500 m; 400 mN predicted
+    """theory §3.4 (Herz et al. 2004): kD 13.5e-9 fitted at 200 mN, 400 mm/s, 500 m; 400 mN predicted
     well; 800 mN overestimated (measured 800 mN wear only slightly above 400 mN at 500 m).
 
     What the numbers in the text let us assert:
-    * the surrogate reproduces the GIWM the fit was made with (SPEC eq. 3.5 loop, here
-      lifepredict.giwm) within 1 %: 500 m is far past the trained Pi_s (zeta ~ 1e-5), where
+    * the surrogate reproduces the GIWM the fit was made with (eq. 3.5 loop, here
+      lifepredict.physics.giwm) within 1 %: 500 m is far past the trained Pi_s (zeta ~ 1e-5), where
       the FE and the GIWM both follow the rigid cap and the surrogate's asymptote is that cap;
     * 200 mN at 500 m sits exactly on the calibration window's lower pressure edge (the
       window was computed from that GIWM point), so any deeper prediction is refused: the
@@ -255,7 +255,7 @@ def test_spec_3_4_si3n4_200_400_800_mN(shipped):
     assert h[0.2] == pytest.approx(giwm[0.2].wear_depth_mm[-1], rel=0.01)
     assert h[0.4] / h[0.2] == pytest.approx(math.sqrt(2), rel=0.01)
     assert h[0.8] / h[0.4] == pytest.approx(math.sqrt(2), rel=0.01)
-    print(f"\nSPEC 3.4 at 500 m (surrogate): 200 mN {h[0.2] * 1e3:.2f} um, 400 mN {h[0.4] * 1e3:.2f} um, "
+    print(f"\ntheory §3.4 at 500 m (surrogate): 200 mN {h[0.2] * 1e3:.2f} um, 400 mN {h[0.4] * 1e3:.2f} um, "
           f"800 mN {h[0.8] * 1e3:.2f} um (800/400 = {h[0.8] / h[0.4]:.3f}; measured: 'only slightly above')")
 
 
@@ -290,20 +290,20 @@ def _te67_query(model, fit, test, area=TE67_AREA, **kw):
 def test_te67_flat_pin_calibrated_on_one_load_predicts_the_other(shipped, blend, direction):
     """TE67 PPS / PTFE exports: flat pins (docs/calibration.md), 150 mm/s, ~2.1 and ~3.5 MPa.
 
-    Calibrate kD on one load with lifepredict.calibrate.fit_kd (flat pin, Archard), predict the
+    Calibrate kD on one load with lifepredict.calibration.fit.fit_kd (flat pin, Archard), predict the
     other load's wear curve with the surrogate's flat-pin geometry (constant contact area: the
-    elastic correction is identically 1, the surrogate is h = kD FN s / A, SPEC eq. 2.35).
+    elastic correction is identically 1, the surrogate is h = kD FN s / A, eq. 2.35).
     What is asserted:
     * the other load's pressure FN/A lies outside the calibration's one-point pressure
       window, so the query is refused naming that range; with extrapolation allowed every
       point is flagged;
     * the answer is the closed form kD FN s / A, computed here by hand (round-off);
-    * the assumed area cancels (fitted kD scales with A, SPEC eq. 2.35): the curve for a 2x
+    * the assumed area cancels (fitted kD scales with A, eq. 2.35): the curve for a 2x
       larger assumed area is the same to round-off; only the window pressure moves.
     The error against the measured curve is reported (docs/surrogate.md), not bounded: the
     PTFE blends bed in (fast first 10-20 um) and a constant-rate law misses that at any kD;
     and repeat 60 N tests of one blend differ by more than the load effect. Only for PPS, which
-    wears at a steady rate, the SPEC 3.4 finding (a load-independent kD held at 2x load) bounds
+    wears at a steady rate, the theory §3.4 finding (a load-independent kD held at 2x load) bounds
     the end error of a 1.6x load step: within 25 %.
     """
     a, b = TE67_PAIRS[blend] if direction == "60->100" else TE67_PAIRS[blend][::-1]

@@ -13,16 +13,16 @@ import pytest
 from sklearn.base import clone
 
 from lifepredict.errors import InputError, OutOfWindowError
-from lifepredict.giwm import kauzlarich_williams, pin_wear
-from lifepredict.hertz import sphere_on_flat
-from lifepredict.window import OperatingWindow
+from lifepredict.physics.giwm import kauzlarich_williams, pin_wear
+from lifepredict.physics.hertz import sphere_on_flat
+from lifepredict.calibration.window import OperatingWindow
 from surrogate.dataset import build_dataset
 from surrogate.doe import load_group, sarkar_kd
 from surrogate.model import (ELASTIC_RATIO, INPUT_COLUMNS, WearSurrogate, closed_form_depth_mm, dimensionless,
                              mean_pressure_from_wear_mpa)
 from surrogate.persist import load_model, save_model
 
-SI3N4_EC = 161_290.32258064515  # SPEC eq. 3.1 for Si3N4 on Si3N4 (304 GPa, 0.24)
+SI3N4_EC = 161_290.32258064515  # eq. 3.1 for Si3N4 on Si3N4 (304 GPa, 0.24)
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +50,7 @@ def test_closed_form_is_kw_for_shallow_wear_and_the_cap_volume_otherwise():
     f, r, kd = 0.2, 0.794, 13.5e-9
     s = np.array([1.0, 1e3, 1e5])
     h = closed_form_depth_mm(f, r, kd, s)
-    # h << R: SPEC eq. 3.14, with the cap's first-order excess h/(6R) (from h^2 (1 - h/3R) = hKW^2);
+    # h << R: eq. 3.14, with the cap's first-order excess h/(6R) (from h^2 (1 - h/3R) = hKW^2);
     # the neglected terms are O((h/R)^2), i.e. a few % of the excess at h/R = 0.013.
     excess = h / kauzlarich_williams(f, r, kd, s) - 1.0
     np.testing.assert_allclose(excess, h / (6 * r), rtol=0.03)

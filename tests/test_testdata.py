@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from lifepredict.errors import InputError
-from lifepredict.testdata import (WearTest, detect_format, parse_trim, read_csv_test, read_te67, read_test,
+from lifepredict.calibration.readers import (WearTest, detect_format, parse_trim, read_csv_test, read_te67, read_test,
                                   trim_run_in, write_csv_test)
 
 from datapaths import TE67_DIR

@@ -9,8 +9,8 @@ from __future__ import annotations
 import importlib
 import sys
 
-from ..errors import ConvergenceError, InputError
-from .common import LineErrorParser
+from lifepredict.errors import ConvergenceError, InputError
+from lifepredict.cli.common import LineErrorParser
 
 # (module, help) in the order shown by --help. Each module defines register(subparsers).
 COMMAND_MODULES = (
@@ -27,7 +27,7 @@ COMMAND_MODULES = (
 def build_parser() -> LineErrorParser:
     parser = LineErrorParser(prog="lifepredict",
                              description="Dry sliding wear and life prediction for micro-machines.")
-    from .. import __version__
+    from lifepredict import __version__
 
     parser.add_argument("--version", action="version", version=f"lifepredict {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=LineErrorParser)

@@ -2,11 +2,9 @@
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
 
-import numpy as np
+from lifepredict.files import dumps_json, to_jsonable  # noqa: F401 (re-exported for commands)
 
 
 class LineErrorParser(argparse.ArgumentParser):
@@ -32,39 +30,38 @@ def add_material_args(parser: argparse.ArgumentParser, role: str) -> None:
 
 
 def material_from_args(args, role: str):
-    from ..materials import resolve_material
+    from lifepredict.physics.materials import resolve_material
 
     return resolve_material(getattr(args, f"{role}_material"), getattr(args, f"{role}_e"),
                             getattr(args, f"{role}_nu"), role=role)
 
 
-def to_jsonable(obj):
-    """numpy arrays/scalars -> lists/floats; NaN/inf -> None (strict JSON)."""
-    if isinstance(obj, dict):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, (np.floating, float)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
-
-
 def emit(args, payload: dict, text: str | None = None) -> None:
     """Print JSON (with --json) or the human text to stdout."""
     if getattr(args, "json", False):
-        json.dump(to_jsonable(payload), sys.stdout, allow_nan=False)
+        sys.stdout.write(dumps_json(payload))
         sys.stdout.write("\n")
     else:
-        print(text if text is not None else json.dumps(to_jsonable(payload), indent=2))
+        print(text if text is not None else dumps_json(payload, indent=2))
 
 
 def progress(message: str) -> None:
     """Progress and log lines go to stderr so --json stdout stays clean."""
     print(message, file=sys.stderr, flush=True)
+
+
+def add_common_case_args(p) -> None:
+    """--load --radius --pin-* --disc-* --kd --distance (shared with ``decide``)."""
+    p.add_argument("--load", type=float, required=True, metavar="N", help="normal load FN [N]")
+    p.add_argument("--radius", type=float, required=True, metavar="MM", help="pin tip radius RP [mm]")
+    add_material_args(p, "pin")
+    add_material_args(p, "disc")
+    p.add_argument("--kd", type=float, required=True, metavar="MM2_PER_N",
+                   help="Archard wear coefficient kD [mm^3/(N mm)]")
+    p.add_argument("--distance", type=float, metavar="MM", help="sliding distance s [mm]")
+
+
+def effective_modulus_from_args(args) -> float:
+    from lifepredict.physics.materials import effective_modulus_mpa
+
+    return effective_modulus_mpa(material_from_args(args, "pin"), material_from_args(args, "disc"))

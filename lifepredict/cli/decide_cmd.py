@@ -1,16 +1,16 @@
-"""``lifepredict decide``: GIWM or FE? The Pi_s / Pi_e criterion (SPEC 4)."""
+"""``lifepredict decide``: GIWM or FE? The Pi_s / Pi_e criterion (theory §4)."""
 from __future__ import annotations
 
 import argparse
 
-from ..errors import InputError
-from .common import add_json_flag, emit
+from lifepredict.errors import InputError
+from lifepredict.cli.common import add_json_flag, emit
 
 
 def register(subparsers) -> None:
-    from ..criterion import DEFAULT_PI_S_THRESHOLD
-    from ..materials import material_names
-    from .giwm_cmd import add_common_case_args
+    from lifepredict.physics.criterion import DEFAULT_PI_S_THRESHOLD
+    from lifepredict.physics.materials import material_names
+    from lifepredict.cli.common import add_common_case_args
 
     p = subparsers.add_parser(
         "decide", help="decide between the global wear model (GIWM) and FE, and say why",
@@ -28,8 +28,8 @@ def register(subparsers) -> None:
 
 
 def handler(args) -> int:
-    from ..criterion import decide
-    from .giwm_cmd import effective_modulus_from_args
+    from lifepredict.physics.criterion import decide
+    from lifepredict.cli.common import effective_modulus_from_args
 
     ec = effective_modulus_from_args(args)
     if args.distance is None:

@@ -1,9 +1,9 @@
 """``lifepredict demo``: the built-in example, end to end, with plots.
 
 1. The lifetime report of the shipped micro planetary stage in Si3N4 with the Si3N4
-   calibration of SPEC 3.4 (``lifepredict.report.run_demo_report``): report.html/json, CSVs.
+   calibration of theory §3.4 (``lifepredict.report.page.run_demo_report``): report.html/json, CSVs.
 2. The GIWM pin wear of the silicon nitride pin-on-disc case the calibration comes from
-   (Herz et al. 2004; SPEC 3.4) and the GIWM-or-FE decision for it (``run_giwm_demo``).
+   (Herz et al. 2004; theory §3.4) and the GIWM-or-FE decision for it (``run_giwm_demo``).
 The JSON has the report's keys at the top level (life_cycles, life_hours, limiting, method,
 window, warnings, ...) and the pin-on-disc part under ``giwm``.
 """
@@ -12,10 +12,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..errors import InputError
-from .common import add_json_flag, emit, progress
+from lifepredict.errors import InputError
+from lifepredict.cli.common import add_json_flag, emit, progress
 
-#: The silicon nitride case of SPEC 3.4: pin diameter 1.588 mm, Si3N4 on Si3N4, 500 m.
+#: The silicon nitride case of theory §3.4: pin diameter 1.588 mm, Si3N4 on Si3N4, 500 m.
 SI3N4_CASE = dict(radius_mm=0.794, material="si3n4", loads_n=(0.2, 0.4, 0.8), kd=13.5e-9,
                   kd_sarkar=10.2e-9, distance_mm=500e3, step_mm=1.0)
 
@@ -24,7 +24,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "demo", help="run the built-in example: micro planetary gear lifetime report + Si3N4 GIWM curves",
         description="Lifetime report of the shipped micro planetary stage in Si3N4 (lifepredict/data/"
-                    "planetary_si3n4.toml) with the Si3N4 calibration of SPEC 3.4, then the GIWM pin wear of the silicon nitride pin-on-disc case (RP = 0.794 mm, Si3N4/Si3N4, "
+                    "planetary_si3n4.toml) with the Si3N4 calibration of theory §3.4, then the GIWM pin wear of the silicon nitride pin-on-disc case (RP = 0.794 mm, Si3N4/Si3N4, "
                     "200/400/800 mN, kD = 13.5e-9 mm^3/(N mm), 500 m; dashed: Sarkar's friction law with "
                     "kD = 10.2e-9 and Table 3.1), the decision GIWM or FE, and a PNG plot.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -35,10 +35,10 @@ def register(subparsers) -> None:
 
 def run_giwm_demo(out_dir) -> dict:
     """Compute the Si3N4 GIWM curves, the decision, and write a PNG + CSV into ``out_dir``."""
-    from ..criterion import decide
-    from ..giwm import SARKAR_SI3N4, pin_wear
-    from ..materials import effective_modulus_mpa, get_material
-    from .giwm_cmd import plot_curves
+    from lifepredict.physics.criterion import decide
+    from lifepredict.physics.giwm import SARKAR_SI3N4, pin_wear
+    from lifepredict.physics.materials import effective_modulus_mpa, get_material
+    from lifepredict.report.plots import plot_giwm_curves
 
     out = Path(out_dir)
     try:
@@ -62,7 +62,7 @@ def run_giwm_demo(out_dir) -> dict:
     # The decision at the dissertation's point B (200 mN after 8.6 mm), the early, most elastic stage.
     point_b = decide(0.2, c["radius_mm"], ec, c["kd"], 8.6).to_dict()
     plot_path = out / "giwm_si3n4.png"
-    plot_curves(labelled, plot_path, title="GIWM pin wear, Si3N4 on Si3N4, RP = 0.794 mm")
+    plot_giwm_curves(labelled, plot_path, title="GIWM pin wear, Si3N4 on Si3N4, RP = 0.794 mm")
     csv_path = out / "giwm_si3n4.csv"
     _write_csv(labelled, csv_path, every=1000)
     progress(f"demo: wrote {plot_path} and {csv_path}")
@@ -85,7 +85,7 @@ def _write_csv(labelled, path, every):
 
 
 def handler(args) -> int:
-    from ..report import run_demo_report
+    from lifepredict.report.page import run_demo_report
 
     progress("demo: lifetime report of the shipped Si3N4 micro planetary stage")
     report = run_demo_report(args.out)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import importlib
 
-from .common import LineErrorParser
+from lifepredict.cli.common import LineErrorParser
 
 FE_VERBS = ("lifepredict.cli.fe_contact_cmd", "lifepredict.cli.fe_wear_cmd")
 

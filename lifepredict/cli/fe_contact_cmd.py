@@ -4,8 +4,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from ..errors import InputError, require_nonnegative, require_positive
-from .common import add_json_flag, add_material_args, emit, material_from_args, progress
+from lifepredict.errors import InputError, require_nonnegative, require_positive
+from lifepredict.cli.common import add_json_flag, add_material_args, emit, material_from_args, progress
 
 SCENE_CHOICES = ("sphere-axi", "cylinder-2d", "pin-on-disc-3d", "ring-on-ring")
 
@@ -17,14 +17,14 @@ def register(verbs) -> None:
                     "(infinitesimal sliding along +x), solved exactly by an active-set method on the "
                     "condensed compliance. Prints the FE result next to the Hertz closed form.",
         epilog="Units: N, mm, MPa. cylinder-2d: --load is per unit length [N/mm]. ring-on-ring: --load is "
-               "the total force on the whole ring [N] (default SPEC 6.1: 3000 MPa on the 6 mm top face = "
+               "the total force on the whole ring [N] (default theory §6.1: 3000 MPa on the 6 mm top face = "
                "1.13e6 N), --radius the section radius (default 3 mm), materials default brass on steel-200. "
                "--mesh-size: element edge in the contact zone / Hertz contact radius (half width in 2D); "
                "defaults 0.05 (2D, axisymmetric, quadratic elements) and 0.15 (3D, trilinear).",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--scene", required=True, choices=SCENE_CHOICES, help="contact scene")
     p.add_argument("--load", type=float, metavar="N",
-                   help="normal load [N] (cylinder-2d: [N/mm]; ring-on-ring: optional, SPEC 6.1 default)")
+                   help="normal load [N] (cylinder-2d: [N/mm]; ring-on-ring: optional, theory §6.1 default)")
     p.add_argument("--radius", type=float, metavar="MM",
                    help="pin tip / cylinder radius [mm] (ring-on-ring: section radius, default 3)")
     add_material_args(p, "pin")
@@ -44,7 +44,7 @@ def register(verbs) -> None:
 
 def _materials(args):
     if args.scene == "ring-on-ring":
-        from ..materials import get_material
+        from lifepredict.physics.materials import get_material
 
         pin = get_material("brass") if args.pin_material is None and args.pin_e is None else None
         disc = get_material("steel-200") if args.disc_material is None and args.disc_e is None else None
@@ -109,7 +109,7 @@ def handler(args) -> int:
                  "load_per_length_n_per_mm": hz.load_per_length_n_per_mm}
     else:
         hertz = {"max_pressure_mpa": hz.p_max_mpa, "contact_radius_mm": hz.a_mm, "approach_mm": hz.approach_mm,
-                 "kind": "sphere on flat (SPEC eq. 3.2)"}
+                 "kind": "sphere on flat (eq. 3.2)"}
     payload = {
         "scene": scene.name,
         "load_n": scene.load_n,
@@ -143,7 +143,7 @@ def handler(args) -> int:
 
         from fem.results import export_deformed
 
-        from .common import to_jsonable
+        from lifepredict.cli.common import to_jsonable
 
         paths = export_deformed(model, res, args.out, fmt=args.format)
         out = Path(args.out) / "result.json"

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import InputError
-from .common import add_json_flag, emit, progress
+from lifepredict.errors import InputError
+from lifepredict.cli.common import add_json_flag, emit, progress
 
 SCENE_CHOICES = ("pin-on-disc", "ring-on-ring", "sphere-on-flat")
 STEPPING_CHOICES = ("implicit", "explicit-delta", "explicit-eps")
@@ -16,7 +16,7 @@ STEPPING_CHOICES = ("implicit", "explicit-delta", "explicit-eps")
 def register(verbs) -> None:
     p = verbs.add_parser("wear", help="local Archard wear on both surfaces (pin-on-disc, ring-on-ring, "
                                       "sphere-on-flat)")
-    p.add_argument("--scene", required=True, choices=SCENE_CHOICES, help="preset scene (SPEC 6.1/6.2, Argatov)")
+    p.add_argument("--scene", required=True, choices=SCENE_CHOICES, help="preset scene (theory §6.1/6.2, Argatov)")
     p.add_argument("scene_file", nargs="?", metavar="SCENE.toml", help="TOML file overriding preset keys")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--distance", type=float, metavar="MM", help="sliding distance [mm]")

@@ -1,12 +1,12 @@
 """``lifepredict fit FILE``: fit the wear coefficient kD to a pin-on-disc wear curve.
 
-Thin layer over :mod:`lifepredict.testdata` (readers) and :func:`lifepredict.calibrate.fit_kd`.
+Thin layer over :mod:`lifepredict.calibration.readers` (readers) and :func:`lifepredict.calibration.fit.fit_kd`.
 ``--out FIT.json`` writes ``WearCalibration.to_dict()`` for ``lifepredict report --calibration``.
 """
 from __future__ import annotations
 
-from ..errors import InputError, require_positive
-from .common import add_json_flag, add_material_args, emit, progress
+from lifepredict.errors import InputError, require_positive
+from lifepredict.cli.common import add_json_flag, add_material_args, emit, progress
 
 
 def register(subparsers) -> None:
@@ -69,8 +69,8 @@ def _geometry_args(args, warnings: list[str]) -> dict:
         raise InputError("give --radius MM and the pin/disc materials for a spherical pin, "
                          "or --flat-pin-area MM2 for a flat-ended pin")
     radius = require_positive("--radius", args.radius, "mm")
-    from ..materials import effective_modulus_mpa
-    from .common import material_from_args
+    from lifepredict.physics.materials import effective_modulus_mpa
+    from lifepredict.cli.common import material_from_args
 
     pin = material_from_args(args, "pin")
     disc = material_from_args(args, "disc")
@@ -78,8 +78,8 @@ def _geometry_args(args, warnings: list[str]) -> dict:
 
 
 def handler(args) -> int:
-    from ..calibrate import fit_kd
-    from ..testdata import read_test, trim_run_in
+    from lifepredict.calibration.fit import fit_kd
+    from lifepredict.calibration.readers import read_test, trim_run_in
 
     cli_warnings: list[str] = []
     geom = _geometry_args(args, cli_warnings)

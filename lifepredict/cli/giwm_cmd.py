@@ -1,23 +1,24 @@
-"""``lifepredict giwm pin|disc``: the global incremental wear model of a pin-on-disc test (SPEC 3)."""
+"""``lifepredict giwm pin|disc``: the global incremental wear model of a pin-on-disc test (theory §3)."""
 from __future__ import annotations
 
 import argparse
 import math
 
-from ..errors import InputError
-from .common import add_json_flag, add_material_args, emit, material_from_args, progress
+from lifepredict.errors import InputError
+from lifepredict.cli.common import (add_common_case_args, add_json_flag, effective_modulus_from_args, emit,
+                                    material_from_args, progress)
 
-#: Named friction fits accepted by --sarkar (Table 3.1, SPEC 1).
+#: Named friction fits accepted by --sarkar (Table 3.1, theory §1).
 SARKAR_PRESETS = {"si3n4-200mn": 0.2, "si3n4-400mn": 0.4, "si3n4-800mn": 0.8}
 
 
 def register(subparsers) -> None:
-    from ..materials import material_names
+    from lifepredict.physics.materials import material_names
 
     p = subparsers.add_parser(
         "giwm", help="global incremental wear model (pin or disc wear) of a pin-on-disc test",
         description="Wear depth, contact radius, mean pressure and elastic approach over sliding distance "
-                    "for a spherical pin on a flat disc (SPEC 3.1 pin wear, 3.2 disc wear), optionally with "
+                    "for a spherical pin on a flat disc (theory §3.1 pin wear, 3.2 disc wear), optionally with "
                     "Sarkar's friction-modified wear law.",
         epilog=f"built-in materials: {', '.join(material_names())}. Units: N, mm, MPa, kD in mm^3/(N mm).",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -47,26 +48,9 @@ def register(subparsers) -> None:
     p.set_defaults(func=handler)
 
 
-def add_common_case_args(p) -> None:
-    """--load --radius --pin-* --disc-* --kd --distance (shared with ``decide``)."""
-    p.add_argument("--load", type=float, required=True, metavar="N", help="normal load FN [N]")
-    p.add_argument("--radius", type=float, required=True, metavar="MM", help="pin tip radius RP [mm]")
-    add_material_args(p, "pin")
-    add_material_args(p, "disc")
-    p.add_argument("--kd", type=float, required=True, metavar="MM2_PER_N",
-                   help="Archard wear coefficient kD [mm^3/(N mm)]")
-    p.add_argument("--distance", type=float, metavar="MM", help="sliding distance s [mm]")
-
-
-def effective_modulus_from_args(args) -> float:
-    from ..materials import effective_modulus_mpa
-
-    return effective_modulus_mpa(material_from_args(args, "pin"), material_from_args(args, "disc"))
-
-
 def parse_sarkar(text):
     """'A,b,c' (c in metres) or a preset name -> SarkarFriction; None -> None."""
-    from ..giwm import SARKAR_SI3N4, SarkarFriction
+    from lifepredict.physics.giwm import SARKAR_SI3N4, SarkarFriction
 
     if text is None:
         return None
@@ -86,7 +70,7 @@ def parse_sarkar(text):
 
 def compute_curve(args):
     """The WearCurve the arguments ask for (validates the combination of options)."""
-    from .. import giwm
+    from lifepredict.physics import giwm
 
     ec = effective_modulus_from_args(args)
     sarkar = parse_sarkar(args.sarkar)
@@ -117,13 +101,13 @@ def compute_curve(args):
 
 
 def handler(args) -> int:
-    from ..criterion import pi_e, pi_s
+    from lifepredict.physics.criterion import pi_e, pi_s
 
     curve, ec, sarkar = compute_curve(args)
     if args.body == "pin" and args.every > 1:
         curve = curve.thinned(args.every)
     s_end = float(curve.distance_mm[-1])
-    # The criterion is defined on the pin GIWM (SPEC 4); for disc wear it is evaluated as the
+    # The criterion is defined on the pin GIWM (theory §4); for disc wear it is evaluated as the
     # dissertation did for DLC/WC: the same case with pin and disc materials interchanged.
     ps, pe = pi_s(args.load, args.radius, ec, args.kd, s_end), _safe_pi_e(args, ec, s_end)
     if len(curve) > 200_000 and args.json:
@@ -142,7 +126,7 @@ def handler(args) -> int:
 
 
 def _safe_pi_e(args, ec, s_end):
-    from ..criterion import pi_e
+    from lifepredict.physics.criterion import pi_e
 
     try:
         return pi_e(args.load, args.radius, ec, args.kd, s_end)
@@ -160,40 +144,10 @@ def write_outputs(args, labelled_curves) -> None:
             raise InputError(f"cannot write --csv {args.csv}: {exc.strerror or exc}") from None
         progress(f"giwm: wrote {args.csv}")
     if getattr(args, "plot", None):
-        plot_curves(labelled_curves, args.plot)
+        from lifepredict.report.plots import plot_giwm_curves
+
+        plot_giwm_curves(labelled_curves, args.plot)
         progress(f"giwm: wrote {args.plot}")
-
-
-def plot_curves(labelled_curves, path, title: str | None = None) -> None:
-    """Wear depth [um] and contact radius [um] against sliding distance [m], one line per curve."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-    for label, curve in labelled_curves:
-        c = curve.thinned(max(1, len(curve) // 2000))     # a plot does not need 5e5 points
-        # A Sarkar variant is drawn dashed in the colour of the curve before it (same load).
-        variant = "Sarkar" in label and ax1.lines
-        kw = dict(linestyle="--", color=ax1.lines[-1].get_color()) if variant else {}
-        ax1.plot(c.distance_mm / 1e3, c.wear_depth_mm * 1e3, label=label, **kw)
-        ax2.plot(c.distance_mm / 1e3, c.contact_radius_mm * 1e3, label=label, **kw)
-    ax1.set_xlabel("sliding distance s [m]")
-    ax1.set_ylabel("linear wear hw [um]")
-    ax2.set_xlabel("sliding distance s [m]")
-    ax2.set_ylabel("contact radius a [um]")
-    for ax in (ax1, ax2):
-        ax.grid(True, alpha=0.3)
-    ax1.legend(fontsize=8)
-    if title:
-        fig.suptitle(title)
-    try:
-        fig.savefig(path, dpi=120)
-    except (OSError, ValueError) as exc:
-        raise InputError(f"cannot write plot {path}: {exc}") from None
-    finally:
-        plt.close(fig)
 
 
 def _text(curve, ec, ps, pe) -> str:

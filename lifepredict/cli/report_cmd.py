@@ -9,8 +9,8 @@ life anyway and marks it EXTRAPOLATED everywhere.
 """
 from __future__ import annotations
 
-from ..errors import InputError
-from .common import add_json_flag, emit, progress
+from lifepredict.errors import InputError
+from lifepredict.cli.common import add_json_flag, emit, progress
 
 
 def register(subparsers) -> None:
@@ -33,8 +33,8 @@ def register(subparsers) -> None:
 
 
 def calibration_from_args(args):
-    from ..report import parse_window
-    from ..window import WearCalibration
+    from lifepredict.report.page import parse_window
+    from lifepredict.calibration.window import WearCalibration
 
     if args.calibration and (args.kd is not None or args.window or args.kd_ci):
         raise InputError("give --calibration or --kd/--window, not both")
@@ -55,7 +55,7 @@ def calibration_from_args(args):
 
 
 def handler(args) -> int:
-    from ..report import run_report
+    from lifepredict.report.page import run_report
 
     cal = calibration_from_args(args)
     payload = run_report(args.gear, cal, args.out, force=args.force, fe=args.fe,

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import math
 
-from ..errors import InputError
-from .common import LineErrorParser, add_json_flag, add_material_args, emit, material_from_args, progress
+from lifepredict.errors import InputError
+from lifepredict.cli.common import LineErrorParser, add_json_flag, add_material_args, emit, material_from_args, progress
 
 
 def register(subparsers) -> None:
@@ -73,7 +73,7 @@ def register(subparsers) -> None:
     p.add_argument("--kd", type=float, default=None, metavar="MM2_N",
                    help="wear coefficient kD [mm^3/(N mm)] (default: the calibration's)")
     p.add_argument("--friction", type=float, required=True, metavar="MU",
-                   help="friction coefficient; enters as Sarkar's kD sqrt(1+3 mu^2) (SPEC eq. 2.36)")
+                   help="friction coefficient; enters as Sarkar's kD sqrt(1+3 mu^2) (eq. 2.36)")
     p.add_argument("--cycles", required=True, metavar="N1,N2,...", help="comma-separated cycle counts")
     spc = p.add_mutually_exclusive_group(required=True)
     spc.add_argument("--sliding-per-cycle", type=float, metavar="MM", help="sliding distance per cycle [mm]")
@@ -116,7 +116,7 @@ def _parse_cycles(text: str) -> list[float]:
 
 
 def _build(args) -> int:
-    from lifepredict.window import WearCalibration
+    from lifepredict.calibration.window import WearCalibration
     from surrogate.build import build_surrogate, default_space
     from surrogate.simulators import SolverSettings
 
@@ -158,8 +158,8 @@ def _build(args) -> int:
 
 
 def _predict(args) -> int:
-    from lifepredict.materials import effective_modulus_mpa
-    from lifepredict.window import WearCalibration
+    from lifepredict.physics.materials import effective_modulus_mpa
+    from lifepredict.calibration.window import WearCalibration
     from surrogate.persist import load_model
 
     from surrogate.build import DEFAULT_MODEL

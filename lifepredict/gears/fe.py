@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .errors import InputError, require_positive
-from .materials import Material
+from lifepredict.errors import InputError, require_positive
+from lifepredict.physics.materials import Material
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,9 @@
-"""Global Incremental Wear Models (GIWM) of a pin-on-disc test (SPEC 3, dissertation sec. 3.2).
+"""Global Incremental Wear Models (GIWM) of a pin-on-disc test (theory §3, dissertation sec. 3.2).
 
 Units: N, mm, MPa; kD in mm^3/(N*mm) (= mm^2/N); sliding distance s in mm (Sarkar's
-friction fit uses metres internally, SPEC eq. 3.16).
+friction fit uses metres internally, eq. 3.16).
 
-Pin wear (SPEC 3.1, Fig. 3.1)
+Pin wear (theory §3.1, Fig. 3.1)
 -----------------------------
 Archard, local form along the mean pressure (eqs. 3.4, 3.5):  dhw/ds = kD * pf * FN/(pi a^2),
 pf = 1 (mean pressure) or 1.5 (Hertz maximum). The contact radius a follows from the total
@@ -30,7 +30,7 @@ lagged he) and the wear of that step, kD p0 ds, vanishes with ds. The result the
 not depend on the output step (tests compare it with a converged fine-step Euler run,
 ``pin_wear_euler``).
 
-Disc wear (SPEC 3.2, Fig. 3.4)
+Disc wear (theory §3.2, Fig. 3.4)
 ------------------------------
 Per revolution, each disc point passes under the contact length 2 aH once (eq. 3.7):
 hw_{i+1} = hw_i + 2 kD p_i aH_i with p = FN/(pi a aH) (eq. 3.8), so the wear per revolution is
@@ -39,7 +39,7 @@ With aH(a) = k_H sqrt(FN RP/(pi a pi Ec)) (eq. 3.11, k_H = 1; the flow chart's k
 he(a) ~ a^(-1/4), and again dN = pi a hw'(a) da/(2 kD FN) integrates in closed form
 (``_disc_revolutions``). See ``disc_wear`` for the choice of k_H.
 
-Sarkar (SPEC 1, eq. 2.36): kD_eff = kD sqrt(1 + 3 mu(s)^2) with mu(s) from eq. 3.16. Because
+Sarkar (theory §1, eq. 2.36): kD_eff = kD sqrt(1 + 3 mu(s)^2) with mu(s) from eq. 3.16. Because
 the factor depends on s only, it is a change of the distance variable: dhw/dsigma = kD p with
 sigma(s) = int_0^s sqrt(1+3 mu^2) ds'. All models here run on sigma.
 """
@@ -49,12 +49,14 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
 from scipy.optimize import brentq
 
-from .errors import InputError, require_array, require_finite, require_positive
+from scipy.interpolate import CubicHermiteSpline
 
-#: Pressure used in the wear law (SPEC 3.1, eq. 3.4 and the variant below eq. 3.6b):
+from lifepredict.errors import InputError, require_array, require_finite, require_positive
+from lifepredict.physics.sarkar import SARKAR_SI3N4, SarkarFriction  # noqa: F401 (used and re-exported)
+
+#: Pressure used in the wear law (theory §3.1, eq. 3.4 and the variant below eq. 3.6b):
 #: the mean pressure, or the Hertz maximum taken as 1.5 x the mean.
 PRESSURE_FACTORS = {"mean": 1.0, "max": 1.5}
 
@@ -123,62 +125,6 @@ class WearCurve:
             idx = np.append(idx, len(self) - 1)
         kw = {k: v[idx] for k, v in self.columns().items()}
         return WearCurve(body=self.body, params=dict(self.params), **kw)
-
-
-@dataclass(frozen=True)
-class SarkarFriction:
-    """Friction evolution mu(s) = A exp(-s/c) + b with s in metres (SPEC eq. 3.16)."""
-
-    a: float
-    b: float
-    c_m: float
-
-    def __post_init__(self):
-        a = require_finite("Sarkar A", self.a)
-        b = require_finite("Sarkar b", self.b)
-        require_positive("Sarkar c", self.c_m, "m")
-        # mu is monotone between A + b (s = 0) and b (s -> inf); both ends must be >= 0.
-        if b < 0 or a + b < 0:
-            raise InputError(f"Sarkar friction must stay >= 0: need b >= 0 and A + b >= 0, got A={a:g}, b={b:g}")
-
-    def mu(self, distance_mm) -> np.ndarray:
-        s_m = np.asarray(distance_mm, dtype=float) * 1e-3
-        return self.a * np.exp(-s_m / self.c_m) + self.b
-
-    def factor(self, distance_mm) -> np.ndarray:
-        """Sarkar's wear factor sqrt(1 + 3 mu^2) (SPEC 1, eq. 2.36)."""
-        return np.sqrt(1.0 + 3.0 * self.mu(distance_mm) ** 2)
-
-    def effective_distance(self, distance_mm) -> np.ndarray:
-        """sigma(s) = int_0^s sqrt(1 + 3 mu(s')^2) ds' [mm], for s >= 0.
-
-        Trapezoid sums on a uniform grid with spacing c/2000 up to 40 c (global error
-        ~ h^2/12 |f'| c ~ 1e-8 relative), then a cubic Hermite interpolant whose slopes are the
-        exact integrand f (local error ~ h^4 |f'''|/384, negligible). Beyond 40 c, mu = b to
-        exp(-40) ~ 4e-18, so sigma is linear there.
-        """
-        s = np.asarray(distance_mm, dtype=float)
-        c_mm = self.c_m * 1e3
-        top = min(float(np.max(s, initial=0.0)), 40.0 * c_mm)
-        if top <= 0.0:
-            return np.zeros_like(s)
-        n = max(int(math.ceil(top / (c_mm / 2000.0))), 1) + 1
-        grid = np.linspace(0.0, top, n)
-        f = self.factor(grid)
-        sig = np.concatenate(([0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(grid))))
-        out = CubicHermiteSpline(grid, sig, f, extrapolate=False)(np.clip(s, 0.0, top))
-        beyond = s > top
-        if np.any(beyond):
-            out[beyond] = sig[-1] + math.sqrt(1.0 + 3.0 * self.b**2) * (s[beyond] - top)
-        return out
-
-
-#: Table 3.1 (Herz et al. 2004, silicon nitride), keyed by the normal load in N.
-SARKAR_SI3N4: dict[float, SarkarFriction] = {
-    0.2: SarkarFriction(0.226, 0.496, 32.877),
-    0.4: SarkarFriction(0.244, 0.396, 607.837),
-    0.8: SarkarFriction(0.284, 0.404, 81.704),
-}
 
 
 # ----------------------------------------------------------------------------- validation
@@ -291,7 +237,7 @@ class _PinModel:
 
 def pin_wear(load_n, radius_mm, ec_mpa, kd, distance_mm, step_mm=1.0, pressure="mean",
              sarkar: SarkarFriction | None = None) -> WearCurve:
-    """GIWM pin wear (SPEC 3.1): soft spherical pin of radius ``radius_mm`` on a hard flat.
+    """GIWM pin wear (theory §3.1): soft spherical pin of radius ``radius_mm`` on a hard flat.
 
     Exact (closed-form) solution of the coupled eqs. 3.3-3.6 in the limit of small increments,
     sampled at s = 0, step, ..., distance. Entry 0 is the Hertz initial state of the
@@ -317,7 +263,7 @@ def pin_wear(load_n, radius_mm, ec_mpa, kd, distance_mm, step_mm=1.0, pressure="
     a_end = _root(lambda a: float(model.work(a)) - target[-1], model.a_c, r,
                   "internal: cannot bracket the final contact radius") if target[-1] > 0 else model.a_c
     a = _invert_monotone(target, model.work, model.dwork, model.a_c, max(a_end, model.a_c * (1 + 1e-12)))
-    from .hertz import sphere_on_flat
+    from lifepredict.physics.hertz import sphere_on_flat
 
     a[0] = sphere_on_flat(f, r, ec).a_mm                         # dissertation's initial state
     he = model.elastic(a)
@@ -355,7 +301,7 @@ def pin_wear_euler(load_n, radius_mm, ec_mpa, kd, distance_mm, step_mm=1.0, pres
     s = distance_grid(distance_mm, step_mm)
     ds = np.diff(s)
     kdi = kd * pf * (np.ones_like(ds) if sarkar is None else sarkar.factor(s[:-1]))
-    from .hertz import sphere_on_flat
+    from lifepredict.physics.hertz import sphere_on_flat
 
     a = sphere_on_flat(f, r, ec).a_mm
     he = f / (2.0 * ec * a)
@@ -374,7 +320,7 @@ def pin_wear_euler(load_n, radius_mm, ec_mpa, kd, distance_mm, step_mm=1.0, pres
 
 
 def kauzlarich_williams(load_n, radius_mm, kd, distance_mm) -> np.ndarray:
-    """Kauzlarich & Williams (2001), no elasticity: hw = sqrt(FN kD s/(pi RP)) (SPEC eq. 3.14)."""
+    """Kauzlarich & Williams (2001), no elasticity: hw = sqrt(FN kD s/(pi RP)) (eq. 3.14)."""
     f = require_positive("load", load_n, "N")
     r = require_positive("radius", radius_mm, "mm")
     kd = require_positive("kD", kd, "mm^2/N")
@@ -455,7 +401,7 @@ def _revolution_grid(revolutions, distance_mm, track_radius_mm, every):
 
 def disc_wear(load_n, radius_mm, ec_mpa, kd, *, revolutions=None, distance_mm=None, track_radius_mm=3.0,
               half_length="flowchart", sarkar: SarkarFriction | None = None, every: int = 1) -> WearCurve:
-    """GIWM disc wear (SPEC 3.2): hard spherical pin on a soft disc, wear track radius r.
+    """GIWM disc wear (theory §3.2): hard spherical pin on a soft disc, wear track radius r.
 
     Sampled every ``every`` revolutions (plus the final one) up to ``revolutions`` or
     ``distance_mm`` (= 2 pi r N). Closed form of eqs. 3.7-3.11 with one increment per revolution
@@ -496,7 +442,7 @@ def disc_wear(load_n, radius_mm, ec_mpa, kd, *, revolutions=None, distance_mm=No
     hw -= he
     np.maximum(hw, 0.0, out=hw)                                  # round-off at a ~ a_c
     hw[0] = 0.0
-    from .hertz import sphere_on_flat
+    from lifepredict.physics.hertz import sphere_on_flat
 
     a[0] = a_h[0] = sphere_on_flat(f, r, ec).a_mm               # dissertation's initial state
     he[0] = f / (2.0 * ec * a[0])
@@ -524,7 +470,7 @@ def disc_wear_per_revolution(load_n, radius_mm, ec_mpa, kd, revolutions: int, tr
     lap = 2.0 * math.pi * rt
     n = np.arange(n_rev + 1, dtype=float)
     kdi = kd * (np.ones(n_rev) if sarkar is None else sarkar.factor(n[:-1] * lap))
-    from .hertz import sphere_on_flat
+    from lifepredict.physics.hertz import sphere_on_flat
 
     a = a_h = sphere_on_flat(f, r, ec).a_mm
     he = f / (2.0 * ec * a)

@@ -1,4 +1,4 @@
-"""When is FE needed? The dimensionless Pi_s / Pi_e criterion (SPEC 4, dissertation sec. 3.2.3).
+"""When is FE needed? The dimensionless Pi_s / Pi_e criterion (theory §4, dissertation sec. 3.2.3).
 
 Pi_s = sqrt(FN/(Ec^2 RP kD s))  (eq. 3.15b, right-hand side) uses only the inputs;
 Pi_e = he/sqrt(hw RP)            (eq. 3.15b, left-hand side) is read off the GIWM pin state at s.
@@ -13,14 +13,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .errors import require_positive
-from .giwm import pin_wear
+import numpy as np
+
+from lifepredict.errors import require_array, require_positive
+from lifepredict.physics.giwm import pin_wear
 
 #: Default Pi_s above which the FE Wear-Processor is recommended, calibrated on 3D frictional FE
 #: wear runs (benchmarks/calibrate_threshold.py; evidence: lifepredict/data/pi_threshold_calibration.csv;
 #: docs/fe_wear.md). Pin-on-disc, mu = 0.5, Pi_s = 0.005..1 varied through distance, load, kD and the
 #: material pair. The worn pin's front/back asymmetry (fem.asymmetry: centroid shift of the worn volume
-#: over the contact radius; SPEC 6.4, Fig. 5.14) has an amplitude set by the friction-material coupling
+#: over the contact radius; theory §6.4, Fig. 5.14) has an amplitude set by the friction-material coupling
 #: (mu x Dundurs beta; zero for identical materials such as point B's Si3N4), while the fraction of that
 #: elastic asymmetry which survives in the worn profile is what Pi_s controls: ~1 for Pi_s >~ 0.1, 0.39
 #: at 0.037 and 0.064 at point B's 0.009148 (PTFE/steel, 200 mN). Threshold = the lowest Pi_s at which a
@@ -30,7 +32,7 @@ from .giwm import pin_wear
 #: Point A (0.349) -> FE, point B (0.009148) -> GIWM, as the dissertation found.
 DEFAULT_PI_S_THRESHOLD = 0.027
 
-#: The two published reference points (SPEC 4): (label, Pi_s, verdict).
+#: The two published reference points (theory §4): (label, Pi_s, verdict).
 REFERENCE_POINTS = (("B: Si3N4/Si3N4, 200 mN, 8.6 mm", 0.009148, "giwm"),
                     ("A: PTFE/steel, 200 mN, 0.55 mm", 0.349, "fe"))
 
@@ -41,10 +43,21 @@ def _inputs(load_n, radius_mm, ec_mpa, kd, distance_mm):
             require_positive("distance", distance_mm, "mm"))
 
 
-def pi_s(load_n, radius_mm, ec_mpa, kd, distance_mm) -> float:
-    """Dimensionless system parameter Pi_s = sqrt(FN/(Ec^2 RP kD s)) (SPEC 4, eq. 3.15b)."""
-    f, r, ec, kd, s = _inputs(load_n, radius_mm, ec_mpa, kd, distance_mm)
-    return math.sqrt(f / (ec * ec * r * kd * s))
+def pi_s(load_n, radius_mm, ec_mpa, kd, distance_mm):
+    """Dimensionless system parameter Pi_s = sqrt(FN/(Ec^2 RP kD s)) (eq. 3.15b).
+
+    Scalars give a float (every input validated, > 0). Any array input gives an array
+    (broadcast; inputs finite and >= 0, Pi_s = inf at s = 0, its limit at the start of sliding):
+    the vectorised form the surrogate's training tables and queries use.
+    """
+    if all(np.ndim(v) == 0 for v in (load_n, radius_mm, ec_mpa, kd, distance_mm)):
+        f, r, ec, k, s = _inputs(load_n, radius_mm, ec_mpa, kd, distance_mm)
+        return math.sqrt(f / (ec * ec * r * k * s))
+    f, r, ec, k, s = (require_array(name, v, nonnegative=True) for name, v in
+                      (("load", load_n), ("radius", radius_mm), ("effective modulus Ec", ec_mpa),
+                       ("kD", kd), ("distance", distance_mm)))
+    with np.errstate(divide="ignore"):
+        return np.sqrt(f / (ec * ec * r * k * s))
 
 
 def pi_e(load_n, radius_mm, ec_mpa, kd, distance_mm) -> float:
@@ -81,7 +94,7 @@ class Decision:
 
 
 def decide(load_n, radius_mm, ec_mpa, kd, distance_mm, threshold=DEFAULT_PI_S_THRESHOLD) -> Decision:
-    """GIWM if Pi_s < threshold, else FE (SPEC 4); the reasons say why and from where on GIWM holds."""
+    """GIWM if Pi_s < threshold, else FE (theory §4); the reasons say why and from where on GIWM holds."""
     f, r, ec, kd, s = _inputs(load_n, radius_mm, ec_mpa, kd, distance_mm)
     thr = require_positive("threshold", threshold)
     ps = pi_s(f, r, ec, kd, s)

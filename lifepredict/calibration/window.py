@@ -1,7 +1,7 @@
 """The tested operating window and the wear calibration that carries it.
 
 A wear coefficient identified on a pin-on-disc test is only valid inside the contact
-pressure and sliding velocity window the test covered (SPEC 7). Every consumer
+pressure and sliding velocity window the test covered (theory §7). Every consumer
 (surrogate, gear life) checks its operating points with ``OperatingWindow.check``:
 one guard, used everywhere.
 """
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError, OutOfWindowError, require_positive
+from lifepredict.errors import InputError, OutOfWindowError, require_positive
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from lifepredict.errors import InputError
 
 FORMATS = ("csv", "te67")
 

@@ -1,7 +1,7 @@
 """Lifetime report: report.json, report.html (plots embedded as base64 PNG), CSV tables.
 
 ``REPORT_KEYS`` is the stable top-level JSON key set (the issue's contract plus additions).
-``si3n4_calibration`` derives the shipped Si3N4 calibration (SPEC 3.4) and
+``si3n4_calibration`` derives the shipped Si3N4 calibration (theory §3.4) and
 ``run_demo_report`` runs the shipped planetary example end to end.
 """
 from __future__ import annotations
@@ -17,16 +17,16 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError, OutOfWindowError
-from .gears import GearScene, load_scene
-from .life import LifeResult, predict_life
-from .window import OperatingWindow, WearCalibration
+from lifepredict.errors import InputError, OutOfWindowError
+from lifepredict.gears.geometry import GearScene, load_scene
+from lifepredict.gears.life import LifeResult, predict_life
+from lifepredict.calibration.window import OperatingWindow, WearCalibration
 
 REPORT_KEYS = frozenset({"life_cycles", "life_hours", "life_days", "limiting", "method", "window", "warnings",
                          "forced", "refused", "kd_quantiles", "scene", "stages", "calibration", "criterion",
                          "assumptions", "files", "cycles_unit", "velocity_window_sensitivity"})
 
-#: SPEC 3.4: Si3N4 pin (RP = 0.794 mm) on Si3N4 disc, 400 mm/s, 500 m, 200/400/800 mN,
+#: theory §3.4: Si3N4 pin (RP = 0.794 mm) on Si3N4 disc, 400 mm/s, 500 m, 200/400/800 mN,
 #: kD = 13.5e-9 fitted on 200 mN, measured sum of linear wear +- 1 um.
 SI3N4_TESTS = {"radius_mm": 0.794, "loads_n": (0.2, 0.4, 0.8), "distance_mm": 500e3, "velocity_mm_s": 400.0,
                "kd": 13.5e-9, "measurement_mm": 1e-3}
@@ -37,16 +37,16 @@ SI3N4_VELOCITY_FACTOR = 2.0
 
 
 def si3n4_calibration() -> WearCalibration:
-    """Si3N4 calibration of SPEC 3.4 with its pressure window from the GIWM of the tests.
+    """Si3N4 calibration of theory §3.4 with its pressure window from the GIWM of the tests.
 
     Pressure window: from the final GIWM mean pressure at 200 mN after 500 m (lowest
     pressure the tests saw) up to the initial Hertz p_max at 800 mN (highest).
     kD interval: the +- 1 um measurement on the 200 mN wear depth hw, through the GIWM
     sensitivity (hw ~ sqrt(kD) once wear dominates: d kD/kD = 2 d hw/hw).
     """
-    from .giwm import pin_wear
-    from .hertz import sphere_on_flat
-    from .materials import effective_modulus_mpa, get_material
+    from lifepredict.physics.giwm import pin_wear
+    from lifepredict.physics.hertz import sphere_on_flat
+    from lifepredict.physics.materials import effective_modulus_mpa, get_material
 
     t = SI3N4_TESTS
     m = get_material("si3n4")
@@ -61,8 +61,8 @@ def si3n4_calibration() -> WearCalibration:
     return WearCalibration(
         kd=t["kd"], kd_ci95=(t["kd"] * (1 - rel), t["kd"] * (1 + rel)), window=window, model="archard",
         n_points=3, ci_method="+-1 um measurement on hw(200 mN, 500 m) via hw ~ sqrt(kD)", load_n=0.2,
-        source="SPEC 3.4 (Herz et al. 2004): Si3N4 pin-on-disc, 400 mm/s, 500 m, 200/400/800 mN",
-        warnings=["kD fitted on 200 mN; overestimates the 800 mN wear (SPEC 3.4): model-form scatter "
+        source="theory §3.4 (Herz et al. 2004): Si3N4 pin-on-disc, 400 mm/s, 500 m, 200/400/800 mN",
+        warnings=["kD fitted on 200 mN; overestimates the 800 mN wear (theory §3.4): model-form scatter "
                   "is larger than this interval", f"velocity window assumed: tested 400 mm/s x/ "
                   f"{SI3N4_VELOCITY_FACTOR:g}"],
         extra={"derivation": {"pressure_low": "GIWM mean pressure, 200 mN, 500 m", "pressure_low_mpa": p_lo,
@@ -241,7 +241,7 @@ def make_plots(res: LifeResult) -> dict[str, str]:
     ax.legend(fontsize=7)
     out["pv_window"] = _png(fig)
     # 5 Pi_e / Pi_s map
-    from .criterion import REFERENCE_POINTS
+    from lifepredict.physics.criterion import REFERENCE_POINTS
 
     fig, ax = plt.subplots(figsize=(6, 4))
     s = np.logspace(-5, 0, 50)
@@ -335,7 +335,7 @@ def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_che
     plots = make_plots(res)
     (out / "report.html").write_text(_html(payload, plots), encoding="utf-8")
     payload["files"] = files + ["report.html", "report.json"]
-    from .cli.common import to_jsonable
+    from lifepredict.files import to_jsonable
 
     (out / "report.json").write_text(json.dumps(to_jsonable(payload), indent=2, allow_nan=False), encoding="utf-8")
     return payload
@@ -356,7 +356,7 @@ def write_refusal(out_dir, scene: GearScene, calibration: WearCalibration, messa
 
 def fe_pitch_check(res: LifeResult) -> dict:
     """FE plane-strain contact at the pitch point of every mesh against Hertz."""
-    from .gear_fe import EquivalentCylinders, fe_contact_at_mesh
+    from lifepredict.gears.fe import EquivalentCylinders, fe_contact_at_mesh
 
     out = {}
     for sr in res.stages:

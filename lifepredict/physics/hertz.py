@@ -1,6 +1,6 @@
-"""Hertz contact closed forms (SPEC 2). Units: N, mm, MPa.
+"""Hertz contact closed forms (theory §2). Units: N, mm, MPa.
 
-``sphere_on_flat``: SPEC eq. 3.2 (point contact). ``line_contact``: plane-strain
+``sphere_on_flat``: eq. 3.2 (point contact). ``line_contact``: plane-strain
 cylinder on flat per unit length (textbook half width b = sqrt(4 P' R / (pi Ec)),
 Johnson 1985, eq. 4.45). These are the references every FE test compares against.
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .errors import require_positive
+from lifepredict.errors import require_positive
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,7 @@ class HertzSphere:
 
 
 def sphere_on_flat(load_n: float, radius_mm: float, ec_mpa: float) -> HertzSphere:
-    """SPEC eq. 3.2: a0 = (3 F R / (4 Ec))^(1/3), p_mean = F/(pi a^2), p_max = 1.5 p_mean, delta = a^2/R."""
+    """eq. 3.2: a0 = (3 F R / (4 Ec))^(1/3), p_mean = F/(pi a^2), p_max = 1.5 p_mean, delta = a^2/R."""
     f = require_positive("load", load_n, "N")
     r = require_positive("radius", radius_mm, "mm")
     ec = require_positive("effective modulus", ec_mpa, "MPa")

@@ -5,7 +5,7 @@ of a flank is h(N; kD) = H(kD N) (``gear_wear``): the life for another kD is
 N_life * kD_sim / kD. kD is taken log-normal with median ``calibration.kd`` and the
 95 % interval ``kd_ci95`` (sigma_ln = ln(hi/lo) / (2 * 1.96)); a given friction scatter
 (mu +- std, normal) multiplies kD by the Sarkar factor sqrt(1 + 3 mu^2)/sqrt(1 + 3 mu0^2)
-(SPEC eq. 2.36; the calibration already holds the mean friction). P10 life (10 % of
+(eq. 2.36; the calibration already holds the mean friction). P10 life (10 % of
 gears fail earlier) belongs to the 90th percentile of kD. Sampled with a fixed seed.
 """
 from __future__ import annotations
@@ -15,10 +15,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import OutOfWindowError
-from .gear_wear import WearHistory, simulate_wear
-from .gears import GearScene, MeshStage
-from .window import WearCalibration
+from lifepredict.errors import OutOfWindowError
+from lifepredict.physics.sarkar import sarkar_factor
+from lifepredict.gears.wear import WearHistory, simulate_wear
+from lifepredict.gears.geometry import GearScene, MeshStage
+from lifepredict.calibration.window import WearCalibration
 
 
 @dataclass
@@ -53,7 +54,7 @@ def kd_quantiles(kd: float, kd_ci95, friction: float | None = None, friction_std
     k = kd * np.exp(sigma * rng.standard_normal(n_samples))
     if friction is not None and friction_std > 0:
         mu = np.clip(friction + friction_std * rng.standard_normal(n_samples), 0.0, None)
-        k = k * np.sqrt(1 + 3 * mu**2) / math.sqrt(1 + 3 * friction**2)
+        k = k * sarkar_factor(mu) / sarkar_factor(friction)
     q = np.percentile(k, [10, 50, 90])
     return {"p10": float(q[0]), "p50": float(q[1]), "p90": float(q[2])}
 
@@ -149,8 +150,8 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
 
 
 def _criterion(sr: StageResult, limiting: dict, kd: float, life_revs: float, scene: GearScene) -> dict:
-    """Pi_s / Pi_e of the limiting contact over its life (SPEC 4) with ``criterion.decide``."""
-    from .criterion import decide
+    """Pi_s / Pi_e of the limiting contact over its life (theory §4) with ``criterion.decide``."""
+    from lifepredict.physics.criterion import decide
 
     st, j, mp = sr.stage, limiting["traverse_index"], sr.history.first
     geom = st.geometry

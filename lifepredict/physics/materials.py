@@ -1,6 +1,6 @@
 """Elastic materials: the built-in library (data/materials.toml) and user values.
 
-E in MPa (N/mm^2). ``effective_modulus_mpa`` is SPEC eq. 3.1.
+E in MPa (N/mm^2). ``effective_modulus_mpa`` is eq. 3.1.
 """
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 
-from .errors import InputError, require_poisson, require_positive
+from lifepredict.errors import InputError, require_poisson, require_positive
 
 
 @dataclass(frozen=True)
@@ -64,5 +64,5 @@ def resolve_material(name: str | None = None, e_mpa: float | None = None, nu: fl
 
 
 def effective_modulus_mpa(a: Material, b: Material) -> float:
-    """Combined (contact) modulus Ec, SPEC eq. 3.1: 1/Ec = (1-nuA^2)/EA + (1-nuB^2)/EB [MPa]."""
+    """Combined (contact) modulus Ec, eq. 3.1: 1/Ec = (1-nuA^2)/EA + (1-nuB^2)/EB [MPa]."""
     return 1.0 / ((1.0 - a.nu**2) / a.e_mpa + (1.0 - b.nu**2) / b.e_mpa)

@@ -1,7 +1,7 @@
 """Involute spur mesh: path of contact kinematics, load sharing and Hertz loads.
 
 Physics layer (imports only errors and hertz): the application builds a
-``MeshGeometry`` from a gear scene (``lifepredict.gears``) and hands it here.
+``MeshGeometry`` from a gear scene (``lifepredict.gears.geometry``) and hands it here.
 
 Coordinates. ``xi_mm`` is the position along the line of action measured from T1,
 the tangent point of the line of action on the base circle of gear 1 (the
@@ -19,7 +19,7 @@ both bodies share the same frame velocity at the contact point):
   sliding velocity vs = v1 - v2, zero at the pitch point (rho1/rho2 = rb1/rb2).
 Flodin & Andersson (1997): a flank point passes through the Hertz band of width
 2 b_H at speed v_i and slides s_i = 2 b_H |v1 - v2| / v_i on the mating flank per
-mesh. Local Archard (SPEC eq. 2.35 / 3.5) integrated across the band gives a wear
+mesh. Local Archard (eq. 2.35 / 3.5) integrated across the band gives a wear
 depth per mesh of kD * integral(p dx) * |vs| / v_i = kD * P' * |vs| / v_i, i.e.
 kD * p_mean * s_i with p_mean = P'/(2 b_H) (exact for the elliptic Hertz
 distribution; using p_max instead would overstate wear by 4/pi).
@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError, require_positive
+from lifepredict.errors import InputError, require_positive
 
 
 @dataclass(frozen=True)

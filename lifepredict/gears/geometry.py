@@ -28,9 +28,9 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import InputError, require_nonnegative, require_positive
-from .gear_contact import MeshGeometry
-from .materials import Material, effective_modulus_mpa, get_material, resolve_material
+from lifepredict.errors import InputError, require_nonnegative, require_positive
+from lifepredict.gears.contact import MeshGeometry
+from lifepredict.physics.materials import Material, effective_modulus_mpa, get_material, resolve_material
 
 # ISO 6336-1 single tooth pair stiffness for solid steel spur gears, c' ~ 14 N/(mm um),
 # scaled with the combined modulus for other materials (assumption: same tooth shape).

@@ -2,14 +2,14 @@
 
 Two pin geometries:
 
-* spherical pin (radius, Ec): the GIWM pin model (SPEC 3.1, ``giwm.pin_wear``); the contact
+* spherical pin (radius, Ec): the GIWM pin model (theory §3.1, ``giwm.pin_wear``); the contact
   grows as the pin wears, so the wear depth is not proportional to kD (and the elastic
-  part, SPEC eq. 3.3, makes it not even a power law), hence a 1-D least-squares search on
+  part, eq. 3.3, makes it not even a power law), hence a 1-D least-squares search on
   log kD with the GIWM itself;
-* flat-ended pin of constant contact area A: dh/ds = kD FN / A (SPEC eq. 2.35 with
+* flat-ended pin of constant contact area A: dh/ds = kD FN / A (eq. 2.35 with
   p = FN/A; ``giwm.flat_pin_wear``), linear in kD.
 
-``model="sarkar"`` multiplies the wear rate by sqrt(1+3 mu(s)^2) (SPEC eq. 2.36) with
+``model="sarkar"`` multiplies the wear rate by sqrt(1+3 mu(s)^2) (eq. 2.36) with
 mu(s) = A exp(-s/c) + b (eq. 3.16), either given or fitted to the test's friction record.
 
 The 95 % interval is a profile-likelihood interval by default: the kD values whose residual
@@ -27,10 +27,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ConvergenceError, InputError, require_positive
-from .hertz import sphere_on_flat
-from .testdata import WearTest
-from .window import OperatingWindow, WearCalibration
+from lifepredict.errors import ConvergenceError, InputError, require_positive
+from lifepredict.physics.hertz import sphere_on_flat
+from lifepredict.calibration.readers import WearTest
+from lifepredict.calibration.window import OperatingWindow, WearCalibration
 
 MODELS = ("archard", "sarkar")
 CI_METHODS = ("profile", "bootstrap")
@@ -42,7 +42,7 @@ DEFAULT_GIWM_STEPS = 2000
 
 def _giwm():
     # Imported on use: giwm is written in parallel and this keeps the readers importable.
-    from . import giwm
+    from lifepredict.physics import giwm
 
     return giwm
 
@@ -95,7 +95,7 @@ def sarkar_dict(sk) -> dict | None:
 
 
 def fit_friction(distance_mm, mu):
-    """Least-squares fit of SPEC eq. 3.16, mu(s) = A exp(-s/c) + b (s in m), to a friction record."""
+    """Least-squares fit of eq. 3.16, mu(s) = A exp(-s/c) + b (s in m), to a friction record."""
     from scipy.optimize import curve_fit
 
     s_m = np.asarray(distance_mm, float) / 1000.0
@@ -173,7 +173,7 @@ class KdFit:
         """Wear depth [mm] at another load [N] and distances [mm] with the fitted kD (or ``kd``).
 
         The friction curve of the fitted test is reused unless ``sarkar`` is given (mu(s) was
-        measured at the fitted load; SPEC Table 3.1 shows it changes with load).
+        measured at the fitted load; Table 3.1 (docs/theory.md) shows it changes with load).
         """
         load = require_positive("load", load_n, "N")
         sk = as_sarkar(sarkar) if sarkar is not None else self.sarkar
@@ -199,7 +199,7 @@ def _residual_lag1(r: np.ndarray) -> float:
 
 
 def _kd_start(geometry: PinGeometry, load_n: float, s: np.ndarray, y: np.ndarray) -> float:
-    """A first guess: flat pin -> exact; sphere -> Kauzlarich & Williams, SPEC eq. 3.14 inverted."""
+    """A first guess: flat pin -> exact; sphere -> Kauzlarich & Williams, eq. 3.14 inverted."""
     h = max(float(np.max(y)), 1e-12)
     if geometry.kind == "flat":
         return h * geometry.area_mm2 / (load_n * float(s.max()))

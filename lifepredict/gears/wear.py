@@ -11,7 +11,7 @@ and the contact location shift x*. The pressure on the worn profile comes from a
 elastic (Winkler) foundation on g, with the foundation modulus matched to Hertz on
 the unworn profile: p_max = p_Hertz(P', R) * d/d0, d the foundation approach on the
 worn gap, d0 = b^2/(2R) the unworn one (exact Hertz before wear, Winkler's
-conformity correction after). Local Archard (SPEC eq. 2.35) integrated over the
+conformity correction after). Local Archard (eq. 2.35) integrated over the
 passage of the contact band: each interval of the traverse removes the volume
 kD P' |vs| dt per face width from each flank, spread over the arc the contact
 centre sweeps on that flank (v_i dt, which gives Flodin & Andersson's kD p_mean s_i).
@@ -32,8 +32,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ConvergenceError, InputError, require_positive
-from .gear_contact import MeshGeometry, hertz_line_arrays, load_sharing, pairs_at
+from lifepredict.errors import ConvergenceError, InputError, require_positive
+from lifepredict.gears.contact import MeshGeometry, hertz_line_arrays, load_sharing, pairs_at
 
 
 @dataclass
@@ -226,7 +226,7 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
     # Wear is deposited at the nominal (line of action) contact point. Depositing it at the
     # worn-profile pressure centroid xbar instead was tried and roughens the profile
     # (argmin of a nearly flat worn gap jumps by microns between positions and feeds back),
-    # the artificial denting SPEC 5 warns of; xbar is reported, not used for wear.
+    # the artificial denting theory §5 warns of; xbar is reported, not used for wear.
     s1 = r1**2 / (2 * geom.rb1_mm)
     s2 = r2**2 / (2 * geom.rb2_mm)
     rate1 = _deposit(s1, vol, g1)

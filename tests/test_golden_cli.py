@@ -1,0 +1,54 @@
+"""The CLI JSON of the referee's runs and the demo is the same as before the package was
+re-laid out into layers (goldens recorded from the flat layout, tests/data/golden/).
+
+Numbers must agree to 1e-9 relative (the algorithms did not change; the tolerance only
+absorbs BLAS summation order); strings, keys and list lengths exactly. Wall-clock timings are
+not compared, and paths are compared relative to the output folder and the repository.
+"""
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+GOLDEN = ROOT / "tests" / "data" / "golden"
+SI = ["--pin-material", "si3n4", "--disc-material", "si3n4"]
+TIMINGS = {"wall_s", "build_s", "solve_s", "seconds"}
+RUNS = {
+    "decide_point_b": ["decide", "--load", "0.2", "--radius", "0.794", *SI, "--kd", "13.5e-9", "--distance", "8.6"],
+    "giwm_pin_a0": ["giwm", "pin", "--load", "0.2", "--radius", "0.794", *SI, "--kd", "13.5e-9", "--distance",
+                    "1.0", "--step", "1.0"],
+    "fe_contact_sphere_axi": ["fe", "contact", "--scene", "sphere-axi", "--load", "0.2", "--radius", "0.794", *SI],
+    "demo": ["demo", "--out", "{out}"],
+}
+
+
+def differences(got, want, where="$"):
+    if isinstance(want, dict):
+        if not isinstance(got, dict) or set(got) != set(want):
+            return [f"{where}: keys {sorted(got) if isinstance(got, dict) else type(got).__name__} != {sorted(want)}"]
+        return [d for k in want if k not in TIMINGS for d in differences(got[k], want[k], f"{where}.{k}")]
+    if isinstance(want, list):
+        if not isinstance(got, list) or len(got) != len(want):
+            return [f"{where}: list of {len(got) if isinstance(got, list) else got!r} != {len(want)}"]
+        return [d for i, (g, w) in enumerate(zip(got, want)) for d in differences(g, w, f"{where}[{i}]")]
+    if isinstance(want, float) and isinstance(got, (int, float)) and not isinstance(got, bool):
+        ok = math.isclose(got, want, rel_tol=1e-9, abs_tol=1e-300)
+        return [] if ok else [f"{where}: {got!r} != {want!r}"]
+    return [] if got == want else [f"{where}: {got!r} != {want!r}"]
+
+
+@pytest.mark.parametrize("name", sorted(RUNS))
+def test_cli_json_identical_to_the_flat_layout(tmp_path, name):
+    out = tmp_path / "out"
+    args = [a.replace("{out}", str(out)) for a in RUNS[name]]
+    r = subprocess.run([sys.executable, "-m", "lifepredict", *args, "--json"], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    got = json.loads(r.stdout.replace(str(out), "<out>").replace(str(ROOT), "<root>"))
+    want = json.loads((GOLDEN / f"{name}.json").read_text(encoding="utf-8"))
+    diffs = differences(got, want)
+    assert not diffs, "\n".join(diffs[:20])
