@@ -1,0 +1,180 @@
+"""Progress bars, logging and BLAS threads: the run-time plumbing every layer may use.
+
+Base layer (like ``errors`` and ``files``): imports only the standard library at module
+level, so importing it costs nothing on the ``--help`` path; tqdm and threadpoolctl are
+imported inside the functions that need them.
+
+API
+---
+``progress_bar(total, desc, enabled=None, unit="it", **tqdm_kwargs)``
+    A ``tqdm`` bar on **stderr** (stdout stays clean for ``--json``). ``total`` may be a
+    float (e.g. a sliding distance in mm); advance it with ``bar.update(delta)``, show
+    extra state with ``bar.set_postfix_str("solves 12")``, and close it (or use it as a
+    context manager)::
+
+        from lifepredict.progress import progress_bar
+        with progress_bar(distance_mm, "fe wear", unit="mm") as bar:
+            while s < distance_mm:
+                ...
+                bar.update(ds)                      # same units as total
+                bar.set_postfix_str(f"solves {n}", refresh=False)
+
+    ``enabled=None`` (the default, and what library code should pass) follows the
+    process-wide switch ``set_progress_enabled``; the CLI turns it off for ``--json`` and
+    ``--no-progress``. ``enabled=False`` forces it off (a no-op bar with the same methods),
+    ``True`` forces it on.
+
+``set_progress_enabled(flag)`` / ``progress_enabled()``
+    The process-wide switch (default on). Set once by ``lifepredict.cli.main``.
+
+``get_logger(name)``
+    ``logging.getLogger`` under the ``lifepredict`` hierarchy: ``get_logger(__name__)`` in
+    ``fem/wear.py`` gives ``lifepredict.fem.wear``. Library code logs through it instead of
+    ``print`` (messages reach stderr once ``configure_logging`` ran; a library user who never
+    configures logging sees only warnings, Python's default).
+
+``configure_logging(quiet=False)``
+    One stderr handler on the ``lifepredict`` logger, plain ``message`` format, level INFO
+    (WARNING when ``quiet``). Idempotent (calling it again only changes the level).
+
+``blas_threads(n=None)``
+    Context manager limiting BLAS/OpenMP thread pools to ``n`` threads while inside.
+    ``n=None`` reads ``LIFEPREDICT_BLAS_THREADS`` (default 1); ``n=0`` means no limit
+    (the libraries' own default: one thread per core). Why one thread: on a 2-core box
+    numpy's and scipy's OpenBLAS each start a pool and fight over the cores; our sparse
+    and small dense work does not gain from BLAS threads (issue 10: the 3D wear run takes
+    0.62x the time with one thread). Libraries already loaded are limited through
+    ``threadpoolctl.threadpool_limits``; for ones loaded later inside the block (our imports
+    are lazy, so scipy's OpenBLAS usually is) the ``OPENBLAS_NUM_THREADS`` /
+    ``OMP_NUM_THREADS`` / ``MKL_NUM_THREADS`` variables are set for the duration of the block,
+    which those libraries read when they load (such a pool keeps the limit after the block;
+    the CLI applies it once for the whole command). ``resolve_blas_threads(n)`` returns the
+    number that would be applied (``None`` = no limit) and raises ``InputError`` on a bad
+    value.
+"""
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import sys
+
+__all__ = ["progress_bar", "set_progress_enabled", "progress_enabled", "get_logger",
+           "configure_logging", "blas_threads", "resolve_blas_threads", "BLAS_THREADS_ENV"]
+
+#: Environment variable with the default number of BLAS threads (0 = no limit).
+BLAS_THREADS_ENV = "LIFEPREDICT_BLAS_THREADS"
+#: Thread-count variables read by OpenBLAS, OpenMP runtimes and MKL when they load.
+_LOAD_TIME_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+_ROOT = "lifepredict"
+_progress_on = True
+
+
+# --------------------------------------------------------------------------- progress
+def set_progress_enabled(flag: bool) -> None:
+    """Process-wide default for ``progress_bar(enabled=None)``."""
+    global _progress_on
+    _progress_on = bool(flag)
+
+
+def progress_enabled() -> bool:
+    return _progress_on
+
+
+def progress_bar(total, desc: str = "", enabled: bool | None = None, unit: str = "it", **tqdm_kwargs):
+    """A tqdm bar on stderr (see the module docstring); disabled -> a silent bar."""
+    from tqdm import tqdm
+
+    on = _progress_on if enabled is None else bool(enabled)
+    opts = dict(total=total, desc=desc, unit=unit, file=sys.stderr, disable=not on,
+                dynamic_ncols=True, leave=True)
+    if isinstance(total, float):
+        # a float total (mm, revolutions): show 3 significant digits, not tqdm's integer counts
+        opts["bar_format"] = "{desc}: {percentage:5.1f}%|{bar}| {n:.4g}/{total:.4g} " + unit + \
+                             " [{elapsed}<{remaining}{postfix}]"
+    opts.update(tqdm_kwargs)
+    return tqdm(**opts)
+
+
+# --------------------------------------------------------------------------- logging
+def get_logger(name: str = "") -> logging.Logger:
+    """Logger under ``lifepredict``: 'fem.wear' -> 'lifepredict.fem.wear'."""
+    if not name or name == _ROOT:
+        return logging.getLogger(_ROOT)
+    if name.startswith(_ROOT + "."):
+        return logging.getLogger(name)
+    return logging.getLogger(f"{_ROOT}.{name}")
+
+
+class _StderrHandler(logging.StreamHandler):
+    """Writes to the *current* sys.stderr (pytest's capsys and redirections swap it)."""
+
+    def __init__(self):
+        super().__init__(sys.stderr)
+
+    @property
+    def stream(self):
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value):  # StreamHandler.__init__ assigns it; always follow sys.stderr
+        pass
+
+
+def configure_logging(quiet: bool = False) -> logging.Logger:
+    """stderr handler on the ``lifepredict`` logger; INFO, or WARNING when ``quiet``."""
+    log = logging.getLogger(_ROOT)
+    if not any(isinstance(h, _StderrHandler) for h in log.handlers):
+        handler = _StderrHandler()
+        handler.setFormatter(logging.Formatter("%(message)s"))
+        log.addHandler(handler)
+    log.setLevel(logging.WARNING if quiet else logging.INFO)
+    log.propagate = False  # one copy of each line even if the caller configured the root logger
+    return log
+
+
+# --------------------------------------------------------------------------- BLAS threads
+def resolve_blas_threads(n=None) -> int | None:
+    """The BLAS thread limit to apply: ``n``, else $LIFEPREDICT_BLAS_THREADS, else 1; 0 -> None."""
+    source = "threads"
+    if n is None:
+        raw = os.environ.get(BLAS_THREADS_ENV, "").strip()
+        if not raw:
+            return 1
+        source = BLAS_THREADS_ENV
+        try:
+            n = int(raw)
+        except ValueError:
+            n = raw
+    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+        from lifepredict.errors import InputError
+
+        raise InputError(f"{source} must be an integer >= 0 (0 = no limit), got {n!r}")
+    return None if n == 0 else n
+
+
+@contextlib.contextmanager
+def blas_threads(n=None):
+    """Limit BLAS/OpenMP pools to ``n`` threads inside the block (see the module docstring).
+
+    Yields the applied limit (``None`` when unlimited).
+    """
+    limit = resolve_blas_threads(n)
+    if limit is None:
+        yield None
+        return
+    saved = {k: os.environ.get(k) for k in _LOAD_TIME_VARS}
+    for k in _LOAD_TIME_VARS:  # for pools that load inside the block
+        os.environ[k] = str(limit)
+    try:
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(limits=limit):  # for pools already loaded
+            yield limit
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
