@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lifepredict.errors import require_array, require_positive
-from lifepredict.physics.giwm import pin_wear
 
 #: Default Pi_s above which the FE Wear-Processor is recommended, calibrated on 3D frictional FE
 #: wear runs (benchmarks/calibrate_threshold.py; evidence: lifepredict/data/pi_threshold_calibration.csv;
@@ -62,6 +61,10 @@ def pi_s(load_n, radius_mm, ec_mpa, kd, distance_mm):
 
 def pi_e(load_n, radius_mm, ec_mpa, kd, distance_mm) -> float:
     """Dimensionless elastic deformation Pi_e = he/sqrt(hw RP) of the GIWM pin state at s (eq. 3.15a)."""
+    # giwm (and through it scipy) only when Pi_e is evaluated: the CLI reads this module's
+    # constants while building its parser, and --help must not pay for scipy.
+    from lifepredict.physics.giwm import pin_wear
+
     f, r, ec, kd, s = _inputs(load_n, radius_mm, ec_mpa, kd, distance_mm)
     state = pin_wear(f, r, ec, kd, s, step_mm=s).final()
     return state["elastic_displacement_mm"] / math.sqrt(state["wear_depth_mm"] * r)

@@ -49,9 +49,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
-
-from scipy.interpolate import CubicHermiteSpline
 
 from lifepredict.errors import InputError, require_array, require_finite, require_positive
 from lifepredict.physics.sarkar import SARKAR_SI3N4, SarkarFriction  # noqa: F401 (used and re-exported)
@@ -192,6 +189,8 @@ def _invert_monotone(target, fun, dfun, lo, hi):
     slope = dfun(nodes)
     with np.errstate(divide="ignore"):
         inv_slope = np.where(np.isfinite(slope), 1.0 / slope, 0.0)
+    from scipy.interpolate import CubicHermiteSpline  # here, not at the top: keeps --help fast
+
     spline = CubicHermiteSpline(x, nodes, inv_slope, extrapolate=False)
     return spline(np.clip(target, 0.0, x[-1]))
 
@@ -200,6 +199,8 @@ def _root(fun, lo, hi, what):
     flo, fhi = fun(lo), fun(hi)
     if not (flo < 0.0 < fhi):
         raise InputError(what)
+    from scipy.optimize import brentq  # here, not at the top: keeps --help fast
+
     return brentq(fun, lo, hi, xtol=1e-15 * hi, rtol=4 * np.finfo(float).eps, maxiter=200)
 
 
