@@ -31,6 +31,12 @@ def build_parser() -> LineErrorParser:
 
     parser.add_argument("--version", action="version", version=f"lifepredict {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=LineErrorParser)
+    parser.add_argument("--threads", type=_thread_count, default=None, metavar="N",
+                        help="BLAS/OpenMP threads for the numerical work (0 = the libraries' default, "
+                             "one per core; default: $LIFEPREDICT_BLAS_THREADS, else 1)")
+    parser.add_argument("--no-progress", dest="no_progress", action="store_true",
+                        help="no progress bars on stderr (also off with --json)")
+    parser.add_argument("--quiet", action="store_true", help="log only warnings and errors on stderr")
     sub.required = True
     for name in COMMAND_MODULES:
         try:
@@ -44,10 +50,30 @@ def build_parser() -> LineErrorParser:
 
 
 def main(argv=None) -> int:
+def _thread_count(text: str) -> int:
+    import argparse
+
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0 (0 = no limit), got {text!r}")
+    return n
+
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        code = args.func(args)
+    # Run-time plumbing only once a command runs (not for --help / argument errors):
+    # logging to stderr, progress bars off for --json, one BLAS limit for the whole command.
+    from lifepredict import progress
+
+    progress.configure_logging(quiet=getattr(args, "quiet", False))
+    bars_were_on = progress.progress_enabled()
+    progress.set_progress_enabled(not (getattr(args, "no_progress", False) or getattr(args, "json", False)))
+        with progress.blas_threads(getattr(args, "threads", None)):
+            code = args.func(args)
     except InputError as exc:
         print(f"lifepredict {args.command}: error: {exc}", file=sys.stderr)
         return 2
@@ -68,6 +94,8 @@ def main(argv=None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
         return 0
     return int(code or 0)
+    finally:
+        progress.set_progress_enabled(bars_were_on)
 
 
 if __name__ == "__main__":  # pragma: no cover
