@@ -1,4 +1,4 @@
-"""Lifetime report: report.json, report.html (plots embedded as base64 PNG), CSV tables.
+"""Lifetime report: report.json, report.html (html.py; figures from plots.py), CSV tables.
 
 ``REPORT_KEYS`` is the stable top-level JSON key set (the issue's contract plus additions).
 ``si3n4_calibration`` derives the shipped Si3N4 calibration (theory §3.4) and
@@ -6,10 +6,7 @@
 """
 from __future__ import annotations
 
-import base64
 import csv
-import html
-import io
 import json
 import math
 from importlib import resources
@@ -21,7 +18,11 @@ from lifepredict.errors import InputError, OutOfWindowError
 from lifepredict.gears.geometry import GearScene, load_scene
 from lifepredict.gears.life import LifeResult, predict_life
 from lifepredict.calibration.window import OperatingWindow, WearCalibration
+from lifepredict.report.html import render_refusal, render_report
+from lifepredict.report.plots import report_figures
 
+#: The CSV tables of a report (page._write_csvs), in the order written.
+REPORT_CSVS = ("path_of_contact.csv", "wear_vs_cycles.csv", "wear_profiles.csv", "operating_points.csv", "life.csv")
 REPORT_KEYS = frozenset({"life_cycles", "life_hours", "life_days", "limiting", "method", "window", "warnings",
                          "forced", "refused", "kd_quantiles", "scene", "stages", "calibration", "criterion",
                          "assumptions", "files", "cycles_unit", "velocity_window_sensitivity"})
@@ -153,113 +154,6 @@ def build_payload(res: LifeResult, method_contact: str = "hertz", fe_check: dict
     }
 
 
-# ------------------------------------------------------------------ plots
-def _png(fig) -> str:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    return base64.b64encode(buf.getvalue()).decode("ascii")
-
-
-def make_plots(res: LifeResult) -> dict[str, str]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    mark = " (EXTRAPOLATED)" if res.forced else ""
-    sc, kd = res.scene, res.calibration.kd
-    out = {}
-    # 1 wear depth vs cycles with band and limit
-    fig, ax = plt.subplots(figsize=(6.4, 4))
-    for sr in res.stages:
-        h = sr.history
-        n = h.revolutions
-        ax.plot(n, h.max_wear_mm * 1e3, label=f"{sr.stage.name} P50")
-        lo = np.interp(n * res.kd_quantiles["p10"] / kd, n, h.max_wear_mm) * 1e3
-        hi = np.interp(n * res.kd_quantiles["p90"] / kd, n, h.max_wear_mm, right=np.nan) * 1e3
-        ax.fill_between(n, lo, hi, alpha=0.25, label=f"{sr.stage.name} P10-P90")
-    ax.axhline(sc.allowable_wear_mm * 1e3, color="k", ls="--", label="allowable")
-    ax.set_xlabel("input revolutions")
-    ax.set_ylabel("max flank wear [um]")
-    ax.set_title("Wear depth vs cycles" + mark)
-    ax.legend(fontsize=7)
-    out["wear_vs_cycles"] = _png(fig)
-    # 2 wear profiles along each flank
-    flanks = [(sr, 1) for sr in res.stages] + [(sr, 2) for sr in res.stages]
-    fig, axes = plt.subplots(1, len(flanks), figsize=(3.2 * len(flanks), 3.4), squeeze=False)
-    for ax, (sr, f) in zip(axes[0], flanks):
-        h = sr.history
-        grid = h.grids[f - 1]
-        hh = h.h1 if f == 1 else h.h2
-        for idx in np.unique(np.linspace(0, len(hh) - 1, 5).astype(int)):
-            ax.plot(grid.radius_mm, hh[idx] * 1e3, label=f"N = {h.revolutions[idx]:.3g}")
-        ax.set_title(sr.stage.flank1 if f == 1 else sr.stage.flank2, fontsize=9)
-        ax.set_xlabel("radius on gear [mm]")
-    axes[0][0].set_ylabel("wear depth [um]")
-    axes[0][0].legend(fontsize=6)
-    fig.suptitle("Wear profile along each flank" + mark)
-    out["wear_profiles"] = _png(fig)
-    # 3 pressure and sliding velocity along the path of contact
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.6))
-    for sr in res.stages:
-        h = sr.history
-        a1.plot(h.first.xi_mm, h.first.p_max_mpa, label=f"{sr.stage.name} initial")
-        a1.plot(h.last.xi_mm, h.last.p_max_mpa, ls=":", label=f"{sr.stage.name} worn")
-        a2.plot(h.first.xi_mm, h.first.sliding_mm_s, label=sr.stage.name)
-    a1.set_xlabel("position on line of action from T1 [mm]")
-    a1.set_ylabel("p_max [MPa]")
-    a1.legend(fontsize=7)
-    a2.axhline(0, color="k", lw=0.5)
-    a2.set_xlabel("position on line of action from T1 [mm]")
-    a2.set_ylabel("sliding velocity v1 - v2 [mm/s]")
-    a2.legend(fontsize=7)
-    fig.suptitle("Along the path of contact")
-    out["path_of_contact"] = _png(fig)
-    # 4 p-v window map
-    fig, ax = plt.subplots(figsize=(6, 4))
-    w = res.calibration.window
-    ax.add_patch(plt.Rectangle((w.velocity_mm_s[0], w.pressure_mpa[0]), w.velocity_mm_s[1] - w.velocity_mm_s[0],
-                               w.pressure_mpa[1] - w.pressure_mpa[0], fill=False, ec="g", lw=2,
-                               label="calibration window"))
-    pts = res.window["points"]
-    v = np.array([p["velocity_mm_s"] for p in pts])
-    p = np.array([p["pressure_mpa"] for p in pts])
-    ins = np.array([q["inside"] for q in pts], dtype=bool)
-    ax.scatter(np.maximum(v[ins], 1e-3), p[ins], s=6, c="b", label="inside")
-    ax.scatter(np.maximum(v[~ins], 1e-3), p[~ins], s=6, c="r", label="outside")
-    lp = res.window["limiting_point"]
-    ax.scatter(np.maximum(lp["velocity_mm_s"], 1e-3), lp["pressure_mpa"], s=80, marker="*", c="k",
-               label="limiting point")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("sliding velocity [mm/s]")
-    ax.set_ylabel("contact pressure p_max [MPa]")
-    ax.set_title("p-v window map" + mark)
-    ax.legend(fontsize=7)
-    out["pv_window"] = _png(fig)
-    # 5 Pi_e / Pi_s map
-    from lifepredict.physics.criterion import REFERENCE_POINTS
-
-    fig, ax = plt.subplots(figsize=(6, 4))
-    s = np.logspace(-5, 0, 50)
-    ax.plot(s, math.sqrt(math.pi) / 2 * s, "k-", label="Pi_e = sqrt(pi)/2 Pi_s (eq. 3.15b)")
-    ax.axvline(res.criterion["threshold"], color="gray", ls="--", label="GIWM/FE threshold")
-    for label, ps, verdict in REFERENCE_POINTS:
-        ax.scatter([ps], [math.sqrt(math.pi) / 2 * ps], marker="o", label=label)
-    ax.scatter([res.criterion["pi_s"]], [res.criterion["pi_e"]], marker="*", s=150, c="r", label="this gear")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("Pi_s")
-    ax.set_ylabel("Pi_e")
-    ax.set_title("When is FE needed (Pi_e / Pi_s)")
-    ax.legend(fontsize=7)
-    out["pi_map"] = _png(fig)
-    return out
-
-
 # ------------------------------------------------------------------ files
 def _write_csvs(res: LifeResult, out: Path) -> list[str]:
     files = []
@@ -298,43 +192,16 @@ def _write_csvs(res: LifeResult, out: Path) -> list[str]:
     return files
 
 
-def _html(payload: dict, plots: dict[str, str]) -> str:
-    e = html.escape
-    lc, lh = payload["life_cycles"], payload["life_hours"]
-    banner = ("<p style='background:#fdd;padding:8px'><b>EXTRAPOLATED</b>: the limiting point lies outside the "
-              "calibration window; life figures forced.</p>" if payload["forced"] else "")
-    rows = "".join(f"<tr><td>{q.upper()}</td><td>{lc[q]:.4g}</td><td>{lh[q]:.4g}</td></tr>"
-                   for q in ("p10", "p50", "p90"))
-    lim = payload["limiting"]
-    warn = "".join(f"<li>{e(w)}</li>" for w in payload["warnings"]) or "<li>none</li>"
-    assum = "".join(f"<li>{e(a)}</li>" for a in payload["assumptions"])
-    imgs = "".join(f"<h3>{e(k.replace('_', ' '))}</h3><img alt='{e(k)}' src='data:image/png;base64,{v}'/>"
-                   for k, v in plots.items())
-    win = payload["window"]
-    return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>lifepredict gear life report</title>"
-            f"</head><body><h1>Gear life report</h1>{banner}"
-            f"<p>Scene: {e(str(payload['scene']['source']))} ({e(payload['scene']['kind'])})</p>"
-            f"<table border='1'><tr><th>quantile</th><th>cycles ({e(payload['cycles_unit'])})</th>"
-            f"<th>hours</th></tr>{rows}</table>"
-            f"<p>Limiting: {e(lim['gear'])}, {e(lim['flank'])}, radius {lim['flank_position_mm']:.4g} mm "
-            f"({e(lim['position'])})</p>"
-            f"<p>Window: {100 * win['share_inside']:.1f} % of flank operating points inside; limiting point "
-            f"inside: {win['limiting_point_inside']}</p>"
-            f"<p>Method: {e(json.dumps(payload['method']))}</p>"
-            f"<p>Velocity window sensitivity (share inside, window v_c x/ factor): "
-            f"{e(json.dumps(payload['velocity_window_sensitivity']))}</p>"
-            f"<h2>Warnings</h2><ul>{warn}</ul><h2>Assumptions</h2><ul>{assum}</ul><h2>Plots</h2>{imgs}"
-            f"</body></html>")
-
-
-def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_check: dict | None = None) -> dict:
+def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_check: dict | None = None,
+                 notes: list[str] = ()) -> dict:
+    """report.json, report.html and the CSV tables of a computed life; ``notes`` go first in the warnings."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     payload = build_payload(res, method_contact, fe_check)
+    payload["warnings"][:0] = list(notes)
     files = _write_csvs(res, out)
-    plots = make_plots(res)
-    (out / "report.html").write_text(_html(payload, plots), encoding="utf-8")
     payload["files"] = files + ["report.html", "report.json"]
+    (out / "report.html").write_text(render_report(payload, report_figures(res)), encoding="utf-8")
     from lifepredict.files import to_jsonable
 
     (out / "report.json").write_text(json.dumps(to_jsonable(payload), indent=2, allow_nan=False), encoding="utf-8")
@@ -342,14 +209,23 @@ def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_che
 
 
 def write_refusal(out_dir, scene: GearScene, calibration: WearCalibration, message: str) -> dict:
-    """report.json without a life figure when the limiting point is outside the window."""
+    """report.json without a life figure and a report.html that says why, when the limiting point is
+    outside the window. The CSV tables of an earlier run in ``out_dir`` are removed (they would
+    show a life this run refused)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     payload = {k: None for k in REPORT_KEYS}
     payload.update({"refused": True, "forced": False, "warnings": [f"REFUSED: {message}"],
                     "scene": {"kind": scene.kind, "source": scene.source},
                     "calibration": {"kd": calibration.kd, "window": calibration.window.to_dict()},
-                    "assumptions": list(scene.assumptions), "files": ["report.json"]})
+                    "assumptions": list(scene.assumptions), "files": ["report.html", "report.json"]})
+    # The folder must not go on showing an earlier run's life: its tables go, the page is replaced.
+    for name in REPORT_CSVS:
+        (out / name).unlink(missing_ok=True)
+    page = render_refusal(dict(payload, calibration={**payload["calibration"],
+                                                      "kd_ci95": list(calibration.kd_ci95),
+                                                      "source": calibration.source}), message)
+    (out / "report.html").write_text(page, encoding="utf-8")
     (out / "report.json").write_text(json.dumps(payload, indent=2), encoding="utf-8")
     return payload
 
@@ -372,7 +248,7 @@ def fe_pitch_check(res: LifeResult) -> dict:
 
 
 def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = False, fe: bool = False,
-               progress=None) -> dict:
+               progress=None, notes: list[str] = ()) -> dict:
     """Scene file + calibration -> report files in ``out_dir``; returns the JSON payload.
 
     Raises ``OutOfWindowError`` (after writing a refusal report.json) when the limiting
@@ -389,7 +265,7 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
     if fe or res.criterion["method"] == "fe":
         fe_check = fe_pitch_check(res)
         contact = "fe"
-    return write_report(res, out_dir, contact, fe_check)
+    return write_report(res, out_dir, contact, fe_check, notes=notes)
 
 
 def run_demo_report(out_dir) -> dict:
@@ -402,10 +278,5 @@ def run_demo_report(out_dir) -> dict:
         # (lowest point of single tooth contact on the sun, ~140 mm/s) is outside, so the
         # plain run refuses. The demo shows that verdict and then the forced, marked report;
         # velocity_window_sensitivity in the JSON shows which window would include it.
-        payload = run_report(shipped_scene_path(), cal, out_dir, force=True)
-        payload["warnings"].insert(0, f"demo: the unforced run refused a life figure ({exc}); shown forced")
-        path = Path(out_dir) / "report.json"
-        saved = json.loads(path.read_text(encoding="utf-8"))
-        saved["warnings"] = payload["warnings"]
-        path.write_text(json.dumps(saved, indent=2), encoding="utf-8")
-        return payload
+        return run_report(shipped_scene_path(), cal, out_dir, force=True,
+                          notes=[f"demo: the unforced run refused a life figure ({exc}); shown forced"])

@@ -1,5 +1,16 @@
-"""Figures shared by the report and the commands (matplotlib, Agg backend)."""
+"""Figures shared by the report and the commands (matplotlib, Agg backend).
+
+``plot_giwm_curves`` writes the GIWM pin-wear PNG of ``lifepredict giwm``/``demo``;
+``report_figures`` draws the lifetime report's figures, each with its caption.
+"""
 from __future__ import annotations
+
+import base64
+import io
+import math
+from dataclasses import dataclass
+
+import numpy as np
 
 from lifepredict.errors import InputError
 
@@ -34,3 +45,178 @@ def plot_giwm_curves(labelled_curves, path, title: str | None = None) -> None:
         raise InputError(f"cannot write plot {path}: {exc}") from None
     finally:
         plt.close(fig)
+
+
+# ------------------------------------------------------------------ lifetime report figures
+@dataclass(frozen=True)
+class ReportFigure:
+    """One figure of the lifetime report: a key (stable name), a title, the PNG as base64 and
+    a caption that says what is shown and how to read it (plain text, escaped by the page)."""
+
+    key: str
+    title: str
+    png_base64: str
+    caption: str
+
+
+def _png(fig) -> str:
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    try:
+        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    finally:
+        plt.close(fig)
+    return base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def _pitch_radius_mm(stage, flank: int) -> float:
+    """Operating pitch radius of gear ``flank`` (1 or 2) of a mesh stage (the pitch point on its flank)."""
+    g = stage.geometry
+    grid_rb = g.rb1_mm if flank == 1 else g.rb2_mm
+    rho = g.xi_pitch_mm if flank == 1 else float(g.rho2_mm(g.xi_pitch_mm))
+    return float(np.hypot(rho, grid_rb))
+
+
+def report_figures(res) -> list[ReportFigure]:
+    """The five figures of the lifetime report of a ``LifeResult`` (gears.life.predict_life)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    with plt.rc_context({"font.size": 9, "axes.grid": True, "grid.alpha": 0.3, "axes.spines.top": False,
+                         "axes.spines.right": False}):
+        return _report_figures(res, plt)
+
+
+def _report_figures(res, plt) -> list[ReportFigure]:
+    from lifepredict.physics.criterion import REFERENCE_POINTS
+
+    mark = " (EXTRAPOLATED)" if res.forced else ""
+    forced_note = (" The limiting point lies outside the calibration window: every curve is an "
+                   "extrapolation of the calibrated kD." if res.forced else "")
+    sc, kd, lim = res.scene, res.calibration.kd, res.limiting
+    unit = "sun" if sc.kind == "planetary" else "pinion"
+    out = []
+
+    # 1 wear depth vs cycles with band and limit
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    for sr in res.stages:
+        h = sr.history
+        n = h.revolutions
+        line, = ax.plot(n, h.max_wear_mm * 1e3, label=f"{sr.stage.name}: P50")
+        lo = np.interp(n * res.kd_quantiles["p10"] / kd, n, h.max_wear_mm) * 1e3
+        hi = np.interp(n * res.kd_quantiles["p90"] / kd, n, h.max_wear_mm, right=np.nan) * 1e3
+        ax.fill_between(n, lo, hi, alpha=0.25, color=line.get_color(), label=f"{sr.stage.name}: P10-P90")
+    ax.axhline(sc.allowable_wear_mm * 1e3, color="k", ls="--", lw=1, label="allowable wear")
+    ax.set_xlabel(f"cycles [revolutions of the input shaft ({unit})]")
+    ax.set_ylabel("deepest flank wear [µm]")
+    ax.set_title("Wear depth vs cycles" + mark)
+    ax.legend(fontsize=7)
+    out.append(ReportFigure(
+        "wear_vs_cycles", "Wear depth against cycles", _png(fig),
+        f"Deepest wear on any flank of each mesh stage against input revolutions. Solid line: the calibrated "
+        f"kD; shaded band: the wear depth for the P10-P90 range of kD. The life is where a curve first reaches the "
+        f"dashed allowable wear ({sc.allowable_wear_mm * 1e3:.3g} µm); the stage that gets there first "
+        f"limits the gear set." + forced_note))
+
+    # 2 wear profiles along each flank
+    flanks = [(sr, 1) for sr in res.stages] + [(sr, 2) for sr in res.stages]
+    fig, axes = plt.subplots(1, len(flanks), figsize=(3.0 * len(flanks), 3.2), squeeze=False)
+    for ax, (sr, f) in zip(axes[0], flanks):
+        h = sr.history
+        grid = h.grids[f - 1]
+        hh = h.h1 if f == 1 else h.h2
+        name = sr.stage.flank1 if f == 1 else sr.stage.flank2
+        for idx in np.unique(np.linspace(0, len(hh) - 1, 5).astype(int)):
+            ax.plot(grid.radius_mm, hh[idx] * 1e3, label=f"N = {h.revolutions[idx]:.3g}")
+        ax.axvline(_pitch_radius_mm(sr.stage, f), color="gray", ls=":", lw=1)
+        if sr.stage.name == lim["stage"] and name == lim["flank"]:
+            k = int(np.argmax(hh[-1]))
+            ax.plot([grid.radius_mm[k]], [hh[-1, k] * 1e3], "k*", ms=10, label="limiting point")
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("radius on gear [mm]")
+    axes[0][0].set_ylabel("wear depth [µm]")
+    axes[0][0].legend(fontsize=6)
+    fig.suptitle("Wear profile along each flank" + mark)
+    out.append(ReportFigure(
+        "wear_profiles", "Wear profile along each flank", _png(fig),
+        "Wear depth over the active flank of every gear, one panel per flank, drawn at five cycle counts "
+        "from new (N = 0) to the end of life. Left of the dotted pitch radius is the root side, right the "
+        "tip side; wear vanishes near the pitch point, where the flanks roll without sliding. The star "
+        "marks the limiting point." + forced_note))
+
+    # 3 pressure and sliding velocity along the path of contact
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.4))
+    for sr in res.stages:
+        h = sr.history
+        line, = a1.plot(h.first.xi_mm, h.first.p_max_mpa, label=f"{sr.stage.name}, new")
+        a1.plot(h.last.xi_mm, h.last.p_max_mpa, ls=":", color=line.get_color(), label=f"{sr.stage.name}, worn")
+        a2.plot(h.first.xi_mm, h.first.sliding_mm_s, label=sr.stage.name)
+    a1.set_xlabel("position on the line of action from T1 [mm]")
+    a1.set_ylabel("peak contact pressure p_max [MPa]")
+    a1.legend(fontsize=7)
+    a2.axhline(0, color="k", lw=0.5)
+    a2.set_xlabel("position on the line of action from T1 [mm]")
+    a2.set_ylabel("sliding velocity v1 - v2 [mm/s]")
+    a2.legend(fontsize=7)
+    fig.suptitle("Along the path of contact")
+    out.append(ReportFigure(
+        "path_of_contact", "Pressure and sliding along the path of contact", _png(fig),
+        "Left: peak Hertz pressure as a tooth pair travels along the line of action, on new flanks (solid) "
+        "and on the worn flanks at the end of life (dotted); steps are where one or two tooth pairs share "
+        "the load. Right: sliding velocity between the flanks; it changes sign at the pitch point, where "
+        "it is zero."))
+
+    # 4 p-v window map
+    fig, ax = plt.subplots(figsize=(6.0, 3.8))
+    w = res.calibration.window
+    ax.add_patch(plt.Rectangle((w.velocity_mm_s[0], w.pressure_mpa[0]), w.velocity_mm_s[1] - w.velocity_mm_s[0],
+                               w.pressure_mpa[1] - w.pressure_mpa[0], fill=False, ec="g", lw=2,
+                               label="calibration window"))
+    pts = res.window["points"]
+    v = np.array([p["velocity_mm_s"] for p in pts])
+    p = np.array([p["pressure_mpa"] for p in pts])
+    ins = np.array([q["inside"] for q in pts], dtype=bool)
+    ax.scatter(np.maximum(v[ins], 1e-3), p[ins], s=5, c="tab:blue", label="inside")
+    ax.scatter(np.maximum(v[~ins], 1e-3), p[~ins], s=5, c="tab:red", label="outside")
+    lp = res.window["limiting_point"]
+    ax.scatter(np.maximum(lp["velocity_mm_s"], 1e-3), lp["pressure_mpa"], s=90, marker="*", c="k",
+               label="limiting point", zorder=5)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("sliding velocity [mm/s]")
+    ax.set_ylabel("contact pressure p_max [MPa]")
+    ax.set_title("p-v window map" + mark)
+    ax.legend(fontsize=7)
+    out.append(ReportFigure(
+        "pv_window", "Operating points against the calibration window", _png(fig),
+        "Every flank operating point (sliding velocity, peak pressure; new and worn) against the "
+        "pressure-velocity window in which kD was measured (green box). Blue points are inside, red "
+        "outside; the stars are the limiting point (its pressure when new and worn). The life figure is "
+        "trusted only when the stars are inside the box. Velocities near zero (the pitch point) are drawn "
+        "at 0.001 mm/s."))
+
+    # 5 Pi_e / Pi_s map
+    fig, ax = plt.subplots(figsize=(6.0, 3.8))
+    s = np.logspace(-5, 0, 50)
+    ax.plot(s, math.sqrt(math.pi) / 2 * s, "k-", lw=1, label="Pi_e = sqrt(pi)/2 Pi_s (eq. 3.15b)")
+    ax.axvline(res.criterion["threshold"], color="gray", ls="--", label="GIWM/FE threshold")
+    for label, ps, _verdict in REFERENCE_POINTS:
+        ax.scatter([ps], [math.sqrt(math.pi) / 2 * ps], marker="o", label=label)
+    ax.scatter([res.criterion["pi_s"]], [res.criterion["pi_e"]], marker="*", s=150, c="r", label="this gear",
+               zorder=5)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("Pi_s (elastic deformation / wear depth)")
+    ax.set_ylabel("Pi_e")
+    ax.set_title("When is FE needed (Pi_e / Pi_s)")
+    ax.legend(fontsize=7)
+    out.append(ReportFigure(
+        "pi_map", "Is the global wear model enough? (Pi_s criterion)", _png(fig),
+        f"The dimensionless criterion of theory §4 for the limiting contact (red star) against the "
+        f"reference points of the dissertation. Left of the dashed threshold (Pi_s = "
+        f"{res.criterion['threshold']:.3g}) elastic deformation is small against the wear depth and the "
+        f"global wear model (GIWM) is sufficient; right of it an FE wear simulation is required."))
+    return out

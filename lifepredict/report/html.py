@@ -1,0 +1,417 @@
+"""report.html: the lifetime report as one self-contained page (inline CSS, base64 PNGs, no scripts).
+
+``render_report`` turns the report.json payload (``page.build_payload``) and the figures
+(``plots.report_figures``) into the page; ``render_refusal`` the page of a refused run. Both
+read only the payload, so the page shows exactly what report.json says.
+"""
+from __future__ import annotations
+
+import html as _html
+import math
+from pathlib import PurePath
+
+#: Print-friendly, no web fonts, no external resources.
+CSS = """
+:root { --ink:#1d2733; --muted:#5b6775; --line:#d9dee5; --bg:#f4f6f9; --card:#fff; --accent:#1f4e79;
+        --ok:#1e7b34; --ok-bg:#e7f5ea; --bad:#b3261e; --bad-bg:#fdecea; --warn:#8a5300; --warn-bg:#fff4e0; }
+* { box-sizing: border-box; }
+html { background: var(--bg); }
+body { margin: 0; color: var(--ink); font: 15px/1.45 system-ui, -apple-system, "Segoe UI", Roboto,
+       "Helvetica Neue", Arial, sans-serif; }
+main { max-width: 1120px; margin: 0 auto; padding: 24px 28px 40px; }
+header.top { display: flex; justify-content: space-between; align-items: flex-end; gap: 16px;
+             border-bottom: 3px solid var(--accent); padding-bottom: 10px; margin-bottom: 16px; }
+h1 { margin: 0; font-size: 26px; letter-spacing: -0.01em; }
+.sub { margin: 4px 0 0; color: var(--muted); }
+h2 { font-size: 19px; margin: 28px 0 10px; color: var(--accent); border-bottom: 1px solid var(--line);
+     padding-bottom: 4px; }
+h3 { font-size: 14px; margin: 0 0 8px; text-transform: uppercase; letter-spacing: .04em; color: var(--muted); }
+.card { background: var(--card); border: 1px solid var(--line); border-radius: 8px; padding: 16px 18px;
+        margin: 0 0 14px; box-shadow: 0 1px 2px rgba(0,0,0,.04); }
+.grid { display: grid; grid-template-columns: repeat(auto-fit, minmax(300px, 1fr)); gap: 14px; }
+.grid { margin: 0 0 14px; }
+.grid > .card { margin: 0; }
+.grid.summary { grid-template-columns: 1.3fr 1fr 1fr; }
+@media (max-width: 980px) { .grid.summary { grid-template-columns: 1fr; } }
+.banner { border-radius: 8px; padding: 12px 16px; margin: 0 0 14px; font-weight: 500; }
+.banner.bad { background: var(--bad-bg); color: var(--bad); border: 2px solid var(--bad); }
+.banner.ok { background: var(--ok-bg); color: var(--ok); border: 1px solid var(--ok); }
+.tag { display: inline-block; border-radius: 4px; padding: 2px 9px; font-size: 13px; font-weight: 700;
+       letter-spacing: .05em; }
+.tag.bad { background: var(--bad); color: #fff; }
+.tag.ok { background: var(--ok); color: #fff; }
+.life-main { font-size: 34px; font-weight: 700; line-height: 1.1; margin: 2px 0 2px; }
+.life-main small { font-size: 15px; font-weight: 400; color: var(--muted); }
+.note { color: var(--muted); font-size: 13px; margin: 6px 0 0; }
+.verdict { border-radius: 6px; padding: 10px 12px; font-weight: 600; margin: 0 0 8px; }
+.verdict.ok { background: var(--ok-bg); color: var(--ok); }
+.verdict.bad { background: var(--bad-bg); color: var(--bad); }
+table { border-collapse: collapse; width: 100%; font-size: 14px; }
+th, td { text-align: left; padding: 5px 8px; border-bottom: 1px solid var(--line); vertical-align: top; }
+thead th { background: #eef2f7; font-weight: 600; border-bottom: 2px solid var(--line); }
+tbody th { font-weight: 500; color: var(--muted); white-space: nowrap; }
+td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+tr.current td, tr.current th { background: #fff8d6; }
+table.kv th { width: 40%; }
+.summary table.kv th { width: 1%; white-space: nowrap; padding-right: 14px; }
+.nw { white-space: nowrap; }
+.scroll { overflow-x: auto; }
+ul.plain { margin: 0; padding-left: 20px; }
+ul.plain li { margin: 3px 0; }
+ul.warnings li { margin: 5px 0; padding: 6px 10px; list-style: none; background: var(--warn-bg);
+                 border-left: 4px solid #e0a030; border-radius: 3px; }
+ul.warnings li.x { background: var(--bad-bg); border-left-color: var(--bad); }
+ul.warnings { padding: 0; margin: 0; }
+figure { background: var(--card); border: 1px solid var(--line); border-radius: 8px; margin: 0 0 16px;
+         padding: 12px; }
+figure img { display: block; max-width: 100%; height: auto; margin: 0 auto; }
+figcaption { color: var(--ink); font-size: 14px; margin-top: 8px; border-top: 1px solid var(--line);
+             padding-top: 8px; }
+figcaption b { color: var(--accent); }
+code { font-family: ui-monospace, SFMono-Regular, Menlo, Consolas, monospace; font-size: 13px;
+       background: #eef2f7; padding: 0 4px; border-radius: 3px; }
+footer { color: var(--muted); font-size: 12px; margin-top: 28px; border-top: 1px solid var(--line);
+         padding-top: 8px; }
+@media print {
+  html, body { background: #fff; font-size: 11pt; }
+  main { max-width: none; padding: 0; }
+  .card, figure { box-shadow: none; break-inside: avoid; page-break-inside: avoid; }
+  h2 { break-after: avoid; page-break-after: avoid; }
+  .banner, .verdict, .tag, tr.current td, thead th, ul.warnings li { -webkit-print-color-adjust: exact;
+                                                                      print-color-adjust: exact; }
+  .scroll { overflow: visible; }
+  .grid, .grid.summary { grid-template-columns: 1fr 1fr; }
+  @page { margin: 14mm; }
+}
+"""
+
+_METHOD_ROWS = (
+    ("criterion", "Model choice", "what the Pi_s criterion (theory §4) asks for"),
+    ("contact", "Contact pressure", "how the flank pressure is computed"),
+    ("wear", "Wear model", "how wear is integrated on the flanks"),
+    ("extrapolation", "Extrapolation to life", "how wear is carried forward to the allowable depth"),
+)
+_METHOD_NAMES = {"giwm": "GIWM", "hertz": "Hertz", "fe": "FE", "surrogate": "surrogate"}
+_METHOD_LEGEND = {"giwm": "GIWM = global incremental wear model: Archard wear with the worn geometry "
+                          "updated step by step (theory §3; on gear flanks §8.6, §8.8)",
+                  "hertz": "Hertz = analytic line contact of the equivalent cylinders (theory §8.3)",
+                  "fe": "FE = finite-element contact (scikit-fem)",
+                  "surrogate": "surrogate = Gaussian-process surrogate of the FE wear model"}
+
+
+def esc(x) -> str:
+    return _html.escape(str(x), quote=True)
+
+
+def fmt(x, sig: int = 4, zeros: bool = False) -> str:
+    """A number for people: ``sig`` significant digits, thin-space thousands, 10^n when tiny/huge.
+
+    Returns HTML (the exponent is a <sup>); None -> an em dash, bools -> yes/no. ``zeros``
+    keeps trailing zeros (0.810, not 0.81) where numbers stand side by side.
+    """
+    if x is None:
+        return "&mdash;"
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, int):
+        return f"{x:,}".replace(",", "&#8239;")
+    x = float(x)
+    if not math.isfinite(x):
+        return esc(x)
+    if x == 0.0:
+        return "0"
+    ax = abs(x)
+    if 1e-3 <= ax < 10 ** sig:
+        return f"{x:#.{sig}g}".rstrip(".") if zeros else f"{x:.{sig}g}"
+    if 10 ** sig <= ax < 1e7:     # round to sig digits, keep it an integer people can read
+        return f"{float(f'{x:.{sig}g}'):,.0f}".replace(",", "&#8239;")
+    mant, exp = f"{x:.{sig - 1}e}".split("e")
+    mant = mant.rstrip("0").rstrip(".")
+    return f"{mant}&#8239;&times;&#8239;10<sup>{int(exp)}</sup>"
+
+
+def fmt_range(pair, unit: str = "", sig: int = 4) -> str:
+    lo, hi = pair
+    u = f"&nbsp;{unit}" if unit else ""
+    if lo == hi:
+        return f"<span class='nw'>{fmt(lo, sig)}{u}</span>"
+    return f"<span class='nw'>{fmt(lo, sig)}&ndash;{fmt(hi, sig)}{u}</span>"
+
+
+def pct(x) -> str:
+    return f"{100 * x:.1f}&nbsp;%"
+
+
+def _duration(hours: float) -> str:
+    """Plain-language duration of an operating time in hours."""
+    if hours < 1.0:
+        return f"{hours * 60:.3g} operating minutes"
+    if hours < 48.0:
+        return f"{hours:.3g} operating hours"
+    return f"{hours / 24:.3g} days of continuous operation"
+
+
+def _kv(rows) -> str:
+    body = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in rows)
+    return f"<table class='kv'><tbody>{body}</tbody></table>"
+
+
+def _table(header, rows, num_from: int = 1, row_class=None) -> str:
+    """Rows: first cell a row label, the rest values (right-aligned from column ``num_from``)."""
+    th = "".join(f"<th class='num'>{h}</th>" if i >= num_from else f"<th>{h}</th>" for i, h in enumerate(header))
+    out = []
+    for r, row in enumerate(rows):
+        cls = f" class='{row_class(r)}'" if row_class and row_class(r) else ""
+        cells = "".join((f"<td class='num'>{c}</td>" if i >= num_from else f"<th>{c}</th>") for i, c in
+                        enumerate(row))
+        out.append(f"<tr{cls}>{cells}</tr>")
+    return f"<div class='scroll'><table><thead><tr>{th}</tr></thead><tbody>{''.join(out)}</tbody></table></div>"
+
+
+def _scene_name(scene: dict) -> str:
+    src = (scene or {}).get("source") or ""
+    return PurePath(str(src)).name or "(scene given in code)"
+
+
+def _kind_text(kind) -> str:
+    return {"planetary": "planetary gear stage", "pair": "spur gear pair"}.get(kind, str(kind or "gear set"))
+
+
+def _input_gear(kind) -> str:
+    return "sun" if kind == "planetary" else "pinion"
+
+
+def _page(title: str, body: str) -> str:
+    return ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+            "<meta name='viewport' content='width=device-width, initial-scale=1'>"
+            f"<title>{esc(title)}</title><style>{CSS}</style></head><body><main>{body}"
+            "<footer>Written by lifepredict (dry-sliding wear life of micro-gears). Equation and section "
+            "numbers refer to docs/theory.md of the lifepredict repository. The numbers on this page are "
+            "those of report.json next to it.</footer></main></body></html>")
+
+
+def _header(scene: dict, tag: str, tag_cls: str) -> str:
+    name = _scene_name(scene)
+    return (f"<header class='top'><div><h1>Gear wear life report</h1><p class='sub'>Scene <code>{esc(name)}"
+            f"</code> &middot; {esc(_kind_text(scene.get('kind')))}</p></div>"
+            f"<span class='tag {tag_cls}'>{esc(tag)}</span></header>")
+
+
+def _calibration_rows(cal: dict, kd_q: dict | None) -> list:
+    rows = [("wear coefficient kD", f"{fmt(cal['kd'])} mm³/(N·mm)")]
+    if cal.get("kd_ci95"):
+        lo, hi = cal["kd_ci95"]
+        rows.append(("95 % interval of kD", "none given (P10 = P50 = P90)" if lo == hi else
+                     f"{fmt(lo)} to {fmt(hi)}"))
+    if kd_q:
+        rows.append(("effective kD P10 / P50 / P90<br><small>(interval and friction scatter)</small>",
+                     f"{fmt(kd_q['p10'])} / {fmt(kd_q['p50'])} / {fmt(kd_q['p90'])}"))
+    w = cal.get("window") or {}
+    if w:
+        rows.append(("tested pressure window", fmt_range(w["pressure_mpa"], "MPa")))
+        rows.append(("tested sliding velocity window", fmt_range(w["velocity_mm_s"], "mm/s")))
+    if cal.get("source"):
+        rows.append(("source", esc(cal["source"])))
+    return rows
+
+
+def _assumptions(items) -> str:
+    li = "".join(f"<li>{esc(a)}</li>" for a in items or [])
+    return f"<h2>Assumptions</h2><div class='card'><ul class='plain'>{li or '<li>none recorded</li>'}</ul></div>"
+
+
+# ------------------------------------------------------------------ the report
+def render_report(payload: dict, figures) -> str:
+    """The report page of a computed life (``payload`` as written to report.json)."""
+    p = payload
+    sc, lim, win, cal = p["scene"], p["limiting"], p["window"], p["calibration"]
+    lc, lh, ld = p["life_cycles"], p["life_hours"], p["life_days"]
+    inside = bool(win["limiting_point_inside"])
+    forced = bool(p["forced"])
+    gear_in = _input_gear(sc.get("kind"))
+    parts = [_header(sc, "EXTRAPOLATED" if forced else ("INSIDE TESTED WINDOW" if inside else "OUTSIDE WINDOW"),
+                     "bad" if forced or not inside else "ok")]
+    if forced:
+        parts.append("<div class='banner bad'><b>EXTRAPOLATED.</b> The limiting flank point lies outside the "
+                     "window in which the wear coefficient was measured; the life below was computed anyway "
+                     "(forced) and is an extrapolation, not a calibrated prediction.</div>")
+
+    # --- summary: life, limiting point, verdict
+    hpd = (lh["p50"] / ld["p50"]) if ld else None
+    life_rows = [[q.upper(), fmt(lc[q]), fmt(lh[q]), fmt(ld[q]) if ld else "&mdash;"] for q in ("p10", "p50", "p90")]
+    day_head = f"days ({fmt(hpd, 3)} h/day)" if hpd else "days"
+    life = (f"<div class='card'><h3>Life to the allowable wear</h3>"
+            f"<div class='life-main'>{fmt(lh['p50'], 3)} h <small>P50</small></div>"
+            f"<p class='note' style='margin-top:0'>{esc(_duration(lh['p50']))}; "
+            f"P10&ndash;P90: {fmt(lh['p10'], 3, True)}&ndash;{fmt(lh['p90'], 3, True)} h</p>"
+            + _table(["", "cycles", "hours", esc(day_head)], life_rows, row_class=lambda r: "current" if r == 1
+                     else "")
+            + f"<p class='note'>1 cycle = one revolution of the input shaft (the {gear_in}) at "
+              f"{fmt(sc['input_speed_rpm'])} 1/min. P10/P50/P90: quantiles of the life from the scatter of "
+              f"kD; 10 % of gear sets are expected to reach the allowable wear before P10.</p></div>")
+    flank = lim["flank"]
+    flank_txt = esc(lim["gear"]) + ("" if flank == lim["gear"] else f" &ndash; flank {esc(flank)}")
+    side = esc(lim["position"]).replace(" of the pitch point", "")
+    limiting = ("<div class='card'><h3>Limiting point</h3>"
+                f"<div class='life-main' style='font-size:24px'>{flank_txt}</div>"
+                f"<p class='note' style='margin-top:0'>flank radius {fmt(lim['flank_position_mm'], 3)} mm, "
+                f"{side}</p>"
+                + _kv([("mesh stage", esc(lim["stage"])),
+                       ("flank radius", f"{fmt(lim['flank_position_mm'])} mm"),
+                       ("side", f"{side} of the pitch point<br>(pitch radius {fmt(lim['pitch_radius_mm'])} mm)"),
+                       ("roll distance", f"{fmt(lim['roll_distance_mm'])} mm"),
+                       ("allowable wear", f"{fmt(sc['allowable_wear_mm'] * 1e3)} µm")])
+                + "<p class='note'>The flank point that first reaches the allowable wear depth; the roll distance "
+                  "is measured along the line of action from the base circle.</p></div>")
+    lp = win["limiting_point"]
+    verdict_cls = "ok" if inside else "bad"
+    verdict_txt = ("Inside the tested window: the life rests on measured wear behaviour." if inside else
+                   "Outside the tested window: the wear coefficient was not measured at this "
+                   "pressure/sliding speed.")
+    viol = "".join(f"<li>{esc(v)}</li>" for v in win.get("violations") or [])
+    verdict = (f"<div class='card'><h3>Verdict</h3><div class='verdict {verdict_cls}'>{verdict_txt}</div>"
+               + _kv([("", "<b>limiting point</b>"),
+                      ("pressure", fmt_range(lp["pressure_mpa"], "MPa") + "<br>(new &ndash; worn)"),
+                      ("sliding velocity", fmt_range(lp["velocity_mm_s"], "mm/s")),
+                      ("", "<b>tested window</b>"),
+                      ("pressure", fmt_range(win["pressure_mpa"], "MPa")),
+                      ("sliding velocity", fmt_range(win["velocity_mm_s"], "mm/s")),
+                      ("points inside", pct(win["share_inside"]) + " of all flank points")])
+               + (f"<ul class='plain note'>{viol}</ul>" if viol else "") + "</div>")
+    parts.append(f"<div class='grid summary'>{life}{limiting}{verdict}</div>")
+
+    # --- method, calibration, scene
+    crit = p["criterion"] or {}
+    mrows = []
+    for key, label, what in _METHOD_ROWS:
+        val = p["method"][key]
+        detail = esc(what)
+        if key == "criterion" and crit:
+            detail += (f": Pi_s = {fmt(crit['pi_s'])} {'&lt;' if crit['pi_s'] < crit['threshold'] else '&ge;'} "
+                       f"threshold {fmt(crit['threshold'])}")
+        mrows.append(f"<tr><th>{esc(label)}</th><td><b>{esc(_METHOD_NAMES.get(val, val))}</b></td>"
+                     f"<td>{detail}</td></tr>")
+    legend = "; ".join(esc(_METHOD_LEGEND[v]) for v in dict.fromkeys(p["method"].values()) if v in _METHOD_LEGEND)
+    method = ("<div class='card'><h3>Method used</h3><table><thead><tr><th>step</th><th>method</th><th>what it "
+              f"decides</th></tr></thead><tbody>{''.join(mrows)}</tbody></table>"
+              f"<p class='note'>{legend}.</p></div>")
+    calib = "<div class='card'><h3>Calibration</h3>" + _kv(_calibration_rows(cal, p["kd_quantiles"])) + "</div>"
+    parts.append(f"<div class='grid'>{method}{calib}</div>")
+
+    if cal.get("fe_check"):
+        rows = [[esc(k), fmt(v["p_max_fe_mpa"]), fmt(v["p_max_hertz_mpa"]), pct(v["relative_difference"])]
+                for k, v in cal["fe_check"].items()]
+        parts.append("<div class='card'><h3>FE check of the contact pressure at the pitch point</h3>"
+                     + _table(["stage", "p_max FE [MPa]", "p_max Hertz [MPa]", "FE / Hertz &minus; 1"], rows)
+                     + "</div>")
+
+    # --- scene and stages
+    parts.append("<h2>Gear set</h2>")
+    scene_rows = [("scene file", f"<code>{esc(_scene_name(sc))}</code>"), ("kind", esc(_kind_text(sc["kind"]))),
+                  ("module", f"{fmt(sc['module_mm'])} mm"),
+                  ("reference pressure angle", f"{fmt(sc['pressure_angle_deg'])}°"),
+                  ("face width", f"{fmt(sc['face_width_mm'])} mm"),
+                  ("input torque", f"{fmt(sc['input_torque_n_mm'])} N·mm on the {gear_in}"),
+                  ("input speed", f"{fmt(sc['input_speed_rpm'])} 1/min"),
+                  ("allowable wear depth", f"{fmt(sc['allowable_wear_mm'] * 1e3)} µm")]
+    if sc.get("planets"):
+        scene_rows.append(("planets", fmt(int(sc["planets"]))))
+    gears = list(sc["teeth"])
+    gear_table = _table(["gear", "teeth", "profile shift x"],
+                        [[esc(g), fmt(int(sc["teeth"][g])), fmt(sc["profile_shift"][g])] for g in gears])
+    parts.append(f"<div class='grid'><div class='card'><h3>Scene</h3>{_kv(scene_rows)}</div>"
+                 f"<div class='card'><h3>Gears</h3>{gear_table}</div></div>")
+    parts.append(_stages(p["stages"]))
+
+    # --- velocity window sensitivity
+    vs = p["velocity_window_sensitivity"]
+    cur = tuple(cal["window"]["velocity_mm_s"])
+    keys = list(vs["by_factor"])
+    rows = [[f"&times;/&divide; {esc(k)}", fmt_range(d["velocity_mm_s"], "mm/s"), pct(d["share_inside"]),
+             fmt(bool(d["limiting_point_inside"]))] for k, d in vs["by_factor"].items()]
+    current = {i for i, k in enumerate(keys) if all(math.isclose(a, b, rel_tol=1e-9) for a, b in
+                                                    zip(vs["by_factor"][k]["velocity_mm_s"], cur))}
+    parts.append("<h2>How much the verdict depends on the velocity window</h2><div class='card'>"
+                 f"<p style='margin-top:0'>The wear coefficient is trusted in a velocity window v<sub>c</sub> "
+                 f"&times;/&divide; factor around v<sub>c</sub> = {fmt(vs['centre_mm_s'])} mm/s (pressure window "
+                 f"kept). Highlighted: the window of this calibration.</p>"
+                 + _table(["factor", "velocity window", "flank points inside", "limiting point inside"], rows,
+                          row_class=lambda r: "current" if r in current else "") + "</div>")
+
+    # --- warnings, criterion
+    parts.append(_warnings(p["warnings"]))
+    if crit.get("reasons"):
+        li = "".join(f"<li>{esc(r)}</li>" for r in crit["reasons"])
+        parts.append(f"<h2>Model choice (Pi_s criterion)</h2><div class='card'><ul class='plain'>{li}</ul></div>")
+
+    # --- figures
+    parts.append("<h2>Figures</h2>")
+    for i, f in enumerate(figures, 1):
+        parts.append(f"<figure id='{esc(f.key)}'><img alt='{esc(f.title)}' src='data:image/png;base64,"
+                     f"{f.png_base64}'><figcaption><b>Figure {i}. {esc(f.title)}.</b> {esc(f.caption)}"
+                     f"</figcaption></figure>")
+    parts.append(_assumptions(p["assumptions"]))
+    files = [f for f in p.get("files") or [] if f != "report.html"]
+    if files:
+        parts.append("<p class='note'>Data next to this page: "
+                     + ", ".join(f"<a href='{esc(f)}'><code>{esc(f)}</code></a>" for f in files) + ".</p>")
+    title = f"Gear life report: {_scene_name(sc)}" + (" (EXTRAPOLATED)" if forced else "")
+    return _page(title, "".join(parts))
+
+
+def _stages(stages) -> str:
+    if not stages:
+        return ""
+    names = [esc(s["name"]) for s in stages]
+
+    def row(label, fn):
+        return [label] + [fn(s) for s in stages]
+
+    rows = [
+        row("gears", lambda s: f"{esc(s['gear1'])} / {esc(s['gear2'])}" + (" (internal)" if s["internal"] else "")),
+        row("contact ratio", lambda s: fmt(s["contact_ratio"])),
+        row("centre distance [mm]", lambda s: fmt(s["center_distance_mm"])),
+        row("operating pressure angle [°]", lambda s: fmt(s["operating_pressure_angle_deg"])),
+        row("base pitch [mm]", lambda s: fmt(s["base_pitch_mm"])),
+        row("line load [N/mm]", lambda s: fmt(s["load_n_per_mm"])),
+        row("effective modulus E<sub>c</sub> [MPa]", lambda s: fmt(s["ec_mpa"])),
+        row("meshes per input revolution", lambda s: " / ".join(fmt(m) for m in s["meshes_per_input_rev"])),
+        row("peak pressure, new [MPa]", lambda s: fmt(s["p_max_initial_mpa"])),
+        row("peak pressure, worn [MPa]", lambda s: fmt(s["p_max_final_mpa"])),
+        row("max sliding velocity [mm/s]", lambda s: fmt(s["sliding_max_mm_s"])),
+        row("life at the calibrated kD [cycles]", lambda s: fmt(s["life_cycles_p50_at_kd"])),
+        row("cycle jumps (rejected)", lambda s: f"{fmt(int(s['cycle_jumps']))} ({fmt(int(s['rejected_jumps']))})"),
+        row("max wear at life [µm]", lambda s: "<br>".join(f"{esc(k)}: {fmt(v * 1e3)}"
+                                                           for k, v in s["max_wear_mm"].items())),
+    ]
+    return ("<div class='card'><h3>Mesh stages</h3>" + _table(["quantity"] + names, rows) + "</div>")
+
+
+def _warnings(warnings) -> str:
+    if not warnings:
+        return "<h2>Warnings</h2><div class='card'>none</div>"
+    li = "".join(f"<li class='{'x' if w.startswith(('EXTRAPOLATED', 'REFUSED')) else ''}'>{esc(w)}</li>"
+                 for w in warnings)
+    return f"<h2>Warnings</h2><ul class='warnings'>{li}</ul>"
+
+
+# ------------------------------------------------------------------ the refusal
+def render_refusal(payload: dict, message: str) -> str:
+    """The page of a refused run: why there is no life figure, what was given, what would help."""
+    sc, cal = payload["scene"] or {}, payload["calibration"] or {}
+    scene_rows = [("scene file", f"<code>{esc(_scene_name(sc))}</code>"), ("kind", esc(_kind_text(sc.get("kind"))))]
+    parts = [_header(sc, "REFUSED", "bad"),
+             "<div class='banner bad'><b>No life figure.</b> The flank point that limits the life lies "
+             "outside the window in which the wear coefficient was measured, so a life computed from it "
+             "would be an extrapolation. The report refuses rather than print an untested number.</div>",
+             "<div class='grid'>"
+             f"<div class='card'><h3>Why</h3><div class='verdict bad'>{esc(message)}</div>"
+             + _kv(scene_rows) +
+             "<p class='note'>Options: measure kD at the operating pressure and sliding speed of this gear "
+             "(a wider calibration window), change the design so the limiting point moves into the window, "
+             "or run forced (<code>force=True</code>; on the command line <code>--force</code>) to obtain "
+             "a life figure marked EXTRAPOLATED everywhere.</p></div>",
+             "<div class='card'><h3>Calibration</h3>" + _kv(_calibration_rows(cal, None)) + "</div>",
+             "</div>",
+             _warnings(payload["warnings"]), _assumptions(payload["assumptions"])]
+    return _page(f"Gear life report: {_scene_name(sc)} (REFUSED)", "".join(parts))
