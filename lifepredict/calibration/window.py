@@ -2,8 +2,8 @@
 
 A wear coefficient identified on a pin-on-disc test is only valid inside the contact
 pressure and sliding velocity window the test covered (theory §7). Every consumer
-(surrogate, gear life) checks its operating points with ``OperatingWindow.check``:
-one guard, used everywhere.
+(surrogate, gear life, and the report through gear life) checks its operating points with
+``OperatingWindow.check``: one guard, one tolerance (``WINDOW_RTOL``), used everywhere.
 """
 from __future__ import annotations
 
@@ -14,6 +14,26 @@ from pathlib import Path
 import numpy as np
 
 from lifepredict.errors import InputError, OutOfWindowError, require_positive
+
+#: Relative tolerance of the window edges. The edges are model values stored as floats
+#: (e.g. the GIWM mean pressure at the end of the calibrating test); 1e-6 absorbs the
+#: round-off of recomputing that same state elsewhere (~1e-15 relative measured) and of a
+#: JSON round trip, and is far below any physical uncertainty of a window (the kD interval
+#: is ~10 %), so nothing that was not tested slips in.
+WINDOW_RTOL = 1e-6
+
+
+def refuse_or_flag(problems: list[str], allow_extrapolation: bool, *, subject: str | None = None,
+                   refusal: str = "refusing to extrapolate; pass allow_extrapolation") -> list[str]:
+    """Raise OutOfWindowError listing ``problems``, or return them flagged "EXTRAPOLATED: ..."
+    when ``allow_extrapolation``; [] when there are none. The refusal/flag rule of every guard.
+
+    The message is "[<subject> is outside the calibration window: ]<problems> (<refusal>)".
+    """
+    if problems and not allow_extrapolation:
+        head = f"{subject} is outside the calibration window: " if subject else ""
+        raise OutOfWindowError(head + "; ".join(problems) + f" ({refusal})")
+    return [f"EXTRAPOLATED: {m}" for m in problems]
 
 
 @dataclass(frozen=True)
@@ -34,34 +54,54 @@ class OperatingWindow:
         object.__setattr__(self, "velocity_mm_s", (float(self.velocity_mm_s[0]), float(self.velocity_mm_s[1])))
 
     def contains(self, pressure_mpa, velocity_mm_s) -> np.ndarray:
-        """Boolean array: which (p, v) points lie inside (bounds included, 1e-9 relative slack)."""
+        """Boolean array: which (p, v) points lie inside (edges included, WINDOW_RTOL slack)."""
         p = np.asarray(pressure_mpa, dtype=float)
         v = np.asarray(velocity_mm_s, dtype=float)
-        (plo, phi), (vlo, vhi) = self.pressure_mpa, self.velocity_mm_s
-        eps = 1e-9
-        return ((p >= plo * (1 - eps)) & (p <= phi * (1 + eps))
-                & (v >= vlo * (1 - eps)) & (v <= vhi * (1 + eps)))
+        (plo, phi), (vlo, vhi) = self._edges()
+        return (p >= plo) & (p <= phi) & (v >= vlo) & (v <= vhi)
+
+    def _edges(self):
+        """The closed ranges widened by WINDOW_RTOL: the one place the tolerance is applied."""
+        t = WINDOW_RTOL
+        return tuple((lo * (1.0 - t), hi * (1.0 + t)) for lo, hi in (self.pressure_mpa, self.velocity_mm_s))
 
     def violations(self, pressure_mpa, velocity_mm_s) -> list[str]:
-        """Human-readable reasons why points fall outside, naming variable and range."""
+        """Human-readable reasons why points fall outside, naming variable and range.
+
+        Ranges are printed to 4 significant digits, more where that would hide how close
+        to an edge a value is (1.7400 vs 1.741 looked like a rounding artefact).
+        """
         p = np.atleast_1d(np.asarray(pressure_mpa, dtype=float))
         v = np.atleast_1d(np.asarray(velocity_mm_s, dtype=float))
         out = []
-        (plo, phi), (vlo, vhi) = self.pressure_mpa, self.velocity_mm_s
-        if p.size and (p.min() < plo * (1 - 1e-9) or p.max() > phi * (1 + 1e-9)):
-            out.append(f"contact pressure {p.min():.4g}..{p.max():.4g} MPa is outside the tested "
-                       f"window [{plo:.4g}, {phi:.4g}] MPa")
-        if v.size and (v.min() < vlo * (1 - 1e-9) or v.max() > vhi * (1 + 1e-9)):
-            out.append(f"sliding velocity {v.min():.4g}..{v.max():.4g} mm/s is outside the tested "
-                       f"window [{vlo:.4g}, {vhi:.4g}] mm/s")
+        for (lo_t, hi_t), (lo, hi), vals, what, unit in (
+                (self._edges()[0], self.pressure_mpa, p, "contact pressure", "MPa"),
+                (self._edges()[1], self.velocity_mm_s, v, "sliding velocity", "mm/s")):
+            if not vals.size:
+                continue
+            vmin, vmax = float(vals.min()), float(vals.max())
+            if vmin < lo_t or vmax > hi_t:
+                digits = 4
+                while digits < 10 and (f"{vmin:.{digits}g}" == f"{lo:.{digits}g}" or
+                                       f"{vmax:.{digits}g}" == f"{hi:.{digits}g}"):
+                    digits += 1
+                g = f".{digits}g"
+                out.append(f"{what} {vmin:{g}}..{vmax:{g}} {unit} is outside the tested window "
+                           f"[{lo:{g}}, {hi:{g}}] {unit}")
         return out
 
-    def check(self, pressure_mpa, velocity_mm_s, allow_extrapolation: bool = False) -> list[str]:
-        """Raise OutOfWindowError for points outside, or return warnings if extrapolation is allowed."""
-        problems = self.violations(pressure_mpa, velocity_mm_s)
-        if problems and not allow_extrapolation:
-            raise OutOfWindowError("; ".join(problems) + " (refusing to extrapolate; pass allow_extrapolation)")
-        return [f"EXTRAPOLATED: {m}" for m in problems]
+    def check(self, pressure_mpa, velocity_mm_s, allow_extrapolation: bool = False, *, also=(),
+              subject: str | None = None,
+              refusal: str = "refusing to extrapolate; pass allow_extrapolation") -> list[str]:
+        """THE window guard (surrogate, gear life and, through life, the report use it).
+
+        Points outside (``contains`` with the WINDOW_RTOL edges), worded by ``violations``,
+        plus any problems the caller found itself (``also``: a surrogate's training
+        envelope) raise OutOfWindowError, or with ``allow_extrapolation`` come back as
+        "EXTRAPOLATED: ..." warnings (see :func:`refuse_or_flag` for the message).
+        """
+        return refuse_or_flag(list(also) + self.violations(pressure_mpa, velocity_mm_s), allow_extrapolation,
+                              subject=subject, refusal=refusal)
 
     def to_dict(self) -> dict:
         return {"pressure_mpa": list(self.pressure_mpa), "velocity_mm_s": list(self.velocity_mm_s)}

@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lifepredict.errors import OutOfWindowError
 from lifepredict.physics.sarkar import sarkar_factor
 from lifepredict.gears.wear import WearHistory, simulate_wear
 from lifepredict.gears.geometry import GearScene, MeshStage
@@ -118,11 +117,12 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
     lim_pts = [p for p in pts if p["stage"] == limiting["stage"] and p["j"] == limiting["traverse_index"]]
     lim_p = [p["pressure_mpa"] for p in lim_pts]
     lim_v = [p["velocity_mm_s"] for p in lim_pts]
-    lim_inside = bool(np.all(win.contains(lim_p, lim_v)))
+    violations = win.violations(lim_p, lim_v)
+    lim_inside = not violations
     window = {"share_inside": float(np.mean(inside)), "limiting_point_inside": lim_inside,
               "pressure_mpa": list(win.pressure_mpa), "velocity_mm_s": list(win.velocity_mm_s),
               "limiting_point": {"pressure_mpa": lim_p, "velocity_mm_s": lim_v},
-              "points": pts, "violations": win.violations(lim_p, lim_v)}
+              "points": pts, "violations": violations}
     if any(sr.history.last.window_clipped for sr in stages):
         warnings.append("worn-profile pressure: the contact reached the edge of its local window at some "
                         "positions (edge contact); p_max there is an upper estimate")
@@ -132,13 +132,13 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
              "p90": n_sim * calibration.kd / kq["p10"]}
     criterion = _criterion(stages[i_lim], limiting, calibration.kd, n_sim, scene)
     refused = not lim_inside
-    if refused and not force:
-        raise OutOfWindowError("limiting flank point is outside the calibration window: "
-                               + "; ".join(window["violations"]) + " (refusing a life figure; pass --force)")
+    # The one window guard (OperatingWindow.check): raises unless forced, else the flags.
+    flags = win.check(lim_p, lim_v, allow_extrapolation=force, subject="limiting flank point",
+                      refusal="refusing a life figure; pass --force")
     if refused:
         warnings.append("EXTRAPOLATED: the limiting flank point lies outside the calibration window; "
                         "the life figures are extrapolations (forced)")
-        warnings += [f"EXTRAPOLATED: {v}" for v in window["violations"]]
+        warnings += flags
     if window["share_inside"] < 1.0:
         warnings.append(f"{100 * (1 - window['share_inside']):.1f} % of the flank operating points lie outside "
                         "the calibration window (wear there uses an untested kD)")
