@@ -30,13 +30,13 @@ def build_parser() -> LineErrorParser:
     from lifepredict import __version__
 
     parser.add_argument("--version", action="version", version=f"lifepredict {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=LineErrorParser)
     parser.add_argument("--threads", type=_thread_count, default=None, metavar="N",
                         help="BLAS/OpenMP threads for the numerical work (0 = the libraries' default, "
                              "one per core; default: $LIFEPREDICT_BLAS_THREADS, else 1)")
     parser.add_argument("--no-progress", dest="no_progress", action="store_true",
                         help="no progress bars on stderr (also off with --json)")
     parser.add_argument("--quiet", action="store_true", help="log only warnings and errors on stderr")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=LineErrorParser)
     sub.required = True
     for name in COMMAND_MODULES:
         try:
@@ -49,7 +49,6 @@ def build_parser() -> LineErrorParser:
     return parser
 
 
-def main(argv=None) -> int:
 def _thread_count(text: str) -> int:
     import argparse
 
@@ -62,9 +61,9 @@ def _thread_count(text: str) -> int:
     return n
 
 
+def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
     # Run-time plumbing only once a command runs (not for --help / argument errors):
     # logging to stderr, progress bars off for --json, one BLAS limit for the whole command.
     from lifepredict import progress
@@ -72,6 +71,7 @@ def _thread_count(text: str) -> int:
     progress.configure_logging(quiet=getattr(args, "quiet", False))
     bars_were_on = progress.progress_enabled()
     progress.set_progress_enabled(not (getattr(args, "no_progress", False) or getattr(args, "json", False)))
+    try:
         with progress.blas_threads(getattr(args, "threads", None)):
             code = args.func(args)
     except InputError as exc:
@@ -93,9 +93,9 @@ def _thread_count(text: str) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
-    return int(code or 0)
     finally:
         progress.set_progress_enabled(bars_were_on)
+    return int(code or 0)
 
 
 if __name__ == "__main__":  # pragma: no cover
