@@ -157,9 +157,11 @@ def realise(design: pd.DataFrame, scales: ReferenceScales = ReferenceScales()) -
         raise InputError(f"design table lacks columns {missing}")
     r, e, s = scales.radius_mm, scales.ec_mpa, scales.distance_mm
     load = design["load_group"].to_numpy(float) * e * r * r
-    kd_eff = load / (e * e * r * s * design["pi_s"].to_numpy(float) ** 2)
+    # Pi_s ~ kD^-1/2 (eq. 3.15b): the kD that gives the target is (Pi_s at kD = 1 / target)^2,
+    # through the one Pi_s function; then the base kD through the one Sarkar factor.
+    kd_eff = (pi_s(load, r, e, 1.0, s) / design["pi_s"].to_numpy(float)) ** 2
     mu = design["friction"].to_numpy(float)
-    kd = kd_eff / np.sqrt(1.0 + 3.0 * mu * mu)
+    kd = kd_eff / sarkar_factor(mu)
     return [PhysicalCase(float(load[i]), r, e, float(kd[i]), float(mu[i]), s, scales.sliding_per_cycle_mm,
                          str(design["geometry"].iloc[i]), float(design["kd_ratio"].iloc[i]))
             for i in range(len(design))]

@@ -28,15 +28,14 @@ from __future__ import annotations
 
 import hashlib
 import math
-import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
 
-from lifepredict.errors import InputError, OutOfWindowError, require_array
+from lifepredict.errors import InputError, require_array
 from lifepredict.physics.hertz import sphere_on_flat
-from lifepredict.calibration.window import OperatingWindow
+from lifepredict.calibration.window import OperatingWindow, refuse_or_flag
 
 from lifepredict.physics.criterion import pi_s
 from surrogate.doe import load_group, sarkar_kd
@@ -170,46 +169,6 @@ def _blas_controller():
     return _BLAS_CONTROLLER[0]
 
 
-def _is_fitted_kernel_form(kernel) -> bool:
-    """True for the kernel ``_fit_gp`` builds: ConstantKernel * Matern(nu 2.5) + WhiteKernel."""
-    from sklearn.gaussian_process.kernels import ConstantKernel, Matern, Product, Sum, WhiteKernel
-
-    return (isinstance(kernel, Sum) and isinstance(kernel.k2, WhiteKernel) and isinstance(kernel.k1, Product)
-            and isinstance(kernel.k1.k1, ConstantKernel) and isinstance(kernel.k1.k2, Matern)
-            and kernel.k1.k2.nu == 2.5)
-
-
-# Per fitted GP: what every prediction needs that depends on the fit alone (kernel form and
-# constants, scaled training inputs, the LAPACK routine). Keyed weakly by the regressor and
-# checked against its fitted arrays, so a refit or a replaced attribute is never served stale.
-_GP_CONSTANTS = weakref.WeakKeyDictionary()
-
-
-def _gp_constants(gp) -> dict:
-    c = _GP_CONSTANTS.get(gp)
-    if c is not None and c["kernel"] is gp.kernel_ and c["L"] is gp.L_ and c["X"] is gp.X_train_:
-        return c
-    from scipy.linalg.lapack import get_lapack_funcs
-
-    kernel, L = gp.kernel_, gp.L_
-    c = {"kernel": kernel, "L": L, "X": gp.X_train_, "fitted_form": _is_fitted_kernel_form(kernel)}
-    if c["fitted_form"]:
-        ls = np.asarray(kernel.k1.k2.length_scale, dtype=float)
-        # diag: C * 1 + noise, the sum sklearn's kernel.diag forms (as a double: the same rounding)
-        c.update(ls=ls, X_scaled=gp.X_train_ / ls, constant=kernel.k1.k1.constant_value,
-                 diag=float(kernel.k1.k1.constant_value) * 1.0 + float(kernel.k2.noise_level))
-    # solve_triangular(L, K.T, lower=True) without its wrapper: the same LAPACK call (trtrs, on
-    # the Fortran-ordered transpose when L is C-ordered), as scipy makes it. The routine's
-    # type follows L and the float64 right-hand side.
-    c["trtrs"], = get_lapack_funcs(("trtrs",), (L, np.zeros((1, 1))))
-    c["L_arg"], c["trtrs_kw"] = (L, {"lower": True}) if L.flags.f_contiguous else (L.T, {"lower": False, "trans": 1})
-    try:
-        _GP_CONSTANTS[gp] = c
-    except TypeError:  # not weakly referenceable: recompute next time
-        pass
-    return c
-
-
 @dataclass
 class SurrogatePrediction:
     """Wear depth of the pin [mm] at each query point with its band, and the window verdict."""
@@ -266,7 +225,14 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
 
     # ---- fitting -------------------------------------------------------------------
     def _fit_gp(self, Z, target):
-        """A Matern 5/2 ARD GP on standardised features (returns gp, feature mean, feature scale)."""
+        """A Matern 5/2 ARD GP on standardised features and a standardised target.
+
+        Returns (gp, feature mean, feature scale, target mean, target scale). The target is
+        standardised here (mean 0, standard deviation 1, as ``normalize_y=True`` would do
+        inside sklearn) and the GP is fitted with ``normalize_y=False``, so that predicting
+        needs only the public fitted attributes (``kernel_``, ``X_train_``, ``alpha_``, ``L_``)
+        and these two numbers, which this model owns.
+        """
         import warnings
 
         from sklearn.exceptions import ConvergenceWarning
@@ -281,7 +247,11 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * Matern(length_scale=np.ones(Z.shape[1]),
                                                             length_scale_bounds=(1e-2, 1e3), nu=2.5)
                   + WhiteKernel(1e-6, (1e-12, 1e-2)))
-        gp = GaussianProcessRegressor(kernel=kernel, normalize_y=True, n_restarts_optimizer=self.n_restarts_optimizer,
+        y_mean = float(np.mean(target))
+        y_std = float(np.std(target))
+        # a constant target: scale 1, as sklearn's _handle_zeros_in_scale does (tiny -> 1)
+        y_std = y_std if y_std >= 10.0 * np.finfo(float).eps else 1.0
+        gp = GaussianProcessRegressor(kernel=kernel, normalize_y=False, n_restarts_optimizer=self.n_restarts_optimizer,
                                       random_state=self.random_state)
         # A few hundred rows: multi-threaded BLAS gains nothing and, on a busy 2-core box,
         # oversubscription made the fit ~10x slower (20 s vs 2 s measured). One thread.
@@ -289,8 +259,8 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
             # A length scale at its upper bound means "this feature does not matter" (friction
             # is already inside kD_eff for the GIWM twin, or held at 0 for FE): expected.
             warnings.simplefilter("ignore", ConvergenceWarning)
-            gp.fit((Z - mean) / scale, target)
-        return gp, mean, scale
+            gp.fit((Z - mean) / scale, (target - y_mean) / y_std)
+        return gp, mean, scale, y_mean, y_std
 
     def fit(self, X, y, low_fidelity=None):
         """Fit log(y / h_cf) (see module doc). ``low_fidelity=(X_lo, y_lo)``: runs of a cheaper
@@ -314,16 +284,17 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
             if h_lo.size != d_lo["zeta"].size:
                 raise InputError(f"low-fidelity X has {d_lo['zeta'].size} rows but y has {h_lo.size}")
             Z_lo = _features(d_lo["zeta"], d_lo["load_group"], d_lo["friction"])
-            self.gp_low_, self.low_feature_mean_, self.low_feature_scale_ = self._fit_gp(
-                Z_lo, np.log(h_lo / d_lo["h_cf"]))
-            target = target - self._gp_mean_std(self.gp_low_, self.low_feature_mean_, self.low_feature_scale_, Z)[0]
+            (self.gp_low_, self.low_feature_mean_, self.low_feature_scale_, self.low_target_mean_,
+             self.low_target_scale_) = self._fit_gp(Z_lo, np.log(h_lo / d_lo["h_cf"]))
+            target = target - self._gp_mean_std(self._gp_parts(low=True), Z)[0]
             a_lo = _as_inputs(X_lo)
             hl = hashlib.sha256(np.ascontiguousarray(a_lo).tobytes())
             hl.update(np.ascontiguousarray(h_lo).tobytes())
             self.low_fidelity_ = {"n_points": int(h_lo.size), "training_hash": hl.hexdigest()[:20],
                                   "pi_s": [float(d_lo["pi_s"].min()), float(d_lo["pi_s"].max())],
                                   "load_group": [float(d_lo["load_group"].min()), float(d_lo["load_group"].max())]}
-        self.gp_, self.feature_mean_, self.feature_scale_ = self._fit_gp(Z, target)
+        (self.gp_, self.feature_mean_, self.feature_scale_, self.target_mean_,
+         self.target_scale_) = self._fit_gp(Z, target)
         self.envelope_ = {
             "pi_s": [float(d["pi_s"].min()), float(d["pi_s"].max())],
             "load_group": [float(d["load_group"].min()), float(d["load_group"].max())],
@@ -392,64 +363,57 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
             out.append(f"kD ratio {kd_ratio:.4g} is outside the training envelope [{lo:.4g}, {hi:.4g}]")
         return out, notes
 
-    def _guard(self, problems: list[str], allow: bool) -> list[str]:
-        if problems and not allow:
-            raise OutOfWindowError("; ".join(problems) + " (refusing to extrapolate; pass allow_extrapolation)")
-        return [f"EXTRAPOLATED: {m}" for m in problems]
-
     # ---- prediction --------------------------------------------------------------
-    @staticmethod
-    def _gp_mean_std(gp, mean, scale, Z, with_std=True):
-        """GP mean and standard deviation at raw features Z.
+    def _gp_parts(self, low: bool = False) -> tuple:
+        """(gp, feature mean, feature scale, target mean, target scale) of the main or the
+        low-fidelity GP: everything a prediction needs, all stored by ``fit``."""
+        if low:
+            return (self.gp_low_, self.low_feature_mean_, self.low_feature_scale_, self.low_target_mean_,
+                    self.low_target_scale_)
+        return self.gp_, self.feature_mean_, self.feature_scale_, self.target_mean_, self.target_scale_
 
-        The same algebra as GaussianProcessRegressor.predict(return_std=True) (normalize_y,
-        Cholesky factor L_), without its per-call input validation, which costs more than
-        the arithmetic for the one-row queries a designer makes (the query-time target is
-        1 ms). Checked against ``gp.predict`` in the tests. ``with_std=False``: the mean only
-        (std None), without the triangular solve that only the variance needs.
+    @staticmethod
+    def _gp_mean_std(parts, Z, with_std=True):
+        """GP mean and standard deviation (of the unstandardised target) at raw features Z.
+
+        ``parts`` from :meth:`_gp_parts`. The algebra of GaussianProcessRegressor.predict
+        (return_std=True) on its public fitted attributes: the fitted kernel ``kernel_``
+        (called, and its ``diag``), ``X_train_``, ``alpha_`` and the Cholesky factor ``L_``
+        (lower), without predict's per-call input validation, which costs more than the
+        arithmetic for the one-row queries a designer makes (the query-time target is 1 ms).
+        Checked against ``gp.predict`` in the tests. ``with_std=False``: the mean only (std
+        None), without the triangular solve that only the variance needs.
         """
         if Z.shape[0] > 1:
             # Several rows: the triangular solve becomes a BLAS-3 call, and OpenBLAS's threads on
             # a busy 2-core box made it 2-4x slower than one thread at every batch size measured
             # (2..5000 rows, benchmarks/bench_surrogate.py); one row is a BLAS-2 solve, unthreaded.
             with _blas_controller().limit(limits=1, user_api="blas"):
-                return WearSurrogate._gp_mean_std_raw(gp, mean, scale, Z, with_std)
-        return WearSurrogate._gp_mean_std_raw(gp, mean, scale, Z, with_std)
+                return WearSurrogate._gp_mean_std_raw(parts, Z, with_std)
+        return WearSurrogate._gp_mean_std_raw(parts, Z, with_std)
 
     @staticmethod
-    def _gp_mean_std_raw(gp, mean, scale, Z, with_std=True):
-        from scipy.spatial.distance import cdist
+    def _gp_mean_std_raw(parts, Z, with_std=True):
+        from scipy.linalg import solve_triangular
 
-        c = _gp_constants(gp)
+        gp, mean, scale, y_mean, y_std = parts
         Zs = (Z - mean) / scale
-        if c["fitted_form"]:
-            # kernel(Zs, X_train) and kernel.diag(Zs) of C * Matern(nu 2.5) + White with the fit's
-            # constants precomputed: sklearn's arithmetic step by step (bit-identical), without its
-            # per-call checks; the white term is 0 between distinct point sets
-            ls = c["ls"]
-            K = cdist(Zs / ls, c["X_scaled"], metric="euclidean") * math.sqrt(5)
-            K = c["constant"] * ((1.0 + K + K**2 / 3.0) * np.exp(-K))
-            diag = np.full(Zs.shape[0], c["diag"])
-        else:  # any other kernel: through sklearn
-            K = gp.kernel_(Zs, gp.X_train_)
-            diag = gp.kernel_.diag(Zs)
-        m = K @ gp.alpha_
+        kernel = gp.kernel_
+        K = kernel(Zs, gp.X_train_)
+        m = (K @ gp.alpha_) * y_std + y_mean
         if not with_std:
-            return m * gp._y_train_std + gp._y_train_mean, None
-        v, info = c["trtrs"](c["L_arg"], K.T, **c["trtrs_kw"])
-        if info != 0:
-            raise RuntimeError(f"triangular solve failed (LAPACK trtrs info {info})")
-        var = diag - np.einsum("ij,ij->j", v, v)
-        std = np.sqrt(np.maximum(var, 0.0))
-        return m * gp._y_train_std + gp._y_train_mean, std * gp._y_train_std
+            return m, None
+        v = solve_triangular(gp.L_, K.T, lower=True, check_finite=False)
+        var = kernel.diag(Zs) - np.einsum("ij,ij->j", v, v)
+        return m, np.sqrt(np.maximum(var, 0.0)) * y_std
 
     def _log_correction(self, zeta, lam, mu, with_std=True):
         """Mean and standard deviation of log r (sum of the low-fidelity and residual GPs if
         multi-fidelity); ``with_std=False``: the mean only (std None)."""
         Z = _features(zeta, lam, mu)
-        m, s = self._gp_mean_std(self.gp_, self.feature_mean_, self.feature_scale_, Z, with_std)
+        m, s = self._gp_mean_std(self._gp_parts(), Z, with_std)
         if getattr(self, "gp_low_", None) is not None:
-            m_lo, s_lo = self._gp_mean_std(self.gp_low_, self.low_feature_mean_, self.low_feature_scale_, Z, with_std)
+            m_lo, s_lo = self._gp_mean_std(self._gp_parts(low=True), Z, with_std)
             m = m + m_lo
             if with_std:
                 s = np.sqrt(s * s + s_lo * s_lo)
@@ -494,7 +458,7 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         allow = self.allow_extrapolation if allow_extrapolation is None else allow_extrapolation
         d = dimensionless(X)
         problems, _ = self.envelope_violations(d)
-        self._guard(problems, allow)
+        refuse_or_flag(problems, allow)
         p = self._predict_parts(d)
         return p["mean"], p["lo"], p["hi"]
 
@@ -508,10 +472,11 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         """Wear depth vs cycles for one operating point, checked against both envelopes.
 
         ``window`` (or the model's calibration_window) is the kD calibration's pressure and
-        velocity window: the mean contact pressure over the whole run up to each queried
-        cycle count (from the unworn Hertz contact down to the worn one) and the sliding
-        velocity must lie inside. Without any window the query is refused: a kD is only
-        valid where it was measured (theory §7).
+        velocity window: the contact pressure over the whole run (from the unworn Hertz
+        maximum down to the worn mean pressure after the last queried cycle, in the window's
+        own terms: :meth:`window_pressures_mpa`) and the sliding velocity must lie inside
+        (``OperatingWindow.check``, together with the training envelope). Without any window
+        the query is refused: a kD is only valid where it was measured (theory §7).
 
         ``geometry="flat"`` (with ``area_mm2``; radius and Ec unused): a flat-ended pin of
         constant contact area, see :meth:`_flat_pin`.
@@ -543,12 +508,8 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         problems, notes = self.envelope_violations(d, geometry, float(kd_ratio))
         p = self._predict_parts(d)
         p_run = self.contact_pressure_mpa(d, p["mean"])
-        # The unworn pin starts at the Hertz contact (GIWM init, eq. 3.2); as in the kD fit's
-        # window (lifepredict.calibration.fit) the run's upper pressure is the Hertz maximum.
-        p_start = np.array([sphere_on_flat(load_n, radius_mm, ec_mpa).p_max_mpa])
-        pressures = np.concatenate([p_start, p_run])
-        problems += window.violations(pressures, np.full(pressures.shape, v))
-        flags = self._guard(problems, allow_extrapolation)
+        flags = window.check(self.window_pressures_mpa(load_n, radius_mm, ec_mpa, kd, friction, s), v,
+                             allow_extrapolation, also=problems)
         return SurrogatePrediction(cycles=n, distance_mm=s, wear_depth_mm=p["mean"], wear_depth_lo_mm=p["lo"],
                                    wear_depth_hi_mm=p["hi"], mean_pressure_mpa=p_run, pi_s=d["pi_s"],
                                    extrapolated=p["beyond"] | bool(flags), in_window=not flags,
@@ -577,13 +538,35 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
             raise InputError(f"friction must be >= 0, got {friction}")
         h = np.asarray(flat_pin_wear(f, area, float(sarkar_kd(kd, friction)), s), dtype=float)
         p = np.full(s.shape, f / area)
-        flags = self._guard(window.violations(p, np.full(s.shape, velocity_mm_s)), allow_extrapolation)
+        flags = window.check(p, velocity_mm_s, allow_extrapolation)
         note = (f"flat pin, constant contact area {area:g} mm^2: no elastic correction, closed form "
                 "h = kD_eff FN s / A (eq. 2.35); the band is zero wide (kD's uncertainty is the calibration's)")
         return SurrogatePrediction(cycles=n, distance_mm=s, wear_depth_mm=h, wear_depth_lo_mm=h.copy(),
                                    wear_depth_hi_mm=h.copy(), mean_pressure_mpa=p, pi_s=np.full(s.shape, np.nan),
                                    extrapolated=np.full(s.shape, bool(flags)), in_window=not flags,
                                    warnings=flags + [note])
+
+    def window_pressures_mpa(self, load_n, radius_mm, ec_mpa, kd, friction, distance_mm) -> np.ndarray:
+        """The run's pressure range in the calibration window's own terms: [start, end] [MPa].
+
+        A kD window (``lifepredict.calibration.fit``, the shipped Si3N4 calibration) runs from
+        the unworn Hertz maximum (eq. 3.2) down to the GIWM mean pressure at the end of the
+        calibrating test. The run is checked with the same two quantities: the Hertz maximum at
+        its start and the GIWM mean pressure (``pressure`` wear law of this model, Sarkar kD_eff)
+        after its longest distance (the mean pressure falls monotonically with wear, so these
+        are the run's extremes). Not with the surrogate's own worn state: that one carries the
+        learned FE correction, which at the calibrating test's own end (200 mN, 500 m)
+        differs from the GIWM by 2e-4 relative, so the calibrating test fell outside its own
+        window (end pressure 1.74026 vs 1.74061 MPa).
+        """
+        from lifepredict.physics.giwm import pin_wear
+
+        s_end = float(np.max(distance_mm))
+        kd_eff = float(sarkar_kd(kd, friction))
+        law = self.pressure if self.pressure in ("mean", "max") else "mean"
+        p_end = pin_wear(float(load_n), float(radius_mm), float(ec_mpa), kd_eff, s_end, step_mm=s_end,
+                         pressure=law).final()["mean_pressure_mpa"]
+        return np.array([sphere_on_flat(load_n, radius_mm, ec_mpa).p_max_mpa, p_end])
 
     def contact_pressure_mpa(self, d: dict, wear_depth_mm) -> np.ndarray:
         """Mean contact pressure of the worn pin at the predicted depths (the fit window's lower end)."""

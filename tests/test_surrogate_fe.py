@@ -114,10 +114,15 @@ def test_fast_gp_algebra_is_sklearns(shipped, held_out):
 
     d = dimensionless(held_out[list(INPUT_COLUMNS)])
     Z = _features(d["zeta"], d["load_group"], d["friction"])
-    m, s = shipped._gp_mean_std(shipped.gp_, shipped.feature_mean_, shipped.feature_scale_, Z)
+    m, s = shipped._gp_mean_std(shipped._gp_parts(), Z)
+    # sklearn's own predict on the standardised target, un-standardised with the model's
+    # stored target mean and scale (the GP is fitted with normalize_y=False)
     m_ref, s_ref = shipped.gp_.predict((Z - shipped.feature_mean_) / shipped.feature_scale_, return_std=True)
-    np.testing.assert_allclose(m, m_ref, rtol=1e-10, atol=1e-12)
-    np.testing.assert_allclose(s, s_ref, rtol=1e-7, atol=1e-12)
+    m_ref, s_ref = m_ref * shipped.target_scale_ + shipped.target_mean_, s_ref * shipped.target_scale_
+    # the same operations in the same order: agreement to round-off (a few ulp)
+    np.testing.assert_allclose(m, m_ref, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(s, s_ref, rtol=1e-10, atol=1e-14)
+    assert not shipped.gp_.normalize_y  # the fast path relies on no private normalisation
 
 
 @pytest.mark.parametrize("run", range(len(LONG_RUN_LAMBDAS)))
@@ -177,7 +182,7 @@ def test_multi_fidelity_learns_the_fe_giwm_ratio(fe_runs, held_out, tmp_path):
 
     def ratio(zeta, lam):
         Z = _features(np.array([zeta]), np.array([lam]), np.array([0.0]))
-        return float(np.exp(model._gp_mean_std(model.gp_, model.feature_mean_, model.feature_scale_, Z)[0][0]))
+        return float(np.exp(model._gp_mean_std(model._gp_parts(), Z)[0][0]))
 
     d = dimensionless(hi[list(INPUT_COLUMNS)])
     i_lo, i_hi = int(np.argmin(d["zeta"])), int(np.argmax(d["zeta"]))
