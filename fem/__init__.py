@@ -1,6 +1,46 @@
-"""FE contact on scikit-fem: graded meshes, elasticity (plane strain, axisymmetric, 3D),
-frictional deformable-deformable contact on condensed compliance, pressure on both surfaces.
+"""FE contact and wear on scikit-fem (docs/theory.md §5, §6).
 
-Public entry points: ``fem.scenes.build_scene`` / the per-scene builders, ``fem.contact.ContactModel``
-(build once per mesh, ``solve`` many times), ``fem.results.ContactResult``.
+Contact: graded meshes (``meshes``), elasticity (plane strain, axisymmetric, 3D:
+``elasticity``), frictional deformable-deformable contact on condensed compliance
+(``contact.ContactModel``: build once per mesh, ``solve`` many times; ``results.ContactResult``),
+pressure on both surfaces from the stress (``pressure``), the built-in contact scenes
+(``scenes``: one ``build_*`` function per scene). Wear: the local Archard wear processor
+(``wear.WearProcessor``), sliding-distance stepping (``stepping``), streamlines on the disc
+(``streamlines``), re-meshing (``remesh``), checkpoints, the wear scenes and their presets
+(``wear_scenes``), the worn pin's front/back asymmetry (``asymmetry``).
+
+Layer: imports ``lifepredict.physics``, ``lifepredict.calibration`` and the base modules, never
+the application (gears, report, CLI).
 """
+from importlib import import_module
+
+_SUBMODULES = ('asymmetry', 'checkpoint', 'contact', 'elasticity', 'halfspace', 'meshes', 'ordering', 'pressure', 'remesh', 'results', 'scenes', 'stepping', 'streamlines', 'wear', 'wear_scenes')
+
+#: public name -> the submodule that defines it (re-exported lazily)
+_EXPORTS = {
+    "ContactModel": "contact",
+    "ContactResult": "results",
+    "build_sphere_axi": "scenes", "build_cylinder_2d": "scenes", "build_pin_on_disc_3d": "scenes",
+    "build_ring_on_ring": "scenes",
+    "WearProcessor": "wear",
+    "WearScene": "wear_scenes", "build_wear_run": "wear_scenes",
+    "simulate_pin_wear": "wear_scenes",
+}
+
+__all__ = [*_SUBMODULES, *_EXPORTS]
+
+
+def __getattr__(name):
+    # PEP 562: submodules and their public names load on first access, so importing this
+    # package stays cheap (``lifepredict --help``) and pulls in no other layer.
+    if name in _EXPORTS:
+        value = getattr(import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+        globals()[name] = value
+        return value
+    if name in _SUBMODULES:
+        return import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

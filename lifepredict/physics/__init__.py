@@ -1,1 +1,46 @@
-"""physics"""
+"""Physics without FE, the bottom layer: materials, Hertz contact, Sarkar friction, the global
+incremental wear models (GIWM) and the Pi_s / Pi_e criterion (docs/theory.md §1-§4).
+
+materials  elastic materials: the built-in library (data/materials.toml), Ec (eq. 3.1)
+hertz      Hertz sphere on flat (eq. 3.2) and line contact (Johnson eq. 4.45)
+sarkar     friction-modified Archard factor sqrt(1 + 3 mu^2) (eq. 2.36), mu(s) (eq. 3.16)
+giwm       pin and disc wear of a pin-on-disc test (theory §3), Kauzlarich & Williams (eq. 3.14)
+criterion  GIWM or FE? Pi_s, Pi_e and the decision with reasons (theory §4)
+
+Imports only ``lifepredict.errors``; ``from lifepredict.physics import decide`` loads just
+the modules it needs.
+"""
+from importlib import import_module
+
+_SUBMODULES = ('materials', 'hertz', 'sarkar', 'giwm', 'criterion')
+
+#: public name -> the submodule that defines it (re-exported lazily)
+_EXPORTS = {
+    "Material": "materials", "get_material": "materials", "material_names": "materials",
+    "resolve_material": "materials", "effective_modulus_mpa": "materials",
+    "HertzSphere": "hertz", "HertzLine": "hertz", "sphere_on_flat": "hertz",
+    "line_contact": "hertz",
+    "sarkar_factor": "sarkar", "SarkarFriction": "sarkar", "SARKAR_SI3N4": "sarkar",
+    "WearCurve": "giwm", "pin_wear": "giwm", "pin_wear_euler": "giwm", "disc_wear": "giwm",
+    "disc_wear_per_revolution": "giwm", "kauzlarich_williams": "giwm", "flat_pin_wear": "giwm",
+    "Decision": "criterion", "decide": "criterion", "pi_s": "criterion", "pi_e": "criterion",
+    "distance_for_pi_s": "criterion", "DEFAULT_PI_S_THRESHOLD": "criterion",
+}
+
+__all__ = [*_SUBMODULES, *_EXPORTS]
+
+
+def __getattr__(name):
+    # PEP 562: submodules and their public names load on first access, so importing this
+    # package stays cheap (``lifepredict --help``) and pulls in no other layer.
+    if name in _EXPORTS:
+        value = getattr(import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+        globals()[name] = value
+        return value
+    if name in _SUBMODULES:
+        return import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
