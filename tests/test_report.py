@@ -1,26 +1,73 @@
-"""Lifetime report: HTML parses, every image embedded, stable JSON keys, CLI contract."""
+"""Lifetime report: HTML parses, every image embedded and captioned, tables not JSON dumps,
+stable JSON keys, a refusal page without stale content, CLI contract."""
 import base64
 import json
+import re
+import shutil
 from html.parser import HTMLParser
 
 import pytest
 
+from lifepredict.calibration.window import WearCalibration
 from lifepredict.cli import main
-from lifepredict.report.page import REPORT_KEYS, run_demo_report
+from lifepredict.gears.geometry import load_scene
+from lifepredict.report.html import fmt
+from lifepredict.report.page import REPORT_CSVS, REPORT_KEYS, run_demo_report, write_refusal
 
 SCENE = "lifepredict/data/planetary_si3n4.toml"
 CAL = "lifepredict/data/si3n4_calibration.json"
 
 
 class _Collect(HTMLParser):
+    """Tags, image sources, the figures (image count and caption text each) and the visible text."""
+
     def __init__(self):
         super().__init__()
-        self.imgs, self.tags = [], []
+        self.imgs, self.tags, self.figures, self.text = [], [], [], []
+        self._open, self._skip = [], 0
 
     def handle_starttag(self, tag, attrs):
         self.tags.append(tag)
+        self._open.append(tag)
+        if tag in ("style", "script"):
+            self._skip += 1
         if tag == "img":
             self.imgs.append(dict(attrs)["src"])
+            if "figure" in self._open:
+                self.figures[-1]["imgs"] += 1
+        if tag == "figure":
+            self.figures.append({"imgs": 0, "caption": ""})
+
+    def handle_startendtag(self, tag, attrs):
+        self.handle_starttag(tag, attrs)
+        self.handle_endtag(tag)
+
+    def handle_endtag(self, tag):
+        if tag in ("style", "script"):
+            self._skip -= 1
+        while self._open:
+            if self._open.pop() == tag:
+                break
+
+    def handle_data(self, data):
+        if self._skip:
+            return
+        self.text.append(data)
+        if "figcaption" in self._open:
+            self.figures[-1]["caption"] += data
+
+
+def parse(path):
+    p = _Collect()
+    p.feed(path.read_text(encoding="utf-8"))
+    p.close()
+    return p
+
+
+def visible(p) -> str:
+    """The page's text with runs of ASCII whitespace as one space (the narrow no-break space of
+    the thousands separator, U+202F, stays: str.split would break on it)."""
+    return re.sub(r"[ \t\r\n]+", " ", " ".join(p.text)).strip()
 
 
 @pytest.fixture(scope="module")
@@ -43,6 +90,60 @@ def test_demo_report_files_html_and_images(demo):
         assert src.startswith("data:image/png;base64,")
         assert base64.b64decode(src.split(",", 1)[1])[:8] == b"\x89PNG\r\n\x1a\n"
     assert "EXTRAPOLATED" in (out / "report.html").read_text(encoding="utf-8")  # demo is forced, marked
+
+
+def test_demo_page_reads_like_a_report(demo):
+    """The issue's findings are gone: no JSON dumps, no absolute path, no 'sun, sun', every
+    figure captioned; the summary gives life in cycles, hours and days and the verdict."""
+    out, payload = demo
+    html = (out / "report.html").read_text(encoding="utf-8")
+    p = parse(out / "report.html")
+    text = visible(p)
+    assert payload["scene"]["source"].startswith("/")           # the JSON keeps the absolute path ...
+    assert payload["scene"]["source"] not in html and "planetary_si3n4.toml" in text  # ... the page the name
+    assert '{"' not in text and "':" not in text                 # no dict dumps left in the visible text
+    assert "sun, sun" not in text and "revolutions (sun for a planetary stage" not in text
+    assert len(p.figures) == 5 and all(f["imgs"] == 1 and len(f["caption"].split()) > 25 for f in p.figures)
+    assert len(p.imgs) == sum(f["imgs"] for f in p.figures)     # no image outside a captioned figure
+    lc, lh, ld = payload["life_cycles"], payload["life_hours"], payload["life_days"]
+    for q in ("p10", "p50", "p90"):   # the life table's row, formatted to 4 significant digits
+        assert f"{q.upper()} {fmt(lc[q]).replace('&#8239;', chr(0x202f))} {fmt(lh[q])} {fmt(ld[q])}" in text
+    assert "one revolution of the input shaft (the sun)" in text and "days (8 h/day)" in text
+    assert "Outside the tested window" in text and "root side" in text
+    for word in ("Method used", "Calibration", "Mesh stages", "Warnings", "Assumptions", "velocity window"):
+        assert word in text
+    # the velocity-window sensitivity is a table with one row per factor
+    rows = re.findall(r"<tr[^>]*><th>&times;/&divide; ([0-9.]+)</th>", html)
+    assert rows == list(payload["velocity_window_sensitivity"]["by_factor"])
+    assert "@media print" in html and "<script" not in html and "http" not in html.split("</style>")[0]
+
+
+@pytest.mark.parametrize("x, text", [
+    (525983.4680363899, "526&#8239;000"), (0.8766391133939831, "0.8766"), (1.35e-08,
+     "1.35&#8239;&times;&#8239;10<sup>-8</sup>"), (10000.0, "10&#8239;000"), (1.0, "1"), (2445.844, "2446"),
+    (6773448.8, "6&#8239;773&#8239;000"), (3.2e7, "3.2&#8239;&times;&#8239;10<sup>7</sup>"), (0.0, "0"),
+    (None, "&mdash;"), (True, "yes"), (54, "54"),
+])
+def test_numbers_are_formatted_to_four_significant_digits(x, text):
+    assert fmt(x) == text
+
+
+def test_refusal_page_replaces_an_earlier_report(demo, tmp_path):
+    """A refused run into a folder holding a full report leaves no life figure of the old run behind."""
+    out, payload = demo
+    folder = tmp_path / "reused"
+    shutil.copytree(out, folder)
+    scene = load_scene(payload["scene"]["source"])
+    cal = WearCalibration.load("lifepredict/data/si3n4_calibration.json")
+    refused = write_refusal(folder, scene, cal, "limiting flank point is outside the calibration window: test")
+    assert not any((folder / name).exists() for name in REPORT_CSVS)
+    assert set(refused["files"]) <= {f.name for f in folder.iterdir()}
+    p = parse(folder / "report.html")
+    text = visible(p)
+    assert "REFUSED" in text and "No life figure" in text and "outside the calibration window: test" in text
+    assert not p.imgs and "Life to the allowable wear" not in text and "EXTRAPOLATED everywhere" in text
+    assert fmt(payload["life_cycles"]["p50"]).replace("&#8239;", chr(0x202f)) not in text
+    assert "planetary_si3n4.toml" in text and payload["scene"]["source"] not in text
 
 
 def test_report_json_schema_is_stable(demo):
@@ -73,6 +174,8 @@ def test_cli_refuses_outside_window_then_forces(tmp_path, capsys):
     assert code == 0
     d = json.loads(capsys.readouterr().out)
     assert d["window"]["limiting_point_inside"] is True and d["forced"] is False
+    text = visible(parse(tmp_path / "b" / "report.html"))
+    assert "Inside the tested window" in text and "EXTRAPOLATED" not in text
 
 
 @pytest.mark.parametrize("argv, word", [
