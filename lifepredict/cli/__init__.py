@@ -20,6 +20,7 @@ COMMAND_MODULES = (
     "lifepredict.cli.fe_cmd",
     "lifepredict.cli.surrogate_cmd",
     "lifepredict.cli.report_cmd",
+    "lifepredict.cli.design_cmd",
     "lifepredict.cli.demo_cmd",
 )
 

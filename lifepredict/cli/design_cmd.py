@@ -1,0 +1,77 @@
+"""``lifepredict design GEAR.toml --vary KEY=LO:HI:N ...``: life maps over the design space.
+
+Every design of the sweep (grid, or seeded LHS with ``--samples``) is validated like
+``report`` (invalid designs are kept with their reason) and given its life P10/P50/P90.
+Feasible: valid, limiting point inside the calibration window, life at ``--quantile``
+>= the target. The recommended design minimises ``--objective`` (default the stage
+volume) over the feasible set; the top ``--verify`` candidates are re-run with the
+direct simulation. Writes designs.csv, designs.parquet, design.html, design.json and
+best_design.toml to ``--out``; results are cached per design in ``--out``/cache, so a
+re-run resumes. Calibration as for ``report`` (default: the shipped Si3N4 one).
+"""
+from __future__ import annotations
+
+from lifepredict.cli.common import add_json_flag, emit
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("design", help="life maps over the design space (sweep, feasible set, best design)",
+                              description=__doc__)
+    p.add_argument("gear", metavar="GEAR.toml", help="base gear scene (see docs/gears.md)")
+    p.add_argument("--vary", action="append", default=[], metavar="KEY=LO:HI:N",
+                   help="swept key, dotted (scene.face_width_mm, operation.input_torque_n_mm, gears.sun.teeth, "
+                        "...); integer keys step by integers (LO:HI = every integer); material=si3n4,zro2,steel "
+                        "for a categorical key. Repeat for more keys")
+    p.add_argument("--samples", type=int, metavar="N", help="N seeded Latin hypercube samples instead of the grid")
+    p.add_argument("--seed", type=int, default=0, help="LHS seed (default 0)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--target-hours", type=float, metavar="H", help="required life [operating hours]")
+    g.add_argument("--target-cycles", type=float, metavar="N", help="required life [input revolutions]")
+    p.add_argument("--quantile", choices=("p10", "p50", "p90"), default="p10",
+                   help="life quantile the target applies to (default p10: 90 %% of stages last longer)")
+    p.add_argument("--objective", default="volume_mm3", metavar="KEY",
+                   help="minimised over the feasible set (default volume_mm3; -KEY maximises)")
+    p.add_argument("--calibration", metavar="FIT.json", help="wear calibration from 'lifepredict fit'")
+    p.add_argument("--kd", type=float, metavar="X", help="wear coefficient kD [mm^3/(N*mm)] (with --window)")
+    p.add_argument("--kd-ci", metavar="LO:HI", help="95 %% interval of --kd")
+    p.add_argument("--window", metavar="P_LO:P_HI,V_LO:V_HI", help="calibration window with --kd (MPa, mm/s)")
+    p.add_argument("--verify", type=int, default=3, metavar="K",
+                   help="re-run the top K candidates with the direct simulation (default 3)")
+    p.add_argument("--verify-fe", action="store_true", help="also the FE pitch-point contact check on them")
+    p.add_argument("--method", choices=("scaled", "direct"), default="scaled",
+                   help="scaled: one direct run per distinct geometry, exact scaling for the rest (default); "
+                        "direct: the simulation on every design")
+    p.add_argument("--jobs", type=int, default=1, metavar="J", help="parallel workers (default 1)")
+    p.add_argument("--backend", choices=("local", "dask"), default="local",
+                   help="local: joblib processes; dask: a local Dask cluster (needs the [dask] extra)")
+    p.add_argument("--out", default="design-out", metavar="DIR", help="output directory (default design-out)")
+    add_json_flag(p)
+    p.set_defaults(func=handler)
+
+
+def handler(args) -> int:
+    from lifepredict.design.sweep import Target, calibration_from_options, run_design
+
+    cal = calibration_from_options(args.calibration, args.kd, args.window, args.kd_ci)
+    payload = run_design(args.gear, args.vary, cal, args.out, Target(args.target_hours, args.target_cycles),
+                         args.quantile, args.samples, args.seed, args.objective, args.verify, args.verify_fe,
+                         args.jobs, args.backend, args.method, progress=not args.json)
+    b = payload["best"]
+    keys = [v["key"] for v in payload["varied"]]
+    q = payload["quantile"]
+    lines = [f"{payload['designs']} designs: {payload['valid']} valid, {payload['out_of_window']} outside the "
+             f"window, {payload['feasible']} feasible ({payload['seconds']:.1f} s, "
+             f"{payload['geometries']} geometries simulated)"]
+    if b is None:
+        lines.append("no feasible design")
+    else:
+        lines.append("recommended: " + ", ".join(f"{k} = {b[k]}" for k in keys)
+                     + f"; life {q.upper()} {b['life_cycles'][q]:.4g} rev = {b['life_hours'][q]:.4g} h")
+    v = payload["verification"]
+    if v["k"]:
+        lines.append(f"verification of {v['k']} candidates against the direct simulation: max life error "
+                     f"{v['max_life_error']:.2g}, window verdicts agree: {v['window_verdicts_agree']}")
+    lines += [f"warning: {w}" for w in payload["warnings"]]
+    lines.append(f"written to {args.out}/design.html")
+    emit(args, payload, "\n".join(lines))
+    return 0

@@ -1,0 +1,8 @@
+"""Design exploration: life maps of a gear scene over a sweep of its keys (``lifepredict design``).
+
+``spec``: the ``--vary`` axes, grid / seeded LHS designs, per-design scene dicts and their
+content hashes. ``model``: the ``LifeModel`` interface with the direct simulation
+(``DirectLifeModel``) and the exact-scaling fast path (``ScaledLifeModel``). ``sweep``: a
+whole design run (evaluate, feasible set, recommended design, sensitivities,
+verification, files). ``page``: design.html. See docs/design.md.
+"""

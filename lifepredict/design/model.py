@@ -1,0 +1,492 @@
+"""Life models behind ``lifepredict design``: one interface, the direct simulation, a fast exact path.
+
+``LifeModel``: ``predict(designs) -> rows`` (one dict per design, keys ``ROW_KEYS``). The
+gear surrogate (issue 11) plugs in here once it exists.
+
+``DirectLifeModel``: ``gears.life.predict_life`` on every design (what ``report`` runs,
+~1-3 s per design on this box).
+
+``ScaledLifeModel`` (the fast path). What the wear model makes exact (``gears.wear``):
+the local Archard rates of a mesh pass do not depend on the worn profile (the worn load
+sharing and the deposit position use only the unworn kinematics), and they are
+proportional to the mesh load per face width q = F_n / b and independent of the speed
+(|vs| dt = |v1 - v2| dxi / (rb1 omega1) does not contain omega1) and of the elastic
+constants (the deposit is at the nominal contact point). So the flank wear grows
+linearly, h(N) = N kD q r(xi) with a shape r fixed by the tooth geometry, and
+  life = N_ref (q_ref / q) (h_allow / h_allow,ref) (kD_ref / kD)  exactly,
+with the same limiting flank point. The wear history's final profile is the
+reference's scaled by h_allow / h_allow,ref (the cycle-jump sequence is the same in
+units of h_allow / rate). Unworn Hertz pressures scale as sqrt(q Ec) and sliding
+speeds as the input speed, exactly. One direct simulation per distinct geometry
+(module, pressure angle, teeth, profile shifts, planets) therefore serves every
+variant of torque, face width, allowable wear, speed, friction and material.
+
+Not exact: the worn-profile (final) pressure, which decides part of the window
+check. Winkler on the worn gap makes p_final = Ec sqrt(u) F(u) with u = q / Ec and F
+depending on the worn shape (``wear.mesh_pass``), not a power law (0.5 -> 2 N mm on
+the shipped example: 838 -> 1120 MPa, Hertz scaling would say 1675). It is computed
+by ``mesh_pass`` on the reference's final profile at every distinct u of a group when
+there are at most ``n_nodes`` of them, else at ``n_nodes`` log-spaced u and
+interpolated (log-log, per flank point), with the interpolation error measured at the
+midpoints by further exact passes and stored per design (``pressure_interp_error``).
+"""
+from __future__ import annotations
+
+import copy
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+
+from lifepredict.errors import ConvergenceError, InputError
+
+ROW_KEYS = ("design_id", "valid", "reason", "life_cycles_p10", "life_cycles_p50", "life_cycles_p90",
+            "life_hours_p10", "life_hours_p50", "life_hours_p90", "limiting_stage", "limiting_gear",
+            "limiting_flank", "limiting_position", "limiting_radius_mm", "window_share", "in_window",
+            "limiting_p_initial_mpa", "limiting_p_final_mpa", "limiting_velocity_mm_s", "volume_mm3",
+            "method", "pressure_interp_error", "share_interp_error")
+
+#: keys whose variation the wear model scales exactly (see the module docstring); the
+#: materials (gears.*.material) are scaling keys too
+SCALING_KEYS = ("scene.face_width_mm", "scene.allowable_wear_mm", "scene.mesh_stiffness_n_mm_um",
+                "operation.input_torque_n_mm", "operation.input_speed_rpm", "operation.hours_per_day",
+                "operation.friction", "operation.friction_std")
+
+
+@dataclass(frozen=True)
+class Design:
+    """One design: the swept values ``point`` and the full scene dict it gives."""
+
+    point: dict
+    scene: dict
+    design_id: str
+
+
+class LifeModel(Protocol):
+    method: str
+
+    def predict(self, designs: list[Design]) -> list[dict]:
+        """One row (``ROW_KEYS``) per design, in order; invalid designs carry their reason."""
+
+
+# ------------------------------------------------------------------ shared helpers
+def stage_volume_mm3(scene) -> float:
+    """Envelope volume of the stage over the face width.
+
+    Planetary: the cylinder of the ring's root circle, d_f = m (z_r + 2 (1.25 + x_r))
+    (dedendum 1.25 m, internal gear). Pair: the two tip-circle cylinders (external gear), or
+    the ring's root cylinder when the gear is internal.
+    """
+    m, b = scene.module_mm, scene.face_width_mm
+    if scene.kind == "planetary":
+        ring = scene.gears["ring"]
+        d = m * (ring.teeth + 2.0 * (1.25 + ring.profile_shift))
+        return math.pi / 4.0 * d * d * b
+    g1, g2 = scene.gears["pinion"], scene.gears["gear"]
+    d1 = m * (g1.teeth + 2.0 * (1.0 + g1.profile_shift))
+    if g2.internal:
+        d2 = m * (g2.teeth + 2.0 * (1.25 + g2.profile_shift))
+        return math.pi / 4.0 * d2 * d2 * b
+    d2 = m * (g2.teeth + 2.0 * (1.0 + g2.profile_shift))
+    return math.pi / 4.0 * (d1 * d1 + d2 * d2) * b
+
+
+def invalid_row(design_id: str, reason: str, method: str) -> dict:
+    row = {k: None for k in ROW_KEYS}
+    row.update({"design_id": design_id, "valid": False, "reason": reason, "method": method,
+                "in_window": False})
+    return row
+
+
+def _validate(design: Design, method: str):
+    from lifepredict.gears.geometry import scene_from_dict
+
+    try:
+        return scene_from_dict(design.scene, "design"), None
+    except InputError as exc:
+        return None, invalid_row(design.design_id, str(exc), method)
+
+
+def _row_from_result(design_id: str, res, method: str = "direct") -> dict:
+    lc, lh, lim, w = res.life_revolutions, res.life_hours, res.limiting, res.window
+    lp = w["limiting_point"]
+    return {"design_id": design_id, "valid": True, "reason": "",
+            **{f"life_cycles_{q}": float(lc[q]) for q in ("p10", "p50", "p90")},
+            **{f"life_hours_{q}": float(lh[q]) for q in ("p10", "p50", "p90")},
+            "limiting_stage": lim["stage"], "limiting_gear": lim["gear"], "limiting_flank": lim["flank"],
+            "limiting_position": lim["position"], "limiting_radius_mm": float(lim["flank_position_mm"]),
+            "window_share": float(w["share_inside"]), "in_window": bool(w["limiting_point_inside"]),
+            "limiting_p_initial_mpa": float(lp["pressure_mpa"][0]) if lp["pressure_mpa"] else None,
+            "limiting_p_final_mpa": float(lp["pressure_mpa"][-1]) if lp["pressure_mpa"] else None,
+            "limiting_velocity_mm_s": float(lp["velocity_mm_s"][0]) if lp["velocity_mm_s"] else None,
+            "volume_mm3": stage_volume_mm3(res.scene), "method": method, "pressure_interp_error": 0.0,
+            "share_interp_error": 0.0}
+
+
+def _base_from_result(res) -> dict:
+    """What the scaled model reuses from one direct run (per stage: life, loads, profiles)."""
+    stages = []
+    for sr in res.stages:
+        h, st = sr.history, sr.stage
+        stages.append({"name": st.name, "life": float(h.life_revolutions), "load": st.load_n_mm, "ec": st.ec_mpa,
+                       "omega": st.omega1_rad_s, "h1": h.h1[-1].copy(), "h2": h.h2[-1].copy(),
+                       "loaded": h.first.load_n_mm > 0, "p_init": h.first.p_max_mpa.copy(),
+                       "v": np.abs(h.first.sliding_mm_s), "p_final": h.last.p_max_mpa.copy(),
+                       "n_positions": len(h.first.xi_mm)})
+    i_lim = [s["name"] for s in stages].index(res.limiting["stage"])
+    return {"stages": stages, "allow": res.scene.allowable_wear_mm, "rpm": res.scene.input_speed_rpm,
+            "kd": res.calibration.kd, "i_lim": i_lim, "limiting": dict(res.limiting)}
+
+
+def evaluate_direct(design: Design, cal_dict: dict, want_base: bool = False, fe: bool = False):
+    """Direct simulation of one design -> (row, base or None, fe check or None). Never raises
+    for a bad design: geometry errors and failed simulations become the row's reason."""
+    from lifepredict.calibration.window import WearCalibration
+    from lifepredict.gears.life import predict_life
+
+    scene, bad = _validate(design, "direct")
+    if bad is not None:
+        return bad, None, None
+    cal = WearCalibration.from_dict(cal_dict)
+    try:
+        # force: out-of-window designs keep a (marked) life so the maps show them
+        res = predict_life(scene, cal, force=True)
+    except (InputError, ConvergenceError, ArithmeticError) as exc:
+        return invalid_row(design.design_id, f"simulation: {exc}", "direct"), None, None
+    fe_check = None
+    if fe:
+        from lifepredict.report.page import fe_pitch_check
+
+        fe_check = fe_pitch_check(res)
+    return _row_from_result(design.design_id, res), (_base_from_result(res) if want_base else None), fe_check
+
+
+# ------------------------------------------------------------------ parallel map with cache
+def _cache_path(cache_dir, name: str) -> Path | None:
+    return None if cache_dir is None else Path(cache_dir) / name
+
+
+def _cache_load(path: Path | None):
+    if path is None or not path.exists():
+        return None
+    import joblib
+
+    try:
+        return joblib.load(path)
+    except Exception:  # noqa: BLE001 - a damaged cache entry is recomputed, never fatal
+        return None
+
+
+def _cache_save(path: Path | None, value) -> None:
+    if path is None:
+        return
+    import joblib
+
+    from lifepredict.files import atomic_write
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, lambda tmp: joblib.dump(value, tmp))
+
+
+def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc: str = "", progress: bool = False):
+    """``[fn(*t) for t in tasks]`` with joblib (local processes) or Dask; tqdm bar on stderr."""
+    if not tasks:
+        return []
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(tasks), desc=desc, disable=not progress, file=None, leave=False)
+    try:
+        if n_jobs == 1 and backend == "local":
+            out = []
+            for t in tasks:
+                out.append(fn(*t))
+                bar.update(1)
+            return out
+        import joblib
+
+        if backend == "dask":
+            try:
+                from dask.distributed import Client, LocalCluster
+            except ImportError:
+                raise InputError("--backend dask needs the dask extra: pip install 'lifepredict[dask]'") from None
+            with LocalCluster(n_workers=max(n_jobs, 1), threads_per_worker=1, processes=True) as cluster, \
+                    Client(cluster), joblib.parallel_config(backend="dask"):
+                out = []
+                for r in joblib.Parallel(return_as="generator")(joblib.delayed(fn)(*t) for t in tasks):
+                    out.append(r)
+                    bar.update(1)
+                return out
+        out = []
+        for r in joblib.Parallel(n_jobs=n_jobs, return_as="generator")(joblib.delayed(fn)(*t) for t in tasks):
+            out.append(r)
+            bar.update(1)
+        return out
+    finally:
+        bar.close()
+
+
+def _cached_direct(design: Design, cal_dict: dict, cache_dir, want_base: bool, fe: bool):
+    from lifepredict.design.spec import content_hash
+
+    # the base data is always kept (small), so a verification re-run of a design that was a
+    # group's reference run comes from the cache
+    key = content_hash("direct", design.scene, cal_dict, fe)
+    path = _cache_path(cache_dir, f"direct-{key}.pkl")
+    hit = _cache_load(path)
+    if hit is not None:
+        row, base, fe_check = hit
+        return {**row, "design_id": design.design_id}, base, fe_check
+    out = evaluate_direct(design, cal_dict, True, fe)
+    _cache_save(path, out)
+    return out
+
+
+class DirectLifeModel:
+    """The direct simulation on every design (``gears.life.predict_life``, as ``report``)."""
+
+    method = "direct"
+
+    def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None,
+                 progress: bool = False, fe: bool = False):
+        self.calibration = calibration
+        self.n_jobs = n_jobs
+        self.backend = backend
+        self.cache_dir = cache_dir
+        self.progress = progress
+        self.fe = fe
+
+    def predict_full(self, designs: list[Design]) -> list[tuple]:
+        cal = self.calibration.to_dict()
+        return parallel_map(_cached_direct, [(d, cal, self.cache_dir, False, self.fe) for d in designs],
+                            self.n_jobs, self.backend, "direct simulation", self.progress)
+
+    def predict(self, designs: list[Design]) -> list[dict]:
+        return [r[0] for r in self.predict_full(designs)]
+
+
+# ------------------------------------------------------------------ scaled (fast) model
+def geometry_key(scene_dict: dict) -> str:
+    """Content hash of what the scaled model cannot scale: everything but ``SCALING_KEYS`` and materials."""
+    from lifepredict.design.spec import content_hash
+
+    d = copy.deepcopy(scene_dict)
+    for key in SCALING_KEYS:
+        sec, name = key.split(".")
+        if isinstance(d.get(sec), dict):
+            d[sec].pop(name, None)
+    for g in d.get("gears", {}).values():
+        if isinstance(g, dict):
+            g.pop("material", None)
+    return content_hash("geometry", d)
+
+
+def final_pressures(scene_dict: dict, base: dict, allow_mm: float, u_by_stage: list[np.ndarray],
+                    n_nodes: int, window=None) -> list[dict]:
+    """Worn-profile p_max / Ec along each stage's traverse at nodes in u = q / Ec.
+
+    Returns per stage {"u": nodes, "g": (n_nodes, J) p_final/Ec, "error": measured max
+    relative interpolation error of the limiting point's pressure at the node midpoints,
+    "share_error": the largest change of the window share (this stage's final points,
+    as a share of all points) the interpolation caused there; both 0 when every u is a node}.
+    """
+    from lifepredict.gears.geometry import scene_from_dict
+    from lifepredict.gears.wear import flank_grids, mesh_pass
+
+    scene = scene_from_dict(scene_dict, "design")
+    scale_h = allow_mm / base["allow"]
+    n_points = 2 * sum(int(np.sum(b["loaded"])) for b in base["stages"])
+    out = []
+    for s, (st, b, us) in enumerate(zip(scene.stages, base["stages"], u_by_stage)):
+        us = np.unique(np.asarray(us, dtype=float))
+        grids = flank_grids(st.geometry, len(b["h1"]))
+        h1, h2 = b["h1"] * scale_h, b["h2"] * scale_h
+
+        def p_over_ec(u):
+            mp = mesh_pass(st.geometry, st.omega1_rad_s, u * st.ec_mpa, st.ec_mpa, st.mesh_stiffness_n_mm2, h1, h2,
+                           grids, b["n_positions"], sharing="worn",
+                           meshes_per_rev=(st.meshes_per_input_rev1, st.meshes_per_input_rev2))
+            return mp.p_max_mpa / st.ec_mpa
+
+        if len(us) <= n_nodes:
+            nodes, checks = us, np.array([])
+        else:
+            nodes = np.geomspace(us[0], us[-1], n_nodes)
+            checks = np.sqrt(nodes[:-1] * nodes[1:])  # worst place of a piecewise-linear interpolant
+        g = np.array([p_over_ec(u) for u in nodes])
+        err = share_err = 0.0
+        loaded = b["loaded"]
+        j = base["limiting"]["traverse_index"]
+        for u in checks:
+            exact = p_over_ec(u)
+            approx = interp_g(nodes, g, np.array([u]))[0]
+            if s == base["i_lim"] and loaded[j]:
+                err = max(err, abs(approx[j] / exact[j] - 1.0))
+            if window is not None:
+                # velocities do not change the verdict difference: take them inside
+                v = np.full(int(np.sum(loaded)), math.sqrt(window.velocity_mm_s[0] * window.velocity_mm_s[1]))
+                a = window.contains(approx[loaded] * st.ec_mpa, v)
+                e = window.contains(exact[loaded] * st.ec_mpa, v)
+                share_err = max(share_err, float(np.sum(a != e)) / n_points)
+        out.append({"u": nodes, "g": g, "error": float(err), "share_error": share_err})
+    return out
+
+
+def interp_g(nodes: np.ndarray, g: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Piecewise-linear interpolation of log g in log u, per flank point; (len(u), J)."""
+    if len(nodes) == 1:
+        return np.repeat(g[:1], len(u), axis=0)
+    lg = np.log(np.where(g > 0, g, 1.0))
+    x = np.log(nodes)
+    t = np.clip(np.log(u), x[0], x[-1])
+    k = np.clip(np.searchsorted(x, t, side="right") - 1, 0, len(x) - 2)
+    w = ((t - x[k]) / (x[k + 1] - x[k]))[:, None]
+    out = np.exp((1 - w) * lg[k] + w * lg[k + 1])
+    return np.where(g[0] > 0, out, 0.0)
+
+
+def _cached_base(design: Design, cal_dict: dict, cache_dir):
+    row, base, _ = _cached_direct(design, cal_dict, cache_dir, True, False)
+    return row, base
+
+
+def _cached_nodes(scene_dict, base, allow, us, n_nodes, cache_dir, window=None):
+    from lifepredict.design.spec import content_hash
+
+    key = content_hash("nodes", scene_dict, base["allow"], base["kd"], allow, [list(map(float, np.unique(u)))
+                                                                               for u in us], n_nodes,
+                       None if window is None else window.to_dict())
+    path = _cache_path(cache_dir, f"nodes-{key}.pkl")
+    hit = _cache_load(path)
+    if hit is not None:
+        return hit
+    out = final_pressures(scene_dict, base, allow, us, n_nodes, window)
+    _cache_save(path, out)
+    return out
+
+
+def loaded_lim(base: dict) -> bool:
+    return bool(base["stages"][base["i_lim"]]["loaded"][base["limiting"]["traverse_index"]])
+
+
+class ScaledLifeModel:
+    """One direct simulation per distinct geometry, exact scaling for the rest (module docstring)."""
+
+    method = "scaled"
+
+    def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None,
+                 progress: bool = False, n_nodes: int = 9):
+        self.calibration = calibration
+        self.n_jobs = n_jobs
+        self.backend = backend
+        self.cache_dir = cache_dir
+        self.progress = progress
+        self.n_nodes = n_nodes
+
+    def predict(self, designs: list[Design]) -> list[dict]:
+        from lifepredict.gears.life import kd_quantiles
+
+        t0 = time.perf_counter()
+        cal = self.calibration
+        cal_dict = cal.to_dict()
+        rows: list[dict | None] = [None] * len(designs)
+        self.n_borderline_ = 0
+        scenes = [None] * len(designs)
+        groups: dict[str, list[int]] = {}
+        for i, d in enumerate(designs):
+            scene, bad = _validate(d, self.method)
+            if bad is not None:
+                rows[i] = bad
+                continue
+            scenes[i] = scene
+            groups.setdefault(geometry_key(d.scene), []).append(i)
+        keys = list(groups)
+        bases = parallel_map(_cached_base, [(designs[groups[k][0]], cal_dict, self.cache_dir) for k in keys],
+                             self.n_jobs, self.backend, "direct runs (one per geometry)", self.progress)
+        # final-profile pressure nodes per (geometry, allowable wear)
+        node_tasks, node_index = [], []
+        for k, (brow, base) in zip(keys, bases):
+            if base is None:
+                for i in groups[k]:
+                    rows[i] = {**brow, "design_id": designs[i].design_id, "method": self.method}
+                continue
+            by_allow: dict[float, list[int]] = {}
+            for i in groups[k]:
+                by_allow.setdefault(scenes[i].allowable_wear_mm, []).append(i)
+            for allow, idx in by_allow.items():
+                us = [np.array([scenes[i].stages[s].load_n_mm / scenes[i].stages[s].ec_mpa for i in idx])
+                      for s in range(len(base["stages"]))]
+                node_tasks.append((designs[groups[k][0]].scene, base, allow, us, self.n_nodes, self.cache_dir,
+                                   cal.window))
+                node_index.append((base, idx))
+        node_results = parallel_map(_cached_nodes, node_tasks, self.n_jobs, self.backend,
+                                    "worn-profile pressures", self.progress)
+        kq_cache: dict = {}
+        win = cal.window
+        for (base, idx), nodes in zip(node_index, node_results):
+            lim = base["limiting"]
+            i_lim = base["i_lim"]
+            j_lim = lim["traverse_index"]
+            err = max(n["error"] for n in nodes)
+            method = self.method if err == 0.0 else "scaled+interp"
+            # final pressures of every design of this sub-group at once
+            g_all = [interp_g(n["u"], n["g"], np.array([scenes[i].stages[s].load_n_mm / scenes[i].stages[s].ec_mpa
+                                                         for i in idx]))
+                     for s, n in enumerate(nodes)]
+            share_err = max(n["share_error"] for n in nodes)
+            p_lo, p_hi = win.pressure_mpa
+            margin = 2.0 * err  # the midpoint check samples the error; keep a factor 2 on it
+            for r, i in enumerate(idx):
+                sc = scenes[i]
+                row_method, row_err, row_share_err = method, err, share_err
+                if err > 0.0 and loaded_lim(base):
+                    p_lim = g_all[i_lim][r][j_lim] * sc.stages[i_lim].ec_mpa
+                    if any(bound / (1 + margin) <= p_lim <= bound * (1 + margin) for bound in (p_lo, p_hi)):
+                        # borderline: the interpolation could flip the window verdict; compute it exactly
+                        us = [[st.load_n_mm / st.ec_mpa] for st in sc.stages]
+                        exact = final_pressures(designs[i].scene, base, sc.allowable_wear_mm, us, 1)
+                        for s, n in enumerate(exact):
+                            g_all[s][r] = n["g"][0]
+                        row_method, row_err, row_share_err = self.method, 0.0, 0.0
+                        self.n_borderline_ += 1
+                st_lim, b_lim = sc.stages[i_lim], base["stages"][i_lim]
+                n_sim = b_lim["life"] * (b_lim["load"] / st_lim.load_n_mm) * (sc.allowable_wear_mm / base["allow"])
+                qkey = (sc.friction, sc.friction_std)
+                if qkey not in kq_cache:
+                    kq_cache[qkey] = kd_quantiles(cal.kd, cal.kd_ci95, sc.friction, sc.friction_std)
+                kq = kq_cache[qkey]
+                # kD of the reference run is the calibration's (same calibration for all designs)
+                lives = {"p10": n_sim * cal.kd / kq["p90"], "p50": n_sim * cal.kd / kq["p50"],
+                         "p90": n_sim * cal.kd / kq["p10"]}
+                vr = sc.input_speed_rpm / base["rpm"]
+                ps, vs, lim_p, lim_v = [], [], [], []
+                for s, (st, b) in enumerate(zip(sc.stages, base["stages"])):
+                    f = math.sqrt(st.load_n_mm * st.ec_mpa / (b["load"] * b["ec"]))
+                    loaded = b["loaded"]
+                    p0 = b["p_init"][loaded] * f
+                    p1 = (g_all[s][r] * st.ec_mpa)[loaded]
+                    v = b["v"][loaded] * vr
+                    ps += [p0, p1]
+                    vs += [v, v]
+                    if s == i_lim and loaded[j_lim]:
+                        lim_p = [b["p_init"][j_lim] * f, g_all[s][r][j_lim] * st.ec_mpa]
+                        lim_v = [b["v"][j_lim] * vr] * 2
+                inside = win.contains(np.concatenate(ps), np.concatenate(vs))
+                rows[i] = {"design_id": designs[i].design_id, "valid": True, "reason": "",
+                           **{f"life_cycles_{q}": float(v) for q, v in lives.items()},
+                           **{f"life_hours_{q}": float(sc.hours_for_revolutions(v)) for q, v in lives.items()},
+                           "limiting_stage": lim["stage"], "limiting_gear": lim["gear"],
+                           "limiting_flank": lim["flank"], "limiting_position": lim["position"],
+                           "limiting_radius_mm": float(lim["flank_position_mm"]),
+                           "window_share": float(np.mean(inside)),
+                           "in_window": bool(np.all(win.contains(lim_p, lim_v))),
+                           "limiting_p_initial_mpa": float(lim_p[0]) if lim_p else None,
+                           "limiting_p_final_mpa": float(lim_p[1]) if lim_p else None,
+                           "limiting_velocity_mm_s": float(lim_v[0]) if lim_v else None,
+                           "volume_mm3": stage_volume_mm3(sc), "method": row_method,
+                           "pressure_interp_error": row_err, "share_interp_error": row_share_err}
+        self.seconds_ = time.perf_counter() - t0
+        self.n_geometries_ = len(keys)
+        return rows

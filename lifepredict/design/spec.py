@@ -1,0 +1,210 @@
+"""Sweep specification: ``--vary`` axes, design points (grid or seeded LHS), per-design scenes.
+
+A design is the base scene dict (the parsed GEAR.toml) with some dotted keys replaced,
+e.g. ``{"scene.face_width_mm": 0.6, "gears.sun.teeth": 20}``. ``material`` is the
+categorical key that sets the material of every gear; ``gears.NAME.material`` sets one.
+Keys must exist in the base file (a typo is an error, not a silently ignored axis);
+integer keys (teeth, planets) step by integers.
+"""
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from lifepredict.errors import InputError
+
+#: bump when the evaluation changes in a way that invalidates cached design results
+CACHE_VERSION = "design-1"
+
+
+@dataclass(frozen=True)
+class VaryAxis:
+    """One swept key. ``kind``: "float", "int" or "category"; ``values``: the grid values
+    (for LHS, ``lo``/``hi`` bound numeric keys and ``values`` are the categories)."""
+
+    key: str
+    kind: str
+    values: tuple
+    lo: float | None = None
+    hi: float | None = None
+
+    @property
+    def numeric(self) -> bool:
+        return self.kind != "category"
+
+
+def _lookup(base: dict, key: str):
+    node = base
+    for part in key.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return None, False
+        node = node[part]
+    return node, True
+
+
+def _is_material_key(key: str) -> bool:
+    parts = key.split(".")
+    return key == "material" or (len(parts) == 3 and parts[0] == "gears" and parts[2] == "material")
+
+
+def parse_vary(text: str, base: dict) -> VaryAxis:
+    """``KEY=LO:HI:N`` (numeric; ``LO:HI`` for integer keys = every integer) or
+    ``material=a,b,c`` / ``gears.NAME.material=a,b`` (categorical). Raises ``InputError``
+    naming the key."""
+    if "=" not in str(text):
+        raise InputError(f"--vary {text}: expected KEY=LO:HI:N (or material=a,b,c)")
+    key, spec = (s.strip() for s in str(text).split("=", 1))
+    if not key:
+        raise InputError(f"--vary {text}: the key before '=' is empty")
+    if not spec:
+        raise InputError(f"--vary {key}: no values after '='")
+    if _is_material_key(key):
+        if key != "material":
+            _, ok = _lookup(base, key)
+            if not ok:
+                raise InputError(f"--vary {key}: no such gear in GEAR.toml")
+        names = tuple(s.strip() for s in spec.split(",") if s.strip())
+        if not names or ":" in spec:
+            raise InputError(f"--vary {key}: expected a comma list of material names, got {spec!r}")
+        from lifepredict.physics.materials import get_material
+
+        for name in names:
+            try:
+                get_material(name)
+            except InputError as exc:
+                raise InputError(f"--vary {key}: {exc}") from None
+        return VaryAxis(key, "category", names)
+    value, ok = _lookup(base, key)
+    if not ok or isinstance(value, dict):
+        raise InputError(f"--vary {key}: no such key in GEAR.toml (use dotted names such as "
+                         "scene.face_width_mm, operation.input_torque_n_mm, gears.sun.teeth)")
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(f"--vary {key}: the key is not numeric in GEAR.toml ({value!r})")
+    integer = isinstance(value, int)
+    parts = spec.split(":")
+    if len(parts) not in (2, 3) or (len(parts) == 2 and not integer):
+        form = "LO:HI[:N]" if integer else "LO:HI:N"
+        raise InputError(f"--vary {key}: expected {form}, got {spec!r}")
+    try:
+        lo, hi = float(parts[0]), float(parts[1])
+        n = int(parts[2]) if len(parts) == 3 else None
+    except ValueError:
+        raise InputError(f"--vary {key}: LO and HI must be numbers and N an integer, got {spec!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise InputError(f"--vary {key}: LO and HI must be finite, got {spec!r}")
+    if n is not None and n < 1:
+        raise InputError(f"--vary {key}: N must be >= 1, got {n}")
+    if hi < lo or (hi == lo and n not in (None, 1)):
+        raise InputError(f"--vary {key}: need LO < HI (or N = 1 with LO = HI), got {spec!r}")
+    if integer:
+        if lo != round(lo) or hi != round(hi):
+            raise InputError(f"--vary {key}: an integer key needs integer LO and HI, got {spec!r}")
+        if n is None:
+            vals = np.arange(int(lo), int(hi) + 1)
+        else:
+            vals = np.unique(np.round(np.linspace(lo, hi, n)).astype(int))
+        return VaryAxis(key, "int", tuple(int(v) for v in vals), lo, hi)
+    # 12 significant digits: 0.6 instead of linspace's 0.6000000000000001 in tables and file names
+    return VaryAxis(key, "float", tuple(float(f"{v:.12g}") for v in np.linspace(lo, hi, n)), lo, hi)
+
+
+def design_points(axes: list[VaryAxis], samples: int | None = None, seed: int = 0) -> list[dict]:
+    """Full grid over the axes (first axis slowest), or ``samples`` seeded Latin hypercube points."""
+    keys = [a.key for a in axes]
+    if len(set(keys)) != len(keys):
+        dup = next(k for k in keys if keys.count(k) > 1)
+        raise InputError(f"--vary {dup}: given twice")
+    if not axes:
+        return [{}]
+    if samples is None:
+        grids = np.meshgrid(*[np.arange(len(a.values)) for a in axes], indexing="ij")
+        idx = np.stack([g.ravel() for g in grids], axis=1)
+        return [{a.key: a.values[i] for a, i in zip(axes, row)} for row in idx]
+    if samples < 1:
+        raise InputError(f"--samples must be >= 1, got {samples}")
+    from scipy.stats import qmc
+
+    u = qmc.LatinHypercube(d=len(axes), seed=seed).random(samples)
+    out = []
+    for row in u:
+        point = {}
+        for a, x in zip(axes, row):
+            if a.kind == "category":
+                point[a.key] = a.values[min(int(x * len(a.values)), len(a.values) - 1)]
+            elif a.kind == "int":
+                # equal-width integer bins over [lo, hi] so the end values are as likely as the rest
+                k = int(math.floor(a.lo + x * (a.hi - a.lo + 1)))
+                point[a.key] = int(min(k, a.hi))
+            else:
+                point[a.key] = float(a.lo + x * (a.hi - a.lo))
+        out.append(point)
+    return out
+
+
+def apply_design(base: dict, point: dict) -> dict:
+    """The base scene dict with the design's keys replaced (a deep copy)."""
+    d = copy.deepcopy(base)
+    for key, value in point.items():
+        if key == "material":
+            for g in d.get("gears", {}).values():
+                if isinstance(g, dict):
+                    g["material"] = value
+            continue
+        node = d
+        parts = key.split(".")
+        for part in parts[:-1]:
+            node = node[part]
+        node[parts[-1]] = value
+    return d
+
+
+def content_hash(*objs) -> str:
+    """Stable hash of JSON-able objects (sorted keys): the cache key of a design result."""
+    text = json.dumps([CACHE_VERSION, *objs], sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:20]
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + "}"
+    raise InputError(f"cannot write {v!r} to TOML")
+
+
+def to_toml(d: dict) -> str:
+    """TOML text of a scene dict (tables and sub-tables of scalars), readable by ``load_scene``."""
+    lines: list[str] = []
+
+    def table(node: dict, prefix: str) -> None:
+        scalars = {k: v for k, v in node.items() if not isinstance(v, dict) or _inline(v)}
+        subs = {k: v for k, v in node.items() if isinstance(v, dict) and not _inline(v)}
+        if prefix and (scalars or not subs):
+            lines.append(f"[{prefix}]")
+        for k, v in scalars.items():
+            lines.append(f"{k} = {_toml_value(v)}")
+        if prefix and (scalars or not subs):
+            lines.append("")
+        for k, v in subs.items():
+            table(v, f"{prefix}.{k}" if prefix else k)
+
+    table(d, "")
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def _inline(v: dict) -> bool:
+    # material tables ({name, e_mpa, nu}) are written inline; sections are tables
+    return all(not isinstance(x, dict) for x in v.values()) and ("e_mpa" in v or "nu" in v)

@@ -1,0 +1,367 @@
+"""One design run: parse the sweep, evaluate every design, pick, verify, write the files.
+
+``run_design`` is the library call behind ``lifepredict design``. Feasible = valid, limiting
+point inside the calibration window, and life at the chosen quantile >= the target.
+The recommended design minimises ``objective`` (default ``volume_mm3``, the stage's
+envelope volume; ``-KEY`` maximises) over the feasible set; without a target it is the
+longest-lived in-window design.
+"""
+from __future__ import annotations
+
+import math
+import time
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lifepredict.errors import InputError
+from lifepredict.design.model import (ROW_KEYS, Design, DirectLifeModel, ScaledLifeModel)
+from lifepredict.design.spec import VaryAxis, apply_design, content_hash, design_points, parse_vary, to_toml
+
+DESIGN_KEYS = frozenset({"designs", "valid", "feasible", "best", "files", "seconds", "method", "quantile",
+                         "target", "out_of_window", "invalid_reasons", "verification", "sensitivity",
+                         "torque_capacity", "calibration", "geometries", "varied", "objective", "warnings"})
+QUANTILES = ("p10", "p50", "p90")
+TORQUE_KEY = "operation.input_torque_n_mm"
+
+
+@dataclass
+class Target:
+    """Required life: ``hours`` or ``cycles`` (input revolutions), or neither."""
+
+    hours: float | None = None
+    cycles: float | None = None
+
+    def __post_init__(self):
+        if self.hours is not None and self.cycles is not None:
+            raise InputError("give target_hours or target_cycles, not both")
+        for name, v in (("target_hours", self.hours), ("target_cycles", self.cycles)):
+            if v is not None and not (math.isfinite(v) and v > 0):
+                raise InputError(f"{name} must be > 0, got {v!r}")
+
+    @property
+    def given(self) -> bool:
+        return self.hours is not None or self.cycles is not None
+
+    def column(self, quantile: str) -> str:
+        return f"life_hours_{quantile}" if self.hours is not None else f"life_cycles_{quantile}"
+
+    @property
+    def value(self) -> float | None:
+        return self.hours if self.hours is not None else self.cycles
+
+    def to_dict(self) -> dict:
+        return {"hours": self.hours, "cycles": self.cycles}
+
+
+def read_base(gear_path) -> dict:
+    p = Path(gear_path)
+    try:
+        return tomllib.loads(p.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InputError(f"cannot read gear file {p}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"gear file {p} is not valid TOML: {exc}") from None
+
+
+def make_designs(base: dict, axes: list[VaryAxis], samples: int | None = None, seed: int = 0) -> list[Design]:
+    out = []
+    for point in design_points(axes, samples, seed):
+        scene = apply_design(base, point)
+        out.append(Design(point, scene, content_hash(scene)))
+    return out
+
+
+def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, progress: bool, fe: bool = False):
+    if method == "direct":
+        return DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe)
+    if method == "scaled":
+        return ScaledLifeModel(calibration, jobs, backend, cache_dir, progress)
+    raise InputError(f"method must be 'scaled' or 'direct', got {method!r}")
+
+
+def table(designs: list[Design], rows: list[dict], axes: list[VaryAxis], target: Target, quantile: str):
+    import pandas as pd
+
+    data = {a.key: [d.point[a.key] for d in designs] for a in axes}
+    for k in ROW_KEYS:
+        data[k] = [r.get(k) for r in rows]
+    # the torque of every design (varied or not): the torque-capacity curve scales from it
+    data.setdefault(TORQUE_KEY, [d.scene.get("operation", {}).get("input_torque_n_mm") for d in designs])
+    df = pd.DataFrame(data)
+    for k in ROW_KEYS:
+        if k.startswith(("life_", "window_share", "limiting_radius", "limiting_p_", "limiting_velocity", "volume",
+                         "pressure_interp", "share_interp")):
+            df[k] = pd.to_numeric(df[k], errors="coerce").astype(float)
+    df["valid"] = df["valid"].astype(bool)
+    df["in_window"] = df["in_window"].fillna(False).astype(bool)
+    life = df[f"life_cycles_{quantile}"]
+    if target.given:
+        df["meets_target"] = df["valid"] & (df[target.column(quantile)] >= target.value)
+    else:
+        df["meets_target"] = df["valid"] & life.notna()
+    df["feasible"] = df["valid"] & df["in_window"] & df["meets_target"]
+    return df
+
+
+def _objective(df, objective: str):
+    key = objective[1:] if objective.startswith("-") else objective
+    if key not in df.columns:
+        raise InputError(f"--objective {objective}: no such column (varied keys, volume_mm3, life_*)")
+    vals = df[key]
+    if vals.dtype == object:
+        raise InputError(f"--objective {objective}: not a numeric column")
+    return -vals if objective.startswith("-") else vals
+
+
+def pick_best(df, target: Target, quantile: str, objective: str):
+    """Index of the recommended design (None when nothing is feasible)."""
+    life = df[f"life_cycles_{quantile}"]
+    feas = df[df["feasible"]]
+    if feas.empty:
+        return None
+    if not target.given:
+        return int(life[feas.index].idxmax())
+    obj = _objective(df, objective)[feas.index]
+    # ties (e.g. the same volume at several torques) go to the longest life
+    order = sorted(feas.index, key=lambda i: (obj[i], -life[i]))
+    return int(order[0])
+
+
+def _step(axis: VaryAxis, value):
+    if axis.kind == "int":
+        return [value - 1, value + 1]
+    h = 0.02 * abs(value) if value else 0.02 * max(abs(axis.lo or 0.0), abs(axis.hi or 0.0), 1e-3)
+    return [value - h, value + h]
+
+
+def sensitivity(model, base: dict, axes: list[VaryAxis], best_point: dict, best_row: dict, quantile: str) -> list[dict]:
+    """d ln(life) / d ln(key) at the recommended design, central differences (+-2 %, +-1 for
+    integer keys) on fresh evaluations with the same model; one-sided where a neighbour is invalid."""
+    designs, where = [], []
+    for a in axes:
+        if not a.numeric:
+            continue
+        x0 = best_point[a.key]
+        for x in _step(a, x0):
+            p = dict(best_point)
+            p[a.key] = type(x0)(x) if a.kind == "int" else float(x)
+            scene = apply_design(base, p)
+            designs.append(Design(p, scene, content_hash(scene)))
+            where.append(a.key)
+    rows = model.predict(designs) if designs else []
+    col = f"life_cycles_{quantile}"
+    l0 = best_row[col]
+    out = []
+    for a in axes:
+        if not a.numeric:
+            continue
+        x0 = best_point[a.key]
+        pts = [(d.point[a.key], r) for d, r, k in zip(designs, rows, where) if k == a.key]
+        ok = [(x, r[col]) for x, r in pts if r["valid"] and r[col] and x > 0]
+        entry = {"key": a.key, "value": x0, "dlnlife_dlnkey": None, "note": ""}
+        if x0 <= 0:
+            entry["note"] = "key <= 0: no log derivative"
+        elif len(ok) == 2:
+            (xa, la), (xb, lb) = ok
+            entry["dlnlife_dlnkey"] = (math.log(lb) - math.log(la)) / (math.log(xb) - math.log(xa))
+        elif len(ok) == 1:
+            (xa, la), = ok
+            entry["dlnlife_dlnkey"] = (math.log(la) - math.log(l0)) / (math.log(xa) - math.log(x0))
+            entry["note"] = "one-sided (other neighbour invalid: " + "; ".join(
+                r["reason"] for _, r in pts if not r["valid"]) + ")"
+        else:
+            entry["note"] = "both neighbours invalid: " + "; ".join(r["reason"] or "" for _, r in pts)
+        out.append(entry)
+    return out
+
+
+def torque_capacity(df, axes: list[VaryAxis], best_idx, target: Target, quantile: str) -> dict | None:
+    """Max input torque for the target life against one varied key (the first numeric one
+    that is not the torque), other keys at the recommended design's values.
+
+    Exact for the life (life ~ 1/torque, ``model`` docstring): T_max = T life / target.
+    The window is not re-checked at T_max (marked in the curve)."""
+    if not target.given or best_idx is None:
+        return None
+    keys = [a for a in axes if a.numeric and a.key != TORQUE_KEY]
+    if not keys:
+        return None
+    x = keys[0]
+    others = [a.key for a in axes if a.key not in (x.key, TORQUE_KEY)]
+    sel = df["valid"].copy()
+    for k in others:
+        sel &= df[k] == df.at[best_idx, k]
+    sub = df[sel]
+    col = target.column(quantile)
+    pts = {}
+    for i in sub.index:
+        t = float(sub.at[i, TORQUE_KEY])
+        tmax = t * sub.at[i, col] / target.value
+        xv = float(sub.at[i, x.key])
+        pts.setdefault(xv, []).append((tmax, bool(sub.at[i, "in_window"])))
+    xs = sorted(pts)
+    return {"key": x.key, "values": xs, "max_torque_n_mm": [float(np.mean([p[0] for p in pts[v]])) for v in xs],
+            "in_window_at_design_torque": [all(p[1] for p in pts[v]) for v in xs],
+            "note": "T_max = T * life / target (life ~ 1/T exactly); window not re-checked at T_max"}
+
+
+def verify(designs: list[Design], rows: list[dict], df, best_idx, k: int, calibration, jobs: int, backend: str,
+           cache_dir, progress: bool, fe: bool, quantile: str) -> dict:
+    """Re-run the top ``k`` candidates with the direct simulation (and the FE pitch check)."""
+    if k <= 0:
+        return {"k": 0, "rows": [], "max_life_error": None}
+    col = f"life_cycles_{quantile}"
+    feas = df[df["feasible"]]
+    order = []
+    if best_idx is not None:
+        order.append(best_idx)
+    order += [i for i in feas.sort_values(col, ascending=False).index if i not in order]
+    order += [i for i in df[df["valid"]].sort_values(col, ascending=False).index if i not in order]
+    order = order[:k]
+    direct = DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe)
+    full = direct.predict_full([designs[i] for i in order])
+    out = []
+    for i, (row, _, fe_check) in zip(order, full):
+        a = rows[i]
+        entry = {"index": int(i), "design_id": a["design_id"], "point": designs[i].point,
+                 "method": a["method"], "life_fast": a[col], "life_direct": row[col],
+                 "life_error": (a[col] / row[col] - 1.0) if (a[col] and row[col]) else None,
+                 "in_window_fast": a["in_window"], "in_window_direct": row["in_window"],
+                 "window_share_fast": a["window_share"], "window_share_direct": row["window_share"],
+                 "limiting_p_final_error": (a["limiting_p_final_mpa"] / row["limiting_p_final_mpa"] - 1.0)
+                 if (a["limiting_p_final_mpa"] and row["limiting_p_final_mpa"]) else None}
+        if fe_check is not None:
+            entry["fe_check"] = fe_check
+        out.append(entry)
+    errs = [abs(e["life_error"]) for e in out if e["life_error"] is not None]
+    perr = [abs(e["limiting_p_final_error"]) for e in out if e["limiting_p_final_error"] is not None]
+    return {"k": len(out), "rows": out, "max_life_error": max(errs) if errs else None,
+            "max_limiting_p_final_error": max(perr) if perr else None,
+            "window_verdicts_agree": all(e["in_window_fast"] == e["in_window_direct"] for e in out)}
+
+
+def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target | None = None,
+               quantile: str = "p10", samples: int | None = None, seed: int = 0, objective: str = "volume_mm3",
+               verify_k: int = 3, verify_fe: bool = False, jobs: int = 1, backend: str = "local",
+               method: str = "scaled", progress: bool = False) -> dict:
+    """The whole ``lifepredict design`` run; returns the JSON payload (``DESIGN_KEYS``)."""
+    t0 = time.perf_counter()
+    target = target or Target()
+    if quantile not in QUANTILES:
+        raise InputError(f"quantile must be one of {', '.join(QUANTILES)}, got {quantile!r}")
+    if backend not in ("local", "dask"):
+        raise InputError(f"backend must be 'local' or 'dask', got {backend!r}")
+    if jobs < 1:
+        raise InputError(f"jobs must be >= 1, got {jobs}")
+    if not vary:
+        raise InputError("give at least one --vary KEY=LO:HI:N")
+    base = read_base(gear_path)
+    axes = [parse_vary(v, base) for v in vary]
+    designs = make_designs(base, axes, samples, seed)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cache = out / "cache"
+    model = make_model(method, calibration, jobs, backend, cache, progress)
+    rows = model.predict(designs)
+    df = table(designs, rows, axes, target, quantile)
+    _objective(df, objective)  # fail early on a bad --objective, before the verification runs
+    best_idx = pick_best(df, target, quantile, objective)
+    sens, tcap, best = [], None, None
+    if best_idx is not None:
+        sens = sensitivity(model, base, axes, designs[best_idx].point, rows[best_idx], quantile)
+        tcap = torque_capacity(df, axes, best_idx, target, quantile)
+        r = rows[best_idx]
+        best = {**designs[best_idx].point, "design_id": r["design_id"], "index": best_idx,
+                "life_cycles": {q: r[f"life_cycles_{q}"] for q in QUANTILES},
+                "life_hours": {q: r[f"life_hours_{q}"] for q in QUANTILES},
+                "quantile": quantile, "volume_mm3": r["volume_mm3"], "in_window": r["in_window"],
+                "limiting": {"gear": r["limiting_gear"], "flank": r["limiting_flank"],
+                             "position": r["limiting_position"], "radius_mm": r["limiting_radius_mm"]},
+                "method": r["method"], "toml": "best_design.toml"}
+    ver = verify(designs, rows, df, best_idx, verify_k, calibration, jobs, backend, cache, progress, verify_fe,
+                 quantile)
+    files = write_outputs(out, df, designs, best_idx)
+    warnings = []
+    if not df["valid"].any():
+        warnings.append("no valid design in the sweep: see the reasons in designs.csv")
+    n_oow = int((df["valid"] & ~df["in_window"]).sum())
+    if n_oow:
+        warnings.append(f"{n_oow} valid designs have their limiting point outside the calibration window "
+                        "(lives computed, marked, never feasible)")
+    if any(a.kind == "category" for a in axes):
+        warnings.append("material changes the elastic constants (pressure, window) only: every design uses "
+                        "the one calibration's kD; calibrate each material for its own wear")
+    reasons = df.loc[~df["valid"], "reason"].value_counts().head(10)
+    payload = {
+        "designs": int(len(df)), "valid": int(df["valid"].sum()), "feasible": int(df["feasible"].sum()),
+        "best": best, "files": files, "seconds": None,
+        "method": {"model": model.method, "geometries": getattr(model, "n_geometries_", None),
+                   "borderline_exact": getattr(model, "n_borderline_", None),
+                   "max_pressure_interp_error": _nanmax(df["pressure_interp_error"]),
+                   "max_share_interp_error": _nanmax(df["share_interp_error"])},
+        "quantile": quantile, "target": target.to_dict(), "objective": objective,
+        "out_of_window": n_oow, "invalid_reasons": {str(k): int(v) for k, v in reasons.items()},
+        "verification": ver, "sensitivity": sens, "torque_capacity": tcap,
+        "calibration": {"kd": calibration.kd, "kd_ci95": list(calibration.kd_ci95),
+                        "window": calibration.window.to_dict(), "source": calibration.source},
+        "geometries": getattr(model, "n_geometries_", None),
+        "varied": [{"key": a.key, "kind": a.kind, "values": list(a.values) if samples is None else
+                    (list(a.values) if a.kind == "category" else [a.lo, a.hi])} for a in axes],
+        "warnings": warnings,
+    }
+    from lifepredict.design.page import write_html
+
+    write_html(out / "design.html", df, axes, payload, target, quantile, samples is None)
+    payload["files"] = files + ["design.html", "design.json"]
+    payload["seconds"] = time.perf_counter() - t0
+    from lifepredict.files import atomic_write, dumps_json
+
+    atomic_write(out / "design.json", lambda p: p.write_text(dumps_json(payload, indent=2), encoding="utf-8"))
+    return payload
+
+
+def _nanmax(s):
+    v = s.dropna()
+    return float(v.max()) if len(v) else None
+
+
+def write_outputs(out: Path, df, designs: list[Design], best_idx) -> list[str]:
+    from lifepredict.files import atomic_write
+
+    atomic_write(out / "designs.csv", lambda p: df.to_csv(p, index=False))
+    atomic_write(out / "designs.parquet", lambda p: df.to_parquet(p, index=False))
+    files = ["designs.csv", "designs.parquet"]
+    if best_idx is not None:
+        atomic_write(out / "best_design.toml",
+                     lambda p: p.write_text(to_toml(designs[best_idx].scene), encoding="utf-8"))
+        files.append("best_design.toml")
+    return files
+
+
+def calibration_from_options(calibration: str | None = None, kd: float | None = None, window: str | None = None,
+                             kd_ci: str | None = None):
+    """The calibration as ``report`` reads it (FIT.json, or kD with its window and optional CI);
+    nothing given: the shipped Si3N4 calibration (lifepredict/data/si3n4_calibration.json)."""
+    from lifepredict.calibration.window import WearCalibration
+    from lifepredict.report.page import parse_window, shipped_calibration_path
+
+    if calibration and (kd is not None or window or kd_ci):
+        raise InputError("give --calibration or --kd/--window, not both")
+    if calibration:
+        return WearCalibration.load(calibration)
+    if kd is None and not window and not kd_ci:
+        return WearCalibration.load(shipped_calibration_path())
+    if kd is None or not window:
+        raise InputError("--kd X needs --window P_LO:P_HI,V_LO:V_HI (and --window needs --kd)")
+    ci = (kd, kd)
+    if kd_ci:
+        try:
+            ci = tuple(float(x) for x in kd_ci.split(":"))
+            if len(ci) != 2:
+                raise ValueError
+        except ValueError:
+            raise InputError(f"--kd-ci must look like LO:HI, got {kd_ci!r}") from None
+    return WearCalibration(kd=kd, kd_ci95=ci, window=parse_window(window), source="command line")
