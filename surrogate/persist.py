@@ -4,6 +4,17 @@ The file holds the fitted estimator with its training-set hash (``training_hash_
 ``source_table_hash_``), training envelope (``envelope_``), calibration window and the
 sweep's provenance; ``load_model`` refuses files that contain any type outside the
 short allow-list below.
+
+Load time. ``import skops.io`` costs ~1 s (its trusted-type table imports every scikit-learn
+estimator module: neighbors, svm, cluster, model_selection, ... and pytest), against ~15 ms
+for reading our files. A WearSurrogate file uses eight of skops' node kinds (objects of the
+allow-list, dict/list/tuple, JSON scalars, builtin types as dict key types, numpy arrays
+and scalars, one RandomState), so ``load_model`` reads those itself, strictly: any other
+node kind, type, protocol or malformed file goes through ``skops.io`` (its audit, its
+errors). The objects are built the way skops builds them (``cls.__new__`` then
+``__setstate__``, shared ``__id__`` -> one object, arrays by ``np.load(allow_pickle=False)``),
+so the model is the same and predicts bit-identically (tests/test_startup.py compares both
+readers attribute by attribute). Saving always goes through skops.
 """
 from __future__ import annotations
 
@@ -45,11 +56,21 @@ def save_model(model: WearSurrogate, path) -> Path:
 
 
 def load_model(path) -> WearSurrogate:
-    import skops.io as sio
-
     p = model_path(path)
     if not p.exists():
         raise InputError(f"no surrogate model at {p} (build one with 'lifepredict surrogate build')")
+    try:
+        model = read_skops_light(p)
+    except _NotLight:
+        model = _load_with_skops(p)
+    if not isinstance(model, WearSurrogate):
+        raise InputError(f"{p} holds a {type(model).__name__}, not a WearSurrogate")
+    return model
+
+
+def _load_with_skops(p: Path):
+    import skops.io as sio
+
     try:
         untrusted = sio.get_untrusted_types(file=p)
     except Exception as exc:  # skops raises a variety of errors for non-skops files
@@ -57,7 +78,115 @@ def load_model(path) -> WearSurrogate:
     unknown = sorted(set(untrusted) - set(TRUSTED_TYPES))
     if unknown:
         raise InputError(f"{p} contains types outside the surrogate allow-list, refusing to load: {unknown}")
-    model = sio.load(p, trusted=untrusted)
-    if not isinstance(model, WearSurrogate):
-        raise InputError(f"{p} holds a {type(model).__name__}, not a WearSurrogate")
-    return model
+    return sio.load(p, trusted=untrusted)
+
+
+# --------------------------------------------------------------------------- light reader
+#: skops protocols whose node layout the light reader knows (skops 0.10 - 0.16 write 2).
+_LIGHT_PROTOCOLS = (2,)
+#: builtin types a TypeNode may name (dict key types) and JSON scalar classes.
+_BUILTIN_TYPES = {"str": str, "int": int, "float": float, "bool": bool}
+#: numpy array/scalar classes an NdArrayNode may carry.
+_NUMPY_CLASSES = {"ndarray", "float64", "float32", "int64", "int32", "bool_"}
+
+
+class _NotLight(Exception):
+    """The file needs skops' general reader (unknown node, type, protocol, or not a skops zip)."""
+
+
+def read_skops_light(path):
+    """Read a skops file made of the node kinds a WearSurrogate uses, without importing skops.
+
+    Raises ``_NotLight`` for anything else (the caller then uses ``skops.io``).
+    """
+    import io
+    import json
+    import zipfile
+
+    try:
+        zf = zipfile.ZipFile(path, "r")
+    except (OSError, zipfile.BadZipFile) as exc:
+        raise _NotLight(str(exc)) from None
+    with zf:
+        try:
+            schema = json.loads(zf.read("schema.json"))
+        except (KeyError, ValueError) as exc:
+            raise _NotLight(str(exc)) from None
+        protocol = schema.get("protocol") if isinstance(schema, dict) else None
+        if isinstance(protocol, bool) or protocol not in _LIGHT_PROTOCOLS:
+            raise _NotLight(f"protocol {protocol!r}")
+        memo: dict = {}
+
+        def build(state):
+            if not isinstance(state, dict) or "__loader__" not in state:
+                raise _NotLight("malformed node")
+            sid = state.get("__id__")
+            if sid is not None and sid in memo:
+                return memo[sid]
+            obj = _construct(state, build, zf, io)
+            if sid is not None:
+                memo[sid] = obj
+            return obj
+
+        try:
+            return build(schema)
+        except _NotLight:
+            raise
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:  # a malformed file: skops says why
+            raise _NotLight(f"{type(exc).__name__}: {exc}") from None
+
+
+def _construct(state, build, zf, io):
+    loader, module, cls = state["__loader__"], state.get("__module__"), state.get("__class__")
+    if loader == "JsonNode":
+        import json
+
+        return json.loads(state["content"])
+    if loader in ("DictNode", "ListNode", "TupleNode"):
+        want = {"DictNode": "dict", "ListNode": "list", "TupleNode": "tuple"}[loader]
+        if (module, cls) != ("builtins", want):
+            raise _NotLight(f"{loader} of {module}.{cls}")
+        if loader == "DictNode":
+            key_types = build(state["key_types"])
+            items = state["content"].items()
+            if len(key_types) != len(items):
+                raise _NotLight("dict key types do not match its keys")
+            return {k_type(k): build(v) for k_type, (k, v) in zip(key_types, items)}
+        items = [build(v) for v in state["content"]]
+        return items if loader == "ListNode" else tuple(items)
+    if loader == "TypeNode":
+        if module != "builtins" or cls not in _BUILTIN_TYPES:
+            raise _NotLight(f"type {module}.{cls}")
+        return _BUILTIN_TYPES[cls]
+    if loader == "NdArrayNode":
+        import numpy as np
+
+        if state.get("type") != "numpy" or module != "numpy" or cls not in _NUMPY_CLASSES:
+            raise _NotLight(f"array node {module}.{cls} ({state.get('type')})")
+        content = np.load(io.BytesIO(zf.read(state["file"])), allow_pickle=False)
+        return content if cls == "ndarray" else getattr(np, cls)(content)
+    if loader == "RandomStateNode":
+        import numpy as np
+
+        if (module, cls) != ("numpy.random.mtrand", "RandomState"):
+            raise _NotLight(f"random state {module}.{cls}")
+        rs = np.random.RandomState()
+        rs.set_state(build(state["content"]))
+        return rs
+    if loader == "ObjectNode":
+        if f"{module}.{cls}" not in TRUSTED_TYPES:
+            raise _NotLight(f"object {module}.{cls}")  # skops' path names it in the refusal
+        import importlib
+
+        klass = getattr(importlib.import_module(module), cls)
+        instance = klass.__new__(klass)
+        content = state.get("content")
+        if content is not None:
+            attrs = build(content)
+            if attrs is not None:
+                if hasattr(instance, "__setstate__"):
+                    instance.__setstate__(attrs)
+                else:
+                    instance.__dict__.update(attrs)
+        return instance
+    raise _NotLight(f"node kind {loader}")
