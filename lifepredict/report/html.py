@@ -52,7 +52,8 @@ thead th { background: #eef2f7; font-weight: 600; border-bottom: 2px solid var(-
 tbody th { font-weight: 500; color: var(--muted); white-space: nowrap; }
 td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 tr.current td, tr.current th { background: #fff8d6; }
-table.kv th { width: 40%; }
+tr.group th { color: var(--accent); font-weight: 600; padding-top: 12px; border-bottom: 1px solid var(--accent); }
+table.kv th { width: 40%; white-space: normal; }
 .summary table.kv th { width: 1%; white-space: nowrap; padding-right: 14px; }
 .nw { white-space: nowrap; }
 .scroll { overflow-x: auto; }
@@ -73,14 +74,16 @@ code { font-family: ui-monospace, SFMono-Regular, Menlo, Consolas, monospace; fo
 footer { color: var(--muted); font-size: 12px; margin-top: 28px; border-top: 1px solid var(--line);
          padding-top: 8px; }
 @media print {
-  html, body { background: #fff; font-size: 11pt; }
+  html, body { background: #fff; font-size: 10pt; }
   main { max-width: none; padding: 0; }
   .card, figure { box-shadow: none; break-inside: avoid; page-break-inside: avoid; }
   h2 { break-after: avoid; page-break-after: avoid; }
   .banner, .verdict, .tag, tr.current td, thead th, ul.warnings li { -webkit-print-color-adjust: exact;
                                                                       print-color-adjust: exact; }
   .scroll { overflow: visible; }
-  .grid, .grid.summary { grid-template-columns: 1fr 1fr; }
+  .grid { grid-template-columns: 1fr; }
+  .grid.summary { grid-template-columns: 1fr 1fr; }
+  .grid.summary > .card:last-child { grid-column: 1 / -1; }
   @page { margin: 14mm; }
 }
 """
@@ -161,6 +164,9 @@ def _table(header, rows, num_from: int = 1, row_class=None) -> str:
     th = "".join(f"<th class='num'>{h}</th>" if i >= num_from else f"<th>{h}</th>" for i, h in enumerate(header))
     out = []
     for r, row in enumerate(rows):
+        if isinstance(row, str):      # a group heading across the table
+            out.append(f"<tr class='group'><th colspan='{len(header)}'>{row}</th></tr>")
+            continue
         cls = f" class='{row_class(r)}'" if row_class and row_class(r) else ""
         cells = "".join((f"<td class='num'>{c}</td>" if i >= num_from else f"<th>{c}</th>") for i, c in
                         enumerate(row))
@@ -368,17 +374,20 @@ def _stages(stages) -> str:
         return [label] + [fn(s) for s in stages]
 
     rows = [
+        "Geometry",
         row("gears", lambda s: f"{esc(s['gear1'])} / {esc(s['gear2'])}" + (" (internal)" if s["internal"] else "")),
         row("contact ratio", lambda s: fmt(s["contact_ratio"])),
         row("centre distance [mm]", lambda s: fmt(s["center_distance_mm"])),
         row("operating pressure angle [°]", lambda s: fmt(s["operating_pressure_angle_deg"])),
         row("base pitch [mm]", lambda s: fmt(s["base_pitch_mm"])),
+        "Loads and contact",
         row("line load [N/mm]", lambda s: fmt(s["load_n_per_mm"])),
         row("effective modulus E<sub>c</sub> [MPa]", lambda s: fmt(s["ec_mpa"])),
         row("meshes per input revolution", lambda s: " / ".join(fmt(m) for m in s["meshes_per_input_rev"])),
         row("peak pressure, new [MPa]", lambda s: fmt(s["p_max_initial_mpa"])),
         row("peak pressure, worn [MPa]", lambda s: fmt(s["p_max_final_mpa"])),
         row("max sliding velocity [mm/s]", lambda s: fmt(s["sliding_max_mm_s"])),
+        "Wear",
         row("life at the calibrated kD [cycles]", lambda s: fmt(s["life_cycles_p50_at_kd"])),
         row("cycle jumps (rejected)", lambda s: f"{fmt(int(s['cycle_jumps']))} ({fmt(int(s['rejected_jumps']))})"),
         row("max wear at life [µm]", lambda s: "<br>".join(f"{esc(k)}: {fmt(v * 1e3)}"

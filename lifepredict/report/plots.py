@@ -209,8 +209,8 @@ def _report_figures(res, plt) -> list[ReportFigure]:
                zorder=5)
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("Pi_s (elastic deformation / wear depth)")
-    ax.set_ylabel("Pi_e")
+    ax.set_xlabel("Pi_s = sqrt(FN / (Ec² RP kD s))  (system parameter, eq. 3.15b)")
+    ax.set_ylabel("Pi_e = he / sqrt(hw RP)")
     ax.set_title("When is FE needed (Pi_e / Pi_s)")
     ax.legend(fontsize=7)
     out.append(ReportFigure(
