@@ -45,6 +45,8 @@ def register(subparsers) -> None:
     p.add_argument("--backend", choices=("local", "dask"), default="local",
                    help="local: joblib processes; dask: a local Dask cluster (needs the [dask] extra)")
     p.add_argument("--out", default="design-out", metavar="DIR", help="output directory (default design-out)")
+    p.add_argument("--cache", metavar="DIR", help="result cache (default OUT/cache); share it between runs to reuse "
+                                                 "the simulations")
     add_json_flag(p)
     p.set_defaults(func=handler)
 
@@ -55,7 +57,7 @@ def handler(args) -> int:
     cal = calibration_from_options(args.calibration, args.kd, args.window, args.kd_ci)
     payload = run_design(args.gear, args.vary, cal, args.out, Target(args.target_hours, args.target_cycles),
                          args.quantile, args.samples, args.seed, args.objective, args.verify, args.verify_fe,
-                         args.jobs, args.backend, args.method, progress=not args.json)
+                         args.jobs, args.backend, args.method, progress=not args.json, cache_dir=args.cache)
     b = payload["best"]
     keys = [v["key"] for v in payload["varied"]]
     q = payload["quantile"]

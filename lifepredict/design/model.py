@@ -228,13 +228,14 @@ def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc:
         bar.close()
 
 
-def _cached_direct(design: Design, cal_dict: dict, cache_dir, want_base: bool, fe: bool):
+def _direct_path(design: Design, cal_dict: dict, fe: bool, cache_dir):
     from lifepredict.design.spec import content_hash
 
-    # the base data is always kept (small), so a verification re-run of a design that was a
-    # group's reference run comes from the cache
-    key = content_hash("direct", design.scene, cal_dict, fe)
-    path = _cache_path(cache_dir, f"direct-{key}.pkl")
+    return _cache_path(cache_dir, f"direct-{content_hash('direct', design.scene, cal_dict, fe)}.pkl")
+
+
+def _cached_direct(design: Design, cal_dict: dict, cache_dir, fe: bool):
+    path = _direct_path(design, cal_dict, fe, cache_dir)
     hit = _cache_load(path)
     if hit is not None:
         row, base, fe_check = hit
@@ -260,7 +261,7 @@ class DirectLifeModel:
 
     def predict_full(self, designs: list[Design]) -> list[tuple]:
         cal = self.calibration.to_dict()
-        return parallel_map(_cached_direct, [(d, cal, self.cache_dir, False, self.fe) for d in designs],
+        return parallel_map(_cached_direct, [(d, cal, self.cache_dir, self.fe) for d in designs],
                             self.n_jobs, self.backend, "direct simulation", self.progress)
 
     def predict(self, designs: list[Design]) -> list[dict]:
@@ -347,15 +348,28 @@ def interp_g(nodes: np.ndarray, g: np.ndarray, u: np.ndarray) -> np.ndarray:
     return np.where(g[0] > 0, out, 0.0)
 
 
-def _cached_base(design: Design, cal_dict: dict, cache_dir):
-    row, base, _ = _cached_direct(design, cal_dict, cache_dir, True, False)
+def _cached_base(design: Design, cal_dict: dict, cache_dir, gkey: str):
+    """The reference run of a geometry group, cached by the group (any member serves: that is
+    the scaling claim), so a later sweep over other torques / widths / materials reuses it."""
+    from lifepredict.design.spec import content_hash
+
+    path = _cache_path(cache_dir, f"base-{content_hash('base', gkey, cal_dict)}.pkl")
+    hit = _cache_load(path)
+    if hit is not None:
+        return hit
+    row, base, _ = evaluate_direct(design, cal_dict, True, False)
+    _cache_save(path, (row, base))
+    # the same run is this design's direct result: a later verification of it reads it back
+    _cache_save(_direct_path(design, cal_dict, False, cache_dir), (row, base, None))
     return row, base
 
 
-def _cached_nodes(scene_dict, base, allow, us, n_nodes, cache_dir, window=None):
+def _cached_nodes(scene_dict, base, allow, us, n_nodes, cache_dir, window=None, gkey: str = ""):
     from lifepredict.design.spec import content_hash
 
-    key = content_hash("nodes", scene_dict, base["allow"], base["kd"], allow, [list(map(float, np.unique(u)))
+    # keyed by the geometry group (p_final / Ec is a function of u = q / Ec there, whichever
+    # member's scene carries the mesh passes)
+    key = content_hash("nodes", gkey or scene_dict, base["allow"], base["kd"], allow, [list(map(float, np.unique(u)))
                                                                                for u in us], n_nodes,
                        None if window is None else window.to_dict())
     path = _cache_path(cache_dir, f"nodes-{key}.pkl")
@@ -403,7 +417,7 @@ class ScaledLifeModel:
             scenes[i] = scene
             groups.setdefault(geometry_key(d.scene), []).append(i)
         keys = list(groups)
-        bases = parallel_map(_cached_base, [(designs[groups[k][0]], cal_dict, self.cache_dir) for k in keys],
+        bases = parallel_map(_cached_base, [(designs[groups[k][0]], cal_dict, self.cache_dir, k) for k in keys],
                              self.n_jobs, self.backend, "direct runs (one per geometry)", self.progress)
         # final-profile pressure nodes per (geometry, allowable wear)
         node_tasks, node_index = [], []
@@ -419,7 +433,7 @@ class ScaledLifeModel:
                 us = [np.array([scenes[i].stages[s].load_n_mm / scenes[i].stages[s].ec_mpa for i in idx])
                       for s in range(len(base["stages"]))]
                 node_tasks.append((designs[groups[k][0]].scene, base, allow, us, self.n_nodes, self.cache_dir,
-                                   cal.window))
+                                   cal.window, k))
                 node_index.append((base, idx))
         node_results = parallel_map(_cached_nodes, node_tasks, self.n_jobs, self.backend,
                                     "worn-profile pressures", self.progress)

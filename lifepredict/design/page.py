@@ -106,8 +106,12 @@ def make_plots(df, axes, payload, target, quantile: str, grid: bool) -> dict[str
             if mask.any() and len(xs) > 1 and len(ys) > 1:
                 ax.contourf(xs, ys, mask.astype(float), levels=[0.5, 1.5], colors="none", hatches=[hatch])
                 # contourf only hatches between cell centres: outline the cells as well
-                ax.scatter(*np.meshgrid(xs, ys), s=12 * mask, marker="x" if hatch == "//" else "o",
-                           facecolors="none", edgecolors=color, linewidths=0.8)
+                gx, gy = np.meshgrid(xs, ys)
+                if hatch == "//":
+                    ax.scatter(gx[mask], gy[mask], s=12, marker="x", c=color, linewidths=0.8)
+                else:
+                    ax.scatter(gx[mask], gy[mask], s=14, marker="o", facecolors="none", edgecolors=color,
+                               linewidths=0.8)
         if best is not None:
             ax.scatter([best[a.key]], [best[b.key]], marker="*", s=220, c="gold", edgecolors="k", zorder=5)
         handles = [Patch(facecolor="none", hatch="//", edgecolor="0.4", label="invalid geometry"),

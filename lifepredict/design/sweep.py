@@ -246,7 +246,7 @@ def verify(designs: list[Design], rows: list[dict], df, best_idx, k: int, calibr
 def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target | None = None,
                quantile: str = "p10", samples: int | None = None, seed: int = 0, objective: str = "volume_mm3",
                verify_k: int = 3, verify_fe: bool = False, jobs: int = 1, backend: str = "local",
-               method: str = "scaled", progress: bool = False) -> dict:
+               method: str = "scaled", progress: bool = False, cache_dir=None) -> dict:
     """The whole ``lifepredict design`` run; returns the JSON payload (``DESIGN_KEYS``)."""
     t0 = time.perf_counter()
     target = target or Target()
@@ -263,7 +263,7 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
     designs = make_designs(base, axes, samples, seed)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    cache = out / "cache"
+    cache = Path(cache_dir) if cache_dir is not None else out / "cache"
     model = make_model(method, calibration, jobs, backend, cache, progress)
     rows = model.predict(designs)
     df = table(designs, rows, axes, target, quantile)

@@ -1,0 +1,229 @@
+"""lifepredict design: sweep over the shipped planetary example.
+
+Cost: every test shares one result cache (module fixture), so the wear simulation of the
+one geometry the sweeps share runs once (a few seconds); the rest is exact scaling,
+worn-profile mesh passes and the report / direct runs the tests compare with.
+
+References: the wear law is Archard's, linear in the load, so at one geometry the life is
+exactly proportional to face width / torque (q = F_n / b) and independent of the elastic
+constants; Hertz line contact p_max ~ sqrt(q Ec) (Johnson eq. 4.45). These are checked
+against the direct simulation (gears.life.predict_life) and the report, not against the
+fast model itself.
+"""
+from __future__ import annotations
+
+import base64
+import json
+import math
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from lifepredict.cli import main
+from lifepredict.design.model import Design, DirectLifeModel, ScaledLifeModel
+from lifepredict.design.spec import apply_design, content_hash, design_points, parse_vary
+from lifepredict.design.sweep import DESIGN_KEYS, Target, calibration_from_options, read_base, run_design
+from lifepredict.report.page import run_report, shipped_scene_path
+
+GEAR = shipped_scene_path()
+# kD of the shipped calibration with a window wide enough that these designs are inside it
+# (the shipped window refuses the example: its limiting point slides at 151 mm/s < 200 mm/s)
+KD, KD_CI, WINDOW = 1.35e-8, "1.2e-8:1.5e-8", "1:2000,100:1000"
+FW = "scene.face_width_mm=0.3:0.7:3"
+TQ = "operation.input_torque_n_mm=0.3:0.9:3"
+TARGET_H = 0.5
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("design-cache")
+
+
+@pytest.fixture(scope="module")
+def cal():
+    return calibration_from_options(None, KD, WINDOW, KD_CI)
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory, cache, cal):
+    out = tmp_path_factory.mktemp("design-out")
+    payload = run_design(GEAR, [FW, TQ], cal, out, Target(hours=TARGET_H), "p10", verify_k=1, cache_dir=cache)
+    return out, payload, pd.read_csv(out / "designs.csv")
+
+
+def test_two_key_sweep_shapes_and_monotone_life(sweep):
+    out, payload, df = sweep
+    assert payload["designs"] == 9 and len(df) == 9 and payload["valid"] == 9
+    assert pd.read_parquet(out / "designs.parquet").shape == df.shape
+    for col in ("scene.face_width_mm", "operation.input_torque_n_mm", "valid", "reason", "life_cycles_p10",
+                "life_hours_p90", "limiting_gear", "window_share", "in_window", "method", "feasible"):
+        assert col in df.columns
+    grid = df.pivot(index="scene.face_width_mm", columns="operation.input_torque_n_mm", values="life_cycles_p10")
+    assert grid.shape == (3, 3)
+    assert np.all(np.diff(grid.to_numpy(), axis=0) > 0)  # more face width -> longer
+    assert np.all(np.diff(grid.to_numpy(), axis=1) < 0)  # more torque -> shorter
+    # Archard, linear in q = F_n / b: life * torque / face width is one constant (float rounding)
+    c = df["life_cycles_p10"] * df["operation.input_torque_n_mm"] / df["scene.face_width_mm"]
+    assert np.ptp(c) / c.mean() < 1e-9
+    assert (df["life_cycles_p10"] < df["life_cycles_p50"]).all() and (df["life_cycles_p50"] < df["life_cycles_p90"]).all()
+
+
+def test_best_meets_target_and_equals_report(sweep, cal, tmp_path):
+    out, payload, df = sweep
+    best = payload["best"]
+    assert best is not None and best["life_hours"]["p10"] >= TARGET_H and best["in_window"]
+    feas = df[df["feasible"]]
+    # smallest stage volume among the feasible designs (ties: longest life)
+    assert math.isclose(best["volume_mm3"], feas["volume_mm3"].min(), rel_tol=1e-12)
+    rep = run_report(out / "best_design.toml", cal, tmp_path / "rep")
+    for q in ("p10", "p50", "p90"):
+        # the issue allows 1 %; the scaling is exact, so this agrees to float rounding
+        assert best["life_cycles"][q] == pytest.approx(rep["life_cycles"][q], rel=1e-2)
+        assert best["life_cycles"][q] == pytest.approx(rep["life_cycles"][q], rel=1e-9)
+    assert rep["limiting"]["gear"] == best["limiting"]["gear"]
+    ver = payload["verification"]
+    assert ver["k"] == 1 and ver["max_life_error"] < 1e-9 and ver["window_verdicts_agree"]
+
+
+def test_sensitivity_and_torque_capacity_follow_archard(sweep):
+    _, payload, _ = sweep
+    sens = {s["key"]: s["dlnlife_dlnkey"] for s in payload["sensitivity"]}
+    # life ~ b / T exactly (Archard, linear): the log derivatives are +1 and -1
+    assert sens["scene.face_width_mm"] == pytest.approx(1.0, abs=1e-6)
+    assert sens["operation.input_torque_n_mm"] == pytest.approx(-1.0, abs=1e-6)
+    tc = payload["torque_capacity"]
+    assert tc["key"] == "scene.face_width_mm"
+    t = np.array(tc["max_torque_n_mm"]) / np.array(tc["values"])
+    assert np.ptp(t) / t.mean() < 1e-9  # T_max ~ b at a fixed life
+
+
+def test_scaled_model_equals_direct_for_material_speed_torque_variant(cache, cal):
+    base = read_base(GEAR)
+    point = {"material": "zro2", "operation.input_speed_rpm": 16000.0, "operation.input_torque_n_mm": 0.7,
+             "scene.face_width_mm": 0.45}
+    d = Design(point, apply_design(base, point), content_hash(apply_design(base, point)))
+    # the scaled model takes the shared geometry's reference run from the cache
+    fast = ScaledLifeModel(cal, cache_dir=cache).predict([d])[0]
+    direct = DirectLifeModel(cal).predict([d])[0]
+    assert fast["method"] == "scaled"  # a single design: its worn-profile pass is exact, no interpolation
+    for k in ("life_cycles_p10", "life_cycles_p50", "life_cycles_p90", "life_hours_p10",
+              "limiting_p_initial_mpa", "limiting_p_final_mpa", "limiting_velocity_mm_s", "window_share"):
+        assert fast[k] == pytest.approx(direct[k], rel=1e-9), k
+    assert (fast["in_window"], fast["limiting_gear"]) == (direct["in_window"], direct["limiting_gear"])
+
+
+def test_invalid_designs_marked_with_reasons_undercut(tmp_path, cache, cal):
+    n_before = len(list(Path(cache).glob("base-*.pkl")))
+    payload = run_design(GEAR, ["gears.sun.profile_shift=-0.15:0.0:4", FW, TQ], cal, tmp_path, Target(hours=TARGET_H),
+                         verify_k=0, cache_dir=cache)
+    df = pd.read_csv(tmp_path / "designs.csv")
+    assert len(df) == 36 and payload["valid"] == 9
+    # rack undercut of an 18-tooth sun, 20 deg: x_min = 1 - z sin^2(alpha) / 2 = -0.0526
+    x_min = 1 - 18 * math.sin(math.radians(20)) ** 2 / 2
+    under = df[df["gears.sun.profile_shift"] < x_min]
+    assert len(under) == 18 and not under["valid"].any()
+    assert under["reason"].str.contains("undercut").all()
+    assert under["reason"].str.contains("gears.sun.profile_shift").all()
+    # -0.05: no undercut, but the sun-planet and planet-ring centre distances now differ
+    mid = df[np.isclose(df["gears.sun.profile_shift"], -0.05)]
+    assert not mid["valid"].any() and mid["reason"].str.contains("centre distance").all()
+    assert df[df["gears.sun.profile_shift"] == 0.0]["valid"].all()
+    assert df.loc[~df["valid"], "life_cycles_p10"].isna().all()
+    # resumable: the valid designs' geometry was simulated before, so nothing new ran
+    assert len(list(Path(cache).glob("base-*.pkl"))) == n_before
+
+
+def test_categorical_material_and_json_schema(tmp_path, cache, capsys):
+    code = main(["design", str(GEAR), "--vary", "material=si3n4,zro2,steel", "--vary", "scene.face_width_mm=0.3:0.3:1",
+                 "--vary", TQ, "--kd", str(KD), "--kd-ci", KD_CI, "--window", WINDOW, "--target-hours", "0.3",
+                 "--verify", "0", "--cache", str(cache), "--out", str(tmp_path), "--json"])
+    assert code == 0
+    cap = capsys.readouterr()
+    payload = json.loads(cap.out)
+    assert cap.err == ""  # --json: no progress bar
+    assert set(payload) == DESIGN_KEYS
+    assert {"designs", "valid", "feasible", "best", "files", "seconds"} <= set(payload)
+    assert payload["designs"] == 9 and payload["best"]["material"] in ("si3n4", "zro2", "steel")
+    assert {"life_cycles", "life_hours", "material", "operation.input_torque_n_mm"} <= set(payload["best"])
+    assert set(payload["files"]) >= {"designs.csv", "designs.parquet", "design.html", "design.json"}
+    df = pd.read_csv(tmp_path / "designs.csv")
+    from lifepredict.physics.materials import effective_modulus_mpa, get_material
+
+    ec = {m: effective_modulus_mpa(get_material(m), get_material(m)) for m in ("si3n4", "zro2", "steel")}
+    at = df[df["operation.input_torque_n_mm"] == 0.6].set_index("material")
+    for m in ("zro2", "steel"):
+        # the wear rates do not contain Ec (deposit at the nominal contact point): same life
+        assert at.at[m, "life_cycles_p10"] == pytest.approx(at.at["si3n4", "life_cycles_p10"], rel=1e-12)
+        # unworn Hertz line contact: p_max ~ sqrt(Ec) at a fixed load and radius
+        assert at.at[m, "limiting_p_initial_mpa"] / at.at["si3n4", "limiting_p_initial_mpa"] == pytest.approx(
+            math.sqrt(ec[m] / ec["si3n4"]), rel=1e-9)
+    assert any("material" in w for w in payload["warnings"])
+
+
+@pytest.mark.parametrize("vary, key", [
+    ("scene.face_width_mm=0.3:0.8", "scene.face_width_mm"),        # float key without N
+    ("scene.face_widht_mm=0.3:0.8:3", "scene.face_widht_mm"),      # typo: no such key
+    ("operation.input_torque_n_mm=a:b:3", "operation.input_torque_n_mm"),
+    ("gears.sun.teeth=15.5:20", "gears.sun.teeth"),                # integer key, non-integer bound
+    ("material=si3n4,unobtainium", "material"),
+    ("scene.face_width_mm", "scene.face_width_mm"),                # no '='
+])
+def test_bad_vary_exits_2_naming_the_key(capsys, vary, key, tmp_path):
+    code = main(["design", str(GEAR), "--vary", vary, "--out", str(tmp_path), "--json"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and key in err
+
+
+def test_html_parses_and_embeds_every_image(sweep):
+    out, payload, _ = sweep
+
+    class Page(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.srcs, self.links, self.tags = [], [], []
+
+        def handle_starttag(self, tag, attrs):
+            a = dict(attrs)
+            self.tags.append(tag)
+            if tag == "img":
+                self.srcs.append(a.get("src", ""))
+            for k in ("href", "src"):
+                if tag != "img" and a.get(k):
+                    self.links.append(a[k])
+
+    page = Page()
+    page.feed((out / "design.html").read_text(encoding="utf-8"))
+    page.close()
+    assert "html" in page.tags and "table" in page.tags
+    # life map, feasible set, torque capacity at least; all inline PNGs, nothing fetched
+    assert len(page.srcs) >= 3 and not page.links
+    for src in page.srcs:
+        assert src.startswith("data:image/png;base64,")
+        assert base64.b64decode(src.split(",", 1)[1])[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_spec_integer_steps_and_seeded_lhs():
+    base = read_base(GEAR)
+    z = parse_vary("gears.planet.teeth=15:18", base)
+    assert z.kind == "int" and z.values == (15, 16, 17, 18)
+    assert parse_vary("gears.planet.teeth=15:21:3", base).values == (15, 18, 21)
+    axes = [z, parse_vary("scene.face_width_mm=0.3:0.8:6", base), parse_vary("material=si3n4,zro2", base)]
+    assert len(design_points(axes)) == 4 * 6 * 2
+    a, b = design_points(axes, samples=50, seed=3), design_points(axes, samples=50, seed=3)
+    assert a == b and a != design_points(axes, samples=50, seed=4)
+    assert {p["gears.planet.teeth"] for p in a} == {15, 16, 17, 18}  # every integer bin is hit
+    fw = np.array([p["scene.face_width_mm"] for p in a])
+    assert fw.min() >= 0.3 and fw.max() <= 0.8
+    # Latin hypercube: exactly one sample in each of the 50 equal strata of every numeric key
+    assert sorted(np.floor((fw - 0.3) / 0.5 * 50).astype(int)) == list(range(50))
+
+
+def test_dask_backend(tmp_path, cache, cal):
+    pytest.importorskip("dask.distributed")
+    payload = run_design(GEAR, [FW, TQ], cal, tmp_path, Target(hours=TARGET_H), verify_k=0, jobs=2,
+                         backend="dask", cache_dir=cache)
+    assert payload["valid"] == 9
