@@ -139,3 +139,67 @@ def test_trim_run_in():
             parse_trim(bad)
     with pytest.raises(InputError, match="fewer than 3 points"):
         trim_run_in(t, "5000")
+
+
+def _bad_files(tmp_path):
+    """Files that are not wear tables: each must give one InputError line naming the file."""
+    header = "distance_mm,wear_mm\n0,0\n1,1\n2,2\n"
+    te67_head = (F60.read_bytes().split(b"\r\n"))
+    files = {
+        "binary": b"\x00\x01\x02" * 100,
+        "binary_without_nul": bytes(range(1, 256)) * 8,
+        "utf16": header.encode("utf-16"),
+        "utf16_te67": F60.read_text(encoding="latin-1").encode("utf-16"),
+        "header_then_binary": b"distance_mm,wear_mm\n" + bytes(range(1, 256)) * 4,
+        "te67_header_then_binary": b"\r\n".join(te67_head[:20]) + b"\r\n" + bytes(range(1, 256)) * 4,
+        "nul_late": b"distance_mm,wear_mm\n0,0\n" + b"1,1\n" * 3000 + b"\x00",
+        "empty": b"",
+        "blank": b" \r\n\n\t\n",
+        "unbalanced_quote": b'distance_mm,wear_mm\n0,0\n"1,1\n2,2\n3,3\n',
+    }
+    out = {}
+    for name, data in files.items():
+        p = tmp_path / f"{name}.csv"
+        p.write_bytes(data)
+        out[name] = p
+    d = tmp_path / "a_directory.csv"
+    d.mkdir()
+    out["directory"] = d
+    out["missing"] = tmp_path / "no_such_file.csv"
+    return out
+
+
+@pytest.mark.parametrize("fmt", [None, "csv", "te67"])
+def test_bad_files_are_one_line_input_errors(tmp_path, fmt):
+    for name, p in _bad_files(tmp_path).items():
+        with pytest.raises(InputError) as exc:
+            read_test(p, fmt)
+        msg = str(exc.value)
+        assert p.name in msg and "\n" not in msg, (name, msg)
+        if name.startswith("utf16"):
+            assert "UTF-16" in msg
+        if "binary" in name or name == "nul_late":
+            assert "binary" in msg, (name, msg)
+
+
+def test_bad_files_through_the_cli_exit_2_with_one_line(tmp_path, capsys):
+    from lifepredict.cli import main
+
+    for name, p in _bad_files(tmp_path).items():
+        code = main(["fit", str(p), "--load", "1", "--radius", "1", "--pin-material", "si3n4",
+                     "--disc-material", "si3n4"])
+        err = capsys.readouterr().err.strip()
+        assert code == 2, (name, err)
+        assert len(err.splitlines()) == 1 and p.name in err and "Traceback" not in err, (name, err)
+
+
+def test_te67_rows_are_the_raw_files_rows_for_every_export():
+    """Every vendored export: kept rows = the raw main-step moving rows (+ origin, - counter glitches)."""
+    for f in sorted(DATA.glob("*.tsv")):
+        rows, step, vel = _raw_rows(f)
+        t = read_te67(f)
+        main = np.bincount(step.astype(int)).argmax()
+        dropped = sum(int(m) for w in t.warnings for m in re.findall(r"dropped (\d+) row\(s\) where the distance", w))
+        assert t.n_points == int(((step == main) & (vel > 0)).sum()) + 1 - dropped, f.name
+        raw_s = np.array([float(r[13].replace(",", ".")) for r in rows])[(step == main) & (vel > 0)]
+        assert t.distance_mm[-1] == pytest.approx(raw_s.max() * 1e3), f.name

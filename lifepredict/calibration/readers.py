@@ -12,9 +12,15 @@ CSV layout (``docs/calibration.md``): a header row with
 
 Lines starting with ``#`` are comments. Column names are case-insensitive.
 
-TE67 export (``../shared/data/te67-pps-ptfe/README.md``): tab separated, comma decimal
+TE67 export (``tests/data/te67-pps-ptfe/README.md``): tab separated, comma decimal
 mark, CRLF, a free-text header block before the column line. ``Displacement`` is the pin's
 vertical position in um and falls as the pin wears, so wear = reference - displacement.
+
+Both tables are parsed by pandas (``read_csv``; for TE67 ``sep="\t", decimal=","``); this
+module adds what a tribometer file needs beyond that: which lines are comments or footer,
+units, the checks, and one-line ``InputError`` messages naming the file (never a parser
+traceback) for anything that is not such a table: binary or UTF-16 files, directories,
+a header followed by garbage, empty files.
 """
 from __future__ import annotations
 
@@ -26,6 +32,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from lifepredict.errors import InputError
 
@@ -106,14 +113,62 @@ def _read_text(path) -> tuple[Path, str]:
         raise InputError(f"cannot read test data file {p}: {exc.strerror}") from None
     if not raw.strip():
         raise InputError(f"test data file {p} is empty")
-    if b"\x00" in raw[:4096]:
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        raise InputError(f"test data file {p} is UTF-16 encoded; save it as UTF-8 (or the TE67 software's "
+                         "own export) and read it again")
+    if b"\x00" in raw:
         raise InputError(f"test data file {p} looks binary (NUL bytes); expected CSV or a TE67 text export")
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
         # TE67 software writes the Windows code page; latin-1 never fails and keeps ASCII.
         text = raw.decode("latin-1")
+    # Control characters other than tab, CR, LF, FF do not occur in a text table: a header
+    # followed by binary data, or a binary file without NUL bytes.
+    bad = _CONTROL.search(text)
+    if bad:
+        line = text.count("\n", 0, bad.start()) + 1
+        raise InputError(f"test data file {p} looks binary (control byte {ord(bad.group()):#04x} on line {line}); "
+                         "expected CSV or a TE67 text export")
     return p, text
+
+
+_CONTROL = re.compile(r"[\x01-\x08\x0b\x0e-\x1f\x7f]")
+
+
+def _lines(text: str) -> list[str]:
+    """Physical lines as pandas' parser splits them (CR, LF or CRLF; str.splitlines would
+    also split at characters such as U+0085 that a latin-1 export may contain)."""
+    lines = re.split(r"\r\n|\r|\n", text)
+    return lines[:-1] if lines and lines[-1] == "" else lines
+
+
+def _frame(p: Path, text: str, **read_csv_kw) -> pd.DataFrame:
+    """``pd.read_csv`` on the decoded text; a parser failure becomes one line naming the file."""
+    try:
+        return pd.read_csv(io.StringIO(text), **read_csv_kw)
+    except pd.errors.EmptyDataError:
+        raise InputError(f"{p}: no data rows") from None
+    except (pd.errors.ParserError, csv.Error, ValueError) as exc:
+        msg = " ".join(str(exc).split())  # pandas' message may span lines
+        raise InputError(f"{p}: not a readable table: {msg}") from None
+
+
+_NAN_WORDS = ("nan", "+nan", "-nan")
+
+
+def _to_numbers(cells: pd.Series, decimal_comma: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """(values, bad) of a column of cells: blank or missing -> NaN; ``bad`` marks cells that are
+    neither blank nor a number. Float columns (pandas parsed them) pass through."""
+    if pd.api.types.is_float_dtype(cells.dtype) or pd.api.types.is_integer_dtype(cells.dtype):
+        return cells.to_numpy(dtype=float), np.zeros(len(cells), bool)
+    txt = cells.astype("string").str.strip()
+    if decimal_comma:
+        txt = txt.str.replace(",", ".", regex=False)  # '3600,' -> 3600.0 (the export's style)
+    vals = pd.to_numeric(txt, errors="coerce").astype(float).to_numpy()
+    filled = (txt.fillna("") != "").to_numpy()
+    bad = np.isnan(vals) & filled & ~txt.str.lower().isin(_NAN_WORDS).fillna(False).to_numpy(bool)
+    return vals, bad
 
 
 def _te67_column_line(lines: list[str]) -> int | None:
@@ -129,7 +184,7 @@ def _te67_column_line(lines: list[str]) -> int | None:
 
 def detect_format(text: str) -> str:
     """'te67' or 'csv' from the content; InputError if neither fits."""
-    lines = text.splitlines()
+    lines = _lines(text)
     if _te67_column_line(lines) is not None:
         return "te67"
     for line in lines:
@@ -150,7 +205,11 @@ def read_test(path, fmt: str | None = None) -> WearTest:
     if fmt is not None and fmt not in FORMATS:
         raise InputError(f"unknown format {fmt!r}; known: {', '.join(FORMATS)}")
     p, text = _read_text(path)
-    fmt = fmt or detect_format(text)
+    if fmt is None:
+        try:
+            fmt = detect_format(text)
+        except InputError as exc:
+            raise InputError(f"{p}: {exc}") from None
     return _parse_te67(p, text) if fmt == "te67" else _parse_csv(p, text)
 
 
@@ -169,13 +228,26 @@ def read_csv_test(path) -> WearTest:
 
 
 def _parse_csv(p: Path, text: str) -> WearTest:
-    rows = [r for r in csv.reader(io.StringIO(text)) if r and not r[0].lstrip().startswith("#")
-            and any(c.strip() for c in r)]
-    if not rows:
+    lines = _lines(text)
+    comments = [i for i, ln in enumerate(lines) if ln.lstrip().startswith("#")]
+    # Every cell as text first: the header row is ours to read (case, duplicates, units) and
+    # a cell that is not a number is reported by row and column. Extra cells beyond the
+    # header are ignored (usecols), missing ones are blank.
+    first = _frame(p, text, header=None, dtype=str, keep_default_na=False, skiprows=comments, nrows=1,
+                   skip_blank_lines=True)
+    if first.empty:
         raise InputError(f"{p}: no header row (only comments or blank lines)")
-    header = [c.strip().lower() for c in rows[0]]
+    width = first.shape[1]
+    table = _frame(p, text, header=None, dtype=str, keep_default_na=False, skiprows=comments,
+                   skip_blank_lines=True, usecols=range(width))
+    filled = table.fillna("").apply(lambda c: c.str.strip() != "").any(axis=1)
+    table = table[filled].reset_index(drop=True)  # rows with only blank cells are dropped
+    if table.empty:
+        raise InputError(f"{p}: no header row (only comments or blank lines)")
+    raw_header = [str(c) if not pd.isna(c) else "" for c in table.iloc[0]]
+    header = [c.strip().lower() for c in raw_header]
     if len(set(header)) != len(header):
-        raise InputError(f"{p}: duplicate column names in header {rows[0]}")
+        raise InputError(f"{p}: duplicate column names in header {raw_header}")
     cols: dict[str, int] = {}
     factors: dict[str, float] = {}
     ignored = []
@@ -190,21 +262,19 @@ def _parse_csv(p: Path, text: str) -> WearTest:
     for need, alts in (("distance_mm", "distance_mm or distance_m"), ("wear_mm", "wear_mm or wear_um")):
         if need not in cols:
             raise InputError(f"{p}: missing column {alts}; header is {', '.join(header)}")
-    body = rows[1:]
+    body = table.iloc[1:].reset_index(drop=True)
     if len(body) < 3:
         raise InputError(f"{p}: needs at least 3 data rows, has {len(body)}")
     data: dict[str, np.ndarray] = {}
     for canon, j in cols.items():
-        vals = np.empty(len(body))
-        for i, row in enumerate(body):
-            cell = row[j].strip() if j < len(row) else ""
-            if cell == "" and canon in ("load_n", "velocity_mm_s", "friction"):
-                vals[i] = np.nan
-                continue
-            try:
-                vals[i] = float(cell)
-            except ValueError:
-                raise InputError(f"{p}: row {i + 2}, column {header[j]!r}: {cell!r} is not a number") from None
+        vals, bad = _to_numbers(body[j])
+        if canon in ("distance_mm", "wear_mm"):
+            bad |= np.isnan(vals) & (body[j].fillna("").str.strip() == "").to_numpy()  # required: blank is bad
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            cell = body[j].iloc[i]
+            cell = "" if pd.isna(cell) else str(cell).strip()
+            raise InputError(f"{p}: row {i + 2}, column {header[j]!r}: {cell!r} is not a number")
         data[canon] = vals * factors[canon]
     warnings: list[str] = []
     if ignored:
@@ -296,15 +366,8 @@ def read_te67(path) -> WearTest:
     return _parse_te67(p, text)
 
 
-def _te67_float(cell: str) -> float:
-    c = cell.strip()
-    if c == "":
-        return math.nan
-    return float(c.replace(",", "."))  # comma decimal mark; '3600,' -> 3600.0
-
-
 def _parse_te67(p: Path, text: str) -> WearTest:
-    lines = text.splitlines()
+    lines = _lines(text)
     ic = _te67_column_line(lines)
     if ic is None:
         raise InputError(f"{p}: no TE67 column line (tab separated, with Distance and Displacement) "
@@ -334,26 +397,36 @@ def _parse_te67(p: Path, text: str) -> WearTest:
     wanted = ("distance", "displacement", "sliding velocity", "load", "this step", "radius",
               "friction coefficient", "friction force")
     used = sorted({index[n] for n in wanted if n in index} | {j for js in dups.values() for j in js})
-    rows = []
-    footer = []
-    for k, line in enumerate(lines[ic + 1:], start=ic + 2):
-        if not line.strip():
-            continue
-        cells = line.split("\t")
-        if len(cells) < len(names) - 1 or not any(ch.isdigit() for ch in cells[index["distance"]] if
-                                                   index["distance"] < len(cells)):
-            footer.append(line.strip())
-            continue
-        row = []
-        for j in used:
-            try:
-                row.append(_te67_float(cells[j]) if j < len(cells) else math.nan)
-            except ValueError:
-                raise InputError(f"{p}: line {k}, column {names[j]!r}: {cells[j].strip()!r} is not a number") from None
-        rows.append(row)
-    if len(rows) < 3:
-        raise InputError(f"{p}: TE67 export has {len(rows)} data rows; at least 3 are needed")
-    a = np.array(rows)
+    # The rows below the column line, one DataFrame row per physical line (blank lines kept
+    # so that row i is file line ic + 2 + i); the export never quotes.
+    body_lines = lines[ic + 1:]
+    frame = _frame(p, "\n".join(body_lines), sep="\t", decimal=",", header=None, usecols=used,
+                   skip_blank_lines=False, quoting=csv.QUOTE_NONE)
+    if len(frame) != len(body_lines):
+        raise InputError(f"{p}: the TE67 table has {len(frame)} rows for {len(body_lines)} lines; "
+                         "is it a TE67 export?")
+    blank = np.array([not ln.strip() for ln in body_lines], bool)
+    # A data row has a number in its Distance cell; anything else (the "Test completed"
+    # line) is footer, kept in meta.
+    dist_cells = frame[index["distance"]]
+    if pd.api.types.is_numeric_dtype(dist_cells.dtype):
+        has_distance = dist_cells.notna().to_numpy()
+    else:
+        has_distance = dist_cells.astype("string").str.contains(r"\d", regex=True).fillna(False).to_numpy(bool)
+    is_row = ~blank & has_distance
+    footer = [ln.strip() for ln, f in zip(body_lines, ~blank & ~has_distance) if f]
+    rows = frame[is_row]
+    line_no = np.flatnonzero(is_row) + ic + 2
+    a = np.empty((len(rows), len(used)))
+    for m, j in enumerate(used):
+        vals, bad = _to_numbers(rows[j], decimal_comma=True)
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise InputError(f"{p}: line {line_no[k]}, column {names[j]!r}: {str(rows[j].iloc[k]).strip()!r} "
+                             "is not a number")
+        a[:, m] = vals
+    if a.shape[0] < 3:
+        raise InputError(f"{p}: TE67 export has {a.shape[0]} data rows; at least 3 are needed")
     n_raw = a.shape[0]
     pos = {j: m for m, j in enumerate(used)}
 
@@ -545,8 +618,6 @@ def write_csv_test(test: WearTest, path) -> None:
         cols["velocity_mm_s"] = np.broadcast_to(np.asarray(test.velocity_mm_s, float), (test.n_points,))
     if test.friction is not None:
         cols["friction"] = test.friction
-    with open(path, "w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(list(cols))
-        for i in range(test.n_points):
-            w.writerow([repr(float(c[i])) for c in cols.values()])
+    # float_format None: pandas writes each float's shortest round-trip repr
+    pd.DataFrame({k: np.asarray(v, dtype=float) for k, v in cols.items()}).to_csv(
+        path, index=False, encoding="utf-8", lineterminator="\r\n")
