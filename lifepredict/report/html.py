@@ -252,6 +252,8 @@ def render_report(payload: dict, figures) -> str:
             f"P10&ndash;P90: {fmt(lh['p10'], 3, True)}&ndash;{fmt(lh['p90'], 3, True)} h</p>"
             + _table(["", "cycles", "hours", esc(day_head)], life_rows, row_class=lambda r: "current" if r == 1
                      else "")
+            + ("" if ld else "<p class='note'>Days: the scene gives no operating hours per day "
+                             "(operation.hours_per_day).</p>")
             + f"<p class='note'>1 cycle = one revolution of the input shaft (the {gear_in}) at "
               f"{fmt(sc['input_speed_rpm'])} 1/min. P10/P50/P90: quantiles of the life from the scatter of "
               f"kD; 10 % of gear sets are expected to reach the allowable wear before P10.</p></div>")
@@ -263,9 +265,10 @@ def render_report(payload: dict, figures) -> str:
                 f"<p class='note' style='margin-top:0'>flank radius {fmt(lim['flank_position_mm'], 3)} mm, "
                 f"{side}</p>"
                 + _kv([("mesh stage", esc(lim["stage"])),
-                       ("flank radius", f"{fmt(lim['flank_position_mm'])} mm"),
-                       ("side", f"{side} of the pitch point<br>(pitch radius {fmt(lim['pitch_radius_mm'])} mm)"),
-                       ("roll distance", f"{fmt(lim['roll_distance_mm'])} mm"),
+                       ("flank radius", f"{fmt(lim['flank_position_mm'], zeros=True)} mm"),
+                       ("side", f"{side} of the pitch point<br>(pitch radius "
+                                f"{fmt(lim['pitch_radius_mm'], zeros=True)} mm)"),
+                       ("roll distance", f"{fmt(lim['roll_distance_mm'], zeros=True)} mm"),
                        ("allowable wear", f"{fmt(sc['allowable_wear_mm'] * 1e3)} µm")])
                 + "<p class='note'>The flank point that first reaches the allowable wear depth; the roll distance "
                   "is measured along the line of action from the base circle.</p></div>")
@@ -295,6 +298,9 @@ def render_report(payload: dict, figures) -> str:
         if key == "criterion" and crit:
             detail += (f": Pi_s = {fmt(crit['pi_s'])} {'&lt;' if crit['pi_s'] < crit['threshold'] else '&ge;'} "
                        f"threshold {fmt(crit['threshold'])}")
+        if key == "contact" and cal.get("fe_check"):
+            detail = ("Hertz along the path of contact; plane-strain FE contact at each pitch point "
+                      "checks it (table below)")
         mrows.append(f"<tr><th>{esc(label)}</th><td><b>{esc(_METHOD_NAMES.get(val, val))}</b></td>"
                      f"<td>{detail}</td></tr>")
     legend = "; ".join(esc(_METHOD_LEGEND[v]) for v in dict.fromkeys(p["method"].values()) if v in _METHOD_LEGEND)

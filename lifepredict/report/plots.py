@@ -105,10 +105,11 @@ def _report_figures(res, plt) -> list[ReportFigure]:
     for sr in res.stages:
         h = sr.history
         n = h.revolutions
-        line, = ax.plot(n, h.max_wear_mm * 1e3, label=f"{sr.stage.name}: P50")
-        lo = np.interp(n * res.kd_quantiles["p10"] / kd, n, h.max_wear_mm) * 1e3
-        hi = np.interp(n * res.kd_quantiles["p90"] / kd, n, h.max_wear_mm, right=np.nan) * 1e3
-        ax.fill_between(n, lo, hi, alpha=0.25, color=line.get_color(), label=f"{sr.stage.name}: P10-P90")
+        line, = ax.plot(n, h.max_wear_mm * 1e3, label=f"{sr.stage.name}: calibrated kD")
+        # Wear scales with kD n (the life's own scaling, gears.life): with kD_q the same depth is
+        # reached after n kD / kD_q cycles, so the band spans those cycle counts at each depth.
+        ax.fill_betweenx(h.max_wear_mm * 1e3, n * kd / res.kd_quantiles["p90"], n * kd / res.kd_quantiles["p10"],
+                         alpha=0.25, color=line.get_color(), lw=0, label=f"{sr.stage.name}: P10-P90 of kD")
     ax.axhline(sc.allowable_wear_mm * 1e3, color="k", ls="--", lw=1, label="allowable wear")
     ax.set_xlabel(f"cycles [revolutions of the input shaft ({unit})]")
     ax.set_ylabel("deepest flank wear [µm]")
@@ -117,7 +118,7 @@ def _report_figures(res, plt) -> list[ReportFigure]:
     out.append(ReportFigure(
         "wear_vs_cycles", "Wear depth against cycles", _png(fig),
         f"Deepest wear on any flank of each mesh stage against input revolutions. Solid line: the calibrated "
-        f"kD; shaded band: the wear depth for the P10-P90 range of kD. The life is where a curve first reaches the "
+        f"kD; shaded band: the same wear reached sooner or later with the P90 and P10 of kD. The life is where a curve first reaches the "
         f"dashed allowable wear ({sc.allowable_wear_mm * 1e3:.3g} µm); the stage that gets there first "
         f"limits the gear set." + forced_note))
 
