@@ -346,7 +346,7 @@ def render_report(payload: dict, figures) -> str:
     parts.append("<h2>How much the verdict depends on the velocity window</h2><div class='card'>"
                  f"<p style='margin-top:0'>The wear coefficient is trusted in a velocity window v<sub>c</sub> "
                  f"&times;/&divide; factor around v<sub>c</sub> = {fmt(vs['centre_mm_s'])} mm/s (pressure window "
-                 f"kept). Highlighted: the window of this calibration.</p>"
+                 f"kept). Highlighted: the window of this calibration. {_first_inside(vs, lp)}</p>"
                  + _table(["factor", "velocity window", "flank points inside", "limiting point inside"], rows,
                           row_class=lambda r: "current" if r in current else "") + "</div>")
 
@@ -369,6 +369,15 @@ def render_report(payload: dict, figures) -> str:
                      + ", ".join(f"<a href='{esc(f)}'><code>{esc(f)}</code></a>" for f in files) + ".</p>")
     title = f"Gear life report: {_scene_name(sc)}" + (" (EXTRAPOLATED)" if forced else "")
     return _page(title, "".join(parts))
+
+
+def _first_inside(vs: dict, lp: dict) -> str:
+    """One sentence: from which factor on the limiting point would be inside."""
+    first = next((k for k, d in vs["by_factor"].items() if d["limiting_point_inside"]), None)
+    v = fmt_range(lp["velocity_mm_s"], "mm/s")
+    if first is None:
+        return f"The limiting point (sliding at {v}) is outside for every factor shown."
+    return f"The limiting point (sliding at {v}) is inside from factor {esc(first)} on."
 
 
 def _stages(stages) -> str:

@@ -118,13 +118,17 @@ def _report_figures(res, plt) -> list[ReportFigure]:
     out.append(ReportFigure(
         "wear_vs_cycles", "Wear depth against cycles", _png(fig),
         f"Deepest wear on any flank of each mesh stage against input revolutions. Solid line: the calibrated "
-        f"kD; shaded band: the same wear reached sooner or later with the P90 and P10 of kD. The life is where a curve first reaches the "
-        f"dashed allowable wear ({sc.allowable_wear_mm * 1e3:.3g} µm); the stage that gets there first "
-        f"limits the gear set." + forced_note))
+        f"kD; shaded band: the same wear reached sooner or later with the P90 and P10 of kD. The life "
+        f"is where a curve first reaches the dashed allowable wear ({sc.allowable_wear_mm * 1e3:.3g} µm); "
+        f"the stage that gets there first limits the gear set." + forced_note))
 
     # 2 wear profiles along each flank
-    flanks = [(sr, 1) for sr in res.stages] + [(sr, 2) for sr in res.stages]
-    fig, axes = plt.subplots(1, len(flanks), figsize=(3.0 * len(flanks), 3.2), squeeze=False)
+    internal = [sr.stage.gear2.name for sr in res.stages if sr.stage.geometry.internal]
+    internal_note = (f" (on the internal {', '.join(internal)} the other way round: its teeth point inwards)"
+                     if internal else "")
+    flanks = [(sr, f) for sr in res.stages for f in (1, 2)]     # stage by stage: both flanks of a mesh
+    fig, axes = plt.subplots(1, len(flanks), figsize=(3.0 * len(flanks), 3.4), squeeze=False,
+                             layout="constrained")
     for ax, (sr, f) in zip(axes[0], flanks):
         h = sr.history
         grid = h.grids[f - 1]
@@ -136,17 +140,17 @@ def _report_figures(res, plt) -> list[ReportFigure]:
         if sr.stage.name == lim["stage"] and name == lim["flank"]:
             k = int(np.argmax(hh[-1]))
             ax.plot([grid.radius_mm[k]], [hh[-1, k] * 1e3], "k*", ms=10, label="limiting point")
-        ax.set_title(name, fontsize=9)
+        ax.set_title(f"{name}\n({sr.stage.name} mesh)", fontsize=8)
         ax.set_xlabel("radius on gear [mm]")
     axes[0][0].set_ylabel("wear depth [µm]")
     axes[0][0].legend(fontsize=6)
     fig.suptitle("Wear profile along each flank" + mark)
     out.append(ReportFigure(
         "wear_profiles", "Wear profile along each flank", _png(fig),
-        "Wear depth over the active flank of every gear, one panel per flank, drawn at five cycle counts "
-        "from new (N = 0) to the end of life. Left of the dotted pitch radius is the root side, right the "
-        "tip side; wear vanishes near the pitch point, where the flanks roll without sliding. The star "
-        "marks the limiting point." + forced_note))
+        "Wear depth over the active flank of every gear, one panel per flank and the two flanks of a mesh "
+        "side by side, drawn at five cycle counts from new (N = 0) to the end of life. Left of the dotted "
+        "pitch radius is the root side, right the tip side" + internal_note + "; wear vanishes near the "
+        "pitch point, where the flanks roll without sliding. The star marks the limiting point." + forced_note))
 
     # 3 pressure and sliding velocity along the path of contact
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.4))
