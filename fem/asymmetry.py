@@ -89,7 +89,7 @@ def equivalent_contact_radius_mm(pressure_mpa, area_mm2) -> float:
 
 def run_asymmetry(run, hist, body: str = "pin") -> WearAsymmetry:
     """Asymmetry of ``body``'s wear at the last output of a 3D wear run (``fem.wear_scenes.WearRun``
-    and its ``WearHistory``); the last profile lives on the processor's current model."""
+    and its ``FEWearHistory``); the last profile lives on the processor's current model."""
     prof = hist.profiles[-1]
     model = run.processor.model
     if np.asarray(prof["coords_mm"]).ndim != 2 or np.asarray(prof["coords_mm"]).shape[1] != 2:

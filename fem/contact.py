@@ -22,11 +22,22 @@ dense inverse is C (fem/ordering.py: this replaced one back-substitution per
 candidate column, which dominated the 3D cost). Re-solving with another load, gap offset, extra compliance or
 friction coefficient costs only the dense LCP (milliseconds), which is what the
 wear processor needs.
+
+One factorisation per distinct mesh (``CondensationCache``): a body whose mesh is a copy of an
+already condensed one scaled by lambda (same connectivity, nodes lambda x the old ones, same
+material, supports and candidates) is condensed by scaling, not refactorised. Linear elasticity
+has no length scale: K(lambda) = lambda^k K (k = 1 for 3D and axisymmetric, 0 for plane strain),
+so C(lambda) = C / lambda^k; the half-space (Boussinesq/Cerruti) boundary values are homogeneous of
+degree -1 in the distance, so the far-field response scales as 1 / lambda whatever k; the
+tributary areas scale as lambda^(k+1). The wear processor's re-meshes of a growing contact are such
+copies (fem.wear_scenes sizes the blocks with the refined zone).
 """
 from __future__ import annotations
 
+import hashlib
 import time
-from dataclasses import dataclass
+from collections import OrderedDict
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -36,7 +47,7 @@ from lifepredict.physics.materials import Material
 from fem.elasticity import Stiffness, assemble_stiffness
 from fem.halfspace import boussinesq, cerruti
 from fem.meshes import BodyMesh
-from fem.ordering import SchurFactor, nested_dissection, node_adjacency
+from fem.ordering import SchurFactor, nested_dissection, node_adjacency, resolve_backend
 from fem.results import ContactResult
 
 FAR_FIELDS = ("half-space", "clamped")
@@ -48,7 +59,7 @@ class BodyCompliance:
 
     name: str
     body: BodyMesh
-    stiffness: Stiffness
+    stiffness_or_none: Stiffness | None   # None once condensed: assembled again on first use (stress fields)
     candidate_nodes: np.ndarray
     normal_sign: float          # +1: pin (into-body normal is +vertical), -1: disc
     friction_sign: float        # direction of the friction force on this body along +x: pin -1, disc +1
@@ -63,6 +74,32 @@ class BodyCompliance:
     far_n: np.ndarray           # normal displacement at candidates per N of normal far-field load
     far_t: np.ndarray           # ... per N of tangential far-field load
     area_mm2: np.ndarray        # tributary areas of the candidates (whole ring for axisymmetric)
+    material: Material | None = None
+    kind: str = ""
+    intorder: int | None = None
+    scale: float = 1.0          # this mesh = scale x the factorised one (1: factorised here)
+    matrix_or_none: object = None            # the stiffness matrix kept after condensation (csr)
+    source: "BodyCompliance | None" = None   # a scaled copy: the condensed body it scales
+
+    @property
+    def stiffness(self) -> Stiffness:
+        """The body's assembled stiffness with its bases. Not kept after condensation (the 3D bases
+        are ~150 MB a body and a wear run never needs them): assembled again when a stress field is
+        asked for."""
+        if self.stiffness_or_none is None:
+            self.stiffness_or_none = assemble_stiffness(self.body.mesh, self.material, self.kind, self.intorder)
+        return self.stiffness_or_none
+
+    @property
+    def matrix(self):
+        """Stiffness matrix K [N/mm] (a scaled copy: scale^k times its source's)."""
+        if self.matrix_or_none is not None:
+            return self.matrix_or_none
+        if self.stiffness_or_none is not None:
+            return self.stiffness_or_none.matrix
+        if self.source is not None:
+            return self.source.matrix * (self.scale / self.source.scale) ** stiffness_exponent(self.kind)
+        return self.stiffness.matrix
 
     @property
     def dim(self) -> int:
@@ -128,7 +165,98 @@ def _condense(name, body, stiffness, candidates, normal_sign, friction_sign, fix
     far_t = normal_sign * far[n_pos, 1]
     area = tributary_areas(body, stiffness, candidates)
     return BodyCompliance(name, body, stiffness, candidates, normal_sign, friction_sign, fixed, free,
-                          fixed_n, fixed_t, rigid, factor, c_nn, c_nt, far_n, far_t, area)
+                          fixed_n, fixed_t, rigid, factor, c_nn, c_nt, far_n, far_t, area,
+                          stiffness.material, stiffness.kind)
+
+
+def stiffness_exponent(kind: str) -> int:
+    """k in K(lambda * mesh) = lambda^k K(mesh): stiffness ~ E L in 3D and axisymmetric (whole ring),
+    E (per unit thickness) in plane strain."""
+    return 0 if kind == "plane-strain" else 1
+
+
+class ScaledFactor:
+    """The factorisation of K seen as that of lambda^k K (a scaled copy of the mesh)."""
+
+    def __init__(self, base, factor: float):
+        self.base = base
+        self.factor = float(factor)
+
+    @property
+    def schur(self) -> np.ndarray:
+        return self.factor * self.base.schur
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return self.base.solve(rhs) / self.factor
+
+
+def _scaled_body(src: BodyCompliance, lam: float, name, body, candidates, fixed, fixed_n, fixed_t,
+                 rigid) -> BodyCompliance:
+    """``src`` condensed on a mesh ``lam`` times larger (module docstring): no factorisation."""
+    k = stiffness_exponent(src.kind)
+    cs = lam ** -k
+    base = src.lu.base if isinstance(src.lu, ScaledFactor) else src.lu
+    total = src.scale * lam
+    return BodyCompliance(name, body, None, candidates, src.normal_sign, src.friction_sign, fixed,
+                          src.free_dofs, fixed_n, fixed_t, rigid, ScaledFactor(base, total ** k),
+                          src.c_nn * cs, None if src.c_nt is None else src.c_nt * cs, src.far_n / lam,
+                          src.far_t / lam, src.area_mm2 * lam ** (k + 1), src.material, src.kind, src.intorder,
+                          total, source=src.source if src.source is not None else src)
+
+
+@dataclass
+class CondensationCache:
+    """Condensed bodies by mesh shape (least recently used first out): one factorisation per distinct
+    mesh. ``find`` returns (condensed body, lambda) for a mesh that is lambda x a stored one: same
+    connectivity and key (kind, material, supports, candidates, ...), nodes lambda x the stored
+    ones to ``rtol`` of the mesh extent (generated meshes: a few ulps)."""
+
+    max_bodies: int = 4
+    rtol: float = 1e-11
+    _items: OrderedDict = field(default_factory=OrderedDict, repr=False)
+    hits: int = 0
+    misses: int = 0
+
+    def find(self, key, points: np.ndarray):
+        for k, (pts, entry) in self._items.items():
+            if k[0] != key or pts.shape != points.shape:
+                continue
+            lam = float(np.vdot(points, pts) / np.vdot(pts, pts))
+            if lam > 0 and np.max(np.abs(points - lam * pts)) <= self.rtol * np.max(np.abs(points)):
+                self._items.move_to_end(k)
+                self.hits += 1
+                return entry, lam
+        self.misses += 1
+        return None
+
+    def store(self, key, points: np.ndarray, entry: BodyCompliance) -> None:
+        self._items[(key, id(entry))] = (np.array(points, copy=True), entry)
+        while len(self._items) > self.max_bodies:
+            self._items.popitem(last=False)
+
+    def clear(self) -> None:
+        self._items.clear()
+
+
+# Process-wide: a wear run's re-meshes and a family of runs (other loads: scaled meshes) share it.
+CONDENSATION_CACHE = CondensationCache()
+
+
+def _digest(*arrays) -> str:
+    h = hashlib.sha1()
+    for a in arrays:
+        a = np.ascontiguousarray(a)
+        h.update(str(a.dtype).encode() + str(a.shape).encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _shape_key(name, body: BodyMesh, material: Material, kind, far_field, candidates, fixed, rigid, vert,
+               with_tangential, intorder):
+    """What must be equal (besides the scaled node positions) for a condensed body to be reused."""
+    mesh = body.mesh
+    return (name, kind, far_field, type(mesh).__name__, material.e_mpa, material.nu, intorder, vert,
+            bool(with_tangential), body.is_pin, resolve_backend(), _digest(mesh.t, candidates, fixed, rigid))
 
 
 def _boundary_conditions(body: BodyMesh, material: Material, kind: str, far_field: str, vert: int,
@@ -201,12 +329,14 @@ class ContactModel:
     candidate_radius_mm: lateral distance from the initial contact point within which surface nodes are
     contact candidates (the refined zone). load_fraction: share of the load carried by the model
     (0.5 for the 3D half model). friction: default Coulomb coefficient (gross sliding in +x).
+    cache: where condensed bodies are looked up and stored (scaled copies are not refactorised,
+    module docstring); None: always factorise.
     """
 
     def __init__(self, pin: BodyMesh, disc: BodyMesh, pin_material: Material, disc_material: Material,
                  kind: str, candidate_radius_mm: float, *, far_field: str = "half-space",
                  load_fraction: float = 1.0, friction: float = 0.0, center_mm=None, intorder=None,
-                 gap_profile=None):
+                 gap_profile=None, cache: CondensationCache | None = CONDENSATION_CACHE):
         t0 = time.perf_counter()
         if far_field not in FAR_FIELDS:
             raise InputError(f"far field must be one of {', '.join(FAR_FIELDS)}, got {far_field!r}")
@@ -245,13 +375,27 @@ class ContactModel:
         self.candidate_radius_mm = rc
         self.n_candidates = disc_c.size
         bodies = []
+        self.factorised = []   # names of the bodies factorised here (the others: scaled copies)
         for name, body, mat, cand, nsign, tsign in (("pin", pin, pin_material, pin_c, 1.0, -1.0),
                                                    ("disc", disc, disc_material, disc_c, -1.0, 1.0)):
-            stiff = assemble_stiffness(body.mesh, mat, kind, intorder)
             fixed, vn, vt, rigid = _boundary_conditions(body, mat, kind, far_field, self.vert,
                                                         self.friction_supported)
-            bodies.append(_condense(name, body, stiff, cand, nsign, tsign, fixed, vn, vt, rigid, self.vert,
-                                    self.friction_supported))
+            key = _shape_key(name, body, mat, kind, far_field, cand, fixed, rigid, self.vert,
+                             self.friction_supported, intorder)
+            hit = cache.find(key, body.mesh.doflocs) if cache is not None else None
+            if hit is not None:
+                bodies.append(_scaled_body(hit[0], hit[1], name, body, cand, fixed, vn, vt, rigid))
+                continue
+            stiff = assemble_stiffness(body.mesh, mat, kind, intorder)
+            condensed = _condense(name, body, stiff, cand, nsign, tsign, fixed, vn, vt, rigid, self.vert,
+                                  self.friction_supported)
+            condensed.intorder = intorder
+            condensed.matrix_or_none, condensed.stiffness_or_none = stiff.matrix, None
+            del stiff
+            self.factorised.append(name)
+            if cache is not None:
+                cache.store(key, body.mesh.doflocs, condensed)
+            bodies.append(condensed)
         self.pin, self.disc = bodies
         self.n_nodes = pin.n_nodes + disc.n_nodes
         self.n_dofs = dim * self.n_nodes
@@ -374,7 +518,7 @@ class ContactModel:
     def displacement_field(self, result: ContactResult, which: str) -> np.ndarray:
         """Full displacement vector [mm] of body ``which`` ('pin' | 'disc'): one back-substitution."""
         body = self.pin if which == "pin" else self.disc
-        k = body.stiffness.matrix
+        k = body.matrix
         dim = body.dim
         u = np.zeros(k.shape[0])
         mu = result.friction if self.friction_supported else 0.0
@@ -400,7 +544,7 @@ class ContactModel:
         if which == "pin":
             u = u.copy()
             u[self.vert::body.dim] += result.approach_mm  # rigid motion carries no force
-        r = body.stiffness.matrix @ u
+        r = body.matrix @ u
         out = np.zeros(body.dim)
         for c in range(body.dim):
             dofs = body.fixed_dofs[body.fixed_dofs % body.dim == c]

@@ -1,4 +1,4 @@
-"""Fill-reducing ordering and Schur-complement condensation with SuperLU.
+"""Fill-reducing ordering and Schur-complement condensation (CHOLMOD Cholesky, or SuperLU LU).
 
 Condensing a body onto its contact candidates by one back-substitution per
 candidate column costs ~40 ms per column for a 3D body (SuperLU's solve is not
@@ -9,11 +9,40 @@ condensed stiffness comes out of the factorisation itself, and the compliance
 is the dense inverse of the small S. The interior is ordered by geometric
 nested dissection (separators from coordinate bisection of the element graph),
 which gives ~30 % less fill than MMD on these 3D blocks and half the time.
+
+Backend (issue 10): the stiffness is SPD, so a Cholesky K = L L^T on the same ordering gives the
+same Schur block, S = L_cc L_cc^T, from half the factor storage (no U) and, with CHOLMOD's
+supernodal BLAS-3 kernels, in a fifth of SuperLU's time on the 3D blocks (its LU grows as
+n^1.93 and was 56-72 % of a 3D build; docs/performance.md, benchmarks/bench_fe_scaling.py).
+CHOLMOD comes from scikit-sparse (SuiteSparse's C library and a BLAS from the system: .ci/run
+installs them); without it SuperLU is used. Same algebra, other round-off: the condensed
+compliances agree to ~1e-14 relative (tests/test_fem_speed_cholmod.py bounds it by 1e-9).
 """
 from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+
+BACKENDS = ("auto", "cholmod", "superlu")
+# The backend used when none is given (benchmarks and tests switch it to compare the two).
+DEFAULT_BACKEND = "auto"
+
+
+def resolve_backend(backend: str | None = None) -> str:
+    """The backend a ``SchurFactor(backend=...)`` would use: 'cholmod' or 'superlu'."""
+    backend = DEFAULT_BACKEND if backend is None else backend
+    if backend == "auto":
+        return "cholmod" if cholmod_available() else "superlu"
+    return backend
+
+
+def cholmod_available() -> bool:
+    """True if scikit-sparse's CHOLMOD can be imported."""
+    try:
+        import sksparse.cholmod  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 def node_adjacency(element_nodes: np.ndarray, n_nodes: int) -> sp.csr_matrix:
@@ -86,34 +115,61 @@ def nested_dissection(coords: np.ndarray, adjacency: sp.csr_matrix, nodes: np.nd
 
 
 class SchurFactor:
-    """LU of an SPD matrix with a chosen set of dofs eliminated last.
+    """Factorisation of an SPD matrix with a chosen set of dofs eliminated last.
 
     ``schur``: dense Schur complement on those dofs (the condensed stiffness); ``solve(b)``: K^-1 b.
+    ``backend``: 'cholmod' (sparse Cholesky, scikit-sparse), 'superlu' (LU without pivoting) or
+    'auto' (CHOLMOD if installed); None: ``DEFAULT_BACKEND``. ``backend_`` says which ran.
     """
 
-    def __init__(self, matrix: sp.spmatrix, last: np.ndarray, interior_order: np.ndarray):
-        from scipy.sparse.linalg import splu
-
+    def __init__(self, matrix: sp.spmatrix, last: np.ndarray, interior_order: np.ndarray,
+                 backend: str | None = None):
+        backend = DEFAULT_BACKEND if backend is None else backend
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
         n = matrix.shape[0]
         last = np.asarray(last)
         perm = np.concatenate([interior_order, last])
         if perm.size != n or np.unique(perm).size != n:
             raise ValueError("ordering is not a permutation of the matrix dofs")
         self.perm = perm
+        self.n = n
         kp = matrix.tocsr()[perm][:, perm].tocsc()
+        lo = n - last.size
+        if resolve_backend(backend) == "cholmod":
+            self.backend_ = "cholmod"
+            self.schur = self._cholmod(kp, lo)
+        else:
+            self.backend_ = "superlu"
+            self.schur = self._superlu(kp, lo)
+
+    def _cholmod(self, kp, lo) -> np.ndarray:
+        from sksparse.cholmod import cholesky
+
+        # Our ordering is the fill-reducing one ("natural" for CHOLMOD): the candidates stay last.
+        self.chol = cholesky(kp, ordering_method="natural", mode="supernodal")
+        if np.any(self.chol.P() != np.arange(self.n)):
+            raise RuntimeError("CHOLMOD permuted the matrix; the Schur block would be wrong")
+        l_factor = self.chol.L()          # sparse copy of the supernodal factor: read the corner, drop it
+        l_cc = l_factor[lo:, lo:].toarray()
+        del l_factor
+        return l_cc @ l_cc.T
+
+    def _superlu(self, kp, lo) -> np.ndarray:
+        from scipy.sparse.linalg import splu
+
+        n = self.n
         self.lu = splu(kp, permc_spec="NATURAL", diag_pivot_thresh=0.0,
                        options={"SymmetricMode": True})
         if np.any(self.lu.perm_r != np.arange(n)) or np.any(self.lu.perm_c != np.arange(n)):
             raise RuntimeError("SuperLU pivoted on an SPD matrix; the Schur block would be wrong")
-        m = last.size
-        lo = n - m
         l_cc = self.lu.L[lo:, lo:].toarray()
         u_cc = self.lu.U[lo:, lo:].toarray()
-        self.schur = l_cc @ u_cc
-        self.n = n
+        return l_cc @ u_cc
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         rhs = np.asarray(rhs)
         x = np.empty_like(rhs, dtype=float)
-        x[self.perm] = self.lu.solve(np.ascontiguousarray(rhs[self.perm]))
+        b = np.ascontiguousarray(rhs[self.perm], dtype=float)
+        x[self.perm] = self.chol(b) if self.backend_ == "cholmod" else self.lu.solve(b)
         return x

@@ -1,13 +1,15 @@
 """Scene builders shared by ``lifepredict fe contact`` and the wear processor.
 
-Each builder returns a ``Scene``: the condensed ``ContactModel`` plus the Hertz reference for
-the nominal load. Sizes are relative to the Hertz contact size ``a`` (radius, or half width b
+Each builder returns a ``ContactScene``: the condensed ``ContactModel`` plus the Hertz reference
+for the nominal load. (Layers name their scenes apart: ``ContactScene`` here, the wear run's inputs
+``fem.wear_scenes.WearScene``, the gear drive ``lifepredict.gears.geometry.GearScene``.)
+Sizes are relative to the Hertz contact size ``a`` (radius, or half width b
 in plane strain) of the nominal load: ``mesh_size`` = element edge length in the refined zone / a.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
@@ -16,14 +18,16 @@ from lifepredict.errors import InputError, require_positive
 from lifepredict.physics.hertz import line_contact, sphere_on_flat
 from lifepredict.physics.materials import Material, effective_modulus_mpa
 
-from fem.contact import ContactModel
+from fem.contact import CONDENSATION_CACHE, ContactModel
 from fem.meshes import block_2d, block_3d, graded_coordinates, sphere_profile, symmetric_coordinates
 
 SCENES = ("sphere-axi", "cylinder-2d", "pin-on-disc-3d", "ring-on-ring")
 
 
 @dataclass
-class Scene:
+class ContactScene:
+    """A built contact scene: the model, its Hertz reference and the sizes the mesh was made for."""
+
     name: str
     model: ContactModel
     hertz: object
@@ -50,7 +54,8 @@ def _pin_geometry(far_field: str, radius_mm: float):
 def build_sphere_axi(load_n: float, radius_mm: float, pin: Material, disc: Material, *,
                      mesh_size: float = 0.05, zone: float = 1.25, domain: float = 40.0, growth: float = 1.25,
                      far_field: str = "half-space", friction: float = 0.0,
-                     pin_wear: Callable | None = None, disc_wear: Callable | None = None) -> Scene:
+                     pin_wear: Callable | None = None, disc_wear: Callable | None = None,
+                     cache=CONDENSATION_CACHE) -> ContactScene:
     """Sphere (pin) on flat (disc), axisymmetric, quadratic quadrilaterals (Q2, quadratic geometry).
 
     Refined zone (uniform elements ``mesh_size*a``) up to ``zone*a`` (the contact candidates);
@@ -59,6 +64,7 @@ def build_sphere_axi(load_n: float, radius_mm: float, pin: Material, disc: Mater
     kept parallel, pin face on the real sphere (then the width is limited to 0.45 R).
     ``pin_wear`` / ``disc_wear``: callable(r) -> vertical wear depth [mm] carried by the geometry
     (worn-profile re-mesh): the pin face is raised, the disc face lowered by it.
+    ``cache``: condensed bodies reused for scaled copies of a mesh (``fem.contact``); None: factorise.
     """
     load = require_positive("load", load_n, "N")
     r = require_positive("radius", radius_mm, "mm")
@@ -79,13 +85,13 @@ def build_sphere_axi(load_n: float, radius_mm: float, pin: Material, disc: Mater
     pin_mesh = block_2d(xs, zs, pin=True, profile=face, axis_at_zero=True)
     disc_mesh = block_2d(xs, zs, pin=False, axis_at_zero=True, profile=disc_wear)
     model = ContactModel(pin_mesh, disc_mesh, pin, disc, "axisymmetric", zone * a, far_field=far_field,
-                         friction=friction, gap_profile=gap)
-    return Scene("sphere-axi", model, hz, load, a, h)
+                         friction=friction, gap_profile=gap, cache=cache)
+    return ContactScene("sphere-axi", model, hz, load, a, h)
 
 
 def build_cylinder_2d(load_n_per_mm: float, radius_mm: float, pin: Material, disc: Material, *,
                       mesh_size: float = 0.05, zone: float = 1.3, domain: float = 100.0, growth: float = 1.25,
-                      far_field: str = "half-space", friction: float = 0.0) -> Scene:
+                      far_field: str = "half-space", friction: float = 0.0) -> ContactScene:
     """Cylinder (pin) on flat (disc) in plane strain; load per unit length [N/mm], sliding along +x.
 
     In 2D the half-space displacement is logarithmic (no finite value at infinity), so the
@@ -111,7 +117,7 @@ def build_cylinder_2d(load_n_per_mm: float, radius_mm: float, pin: Material, dis
     disc_mesh = block_2d(xs, zs, pin=False)
     model = ContactModel(pin_mesh, disc_mesh, pin, disc, "plane-strain", zone * b, far_field="clamped",
                          friction=friction, gap_profile=gap)
-    return Scene("cylinder-2d", model, hz, load, b, h)
+    return ContactScene("cylinder-2d", model, hz, load, b, h)
 
 
 def build_pin_on_disc_3d(load_n: float, radius_mm: float, pin: Material, disc: Material, *,
@@ -119,7 +125,7 @@ def build_pin_on_disc_3d(load_n: float, radius_mm: float, pin: Material, disc: M
                          domain: float = 5.0, growth: float = 1.5,
                          far_field: str = "half-space", friction: float = 0.0, quadratic: bool = False,
                          disc_thickness_mm: float = 1.0, pin_height_mm: float | None = None,
-                         pin_width_mm: float | None = None) -> Scene:
+                         pin_width_mm: float | None = None, cache=CONDENSATION_CACHE) -> ContactScene:
     """Pin-on-disc, 3D half model cut on the sliding plane y = 0 (theory §6.2); sliding along +x.
 
     'half-space' (default, the Hertz setting): flat blocks of size ``domain*a`` with the sphere profile
@@ -158,57 +164,105 @@ def build_pin_on_disc_3d(load_n: float, radius_mm: float, pin: Material, disc: M
     disc_mesh = block_3d(xs, ys, graded_coordinates(h, 0.5 * zone * a, disc_h, growth), pin=False,
                          quadratic=quadratic)
     model = ContactModel(pin_mesh, disc_mesh, pin, disc, "3d", candidates * a, far_field=far_field,
-                         friction=friction, gap_profile=gap, load_fraction=0.5)
-    return Scene("pin-on-disc-3d", model, hz, load, a, h)
+                         friction=friction, gap_profile=gap, load_fraction=0.5, cache=cache)
+    return ContactScene("pin-on-disc-3d", model, hz, load, a, h)
 
 
-# theory §6.1 defaults (dissertation Fig. 5.1): brass half ring of section radius 3 mm on a flat steel
-# ring spanning radii 5..15 mm, contact at r = 10 mm, 3000 N/mm^2 on the 6 mm wide top face,
-# i.e. 18 000 N per mm of circumference. The lower ring thickness is not given: 5 mm is assumed.
-RING_MEAN_RADIUS_MM = 10.0
-RING_SECTION_RADIUS_MM = 3.0
-RING_INNER_MM, RING_OUTER_MM = 5.0, 15.0
-RING_THICKNESS_MM = 5.0
-RING_TOP_PRESSURE_MPA = 3000.0
-RING_DEFAULT_LOAD_N = RING_TOP_PRESSURE_MPA * 2.0 * RING_SECTION_RADIUS_MM * 2.0 * math.pi * RING_MEAN_RADIUS_MM
+@dataclass(frozen=True)
+class RingGeometry:
+    """The ring-on-ring test (theory §6.1, dissertation Fig. 5.1), one definition for the contact
+    scene (``build_ring_on_ring``) and the wear scene (``fem.wear_scenes``, whose TOML keys override
+    these defaults): an upper half ring (brass, section radius 3 mm) on a flat lower ring (steel,
+    radii 5..15 mm) at mean radius 10 mm, 3000 N/mm^2 on the 6 mm wide top face. The lower ring
+    thickness is not given: 5 mm is assumed.
+
+    The upper ring section is the semicircle truncated at +-``flank_deg`` (80 deg): meshing it out to
+    its zero-angle corners (x = +-R) puts a first-layer element under a nearly vertical face (0.02 mm
+    thick, face rising 0.87 mm over its 0.13 mm width at mesh 0.05), whose Jacobian is so
+    ill-conditioned that scikit-fem's isoparametric inverse map (``FacetBasis``) stalls at round-off
+    above its absolute 1e-12 Newton tolerance (a re-mesh at mesh 0.05, tol 0.03 failed so).
+    """
+
+    mean_radius_mm: float = 10.0
+    section_radius_mm: float = 3.0
+    lower_inner_radius_mm: float = 5.0
+    lower_outer_radius_mm: float = 15.0
+    lower_thickness_mm: float = 5.0
+    top_pressure_mpa: float = 3000.0
+    flank_deg: float = 80.0
+
+    @property
+    def flank_mm(self) -> float:
+        """Half width of the truncated upper ring section."""
+        return self.section_radius_mm * math.sin(math.radians(self.flank_deg))
+
+    @property
+    def default_load_n(self) -> float:
+        """Total normal force: top pressure x top face annulus (1.13e6 N for the defaults)."""
+        r0 = self.mean_radius_mm - self.section_radius_mm
+        r1 = self.mean_radius_mm + self.section_radius_mm
+        return self.top_pressure_mpa * math.pi * (r1 * r1 - r0 * r0)
+
+    def meshes(self, h_mm: float, zone_mm: float, growth: float = 1.25, pin_wear: Callable | None = None,
+               disc_wear: Callable | None = None):
+        """(pin, disc) ``BodyMesh``: elements ``h_mm`` up to ``zone_mm`` from the mean radius, graded
+        by ``growth`` out to the flanks; the lower ring continues with the last step to its radii.
+        ``pin_wear`` / ``disc_wear``: callable(x - mean radius) -> vertical wear depth carried by the
+        geometry (worn-profile re-mesh): pin face raised, disc face lowered by it."""
+        rm, rs, flank = self.mean_radius_mm, self.section_radius_mm, self.flank_mm
+        half = graded_coordinates(h_mm, zone_mm, flank, growth)
+        inner = np.concatenate([rm - half[:0:-1], rm + half])
+        step = half[-1] - half[-2]
+        g_in = graded_coordinates(step, 0.0, rm - flank - self.lower_inner_radius_mm, growth)
+        g_out = graded_coordinates(step, 0.0, self.lower_outer_radius_mm - rm - flank, growth)
+        xs_disc = np.concatenate([(rm - flank) - g_in[:0:-1], inner, (rm + flank) + g_out[1:]])
+        zs_pin = graded_coordinates(h_mm, 0.5 * zone_mm, rs + 1.0, growth)
+        zs_disc = graded_coordinates(h_mm, 0.5 * zone_mm, self.lower_thickness_mm, growth)
+        circle = sphere_profile(rs)
+        face = (lambda x: circle(x - rm) + pin_wear(x - rm)) if pin_wear is not None else \
+            (lambda x: circle(x - rm))
+        pin_mesh = block_2d(inner, zs_pin, pin=True, profile=face)
+        disc_mesh = block_2d(xs_disc, zs_disc, pin=False,
+                             profile=(lambda x: disc_wear(x - rm)) if disc_wear is not None else None)
+        return pin_mesh, disc_mesh
+
+
+RING = RingGeometry()
 
 
 def build_ring_on_ring(load_n: float | None, pin: Material, disc: Material, *, radius_mm: float | None = None,
                        mesh_size: float = 0.05, zone: float = 1.3, growth: float = 1.25,
-                       friction: float = 0.0) -> Scene:
-    """Ring-on-ring, axisymmetric (theory §6.1): upper half ring (pin) on a flat lower ring (disc).
+                       friction: float = 0.0, geometry: RingGeometry = RING,
+                       cache=CONDENSATION_CACHE) -> ContactScene:
+    """Ring-on-ring, axisymmetric (theory §6.1, ``RingGeometry``): upper half ring (pin) on a flat
+    lower ring (disc).
 
     load_n: total normal force on the whole ring [N] (default: 3000 MPa on the 6 mm top face,
-    1.13e6 N). The upper ring section is the semicircle truncated at +-80 deg (vertical flanks
-    0.52 mm high: a quadrilateral mesh cannot end in the semicircle's zero-angle corners); its top is
-    kept flat (rigid approach) instead of carrying a uniform pressure -- same resultant, differences
-    only near the top, 3 mm from the contact. Lower ring bottom fixed. Reference: Hertz line contact
-    with the load per circumference F/(2 pi r_mean) (the contact is 1.9 mm wide, b/R = 0.31, so
-    this is the the theory's 'Hertzian-like' initial state rather than a strict validation).
+    1.13e6 N). ``radius_mm``: section radius (default the geometry's 3 mm). The upper ring
+    section is truncated at +-80 deg (``RingGeometry``); its top is kept flat (rigid approach)
+    instead of carrying a uniform pressure -- same resultant, differences only near the top, 4 mm
+    from the contact. Lower ring bottom fixed. Reference: Hertz line contact with the load per
+    circumference F/(2 pi r_mean) (the contact is 1.9 mm wide, b/R = 0.31, so this is the theory's
+    'Hertzian-like' initial state rather than a strict validation).
     Friction acts circumferentially and does not couple with the axisymmetric normal problem.
     """
-    load = RING_DEFAULT_LOAD_N if load_n is None else require_positive("load", load_n, "N")
-    rs = RING_SECTION_RADIUS_MM if radius_mm is None else require_positive("radius", radius_mm, "mm")
+    load = geometry.default_load_n if load_n is None else require_positive("load", load_n, "N")
+    rs = geometry.section_radius_mm if radius_mm is None else require_positive("radius", radius_mm, "mm")
+    geom = replace(geometry, section_radius_mm=rs)
     h_rel = _check_mesh_size(mesh_size)
-    if rs > 0.5 * (RING_OUTER_MM - RING_INNER_MM):
+    if rs > 0.5 * (geom.lower_outer_radius_mm - geom.lower_inner_radius_mm):
         raise InputError(f"radius {rs:g} mm: the upper ring section does not fit on the lower ring "
-                         f"(radii {RING_INNER_MM:g}..{RING_OUTER_MM:g} mm)")
-    per_length = load / (2.0 * math.pi * RING_MEAN_RADIUS_MM)
+                         f"(radii {geom.lower_inner_radius_mm:g}..{geom.lower_outer_radius_mm:g} mm)")
+    per_length = load / (2.0 * math.pi * geom.mean_radius_mm)
     hz = line_contact(per_length, rs, effective_modulus_mpa(pin, disc))
     b = hz.b_mm
     if zone * b > 0.8 * rs:
         raise InputError(f"load {load:g} N: Hertz half width {b:.3g} mm is too large for the ring section "
                          f"radius {rs:g} mm")
     h = h_rel * b
-    half = 0.5 * (RING_OUTER_MM - RING_INNER_MM)
-    xs_disc = RING_MEAN_RADIUS_MM + symmetric_coordinates(h, zone * b, half, growth)
-    flank = rs * math.sin(math.radians(80.0))
-    xs_pin = xs_disc[np.abs(xs_disc - RING_MEAN_RADIUS_MM) <= flank + 1e-12]
-    circle = sphere_profile(rs)
-    pin_mesh = block_2d(xs_pin, graded_coordinates(h, 0.5 * zone * b, rs, growth), pin=True,
-                        profile=lambda r: circle(r - RING_MEAN_RADIUS_MM))
-    disc_mesh = block_2d(xs_disc, graded_coordinates(h, 0.5 * zone * b, RING_THICKNESS_MM, growth), pin=False)
+    pin_mesh, disc_mesh = geom.meshes(h, zone * b, growth)
     model = ContactModel(pin_mesh, disc_mesh, pin, disc, "axisymmetric", zone * b, far_field="clamped",
-                         friction=friction, center_mm=[RING_MEAN_RADIUS_MM])
-    return Scene("ring-on-ring", model, hz, load, b, h,
-                 notes="lower ring thickness 5 mm assumed; top of the upper ring kept flat")
+                         friction=friction, center_mm=[geom.mean_radius_mm], cache=cache)
+    return ContactScene("ring-on-ring", model, hz, load, b, h,
+                        notes=f"lower ring thickness {geom.lower_thickness_mm:g} mm assumed; top of the upper "
+                              "ring kept flat")

@@ -16,7 +16,6 @@ scikit-fem contact core is wrapped into one in ``fem.wear_scenes``.
 from __future__ import annotations
 
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +24,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from lifepredict.errors import InputError, require_nonnegative, require_positive
+from lifepredict.progress import get_logger, progress_bar
 
 from fem.checkpoint import load_checkpoint, save_checkpoint
 from fem.remesh import RemeshPolicy, ZoneExceeded, map_nodal_field, wear_knots
@@ -60,6 +60,8 @@ class ContactModel(Protocol):
 
 ModelFactory = Callable[[float], ContactModel]   # refined radius [mm] -> model
 
+_LOG = get_logger(__name__)
+
 
 @dataclass(frozen=True)
 class WearBody:
@@ -84,8 +86,10 @@ class WearBody:
 
 
 @dataclass
-class WearHistory:
-    """Time series of a wear run at the output distances (plus profiles for VTU/CSV)."""
+class FEWearHistory:
+    """Time series of an FE wear run at the output distances (plus profiles for VTU/CSV).
+
+    (Not ``lifepredict.gears.wear.WearHistory``, the gear flank wear's series.)"""
 
     distance_mm: list = field(default_factory=list)
     max_wear_mm: dict = field(default_factory=dict)       # body -> list
@@ -194,14 +198,6 @@ def contact_radius_from_pressure(radial_mm: np.ndarray, pressure_mpa: np.ndarray
 
 
 # --------------------------------------------------------------------------- processor
-def _progress_bar(frac: float, s: float, total: float, solves: int) -> None:
-    n = 30
-    k = int(round(frac * n))
-    sys.stderr.write(f"\r[{'#' * k}{'.' * (n - k)}] {100 * frac:5.1f}%  s = {s:.4g}/{total:.4g} mm  "
-                     f"solves {solves}")
-    sys.stderr.flush()
-
-
 class WearProcessor:
     """Integrates local Archard wear over the sliding distance on a contact model.
 
@@ -237,7 +233,10 @@ class WearProcessor:
 
     # -- helpers
     def _log(self, msg: str) -> None:
+        """Record a log line in the run's history and log it (``logging``, INFO: the CLI shows it on
+        stderr); ``log`` of the constructor is called with it too."""
         self.log_lines.append(msg)
+        _LOG.info(msg)
         if self._log_fn is not None:
             self._log_fn(msg)
 
@@ -280,19 +279,21 @@ class WearProcessor:
     # -- main loop
     def run(self, distance_mm: float, n_out: int = 21, *, checkpoint: str | Path | None = None,
             resume: bool = False, progress: bool = False, checkpoint_every_s: float = 10.0,
-            stop_after_steps: int | None = None, first_step_mm: float | None = None) -> WearHistory:
+            stop_after_steps: int | None = None, first_step_mm: float | None = None) -> FEWearHistory:
         """Slide ``distance_mm``; record ``n_out`` equally spaced outputs (including s = 0).
 
         ``checkpoint``: file written every ``checkpoint_every_s`` seconds and at the end;
         ``resume``: continue from it. ``stop_after_steps`` ends early (tests of resume: a
-        killed run). Returns the ``WearHistory``.
+        killed run). ``progress``: a bar on stderr (``lifepredict.progress.progress_bar``, which
+        the process-wide switch still turns off, e.g. for ``--json``); False: none.
+        Returns the ``FEWearHistory``.
         """
         distance_mm = require_positive("sliding distance", distance_mm, "mm")
         if int(n_out) < 2:
             raise InputError(f"n_out must be >= 2, got {n_out}")
         t_start = time.perf_counter()
         outputs = np.linspace(0.0, distance_mm, int(n_out))
-        hist = WearHistory(max_wear_mm={n: [] for n in self.all_body_names},
+        hist = FEWearHistory(max_wear_mm={n: [] for n in self.all_body_names},
                            volume_mm3={n: [] for n in self.all_body_names}, log=self.log_lines)
         if resume:
             state = self._restore(checkpoint, hist, distance_mm, int(n_out))
@@ -304,6 +305,8 @@ class WearProcessor:
         last_ckpt = time.perf_counter()
         steps_here = 0
         ctl = self.control
+        bar = progress_bar(float(distance_mm), "fe wear", enabled=None if progress else False, unit="mm",
+                           initial=float(s))
         while s < distance_mm * (1 - 1e-12):
             model = self.model
             offset = self._offset(wear, tracks)
@@ -361,8 +364,8 @@ class WearProcessor:
             while out_idx < len(outputs) and s >= outputs[out_idx] * (1 - 1e-12):
                 self._record(hist, state)
                 out_idx += 1
-            if progress:
-                _progress_bar(s / distance_mm, s, distance_mm, self.solves)
+            bar.update(min(s, distance_mm) - bar.n)
+            bar.set_postfix_str(f"solves {self.solves}", refresh=False)
             if checkpoint is not None and (time.perf_counter() - last_ckpt > checkpoint_every_s):
                 self._save(checkpoint, state, hist, distance_mm, int(n_out))
                 last_ckpt = time.perf_counter()
@@ -370,8 +373,7 @@ class WearProcessor:
                 if checkpoint is not None:
                     self._save(checkpoint, state, hist, distance_mm, int(n_out))
                 break
-        if progress:
-            sys.stderr.write("\n")
+        bar.close()
         hist.contact_solves = self.solves
         hist.wall_s += time.perf_counter() - t_start
         if checkpoint is not None and stop_after_steps is None:
@@ -452,7 +454,7 @@ class WearProcessor:
         p = self._solve(self._offset(wear, tracks), np.zeros(len(new.area_mm2)))
         return wear, tracks, p
 
-    def _record(self, hist: WearHistory, state) -> None:
+    def _record(self, hist: FEWearHistory, state) -> None:
         m = self.model
         hist.distance_mm.append(float(state["s"]))
         wear, tracks, p = state["wear"], state["tracks"], state["p"]
@@ -477,7 +479,7 @@ class WearProcessor:
                               "initial_gap_mm": np.array(m.initial_gap_mm, copy=True)})
 
     # -- checkpoint
-    def _save(self, path, state, hist: WearHistory, distance_mm, n_out) -> None:
+    def _save(self, path, state, hist: FEWearHistory, distance_mm, n_out) -> None:
         arrays = {"p": state["p"]}
         for k, v in state["wear"].items():
             arrays[f"wear_{k}"] = v
@@ -504,7 +506,7 @@ class WearProcessor:
                          + 0.0, "log": hist.log, "n_profiles": len(hist.profiles)}}
         save_checkpoint(path, arrays, meta)
 
-    def _restore(self, path, hist: WearHistory, distance_mm, n_out):
+    def _restore(self, path, hist: FEWearHistory, distance_mm, n_out):
         if path is None:
             raise InputError("--resume needs a checkpoint (give --out DIR of the interrupted run)")
         arrays, meta = load_checkpoint(path)
@@ -545,7 +547,7 @@ class WearProcessor:
 
 
 # --------------------------------------------------------------------------- outputs
-def write_outputs(hist: WearHistory, directory: str | Path, model_kind: str = "") -> list[Path]:
+def write_outputs(hist: FEWearHistory, directory: str | Path, model_kind: str = "") -> list[Path]:
     """Time series (CSV + Parquet), wear/pressure profiles (long CSV + Parquet) and one VTU per
     output (surface nodes as a polyline/point cloud with pressure, wear per body and the worn
     profile u_wear) for ParaView. Returns the written paths."""

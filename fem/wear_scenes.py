@@ -34,7 +34,6 @@ TOML scene file (all keys optional, they override the preset), e.g.::
 """
 from __future__ import annotations
 
-import functools
 import math
 import tomllib
 from dataclasses import dataclass, field, fields, replace
@@ -43,12 +42,16 @@ from pathlib import Path
 import numpy as np
 
 from lifepredict.errors import InputError, require_nonnegative, require_positive
+from lifepredict.progress import get_logger
 from lifepredict.physics.hertz import line_contact, sphere_on_flat
 from lifepredict.physics.materials import Material, effective_modulus_mpa, get_material
 
 from fem.remesh import RemeshPolicy, ZoneExceeded
+from fem.scenes import RING, RingGeometry
 from fem.stepping import StepControl
 from fem.wear import WearBody, WearProcessor, contact_radius_from_pressure
+
+_LOG = get_logger(__name__)
 
 WEAR_SCENES = ("pin-on-disc", "ring-on-ring", "sphere-on-flat")
 MODEL_CHOICES = ("auto", "axisymmetric", "3d")
@@ -83,12 +86,13 @@ class WearScene:
     # carrying all wear as a gap offset; None: per scene (ring-on-ring true, axisymmetric
     # sphere/pin false: its half-space pin face is flat by construction; 3D: not available).
     worn_geometry: bool | None = None
-    # ring-on-ring only (theory §6.1)
-    mean_radius_mm: float = 10.0
-    top_pressure_mpa: float = 3000.0
-    lower_inner_radius_mm: float = 5.0
-    lower_outer_radius_mm: float = 15.0
-    lower_thickness_mm: float = 5.0
+    # ring-on-ring only (theory §6.1; defaults: the one ring definition, fem.scenes.RING;
+    # pin_radius_mm is its section radius)
+    mean_radius_mm: float = RING.mean_radius_mm
+    top_pressure_mpa: float = RING.top_pressure_mpa
+    lower_inner_radius_mm: float = RING.lower_inner_radius_mm
+    lower_outer_radius_mm: float = RING.lower_outer_radius_mm
+    lower_thickness_mm: float = RING.lower_thickness_mm
     notes: tuple = field(default_factory=tuple)
 
     def __post_init__(self):
@@ -141,10 +145,17 @@ class WearScene:
         return 2.0 * math.pi * r
 
     @property
+    def ring_geometry(self) -> RingGeometry:
+        """The ring-on-ring test of this scene (``fem.scenes.RingGeometry``)."""
+        return replace(RING, mean_radius_mm=self.mean_radius_mm, section_radius_mm=self.pin_radius_mm,
+                       lower_inner_radius_mm=self.lower_inner_radius_mm,
+                       lower_outer_radius_mm=self.lower_outer_radius_mm,
+                       lower_thickness_mm=self.lower_thickness_mm, top_pressure_mpa=self.top_pressure_mpa)
+
+    @property
     def ring_load_n(self) -> float:
         """Ring-on-ring total normal force: top pressure x top face annulus (theory §6.1)."""
-        r0, r1 = self.mean_radius_mm - self.pin_radius_mm, self.mean_radius_mm + self.pin_radius_mm
-        return self.top_pressure_mpa * math.pi * (r1 * r1 - r0 * r0)
+        return self.ring_geometry.default_load_n
 
 
 PRESETS = {
@@ -153,8 +164,9 @@ PRESETS = {
                              track_radius_mm=3.0, distance_mm=71.36),
     # theory §6.1: brass semicircular ring (R 3 mm) on a flat steel ring at mean radius 10 mm, 3000 MPa on
     # the 6 mm top face, kD brass 8e-13, steel 2e-13, 6e5 rotations.
-    "ring-on-ring": WearScene("ring-on-ring", 0.0, 3.0, "brass", "steel-200", 8e-13, 2e-13, friction=0.0,
-                              distance_mm=6e5 * 2 * math.pi * 10.0, mesh_size=0.1, zone=1.6),
+    "ring-on-ring": WearScene("ring-on-ring", 0.0, RING.section_radius_mm, "brass", "steel-200", 8e-13, 2e-13,
+                              friction=0.0, distance_mm=6e5 * 2 * math.pi * RING.mean_radius_mm, mesh_size=0.1,
+                              zone=1.6),
     # Argatov (Wear 271 (2011) 1147) check: Si3N4 sphere wearing on a non-wearing flat, s to a ~ 3 a0.
     "sphere-on-flat": WearScene("sphere-on-flat", 0.2, 0.794, "si3n4", "si3n4", 13.5e-9, 0.0,
                                 distance_mm=200.0, track_radius_mm=3.0),
@@ -266,7 +278,10 @@ class FEWearModel:
         return 0.5 * (right + left)
 
 
-def _sphere_axi_factory(sc: WearScene, log):
+AXI_DOMAIN = 40.0   # axisymmetric blocks: width and height / Hertz radius at the first mesh
+
+
+def _sphere_axi_factory(sc: WearScene, log, cache):
     from fem.scenes import build_sphere_axi
 
     pin, disc = sc.pin, sc.disc
@@ -274,13 +289,17 @@ def _sphere_axi_factory(sc: WearScene, log):
 
     def factory(refined_radius_mm: float, worn=None):
         # Keep ~zone/mesh_size elements across the refined zone whatever its size: the element
-        # size scales with the zone (the contact is larger, the pressure smoother).
+        # size scales with the zone (the contact is larger, the pressure smoother), and so do the
+        # blocks, so that an unworn re-mesh is the first mesh scaled by refined / first refined
+        # radius: its condensation is the first one's, scaled (fem.contact), not refactorised.
         zone = refined_radius_mm / a0
-        mesh_size = sc.mesh_size * zone / sc.zone
+        growth = zone / sc.zone
+        mesh_size = sc.mesh_size * growth
         w_pin, w_disc = _worn_profile(worn, "pin"), _worn_profile(worn, "disc")
         scene = build_sphere_axi(sc.load_n, sc.pin_radius_mm, pin, disc, mesh_size=min(mesh_size, 0.5),
-                                 zone=zone, friction=0.0, pin_wear=w_pin if worn and "pin" in worn else None,
-                                 disc_wear=w_disc if worn and "disc" in worn else None)
+                                 zone=zone, domain=AXI_DOMAIN * max(growth, 1.0), friction=0.0,
+                                 pin_wear=w_pin if worn and "pin" in worn else None,
+                                 disc_wear=w_disc if worn and "disc" in worn else None, cache=cache)
         model = scene.model
         geometry = w_pin(model.radial_mm) + w_disc(model.radial_mm) if worn else None
         area = _projected_disc_areas(model.disc.body, model.coords_mm[:, 0]) if worn and "disc" in worn else None
@@ -307,50 +326,31 @@ def _projected_disc_areas(disc_body, lateral_mm) -> np.ndarray:
     return projected_face_areas(face, axisymmetric=True)[np.searchsorted(face, lateral_mm)]
 
 
-def _ring_factory(sc: WearScene, log):
-    """2D axisymmetric ring-on-ring (theory §6.1) built from the core's graded blocks.
+def _ring_factory(sc: WearScene, log, cache):
+    """2D axisymmetric ring-on-ring (theory §6.1) on the meshes of ``fem.scenes.RingGeometry``.
 
     ``factory(refined_radius_mm, worn=None)``; ``worn``: {body: (lateral knots, vertical wear)}
     of the piecewise-linear accumulated wear, which the new mesh then carries in its geometry
     (pin face raised, disc face lowered by it; ``fem.meshes.block_2d(profile=...)``).
-    The upper ring section is the semicircle truncated at +-80 deg, as in
-    ``fem.scenes.build_ring_on_ring``: meshing it out to its zero-angle corners (x = +-R) puts a
-    first-layer element under a nearly vertical face (0.02 mm thick, face rising 0.87 mm over its
-    0.13 mm width at mesh 0.05), whose Jacobian is so ill-conditioned that scikit-fem's
-    isoparametric inverse map (``FacetBasis``) stalls at round-off above its absolute 1e-12
-    Newton tolerance: the 'Newton iteration didn't converge' of a re-mesh at mesh 0.05, tol 0.03.
     """
     from fem.contact import ContactModel
-    from fem.meshes import block_2d, graded_coordinates, sphere_profile
 
     pin, disc = sc.pin, sc.disc
-    rm, rs = sc.mean_radius_mm, sc.pin_radius_mm
+    geom = sc.ring_geometry
+    rm, rs = geom.mean_radius_mm, geom.section_radius_mm
     q = sc.ring_load_n / (2.0 * math.pi * rm)            # load per mm of circumference at rm
     b0 = line_contact(q, rs, sc.ec_mpa).b_mm
-    flank = rs * math.sin(math.radians(80.0))
 
     def factory(refined_radius_mm: float, worn=None):
         if refined_radius_mm > 0.9 * rs:
             raise InputError(f"ring-on-ring: the worn contact ({refined_radius_mm / 1.6:.3g} mm) approaches the "
                              f"section radius {rs:g} mm; the ring is worn through its profile")
         h = sc.mesh_size * b0 * (refined_radius_mm / (sc.zone * b0))
-        half = graded_coordinates(h, refined_radius_mm, flank, 1.25)
-        inner = np.concatenate([rm - half[:0:-1], rm + half])
-        step = half[-1] - half[-2]
-        g_in = graded_coordinates(step, 0.0, rm - flank - sc.lower_inner_radius_mm, 1.25)
-        g_out = graded_coordinates(step, 0.0, sc.lower_outer_radius_mm - rm - flank, 1.25)
-        ext_in = (rm - flank) - g_in[:0:-1]
-        ext_out = (rm + flank) + g_out[1:]
-        xs_disc = np.concatenate([ext_in, inner, ext_out])
-        zs_pin = graded_coordinates(h, 0.5 * refined_radius_mm, rs + 1.0, 1.25)
-        zs_disc = graded_coordinates(h, 0.5 * refined_radius_mm, sc.lower_thickness_mm, 1.25)
-        circle = sphere_profile(rs)
         w_pin, w_disc = _worn_profile(worn, "pin"), _worn_profile(worn, "disc")
-        pin_mesh = block_2d(inner, zs_pin, pin=True, profile=lambda x: circle(x - rm) + w_pin(x - rm))
-        disc_mesh = block_2d(xs_disc, zs_disc, pin=False,
-                             profile=(lambda x: w_disc(x - rm)) if worn and "disc" in worn else None)
+        pin_mesh, disc_mesh = geom.meshes(h, refined_radius_mm, 1.25, pin_wear=w_pin,
+                                          disc_wear=w_disc if worn and "disc" in worn else None)
         model = ContactModel(pin_mesh, disc_mesh, pin, disc, "axisymmetric", refined_radius_mm,
-                             far_field="clamped", center_mm=[rm])
+                             far_field="clamped", center_mm=[rm], cache=cache)
         lateral = model.lateral_mm[:, 0]
         geometry = w_pin(lateral) + w_disc(lateral) if worn else None
         area = _projected_disc_areas(disc_mesh, model.coords_mm[:, 0]) if worn and "disc" in worn else None
@@ -360,18 +360,7 @@ def _ring_factory(sc: WearScene, log):
     return factory, sc.zone * b0
 
 
-@functools.lru_cache(maxsize=4)
-def _cached_pin_on_disc_3d(sizing_load, radius_mm, pin, disc, mesh_size, zone, domain, quadratic):
-    """The condensed 3D model does not depend on the friction coefficient (passed per solve) nor on
-    the sliding distance: runs of a family (same pair, load, mesh) share the factorisation. Reuse
-    is safe: a solve leaves only the active-set warm start behind, and the LCP's solution is unique."""
-    from fem.scenes import build_pin_on_disc_3d
-
-    return build_pin_on_disc_3d(sizing_load, radius_mm, pin, disc, mesh_size=mesh_size, zone=zone,
-                                candidates=zone, domain=domain, friction=0.0, quadratic=quadratic)
-
-
-def _pin_on_disc_3d_factory(sc: WearScene, log):
+def _pin_on_disc_3d_factory(sc: WearScene, log, cache):
     """3D half model of the pin-on-disc contact (theory §6.2) with Coulomb friction, pin sliding in +x.
 
     Half-space far field (flat blocks, the sphere profile as initial gap, Boussinesq + Cerruti
@@ -396,8 +385,16 @@ def _pin_on_disc_3d_factory(sc: WearScene, log):
         a_size = min(refined_radius_mm / sc.zone, 0.199 * sc.pin_radius_mm)
         zone = refined_radius_mm / a_size
         sizing_load = sc.load_n * (a_size / a0) ** 3
-        scene = _cached_pin_on_disc_3d(round(sizing_load, 12), sc.pin_radius_mm, pin, disc, sc.mesh_size_3d,
-                                       round(zone, 12), max(sc.domain_3d, 1.9 * zone), sc.quadratic_3d)
+        # The condensed model does not depend on the friction coefficient (passed per solve) nor on
+        # the sliding distance, and the mesh of a re-mesh (or of another load) is a scaled copy of
+        # the first: the condensation cache (fem.contact) factorises once per distinct mesh shape.
+        # Sharing is safe: a solve leaves only the active-set warm start behind, and the LCP's
+        # solution is unique.
+        from fem.scenes import build_pin_on_disc_3d
+
+        scene = build_pin_on_disc_3d(sizing_load, sc.pin_radius_mm, pin, disc, mesh_size=sc.mesh_size_3d,
+                                     zone=zone, candidates=zone, domain=max(sc.domain_3d, 1.9 * zone),
+                                     friction=0.0, quadratic=sc.quadratic_3d, cache=cache)
         # Hex2: the surface nodes are h/2 apart; the element under a node is h high.
         return FEWearModel(scene.model, sc.load_n, scene.element_size_mm, refined_radius_mm,
                            friction=sc.friction)
@@ -426,21 +423,34 @@ def _pin_and_disc_bodies(sc: WearScene, note, track_note: str) -> list:
 
 
 def build_wear_run(sc: WearScene, stepping: str = "implicit", tolerance: float | None = None,
-                   log=None, remesh: RemeshPolicy | None = None) -> WearRun:
-    """Configure the processor for a scene; decisions are appended to the log."""
+                   log=None, remesh: RemeshPolicy | None = None, reuse_factorisations: bool = True) -> WearRun:
+    """Configure the processor for a scene; decisions are appended to the log, logged (``logging``,
+    INFO) and passed to ``log`` if given.
+
+    ``reuse_factorisations``: condense a re-meshed (scaled) mesh by scaling the first one's
+    condensation, through the process-wide ``fem.contact.CONDENSATION_CACHE``; False: factorise
+    every mesh (the reference the scaled path is tested against).
+    """
+    from fem.contact import CONDENSATION_CACHE
+
+    cache = CONDENSATION_CACHE if reuse_factorisations else None
     decisions = []
 
-    def note(msg):
+    def collect(msg):       # the processor's hook: it logs its own lines
         decisions.append(msg)
         if log is not None:
             log(msg)
+
+    def note(msg):
+        collect(msg)
+        _LOG.info(msg)
 
     control = StepControl(strategy=stepping, tolerance=tolerance if tolerance is not None else sc.tolerance)
     policy = remesh or RemeshPolicy(height_fraction=1e9)
     note("wear is carried as a gap offset on a fixed mesh (small strain: the worn profile enters only "
          "through the gap); re-mesh when the contact outgrows the refined zone")
     if sc.scene == "ring-on-ring":
-        factory, r0 = _ring_factory(sc, log)
+        factory, r0 = _ring_factory(sc, log, cache)
         kind = "axisymmetric"
         note("ring-on-ring: 2D axisymmetric model (frictionless axisymmetric sliding; both rings slide "
              "2 pi r per rotation)")
@@ -450,7 +460,7 @@ def build_wear_run(sc: WearScene, stepping: str = "implicit", tolerance: float |
         rel = lambda m: (sc.mean_radius_mm + m.coords_mm[:, 0]) / sc.mean_radius_mm  # noqa: E731
         bodies = [WearBody("pin", sc.kd_pin, sliding_factor=rel), WearBody("disc", sc.kd_disc, sliding_factor=rel)]
     elif sc.uses_3d:
-        factory, r0 = _pin_on_disc_3d_factory(sc, log)
+        factory, r0 = _pin_on_disc_3d_factory(sc, log, cache)
         kind = "3d"
         why = f"friction {sc.friction:g} > 0" if sc.friction > 0 else "model = 3d asked for"
         note(f"{sc.scene}: {why} -> 3D half model (cut on the sliding plane y = 0) with Coulomb friction in "
@@ -460,7 +470,7 @@ def build_wear_run(sc: WearScene, stepping: str = "implicit", tolerance: float |
             "point passes under the pin once per revolution, the pin is always in contact; the 3D "
             "track depth h(r) enters the gap at each node")
     else:
-        factory, r0 = _sphere_axi_factory(sc, log)
+        factory, r0 = _sphere_axi_factory(sc, log, cache)
         kind = "axisymmetric"
         note(f"{sc.scene}: friction 0 and a spherical pin -> axisymmetric model instead of 3D")
         bodies = _pin_and_disc_bodies(
@@ -478,7 +488,7 @@ def build_wear_run(sc: WearScene, stepping: str = "implicit", tolerance: float |
              + (" (default for the half-space sphere/pin model: its pin face is flat by construction, the sphere "
                 "enters only through the gap, so the geometry has no curved face to wear; set worn_geometry = true "
                 "to carry the wear in the mesh anyway)" if sc.worn_geometry is None else " (worn_geometry = false)"))
-    proc = WearProcessor(factory, bodies, control, policy, refined_radius_mm=r0, log=note,
+    proc = WearProcessor(factory, bodies, control, policy, refined_radius_mm=r0, log=collect,
                          worn_geometry=bool(worn))
     for line in decisions:
         if line not in proc.log_lines:

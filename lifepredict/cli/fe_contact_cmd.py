@@ -53,7 +53,7 @@ def _materials(args):
 
 
 def build_from_args(args):
-    """The Scene for the parsed arguments (shared by the handler and scripts)."""
+    """The ContactScene for the parsed arguments (shared by the handler and scripts)."""
     from fem import scenes
 
     pin, disc = _materials(args)

@@ -58,7 +58,7 @@ def handle(args) -> int:
     if args.resume and not args.out:
         raise InputError("--resume needs --out DIR (the directory of the interrupted run)")
     n_out = args.n_out or sc.n_out
-    run = build_wear_run(sc, stepping=args.stepping, tolerance=args.tolerance, log=progress)
+    run = build_wear_run(sc, stepping=args.stepping, tolerance=args.tolerance)  # decisions: logging, stderr
     ckpt = Path(args.out) / "checkpoint.npz" if args.out else None
     hist = run.processor.run(distance, n_out=n_out, checkpoint=ckpt, resume=args.resume,
                              progress=not args.no_progress, checkpoint_every_s=args.checkpoint_every)
