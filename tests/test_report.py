@@ -64,6 +64,32 @@ def parse(path):
     return p
 
 
+class _Nesting(HTMLParser):
+    """Every opened element closed in order (void elements excepted): the page is well formed."""
+    VOID = {"meta", "img", "br", "hr", "link", "input"}
+
+    def __init__(self):
+        super().__init__()
+        self.stack, self.errors = [], []
+
+    def handle_starttag(self, tag, attrs):
+        if tag not in self.VOID:
+            self.stack.append(tag)
+
+    def handle_endtag(self, tag):
+        if self.stack and self.stack[-1] == tag:
+            self.stack.pop()
+        else:
+            self.errors.append((tag, self.stack[-3:], self.getpos()))
+
+
+def malformed(path) -> list:
+    n = _Nesting()
+    n.feed(path.read_text(encoding="utf-8"))
+    n.close()
+    return n.errors + [("unclosed", t) for t in n.stack]
+
+
 def visible(p) -> str:
     """The page's text with runs of ASCII whitespace as one space (the narrow no-break space of
     the thousands separator, U+202F, stays: str.split would break on it)."""
@@ -99,6 +125,7 @@ def test_demo_page_reads_like_a_report(demo):
     html = (out / "report.html").read_text(encoding="utf-8")
     p = parse(out / "report.html")
     text = visible(p)
+    assert not malformed(out / "report.html")
     assert payload["scene"]["source"].startswith("/")           # the JSON keeps the absolute path ...
     assert payload["scene"]["source"] not in html and "planetary_si3n4.toml" in text  # ... the page the name
     assert '{"' not in text and "':" not in text                 # no dict dumps left in the visible text
@@ -140,6 +167,7 @@ def test_refusal_page_replaces_an_earlier_report(demo, tmp_path):
     assert set(refused["files"]) <= {f.name for f in folder.iterdir()}
     p = parse(folder / "report.html")
     text = visible(p)
+    assert not malformed(folder / "report.html")
     assert "REFUSED" in text and "No life figure" in text and "outside the calibration window: test" in text
     assert not p.imgs and "Life to the allowable wear" not in text and "EXTRAPOLATED everywhere" in text
     assert fmt(payload["life_cycles"]["p50"]).replace("&#8239;", chr(0x202f)) not in text
