@@ -36,6 +36,8 @@ API
 ``configure_logging(quiet=False)``
     One stderr handler on the ``lifepredict`` logger, plain ``message`` format, level INFO
     (WARNING when ``quiet``). Idempotent (calling it again only changes the level).
+    ``logging_configured()`` says whether it ran (the CLI's ``progress`` lines use the logger
+    then, and print to stderr otherwise).
 
 ``blas_threads(n=None)``
     Context manager limiting BLAS/OpenMP thread pools to ``n`` threads while inside.
@@ -60,7 +62,7 @@ import os
 import sys
 
 __all__ = ["progress_bar", "set_progress_enabled", "progress_enabled", "get_logger",
-           "configure_logging", "blas_threads", "resolve_blas_threads", "BLAS_THREADS_ENV"]
+           "configure_logging", "logging_configured", "blas_threads", "resolve_blas_threads", "BLAS_THREADS_ENV"]
 
 #: Environment variable with the default number of BLAS threads (0 = no limit).
 BLAS_THREADS_ENV = "LIFEPREDICT_BLAS_THREADS"
@@ -120,6 +122,11 @@ class _StderrHandler(logging.StreamHandler):
     @stream.setter
     def stream(self, value):  # StreamHandler.__init__ assigns it; always follow sys.stderr
         pass
+
+
+def logging_configured() -> bool:
+    """True once ``configure_logging`` put its stderr handler on the ``lifepredict`` logger."""
+    return any(isinstance(h, _StderrHandler) for h in logging.getLogger(_ROOT).handlers)
 
 
 def configure_logging(quiet: bool = False) -> logging.Logger:

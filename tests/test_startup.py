@@ -231,3 +231,13 @@ def test_unknown_node_kinds_go_through_skops(tmp_path):
         read_skops_light(tmp_path / "set.skops")
     with pytest.raises(InputError, match="not a WearSurrogate"):
         load_model(tmp_path / "set.skops")   # builtins.set is skops-trusted: loads, then refused by type
+
+
+def test_quiet_silences_the_commands_progress_lines(capsys, tmp_path):
+    assert main(PIN + ["--distance", "10", "--csv", str(tmp_path / "a.csv")]) == 0
+    assert "giwm: wrote" in capsys.readouterr().err
+    try:
+        assert main(["--quiet"] + PIN + ["--distance", "10", "--csv", str(tmp_path / "b.csv")]) == 0
+    finally:
+        configure_logging(quiet=False)  # leave the process as the other tests expect it
+    assert capsys.readouterr().err == "" and (tmp_path / "b.csv").exists()

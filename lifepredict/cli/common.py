@@ -83,8 +83,17 @@ def _orjson_ready(obj):
 
 
 def progress(message: str) -> None:
-    """Progress and log lines go to stderr so --json stdout stays clean."""
-    print(message, file=sys.stderr, flush=True)
+    """Progress and log lines go to stderr so --json stdout stays clean.
+
+    Through the ``lifepredict.cli`` logger once ``lifepredict.cli.main`` configured logging
+    (so ``--quiet`` silences them), else straight to stderr.
+    """
+    from lifepredict.progress import get_logger, logging_configured
+
+    if logging_configured():
+        get_logger("cli").info(message)
+    else:
+        print(message, file=sys.stderr, flush=True)
 
 
 def add_common_case_args(p) -> None:
