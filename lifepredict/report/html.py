@@ -130,7 +130,7 @@ def fmt(x, sig: int = 4, zeros: bool = False) -> str:
         return f"{float(f'{x:.{sig}g}'):,.0f}".replace(",", "&#8239;")
     mant, exp = f"{x:.{sig - 1}e}".split("e")
     mant = mant.rstrip("0").rstrip(".")
-    return f"{mant}&#8239;&times;&#8239;10<sup>{int(exp)}</sup>"
+    return f"<span class='nw'>{mant}&#8239;&times;&#8239;10<sup>{int(exp)}</sup></span>"
 
 
 def fmt_range(pair, unit: str = "", sig: int = 4) -> str:
