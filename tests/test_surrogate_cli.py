@@ -132,6 +132,31 @@ def test_predict_defaults_to_the_shipped_model(capsys):
     assert code == 2 and "friction coefficient 0.5..0.5 is outside the training envelope [0, 0]" in err
 
 
+def test_predict_of_the_calibrating_si3n4_test_is_inside_its_window(capsys):
+    """`surrogate predict` of the shipped Si3N4 calibration's own test (200 mN, 500 m on a 3 mm
+    track, 400 mm/s) with that calibration: inside (it was refused before issue 13 item 6).
+
+    500 m on a 3 mm track is 26 525.82 revolutions. 26 526 whole revolutions slide 500.0033 m,
+    3.3 m past the test: its GIWM end pressure is 3.3e-6 below the window's edge, more than the
+    1e-6 edge tolerance, so it is refused, and the message shows the digits that differ.
+    """
+    import math
+
+    from surrogate.build import DEFAULT_CALIBRATION
+
+    cycles = 5e5 / (2 * math.pi * 3.0)
+    args = ["--load", "0.2", "--radius", "0.794", "--pin-material", "si3n4", "--disc-material", "si3n4",
+            "--friction", "0", "--track-radius", "3", "--velocity", "400", "--calibration", str(DEFAULT_CALIBRATION),
+            "--json"]
+    code, out, err = _run(capsys, ["surrogate", "predict", *args, "--cycles", repr(cycles)])
+    assert code == 0, err
+    res = json.loads(out)
+    assert res["in_window"] is True and not any(w.startswith("EXTRAPOLATED") for w in res["warnings"])
+    code, out, err = _run(capsys, ["surrogate", "predict", *args, "--cycles", "26526"])
+    assert code == 2
+    assert "contact pressure 1.740607..1168.878 MPa is outside the tested window [1.740613, 1855.478] MPa" in err
+
+
 def test_predict_flat_pin_from_a_te67_fit(tmp_path, capsys):
     """End to end: 'lifepredict fit' on the TE67 PPS 60 N export as a flat pin, then 'surrogate predict
     --geometry flat' at the 100 N test's load: pressure FN/A outside the one-load window -> refused,

@@ -20,6 +20,7 @@ import pytest
 from lifepredict.calibration.fit import fit_kd
 from lifepredict.errors import OutOfWindowError
 from lifepredict.physics.giwm import pin_wear
+from lifepredict.physics.hertz import sphere_on_flat
 from lifepredict.calibration.readers import read_test
 from lifepredict.calibration.window import OperatingWindow, WearCalibration
 from surrogate.build import DEFAULT_CALIBRATION, DEFAULT_CARD, DEFAULT_MODEL, default_space
@@ -231,8 +232,8 @@ def test_spec_3_4_si3n4_200_400_800_mN(shipped):
       lifepredict.physics.giwm) within 1 %: 500 m is far past the trained Pi_s (zeta ~ 1e-5), where
       the FE and the GIWM both follow the rigid cap and the surrogate's asymptote is that cap;
     * 200 mN at 500 m sits exactly on the calibration window's lower pressure edge (the
-      window was computed from that GIWM point), so any deeper prediction is refused: the
-      guard is tight, not approximate;
+      window was computed from that GIWM point): the calibrating test itself is inside its
+      own window, and a run 1e-4 longer (50 m) is refused: the guard is tight, not approximate;
     * the model's 800 mN wear is sqrt(2) x its 400 mN wear (h ~ sqrt(FN kD s / (pi RP)),
       eq. 3.14), i.e. ~41 % above it, not "slightly above": the model (surrogate and GIWM
       alike) overestimates the 800 mN test, as the text says. Tolerance 1 % on sqrt(2): the
@@ -249,11 +250,13 @@ def test_spec_3_4_si3n4_200_400_800_mN(shipped):
         assert res.in_window  # inside the shipped Si3N4 window (answered with the asymptote note)
         h[f] = res.wear_depth_mm[-1]
         assert h[f] == pytest.approx(giwm[f].wear_depth_mm[-1], rel=0.01)
-    with pytest.raises(OutOfWindowError, match=r"contact pressure 1\.74"):
-        shipped.query(load_n=0.2, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=kd, friction=0.0, cycles=cyc,
+    longer = [c * (1 + 1e-4) for c in cyc]  # 50 m past the test: GIWM end pressure 5e-5 lower
+    with pytest.raises(OutOfWindowError, match=r"contact pressure 1\.7405\d*\.\.[\d.]+ MPa is outside"):
+        shipped.query(load_n=0.2, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=kd, friction=0.0, cycles=longer,
                       sliding_per_cycle_mm=SPC, velocity_mm_s=400.0)
     res = shipped.query(load_n=0.2, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=kd, friction=0.0, cycles=cyc,
-                        sliding_per_cycle_mm=SPC, velocity_mm_s=400.0, allow_extrapolation=True)
+                        sliding_per_cycle_mm=SPC, velocity_mm_s=400.0)
+    assert res.in_window and not any(w.startswith("EXTRAPOLATED") for w in res.warnings)
     window_low = shipped.calibration_window["pressure_mpa"][0]
     assert res.mean_pressure_mpa[-1] == pytest.approx(window_low, rel=1e-3)  # on the edge, not far out
     h[0.2] = res.wear_depth_mm[-1]
@@ -350,3 +353,37 @@ def test_te67_spherical_query_is_outside_the_shipped_model():
     msg = str(exc.value)
     assert "sliding velocity" in msg and "[200, 800] mm/s" in msg and "load group" in msg
     assert fit.calibration.window.velocity_mm_s[1] < model.calibration_window["velocity_mm_s"][0]
+
+
+def test_the_calibrating_test_is_inside_its_own_window(shipped):
+    """Issue 13 item 6: the shipped Si3N4 calibration's own test (200 mN, 500 m, 400 mm/s) is inside.
+
+    Why it was refused: the window's lower edge is the GIWM mean pressure at the end of that
+    test (lifepredict.report.page.si3n4_calibration, stored to full precision, 1.7406126816651637
+    MPa), but the surrogate checked the pressure of its OWN predicted worn state, whose
+    learned FE correction makes the pin 2e-4 deeper there -> 1.74026 MPa, "outside". The check
+    now uses the window's own quantities (Hertz p_max at the start, GIWM mean pressure at the
+    end: WearSurrogate.window_pressures_mpa), so the test maps onto the edge to round-off
+    (independent reference: the stored derivation value), within WINDOW_RTOL = 1e-6.
+    """
+    from lifepredict.calibration.window import WINDOW_RTOL, OperatingWindow, WearCalibration
+
+    cal = WearCalibration.load(DEFAULT_CALIBRATION)
+    assert shipped.calibration_window == cal.window.to_dict()
+    s = 5e5
+    p = shipped.window_pressures_mpa(0.2, 0.794, SI3N4_EC, cal.kd, 0.0, np.array([1e5, s]))
+    # end: the stored derivation of the window edge (same GIWM state), to round-off
+    assert p[1] == pytest.approx(cal.extra["derivation"]["pressure_low_mpa"], rel=1e-12)
+    assert p[0] == pytest.approx(sphere_on_flat(0.2, 0.794, SI3N4_EC).p_max_mpa, rel=1e-15)
+    spc = 2 * math.pi * 3.0
+    res = shipped.query(load_n=0.2, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=cal.kd, friction=0.0,
+                        cycles=[s / spc], sliding_per_cycle_mm=spc, velocity_mm_s=400.0)
+    assert res.in_window
+    # The tolerance is what it says: an edge moved in by 2 x WINDOW_RTOL refuses the same test,
+    # and the refusal prints enough digits to show the two numbers differ.
+    lo, hi = cal.window.pressure_mpa
+    tighter = OperatingWindow((lo * (1 + 2 * WINDOW_RTOL), hi), cal.window.velocity_mm_s)
+    with pytest.raises(OutOfWindowError, match=r"contact pressure 1\.74061\.\.[\d.]+ MPa is outside the tested "
+                                               r"window \[1\.74062, 1855[\d.]*\] MPa"):
+        shipped.query(load_n=0.2, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=cal.kd, friction=0.0, cycles=[s / spc],
+                      sliding_per_cycle_mm=spc, velocity_mm_s=400.0, window=tighter)

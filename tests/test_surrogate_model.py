@@ -169,17 +169,49 @@ def test_out_of_window_queries_are_refused_or_flagged(trained, kw, match):
 
 
 def test_pressure_window_uses_hertz_start_and_worn_end(trained):
+    """The run is checked from the Hertz maximum at its start to the GIWM mean pressure after its
+    last cycle: the quantities a kD window is made of (lifepredict.calibration.fit)."""
     model, *_ = trained
     f = 2e-6 * SI3N4_EC * 0.794**2
     p_max = sphere_on_flat(f, 0.794, SI3N4_EC).p_max_mpa
+    s_end = 30.0 * 2 * math.pi * 3.0
+    lo = pin_wear(f, 0.794, SI3N4_EC, float(sarkar_kd(1e-8, 0.4)), s_end, step_mm=s_end).final()["mean_pressure_mpa"]
+    start, end = model.window_pressures_mpa(f, 0.794, SI3N4_EC, 1e-8, 0.4, [10.0 * 2 * math.pi * 3.0, s_end])
+    assert start == p_max and end == pytest.approx(lo, rel=1e-14)
     res = _query(model)
-    lo = float(res.mean_pressure_mpa.min())
+    # the surrogate's own worn state (GIWM-trained here) is the same pressure to its GP error
+    assert float(res.mean_pressure_mpa.min()) == pytest.approx(lo, rel=1e-3)
     # A window exactly covering [worn mean, Hertz max] accepts; one 1 % short at either end refuses.
     assert _query(model, window=OperatingWindow((lo, p_max), (200.0, 200.0))).in_window
     with pytest.raises(OutOfWindowError, match="contact pressure"):
         _query(model, window=OperatingWindow((lo, 0.99 * p_max), (200.0, 200.0)))
     with pytest.raises(OutOfWindowError, match="contact pressure"):
         _query(model, window=OperatingWindow((1.01 * lo, p_max), (200.0, 200.0)))
+
+
+def test_fast_gp_path_needs_no_private_sklearn_state(trained):
+    """The prediction uses the GP's public fitted attributes and the model's own target scaling:
+    it equals sklearn's predict, and still works with sklearn's private normalisation removed."""
+    import copy
+
+    from surrogate.model import _features
+
+    model, train, held, _ = trained
+    d = dimensionless(held.table[list(INPUT_COLUMNS)])
+    Z = _features(d["zeta"], d["load_group"], d["friction"])
+    gp, fmean, fscale, ymean, yscale = model._gp_parts()
+    assert not gp.normalize_y
+    m_ref, s_ref = gp.predict((Z - fmean) / fscale, return_std=True)
+    m, s = model._gp_mean_std(model._gp_parts(), Z)
+    # same operations, same order: round-off only
+    np.testing.assert_allclose(m, m_ref * yscale + ymean, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(s, s_ref * yscale, rtol=1e-10, atol=1e-14)
+    stripped = copy.deepcopy(model)
+    for name in [k for k in vars(stripped.gp_) if k.startswith("_")]:
+        delattr(stripped.gp_, name)
+    X = held.table[list(INPUT_COLUMNS)].iloc[:20]
+    np.testing.assert_array_equal(np.array(stripped.predict_interval(X, allow_extrapolation=True)),
+                                  np.array(model.predict_interval(X, allow_extrapolation=True)))
 
 
 def test_predict_guards_the_envelope_too(trained):
