@@ -16,6 +16,8 @@ Parts (``--only`` runs a subset, e.g. ``--only hertz wear``):
            (ru_maxrss of the worker process, includes ~150 MB of imports), n-scaling exponent.
   threads  what the BLAS thread limit does: the same FE runs with one BLAS thread (our default)
            and with the libraries' default (LIFEPREDICT_BLAS_THREADS=0).
+  conv     time vs error of the wear scenes (pin-on-disc axisymmetric and 3D, ring-on-ring): mesh x
+           step tolerance against a finer reference run.
   startup  ``lifepredict --help``, an argument error, ``giwm pin ... --distance 500000 --json`` and the
            surrogate's load + first query against ``python -c "import numpy"``: medians of interleaved
            runs (wall clock of the whole process).
@@ -40,7 +42,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 R_MM, LOAD_N = 0.794, 0.2
-PARTS = ("hertz", "wear", "ring", "3d", "threads", "startup")
+PARTS = ("hertz", "wear", "ring", "3d", "threads", "startup", "conv")
 AXI_MESHES = (0.2, 0.14, 0.1, 0.08, 0.05)
 BEM_GRIDS = ((8, 64), (8, 128), (16, 128), (16, 256), (24, 384))   # (cell / a, points per side)
 D3_MESHES = (0.3, 0.2, 0.1)
@@ -109,7 +111,7 @@ def worker_bem_hertz(cell: float, n: int) -> dict:
     return out
 
 
-def worker_fe_wear(kind: str, mesh: float, tol: float) -> dict:
+def worker_fe_wear(kind: str, mesh: float, tol: float, mesh_3d: float = 0.0) -> dict:
     import skfem  # noqa: F401
 
     from fem.wear_scenes import build_wear_run, load_scene
@@ -122,11 +124,14 @@ def worker_fe_wear(kind: str, mesh: float, tol: float) -> dict:
     scene = "ring-on-ring" if kind == "ring" else "pin-on-disc"
     if mesh > 0:
         over["mesh_size"] = mesh
+    if mesh_3d > 0:
+        over["mesh_size_3d"] = mesh_3d
     sc = load_scene(scene, **over)
     t = _clock()
     run = build_wear_run(sc, tolerance=tol if tol > 0 else None)
     h = run.processor.run(sc.distance_mm, n_out=2)
-    out = {"kind": kind, "model": run.model_kind, "mesh": sc.mesh_size, "tol": tol if tol > 0 else sc.tolerance,
+    out = {"kind": kind, "model": run.model_kind, "mesh": sc.mesh_size_3d if run.model_kind == "3d" else sc.mesh_size,
+           "tol": tol if tol > 0 else sc.tolerance,
            **_since(t), "solves": h.contact_solves,
            "remeshes": h.remeshes, "pin_mm": h.max_wear_mm["pin"][-1], "disc_mm": h.max_wear_mm["disc"][-1],
            "a_mm": h.contact_radius_mm[-1], "p_mpa": h.max_pressure_mpa[-1]}
@@ -185,7 +190,7 @@ def worker(args: list[str]) -> dict:
         elif kind == "tamaas":
             out = worker_bem_hertz(float(args[1]), int(args[2]))
         elif kind in ("pod-axi", "pod-3d", "ring"):
-            out = worker_fe_wear(kind, float(args[1]), float(args[2]))
+            out = worker_fe_wear(kind, *map(float, args[1:]))
         elif kind == "tamaas-wear":
             out = worker_bem_wear(int(args[1]), float(args[2]), float(args[3]))
         else:
@@ -285,6 +290,40 @@ def part_ring(results):
               f"{r['solves']} solves, {r['remeshes']} re-meshes; brass {r['pin_mm'] * 1e3:.3f} um, "
               f"steel {r['disc_mm'] * 1e3:.3f} um")
     results["ring"] = r
+
+
+def part_conv(results):
+    """Time vs error of the wear scenes: mesh x step tolerance against a finer run of the same model
+    (pin-on-disc 3D frictional: against the axisymmetric reference; identical materials, so
+    friction does not couple with the normal problem and the two models solve the same case)."""
+    pod_ref = results.get("wear", {}).get("FE axi ref (0.05, 0.003)") or run_sub("pod-axi", 0.05, 0.003)
+    ring_ref = run_sub("ring", 0.05, 0.003)
+    cases = [("pin-on-disc axi", pod_ref, [("pod-axi", m, t) for m in (0.2, 0.1) for t in (0.03, 0.01)]),
+             ("pin-on-disc 3D mu 0.5", pod_ref, [("pod-3d", 0, t, m3) for m3 in (0.5, 0.35) for t in (0.03, 0.01)]),
+             ("ring-on-ring 6e5 rot.", ring_ref, [("ring", m, t) for m in (0.2, 0.1) for t in (0.03, 0.01)])]
+    print("\n7. Wear scenes, time vs error (error of the final wear depth and contact radius against the reference)")
+    print(f"{'scene':>22} {'mesh':>5} {'tol':>6} {'cpu s':>7} {'wall s':>7} {'solves':>7} {'wear err':>9} "
+          f"{'a err':>8}")
+    out = {}
+    for title, ref, runs in cases:
+        if "error" in ref:
+            print(f"{title:>22} reference failed: {ref['error']}")
+            continue
+        wear = (lambda r: r["pin_mm"] + r["disc_mm"]) if title.startswith("ring") else (lambda r: r["pin_mm"])
+        print(f"{title:>22} {ref['mesh']:5.3g} {ref['tol']:6.3g} {ref['cpu_s']:7.2f} {ref['wall_s']:7.2f} "
+              f"{ref['solves']:7d} {'(ref)':>9} {'(ref)':>8}")
+        rows = []
+        for args in runs:
+            r = run_sub(*args)
+            if "error" in r:
+                print(f"{title:>22} {args[1:]} failed: {r['error'][:60]}")
+                continue
+            r["wear_err"], r["a_err"] = wear(r) / wear(ref) - 1, r["a_mm"] / ref["a_mm"] - 1
+            rows.append(r)
+            print(f"{'':>22} {r['mesh']:5.3g} {r['tol']:6.3g} {r['cpu_s']:7.2f} {r['wall_s']:7.2f} {r['solves']:7d} "
+                  f"{100 * r['wear_err']:+8.2f}% {100 * r['a_err']:+7.2f}%")
+        out[title] = {"ref": ref, "runs": rows}
+    results["conv"] = out
 
 
 def _slope(xs, ys):
