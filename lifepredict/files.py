@@ -3,18 +3,40 @@
 One atomic writer for the whole product: write into a temporary file beside the target,
 flush it to disk, then ``os.replace`` it over the target (atomic on POSIX), so a process
 killed mid-write leaves either the old file or the new one, never a mix.
+
+One output-folder mechanism for every command that writes a run's files (``--out DIR``):
+``staged_output(out_dir, flag, owned=...)`` checks the location before any work starts,
+takes an exclusive lock (a second run into the same folder is refused at once, naming the
+flag), hands the command a staging folder beside ``out_dir`` and, when the command
+succeeds, puts the run's files in place as a set: a new or empty ``out_dir`` (or one that
+holds only files of an earlier run, ``owned``) is replaced by one ``rename`` of the staging
+folder, atomic on POSIX; a killed, failed or refused run leaves the old set untouched. A
+folder that also holds the user's own files is updated file by file (each ``os.replace``
+atomic; the window between the first and the last rename is microseconds, not the run),
+and files of an earlier run that the new run does not write are removed. Staging folders
+of killed runs are cleaned up by the next run into the same folder.
+``check_output_file(path, flag)`` and ``staged_files({flag: path})`` do the same for
+single-file outputs (``--csv``, ``--plot``, ``fit --out``).
 """
 from __future__ import annotations
 
+import contextlib
+import errno
+import fnmatch
+import hashlib
 import json
 import math
 import os
+import shutil
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterable
 
 import numpy as np
 
-__all__ = ["atomic_write", "to_jsonable", "dumps_json"]
+from lifepredict.errors import InputError
+
+__all__ = ["atomic_write", "to_jsonable", "dumps_json", "staged_output", "output_lock", "check_output_dir",
+           "check_output_file", "staged_files"]
 
 
 def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
@@ -64,3 +86,240 @@ def to_jsonable(obj):
 def dumps_json(payload, indent: int | None = None) -> str:
     """Strict JSON text of ``payload`` (numpy allowed inside)."""
     return json.dumps(to_jsonable(payload), allow_nan=False, indent=indent)
+
+
+# ------------------------------------------------------------------ output locations
+NAME_MAX = 255      # bytes per path component (Linux, macOS); the staging names stay short
+
+
+def _why(exc: OSError) -> str:
+    return exc.strerror or str(exc)
+
+
+def _check_names(path: Path, flag: str) -> None:
+    for part in path.parts:
+        if len(os.fsencode(part)) > NAME_MAX:
+            raise InputError(f"{flag} {path}: the name {part[:20]}... is {len(os.fsencode(part))} bytes long "
+                             f"(at most {NAME_MAX})")
+
+
+def check_output_dir(out_dir, flag: str = "--out") -> Path:
+    """Refuse an output folder that cannot be one (a file, a too long name, below a file)."""
+    out = Path(out_dir)
+    _check_names(out.absolute(), flag)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{flag} {out} exists and is not a folder")
+    for anc in out.absolute().parents:
+        if anc.exists():
+            if not anc.is_dir():
+                raise InputError(f"{flag} {out}: {anc} is a file, not a folder")
+            break
+    return out
+
+
+def check_output_file(path, flag: str, suffixes: Iterable[str] | None = None) -> Path:
+    """Refuse a file output before any work: parent folder missing or not writable, the path a
+    folder, the name too long, or (``suffixes``) an extension the writer does not know."""
+    p = Path(path)
+    _check_names(p.absolute(), flag)
+    if suffixes is not None:
+        sfx = p.suffix.lower().lstrip(".")
+        allowed = sorted(s.lstrip(".") for s in suffixes)
+        if sfx not in allowed:
+            raise InputError(f"cannot write {flag} {p}: unknown file type {p.suffix or '(none)'!r}; use one of "
+                             f"{', '.join('.' + s for s in allowed)}")
+    if p.is_dir():
+        raise InputError(f"cannot write {flag} {p}: it is a folder, not a file")
+    parent = p.absolute().parent
+    for anc in (parent, *parent.parents):
+        if anc.exists():
+            if not anc.is_dir():
+                raise InputError(f"cannot write {flag} {p}: {anc} is a file, not a folder")
+            break
+    if not parent.is_dir():
+        raise InputError(f"cannot write {flag} {p}: the folder {parent} does not exist")
+    probe = parent / f".lp-probe-{os.getpid()}"
+    try:
+        fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise InputError(f"cannot write {flag} {p}: {_why(exc)}") from None
+    return p
+
+
+@contextlib.contextmanager
+def staged_files(targets: dict):
+    """{flag: path} (None values skipped) -> yields {flag: temporary path}; on success every
+    temporary file replaces its target (each atomically), on failure none is written."""
+    chosen = {f: check_output_file(p, f) for f, p in targets.items() if p is not None}
+    tmps = {f: p.with_name(f".{p.stem[:40]}.tmp{os.getpid()}{p.suffix}") for f, p in chosen.items()}
+    try:
+        yield tmps
+        for f, tmp in tmps.items():
+            if not tmp.exists():
+                raise RuntimeError(f"{f}: the writer did not write {tmp}")
+        for f, tmp in tmps.items():
+            os.replace(tmp, chosen[f])
+    finally:
+        for tmp in tmps.values():
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+
+
+def _tag(out: Path) -> str:
+    return hashlib.sha1(os.fsencode(out.name)).hexdigest()[:12]
+
+
+class _Lock:
+    """Exclusive advisory lock on ``.lp-lock-<hash>`` beside the folder (flock: released by the
+    kernel when the holder dies, even by SIGKILL); the file is removed on release."""
+
+    def __init__(self, out: Path, flag: str):
+        import fcntl
+
+        self.path = out.parent / f".lp-lock-{_tag(out)}"
+        while True:
+            try:
+                fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            except OSError as exc:
+                raise InputError(f"{flag} {out}: cannot write in {out.parent}: {_why(exc)}") from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError as exc:
+                os.close(fd)
+                if exc.errno in (errno.EAGAIN, errno.EACCES):
+                    raise InputError(f"{flag} {out} is being written by another lifepredict run; wait for it to "
+                                     "finish or choose another folder") from None
+                raise InputError(f"{flag} {out}: cannot lock: {_why(exc)}") from None
+            # the holder before us may have removed the file after we opened it: lock the live one
+            try:
+                same = os.fstat(fd).st_ino == os.stat(self.path).st_ino
+            except FileNotFoundError:
+                same = False
+            if same:
+                self.fd = fd
+                os.ftruncate(fd, 0)
+                os.write(fd, str(os.getpid()).encode())
+                return
+            os.close(fd)
+
+    def release(self) -> None:
+        with contextlib.suppress(OSError):
+            os.unlink(self.path)       # while still holding it: a waiter re-checks the inode
+        os.close(self.fd)
+
+
+@contextlib.contextmanager
+def output_lock(out_dir, flag: str = "--out"):
+    """Check ``out_dir`` and hold the folder's exclusive lock for the block (parents created,
+    removed again if the block fails and they are empty)."""
+    out = check_output_dir(out_dir, flag)
+    created = _make_parents(out.absolute().parent, flag)
+    try:
+        lock = _Lock(out, flag)
+    except BaseException:
+        _remove_empty(created)
+        raise
+    try:
+        yield out
+    except BaseException:
+        lock.release()
+        _remove_empty(created)
+        raise
+    lock.release()
+
+
+def _make_parents(parent: Path, flag: str) -> list[Path]:
+    missing = []
+    p = parent
+    while not p.exists():
+        missing.append(p)
+        p = p.parent
+    for d in reversed(missing):
+        try:
+            d.mkdir()
+        except FileExistsError:
+            pass
+        except OSError as exc:
+            _remove_empty(missing[missing.index(d) + 1:])
+            raise InputError(f"{flag}: cannot create the folder {d}: {_why(exc)}") from None
+    return missing
+
+
+def _remove_empty(dirs) -> None:
+    for d in dirs:          # deepest first
+        with contextlib.suppress(OSError):
+            d.rmdir()
+
+
+def _owned(name: str, owned) -> bool:
+    return any(fnmatch.fnmatchcase(name, pat) for pat in owned)
+
+
+def _restore_or_clean(out: Path) -> None:
+    """Under the lock: finish what a killed run left (a swapped-out old set, staging folders)."""
+    tag = _tag(out)
+    olds = sorted(out.parent.glob(f".lp-old-{tag}-*"))
+    if olds and not out.exists():
+        os.rename(olds.pop(), out)    # killed between the two renames of a swap: the old set back
+    for p in olds + sorted(out.parent.glob(f".lp-stage-{tag}-*")):
+        shutil.rmtree(p, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def staged_output(out_dir, flag: str = "--out", owned: Iterable[str] = ("*",), keep: Iterable[str] = ()):
+    """Yield a staging folder; when the block succeeds its files become ``out_dir``'s run set.
+
+    ``owned``: glob patterns of the files this command writes (an earlier run's files, replaced
+    or removed as a set); ``keep``: names in ``out_dir`` that survive the swap (a checkpoint the
+    run wrote in place). Entries of ``out_dir`` matching neither are the user's: kept.
+    """
+    owned, keep = tuple(owned), tuple(keep)
+    with output_lock(out_dir, flag) as out:
+        _restore_or_clean(out)
+        stage = out.parent / f".lp-stage-{_tag(out)}-{os.getpid()}"
+        try:
+            stage.mkdir()
+        except OSError as exc:
+            raise InputError(f"{flag} {out}: cannot write in {out.parent}: {_why(exc)}") from None
+        try:
+            yield stage
+            _commit(stage, out, owned, keep)
+        finally:
+            shutil.rmtree(stage, ignore_errors=True)
+
+
+def _commit(stage: Path, out: Path, owned, keep) -> None:
+    new = {p.name for p in stage.iterdir()}
+    if not out.exists():
+        os.rename(stage, out)
+        return
+    present = {p.name for p in out.iterdir()}
+    kept = {n for n in present if n in keep and n not in new}
+    foreign = {n for n in present - kept if not _owned(n, owned)}
+    if not foreign:
+        for n in kept:
+            os.rename(out / n, stage / n)
+        old = out.parent / f".lp-old-{_tag(out)}-{os.getpid()}"
+        os.rename(out, old)
+        os.rename(stage, out)          # the new set in place in one rename
+        shutil.rmtree(old, ignore_errors=True)
+        return
+    # the folder holds the user's files too: replace ours one by one, drop our stale ones
+    for n in sorted(new):
+        target = out / n
+        if target.is_dir() and not target.is_symlink():
+            trash = out.parent / f".lp-old-{_tag(out)}-{os.getpid()}"
+            os.rename(target, trash)
+            os.rename(stage / n, target)
+            shutil.rmtree(trash, ignore_errors=True)
+        else:
+            os.replace(stage / n, target)
+    for n in present - new - foreign - kept:
+        target = out / n
+        if target.is_dir() and not target.is_symlink():
+            shutil.rmtree(target, ignore_errors=True)
+        else:
+            with contextlib.suppress(OSError):
+                target.unlink()

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from lifepredict.errors import InputError
 from lifepredict.files import dumps_json, to_jsonable  # noqa: F401 (re-exported for commands)
 
 
@@ -31,9 +32,114 @@ def add_material_args(parser: argparse.ArgumentParser, role: str) -> None:
 
 def material_from_args(args, role: str):
     from lifepredict.physics.materials import resolve_material
+    from lifepredict.schema import MATERIAL_TABLE, check_value
 
-    return resolve_material(getattr(args, f"{role}_material"), getattr(args, f"{role}_e"),
-                            getattr(args, f"{role}_nu"), role=role)
+    e, nu = getattr(args, f"{role}_e"), getattr(args, f"{role}_nu")
+    if e is not None:
+        e = check_value(f"--{role}-E", e, MATERIAL_TABLE["e_mpa"])
+    if nu is not None:
+        nu = check_value(f"--{role}-nu", nu, MATERIAL_TABLE["nu"])
+    try:
+        return resolve_material(getattr(args, f"{role}_material"), e, nu, role=role)
+    except InputError as exc:  # the library speaks of the role; name the flags
+        msg = str(exc)
+        if msg.startswith(f"{role}: "):
+            msg += f" (--{role}-material NAME, or --{role}-E MPA with --{role}-nu X)"
+        raise InputError(msg) from None
+
+
+def check_flags(args, spec: dict) -> None:
+    """Check (and store back) every given flag against its ``lifepredict.schema.Key``.
+
+    ``spec``: {"--flag": Key}; the flag's argparse dest is derived (``--pin-E`` -> pin_e).
+    Flags not given (None) are skipped: required-ness is argparse's or the command's job.
+    """
+    from lifepredict.schema import check_value
+
+    for flag, key in spec.items():
+        dest = flag.lstrip("-").replace("-", "_").lower()
+        value = getattr(args, dest, None)
+        if value is not None:
+            setattr(args, dest, check_value(flag, value, key))
+
+
+def guarded(handler):
+    """Wrap a command handler: warnings become one line each on stderr (never a numpy dump),
+    an unexpected file-system error or running out of memory becomes an ``InputError``
+    (one line, exit 2) naming the file."""
+    import functools
+
+    @functools.wraps(handler)
+    def run(args):
+        import warnings
+
+        import numpy as np
+
+        seen = set()
+
+        def one_line(message, category, filename, lineno, file=None, line=None):
+            text = str(message).splitlines()[0] if str(message) else category.__name__
+            if text not in seen:
+                seen.add(text)
+                print(f"lifepredict {args.command}: warning: {text}", file=sys.stderr, flush=True)
+
+        with warnings.catch_warnings(), np.errstate(all="warn"):
+            warnings.simplefilter("default")
+            warnings.showwarning = one_line
+            try:
+                return handler(args)
+            except MemoryError:
+                raise InputError("ran out of memory: the problem is too large for this machine (reduce the mesh "
+                                 "refinement or the number of output points)") from None
+            except (IsADirectoryError, NotADirectoryError, PermissionError, FileExistsError) as exc:
+                raise InputError(f"{exc.filename}: {exc.strerror}") from None
+            except OSError as exc:
+                if exc.filename is None or isinstance(exc, (BrokenPipeError, InterruptedError)):
+                    raise
+                raise InputError(f"{exc.filename}: {exc.strerror or exc}") from None
+
+    return run
+
+
+def add_max_memory_flag(p) -> None:
+    p.add_argument("--max-memory", dest="max_memory", type=float, default=DEFAULT_MAX_MEMORY_GB, metavar="GB",
+                   help="refuse a run whose estimated memory exceeds this (default %(default)g GB)")
+
+
+#: Memory a single run may use without --max-memory (the box is shared; 4 GB is a laptop's share).
+DEFAULT_MAX_MEMORY_GB = 4.0
+#: Measured FE contact meshes (quiet box): nodes at the default mesh size and the exponent of
+#: nodes ~ mesh_size^-k (graded meshes: 2D/axisymmetric k ~ 1.16 from 0.05 -> 0.025, 3D k ~ 2.0
+#: from 0.15 -> 0.1), and resident memory per node (axisymmetric 3.5 kB, 2D 3.2 kB, 3D 22 kB
+#: at 23 400 nodes, growing ~n^(1/3) with the fill of the 3D factorisation) on top of 0.15 GB
+#: of interpreter and libraries.
+FE_MESH_MODELS = {
+    "axisymmetric": dict(ref_mesh=0.05, ref_nodes=14_162, k=1.16, kb_per_node=3.5, fill=0.0),
+    "2d": dict(ref_mesh=0.05, ref_nodes=34_506, k=1.12, kb_per_node=3.2, fill=0.0),
+    "3d": dict(ref_mesh=0.15, ref_nodes=10_440, k=2.0, kb_per_node=22.0, fill=1.0 / 3.0),
+}
+
+
+def estimate_fe(kind: str, mesh_size: float, scale: float = 1.0) -> tuple[int, float]:
+    """(nodes, memory GB) of an FE contact model of ``kind`` at relative ``mesh_size``.
+
+    ``scale``: extra factor on the node count (e.g. a refined zone wider than the default).
+    """
+    m = FE_MESH_MODELS[kind]
+    nodes = m["ref_nodes"] * scale * (m["ref_mesh"] / mesh_size) ** m["k"]
+    per_node_kb = m["kb_per_node"] * max(nodes / 23_400, 1.0) ** m["fill"]
+    return int(min(nodes, 1e18)), 0.15 + min(nodes * per_node_kb * 1e3 / 1e9, 1e18)
+
+
+def check_resources(flag_hint: str, kind: str, mesh_size: float, max_memory_gb: float, scale: float = 1.0) -> None:
+    """Refuse an FE build whose estimate exceeds --max-memory, with the estimate and the limit."""
+    from lifepredict.errors import require_positive
+
+    require_positive("--max-memory", max_memory_gb, "GB")
+    nodes, gb = estimate_fe(kind, mesh_size, scale)
+    if gb > max_memory_gb:
+        raise InputError(f"{flag_hint} would build ~{nodes:.3g} nodes needing ~{gb:.3g} GB of memory, above the limit "
+                         f"of {max_memory_gb:g} GB (coarsen it, or raise the limit with --max-memory GB)")
 
 
 def emit(args, payload: dict, text: str | None = None) -> None:
@@ -105,6 +211,23 @@ def add_common_case_args(p) -> None:
     p.add_argument("--kd", type=float, required=True, metavar="MM2_PER_N",
                    help="Archard wear coefficient kD [mm^3/(N mm)]")
     p.add_argument("--distance", type=float, metavar="MM", help="sliding distance s [mm]")
+
+
+def check_case_args(args) -> None:
+    """The --load --radius --kd --distance of ``add_common_case_args`` in their validity ranges."""
+    from lifepredict.schema import CASE_RANGES
+
+    check_flags(args, {f: CASE_RANGES[k] for f, k in (("--load", "load_n"), ("--radius", "radius_mm"),
+                                                       ("--kd", "kd"), ("--distance", "distance_mm"))})
+
+
+def check_hertz_args(args, ec_mpa: float) -> None:
+    """Hertz contact radius of --load on --radius against the shared validity limit."""
+    from lifepredict.physics.hertz import sphere_on_flat
+    from lifepredict.schema import check_hertz_ratio
+
+    a = sphere_on_flat(args.load, args.radius, ec_mpa).a_mm
+    check_hertz_ratio(a, args.radius, f"--load {args.load:g} N on --radius {args.radius:g} mm (Ec {ec_mpa:.4g} MPa)")
 
 
 def effective_modulus_from_args(args) -> float:

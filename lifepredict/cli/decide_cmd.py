@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 
 from lifepredict.errors import InputError
-from lifepredict.cli.common import add_json_flag, emit
+from lifepredict.cli.common import add_json_flag, check_case_args, check_flags, check_hertz_args, emit, guarded
 
 
 def register(subparsers) -> None:
@@ -24,14 +24,19 @@ def register(subparsers) -> None:
                    help="Pi_s at and above which FE is recommended (between the dissertation's points "
                         "B = 0.009148, GIWM fine, and A = 0.349, FE needed)")
     add_json_flag(p)
-    p.set_defaults(func=handler)
+    p.set_defaults(func=guarded(handler))
 
 
 def handler(args) -> int:
     from lifepredict.physics.criterion import decide
     from lifepredict.cli.common import effective_modulus_from_args
 
+    from lifepredict.schema import CASE_RANGES
+
+    check_case_args(args)
+    check_flags(args, {"--threshold": CASE_RANGES["threshold"]})
     ec = effective_modulus_from_args(args)
+    check_hertz_args(args, ec)
     if args.distance is None:
         raise InputError("decide needs --distance MM (the sliding distance of the case)")
     d = decide(args.load, args.radius, ec, args.kd, args.distance, threshold=args.threshold)

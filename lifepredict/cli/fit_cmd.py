@@ -6,7 +6,7 @@ Thin layer over :mod:`lifepredict.calibration.readers` (readers) and :func:`life
 from __future__ import annotations
 
 from lifepredict.errors import InputError, require_positive
-from lifepredict.cli.common import add_json_flag, add_material_args, emit, progress
+from lifepredict.cli.common import add_json_flag, add_material_args, check_flags, emit, guarded, progress
 
 
 def register(subparsers) -> None:
@@ -42,7 +42,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", metavar="FIT.json", help="write the calibration JSON (read by report --calibration)")
     p.add_argument("--plot", metavar="FIG.png", help="plot data, fit and residuals")
     add_json_flag(p)
-    p.set_defaults(func=handler)
+    p.set_defaults(func=guarded(handler))
 
 
 def parse_sarkar(text: str | None):
@@ -52,16 +52,20 @@ def parse_sarkar(text: str | None):
     if len(parts) != 3:
         raise InputError(f"--sarkar needs three numbers A,b,c (mu = A exp(-s/c) + b, c in m), got {text!r}")
     try:
-        return tuple(float(x) for x in parts)
+        a, b, c = (float(x) for x in parts)
     except ValueError:
         raise InputError(f"--sarkar needs three numbers A,b,c, got {text!r}") from None
+    from lifepredict.schema import SARKAR, check_table
+
+    v = check_table("--sarkar", {"a": a, "b": b, "c_m": c}, SARKAR)
+    return v["a"], v["b"], v["c_m"]
 
 
 def _geometry_args(args, warnings: list[str]) -> dict:
     material_given = any(getattr(args, k) is not None for k in
                          ("pin_material", "pin_e", "pin_nu", "disc_material", "disc_e", "disc_nu"))
     if args.flat_pin_area is not None:
-        area = require_positive("--flat-pin-area", args.flat_pin_area, "mm^2")
+        area = args.flat_pin_area
         if args.radius is not None or material_given:
             warnings.append("--flat-pin-area given: --radius and the materials are not used")
         return {"flat_pin_area_mm2": area}
@@ -81,25 +85,46 @@ def handler(args) -> int:
     from lifepredict.calibration.fit import fit_kd
     from lifepredict.calibration.readers import read_test, trim_run_in
 
+    from lifepredict.files import check_output_file
+    from lifepredict.schema import CASE_RANGES
+
+    check_flags(args, {"--flat-pin-area": CASE_RANGES["area_mm2"], "--load": CASE_RANGES["load_n"],
+                       "--radius": CASE_RANGES["radius_mm"], "--velocity": CASE_RANGES["velocity_mm_s"]})
+    if args.n_boot < 20:
+        raise InputError(f"--n-boot must be an integer >= 20 (a 95 % interval from fewer resamples is noise), "
+                         f"got {args.n_boot}")
+    if args.out:
+        check_output_file(args.out, "--out")
+    if args.plot:
+        check_output_file(args.plot, "--plot", PLOT_SUFFIXES)
     cli_warnings: list[str] = []
     geom = _geometry_args(args, cli_warnings)
     sarkar = parse_sarkar(args.sarkar)
-    test = read_test(args.file, args.format)
+    test = _read(args.file, args.format, read_test)
     if args.trim_run_in is not None:
         test = trim_run_in(test, args.trim_run_in)
     test.warnings.extend(cli_warnings)
+    _check_data_scale(test, args.file)
     if args.ci == "bootstrap" and not args.json:
         progress(f"fit: bootstrap with {args.n_boot} resamples ...")
-    fit = fit_kd(test, load_n=args.load, model=args.model, sarkar=sarkar, ci=args.ci, n_boot=args.n_boot,
-                 seed=args.seed, velocity_mm_s=args.velocity, **geom)
+    import numpy as np
+
+    from lifepredict.errors import ConvergenceError
+
+    try:
+        fit = fit_kd(test, load_n=args.load, model=args.model, sarkar=sarkar, ci=args.ci, n_boot=args.n_boot,
+                     seed=args.seed, velocity_mm_s=args.velocity, **geom)
+    except np.linalg.LinAlgError as exc:
+        raise ConvergenceError(f"the least-squares fit of kD did not converge ({exc})") from None
     cal = fit.calibration
-    if args.out:
-        try:
-            cal.save(args.out)
-        except OSError as exc:
-            raise InputError(f"cannot write --out {args.out}: {exc.strerror}") from None
-    if args.plot:
-        plot_fit(fit, args.plot)
+    from lifepredict.files import staged_files
+
+    # --out and --plot as a set: both to temporary files, then both moved in place
+    with staged_files({"--out": args.out, "--plot": args.plot}) as tmp:
+        if args.out:
+            cal.save(tmp["--out"])
+        if args.plot:
+            plot_fit(fit, tmp["--plot"])
     payload = cal.to_dict()
     if args.out:
         payload["out"] = args.out
@@ -107,6 +132,40 @@ def handler(args) -> int:
         payload["plot"] = args.plot
     emit(args, payload, _text(fit, args))
     return 0
+
+
+def _read(path, fmt, read_test):
+    """The reader, with the numpy warnings of its slope checks held back: the scale check
+    below names what is wrong with such data in one line instead."""
+    import warnings
+
+    import numpy as np
+
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")
+        try:
+            return read_test(path, fmt)
+        except np.linalg.LinAlgError:
+            raise InputError(f"{path}: the wear curve cannot be analysed (least squares failed on its values): "
+                             "check the units and the scale of the distance and wear columns") from None
+
+
+def _check_data_scale(test, path) -> None:
+    """Measured curves a pin-on-disc test can produce: distances up to 1e12 mm spanning at
+    least 1 um, wear depths below 1 m and above 1e-9 um (beyond these only the float format
+    overflows or underflows, and the fit's scipy solvers with it)."""
+    import numpy as np
+
+    s, w = np.asarray(test.distance_mm, dtype=float), np.asarray(test.wear_mm, dtype=float)
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(w))):
+        raise InputError(f"{path}: the distance and wear columns must be finite numbers")
+    if s.max() > 1e12 or np.abs(w).max() > 1e3:
+        raise InputError(f"{path}: distance up to {s.max():.3g} mm and wear up to {np.abs(w).max():.3g} mm are "
+                         "beyond any pin-on-disc test (distance <= 1e12 mm, wear <= 1e3 mm); check the units")
+    if s.max() - s.min() < 1e-3:
+        raise InputError(f"{path}: the sliding distance spans {s.max() - s.min():.3g} mm (< 1 um): nothing to fit")
+    if np.abs(w).max() < 1e-12:
+        raise InputError(f"{path}: the wear column is below 1e-12 mm everywhere: no measurable wear to fit")
 
 
 def _text(fit, args) -> str:
@@ -133,6 +192,10 @@ def _text(fit, args) -> str:
     return "\n".join(lines)
 
 
+#: Plot file types matplotlib's Agg canvas writes.
+PLOT_SUFFIXES = ("png", "pdf", "svg", "svgz", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp")
+
+
 def plot_fit(fit, path) -> None:
     import matplotlib
 
@@ -157,7 +220,7 @@ def plot_fit(fit, path) -> None:
     fig.tight_layout()
     try:
         fig.savefig(path, dpi=120)
-    except OSError as exc:
-        raise InputError(f"cannot write --plot {path}: {exc.strerror}") from None
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot write --plot: {exc}") from None
     finally:
         plt.close(fig)

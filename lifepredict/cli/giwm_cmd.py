@@ -5,8 +5,8 @@ import argparse
 import math
 
 from lifepredict.errors import InputError
-from lifepredict.cli.common import (add_common_case_args, add_json_flag, effective_modulus_from_args, emit,
-                                    material_from_args, progress)
+from lifepredict.cli.common import (add_common_case_args, add_json_flag, check_case_args, check_flags,
+                                    check_hertz_args, effective_modulus_from_args, emit, guarded, progress)
 
 #: Named friction fits accepted by --sarkar (Table 3.1, theory §1).
 SARKAR_PRESETS = {"si3n4-200mn": 0.2, "si3n4-400mn": 0.4, "si3n4-800mn": 0.8}
@@ -45,7 +45,7 @@ def register(subparsers) -> None:
     p.add_argument("--csv", metavar="FILE", help="write the curve as CSV")
     p.add_argument("--plot", metavar="FILE.png", help="write a PNG plot of the curve")
     add_json_flag(p)
-    p.set_defaults(func=handler)
+    p.set_defaults(func=guarded(handler))
 
 
 def parse_sarkar(text):
@@ -65,17 +65,30 @@ def parse_sarkar(text):
         a, b, c = (float(t) for t in parts)
     except ValueError:
         raise InputError(f"--sarkar must be three numbers A,b,c (c in m), got {text!r}") from None
-    return SarkarFriction(a, b, c)
+    from lifepredict.schema import SARKAR, check_table
+
+    v = check_table("--sarkar", {"a": a, "b": b, "c_m": c}, SARKAR)
+    return SarkarFriction(v["a"], v["b"], v["c_m"])
 
 
 def compute_curve(args):
     """The WearCurve the arguments ask for (validates the combination of options)."""
     from lifepredict.physics import giwm
+    from lifepredict.schema import CASE_RANGES, MAX_CURVE_POINTS
 
+    check_case_args(args)
+    check_flags(args, {"--track-radius": CASE_RANGES["track_radius_mm"], "--revolutions": CASE_RANGES["revolutions"],
+                       "--step": CASE_RANGES["step_mm"]})
     ec = effective_modulus_from_args(args)
+    check_hertz_args(args, ec)
     sarkar = parse_sarkar(args.sarkar)
     if args.every is None or args.every < 1:
         raise InputError(f"--every must be an integer >= 1, got {args.every}")
+    for flag, value in (("--csv", args.csv), ("--plot", args.plot)):
+        if value is not None:
+            from lifepredict.files import check_output_file
+
+            check_output_file(value, flag, PLOT_SUFFIXES if flag == "--plot" else None)
     if args.body == "pin":
         if args.revolutions is not None:
             raise InputError("--revolutions applies to disc wear; give --distance for the pin")
@@ -86,6 +99,9 @@ def compute_curve(args):
         step = 1.0 if args.step is None else args.step
         if args.step is None and args.distance < step:
             step = args.distance
+        if args.distance / step > MAX_CURVE_POINTS:
+            raise InputError(f"--distance {args.distance:g} mm / --step {step:g} mm is {args.distance / step:.3g} "
+                             f"increments, above the limit of {MAX_CURVE_POINTS:.3g} (~1 GB); give a larger --step")
         curve = giwm.pin_wear(args.load, args.radius, ec, args.kd, args.distance, step_mm=step,
                               pressure=args.pressure or "mean", sarkar=sarkar)
     else:
@@ -94,6 +110,19 @@ def compute_curve(args):
                              "increment (use --every to thin the output)")
         if args.pressure is not None:
             raise InputError("--pressure applies to pin wear only")
+        if args.revolutions is None and args.distance is None:
+            raise InputError("disc wear needs --revolutions N or --distance MM")
+        if args.revolutions is not None and args.distance is not None:
+            raise InputError("give --revolutions or --distance, not both")
+        lap = 2.0 * math.pi * args.track_radius
+        revs = args.revolutions if args.revolutions is not None else args.distance / lap
+        if revs < 1.0:
+            raise InputError(f"--distance {args.distance:g} mm is less than one revolution of the track "
+                             f"({lap:.4g} mm at --track-radius {args.track_radius:g} mm): the disc model advances "
+                             "one revolution per increment")
+        if revs / args.every > MAX_CURVE_POINTS:
+            raise InputError(f"{revs:.3g} revolutions sampled --every {args.every} are {revs / args.every:.3g} points, "
+                             f"above the limit of {MAX_CURVE_POINTS:.3g} (~1 GB); give --every N")
         curve = giwm.disc_wear(args.load, args.radius, ec, args.kd, revolutions=args.revolutions,
                                distance_mm=args.distance, track_radius_mm=args.track_radius,
                                half_length=args.half_length or "flowchart", sarkar=sarkar, every=args.every)
@@ -134,20 +163,27 @@ def _safe_pi_e(args, ec, s_end):
         return float("nan")
 
 
-def write_outputs(args, labelled_curves) -> None:
-    if getattr(args, "csv", None):
-        if len(labelled_curves) != 1:
-            raise InputError("--csv writes one curve")
-        try:
-            labelled_curves[0][1].to_frame().to_csv(args.csv, index=False)
-        except OSError as exc:
-            raise InputError(f"cannot write --csv {args.csv}: {exc.strerror or exc}") from None
-        progress(f"giwm: wrote {args.csv}")
-    if getattr(args, "plot", None):
-        from lifepredict.report.plots import plot_giwm_curves
+#: Plot file types matplotlib's Agg canvas writes.
+PLOT_SUFFIXES = ("png", "pdf", "svg", "svgz", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp")
 
-        plot_giwm_curves(labelled_curves, args.plot)
-        progress(f"giwm: wrote {args.plot}")
+
+def write_outputs(args, labelled_curves) -> None:
+    """--csv and --plot as a set: both written to temporary files, then both moved in place."""
+    from lifepredict.files import staged_files
+
+    csv, plot = getattr(args, "csv", None), getattr(args, "plot", None)
+    if csv and len(labelled_curves) != 1:
+        raise InputError("--csv writes one curve")
+    with staged_files({"--csv": csv, "--plot": plot}) as tmp:
+        if csv:
+            labelled_curves[0][1].to_frame().to_csv(tmp["--csv"], index=False)
+        if plot:
+            from lifepredict.report.plots import plot_giwm_curves
+
+            plot_giwm_curves(labelled_curves, tmp["--plot"])
+    for path in (csv, plot):
+        if path and not args.json:
+            progress(f"giwm: wrote {path}")
 
 
 def _text(curve, ec, ps, pe) -> str:

@@ -24,7 +24,6 @@ are evaluated in the carrier frame, where all axes are fixed.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -242,7 +241,12 @@ def _number(sec: dict, secname: str, key: str, unit: str, positive: bool = True,
 
 
 def scene_from_dict(d: dict, source: str = "") -> GearScene:
-    """Build and validate a scene from the parsed TOML (layout: see docs/gears.md)."""
+    """Build and validate a scene from the parsed TOML (layout: see docs/gears.md).
+
+    Types, ranges and key names are checked first against ``lifepredict.schema.GEAR_SCENE``
+    (unknown keys refused with the nearest valid name); messages name the TOML key.
+    """
+    d = _checked(d, source)
     scene = _section(d, "scene")
     op = _section(d, "operation")
     gears = _section(d, "gears")
@@ -286,6 +290,7 @@ def scene_from_dict(d: dict, source: str = "") -> GearScene:
         stage = MeshStage("pinion-gear", g1, g2, geom, ec, torque / geom.rb1_mm / b, omega_in,
                           1.0, g1.teeth / g2.teeth, "pinion", "gear", mesh_stiffness_for(ec, stiff_override))
         assumptions.append("input torque on the pinion")
+        _check_contact_scale(stage, "operation.input_torque_n_mm / scene.face_width_mm")
         return GearScene(kind, m, alpha, b, {"pinion": g1, "gear": g2}, (stage,), torque, rpm, h_allow, hpd, mu,
                          mu_std, None, source, tuple(assumptions))
     # planetary
@@ -328,6 +333,8 @@ def scene_from_dict(d: dict, source: str = "") -> GearScene:
                       "sun", "planet (sun side)", mesh_stiffness_for(ec_sp, stiff_override), n)
     st_pr = MeshStage("planet-ring", planet, ring, g_pr, ec_pr, fn / b, omega_planet_rel, planet_meshes,
                       ring_meshes, "planet (ring side)", "ring", mesh_stiffness_for(ec_pr, stiff_override), n)
+    for st in (st_sp, st_pr):
+        _check_contact_scale(st, "operation.input_torque_n_mm / scene.face_width_mm")
     assumptions += ["ring fixed, input torque and speed on the sun, carrier output",
                     f"the {n} planets share the load equally; kinematics in the carrier frame",
                     "planet flanks: the sun mesh and the ring mesh load opposite flanks of a tooth"]
@@ -337,13 +344,48 @@ def scene_from_dict(d: dict, source: str = "") -> GearScene:
 
 def load_scene(path) -> GearScene:
     """Read a gear scene TOML file (see docs/gears.md for the layout)."""
+    from lifepredict.schema import load_toml
+
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"cannot read gear file {p}: {exc.strerror}") from None
-    try:
-        d = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"gear file {p} is not valid TOML: {exc}") from None
-    return scene_from_dict(d, str(p))
+    return scene_from_dict(load_toml(p, "gear file"), str(p))
+
+
+def _checked(d: dict, source: str) -> dict:
+    """The parsed TOML checked against the gear-scene schema (types, ranges, key names)."""
+    from lifepredict.schema import GEAR, GEAR_SCENE, check_table
+
+    prefix = f"gear file {Path(source).name}: " if source else ""
+    if not isinstance(d, dict):
+        raise InputError(f"{prefix}a gear scene is a TOML table")
+    top = {k: None for k in (*GEAR_SCENE, "gears")}
+    out = {}
+    for key, value in d.items():
+        if key not in top:
+            from lifepredict.schema import nearest
+
+            raise InputError(f"{prefix}unknown table [{key}]{nearest(key, top)}")
+        if key == "gears":
+            if not isinstance(value, dict):
+                raise InputError(f"{prefix}[gears] must hold [gears.NAME] tables")
+            out[key] = {name: check_table(f"{prefix}gears.{name}", g, GEAR) for name, g in value.items()}
+        else:
+            out[key] = check_table(f"{prefix}{key}", value, GEAR_SCENE[key])
+    return out
+
+
+def _check_contact_scale(stage: "MeshStage", where: str) -> None:
+    """The Hertz half width at the most curved ends of the active path against the flank radii.
+
+    Single-tooth load (the whole stage load on one pair) at the start and end of the path of
+    contact, where the relative radius of curvature is smallest; the limit is the one of every
+    model (``lifepredict.schema.HERTZ_MAX_RADIUS_RATIO``), the message names the TOML keys.
+    """
+    from lifepredict.schema import check_hertz_ratio
+
+    g = stage.geometry
+    for xi in (g.xi_start_mm, g.xi_end_mm):
+        r = float(g.equivalent_radius_mm(xi))
+        if not r > 0:
+            continue
+        b = math.sqrt(4.0 * stage.load_n_mm * r / (math.pi * stage.ec_mpa))
+        check_hertz_ratio(b, r, f"{where} on the {stage.name} mesh")
