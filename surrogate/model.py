@@ -367,6 +367,11 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
     def _gp_parts(self, low: bool = False) -> tuple:
         """(gp, feature mean, feature scale, target mean, target scale) of the main or the
         low-fidelity GP: everything a prediction needs, all stored by ``fit``."""
+        if not hasattr(self, "target_scale_"):
+            if hasattr(self, "gp_"):  # a file written before fit stored the target scaling
+                raise InputError("this surrogate was fitted by an older lifepredict (its GP normalised the "
+                                 "target privately); rebuild it with 'lifepredict surrogate build'")
+            raise InputError("the surrogate is not fitted: call fit or fit_table first")
         if low:
             return (self.gp_low_, self.low_feature_mean_, self.low_feature_scale_, self.low_target_mean_,
                     self.low_target_scale_)

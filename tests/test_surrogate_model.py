@@ -212,6 +212,11 @@ def test_fast_gp_path_needs_no_private_sklearn_state(trained):
     X = held.table[list(INPUT_COLUMNS)].iloc[:20]
     np.testing.assert_array_equal(np.array(stripped.predict_interval(X, allow_extrapolation=True)),
                                   np.array(model.predict_interval(X, allow_extrapolation=True)))
+    # a model from before fit stored the target scaling: one clear InputError, not an AttributeError
+    for name in ("target_mean_", "target_scale_"):
+        delattr(stripped, name)
+    with pytest.raises(InputError, match="older lifepredict.*rebuild it"):
+        stripped.predict_interval(X, allow_extrapolation=True)
 
 
 def test_predict_guards_the_envelope_too(trained):
