@@ -2,12 +2,13 @@
 from __future__ import annotations
 
 import argparse
+import math
 import time
 
 from lifepredict.errors import InputError, require_nonnegative, require_positive
 from lifepredict.cli.common import add_json_flag, add_material_args, emit, material_from_args, progress
 
-SCENE_CHOICES = ("sphere-axi", "cylinder-2d", "pin-on-disc-3d", "ring-on-ring")
+SCENE_CHOICES = ("sphere-axi", "cylinder-2d", "pin-on-disc-3d", "ring-on-ring", "gear-pair")
 
 
 def register(verbs) -> None:
@@ -36,6 +37,13 @@ def register(verbs) -> None:
     p.add_argument("--far-field", choices=("half-space", "clamped"), default="half-space",
                    help="half-space: Hertz idealisation (flat blocks, profile as gap, Boussinesq far field in "
                         "axisymmetric/3D); clamped: test rig (real profile, disc bottom fixed, pin top parallel)")
+    p.add_argument("--gear", metavar="GEAR.toml", help="gear-pair: the gear scene (pair or planetary TOML)")
+    p.add_argument("--stage", metavar="NAME", help="gear-pair: mesh stage of the scene (default: the first)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--roll-angle", type=float, metavar="DEG",
+                       help="gear-pair: involute roll angle of gear 1 at the reference contact (xi = rb1 * angle)")
+    where.add_argument("--position-mm", type=float, metavar="XI",
+                       help="gear-pair: contact position on the line of action from T1 [mm]")
     p.add_argument("--out", metavar="DIR", help="write deformed pin and disc meshes with fields (and result.json)")
     p.add_argument("--format", choices=("vtu", "xdmf"), default="vtu", help="mesh file format for --out")
     add_json_flag(p)
@@ -95,6 +103,8 @@ def handler(args) -> int:
         from fem.results import check_export_format
 
         check_export_format(args.format)
+    if args.scene == "gear-pair":
+        return _gear_pair(args, t0)
     scene = build_from_args(args)
     model = scene.model
     if not args.json:
@@ -154,5 +164,65 @@ def handler(args) -> int:
             f"approach {res.approach_mm:.6g} mm"
             + (f" (Hertz {hertz['approach_mm']:.6g})" if hertz["approach_mm"] else "")
             + f", force {res.total_force_n:.6g}, {model.n_nodes} nodes, {wall:.2f} s")
+    emit(args, payload, text)
+    return 0
+
+
+def _gear_pair(args, t0) -> int:
+    """Tooth-pair FE of one stage of a gear TOML at one mesh position (lifepredict.gears.fe.tooth_contact)."""
+    from lifepredict.gears import fe as gear_fe
+    from lifepredict.gears.geometry import load_scene
+
+    if not args.gear:
+        raise InputError("--gear GEAR.toml is required for scene gear-pair")
+    if args.roll_angle is None and args.position_mm is None:
+        raise InputError("scene gear-pair needs --roll-angle DEG or --position-mm XI")
+    mu = require_nonnegative("--friction", args.friction)
+    kw = {} if args.mesh_size is None else {"mesh_size": require_positive("--mesh-size", args.mesh_size)}
+    scene = load_scene(args.gear)
+    try:
+        model, res, stage, xi = gear_fe.tooth_contact(scene, args.stage, roll_angle_deg=args.roll_angle,
+                                                      position_mm=args.position_mm, friction=mu, **kw)
+    except InputError as exc:
+        msg = str(exc)
+        for key, flag in (("stage =", "--stage"), ("position ", "--position-mm/--roll-angle"),
+                          ("mesh-size", "--mesh-size")):
+            if msg.startswith(key):
+                raise InputError(f"{flag}: {msg}") from None
+        raise
+    names = (stage.gear1.name, stage.gear2.name)
+    payload = {
+        "scene": "gear-pair", "gear_file": args.gear, "stage": stage.name,
+        "position_mm": xi, "roll_angle_deg": math.degrees(xi / stage.geometry.rb1_mm),
+        "load_n_per_mm": stage.load_n_mm, "friction": mu,
+        "max_pressure_mpa": res.max_pressure_mpa,
+        "contact_half_width_mm": res.contact_half_width_mm,
+        "load_share": res.load_share,
+        "mesh_stiffness_n_mm_um": res.mesh_stiffness_n_mm_um,
+        "transmission_error_um": res.transmission_error_um,
+        "root_stress_mpa": {names[0]: res.root_stress_mpa["pinion"], names[1]: res.root_stress_mpa["gear"]},
+        "pairs": [{"position_mm": q.xi_mm, "load_n_per_mm": q.load_n_mm, "max_pressure_mpa": q.max_pressure_mpa,
+                   "contact_half_width_mm": q.half_width_mm, "radius1_mm": q.radius1_mm, "radius2_mm": q.radius2_mm}
+                  for q in res.pairs],
+        "dofs": res.n_dofs, "build_s": model.build_s, "solve_s": res.wall_s,
+        "wall_s": time.perf_counter() - t0,
+    }
+    if args.out:
+        import json
+        from pathlib import Path
+
+        from fem.tooth_contact import export_vtu
+
+        from lifepredict.cli.common import to_jsonable
+
+        paths = export_vtu(model, res, args.out, names=[n.split(" ")[0] for n in names], fmt=args.format)
+        out = Path(args.out) / "result.json"
+        out.write_text(json.dumps(to_jsonable(payload), indent=2), encoding="utf-8")
+        payload["files"] = [str(p) for p in paths] + [str(out)]
+    text = (f"gear-pair {stage.name} at xi {xi:.6g} mm: p_max {res.max_pressure_mpa:.6g} MPa, half width "
+            f"{res.contact_half_width_mm:.4g} mm, load share {', '.join(f'{v:.3f}' for v in res.load_share)}, "
+            f"mesh stiffness {res.mesh_stiffness_n_mm_um:.4g} N/(mm um), TE {res.transmission_error_um:.4g} um, "
+            f"root stress {names[0]} {res.root_stress_mpa['pinion']:.4g} / {names[1]} "
+            f"{res.root_stress_mpa['gear']:.4g} MPa, {payload['wall_s']:.2f} s")
     emit(args, payload, text)
     return 0

@@ -1,0 +1,633 @@
+"""Plane-strain FE contact of a spur tooth pair at one mesh position (roll angle).
+
+Frame (see docs/gears.md "Tooth-pair FE"): pinion centre O1 at the origin, pitch point C on
++y; the pinion drives counter-clockwise. The line of action touches the pinion base circle
+at T1 = rb1 (sin aw, cos aw) with unit direction e = (-cos aw, sin aw); a contact at xi_mm
+(distance from T1, as in lifepredict.gears.contact) is at T1 + xi e. The pinion flank is
+the involute with curvature centre T1, the pinion body on the -e side of the contact, the
+mating body on the +e side. External gear: centre (0, a_w), turns clockwise; ring:
+centre (0, -a_w), turns counter-clockwise. All engaged pairs lie on the same line, so one
+normal e serves every contact; e_t = z x e is the tangent.
+
+Bodies and boundary conditions: each gear is a sector of consecutive teeth (every engaged
+tooth plus one unloaded neighbour on each side) on a rim of 3.5 m below the root circle
+(fem/gear_mesh.py). The rim circle and both radial cut faces of the driven gear are clamped;
+those of the pinion follow a rigid rotation theta about O1, the Lagrange multiplier of the
+input torque. A rigid rotation is stress free, so the pinion's elastic response is that of
+the clamped sector and the rotation enters the gap as rb1 theta along e (the transmission
+error along the line of action; the tangential offsets of the candidates, O(b/rb1), are
+neglected).
+
+Contact (theory §2, 5 as in fem/contact.py, node-to-segment here because the two flank
+meshes differ): the candidates are the pinion flank nodes within a zone of each contact
+point; the mating flank's normal displacement is interpolated linearly in the tangent
+coordinate t (matrix P). The initial gap is the exact one between the two involutes,
+g0(t) = n_gear(t) - n_pinion(t), sampled from the analytic curves (not from the faceted
+mesh). Each body is condensed onto its candidate dofs by a Schur complement (fem/ordering);
+with compliance blocks C_ee (normal displacement per normal force) and C_et (normal
+displacement per tangential force) the gap is
+
+    g = g0 + offset - rb1 theta + M f,   M = C1_ee + P C2_ee P^T + mu (C1_et + P C2_et P^T) S,
+
+S = diag(sign(v1 - v2)) (Coulomb friction in gross sliding, on the pinion -mu f S e_t),
+and the torque balance sum f_i (1 + mu s_i xi_i / rb1) = T / rb1 = P' closes the system,
+solved exactly by the active-set LCP of fem/contact.py. Load sharing between the engaged
+pairs comes out of the coupled compliance (tooth bending, shear, rim and Hertz flattening).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lifepredict.errors import InputError, require_nonnegative, require_positive
+from lifepredict.physics.materials import Material
+
+from fem.contact import contact_edges, solve_lcp
+from fem.elasticity import isotropic_stiffness, lame_mpa
+from fem.ordering import SchurFactor, nested_dissection, node_adjacency
+from fem.gear_mesh import RefineTarget, ToothSpec, sector_mesh, tooth_outline
+
+
+@dataclass(frozen=True)
+class ToothPair:
+    """A spur mesh for the FE: gear 1 (pinion, external) with gear 2 (external or ring)."""
+
+    pinion: ToothSpec
+    gear: ToothSpec
+    pinion_material: Material
+    gear_material: Material
+    center_distance_mm: float
+    working_pressure_angle_rad: float
+
+    @property
+    def internal(self) -> bool:
+        return self.gear.internal
+
+    @property
+    def rb1(self) -> float:
+        return self.pinion.base_radius_mm
+
+    @property
+    def rb2(self) -> float:
+        return self.gear.base_radius_mm
+
+    @property
+    def line_length_mm(self) -> float:
+        return self.center_distance_mm * math.sin(self.working_pressure_angle_rad)
+
+    @property
+    def base_pitch_mm(self) -> float:
+        return 2 * math.pi * self.rb1 / self.pinion.teeth
+
+    @property
+    def xi_pitch_mm(self) -> float:
+        return self.rb1 * math.tan(self.working_pressure_angle_rad)
+
+    @property
+    def xi_start_mm(self) -> float:
+        rho2_tip = math.sqrt(max(self.gear.tip_radius_mm ** 2 - self.rb2 ** 2, 0.0))
+        return rho2_tip - self.line_length_mm if self.internal else self.line_length_mm - rho2_tip
+
+    @property
+    def xi_end_mm(self) -> float:
+        return math.sqrt(max(self.pinion.tip_radius_mm ** 2 - self.rb1 ** 2, 0.0))
+
+    def rho2_mm(self, xi):
+        return xi + self.line_length_mm if self.internal else self.line_length_mm - xi
+
+    @property
+    def ec_mpa(self) -> float:
+        e1 = self.pinion_material.e_mpa / (1 - self.pinion_material.nu ** 2)
+        e2 = self.gear_material.e_mpa / (1 - self.gear_material.nu ** 2)
+        return 1.0 / (1.0 / e1 + 1.0 / e2)
+
+    def engaged(self, xi_mm: float) -> list[tuple[int, float]]:
+        """(k, xi_k) of the pairs in contact when the reference pair (k = 0) is at xi (xi_k = xi + k p_b)."""
+        tol = 1e-9 * self.base_pitch_mm
+        out = []
+        for k in range(-4, 5):
+            x = xi_mm + k * self.base_pitch_mm
+            if self.xi_start_mm - tol <= x <= self.xi_end_mm + tol:
+                out.append((k, x))
+        return out
+
+
+@dataclass
+class PairContact:
+    """One engaged tooth pair: tangent coordinate t [mm] of the pinion candidates, pressure, gap, force."""
+
+    k: int
+    xi_mm: float
+    t_mm: np.ndarray
+    pressure_mpa: np.ndarray
+    gap_mm: np.ndarray
+    load_n_mm: float
+    max_pressure_mpa: float
+    half_width_mm: float
+    edges_mm: tuple
+    sliding_sign: float
+    radius1_mm: float
+    radius2_mm: float
+
+
+@dataclass
+class ToothContactResult:
+    xi_mm: float
+    load_n_mm: float
+    friction: float
+    pairs: list
+    transmission_error_um: float
+    mesh_stiffness_n_mm_um: float
+    root_stress_mpa: dict
+    max_pressure_mpa: float
+    contact_half_width_mm: float
+    n_dofs: int
+    iterations: int
+    wall_s: float
+    bodies: dict = field(default_factory=dict)
+
+    @property
+    def load_share(self) -> list:
+        """Normal load of each engaged pair over the total normal load (sums to 1; without friction the
+        total is the nominal P' = T/(rb1 b), with friction the torque balance shifts it by mu xi/rb1)."""
+        total = sum(p.load_n_mm for p in self.pairs)
+        return [p.load_n_mm / total for p in self.pairs]
+
+
+@dataclass
+class _Body:
+    name: str
+    spec: ToothSpec
+    material: Material
+    center: np.ndarray
+    rotation: float
+    sector: object
+    basis: object
+    scalar: object
+    k: object
+    fixed: np.ndarray
+    free: np.ndarray
+    factor: object
+    cand: np.ndarray           # candidate scalar dofs (P2 nodes), grouped per pair
+    cand_pair: np.ndarray      # pair index of each candidate
+    t: np.ndarray              # tangent coordinate of each candidate, relative to its pair's contact point
+    c_ee: np.ndarray
+    c_et: np.ndarray
+    tooth_of_pair: dict
+
+
+class _SparseFactor:
+    """SuperLU factor of an SPD matrix (symmetric mode, minimum degree ordering); ``solve(b)``."""
+
+    def __init__(self, matrix):
+        from scipy.sparse.linalg import splu
+
+        self.lu = splu(matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                       options={"SymmetricMode": True})
+
+    def solve(self, rhs):
+        return self.lu.solve(np.asarray(rhs, dtype=float))
+
+
+def _rot(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s], [s, c]])
+
+
+def _flank_curve(center, rb, tau0, u):
+    """Involute (string along the counter-clockwise tangent) about ``center``: tangent angle tau0 - u."""
+    tau = tau0 - u
+    return center[:, None] + rb * np.array([np.cos(tau) - u * np.sin(tau), np.sin(tau) + u * np.cos(tau)])
+
+
+class ToothContactModel:
+    """Build once per mesh position; ``solve`` re-uses the condensed compliance for other loads/offsets.
+
+    mesh_size: element size in the contact zone / Hertz half width at the full load (default 1/10);
+    zone: candidate zone half length / that half width (default 1.6).
+    """
+
+    def __init__(self, pair: ToothPair, xi_mm: float, load_n_mm: float, *, mesh_size: float = 0.1,
+                 zone: float = 1.6, h_tooth_rel: float = 1 / 5, h_fillet_rel: float = 1 / 20,
+                 extra_teeth: int = 1, backend: str | None = None, grading: float = 0.45):
+        t0 = time.perf_counter()
+        self.backend = backend
+        self.grading = grading
+        self.pair = pair
+        self.xi_mm = float(xi_mm)
+        load = require_positive("load_n_mm", load_n_mm, "N/mm")
+        if not pair.xi_start_mm - 1e-9 <= xi_mm <= pair.xi_end_mm + 1e-9:
+            raise InputError(f"position xi = {xi_mm:.6g} mm is outside the path of contact "
+                             f"{pair.xi_start_mm:.6g}..{pair.xi_end_mm:.6g} mm")
+        self.engaged = pair.engaged(xi_mm)
+        aw = pair.working_pressure_angle_rad
+        self.e = np.array([-math.cos(aw), math.sin(aw)])
+        self.et = np.array([-self.e[1], self.e[0]])
+        self.t1 = pair.rb1 * np.array([math.sin(aw), math.cos(aw)])
+        rb1, rb2, L = pair.rb1, pair.rb2, pair.line_length_mm
+        # Hertz estimate at the full load for the mesh size
+        self.points = []
+        for k, x in self.engaged:
+            rho1, rho2 = x, pair.rho2_mm(x)
+            r_eq = rho1 * rho2 / (rho2 - rho1) if pair.internal else rho1 * rho2 / (rho1 + rho2)
+            b = math.sqrt(4 * load * r_eq / (math.pi * pair.ec_mpa))
+            self.points.append((k, x, self.t1 + x * self.e, b, rho1, rho2))
+        ks = [k for k, _ in self.engaged]
+        self.teeth_range1 = (min(ks) - extra_teeth, max(ks) + extra_teeth)
+        # gear 2 tooth index of the pair k: external -k (its teeth run the other way), ring k
+        ks2 = [(-k if not pair.internal else k) for k in ks]
+        self.teeth_range2 = (min(ks2) - extra_teeth, max(ks2) + extra_teeth)
+        beta1 = math.pi / 2 - aw
+        spec1, spec2 = pair.pinion, pair.gear
+        j0 = -self.teeth_range1[0]                       # local index of tooth k = 0
+        psi_b1 = float(spec1.psi_involute(rb1 * (1 + 1e-12)))
+        tau_loc1 = math.pi / 2 + psi_b1
+        rot1 = beta1 + xi_mm / rb1 - (tau_loc1 + 2 * math.pi * j0 / spec1.teeth)
+        j0b = -self.teeth_range2[0]
+        if pair.internal:
+            c2 = np.array([0.0, -pair.center_distance_mm])
+            beta2 = math.pi / 2 - aw
+            tau_loc2 = math.pi / 2 - float(spec2.psi_involute(rb2 * (1 + 1e-12)))
+        else:
+            c2 = np.array([0.0, pair.center_distance_mm])
+            beta2 = 1.5 * math.pi - aw
+            tau_loc2 = math.pi / 2 + float(spec2.psi_involute(rb2 * (1 + 1e-12)))
+        rho2_0 = pair.rho2_mm(xi_mm)
+        rot2 = beta2 + rho2_0 / rb2 - (tau_loc2 + 2 * math.pi * j0b / spec2.teeth)
+        self.tau0_1 = beta1 + xi_mm / rb1
+        self.tau0_2 = beta2 + rho2_0 / rb2
+        self.c1, self.c2 = np.zeros(2), c2
+        self.mesh_size, self.zone = mesh_size, zone
+        self.bodies = {}
+        for name, spec, mat, centre, rot, rng in (("pinion", spec1, pair.pinion_material, self.c1, rot1,
+                                                    self.teeth_range1),
+                                                   ("gear", spec2, pair.gear_material, c2, rot2,
+                                                    self.teeth_range2)):
+            self.bodies[name] = self._build_body(name, spec, mat, centre, rot, rng, h_tooth_rel, h_fillet_rel)
+        self._assemble_contact()
+        self.build_s = time.perf_counter() - t0
+        self._last_active = None
+
+    # -------------------------------------------------------------------------------- bodies
+    def _to_local(self, centre, rot, pts):
+        return _rot(-rot) @ (pts - centre[:, None])
+
+    def _to_global(self, centre, rot, pts):
+        return _rot(rot) @ pts + centre[:, None]
+
+    def _build_body(self, name, spec, mat, centre, rot, rng, h_tooth_rel, h_fillet_rel):
+        from skfem import Basis, ElementTriP2, ElementVector
+
+        n_teeth = rng[1] - rng[0] + 1
+        rot_total = rot    # (rot already puts the sector's local tooth j0 = -rng[0] on the reference pair)
+        targets = []
+        for k, x, p, b, _, _ in self.points:
+            loc = self._to_local(centre, rot_total, p[:, None])[:, 0]
+            tl = _rot(-rot_total) @ self.et
+            targets.append(RefineTarget(loc[0], loc[1], self.mesh_size * b, 1.2 * b, self.grading,
+                                        math.atan2(tl[1], tl[0])))
+        loaded = [(k if name == "pinion" or self.pair.internal else -k) - rng[0] for k, *_ in self.points]
+        sector = sector_mesh(spec, n_teeth, targets, fillet_teeth=loaded, h_tooth_rel=h_tooth_rel,
+                             h_fillet_rel=h_fillet_rel)
+        mesh = sector.mesh
+        scalar = Basis(mesh, ElementTriP2(), intorder=4)
+        basis = scalar.with_element(ElementVector(ElementTriP2()))
+        lam, mu = lame_mpa(mat)
+        kmat = isotropic_stiffness(scalar, lam, mu)
+        # clamped / rigidly moved: dofs on the rim circle and the two cut faces
+        loc = scalar.doflocs
+        r = np.hypot(*loc)
+        ang = np.arctan2(loc[1], loc[0])
+        th0, th1 = sector.side_angles
+        tol = 1e-7 * spec.module_mm
+        on_rim = np.abs(r - spec.rim_mm) < 1e-6 * spec.module_mm
+        between = (r - spec.root_radius_mm) * (r - spec.rim_mm) <= tol
+        on_side = between & ((np.abs(r * np.sin(ang - th0)) < tol) | (np.abs(r * np.sin(ang - th1)) < tol))
+        fixed_nodes = np.flatnonzero(on_rim | on_side)
+        fixed = np.sort(np.concatenate([2 * fixed_nodes, 2 * fixed_nodes + 1]))
+        # candidates: toothed-boundary dofs within the zone of each contact point (in global coordinates)
+        bfacets = mesh.boundary_facets()
+        bdofs = np.unique(scalar.get_dofs(bfacets).all())
+        g = self._to_global(centre, rot_total, loc[:, bdofs])
+        cand, cpair, tt = [], [], []
+        zone_scale = 1.0 if name == "pinion" else 1.25    # the mating side covers the pinion's zone
+        for ip, (k, x, p, b, _, _) in enumerate(self.points):
+            d = g - p[:, None]
+            t = d.T @ self.et
+            n = d.T @ self.e
+            near = np.abs(n) < max(2 * self.zone * b, 1e-3 * spec.module_mm)   # this flank, not the next one
+            sel = (np.abs(t) <= self.zone * b * zone_scale) & near
+            idx = np.flatnonzero(sel)
+            idx = idx[np.argsort(t[idx])]
+            vert = bdofs[idx] < mesh.p.shape[1]
+            if np.any(vert):   # the zone starts and ends on element vertices (corner nodes)
+                first, lastv = np.flatnonzero(vert)[[0, -1]]
+                idx = idx[first:lastv + 1]
+            order = np.arange(idx.size)
+            cand.append(bdofs[idx[order]])
+            cpair.append(np.full(idx.size, ip))
+            tt.append(t[idx[order]])
+            if idx.size < 5:
+                raise InputError("mesh-size: fewer than 5 flank nodes in a contact zone; reduce the mesh size")
+        cand = np.concatenate(cand)
+        cand_pair = np.concatenate(cpair)
+        t_all = np.concatenate(tt)
+        if np.unique(cand).size != cand.size:
+            raise InputError("two contact zones overlap on one flank (mesh position at a tip edge)")
+        ndof = kmat.shape[0]
+        free = np.setdiff1d(np.arange(ndof), fixed)
+        pos = np.full(ndof, -1)
+        pos[free] = np.arange(free.size)
+        last = np.concatenate([pos[2 * cand], pos[2 * cand + 1]])
+        if np.any(last < 0):
+            raise InputError(f"{name}: a contact candidate is clamped; the contact is too close to the rim")
+        # condensation on the candidates: fill-reducing nested dissection with the candidates last, the
+        # Schur block of the factor is the condensed stiffness (fem/ordering.py)
+        node_order = nested_dissection(loc, node_adjacency(scalar.element_dofs, scalar.N))
+        dof_order = pos[(2 * node_order[:, None] + np.arange(2)).ravel()]
+        dof_order = dof_order[dof_order >= 0]
+        is_last = np.zeros(free.size, dtype=bool)
+        is_last[last] = True
+        factor = SchurFactor(kmat[free][:, free], last, dof_order[~is_last[dof_order]], backend=self.backend)
+        gmat = np.linalg.inv(factor.schur)               # (2nc, 2nc): [x dofs; y dofs] in local axes
+        nc = cand.size
+        # local components of the global directions e and e_t
+        r_loc = _rot(-rot_total)
+        e_l, et_l = r_loc @ self.e, r_loc @ self.et
+        emat = np.concatenate([np.eye(nc) * e_l[0], np.eye(nc) * e_l[1]])
+        tmat = np.concatenate([np.eye(nc) * et_l[0], np.eye(nc) * et_l[1]])
+        c_ee = emat.T @ gmat @ emat
+        c_et = emat.T @ gmat @ tmat
+        body = _Body(name, spec, mat, centre, rot_total, sector, basis, scalar, kmat, fixed, free, factor, cand,
+                     cand_pair, t_all, c_ee, c_et, {})
+        body.e_local, body.et_local = e_l, et_l
+        body.loaded_teeth = loaded
+        return body
+
+    # -------------------------------------------------------------------------------- contact
+    def _assemble_contact(self):
+        b1, b2 = self.bodies["pinion"], self.bodies["gear"]
+        pair = self.pair
+        n1, n2 = b1.cand.size, b2.cand.size
+        interp = np.zeros((n1, n2))
+        g0 = np.zeros(n1)
+        sign = np.zeros(n1)
+        self.pair_slices = []
+        for ip, (k, x, p, b, rho1, rho2) in enumerate(self.points):
+            i1 = np.flatnonzero(b1.cand_pair == ip)
+            i2 = np.flatnonzero(b2.cand_pair == ip)
+            t1, t2 = b1.t[i1], b2.t[i2]
+            if t1.min() < t2.min() or t1.max() > t2.max():
+                raise InputError("contact zone: the mating flank does not cover the pinion candidates (tip edge)")
+            j = np.clip(np.searchsorted(t2, t1) - 1, 0, t2.size - 2)
+            w = (t1 - t2[j]) / (t2[j + 1] - t2[j])
+            interp[i1, i2[j]] = 1 - w
+            interp[i1, i2[j + 1]] = w
+            # exact involutes around the contact: pinion tangent angle tau0_1 + 2 pi k / z1, roll u
+            span = 3 * self.zone * b
+            u1 = x / pair.rb1 + np.linspace(-1, 1, 4001) * span / max(x, 1e-9)
+            c1 = _flank_curve(self.c1, pair.rb1, self.tau0_1 + 2 * math.pi * k / pair.pinion.teeth, u1)
+            k2 = -k if not pair.internal else k
+            u2 = rho2 / pair.rb2 + np.linspace(-1, 1, 4001) * span / rho2
+            c2 = _flank_curve(self.c2, pair.rb2, self.tau0_2 + 2 * math.pi * k2 / pair.gear.teeth, u2)
+            n_of_t = []
+            for c in (c1, c2):
+                d = c - p[:, None]
+                tc, nc = d.T @ self.et, d.T @ self.e
+                o = np.argsort(tc)
+                n_of_t.append(np.interp(t1, tc[o], nc[o]))
+            g0[i1] = n_of_t[1] - n_of_t[0]
+            v_rel = x / pair.rb1 - rho2 / pair.rb2       # (v1 - v2)/(omega1 rb1) with omega2 = omega1 rb1/rb2
+            sign[i1] = np.sign(v_rel) if abs(v_rel) > 1e-12 else 0.0
+            self.pair_slices.append(i1)
+        self.interp = interp
+        self.g0 = g0
+        self.sliding_sign = sign
+        self.c_ee = b1.c_ee + interp @ b2.c_ee @ interp.T
+        self.c_et = b1.c_et + interp @ b2.c_et @ interp.T
+        self.xi_of_candidate = np.array([self.points[ip][1] for ip in b1.cand_pair])
+        # tributary lengths of the pinion candidates (P2: consistent nodal weights, p = f/A exact for uniform p)
+        from skfem import FacetBasis, LinearForm, asm
+
+        mesh = b1.sector.mesh
+        bf = mesh.boundary_facets()
+        fb = FacetBasis(mesh, b1.scalar.elem, facets=bf, intorder=6)
+
+        @LinearForm
+        def one(v, w):
+            return v
+
+        self.area_mm = asm(one, fb)[b1.cand]
+        self.n_dofs = b1.k.shape[0] + b2.k.shape[0]
+        self._mortar(b1)
+
+    def _mortar(self, b1):
+        """Piecewise-linear pressure on the pinion flank, weak (mortar) gap at its element vertices.
+
+        Node-wise contact on quadratic elements makes the corner and mid-side forces alternate (about
+        1:1 instead of the 1:4:1 of a consistent load), so f_i/A_i zig-zags by +-40 %. Instead the
+        unknowns are lambda_a = D_a p_a at the vertices a of the flank edges, with p linear on each
+        edge; the nodal forces are the consistent F = W D^-1 lambda, W_ia = integral phi_i N_a ds, and
+        the gap is enforced weakly, g_a = D_a^-1 sum_i W_ia g_i (D_a = sum_i W_ia, the tributary length).
+        """
+        n = b1.cand.size
+        is_vert = b1.cand < b1.sector.mesh.p.shape[1]
+        cols = np.flatnonzero(is_vert)
+        wmat = np.zeros((n, cols.size))
+        col_of = {int(c): j for j, c in enumerate(cols)}
+        xg, wg = np.polynomial.legendre.leggauss(4)
+        xs = 0.5 * (xg + 1)
+        ws = 0.5 * wg
+        phi = np.array([(1 - xs) * (1 - 2 * xs), 4 * xs * (1 - xs), xs * (2 * xs - 1)])
+        lin = np.array([1 - xs, xs])
+        pts = b1.scalar.doflocs[:, b1.cand]
+        for i1 in self.pair_slices:
+            for a in range(i1[0], i1[-1] - 1, 2):
+                if not (is_vert[a] and not is_vert[a + 1] and is_vert[a + 2]):
+                    raise InputError("contact zone: the flank nodes are not a chain of quadratic edges")
+                h = np.hypot(*(pts[:, a + 2] - pts[:, a]))
+                loc = h * np.einsum("iq,jq,q->ij", phi, lin, ws)   # (3 nodes, 2 vertices)
+                for ii, node in enumerate((a, a + 1, a + 2)):
+                    wmat[node, col_of[a]] += loc[ii, 0]
+                    wmat[node, col_of[a + 2]] += loc[ii, 1]
+        d = wmat.sum(axis=0)
+        self.w_mortar, self.d_mortar = wmat, d
+        wd = wmat / d[None, :]
+        self.m_ee = wd.T @ self.c_ee @ wd
+        self.m_et = wd.T @ self.c_et @ wd
+        self.g0_v = wd.T @ self.g0
+        self.vertex = cols
+        self.sign_v = self.sliding_sign[cols]
+        self.xi_v = self.xi_of_candidate[cols]
+        self.pair_slices_v = [np.flatnonzero(np.isin(cols, i1)) for i1 in self.pair_slices]
+        self.t_v = b1.t[cols]
+
+    # -------------------------------------------------------------------------------- solve
+    def solve(self, load_n_mm: float, friction: float = 0.0, gap_offset_mm=None) -> ToothContactResult:
+        """Contact under the normal load per face width ``load_n_mm`` (= input torque / (rb1 b)).
+
+        gap_offset_mm (n_candidates,): material removed (wear) measured along e at the pinion candidates,
+        added to the initial gap (both flanks' wear interpolated to the pinion candidates).
+        """
+        t0 = time.perf_counter()
+        load = require_positive("load_n_mm", load_n_mm, "N/mm")
+        mu = require_nonnegative("friction", friction)
+        m = self.m_ee + (mu * self.m_et * self.sign_v[None, :] if mu else 0.0)
+        b = self.g0_v.copy()
+        if gap_offset_mm is not None:
+            b = b + np.asarray(gap_offset_mm, dtype=float)
+        w = 1.0 + mu * self.sign_v * self.xi_v / self.pair.rb1
+        lam, delta, active, history = solve_lcp(m, b, load, initial_active=self._last_active, weights=w)
+        self._last_active = active
+        gap = b - delta + m @ lam
+        p = lam / self.d_mortar
+        f = self.w_mortar @ p                      # consistent nodal forces on all flank nodes
+        pairs = []
+        for ip, (k, x, pt, bh, rho1, rho2) in enumerate(self.points):
+            i1 = self.pair_slices_v[ip]
+            tt = self.t_v[i1]
+            act = active[i1]
+            if np.any(act) and (act[0] or act[-1]):
+                raise InputError(f"mesh position xi = {self.xi_mm:.6g} mm: the contact of pair {k} reaches the "
+                                 "edge of its candidate zone (tip contact or zone too small); raise zone")
+            if np.count_nonzero(act) >= 2:
+                left, right = contact_edges(tt, p[i1], gap[i1])
+            else:
+                left = right = 0.0
+            pairs.append(PairContact(k, x, tt, p[i1], gap[i1], float(lam[i1].sum()), float(p[i1].max()),
+                                     0.5 * (right - left), (left, right), float(self.sign_v[i1][0]),
+                                     rho1, rho2))
+        te_um = 1e3 * delta
+        stress = self.root_stress(f, mu)
+        ref = max(pairs, key=lambda q: q.load_n_mm)
+        return ToothContactResult(self.xi_mm, load, mu, pairs, te_um, load / te_um, stress,
+                                  max(q.max_pressure_mpa for q in pairs), ref.half_width_mm, self.n_dofs,
+                                  len(history), time.perf_counter() - t0, {"forces": f, "pressure": p})
+
+    def pressure(self, f: np.ndarray) -> np.ndarray:
+        """Nodal pressure [MPa] from the contact forces: force over tributary length on 3-node patches.
+
+        With quadratic elements the node-wise forces that close the gap alternate between corner and
+        mid-side nodes (about 1:1 instead of the 1:2 of a consistent load), so f_i/A_i zig-zags by
+        +-40 %; the patch ratio sum(f)/sum(A) over a node and its two flank neighbours removes that
+        and errs by O((h/b)^2) at the Hertz peak.
+        """
+        p = np.zeros_like(f)
+        for i1 in self.pair_slices:
+            fs, a = f[i1], self.area_mm[i1]
+            num = fs + np.concatenate([[0.0], fs[:-1]]) + np.concatenate([fs[1:], [0.0]])
+            den = a + np.concatenate([[0.0], a[:-1]]) + np.concatenate([a[1:], [0.0]])
+            p[i1] = num / den
+        return p
+
+    # -------------------------------------------------------------------------------- fields
+    def displacement(self, name: str, f: np.ndarray, mu: float) -> np.ndarray:
+        """Elastic displacement (local axes of the body's sector, clamped rim/cut faces) under the contact forces."""
+        body = self.bodies[name]
+        nc = body.cand.size
+        q = mu * self.sliding_sign * f
+        if name == "pinion":
+            fn, ft = -f, -q
+        else:
+            fn, ft = self.interp.T @ f, self.interp.T @ q
+        fx = fn * body.e_local[0] + ft * body.et_local[0]
+        fy = fn * body.e_local[1] + ft * body.et_local[1]
+        rhs = np.zeros(body.k.shape[0])
+        rhs[2 * body.cand] += fx
+        rhs[2 * body.cand + 1] += fy
+        u = np.zeros(body.k.shape[0])
+        u[body.free] = body.factor.solve(rhs[body.free])
+        del nc
+        return u
+
+    def root_stress(self, f: np.ndarray, mu: float) -> dict:
+        """Maximum tensile (max principal, in-plane) stress [MPa] on the root fillets of each gear's teeth."""
+        from skfem import FacetBasis
+
+        out = {}
+        for name, body in self.bodies.items():
+            u = self.displacement(name, f, mu)
+            mesh = body.sector.mesh
+            spec = body.spec
+            bf = mesh.boundary_facets()
+            mid = mesh.p[:, mesh.facets[:, bf]].mean(axis=1)
+            r = np.hypot(*mid)
+            lo, hi = sorted((spec.root_radius_mm, tooth_outline(spec).form_radius_mm))
+            ang = np.arctan2(mid[1], mid[0])
+            # the fillets of the loaded teeth only (half a pitch either side of their centre lines)
+            loaded = np.zeros(bf.size, dtype=bool)
+            for j in body.loaded_teeth:
+                c = math.pi / 2 + 2 * math.pi * j / spec.teeth
+                loaded |= np.abs(np.angle(np.exp(1j * (ang - c)))) < math.pi / spec.teeth
+            fil = bf[(r >= lo - 1e-9 * spec.module_mm) & (r <= hi + 0.05 * spec.module_mm) & loaded]
+            fb = FacetBasis(mesh, body.basis.elem, facets=fil, intorder=4)
+            grad = fb.interpolate(u).grad
+            lam, mu_l = lame_mpa(body.material)
+            exx, eyy = grad[0, 0], grad[1, 1]
+            exy = 0.5 * (grad[0, 1] + grad[1, 0])
+            sxx = lam * (exx + eyy) + 2 * mu_l * exx
+            syy = lam * (exx + eyy) + 2 * mu_l * eyy
+            sxy = 2 * mu_l * exy
+            s1 = 0.5 * (sxx + syy) + np.sqrt(0.25 * (sxx - syy) ** 2 + sxy ** 2)
+            out[name] = float(s1.max())
+        return out
+
+
+def stiffness_sample(pair: ToothPair, xi_mm: float, load_n_mm: float, **kw) -> ToothContactResult:
+    """Build and solve at one position (convenience for tests and benchmarks)."""
+    model = ToothContactModel(pair, xi_mm, load_n_mm, **kw)
+    res = model.solve(load_n_mm)
+    res.wall_s += model.build_s
+    return res
+
+
+def export_vtu(model: ToothContactModel, result: ToothContactResult, directory, names=None, fmt: str = "vtu"):
+    """Write both bodies, deformed, in the mesh frame of fem/tooth_contact (global axes), with the elastic
+    displacement, the in-plane max principal stress (element means at the vertices) and the contact pressure.
+    ``names``: file stems for (pinion, gear). Returns the written paths."""
+    from pathlib import Path
+
+    import meshio
+
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    names = names or ("pinion", "gear")
+    f = result.bodies["forces"]
+    paths = []
+    for stem, (name, body) in zip(names, model.bodies.items()):
+        mesh = body.sector.mesh
+        nv = mesh.p.shape[1]
+        u = model.displacement(name, f, result.friction)
+        ux, uy = u[0::2][:nv], u[1::2][:nv]
+        rot = _rot(body.rotation)
+        xy = rot @ mesh.p + body.center[:, None]
+        disp = rot @ np.array([ux, uy])
+        # element-mean stress, averaged onto the vertices
+        grad = body.basis.interpolate(u).grad
+        lam, mu_l = lame_mpa(body.material)
+        exx, eyy, exy = grad[0, 0], grad[1, 1], 0.5 * (grad[0, 1] + grad[1, 0])
+        sxx = (lam * (exx + eyy) + 2 * mu_l * exx).mean(axis=1)
+        syy = (lam * (exx + eyy) + 2 * mu_l * eyy).mean(axis=1)
+        sxy = (2 * mu_l * exy).mean(axis=1)
+        s1 = 0.5 * (sxx + syy) + np.sqrt(0.25 * (sxx - syy) ** 2 + sxy ** 2)
+        acc, cnt = np.zeros(nv), np.zeros(nv)
+        for i in range(3):
+            np.add.at(acc, mesh.t[i], s1)
+            np.add.at(cnt, mesh.t[i], 1)
+        pressure = np.zeros(nv)
+        if name == "pinion":
+            v = model.bodies["pinion"].cand[model.vertex]
+            keep = v < nv
+            pressure[v[keep]] = (np.asarray(result.bodies["pressure"]))[keep]
+        pts = np.column_stack([(xy + disp).T, np.zeros(nv)])
+        m = meshio.Mesh(pts, [("triangle", mesh.t.T)], point_data={
+            "displacement_mm": np.column_stack([disp.T, np.zeros(nv)]),
+            "max_principal_stress_mpa": acc / np.maximum(cnt, 1),
+            "contact_pressure_mpa": pressure})
+        path = out / f"{stem}.{fmt}"
+        m.write(path)
+        paths.append(path)
+    return paths
