@@ -3,6 +3,11 @@
 A checkpoint is one ``.npz`` (numpy arrays, no pickle) written atomically (``lifepredict.files.atomic_write``), so a run killed while writing leaves the previous checkpoint intact. The run
 is deterministic given its state (distance, wear per body, last pressure, next step, mesh
 refinement radius, counters, recorded history), so resuming reproduces the uninterrupted run.
+
+Integrity: a fresh run records its inputs (the scene and the run settings) with their sha256
+and the code version in ``checkpoint.inputs.json`` beside the checkpoint (``start_run``);
+``check_resume`` refuses a resume with other inputs or another code version, naming the
+input that differs. A damaged checkpoint (truncated, bad metadata) is an ``InputError``.
 """
 from __future__ import annotations
 
@@ -40,8 +45,78 @@ def load_checkpoint(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(bytes(data["meta_json"]).decode())
             arrays = {k[2:]: data[k] for k in data.files if k.startswith("a_")}
-    except (OSError, ValueError, KeyError) as exc:
-        raise InputError(f"{path} is not a readable wear checkpoint ({exc})") from None
-    if meta.get("format") != FORMAT_VERSION:
-        raise InputError(f"{path}: checkpoint format {meta.get('format')} is not {FORMAT_VERSION}")
+    except Exception as exc:  # noqa: BLE001 - truncated zip, bad JSON, missing member: all "damaged"
+        raise InputError(f"checkpoint {path} is damaged or not a wear checkpoint ({type(exc).__name__}: "
+                         f"{str(exc).splitlines()[0] if str(exc) else ''}); delete it or run without --resume") from None
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT_VERSION:
+        fmt = meta.get("format") if isinstance(meta, dict) else None
+        raise InputError(f"{path}: checkpoint format {fmt} is not {FORMAT_VERSION}")
+    from lifepredict.schema import CHECKPOINT_META, check_table
+
+    check_table(f"checkpoint {path.name} meta", meta, CHECKPOINT_META, allow_unknown=True)
     return arrays, meta
+
+
+# ------------------------------------------------------------------ inputs of a run
+def code_version() -> str:
+    """The installed lifepredict version (a checkpoint resumes only under the code that wrote it)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("lifepredict")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "unknown"
+
+
+def inputs_path(checkpoint: str | Path) -> Path:
+    """The inputs record that travels with a checkpoint: ``checkpoint.inputs.json`` beside it."""
+    p = Path(checkpoint)
+    return p.with_name(p.stem + ".inputs.json")
+
+
+def fingerprint(inputs: dict) -> str:
+    """sha256 of the canonical JSON of ``inputs`` and the code version."""
+    import hashlib
+
+    text = json.dumps({"code_version": code_version(), "inputs": inputs}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def start_run(checkpoint: str | Path, inputs: dict) -> None:
+    """A fresh run: drop an earlier checkpoint, then record this run's inputs (atomically), so a
+    checkpoint on disk always belongs to the inputs recorded beside it."""
+    ck = Path(checkpoint)
+    ck.parent.mkdir(parents=True, exist_ok=True)
+    ck.unlink(missing_ok=True)
+    record = {"code_version": code_version(), "hash": fingerprint(inputs), "inputs": inputs}
+    text = json.dumps(record, sort_keys=True, indent=1, default=str)
+    atomic_write(inputs_path(ck), lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+def check_resume(checkpoint: str | Path, inputs: dict) -> None:
+    """InputError unless the checkpoint was written for ``inputs`` by this code version; the
+    message names the first input that differs."""
+    ck = Path(checkpoint)
+    rec_path = inputs_path(ck)
+    if not ck.is_file():
+        raise InputError(f"no checkpoint to resume from at {ck}")
+    try:
+        record = json.loads(rec_path.read_text(encoding="utf-8"))
+        recorded, version, digest = record["inputs"], record["code_version"], record["hash"]
+    except FileNotFoundError:
+        raise InputError(f"checkpoint {ck} has no inputs record {rec_path.name}: it cannot be checked against "
+                         "this run; run without --resume") from None
+    except Exception as exc:  # noqa: BLE001 - damaged record
+        raise InputError(f"checkpoint inputs record {rec_path} is damaged ({type(exc).__name__}); run without "
+                         "--resume") from None
+    if version != code_version():
+        raise InputError(f"checkpoint {ck} was written by lifepredict {version}, this is {code_version()}: "
+                         "run without --resume")
+    if digest == fingerprint(inputs):
+        return
+    mine = json.loads(json.dumps(inputs, sort_keys=True, default=str))
+    for key in sorted(set(recorded) | set(mine)):
+        if recorded.get(key) != mine.get(key):
+            raise InputError(f"checkpoint {ck} was written for {key} = {recorded.get(key)!r}, this run has "
+                             f"{mine.get(key)!r}: resume with the same inputs, or run without --resume")
+    raise InputError(f"checkpoint {ck}: its inputs record does not match its hash (edited?); run without --resume")

@@ -179,13 +179,13 @@ def load_scene(name: str, toml_path: str | Path | None = None, **overrides) -> W
         raise InputError(f"unknown wear scene {name!r}; known: {', '.join(WEAR_SCENES)}")
     values = {}
     if toml_path is not None:
+        from lifepredict.schema import WEAR_SCENE, check_table, load_toml
+
         path = Path(toml_path)
-        try:
-            values = tomllib.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise InputError(f"scene file {path} does not exist") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError(f"scene file {path}: {exc}") from None
+        # types, ranges and key names first (unknown keys refused with the nearest valid name)
+        values = check_table(f"scene file {path.name}", load_toml(path, "scene file"), WEAR_SCENE)
+        if not values:
+            raise InputError(f"scene file {path} sets no key (empty, or only comments)")
         if values.get("scene", name) != name:
             raise InputError(f"scene file {path} is for scene {values['scene']!r}, not {name!r}")
         values.pop("scene", None)

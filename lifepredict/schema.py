@@ -410,5 +410,30 @@ CHECKPOINT_META = {
 }
 
 
+def check_calibration(d, where: str) -> dict:
+    """A calibration dict (``WearCalibration.to_dict``) checked key by key."""
+    if not isinstance(d, dict):
+        raise InputError(f"{where}: a calibration is a JSON object, got {_show(d)}")
+    out = check_table(where, d, CALIBRATION, extra=CALIBRATION_EXTRA)
+    out["window"] = check_table(f"{where}: window", d["window"], WINDOW)
+    for key in ("pressure_mpa", "velocity_mm_s"):
+        lo, hi = out["window"][key]
+        if hi < lo:
+            raise InputError(f"{where}: window.{key} is reversed: [{lo:g}, {hi:g}]")
+    lo, hi = out["kd_ci95"]
+    if not lo <= out["kd"] <= hi:
+        raise InputError(f"{where}: kd {out['kd']:g} is not inside kd_ci95 [{lo:g}, {hi:g}]")
+    if d.get("sarkar") is not None:
+        out["sarkar"] = check_table(f"{where}: sarkar", d["sarkar"], SARKAR)
+    if out.get("model") == "sarkar" and d.get("sarkar") is None:
+        pass  # a Sarkar-law kD may be carried without its friction fit (predict takes --friction)
+    for key, unit in (("load_n", "N"), ("rmse_mm", "mm")):
+        if d.get(key) is not None:
+            out[key] = check_number(f"{where}.{key}", d[key], Key("number", unit, 0.0, None, lo_open=key == "load_n"))
+    if "warnings" in d and not (isinstance(d["warnings"], list) and all(isinstance(w, str) for w in d["warnings"])):
+        raise InputError(f"{where}.warnings must be a list of strings, got {_show(d['warnings'])}")
+    return out
+
+
 def is_finite_number(value) -> bool:
     return not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)

@@ -192,11 +192,9 @@ class WearCalibration:
 
     @classmethod
     def load(cls, path) -> "WearCalibration":
+        """Read a calibration JSON checked by ``lifepredict.schema.CALIBRATION`` (types, ranges,
+        key names; messages name the file and the key)."""
+        from lifepredict.schema import check_calibration, load_json
+
         p = Path(path)
-        try:
-            d = json.loads(p.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise InputError(f"cannot read calibration file {p}: {exc.strerror}") from None
-        except json.JSONDecodeError as exc:
-            raise InputError(f"calibration file {p} is not JSON: {exc}") from None
-        return cls.from_dict(d)
+        return cls.from_dict(check_calibration(load_json(p, "calibration file"), f"calibration file {p.name}"))

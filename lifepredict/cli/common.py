@@ -101,6 +101,41 @@ def guarded(handler):
     return run
 
 
+def held_logs(name: str = "lifepredict.fem"):
+    """Context manager: records logged under ``name`` inside the block are held (not printed)
+    and yielded as a list; ``replay(held)`` prints them afterwards. A command holds the lines
+    of a build until it succeeded, so that an input error is the only line on stderr."""
+    import contextlib
+    import logging
+
+    @contextlib.contextmanager
+    def hold():
+        lg = logging.getLogger(name)
+        held: list = []
+
+        class _Hold(logging.Handler):
+            def emit(self, record):
+                held.append(record)
+
+        handler, propagate = _Hold(), lg.propagate
+        lg.addHandler(handler)
+        lg.propagate = False
+        try:
+            yield held
+        finally:
+            lg.removeHandler(handler)
+            lg.propagate = propagate
+
+    return hold()
+
+
+def replay(held) -> None:
+    import logging
+
+    for record in held:
+        logging.getLogger(record.name).handle(record)
+
+
 def add_max_memory_flag(p) -> None:
     p.add_argument("--max-memory", dest="max_memory", type=float, default=DEFAULT_MAX_MEMORY_GB, metavar="GB",
                    help="refuse a run whose estimated memory exceeds this (default %(default)g GB)")

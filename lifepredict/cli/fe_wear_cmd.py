@@ -7,7 +7,15 @@ from __future__ import annotations
 from pathlib import Path
 
 from lifepredict.errors import InputError
-from lifepredict.cli.common import add_json_flag, emit, progress
+from lifepredict.cli.common import add_json_flag, add_max_memory_flag, emit, guarded, held_logs, progress, replay
+
+#: Output points: each costs at least one contact solve and one stored profile; 10 000 is
+#: hours of FE and ~1 GB of profiles on the default meshes.
+MAX_N_OUT = 10_000
+#: Files a wear run writes into --out (an earlier run's set is replaced as a whole).
+OWNED = ("wear_history.csv", "wear_history.parquet", "wear_profile_*.vtu", "wear_profiles.csv",
+         "wear_profiles.parquet", "wear_log.txt")
+KEEP = ("checkpoint.npz", "checkpoint.inputs.json")
 
 SCENE_CHOICES = ("pin-on-disc", "ring-on-ring", "sphere-on-flat")
 STEPPING_CHOICES = ("implicit", "explicit-delta", "explicit-eps")
@@ -30,41 +38,69 @@ def register(verbs) -> None:
     p.add_argument("--checkpoint-every", type=float, default=10.0, metavar="S",
                    help="write the checkpoint in --out DIR every S seconds of wall time (default 10; 0: every step)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    add_max_memory_flag(p)
     add_json_flag(p)
-    p.set_defaults(func=handle)
+    p.set_defaults(func=guarded(handle))
 
 
 def handle(args) -> int:
+    import contextlib
+    import dataclasses
     import math
 
+    from fem.checkpoint import check_resume, start_run
     from fem.wear import write_outputs
     from fem.wear_scenes import build_wear_run, load_scene
+    from lifepredict.cli.common import check_resources
+    from lifepredict.files import staged_output
+    from lifepredict.schema import CASE_RANGES, Key, check_value
 
+    # every input and the output location checked before any work (and before any log line)
     sc = load_scene(args.scene, args.scene_file)
     if args.distance is not None:
-        if not (args.distance > 0 and math.isfinite(args.distance)):
-            raise InputError(f"--distance must be > 0 [mm], got {args.distance:g}")
-        distance = args.distance
+        distance = check_value("--distance", args.distance, CASE_RANGES["distance_mm"])
     elif args.rotations is not None:
-        if not (args.rotations > 0 and math.isfinite(args.rotations)):
-            raise InputError(f"--rotations must be > 0, got {args.rotations:g}")
-        distance = args.rotations * sc.rotation_mm
+        rot = check_value("--rotations", args.rotations, Key("number", "", 0.0, 1e12, lo_open=True))
+        distance = check_value("--rotations x 2 pi r", rot * sc.rotation_mm, CASE_RANGES["distance_mm"])
     else:
         distance = sc.distance_mm
-    if args.tolerance is not None and not (args.tolerance > 0):
-        raise InputError(f"--tolerance must be > 0, got {args.tolerance:g}")
+    if args.tolerance is not None and not (args.tolerance > 0 and args.tolerance <= 1):
+        raise InputError(f"--tolerance must be > 0 and <= 1, got {args.tolerance:g}")
     if not (args.checkpoint_every >= 0 and math.isfinite(args.checkpoint_every)):
         raise InputError(f"--checkpoint-every must be >= 0 [s], got {args.checkpoint_every:g}")
     if args.resume and not args.out:
         raise InputError("--resume needs --out DIR (the directory of the interrupted run)")
-    n_out = args.n_out or sc.n_out
-    run = build_wear_run(sc, stepping=args.stepping, tolerance=args.tolerance)  # decisions: logging, stderr
+    n_out = sc.n_out if args.n_out is None else args.n_out
+    if not 2 <= n_out <= MAX_N_OUT:
+        raise InputError(f"--n-out must be >= 2 and <= {MAX_N_OUT} (each output point is at least one contact "
+                         f"solve and one stored profile: {n_out:.3g} points), got {n_out}")
+    # resource estimate of the FE model before it is built (Hex2 3D elements: node spacing half the edge)
+    if sc.uses_3d:
+        check_resources(f"mesh_size_3d = {sc.mesh_size_3d:g}", "3d", sc.mesh_size_3d / 2, args.max_memory)
+    else:
+        check_resources(f"mesh_size = {sc.mesh_size:g}", "axisymmetric", sc.mesh_size, args.max_memory)
+    inputs = {k: v for k, v in dataclasses.asdict(sc).items() if k != "notes"}
+    inputs.update(distance_mm=distance, n_out=n_out, stepping=args.stepping, tolerance=args.tolerance)
     ckpt = Path(args.out) / "checkpoint.npz" if args.out else None
-    hist = run.processor.run(distance, n_out=n_out, checkpoint=ckpt, resume=args.resume,
-                             progress=not args.no_progress, checkpoint_every_s=args.checkpoint_every)
-    if args.out:
-        for path in write_outputs(hist, args.out, run.model_kind):
-            progress(f"wrote {path}")
+    staged = staged_output(args.out, "--out", owned=OWNED, keep=KEEP) if args.out else contextlib.nullcontext()
+    with staged as stage:
+        if ckpt is not None:
+            (check_resume if args.resume else start_run)(ckpt, inputs)
+        # the build's decisions are printed only once it succeeded (an error is the only line);
+        # with --json nothing is printed (they are in the JSON's decisions and log)
+        with held_logs() as held:
+            run = build_wear_run(sc, stepping=args.stepping, tolerance=args.tolerance)
+        if not args.json:
+            replay(held)
+        with held_logs() if args.json else contextlib.nullcontext():
+            hist = run.processor.run(distance, n_out=n_out, checkpoint=ckpt, resume=args.resume,
+                                     progress=not (args.no_progress or args.json),
+                                     checkpoint_every_s=args.checkpoint_every)
+        if args.out:
+            written = write_outputs(hist, stage, run.model_kind)
+    if args.out and not args.json:
+        for path in written:
+            progress(f"wrote {Path(args.out) / Path(path).name}")
     kd = {"pin": sc.kd_pin, "disc": sc.kd_disc}
     load = sc.ring_load_n if sc.scene == "ring-on-ring" else sc.load_n
     payload = {
