@@ -40,6 +40,7 @@ from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 
 from lifepredict.errors import ConvergenceError, InputError, require_array, require_nonnegative, require_positive
 from lifepredict.physics.materials import Material
@@ -79,7 +80,9 @@ class BodyCompliance:
     intorder: int | None = None
     scale: float = 1.0          # this mesh = scale x the factorised one (1: factorised here)
     matrix_or_none: object = None            # the stiffness matrix kept after condensation (csr)
-    source: "BodyCompliance | None" = None   # a scaled copy: the condensed body it scales
+    source: "BodyCompliance | None" = None   # a scaled (or mirrored) copy: the condensed body it maps
+    dof_map: np.ndarray | None = None        # mirrored copy: dof d is the source's dof_map[d] ...
+    dof_sign: np.ndarray | None = None       # ... with this sign (-1: the vertical components)
 
     @property
     def stiffness(self) -> Stiffness:
@@ -98,7 +101,11 @@ class BodyCompliance:
         if self.stiffness_or_none is not None:
             return self.stiffness_or_none.matrix
         if self.source is not None:
-            return self.source.matrix * (self.scale / self.source.scale) ** stiffness_exponent(self.kind)
+            m = self.source.matrix * (self.scale / self.source.scale) ** stiffness_exponent(self.kind)
+            if self.dof_map is not None:
+                d = sp.diags(self.dof_sign)
+                m = (d @ m[self.dof_map][:, self.dof_map] @ d).tocsr()
+            return m
         return self.stiffness.matrix
 
     @property
@@ -190,18 +197,136 @@ class ScaledFactor:
         return self.base.solve(rhs) / self.factor
 
 
+def _candidate_order(mapped: np.ndarray, src_nodes: np.ndarray) -> np.ndarray | None:
+    """q with mapped == src_nodes[q] (the same candidate set in another order), else None.
+
+    The model orders its candidates by their exact lateral coordinates, and nodes of one grid
+    column differ by ulps (Hex2 mid-nodes): a scaled copy may list them in another order."""
+    if mapped.size != src_nodes.size:
+        return None
+    o = np.argsort(src_nodes)
+    idx = np.minimum(np.searchsorted(src_nodes[o], mapped), mapped.size - 1)
+    if not np.array_equal(src_nodes[o][idx], mapped):
+        return None
+    return o[idx]
+
+
 def _scaled_body(src: BodyCompliance, lam: float, name, body, candidates, fixed, fixed_n, fixed_t,
-                 rigid) -> BodyCompliance:
-    """``src`` condensed on a mesh ``lam`` times larger (module docstring): no factorisation."""
+                 rigid) -> BodyCompliance | None:
+    """``src`` condensed on a mesh ``lam`` times larger (module docstring): no factorisation.
+    None if the candidates are not the source's."""
+    q = _candidate_order(candidates, src.candidate_nodes)
+    if q is None:
+        return None
     k = stiffness_exponent(src.kind)
     cs = lam ** -k
     base = src.lu.base if isinstance(src.lu, ScaledFactor) else src.lu
     total = src.scale * lam
+    qq = np.ix_(q, q)
     return BodyCompliance(name, body, None, candidates, src.normal_sign, src.friction_sign, fixed,
                           src.free_dofs, fixed_n, fixed_t, rigid, ScaledFactor(base, total ** k),
-                          src.c_nn * cs, None if src.c_nt is None else src.c_nt * cs, src.far_n / lam,
-                          src.far_t / lam, src.area_mm2 * lam ** (k + 1), src.material, src.kind, src.intorder,
-                          total, source=src.source if src.source is not None else src)
+                          src.c_nn[qq] * cs, None if src.c_nt is None else src.c_nt[qq] * cs, src.far_n[q] / lam,
+                          src.far_t[q] / lam, src.area_mm2[q] * lam ** (k + 1), src.material, src.kind,
+                          src.intorder, total, source=src.source if src.source is not None else src)
+
+
+class MappedFactor:
+    """The factorisation of K_src seen as that of K = s D P^T K_src P D: the free dofs of a mirrored
+    copy map to the source's (``free_map``) with signs ``free_sign`` (D), stiffness factor s."""
+
+    def __init__(self, base, free_map: np.ndarray, free_sign: np.ndarray, factor: float, last_sign: np.ndarray):
+        self.base, self.free_map, self.free_sign, self.factor = base, free_map, free_sign, float(factor)
+        self.last_sign = last_sign
+        self.backend_ = getattr(base, "backend_", "")
+
+    @property
+    def schur(self) -> np.ndarray:
+        d = self.last_sign
+        return self.factor * (d[:, None] * self.base.schur * d[None, :])
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        rhs = np.asarray(rhs, dtype=float)
+        sign = self.free_sign if rhs.ndim == 1 else self.free_sign[:, None]
+        b = np.zeros((self.base.n,) + rhs.shape[1:])
+        b[self.free_map] = sign * rhs
+        return sign * self.base.solve(b)[self.free_map] / self.factor
+
+
+def _mirror_map(points: np.ndarray, src_points: np.ndarray, vert: int, rtol: float):
+    """(lambda, perm) with points[:, i] = lambda * R src_points[:, perm[i]], R the reflection of the
+    vertical axis, or None. Nodes are matched by their sorted rounded coordinates."""
+    q = np.array(points, dtype=float, copy=True)
+    q[vert] *= -1.0
+    lam = float(np.linalg.norm(q) / np.linalg.norm(src_points))
+    if not lam > 0:
+        return None
+    q /= lam
+    scale = float(np.max(np.abs(src_points)))
+    grid = 1e-6 * scale   # far below any node spacing, far above round-off
+
+    def order(p):
+        return np.lexsort(np.round(p / grid).astype(np.int64)[::-1])
+
+    o_new, o_src = order(q), order(src_points)
+    perm = np.empty(q.shape[1], dtype=np.int64)
+    perm[o_new] = o_src
+    if np.max(np.abs(q - src_points[:, perm])) > rtol * scale:
+        return None
+    return lam, perm
+
+
+def _same_elements(t_new: np.ndarray, t_src: np.ndarray, perm: np.ndarray) -> bool:
+    """Do the new elements, with their nodes mapped by ``perm``, make the source's element set?"""
+    a = np.sort(perm[t_new], axis=0)
+    b = np.sort(t_src, axis=0)
+    return np.array_equal(a[:, np.lexsort(a[::-1])], b[:, np.lexsort(b[::-1])])
+
+
+def _mirrored_body(src: BodyCompliance, lam: float, perm: np.ndarray, name, body, candidates, normal_sign,
+                   friction_sign, fixed, fixed_n, fixed_t, rigid, vert, with_tangential):
+    """``src`` condensed on its mirror image (vertical axis reflected, scaled by ``lam``, nodes
+    renumbered by ``perm``): the pin's block condenses the disc's of a flat (half-space) pair of one
+    material. Stiffness K = lam^k D P^T K_src P D (D: -1 on the vertical dofs), so the compliance is
+    D C_src D / lam^k; the far field is solved with the source's factor. None if the supports or
+    the candidates do not map onto the source's."""
+    dim = body.mesh.doflocs.shape[0]
+    q = _candidate_order(perm[candidates], src.candidate_nodes)
+    if q is None:
+        return None
+    ndof = dim * body.n_nodes
+    dof_map = (dim * perm[:, None] + np.arange(dim)).ravel()
+    dof_sign = np.ones(ndof)
+    dof_sign[vert::dim] = -1.0
+    if not np.array_equal(np.sort(dof_map[fixed]), src.fixed_dofs):
+        return None
+    k = stiffness_exponent(src.kind)
+    s = lam ** k
+    free = np.setdiff1d(np.arange(ndof), fixed)
+    src_pos = np.full(ndof, -1)
+    src_pos[src.free_dofs] = np.arange(src.free_dofs.size)
+    free_map = src_pos[dof_map[free]]
+    nc = candidates.size
+    last_sign = np.concatenate([-np.ones(nc), np.ones(nc if with_tangential else 0)])
+    factor = MappedFactor(src.lu, free_map, dof_sign[free], s, last_sign)
+    qq = np.ix_(q, q)
+    c_nn = src.c_nn[qq] / s
+    # normal-tangential block: one vertical index, so the reflection flips its sign
+    c_nt = None if src.c_nt is None else (normal_sign / src.normal_sign) * (-src.c_nt[qq]) / s
+    # far field: the new supports' values carried to the source's dofs, solved there, carried back
+    u_src = np.zeros((src.fixed_dofs.size, 2))
+    at = np.searchsorted(src.fixed_dofs, dof_map[fixed])
+    u_src[at, 0] = dof_sign[fixed] * fixed_n
+    u_src[at, 1] = dof_sign[fixed] * fixed_t
+    ksrc = src.matrix
+    far_src = src.lu.solve(-(ksrc[src.free_dofs][:, src.fixed_dofs] @ u_src))
+    pos = np.full(ndof, -1)
+    pos[free] = np.arange(free.size)
+    n_pos = pos[dim * candidates + vert]
+    far = -far_src[free_map[n_pos]]            # vertical components: reflected
+    return BodyCompliance(name, body, None, candidates, normal_sign, friction_sign, fixed, free, fixed_n,
+                          fixed_t, rigid, factor, c_nn, c_nt, normal_sign * far[:, 0], normal_sign * far[:, 1],
+                          src.area_mm2[q] * lam ** (k + 1), src.material, src.kind, src.intorder, lam,
+                          source=src, dof_map=dof_map, dof_sign=dof_sign)
 
 
 @dataclass
@@ -209,13 +334,14 @@ class CondensationCache:
     """Condensed bodies by mesh shape (least recently used first out): one factorisation per distinct
     mesh. ``find`` returns (condensed body, lambda) for a mesh that is lambda x a stored one: same
     connectivity and key (kind, material, supports, candidates, ...), nodes lambda x the stored
-    ones to ``rtol`` of the mesh extent (generated meshes: a few ulps)."""
+    ones to ``rtol`` of the mesh extent (generated meshes: a few ulps); ``find_mirror`` one whose
+    mesh is the mirror image of a stored one (the two flat blocks of a half-space pair)."""
 
     max_bodies: int = 4
     rtol: float = 1e-11
     _items: OrderedDict = field(default_factory=OrderedDict, repr=False)
-    hits: int = 0
-    misses: int = 0
+    hits: int = 0      # bodies condensed from a stored one (scaled or mirrored)
+    misses: int = 0    # bodies factorised (and stored)
 
     def find(self, key, points: np.ndarray):
         for k, (pts, entry) in self._items.items():
@@ -224,13 +350,23 @@ class CondensationCache:
             lam = float(np.vdot(points, pts) / np.vdot(pts, pts))
             if lam > 0 and np.max(np.abs(points - lam * pts)) <= self.rtol * np.max(np.abs(points)):
                 self._items.move_to_end(k)
-                self.hits += 1
                 return entry, lam
-        self.misses += 1
         return None
 
-    def store(self, key, points: np.ndarray, entry: BodyCompliance) -> None:
-        self._items[(key, id(entry))] = (np.array(points, copy=True), entry)
+    def find_mirror(self, mirror_key, body: BodyMesh, vert: int):
+        """(condensed body, lambda, perm) of a stored mesh whose mirror image (vertical axis
+        reflected), scaled by lambda and renumbered by perm, is ``body``'s mesh; else None."""
+        for k, (pts, entry) in self._items.items():
+            if k[2] != mirror_key or pts.shape != body.mesh.doflocs.shape:
+                continue
+            found = _mirror_map(body.mesh.doflocs, pts, vert, self.rtol)
+            if found is not None and _same_elements(body.mesh.t, entry.body.mesh.t, found[1]):
+                self._items.move_to_end(k)
+                return entry, found[0], found[1]
+        return None
+
+    def store(self, key, points: np.ndarray, entry: BodyCompliance, mirror_key=None) -> None:
+        self._items[(key, id(entry), mirror_key)] = (np.array(points, copy=True), entry)
         while len(self._items) > self.max_bodies:
             self._items.popitem(last=False)
 
@@ -251,12 +387,20 @@ def _digest(*arrays) -> str:
     return h.hexdigest()
 
 
+def _mirror_key(body: BodyMesh, material: Material, kind, far_field, vert, with_tangential, intorder):
+    """What must be equal for a body to be condensed as the mirror image of a stored one (the
+    node-by-node match is checked on lookup)."""
+    mesh = body.mesh
+    return (kind, far_field, type(mesh).__name__, material.e_mpa, material.nu, intorder, vert,
+            bool(with_tangential), resolve_backend(), mesh.doflocs.shape, mesh.t.shape)
+
+
 def _shape_key(name, body: BodyMesh, material: Material, kind, far_field, candidates, fixed, rigid, vert,
                with_tangential, intorder):
     """What must be equal (besides the scaled node positions) for a condensed body to be reused."""
     mesh = body.mesh
     return (name, kind, far_field, type(mesh).__name__, material.e_mpa, material.nu, intorder, vert,
-            bool(with_tangential), body.is_pin, resolve_backend(), _digest(mesh.t, candidates, fixed, rigid))
+            bool(with_tangential), body.is_pin, resolve_backend(), _digest(mesh.t, np.sort(candidates), fixed, rigid))
 
 
 def _boundary_conditions(body: BodyMesh, material: Material, kind: str, far_field: str, vert: int,
@@ -383,9 +527,20 @@ class ContactModel:
             key = _shape_key(name, body, mat, kind, far_field, cand, fixed, rigid, self.vert,
                              self.friction_supported, intorder)
             hit = cache.find(key, body.mesh.doflocs) if cache is not None else None
-            if hit is not None:
-                bodies.append(_scaled_body(hit[0], hit[1], name, body, cand, fixed, vn, vt, rigid))
+            scaled = _scaled_body(hit[0], hit[1], name, body, cand, fixed, vn, vt, rigid) if hit else None
+            if scaled is not None:
+                cache.hits += 1
+                bodies.append(scaled)
                 continue
+            mkey = _mirror_key(body, mat, kind, far_field, self.vert, self.friction_supported, intorder)
+            mirror = cache.find_mirror(mkey, body, self.vert) if cache is not None else None
+            if mirror is not None:
+                mirrored = _mirrored_body(mirror[0], mirror[1], mirror[2], name, body, cand, nsign, tsign, fixed,
+                                          vn, vt, rigid, self.vert, self.friction_supported)
+                if mirrored is not None:
+                    cache.hits += 1
+                    bodies.append(mirrored)
+                    continue
             stiff = assemble_stiffness(body.mesh, mat, kind, intorder)
             condensed = _condense(name, body, stiff, cand, nsign, tsign, fixed, vn, vt, rigid, self.vert,
                                   self.friction_supported)
@@ -394,7 +549,8 @@ class ContactModel:
             del stiff
             self.factorised.append(name)
             if cache is not None:
-                cache.store(key, body.mesh.doflocs, condensed)
+                cache.misses += 1
+                cache.store(key, body.mesh.doflocs, condensed, mkey)
             bodies.append(condensed)
         self.pin, self.disc = bodies
         self.n_nodes = pin.n_nodes + disc.n_nodes

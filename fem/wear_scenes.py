@@ -392,9 +392,13 @@ def _pin_on_disc_3d_factory(sc: WearScene, log, cache):
         # solution is unique.
         from fem.scenes import build_pin_on_disc_3d
 
-        scene = build_pin_on_disc_3d(sizing_load, sc.pin_radius_mm, pin, disc, mesh_size=sc.mesh_size_3d,
-                                     zone=zone, candidates=zone, domain=max(sc.domain_3d, 1.9 * zone),
-                                     friction=0.0, quadratic=sc.quadratic_3d, cache=cache)
+        # (Rounded as the family cache before it keyed them: zone = refined / a_size is sc.zone up to
+        # ulps, and the candidate radius zone * a decides which rim nodes are candidates.)
+        zone = round(zone, 12)
+        scene = build_pin_on_disc_3d(round(sizing_load, 12), sc.pin_radius_mm, pin, disc,
+                                     mesh_size=sc.mesh_size_3d, zone=zone, candidates=zone,
+                                     domain=max(sc.domain_3d, 1.9 * zone), friction=0.0,
+                                     quadratic=sc.quadratic_3d, cache=cache)
         # Hex2: the surface nodes are h/2 apart; the element under a node is h high.
         return FEWearModel(scene.model, sc.load_n, scene.element_size_mm, refined_radius_mm,
                            friction=sc.friction)

@@ -1,5 +1,6 @@
 """Re-mesh by scaling (issue 10): a re-meshed pin-on-disc mesh is a scaled copy of the first, and
-its condensation is the first one's scaled, not refactorised.
+its condensation is the first one's scaled, not refactorised; the disc block of a one-material
+half-space pair is the pin block's mirror image and is condensed from the pin's factor.
 
 References are independent of the scaling path: the same runs and models with every mesh
 factorised (``reuse_factorisations=False`` / ``cache=None``). The scaling is exact algebra
@@ -33,12 +34,14 @@ def test_scaled_remesh_gives_the_rebuilt_wear_history(friction):
     from fem import contact
 
     contact.CONDENSATION_CACHE.clear()
+    run = build_wear_run(sc, reuse_factorisations=True)          # builds the first mesh
+    first = run.processor.model.core.factorised
     before = contact.CONDENSATION_CACHE.misses
-    scaled = build_wear_run(sc, reuse_factorisations=True).processor.run(sc.distance_mm, n_out=5)
-    factorised = contact.CONDENSATION_CACHE.misses - before
+    scaled = run.processor.run(sc.distance_mm, n_out=5)
     rebuilt = build_wear_run(sc, reuse_factorisations=False).processor.run(sc.distance_mm, n_out=5)
     assert scaled.remeshes >= 1 and scaled.remeshes == rebuilt.remeshes
-    assert factorised == 2            # pin and disc of the first mesh only
+    assert first == ["pin"]                                       # the disc block is the pin's mirror
+    assert contact.CONDENSATION_CACHE.misses == before            # no factorisation after the first mesh
     assert scaled.distance_mm == pytest.approx(rebuilt.distance_mm, rel=1e-9)
     assert scaled.steps == rebuilt.steps and scaled.contact_solves == rebuilt.contact_solves
     for name in ("pin", "disc"):
@@ -59,7 +62,7 @@ def test_scaled_condensation_equals_the_factorised_one(builder, kw):
     load = 0.2 * 1.7**3
     scaled = builder(load, 0.794, SI, SI, cache=cache, **kw).model
     fresh = builder(load, 0.794, SI, SI, cache=None, **kw).model
-    assert scaled.factorised == [] and fresh.factorised == ["pin", "disc"] and cache.hits == 2
+    assert scaled.factorised == [] and fresh.factorised == ["pin", "disc"] and cache.hits == 3  # + 1st mirror
     for which in ("pin", "disc"):
         a, b = getattr(scaled, which), getattr(fresh, which)
         assert a.scale == pytest.approx(1.7, rel=1e-12)
@@ -73,8 +76,35 @@ def test_scaled_condensation_equals_the_factorised_one(builder, kw):
 
 
 def test_a_mesh_that_is_not_a_scaled_copy_is_factorised():
-    # Another grading (growth) changes the shape: no reuse.
+    # Another grading (growth) changes the shape: no reuse (the disc is still the pin's mirror).
     cache = CondensationCache()
     build_sphere_axi(0.2, 0.794, SI, SI, mesh_size=0.2, cache=cache)
     other = build_sphere_axi(0.2, 0.794, SI, SI, mesh_size=0.2, growth=1.4, cache=cache).model
-    assert other.factorised == ["pin", "disc"] and cache.hits == 0
+    assert other.factorised == ["pin"] and cache.hits == 2
+
+
+@pytest.mark.parametrize("builder,kw", [(build_sphere_axi, dict(mesh_size=0.2)),
+                                        (build_pin_on_disc_3d, dict(mesh_size=0.5)),
+                                        (build_pin_on_disc_3d, dict(mesh_size=0.5, quadratic=True))])
+def test_mirrored_disc_equals_its_own_factorisation(builder, kw):
+    # Half-space pair of one material: the disc block is the pin block reflected (z -> -z). Its
+    # condensation from the pin's factor (signs of the vertical dofs flipped, far field solved
+    # with the pin's factor on the disc's own Boussinesq/Cerruti values) equals a fresh one.
+    mirrored = builder(0.2, 0.794, SI, SI, cache=CondensationCache(), **kw).model
+    fresh = builder(0.2, 0.794, SI, SI, cache=None, **kw).model
+    assert mirrored.factorised == ["pin"] and mirrored.disc.dof_map is not None
+    a, b = mirrored.disc, fresh.disc
+    for f in ("c_nn", "far_n", "area_mm2") + (("c_nt", "far_t") if b.c_nt is not None else ()):
+        assert _relmax(getattr(a, f), getattr(b, f)) < 1e-9, f
+    mu = 0.5 if fresh.friction_supported else 0.0
+    rm, rf = mirrored.solve(0.2, friction=mu), fresh.solve(0.2, friction=mu)
+    assert rm.max_pressure_mpa == pytest.approx(rf.max_pressure_mpa, rel=1e-9)
+    assert rm.approach_mm == pytest.approx(rf.approach_mm, rel=1e-9)
+    assert _relmax(mirrored.displacement_field(rm, "disc"), fresh.displacement_field(rf, "disc")) < 1e-9
+    assert _relmax(mirrored.reaction_force_n(rm, "disc"), fresh.reaction_force_n(rf, "disc")) < 1e-9
+
+
+def test_pair_of_two_materials_is_not_mirrored():
+    # PTFE pin on Si3N4 disc: the blocks mirror but the stiffness does not: both factorised.
+    model = build_sphere_axi(0.2, 0.794, get_material("ptfe"), SI, mesh_size=0.2, cache=CondensationCache()).model
+    assert model.factorised == ["pin", "disc"]
