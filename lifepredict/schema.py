@@ -186,9 +186,9 @@ def check_hertz_ratio(contact_mm: float, radius_mm: float, what: str) -> None:
     """
     ratio = contact_mm / radius_mm
     if not ratio <= HERTZ_MAX_RADIUS_RATIO:
-        raise InputError(f"{what}: the Hertz contact radius {contact_mm:.4g} mm is {ratio:.3g} x the body radius "
-                         f"{radius_mm:.4g} mm; Hertz theory (and every model here) needs <= "
-                         f"{HERTZ_MAX_RADIUS_RATIO:g} (a smaller load, a stiffer material or a larger radius)")
+        raise InputError(f"{what}: radius {radius_mm:.4g} mm is too small: the Hertz contact radius "
+                         f"{contact_mm:.4g} mm is {ratio:.3g} x it, Hertz theory (and every model here) needs "
+                         f"<= {HERTZ_MAX_RADIUS_RATIO:g} (a smaller load, a stiffer material or a larger radius)")
 
 
 def _show(value) -> str:

@@ -6,7 +6,13 @@ import math
 import time
 
 from lifepredict.errors import InputError, require_nonnegative, require_positive
-from lifepredict.cli.common import add_json_flag, add_material_args, emit, material_from_args, progress
+from lifepredict.cli.common import (add_json_flag, add_material_args, add_max_memory_flag, emit, guarded,
+                                    material_from_args, progress)
+
+#: Scenes modelled axisymmetric: sliding friction breaks the symmetry, so they cannot carry it.
+AXISYMMETRIC = ("sphere-axi", "ring-on-ring")
+#: Files ``--out`` holds after a run (an earlier run's set is replaced as a whole).
+OWNED = ("*.vtu", "*.xdmf", "*.h5", "result.json")
 
 SCENE_CHOICES = ("sphere-axi", "cylinder-2d", "pin-on-disc-3d", "ring-on-ring", "gear-pair")
 
@@ -46,8 +52,9 @@ def register(verbs) -> None:
                        help="gear-pair: contact position on the line of action from T1 [mm]")
     p.add_argument("--out", metavar="DIR", help="write deformed pin and disc meshes with fields (and result.json)")
     p.add_argument("--format", choices=("vtu", "xdmf"), default="vtu", help="mesh file format for --out")
+    add_max_memory_flag(p)
     add_json_flag(p)
-    p.set_defaults(func=handler)
+    p.set_defaults(func=guarded(handler))
 
 
 def _materials(args):
@@ -64,8 +71,15 @@ def build_from_args(args):
     """The ContactScene for the parsed arguments (shared by the handler and scripts)."""
     from fem import scenes
 
+    from lifepredict.schema import CASE_RANGES, check_hertz_ratio, check_value
+
     pin, disc = _materials(args)
     mu = require_nonnegative("--friction", args.friction)
+    mu = check_value("--friction", mu, CASE_RANGES["friction"])
+    if mu > 0 and args.scene in AXISYMMETRIC:
+        raise InputError(f"--friction {mu:g}: scene {args.scene} is axisymmetric and cannot carry sliding friction "
+                         "(the sliding direction breaks the symmetry; the result would be the frictionless one); "
+                         "use --scene pin-on-disc-3d (or cylinder-2d) for friction, or --friction 0")
     kw = {} if args.mesh_size is None else {"mesh_size": args.mesh_size}
     if args.scene != "ring-on-ring":
         if args.load is None:
@@ -79,6 +93,26 @@ def build_from_args(args):
         require_positive("--load", args.load, "N/mm" if args.scene == "cylinder-2d" else "N")
     if args.mesh_size is not None:
         require_positive("--mesh-size", args.mesh_size)
+        check_value("--mesh-size", args.mesh_size, CASE_RANGES["mesh_size"])
+    for flag, key in (("--radius", "radius_mm"), ("--load", "load_n")):
+        value = getattr(args, flag[2:])
+        if value is not None:
+            check_value(flag, value, CASE_RANGES[key])
+    if args.scene in ("sphere-axi", "pin-on-disc-3d") and args.load is not None and args.radius is not None:
+        from lifepredict.physics.hertz import sphere_on_flat
+        from lifepredict.physics.materials import effective_modulus_mpa
+
+        ec = effective_modulus_mpa(pin, disc)
+        check_hertz_ratio(sphere_on_flat(args.load, args.radius, ec).a_mm, args.radius,
+                          f"--load {args.load:g} N on --radius {args.radius:g} mm (Ec {ec:.4g} MPa)")
+    # resource estimate before the build: refuse with the estimate and the limit
+    from lifepredict.cli.common import check_resources
+
+    kind = {"sphere-axi": "axisymmetric", "ring-on-ring": "axisymmetric", "cylinder-2d": "2d",
+            "pin-on-disc-3d": "3d"}[args.scene]
+    default = 0.15 if kind == "3d" else 0.05
+    check_resources(f"--mesh-size {args.mesh_size if args.mesh_size is not None else default:g}", kind,
+                    args.mesh_size if args.mesh_size is not None else default, args.max_memory)
     try:
         if args.scene == "sphere-axi":
             return scenes.build_sphere_axi(args.load, args.radius, pin, disc, far_field=args.far_field,
@@ -102,9 +136,22 @@ def handler(args) -> int:
     if args.out:
         from fem.results import check_export_format
 
+        from lifepredict.files import check_output_dir
+
         check_export_format(args.format)
+        check_output_dir(args.out, "--out")
     if args.scene == "gear-pair":
         return _gear_pair(args, t0)
+    import contextlib
+
+    from lifepredict.files import staged_output
+
+    # --out locked and staged for the whole run: the meshes and result.json appear together, or not at all
+    with staged_output(args.out, "--out", owned=OWNED) if args.out else contextlib.nullcontext() as stage:
+        return _solve(args, t0, stage)
+
+
+def _solve(args, t0, stage) -> int:
     scene = build_from_args(args)
     model = scene.model
     if not args.json:
@@ -155,10 +202,9 @@ def handler(args) -> int:
 
         from lifepredict.cli.common import to_jsonable
 
-        paths = export_deformed(model, res, args.out, fmt=args.format)
-        out = Path(args.out) / "result.json"
-        out.write_text(json.dumps(to_jsonable(payload), indent=2), encoding="utf-8")
-        payload["files"] = [str(p) for p in paths] + [str(out)]
+        paths = export_deformed(model, res, stage, fmt=args.format)
+        (stage / "result.json").write_text(json.dumps(to_jsonable(payload), indent=2), encoding="utf-8")
+        payload["files"] = [str(Path(args.out) / Path(p).name) for p in paths] + [str(Path(args.out) / "result.json")]
     text = (f"{scene.name}: p_max {res.max_pressure_mpa:.6g} MPa (Hertz {hertz['max_pressure_mpa']:.6g}), "
             f"contact radius {res.contact_radius_mm:.6g} mm (Hertz {hertz['contact_radius_mm']:.6g}), "
             f"approach {res.approach_mm:.6g} mm"
