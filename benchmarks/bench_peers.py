@@ -393,8 +393,10 @@ def part_startup(results, repeat):
         for k, c in cmds.items():  # interleaved: the box's load drifts over a run
             r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
             t = time.perf_counter()
-            subprocess.run(c, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT)
+            rc = subprocess.run(c, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT).returncode
             times[k].append(time.perf_counter() - t)
+            if rc != (2 if k == "argument error" else 0):  # a failing command would time its error path
+                raise SystemExit(f"start-up: {' '.join(c)} exited {rc}")
             r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
             cpu[k].append(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
     base = statistics.median(times["python -c 'import numpy'"])
