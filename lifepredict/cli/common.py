@@ -136,6 +136,11 @@ def replay(held) -> None:
         logging.getLogger(record.name).handle(record)
 
 
+#: Files a gear life report writes (lifepredict.report.page): `report` and `demo` replace them as a set.
+REPORT_FILES = ("report.html", "report.json", "path_of_contact.csv", "wear_vs_cycles.csv", "wear_profiles.csv",
+                "operating_points.csv", "life.csv")
+
+
 def add_max_memory_flag(p) -> None:
     p.add_argument("--max-memory", dest="max_memory", type=float, default=DEFAULT_MAX_MEMORY_GB, metavar="GB",
                    help="refuse a run whose estimated memory exceeds this (default %(default)g GB)")

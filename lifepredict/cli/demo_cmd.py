@@ -13,7 +13,7 @@ import argparse
 from pathlib import Path
 
 from lifepredict.errors import InputError
-from lifepredict.cli.common import add_json_flag, emit, progress
+from lifepredict.cli.common import REPORT_FILES, add_json_flag, emit, guarded, progress
 
 #: The silicon nitride case of theory §3.4: pin diameter 1.588 mm, Si3N4 on Si3N4, 500 m.
 SI3N4_CASE = dict(radius_mm=0.794, material="si3n4", loads_n=(0.2, 0.4, 0.8), kd=13.5e-9,
@@ -30,7 +30,7 @@ def register(subparsers) -> None:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--out", default="lifepredict-demo", metavar="DIR", help="output directory")
     add_json_flag(p)
-    p.set_defaults(func=handler)
+    p.set_defaults(func=guarded(handler))
 
 
 def run_giwm_demo(out_dir) -> dict:
@@ -65,7 +65,7 @@ def run_giwm_demo(out_dir) -> dict:
     plot_giwm_curves(labelled, plot_path, title="GIWM pin wear, Si3N4 on Si3N4, RP = 0.794 mm")
     csv_path = out / "giwm_si3n4.csv"
     _write_csv(labelled, csv_path, every=1000)
-    progress(f"demo: wrote {plot_path} and {csv_path}")
+    progress(f"demo: wrote {plot_path.name} and {csv_path.name}")
     return dict(case=dict(c, ec_mpa=ec), curves=rows, decisions=decisions, point_b=point_b,
                 plot=str(plot_path), csv=str(csv_path))
 
@@ -87,9 +87,17 @@ def _write_csv(labelled, path, every):
 def handler(args) -> int:
     from lifepredict.report.page import run_demo_report
 
-    progress("demo: lifetime report of the shipped Si3N4 micro planetary stage")
-    report = run_demo_report(args.out)
-    result = run_giwm_demo(args.out)
+    from lifepredict.files import staged_output
+
+    # --out checked and locked before any work; the report and the GIWM files appear as one set
+    with staged_output(args.out, "--out", owned=REPORT_FILES + ("giwm_si3n4.png", "giwm_si3n4.csv")) as stage:
+        for name in REPORT_FILES:
+            if (Path(args.out) / name).is_dir():
+                raise InputError(f"--out {args.out}: {name} is a folder; the demo writes a file there")
+        progress("demo: lifetime report of the shipped Si3N4 micro planetary stage")
+        report = run_demo_report(stage)
+        result = run_giwm_demo(stage)
+    result.update(plot=str(Path(args.out) / "giwm_si3n4.png"), csv=str(Path(args.out) / "giwm_si3n4.csv"))
     lc, lh, lim = report["life_cycles"], report["life_hours"], report["limiting"]
     lines = ["Micro planetary stage, Si3N4 (lifepredict/data/planetary_si3n4.toml):"]
     if lc and lc.get("p50") is not None:

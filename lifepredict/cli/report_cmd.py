@@ -10,7 +10,7 @@ life anyway and marks it EXTRAPOLATED everywhere.
 from __future__ import annotations
 
 from lifepredict.errors import InputError
-from lifepredict.cli.common import add_json_flag, emit, progress
+from lifepredict.cli.common import REPORT_FILES, add_json_flag, emit, guarded, progress
 
 
 def register(subparsers) -> None:
@@ -29,7 +29,7 @@ def register(subparsers) -> None:
     p.add_argument("--fe", action="store_true",
                    help="also run the plane-strain FE tooth contact at the pitch points (checks Hertz)")
     add_json_flag(p)
-    p.set_defaults(func=handler)
+    p.set_defaults(func=guarded(handler))
 
 
 def calibration_from_args(args):
@@ -43,6 +43,9 @@ def calibration_from_args(args):
     if args.kd is None or not args.window:
         raise InputError("a calibration is needed: --calibration FIT.json, or --kd X with --window "
                          "P_LO:P_HI,V_LO:V_HI")
+    from lifepredict.schema import CALIBRATION, check_value
+
+    check_value("--kd (kD)", args.kd, CALIBRATION["kd"])
     ci = (args.kd, args.kd)
     if args.kd_ci:
         try:
@@ -51,15 +54,70 @@ def calibration_from_args(args):
                 raise ValueError
         except ValueError:
             raise InputError(f"--kd-ci must look like LO:HI, got {args.kd_ci!r}") from None
-    return WearCalibration(kd=args.kd, kd_ci95=ci, window=parse_window(args.window), source="command line")
+        check_value("--kd-ci", list(ci), CALIBRATION["kd_ci95"])
+        if not ci[0] <= args.kd <= ci[1]:
+            raise InputError(f"--kd {args.kd:g} is not inside --kd-ci [{ci[0]:g}, {ci[1]:g}]")
+    return WearCalibration(kd=args.kd, kd_ci95=ci, window=_window(args.window), source="command line")
+
+
+def _window(text):
+    from lifepredict.report.page import parse_window
+
+    try:
+        return parse_window(text)
+    except InputError as exc:   # the library speaks of the window; name the flag
+        msg = str(exc)
+        raise InputError(msg if msg.startswith("--window") else f"--window {text}: {msg}") from None
+
+
+def owned_files(out_dir) -> tuple:
+    """REPORT_FILES and the plain file names the previous report.json in ``out_dir`` lists."""
+    import json
+    from pathlib import Path
+
+    names = set(REPORT_FILES)
+    try:
+        files = json.loads((Path(out_dir) / "report.json").read_text(encoding="utf-8")).get("files") or []
+        names |= {f for f in files if isinstance(f, str) and f and "/" not in f and "\\" not in f
+                  and f not in (".", "..")}
+    except (OSError, ValueError, AttributeError):
+        pass
+    return tuple(sorted(names))
+
+
+def staged_report(out_dir, write):
+    """Run ``write(stage)`` into a staging folder and put its files into ``out_dir`` as a set.
+
+    A refusal (``OutOfWindowError`` after the refusal report.json was written) is a run's
+    result too: its set (report.json alone) replaces the earlier report, then it is raised.
+    """
+    from pathlib import Path
+
+    from lifepredict.errors import OutOfWindowError
+    from lifepredict.files import staged_output
+
+    refusal = None
+    owned = owned_files(out_dir)
+    with staged_output(out_dir, "--out", owned=owned) as stage:
+        for name in REPORT_FILES:
+            if (Path(out_dir) / name).is_dir():
+                raise InputError(f"--out {out_dir}: {name} is a folder; a report writes a file there")
+        try:
+            result = write(stage)
+        except OutOfWindowError as exc:
+            refusal = exc
+    if refusal is not None:
+        raise refusal
+    return result
+
 
 
 def handler(args) -> int:
     from lifepredict.report.page import run_report
 
     cal = calibration_from_args(args)
-    payload = run_report(args.gear, cal, args.out, force=args.force, fe=args.fe,
-                         progress=None if args.json else progress)
+    payload = staged_report(args.out, lambda stage: run_report(args.gear, cal, stage, force=args.force, fe=args.fe,
+                                                               progress=None if args.json else progress))
     lc, lh = payload["life_cycles"], payload["life_hours"]
     lim = payload["limiting"]
     text = (f"life (input revolutions) P10 {lc['p10']:.4g}  P50 {lc['p50']:.4g}  P90 {lc['p90']:.4g}\n"
