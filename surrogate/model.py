@@ -367,8 +367,8 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
     def _gp_parts(self, low: bool = False) -> tuple:
         """(gp, feature mean, feature scale, target mean, target scale) of the main or the
         low-fidelity GP: everything a prediction needs, all stored by ``fit``."""
-        if not hasattr(self, "target_scale_"):
-            if hasattr(self, "gp_"):  # a file written before fit stored the target scaling
+        if not hasattr(self, "low_target_scale_" if low else "target_scale_"):
+            if hasattr(self, "gp_low_" if low else "gp_"):  # a file from before fit stored the target scaling
                 raise InputError("this surrogate was fitted by an older lifepredict (its GP normalised the "
                                  "target privately); rebuild it with 'lifepredict surrogate build'")
             raise InputError("the surrogate is not fitted: call fit or fit_table first")

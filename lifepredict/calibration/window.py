@@ -188,7 +188,11 @@ class WearCalibration:
             raise InputError(f"calibration is missing or has a bad field: {exc}") from None
 
     def save(self, path) -> None:
-        Path(path).write_text(json.dumps(self.to_dict(), indent=2), encoding="utf-8")
+        """Strict JSON (a NaN rmse_mm is written as null, which ``from_dict`` reads back as NaN),
+        so that ``load`` reads it."""
+        from lifepredict.files import to_jsonable
+
+        Path(path).write_text(json.dumps(to_jsonable(self.to_dict()), indent=2, allow_nan=False), encoding="utf-8")
 
     @classmethod
     def load(cls, path) -> "WearCalibration":
