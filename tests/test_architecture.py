@@ -20,7 +20,7 @@ PACKAGES = ("lifepredict", "fem", "surrogate")
 def lint_imports(root: Path) -> subprocess.CompletedProcess:
     env = {**os.environ, "PYTHONPATH": str(root)}
     code = ("import sys; from importlinter.cli import lint_imports_command; "
-            "sys.argv = ['lint-imports', '--config', 'pyproject.toml', '--no-cache']; lint_imports_command()")
+            "sys.argv = ['lint-imports', 'pyproject.toml', '--no-cache']; lint_imports_command()")
     return subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True, text=True,
                           timeout=300)
 
