@@ -113,6 +113,18 @@ def test_scaled_model_equals_direct_for_material_speed_torque_variant(cache, cal
               "limiting_p_initial_mpa", "limiting_p_final_mpa", "limiting_velocity_mm_s", "window_share"):
         assert fast[k] == pytest.approx(direct[k], rel=1e-9), k
     assert (fast["in_window"], fast["limiting_gear"]) == (direct["in_window"], direct["limiting_gear"])
+    # worn-profile pressure / Ec depends on u = q / Ec only: computed on the Si3N4 reference scene
+    # at the ZrO2 design's u it gives the ZrO2 design's direct value
+    from lifepredict.design.model import _cached_base, final_pressures, geometry_key
+    from lifepredict.gears.geometry import scene_from_dict
+
+    sc = scene_from_dict(d.scene)
+    _, ref = _cached_base(d, cal.to_dict(), cache, geometry_key(d.scene))
+    i = ref["i_lim"]
+    us = [[st.load_n_mm / st.ec_mpa] for st in sc.stages]
+    g = final_pressures(base, ref, sc.allowable_wear_mm, us, 1, stages=[i])[i]["g"][0]
+    j = ref["limiting"]["traverse_index"]
+    assert g[j] * sc.stages[i].ec_mpa == pytest.approx(direct["limiting_p_final_mpa"], rel=1e-9)
 
 
 def test_invalid_designs_marked_with_reasons_undercut(tmp_path, cache, cal):

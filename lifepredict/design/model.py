@@ -285,13 +285,14 @@ def geometry_key(scene_dict: dict) -> str:
 
 
 def final_pressures(scene_dict: dict, base: dict, allow_mm: float, u_by_stage: list[np.ndarray],
-                    n_nodes: int, window=None) -> list[dict]:
+                    n_nodes: int, window=None, stages=None) -> list[dict | None]:
     """Worn-profile p_max / Ec along each stage's traverse at nodes in u = q / Ec.
 
     Returns per stage {"u": nodes, "g": (n_nodes, J) p_final/Ec, "error": measured max
     relative interpolation error of the limiting point's pressure at the node midpoints,
     "share_error": the largest change of the window share (this stage's final points,
     as a share of all points) the interpolation caused there; both 0 when every u is a node}.
+    ``stages``: indices of the stages to compute (default all; the others give None).
     """
     from lifepredict.gears.geometry import scene_from_dict
     from lifepredict.gears.wear import flank_grids, mesh_pass
@@ -301,6 +302,9 @@ def final_pressures(scene_dict: dict, base: dict, allow_mm: float, u_by_stage: l
     n_points = 2 * sum(int(np.sum(b["loaded"])) for b in base["stages"])
     out = []
     for s, (st, b, us) in enumerate(zip(scene.stages, base["stages"], u_by_stage)):
+        if stages is not None and s not in stages:
+            out.append(None)
+            continue
         us = np.unique(np.asarray(us, dtype=float))
         grids = flank_grids(st.geometry, len(b["h1"]))
         h1, h2 = b["h1"] * scale_h, b["h2"] * scale_h
@@ -439,32 +443,54 @@ class ScaledLifeModel:
                                     "worn-profile pressures", self.progress)
         kq_cache: dict = {}
         win = cal.window
+        # 1) interpolate the worn-profile pressures; find the borderline designs
+        p_lo, p_hi = win.pressure_mpa
+        subgroups, exact_tasks, exact_index = [], [], []
         for (base, idx), nodes in zip(node_index, node_results):
-            lim = base["limiting"]
-            i_lim = base["i_lim"]
-            j_lim = lim["traverse_index"]
+            i_lim, j_lim = base["i_lim"], base["limiting"]["traverse_index"]
             err = max(n["error"] for n in nodes)
+            u_all = [np.array([scenes[i].stages[s].load_n_mm / scenes[i].stages[s].ec_mpa for i in idx])
+                     for s in range(len(nodes))]
+            g_all = [interp_g(n["u"], n["g"], u) for n, u in zip(nodes, u_all)]
+            border = np.zeros(len(idx), dtype=bool)
+            if err > 0.0 and loaded_lim(base):
+                # The worn-profile pressure jitters with the load (the Winkler contact on the worn
+                # profile, gears.wear), so the midpoint error is that jitter's size: within it of a
+                # bound the verdict could flip, and the limiting stage is computed exactly there.
+                p_lim = g_all[i_lim][:, j_lim] * np.array([scenes[i].stages[i_lim].ec_mpa for i in idx])
+                for bound in (p_lo, p_hi):
+                    border |= (p_lim >= bound / (1 + err)) & (p_lim <= bound * (1 + err))
+            subgroups.append((base, idx, nodes, err, g_all, border))
+            ub = np.unique(u_all[i_lim][border])
+            allow = scenes[idx[0]].allowable_wear_mm
+            for chunk in np.array_split(ub, max(1, min(len(ub), 4 * self.n_jobs))) if len(ub) else []:
+                us = [chunk if s == i_lim else [] for s in range(len(nodes))]
+                exact_tasks.append((designs[idx[0]].scene, base, allow, us, len(chunk), None, [i_lim]))
+                exact_index.append(len(subgroups) - 1)
+        exact = parallel_map(final_pressures, exact_tasks, self.n_jobs, self.backend,
+                             "borderline designs (exact worn-profile pressure)", self.progress)
+        exact_by_group: dict[int, list] = {}
+        for k, res in zip(exact_index, exact):
+            exact_by_group.setdefault(k, []).append(res[subgroups[k][0]["i_lim"]])
+        # 2) rows
+        for k, (base, idx, nodes, err, g_all, border) in enumerate(subgroups):
+            lim = base["limiting"]
+            i_lim, j_lim = base["i_lim"], lim["traverse_index"]
             method = self.method if err == 0.0 else "scaled+interp"
-            # final pressures of every design of this sub-group at once
-            g_all = [interp_g(n["u"], n["g"], np.array([scenes[i].stages[s].load_n_mm / scenes[i].stages[s].ec_mpa
-                                                         for i in idx]))
-                     for s, n in enumerate(nodes)]
             share_err = max(n["share_error"] for n in nodes)
-            p_lo, p_hi = win.pressure_mpa
-            margin = 2.0 * err  # the midpoint check samples the error; keep a factor 2 on it
+            if border.any():
+                u_ex = np.concatenate([e["u"] for e in exact_by_group[k]])
+                g_ex = np.concatenate([e["g"] for e in exact_by_group[k]])
+                order = np.argsort(u_ex)
+                u_ex, g_ex = u_ex[order], g_ex[order]
             for r, i in enumerate(idx):
                 sc = scenes[i]
                 row_method, row_err, row_share_err = method, err, share_err
-                if err > 0.0 and loaded_lim(base):
-                    p_lim = g_all[i_lim][r][j_lim] * sc.stages[i_lim].ec_mpa
-                    if any(bound / (1 + margin) <= p_lim <= bound * (1 + margin) for bound in (p_lo, p_hi)):
-                        # borderline: the interpolation could flip the window verdict; compute it exactly
-                        us = [[st.load_n_mm / st.ec_mpa] for st in sc.stages]
-                        exact = final_pressures(designs[i].scene, base, sc.allowable_wear_mm, us, 1)
-                        for s, n in enumerate(exact):
-                            g_all[s][r] = n["g"][0]
-                        row_method, row_err, row_share_err = self.method, 0.0, 0.0
-                        self.n_borderline_ += 1
+                if border[r]:
+                    u = sc.stages[i_lim].load_n_mm / sc.stages[i_lim].ec_mpa
+                    g_all[i_lim][r] = g_ex[np.searchsorted(u_ex, u)]
+                    row_method, row_err = "scaled+interp (limiting point exact)", 0.0
+                    self.n_borderline_ += 1
                 st_lim, b_lim = sc.stages[i_lim], base["stages"][i_lim]
                 n_sim = b_lim["life"] * (b_lim["load"] / st_lim.load_n_mm) * (sc.allowable_wear_mm / base["allow"])
                 qkey = (sc.friction, sc.friction_std)
@@ -501,6 +527,6 @@ class ScaledLifeModel:
                            "limiting_velocity_mm_s": float(lim_v[0]) if lim_v else None,
                            "volume_mm3": stage_volume_mm3(sc), "method": row_method,
                            "pressure_interp_error": row_err, "share_interp_error": row_share_err}
-        self.seconds_ = time.perf_counter() - t0
-        self.n_geometries_ = len(keys)
+        self.stats_ = {"seconds": time.perf_counter() - t0, "geometries": len(keys),
+                       "borderline_exact": self.n_borderline_}
         return rows

@@ -22,7 +22,8 @@ from lifepredict.design.spec import VaryAxis, apply_design, content_hash, design
 
 DESIGN_KEYS = frozenset({"designs", "valid", "feasible", "best", "files", "seconds", "method", "quantile",
                          "target", "out_of_window", "invalid_reasons", "verification", "sensitivity",
-                         "torque_capacity", "calibration", "geometries", "varied", "objective", "warnings"})
+                         "torque_capacity", "calibration", "geometries", "varied", "objective", "warnings",
+                         "timing"})
 QUANTILES = ("p10", "p50", "p90")
 TORQUE_KEY = "operation.input_torque_n_mm"
 
@@ -265,7 +266,13 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
     out.mkdir(parents=True, exist_ok=True)
     cache = Path(cache_dir) if cache_dir is not None else out / "cache"
     model = make_model(method, calibration, jobs, backend, cache, progress)
+    timing = {"setup_s": time.perf_counter() - t0}
+    t1 = time.perf_counter()
     rows = model.predict(designs)
+    stats = dict(getattr(model, "stats_", {}))  # before the sensitivity runs predict again
+    timing["evaluate_s"] = time.perf_counter() - t1
+    timing["designs_per_s"] = len(designs) / max(timing["evaluate_s"], 1e-9)
+    t1 = time.perf_counter()
     df = table(designs, rows, axes, target, quantile)
     _objective(df, objective)  # fail early on a bad --objective, before the verification runs
     best_idx = pick_best(df, target, quantile, objective)
@@ -281,8 +288,12 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
                 "limiting": {"gear": r["limiting_gear"], "flank": r["limiting_flank"],
                              "position": r["limiting_position"], "radius_mm": r["limiting_radius_mm"]},
                 "method": r["method"], "toml": "best_design.toml"}
+    timing["select_sensitivity_s"] = time.perf_counter() - t1
+    t1 = time.perf_counter()
     ver = verify(designs, rows, df, best_idx, verify_k, calibration, jobs, backend, cache, progress, verify_fe,
                  quantile)
+    timing["verify_s"] = time.perf_counter() - t1
+    t1 = time.perf_counter()
     files = write_outputs(out, df, designs, best_idx)
     warnings = []
     if not df["valid"].any():
@@ -298,8 +309,8 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
     payload = {
         "designs": int(len(df)), "valid": int(df["valid"].sum()), "feasible": int(df["feasible"].sum()),
         "best": best, "files": files, "seconds": None,
-        "method": {"model": model.method, "geometries": getattr(model, "n_geometries_", None),
-                   "borderline_exact": getattr(model, "n_borderline_", None),
+        "method": {"model": model.method, "geometries": stats.get("geometries"),
+                   "borderline_exact": stats.get("borderline_exact"),
                    "max_pressure_interp_error": _nanmax(df["pressure_interp_error"]),
                    "max_share_interp_error": _nanmax(df["share_interp_error"])},
         "quantile": quantile, "target": target.to_dict(), "objective": objective,
@@ -307,14 +318,15 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
         "verification": ver, "sensitivity": sens, "torque_capacity": tcap,
         "calibration": {"kd": calibration.kd, "kd_ci95": list(calibration.kd_ci95),
                         "window": calibration.window.to_dict(), "source": calibration.source},
-        "geometries": getattr(model, "n_geometries_", None),
+        "geometries": stats.get("geometries", len(designs) if method == "direct" else None),
         "varied": [{"key": a.key, "kind": a.kind, "values": list(a.values) if samples is None else
                     (list(a.values) if a.kind == "category" else [a.lo, a.hi])} for a in axes],
-        "warnings": warnings,
+        "warnings": warnings, "timing": timing,
     }
     from lifepredict.design.page import write_html
 
     write_html(out / "design.html", df, axes, payload, target, quantile, samples is None)
+    timing["outputs_s"] = time.perf_counter() - t1
     payload["files"] = files + ["design.html", "design.json"]
     payload["seconds"] = time.perf_counter() - t0
     from lifepredict.files import atomic_write, dumps_json
