@@ -215,6 +215,7 @@ def output_lock(out_dir, flag: str = "--out"):
     """Check ``out_dir`` and hold the folder's exclusive lock for the block (parents created,
     removed again if the block fails and they are empty)."""
     out = check_output_dir(out_dir, flag)
+    existed = out.exists()
     created = _make_parents(out.absolute().parent, flag)
     try:
         lock = _Lock(out, flag)
@@ -224,6 +225,8 @@ def output_lock(out_dir, flag: str = "--out"):
     try:
         yield out
     except BaseException:
+        if not existed:
+            _remove_empty_tree(out)     # a failed first run leaves no empty folders behind
         lock.release()
         _remove_empty(created)
         raise
@@ -251,6 +254,15 @@ def _remove_empty(dirs) -> None:
     for d in dirs:          # deepest first
         with contextlib.suppress(OSError):
             d.rmdir()
+
+
+def _remove_empty_tree(root: Path) -> None:
+    """Remove ``root`` and its sub-folders bottom-up as long as they hold no file."""
+    if not root.is_dir() or root.is_symlink():
+        return
+    for dirpath, _dirs, _files in sorted(os.walk(root), key=lambda t: -len(t[0])):
+        with contextlib.suppress(OSError):
+            os.rmdir(dirpath)
 
 
 def _owned(name: str, owned) -> bool:

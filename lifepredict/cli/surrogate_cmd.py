@@ -12,7 +12,11 @@ from __future__ import annotations
 import math
 
 from lifepredict.errors import InputError
-from lifepredict.cli.common import LineErrorParser, add_json_flag, add_material_args, emit, material_from_args, progress
+from lifepredict.cli.common import (LineErrorParser, add_json_flag, add_material_args, check_flags, emit, guarded,
+                                    material_from_args, progress)
+
+#: DOE cases of one build: 10 000 FE cases are days of CPU; the GP fit is O(n^3) in the rows.
+MAX_CASES = 10_000
 
 
 def register(subparsers) -> None:
@@ -54,7 +58,7 @@ def register(subparsers) -> None:
                    help="kD calibration (lifepredict fit --out) whose pressure/velocity window the model carries")
     b.add_argument("--format", choices=("parquet", "csv"), default="parquet", help="training table format")
     add_json_flag(b)
-    b.set_defaults(func=_build)
+    b.set_defaults(func=guarded(_build))
 
     p = verbs.add_parser("predict", help="wear depth vs cycles with uncertainty band from a built surrogate",
                          description="Pin wear depth (maximum linear wear) at the given cycle counts. The "
@@ -94,7 +98,7 @@ def register(subparsers) -> None:
     p.add_argument("--allow-extrapolation", action="store_true",
                    help="answer outside the window/envelope instead of refusing; results are flagged")
     add_json_flag(p)
-    p.set_defaults(func=_predict)
+    p.set_defaults(func=guarded(_predict))
 
 
 def _parse_cycles(text: str) -> list[float]:
@@ -109,6 +113,8 @@ def _parse_cycles(text: str) -> list[float]:
             raise InputError(f"--cycles: {item!r} is not a number") from None
         if not math.isfinite(v) or v <= 0:
             raise InputError(f"--cycles: every cycle count must be > 0, got {item}")
+        if v > 1e15:
+            raise InputError(f"--cycles: every cycle count must be <= 1e+15, got {item}")
         out.append(v)
     if not out:
         raise InputError("--cycles is empty")
@@ -120,10 +126,25 @@ def _build(args) -> int:
     from surrogate.build import build_surrogate, default_space
     from surrogate.simulators import SolverSettings
 
+    from lifepredict.files import output_lock
+    from lifepredict.schema import CASE_RANGES, Key
+
     for name in ("cases", "jobs", "low_cases"):
         if getattr(args, name) < 1:
             raise InputError(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
+        if name != "jobs" and getattr(args, name) > MAX_CASES:
+            raise InputError(f"--{name.replace('_', '-')} must be <= {MAX_CASES}, got {getattr(args, name)}")
+    check_flags(args, {"--friction-max": CASE_RANGES["friction"], "--fe-mesh-size": CASE_RANGES["mesh_size"],
+                       "--fe-tolerance": Key("number", "", 0.0, 1.0, lo_open=True)})
     window = WearCalibration.load(args.calibration).window.to_dict() if args.calibration else None
+    with output_lock(args.out, "--out"):   # checked before any work; a second build into it is refused
+        return _build_locked(args, window)
+
+
+def _build_locked(args, window) -> int:
+    from surrogate.build import build_surrogate, default_space
+    from surrogate.simulators import SolverSettings
+
     settings = SolverSettings(fe_mesh_size=args.fe_mesh_size, fe_tolerance=args.fe_tolerance)
     space = default_space(args.simulator, args.friction_max)
     low = None if args.low_fidelity == "none" else args.low_fidelity
@@ -164,7 +185,16 @@ def _predict(args) -> int:
 
     from surrogate.build import DEFAULT_MODEL
 
+    from lifepredict.schema import CASE_RANGES
+
     cycles = _parse_cycles(args.cycles)
+    check_flags(args, {"--load": CASE_RANGES["load_n"], "--radius": CASE_RANGES["radius_mm"],
+                       "--kd": CASE_RANGES["kd"], "--friction": CASE_RANGES["friction"],
+                       "--track-radius": CASE_RANGES["track_radius_mm"],
+                       "--sliding-per-cycle": CASE_RANGES["sliding_per_cycle_mm"],
+                       "--velocity": CASE_RANGES["velocity_mm_s"], "--pin-area": CASE_RANGES["area_mm2"]})
+    if not (math.isfinite(args.kd_ratio) and 0.0 <= args.kd_ratio <= 1e3):
+        raise InputError(f"--kd-ratio must be >= 0 and <= 1000, got {args.kd_ratio:g}")
     model_ref = DEFAULT_MODEL if args.model == "default" else args.model
     model = load_model(model_ref)
     calibration = WearCalibration.load(args.calibration) if args.calibration else None
@@ -193,6 +223,10 @@ def _predict(args) -> int:
         if args.radius is None:
             raise InputError(f"--radius is required for --geometry {args.geometry}")
         ec = effective_modulus_mpa(material_from_args(args, "pin"), material_from_args(args, "disc"))
+        if args.geometry == "sphere":
+            from lifepredict.cli.common import check_hertz_args
+
+            check_hertz_args(args, ec)
     if args.track_radius is not None:
         if not args.track_radius > 0:
             raise InputError(f"--track-radius must be > 0, got {args.track_radius}")
