@@ -112,6 +112,9 @@ def check_resume(checkpoint: str | Path, inputs: dict) -> None:
     if version != code_version():
         raise InputError(f"checkpoint {ck} was written by lifepredict {version}, this is {code_version()}: "
                          "run without --resume")
+    if not isinstance(recorded, dict) or fingerprint(recorded) != digest:
+        raise InputError(f"checkpoint {ck}: its inputs record {rec_path.name} does not match its hash (edited or "
+                         "damaged); run without --resume")
     if digest == fingerprint(inputs):
         return
     mine = json.loads(json.dumps(inputs, sort_keys=True, default=str))
@@ -119,4 +122,4 @@ def check_resume(checkpoint: str | Path, inputs: dict) -> None:
         if recorded.get(key) != mine.get(key):
             raise InputError(f"checkpoint {ck} was written for {key} = {recorded.get(key)!r}, this run has "
                              f"{mine.get(key)!r}: resume with the same inputs, or run without --resume")
-    raise InputError(f"checkpoint {ck}: its inputs record does not match its hash (edited?); run without --resume")
+    raise InputError(f"checkpoint {ck}: the inputs differ from the record in their JSON form; run without --resume")

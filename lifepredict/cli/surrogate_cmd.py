@@ -141,9 +141,35 @@ def _build(args) -> int:
         return _build_locked(args, window)
 
 
+def _discard_damaged_cache(out_dir) -> None:
+    """A damaged cache entry (truncated or foreign DIR/cases/<hash>.parquet: a disk error, a
+    copy cut short) is removed with one warning line so that the sweep recomputes that case;
+    entries are written atomically, so a killed build never leaves one."""
+    from pathlib import Path
+
+    import pandas as pd
+
+    damaged = []
+    for entry in sorted(Path(out_dir, "cases").glob("*.parquet")):
+        try:
+            frame = pd.read_parquet(entry)
+            if frame.empty:
+                raise ValueError("no rows")
+        except Exception:  # noqa: BLE001 - any unreadable entry is recomputed, never trusted
+            damaged.append(entry)
+    for entry in damaged:
+        entry.unlink(missing_ok=True)
+    if damaged:
+        progress(f"lifepredict surrogate: warning: discarded {len(damaged)} damaged cache entr"
+                 f"{'y' if len(damaged) == 1 else 'ies'} in {Path(out_dir, 'cases')} ({damaged[0].name}"
+                 f"{', ...' if len(damaged) > 1 else ''}); recomputing")
+
+
 def _build_locked(args, window) -> int:
     from surrogate.build import build_surrogate, default_space
     from surrogate.simulators import SolverSettings
+
+    _discard_damaged_cache(args.out)
 
     settings = SolverSettings(fe_mesh_size=args.fe_mesh_size, fe_tolerance=args.fe_tolerance)
     space = default_space(args.simulator, args.friction_max)
