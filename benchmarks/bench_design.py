@@ -33,6 +33,10 @@ def main(jobs: int = 2):
         t = time.perf_counter()
         p = run_design(gear, VARY, cal, out, Target(hours=0.2), "p10", verify_k=5, jobs=jobs)
         wall = time.perf_counter() - t
+        import os
+
+        print(f"load average during the run (1/5/15 min): {', '.join(f'{x:.1f}' for x in os.getloadavg())} "
+              "on 2 cores")
         tm, m = p["timing"], p["method"]
         print(f"designs {p['designs']}  valid {p['valid']}  outside window {p['out_of_window']}  "
               f"feasible {p['feasible']}  geometries simulated directly {m['geometries']}")
