@@ -312,6 +312,11 @@ class ToothContactModel:
         bfacets = mesh.boundary_facets()
         bdofs = np.unique(scalar.get_dofs(bfacets).all())
         g = self._to_global(centre, rot_total, loc[:, bdofs])
+        # only the involute part of the flank (the exact gap is that of the involutes): not the fillet
+        # below the form circle, not the tip
+        rr = np.hypot(*loc[:, bdofs])
+        lo_r, hi_r = sorted((tooth_outline(spec).form_radius_mm, spec.tip_radius_mm))
+        on_involute = (rr >= lo_r * (1 - 1e-9)) & (rr <= hi_r * (1 + 1e-9))
         cand, cpair, tt = [], [], []
         zone_scale = 1.0 if name == "pinion" else 1.25    # the mating side covers the pinion's zone
         for ip, (k, x, p, b, _, _) in enumerate(self.points):
@@ -319,7 +324,7 @@ class ToothContactModel:
             t = d.T @ self.et
             n = d.T @ self.e
             near = np.abs(n) < max(2 * self.zone * b, 1e-3 * spec.module_mm)   # this flank, not the next one
-            sel = (np.abs(t) <= self.zone * b * zone_scale) & near
+            sel = (np.abs(t) <= self.zone * b * zone_scale) & near & on_involute
             idx = np.flatnonzero(sel)
             idx = idx[np.argsort(t[idx])]
             vert = bdofs[idx] < mesh.p.shape[1]
@@ -376,22 +381,30 @@ class ToothContactModel:
         g0 = np.zeros(n1)
         sign = np.zeros(n1)
         self.pair_slices = []
+        self.truncated = []       # per pair: (low end, high end) of the zone is a flank end, not the zone limit
         for ip, (k, x, p, b, rho1, rho2) in enumerate(self.points):
             i1 = np.flatnonzero(b1.cand_pair == ip)
             i2 = np.flatnonzero(b2.cand_pair == ip)
             t1, t2 = b1.t[i1], b2.t[i2]
-            if t1.min() < t2.min() or t1.max() > t2.max():
-                raise InputError("contact zone: the mating flank does not cover the pinion candidates (tip edge)")
+            # pinion candidates beyond the mating flank's end (its tip or form circle) face no material
+            covered = (t1 >= t2.min()) & (t1 <= t2.max())
+            if np.count_nonzero(covered) < 5:
+                raise InputError("contact zone: the mating flank covers fewer than 5 candidates (tip contact)")
             j = np.clip(np.searchsorted(t2, t1) - 1, 0, t2.size - 2)
-            w = (t1 - t2[j]) / (t2[j + 1] - t2[j])
-            interp[i1, i2[j]] = 1 - w
-            interp[i1, i2[j + 1]] = w
+            w = np.clip((t1 - t2[j]) / (t2[j + 1] - t2[j]), 0.0, 1.0)
+            interp[i1[covered], i2[j[covered]]] = 1 - w[covered]
+            interp[i1[covered], i2[j[covered] + 1]] = w[covered]
+            self.truncated.append((not covered[0] or bool(t1[0] > -0.9 * self.zone * b),
+                                   not covered[-1] or bool(t1[-1] < 0.9 * self.zone * b)))
             # exact involutes around the contact: pinion tangent angle tau0_1 + 2 pi k / z1, roll u
             span = 3 * self.zone * b
+            # (roll parameters u > 0 only: below the base circle there is no involute and t would fold back)
             u1 = x / pair.rb1 + np.linspace(-1, 1, 4001) * span / max(x, 1e-9)
+            u1 = u1[u1 > 1e-9]
             c1 = _flank_curve(self.c1, pair.rb1, self.tau0_1 + 2 * math.pi * k / pair.pinion.teeth, u1)
             k2 = -k if not pair.internal else k
             u2 = rho2 / pair.rb2 + np.linspace(-1, 1, 4001) * span / rho2
+            u2 = u2[u2 > 1e-9]
             c2 = _flank_curve(self.c2, pair.rb2, self.tau0_2 + 2 * math.pi * k2 / pair.gear.teeth, u2)
             n_of_t = []
             for c in (c1, c2):
@@ -399,7 +412,7 @@ class ToothContactModel:
                 tc, nc = d.T @ self.et, d.T @ self.e
                 o = np.argsort(tc)
                 n_of_t.append(np.interp(t1, tc[o], nc[o]))
-            g0[i1] = n_of_t[1] - n_of_t[0]
+            g0[i1] = np.where(covered, n_of_t[1] - n_of_t[0], 1.0 * self.pair.pinion.module_mm)
             v_rel = x / pair.rb1 - rho2 / pair.rb2       # (v1 - v2)/(omega1 rb1) with omega2 = omega1 rb1/rb2
             sign[i1] = np.sign(v_rel) if abs(v_rel) > 1e-12 else 0.0
             self.pair_slices.append(i1)
@@ -466,16 +479,23 @@ class ToothContactModel:
         self.t_v = b1.t[cols]
 
     # -------------------------------------------------------------------------------- solve
-    def solve(self, load_n_mm: float, friction: float = 0.0, gap_offset_mm=None) -> ToothContactResult:
+    def solve(self, load_n_mm: float, friction: float = 0.0, gap_offset_mm=None,
+              pair_compliance_mm_per_n=None) -> ToothContactResult:
         """Contact under the normal load per face width ``load_n_mm`` (= input torque / (rb1 b)).
 
         gap_offset_mm (n_candidates,): material removed (wear) measured along e at the pinion candidates,
         added to the initial gap (both flanks' wear interpolated to the pinion candidates).
+        pair_compliance_mm_per_n (n_pairs,): c_k, a gap growth c_k P_k of every candidate of pair k with its
+        load P_k (an implicit wear increment over a cycle jump: rank-one blocks added to M).
         """
         t0 = time.perf_counter()
         load = require_positive("load_n_mm", load_n_mm, "N/mm")
         mu = require_nonnegative("friction", friction)
         m = self.m_ee + (mu * self.m_et * self.sign_v[None, :] if mu else 0.0)
+        if pair_compliance_mm_per_n is not None:
+            m = m.copy()
+            for i1, c in zip(self.pair_slices_v, pair_compliance_mm_per_n):
+                m[np.ix_(i1, i1)] += float(c)
         b = self.g0_v.copy()
         if gap_offset_mm is not None:
             b = b + np.asarray(gap_offset_mm, dtype=float)
@@ -490,7 +510,8 @@ class ToothContactModel:
             i1 = self.pair_slices_v[ip]
             tt = self.t_v[i1]
             act = active[i1]
-            if np.any(act) and (act[0] or act[-1]):
+            edge_lo, edge_hi = self.truncated[ip]
+            if np.any(act) and ((act[0] and not edge_lo) or (act[-1] and not edge_hi)):
                 raise InputError(f"mesh position xi = {self.xi_mm:.6g} mm: the contact of pair {k} reaches the "
                                  "edge of its candidate zone (tip contact or zone too small); raise zone")
             if np.count_nonzero(act) >= 2:

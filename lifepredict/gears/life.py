@@ -42,6 +42,7 @@ class LifeResult:
     criterion: dict
     forced: bool
     warnings: list = field(default_factory=list)
+    wear_method: str = "giwm"   # "giwm": Winkler path (lifepredict.gears.wear); "fe": tooth-pair FE (fe_wear)
 
 
 def kd_quantiles(kd: float, kd_ci95, friction: float | None = None, friction_std: float = 0.0,
@@ -93,8 +94,11 @@ def _limiting(stage_results) -> tuple[int, dict]:
 
 
 def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = False, tol: float = 0.05,
-                 progress=None) -> LifeResult:
+                 progress=None, wear: str = "giwm") -> LifeResult:
     """Simulate every mesh, check the window, and give the life with its band.
+
+    ``wear``: "giwm" (Winkler foundation on the worn gap) or "fe" (plane-strain tooth-pair FE on the
+    worn flanks, ``lifepredict.gears.fe_wear``).
 
     Raises ``OutOfWindowError`` when the limiting operating point lies outside the
     calibration window, unless ``force`` (then the result is marked extrapolated).
@@ -103,9 +107,14 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
     for st in scene.stages:
         if progress:
             progress(f"wear simulation: {st.name}")
-        hist = simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2,
-                             calibration.kd, (st.meshes_per_input_rev1, st.meshes_per_input_rev2),
-                             scene.allowable_wear_mm, tol=tol)
+        if wear == "fe":
+            from lifepredict.gears.fe_wear import simulate_fe_wear
+
+            hist = simulate_fe_wear(scene, st, calibration.kd, scene.allowable_wear_mm, tol=tol, progress=progress)
+        else:
+            hist = simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2,
+                                 calibration.kd, (st.meshes_per_input_rev1, st.meshes_per_input_rev2),
+                                 scene.allowable_wear_mm, tol=tol)
         stages.append(StageResult(st, hist))
     i_lim, limiting = _limiting(stages)
     warnings = [w for sr in stages for w in sr.history.warnings]
@@ -146,7 +155,7 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
         warnings.append("no kD interval given: P10 = P50 = P90")
     hours = {k: scene.hours_for_revolutions(v) for k, v in lives.items()}
     return LifeResult(scene, calibration, stages, lives, hours, kq, limiting, window, criterion, refused and force,
-                      warnings)
+                      warnings, wear_method="fe" if wear == "fe" else "giwm")
 
 
 def _criterion(sr: StageResult, limiting: dict, kd: float, life_revs: float, scene: GearScene) -> dict:

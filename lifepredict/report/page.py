@@ -131,7 +131,8 @@ def build_payload(res: LifeResult, method_contact: str = "hertz", fe_check: dict
     lives = res.life_revolutions
     hours = res.life_hours
     days = None if sc.hours_per_day is None else {k: v / sc.hours_per_day for k, v in hours.items()}
-    method = {"criterion": res.criterion["method"], "contact": method_contact, "wear": "giwm",
+    method = {"criterion": res.criterion["method"], "contact": method_contact,
+              "wear": getattr(res, "wear_method", "giwm"),
               "extrapolation": "giwm"}
     win = {k: v for k, v in res.window.items() if k != "points"}
     cal = res.calibration
@@ -256,7 +257,7 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
     """
     scene = load_scene(scene_path)
     try:
-        res = predict_life(scene, calibration, force=force, progress=progress)
+        res = predict_life(scene, calibration, force=force, progress=progress, wear="fe" if fe else "giwm")
     except OutOfWindowError as exc:
         write_refusal(out_dir, scene, calibration, str(exc))
         raise

@@ -1,0 +1,160 @@
+"""Benchmark of the tooth-pair FE (issue 11 item 1) and the FE flank wear (item 2): run time against error.
+
+Tables (printed, and written as JSON with --json):
+  1. textbook steel pair (tests/data/spur_steel_m1_z20_40.toml: m 1, z 20/40, P' = 200 N/mm) at the
+     pitch point against Hertz (p_max, half width) and ISO 6336 c'_th, per contact mesh size
+     (element size / Hertz half width); at the outer points of single contact against ISO 6336-3
+     Y_F Y_S. Targets: p_max <= 1 %, stiffness <= 15 %, root stress <= 10 %, one roll angle <= 2 s.
+  2. the shipped planetary (lifepredict/data/planetary_si3n4.toml): both stages at the pitch point and
+     in a double-contact position (time, dofs, load share, p_max vs Hertz).
+  3. --wear: FE flank wear life of the planetary (kD = 13.5e-9 mm^2/N, the shipped calibration's) next to
+     the Winkler path: life, max wear, worn p_max along the path (target <= 5 min for the FE life).
+"time" is the wall time of one build + solve in this process (the machine is shared: fluctuates).
+Usage: python benchmarks/bench_gear_fe.py [--quick] [--wear] [--json OUT.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+STEEL = ROOT / "tests" / "data" / "spur_steel_m1_z20_40.toml"
+PLANETARY = ROOT / "lifepredict" / "data" / "planetary_si3n4.toml"
+
+
+def steel_table(sizes):
+    from test_gear_fe_contact import iso_c_th, iso_yf_ys   # the ISO formulas of the tests (GEARS.md)
+
+    from lifepredict.gears import fe
+    from lifepredict.gears.geometry import load_scene
+    from lifepredict.physics.hertz import line_contact
+
+    scene = load_scene(STEEL)
+    st = scene.stages[0]
+    g = st.geometry
+    xi = g.xi_pitch_mm
+    rho2 = g.line_length_mm - xi
+    hz = line_contact(st.load_n_mm, xi * rho2 / (xi + rho2), st.ec_mpa)
+    c_th = iso_c_th(20, 40)
+    rows = []
+    print(f"steel pair, pitch point: Hertz p_max {hz.p_max_mpa:.1f} MPa, b {1e3 * hz.b_mm:.2f} um, "
+          f"ISO c'_th {c_th:.2f} N/(mm um)")
+    print(f"{'mesh':>6} {'dofs':>7} {'time s':>7} {'p_max err':>10} {'b err':>8} {'c FE':>7} {'c err':>7}")
+    for ms in sizes:
+        t0 = time.perf_counter()
+        model, res, _, _ = fe.tooth_contact(scene, position_mm=xi, mesh_size=ms)
+        wall = time.perf_counter() - t0
+        row = {"mesh_size": ms, "dofs": model.n_dofs, "time_s": wall,
+               "p_max_err": res.max_pressure_mpa / hz.p_max_mpa - 1,
+               "b_err": res.contact_half_width_mm / hz.b_mm - 1, "stiffness": res.mesh_stiffness_n_mm_um,
+               "stiffness_err": res.mesh_stiffness_n_mm_um / c_th - 1}
+        rows.append(row)
+        print(f"{ms:6.3f} {row['dofs']:7d} {wall:7.2f} {100 * row['p_max_err']:9.3f}% {100 * row['b_err']:7.2f}% "
+              f"{row['stiffness']:7.2f} {100 * row['stiffness_err']:6.1f}%")
+    eps = g.contact_ratio
+    root = []
+    for which, xi_r, z, ra in (("pinion", g.xi_start_mm + 0.999 * g.base_pitch_mm, 20, 11.0),
+                               ("gear", g.xi_end_mm - 0.999 * g.base_pitch_mm, 40, 21.0)):
+        t0 = time.perf_counter()
+        _, res, _, _ = fe.tooth_contact(scene, position_mm=xi_r)
+        wall = time.perf_counter() - t0
+        yf, ys = iso_yf_ys(z, 0.0, ra, eps)
+        iso = st.load_n_mm * math.cos(math.radians(20)) * yf * ys
+        root.append({"gear": which, "fe_mpa": res.root_stress_mpa[which], "iso_mpa": iso, "Y_F": yf, "Y_S": ys,
+                     "ratio": res.root_stress_mpa[which] / iso, "time_s": wall})
+        print(f"root stress {which} at its outer point of single contact: FE {res.root_stress_mpa[which]:.1f} MPa, "
+              f"ISO (Y_F {yf:.3f}, Y_S {ys:.3f}) {iso:.1f} MPa, ratio {res.root_stress_mpa[which] / iso:.3f}, "
+              f"{wall:.2f} s")
+    return {"pitch": rows, "root": root}
+
+
+def planetary_table():
+    from lifepredict.gears import fe
+    from lifepredict.gears.geometry import load_scene
+    from lifepredict.physics.hertz import line_contact
+
+    scene = load_scene(PLANETARY)
+    rows = []
+    print(f"{'stage':>12} {'xi mm':>7} {'pairs':>5} {'dofs':>7} {'time s':>7} {'shares':>14} {'p_max':>7} "
+          f"{'Hertz':>7} {'c N/mm/um':>9} {'root MPa':>16}")
+    for st in scene.stages:
+        g = st.geometry
+        for xi in (g.xi_pitch_mm, g.xi_start_mm + 0.3 * (g.path_length_mm - g.base_pitch_mm)):
+            t0 = time.perf_counter()
+            model, res, _, _ = fe.tooth_contact(scene, st.name, position_mm=xi)
+            wall = time.perf_counter() - t0
+            ref = max(res.pairs, key=lambda q: q.load_n_mm)
+            hz = line_contact(ref.load_n_mm, float(g.equivalent_radius_mm(ref.xi_mm)), st.ec_mpa)
+            row = {"stage": st.name, "xi_mm": xi, "pairs": len(res.pairs), "dofs": model.n_dofs, "time_s": wall,
+                   "load_share": res.load_share, "p_max_mpa": res.max_pressure_mpa, "hertz_mpa": hz.p_max_mpa,
+                   "stiffness": res.mesh_stiffness_n_mm_um, "root_stress_mpa": res.root_stress_mpa}
+            rows.append(row)
+            print(f"{st.name:>12} {xi:7.4f} {len(res.pairs):5d} {model.n_dofs:7d} {wall:7.2f} "
+                  f"{'/'.join(f'{s:.3f}' for s in res.load_share):>14} {res.max_pressure_mpa:7.1f} {hz.p_max_mpa:7.1f} "
+                  f"{res.mesh_stiffness_n_mm_um:9.2f} {res.root_stress_mpa['pinion']:7.2f}/{res.root_stress_mpa['gear']:.2f}")
+    return rows
+
+
+def wear_table():
+    import numpy as np
+
+    from lifepredict.gears.fe_wear import simulate_fe_wear
+    from lifepredict.gears.geometry import load_scene
+    from lifepredict.gears.wear import simulate_wear
+
+    scene = load_scene(PLANETARY)
+    kd = 13.5e-9
+    out = []
+    t_all = time.perf_counter()
+    for st in scene.stages:
+        t0 = time.perf_counter()
+        h = simulate_fe_wear(scene, st, kd, scene.allowable_wear_mm)
+        t_fe = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        w = simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2, kd,
+                          (st.meshes_per_input_rev1, st.meshes_per_input_rev2), scene.allowable_wear_mm)
+        t_w = time.perf_counter() - t0
+
+        def rough(p):
+            """mean |p_j - (p_j-1 + p_j+1)/2| / mean p over the loaded positions: position-to-position jitter."""
+            p = np.asarray(p)[np.asarray(p) > 0]
+            return float(np.mean(np.abs(p[1:-1] - 0.5 * (p[2:] + p[:-2]))) / np.mean(p)) if p.size > 2 else 0.0
+
+        row = {"stage": st.name, "fe_life_rev": h.life_revolutions, "winkler_life_rev": w.life_revolutions,
+               "fe_time_s": t_fe, "winkler_time_s": t_w, "fe_jumps": int(len(h.revolutions) - 1),
+               "fe_worn_p_max_range_mpa": [float(np.min(h.last.p_max_mpa[h.last.load_n_mm > 0])),
+                                           float(np.max(h.last.p_max_mpa))],
+               "winkler_worn_p_max_range_mpa": [float(np.min(w.last.p_max_mpa[w.last.load_n_mm > 0])),
+                                                float(np.max(w.last.p_max_mpa))],
+               "fe_worn_p_jitter": rough(h.last.p_max_mpa), "winkler_worn_p_jitter": rough(w.last.p_max_mpa)}
+        out.append(row)
+        print(f"{st.name}: life FE {h.life_revolutions:.4g} rev ({t_fe:.0f} s, {row['fe_jumps']} jumps) vs Winkler "
+              f"{w.life_revolutions:.4g} rev ({t_w:.1f} s); worn p_max FE {row['fe_worn_p_max_range_mpa'][0]:.0f}.."
+              f"{row['fe_worn_p_max_range_mpa'][1]:.0f} MPa (jitter {100 * row['fe_worn_p_jitter']:.1f} %), Winkler "
+              f"{row['winkler_worn_p_max_range_mpa'][0]:.0f}..{row['winkler_worn_p_max_range_mpa'][1]:.0f} MPa "
+              f"(jitter {100 * row['winkler_worn_p_jitter']:.1f} %)")
+    print(f"FE wear life of the planetary: {time.perf_counter() - t_all:.0f} s in all")
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="one mesh size only")
+    ap.add_argument("--wear", action="store_true", help="also the FE wear life of the planetary (minutes)")
+    ap.add_argument("--json", metavar="OUT.json")
+    a = ap.parse_args()
+    res = {"steel": steel_table([0.1] if a.quick else [0.2, 0.15, 0.1, 0.07]), "planetary": planetary_table()}
+    if a.wear:
+        res["wear"] = wear_table()
+    if a.json:
+        Path(a.json).write_text(json.dumps(res, indent=2), encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()

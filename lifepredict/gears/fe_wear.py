@@ -1,0 +1,241 @@
+"""FE flank wear of one spur mesh over cycles (multi time scale, issue 11 item 2; GEARS.md
+"Multi time scale FE wear of micro gears").
+
+Fast scale (one mesh): plane-strain tooth-pair FE (fem/tooth_contact.py) at ``n_positions``
+positions xi_j of the reference pair spread over ONE base pitch; every engaged pair k of the
+model at xi_j is the reference pair at xi_j + k p_b (all teeth wear alike), so the models
+sample the whole path of contact. The condensed compliance of each position is built once;
+the worn flanks enter every later solve as a GAP OFFSET h1(rho1(t)) + h2(rho2(t)) at the
+contact candidates (t the tangent coordinate, rho_i(t) = rho_i + s_i (rb_i/rho_i) t the
+flank point there). Gap offset, not worn geometry: the allowable wear (micrometres) is
+1e-3..1e-2 of the tooth, so the structural compliance does not change, while the contact
+sees the full offset exactly; re-meshing the worn profile would only move nodes by the
+wear depth (the worn-vs-offset difference on the FE pin-on-disc was 0.2-0.7 %, docs/fe_wear.md)
+and would cost a factorisation per jump. When a worn contact drifts to the edge of its
+candidate zone (the wear slope shifts it by R dh/ds), that position is rebuilt with a wider zone.
+
+Local Archard on both flanks: a flank point passes through the FE pressure band of the pair
+at the speed v_i relative to the contact and slides |v1 - v2| relative to the mate, so its
+wear depth per mesh is kD |vs|/v_i * integral(p dt_band) = kD P_FE |vs| / v_i, with P_FE the
+FE load of the pair when its contact centre is at that point (Flodin & Andersson's
+single-point observation, exact up to the variation of |vs|/v_i across the band, O(b/rho)).
+Zero at the pitch point (vs = 0); the worn volume per face width is
+integral(h ds_i) = kD integral(P |vs| dt) per mesh.
+
+Slow scale: the error-controlled explicit cycle jump of ``lifepredict.gears.wear`` (rates on
+the profile after the jump compared with the rates before, relative L2 change <= tol).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from lifepredict.errors import ConvergenceError, InputError, require_positive
+from lifepredict.gears.fe import tooth_pair
+from lifepredict.gears.wear import MeshPass, WearHistory, flank_grids
+
+
+class FEMeshWear:
+    """FE position models of one stage and the wear rates on given worn flanks.
+
+    ``n_positions`` positions over one base pitch; ``mesh_size`` and ``zone`` as in
+    ``fem.tooth_contact.ToothContactModel`` (zone: candidate half length / Hertz half width;
+    a wider zone than for a single solve, because wear moves the contact along the flank).
+    """
+
+    def __init__(self, scene, stage, n_positions: int = 12, mesh_size: float = 0.15, zone: float = 4.0,
+                 friction: float = 0.0, n_nodes: int = 481, progress=None):
+        from fem.tooth_contact import ToothContactModel
+
+        self.scene, self.stage = scene, stage
+        self.pair = tooth_pair(scene, stage)
+        self.geom = stage.geometry
+        self.friction = friction
+        self.mesh_size, self.zone = mesh_size, zone
+        self.grids = flank_grids(self.geom, n_nodes)
+        g = self.geom
+        pb = g.base_pitch_mm
+        # positions over one base pitch, offset so no pair sits exactly on a path end (tip edge)
+        self.positions = g.xi_start_mm + (np.arange(n_positions) + 0.5) / n_positions * pb
+        self._cls = ToothContactModel
+        self.models = []
+        t0 = time.perf_counter()
+        for j, xi in enumerate(self.positions):
+            self.models.append(self._build(xi, zone, mesh_size))
+            if progress:
+                progress(f"FE wear {stage.name}: position model {j + 1}/{n_positions} built")
+        self.build_s = time.perf_counter() - t0
+        self.n_solves = 0
+
+    def _build(self, xi, zone, mesh_size):
+        model = self._cls(self.pair, xi, self.stage.load_n_mm, mesh_size=mesh_size, zone=zone)
+        model._flank_map = self._flank_map(model)
+        return model
+
+    def _flank_map(self, model):
+        """Per pair: (rho1 at the vertices, rho2 at the vertices) from the exact involutes' orientation."""
+        from fem.tooth_contact import _flank_curve
+
+        out = []
+        pair = self.pair
+        for ip, (k, x, p, b, rho1, rho2) in enumerate(model.points):
+            tv = model.t_v[model.pair_slices_v[ip]]
+            du = 1e-4
+            c1 = _flank_curve(model.c1, pair.rb1, model.tau0_1 + 2 * math.pi * k / pair.pinion.teeth,
+                              np.array([x / pair.rb1, x / pair.rb1 + du]))
+            k2 = k if pair.internal else -k
+            c2 = _flank_curve(model.c2, pair.rb2, model.tau0_2 + 2 * math.pi * k2 / pair.gear.teeth,
+                              np.array([rho2 / pair.rb2, rho2 / pair.rb2 + du]))
+            s1 = np.sign((c1[:, 1] - c1[:, 0]) @ model.et)
+            s2 = np.sign((c2[:, 1] - c2[:, 0]) @ model.et)
+            out.append((x + s1 * pair.rb1 / x * tv, rho2 + s2 * pair.rb2 / rho2 * tv))
+        return out
+
+    def wear_per_load(self, xi):
+        """Gap growth per unit pair load and per input revolution at contact position xi, kD = 1:
+        |vs| (n1/v1 + n2/v2) (both flanks' local Archard at the contact point) [mm/(N/mm) per rev]."""
+        g, st = self.geom, self.stage
+        v1 = st.omega1_rad_s * xi
+        v2 = st.omega1_rad_s * g.speed_ratio * g.rho2_mm(xi)
+        return np.abs(v1 - v2) * (st.meshes_per_input_rev1 / v1 + st.meshes_per_input_rev2 / v2)
+
+    def _solve(self, j, h1, h2, implicit):
+        model = self.models[j]
+        g1, g2 = self.grids
+        off = np.zeros(model.t_v.size)
+        for ip, (r1, r2) in enumerate(model._flank_map):
+            off[model.pair_slices_v[ip]] = g1.at_rho(h1, r1) + g2.at_rho(h2, r2)
+        comp = None
+        if implicit:
+            comp = [implicit * float(self.wear_per_load(x)) for _, x, *_ in model.points]
+        self.n_solves += 1
+        return model.solve(self.stage.load_n_mm, friction=self.friction, gap_offset_mm=off,
+                           pair_compliance_mm_per_n=comp)
+
+    def mesh_pass(self, h1, h2, implicit: float = 0.0) -> MeshPass:
+        """FE at every position on the worn flanks h1, h2 [mm]; wear per mesh (kD = 1) on both flank grids.
+
+        ``implicit`` = kD * dN: the loads are those at the end of a cycle jump of dN revolutions, the gap of
+        each pair growing by kD dN |vs| (n1/v1 + n2/v2) P_k with its own load (backward Euler in the load
+        sharing). The sharing between simultaneous pairs is a stiff fast mode -- a clearance difference
+        of F'/c' (~0.02 um on the micro planetary) moves the whole load -- which limits explicit jumps to
+        that much wear; implicitly it relaxes within the jump and the jumps follow the slow profile change.
+        """
+        samples = []
+        for j in range(len(self.models)):
+            zone, size = self.zone, self.mesh_size
+            for attempt in range(4):
+                try:
+                    res = self._solve(j, h1, h2, implicit)
+                    break
+                except InputError as exc:
+                    if "edge of its candidate zone" not in str(exc) or attempt == 3:
+                        raise
+                    zone, size = zone * 1.7, size * 1.25   # the worn contact drifted: widen the zone
+                    self.models[j] = self._build(self.positions[j], zone, size)
+            for q in res.pairs:
+                centroid = float(np.sum(q.pressure_mpa * q.t_mm) / max(np.sum(q.pressure_mpa), 1e-300))
+                samples.append((q.xi_mm, q.load_n_mm, q.max_pressure_mpa, q.half_width_mm, centroid))
+        samples.sort()
+        s = np.array(samples)
+        xi, load = s[:, 0], s[:, 1]
+        g = self.geom
+        omega = self.stage.omega1_rad_s
+
+        def load_at(x):
+            return np.interp(x, xi, load)   # piecewise linear in xi, constant beyond the end samples
+
+        g1, g2 = self.grids
+        # flank 1 point rho1 is loaded when the reference pair's contact is at xi = rho1
+        x1 = g1.rho_mm
+        v1 = omega * x1
+        vs1 = v1 - omega * g.speed_ratio * g.rho2_mm(x1)
+        rate1 = load_at(x1) * np.abs(vs1) / v1
+        # flank 2 point rho2: xi from rho2 = L - xi (external) or xi + L (ring)
+        x2 = (g2.rho_mm - g.line_length_mm) if g.internal else (g.line_length_mm - g2.rho_mm)
+        v2 = omega * g.speed_ratio * g2.rho_mm
+        vs2 = omega * x2 - v2
+        rate2 = load_at(x2) * np.abs(vs2) / v2
+        r1s = xi
+        r2s = g.rho2_mm(xi)
+        vs = omega * xi - omega * g.speed_ratio * r2s
+        return MeshPass(rate1, rate2, xi, load, s[:, 2], s[:, 3], vs, s[:, 4], r1s, np.asarray(r2s))
+
+    def volume_per_mesh(self, mp: MeshPass) -> float:
+        """kD = 1 reference: integral(P |v1 - v2| dt) over one mesh [mm^3/mm per mm^2/N], P piecewise linear."""
+        g = self.geom
+        x = np.linspace(g.xi_start_mm, g.xi_end_mm, 200001)
+        p = np.interp(x, mp.xi_mm, mp.load_n_mm)
+        vs = np.abs(self.stage.omega1_rad_s * (x - g.speed_ratio * g.rho2_mm(x)))
+        dt = 1.0 / (g.rb1_mm * self.stage.omega1_rad_s)
+        f = p * vs
+        return float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(x)) * dt)
+
+
+def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 0.05, max_jumps: int = 200,
+                     progress=None, model: FEMeshWear | None = None, **options) -> WearHistory:
+    """Cycle-jumping FE wear of one stage until the deepest flank wear reaches ``allowable_mm``.
+
+    Same jump controller and history as ``lifepredict.gears.wear.simulate_wear`` (the Winkler path),
+    with the rates from ``FEMeshWear.mesh_pass``. ``options`` go to ``FEMeshWear``.
+    """
+    kd = require_positive("kD", kd, "mm^2/N")
+    allowable_mm = require_positive("allowable wear", allowable_mm, "mm")
+    fw = model if model is not None else FEMeshWear(scene, stage, progress=progress, **options)
+    n1, n2 = stage.meshes_per_input_rev1, stage.meshes_per_input_rev2
+    nn = fw.grids[0].s_mm.size
+    h1, h2 = np.zeros(nn), np.zeros(nn)
+
+    def rates(a, b, dn):
+        mp = fw.mesh_pass(a, b, implicit=kd * dn)
+        return kd * n1 * mp.rate1, kd * n2 * mp.rate2, mp
+
+    _, _, first = rates(h1, h2, 0.0)
+    peak = max(first.rate1.max() * n1, first.rate2.max() * n2) * kd
+    if not peak > 0:
+        raise InputError("the mesh produces no wear (no sliding or no load)")
+    dn = 0.02 * allowable_mm / peak
+    dn_min = 1e-6 * allowable_mm / peak
+    revs, hist1, hist2, passes = [0.0], [h1.copy()], [h2.copy()], []
+    n_rev, rejected, warnings, last = 0.0, 0, [], first
+    rmax = peak
+    for _ in range(max_jumps):
+        # one jump: loads implicit at its end (see FEMeshWear.mesh_pass), then the same jump length once
+        # more from the new profile; accepted when the two rate fields differ by <= tol (relative L2)
+        dn = min(dn, 0.05 * allowable_mm / rmax)   # >= 20 points on the wear curve up to the limit
+        r1, r2, mp0 = rates(h1, h2, dn)
+        t1, t2 = h1 + dn * r1, h2 + dn * r2
+        s1, s2, mp = rates(t1, t2, dn)
+        norm = math.sqrt(np.sum(r1 ** 2) + np.sum(r2 ** 2))
+        err = math.sqrt(np.sum((s1 - r1) ** 2) + np.sum((s2 - r2) ** 2)) / norm
+        if err > tol and dn > dn_min:
+            dn = max(dn * max(0.2, 0.9 * tol / err), dn_min)
+            rejected += 1
+            continue
+        if err > tol:
+            warnings.append(f"FE wear jump at its floor with rate change {err:.2g} > tol {tol:g}")
+        passes.append((dn, mp0))
+        h1, h2, last = t1, t2, mp
+        rmax = max(s1.max(), s2.max())
+        n_rev += dn
+        revs.append(n_rev)
+        hist1.append(h1.copy())
+        hist2.append(h2.copy())
+        if progress:
+            progress(f"FE wear {stage.name}: N = {n_rev:.4g} rev, max wear {1e3 * max(h1.max(), h2.max()):.4g} um")
+        if max(h1.max(), h2.max()) >= allowable_mm:
+            break
+        dn *= min(2.0, 0.9 * tol / max(err, 1e-12)) if err > 0 else 2.0
+    else:
+        raise ConvergenceError(f"FE wear did not reach {allowable_mm:g} mm within {max_jumps} cycle jumps",
+                               [f"N = {r:.4g}" for r in revs[-5:]])
+    revs = np.array(revs)
+    hh1, hh2 = np.array(hist1), np.array(hist2)
+    hmax = np.maximum(hh1.max(axis=1), hh2.max(axis=1))
+    life = float(np.interp(allowable_mm, hmax, revs))
+    hist = WearHistory(kd, allowable_mm, fw.grids, revs, hh1, hh2, life, first, last, rejected, warnings)
+    hist.fe = fw
+    hist.passes = passes    # (dN, MeshPass whose loads made that jump) per accepted jump
+    return hist

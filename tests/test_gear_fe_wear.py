@@ -1,0 +1,87 @@
+"""FE flank wear over cycles (lifepredict/gears/fe_wear.py) on the textbook steel spur pair.
+
+References: zero sliding at the pitch point; Archard's worn volume kD * integral(F_n |v1 - v2| dt)
+(computed here by an independent fine quadrature of the FE pair loads); VDI 2736 mean flank wear
+W_m = T 2 pi N H_V k_W / (b z l_Fl) with the tooth loss factor H_V from GEARS.md.
+"""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lifepredict.gears.fe_wear import FEMeshWear, simulate_fe_wear
+from lifepredict.gears.geometry import load_scene
+
+STEEL_PAIR = Path(__file__).parent / "data" / "spur_steel_m1_z20_40.toml"
+
+
+@pytest.fixture(scope="module")
+def fw():
+    scene = load_scene(STEEL_PAIR)
+    st = scene.stages[0]
+    # 6 positions over one base pitch sample the path at 10 points; unworn contact: zone 1.6 b
+    return FEMeshWear(scene, st, n_positions=6, zone=1.6, mesh_size=0.15)
+
+
+@pytest.fixture(scope="module")
+def unworn(fw):
+    n = fw.grids[0].s_mm.size
+    return fw.mesh_pass(np.zeros(n), np.zeros(n))
+
+
+def flank_volume(rate, grid):
+    return float(np.sum(0.5 * (rate[1:] + rate[:-1]) * np.diff(grid.s_mm)))
+
+
+def test_zero_wear_at_pitch_point(fw, unworn):
+    g = fw.geom
+    r1 = np.interp(g.xi_pitch_mm, fw.grids[0].rho_mm, unworn.rate1)
+    r2 = np.interp(float(g.rho2_mm(g.xi_pitch_mm)), fw.grids[1].rho_mm, unworn.rate2)
+    # the rate is |vs| times smooth factors: between the two grid nodes around the pitch point it is
+    # at most (node spacing / half path) ~ 1e-2 of its maximum; measured ~1e-4
+    assert r1 < 1e-3 * unworn.rate1.max()
+    assert r2 < 1e-3 * unworn.rate2.max()
+    assert unworn.rate1.min() < 1e-3 * unworn.rate1.max()
+
+
+def test_worn_volume_is_archard(fw, unworn):
+    ref = fw.volume_per_mesh(unworn)       # integral(P |vs| dt), P the FE pair loads
+    for rate, grid in zip((unworn.rate1, unworn.rate2), fw.grids):
+        assert flank_volume(rate, grid) == pytest.approx(ref, rel=0.005)
+
+
+def test_vdi_2736_mean_flank_wear(fw, unworn):
+    scene, g = fw.scene, fw.geom
+    z1, z2, u = 20, 40, 2.0
+    a = math.radians(20.0)
+    pb = math.pi * math.cos(a)
+    e1 = (math.sqrt(11 ** 2 - g.rb1_mm ** 2) - 10 * math.sin(a)) / pb
+    e2 = (math.sqrt(21 ** 2 - g.rb2_mm ** 2) - 20 * math.sin(a)) / pb
+    eps = e1 + e2
+    hv = math.pi * (u + 1) / (z1 * u) * (1 - eps + e1 ** 2 + e2 ** 2)
+    t1, b = scene.input_torque_n_mm, scene.face_width_mm
+    for rate, grid, z, meshes in ((unworn.rate1, fw.grids[0], z1, 1.0), (unworn.rate2, fw.grids[1], z2, z1 / z2)):
+        l_fl = grid.s_mm[-1] - grid.s_mm[0]
+        # one pinion revolution: T1 N1 = T2 N2 for both gears; k_W = 1
+        wm_vdi = t1 * 2 * math.pi * hv / (b * z * l_fl)
+        wm_fe = meshes * flank_volume(rate, grid) / l_fl
+        # VDI idealises the sharing (1/2 - 1/2 in the double zones); FE shares ~0.64/0.36 with ramps
+        assert wm_fe == pytest.approx(wm_vdi, rel=0.15)
+
+
+def test_cycle_jumping_keeps_archard_volume(fw):
+    scene, st = fw.scene, fw.stage
+    kd = 1e-6
+    h = simulate_fe_wear(scene, st, kd, 0.002, model=fw)
+    assert h.h1[-1].max() >= 0.002 or h.h2[-1].max() >= 0.002
+    assert len(h.revolutions) >= 5
+    # volume removed from the pinion flank = kD sum_j dN_j n1 integral(P_j |vs| dt), P_j the FE loads that
+    # made jump j (implicit in the load sharing, see FEMeshWear.mesh_pass), by the independent quadrature
+    assert len(h.passes) == len(h.revolutions) - 1
+    expected = sum(kd * st.meshes_per_input_rev1 * dn * fw.volume_per_mesh(mp) for dn, mp in h.passes)
+    assert sum(dn for dn, _ in h.passes) == pytest.approx(h.revolutions[-1], rel=1e-12)
+    assert flank_volume(h.h1[-1], fw.grids[0]) == pytest.approx(expected, rel=0.005)
+    # zero wear stays at the pitch point on the worn flanks
+    g = fw.geom
+    assert np.interp(g.xi_pitch_mm, fw.grids[0].rho_mm, h.h1[-1]) < 0.01 * h.h1[-1].max()
