@@ -239,3 +239,19 @@ def test_dask_backend(tmp_path, cache, cal):
     payload = run_design(GEAR, [FW, TQ], cal, tmp_path, Target(hours=TARGET_H), verify_k=0, jobs=2,
                          backend="dask", cache_dir=cache)
     assert payload["valid"] == 9
+
+
+def test_lhs_bounds_and_missing_dask_message(tmp_path, capsys):
+    base = read_base(GEAR)
+    a = parse_vary("scene.face_width_mm=0.3:0.6", base, lhs=True)  # LHS: bounds only
+    assert (a.lo, a.hi) == (0.3, 0.6)
+    with pytest.raises(Exception, match="scene.face_width_mm"):
+        parse_vary("scene.face_width_mm=0.3:0.6", base)  # a grid needs N
+    try:
+        import dask.distributed  # noqa: F401
+        pytest.skip("dask is installed: test_dask_backend covers it")
+    except ImportError:
+        pass
+    code = main(["design", str(GEAR), "--vary", FW, "--backend", "dask", "--out", str(tmp_path), "--json"])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "dask" in err

@@ -105,7 +105,8 @@ def make_plots(df, axes, payload, target, quantile: str, grid: bool) -> dict[str
         for mask, hatch, color in ((inval, "//", "0.4"), (oow, "\\\\", "red")):
             if mask.any() and len(xs) > 1 and len(ys) > 1:
                 ax.contourf(xs, ys, mask.astype(float), levels=[0.5, 1.5], colors="none", hatches=[hatch])
-                # contourf only hatches between cell centres: outline the cells as well
+            if mask.any() and grid:
+                # contourf only hatches between cell centres: mark the grid cells as well
                 gx, gy = np.meshgrid(xs, ys)
                 if hatch == "//":
                     ax.scatter(gx[mask], gy[mask], s=12, marker="x", c=color, linewidths=0.8)
@@ -173,12 +174,14 @@ def make_plots(df, axes, payload, target, quantile: str, grid: bool) -> dict[str
         fig, ax = plt.subplots(figsize=(6.4, 4))
         ok = np.array(tc["in_window_at_design_torque"])
         xv, tv = np.array(tc["values"]), np.array(tc["max_torque_n_mm"])
-        ax.plot(xv, tv, "-", color="tab:blue")
+        if tc.get("grid", True):
+            ax.plot(xv, tv, "-", color="tab:blue")
         ax.scatter(xv[ok], tv[ok], c="tab:blue", s=20, label="in window at the design torque")
         ax.scatter(xv[~ok], tv[~ok], facecolors="none", edgecolors="red", s=30, label="outside window")
         ax.set_xlabel(tc["key"])
         ax.set_ylabel("max input torque for the target life [N mm]")
-        ax.set_title("Torque capacity (other keys at the recommended design)", fontsize=9)
+        ax.set_title("Torque capacity (" + ("other keys at the recommended design" if tc.get("grid", True)
+                                             else "LHS: best sample per value") + ")", fontsize=9)
         ax.legend(fontsize=7)
         out["torque capacity"] = _png(fig)
     return out

@@ -52,10 +52,10 @@ def _is_material_key(key: str) -> bool:
     return key == "material" or (len(parts) == 3 and parts[0] == "gears" and parts[2] == "material")
 
 
-def parse_vary(text: str, base: dict) -> VaryAxis:
-    """``KEY=LO:HI:N`` (numeric; ``LO:HI`` for integer keys = every integer) or
-    ``material=a,b,c`` / ``gears.NAME.material=a,b`` (categorical). Raises ``InputError``
-    naming the key."""
+def parse_vary(text: str, base: dict, lhs: bool = False) -> VaryAxis:
+    """``KEY=LO:HI:N`` (numeric; ``LO:HI`` for integer keys = every integer, and for any key
+    when ``lhs``: Latin-hypercube bounds) or ``material=a,b,c`` / ``gears.NAME.material=a,b``
+    (categorical). Raises ``InputError`` naming the key."""
     if "=" not in str(text):
         raise InputError(f"--vary {text}: expected KEY=LO:HI:N (or material=a,b,c)")
     key, spec = (s.strip() for s in str(text).split("=", 1))
@@ -87,8 +87,8 @@ def parse_vary(text: str, base: dict) -> VaryAxis:
         raise InputError(f"--vary {key}: the key is not numeric in GEAR.toml ({value!r})")
     integer = isinstance(value, int)
     parts = spec.split(":")
-    if len(parts) not in (2, 3) or (len(parts) == 2 and not integer):
-        form = "LO:HI[:N]" if integer else "LO:HI:N"
+    if len(parts) not in (2, 3) or (len(parts) == 2 and not (integer or lhs)):
+        form = "LO:HI[:N]" if integer or lhs else "LO:HI:N"
         raise InputError(f"--vary {key}: expected {form}, got {spec!r}")
     try:
         lo, hi = float(parts[0]), float(parts[1])
@@ -110,6 +110,8 @@ def parse_vary(text: str, base: dict) -> VaryAxis:
             vals = np.unique(np.round(np.linspace(lo, hi, n)).astype(int))
         return VaryAxis(key, "int", tuple(int(v) for v in vals), lo, hi)
     # 12 significant digits: 0.6 instead of linspace's 0.6000000000000001 in tables and file names
+    if n is None:  # LHS bounds only
+        return VaryAxis(key, "float", (lo, hi), lo, hi)
     return VaryAxis(key, "float", tuple(float(f"{v:.12g}") for v in np.linspace(lo, hi, n)), lo, hi)
 
 

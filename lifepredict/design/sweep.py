@@ -179,7 +179,8 @@ def sensitivity(model, base: dict, axes: list[VaryAxis], best_point: dict, best_
     return out
 
 
-def torque_capacity(df, axes: list[VaryAxis], best_idx, target: Target, quantile: str) -> dict | None:
+def torque_capacity(df, axes: list[VaryAxis], best_idx, target: Target, quantile: str,
+                    grid: bool = True) -> dict | None:
     """Max input torque for the target life against one varied key (the first numeric one
     that is not the torque), other keys at the recommended design's values.
 
@@ -191,7 +192,8 @@ def torque_capacity(df, axes: list[VaryAxis], best_idx, target: Target, quantile
     if not keys:
         return None
     x = keys[0]
-    others = [a.key for a in axes if a.key not in (x.key, TORQUE_KEY)]
+    # grid: a slice through the recommended design; LHS: every valid sample (the others vary)
+    others = [a.key for a in axes if a.key not in (x.key, TORQUE_KEY)] if grid else []
     sel = df["valid"].copy()
     for k in others:
         sel &= df[k] == df.at[best_idx, k]
@@ -204,9 +206,16 @@ def torque_capacity(df, axes: list[VaryAxis], best_idx, target: Target, quantile
         xv = float(sub.at[i, x.key])
         pts.setdefault(xv, []).append((tmax, bool(sub.at[i, "in_window"])))
     xs = sorted(pts)
-    return {"key": x.key, "values": xs, "max_torque_n_mm": [float(np.mean([p[0] for p in pts[v]])) for v in xs],
-            "in_window_at_design_torque": [all(p[1] for p in pts[v]) for v in xs],
-            "note": "T_max = T * life / target (life ~ 1/T exactly); window not re-checked at T_max"}
+    if grid:  # every torque of the slice gives the same T_max (life ~ 1/T)
+        tm = [float(np.mean([p[0] for p in pts[v]])) for v in xs]
+        inw = [all(p[1] for p in pts[v]) for v in xs]
+    else:  # LHS: the best sample at each value, preferring samples inside the window
+        chosen = [max(pts[v], key=lambda p: (p[1], p[0])) for v in xs]
+        tm, inw = [c[0] for c in chosen], [c[1] for c in chosen]
+    return {"key": x.key, "values": xs, "max_torque_n_mm": tm, "in_window_at_design_torque": inw,
+            "note": "T_max = T * life / target (life ~ 1/T exactly); window not re-checked at T_max"
+                    + ("" if grid else "; LHS: the largest T_max among the valid samples at each value "
+                                        "(the other keys vary)"), "grid": grid}
 
 
 def verify(designs: list[Design], rows: list[dict], df, best_idx, k: int, calibration, jobs: int, backend: str,
@@ -257,10 +266,15 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
         raise InputError(f"backend must be 'local' or 'dask', got {backend!r}")
     if jobs < 1:
         raise InputError(f"jobs must be >= 1, got {jobs}")
+    if backend == "dask":
+        try:
+            import dask.distributed  # noqa: F401
+        except ImportError:
+            raise InputError("backend 'dask' needs the dask extra: pip install 'lifepredict[dask]'") from None
     if not vary:
         raise InputError("give at least one --vary KEY=LO:HI:N")
     base = read_base(gear_path)
-    axes = [parse_vary(v, base) for v in vary]
+    axes = [parse_vary(v, base, lhs=samples is not None) for v in vary]
     designs = make_designs(base, axes, samples, seed)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -279,7 +293,7 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
     sens, tcap, best = [], None, None
     if best_idx is not None:
         sens = sensitivity(model, base, axes, designs[best_idx].point, rows[best_idx], quantile)
-        tcap = torque_capacity(df, axes, best_idx, target, quantile)
+        tcap = torque_capacity(df, axes, best_idx, target, quantile, samples is None)
         r = rows[best_idx]
         best = {**designs[best_idx].point, "design_id": r["design_id"], "index": best_idx,
                 "life_cycles": {q: r[f"life_cycles_{q}"] for q in QUANTILES},
