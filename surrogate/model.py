@@ -513,8 +513,15 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         problems, notes = self.envelope_violations(d, geometry, float(kd_ratio))
         p = self._predict_parts(d)
         p_run = self.contact_pressure_mpa(d, p["mean"])
-        flags = window.check(self.window_pressures_mpa(load_n, radius_mm, ec_mpa, kd, friction, s), v,
-                             allow_extrapolation, also=problems)
+        # The run's pressures in the window's terms (Hertz start, GIWM end). The GIWM solve is
+        # ~40 % of a query; when even the closed-form lower bound of its end pressure lies
+        # inside the window, the exact value cannot lie outside (it is between the bound and
+        # the start), so the solve is skipped: same verdict, same messages (none).
+        p_start = sphere_on_flat(load_n, radius_mm, ec_mpa).p_max_mpa
+        pressures = np.array([p_start, self.giwm_end_pressure_bound_mpa(load_n, radius_mm, ec_mpa, kd, friction, s)])
+        if not window.contains(pressures, v).all():
+            pressures = self.window_pressures_mpa(load_n, radius_mm, ec_mpa, kd, friction, s)
+        flags = window.check(pressures, v, allow_extrapolation, also=problems)
         return SurrogatePrediction(cycles=n, distance_mm=s, wear_depth_mm=p["mean"], wear_depth_lo_mm=p["lo"],
                                    wear_depth_hi_mm=p["hi"], mean_pressure_mpa=p_run, pi_s=d["pi_s"],
                                    extrapolated=p["beyond"] | bool(flags), in_window=not flags,
@@ -551,6 +558,9 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
                                    extrapolated=np.full(s.shape, bool(flags)), in_window=not flags,
                                    warnings=flags + [note])
 
+    def _wear_law(self) -> str:
+        return self.pressure if self.pressure in ("mean", "max") else "mean"
+
     def window_pressures_mpa(self, load_n, radius_mm, ec_mpa, kd, friction, distance_mm) -> np.ndarray:
         """The run's pressure range in the calibration window's own terms: [start, end] [MPa].
 
@@ -568,10 +578,34 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
 
         s_end = float(np.max(distance_mm))
         kd_eff = float(sarkar_kd(kd, friction))
-        law = self.pressure if self.pressure in ("mean", "max") else "mean"
         p_end = pin_wear(float(load_n), float(radius_mm), float(ec_mpa), kd_eff, s_end, step_mm=s_end,
-                         pressure=law).final()["mean_pressure_mpa"]
+                         pressure=self._wear_law()).final()["mean_pressure_mpa"]
         return np.array([sphere_on_flat(load_n, radius_mm, ec_mpa).p_max_mpa, p_end])
+
+    def giwm_end_pressure_bound_mpa(self, load_n, radius_mm, ec_mpa, kd, friction, distance_mm) -> float:
+        """A lower bound of the GIWM mean pressure after ``max(distance_mm)`` [MPa], in closed form.
+
+        From the GIWM's own equations (theory §3.1; lifepredict.physics.giwm): (i) the volume
+        it wears, int pi a^2 dhw, is at least the cap volume at the wear depth (a >= the worn
+        flat's radius; with a_c, he_c the consistent initial state, capvol(hw + he) -
+        capvol(he_c) + pi FN (a - a_c)/(2 Ec) >= capvol(hw) since capvol is convex), so hw is
+        at most the rigid cap depth h_cf of kD_eff x (1.5 for the "max" law) FN s; (ii) he =
+        FN/(2 Ec a) falls as a grows from a_c, and a_c^3 >= FN RP/(2 Ec) (chord depth <= a^2/RP),
+        so he <= FN/(2 Ec (FN RP/(2 Ec))^(1/3)); (iii) a^2 = 2 RP h - h^2 grows with h = hw + he
+        up to RP. Hence p = FN/(pi a^2) >= FN/(pi (2 RP h_up - h_up^2)), h_up = min(h_cf + he_max, RP).
+        ``query`` uses it to skip the GIWM solve when even this bound lies inside the window
+        (the verdict is the same; the messages always use the exact GIWM value).
+        """
+        from lifepredict.physics.giwm import PRESSURE_FACTORS
+
+        f, r, e = float(load_n), float(radius_mm), float(ec_mpa)
+        k = float(sarkar_kd(kd, friction)) * PRESSURE_FACTORS[self._wear_law()]
+        s_end = float(np.max(distance_mm))
+        h_cf = float(closed_form_depth_mm(f, r, k, s_end))
+        he_max = f / (2.0 * e * (f * r / (2.0 * e)) ** (1.0 / 3.0))
+        h_up = min(h_cf + he_max, r)
+        # 1e-12: the GIWM's end state is a spline inversion accurate to round-off, not exact
+        return f / (math.pi * (2.0 * r * h_up - h_up * h_up)) * (1.0 - 1e-12)
 
     def contact_pressure_mpa(self, d: dict, wear_depth_mm) -> np.ndarray:
         """Mean contact pressure of the worn pin at the predicted depths (the fit window's lower end)."""

@@ -5,6 +5,7 @@ The surrogate is trained once per module on a 24-case GIWM sweep (288 rows, ~1 s
 a few s GP fit); the held-out set is a second LHS with another seed, never used in training.
 """
 import math
+import re
 import warnings
 
 import numpy as np
@@ -271,3 +272,43 @@ def test_loading_refuses_foreign_files(tmp_path):
         load_model(tmp_path / "junk.skops")
     with pytest.raises(InputError, match="no surrogate model"):
         load_model(tmp_path / "missing.skops")
+
+
+@pytest.mark.parametrize("law", ["mean", "max"])
+def test_closed_form_bound_of_the_giwm_end_pressure_and_the_same_verdict(trained, law):
+    """The bound ``query`` uses to skip the GIWM solve is below the exact GIWM end pressure
+    (the GIWM itself is the reference) over random inputs spanning 5 decades of load, 2.5 of
+    radius, 3.5 of modulus, 5 of kD and 8 of distance; and a query's verdict and messages are
+    those of the exact pressures, for windows whose lower edge is put just above/below the
+    exact end pressure (the case where the bound cannot decide)."""
+    model = clone(trained[0]).set_params(pressure=law)
+    model.__dict__.update({k: v for k, v in vars(trained[0]).items() if k.endswith("_")})
+    rng = np.random.default_rng(11)
+    ratios = []
+    for _ in range(400):
+        f, r, e = 10 ** rng.uniform(-3, 2), 10 ** rng.uniform(-1.5, 1), 10 ** rng.uniform(2, 5.5)
+        kd, mu, s = 10 ** rng.uniform(-10, -5), rng.uniform(0, 1), 10 ** rng.uniform(-1, 7)
+        try:
+            with np.errstate(invalid="ignore"):
+                exact = model.window_pressures_mpa(f, r, e, kd, mu, [s])[1]
+        except InputError:  # worn through the spherical tip: no GIWM state to bound
+            continue
+        ratios.append(model.giwm_end_pressure_bound_mpa(f, r, e, kd, mu, [s]) / exact)
+    ratios = np.array(ratios)
+    assert ratios.size > 250 and ratios.max() < 1.0  # a bound, never above the exact value
+    assert np.median(ratios) > 0.5  # and not a vacuous one
+    base = dict(load_n=2e-6 * SI3N4_EC * 0.794**2, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=1e-8, friction=0.4,
+                cycles=[10.0, 30.0], sliding_per_cycle_mm=2 * math.pi * 3.0, velocity_mm_s=200.0)
+    start, end = model.window_pressures_mpa(base["load_n"], 0.794, SI3N4_EC, 1e-8, 0.4, [30.0 * 2 * math.pi * 3.0])
+    inside = OperatingWindow((end * (1 - 1e-7), start), (200.0, 200.0))
+    assert model.query(**base, window=inside).in_window
+    outside = OperatingWindow((end * (1 + 1e-5), start), (200.0, 200.0))
+    assert model.giwm_end_pressure_bound_mpa(base["load_n"], 0.794, SI3N4_EC, 1e-8, 0.4, [30.0 * 2 * math.pi * 3.0]) < end
+    with pytest.raises(OutOfWindowError) as exc:
+        model.query(**base, window=outside)
+    # the message names the exact GIWM end pressure, with enough digits to differ from the edge
+    got = re.search(r"contact pressure ([\d.]+)\.\.([\d.]+) MPa is outside the tested window \[([\d.]+), ([\d.]+)\] MPa",
+                    str(exc.value))
+    assert got, str(exc.value)
+    p_lo, p_hi, w_lo, w_hi = map(float, got.groups())
+    assert p_lo == pytest.approx(end, rel=1e-4) and p_hi == pytest.approx(start, rel=1e-3) and p_lo < w_lo

@@ -80,10 +80,11 @@ class OperatingWindow:
             if not vals.size:
                 continue
             vmin, vmax = float(vals.min()), float(vals.max())
-            if vmin < lo_t or vmax > hi_t:
-                digits = 4
-                while digits < 10 and (f"{vmin:.{digits}g}" == f"{lo:.{digits}g}" or
-                                       f"{vmax:.{digits}g}" == f"{hi:.{digits}g}"):
+            low, high = vmin < lo_t, vmax > hi_t
+            if low or high:
+                digits = 4  # more only where the violated edge and the value would print alike
+                while digits < 10 and ((low and f"{vmin:.{digits}g}" == f"{lo:.{digits}g}") or
+                                       (high and f"{vmax:.{digits}g}" == f"{hi:.{digits}g}")):
                     digits += 1
                 g = f".{digits}g"
                 out.append(f"{what} {vmin:{g}}..{vmax:{g}} {unit} is outside the tested window "
