@@ -303,12 +303,13 @@ def test_closed_form_bound_of_the_giwm_end_pressure_and_the_same_verdict(trained
     inside = OperatingWindow((end * (1 - 1e-7), start), (200.0, 200.0))
     assert model.query(**base, window=inside).in_window
     outside = OperatingWindow((end * (1 + 1e-5), start), (200.0, 200.0))
-    assert model.giwm_end_pressure_bound_mpa(base["load_n"], 0.794, SI3N4_EC, 1e-8, 0.4, [30.0 * 2 * math.pi * 3.0]) < end
+    s_end = [30.0 * 2 * math.pi * 3.0]
+    assert model.giwm_end_pressure_bound_mpa(base["load_n"], 0.794, SI3N4_EC, 1e-8, 0.4, s_end) < end
     with pytest.raises(OutOfWindowError) as exc:
         model.query(**base, window=outside)
     # the message names the exact GIWM end pressure, with enough digits to differ from the edge
-    got = re.search(r"contact pressure ([\d.]+)\.\.([\d.]+) MPa is outside the tested window \[([\d.]+), ([\d.]+)\] MPa",
-                    str(exc.value))
+    got = re.search(r"contact pressure ([\d.]+)\.\.([\d.]+) MPa is outside the tested window "
+                    r"\[([\d.]+), ([\d.]+)\] MPa", str(exc.value))
     assert got, str(exc.value)
     p_lo, p_hi, w_lo, w_hi = map(float, got.groups())
     assert p_lo == pytest.approx(end, rel=1e-4) and p_hi == pytest.approx(start, rel=1e-3) and p_lo < w_lo
