@@ -203,3 +203,22 @@ def test_te67_rows_are_the_raw_files_rows_for_every_export():
         assert t.n_points == int(((step == main) & (vel > 0)).sum()) + 1 - dropped, f.name
         raw_s = np.array([float(r[13].replace(",", ".")) for r in rows])[(step == main) & (vel > 0)]
         assert t.distance_mm[-1] == pytest.approx(raw_s.max() * 1e3), f.name
+
+
+def test_te67_damaged_exports_name_the_line_or_the_cause(tmp_path):
+    lines = F60.read_bytes().split(b"\r\n")
+    ic = next(i for i, ln in enumerate(lines) if b"Displacement" in ln)
+    row = lines[ic + 5].split(b"\t")
+    row[16] = b"3x9"  # the Displacement cell of file line ic + 6 (1-based)
+    junk = tmp_path / "junk.tsv"
+    junk.write_bytes(b"\r\n".join(lines[:ic + 5] + [b"\t".join(row)] + lines[ic + 6:]))
+    with pytest.raises(InputError, match=rf"line {ic + 6}, column 'displacement': '3x9' is not a number"):
+        read_te67(junk)
+    cut = tmp_path / "cut.tsv"
+    cut.write_bytes(b"\r\n".join(lines[:ic + 1] + [b"\t".join(ln.split(b"\t")[:5]) for ln in lines[ic + 1:]]))
+    with pytest.raises(InputError, match="at most 5 cells.*cut short"):
+        read_te67(cut)
+    head = tmp_path / "head.tsv"
+    head.write_bytes(b"\r\n".join(lines[:ic + 1]))
+    with pytest.raises(InputError, match="no data rows|at least 3"):
+        read_te67(head)

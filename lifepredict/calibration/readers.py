@@ -400,6 +400,10 @@ def _parse_te67(p: Path, text: str) -> WearTest:
     # The rows below the column line, one DataFrame row per physical line (blank lines kept
     # so that row i is file line ic + 2 + i); the export never quotes.
     body_lines = lines[ic + 1:]
+    width = max((ln.count("\t") + 1 for ln in body_lines), default=0)
+    if body_lines and width <= max(used):
+        raise InputError(f"{p}: the rows below the TE67 column line have at most {width} cells, but the column "
+                         f"line puts {names[max(used)]!r} in column {max(used) + 1}; is the export cut short?")
     frame = _frame(p, "\n".join(body_lines), sep="\t", decimal=",", header=None, usecols=used,
                    skip_blank_lines=False, quoting=csv.QUOTE_NONE)
     if len(frame) != len(body_lines):
