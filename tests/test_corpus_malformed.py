@@ -375,8 +375,9 @@ def all_cases():
 
 
 CASES = all_cases()
-#: A sample run as real subprocesses (every 20th case: all kinds are represented).
-SUBPROCESS_IDS = [c.id for c in CASES[::20]]
+#: A sample run as real subprocesses (24 cases spread over the corpus: every kind is represented;
+#: each costs an interpreter start with numpy/scipy/pandas, ~1.5-4 s on a busy box).
+SUBPROCESS_IDS = [c.id for c in CASES[:: max(1, len(CASES) // 24)]][:24]
 
 
 # ------------------------------------------------------------------ running
