@@ -88,3 +88,23 @@ def test_shipped_calibration_is_the_documented_derivation():
     assert shipped["window"]["pressure_mpa"][0] == pytest.approx(p_kw, rel=0.01)
     assert shipped["window"]["velocity_mm_s"] == [200.0, 800.0]
     assert shipped["kd_ci95"][0] < shipped["kd"] < shipped["kd_ci95"][1]
+
+
+
+def test_flank_side_of_internal_gear_is_reversed():
+    # Ring (internal) teeth point inwards: its root circle is the LARGEST circle of the ring, so a
+    # flank point outside the pitch circle lies towards the root, one inside towards the tip.
+    from lifepredict.gears.life import flank_side
+
+    ring = load_scene(lifepredict_data("planetary_si3n4.toml")).stages[1].gear2
+    assert ring.internal
+    r_pitch = 0.5 * 0.1 * ring.teeth          # module 0.1 mm in the shipped scene
+    assert flank_side(r_pitch * 1.01, r_pitch, internal=True) == "root side of the pitch point"
+    assert flank_side(r_pitch * 0.99, r_pitch, internal=True) == "tip side of the pitch point"
+    assert flank_side(r_pitch * 1.01, r_pitch, internal=False) == "tip side of the pitch point"
+
+
+def lifepredict_data(name):
+    from importlib import resources
+
+    return str(resources.files("lifepredict").joinpath("data", name))

@@ -86,11 +86,21 @@ def _limiting(stage_results) -> tuple[int, dict]:
     j = int(np.argmin(np.abs(rho_path - rho)))  # traverse sample that loads this flank point
     pitch_r = float(np.hypot(sr.stage.geometry.xi_pitch_mm if grid is g1 else
                              sr.stage.geometry.rho2_mm(sr.stage.geometry.xi_pitch_mm), grid.rb_mm))
+    internal = grid is g2 and sr.stage.gear2.internal
     return i, {"gear": gear, "flank_position_mm": float(grid.radius_mm[node]), "flank": flank,
                "stage": sr.stage.name, "pitch_radius_mm": pitch_r,
-               "position": "tip side of the pitch point" if grid.radius_mm[node] > pitch_r else
-               "root side of the pitch point", "traverse_index": j,
+               "position": flank_side(float(grid.radius_mm[node]), pitch_r, internal), "traverse_index": j,
                "roll_distance_mm": rho}
+
+
+def flank_side(radius_mm: float, pitch_radius_mm: float, internal: bool) -> str:
+    """Which side of the pitch point a flank point lies on.
+
+    An external gear's tip lies outside its pitch circle; an internal gear's (a ring's) teeth
+    point inwards, so its tip side lies INSIDE the pitch circle.
+    """
+    outside = radius_mm > pitch_radius_mm
+    return "tip side of the pitch point" if outside != internal else "root side of the pitch point"
 
 
 def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = False, tol: float = 0.05,
