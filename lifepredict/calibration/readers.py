@@ -30,11 +30,14 @@ import math
 import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from lifepredict.errors import InputError
+
+if TYPE_CHECKING:  # annotations only; pandas itself is imported where a table is read
+    import pandas as pd
 
 FORMATS = ("csv", "te67")
 
@@ -145,6 +148,7 @@ def _lines(text: str) -> list[str]:
 
 def _frame(p: Path, text: str, **read_csv_kw) -> pd.DataFrame:
     """``pd.read_csv`` on the decoded text; a parser failure becomes one line naming the file."""
+    import pandas as pd  # here, not at module level: importing WearTest stays cheap
     try:
         return pd.read_csv(io.StringIO(text), **read_csv_kw)
     except pd.errors.EmptyDataError:
@@ -160,6 +164,7 @@ _NAN_WORDS = ("nan", "+nan", "-nan")
 def _to_numbers(cells: pd.Series, decimal_comma: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(values, bad) of a column of cells: blank or missing -> NaN; ``bad`` marks cells that are
     neither blank nor a number. Float columns (pandas parsed them) pass through."""
+    import pandas as pd  # here, not at module level: importing WearTest stays cheap
     if pd.api.types.is_float_dtype(cells.dtype) or pd.api.types.is_integer_dtype(cells.dtype):
         return cells.to_numpy(dtype=float), np.zeros(len(cells), bool)
     txt = cells.astype("string").str.strip()
@@ -228,6 +233,7 @@ def read_csv_test(path) -> WearTest:
 
 
 def _parse_csv(p: Path, text: str) -> WearTest:
+    import pandas as pd  # here, not at module level: importing WearTest stays cheap
     lines = _lines(text)
     comments = [i for i, ln in enumerate(lines) if ln.lstrip().startswith("#")]
     # Every cell as text first: the header row is ours to read (case, duplicates, units) and
@@ -367,6 +373,7 @@ def read_te67(path) -> WearTest:
 
 
 def _parse_te67(p: Path, text: str) -> WearTest:
+    import pandas as pd  # here, not at module level: importing WearTest stays cheap
     lines = _lines(text)
     ic = _te67_column_line(lines)
     if ic is None:
@@ -615,6 +622,7 @@ def trim_run_in(test: WearTest, value) -> WearTest:
 
 def write_csv_test(test: WearTest, path) -> None:
     """Write the CSV layout read by :func:`read_csv_test` (round trip; full float precision)."""
+    import pandas as pd  # here, not at module level: importing WearTest stays cheap
     cols = {"distance_mm": test.distance_mm, "wear_mm": test.wear_mm}
     if test.load_n is not None:
         cols["load_n"] = np.full(test.n_points, test.load_n)
