@@ -22,7 +22,8 @@ _EXPORTS = {
     "ContactResult": "results",
     "build_sphere_axi": "scenes", "build_cylinder_2d": "scenes", "build_pin_on_disc_3d": "scenes",
     "build_ring_on_ring": "scenes",
-    "WearProcessor": "wear",
+    "ContactScene": "scenes", "RingGeometry": "scenes",
+    "WearProcessor": "wear", "FEWearHistory": "wear",
     "WearScene": "wear_scenes", "build_wear_run": "wear_scenes",
     "simulate_pin_wear": "wear_scenes",
 }
