@@ -57,6 +57,22 @@ def test_help_and_argument_errors_import_no_heavy_library(argv):
     assert out["loaded"] == [], out["loaded"]       # ... and neither imported a heavy library
 
 
+def test_input_errors_found_by_a_command_import_no_scipy():
+    """A bad value the command checks itself (not argparse) exits 2 before any curve is computed:
+    only the BLAS limit's threadpoolctl is loaded by then."""
+    code = """
+        import json, sys
+        from lifepredict.cli import main
+        rc = main(sys.argv[1:])
+        heavy = %r
+        print(json.dumps({"code": rc, "loaded": sorted(m for m in sys.modules if m.split(".")[0] in heavy)}))
+    """ % (HEAVY,)
+    r = _run_python(code, *PIN[:2], "--load", "-1", *PIN[4:], "--distance", "10")
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out == {"code": 2, "loaded": ["threadpoolctl"]}, (out, r.stderr)
+    assert "--load" in r.stderr
+
+
 # --------------------------------------------------------------------------- --json output
 def test_large_giwm_json_is_the_library_result_exactly(capsys):
     """500 m at 1 mm steps: all 500 001 points (no silent thinning), every number equal to the

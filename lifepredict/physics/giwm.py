@@ -51,7 +51,20 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lifepredict.errors import InputError, require_array, require_finite, require_positive
-from lifepredict.physics.sarkar import SARKAR_SI3N4, SarkarFriction  # noqa: F401 (used and re-exported)
+
+# SarkarFriction / SARKAR_SI3N4 are re-exported from lifepredict.physics.sarkar on first use
+# (module __getattr__ below): sarkar imports scipy.interpolate (~0.5 s), which the CLI's
+# input errors (checked before any curve is computed) must not pay for.
+_SARKAR_NAMES = ("SARKAR_SI3N4", "SarkarFriction")
+
+
+def __getattr__(name):
+    if name in _SARKAR_NAMES:
+        from lifepredict.physics import sarkar
+
+        return getattr(sarkar, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 #: Pressure used in the wear law (theory §3.1, eq. 3.4 and the variant below eq. 3.6b):
 #: the mean pressure, or the Hertz maximum taken as 1.5 x the mean.
@@ -138,7 +151,11 @@ def _pressure_factor(pressure: str) -> float:
 
 
 def _check_sarkar(sarkar):
-    if sarkar is not None and not isinstance(sarkar, SarkarFriction):
+    if sarkar is None:
+        return None
+    from lifepredict.physics.sarkar import SarkarFriction
+
+    if not isinstance(sarkar, SarkarFriction):
         raise InputError(f"sarkar must be a SarkarFriction or None, got {type(sarkar).__name__}")
     return sarkar
 
