@@ -385,6 +385,7 @@ def part_startup(results, repeat):
     cmds = {"python -c 'import numpy'": [py, "-c", "import numpy"],
             "lifepredict --help": [py, "-m", "lifepredict", "--help"],
             "argument error": [py, "-m", "lifepredict", "giwm", "pin", "--load", "x"],
+            "input error (--load -1)": giwm[:6] + ["-1"] + giwm[7:],
             "giwm pin 500 m --json": giwm,
             "surrogate load + query": [py, "-c", STARTUP_SURROGATE]}
     times = {k: [] for k in cmds}
@@ -395,7 +396,7 @@ def part_startup(results, repeat):
             t = time.perf_counter()
             rc = subprocess.run(c, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT).returncode
             times[k].append(time.perf_counter() - t)
-            if rc != (2 if k == "argument error" else 0):  # a failing command would time its error path
+            if rc != (2 if "error" in k else 0):  # a failing command would time its error path
                 raise SystemExit(f"start-up: {' '.join(c)} exited {rc}")
             r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
             cpu[k].append(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
@@ -404,6 +405,7 @@ def part_startup(results, repeat):
     print(f"\n6. Start-up: medians of {repeat} interleaved runs (whole process)")
     print(f"{'command':>26} {'wall s':>7} {'cpu s':>7} {'/ numpy wall':>12} {'/ numpy cpu':>11} {'target':>16}")
     targets = {"lifepredict --help": "<= 2x numpy", "argument error": "<= 2x numpy",
+               "input error (--load -1)": "<= 2x numpy",
                "giwm pin 500 m --json": "<= 1 s", "surrogate load + query": "<= 0.5 s"}
     out = {}
     for k in cmds:
