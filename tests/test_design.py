@@ -69,6 +69,7 @@ def test_two_key_sweep_shapes_and_monotone_life(sweep):
     c = df["life_cycles_p10"] * df["operation.input_torque_n_mm"] / df["scene.face_width_mm"]
     assert np.ptp(c) / c.mean() < 1e-9
     assert (df["life_cycles_p10"] < df["life_cycles_p50"]).all() and (df["life_cycles_p50"] < df["life_cycles_p90"]).all()
+    assert (df["extrapolated"] == ~df["in_window"]).all()
 
 
 def test_best_meets_target_and_equals_report(sweep, cal, tmp_path):
@@ -255,3 +256,9 @@ def test_lhs_bounds_and_missing_dask_message(tmp_path, capsys):
     code = main(["design", str(GEAR), "--vary", FW, "--backend", "dask", "--out", str(tmp_path), "--json"])
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1 and "dask" in err
+
+
+def test_bad_objective_exits_2_before_any_simulation(tmp_path, capsys):
+    code = main(["design", str(GEAR), "--vary", FW, "--objective", "scene.colour", "--out", str(tmp_path), "--json"])
+    err = capsys.readouterr().err
+    assert code == 2 and "--objective scene.colour" in err and not (tmp_path / "cache").exists()

@@ -104,6 +104,8 @@ def table(designs: list[Design], rows: list[dict], axes: list[VaryAxis], target:
     else:
         df["meets_target"] = df["valid"] & life.notna()
     df["feasible"] = df["valid"] & df["in_window"] & df["meets_target"]
+    # as report's CSVs: a life whose limiting point is outside the window is an extrapolation
+    df["extrapolated"] = df["valid"] & ~df["in_window"]
     return df
 
 
@@ -275,6 +277,10 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
         raise InputError("give at least one --vary KEY=LO:HI:N")
     base = read_base(gear_path)
     axes = [parse_vary(v, base, lhs=samples is not None) for v in vary]
+    key = objective[1:] if objective.startswith("-") else objective
+    if key not in {a.key for a in axes if a.numeric} | set(ROW_KEYS) | {TORQUE_KEY}:
+        raise InputError(f"--objective {objective}: no such column (a numeric varied key, volume_mm3, "
+                         "life_cycles_p10, ...)")
     designs = make_designs(base, axes, samples, seed)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -288,7 +294,6 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
     timing["designs_per_s"] = len(designs) / max(timing["evaluate_s"], 1e-9)
     t1 = time.perf_counter()
     df = table(designs, rows, axes, target, quantile)
-    _objective(df, objective)  # fail early on a bad --objective, before the verification runs
     best_idx = pick_best(df, target, quantile, objective)
     sens, tcap, best = [], None, None
     if best_idx is not None:
