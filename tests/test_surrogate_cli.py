@@ -136,9 +136,10 @@ def test_predict_of_the_calibrating_si3n4_test_is_inside_its_window(capsys):
     """`surrogate predict` of the shipped Si3N4 calibration's own test (200 mN, 500 m on a 3 mm
     track, 400 mm/s) with that calibration: inside (it was refused before issue 13 item 6).
 
-    500 m on a 3 mm track is 26 525.82 revolutions. 26 526 whole revolutions slide 500.0033 m,
-    3.3 m past the test: its GIWM end pressure is 3.3e-6 below the window's edge, more than the
-    1e-6 edge tolerance, so it is refused, and the message shows the digits that differ.
+    500 m on a 3 mm track is 26 525.82 revolutions; the user states 26 526 whole revolutions
+    (500.0033 m), whose GIWM end pressure is 3.3e-6 below the window's edge: inside the 1e-5
+    edge tolerance (WINDOW_RTOL: half a revolution of quantisation). A test 0.3 % longer
+    (26 600 revolutions) is outside, and the message shows the digits that differ.
     """
     import math
 
@@ -153,8 +154,11 @@ def test_predict_of_the_calibrating_si3n4_test_is_inside_its_window(capsys):
     res = json.loads(out)
     assert res["in_window"] is True and not any(w.startswith("EXTRAPOLATED") for w in res["warnings"])
     code, out, err = _run(capsys, ["surrogate", "predict", *args, "--cycles", "26526"])
+    assert code == 0, err
+    assert json.loads(out)["in_window"] is True
+    code, out, err = _run(capsys, ["surrogate", "predict", *args, "--cycles", "26600"])
     assert code == 2
-    assert "contact pressure 1.740607..1168.878 MPa is outside the tested window [1.740613, 1855.478] MPa" in err
+    assert "is outside the tested window" in err and "contact pressure" in err
 
 
 def test_predict_flat_pin_from_a_te67_fit(tmp_path, capsys):

@@ -16,11 +16,14 @@ import numpy as np
 from lifepredict.errors import InputError, OutOfWindowError, require_positive
 
 #: Relative tolerance of the window edges. The edges are model values stored as floats
-#: (e.g. the GIWM mean pressure at the end of the calibrating test); 1e-6 absorbs the
-#: round-off of recomputing that same state elsewhere (~1e-15 relative measured) and of a
-#: JSON round trip, and is far below any physical uncertainty of a window (the kD interval
-#: is ~10 %), so nothing that was not tested slips in.
-WINDOW_RTOL = 1e-6
+#: (e.g. the GIWM mean pressure at the end of the calibrating test). Recomputing that state
+#: elsewhere differs by ~1e-15 (round-off), but a user states the test's duration as a whole
+#: number of revolutions, which moves its end by up to half a revolution: with the worn
+#: pressure ~ s^-1/2 that is 0.25/N relative in pressure, 9.4e-6 for the 26 526 revolutions of
+#: the shipped Si3N4 test (500 m on a 3 mm track). 1e-5 covers tests of >= 25 000 revolutions
+#: and stays far below any physical uncertainty of a window (load and radius ~1e-3, the kD
+#: interval ~10 %), so nothing that was not tested slips in.
+WINDOW_RTOL = 1e-5
 
 
 def refuse_or_flag(problems: list[str], allow_extrapolation: bool, *, subject: str | None = None,
