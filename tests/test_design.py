@@ -262,3 +262,35 @@ def test_bad_objective_exits_2_before_any_simulation(tmp_path, capsys):
     code = main(["design", str(GEAR), "--vary", FW, "--objective", "scene.colour", "--out", str(tmp_path), "--json"])
     err = capsys.readouterr().err
     assert code == 2 and "--objective scene.colour" in err and not (tmp_path / "cache").exists()
+
+
+def test_borderline_window_verdicts_are_computed_exactly(cache, cal, sweep):
+    """The worn-profile pressure interpolated from 3 nodes only, with the window's upper pressure
+    bound inside the designs' range: designs within the measured error of the bound get the
+    exact pass (compared with the all-exact sweep: 9 distinct loads, 9 nodes); the others lie
+    outside that band."""
+    from lifepredict.calibration.window import OperatingWindow, WearCalibration
+
+    _, _, exact = sweep
+    bound = 1000.0
+    tight = WearCalibration(kd=cal.kd, kd_ci95=cal.kd_ci95, window=OperatingWindow((1.0, bound), (100.0, 1000.0)))
+    base = read_base(GEAR)
+    designs = [Design(p, apply_design(base, p), content_hash(apply_design(base, p)))
+               for p in design_points([parse_vary(FW, base), parse_vary(TQ, base)])]
+    assert [d.point for d in designs] == exact[["scene.face_width_mm", "operation.input_torque_n_mm"]].to_dict("records")
+    m = ScaledLifeModel(tight, cache_dir=cache, n_nodes=3)
+    rows = m.predict(designs)
+    p_exact = exact["limiting_p_final_mpa"].to_numpy()
+    assert p_exact.min() < bound < p_exact.max()  # the bound cuts through the sweep
+    border = np.array([r["method"].endswith("(limiting point exact)") for r in rows])
+    assert m.stats_["borderline_exact"] == border.sum() >= 1
+    err = max(r["pressure_interp_error"] for r in rows)
+    assert err > 0
+    for r, pe, b in zip(rows, p_exact, border):
+        if b:
+            assert r["limiting_p_final_mpa"] == pytest.approx(pe, rel=1e-9)
+            assert r["in_window"] == (pe <= bound)
+        else:
+            p = r["limiting_p_final_mpa"]
+            assert not bound / (1 + err) <= p <= bound * (1 + err)
+            assert r["in_window"] == (p <= bound)

@@ -289,7 +289,8 @@ def final_pressures(scene_dict: dict, base: dict, allow_mm: float, u_by_stage: l
     """Worn-profile p_max / Ec along each stage's traverse at nodes in u = q / Ec.
 
     Returns per stage {"u": nodes, "g": (n_nodes, J) p_final/Ec, "error": measured max
-    relative interpolation error of the limiting point's pressure at the node midpoints,
+    relative interpolation error of the limiting point's pressure at the node midpoints and
+    at the interior nodes left out (a sample of the error, not a bound),
     "share_error": the largest change of the window share (this stage's final points,
     as a share of all points) the interpolation caused there; both 0 when every u is a node}.
     ``stages``: indices of the stages to compute (default all; the others give None).
@@ -324,9 +325,13 @@ def final_pressures(scene_dict: dict, base: dict, allow_mm: float, u_by_stage: l
         err = share_err = 0.0
         loaded = b["loaded"]
         j = base["limiting"]["traverse_index"]
-        for u in checks:
-            exact = p_over_ec(u)
-            approx = interp_g(nodes, g, np.array([u]))[0]
+        # error samples: the midpoints (extra exact passes) and, free, every interior node left
+        # out of the interpolation (over two intervals, so it if anything overstates the error)
+        samples = [(p_over_ec(u), interp_g(nodes, g, np.array([u]))[0]) for u in checks]
+        if len(checks):
+            samples += [(g[k], interp_g(np.delete(nodes, k), np.delete(g, k, axis=0), nodes[k:k + 1])[0])
+                        for k in range(1, len(nodes) - 1)]
+        for exact, approx in samples:
             if s == base["i_lim"] and loaded[j]:
                 err = max(err, abs(approx[j] / exact[j] - 1.0))
             if window is not None:
@@ -357,7 +362,8 @@ def _cached_base(design: Design, cal_dict: dict, cache_dir, gkey: str):
     the scaling claim), so a later sweep over other torques / widths / materials reuses it."""
     from lifepredict.design.spec import content_hash
 
-    path = _cache_path(cache_dir, f"base-{content_hash('base', gkey, cal_dict)}.pkl")
+    # what the base holds (lives, worn profiles, pressures) depends on kD, not on the window or the CI
+    path = _cache_path(cache_dir, f"base-{content_hash('base', gkey, float(cal_dict['kd']))}.pkl")
     hit = _cache_load(path)
     if hit is not None:
         return hit
@@ -381,6 +387,20 @@ def _cached_nodes(scene_dict, base, allow, us, n_nodes, cache_dir, window=None, 
     if hit is not None:
         return hit
     out = final_pressures(scene_dict, base, allow, us, n_nodes, window)
+    _cache_save(path, out)
+    return out
+
+
+def _cached_final_pressures(scene_dict, base, allow, us, n_nodes, window, stages, cache_dir, gkey):
+    """``final_pressures`` of borderline designs, cached so an interrupted sweep resumes."""
+    from lifepredict.design.spec import content_hash
+
+    key = content_hash("exact", gkey, base["allow"], base["kd"], allow, [list(map(float, u)) for u in us], stages)
+    path = _cache_path(cache_dir, f"exact-{key}.pkl")
+    hit = _cache_load(path)
+    if hit is not None:
+        return hit
+    out = final_pressures(scene_dict, base, allow, us, n_nodes, window, stages)
     _cache_save(path, out)
     return out
 
@@ -438,7 +458,7 @@ class ScaledLifeModel:
                       for s in range(len(base["stages"]))]
                 node_tasks.append((designs[groups[k][0]].scene, base, allow, us, self.n_nodes, self.cache_dir,
                                    cal.window, k))
-                node_index.append((base, idx))
+                node_index.append((base, idx, k))
         node_results = parallel_map(_cached_nodes, node_tasks, self.n_jobs, self.backend,
                                     "worn-profile pressures", self.progress)
         kq_cache: dict = {}
@@ -446,7 +466,7 @@ class ScaledLifeModel:
         # 1) interpolate the worn-profile pressures; find the borderline designs
         p_lo, p_hi = win.pressure_mpa
         subgroups, exact_tasks, exact_index = [], [], []
-        for (base, idx), nodes in zip(node_index, node_results):
+        for (base, idx, gkey), nodes in zip(node_index, node_results):
             i_lim, j_lim = base["i_lim"], base["limiting"]["traverse_index"]
             err = max(n["error"] for n in nodes)
             u_all = [np.array([scenes[i].stages[s].load_n_mm / scenes[i].stages[s].ec_mpa for i in idx])
@@ -465,9 +485,10 @@ class ScaledLifeModel:
             allow = scenes[idx[0]].allowable_wear_mm
             for chunk in np.array_split(ub, max(1, min(len(ub), 4 * self.n_jobs))) if len(ub) else []:
                 us = [chunk if s == i_lim else [] for s in range(len(nodes))]
-                exact_tasks.append((designs[idx[0]].scene, base, allow, us, len(chunk), None, [i_lim]))
+                exact_tasks.append((designs[idx[0]].scene, base, allow, us, len(chunk), None, [i_lim],
+                                    self.cache_dir, gkey))
                 exact_index.append(len(subgroups) - 1)
-        exact = parallel_map(final_pressures, exact_tasks, self.n_jobs, self.backend,
+        exact = parallel_map(_cached_final_pressures, exact_tasks, self.n_jobs, self.backend,
                              "borderline designs (exact worn-profile pressure)", self.progress)
         exact_by_group: dict[int, list] = {}
         for k, res in zip(exact_index, exact):

@@ -19,7 +19,7 @@ import numpy as np
 from lifepredict.errors import InputError
 
 #: bump when the evaluation changes in a way that invalidates cached design results
-CACHE_VERSION = "design-1"
+CACHE_VERSION = "design-2"
 
 
 @dataclass(frozen=True)
