@@ -2,13 +2,15 @@
 
 FE-trained (fem.wear_scenes.simulate_pin_wear) with the settings of ``surrogate.build.DEFAULT_BUILD``,
 carrying the Si3N4 calibration window of theory §3.4 (lifepredict/data/si3n4_calibration.json).
+The design stacks two seeded LHS blocks: 32 frictionless cases (seed 0, axisymmetric FE) and
+30 cases over friction 0..1 (seed 2, the 3D frictional FE), so the model answers mu 0..1.
 The sweep cache lives in --work (default ./default-surrogate-build), so a rerun is quick.
-Takes ~1-2 min on 2 cores (cases ~1-5 s each). Equivalent CLI call:
+From scratch: about 5 min on 2 busy cores (measured 2026-12-16, docs/surrogate.md: axisymmetric
+cases 1-15 s, 3D cases 0.3-2 s each, the GP fit on ~680 rows about a minute).
 
-    lifepredict surrogate build --simulator fe --cases 32 --seed 0 --fe-mesh-size 0.05 \
-        --fe-tolerance 0.01 --calibration lifepredict/data/si3n4_calibration.json --jobs 2 --out DIR
+    python benchmarks/build_default_surrogate.py --jobs 2 [--work DIR] [--low-fidelity giwm|none]
 
-    python benchmarks/build_default_surrogate.py [--jobs 2] [--work DIR] [--low-fidelity giwm|none]
+(``lifepredict surrogate build`` makes single-block designs; the friction block is this script's.)
 """
 from __future__ import annotations
 
@@ -36,6 +38,8 @@ def main():
                           space=default_space(cfg["simulator"], cfg["friction_max"]),
                           low_fidelity=None if args.low_fidelity == "none" else args.low_fidelity,
                           low_cases=cfg["low_cases"], low_seed=cfg["low_seed"], calibration_window=window,
+                          friction_cases=cfg["friction_cases"], friction_seed=cfg["friction_seed"],
+                          friction_range=tuple(cfg["friction_range"]),
                           on_case=lambda i, n, k: print(f"  case {i}/{n} ({k})", flush=True),
                           model_path=DEFAULT_MODEL)
     card = write_card(res, DEFAULT_CARD)

@@ -12,13 +12,13 @@ from __future__ import annotations
 import json
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from lifepredict.errors import InputError
 
 from surrogate.dataset import SweepResult, build_dataset
-from surrogate.doe import DesignSpace
+from surrogate.doe import DesignSpace, latin_hypercube
 from surrogate.model import WearSurrogate
 from surrogate.persist import save_model
 from surrogate.simulators import SolverSettings
@@ -30,9 +30,12 @@ DEFAULT_CALIBRATION = Path(__file__).resolve().parents[1] / "lifepredict" / "dat
 
 # What the shipped model is built with (benchmarks/build_default_surrogate.py): FE at
 # mesh 0.05 / step tolerance 0.01 (within 0.2-0.8 % of a 0.035 / 0.005 run, docs/surrogate.md),
-# friction 0 (the axisymmetric FE; friction needs a 3D FE run per case), single fidelity (one GP).
+# single fidelity (one GP), on two stacked LHS blocks: 32 cases at friction 0 (seed 0, the
+# axisymmetric FE, as before) and 30 cases over friction 0..1 (seed 2, the 3D frictional FE,
+# ~0.3-1.5 s a case), so the envelope's friction is [0, 1].
 DEFAULT_BUILD = {"simulator": "fe", "n_cases": 32, "seed": 0, "low_fidelity": None, "low_cases": 48,
-                 "low_seed": 1, "fe_mesh_size": 0.05, "fe_tolerance": 0.01, "friction_max": 0.0}
+                 "low_seed": 1, "fe_mesh_size": 0.05, "fe_tolerance": 0.01, "friction_max": 0.0,
+                 "friction_cases": 30, "friction_seed": 2, "friction_range": [0.0, 1.0]}
 
 
 def default_space(simulator: str, friction_max: float | None = None) -> DesignSpace:
@@ -43,6 +46,34 @@ def default_space(simulator: str, friction_max: float | None = None) -> DesignSp
     if not 0.0 <= friction_max <= 1.0:
         raise InputError(f"friction maximum must lie in [0, 1], got {friction_max}")
     return DesignSpace(friction=(0.0, float(friction_max)))
+
+
+def stacked_design(space: DesignSpace, n_cases: int, seed: int, friction_cases: int, friction_seed: int,
+                   friction_range=(0.0, 1.0)):
+    """(design, union space, parts): the LHS of ``space`` (``n_cases``, ``seed``) over a second LHS
+    of the same space with friction in ``friction_range`` (``friction_cases``, ``friction_seed``;
+    its friction levels at the top of their strata, see below)."""
+    import numpy as np
+    import pandas as pd
+
+    lo, hi = (float(v) for v in friction_range)
+    if not 0.0 <= lo <= hi <= 1.0 or int(friction_cases) < 1:
+        raise InputError(f"friction block: range must lie in [0, 1] and cases >= 1, got {friction_range}, "
+                         f"{friction_cases}")
+    fr_space = replace(space, friction=(lo, hi))
+    block = latin_hypercube(fr_space, friction_cases, friction_seed)
+    # Friction levels at the top of their LHS strata, lo + (hi - lo) k/n, k = 1..n: still one
+    # point per stratum, and the block reaches hi itself, so the trained envelope (the data's
+    # range) is the closed [lo or 0, hi] a designer asks for (mu = 1 included), not [.., 0.98].
+    n = int(friction_cases)
+    if hi > lo:
+        k = np.minimum(np.floor((block["friction"].to_numpy() - lo) / (hi - lo) * n), n - 1) + 1
+        block["friction"] = lo + (hi - lo) * k / n
+    design = pd.concat([latin_hypercube(space, n_cases, seed), block], ignore_index=True)
+    union = replace(space, friction=(min(space.friction[0], lo), max(space.friction[1], hi)))
+    parts = [{"n_cases": int(n_cases), "seed": int(seed), "design_space": space.to_dict()},
+             {"n_cases": int(friction_cases), "seed": int(friction_seed), "design_space": fr_space.to_dict()}]
+    return design, union, parts
 
 
 @dataclass
@@ -58,11 +89,17 @@ def build_surrogate(out_dir, *, simulator: str = "fe", n_cases: int = 24, seed: 
                     backend: str = "loky", dask_address: str | None = None, fmt: str = "parquet",
                     settings: SolverSettings = SolverSettings(), space: DesignSpace | None = None,
                     low_fidelity: str | None = "giwm", low_cases: int = 48, low_seed: int = 1,
-                    calibration_window: dict | None = None, on_case=None, model_path=None) -> BuildResult:
+                    calibration_window: dict | None = None, on_case=None, model_path=None,
+                    friction_cases: int = 0, friction_seed: int = 2,
+                    friction_range: tuple[float, float] = (0.0, 1.0)) -> BuildResult:
     """Run the sweep(s) (cached, resumable), fit the surrogate and save it (DIR/model.skops or ``model_path``).
 
     ``low_fidelity``: "giwm" for the multi-fidelity model, None for a single-fidelity one;
     ignored (None) when ``simulator`` is itself "giwm".
+    ``friction_cases`` > 0 stacks a second seeded LHS block (``friction_seed``) over ``space``
+    with friction in ``friction_range`` under the first (``n_cases`` over ``space``, ``seed``):
+    one sweep, one table; the provenance's ``design_parts`` names both blocks and its
+    ``design_space`` is their union. The first block's cases keep their cache keys.
     """
     if low_fidelity not in (None, "giwm"):
         raise InputError(f"low fidelity must be 'giwm' or none, got {low_fidelity!r}")
@@ -70,8 +107,12 @@ def build_surrogate(out_dir, *, simulator: str = "fe", n_cases: int = 24, seed: 
         low_fidelity = None
     space = space or default_space(simulator)
     out = Path(out_dir)
+    design, parts = None, None
+    if friction_cases:
+        design, space, parts = stacked_design(space, n_cases, seed, friction_cases, friction_seed, friction_range)
     sweep = build_dataset(out, n_cases=n_cases, seed=seed, space=space, settings=settings, simulator=simulator,
-                          n_jobs=n_jobs, backend=backend, dask_address=dask_address, fmt=fmt, on_case=on_case)
+                          n_jobs=n_jobs, backend=backend, dask_address=dask_address, fmt=fmt, on_case=on_case,
+                          design=design, design_parts=parts)
     low = None
     if low_fidelity:
         low = build_dataset(out / "low_fidelity", n_cases=low_cases, seed=low_seed, space=space, settings=settings,
@@ -95,6 +136,7 @@ def model_card(result: BuildResult) -> dict:
     card = {"model_file": result.path.name, "size_bytes": result.path.stat().st_size,
             "training_hash": m.training_hash_, "table_hash": m.source_table_hash_, "simulator": m.simulator,
             "n_cases": result.sweep.provenance["n_cases"], "n_rows": m.n_training_points_,
+            "design_parts": result.sweep.provenance.get("design_parts"),
             "solver_settings": result.sweep.provenance["solver_settings"],
             "design_space": result.sweep.provenance["design_space"],
             "envelope": m.envelope_, "calibration_window": m.calibration_window,

@@ -39,6 +39,11 @@ def case_hash(case: PhysicalCase, simulator: str, settings: SolverSettings) -> s
     """Content hash of everything that determines a case's result (floats by repr: exact)."""
     payload = {"case": case.to_dict(), "simulator": simulator, "settings": settings.to_dict(),
                "lifepredict": __version__}
+    if simulator == "fe" and case.friction > 0:
+        # The FE simulator's wear law at friction > 0 is Sarkar's kD_eff (simulators module doc);
+        # a frictional case cached before it was (plain kD) must not be reused. Frictionless
+        # cases (kD_eff = kD exactly) keep their keys.
+        payload["fe_wear_law"] = "sarkar"
     text = json.dumps(payload, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:20]
 
@@ -97,13 +102,15 @@ def build_dataset(out_dir, n_cases: int = 48, seed: int = 0, *, space: DesignSpa
                   scales: ReferenceScales = ReferenceScales(), settings: SolverSettings = SolverSettings(),
                   simulator: str = "giwm", n_jobs: int = 1, backend: str = "loky",
                   dask_address: str | None = None, design: pd.DataFrame | None = None,
-                  fmt: str = "parquet", on_case=None) -> SweepResult:
+                  fmt: str = "parquet", on_case=None, design_parts: list | None = None) -> SweepResult:
     """Run (or reuse) every case of an LHS design and write the tidy table with provenance.
 
     ``design`` overrides the LHS (a table with doe.DESIGN_COLUMNS). ``backend``: "loky"
     (local processes, default), "threading", or "dask" (joblib's dask backend; connects to
     ``dask_address`` or starts a local cluster with ``n_jobs`` workers). ``on_case(i, n,
     key)`` is called in the parent after each finished case is saved (progress reporting).
+    ``design_parts``: how a given ``design`` was made (e.g. the seeded LHS blocks it stacks),
+    recorded in the provenance as is.
     """
     get_simulator(simulator)  # fail fast on an unknown name
     if fmt not in ("parquet", "csv"):
@@ -144,6 +151,7 @@ def build_dataset(out_dir, n_cases: int = 48, seed: int = 0, *, space: DesignSpa
         "training_hash": table_hash(table),
         "n_rows": int(len(table)),
         "created_unix": time.time(),
+        "design_parts": design_parts,
         "build": {"n_run": len(todo), "n_cached": n_cached, "wall_s": wall, "n_jobs": int(n_jobs),
                   "backend": backend},
     }

@@ -51,7 +51,11 @@ def save_model(model: WearSurrogate, path) -> Path:
         raise InputError("the surrogate is not fitted; nothing to save")
     p = model_path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    sio.dump(model, p)
+    # Deflated: the GP's Cholesky factor L_ (n^2 doubles, most of the file) is lower
+    # triangular, so half of it is zeros; the shipped model (~690 training rows) is ~2x smaller.
+    import zipfile
+
+    sio.dump(model, p, compression=zipfile.ZIP_DEFLATED)
     return p
 
 

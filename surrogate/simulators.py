@@ -7,10 +7,15 @@ for a constant mu that is exactly the friction-modified GIWM.
 
 ``fe`` (high fidelity, the default of ``lifepredict surrogate build``): the FE wear
 processor, ``fem.wear_scenes.simulate_pin_wear`` (local Archard wear, theory §5 / eq. 4.9, on the
-scikit-fem contact core). The case's friction and disc kD (kD ratio x pin kD) are passed
-through unchanged; which FE model answers them is fem's choice (the 2D axisymmetric one at
-friction 0, seconds per case; a frictional case needs a 3D model, far costlier, which is
-why the shipped design holds friction at 0).
+scikit-fem contact core). Which FE model answers a case is fem's choice: the 2D axisymmetric
+one at friction 0, the 3D half model with Coulomb friction in gross sliding at friction > 0
+(about 0.3-1.5 s per case at the shipped settings). The local wear law is Sarkar's (eq. 2.36)
+applied pointwise, dh/ds = kD sqrt(1 + 3 mu^2) p: in gross sliding mu is the same at every
+contact node, so the FE is passed kD_eff for the pin and kD ratio x kD_eff for the disc, as
+the GIWM twin is. The FE adds what friction does to the pressure field (the Coulomb traction's
+normal-tangential coupling); for the sweep's two bodies of one material that coupling is nil
+(Dundurs beta = 0, theory §6.3), so the frictional FE differs from the frictionless one
+only by Sarkar's factor and by the 3D model's discretisation (docs/surrogate.md).
 """
 from __future__ import annotations
 
@@ -127,8 +132,9 @@ def fe_material(ec_mpa: float, nu: float):
 def run_fe_wear_processor(case: PhysicalCase, settings: SolverSettings) -> pd.DataFrame:
     """One FE pin-on-disc wear run (``fem.wear_scenes.simulate_pin_wear``), sampled at log-spaced distances.
 
-    Both bodies get the case's Ec (``fe_material``); the disc's kD is kD ratio x the pin's
-    (ratio 0: a hard disc, its wear not tracked); the wear-track radius is the one that gives
+    Both bodies get the case's Ec (``fe_material``); the pin's local Archard coefficient is
+    Sarkar's kD_eff (eq. 2.36, module doc), the disc's kD ratio x the pin's (ratio 0: a hard disc,
+    its wear not tracked); the wear-track radius is the one that gives
     the case's sliding per cycle. Mean pressure follows from the FE contact radius
     (FN / (pi a^2)); the elastic displacement is not an FE output (NaN).
     """
@@ -138,11 +144,12 @@ def run_fe_wear_processor(case: PhysicalCase, settings: SolverSettings) -> pd.Da
 
     n_out, idx = fe_output_indices(settings)
     body = fe_material(case.ec_mpa, settings.fe_poisson)
+    kd_eff = float(sarkar_kd(case.kd, case.friction))  # exactly case.kd at friction 0
     # The contact core divides nodal forces by nodal areas, which are 0 on the axis of the
     # axisymmetric model (numpy warns; those nodes carry no area in any integral). The
     # outputs are checked for finiteness below instead.
     with np.errstate(divide="ignore", invalid="ignore"):
-        frame = simulate_pin_wear(case.load_n, case.radius_mm, body, body, case.kd, case.kd * case.kd_ratio,
+        frame = simulate_pin_wear(case.load_n, case.radius_mm, body, body, kd_eff, kd_eff * case.kd_ratio,
                                   case.friction, case.run_distance_mm, n_out=n_out,
                                   track_radius_mm=case.sliding_per_cycle_mm / (2.0 * np.pi),
                                   mesh_size=settings.fe_mesh_size, tolerance=settings.fe_tolerance)
@@ -160,7 +167,6 @@ def run_fe_wear_processor(case: PhysicalCase, settings: SolverSettings) -> pd.Da
     if not (np.all(np.isfinite(out[["wear_depth_mm", "contact_radius_mm"]].to_numpy())) and np.all(out["wear_depth_mm"] > 0)):
         raise RuntimeError("FE wear processor returned a non-finite or non-positive pin wear at an output distance")
     out["cycles"] = out["distance_mm"] / case.sliding_per_cycle_mm
-    kd_eff = float(sarkar_kd(case.kd, case.friction))
     out["pi_s"] = pi_s(case.load_n, case.radius_mm, case.ec_mpa, kd_eff, out["distance_mm"])
     return out[list(OUTPUT_COLUMNS) + ["max_pressure_mpa", "disc_wear_mm"]]
 

@@ -123,9 +123,10 @@ def test_fe_simulator_follows_hertz_when_elastic_and_the_giwm_when_wear_dominate
 
 
 def test_fe_simulator_passes_its_inputs_through(monkeypatch):
-    """Friction, the disc's kD (ratio x pin kD), track radius and FE settings reach fem.wear unchanged
-    (which FE model answers them, axisymmetric or the 3D frictional one, is fem's choice, and a
-    refusal there is raised to the caller). fem.wear is replaced by a recorder: this is wiring only."""
+    """Friction, track radius and FE settings reach fem.wear unchanged, the kD as Sarkar's kD_eff
+    (eq. 2.36: the pin's local wear law at friction mu; the disc's is kD ratio x that); which FE
+    model answers them, axisymmetric or the 3D frictional one, is fem's choice, and a refusal
+    there is raised to the caller. fem.wear is replaced by a recorder: this is wiring only."""
     import fem.wear_scenes
 
     seen = {}
@@ -140,7 +141,10 @@ def test_fe_simulator_passes_its_inputs_through(monkeypatch):
     case = _fe_case(2e-6, 0.01, friction=0.5)
     case = PhysicalCase(**{**case.to_dict(), "kd_ratio": 0.25})
     rows = run_fe_wear_processor(case, FE_FAST)
-    assert seen["friction"] == 0.5 and seen["kd_pin"] == case.kd and seen["kd_disc"] == 0.25 * case.kd
+    kd_eff = case.kd * math.sqrt(1 + 3 * 0.25)  # sqrt(1 + 3 mu^2) at mu = 0.5
+    assert seen["friction"] == 0.5
+    assert seen["kd_pin"] == pytest.approx(kd_eff, rel=1e-15)
+    assert seen["kd_disc"] == pytest.approx(0.25 * kd_eff, rel=1e-15)
     assert seen["track_radius_mm"] == pytest.approx(case.sliding_per_cycle_mm / (2 * math.pi), rel=1e-15)
     assert seen["mesh_size"] == FE_FAST.fe_mesh_size and seen["tolerance"] == FE_FAST.fe_tolerance
     assert seen["E"] == pytest.approx(2 * (1 - FE_FAST.fe_poisson**2) * case.ec_mpa, rel=1e-15)  # eq. 3.1
@@ -235,3 +239,21 @@ def test_dask_backend_on_a_local_cluster(tmp_path):
                              dask_address=cluster.scheduler_address)
     assert dist.n_run == 4 and dist.provenance["build"]["backend"] == "dask"
     assert table_hash(dist.table) == table_hash(serial.table)
+
+
+def test_stacked_friction_design_keeps_the_first_block_and_spans_friction():
+    """The default build's design (surrogate.build.stacked_design): the frictionless LHS block is the
+    plain LHS of its seed (so its cached FE cases keep their keys), the friction block is a seeded LHS
+    with friction stratified over [0, 1], and the recorded space is their union."""
+    from surrogate.build import stacked_design
+
+    space = DesignSpace(friction=(0.0, 0.0))
+    design, union, parts = stacked_design(space, 8, 0, 10, 2, (0.0, 1.0))
+    pd.testing.assert_frame_equal(design.iloc[:8].reset_index(drop=True), latin_hypercube(space, 8, 0))
+    mu = design["friction"].to_numpy()[8:]
+    # LHS: one friction value per tenth of [0, 1], at the top of its tenth (so mu = 1 is trained)
+    np.testing.assert_allclose(np.sort(mu), np.arange(1, 11) / 10, rtol=1e-15)
+    assert union.friction == (0.0, 1.0) and union.pi_s == space.pi_s
+    assert [p["seed"] for p in parts] == [0, 2] and parts[1]["design_space"]["friction"] == [0.0, 1.0]
+    with pytest.raises(InputError, match="friction block"):
+        stacked_design(space, 8, 0, 10, 2, (0.0, 1.5))
