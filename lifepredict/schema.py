@@ -50,7 +50,7 @@ from lifepredict.errors import InputError, require_finite, require_nonnegative, 
 
 __all__ = ["Key", "check_table", "check_value", "read_text", "load_toml", "load_json", "nearest",
            "HERTZ_MAX_RADIUS_RATIO", "KD_MAX_MM2_N", "FRICTION_MAX", "MODULUS_MAX_MPA", "MAX_FILE_BYTES",
-           "check_hertz_ratio", "CASE_RANGES", "MAX_CURVE_POINTS", "GEAR_SCENE", "GEAR", "MATERIAL_TABLE", "CALIBRATION", "WINDOW",
+           "check_hertz_ratio", "check_contact_inputs", "check_wear_data", "CASE_RANGES", "MAX_CURVE_POINTS", "GEAR_SCENE", "GEAR", "MATERIAL_TABLE", "CALIBRATION", "WINDOW",
            "SARKAR", "WEAR_SCENE", "CHECKPOINT_META"]
 
 HERTZ_MAX_RADIUS_RATIO = 0.2
@@ -179,6 +179,37 @@ def check_table(where: str, table, schema: dict, *, extra: dict | None = None, a
     return out
 
 
+def check_contact_inputs(load_n, radius_mm, ec_mpa, kd=None, distance_mm=None) -> None:
+    """The library's guard of a contact / wear case: every input inside CASE_RANGES (the
+    ranges every command uses, so that the physics never overflows or underflows), named by
+    its parameter. Called by the physics entry points after their own sign checks."""
+    for name, value, key in (("load", load_n, "load_n"), ("radius", radius_mm, "radius_mm"),
+                             ("effective modulus Ec", ec_mpa, "ec_mpa"), ("kD", kd, "kd"),
+                             ("distance", distance_mm, "distance_mm")):
+        if value is not None:
+            check_number(name, value, CASE_RANGES[key])
+
+
+def check_wear_data(distance_mm, wear_mm, where: str) -> None:
+    """A measured wear curve a pin-on-disc test can produce: finite, distances up to 1e12 mm
+    spanning at least 1 um, wear depths below 1 m and not all below 1e-12 mm (beyond these
+    only the float format overflows or underflows, and the least-squares solvers with it)."""
+    import numpy as np
+
+    s, w = np.asarray(distance_mm, dtype=float), np.asarray(wear_mm, dtype=float)
+    if s.size == 0 or w.size == 0:
+        raise InputError(f"{where}: no data points")
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(w))):
+        raise InputError(f"{where}: the distance and wear columns must be finite numbers")
+    if np.abs(s).max() > 1e12 or np.abs(w).max() > 1e3:
+        raise InputError(f"{where}: distance up to {np.abs(s).max():.3g} mm and wear up to {np.abs(w).max():.3g} mm "
+                         "are beyond any pin-on-disc test (distance <= 1e12 mm, wear <= 1e3 mm); check the units")
+    if s.max() - s.min() < 1e-3:
+        raise InputError(f"{where}: the sliding distance spans {s.max() - s.min():.3g} mm (< 1 um): nothing to fit")
+    if np.abs(w).max() < 1e-12:
+        raise InputError(f"{where}: the wear column is below 1e-12 mm everywhere: no measurable wear to fit")
+
+
 def check_hertz_ratio(contact_mm: float, radius_mm: float, what: str) -> None:
     """Refuse an elastic contact radius (half width) above HERTZ_MAX_RADIUS_RATIO x body radius.
 
@@ -281,7 +312,8 @@ CASE_RANGES = {
     "load_n": Key("number", "N", 1e-9, 1e6),
     "radius_mm": Key("number", "mm", 1e-4, 1e4),
     "kd": Key("number", "mm^2/N", 1e-20, KD_MAX_MM2_N),
-    "distance_mm": Key("number", "mm", 0.0, 1e12, lo_open=True),
+    "distance_mm": Key("number", "mm", 1e-9, 1e12),
+    "ec_mpa": Key("number", "MPa", 1e-3, MODULUS_MAX_MPA),
     "track_radius_mm": Key("number", "mm", 1e-3, 1e4),
     "revolutions": Key("number", "", 1.0, 1e12),
     "velocity_mm_s": Key("number", "mm/s", 0.0, 1e6, lo_open=True),

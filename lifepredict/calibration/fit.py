@@ -279,6 +279,13 @@ def fit_kd(test: WearTest, *, load_n: float | None = None, radius_mm: float | No
     warnings = list(test.warnings)
     load = _resolve_load(test, load_n, warnings)
     geometry = make_geometry(radius_mm, ec_mpa, flat_pin_area_mm2)
+    from lifepredict.schema import CASE_RANGES, check_contact_inputs, check_number, check_wear_data
+
+    # the shared validity ranges (lifepredict.schema): the least squares cannot overflow below
+    check_contact_inputs(load, geometry.radius_mm, geometry.ec_mpa)
+    check_wear_data(test.distance_mm, test.wear_mm, test.source or "wear data")
+    if geometry.area_mm2 is not None:
+        check_number("flat pin area", geometry.area_mm2, CASE_RANGES["area_mm2"])
     s = np.asarray(test.distance_mm, float)
     y = np.asarray(test.wear_mm, float)
     if s.size < 3:

@@ -151,21 +151,12 @@ def _read(path, fmt, read_test):
 
 
 def _check_data_scale(test, path) -> None:
-    """Measured curves a pin-on-disc test can produce: distances up to 1e12 mm spanning at
-    least 1 um, wear depths below 1 m and above 1e-9 um (beyond these only the float format
-    overflows or underflows, and the fit's scipy solvers with it)."""
-    import numpy as np
+    """The data's scale and the file's load in the shared validity ranges (lifepredict.schema)."""
+    from lifepredict.schema import CASE_RANGES, check_number, check_wear_data
 
-    s, w = np.asarray(test.distance_mm, dtype=float), np.asarray(test.wear_mm, dtype=float)
-    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(w))):
-        raise InputError(f"{path}: the distance and wear columns must be finite numbers")
-    if s.max() > 1e12 or np.abs(w).max() > 1e3:
-        raise InputError(f"{path}: distance up to {s.max():.3g} mm and wear up to {np.abs(w).max():.3g} mm are "
-                         "beyond any pin-on-disc test (distance <= 1e12 mm, wear <= 1e3 mm); check the units")
-    if s.max() - s.min() < 1e-3:
-        raise InputError(f"{path}: the sliding distance spans {s.max() - s.min():.3g} mm (< 1 um): nothing to fit")
-    if np.abs(w).max() < 1e-12:
-        raise InputError(f"{path}: the wear column is below 1e-12 mm everywhere: no measurable wear to fit")
+    check_wear_data(test.distance_mm, test.wear_mm, str(path))
+    if test.load_n is not None:
+        check_number(f"{path}: load_n", test.load_n, CASE_RANGES["load_n"])
 
 
 def _text(fit, args) -> str:

@@ -37,9 +37,13 @@ REFERENCE_POINTS = (("B: Si3N4/Si3N4, 200 mN, 8.6 mm", 0.009148, "giwm"),
 
 
 def _inputs(load_n, radius_mm, ec_mpa, kd, distance_mm):
-    return (require_positive("load", load_n, "N"), require_positive("radius", radius_mm, "mm"),
-            require_positive("effective modulus Ec", ec_mpa, "MPa"), require_positive("kD", kd, "mm^2/N"),
-            require_positive("distance", distance_mm, "mm"))
+    from lifepredict.schema import check_contact_inputs
+
+    out = (require_positive("load", load_n, "N"), require_positive("radius", radius_mm, "mm"),
+           require_positive("effective modulus Ec", ec_mpa, "MPa"), require_positive("kD", kd, "mm^2/N"),
+           require_positive("distance", distance_mm, "mm"))
+    check_contact_inputs(*out)          # the shared validity ranges: Pi_s cannot overflow
+    return out
 
 
 def pi_s(load_n, radius_mm, ec_mpa, kd, distance_mm):

@@ -139,8 +139,16 @@ class WearCurve:
 
 # ----------------------------------------------------------------------------- validation
 def _check_common(load_n, radius_mm, ec_mpa, kd):
-    return (require_positive("load", load_n, "N"), require_positive("radius", radius_mm, "mm"),
-            require_positive("effective modulus Ec", ec_mpa, "MPa"), require_positive("kD", kd, "mm^2/N"))
+    from lifepredict.schema import HERTZ_MAX_RADIUS_RATIO, check_contact_inputs, check_hertz_ratio
+
+    out = (require_positive("load", load_n, "N"), require_positive("radius", radius_mm, "mm"),
+           require_positive("effective modulus Ec", ec_mpa, "MPa"), require_positive("kD", kd, "mm^2/N"))
+    check_contact_inputs(*out)
+    # the elastic start of the GIWM is Hertz (eq. 3.2): the one validity limit of every model
+    a0 = (3.0 * out[0] * out[1] / (4.0 * out[2])) ** (1.0 / 3.0)
+    if a0 > HERTZ_MAX_RADIUS_RATIO * out[1]:
+        check_hertz_ratio(a0, out[1], f"load {out[0]:g} N on radius {out[1]:g} mm (Ec {out[2]:.4g} MPa)")
+    return out
 
 
 def _pressure_factor(pressure: str) -> float:
@@ -163,6 +171,9 @@ def _check_sarkar(sarkar):
 def distance_grid(distance_mm, step_mm) -> np.ndarray:
     """0, step, 2 step, ..., distance (the last step is shortened to land on the distance)."""
     dist = require_positive("distance", distance_mm, "mm")
+    from lifepredict.schema import CASE_RANGES, check_number
+
+    check_number("distance", dist, CASE_RANGES["distance_mm"])
     step = require_positive("step", step_mm, "mm")
     if step > dist * (1.0 + 1e-12):
         raise InputError(f"step ({step:g} mm) must not exceed the distance ({dist:g} mm)")

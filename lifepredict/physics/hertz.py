@@ -38,6 +38,9 @@ def sphere_on_flat(load_n: float, radius_mm: float, ec_mpa: float) -> HertzSpher
     f = require_positive("load", load_n, "N")
     r = require_positive("radius", radius_mm, "mm")
     ec = require_positive("effective modulus", ec_mpa, "MPa")
+    from lifepredict.schema import check_contact_inputs
+
+    check_contact_inputs(f, r, ec)      # the shared validity ranges: no overflow below
     a = (3.0 * f * r / (4.0 * ec)) ** (1.0 / 3.0)
     p_mean = f / (math.pi * a * a)
     return HertzSphere(f, r, ec, a, p_mean, 1.5 * p_mean, a * a / r)
@@ -66,5 +69,8 @@ def line_contact(load_per_length_n_per_mm: float, radius_mm: float, ec_mpa: floa
     q = require_positive("load per unit length", load_per_length_n_per_mm, "N/mm")
     r = require_positive("radius", radius_mm, "mm")
     ec = require_positive("effective modulus", ec_mpa, "MPa")
+    from lifepredict.schema import check_contact_inputs
+
+    check_contact_inputs(q, r, ec)      # load per length in the load range [N/mm]: no overflow below
     b = math.sqrt(4.0 * q * r / (math.pi * ec))
     return HertzLine(q, r, ec, b, 2.0 * q / (math.pi * b), q / (2.0 * b))
