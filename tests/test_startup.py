@@ -257,3 +257,21 @@ def test_quiet_silences_the_commands_progress_lines(capsys, tmp_path):
     finally:
         configure_logging(quiet=False)  # leave the process as the other tests expect it
     assert capsys.readouterr().err == "" and (tmp_path / "b.csv").exists()
+
+
+def test_json_on_a_non_utf8_stdout_stays_ascii():
+    """orjson writes raw UTF-8; a stdout in another encoding gets the standard encoder's escapes."""
+    r = _run_python("""
+        import io, json, sys
+        from lifepredict.cli.common import emit
+        class A: json = True
+        sys.stdout = io.TextIOWrapper(io.BytesIO(), encoding="ascii")
+        emit(A, {"ref": "theory \\u00a76.1", "x": __import__("numpy").arange(3.0)})
+        sys.stdout.flush()
+        raw = sys.stdout.buffer.getvalue()
+        sys.stdout = sys.__stdout__
+        print(json.dumps([raw.decode("ascii"), json.loads(raw)]))
+    """)
+    assert r.returncode == 0, r.stderr
+    raw, parsed = json.loads(r.stdout)
+    assert "\\u00a7" in raw and parsed == {"ref": "theory \u00a76.1", "x": [0.0, 1.0, 2.0]}

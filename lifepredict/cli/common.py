@@ -185,8 +185,18 @@ def check_resources(flag_hint: str, kind: str, mesh_size: float, max_memory_gb: 
 def emit(args, payload: dict, text: str | None = None) -> None:
     """Print JSON (with --json) or the human text to stdout."""
     if getattr(args, "json", False):
-        sys.stdout.write(fast_dumps_json(payload))
-        sys.stdout.write("\n")
+        out = sys.stdout
+        buf = getattr(out, "buffer", None)
+        if buf is not None and (getattr(out, "encoding", "") or "").lower().replace("-", "") == "utf8":
+            # orjson's UTF-8 bytes straight to the binary stream: decoding 47 MB to str for the
+            # text layer to encode it again cost 0.05 s of a 500 m GIWM run
+            data = _fast_json_bytes(payload)
+            out.flush()
+            buf.write(data)
+            buf.write(b"\n")
+        else:  # another encoding: the standard encoder's ASCII-only text (orjson writes raw UTF-8)
+            out.write(dumps_json(payload))
+            out.write("\n")
     else:
         print(text if text is not None else dumps_json(payload, indent=2))
 
@@ -201,14 +211,18 @@ def fast_dumps_json(payload) -> str:
     arrays and scalars, 0-d or non-contiguous arrays, non-str keys) is first converted as
     ``to_jsonable`` does; anything it refuses goes through ``dumps_json``.
     """
+    return _fast_json_bytes(payload).decode()
+
+
+def _fast_json_bytes(payload) -> bytes:
     try:
         import orjson
     except ImportError:  # pragma: no cover - orjson is a dependency; stay correct without it
-        return dumps_json(payload)
+        return dumps_json(payload).encode()
     try:
-        return orjson.dumps(_orjson_ready(payload), option=orjson.OPT_SERIALIZE_NUMPY).decode()
+        return orjson.dumps(_orjson_ready(payload), option=orjson.OPT_SERIALIZE_NUMPY)
     except (TypeError, orjson.JSONEncodeError):
-        return dumps_json(payload)
+        return dumps_json(payload).encode()
 
 
 def _orjson_ready(obj):
