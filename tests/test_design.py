@@ -157,7 +157,14 @@ def test_categorical_material_and_json_schema(tmp_path, cache, capsys):
     cap = capsys.readouterr()
     payload = json.loads(cap.out)
     assert cap.err == ""  # --json: no progress bar
-    assert set(payload) == DESIGN_KEYS
+    # the schema, spelled out here so a change to DESIGN_KEYS shows up as a failing test
+    assert set(payload) == DESIGN_KEYS == {
+        "designs", "valid", "feasible", "best", "files", "seconds", "method", "quantile", "target", "out_of_window",
+        "invalid_reasons", "verification", "sensitivity", "torque_capacity", "calibration", "geometries", "varied",
+        "objective", "warnings", "timing"}
+    assert {"index", "design_id", "life_cycles", "life_hours", "quantile", "volume_mm3", "in_window", "limiting",
+            "method", "toml"} <= set(payload["best"])
+    assert set(payload["best"]["life_cycles"]) == {"p10", "p50", "p90"}
     assert {"designs", "valid", "feasible", "best", "files", "seconds"} <= set(payload)
     assert payload["designs"] == 9 and payload["best"]["material"] in ("si3n4", "zro2", "steel")
     assert {"life_cycles", "life_hours", "material", "operation.input_torque_n_mm"} <= set(payload["best"])
