@@ -12,7 +12,17 @@ import numpy as np
 
 
 class InputError(ValueError):
-    """Invalid user input. The message names the parameter and what is wrong."""
+    """Invalid user input. The message names the parameter and what is wrong.
+
+    Library code speaks in its own parameter names; ``param`` (optional) is the exact text in
+    the message that names the parameter (e.g. ``"load_n"``), so that the command line can
+    show its flag there instead (``lifepredict.cli.common.guarded`` maps it; a TOML or JSON
+    reader's messages name the file's key and carry no ``param``).
+    """
+
+    def __init__(self, *args, param: str | None = None):
+        super().__init__(*args)
+        self.param = param
 
 
 class ConvergenceError(RuntimeError):

@@ -103,7 +103,8 @@ def fit_friction(distance_mm, mu):
     ok = np.isfinite(s_m) & np.isfinite(m)
     s_m, m = s_m[ok], m[ok]
     if s_m.size < 4:
-        raise InputError("too few friction values to fit mu(s) = A exp(-s/c) + b; give --sarkar A,b,c")
+        raise InputError("too few friction values to fit mu(s) = A exp(-s/c) + b; give sarkar=(A, b, c)",
+                         param="sarkar=(A, b, c)")
     span = max(float(s_m[-1] - s_m[0]), 1e-9)
 
     def f(s, a, b, logc):
@@ -114,7 +115,8 @@ def fit_friction(distance_mm, mu):
     try:
         (a, b, logc), _ = curve_fit(f, s_m, m, p0=p0, maxfev=5000)
     except RuntimeError:
-        raise InputError("could not fit mu(s) = A exp(-s/c) + b to the friction record; give --sarkar A,b,c") from None
+        raise InputError("could not fit mu(s) = A exp(-s/c) + b to the friction record; give sarkar=(A, b, c)",
+                         param="sarkar=(A, b, c)") from None
     return _giwm().SarkarFriction(float(a), float(b), float(math.exp(logc)))
 
 
@@ -302,7 +304,8 @@ def fit_kd(test: WearTest, *, load_n: float | None = None, radius_mm: float | No
             warnings.append(f"Sarkar friction fitted to the test's friction record: mu(s) = {sk.a:.4g} "
                             f"exp(-s/{sk.c_m:.4g} m) + {sk.b:.4g}")
         else:
-            raise InputError("model 'sarkar' needs mu(s): give --sarkar A,b,c or data with a friction column")
+            raise InputError("model 'sarkar' needs mu(s): give sarkar=(A, b, c) or data with a friction column",
+                             param="sarkar=(A, b, c)")
     elif sarkar is not None:
         raise InputError("a Sarkar friction curve was given but the model is 'archard'; use model 'sarkar'")
 
@@ -380,7 +383,7 @@ def fit_kd(test: WearTest, *, load_n: float | None = None, radius_mm: float | No
 def _resolve_load(test: WearTest, load_n, warnings: list[str]) -> float:
     if load_n is None:
         if test.load_n is None:
-            raise InputError("the data records no load: give --load N")
+            raise InputError("the data records no load: give load_n [N]", param="load_n [N]")
         return require_positive("load from the file", test.load_n, "N")
     load = require_positive("load", load_n, "N")
     if test.load_n is not None and abs(load - test.load_n) > 0.02 * test.load_n:
@@ -430,8 +433,8 @@ def _window(test, geometry, load, kd, s, sk, n_steps, pressure, velocity_mm_s, w
     vr = test.velocity_range_mm_s()
     if vr is None:
         if velocity_mm_s is None:
-            raise InputError("the data records no sliding velocity: give --velocity MM_S (needed for the "
-                             "tested window)")
+            raise InputError("the data records no sliding velocity: give velocity_mm_s (needed for the "
+                             "tested window)", param="velocity_mm_s")
         v = require_positive("velocity", velocity_mm_s, "mm/s")
         vr = (v, v)
         extra["velocity_source"] = "user"

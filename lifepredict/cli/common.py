@@ -63,10 +63,25 @@ def check_flags(args, spec: dict) -> None:
             setattr(args, dest, check_value(flag, value, key))
 
 
-def guarded(handler):
-    """Wrap a command handler: warnings become one line each on stderr (never a numpy dump),
-    an unexpected file-system error or running out of memory becomes an ``InputError``
-    (one line, exit 2) naming the file."""
+#: Library parameter (the exact text an ``InputError.param`` marks) -> the flag that sets it.
+PARAM_FLAGS = {"load_n [N]": "--load N", "load_n": "--load", "velocity_mm_s": "--velocity MM_S",
+               "sarkar=(A, b, c)": "--sarkar A,b,c", "radius_mm": "--radius", "kd": "--kd",
+               "distance_mm": "--distance", "friction": "--friction"}
+
+
+def flag_message(exc: InputError, flags: dict | None = None) -> str:
+    """The message of a library ``InputError`` with its parameter shown as the command's flag."""
+    mapping = {**PARAM_FLAGS, **(flags or {})}
+    param = getattr(exc, "param", None)
+    msg = str(exc)
+    return msg.replace(param, mapping[param]) if param in mapping else msg
+
+
+def guarded(handler, flags: dict | None = None):
+    """Wrap a command handler: a library error's parameter becomes the flag (``flag_message``;
+    ``flags`` adds or overrides parameter -> flag for this command), warnings become one line
+    each on stderr (never a numpy dump), an unexpected file-system error or running out of
+    memory becomes an ``InputError`` (one line, exit 2) naming the file."""
     import functools
 
     @functools.wraps(handler)
@@ -88,6 +103,10 @@ def guarded(handler):
             warnings.showwarning = one_line
             try:
                 return handler(args)
+            except InputError as exc:
+                if getattr(exc, "param", None) is None:
+                    raise
+                raise InputError(flag_message(exc, flags)) from None
             except MemoryError:
                 raise InputError("ran out of memory: the problem is too large for this machine (reduce the mesh "
                                  "refinement or the number of output points)") from None
