@@ -47,7 +47,7 @@ def load_checkpoint(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
             arrays = {k[2:]: data[k] for k in data.files if k.startswith("a_")}
     except Exception as exc:  # noqa: BLE001 - truncated zip, bad JSON, missing member: all "damaged"
         raise InputError(f"checkpoint {path} is damaged or not a wear checkpoint ({type(exc).__name__}: "
-                         f"{str(exc).splitlines()[0] if str(exc) else ''}); delete it or run without --resume") from None
+                         f"{str(exc).splitlines()[0] if str(exc) else ''}); delete it or start a fresh run") from None
     if not isinstance(meta, dict) or meta.get("format") != FORMAT_VERSION:
         fmt = meta.get("format") if isinstance(meta, dict) else None
         raise InputError(f"{path}: checkpoint format {fmt} is not {FORMAT_VERSION}")
@@ -105,21 +105,21 @@ def check_resume(checkpoint: str | Path, inputs: dict) -> None:
         recorded, version, digest = record["inputs"], record["code_version"], record["hash"]
     except FileNotFoundError:
         raise InputError(f"checkpoint {ck} has no inputs record {rec_path.name}: it cannot be checked against "
-                         "this run; run without --resume") from None
+                         "this run; start a fresh run") from None
     except Exception as exc:  # noqa: BLE001 - damaged record
-        raise InputError(f"checkpoint inputs record {rec_path} is damaged ({type(exc).__name__}); run without "
-                         "--resume") from None
+        raise InputError(f"checkpoint inputs record {rec_path} is damaged ({type(exc).__name__}); start a "
+                         "fresh run") from None
     if version != code_version():
         raise InputError(f"checkpoint {ck} was written by lifepredict {version}, this is {code_version()}: "
-                         "run without --resume")
+                         "start a fresh run")
     if not isinstance(recorded, dict) or fingerprint(recorded) != digest:
         raise InputError(f"checkpoint {ck}: its inputs record {rec_path.name} does not match its hash (edited or "
-                         "damaged); run without --resume")
+                         "damaged); start a fresh run")
     if digest == fingerprint(inputs):
         return
     mine = json.loads(json.dumps(inputs, sort_keys=True, default=str))
     for key in sorted(set(recorded) | set(mine)):
         if recorded.get(key) != mine.get(key):
             raise InputError(f"checkpoint {ck} was written for {key} = {recorded.get(key)!r}, this run has "
-                             f"{mine.get(key)!r}: resume with the same inputs, or run without --resume")
-    raise InputError(f"checkpoint {ck}: the inputs differ from the record in their JSON form; run without --resume")
+                             f"{mine.get(key)!r}: resume with the same inputs, or start a fresh run")
+    raise InputError(f"checkpoint {ck}: the inputs differ from the record in their JSON form; start a fresh run")
