@@ -44,7 +44,7 @@ def main(jobs: int = 2):
               f"({1e3 * tm['evaluate_s'] / p['designs']:.2f} ms per design)")
         print(f"whole run {wall:.1f} s: sensitivities {tm['select_sensitivity_s']:.1f} s, verification "
               f"{tm['verify_s']:.1f} s, files+html {tm['outputs_s']:.1f} s")
-        print(f"worn-profile pressure interpolation (measured at node midpoints): limiting point <= "
+        print(f"worn-profile pressure interpolation (sampled at node midpoints and left-out nodes): limiting point <= "
               f"{m['max_pressure_interp_error']:.3g}, window share <= {m['max_share_interp_error']:.3g}; "
               f"{m['borderline_exact']} borderline designs computed exactly")
         b = p["best"]

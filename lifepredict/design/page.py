@@ -202,7 +202,24 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def page_html(payload: dict, plots: dict[str, str]) -> str:
+def ranked_table(df, payload, n: int = 10) -> str:
+    """The first ``n`` feasible designs by the objective (ties: longer life)."""
+    feas = df[df["feasible"]]
+    if feas.empty:
+        return "<p>none</p>"
+    obj = payload["objective"]
+    key = obj.lstrip("-")
+    col = f"life_cycles_{payload['quantile']}"
+    sign = -1.0 if obj.startswith("-") else 1.0
+    order = sorted(feas.index, key=lambda i: (sign * feas.at[i, key], -feas.at[i, col]))[:n]
+    keys = [v["key"] for v in payload["varied"]]
+    hcol = f"life_hours_{payload['quantile']}"
+    rows = [[*(feas.at[i, k] for k in keys), feas.at[i, col], feas.at[i, hcol], feas.at[i, "volume_mm3"],
+             feas.at[i, "window_share"]] for i in order]
+    return _table(rows, [*keys, f"life {payload['quantile']} [rev]", "[h]", "volume [mm^3]", "window share"])
+
+
+def page_html(payload: dict, plots: dict[str, str], ranked: str = "") -> str:
     e = html.escape
     best = payload["best"]
     keys = [v["key"] for v in payload["varied"]]
@@ -243,7 +260,8 @@ def page_html(payload: dict, plots: dict[str, str]) -> str:
             f"window share up to {_fmt(m['max_share_interp_error'])}; {m['borderline_exact']} borderline designs "
             f"computed exactly). Calibration: kD {payload['calibration']['kd']:.4g}, "
             f"{e(str(payload['calibration']['source']))}.</p>"
-            f"<h2>Recommended design</h2>{rec}<h2>Sensitivity at the recommended design</h2>{sens}"
+            f"<h2>Recommended design</h2>{rec}<h2>Best feasible designs by {e(payload['objective'])}</h2>{ranked}"
+            f"<h2>Sensitivity at the recommended design</h2>{sens}"
             f"<h2>Verification (direct simulation)</h2><p>max life error {_fmt(ver.get('max_life_error'))}, "
             f"window verdicts agree: {ver.get('window_verdicts_agree')}</p>{vtab}"
             f"<h2>Invalid designs</h2>{reasons}<h2>Warnings</h2><ul>{warn}</ul><h2>Plots</h2>{imgs}</body></html>")
@@ -253,5 +271,5 @@ def write_html(path, df, axes, payload, target, quantile: str, grid: bool) -> No
     from lifepredict.files import atomic_write
 
     plots = make_plots(df, axes, payload, target, quantile, grid)
-    text = page_html(payload, plots)
+    text = page_html(payload, plots, ranked_table(df, payload))
     atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
