@@ -301,3 +301,14 @@ def test_borderline_window_verdicts_are_computed_exactly(cache, cal, sweep):
             p = r["limiting_p_final_mpa"]
             assert not bound / (1 + err) <= p <= bound * (1 + err)
             assert r["in_window"] == (p <= bound)
+
+
+def test_objective_maximise_torque_ties_to_smaller_stage(tmp_path, cache, cal):
+    p = run_design(GEAR, [FW, TQ], cal, tmp_path, Target(hours=TARGET_H), objective="-operation.input_torque_n_mm",
+                   verify_k=0, cache_dir=cache)
+    df = pd.read_csv(tmp_path / "designs.csv")
+    feas = df[df["feasible"]]
+    t_max = feas["operation.input_torque_n_mm"].max()
+    at = feas[feas["operation.input_torque_n_mm"] == t_max]
+    assert p["best"]["operation.input_torque_n_mm"] == t_max
+    assert p["best"]["scene.face_width_mm"] == at["scene.face_width_mm"].min()

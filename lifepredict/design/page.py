@@ -211,7 +211,9 @@ def ranked_table(df, payload, n: int = 10) -> str:
     key = obj.lstrip("-")
     col = f"life_cycles_{payload['quantile']}"
     sign = -1.0 if obj.startswith("-") else 1.0
-    order = sorted(feas.index, key=lambda i: (sign * feas.at[i, key], -feas.at[i, col]))[:n]
+    vol = 0.0 if key == "volume_mm3" else 1.0
+    order = sorted(feas.index, key=lambda i: (sign * feas.at[i, key], vol * feas.at[i, "volume_mm3"],
+                                              -feas.at[i, col]))[:n]
     keys = [v["key"] for v in payload["varied"]]
     hcol = f"life_hours_{payload['quantile']}"
     rows = [[*(feas.at[i, k] for k in keys), feas.at[i, col], feas.at[i, hcol], feas.at[i, "volume_mm3"],

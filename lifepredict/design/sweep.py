@@ -128,8 +128,9 @@ def pick_best(df, target: Target, quantile: str, objective: str):
     if not target.given:
         return int(life[feas.index].idxmax())
     obj = _objective(df, objective)[feas.index]
-    # ties (e.g. the same volume at several torques) go to the longest life
-    order = sorted(feas.index, key=lambda i: (obj[i], -life[i]))
+    vol = df["volume_mm3"]
+    # ties go to the smaller stage (for another objective), then to the longer life
+    order = sorted(feas.index, key=lambda i: (obj[i], vol[i] if objective != "volume_mm3" else 0.0, -life[i]))
     return int(order[0])
 
 
