@@ -377,7 +377,9 @@ def all_cases():
 CASES = all_cases()
 #: A sample run as real subprocesses (24 cases spread over the corpus: every kind is represented;
 #: each costs an interpreter start with numpy/scipy/pandas, ~1.5-4 s on a busy box).
-SUBPROCESS_IDS = [c.id for c in CASES[:: max(1, len(CASES) // 24)]][:24]
+SUBPROCESS_IDS = [c.id for c in CASES[:: max(1, len(CASES) // 24)]][:24] + [
+    "file-fit-csv-tiny",                 # LAPACK prints on fd 1 past Python: only a real process shows it
+    "wear-scene-json-pin_material=\"unobtainium\""]
 
 
 # ------------------------------------------------------------------ running
@@ -423,6 +425,9 @@ def run_in_process(argv) -> tuple[int | None, str, str]:
 def classify(code, stderr, tb, before, after) -> list[str]:
     """Failure classes of one run: [] when it behaved."""
     bad = []
+    if tb.startswith("stdout:"):
+        bad.append("output on stdout")
+        tb = ""
     if tb or "Traceback" in stderr:
         bad.append("traceback")
     elif code not in (2, 3):
@@ -454,7 +459,8 @@ def test_malformed_in_process(case, tmp_path):
 def run_subprocess(argv) -> tuple[int, str, str]:
     proc = subprocess.run([sys.executable, "-m", "lifepredict", *argv], capture_output=True, text=True,
                           timeout=120, env={**os.environ, "PYTHONWARNINGS": "default"})
-    return proc.returncode, proc.stderr, ""
+    # an error prints nothing on stdout (a --json consumer reads stdout): anything there is a failure
+    return proc.returncode, proc.stderr, f"stdout: {proc.stdout[:200]}" if proc.stdout else ""
 
 
 def test_corpus_is_large_enough():
@@ -480,7 +486,7 @@ def test_malformed_as_subprocesses(tmp_path):
         bad = classify(code, stderr, tb, before, _tree(d))
         if bad:
             failures.append(f"{c.id}: {bad}: {stderr[-300:]}")
-    assert len(chosen) >= 24 and not failures, "\n".join(failures)
+    assert len(chosen) >= 26 and not failures, "\n".join(failures)
 
 
 if __name__ == "__main__":  # tally by failure class

@@ -141,13 +141,27 @@ def _read(path, fmt, read_test):
 
     import numpy as np
 
-    with warnings.catch_warnings(), np.errstate(all="ignore"):
-        warnings.simplefilter("ignore")
-        try:
-            return read_test(path, fmt)
-        except np.linalg.LinAlgError:
-            raise InputError(f"{path}: the wear curve cannot be analysed (least squares failed on its values): "
-                             "check the units and the scale of the distance and wear columns") from None
+    import os
+    import sys
+
+    # LAPACK's own complaint about such values (xerbla) is printed by Fortran on file
+    # descriptor 1, past Python: nothing may reach --json stdout while the file is read
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    try:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            try:
+                return read_test(path, fmt)
+            except np.linalg.LinAlgError:
+                raise InputError(f"{path}: the wear curve cannot be analysed (least squares failed on its values): "
+                                 "check the units and the scale of the distance and wear columns") from None
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
 
 
 def _check_data_scale(test, path) -> None:
