@@ -210,14 +210,14 @@ def check_wear_data(distance_mm, wear_mm, where: str) -> None:
         raise InputError(f"{where}: the wear column is below 1e-12 mm everywhere: no measurable wear to fit")
 
 
-def check_hertz_ratio(contact_mm: float, radius_mm: float, what: str) -> None:
+def check_hertz_ratio(contact_mm: float, radius_mm: float, what: str, radius_name: str = "radius") -> None:
     """Refuse an elastic contact radius (half width) above HERTZ_MAX_RADIUS_RATIO x body radius.
 
     ``what`` names the user's inputs (flags or TOML keys) that set the ratio.
     """
     ratio = contact_mm / radius_mm
     if not ratio <= HERTZ_MAX_RADIUS_RATIO:
-        raise InputError(f"{what}: radius {radius_mm:.4g} mm is too small: the Hertz contact radius "
+        raise InputError(f"{what}: {radius_name} {radius_mm:.4g} mm is too small: the Hertz contact radius "
                          f"{contact_mm:.4g} mm is {ratio:.3g} x it, Hertz theory (and every model here) needs "
                          f"<= {HERTZ_MAX_RADIUS_RATIO:g} (a smaller load, a stiffer material or a larger radius)")
 

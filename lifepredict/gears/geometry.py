@@ -388,4 +388,4 @@ def _check_contact_scale(stage: "MeshStage", where: str) -> None:
         if not r > 0:
             continue
         b = math.sqrt(4.0 * stage.load_n_mm * r / (math.pi * stage.ec_mpa))
-        check_hertz_ratio(b, r, f"{where} on the {stage.name} mesh")
+        check_hertz_ratio(b, r, f"{where} on the {stage.name} mesh", "relative flank radius of curvature")
