@@ -316,7 +316,8 @@ class ToothContactModel:
         # below the form circle, not the tip
         rr = np.hypot(*loc[:, bdofs])
         lo_r, hi_r = sorted((tooth_outline(spec).form_radius_mm, spec.tip_radius_mm))
-        on_involute = (rr >= lo_r * (1 - 1e-9)) & (rr <= hi_r * (1 + 1e-9))
+        tip = spec.tip_radius_mm
+        on_involute = (rr >= lo_r * (1 - 1e-9)) & (rr <= hi_r * (1 + 1e-9)) & (np.abs(rr - tip) > 1e-7 * tip)
         cand, cpair, tt = [], [], []
         zone_scale = 1.0 if name == "pinion" else 1.25    # the mating side covers the pinion's zone
         for ip, (k, x, p, b, _, _) in enumerate(self.points):

@@ -37,6 +37,63 @@ from lifepredict.gears.fe import tooth_pair
 from lifepredict.gears.wear import MeshPass, WearHistory, flank_grids
 
 
+def _load_curve(xi: np.ndarray, load: np.ndarray, geom):
+    """P(xi) of the traversing pair from the FE samples: monotone cubic (PCHIP, C1) inside each zone of
+    constant pair count, split where a pair enters or leaves (xi_A + p_b, xi_E - p_b: the load really
+    steps there). Piecewise-linear interpolation was tried first: its slope breaks sit exactly at the
+    sample positions, so every FE solve then met a kink of the worn profile right at its contact point
+    (a Hertz approach is ~nm, the kink's slope change far larger), which made the worn pressure jump by
+    factors 2-5 from one position to the next."""
+    from scipy.interpolate import PchipInterpolator
+
+    pb = geom.base_pitch_mm
+    cuts = np.sort(np.array([geom.xi_start_mm, geom.xi_end_mm - pb, geom.xi_start_mm + pb, geom.xi_end_mm]))
+    pieces = []
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        sel = (xi > a) & (xi < b)
+        if np.count_nonzero(sel) >= 2:
+            pieces.append((a, b, PchipInterpolator(xi[sel], load[sel], extrapolate=True)))
+        elif np.count_nonzero(sel) == 1:
+            val = float(load[sel][0])
+            pieces.append((a, b, lambda x, v=val: np.full(np.shape(x), v)))
+
+    def at(x):
+        x = np.asarray(x, dtype=float)
+        out = np.interp(x, xi, load)
+        for a, b, f in pieces:
+            m = (x >= a) & (x <= b)
+            if np.any(m):
+                out[m] = np.clip(f(x[m]), 0.0, None)
+        return out
+
+    return at
+
+
+def _band_average(rate: np.ndarray, grid, b_mm: np.ndarray) -> np.ndarray:
+    """Rate averaged over the contact band: convolution with the elliptic (Hertz) weight of half width b.
+
+    The pointwise form kD P |vs|/v_i assumes the pair load constant while the band (2 b) passes a flank
+    point; where the load steps (a pair enters or leaves) or |vs| kinks (pitch point), the point is
+    really worn by the band's pressure over +-b, i.e. the pointwise rate smeared with the band's
+    pressure profile. Volume preserving (normalised weights, interior), O((b/rho)^2) elsewhere."""
+    s = grid.s_mm
+    ds = s[1] - s[0]
+    out = np.empty_like(rate)
+    half = int(np.ceil(np.max(b_mm) / ds))
+    if half < 1:
+        return rate
+    offs = np.arange(-half, half + 1)
+    idx = np.clip(np.arange(s.size)[:, None] + offs[None, :], 0, s.size - 1)
+    d = offs[None, :] * ds / b_mm[:, None]
+    w = np.sqrt(np.clip(1.0 - d * d, 0.0, None))
+    w[:, half] = np.maximum(w[:, half], 1e-12)
+    # scatter form (each node spreads its own rate over its band) keeps the volume exactly
+    w = w / w.sum(axis=1, keepdims=True)
+    out = np.zeros_like(rate)
+    np.add.at(out, idx.ravel(), (w * rate[:, None]).ravel())
+    return out
+
+
 class FEMeshWear:
     """FE position models of one stage and the wear rates on given worn flanks.
 
@@ -46,7 +103,7 @@ class FEMeshWear:
     """
 
     def __init__(self, scene, stage, n_positions: int = 12, mesh_size: float = 0.15, zone: float = 4.0,
-                 friction: float = 0.0, n_nodes: int = 481, progress=None):
+                 friction: float = 0.0, n_nodes: int | None = None, band_smoothing: bool = False, progress=None):
         from fem.tooth_contact import ToothContactModel
 
         self.scene, self.stage = scene, stage
@@ -54,6 +111,15 @@ class FEMeshWear:
         self.geom = stage.geometry
         self.friction = friction
         self.mesh_size, self.zone = mesh_size, zone
+        self.band_smoothing = band_smoothing
+        if n_nodes is None:
+            # flank grid fine enough to resolve the contact band: spacing <= b/4 (b at the pitch point load)
+            from lifepredict.physics.hertz import line_contact
+
+            g = self.geom
+            b = line_contact(stage.load_n_mm, float(g.equivalent_radius_mm(g.xi_pitch_mm)), stage.ec_mpa).b_mm
+            arc = (g.xi_end_mm ** 2 - g.xi_start_mm ** 2) / (2 * g.rb1_mm)
+            n_nodes = int(np.clip(4 * arc / b, 481, 6001))
         self.grids = flank_grids(self.geom, n_nodes)
         g = self.geom
         pb = g.base_pitch_mm
@@ -144,8 +210,7 @@ class FEMeshWear:
         g = self.geom
         omega = self.stage.omega1_rad_s
 
-        def load_at(x):
-            return np.interp(x, xi, load)   # piecewise linear in xi, constant beyond the end samples
+        load_at = _load_curve(xi, load, g)
 
         g1, g2 = self.grids
         # flank 1 point rho1 is loaded when the reference pair's contact is at xi = rho1
@@ -161,13 +226,19 @@ class FEMeshWear:
         r1s = xi
         r2s = g.rho2_mm(xi)
         vs = omega * xi - omega * g.speed_ratio * r2s
-        return MeshPass(rate1, rate2, xi, load, s[:, 2], s[:, 3], vs, s[:, 4], r1s, np.asarray(r2s))
+        if self.band_smoothing:
+            b_at = lambda x: np.interp(x, xi, np.maximum(s[:, 3], 1e-12))   # noqa: E731  FE half width
+            rate1 = _band_average(rate1, g1, b_at(x1))
+            rate2 = _band_average(rate2, g2, b_at(x2))
+        mp = MeshPass(rate1, rate2, xi, load, s[:, 2], s[:, 3], vs, s[:, 4], r1s, np.asarray(r2s))
+        mp.load_at = load_at
+        return mp
 
     def volume_per_mesh(self, mp: MeshPass) -> float:
         """kD = 1 reference: integral(P |v1 - v2| dt) over one mesh [mm^3/mm per mm^2/N], P piecewise linear."""
         g = self.geom
         x = np.linspace(g.xi_start_mm, g.xi_end_mm, 200001)
-        p = np.interp(x, mp.xi_mm, mp.load_n_mm)
+        p = mp.load_at(x) if hasattr(mp, "load_at") else np.interp(x, mp.xi_mm, mp.load_n_mm)
         vs = np.abs(self.stage.omega1_rad_s * (x - g.speed_ratio * g.rho2_mm(x)))
         dt = 1.0 / (g.rb1_mm * self.stage.omega1_rad_s)
         f = p * vs
