@@ -140,14 +140,14 @@ def handler(args) -> int:
 
         check_export_format(args.format)
         check_output_dir(args.out, "--out")
-    if args.scene == "gear-pair":
-        return _gear_pair(args, t0)
     import contextlib
 
     from lifepredict.files import staged_output
 
     # --out locked and staged for the whole run: the meshes and result.json appear together, or not at all
     with staged_output(args.out, "--out", owned=OWNED) if args.out else contextlib.nullcontext() as stage:
+        if args.scene == "gear-pair":
+            return _gear_pair(args, t0, stage)
         return _solve(args, t0, stage)
 
 
@@ -214,7 +214,7 @@ def _solve(args, t0, stage) -> int:
     return 0
 
 
-def _gear_pair(args, t0) -> int:
+def _gear_pair(args, t0, stage_dir=None) -> int:
     """Tooth-pair FE of one stage of a gear TOML at one mesh position (lifepredict.gears.fe.tooth_contact)."""
     from lifepredict.gears import fe as gear_fe
     from lifepredict.gears.geometry import load_scene
@@ -261,10 +261,10 @@ def _gear_pair(args, t0) -> int:
 
         from lifepredict.cli.common import to_jsonable
 
-        paths = export_vtu(model, res, args.out, names=[n.split(" ")[0] for n in names], fmt=args.format)
-        out = Path(args.out) / "result.json"
-        out.write_text(json.dumps(to_jsonable(payload), indent=2), encoding="utf-8")
-        payload["files"] = [str(p) for p in paths] + [str(out)]
+        target = stage_dir if stage_dir is not None else Path(args.out)   # staged by the handler
+        paths = export_vtu(model, res, target, names=[n.split(" ")[0] for n in names], fmt=args.format)
+        (target / "result.json").write_text(json.dumps(to_jsonable(payload), indent=2), encoding="utf-8")
+        payload["files"] = [str(Path(args.out) / Path(p).name) for p in paths] + [str(Path(args.out) / "result.json")]
     text = (f"gear-pair {stage.name} at xi {xi:.6g} mm: p_max {res.max_pressure_mpa:.6g} MPa, half width "
             f"{res.contact_half_width_mm:.4g} mm, load share {', '.join(f'{v:.3f}' for v in res.load_share)}, "
             f"mesh stiffness {res.mesh_stiffness_n_mm_um:.4g} N/(mm um), TE {res.transmission_error_um:.4g} um, "
