@@ -46,7 +46,8 @@ def main(jobs: int = 2):
               f"{tm['verify_s']:.1f} s, files+html {tm['outputs_s']:.1f} s")
         print(f"worn-profile pressure interpolation (sampled at node midpoints and left-out nodes): limiting point <= "
               f"{m['max_pressure_interp_error']:.3g}, window share <= {m['max_share_interp_error']:.3g}; "
-              f"{m['borderline_exact']} borderline designs computed exactly")
+              f"{m['borderline_exact']} borderline designs computed exactly, {m['borderline_unresolved']} "
+              "missing the target left interpolated")
         b = p["best"]
         if b:
             print("recommended: " + ", ".join(f"{v['key']}={b[v['key']]}" for v in p["varied"])

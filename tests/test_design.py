@@ -301,6 +301,13 @@ def test_borderline_window_verdicts_are_computed_exactly(cache, cal, sweep):
             p = r["limiting_p_final_mpa"]
             assert not bound / (1 + err) <= p <= bound * (1 + err)
             assert r["in_window"] == (p <= bound)
+            assert r["window_verdict"] == "interpolated"
+    # borderline designs the caller does not need exactly (e.g. missing the target) are flagged
+    lazy = ScaledLifeModel(tight, cache_dir=cache, n_nodes=3, exact_window_if=lambda lc, lh: False)
+    rows2 = lazy.predict(designs)
+    assert lazy.stats_["borderline_exact"] == 0 and lazy.stats_["borderline_unresolved"] == border.sum()
+    assert [r["window_verdict"].startswith("unresolved") for r in rows2] == list(border)
+    assert [r["life_cycles_p10"] for r in rows2] == [r["life_cycles_p10"] for r in rows]
 
 
 def test_objective_maximise_torque_ties_to_smaller_stage(tmp_path, cache, cal):

@@ -47,7 +47,7 @@ ROW_KEYS = ("design_id", "valid", "reason", "life_cycles_p10", "life_cycles_p50"
             "life_hours_p10", "life_hours_p50", "life_hours_p90", "limiting_stage", "limiting_gear",
             "limiting_flank", "limiting_position", "limiting_radius_mm", "window_share", "in_window",
             "limiting_p_initial_mpa", "limiting_p_final_mpa", "limiting_velocity_mm_s", "volume_mm3",
-            "method", "pressure_interp_error", "share_interp_error")
+            "method", "pressure_interp_error", "share_interp_error", "window_verdict")
 
 #: keys whose variation the wear model scales exactly (see the module docstring); the
 #: materials (gears.*.material) are scaling keys too
@@ -123,7 +123,7 @@ def _row_from_result(design_id: str, res, method: str = "direct") -> dict:
             "limiting_p_final_mpa": float(lp["pressure_mpa"][-1]) if lp["pressure_mpa"] else None,
             "limiting_velocity_mm_s": float(lp["velocity_mm_s"][0]) if lp["velocity_mm_s"] else None,
             "volume_mm3": stage_volume_mm3(res.scene), "method": method, "pressure_interp_error": 0.0,
-            "share_interp_error": 0.0}
+            "share_interp_error": 0.0, "window_verdict": "exact"}
 
 
 def _base_from_result(res) -> dict:
@@ -415,22 +415,42 @@ class ScaledLifeModel:
     method = "scaled"
 
     def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None,
-                 progress: bool = False, n_nodes: int = 9):
+                 progress: bool = False, n_nodes: int = 9, exact_window_if=None):
         self.calibration = calibration
+        # exact_window_if(life_cycles, life_hours) -> bool: which borderline designs get the exact
+        # worn-profile pass (e.g. only those meeting the target: the others cannot become
+        # feasible, their verdict stays interpolated and is flagged); None: all of them
+        self.exact_window_if = exact_window_if
         self.n_jobs = n_jobs
         self.backend = backend
         self.cache_dir = cache_dir
         self.progress = progress
         self.n_nodes = n_nodes
 
-    def predict(self, designs: list[Design]) -> list[dict]:
+    def _lives(self, sc, base: dict, kq_cache: dict) -> tuple[dict, dict]:
+        """Life quantiles (input revolutions, hours) of a design by exact scaling of its group's run."""
         from lifepredict.gears.life import kd_quantiles
 
+        cal = self.calibration
+        i_lim = base["i_lim"]
+        st_lim, b_lim = sc.stages[i_lim], base["stages"][i_lim]
+        n_sim = b_lim["life"] * (b_lim["load"] / st_lim.load_n_mm) * (sc.allowable_wear_mm / base["allow"])
+        qkey = (sc.friction, sc.friction_std)
+        if qkey not in kq_cache:
+            kq_cache[qkey] = kd_quantiles(cal.kd, cal.kd_ci95, sc.friction, sc.friction_std)
+        kq = kq_cache[qkey]
+        # kD of the reference run is the calibration's (the base cache is keyed by it), as in predict_life
+        lives = {"p10": n_sim * cal.kd / kq["p90"], "p50": n_sim * cal.kd / kq["p50"],
+                 "p90": n_sim * cal.kd / kq["p10"]}
+        return lives, {q: sc.hours_for_revolutions(v) for q, v in lives.items()}
+
+    def predict(self, designs: list[Design]) -> list[dict]:
         t0 = time.perf_counter()
         cal = self.calibration
         cal_dict = cal.to_dict()
         rows: list[dict | None] = [None] * len(designs)
         self.n_borderline_ = 0
+        n_unresolved = 0
         scenes = [None] * len(designs)
         groups: dict[str, list[int]] = {}
         for i, d in enumerate(designs):
@@ -473,6 +493,7 @@ class ScaledLifeModel:
                      for s in range(len(nodes))]
             g_all = [interp_g(n["u"], n["g"], u) for n, u in zip(nodes, u_all)]
             border = np.zeros(len(idx), dtype=bool)
+            unresolved = np.zeros(len(idx), dtype=bool)
             if err > 0.0 and loaded_lim(base):
                 # The worn-profile pressure jitters with the load (the Winkler contact on the worn
                 # profile, gears.wear), so the midpoint error is that jitter's size: within it of a
@@ -480,7 +501,13 @@ class ScaledLifeModel:
                 p_lim = g_all[i_lim][:, j_lim] * np.array([scenes[i].stages[i_lim].ec_mpa for i in idx])
                 for bound in (p_lo, p_hi):
                     border |= (p_lim >= bound / (1 + err)) & (p_lim <= bound * (1 + err))
-            subgroups.append((base, idx, nodes, err, g_all, border))
+                if self.exact_window_if is not None:
+                    for r in np.nonzero(border)[0]:
+                        lc, lh = self._lives(scenes[idx[r]], base, kq_cache)
+                        if not self.exact_window_if(lc, lh):
+                            border[r], unresolved[r] = False, True
+                n_unresolved += int(unresolved.sum())
+            subgroups.append((base, idx, nodes, err, g_all, border, unresolved))
             ub = np.unique(u_all[i_lim][border])
             allow = scenes[idx[0]].allowable_wear_mm
             for chunk in np.array_split(ub, max(1, min(len(ub), 4 * self.n_jobs))) if len(ub) else []:
@@ -494,7 +521,7 @@ class ScaledLifeModel:
         for k, res in zip(exact_index, exact):
             exact_by_group.setdefault(k, []).append(res[subgroups[k][0]["i_lim"]])
         # 2) rows
-        for k, (base, idx, nodes, err, g_all, border) in enumerate(subgroups):
+        for k, (base, idx, nodes, err, g_all, border, unresolved) in enumerate(subgroups):
             lim = base["limiting"]
             i_lim, j_lim = base["i_lim"], lim["traverse_index"]
             method = self.method if err == 0.0 else "scaled+interp"
@@ -507,20 +534,15 @@ class ScaledLifeModel:
             for r, i in enumerate(idx):
                 sc = scenes[i]
                 row_method, row_err, row_share_err = method, err, share_err
+                verdict = "exact" if err == 0.0 else (
+                    "unresolved (borderline, misses the target)" if unresolved[r] else "interpolated")
                 if border[r]:
+                    verdict = "exact"
                     u = sc.stages[i_lim].load_n_mm / sc.stages[i_lim].ec_mpa
                     g_all[i_lim][r] = g_ex[np.searchsorted(u_ex, u)]
                     row_method, row_err = "scaled+interp (limiting point exact)", 0.0
                     self.n_borderline_ += 1
-                st_lim, b_lim = sc.stages[i_lim], base["stages"][i_lim]
-                n_sim = b_lim["life"] * (b_lim["load"] / st_lim.load_n_mm) * (sc.allowable_wear_mm / base["allow"])
-                qkey = (sc.friction, sc.friction_std)
-                if qkey not in kq_cache:
-                    kq_cache[qkey] = kd_quantiles(cal.kd, cal.kd_ci95, sc.friction, sc.friction_std)
-                kq = kq_cache[qkey]
-                # kD of the reference run is the calibration's (same calibration for all designs)
-                lives = {"p10": n_sim * cal.kd / kq["p90"], "p50": n_sim * cal.kd / kq["p50"],
-                         "p90": n_sim * cal.kd / kq["p10"]}
+                lives, hours = self._lives(sc, base, kq_cache)
                 vr = sc.input_speed_rpm / base["rpm"]
                 ps, vs, lim_p, lim_v = [], [], [], []
                 for s, (st, b) in enumerate(zip(sc.stages, base["stages"])):
@@ -537,7 +559,7 @@ class ScaledLifeModel:
                 inside = win.contains(np.concatenate(ps), np.concatenate(vs))
                 rows[i] = {"design_id": designs[i].design_id, "valid": True, "reason": "",
                            **{f"life_cycles_{q}": float(v) for q, v in lives.items()},
-                           **{f"life_hours_{q}": float(sc.hours_for_revolutions(v)) for q, v in lives.items()},
+                           **{f"life_hours_{q}": float(v) for q, v in hours.items()},
                            "limiting_stage": lim["stage"], "limiting_gear": lim["gear"],
                            "limiting_flank": lim["flank"], "limiting_position": lim["position"],
                            "limiting_radius_mm": float(lim["flank_position_mm"]),
@@ -547,7 +569,8 @@ class ScaledLifeModel:
                            "limiting_p_final_mpa": float(lim_p[1]) if lim_p else None,
                            "limiting_velocity_mm_s": float(lim_v[0]) if lim_v else None,
                            "volume_mm3": stage_volume_mm3(sc), "method": row_method,
-                           "pressure_interp_error": row_err, "share_interp_error": row_share_err}
+                           "pressure_interp_error": row_err, "share_interp_error": row_share_err,
+                           "window_verdict": verdict}
         self.stats_ = {"seconds": time.perf_counter() - t0, "geometries": len(keys),
-                       "borderline_exact": self.n_borderline_}
+                       "borderline_exact": self.n_borderline_, "borderline_unresolved": n_unresolved}
         return rows

@@ -75,11 +75,18 @@ def make_designs(base: dict, axes: list[VaryAxis], samples: int | None = None, s
     return out
 
 
-def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, progress: bool, fe: bool = False):
+def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, progress: bool, fe: bool = False,
+               target: Target | None = None, quantile: str = "p10"):
     if method == "direct":
         return DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe)
     if method == "scaled":
-        return ScaledLifeModel(calibration, jobs, backend, cache_dir, progress)
+        exact_if = None
+        if target is not None and target.given:
+            # a borderline design that misses the target cannot become feasible: its window
+            # verdict may stay interpolated (flagged in window_verdict)
+            def exact_if(lc, lh):
+                return (lh if target.hours is not None else lc)[quantile] >= target.value
+        return ScaledLifeModel(calibration, jobs, backend, cache_dir, progress, exact_window_if=exact_if)
     raise InputError(f"method must be 'scaled' or 'direct', got {method!r}")
 
 
@@ -286,7 +293,7 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     cache = Path(cache_dir) if cache_dir is not None else out / "cache"
-    model = make_model(method, calibration, jobs, backend, cache, progress)
+    model = make_model(method, calibration, jobs, backend, cache, progress, target=target, quantile=quantile)
     timing = {"setup_s": time.perf_counter() - t0}
     t1 = time.perf_counter()
     rows = model.predict(designs)
@@ -331,6 +338,7 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
         "best": best, "files": files, "seconds": None,
         "method": {"model": model.method, "geometries": stats.get("geometries"),
                    "borderline_exact": stats.get("borderline_exact"),
+                   "borderline_unresolved": stats.get("borderline_unresolved"),
                    "max_pressure_interp_error": _nanmax(df["pressure_interp_error"]),
                    "max_share_interp_error": _nanmax(df["share_interp_error"])},
         "quantile": quantile, "target": target.to_dict(), "objective": objective,
