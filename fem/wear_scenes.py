@@ -35,7 +35,6 @@ TOML scene file (all keys optional, they override the preset), e.g.::
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
