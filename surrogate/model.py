@@ -148,11 +148,22 @@ def dimensionless(X) -> dict:
             "ec_mpa": ec}
 
 
-def _features(zeta, lam, mu) -> np.ndarray:
+# Friction feature of an FE-trained model: mu, shifted by FE_MODEL_GAP where mu > 0. The FE
+# simulator changes model at mu = 0+ (axisymmetric at 0, the 3D half model above, fem.wear_scenes):
+# two discretisations of one problem, 0.1-3 % apart in wear depth (docs/surrogate.md). Without
+# the gap the GP must put that step between mu = 0 and the first frictional case and gets the
+# 3D runs near mu = 0 wrong by the step; with it the frictionless cases sit one unit away from
+# the 3D ones and each family is learned in its own range (mu > 0 queries answer as the 3D FE).
+FE_MODEL_GAP = 1.0
+
+
+def _features(zeta, lam, mu, gap: float = 0.0) -> np.ndarray:
     Z = np.empty((np.size(zeta), 3))
     np.log10(zeta, out=Z[:, 0])
     np.log10(lam, out=Z[:, 1])
     Z[:, 2] = mu
+    if gap:
+        Z[:, 2] += gap * (Z[:, 2] > 0)
     return Z
 
 
@@ -273,7 +284,9 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
             raise InputError(f"X has {d['zeta'].size} rows but y has {hw.size}")
         if self.calibration_window is not None:
             OperatingWindow.from_dict(self.calibration_window)  # validate early
-        Z = _features(d["zeta"], d["load_group"], d["friction"])
+        # the model-change gap of the friction feature (FE_MODEL_GAP), for FE training data only
+        self.friction_gap_ = FE_MODEL_GAP if self.simulator == "fe" else 0.0
+        Z = _features(d["zeta"], d["load_group"], d["friction"], self.friction_gap_)
         target = np.log(hw / d["h_cf"])
         self.gp_low_ = None
         self.low_fidelity_ = None
@@ -283,7 +296,7 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
             h_lo = require_array("low-fidelity wear depth", y_lo, positive=True).ravel()
             if h_lo.size != d_lo["zeta"].size:
                 raise InputError(f"low-fidelity X has {d_lo['zeta'].size} rows but y has {h_lo.size}")
-            Z_lo = _features(d_lo["zeta"], d_lo["load_group"], d_lo["friction"])
+            Z_lo = _features(d_lo["zeta"], d_lo["load_group"], d_lo["friction"], self.friction_gap_)
             (self.gp_low_, self.low_feature_mean_, self.low_feature_scale_, self.low_target_mean_,
              self.low_target_scale_) = self._fit_gp(Z_lo, np.log(h_lo / d_lo["h_cf"]))
             target = target - self._gp_mean_std(self._gp_parts(low=True), Z)[0]
@@ -295,6 +308,7 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
                                   "load_group": [float(d_lo["load_group"].min()), float(d_lo["load_group"].max())]}
         (self.gp_, self.feature_mean_, self.feature_scale_, self.target_mean_,
          self.target_scale_) = self._fit_gp(Z, target)
+        self.band_scale_ = self._case_cv_band_scale(self.gp_, _as_inputs(X)[:, :5], self.friction_gap_ > 0)
         self.envelope_ = {
             "pi_s": [float(d["pi_s"].min()), float(d["pi_s"].max())],
             "load_group": [float(d["load_group"].min()), float(d["load_group"].max())],
@@ -311,6 +325,39 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         self.n_training_points_ = int(hw.size)
         self.n_features_in_ = len(INPUT_COLUMNS)
         return self
+
+    @staticmethod
+    def _case_cv_band_scale(gp, case_inputs, by_family=False) -> tuple[float, float]:
+        """Factors (>= 1) on the GP's standard deviation from leave-one-case-out cross-validation:
+        (frictionless rows, frictional rows); one pooled factor for both unless ``by_family`` (an
+        FE-trained model, whose two families are two FE models: axisymmetric and 3D).
+
+        The rows of one simulator run (same load, radius, Ec, kD, mu) share its discretisation
+        error (step control, re-mesh), a per-run offset that the i.i.d. white-noise term, fitted
+        on the smooth rows within runs, underestimates: the band came out too narrow for runs the
+        model never saw (82 % coverage of held-out 3D FE rows at 2 sigma). With the fitted kernel
+        fixed, leaving run S out gives residuals [K^-1]_SS^-1 (K^-1 y)_S with covariance
+        [K^-1]_SS^-1 in closed form (Rasmussen & Williams 2006 §5.4.2, by blocks); the RMS of
+        the standardised residuals over a family's rows is how much wider its band must be to
+        be calibrated on new runs (shipped model: 1.40 for the 3D rows, 0.48 -> 1 for the
+        axisymmetric ones). Never narrower than the GP's own (factor >= 1).
+        """
+        from scipy.linalg import cho_solve
+
+        n = gp.alpha_.shape[0]
+        _, groups = np.unique(case_inputs, axis=0, return_inverse=True)
+        groups = np.ravel(groups)
+        if n < 4 or groups.max() < 2:  # fewer than 3 runs: nothing to cross-validate on
+            return (1.0, 1.0)
+        k_inv = cho_solve((gp.L_, True), np.eye(n), check_finite=False)
+        z2 = {False: [], True: []}
+        for g in range(groups.max() + 1):
+            idx = np.flatnonzero(groups == g)
+            a_inv = np.linalg.inv(k_inv[np.ix_(idx, idx)])
+            r = a_inv @ gp.alpha_[idx]
+            z2[bool(by_family and case_inputs[idx[0], 4] > 0)].append(r * r / np.maximum(np.diag(a_inv), 1e-300))
+        scale = {k: float(max(1.0, math.sqrt(np.mean(np.concatenate(v))))) if v else 1.0 for k, v in z2.items()}
+        return (scale[False], scale[True] if by_family else scale[False])
 
     def fit_table(self, table, provenance: dict | None = None, low_table=None, low_provenance: dict | None = None):
         """Fit on a tidy training table from ``surrogate.dataset`` and keep its provenance.
@@ -415,8 +462,11 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
     def _log_correction(self, zeta, lam, mu, with_std=True):
         """Mean and standard deviation of log r (sum of the low-fidelity and residual GPs if
         multi-fidelity); ``with_std=False``: the mean only (std None)."""
-        Z = _features(zeta, lam, mu)
+        Z = _features(zeta, lam, mu, getattr(self, "friction_gap_", 0.0))  # files before the gap: none
         m, s = self._gp_mean_std(self._gp_parts(), Z, with_std)
+        if with_std:  # leave-one-run-out calibration of the band (fit); files before it: 1
+            b0, b1 = getattr(self, "band_scale_", (1.0, 1.0))
+            s = s * (np.where(np.asarray(mu) > 0, b1, b0) if b1 != b0 else b0)
         if getattr(self, "gp_low_", None) is not None:
             m_lo, s_lo = self._gp_mean_std(self._gp_parts(low=True), Z, with_std)
             m = m + m_lo

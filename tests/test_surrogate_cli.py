@@ -126,10 +126,22 @@ def test_predict_defaults_to_the_shipped_model(capsys):
     assert code == 0 and omitted == named
     assert CONTRACT_KEYS <= set(named) and named["in_window"] is True
     assert named["model"].endswith("default_surrogate.skops")
+    # Issue 11 item 4: the measured Si3N4 friction (~0.5) is inside the shipped envelope (mu 0..1,
+    # the 3D frictional FE sweep). Sarkar's kD_eff = kD sqrt(1 + 3 mu^2) (eq. 2.36) at mu = 0.5
+    # is sqrt(1.75) kD, so in the wear-dominated runs here (h ~ sqrt(kD_eff), eq. 3.14) the depth
+    # grows by 1.75^0.25 = 1.150; the elastic correction (the FE's, < 1 % between the two FE
+    # models at mu 0 and mu > 0, docs/surrogate.md) is the tolerance: 2 %.
     rough = list(args)
     rough[rough.index("--friction") + 1] = "0.5"
+    code, out, err = _run(capsys, ["surrogate", "predict", *rough])
+    assert code == 0, err
+    res = json.loads(out)
+    assert res["in_window"] is True
+    for h, h0 in zip(res["wear_depth_mm"], named["wear_depth_mm"]):
+        assert h / h0 == pytest.approx(1.75**0.25, rel=0.02)
+    rough[rough.index("--friction") + 1] = "1.2"
     code, _, err = _run(capsys, ["surrogate", "predict", *rough])
-    assert code == 2 and "friction coefficient 0.5..0.5 is outside the training envelope [0, 0]" in err
+    assert code == 2 and "friction coefficient 1.2..1.2 is outside the training envelope [0, 1]" in err
 
 
 def test_predict_of_the_calibrating_si3n4_test_is_inside_its_window(capsys):

@@ -95,7 +95,9 @@ def test_shipped_model_is_fe_trained_small_and_carries_its_provenance(shipped):
     card = json.loads(DEFAULT_CARD.read_text())
     assert card["training_hash"] == shipped.training_hash_ and card["size_bytes"] == size
     assert shipped.simulator == "fe" and shipped.provenance_["simulator"] == "fe"
-    assert shipped.envelope_ == card["envelope"] and shipped.envelope_["friction"] == [0.0, 0.0]
+    # friction 0..1: the frictionless block and the 3D frictional block (levels up to mu = 1)
+    assert shipped.envelope_ == card["envelope"] and shipped.envelope_["friction"] == [0.0, 1.0]
+    assert [p["n_cases"] for p in card["design_parts"]] == [32, 30]
     assert shipped.source_table_hash_ == shipped.provenance_["training_hash"] == card["table_hash"]
     assert shipped.calibration_window == WearCalibration.load(DEFAULT_CALIBRATION).window.to_dict()
     assert shipped.provenance_["code_version"]["git_commit"]
@@ -387,3 +389,46 @@ def test_the_calibrating_test_is_inside_its_own_window(shipped):
                                                r"window \[1\.7406\d*, 1855[\d.]*\] MPa"):
         shipped.query(load_n=0.2, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=cal.kd, friction=0.0, cycles=[s / spc],
                       sliding_per_cycle_mm=spc, velocity_mm_s=400.0, window=tighter)
+
+
+N_FRICTION_HELD_OUT = 6
+
+
+@pytest.fixture(scope="module")
+def friction_held_out(shipped, fe_settings, tmp_path_factory):
+    """6 held-out frictional FE runs (the 3D half model with Coulomb friction, fem.wear_scenes),
+    a seeded LHS over the shipped design space with friction 0..1 (seed 31: neither a training
+    seed, 0 and 2, nor the one the friction block was developed against, 21). ~5 s on 2 jobs."""
+    held = latin_hypercube(default_space("fe", 1.0), N_FRICTION_HELD_OUT, seed=31)
+    assert (held["friction"] > 0).all()  # every one is a 3D frictional run
+    return build_dataset(tmp_path_factory.mktemp("fe_mu") / "runs", design=held, settings=fe_settings,
+                         simulator="fe", n_jobs=2).table
+
+
+def test_shipped_model_vs_held_out_frictional_3d_fe_runs(shipped, friction_held_out):
+    """Issue 11 item 4: RMS <= 3 % against held-out 3D frictional FE runs; the band covers >= 90 %."""
+    assert set(friction_held_out["case_hash"]).isdisjoint(shipped.provenance_["case_hashes"])
+    n, rms, worst, cover = _errors(shipped, friction_held_out)
+    print(f"\nshipped surrogate vs {n} held-out 3D frictional FE rows ({N_FRICTION_HELD_OUT} runs, mu "
+          f"{friction_held_out['friction'].min():.2f}..{friction_held_out['friction'].max():.2f}): RMS rel {rms:.2e}, "
+          f"max rel {worst:.2e}, 2-sigma band coverage {cover:.2f}")
+    assert n >= 45
+    assert rms <= 0.03 and worst <= 0.10
+    assert cover >= 0.90
+
+
+def test_friction_acts_through_sarkar_alone_for_one_material(shipped):
+    """What the correction learned about friction, against theory: for two bodies of one material
+    the Coulomb traction does not couple into the normal pressure (Dundurs beta = 0, theory §6.3),
+    so at a fixed Sarkar kD_eff (eq. 2.36) the FE wear, and hence the learned correction, does not
+    depend on mu. Query mu = 0.1 and mu = 1 with base kD chosen so kD_eff is the same: the
+    predictions agree to the 3D FE's step-control scatter (0.2 % RMS measured against a run at a
+    4x finer tolerance, docs/surrogate.md), taken as 0.5 %. And against the frictionless model
+    (axisymmetric FE) they differ by at most the two FE discretisations' difference, 3 %."""
+    kd_eff = 13.5e-9
+    q = dict(load_n=0.4, radius_mm=0.794, ec_mpa=SI3N4_EC, cycles=[2.0, 20.0, 60.0], sliding_per_cycle_mm=SPC,
+             velocity_mm_s=400.0, window=WIDE)
+    h = {mu: shipped.query(kd=kd_eff / math.sqrt(1 + 3 * mu * mu), friction=mu, **q) for mu in (0.0, 0.1, 1.0)}
+    assert all(r.in_window and not r.warnings for r in h.values())
+    np.testing.assert_allclose(h[1.0].wear_depth_mm, h[0.1].wear_depth_mm, rtol=0.005)
+    np.testing.assert_allclose(h[1.0].wear_depth_mm, h[0.0].wear_depth_mm, rtol=0.03)

@@ -302,7 +302,10 @@ def test_closed_form_bound_of_the_giwm_end_pressure_and_the_same_verdict(trained
     start, end = model.window_pressures_mpa(base["load_n"], 0.794, SI3N4_EC, 1e-8, 0.4, [30.0 * 2 * math.pi * 3.0])
     inside = OperatingWindow((end * (1 - 1e-7), start), (200.0, 200.0))
     assert model.query(**base, window=inside).in_window
-    outside = OperatingWindow((end * (1 + 1e-5), start), (200.0, 200.0))
+    # beyond the window's edge tolerance (WINDOW_RTOL: half a revolution of quantisation)
+    from lifepredict.calibration.window import WINDOW_RTOL
+
+    outside = OperatingWindow((end * (1 + 3 * WINDOW_RTOL), start), (200.0, 200.0))
     s_end = [30.0 * 2 * math.pi * 3.0]
     assert model.giwm_end_pressure_bound_mpa(base["load_n"], 0.794, SI3N4_EC, 1e-8, 0.4, s_end) < end
     with pytest.raises(OutOfWindowError) as exc:
