@@ -68,7 +68,8 @@ def test_two_key_sweep_shapes_and_monotone_life(sweep):
     # Archard, linear in q = F_n / b: life * torque / face width is one constant (float rounding)
     c = df["life_cycles_p10"] * df["operation.input_torque_n_mm"] / df["scene.face_width_mm"]
     assert np.ptp(c) / c.mean() < 1e-9
-    assert (df["life_cycles_p10"] < df["life_cycles_p50"]).all() and (df["life_cycles_p50"] < df["life_cycles_p90"]).all()
+    assert (df["life_cycles_p10"] < df["life_cycles_p50"]).all()
+    assert (df["life_cycles_p50"] < df["life_cycles_p90"]).all()
     assert (df["extrapolated"] == ~df["in_window"]).all()
 
 
@@ -284,7 +285,8 @@ def test_borderline_window_verdicts_are_computed_exactly(cache, cal, sweep):
     base = read_base(GEAR)
     designs = [Design(p, apply_design(base, p), content_hash(apply_design(base, p)))
                for p in design_points([parse_vary(FW, base), parse_vary(TQ, base)])]
-    assert [d.point for d in designs] == exact[["scene.face_width_mm", "operation.input_torque_n_mm"]].to_dict("records")
+    keys = ["scene.face_width_mm", "operation.input_torque_n_mm"]
+    assert [d.point for d in designs] == exact[keys].to_dict("records")
     m = ScaledLifeModel(tight, cache_dir=cache, n_nodes=3)
     rows = m.predict(designs)
     p_exact = exact["limiting_p_final_mpa"].to_numpy()

@@ -124,7 +124,8 @@ def make_plots(df, axes, payload, target, quantile: str, grid: bool) -> dict[str
         ax.legend(handles=handles, fontsize=7, loc="best")
         ax.set_xlabel(a.key)
         ax.set_ylabel(b.key)
-        ax.set_title(f"Life map {quantile.upper()} ({'slice at recommended design' if grid else 'LHS, nearest sample'})",
+        kind = "slice at recommended design" if grid else "LHS, nearest sample"
+        ax.set_title(f"Life map {quantile.upper()} ({kind})",
                      fontsize=9)
         out[f"life_map {a.key} x {b.key}"] = _png(fig)
     if len(numeric) == 1 or (len(numeric) >= 1 and any(not a.numeric for a in axes)):
@@ -228,11 +229,12 @@ def page_html(payload: dict, plots: dict[str, str], ranked: str = "") -> str:
     if best is None:
         rec = "<p><b>No feasible design</b> in this sweep (see the reasons below and designs.csv).</p>"
     else:
+        lim = best["limiting"]
         rows = [[k, best[k]] for k in keys] + [
             [f"life {q.upper()} [rev]", best["life_cycles"][q]] for q in ("p10", "p50", "p90")] + [
             [f"life {q.upper()} [h]", best["life_hours"][q]] for q in ("p10", "p50", "p90")] + [
-            ["stage volume [mm^3]", best["volume_mm3"]], ["limiting", f"{best['limiting']['gear']} "
-                                                          f"({best['limiting']['flank']}), {best['limiting']['position']}"],
+            ["stage volume [mm^3]", best["volume_mm3"]],
+            ["limiting", f"{lim['gear']} ({lim['flank']}), {lim['position']}"],
             ["method", best["method"]], ["scene file", best["toml"]]]
         rec = _table(rows, ["recommended design", "value"])
     sens = _table([[s["key"], s["value"], s["dlnlife_dlnkey"], s["note"]] for s in payload["sensitivity"]],
