@@ -14,10 +14,15 @@ Prints:
    query points;
 3. per FE case: its dimensionless inputs, FE wall time and the errors of GIWM and surrogate;
 4. with ``--convergence``: the FE reference's own discretisation error, the shipped settings
-   (and the coarse test settings) against a finer run, at both ends of the design.
+   (and the coarse test settings) against a finer run, at both ends of the design;
+5. friction (issue 11 item 4): held-out 3D frictional FE runs (``--friction-cases``, LHS seed
+   ``--friction-seed`` over friction 0..1): per run mu, FE wall time and the surrogate's errors,
+   then RMS, max, 2-sigma band coverage and time per query; plus the FE's own step-control
+   scatter on those runs (tolerance 4x finer) that the band has to cover.
 Timings are wall clock on a shared 2-core machine: expect noise of tens of percent.
 
-    python benchmarks/bench_surrogate.py [--cases 5] [--seed 4242] [--convergence]
+    python benchmarks/bench_surrogate.py [--cases 5] [--seed 4242] [--convergence] [--friction-cases 8]
+        [--friction-seed 4343]
 """
 from __future__ import annotations
 
@@ -72,6 +77,8 @@ def main():
     ap.add_argument("--cases", type=int, default=5, help="held-out FE runs (default 5)")
     ap.add_argument("--seed", type=int, default=4242, help="LHS seed of the held-out runs (default 4242)")
     ap.add_argument("--convergence", action="store_true", help="also Table 4 (FE settings vs a finer run)")
+    ap.add_argument("--friction-cases", type=int, default=8, help="held-out 3D frictional FE runs (Table 5, default 8; 0: skip)")
+    ap.add_argument("--friction-seed", type=int, default=4343, help="LHS seed of the frictional runs (default 4343)")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
     model = load_model(DEFAULT_MODEL)
@@ -159,6 +166,50 @@ def main():
 
     if args.convergence:
         convergence(settings)
+    if args.friction_cases:
+        frictional(model, settings, args.friction_cases, args.friction_seed)
+
+
+def frictional(model, settings: SolverSettings, n_cases: int, seed: int):
+    """Table 5: the shipped model against held-out 3D frictional FE runs (friction 0..1)."""
+    from dataclasses import replace
+
+    cases = realise(latin_hypercube(default_space("fe", 1.0), n_cases, seed))
+    finer = replace(settings, fe_tolerance=settings.fe_tolerance / 4)
+    print(f"\nTable 5 - {n_cases} held-out 3D frictional FE runs (LHS seed {seed}, friction 0..1): surrogate vs FE")
+    print(f"{'case':>4} {'mu':>6} {'lambda':>9} {'Pi_s_end':>9} {'n_in':>5} {'fe_s':>6} {'fe_fine_s':>9} "
+          f"{'fe_scatter':>10} {'sur_rms':>9} {'sur_max':>9} {'cover':>6}")
+    allrel, allin, allfe, t_q, scat = [], [], [], [], []
+    for i, c in enumerate(cases):
+        fe, t_fe, _ = timed(lambda: run_fe_wear_processor(c, settings))
+        fine, t_fine, _ = timed(lambda: run_fe_wear_processor(c, finer))
+        X = pd.DataFrame({"load_n": c.load_n, "radius_mm": c.radius_mm, "ec_mpa": c.ec_mpa, "kd": c.kd,
+                          "friction": c.friction, "distance_mm": fe["distance_mm"].to_numpy(float)})[list(INPUT_COLUMNS)]
+        ok = inside(model, X)
+        y = fe["wear_depth_mm"].to_numpy(float)[ok]
+        sc = np.log(fe["wear_depth_mm"].to_numpy(float) / fine["wear_depth_mm"].to_numpy(float))
+        scat.append(sc)
+        d = dimensionless(X.iloc[[-1]])
+        if not ok.any():
+            print(f"{i:4d} {c.friction:6.3f} {d['load_group'][0]:9.2e} {d['pi_s'][0]:9.2e} {0:5d} {t_fe:6.2f}")
+            continue
+        p, lo, hi = model.predict_interval(X[ok])
+        rel = p / y - 1.0
+        inb = (y >= lo) & (y <= hi)
+        allrel.append(rel), allin.append(inb)
+        r0 = X[ok].iloc[len(y) // 2]
+        t_q.append(time_it(lambda: model.query(load_n=c.load_n, radius_mm=c.radius_mm, ec_mpa=c.ec_mpa, kd=c.kd,
+                                               friction=c.friction, cycles=[r0.distance_mm / c.sliding_per_cycle_mm],
+                                               sliding_per_cycle_mm=c.sliding_per_cycle_mm, velocity_mm_s=400.0,
+                                               window=WIDE), 100)[0])
+        print(f"{i:4d} {c.friction:6.3f} {d['load_group'][0]:9.2e} {d['pi_s'][0]:9.2e} {int(ok.sum()):5d} {t_fe:6.2f} "
+              f"{t_fine:9.2f} {np.sqrt(np.mean(sc**2)):10.2e} {np.sqrt(np.mean(rel**2)):9.2e} {np.abs(rel).max():9.2e} "
+              f"{inb.mean():6.2f}")
+    rel, inb, sc = np.concatenate(allrel), np.concatenate(allin), np.concatenate(scat)
+    print(f"{'all':>4}: {rel.size} queries, RMS {np.sqrt(np.mean(rel**2)):.2e}, max {np.abs(rel).max():.2e}, "
+          f"2-sigma band coverage {100 * inb.mean():.0f} %, query() {1e3 * np.mean(t_q):.3f} ms wall; "
+          f"FE step-control scatter (tol {settings.fe_tolerance:g} vs {finer.fe_tolerance:g}) RMS "
+          f"{np.sqrt(np.mean(sc**2)):.2e}")
 
 
 def convergence(shipped: SolverSettings):
