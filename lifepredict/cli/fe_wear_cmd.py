@@ -74,6 +74,16 @@ def handle(args) -> int:
     if not 2 <= n_out <= MAX_N_OUT:
         raise InputError(f"--n-out must be >= 2 and <= {MAX_N_OUT} (each output point is at least one contact "
                          f"solve and one stored profile: {n_out:.3g} points), got {n_out}")
+    if sc.scene != "ring-on-ring" and sc.kd_pin > 0:
+        # the spherical pin's geometric end, from the GIWM closed form (milliseconds): past it the FE
+        # scene has no sphere left either, and its stepping would only grind (hours for 1e11 mm)
+        from lifepredict.physics.giwm import pin_wear
+
+        try:
+            pin_wear(sc.load_n, sc.pin_radius_mm, sc.ec_mpa, sc.kd_pin, distance, step_mm=distance)
+        except InputError as exc:
+            flag = "--distance" if args.distance is not None else "--rotations" if args.rotations else "distance_mm"
+            raise InputError(f"{flag} ({distance:.4g} mm of sliding): {exc}") from None
     # resource estimate of the FE model before it is built (Hex2 3D elements: node spacing half the edge)
     if sc.uses_3d:
         check_resources(f"mesh_size_3d = {sc.mesh_size_3d:g}", "3d", sc.mesh_size_3d / 2, args.max_memory)
