@@ -74,7 +74,7 @@ EXTREME = {
     "fit": {"--flat-pin-area": ["1e300", "1e-300"]},
     "fe-contact": {"--mesh-size": ["1e-3", "1e-9", "1e300"], "--radius": ["1e300", "1e-300"],
                    "--load": ["1e300", "1e-300"], "--friction": ["1e300"]},
-    "fe-wear": {"--n-out": ["100000000"], "--rotations": ["1e300"], "--distance": ["1e300"]},
+    "fe-wear": {"--n-out": ["100000000"], "--rotations": ["1e300", "1e9"], "--distance": ["1e300", "1e11"]},
     "surrogate-predict": {"--load": ["1e300"], "--radius": ["1e300"], "--cycles": ["1e300", "0", "-5", "x"]},
 }
 
