@@ -85,3 +85,30 @@ def test_cycle_jumping_keeps_archard_volume(fw):
     # zero wear stays at the pitch point on the worn flanks
     g = fw.geom
     assert np.interp(g.xi_pitch_mm, fw.grids[0].rho_mm, h.h1[-1]) < 0.01 * h.h1[-1].max()
+
+
+def test_report_fe_runs_the_life_on_fe(tmp_path, monkeypatch):
+    """`report --fe`: the life comes from the FE wear (method.wear = fe) and equals its own history."""
+    import json as _json
+
+    from lifepredict.calibration.window import OperatingWindow, WearCalibration
+    from lifepredict.gears import fe_wear
+    from lifepredict.report.page import run_report
+
+    # 3 positions per base pitch instead of 12 keep this contract test at seconds (physics: tests above)
+    init = fe_wear.FEMeshWear.__init__
+    defaults = list(init.__defaults__)
+    defaults[0] = 3
+    monkeypatch.setattr(init, "__defaults__", tuple(defaults))
+    toml = STEEL_PAIR.read_text(encoding="utf-8").replace("allowable_wear_mm = 0.1", "allowable_wear_mm = 0.001")
+    scene_file = tmp_path / "steel.toml"
+    scene_file.write_text(toml, encoding="utf-8")
+    cal = WearCalibration(kd=1e-8, kd_ci95=(1e-8, 1e-8),
+                          window=OperatingWindow((1.0, 5000.0), (1.0, 1e5)), source="test")
+    payload = run_report(scene_file, cal, tmp_path / "out", force=True, fe=True)
+    assert payload["method"]["wear"] == "fe"
+    saved = _json.loads((tmp_path / "out" / "report.json").read_text(encoding="utf-8"))
+    assert saved["method"]["wear"] == "fe"
+    # ~1 um of pinion wear at ~2 pinion flank-micrometres per 330 revolutions (FE steel run, docs/gears.md):
+    # the life is of the order of 1e2 revolutions, not the Winkler path's ~1e3 (elastic sharing kept)
+    assert 50 < saved["life_cycles"]["p50"] < 400
