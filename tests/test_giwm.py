@@ -260,3 +260,17 @@ def test_disc_rejects_bad_input(kwargs):
 def test_sarkar_rejects_bad_parameters(abc):
     with pytest.raises(InputError):
         giwm.SarkarFriction(*abc)
+
+
+def test_disc_wear_far_below_the_state_size_is_archard_linear():
+    # A wear increment many orders below the elastic approach (kD 1e-12, soft Ec = 1 MPa, one
+    # to three revolutions) left the inverse of work(a) flat to round-off (it used to raise
+    # scipy's "x must be strictly increasing"). In that limit the contact does not change, so
+    # the depth is linear in revolutions (Archard with a frozen contact): 3 revolutions = 3 x 1.
+    from lifepredict.physics.giwm import disc_wear
+
+    one = disc_wear(0.01, 1.0, 1.0, 1e-12, revolutions=1).final()
+    three = disc_wear(0.01, 1.0, 1.0, 1e-12, revolutions=3).final()
+    assert one["wear_depth_mm"] > 0
+    assert three["wear_depth_mm"] == pytest.approx(3 * one["wear_depth_mm"], rel=1e-6)
+    assert three["contact_radius_mm"] == pytest.approx(one["contact_radius_mm"], rel=1e-9)
