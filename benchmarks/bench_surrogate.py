@@ -77,7 +77,8 @@ def main():
     ap.add_argument("--cases", type=int, default=5, help="held-out FE runs (default 5)")
     ap.add_argument("--seed", type=int, default=4242, help="LHS seed of the held-out runs (default 4242)")
     ap.add_argument("--convergence", action="store_true", help="also Table 4 (FE settings vs a finer run)")
-    ap.add_argument("--friction-cases", type=int, default=8, help="held-out 3D frictional FE runs (Table 5, default 8; 0: skip)")
+    ap.add_argument("--friction-cases", type=int, default=8,
+                    help="held-out 3D frictional FE runs (Table 5, default 8; 0: skip)")
     ap.add_argument("--friction-seed", type=int, default=4343, help="LHS seed of the frictional runs (default 4343)")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
@@ -184,7 +185,8 @@ def frictional(model, settings: SolverSettings, n_cases: int, seed: int):
         fe, t_fe, _ = timed(lambda: run_fe_wear_processor(c, settings))
         fine, t_fine, _ = timed(lambda: run_fe_wear_processor(c, finer))
         X = pd.DataFrame({"load_n": c.load_n, "radius_mm": c.radius_mm, "ec_mpa": c.ec_mpa, "kd": c.kd,
-                          "friction": c.friction, "distance_mm": fe["distance_mm"].to_numpy(float)})[list(INPUT_COLUMNS)]
+                          "friction": c.friction,
+                          "distance_mm": fe["distance_mm"].to_numpy(float)})[list(INPUT_COLUMNS)]
         ok = inside(model, X)
         y = fe["wear_depth_mm"].to_numpy(float)[ok]
         sc = np.log(fe["wear_depth_mm"].to_numpy(float) / fine["wear_depth_mm"].to_numpy(float))
@@ -201,13 +203,14 @@ def frictional(model, settings: SolverSettings, n_cases: int, seed: int):
         t_q.append(time_it(lambda: model.query(load_n=c.load_n, radius_mm=c.radius_mm, ec_mpa=c.ec_mpa, kd=c.kd,
                                                friction=c.friction, cycles=[r0.distance_mm / c.sliding_per_cycle_mm],
                                                sliding_per_cycle_mm=c.sliding_per_cycle_mm, velocity_mm_s=400.0,
-                                               window=WIDE), 100)[0])
+                                               window=WIDE), 100))
         print(f"{i:4d} {c.friction:6.3f} {d['load_group'][0]:9.2e} {d['pi_s'][0]:9.2e} {int(ok.sum()):5d} {t_fe:6.2f} "
               f"{t_fine:9.2f} {np.sqrt(np.mean(sc**2)):10.2e} {np.sqrt(np.mean(rel**2)):9.2e} {np.abs(rel).max():9.2e} "
               f"{inb.mean():6.2f}")
     rel, inb, sc = np.concatenate(allrel), np.concatenate(allin), np.concatenate(scat)
     print(f"{'all':>4}: {rel.size} queries, RMS {np.sqrt(np.mean(rel**2)):.2e}, max {np.abs(rel).max():.2e}, "
-          f"2-sigma band coverage {100 * inb.mean():.0f} %, query() {1e3 * np.mean(t_q):.3f} ms wall; "
+          f"2-sigma band coverage {100 * inb.mean():.0f} %, query() {1e3 * np.mean([t[0] for t in t_q]):.3f} ms wall "
+          f"({1e3 * np.mean([t[1] for t in t_q]):.3f} ms CPU); "
           f"FE step-control scatter (tol {settings.fe_tolerance:g} vs {finer.fe_tolerance:g}) RMS "
           f"{np.sqrt(np.mean(sc**2)):.2e}")
 
