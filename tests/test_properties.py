@@ -107,10 +107,6 @@ def test_pin_wear_any_input(f, r, e, kd, s, n):
     assert np.all(a <= r * (1 + 1e-12))          # the contact cannot outgrow the pin
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError, reason=(
-    "finding for the physics owner: disc_wear(0.01 N, R 1 mm, Ec 1-3 MPa, kD 1e-12, 1 revolution) "
-    "raises scipy's 'x must be strictly increasing' from its spline inversion (a wear increment "
-    "below the resolution of the work(a) grid near a_c): a crash, not an InputError"))
 @settings(max_examples=1000, **SETTINGS)
 @given(f=physical(1e-3, 10), r=physical(0.05, 5), e=physical(1e3, 1e6), kd=physical(1e-12, 1e-5),
        revs=st.one_of(st.integers(1, 60).map(float), anyfloat()), rt=physical(0.5, 20))
