@@ -257,3 +257,18 @@ def test_stacked_friction_design_keeps_the_first_block_and_spans_friction():
     assert [p["seed"] for p in parts] == [0, 2] and parts[1]["design_space"]["friction"] == [0.0, 1.0]
     with pytest.raises(InputError, match="friction block"):
         stacked_design(space, 8, 0, 10, 2, (0.0, 1.5))
+
+
+def test_frictional_fe_wears_by_sarkar_alone_for_one_material():
+    """The FE simulator at friction > 0 (the 3D half model with Coulomb friction, fem.wear_scenes):
+    two cases at mu 0.3 and 0.9 realised at the same Pi_s (so the same Sarkar kD_eff, eq. 2.36,
+    and a base kD 1.6x apart). Reference, theory §6.3: for two bodies of one material the Dundurs
+    parameter beta is 0, the tangential traction does not couple into the normal pressure, so the
+    wear is that of kD_eff at any mu: equal to round-off (1e-9; the two runs solve the same
+    condensed model). Had the FE been given the base kD, the depths would differ by ~
+    (1.852/1.127)^(1/2) - 1 = 28 % (h ~ sqrt(kD), eq. 3.14)."""
+    a, b = _fe_case(2e-6, 0.01, friction=0.3), _fe_case(2e-6, 0.01, friction=0.9)
+    assert a.load_n == b.load_n and b.kd < a.kd / 1.5  # same load, base kD far apart
+    ha = run_fe_wear_processor(a, FE_FAST)["wear_depth_mm"].to_numpy()
+    hb = run_fe_wear_processor(b, FE_FAST)["wear_depth_mm"].to_numpy()
+    np.testing.assert_allclose(ha, hb, rtol=1e-9)
