@@ -50,7 +50,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lifepredict.errors import InputError, require_array, require_finite, require_positive
+from lifepredict.errors import ConvergenceError, InputError, require_array, require_finite, require_positive
+from lifepredict.physics.hermite import hermite_eval
 
 # SarkarFriction / SARKAR_SI3N4 are re-exported from lifepredict.physics.sarkar on first use
 # (module __getattr__ below): sarkar imports scipy.interpolate (~0.5 s), which the CLI's
@@ -224,19 +225,49 @@ def _invert_monotone(target, fun, dfun, lo, hi):
     slope = dfun(nodes)
     with np.errstate(divide="ignore"):
         inv_slope = np.where(np.isfinite(slope), 1.0 / slope, 0.0)
-    from scipy.interpolate import CubicHermiteSpline  # here, not at the top: keeps --help fast
-
-    spline = CubicHermiteSpline(x, nodes, inv_slope, extrapolate=False)
-    return spline(np.clip(target, 0.0, x[-1]))
+    return hermite_eval(x, nodes, inv_slope, np.clip(target, 0.0, x[-1]))
 
 
 def _root(fun, lo, hi, what):
     flo, fhi = fun(lo), fun(hi)
     if not (flo < 0.0 < fhi):
         raise InputError(what)
-    from scipy.optimize import brentq  # here, not at the top: keeps --help fast
+    return bracketed_root(fun, lo, hi, flo, fhi, xtol=1e-15 * hi)
 
-    return brentq(fun, lo, hi, xtol=1e-15 * hi, rtol=4 * np.finfo(float).eps, maxiter=200)
+
+def bracketed_root(fun, lo, hi, flo, fhi, xtol, rtol=4 * np.finfo(float).eps, maxiter=200) -> float:
+    """Root of a continuous scalar fun with fun(lo) < 0 < fun(hi): Illinois false position with a
+    bisection safeguard (the bracket must halve at least every third step).
+
+    Plain numpy/float arithmetic instead of scipy.optimize.brentq (same tolerances; tests compare
+    them): importing scipy.optimize costs ~0.5 s on every GIWM command for two scalar roots.
+    """
+    side, width = 0, hi - lo
+    for it in range(maxiter):
+        if it % 3 == 2 and hi - lo > 0.5 * width:
+            x = 0.5 * (lo + hi)                    # safeguard: false position stalled
+        else:
+            x = hi - fhi * (hi - lo) / (fhi - flo)
+            if not lo < x < hi:
+                x = 0.5 * (lo + hi)
+        if it % 3 == 2:
+            width = hi - lo
+        fx = fun(x)
+        if fx == 0.0:
+            return x
+        if fx < 0.0:
+            lo, flo = x, fx
+            if side == -1:
+                fhi *= 0.5                          # Illinois: halve the retained end's value
+            side = -1
+        else:
+            hi, fhi = x, fx
+            if side == 1:
+                flo *= 0.5
+            side = 1
+        if hi - lo <= xtol + rtol * abs(x):
+            return x
+    raise ConvergenceError(f"bracketed root did not converge in {maxiter} iterations on [{lo:g}, {hi:g}]")
 
 
 # ------------------------------------------------------------------------------- pin GIWM

@@ -11,9 +11,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
 
 from lifepredict.errors import InputError, require_finite, require_positive
+from lifepredict.physics.hermite import hermite_eval
 
 __all__ = ["sarkar_factor", "SarkarFriction", "SARKAR_SI3N4"]
 
@@ -65,7 +65,7 @@ class SarkarFriction:
         grid = np.linspace(0.0, top, n)
         f = self.factor(grid)
         sig = np.concatenate(([0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(grid))))
-        out = CubicHermiteSpline(grid, sig, f, extrapolate=False)(np.clip(s, 0.0, top))
+        out = hermite_eval(grid, sig, f, np.clip(s, 0.0, top))
         beyond = s > top
         if np.any(beyond):
             out[beyond] = sig[-1] + float(sarkar_factor(self.b)) * (s[beyond] - top)
