@@ -18,6 +18,9 @@ Prediction of the pin's maximum linear wear depth hw at sliding distance s:
   training boundary as log r_b (zeta/zeta_b)^p with p between the GP's local exponent at
   the boundary and the asymptotic 1; the band spans both exponents plus the boundary's
   GP band. The long-run limit is the closed form itself.
+* An FE-trained model's friction feature is gapped at mu = 0+ (``FE_MODEL_GAP``: the FE is
+  axisymmetric at mu = 0 and 3D above), and its band is calibrated per family by
+  leave-one-run-out cross-validation (``band_scale_``, ``_case_cv_band_scale``).
 
 Every fitted model carries its training envelope (Pi_s, lambda, mu, geometry, kD ratio)
 and, optionally, the calibration window (contact pressure, sliding velocity, checked with

@@ -40,7 +40,9 @@ class SolverSettings:
 
     ``n_steps``: GIWM sliding increments per run (step = distance / n_steps);
     ``pressure``: GIWM pressure variant, "mean" (eq. 3.4) or "max" (1.5x);
-    ``n_outputs`` output distances, log-spaced over ``output_span`` (end / first).
+    ``n_outputs`` output distances, log-spaced over ``output_span`` (end / first);
+    ``fe_mesh_size`` (element / contact radius) is the axisymmetric FE's; the 3D frictional
+    model runs at fem's own default (``WearScene.mesh_size_3d``); ``fe_tolerance`` is both's.
     """
 
     n_steps: int = 4000
