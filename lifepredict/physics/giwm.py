@@ -53,18 +53,8 @@ import numpy as np
 from lifepredict.errors import ConvergenceError, InputError, require_array, require_finite, require_positive
 from lifepredict.physics.hermite import hermite_eval
 
-# SarkarFriction / SARKAR_SI3N4 are re-exported from lifepredict.physics.sarkar on first use
-# (module __getattr__ below): sarkar imports scipy.interpolate (~0.5 s), which the CLI's
-# input errors (checked before any curve is computed) must not pay for.
-_SARKAR_NAMES = ("SARKAR_SI3N4", "SarkarFriction")
-
-
-def __getattr__(name):
-    if name in _SARKAR_NAMES:
-        from lifepredict.physics import sarkar
-
-        return getattr(sarkar, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+# Sarkar's friction law lives in physics.sarkar; re-exported here for the GIWM's callers.
+from lifepredict.physics.sarkar import SARKAR_SI3N4, SarkarFriction  # noqa: E402,F401
 
 
 #: Pressure used in the wear law (theory §3.1, eq. 3.4 and the variant below eq. 3.6b):
@@ -162,7 +152,6 @@ def _pressure_factor(pressure: str) -> float:
 def _check_sarkar(sarkar):
     if sarkar is None:
         return None
-    from lifepredict.physics.sarkar import SarkarFriction
 
     if not isinstance(sarkar, SarkarFriction):
         raise InputError(f"sarkar must be a SarkarFriction or None, got {type(sarkar).__name__}")
