@@ -71,6 +71,8 @@ def pi_e(load_n, radius_mm, ec_mpa, kd, distance_mm) -> float:
 
     f, r, ec, kd, s = _inputs(load_n, radius_mm, ec_mpa, kd, distance_mm)
     state = pin_wear(f, r, ec, kd, s, step_mm=s).final()
+    if not state["wear_depth_mm"] > 0:   # no resolvable wear yet (hw rounds to 0): the ratio is undefined
+        raise InputError(f"Pi_e is undefined at distance {s:g} mm: the wear depth rounds to {state['wear_depth_mm']:g} mm")
     return state["elastic_displacement_mm"] / math.sqrt(state["wear_depth_mm"] * r)
 
 
@@ -104,6 +106,9 @@ def decide(load_n, radius_mm, ec_mpa, kd, distance_mm, threshold=DEFAULT_PI_S_TH
     """GIWM if Pi_s < threshold, else FE (theory §4); the reasons say why and from where on GIWM holds."""
     f, r, ec, kd, s = _inputs(load_n, radius_mm, ec_mpa, kd, distance_mm)
     thr = require_positive("threshold", threshold)
+    from lifepredict.schema import CASE_RANGES, check_number
+
+    check_number("threshold", thr, CASE_RANGES["threshold"])   # distance_for_pi_s ~ 1/thr^2 stays finite
     ps = pi_s(f, r, ec, kd, s)
     pe = pi_e(f, r, ec, kd, s)
     s_ok = distance_for_pi_s(f, r, ec, kd, thr)
