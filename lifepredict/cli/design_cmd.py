@@ -37,7 +37,9 @@ def register(subparsers) -> None:
     p.add_argument("--window", metavar="P_LO:P_HI,V_LO:V_HI", help="calibration window with --kd (MPa, mm/s)")
     p.add_argument("--verify", type=int, default=3, metavar="K",
                    help="re-run the top K candidates with the direct simulation (default 3)")
-    p.add_argument("--verify-fe", action="store_true", help="also the FE pitch-point contact check on them")
+    p.add_argument("--verify-fe", action="store_true",
+                   help="also re-run them with the FE flank wear of 'report --fe' (minutes per design) and the "
+                        "FE pitch-point contact check")
     p.add_argument("--method", choices=("scaled", "direct"), default="scaled",
                    help="scaled: one direct run per distinct geometry, exact scaling for the rest (default); "
                         "direct: the simulation on every design")

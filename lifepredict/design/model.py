@@ -158,9 +158,17 @@ def evaluate_direct(design: Design, cal_dict: dict, want_base: bool = False, fe:
         return invalid_row(design.design_id, f"simulation: {exc}", "direct"), None, None
     fe_check = None
     if fe:
+        # FE verification: the FE flank wear of report --fe (gears.fe_wear, minutes per design)
+        # and the plane-strain FE contact at the pitch points against Hertz
         from lifepredict.report.page import fe_pitch_check
 
-        fe_check = fe_pitch_check(res)
+        fe_check = {"pitch_contact": fe_pitch_check(res)}
+        try:
+            rfe = predict_life(scene, cal, force=True, wear="fe")
+            fe_check.update({"life_cycles": dict(rfe.life_revolutions),
+                             "in_window": bool(rfe.window["limiting_point_inside"])})
+        except (InputError, ConvergenceError, ArithmeticError) as exc:
+            fe_check["error"] = f"FE wear: {exc}"
     return _row_from_result(design.design_id, res), (_base_from_result(res) if want_base else None), fe_check
 
 

@@ -242,11 +242,13 @@ def page_html(payload: dict, plots: dict[str, str], ranked: str = "") -> str:
     ver = payload["verification"]
     vrows = [[json.dumps(r["point"]), r["method"], r["life_fast"], r["life_direct"], r["life_error"],
               r["in_window_fast"], r["in_window_direct"], r["window_share_fast"], r["window_share_direct"],
-              r["limiting_p_final_error"], json.dumps(r.get("fe_check")) if r.get("fe_check") else ""]
+              r["limiting_p_final_error"], r.get("life_fe"), r.get("life_fe_error"),
+              json.dumps(r["fe_check"].get("pitch_contact")) if r.get("fe_check") else ""]
              for r in ver["rows"]]
     vtab = _table(vrows, ["design", "method", f"life {payload['quantile']} fast", "life direct", "rel. error",
                           "in window (fast)", "in window (direct)", "share (fast)", "share (direct)",
-                          "limiting p_final rel. error", "FE pitch check"])
+                          "limiting p_final rel. error", "life FE wear", "fast vs FE wear",
+                          "FE pitch contact vs Hertz"])
     reasons = _table([[k, v] for k, v in payload["invalid_reasons"].items()], ["invalid: reason", "designs"])
     m = payload["method"]
     imgs = "".join(f"<h3>{e(k)}</h3><img alt='{e(k)}' src='data:image/png;base64,{v}'/>" for k, v in plots.items())

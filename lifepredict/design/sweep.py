@@ -255,6 +255,9 @@ def verify(designs: list[Design], rows: list[dict], df, best_idx, k: int, calibr
                  if (a["limiting_p_final_mpa"] and row["limiting_p_final_mpa"]) else None}
         if fe_check is not None:
             entry["fe_check"] = fe_check
+            life_fe = (fe_check.get("life_cycles") or {}).get(quantile)
+            entry["life_fe"] = life_fe
+            entry["life_fe_error"] = (a[col] / life_fe - 1.0) if (a[col] and life_fe) else None
         out.append(entry)
     errs = [abs(e["life_error"]) for e in out if e["life_error"] is not None]
     perr = [abs(e["limiting_p_final_error"]) for e in out if e["limiting_p_final_error"] is not None]
