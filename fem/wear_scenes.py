@@ -507,8 +507,8 @@ def simulate_pin_wear(load_n: float, radius_mm: float, pin_material, disc_materi
     Columns: distance_mm, pin_wear_mm, disc_wear_mm (max linear wear per body), contact_radius_mm,
     max_pressure_mpa, at ``n_out`` equally spaced sliding distances from 0. Materials: names of the
     built-in library or ``Material``. Fast settings by default (mesh_size 0.1 of the contact
-    radius, step tolerance 3 %: ~2 % on the wear depth). friction must be 0 for now (the 3D model
-    is not available from the contact core; the axisymmetric model is used).
+    radius, step tolerance 3 %: ~2 % on the wear depth). friction 0 runs the axisymmetric model,
+    friction > 0 the 3D frictional half model (the scene's own choice, logged).
     """
     sc = load_scene("pin-on-disc", load_n=load_n, pin_radius_mm=radius_mm, pin_material=pin_material,
                     disc_material=disc_material, kd_pin=kd_pin, kd_disc=kd_disc, friction=friction,
