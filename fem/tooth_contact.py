@@ -320,11 +320,13 @@ class ToothContactModel:
         on_involute = (rr >= lo_r * (1 - 1e-9)) & (rr <= hi_r * (1 + 1e-9)) & (np.abs(rr - tip) > 1e-7 * tip)
         cand, cpair, tt = [], [], []
         zone_scale = 1.0 if name == "pinion" else 1.25    # the mating side covers the pinion's zone
-        for ip, (k, x, p, b, _, _) in enumerate(self.points):
+        for ip, (k, x, p, b, rho1, rho2) in enumerate(self.points):
             d = g - p[:, None]
             t = d.T @ self.et
             n = d.T @ self.e
-            near = np.abs(n) < max(2 * self.zone * b, 1e-3 * spec.module_mm)   # this flank, not the next one
+            # this flank, not the next one: within the flank's own sag (zb)^2/(2 rho) of the tangent, plus a margin
+            zb = self.zone * b * zone_scale
+            near = np.abs(n) < (zb * zb / (2.0 * (rho1 if name == "pinion" else rho2)) + 0.02 * spec.module_mm)
             sel = (np.abs(t) <= self.zone * b * zone_scale) & near & on_involute
             idx = np.flatnonzero(sel)
             idx = idx[np.argsort(t[idx])]
