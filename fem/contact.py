@@ -502,7 +502,8 @@ class ContactModel:
         rc = require_positive("candidate radius", candidate_radius_mm, "mm")
         sel = dist <= rc * (1 + 1e-9)
         if np.count_nonzero(sel) < 3:
-            raise InputError("mesh size: fewer than 3 surface nodes in the contact zone; refine --mesh-size")
+            raise InputError("mesh size: fewer than 3 surface nodes in the contact zone; refine mesh_size",
+                             param="mesh_size")
         disc_c = disc.surface_nodes[sel]
         order = np.lexsort(dpts[lateral_axes][::-1][:, sel]) if dim == 3 else np.argsort(dpts[0, sel])
         disc_c = disc_c[order]
@@ -608,7 +609,8 @@ class ContactModel:
             raise InputError(f"load {load:g} N: the contact reaches the edge of the refined zone "
                              f"(candidate radius {self.candidate_radius_mm:g} mm); build the model for this load")
         if np.count_nonzero(active) < 3:
-            raise InputError(f"mesh size: only {np.count_nonzero(active)} node(s) in contact; refine --mesh-size")
+            raise InputError(f"mesh size: only {np.count_nonzero(active)} node(s) in contact; refine mesh_size",
+                             param="mesh_size")
         return self._result(load, mu, f, delta, gap, active, history, time.perf_counter() - t0)
 
     @property

@@ -596,7 +596,7 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         from lifepredict.physics.giwm import flat_pin_wear
 
         if area_mm2 is None:
-            raise InputError("a flat pin needs its contact area [mm^2] (area_mm2 / --pin-area)")
+            raise InputError("a flat pin needs its contact area area_mm2 [mm^2]", param="area_mm2")
         area = require_positive("flat pin area", area_mm2, "mm^2")
         f = require_positive("load", load_n, "N")
         if not (np.isfinite(friction) and friction >= 0):

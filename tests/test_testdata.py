@@ -135,7 +135,7 @@ def test_trim_run_in():
     v = trim_run_in(t, "50%")
     assert v.distance_mm[-1] == pytest.approx(t.distance_mm[-1] - t.distance_mm[t.distance_mm >= 0.5 * t.distance_mm[-1]][0])
     for bad in ("-3", "abc", "150%"):
-        with pytest.raises(InputError, match="--trim-run-in"):
+        with pytest.raises(InputError, match="trim_run_in"):
             parse_trim(bad)
     with pytest.raises(InputError, match="fewer than 3 points"):
         trim_run_in(t, "5000")

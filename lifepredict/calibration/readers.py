@@ -202,7 +202,7 @@ def detect_format(text: str) -> str:
         break
     raise InputError("cannot tell the file format: not a TE67 export (no tab-separated column line with "
                      "Distance and Displacement) and not a lifepredict CSV (first line must name "
-                     "distance_mm|distance_m and wear_mm|wear_um); pass --format csv|te67")
+                     "distance_mm|distance_m and wear_mm|wear_um); pass fmt='csv'|'te67'", param="fmt='csv'|'te67'")
 
 
 def read_test(path, fmt: str | None = None) -> WearTest:
@@ -591,8 +591,8 @@ def parse_trim(value: str | float | None) -> tuple[str, float] | None:
             raise ValueError
         return "m", m
     except ValueError:
-        raise InputError(f"--trim-run-in must be metres (e.g. 20 or 20m) or a percentage of the distance "
-                         f"(e.g. 10%), got {value!r}") from None
+        raise InputError(f"trim_run_in must be metres (e.g. 20 or 20m) or a percentage of the distance "
+                         f"(e.g. 10%), got {value!r}", param="trim_run_in") from None
 
 
 def trim_run_in(test: WearTest, value) -> WearTest:
@@ -608,8 +608,8 @@ def trim_run_in(test: WearTest, value) -> WearTest:
     cut_mm = x * 1000.0 if kind == "m" else x * float(test.distance_mm[-1])
     keep = test.distance_mm >= cut_mm
     if keep.sum() < 3:
-        raise InputError(f"--trim-run-in {value}: fewer than 3 points remain after {cut_mm / 1e3:g} m "
-                         f"(the test is {test.distance_mm[-1] / 1e3:g} m long)")
+        raise InputError(f"trim_run_in {value}: fewer than 3 points remain after {cut_mm / 1e3:g} m "
+                         f"(the test is {test.distance_mm[-1] / 1e3:g} m long)", param="trim_run_in")
     out = test.subset(keep)
     s0, w0 = float(out.distance_mm[0]), float(out.wear_mm[0])
     out.distance_mm = out.distance_mm - s0

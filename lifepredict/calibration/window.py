@@ -27,15 +27,17 @@ WINDOW_RTOL = 1e-5
 
 
 def refuse_or_flag(problems: list[str], allow_extrapolation: bool, *, subject: str | None = None,
-                   refusal: str = "refusing to extrapolate; pass allow_extrapolation") -> list[str]:
+                   refusal: str = "refusing to extrapolate; pass allow_extrapolation=True",
+                   param: str = "allow_extrapolation=True") -> list[str]:
     """Raise OutOfWindowError listing ``problems``, or return them flagged "EXTRAPOLATED: ..."
     when ``allow_extrapolation``; [] when there are none. The refusal/flag rule of every guard.
 
-    The message is "[<subject> is outside the calibration window: ]<problems> (<refusal>)".
+    The message is "[<subject> is outside the calibration window: ]<problems> (<refusal>)";
+    ``param`` marks the text in ``refusal`` that names the switch (the CLI shows its flag).
     """
     if problems and not allow_extrapolation:
         head = f"{subject} is outside the calibration window: " if subject else ""
-        raise OutOfWindowError(head + "; ".join(problems) + f" ({refusal})")
+        raise OutOfWindowError(head + "; ".join(problems) + f" ({refusal})", param=param if param in refusal else None)
     return [f"EXTRAPOLATED: {m}" for m in problems]
 
 
@@ -96,7 +98,8 @@ class OperatingWindow:
 
     def check(self, pressure_mpa, velocity_mm_s, allow_extrapolation: bool = False, *, also=(),
               subject: str | None = None,
-              refusal: str = "refusing to extrapolate; pass allow_extrapolation") -> list[str]:
+              refusal: str = "refusing to extrapolate; pass allow_extrapolation=True",
+              param: str = "allow_extrapolation=True") -> list[str]:
         """THE window guard (surrogate, gear life and, through life, the report use it).
 
         Points outside (``contains`` with the WINDOW_RTOL edges), worded by ``violations``,
@@ -105,7 +108,7 @@ class OperatingWindow:
         "EXTRAPOLATED: ..." warnings (see :func:`refuse_or_flag` for the message).
         """
         return refuse_or_flag(list(also) + self.violations(pressure_mpa, velocity_mm_s), allow_extrapolation,
-                              subject=subject, refusal=refusal)
+                              subject=subject, refusal=refusal, param=param)
 
     def to_dict(self) -> dict:
         return {"pressure_mpa": list(self.pressure_mpa), "velocity_mm_s": list(self.velocity_mm_s)}

@@ -66,7 +66,11 @@ def check_flags(args, spec: dict) -> None:
 #: Library parameter (the exact text an ``InputError.param`` marks) -> the flag that sets it.
 PARAM_FLAGS = {"load_n [N]": "--load N", "load_n": "--load", "velocity_mm_s": "--velocity MM_S",
                "sarkar=(A, b, c)": "--sarkar A,b,c", "radius_mm": "--radius", "kd": "--kd",
-               "distance_mm": "--distance", "friction": "--friction"}
+               "distance_mm": "--distance", "friction": "--friction", "trim_run_in": "--trim-run-in",
+               "fmt='csv'|'te67'": "--format csv|te67", "force=True": "--force",
+               "allow_extrapolation=True": "--allow-extrapolation", "window": "--window",
+               "fmt='xdmf'": "--format xdmf", "out_dir": "--out", "area_mm2": "--pin-area",
+               "mesh_size": "--mesh-size"}
 
 
 def flag_message(exc: InputError, flags: dict | None = None) -> str:

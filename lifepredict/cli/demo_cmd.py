@@ -85,6 +85,7 @@ def _write_csv(labelled, path, every):
 
 
 def handler(args) -> int:
+    from lifepredict.cli.common import flag_message
     from lifepredict.report.page import run_demo_report
 
     from lifepredict.files import staged_output
@@ -95,7 +96,7 @@ def handler(args) -> int:
             if (Path(args.out) / name).is_dir():
                 raise InputError(f"--out {args.out}: {name} is a folder; the demo writes a file there")
         progress("demo: lifetime report of the shipped Si3N4 micro planetary stage")
-        report = run_demo_report(stage)
+        report = run_demo_report(stage, describe=flag_message)
         result = run_giwm_demo(stage)
     result.update(plot=str(Path(args.out) / "giwm_si3n4.png"), csv=str(Path(args.out) / "giwm_si3n4.csv"))
     lc, lh, lim = report["life_cycles"], report["life_hours"], report["limiting"]

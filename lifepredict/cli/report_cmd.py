@@ -10,7 +10,7 @@ life anyway and marks it EXTRAPOLATED everywhere.
 from __future__ import annotations
 
 from lifepredict.errors import InputError
-from lifepredict.cli.common import REPORT_FILES, add_json_flag, emit, guarded, progress
+from lifepredict.cli.common import REPORT_FILES, add_json_flag, emit, flag_message, guarded, progress
 
 
 def register(subparsers) -> None:
@@ -66,8 +66,9 @@ def _window(text):
     try:
         return parse_window(text)
     except InputError as exc:   # the library speaks of the window; name the flag
-        msg = str(exc)
-        raise InputError(msg if msg.startswith("--window") else f"--window {text}: {msg}") from None
+        if getattr(exc, "param", None) == "window":
+            raise InputError(flag_message(exc)) from None
+        raise InputError(f"--window {text}: {exc}") from None
 
 
 def owned_files(out_dir) -> tuple:

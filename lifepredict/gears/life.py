@@ -153,7 +153,7 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
     refused = not lim_inside
     # The one window guard (OperatingWindow.check): raises unless forced, else the flags.
     flags = win.check(lim_p, lim_v, allow_extrapolation=force, subject="limiting flank point",
-                      refusal="refusing a life figure; pass --force")
+                      refusal="refusing a life figure; pass force=True", param="force=True")
     if refused:
         warnings.append("EXTRAPOLATED: the limiting flank point lies outside the calibration window; "
                         "the life figures are extrapolations (forced)")

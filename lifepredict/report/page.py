@@ -86,7 +86,8 @@ def parse_window(text: str) -> OperatingWindow:
         plo, phi = (float(x) for x in p.split(":"))
         vlo, vhi = (float(x) for x in v.split(":"))
     except ValueError:
-        raise InputError(f"--window must look like P_LO:P_HI,V_LO:V_HI (MPa, mm/s), got {text!r}") from None
+        raise InputError(f"window must look like P_LO:P_HI,V_LO:V_HI (MPa, mm/s), got {text!r}",
+                         param="window") from None
     return OperatingWindow((plo, phi), (vlo, vhi))
 
 
@@ -269,8 +270,12 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
     return write_report(res, out_dir, contact, fe_check, notes=notes)
 
 
-def run_demo_report(out_dir) -> dict:
-    """The shipped Si3N4 planetary example with the shipped Si3N4 calibration, end to end."""
+def run_demo_report(out_dir, describe=str) -> dict:
+    """The shipped Si3N4 planetary example with the shipped Si3N4 calibration, end to end.
+
+    ``describe`` words the unforced run's refusal in the page's note (the CLI passes its
+    flag wording; the library's own names the ``force`` parameter).
+    """
     cal = WearCalibration.load(shipped_calibration_path())
     try:
         return run_report(shipped_scene_path(), cal, out_dir)
@@ -280,4 +285,4 @@ def run_demo_report(out_dir) -> dict:
         # plain run refuses. The demo shows that verdict and then the forced, marked report;
         # velocity_window_sensitivity in the JSON shows which window would include it.
         return run_report(shipped_scene_path(), cal, out_dir, force=True,
-                          notes=[f"demo: the unforced run refused a life figure ({exc}); shown forced"])
+                          notes=[f"demo: the unforced run refused a life figure ({describe(exc)}); shown forced"])
