@@ -12,7 +12,7 @@ pressure on both surfaces from the stress (``pressure``), the built-in contact s
 Layer: imports ``lifepredict.physics``, ``lifepredict.calibration`` and the base modules, never
 the application (gears, report, CLI).
 """
-from importlib import import_module
+from lifepredict.lazy import lazy_exports
 
 _SUBMODULES = ('asymmetry', 'checkpoint', 'contact', 'elasticity', 'halfspace', 'meshes', 'ordering', 'pressure', 'remesh', 'results', 'scenes', 'stepping', 'streamlines', 'wear', 'wear_scenes')
 
@@ -28,20 +28,4 @@ _EXPORTS = {
     "simulate_pin_wear": "wear_scenes",
 }
 
-__all__ = [*_SUBMODULES, *_EXPORTS]
-
-
-def __getattr__(name):
-    # PEP 562: submodules and their public names load on first access, so importing this
-    # package stays cheap (``lifepredict --help``) and pulls in no other layer.
-    if name in _EXPORTS:
-        value = getattr(import_module(f"{__name__}.{_EXPORTS[name]}"), name)
-        globals()[name] = value
-        return value
-    if name in _SUBMODULES:
-        return import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _SUBMODULES, _EXPORTS, globals())

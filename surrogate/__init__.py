@@ -10,7 +10,7 @@ build      sweep(s) -> fit -> save; the shipped default model (data/default_surr
 Layer: imports ``lifepredict`` physics and calibration and ``fem``, never the application
 (gears, report, CLI). See docs/surrogate.md.
 """
-from importlib import import_module
+from lifepredict.lazy import lazy_exports
 
 _SUBMODULES = ('doe', 'simulators', 'dataset', 'model', 'persist', 'build')
 
@@ -21,20 +21,4 @@ _EXPORTS = {
     "build_surrogate": "build",
 }
 
-__all__ = [*_SUBMODULES, *_EXPORTS]
-
-
-def __getattr__(name):
-    # PEP 562: submodules and their public names load on first access, so importing this
-    # package stays cheap (``lifepredict --help``) and pulls in no other layer.
-    if name in _EXPORTS:
-        value = getattr(import_module(f"{__name__}.{_EXPORTS[name]}"), name)
-        globals()[name] = value
-        return value
-    if name in _SUBMODULES:
-        return import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _SUBMODULES, _EXPORTS, globals())

@@ -61,8 +61,10 @@ def test_package_imports_load_nothing_else():
     seen = {"lifepredict"}
     for name in PACKAGES:
         new = set(res["loaded"][name]) - seen
-        # the package itself, and for a subpackage its parent; nothing else (no submodule, no layer)
-        assert new <= {name, name.split(".")[0]}, f"import {name} also loaded {sorted(new - {name})}"
+        # the package itself, for a subpackage its parent, and the tiny lazy-export helper
+        # (lifepredict.lazy, base layer, imports nothing); no submodule, no other layer
+        allowed = {name, name.split(".")[0], "lifepredict", "lifepredict.lazy"}
+        assert new <= allowed, f"import {name} also loaded {sorted(new - allowed)}"
         seen |= new
     assert res["heavy"] == [], f"package imports loaded {res['heavy']}"
 

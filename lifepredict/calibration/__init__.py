@@ -7,7 +7,7 @@ window   OperatingWindow (the tested pressure / velocity ranges, the one window 
 
 Layer: imports ``lifepredict.physics`` and the base modules only.
 """
-from importlib import import_module
+from lifepredict.lazy import lazy_exports
 
 _SUBMODULES = ('readers', 'fit', 'window')
 
@@ -19,20 +19,4 @@ _EXPORTS = {
     "OperatingWindow": "window", "WearCalibration": "window",
 }
 
-__all__ = [*_SUBMODULES, *_EXPORTS]
-
-
-def __getattr__(name):
-    # PEP 562: submodules and their public names load on first access, so importing this
-    # package stays cheap (``lifepredict --help``) and pulls in no other layer.
-    if name in _EXPORTS:
-        value = getattr(import_module(f"{__name__}.{_EXPORTS[name]}"), name)
-        globals()[name] = value
-        return value
-    if name in _SUBMODULES:
-        return import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _SUBMODULES, _EXPORTS, globals())

@@ -10,7 +10,7 @@ criterion  GIWM or FE? Pi_s, Pi_e and the decision with reasons (theory §4)
 Imports only ``lifepredict.errors``; ``from lifepredict.physics import decide`` loads just
 the modules it needs.
 """
-from importlib import import_module
+from lifepredict.lazy import lazy_exports
 
 _SUBMODULES = ('materials', 'hertz', 'sarkar', 'giwm', 'criterion')
 
@@ -27,20 +27,4 @@ _EXPORTS = {
     "distance_for_pi_s": "criterion", "DEFAULT_PI_S_THRESHOLD": "criterion",
 }
 
-__all__ = [*_SUBMODULES, *_EXPORTS]
-
-
-def __getattr__(name):
-    # PEP 562: submodules and their public names load on first access, so importing this
-    # package stays cheap (``lifepredict --help``) and pulls in no other layer.
-    if name in _EXPORTS:
-        value = getattr(import_module(f"{__name__}.{_EXPORTS[name]}"), name)
-        globals()[name] = value
-        return value
-    if name in _SUBMODULES:
-        return import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _SUBMODULES, _EXPORTS, globals())

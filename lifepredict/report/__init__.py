@@ -6,7 +6,7 @@ plots  figures with captions
 
 Layer: above ``lifepredict.gears``, below ``lifepredict.cli``.
 """
-from importlib import import_module
+from lifepredict.lazy import lazy_exports
 
 _SUBMODULES = ('page', 'html', 'plots')
 
@@ -16,20 +16,4 @@ _EXPORTS = {
     "run_demo_report": "page", "si3n4_calibration": "page",
 }
 
-__all__ = [*_SUBMODULES, *_EXPORTS]
-
-
-def __getattr__(name):
-    # PEP 562: submodules and their public names load on first access, so importing this
-    # package stays cheap (``lifepredict --help``) and pulls in no other layer.
-    if name in _EXPORTS:
-        value = getattr(import_module(f"{__name__}.{_EXPORTS[name]}"), name)
-        globals()[name] = value
-        return value
-    if name in _SUBMODULES:
-        return import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _SUBMODULES, _EXPORTS, globals())
