@@ -1,0 +1,81 @@
+"""Tooth geometry of fem/gear_mesh.py against ISO 6336-3 and the involute relations (no FE)."""
+import math
+
+import numpy as np
+import pytest
+
+from fem.gear_mesh import ToothSpec, _rack_fillet, sector_mesh, tooth_outline
+
+
+def iso_critical_section(z, x=0.0, alpha_deg=20.0, h_fp=1.25, rho_fp=0.38):
+    """ISO 6336-3 method B: root chord s_Fn and fillet radius rho_F at the 30-degree tangent (units of m)."""
+    a = math.radians(alpha_deg)
+    e = math.pi / 4 - h_fp * math.tan(a) - (1 - math.sin(a)) * rho_fp / math.cos(a)
+    g = rho_fp - h_fp + x
+    h = 2 / z * (math.pi / 2 - e) - math.pi / 3
+    th = math.pi / 6
+    for _ in range(200):
+        th = 2 * g / z * math.tan(th) - h
+    s_fn = z * math.sin(math.pi / 3 - th) + math.sqrt(3) * (g / math.cos(th) - rho_fp)
+    rho_f = rho_fp + 2 * g * g / (math.cos(th) * (z * math.cos(th) ** 2 - 2 * g))
+    return s_fn, rho_f
+
+
+@pytest.mark.parametrize("z, x", [(20, 0.0), (40, 0.0), (18, 0.2)])
+def test_rack_fillet_matches_iso_critical_section(z, x):
+    """The generated trochoid (envelope of the rack tip corner) has ISO's root chord and fillet radius at
+    the point where its tangent makes 30 degrees with the tooth centre line."""
+    sp = ToothSpec(1.0, z, x, 20.0, z / 2 + 1 + x, z / 2 - 1.25 + x)
+    r, psi = _rack_fillet(sp, n=40000)
+    px, py = r * np.sin(psi), r * np.cos(psi)       # right fillet, tooth centre line along +y
+    dx, dy = np.gradient(px), np.gradient(py)
+    ang = np.degrees(np.arctan2(np.abs(dx), np.abs(dy)))
+    i = int(np.argmin(np.abs(ang - 30.0)))
+    kappa = np.abs(dx * np.gradient(dy) - dy * np.gradient(dx)) / (dx * dx + dy * dy) ** 1.5
+    s_fn, rho_f = iso_critical_section(z, x)
+    # sampling: 4e4 points over the generating roll; measured agreement ~1e-5
+    assert 2 * px[i] == pytest.approx(s_fn, rel=1e-3)
+    assert 1 / kappa[i] == pytest.approx(rho_f, rel=2e-3)
+
+
+def test_outline_involute_and_ring_space():
+    m, z, x = 0.1, 54, 0.4
+    ring = ToothSpec(m, z, x, 20.0, z * m / 2 - (1 - x) * m, z * m / 2 + (1.25 + x) * m, internal=True)
+    o = tooth_outline(ring)
+    # ring space width at the reference circle e = m (pi/2 + 2 x tan a) (KHK), tooth = pitch - space
+    r = z * m / 2
+    tooth = 2 * r * float(ring.psi_involute(r))
+    assert tooth == pytest.approx(math.pi * m - m * (math.pi / 2 + 2 * x * math.tan(math.radians(20))), rel=1e-12)
+    # the involute part of the outline lies between the tip and form circles, outline closed at the space centre
+    inv = o.kind == 1
+    assert o.r[inv].min() >= min(ring.tip_radius_mm, o.form_radius_mm) - 1e-12
+    assert o.psi[-1] == pytest.approx(math.pi / z)
+
+
+def test_sector_mesh_is_valid_and_graded():
+    from fem.gear_mesh import RefineTarget
+
+    sp = ToothSpec(1.0, 20, 0.0, 20.0, 11.0, 8.75)
+    th = math.pi / 2 + 2 * math.pi / 20 + float(sp.psi_involute(10.0))
+    x, y = 10 * math.cos(th), 10 * math.sin(th)
+    sm = sector_mesh(sp, 3, [RefineTarget(x, y, 0.005, 0.02, 0.45, th - math.pi / 2)], fillet_teeth=(1,))
+    p, t = sm.mesh.p, sm.mesh.t
+    a, b, c = p[:, t[0]], p[:, t[1]], p[:, t[2]]
+    area = np.abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])) / 2
+    assert area.min() > 0
+    # no holes, no overlaps: the triangles fill the sector bounded by the exact outline, the two radial
+    # cuts and the rim circle (shoelace area of that polygon; the mesh boundary is its chords: ~1e-4)
+    from fem.gear_mesh import sector_outline
+
+    dense, _ = sector_outline(sp, 3)
+    th0, th1 = sm.side_angles
+    arc = np.linspace(th1, th0, 4001)
+    poly = np.concatenate([dense, [sp.rim_mm * np.cos(arc), sp.rim_mm * np.sin(arc)]], axis=1)
+    shoelace = 0.5 * abs(np.sum(poly[0] * np.roll(poly[1], -1) - np.roll(poly[0], -1) * poly[1]))
+    assert area.sum() == pytest.approx(shoelace, rel=2e-3)
+    bnd = sm.mesh.boundary_facets()
+    edges = np.hypot(*(p[:, t[0]] - p[:, t[1]]))
+    cen = p[:, t].mean(axis=1)
+    near = np.hypot(cen[0] - x, cen[1] - y) < 0.01
+    assert edges[near].max() < 0.012 and edges.max() > 0.3   # fine at the contact, coarse at the rim
+    assert bnd.size > 100
