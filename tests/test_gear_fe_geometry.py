@@ -64,7 +64,7 @@ def test_sector_mesh_is_valid_and_graded():
     area = np.abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])) / 2
     assert area.min() > 0
     # no holes, no overlaps: the triangles fill the sector bounded by the exact outline, the two radial
-    # cuts and the rim circle (shoelace area of that polygon; the mesh boundary is its chords: ~1e-4)
+    # cuts and the rim circle (shoelace area of that polygon; the mesh boundary is its chords at m/5..m/20: 7e-4)
     from fem.gear_mesh import sector_outline
 
     dense, _ = sector_outline(sp, 3)
