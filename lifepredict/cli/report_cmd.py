@@ -27,7 +27,8 @@ def register(subparsers) -> None:
     p.add_argument("--force", action="store_true",
                    help="compute the life even if the limiting point is outside the window (marked EXTRAPOLATED)")
     p.add_argument("--fe", action="store_true",
-                   help="also run the plane-strain FE tooth contact at the pitch points (checks Hertz)")
+                   help="flank wear on plane-strain FE tooth-pair contact of the real involute teeth "
+                        "(method.wear = fe; minutes instead of seconds), plus the FE pitch-point Hertz check")
     add_json_flag(p)
     p.set_defaults(func=guarded(handler))
 
