@@ -66,7 +66,7 @@ def _run(fn, *args, **kw):
 
 
 # ------------------------------------------------------------------ Hertz
-@settings(max_examples=1200, **SETTINGS)
+@settings(max_examples=2000, **SETTINGS)
 @given(f=anyfloat(), r=anyfloat(), e=anyfloat())
 def test_hertz_sphere_any_input(f, r, e):
     h = _run(hertz.sphere_on_flat, f, r, e)
@@ -78,7 +78,7 @@ def test_hertz_sphere_any_input(f, r, e):
     assert h.approach_mm == pytest.approx(h.a_mm ** 2 / r, rel=1e-9)
 
 
-@settings(max_examples=800, **SETTINGS)
+@settings(max_examples=2000, **SETTINGS)
 @given(q=anyfloat(), r=anyfloat(), e=anyfloat())
 def test_hertz_line_any_input(q, r, e):
     h = _run(hertz.line_contact, q, r, e)
@@ -90,7 +90,7 @@ def test_hertz_line_any_input(q, r, e):
 
 
 # ------------------------------------------------------------------ GIWM
-@settings(max_examples=1000, **SETTINGS)
+@settings(max_examples=2000, **SETTINGS)
 @given(f=physical(1e-3, 10), r=physical(0.05, 5), e=physical(1e3, 1e6), kd=physical(1e-12, 1e-5),
        s=physical(1, 1e5), n=st.integers(1, 40))
 def test_pin_wear_any_input(f, r, e, kd, s, n):
@@ -107,7 +107,7 @@ def test_pin_wear_any_input(f, r, e, kd, s, n):
     assert np.all(a <= r * (1 + 1e-12))          # the contact cannot outgrow the pin
 
 
-@settings(max_examples=1000, **SETTINGS)
+@settings(max_examples=2000, **SETTINGS)
 @given(f=physical(1e-3, 10), r=physical(0.05, 5), e=physical(1e3, 1e6), kd=physical(1e-12, 1e-5),
        revs=st.one_of(st.integers(1, 60).map(float), anyfloat()), rt=physical(0.5, 20))
 def test_disc_wear_any_input(f, r, e, kd, revs, rt):
@@ -125,7 +125,7 @@ def test_disc_wear_any_input(f, r, e, kd, revs, rt):
 
 
 # ------------------------------------------------------------------ criterion
-@settings(max_examples=1000, **SETTINGS)
+@settings(max_examples=2000, **SETTINGS)
 @given(f=anyfloat(), r=anyfloat(), e=anyfloat(), kd=anyfloat(), s=anyfloat())
 def test_pi_s_pi_e_any_input(f, r, e, kd, s):
     ps = _run(criterion.pi_s, f, r, e, kd, s)
@@ -139,7 +139,7 @@ def test_pi_s_pi_e_any_input(f, r, e, kd, s):
         assert math.isfinite(pe) and pe >= 0
 
 
-@settings(max_examples=1000, **SETTINGS)
+@settings(max_examples=2000, **SETTINGS)
 @given(f=physical(1e-3, 10), r=physical(0.05, 5), e=physical(1e3, 1e6), kd=physical(1e-12, 1e-5),
        s=physical(1e-2, 1e6), th=physical(1e-4, 10))
 def test_decide_any_input(f, r, e, kd, s, th):

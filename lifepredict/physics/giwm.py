@@ -439,12 +439,33 @@ def _half_length_factor(half_length: str) -> float:
         raise InputError(f"half_length must be one of {', '.join(HALF_LENGTH_FACTORS)}, got {half_length!r}") from None
 
 
+#: Validity range of the disc model's run length and track radius.
+MIN_DISC_DISTANCE_MM = 1e-9
+MAX_REVOLUTIONS = 1e12
+MAX_TRACK_RADIUS_MM = 1e4   # a 20 m disc: beyond any tribometer
+
+
+def _track_radius(track_radius_mm) -> float:
+    rt = require_positive("track radius", track_radius_mm, "mm")
+    if rt > MAX_TRACK_RADIUS_MM:
+        raise InputError(f"track radius must be <= {MAX_TRACK_RADIUS_MM:g} mm, got {rt:g}")
+    return rt
+
+
 def _revolution_grid(revolutions, distance_mm, track_radius_mm, every):
     lap = 2.0 * math.pi * track_radius_mm
     if (revolutions is None) == (distance_mm is None):
         raise InputError("disc wear: give exactly one of revolutions or distance")
     n_total = (require_positive("revolutions", revolutions) if revolutions is not None
                else require_positive("distance", distance_mm, "mm") / lap)
+    # Validity range of a disc run: at least MIN_DISC_DISTANCE_MM of sliding (below that the
+    # distance grid underflows and no wear is resolved) and at most MAX_REVOLUTIONS (decades of
+    # continuous running: beyond any test and any integer grid).
+    if n_total > MAX_REVOLUTIONS:
+        raise InputError(f"revolutions must be <= {MAX_REVOLUTIONS:g}, got {n_total:g}")
+    if not n_total * lap >= MIN_DISC_DISTANCE_MM:
+        raise InputError(f"disc wear: {n_total:g} revolutions on a {track_radius_mm:g} mm track slide "
+                         f"{n_total * lap:g} mm, below the {MIN_DISC_DISTANCE_MM:g} mm the model resolves")
     every = int(require_positive("every", every))
     n_int = int(math.floor(n_total * (1 + 1e-12)))
     if n_int // every + 2 > MAX_POINTS:
@@ -477,7 +498,7 @@ def disc_wear(load_n, radius_mm, ec_mpa, kd, *, revolutions=None, distance_mm=No
     wear per revolution 2 kD p aH = 2 kD FN/(pi a) does not depend on it.
     """
     f, r, ec, kd = _check_common(load_n, radius_mm, ec_mpa, kd)
-    rt = require_positive("track radius", track_radius_mm, "mm")
+    rt = _track_radius(track_radius_mm)
     sarkar = _check_sarkar(sarkar)
     k_h = _half_length_factor(half_length)
     n, lap = _revolution_grid(revolutions, distance_mm, rt, every)
@@ -519,7 +540,7 @@ def disc_wear_per_revolution(load_n, radius_mm, ec_mpa, kd, revolutions: int, tr
     For tests and benchmarks (O(1 us) per revolution).
     """
     f, r, ec, kd = _check_common(load_n, radius_mm, ec_mpa, kd)
-    rt = require_positive("track radius", track_radius_mm, "mm")
+    rt = _track_radius(track_radius_mm)
     k_h = _half_length_factor(half_length)
     sarkar = _check_sarkar(sarkar)
     n_rev = int(require_positive("revolutions", revolutions))
