@@ -274,3 +274,8 @@ def test_disc_wear_far_below_the_state_size_is_archard_linear():
     assert one["wear_depth_mm"] > 0
     assert three["wear_depth_mm"] == pytest.approx(3 * one["wear_depth_mm"], rel=1e-6)
     assert three["contact_radius_mm"] == pytest.approx(one["contact_radius_mm"], rel=1e-9)
+    # 10 nN, 60 revolutions (found by the property tests: the wear depth fell at revolution 2
+    # when the work(a) inverse was interpolated through round-off noise): monotone and linear.
+    h = disc_wear(1.02e-08, 1.0, 1000.0, 1e-12, revolutions=60.0, track_radius_mm=1.0).wear_depth_mm
+    assert np.all(np.diff(h) > 0)
+    assert h[-1] == pytest.approx(60 * h[1], rel=1e-6)

@@ -204,10 +204,11 @@ def _invert_monotone(target, fun, dfun, lo, hi):
     nodes = np.linspace(lo, hi, _N_NODES)
     x = fun(nodes)
     x[0] = 0.0
-    if not np.all(np.diff(x) > 0.0):
+    if hi - lo <= 1e-6 * lo or not np.all(np.diff(x) > 0.0):
         # [lo, hi] so narrow (a wear increment far below the state's own size, e.g. kD 1e-12 over
-        # one revolution) that fun is flat to round-off there: the first-order inverse about lo
-        # is exact to O(((hi - lo)/lo)^2), below round-off on such an interval.
+        # one revolution) that fun's values there are differences of nearly equal numbers, noisy
+        # at the level of their increments (an interpolant through them need not be monotone):
+        # the first-order inverse about lo is exact to O(((hi - lo)/lo)^2) <= 1e-12 relative.
         d0 = float(dfun(np.array([lo]))[0])
         target = np.asarray(target, dtype=float)
         return lo + target / d0 if np.isfinite(d0) and d0 > 0.0 else np.full_like(target, lo)
