@@ -32,9 +32,9 @@ import time
 
 import numpy as np
 
-from lifepredict.errors import ConvergenceError, InputError, require_positive
+from lifepredict.errors import InputError, require_positive
 from lifepredict.gears.fe import tooth_pair
-from lifepredict.gears.wear import MeshPass, WearHistory, flank_grids
+from lifepredict.gears.wear import MeshPass, WearHistory, flank_grids, jump_to_allowable
 
 
 def _load_curve(xi: np.ndarray, load: np.ndarray, geom):
@@ -256,56 +256,21 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
     allowable_mm = require_positive("allowable wear", allowable_mm, "mm")
     fw = model if model is not None else FEMeshWear(scene, stage, progress=progress, **options)
     n1, n2 = stage.meshes_per_input_rev1, stage.meshes_per_input_rev2
-    nn = fw.grids[0].s_mm.size
-    h1, h2 = np.zeros(nn), np.zeros(nn)
+    passes = []
 
     def rates(a, b, dn):
+        # loads implicit at the end of the jump dn (see FEMeshWear.mesh_pass)
         mp = fw.mesh_pass(a, b, implicit=kd * dn)
         return kd * n1 * mp.rate1, kd * n2 * mp.rate2, mp
 
-    _, _, first = rates(h1, h2, 0.0)
-    peak = max(first.rate1.max() * n1, first.rate2.max() * n2) * kd
-    if not peak > 0:
-        raise InputError("the mesh produces no wear (no sliding or no load)")
-    dn = 0.02 * allowable_mm / peak
-    dn_min = 1e-6 * allowable_mm / peak
-    revs, hist1, hist2, passes = [0.0], [h1.copy()], [h2.copy()], []
-    n_rev, rejected, warnings, last = 0.0, 0, [], first
-    rmax = peak
-    for _ in range(max_jumps):
-        # one jump: loads implicit at its end (see FEMeshWear.mesh_pass), then the same jump length once
-        # more from the new profile; accepted when the two rate fields differ by <= tol (relative L2)
-        dn = min(dn, 0.05 * allowable_mm / rmax)   # >= 20 points on the wear curve up to the limit
-        r1, r2, mp0 = rates(h1, h2, dn)
-        t1, t2 = h1 + dn * r1, h2 + dn * r2
-        s1, s2, mp = rates(t1, t2, dn)
-        norm = math.sqrt(np.sum(r1 ** 2) + np.sum(r2 ** 2))
-        err = math.sqrt(np.sum((s1 - r1) ** 2) + np.sum((s2 - r2) ** 2)) / norm
-        if err > tol and dn > dn_min:
-            dn = max(dn * max(0.2, 0.9 * tol / err), dn_min)
-            rejected += 1
-            continue
-        if err > tol:
-            warnings.append(f"FE wear jump at its floor with rate change {err:.2g} > tol {tol:g}")
-        passes.append((dn, mp0))
-        h1, h2, last = t1, t2, mp
-        rmax = max(s1.max(), s2.max())
-        n_rev += dn
-        revs.append(n_rev)
-        hist1.append(h1.copy())
-        hist2.append(h2.copy())
+    def accepted(dn, start, n_rev, h1, h2):
+        passes.append((dn, start))
         if progress:
             progress(f"FE wear {stage.name}: N = {n_rev:.4g} rev, max wear {1e3 * max(h1.max(), h2.max()):.4g} um")
-        if max(h1.max(), h2.max()) >= allowable_mm:
-            break
-        dn *= min(2.0, 0.9 * tol / max(err, 1e-12)) if err > 0 else 2.0
-    else:
-        raise ConvergenceError(f"FE wear did not reach {allowable_mm:g} mm within {max_jumps} cycle jumps",
-                               [f"N = {r:.4g}" for r in revs[-5:]])
-    revs = np.array(revs)
-    hh1, hh2 = np.array(hist1), np.array(hist2)
-    hmax = np.maximum(hh1.max(axis=1), hh2.max(axis=1))
-    life = float(np.interp(allowable_mm, hmax, revs))
+
+    revs, hh1, hh2, life, first, last, rejected, warnings = jump_to_allowable(
+        rates, fw.grids[0].s_mm.size, allowable_mm, tol, max_jumps, implicit=True, label="FE wear",
+        on_accept=accepted)
     hist = WearHistory(kd, allowable_mm, fw.grids, revs, hh1, hh2, life, first, last, rejected, warnings)
     hist.fe = fw
     hist.passes = passes    # (dN, MeshPass whose loads made that jump) per accepted jump

@@ -261,6 +261,69 @@ class WearHistory:
         return np.maximum(self.h1.max(axis=1), self.h2.max(axis=1))
 
 
+def jump_to_allowable(rates, n_nodes: int, allowable_mm: float, tol: float, max_jumps: int, *,
+                      implicit: bool = False, label: str = "wear", on_accept=None) -> tuple:
+    """Error-controlled cycle jumping of both flanks until the deepest wear reaches ``allowable_mm``.
+
+    ``rates(h1, h2, dn) -> (rate1, rate2, MeshPass)``: wear per input revolution [mm/rev] on the
+    two flank grids for the worn depths h1, h2 (``dn``: the jump being tried, for rates that
+    are implicit over it; 0 for the unworn start). A jump dn is tried from the current profile
+    and the rates are re-evaluated on the jumped profile; it is accepted when the two rate
+    fields differ by <= ``tol`` (relative L2), else shortened (never below 1e-6 of the first
+    jump, where it is taken with a warning). Jumps are capped so the wear curve has >= 20
+    points up to the limit and grow by up to 2x after an easy step. ``implicit``: the start
+    rates depend on dn (re-evaluated for each trial); otherwise an accepted jump's end rates
+    are the next start rates. ``on_accept(dn, start_pass, n_rev, h1, h2)`` after each jump.
+
+    Returns (revolutions, h1 history, h2 history, life, first pass, last pass, rejected, warnings).
+    """
+    h1, h2 = np.zeros(n_nodes), np.zeros(n_nodes)
+    r1, r2, first = rates(h1, h2, 0.0)
+    peak = max(r1.max(), r2.max())
+    if not peak > 0:
+        raise InputError("the mesh produces no wear (no sliding or no load)")
+    dn = 0.02 * allowable_mm / peak
+    dn_min = 1e-6 * allowable_mm / peak
+    revs, hist1, hist2 = [0.0], [h1.copy()], [h2.copy()]
+    n_rev, rejected, warnings, last, rmax = 0.0, 0, [], first, peak
+    for _ in range(max_jumps):
+        dn = min(dn, 0.05 * allowable_mm / rmax)
+        start = last
+        if implicit:
+            r1, r2, start = rates(h1, h2, dn)
+        t1, t2 = h1 + dn * r1, h2 + dn * r2
+        s1, s2, mp = rates(t1, t2, dn)
+        norm = math.sqrt(np.sum(r1**2) + np.sum(r2**2))
+        err = math.sqrt(np.sum((s1 - r1) ** 2) + np.sum((s2 - r2) ** 2)) / norm
+        if err > tol and dn > dn_min:
+            dn = max(dn * max(0.2, 0.9 * tol / err), dn_min)
+            rejected += 1
+            continue
+        if err > tol:
+            warnings.append(f"{label} jump at its floor with rate change {err:.2g} > tol {tol:g}")
+        h1, h2, last = t1, t2, mp
+        if not implicit:
+            r1, r2 = s1, s2
+        rmax = max(s1.max(), s2.max())
+        n_rev += dn
+        revs.append(n_rev)
+        hist1.append(h1.copy())
+        hist2.append(h2.copy())
+        if on_accept is not None:
+            on_accept(dn, start, n_rev, h1, h2)
+        if max(h1.max(), h2.max()) >= allowable_mm:
+            break
+        dn *= min(2.0, 0.9 * tol / max(err, 1e-12)) if err > 0 else 2.0
+    else:
+        raise ConvergenceError(f"{label} did not reach {allowable_mm:g} mm within {max_jumps} cycle jumps",
+                               [f"N = {r:.4g}" for r in revs[-5:]])
+    revs = np.array(revs)
+    hh1, hh2 = np.array(hist1), np.array(hist2)
+    hmax = np.maximum(hh1.max(axis=1), hh2.max(axis=1))
+    life = float(np.interp(allowable_mm, hmax, revs))
+    return revs, hh1, hh2, life, first, last, rejected, warnings
+
+
 def simulate_wear(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa: float,
                   stiffness_n_mm2: float, kd: float, meshes_per_rev: tuple[float, float], allowable_mm: float,
                   tol: float = 0.05, n_nodes: int = 481, n_positions: int = 241,
@@ -274,50 +337,16 @@ def simulate_wear(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_
     require_positive("tol", tol)
     grids = flank_grids(geom, n_nodes)
     n1, n2 = meshes_per_rev
-    h1 = np.zeros(n_nodes)
-    h2 = np.zeros(n_nodes)
 
-    def rates(a, b):
+    def rates(a, b, dn):
         mp = mesh_pass(geom, omega1_rad_s, load_n_mm, ec_mpa, stiffness_n_mm2, a, b, grids, n_positions,
                        sharing="worn", meshes_per_rev=meshes_per_rev)
         return kd * n1 * mp.rate1, kd * n2 * mp.rate2, mp
 
-    r1, r2, first = rates(h1, h2)
-    peak = max(r1.max(), r2.max())
-    if not peak > 0:
-        raise InputError("the mesh produces no wear (no sliding or no load)")
-    dn = 0.02 * allowable_mm / peak
-    dn_min = 1e-6 * allowable_mm / peak
-    revs, hist1, hist2 = [0.0], [h1.copy()], [h2.copy()]
-    n_rev, rejected, warnings, last = 0.0, 0, [], first
-    for _ in range(max_jumps):
-        # cap the jump so the wear curve has >= 20 points up to the limit
-        dn = min(dn, 0.05 * allowable_mm / max(r1.max(), r2.max()))
-        t1, t2 = h1 + dn * r1, h2 + dn * r2
-        s1, s2, mp = rates(t1, t2)
-        norm = math.sqrt(np.sum(r1**2) + np.sum(r2**2))
-        err = math.sqrt(np.sum((s1 - r1) ** 2) + np.sum((s2 - r2) ** 2)) / norm
-        if err > tol and dn > dn_min:
-            dn = max(dn * max(0.2, 0.9 * tol / err), dn_min)
-            rejected += 1
-            continue
-        if err > tol:
-            warnings.append(f"wear jump at its floor with rate change {err:.2g} > tol {tol:g}")
-        h1, h2, r1, r2, last = t1, t2, s1, s2, mp
-        n_rev += dn
-        revs.append(n_rev)
-        hist1.append(h1.copy())
-        hist2.append(h2.copy())
-        if max(h1.max(), h2.max()) >= allowable_mm:
-            break
-        dn *= min(2.0, 0.9 * tol / max(err, 1e-12)) if err > 0 else 2.0
+    def report(dn, start, n_rev, h1, h2):
         if progress:
             progress(n_rev, max(h1.max(), h2.max()))
-    else:
-        raise ConvergenceError(f"wear did not reach {allowable_mm:g} mm within {max_jumps} cycle jumps",
-                               [f"N = {r:.4g}" for r in revs[-5:]])
-    revs = np.array(revs)
-    hh1, hh2 = np.array(hist1), np.array(hist2)
-    hmax = np.maximum(hh1.max(axis=1), hh2.max(axis=1))
-    life = float(np.interp(allowable_mm, hmax, revs))
+
+    revs, hh1, hh2, life, first, last, rejected, warnings = jump_to_allowable(
+        rates, n_nodes, allowable_mm, tol, max_jumps, on_accept=report)
     return WearHistory(kd, allowable_mm, grids, revs, hh1, hh2, life, first, last, rejected, warnings)
