@@ -223,9 +223,6 @@ def plot_fit(fit, path) -> None:
     axr.set_xlabel("sliding distance [m]")
     axr.set_ylabel("residual [um]")
     fig.tight_layout()
-    try:
-        fig.savefig(path, dpi=120)
-    except (OSError, ValueError) as exc:
-        raise InputError(f"cannot write --plot: {exc}") from None
-    finally:
-        plt.close(fig)
+    from lifepredict.report.plots import save_figure
+
+    save_figure(fig, path, "--plot")

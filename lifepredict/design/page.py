@@ -9,9 +9,7 @@ curve, life per category, the sensitivity table and the verification table.
 """
 from __future__ import annotations
 
-import base64
 import html
-import io
 import itertools
 import json
 import math
@@ -22,12 +20,9 @@ MAX_MAPS = 6
 
 
 def _png(fig) -> str:
-    import matplotlib.pyplot as plt
+    from lifepredict.report.plots import png_base64
 
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80, bbox_inches="tight")
-    plt.close(fig)
-    return base64.b64encode(buf.getvalue()).decode("ascii")
+    return png_base64(fig, dpi=80)
 
 
 def _reference_index(df, payload):

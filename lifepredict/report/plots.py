@@ -39,12 +39,7 @@ def plot_giwm_curves(labelled_curves, path, title: str | None = None) -> None:
     ax1.legend(fontsize=8)
     if title:
         fig.suptitle(title)
-    try:
-        fig.savefig(path, dpi=120)
-    except (OSError, ValueError) as exc:
-        raise InputError(f"cannot write plot {path}: {exc}") from None
-    finally:
-        plt.close(fig)
+    save_figure(fig, path)
 
 
 # ------------------------------------------------------------------ lifetime report figures
@@ -59,15 +54,28 @@ class ReportFigure:
     caption: str
 
 
-def _png(fig) -> str:
+def png_base64(fig, dpi: int = 110) -> str:
+    """The figure as a base64 PNG for a self-contained page (the figure is closed)."""
     import matplotlib.pyplot as plt
 
     buf = io.BytesIO()
     try:
-        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+        fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
     finally:
         plt.close(fig)
     return base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def save_figure(fig, path, what: str = "plot") -> None:
+    """Write the figure to a user's path; a bad path or format is one InputError (the figure is closed)."""
+    import matplotlib.pyplot as plt
+
+    try:
+        fig.savefig(path, dpi=120)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot write {what} {path}: {exc}") from None
+    finally:
+        plt.close(fig)
 
 
 def _pitch_radius_mm(stage, flank: int) -> float:
@@ -116,7 +124,7 @@ def _report_figures(res, plt) -> list[ReportFigure]:
     ax.set_title("Wear depth vs cycles" + mark)
     ax.legend(fontsize=7)
     out.append(ReportFigure(
-        "wear_vs_cycles", "Wear depth against cycles", _png(fig),
+        "wear_vs_cycles", "Wear depth against cycles", png_base64(fig),
         f"Deepest wear on any flank of each mesh stage against input revolutions. Solid line: the calibrated "
         f"kD; shaded band: the same wear reached sooner or later with the P90 and P10 of kD. The life "
         f"is where a curve first reaches the dashed allowable wear ({sc.allowable_wear_mm * 1e3:.3g} µm); "
@@ -146,7 +154,7 @@ def _report_figures(res, plt) -> list[ReportFigure]:
     axes[0][0].legend(fontsize=6)
     fig.suptitle("Wear profile along each flank" + mark)
     out.append(ReportFigure(
-        "wear_profiles", "Wear profile along each flank", _png(fig),
+        "wear_profiles", "Wear profile along each flank", png_base64(fig),
         "Wear depth over the active flank of every gear, one panel per flank and the two flanks of a mesh "
         "side by side, drawn at five cycle counts from new (N = 0) to the end of life. Left of the dotted "
         "pitch radius is the root side, right the tip side" + internal_note + "; wear vanishes near the "
@@ -168,7 +176,7 @@ def _report_figures(res, plt) -> list[ReportFigure]:
     a2.legend(fontsize=7)
     fig.suptitle("Along the path of contact")
     out.append(ReportFigure(
-        "path_of_contact", "Pressure and sliding along the path of contact", _png(fig),
+        "path_of_contact", "Pressure and sliding along the path of contact", png_base64(fig),
         "Left: peak Hertz pressure as a tooth pair travels along the line of action, on new flanks (solid) "
         "and on the worn flanks at the end of life (dotted); steps are where one or two tooth pairs share "
         "the load. Right: sliding velocity between the flanks; it changes sign at the pitch point, where "
@@ -196,7 +204,7 @@ def _report_figures(res, plt) -> list[ReportFigure]:
     ax.set_title("p-v window map" + mark)
     ax.legend(fontsize=7)
     out.append(ReportFigure(
-        "pv_window", "Operating points against the calibration window", _png(fig),
+        "pv_window", "Operating points against the calibration window", png_base64(fig),
         "Every flank operating point (sliding velocity, peak pressure; new and worn) against the "
         "pressure-velocity window in which kD was measured (green box). Blue points are inside, red "
         "outside; the stars are the limiting point (its pressure when new and worn). The life figure is "
@@ -219,7 +227,7 @@ def _report_figures(res, plt) -> list[ReportFigure]:
     ax.set_title("When is FE needed (Pi_e / Pi_s)")
     ax.legend(fontsize=7)
     out.append(ReportFigure(
-        "pi_map", "Is the global wear model enough? (Pi_s criterion)", _png(fig),
+        "pi_map", "Is the global wear model enough? (Pi_s criterion)", png_base64(fig),
         f"The dimensionless criterion of theory §4 for the limiting contact (red star) against the "
         f"reference points of the dissertation. Left of the dashed threshold (Pi_s = "
         f"{res.criterion['threshold']:.3g}) elastic deformation is small against the wear depth and the "
