@@ -14,6 +14,7 @@ joblib's dask backend (optional extra ``lifepredict[dask]``).
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import subprocess
@@ -70,7 +71,8 @@ def code_version() -> dict:
     return out
 
 
-def run_case(case: PhysicalCase, simulator: str, settings: SolverSettings, key: str, case_id: int) -> pd.DataFrame:
+def run_case(case: PhysicalCase, key: str, case_id: int, *, simulator: str,
+             settings: SolverSettings) -> pd.DataFrame:
     """Run one case and return its tidy rows (inputs repeated on every output row)."""
     rows = get_simulator(simulator)(case, settings)
     for name, value in case.to_dict().items():
@@ -128,7 +130,9 @@ def build_dataset(out_dir, n_cases: int = 48, seed: int = 0, *, space: DesignSpa
     n_cached = len(cases) - len(todo)
     t0 = time.perf_counter()
     if todo:
-        _run_parallel(cases, keys, todo, simulator, settings, cases_dir, n_jobs, backend, dask_address, on_case)
+        run_cached(functools.partial(run_case, simulator=simulator, settings=settings),
+                   [(cases[i], keys[i], i) for i in todo], [keys[i] for i in todo], cases_dir,
+                   n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
     wall = time.perf_counter() - t0
 
     frames = []
@@ -164,9 +168,25 @@ def build_dataset(out_dir, n_cases: int = 48, seed: int = 0, *, space: DesignSpa
     return SweepResult(table, provenance, len(todo), n_cached, wall, table_path)
 
 
-def _run_parallel(cases, keys, todo, simulator, settings, cases_dir, n_jobs, backend, dask_address, on_case):
+def run_cached(simulate, tasks: list, keys: list, cases_dir, *, n_jobs: int = 1, backend: str = "loky",
+               dask_address: str | None = None, on_case=None) -> None:
+    """Run ``simulate(*task) -> DataFrame`` for every task and save each result as ``cases_dir/<key>.parquet``.
+
+    The one sweep runner of the package (the pin-on-disc sweep above and the gear surrogate's FE
+    sweep, ``lifepredict.gears.surrogate_doe``, use it): joblib processes (``backend="loky"``),
+    threads, or a Dask cluster through joblib's dask backend (``dask_address``, or a local
+    cluster with ``n_jobs`` workers). Results come back as they finish and are written
+    atomically here, in the parent: an interrupted sweep keeps every finished case, a rerun
+    skips them (the caller leaves finished keys out of ``tasks``), and remote workers need no
+    shared disk. ``simulate`` must be picklable (a module-level function or a partial of one).
+    ``on_case(done, total, key)`` after each saved case.
+    """
     from joblib import Parallel, delayed, parallel_config
 
+    if backend not in ("loky", "threading", "dask"):
+        raise InputError(f"backend must be loky, threading or dask, got {backend!r}")
+    cases_dir = Path(cases_dir)
+    cases_dir.mkdir(parents=True, exist_ok=True)
     client = None
     if backend == "dask":
         try:
@@ -180,14 +200,12 @@ def _run_parallel(cases, keys, todo, simulator, settings, cases_dir, n_jobs, bac
                                          processes=True, dashboard_address=None))
     try:
         with parallel_config(backend=backend, n_jobs=int(n_jobs) if backend != "dask" else -1):
-            # Results come back as they finish and are saved here, in the parent: an
-            # interrupted sweep keeps every finished case, and remote workers need no shared disk.
             results = Parallel(return_as="generator_unordered")(
-                delayed(_run_indexed)(cases[i], simulator, settings, keys[i], i) for i in todo)
-            for done, (i, frame) in enumerate(results, start=1):
-                _write_atomic(frame, cases_dir / f"{keys[i]}.parquet")
+                delayed(_run_keyed)(simulate, task, j) for j, task in enumerate(tasks))
+            for done, (j, frame) in enumerate(results, start=1):
+                _write_atomic(frame, cases_dir / f"{keys[j]}.parquet")
                 if on_case is not None:
-                    on_case(done, len(todo), keys[i])
+                    on_case(done, len(tasks), keys[j])
     finally:
         if client is not None:
             cluster = getattr(client, "cluster", None)
@@ -196,8 +214,8 @@ def _run_parallel(cases, keys, todo, simulator, settings, cases_dir, n_jobs, bac
                 cluster.close()
 
 
-def _run_indexed(case, simulator, settings, key, i):
-    return i, run_case(case, simulator, settings, key, i)
+def _run_keyed(simulate, task, j):
+    return j, simulate(*task)
 
 
 def load_dataset(path) -> tuple[pd.DataFrame, dict]:
