@@ -3,7 +3,12 @@
 Parts (``--only`` runs a subset, e.g. ``--only hertz wear``):
   hertz    axisymmetric Hertz (fem.scenes.build_sphere_axi) at several mesh sizes vs tamaas'
            Polonsky-Keer-Rey BEM on periodic grids, Si3N4/Si3N4 200 mN, R 0.794 mm: time, p_max and
-           a errors against Hertz, and the time ratio FE/tamaas at equal error (0.3 %, 0.1 %).
+           a errors against Hertz, and the time ratio FE/tamaas at equal error (0.3 %, 0.1 %). The FE
+           in four states of fem.contact's condensation cache: cold without cache (cache=None: both
+           bodies assembled and factorised), cold with the default cache (empty; the disc block is
+           condensed as the pin's mirror image), warm in memory (the process built the same mesh
+           for another load before) and warm from the disk store (LIFEPREDICT_FE_CACHE written by an
+           earlier process). Medians of --hertz-repeat interleaved fresh processes.
   wear     pin-on-disc to 71.36 mm (fem.wear_scenes preset): FE axisymmetric and FE 3D frictional
            (mu 0.5) against an explicit BEM wear loop on tamaas' contact solver (tamaas has no wear
            process of its own): 64^2 grid over 4 final contact radii, Euler steps at 0.9 of the
@@ -66,14 +71,28 @@ def _since(t):
 
 
 def worker_fe_hertz(kind: str, h: float) -> dict:
-    import skfem  # noqa: F401  imports are not part of the timing
+    import scipy.sparse.linalg  # noqa: F401  imports are not part of the timing
+    import skfem  # noqa: F401
+    try:
+        import sksparse.cholmod  # noqa: F401  (~25 ms; imported lazily by fem.ordering)
+    except ImportError:
+        pass
 
+    from fem.contact import CONDENSATION_CACHE
     from fem.scenes import build_pin_on_disc_3d, build_sphere_axi
 
     si, hz = _si3n4_hertz()
+    axi = dict(mesh_size=h, domain=8.0, growth=2.0)   # 8 a blocks graded by 2 (bench_fe_contact's tuned case)
+    if kind == "axi-warm":     # the process-wide cache holds the same mesh for another load (scaled copy)
+        build_sphere_axi(1.5 * LOAD_N, R_MM, si, si, **axi).model.solve(1.5 * LOAD_N)
     t = _clock()
-    if kind == "axi":          # 8 a blocks graded by 2 (bench_fe_contact's tuned case)
-        sc = build_sphere_axi(LOAD_N, R_MM, si, si, mesh_size=h, domain=8.0, growth=2.0, cache=None)
+    if kind == "axi":          # no cache at all: both bodies assembled and factorised
+        sc = build_sphere_axi(LOAD_N, R_MM, si, si, **axi, cache=None)
+    elif kind in ("axi-cold", "axi-warm", "axi-disk"):
+        # the default process-wide cache: empty (cold: the disc is the pin's mirror image, one
+        # factorisation), holding the scaled mesh (warm), or empty in memory and reading the disk
+        # store LIFEPREDICT_FE_CACHE that an earlier process wrote (disk)
+        sc = build_sphere_axi(LOAD_N, R_MM, si, si, **axi)
     elif kind == "axi-default":  # the scene defaults (40 a blocks graded 1.25)
         sc = build_sphere_axi(LOAD_N, R_MM, si, si, mesh_size=h, cache=None)
     elif kind == "3d":
@@ -81,8 +100,10 @@ def worker_fe_hertz(kind: str, h: float) -> dict:
     else:
         raise ValueError(kind)
     res = sc.model.solve(LOAD_N)
+    c = CONDENSATION_CACHE
     return {"kind": kind, "h": h, "nodes": int(sc.model.n_nodes), **_since(t),
-            "p_err": res.max_pressure_mpa / hz.p_max_mpa - 1, "a_err": res.contact_radius_mm / hz.a_mm - 1}
+            "p_err": res.max_pressure_mpa / hz.p_max_mpa - 1, "a_err": res.contact_radius_mm / hz.a_mm - 1,
+            "cache": f"{c.misses} factorised, {c.hits} memory, {c.disk_hits} disk"}
 
 
 def worker_bem_hertz(cell: float, n: int) -> dict:
@@ -185,7 +206,7 @@ def worker(args: list[str]) -> dict:
 
     kind = args[0]
     with blas_threads() as limit:  # LIFEPREDICT_BLAS_THREADS, else 1: what the CLI applies
-        if kind in ("axi", "axi-default", "3d"):
+        if kind in ("axi", "axi-cold", "axi-warm", "axi-disk", "axi-default", "3d"):
             out = worker_fe_hertz(kind, float(args[1]))
         elif kind == "tamaas":
             out = worker_bem_hertz(float(args[1]), int(args[2]))
@@ -223,33 +244,77 @@ def _ratio(x, y, key="cpu_s"):
     return f"{x[key] / y[key]:.2f}" if x and y and y[key] > 0 else "-"
 
 
-def part_hertz(results):
-    fe = [run_sub("axi", h) for h in AXI_MESHES] + [run_sub("axi-default", h) for h in (0.1, 0.05)]
-    bem = [run_sub("tamaas", c, n) for c, n in BEM_GRIDS]
+FE_MODES = {"axi": "cold, no cache", "axi-cold": "cold, default", "axi-warm": "warm, memory",
+            "axi-disk": "warm, disk"}
+
+
+def _median_row(runs):
+    """The run with the median process time, with the medians and the spread of the repeats."""
+    good = [r for r in runs if "error" not in r]
+    if not good:
+        return runs[0]
+    cpu = sorted(r["cpu_s"] for r in good)
+    row = dict(sorted(good, key=lambda r: r["cpu_s"])[(len(good) - 1) // 2])
+    row.update(cpu_s=statistics.median(cpu), wall_s=statistics.median(r["wall_s"] for r in good),
+               cpu_min=cpu[0], cpu_max=cpu[-1], repeats=len(good))
+    return row
+
+
+def part_hertz(results, repeat=5):
+    """FE in four cache states against tamaas; every case ``repeat`` times in fresh processes,
+    interleaved (the box's load drifts), medians of process time."""
+    import shutil
+    import tempfile
+
+    store = tempfile.mkdtemp(prefix="lifepredict-fe-cache-")
+    disk_env, no_disk = {"LIFEPREDICT_FE_CACHE": store}, {"LIFEPREDICT_FE_CACHE": ""}
+    try:
+        for h in AXI_MESHES:   # write the disk store (untimed): the first process of a user's session
+            run_sub("axi-disk", h, env=disk_env)
+        cases = [(m, h) for h in AXI_MESHES for m in FE_MODES] + [("axi-default", h) for h in (0.1, 0.05)]
+        fe_runs = {c: [] for c in cases}
+        bem_runs = {g: [] for g in BEM_GRIDS}
+        for _ in range(repeat):
+            for c in cases:
+                fe_runs[c].append(run_sub(*c, env=disk_env if c[0] == "axi-disk" else no_disk))
+            for g in BEM_GRIDS:
+                bem_runs[g].append(run_sub("tamaas", *g))
+    finally:
+        shutil.rmtree(store, ignore_errors=True)
+    fe = [_median_row(fe_runs[c]) for c in cases]
+    bem = [_median_row(bem_runs[g]) for g in BEM_GRIDS]
     print("\n1. Axisymmetric Hertz vs tamaas BEM-FFT (Si3N4/Si3N4, 200 mN, R 0.794 mm); errors against Hertz")
-    print(f"{'solver':>22} {'h/a | grid':>10} {'nodes':>7} {'cpu s':>7} {'wall s':>7} {'p_max err':>9} "
-          f"{'a err':>8}")
+    print(f"   medians of {repeat} interleaved fresh processes; cpu = process time of build + solve (imports, and"
+          " for 'warm, memory' a first build at 1.5x the load, excluded)")
+    print(f"{'solver':>30} {'h/a | grid':>10} {'nodes':>7} {'cpu s':>7} {'min':>6} {'max':>6} {'wall s':>7} "
+          f"{'p_max err':>9} {'a err':>8}  cache")
     for r in fe + bem:
         if "error" in r:
-            print(f"{'failed':>22} {r['args']}: {r['error']}")
+            print(f"{'failed':>30} {r['args']}: {r['error']}")
             continue
-        label = ("FE axi 8a/g2" if r["kind"] == "axi" else "FE axi default" if r["kind"] == "axi-default"
+        label = (f"FE axi 8a/g2 {FE_MODES[r['kind']]}" if r["kind"] in FE_MODES
+                 else "FE axi default" if r["kind"] == "axi-default"
                  else f"tamaas {r.get('version', '')} {r.get('cell', 0):.0f} a")
         size = f"{r['h']:.3g}" if "h" in r else f"{r['n']}^2"
-        print(f"{label:>22} {size:>10} {r.get('nodes', r.get('n', 0) ** 2):7d} {r['cpu_s']:7.3f} "
-              f"{r['wall_s']:7.3f} {100 * r['p_err']:+8.3f}% {100 * r['a_err']:+7.3f}%")
-    print(f"\n   equal error (fastest run by process time with max(|p err|, |a err|) <= target)")
-    print(f"{'target':>8} {'FE':>14} {'FE cpu s':>9} {'tamaas':>14} {'tam cpu s':>9} {'FE/tamaas':>9} "
-          f"{'issue target':>12}")
+        print(f"{label:>30} {size:>10} {r.get('nodes', r.get('n', 0) ** 2):7d} {r['cpu_s']:7.4f} "
+              f"{r['cpu_min']:6.3f} {r['cpu_max']:6.3f} {r['wall_s']:7.4f} {100 * r['p_err']:+8.3f}% "
+              f"{100 * r['a_err']:+7.3f}%  {r.get('cache', '')}")
+    print("\n   equal error (fastest median by process time with max(|p err|, |a err|) <= target)")
+    print(f"{'target':>8} {'FE state':>16} {'FE h':>6} {'FE cpu s':>9} {'tamaas':>14} {'tam cpu s':>9} "
+          f"{'FE/tamaas':>9} {'issue target':>12}")
     rows = []
     for target, goal in ((0.003, 1.5), (0.001, 0.7)):
-        f, b = fastest_at(fe, target), fastest_at(bem, target)
-        fl = f"{f['kind']} {f['h']:g}" if f else "none"
+        b = fastest_at(bem, target)
         bl = f"{b['cell']:.0f}a {b['n']}^2" if b else "none"
-        print(f"{100 * target:7.2f}% {fl:>14} {f['cpu_s'] if f else float('nan'):9.3f} {bl:>14} "
-              f"{b['cpu_s'] if b else float('nan'):9.3f} {_ratio(f, b):>9} {'<= ' + str(goal):>12}")
-        rows.append({"target": target, "fe": f, "bem": b})
-    results["hertz"] = {"fe": fe, "bem": bem, "equal_error": rows}
+        for mode, state in FE_MODES.items():
+            f = fastest_at([r for r in fe if r.get("kind") == mode], target)
+            print(f"{100 * target:7.2f}% {state:>16} {f['h'] if f else float('nan'):6.3g} "
+                  f"{f['cpu_s'] if f else float('nan'):9.4f} {bl:>14} {b['cpu_s'] if b else float('nan'):9.4f} "
+                  f"{_ratio(f, b):>9} {'<= ' + str(goal):>12}")
+            rows.append({"target": target, "state": state, "fe": f, "bem": b})
+    results["hertz"] = {"fe": fe, "bem": bem, "equal_error": rows, "runs": {
+        "fe": {f"{m} {h}": v for (m, h), v in fe_runs.items()},
+        "bem": {f"{c} {n}": v for (c, n), v in bem_runs.items()}}}
 
 
 def part_wear(results):
@@ -419,6 +484,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--only", nargs="+", choices=PARTS, help="run these parts only")
     ap.add_argument("--repeat", type=int, default=7, help="start-up: interleaved runs per command (default 7)")
+    ap.add_argument("--hertz-repeat", type=int, default=5,
+                    help="hertz: interleaved fresh-process runs per case (default 5)")
     ap.add_argument("--json", metavar="FILE", help="also write all measurements as JSON")
     ap.add_argument("--worker", nargs="+", help=argparse.SUPPRESS)
     a = ap.parse_args()
@@ -439,6 +506,8 @@ def main():
     for part in parts:
         if part == "startup":
             part_startup(results, a.repeat)
+        elif part == "hertz":
+            part_hertz(results, a.hertz_repeat)
         else:
             globals()[f"part_{part}"](results)
     print(f"\nwhole run {time.perf_counter() - t0:.0f} s; load average now {os.getloadavg()[0]:.1f}")

@@ -31,27 +31,46 @@ so C(lambda) = C / lambda^k; the half-space (Boussinesq/Cerruti) boundary values
 degree -1 in the distance, so the far-field response scales as 1 / lambda whatever k; the
 tributary areas scale as lambda^(k+1). The wear processor's re-meshes of a growing contact are such
 copies (fem.wear_scenes sizes the blocks with the refined zone).
+
+Disk store (opt-in: ``CondensationCache(directory=...)``, for the process-wide cache the environment
+variable LIFEPREDICT_FE_CACHE=DIR): every body condensed here (factorised or mirrored) is also
+written as one .npz (candidate compliance, far field, areas, Schur block, node positions; no
+factor), keyed by what the in-memory key holds except the modulus, and the node positions relative
+to the mesh extent. A later process that builds lambda x the same mesh of any modulus E reads it
+instead of assembling and factorising: K = lambda^k (E / E_stored) K_stored, so C, the far field and
+the areas scale as above and C, far field also as 1/E. The sparse factor is made again only if a
+displacement field is asked for (``LazyFactor``). Entries carry ``code_version()`` (a digest of the
+condensation sources and library versions): an edited source never reads an old entry. Writes are
+atomic (``lifepredict.files.atomic_write``); an unreadable or mismatched entry is logged as a warning,
+condensed again and overwritten.
 """
 from __future__ import annotations
 
 import hashlib
+import os
 import time
+import zipfile
 from collections import OrderedDict
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
 
 from lifepredict.errors import ConvergenceError, InputError, require_array, require_nonnegative, require_positive
+from lifepredict.files import atomic_write
 from lifepredict.physics.materials import Material
+from lifepredict.progress import get_logger
 
 from fem.elasticity import Stiffness, assemble_stiffness
 from fem.halfspace import boussinesq, cerruti
-from fem.meshes import BodyMesh
+from fem.meshes import BodyMesh, projected_face_areas
 from fem.ordering import SchurFactor, nested_dissection, node_adjacency, resolve_backend
 from fem.results import ContactResult
 
 FAR_FIELDS = ("half-space", "clamped")
+CACHE_ENV = "LIFEPREDICT_FE_CACHE"   # directory of the process-wide cache's disk store (unset: memory only)
+_LOG = get_logger(__name__)
 
 
 @dataclass
@@ -122,9 +141,19 @@ def tributary_areas(body: BodyMesh, stiffness: Stiffness, nodes: np.ndarray) -> 
     A consistent nodal load for a uniform pressure p is p*A_i, so p_i = f_i/A_i is exact for
     uniform pressure and the "tributary area" route of theory §5 for any element order.
     """
-    from skfem import FacetBasis, LinearForm, asm
+    from skfem import FacetBasis, LinearForm, MeshQuad2, asm
 
     mesh = body.mesh
+    if isinstance(mesh, MeshQuad2):
+        face = body.surface_nodes[np.argsort(mesh.doflocs[0, body.surface_nodes], kind="stable")]
+        height = mesh.doflocs[1, face]
+        if np.ptp(height) <= 1e-14 * max(np.ptp(mesh.doflocs[1]), 1e-300):
+            # flat 2D face (the half-space blocks): its projection is the face itself, and the
+            # 4-point Gauss rule of ``projected_face_areas`` integrates N_i (x 2 pi r) exactly, as
+            # the FacetBasis below does, without building a facet basis (~3 ms a body)
+            areas = np.zeros(body.n_nodes)
+            areas[face] = projected_face_areas(mesh.doflocs[0, face], stiffness.kind == "axisymmetric")
+            return areas[nodes]
     on_face = np.zeros(body.n_nodes, dtype=bool)
     on_face[body.surface_nodes] = True
     facets = mesh.boundary_facets()
@@ -140,9 +169,9 @@ def tributary_areas(body: BodyMesh, stiffness: Stiffness, nodes: np.ndarray) -> 
     return asm(area, fb)[nodes]
 
 
-def _condense(name, body, stiffness, candidates, normal_sign, friction_sign, fixed, fixed_n, fixed_t,
-              rigid, vert, with_tangential):
-    """Factorise the free-free stiffness with the candidate dofs last; compliance = inverse Schur block."""
+def _schur_factor(name, body, stiffness, candidates, fixed, vert, with_tangential):
+    """(factor, free dofs, positions of the normal candidate dofs among them): the free-free stiffness
+    factorised with the candidate dofs (normal, then tangential) last."""
     k = stiffness.matrix
     dim = body.mesh.doflocs.shape[0]
     ndof = k.shape[0]
@@ -160,7 +189,14 @@ def _condense(name, body, stiffness, candidates, normal_sign, friction_sign, fix
     dof_order = dof_order[dof_order >= 0]
     is_last = np.zeros(free.size, dtype=bool)
     is_last[last] = True
-    factor = SchurFactor(k[free][:, free], last, dof_order[~is_last[dof_order]])
+    return SchurFactor(k[free][:, free], last, dof_order[~is_last[dof_order]]), free, n_pos
+
+
+def _condense(name, body, stiffness, candidates, normal_sign, friction_sign, fixed, fixed_n, fixed_t,
+              rigid, vert, with_tangential):
+    """Factorise the free-free stiffness with the candidate dofs last; compliance = inverse Schur block."""
+    k = stiffness.matrix
+    factor, free, n_pos = _schur_factor(name, body, stiffness, candidates, fixed, vert, with_tangential)
     compliance = np.linalg.inv(factor.schur)
     nc = candidates.size
     # displacement into the body per unit force into the body: the two normal signs cancel
@@ -339,9 +375,11 @@ class CondensationCache:
 
     max_bodies: int = 4
     rtol: float = 1e-11
+    directory: str | Path | None = None   # on-disk store (module docstring); None: memory only
     _items: OrderedDict = field(default_factory=OrderedDict, repr=False)
     hits: int = 0      # bodies condensed from a stored one (scaled or mirrored)
     misses: int = 0    # bodies factorised (and stored)
+    disk_hits: int = 0  # bodies read from the disk store
 
     def find(self, key, points: np.ndarray):
         for k, (pts, entry) in self._items.items():
@@ -373,9 +411,143 @@ class CondensationCache:
     def clear(self) -> None:
         self._items.clear()
 
+    # -------------------------------------------------------------- disk store
+    def _path(self, key, points: np.ndarray) -> Path:
+        """Entry file of a body: its key without E and its node positions relative to the mesh extent,
+        rounded (a rounding that falls the other way for a scaled copy only costs a miss; the nodes
+        are matched to ``rtol`` on reading)."""
+        grid = np.round(points * (1e7 / max(float(np.max(np.abs(points))), 1e-300))).astype(np.int64)
+        h = hashlib.sha1(f"{code_version()} {key[:-1]!r} {points.shape}".encode())
+        h.update(np.ascontiguousarray(grid).tobytes())
+        return Path(self.directory) / f"{h.hexdigest()}.npz"
 
-# Process-wide: a wear run's re-meshes and a family of runs (other loads: scaled meshes) share it.
-CONDENSATION_CACHE = CondensationCache()
+    def load(self, key, points: np.ndarray):
+        """(stored arrays, lambda) of a body whose mesh is lambda x a stored one (any modulus), else
+        None. An unreadable, foreign or mismatched entry is logged and treated as missing: the body
+        is condensed again and the entry overwritten."""
+        if self.directory is None:
+            return None
+        path = self._path(key, points)
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                data = {k: z[k] for k in z.files}
+            if str(data["version"]) != code_version():
+                raise ValueError("written by another code version")
+            pts = data["points"]
+            if pts.shape != points.shape:
+                raise ValueError(f"mesh shape {pts.shape}, expected {points.shape}")
+            lam = float(np.vdot(points, pts) / np.vdot(pts, pts))
+            if not (lam > 0 and np.max(np.abs(points - lam * pts)) <= self.rtol * np.max(np.abs(points))):
+                raise ValueError("node positions do not match")
+            if not float(data["e_mpa"]) > 0:
+                raise ValueError("no modulus")
+        except FileNotFoundError:
+            return None
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+            _LOG.warning("FE condensation cache: ignoring entry %s (%s); condensing again", path.name, exc)
+            return None
+        return data, lam
+
+    def save(self, key, points: np.ndarray, entry: "BodyCompliance") -> None:
+        """Write a condensed body (arrays only, no factor) to the disk store, atomically; a store
+        that cannot be written is logged, never an error of the solve."""
+        if self.directory is None:
+            return
+        arrays = {"version": np.array(code_version()), "points": np.asarray(points, dtype=float),
+                  "e_mpa": np.array(float(entry.material.e_mpa)), "candidate_nodes": entry.candidate_nodes,
+                  "c_nn": entry.c_nn, "c_nt": np.zeros((0, 0)) if entry.c_nt is None else entry.c_nt,
+                  "far_n": entry.far_n, "far_t": entry.far_t, "area": entry.area_mm2,
+                  "schur": np.asarray(entry.lu.schur)}
+        path = self._path(key, points)
+
+        def write(tmp: Path) -> None:
+            with open(tmp, "wb") as fh:
+                np.savez(fh, **arrays)
+
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write(path, write)
+        except OSError as exc:
+            _LOG.warning("FE condensation cache: could not write %s (%s)", path, exc)
+
+
+_CODE_FILES = ("contact.py", "elasticity.py", "halfspace.py", "meshes.py", "ordering.py")
+_code_version: list = []
+
+
+def code_version() -> str:
+    """Digest of what a stored condensation depends on: the sources of the condensation path (this
+    module, elasticity, half-space, meshes, ordering) and the versions of lifepredict, numpy,
+    scipy, scikit-fem and scikit-sparse. Editing any of those files invalidates every disk entry."""
+    if not _code_version:
+        import scipy
+        import skfem
+
+        import lifepredict
+
+        h = hashlib.sha1()
+        for lib in (lifepredict, np, scipy, skfem):
+            h.update(f"{lib.__name__} {getattr(lib, '__version__', '?')};".encode())
+        try:
+            import sksparse
+            h.update(f"sksparse {getattr(sksparse, '__version__', '?')};".encode())
+        except ImportError:
+            pass
+        here = Path(__file__).resolve().parent
+        for name in _CODE_FILES:
+            h.update((here / name).read_bytes())
+        _code_version.append(h.hexdigest()[:24])
+    return _code_version[0]
+
+
+class LazyFactor:
+    """The factor of a body read from the disk store: its Schur block was stored; the sparse
+    factorisation (a displacement field, a mirrored copy's far field) is made on first ``solve``."""
+
+    def __init__(self, make, n: int, schur: np.ndarray):
+        self._make, self.n, self.schur = make, int(n), schur
+        self.factor_ = None
+        self.backend_ = resolve_backend()
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        if self.factor_ is None:
+            self.factor_ = self._make()
+        return self.factor_.solve(rhs)
+
+
+def _stored_body(data: dict, lam: float, name, body, material: Material, kind, intorder, candidates,
+                 normal_sign, friction_sign, fixed, fixed_n, fixed_t, rigid, vert, with_tangential):
+    """A body condensed from a disk entry of its mesh / lambda (module docstring): K = s K_stored with
+    s = lambda^k E / E_stored, so C = C_stored / s, the far field (prescribed values ~ 1/(E rho))
+    ~ 1 / (lambda E), areas ~ lambda^(k+1). None if the candidates are not the entry's."""
+    q = _candidate_order(candidates, data["candidate_nodes"])
+    if q is None:
+        return None
+    k = stiffness_exponent(kind)
+    ratio = material.e_mpa / float(data["e_mpa"])
+    s = lam ** k * ratio
+    nc = candidates.size
+    qq = np.ix_(q, q)
+    c_nt = data["c_nt"][qq] / s if with_tangential else None
+    order = np.concatenate([q, nc + q]) if with_tangential else q
+    dim = body.mesh.doflocs.shape[0]
+    free = np.setdiff1d(np.arange(dim * body.n_nodes), fixed)
+    out = BodyCompliance(name, body, None, candidates, normal_sign, friction_sign, fixed, free, fixed_n, fixed_t,
+                         rigid, None, data["c_nn"][qq] / s, c_nt, data["far_n"][q] / (lam * ratio),
+                         data["far_t"][q] / (lam * ratio), data["area"][q] * lam ** (k + 1), material, kind,
+                         intorder)
+    out.lu = LazyFactor(lambda: _schur_factor(name, body, out.stiffness, candidates, fixed, vert,
+                                              with_tangential)[0], free.size, data["schur"][np.ix_(order, order)] * s)
+    return out
+
+
+def _default_directory():
+    return os.environ.get(CACHE_ENV) or None
+
+
+# Process-wide: a wear run's re-meshes and a family of runs (other loads: scaled meshes) share it;
+# with LIFEPREDICT_FE_CACHE=DIR also across processes (the disk store).
+CONDENSATION_CACHE = CondensationCache(directory=_default_directory())
 
 
 def _digest(*arrays) -> str:
@@ -399,8 +571,9 @@ def _shape_key(name, body: BodyMesh, material: Material, kind, far_field, candid
                with_tangential, intorder):
     """What must be equal (besides the scaled node positions) for a condensed body to be reused."""
     mesh = body.mesh
-    return (name, kind, far_field, type(mesh).__name__, material.e_mpa, material.nu, intorder, vert,
-            bool(with_tangential), body.is_pin, resolve_backend(), _digest(mesh.t, np.sort(candidates), fixed, rigid))
+    # E last: the disk store keys on the rest (a body's compliance is exactly 1/E times its E = 1 one)
+    return (name, kind, far_field, type(mesh).__name__, material.nu, intorder, vert, bool(with_tangential),
+            body.is_pin, resolve_backend(), _digest(mesh.t, np.sort(candidates), fixed, rigid), material.e_mpa)
 
 
 def _boundary_conditions(body: BodyMesh, material: Material, kind: str, far_field: str, vert: int,
@@ -534,12 +707,22 @@ class ContactModel:
                 bodies.append(scaled)
                 continue
             mkey = _mirror_key(body, mat, kind, far_field, self.vert, self.friction_supported, intorder)
+            stored = cache.load(key, body.mesh.doflocs) if cache is not None else None
+            if stored is not None:
+                restored = _stored_body(stored[0], stored[1], name, body, mat, kind, intorder, cand, nsign, tsign,
+                                        fixed, vn, vt, rigid, self.vert, self.friction_supported)
+                if restored is not None:
+                    cache.disk_hits += 1
+                    cache.store(key, body.mesh.doflocs, restored, mkey)
+                    bodies.append(restored)
+                    continue
             mirror = cache.find_mirror(mkey, body, self.vert) if cache is not None else None
             if mirror is not None:
                 mirrored = _mirrored_body(mirror[0], mirror[1], mirror[2], name, body, cand, nsign, tsign, fixed,
                                           vn, vt, rigid, self.vert, self.friction_supported)
                 if mirrored is not None:
                     cache.hits += 1
+                    cache.save(key, body.mesh.doflocs, mirrored)
                     bodies.append(mirrored)
                     continue
             stiff = assemble_stiffness(body.mesh, mat, kind, intorder)
@@ -552,6 +735,7 @@ class ContactModel:
             if cache is not None:
                 cache.misses += 1
                 cache.store(key, body.mesh.doflocs, condensed, mkey)
+                cache.save(key, body.mesh.doflocs, condensed)
             bodies.append(condensed)
         self.pin, self.disc = bodies
         self.n_nodes = pin.n_nodes + disc.n_nodes

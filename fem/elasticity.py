@@ -63,13 +63,25 @@ def _axisymmetric_form(lam: float, mu: float):
 
 @dataclass
 class Stiffness:
-    """Assembled body: ``basis`` (vector), ``scalar_basis``, ``matrix`` (csr, N/mm), ``kind``, ``material``."""
+    """Assembled body: ``scalar_basis``, ``matrix`` (csr, N/mm), ``kind``, ``material``; ``basis`` (vector).
 
-    basis: object
+    The vector basis is built on first use (stress fields, the scikit-fem reference forms) from the
+    scalar one (same quadrature): the assembly needs only the scalar basis, and building the vector
+    one took ~3 ms of the ~20 ms a 2D body costs to condense."""
+
     scalar_basis: object
     matrix: object
     kind: str
     material: Material
+    basis_or_none: object = None
+
+    @property
+    def basis(self):
+        if self.basis_or_none is None:
+            from skfem import ElementVector
+
+            self.basis_or_none = self.scalar_basis.with_element(ElementVector(self.scalar_basis.elem))
+        return self.basis_or_none
 
 
 def assemble_stiffness(mesh, material: Material, kind: str, intorder: int | None = None) -> Stiffness:
@@ -78,18 +90,17 @@ def assemble_stiffness(mesh, material: Material, kind: str, intorder: int | None
 
     if kind not in KINDS:
         raise InputError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
-    element, scalar = element_for(mesh, kind)
+    _, scalar = element_for(mesh, kind)
     order = default_intorder(scalar) if intorder is None else int(intorder)
     if kind == "axisymmetric":
         order += 1  # the 2*pi*r weight raises the integrand degree by one
-    basis = Basis(mesh, element, intorder=order)
-    scalar_basis = basis.with_element(scalar)
+    scalar_basis = Basis(mesh, scalar, intorder=order)
     lam, mu = lame_mpa(material)
     if kind == "axisymmetric":
         matrix = axisymmetric_stiffness(scalar_basis, lam, mu)
     else:
         matrix = isotropic_stiffness(scalar_basis, lam, mu)
-    return Stiffness(basis, scalar_basis, matrix, kind, material)
+    return Stiffness(scalar_basis, matrix, kind, material)
 
 
 def skfem_stiffness(stiff: Stiffness):
@@ -143,7 +154,11 @@ def axisymmetric_stiffness(scalar_basis, lam: float, mu: float):
     dmat = np.zeros((4, 4))
     dmat[:3, :3] = lam + 2.0 * mu * np.eye(3)
     dmat[3, 3] = mu
-    ke = np.einsum("eqai,ab,eqbj,eq->eij", b, dmat, b, 2.0 * np.pi * r * scalar_basis.dx, optimize=True)
+    # ke = sum_q B^T D B 2 pi r dx as one batched matmul over the (q, strain) axis (einsum with
+    # optimize=True spent milliseconds of a cold 2D build choosing its contraction path)
+    wdb = np.matmul(dmat, b) * (2.0 * np.pi * r * scalar_basis.dx)[:, :, None, None]
+    m = 2 * nloc
+    ke = np.matmul(np.swapaxes(b.reshape(nel, nqp * 4, m), 1, 2), wdb.reshape(nel, nqp * 4, m))
     return _scatter(scalar_basis, ke, 2)
 
 
