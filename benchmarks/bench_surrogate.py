@@ -18,11 +18,17 @@ Prints:
 5. friction (issue 11 item 4): held-out 3D frictional FE runs (``--friction-cases``, LHS seed
    ``--friction-seed`` over friction 0..1): per run mu, FE wall time and the surrogate's errors,
    then RMS, max, 2-sigma band coverage and time per query; plus the FE's own step-control
-   scatter on those runs (tolerance 4x finer) that the band has to cover.
+   scatter on those runs (tolerance 4x finer) that the band has to cover;
+6. with ``--startup N`` (alone: no FE runs): load + first query of the shipped model in fresh
+   processes, N interleaved runs, medians: in-process phases (import of surrogate.persist,
+   load_model, first and second query) and whole-process wall/CPU of that script and of
+   ``lifepredict surrogate predict`` (the issue 10 target: load + first query <= 0.5 s),
+   against ``python -c "import numpy"``; plus the heavy modules each process loaded.
 Timings are wall clock on a shared 2-core machine: expect noise of tens of percent.
 
     python benchmarks/bench_surrogate.py [--cases 5] [--seed 4242] [--convergence] [--friction-cases 8]
         [--friction-seed 4343]
+    python benchmarks/bench_surrogate.py --startup 9
 """
 from __future__ import annotations
 
@@ -80,7 +86,12 @@ def main():
     ap.add_argument("--friction-cases", type=int, default=8,
                     help="held-out 3D frictional FE runs (Table 5, default 8; 0: skip)")
     ap.add_argument("--friction-seed", type=int, default=4343, help="LHS seed of the frictional runs (default 4343)")
+    ap.add_argument("--startup", type=int, default=0, metavar="N",
+                    help="only Table 6: load + first query in N interleaved fresh processes")
     args = ap.parse_args()
+    if args.startup:
+        startup(args.startup)
+        return
     warnings.simplefilter("ignore")
     model = load_model(DEFAULT_MODEL)
     card = json.loads(DEFAULT_CARD.read_text())
@@ -169,6 +180,71 @@ def main():
         convergence(settings)
     if args.friction_cases:
         frictional(model, settings, args.friction_cases, args.friction_seed)
+
+
+STARTUP_PHASES = """
+import json, sys, time
+t0 = time.perf_counter()
+from surrogate.persist import load_model
+t1 = time.perf_counter()
+m = load_model(sys.argv[1])
+t2 = time.perf_counter()
+q = dict(load_n=0.4, radius_mm=0.794, ec_mpa=161290.0, kd=13.5e-9, friction=0.0, cycles=[10.0, 1e4],
+         sliding_per_cycle_mm=18.85, velocity_mm_s=400.0, allow_extrapolation=True)
+m.query(**q)
+t3 = time.perf_counter()
+m.query(**q)
+t4 = time.perf_counter()
+heavy = ("sklearn", "skops", "pandas", "scipy", "threadpoolctl")
+print(json.dumps({"import_s": t1 - t0, "load_s": t2 - t1, "first_query_s": t3 - t2, "second_query_s": t4 - t3,
+                  "loaded": sorted({k.split(".")[0] for k in sys.modules if k.split(".")[0] in heavy})}))
+"""
+
+CLI_PREDICT = ["surrogate", "predict", "--load", "0.2", "--radius", "0.794", "--pin-material", "si3n4",
+               "--disc-material", "si3n4", "--friction", "0.5", "--track-radius", "3", "--velocity", "400",
+               "--cycles", "10,1000", "--kd", "1.35e-8", "--json"]
+
+
+def startup(repeat: int):
+    """Table 6: medians of ``repeat`` interleaved fresh processes (the box's load drifts)."""
+    import os
+    import resource
+    import statistics
+    import subprocess
+    import sys
+
+    py = sys.executable
+    cmds = {"python -c 'import numpy'": [py, "-c", "import numpy"],
+            "load + 2 queries (script)": [py, "-c", STARTUP_PHASES, str(DEFAULT_MODEL)],
+            "lifepredict surrogate predict": [py, "-m", "lifepredict", *CLI_PREDICT]}
+    wall = {k: [] for k in cmds}
+    cpu = {k: [] for k in cmds}
+    phases = []
+    for _ in range(repeat):
+        for k, c in cmds.items():
+            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            t = time.perf_counter()
+            r = subprocess.run(c, capture_output=True, text=True)
+            wall[k].append(time.perf_counter() - t)
+            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu[k].append(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
+            if r.returncode != 0:
+                raise SystemExit(f"start-up: {' '.join(c[:3])} exited {r.returncode}: {r.stderr[-400:]}")
+            if k.startswith("load"):
+                phases.append(json.loads(r.stdout.strip().splitlines()[-1]))
+    print(f"Table 6 - start-up of the shipped surrogate: medians of {repeat} interleaved fresh processes "
+          f"(load average {os.getloadavg()[0]:.1f})")
+    print(f"{'command':>30} {'wall_s':>7} {'cpu_s':>7} {'/numpy wall':>12}")
+    base = statistics.median(wall["python -c 'import numpy'"])
+    for k in cmds:
+        w = statistics.median(wall[k])
+        print(f"{k:>30} {w:7.3f} {statistics.median(cpu[k]):7.3f} {w / base:12.2f}")
+    print("  in-process phases of the script (medians, s):")
+    for key in ("import_s", "load_s", "first_query_s", "second_query_s"):
+        print(f"{key:>30} {statistics.median(p[key] for p in phases):9.4f}")
+    print(f"  load + first query in-process: "
+          f"{statistics.median(p['import_s'] + p['load_s'] + p['first_query_s'] for p in phases):.3f} s (target 0.5 s "
+          "for the whole process); heavy modules loaded: " + ", ".join(phases[-1]["loaded"]))
 
 
 def frictional(model, settings: SolverSettings, n_cases: int, seed: int):

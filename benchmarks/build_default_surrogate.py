@@ -11,10 +11,20 @@ cases 1-15 s, 3D cases 0.3-2 s each, the GP fit on ~680 rows about a minute).
     python benchmarks/build_default_surrogate.py --jobs 2 [--work DIR] [--low-fidelity giwm|none]
 
 (``lifepredict surrogate build`` makes single-block designs; the friction block is this script's.)
+
+Files from before ``surrogate.gp`` (scikit-learn GP objects inside) are converted, not rebuilt:
+
+    python benchmarks/build_default_surrogate.py --convert-legacy OLD.skops
+
+reads OLD.skops (skops + scikit-learn), replaces each GP by the ``FittedGP`` of its fitted
+attributes (``surrogate.persist.convert_legacy_file``: checked to predict what the scikit-learn
+GP predicted, to 1e-12), writes the shipped model and updates the model card's file size; the
+training data, hashes and everything else in the model stay as they were.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import time
 
 from lifepredict.calibration.window import WearCalibration
@@ -28,7 +38,11 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--work", default="default-surrogate-build")
     ap.add_argument("--low-fidelity", choices=("giwm", "none"), default=DEFAULT_BUILD["low_fidelity"] or "none")
+    ap.add_argument("--convert-legacy", metavar="OLD", help="convert a pre-FittedGP model file instead of building")
     args = ap.parse_args()
+    if args.convert_legacy:
+        convert(args.convert_legacy)
+        return
     cfg = DEFAULT_BUILD
     window = WearCalibration.load(DEFAULT_CALIBRATION).window.to_dict()
     t0 = time.perf_counter()
@@ -50,6 +64,19 @@ def main():
         print(f"  low fidelity: {res.low_sweep.provenance['n_cases']} GIWM cases in {res.low_sweep.wall_s:.1f} s")
     print(f"  envelope {res.model.envelope_}")
     print(f"  training hash {res.model.training_hash_}")
+
+
+def convert(old):
+    from surrogate.persist import convert_legacy_file, load_model
+
+    path = convert_legacy_file(old, DEFAULT_MODEL)
+    card = json.loads(DEFAULT_CARD.read_text(encoding="utf-8"))
+    model = load_model(path)
+    if (model.training_hash_, model.source_table_hash_) != (card["training_hash"], card["table_hash"]):
+        raise SystemExit(f"{old} is not the model the card {DEFAULT_CARD} describes (training hashes differ)")
+    card["size_bytes"] = path.stat().st_size
+    DEFAULT_CARD.write_text(json.dumps(card, indent=2) + "\n", encoding="utf-8")
+    print(f"converted {old} -> {path} ({card['size_bytes'] / 1024:.0f} kB); card {DEFAULT_CARD} updated")
 
 
 if __name__ == "__main__":

@@ -15,13 +15,19 @@ import warnings
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 from lifepredict.errors import InputError
 
-from surrogate.dataset import SweepResult, build_dataset
-from surrogate.doe import DesignSpace, latin_hypercube
-from surrogate.model import WearSurrogate
-from surrogate.persist import save_model
-from surrogate.simulators import SolverSettings
+if TYPE_CHECKING:
+    from surrogate.dataset import SweepResult
+    from surrogate.doe import DesignSpace
+    from surrogate.model import WearSurrogate
+    from surrogate.simulators import SolverSettings
+
+# The sweep, design, model and persistence modules are imported where a build needs them: a
+# query only needs the paths below (``lifepredict surrogate predict`` imports this module for
+# DEFAULT_MODEL), and the sweep's modules import pandas (~0.3-1 s).
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 DEFAULT_MODEL = DATA_DIR / "default_surrogate.skops"
@@ -45,6 +51,8 @@ def default_space(simulator: str, friction_max: float | None = None) -> DesignSp
         friction_max = 0.0 if simulator == "fe" else 1.0
     if not 0.0 <= friction_max <= 1.0:
         raise InputError(f"friction maximum must lie in [0, 1], got {friction_max}")
+    from surrogate.doe import DesignSpace
+
     return DesignSpace(friction=(0.0, float(friction_max)))
 
 
@@ -55,6 +63,8 @@ def stacked_design(space: DesignSpace, n_cases: int, seed: int, friction_cases: 
     its friction levels at the top of their strata, see below)."""
     import numpy as np
     import pandas as pd
+
+    from surrogate.doe import latin_hypercube
 
     lo, hi = (float(v) for v in friction_range)
     if not 0.0 <= lo <= hi <= 1.0 or int(friction_cases) < 1:
@@ -87,7 +97,7 @@ class BuildResult:
 
 def build_surrogate(out_dir, *, simulator: str = "fe", n_cases: int = 24, seed: int = 0, n_jobs: int = 1,
                     backend: str = "loky", dask_address: str | None = None, fmt: str = "parquet",
-                    settings: SolverSettings = SolverSettings(), space: DesignSpace | None = None,
+                    settings: SolverSettings | None = None, space: DesignSpace | None = None,
                     low_fidelity: str | None = "giwm", low_cases: int = 48, low_seed: int = 1,
                     calibration_window: dict | None = None, on_case=None, model_path=None,
                     friction_cases: int = 0, friction_seed: int = 2,
@@ -95,14 +105,21 @@ def build_surrogate(out_dir, *, simulator: str = "fe", n_cases: int = 24, seed: 
     """Run the sweep(s) (cached, resumable), fit the surrogate and save it (DIR/model.skops or ``model_path``).
 
     ``low_fidelity``: "giwm" for the multi-fidelity model, None for a single-fidelity one;
-    ignored (None) when ``simulator`` is itself "giwm".
+    ignored (None) when ``simulator`` is itself "giwm". ``settings``: the solver settings
+    (default ``SolverSettings()``).
     ``friction_cases`` > 0 stacks a second seeded LHS block (``friction_seed``) over ``space``
     with friction in ``friction_range`` under the first (``n_cases`` over ``space``, ``seed``):
     one sweep, one table; the provenance's ``design_parts`` names both blocks and its
     ``design_space`` is their union. The first block's cases keep their cache keys.
     """
+    from surrogate.dataset import build_dataset
+    from surrogate.model import WearSurrogate
+    from surrogate.persist import save_model
+    from surrogate.simulators import SolverSettings
+
     if low_fidelity not in (None, "giwm"):
         raise InputError(f"low fidelity must be 'giwm' or none, got {low_fidelity!r}")
+    settings = SolverSettings() if settings is None else settings
     if simulator == "giwm":
         low_fidelity = None
     space = space or default_space(simulator)

@@ -46,6 +46,11 @@ def _blas_controller():
     """One threadpoolctl controller per process (discovering the BLAS libraries costs ms; a
     limit() context on a known controller costs ~0.07 ms)."""
     if not _BLAS_CONTROLLER:
+        # The controller limits the BLAS libraries loaded when it is made: scipy's (its own
+        # OpenBLAS in the wheels, used by solve_triangular) must be among them. Without this
+        # import a first batch prediction in a fresh process ran its solve on 2 threads (one
+        # standard deviation in 300 came out 4e-13 relative away from the one-thread value).
+        import scipy.linalg  # noqa: F401
         from threadpoolctl import ThreadpoolController  # a scikit-learn dependency
 
         _BLAS_CONTROLLER.append(ThreadpoolController())

@@ -8,10 +8,11 @@ Prediction of the pin's maximum linear wear depth hw at sliding distance s:
   that the GIWM uses (eq. 3.6b, a^2 = 2 RP h - h^2): the worn cap volume
   pi (RP h^2 - h^3/3) equals kD_eff FN s. For h << RP it is eq. 3.14,
   h = sqrt(FN kD s / (pi RP)). kD_eff is Sarkar's (eq. 2.36).
-* ``r`` is the elastic correction learned by a Gaussian process (scikit-learn) from the
-  simulator's runs, on the physics-based features zeta = Pi_s^1.5 / sqrt(lambda) and the
-  load group lambda = FN/(Ec RP^2). zeta is the ratio of the elastic displacement
-  (eq. 3.3) to the wear depth: with a^2 ~ 2 RP h and h ~ eq. 3.14,
+* ``r`` is the elastic correction learned by a Gaussian process (``surrogate.gp``: fitted by
+  scikit-learn, stored and evaluated as numpy arrays) from the simulator's runs, on the
+  physics-based features zeta = Pi_s^1.5 / sqrt(lambda) and the load group
+  lambda = FN/(Ec RP^2). zeta is the ratio of the elastic displacement (eq. 3.3) to the
+  wear depth: with a^2 ~ 2 RP h and h ~ eq. 3.14,
   he/h_cf = pi^0.75/(2 sqrt 2) * zeta, and the GIWM gives r ~ 1 - 2 he/h_cf as zeta -> 0.
 * Extrapolation in cycles (Pi_s below the trained minimum, i.e. longer sliding): the
   correction must vanish like zeta (leading order above), so log r is carried from the
@@ -34,7 +35,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from sklearn.base import BaseEstimator, RegressorMixin
 
 from lifepredict.errors import InputError, require_array
 from lifepredict.physics.hertz import sphere_on_flat
@@ -42,6 +42,7 @@ from lifepredict.calibration.window import OperatingWindow, refuse_or_flag
 
 from lifepredict.physics.criterion import pi_s
 from surrogate.doe import load_group, sarkar_kd
+from surrogate.gp import EstimatorParams, FittedGP, fit_gp
 
 INPUT_COLUMNS = ("load_n", "radius_mm", "ec_mpa", "kd", "friction", "distance_mm")
 FEATURE_NAMES = ("log10_zeta", "log10_load_group", "friction")
@@ -170,19 +171,6 @@ def _features(zeta, lam, mu, gap: float = 0.0) -> np.ndarray:
     return Z
 
 
-_BLAS_CONTROLLER = []
-
-
-def _blas_controller():
-    """One threadpoolctl controller per process (discovering the BLAS libraries costs ms; a
-    limit() context on a known controller costs ~0.07 ms)."""
-    if not _BLAS_CONTROLLER:
-        from threadpoolctl import ThreadpoolController  # a scikit-learn dependency
-
-        _BLAS_CONTROLLER.append(ThreadpoolController())
-    return _BLAS_CONTROLLER[0]
-
-
 @dataclass
 class SurrogatePrediction:
     """Wear depth of the pin [mm] at each query point with its band, and the window verdict."""
@@ -206,13 +194,13 @@ class SurrogatePrediction:
                 "pi_s": self.pi_s, "extrapolated": self.extrapolated}
 
 
-class WearSurrogate(RegressorMixin, BaseEstimator):
+class WearSurrogate(EstimatorParams):
     """Pin wear depth vs sliding distance: closed form x GP correction, with envelope guard.
 
     Parameters
     ----------
     band_sigma : half width of the band in GP standard deviations (2 ~ 95 %).
-    n_restarts_optimizer, random_state : passed to GaussianProcessRegressor.
+    n_restarts_optimizer, random_state : passed to ``surrogate.gp.fit_gp`` (sklearn's optimiser).
     allow_extrapolation : if False (default) ``predict`` refuses inputs outside the envelope.
     calibration_window : OperatingWindow.to_dict() of the kD calibration tests, or None;
         ``query`` checks contact pressure and sliding velocity against it.
@@ -222,6 +210,10 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
 
     ``fit(X, y)``: X has INPUT_COLUMNS (load_n, radius_mm, ec_mpa, kd, friction,
     distance_mm), y is the pin's maximum linear wear depth [mm].
+
+    Fitted GPs (``gp_``, ``gp_low_``) are :class:`surrogate.gp.FittedGP`: numpy arrays, so a
+    saved model loads and predicts without scikit-learn. The scikit-learn estimator protocol
+    (get_params, set_params, clone, score) comes from :class:`surrogate.gp.EstimatorParams`.
     """
 
     def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0, allow_extrapolation=False,
@@ -238,43 +230,9 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         self.pressure = pressure
 
     # ---- fitting -------------------------------------------------------------------
-    def _fit_gp(self, Z, target):
-        """A Matern 5/2 ARD GP on standardised features and a standardised target.
-
-        Returns (gp, feature mean, feature scale, target mean, target scale). The target is
-        standardised here (mean 0, standard deviation 1, as ``normalize_y=True`` would do
-        inside sklearn) and the GP is fitted with ``normalize_y=False``, so that predicting
-        needs only the public fitted attributes (``kernel_``, ``X_train_``, ``alpha_``, ``L_``)
-        and these two numbers, which this model owns.
-        """
-        import warnings
-
-        from sklearn.exceptions import ConvergenceWarning
-        from sklearn.gaussian_process import GaussianProcessRegressor
-        from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
-        from threadpoolctl import threadpool_limits  # a scikit-learn dependency
-
-        mean = Z.mean(axis=0)
-        scale = np.where(Z.std(axis=0) > 0, Z.std(axis=0), 1.0)
-        # Smooth deterministic simulator: Matern 5/2 with one length scale per feature
-        # (ARD), a small white term for the simulator's own discretisation noise.
-        kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * Matern(length_scale=np.ones(Z.shape[1]),
-                                                            length_scale_bounds=(1e-2, 1e3), nu=2.5)
-                  + WhiteKernel(1e-6, (1e-12, 1e-2)))
-        y_mean = float(np.mean(target))
-        y_std = float(np.std(target))
-        # a constant target: scale 1, as sklearn's _handle_zeros_in_scale does (tiny -> 1)
-        y_std = y_std if y_std >= 10.0 * np.finfo(float).eps else 1.0
-        gp = GaussianProcessRegressor(kernel=kernel, normalize_y=False, n_restarts_optimizer=self.n_restarts_optimizer,
-                                      random_state=self.random_state)
-        # A few hundred rows: multi-threaded BLAS gains nothing and, on a busy 2-core box,
-        # oversubscription made the fit ~10x slower (20 s vs 2 s measured). One thread.
-        with threadpool_limits(limits=1), warnings.catch_warnings():
-            # A length scale at its upper bound means "this feature does not matter" (friction
-            # is already inside kD_eff for the GIWM twin, or held at 0 for FE): expected.
-            warnings.simplefilter("ignore", ConvergenceWarning)
-            gp.fit((Z - mean) / scale, (target - y_mean) / y_std)
-        return gp, mean, scale, y_mean, y_std
+    def _fit_gp(self, Z, target) -> FittedGP:
+        """A Matern 5/2 ARD GP on standardised features and target (``surrogate.gp.fit_gp``)."""
+        return fit_gp(Z, target, n_restarts_optimizer=self.n_restarts_optimizer, random_state=self.random_state)
 
     def fit(self, X, y, low_fidelity=None):
         """Fit log(y / h_cf) (see module doc). ``low_fidelity=(X_lo, y_lo)``: runs of a cheaper
@@ -300,17 +258,15 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
             if h_lo.size != d_lo["zeta"].size:
                 raise InputError(f"low-fidelity X has {d_lo['zeta'].size} rows but y has {h_lo.size}")
             Z_lo = _features(d_lo["zeta"], d_lo["load_group"], d_lo["friction"], self.friction_gap_)
-            (self.gp_low_, self.low_feature_mean_, self.low_feature_scale_, self.low_target_mean_,
-             self.low_target_scale_) = self._fit_gp(Z_lo, np.log(h_lo / d_lo["h_cf"]))
-            target = target - self._gp_mean_std(self._gp_parts(low=True), Z)[0]
+            self.gp_low_ = self._fit_gp(Z_lo, np.log(h_lo / d_lo["h_cf"]))
+            target = target - self.gp_low_.predict(Z, return_std=False)[0]
             a_lo = _as_inputs(X_lo)
             hl = hashlib.sha256(np.ascontiguousarray(a_lo).tobytes())
             hl.update(np.ascontiguousarray(h_lo).tobytes())
             self.low_fidelity_ = {"n_points": int(h_lo.size), "training_hash": hl.hexdigest()[:20],
                                   "pi_s": [float(d_lo["pi_s"].min()), float(d_lo["pi_s"].max())],
                                   "load_group": [float(d_lo["load_group"].min()), float(d_lo["load_group"].max())]}
-        (self.gp_, self.feature_mean_, self.feature_scale_, self.target_mean_,
-         self.target_scale_) = self._fit_gp(Z, target)
+        self.gp_ = self._fit_gp(Z, target)
         self.band_scale_ = self._case_cv_band_scale(self.gp_, _as_inputs(X)[:, :5], self.friction_gap_ > 0)
         self.envelope_ = {
             "pi_s": [float(d["pi_s"].min()), float(d["pi_s"].max())],
@@ -347,17 +303,17 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         """
         from scipy.linalg import cho_solve
 
-        n = gp.alpha_.shape[0]
+        n = gp.alpha.shape[0]
         _, groups = np.unique(case_inputs, axis=0, return_inverse=True)
         groups = np.ravel(groups)
         if n < 4 or groups.max() < 2:  # fewer than 3 runs: nothing to cross-validate on
             return (1.0, 1.0)
-        k_inv = cho_solve((gp.L_, True), np.eye(n), check_finite=False)
+        k_inv = cho_solve((gp.L, True), np.eye(n), check_finite=False)
         z2 = {False: [], True: []}
         for g in range(groups.max() + 1):
             idx = np.flatnonzero(groups == g)
             a_inv = np.linalg.inv(k_inv[np.ix_(idx, idx)])
-            r = a_inv @ gp.alpha_[idx]
+            r = a_inv @ gp.alpha[idx]
             z2[bool(by_family and case_inputs[idx[0], 4] > 0)].append(r * r / np.maximum(np.diag(a_inv), 1e-300))
         scale = {k: float(max(1.0, math.sqrt(np.mean(np.concatenate(v))))) if v else 1.0 for k, v in z2.items()}
         return (scale[False], scale[True] if by_family else scale[False])
@@ -414,64 +370,27 @@ class WearSurrogate(RegressorMixin, BaseEstimator):
         return out, notes
 
     # ---- prediction --------------------------------------------------------------
-    def _gp_parts(self, low: bool = False) -> tuple:
-        """(gp, feature mean, feature scale, target mean, target scale) of the main or the
-        low-fidelity GP: everything a prediction needs, all stored by ``fit``."""
-        if not hasattr(self, "low_target_scale_" if low else "target_scale_"):
-            if hasattr(self, "gp_low_" if low else "gp_"):  # a file from before fit stored the target scaling
-                raise InputError("this surrogate was fitted by an older lifepredict (its GP normalised the "
-                                 "target privately); rebuild it with 'lifepredict surrogate build'")
-            raise InputError("the surrogate is not fitted: call fit or fit_table first")
-        if low:
-            return (self.gp_low_, self.low_feature_mean_, self.low_feature_scale_, self.low_target_mean_,
-                    self.low_target_scale_)
-        return self.gp_, self.feature_mean_, self.feature_scale_, self.target_mean_, self.target_scale_
-
-    @staticmethod
-    def _gp_mean_std(parts, Z, with_std=True):
-        """GP mean and standard deviation (of the unstandardised target) at raw features Z.
-
-        ``parts`` from :meth:`_gp_parts`. The algebra of GaussianProcessRegressor.predict
-        (return_std=True) on its public fitted attributes: the fitted kernel ``kernel_``
-        (called, and its ``diag``), ``X_train_``, ``alpha_`` and the Cholesky factor ``L_``
-        (lower), without predict's per-call input validation, which costs more than the
-        arithmetic for the one-row queries a designer makes (the query-time target is 1 ms).
-        Checked against ``gp.predict`` in the tests. ``with_std=False``: the mean only (std
-        None), without the triangular solve that only the variance needs.
-        """
-        if Z.shape[0] > 1:
-            # Several rows: the triangular solve becomes a BLAS-3 call, and OpenBLAS's threads on
-            # a busy 2-core box made it 2-4x slower than one thread at every batch size measured
-            # (2..5000 rows, benchmarks/bench_surrogate.py); one row is a BLAS-2 solve, unthreaded.
-            with _blas_controller().limit(limits=1, user_api="blas"):
-                return WearSurrogate._gp_mean_std_raw(parts, Z, with_std)
-        return WearSurrogate._gp_mean_std_raw(parts, Z, with_std)
-
-    @staticmethod
-    def _gp_mean_std_raw(parts, Z, with_std=True):
-        from scipy.linalg import solve_triangular
-
-        gp, mean, scale, y_mean, y_std = parts
-        Zs = (Z - mean) / scale
-        kernel = gp.kernel_
-        K = kernel(Zs, gp.X_train_)
-        m = (K @ gp.alpha_) * y_std + y_mean
-        if not with_std:
-            return m, None
-        v = solve_triangular(gp.L_, K.T, lower=True, check_finite=False)
-        var = kernel.diag(Zs) - np.einsum("ij,ij->j", v, v)
-        return m, np.sqrt(np.maximum(var, 0.0)) * y_std
+    def _gp(self, low: bool = False) -> FittedGP:
+        """The main or the low-fidelity GP (stored by ``fit``)."""
+        gp = getattr(self, "gp_low_" if low else "gp_", None)
+        if isinstance(gp, FittedGP):
+            return gp
+        if gp is not None:  # not reachable through load_model (the allow-list refuses such files)
+            raise InputError("this surrogate holds a scikit-learn GP object (an older lifepredict's format); "
+                             "convert it with surrogate.persist.convert_legacy_file or rebuild it with "
+                             "'lifepredict surrogate build'")
+        raise InputError("the surrogate is not fitted: call fit or fit_table first")
 
     def _log_correction(self, zeta, lam, mu, with_std=True):
         """Mean and standard deviation of log r (sum of the low-fidelity and residual GPs if
         multi-fidelity); ``with_std=False``: the mean only (std None)."""
         Z = _features(zeta, lam, mu, getattr(self, "friction_gap_", 0.0))  # files before the gap: none
-        m, s = self._gp_mean_std(self._gp_parts(), Z, with_std)
+        m, s = self._gp().predict(Z, with_std)
         if with_std:  # leave-one-run-out calibration of the band (fit); files before it: 1
             b0, b1 = getattr(self, "band_scale_", (1.0, 1.0))
             s = s * (np.where(np.asarray(mu) > 0, b1, b0) if b1 != b0 else b0)
         if getattr(self, "gp_low_", None) is not None:
-            m_lo, s_lo = self._gp_mean_std(self._gp_parts(low=True), Z, with_std)
+            m_lo, s_lo = self._gp(low=True).predict(Z, with_std)
             m = m + m_lo
             if with_std:
                 s = np.sqrt(s * s + s_lo * s_lo)

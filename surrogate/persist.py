@@ -7,14 +7,21 @@ short allow-list below.
 
 Load time. ``import skops.io`` costs ~1 s (its trusted-type table imports every scikit-learn
 estimator module: neighbors, svm, cluster, model_selection, ... and pytest), against ~15 ms
-for reading our files. A WearSurrogate file uses eight of skops' node kinds (objects of the
-allow-list, dict/list/tuple, JSON scalars, builtin types as dict key types, numpy arrays
-and scalars, one RandomState), so ``load_model`` reads those itself, strictly: any other
+for reading our files, and scikit-learn itself ~1 s more. A WearSurrogate holds its GPs as
+``surrogate.gp.FittedGP`` (numpy arrays and floats), so neither is needed to load or query
+it. A file uses a few of skops' node kinds (objects of the allow-list, dict/list/tuple, JSON
+scalars, builtin types as dict key types, numpy arrays and scalars, a RandomState in older
+files), so ``load_model`` reads those itself, strictly: any other
 node kind, type, protocol or malformed file goes through ``skops.io`` (its audit, its
 errors). The objects are built the way skops builds them (``cls.__new__`` then
 ``__setstate__``, shared ``__id__`` -> one object, arrays by ``np.load(allow_pickle=False)``),
 so the model is the same and predicts bit-identically (tests/test_startup.py compares both
 readers attribute by attribute). Saving always goes through skops.
+
+Files from before FittedGP hold scikit-learn GaussianProcessRegressor objects (``LEGACY_TYPES``);
+``load_model`` refuses them with a pointer to ``convert_legacy_file``, which reads such a file
+(skops, scikit-learn), replaces each GP by the FittedGP of its fitted attributes, checks that
+both predict the same, and saves the new format.
 """
 from __future__ import annotations
 
@@ -29,6 +36,11 @@ MODEL_FILE = "model.skops"
 # Everything a WearSurrogate file may contain beyond what skops trusts by default.
 TRUSTED_TYPES = [
     "surrogate.model.WearSurrogate",
+    "surrogate.gp.FittedGP",
+]
+
+# What a file of the format before surrogate.gp held in addition (read by convert_legacy_file only).
+LEGACY_TYPES = [
     "sklearn.gaussian_process._gpr.GaussianProcessRegressor",
     "sklearn.gaussian_process.kernels.ConstantKernel",
     "sklearn.gaussian_process.kernels.Matern",
@@ -80,9 +92,70 @@ def _load_with_skops(p: Path):
     except Exception as exc:  # skops raises a variety of errors for non-skops files
         raise InputError(f"{p} is not a skops surrogate file: {exc}") from None
     unknown = sorted(set(untrusted) - set(TRUSTED_TYPES))
+    if unknown and set(unknown) <= set(LEGACY_TYPES):
+        raise InputError(f"{p} is a surrogate saved by an older lifepredict (scikit-learn GP objects): convert it "
+                         "with surrogate.persist.convert_legacy_file(old, new), or rebuild it with "
+                         "'lifepredict surrogate build'")
     if unknown:
         raise InputError(f"{p} contains types outside the surrogate allow-list, refusing to load: {unknown}")
     return sio.load(p, trusted=untrusted)
+
+
+# --------------------------------------------------------------------------- legacy files
+def load_legacy_model(path) -> WearSurrogate:
+    """A WearSurrogate file of the format before surrogate.gp, read by skops (needs scikit-learn),
+    converted in memory (:func:`upgrade_legacy_model`)."""
+    import skops.io as sio
+
+    p = model_path(path)
+    untrusted = sio.get_untrusted_types(file=p)
+    unknown = sorted(set(untrusted) - set(TRUSTED_TYPES) - set(LEGACY_TYPES))
+    if unknown:
+        raise InputError(f"{p} contains types outside the legacy surrogate allow-list, refusing to load: {unknown}")
+    return upgrade_legacy_model(sio.load(p, trusted=untrusted))
+
+
+def upgrade_legacy_model(model: WearSurrogate, n_check: int = 400, rtol: float = 1e-12) -> WearSurrogate:
+    """Replace the scikit-learn GPs of a loaded legacy model (``gp_``, ``gp_low_`` with the
+    model's ``feature_mean_`` ... ``target_scale_``) by FittedGP built from their fitted
+    attributes, in place. Checks (raises RuntimeError otherwise) that each FittedGP predicts
+    what the sklearn object's ``predict`` gave (mean and standard deviation, to ``rtol`` of
+    the largest) on its training points and ``n_check`` random points around them."""
+    import numpy as np
+    from threadpoolctl import threadpool_limits
+
+    from surrogate.gp import FittedGP
+
+    for gp_name, prefix in (("gp_", ""), ("gp_low_", "low_")):
+        gp = getattr(model, gp_name, None)
+        if gp is None or isinstance(gp, FittedGP):
+            continue
+        names = [f"{prefix}{k}" for k in ("feature_mean_", "feature_scale_", "target_mean_", "target_scale_")]
+        if not all(hasattr(model, n) for n in names):
+            raise InputError("this surrogate predates the stored target scaling; rebuild it with "
+                             "'lifepredict surrogate build'")
+        fmean, fscale, ymean, yscale = (getattr(model, n) for n in names)
+        new = FittedGP.from_sklearn(gp, fmean, fscale, ymean, yscale)
+        rng = np.random.default_rng(0)
+        Xs = np.vstack([gp.X_train_, rng.normal(scale=1.2, size=(n_check, gp.X_train_.shape[1]))])
+        Z = Xs * fscale + fmean  # raw features; both sides standardise them as the old model did
+        with threadpool_limits(limits=1):  # both sides on one BLAS thread, as prediction runs
+            m_ref, s_ref = gp.predict((Z - fmean) / fscale, return_std=True)
+            m, s = new._predict(Z, True)
+        m_ref, s_ref = m_ref * yscale + ymean, s_ref * yscale
+        err = max(float(np.max(np.abs(m - m_ref))) / float(np.max(np.abs(m_ref))),
+                  float(np.max(np.abs(s - s_ref))) / float(np.max(s_ref)))
+        if not err <= rtol:
+            raise RuntimeError(f"the converted {gp_name} predicts {err:.3g} away from the scikit-learn GP")
+        setattr(model, gp_name, new)
+        for n in names:
+            delattr(model, n)
+    return model
+
+
+def convert_legacy_file(src, dst) -> Path:
+    """Read a legacy surrogate file, convert its GPs to FittedGP (checked) and save ``dst``."""
+    return save_model(load_legacy_model(src), dst)
 
 
 # --------------------------------------------------------------------------- light reader

@@ -144,6 +144,37 @@ def test_thread_limit_reaches_every_blas_inside_a_command(flags, env, want):
     assert json.loads(r.stdout.strip().splitlines()[-1]) == want
 
 
+def test_first_batch_prediction_of_a_fresh_process_runs_on_one_blas_thread():
+    """The surrogate's GP limits BLAS to one thread for several rows (surrogate.gp.FittedGP.predict);
+    the limit must reach scipy's BLAS (solve_triangular) in a fresh process, where nothing has
+    loaded scipy yet: the first batch there equals the one-thread result here, exactly."""
+    from threadpoolctl import threadpool_limits
+
+    from surrogate.build import DEFAULT_MODEL
+    from surrogate.persist import load_model
+
+    code = """
+        import json
+        import numpy as np
+        from surrogate.build import DEFAULT_MODEL
+        from surrogate.persist import load_model
+        g = load_model(DEFAULT_MODEL).gp_
+        Z = np.random.default_rng(7).uniform([-3, -7, 0], [1, -4, 2], size=(300, 3))
+        m, s = g.predict(Z)
+        print(json.dumps([m.tolist(), s.tolist()]))
+    """
+    r = _run_python(code, env={"OPENBLAS_NUM_THREADS": "2"})
+    assert r.returncode == 0, r.stderr
+    m, s = json.loads(r.stdout.strip().splitlines()[-1])
+    import scipy.linalg  # noqa: F401  (loaded before the limit is set, so that the limit covers its BLAS)
+
+    g = load_model(DEFAULT_MODEL).gp_
+    Z = np.random.default_rng(7).uniform([-3, -7, 0], [1, -4, 2], size=(300, 3))
+    with threadpool_limits(limits=1):
+        m_ref, s_ref = g._predict(Z, True)
+    assert m == m_ref.tolist() and s == s_ref.tolist()
+
+
 def test_bad_thread_settings_are_one_line_errors():
     r = _run_python(_SPY, *PIN, "--distance", "10", env={"LIFEPREDICT_BLAS_THREADS": "many"})
     assert r.returncode == 2 and "LIFEPREDICT_BLAS_THREADS" in r.stderr and len(r.stderr.strip().splitlines()) == 1
@@ -218,9 +249,25 @@ def test_light_surrogate_reader_builds_what_skops_builds():
     from surrogate.build import DEFAULT_MODEL
     from surrogate.persist import _load_with_skops, read_skops_light
 
+    from surrogate.gp import FittedGP
+
     light, full = read_skops_light(DEFAULT_MODEL), _load_with_skops(DEFAULT_MODEL)
     assert _same(light, full) == []
-    assert light.gp_.kernel_ is not light.gp_.kernel  # distinct objects stay distinct, as in skops
+    assert type(light.gp_) is FittedGP and light.gp_.L.shape == (light.n_training_points_,) * 2
+
+
+def test_shared_objects_stay_shared_and_distinct_ones_distinct(tmp_path):
+    """skops writes an object met twice once (``__id__``); the light reader builds it once too,
+    and two equal but distinct objects stay two (the memo is by id, not by value)."""
+    import skops.io as sio
+
+    from surrogate.persist import read_skops_light
+
+    a, b = np.arange(3.0), np.arange(3.0)
+    sio.dump({"x": [a, a, b]}, tmp_path / "shared.skops")
+    light = read_skops_light(tmp_path / "shared.skops")
+    assert _same(light, sio.load(tmp_path / "shared.skops")) == []
+    assert light["x"][0] is light["x"][1] and light["x"][0] is not light["x"][2]
 
 
 def test_loading_the_shipped_model_does_not_import_skops():
@@ -233,6 +280,37 @@ def test_loading_the_shipped_model_does_not_import_skops():
     """)
     assert r.returncode == 0, r.stderr
     assert r.stdout.split() == ["WearSurrogate", "False"]
+
+
+def test_loading_and_querying_the_shipped_model_import_no_sklearn():
+    """The GP is numpy arrays (surrogate.gp.FittedGP): neither loading the shipped model nor a
+    query (in and beyond the trained Pi_s, two rows: the BLAS-limited path) imports
+    scikit-learn or skops; the CLI's ``surrogate predict`` neither."""
+    r = _run_python("""
+        import json, sys
+        from surrogate.build import DEFAULT_MODEL
+        from surrogate.persist import load_model
+        heavy = %r
+        loaded = lambda: sorted({m.split(".")[0] for m in sys.modules if m.split(".")[0] in heavy})
+        model = load_model(DEFAULT_MODEL)
+        after_load = loaded()
+        res = model.query(load_n=0.4, radius_mm=0.794, ec_mpa=161290.0, kd=13.5e-9, friction=0.0,
+                          cycles=[10.0, 1e4], sliding_per_cycle_mm=18.85, velocity_mm_s=400.0,
+                          allow_extrapolation=True)
+        print(json.dumps([after_load, loaded(), bool(res.wear_depth_mm.size == 2)]))
+    """ % (("sklearn", "skops"),))
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout.strip().splitlines()[-1]) == [[], [], True]
+    r = _run_python("""
+        import json, sys
+        from lifepredict.cli import main
+        rc = main(sys.argv[1:])
+        print(json.dumps([rc, sorted({m.split(".")[0] for m in sys.modules if m.split(".")[0] in %r})]))
+    """ % (("sklearn", "skops"),), "surrogate", "predict", "--load", "0.2", "--radius", "0.794", "--pin-material",
+                    "si3n4", "--disc-material", "si3n4", "--friction", "0.5", "--track-radius", "3", "--velocity", "400",
+                    "--cycles", "10,1000", "--kd", "1.35e-8", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout.strip().splitlines()[-1]) == [0, []]
 
 
 def test_unknown_node_kinds_go_through_skops(tmp_path):

@@ -113,19 +113,29 @@ def test_shipped_model_vs_held_out_fe_runs(shipped, held_out):
 
 
 def test_fast_gp_algebra_is_sklearns(shipped, held_out):
+    """The shipped model's FittedGP (numpy) against scikit-learn's GaussianProcessRegressor
+    holding the same hyperparameters, fitted on the stored standardised data (which reproduces
+    the stored Cholesky factor and weights bit for bit), at the held-out FE rows."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+    from threadpoolctl import threadpool_limits
+
     from surrogate.model import _features
 
+    g = shipped.gp_
+    kernel = (ConstantKernel(g.constant_value, "fixed") * Matern(g.length_scale, "fixed", nu=g.nu)
+              + WhiteKernel(g.noise_level, "fixed"))
     d = dimensionless(held_out[list(INPUT_COLUMNS)])
-    Z = _features(d["zeta"], d["load_group"], d["friction"])
-    m, s = shipped._gp_mean_std(shipped._gp_parts(), Z)
-    # sklearn's own predict on the standardised target, un-standardised with the model's
-    # stored target mean and scale (the GP is fitted with normalize_y=False)
-    m_ref, s_ref = shipped.gp_.predict((Z - shipped.feature_mean_) / shipped.feature_scale_, return_std=True)
-    m_ref, s_ref = m_ref * shipped.target_scale_ + shipped.target_mean_, s_ref * shipped.target_scale_
-    # the same operations in the same order: agreement to round-off (a few ulp)
+    Z = _features(d["zeta"], d["load_group"], d["friction"], shipped.friction_gap_)
+    with threadpool_limits(limits=1):
+        gp = GaussianProcessRegressor(kernel, alpha=g.jitter, optimizer=None).fit(g.X_train, g.y_train)
+        m_ref, s_ref = gp.predict((Z - g.feature_mean) / g.feature_scale, return_std=True)
+    assert np.array_equal(gp.L_, g.L) and np.array_equal(gp.alpha_, g.alpha)
+    m_ref, s_ref = m_ref * g.target_scale + g.target_mean, s_ref * g.target_scale
+    m, s = g.predict(Z)
+    # the same operations in the same order: agreement to round-off (measured: bit-identical)
     np.testing.assert_allclose(m, m_ref, rtol=1e-12, atol=1e-14)
-    np.testing.assert_allclose(s, s_ref, rtol=1e-10, atol=1e-14)
-    assert not shipped.gp_.normalize_y  # the fast path relies on no private normalisation
+    np.testing.assert_allclose(s, s_ref, rtol=1e-12, atol=1e-14)
 
 
 @pytest.mark.parametrize("run", range(len(LONG_RUN_LAMBDAS)))
@@ -185,7 +195,7 @@ def test_multi_fidelity_learns_the_fe_giwm_ratio(fe_runs, held_out, tmp_path):
 
     def ratio(zeta, lam):
         Z = _features(np.array([zeta]), np.array([lam]), np.array([0.0]))
-        return float(np.exp(model._gp_mean_std(model._gp_parts(), Z)[0][0]))
+        return float(np.exp(model.gp_.predict(Z)[0][0]))
 
     d = dimensionless(hi[list(INPUT_COLUMNS)])
     i_lo, i_hi = int(np.argmin(d["zeta"])), int(np.argmax(d["zeta"]))

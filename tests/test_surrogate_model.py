@@ -4,6 +4,7 @@ the window/envelope guard and skops persistence.
 The surrogate is trained once per module on a 24-case GIWM sweep (288 rows, ~1 s sweep +
 a few s GP fit); the held-out set is a second LHS with another seed, never used in training.
 """
+import inspect
 import math
 import re
 import warnings
@@ -190,34 +191,186 @@ def test_pressure_window_uses_hertz_start_and_worn_end(trained):
         _query(model, window=OperatingWindow((1.01 * lo, p_max), (200.0, 200.0)))
 
 
-def test_fast_gp_path_needs_no_private_sklearn_state(trained):
-    """The prediction uses the GP's public fitted attributes and the model's own target scaling:
-    it equals sklearn's predict, and still works with sklearn's private normalisation removed."""
-    import copy
+def _sklearn_gp_of(fitted):
+    """scikit-learn's GaussianProcessRegressor with a FittedGP's hyperparameters held fixed
+    (optimizer=None), fitted on its stored standardised data, on one BLAS thread as fit_gp runs."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+    from threadpoolctl import threadpool_limits
 
+    kernel = (ConstantKernel(fitted.constant_value, "fixed") * Matern(fitted.length_scale, "fixed", nu=fitted.nu)
+              + WhiteKernel(fitted.noise_level, "fixed"))
+    gp = GaussianProcessRegressor(kernel, alpha=fitted.jitter, optimizer=None, normalize_y=False)
+    with threadpool_limits(limits=1):
+        return gp.fit(fitted.X_train, fitted.y_train)
+
+
+def _sklearn_predict(gp, fitted, Z):
+    """sklearn's predict at raw features Z, with the FittedGP's standardisation (as the model
+    before surrogate.gp predicted: kernel_, X_train_, alpha_, L_ and the stored scaling)."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1):
+        m, s = gp.predict((Z - fitted.feature_mean) / fitted.feature_scale, return_std=True)
+    return m * fitted.target_scale + fitted.target_mean, s * fitted.target_scale
+
+
+def test_numpy_gp_is_sklearns_gp_on_the_same_fit(trained):
+    """The stored arrays are scikit-learn's fit of the stored hyperparameters to the stored data
+    (a refit with them held reproduces L and alpha bit for bit), and FittedGP.predict, numpy
+    Matern 5/2 + one triangular solve, gives what sklearn's predict gives on that fit, one row
+    at a time and in batches: the old sklearn path against the new numpy path, to 1e-12."""
     from surrogate.model import _features
 
     model, train, held, _ = trained
+    g = model.gp_
+    gp = _sklearn_gp_of(g)
+    assert np.array_equal(gp.L_, g.L) and np.array_equal(gp.alpha_, g.alpha)
+    assert gp.log_marginal_likelihood_value_ == pytest.approx(g.log_marginal_likelihood, rel=1e-12)
     d = dimensionless(held.table[list(INPUT_COLUMNS)])
     Z = _features(d["zeta"], d["load_group"], d["friction"])
-    gp, fmean, fscale, ymean, yscale = model._gp_parts()
-    assert not gp.normalize_y
-    m_ref, s_ref = gp.predict((Z - fmean) / fscale, return_std=True)
-    m, s = model._gp_mean_std(model._gp_parts(), Z)
-    # same operations, same order: round-off only
-    np.testing.assert_allclose(m, m_ref * yscale + ymean, rtol=1e-12, atol=1e-14)
-    np.testing.assert_allclose(s, s_ref * yscale, rtol=1e-10, atol=1e-14)
-    stripped = copy.deepcopy(model)
-    for name in [k for k in vars(stripped.gp_) if k.startswith("_")]:
-        delattr(stripped.gp_, name)
-    X = held.table[list(INPUT_COLUMNS)].iloc[:20]
-    np.testing.assert_array_equal(np.array(stripped.predict_interval(X, allow_extrapolation=True)),
-                                  np.array(model.predict_interval(X, allow_extrapolation=True)))
-    # a model from before fit stored the target scaling: one clear InputError, not an AttributeError
-    for name in ("target_mean_", "target_scale_"):
-        delattr(stripped, name)
-    with pytest.raises(InputError, match="older lifepredict.*rebuild it"):
-        stripped.predict_interval(X, allow_extrapolation=True)
+    m_ref, s_ref = _sklearn_predict(gp, g, Z)
+    m, s = g.predict(Z)
+    # same operations in the same order: round-off only (measured: bit-identical)
+    np.testing.assert_allclose(m, m_ref, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(s, s_ref, rtol=1e-12, atol=1e-14)
+    for i in range(0, len(Z), 37):  # single rows take the unthreaded BLAS-2 path, in both
+        # (a row alone and inside a batch differ by the BLAS's summation order, amplified by
+        # the kernel matrix's condition: up to 1e-5 relative in the smallest standard deviations)
+        m1, s1 = g.predict(Z[i:i + 1])
+        m1_ref, s1_ref = _sklearn_predict(gp, g, Z[i:i + 1])
+        np.testing.assert_allclose([m1[0], s1[0]], [m1_ref[0], s1_ref[0]], rtol=1e-12, atol=1e-14)
+    assert g.predict(Z, return_std=False)[1] is None
+    np.testing.assert_array_equal(g.predict(Z, return_std=False)[0], m)
+
+
+def test_fit_gp_is_sklearns_normalised_gp():
+    """fit_gp standardises features and target itself; scikit-learn's own GaussianProcessRegressor
+    with normalize_y=True on the same standardised features fits the same hyperparameters and
+    predicts the same mean and standard deviation (to 1e-12; measured: equal to a few ulp)."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+    from threadpoolctl import threadpool_limits
+
+    from surrogate.gp import FittedGP, fit_gp
+
+    rng = np.random.default_rng(3)
+    Z = rng.uniform(size=(60, 2)) * [3.0, 2.0]
+    y = np.sin(Z[:, 0]) * np.exp(-0.3 * Z[:, 1]) + 2.0
+    g = fit_gp(Z, y)
+    assert isinstance(g, FittedGP)
+    assert all(isinstance(v, (np.ndarray, float)) for v in vars(g).values())  # arrays and floats only
+    kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * Matern(np.ones(2), (1e-2, 1e3), nu=2.5)
+              + WhiteKernel(1e-6, (1e-12, 1e-2)))
+    ref = GaussianProcessRegressor(kernel, normalize_y=True, n_restarts_optimizer=1, random_state=0)
+    with threadpool_limits(limits=1), warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # bounds reached
+        ref.fit((Z - Z.mean(axis=0)) / Z.std(axis=0), y)
+    assert str(g) == str(ref.kernel_)
+    assert g.log_marginal_likelihood == pytest.approx(ref.log_marginal_likelihood_value_, rel=1e-12)
+    Q = rng.uniform(size=(50, 2)) * [3.0, 2.0]
+    with threadpool_limits(limits=1):
+        m_ref, s_ref = ref.predict((Q - g.feature_mean) / g.feature_scale, return_std=True)
+    m, s = g.predict(Q)
+    np.testing.assert_allclose(m, m_ref, rtol=1e-12)
+    np.testing.assert_allclose(s, s_ref, rtol=1e-12)
+
+
+def test_the_fit_time_kernel_check_bites(trained):
+    """FittedGP.check_kernel (run by every fit) passes for the GP's own sklearn kernel and raises
+    for a kernel that differs by a relative 1e-9 in one length scale."""
+    from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+
+    g = trained[0].gp_
+    own = ConstantKernel(g.constant_value) * Matern(g.length_scale, nu=2.5) + WhiteKernel(g.noise_level)
+    assert g.check_kernel(own) <= 1e-12
+    ls = g.length_scale.copy()
+    ls[0] *= 1 + 1e-9
+    with pytest.raises(RuntimeError, match="numpy Matern evaluator differs"):
+        g.check_kernel(ConstantKernel(g.constant_value) * Matern(ls, nu=2.5) + WhiteKernel(g.noise_level))
+    with pytest.raises(RuntimeError, match="numpy Matern evaluator differs"):  # the diagonal too
+        g.check_kernel(ConstantKernel(g.constant_value) * Matern(g.length_scale, nu=2.5)
+                       + WhiteKernel(g.noise_level * 2 + 1e-10))
+
+
+def test_legacy_files_are_refused_with_a_pointer_and_convert_exactly(trained, tmp_path):
+    """A file of the format before surrogate.gp (sklearn GaussianProcessRegressor in gp_, the
+    scaling on the model) is refused by load_model, naming the converter; the converter gives a
+    model that predicts what the sklearn GP predicted (equal arrays: the same fit, see above)."""
+    import copy
+
+    import skops.io as sio
+
+    from surrogate.persist import convert_legacy_file
+
+    model, train, held, _ = trained
+    legacy = copy.deepcopy(model)
+    g = legacy.gp_
+    legacy.gp_ = _sklearn_gp_of(g)
+    legacy.feature_mean_, legacy.feature_scale_ = g.feature_mean, g.feature_scale
+    legacy.target_mean_, legacy.target_scale_ = g.target_mean, g.target_scale
+    sio.dump(legacy, tmp_path / "old.skops")
+    with pytest.raises(InputError, match="older lifepredict.*convert_legacy_file"):
+        load_model(tmp_path / "old.skops")
+    with pytest.raises(InputError, match="scikit-learn GP object"):  # in memory: the same pointer
+        legacy.predict_interval(held.table[list(INPUT_COLUMNS)].iloc[:3], allow_extrapolation=True)
+    new = load_model(convert_legacy_file(tmp_path / "old.skops", tmp_path / "new.skops"))
+    assert not any(k.endswith(("feature_mean_", "target_scale_")) for k in vars(new))
+    X = held.table[list(INPUT_COLUMNS)]
+    for a, b in zip(new.predict_interval(X, allow_extrapolation=True),
+                    model.predict_interval(X, allow_extrapolation=True)):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_shipped_model_predicts_what_its_sklearn_gp_predicted():
+    """The shipped model (converted from the sklearn format, benchmarks/build_default_surrogate.py
+    --convert-legacy) against scikit-learn on its own stored fit: a refit with the stored
+    hyperparameters reproduces its L and alpha bit for bit, and 400 query points spread over
+    its envelope (Pi_s, load group, friction, log-uniform / uniform) get the same GP mean and
+    standard deviation (1e-12). If the pre-conversion file is still in git (blob below), its
+    sklearn GP is compared directly, and the whole model's answers too."""
+    import subprocess
+
+    from surrogate.build import DEFAULT_MODEL
+    from surrogate.gp import FittedGP
+    from surrogate.model import _features
+
+    shipped = load_model(DEFAULT_MODEL)
+    g = shipped.gp_
+    assert isinstance(g, FittedGP) and shipped.gp_low_ is None
+    gp = _sklearn_gp_of(g)
+    assert np.array_equal(gp.L_, g.L) and np.array_equal(gp.alpha_, g.alpha)
+    env = shipped.envelope_
+    rng = np.random.default_rng(5)
+    n = 400
+    ps = 10 ** rng.uniform(*np.log10(env["pi_s"]), n)
+    lam = 10 ** rng.uniform(*np.log10(env["load_group"]), n)
+    mu = rng.uniform(*env["friction"], n)
+    mu[:100] = 0.0  # the axisymmetric family (the friction gap's other side)
+    Z = _features(ps**1.5 / np.sqrt(lam), lam, mu, shipped.friction_gap_)
+    m_ref, s_ref = _sklearn_predict(gp, g, Z)
+    m, s = g.predict(Z)
+    np.testing.assert_allclose(m, m_ref, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(s, s_ref, rtol=1e-12, atol=1e-14)
+    # the file before the conversion, from git, if this is a checkout that has it
+    blob = "783cf40af9b2521d6ec3657f30b859ac284661cd"
+    try:
+        old = subprocess.run(["git", "cat-file", "blob", blob], capture_output=True, cwd=DEFAULT_MODEL.parent,
+                             timeout=60).stdout
+    except (OSError, subprocess.SubprocessError):
+        old = b""
+    if not old:
+        pytest.skip("the pre-conversion model file is not in this checkout's git history")
+    import skops.io as sio
+
+    legacy = sio.loads(old, trusted=sio.get_untrusted_types(data=old))
+    assert legacy.training_hash_ == shipped.training_hash_
+    m_old, s_old = _sklearn_predict(legacy.gp_, g, Z)
+    np.testing.assert_allclose(m, m_old, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(s, s_old, rtol=1e-12, atol=1e-14)
+    np.testing.assert_array_equal(legacy.gp_.L_, g.L)
+    np.testing.assert_array_equal(legacy.feature_mean_, g.feature_mean)
+    assert (legacy.target_mean_, legacy.target_scale_) == (g.target_mean, g.target_scale)
 
 
 def test_predict_guards_the_envelope_too(trained):
@@ -231,12 +384,39 @@ def test_predict_guards_the_envelope_too(trained):
 
 
 def test_estimator_api(trained):
-    model, train, *_ = trained
+    """scikit-learn's estimator protocol without scikit-learn in surrogate.model: parameters from
+    __init__, sklearn.base.clone, set_params, repr, and score = sklearn's r2_score."""
+    from sklearn.metrics import r2_score
+
+    model, train, held, _ = trained
     params = model.get_params()
     assert params["band_sigma"] == 2.0 and params["simulator"] == "giwm"
+    assert set(params) == set(inspect.signature(WearSurrogate.__init__).parameters) - {"self"}
     c = clone(model)
-    assert not hasattr(c, "gp_") and c.get_params()["calibration_window"] == params["calibration_window"]
+    assert type(c) is WearSurrogate and c is not model
+    assert not hasattr(c, "gp_") and c.get_params() == params
     assert clone(model).set_params(band_sigma=1.0).band_sigma == 1.0
+    with pytest.raises(ValueError, match="invalid parameter 'band'"):
+        clone(model).set_params(band=1.0)
+    assert repr(WearSurrogate()) == "WearSurrogate()"
+    assert repr(WearSurrogate(band_sigma=1.0, simulator="fe")) == "WearSurrogate(band_sigma=1.0, simulator='fe')"
+    X = held.table[_inside(model, held.table)][list(INPUT_COLUMNS)]
+    y = held.table[_inside(model, held.table)]["wear_depth_mm"].to_numpy()
+    assert model.score(X, y) == pytest.approx(r2_score(y, model.predict(X)), rel=1e-12)
+    w = np.linspace(0.5, 2.0, len(y))
+    assert model.score(X, y, sample_weight=w) == pytest.approx(r2_score(y, model.predict(X), sample_weight=w),
+                                                               rel=1e-12)
+
+
+def test_the_model_module_imports_no_sklearn():
+    import subprocess
+    import sys
+
+    code = ("import sys; import surrogate.model, surrogate.persist; "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('sklearn', 'skops')))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]"
 
 
 def test_saved_and_loaded_model_predict_identically(trained, tmp_path):
