@@ -1,0 +1,139 @@
+"""Build the gear wear surrogate: seeded FE and Winkler sweeps -> fit -> held-out check -> save.
+
+One command rebuilds the shipped model (``python benchmarks/build_gear_surrogate.py``, which
+calls :func:`build_gear_surrogate` with ``DEFAULT_BUILD``). The sweeps are cached per case
+(``surrogate.dataset.run_cached``): a rerun only runs what is missing, an interrupted build
+resumes. Held-out FE runs (their own seed, never seen by the fit) measure the life error
+and the band's coverage; the figures go into the model card beside the model.
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from lifepredict.gears.surrogate_doe import GearDesignSpace, run_sweep, valid_design
+from lifepredict.gears.surrogate_model import GearWearSurrogate, curve_points, finished_runs, reference_rates
+
+#: what the shipped model is built with
+DEFAULT_BUILD = {"fe_cases": 36, "fe_seed": 0, "holdout_cases": 10, "holdout_seed": 7, "winkler_cases": 40,
+                 "winkler_seed": 1, "tol": 0.05}
+MODEL_NAME = "gear_surrogate.skops"
+CARD_NAME = "gear_surrogate.json"
+
+
+def shipped_model_path() -> Path:
+    return Path(str(resources.files("lifepredict").joinpath(f"data/{MODEL_NAME}")))
+
+
+def shipped_card_path() -> Path:
+    return Path(str(resources.files("lifepredict").joinpath(f"data/{CARD_NAME}")))
+
+
+def points_with_rates(table: pd.DataFrame) -> pd.DataFrame:
+    pts = curve_points(table)
+    pts["r0"] = reference_rates(pts)
+    return pts
+
+
+def run_life(table: pd.DataFrame) -> pd.DataFrame:
+    """Per run: its life tau (the run's own interpolation to its allowable wear) and which flank limits."""
+    rows = []
+    for cid, f in finished_runs(table).groupby("case_id", sort=True):
+        last = f[f["state"] == f["state"].max()]
+        lim = int(last.loc[last["wear"].idxmax(), "flank"])
+        rows.append({"case_id": cid, "life_tau": float(f["life_tau"].iloc[0]), "limiting_flank": lim})
+    return pd.DataFrame(rows)
+
+
+def holdout_check(model: GearWearSurrogate, fe_table: pd.DataFrame) -> pd.DataFrame:
+    """Surrogate life vs each held-out FE run's life: error, band, limiting flank."""
+    from lifepredict.gears.surrogate_doe import case_of, stage_groups
+    from lifepredict.gears.surrogate_model import initial_rates
+
+    lives = run_life(fe_table)
+    rows = []
+    for _, lr in lives.iterrows():
+        first = fe_table[fe_table["case_id"] == lr["case_id"]].iloc[0]
+        scene, st = case_of(first).scene_and_stage()
+        groups = stage_groups(scene, st)
+        pred = model.stage_life_tau(groups, initial_rates(scene, st))
+        rows.append({"case_id": int(lr["case_id"]), "fe_life_tau": lr["life_tau"], "surrogate_life_tau": pred["mean"],
+                     "lo": pred["lo"], "hi": pred["hi"], "error": pred["mean"] / lr["life_tau"] - 1.0,
+                     "covered": bool(pred["lo"] <= lr["life_tau"] <= pred["hi"]),
+                     "fe_limiting_flank": int(lr["limiting_flank"]), "surrogate_limiting_flank": pred["flank"],
+                     "outside": "; ".join(model.envelope_violations(groups))})
+    return pd.DataFrame(rows)
+
+
+@dataclass
+class GearBuild:
+    model: GearWearSurrogate
+    holdout: pd.DataFrame
+    card: dict
+
+
+def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, holdout_seed=7, winkler_cases=40,
+                         winkler_seed=1, tol=0.05, n_jobs=1, backend="loky", dask_address=None, on_case=None,
+                         space: GearDesignSpace = GearDesignSpace()) -> GearBuild:
+    """Run (or reuse) the four sweeps in ``work_dir`` and fit; nothing is saved here (``save_build``)."""
+    from surrogate.dataset import code_version
+
+    work = Path(work_dir)
+    t0 = time.perf_counter()
+    fe_design, fe_rej = valid_design(space, fe_cases, fe_seed)
+    ho_design, ho_rej = valid_design(space, holdout_cases, holdout_seed)
+    lf_design, lf_rej = valid_design(space, winkler_cases, winkler_seed)
+    kw = dict(tol=tol, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
+    fe = run_sweep(work / "fe", fe_design, "fe", **kw)
+    ho = run_sweep(work / "fe", ho_design, "fe", **kw)
+    lf = run_sweep(work / "winkler", lf_design, "winkler", **kw)
+    sweep_s = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    fe_pts, lf_pts = points_with_rates(fe), points_with_rates(lf)
+    # The Winkler path's wear grows exactly linearly in cycles (its rates do not change with
+    # wear, docs/gears.md): tau_W = H / r0. The Winkler sweep checks that over the design space.
+    winkler_linearity = float(np.max(np.abs(np.log(lf_pts["tau"] * lf_pts["r0"] / lf_pts["wear"]))))
+    provenance = {"design_space": space.to_dict(), "code_version": code_version(),
+                  "build": {k: v for k, v in locals().items() if k in ("fe_cases", "fe_seed", "holdout_cases",
+                                                                        "holdout_seed", "winkler_cases",
+                                                                        "winkler_seed", "tol")},
+                  "fe_case_hashes": sorted(fe["case_hash"].unique()),
+                  "rejected_designs": {"fe": len(fe_rej), "holdout": len(ho_rej), "winkler": len(lf_rej)}}
+    provenance["winkler_max_abs_log_tau_r0_over_h"] = winkler_linearity
+    failed = {name: [{"case_hash": str(k), "reason": str(r)} for k, r in
+                     t.loc[t.get("failed", pd.Series("", index=t.index)).fillna("") != "", ["case_hash", "failed"]]
+                     .drop_duplicates().itertuples(index=False)]
+              for name, t in (("fe", fe), ("holdout", ho), ("winkler", lf))}
+    provenance["failed_runs"] = failed
+    model = GearWearSurrogate().fit(fe_pts, space.to_dict(), provenance=provenance)
+    fit_s = time.perf_counter() - t1
+    hold = holdout_check(model, ho)
+    err = hold["error"].abs()
+    card = {"model_file": MODEL_NAME, "fe_runs": model.n_fe_runs_, "winkler_runs": int(lf["case_id"].nunique()),
+            "design_space": model.design_space_, "band_sigma": model.band_sigma,
+            "band_scale": model.band_scale_, "provenance": provenance,
+            "holdout": {"n": int(len(hold)), "median_abs_life_error": float(err.median()),
+                        "max_abs_life_error": float(err.max()), "coverage": float(hold["covered"].mean()),
+                        "limiting_flank_agrees": float((hold["fe_limiting_flank"]
+                                                        == hold["surrogate_limiting_flank"]).mean()),
+                        "cases": hold.to_dict(orient="records")},
+            "timing_s": {"sweeps": sweep_s, "fit": fit_s}}
+    return GearBuild(model, hold, card)
+
+
+def save_build(build: GearBuild, model_path, card_path=None) -> Path:
+    from surrogate.persist import save_estimator
+
+    p = save_estimator(build.model, model_path)
+    card = dict(build.card, size_bytes=p.stat().st_size)
+    from lifepredict.files import to_jsonable
+
+    Path(card_path or p.with_suffix(".json")).write_text(json.dumps(to_jsonable(card), indent=2) + "\n",
+                                                         encoding="utf-8")
+    return p

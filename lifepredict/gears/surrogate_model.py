@@ -1,0 +1,222 @@
+"""Gear wear surrogate: the limiting flank's wear against cycles from FE flank wear runs
+(multi-fidelity on the Winkler path), with a band and a training envelope (theory §8.6).
+
+What it predicts. For one mesh stage and either flank f, the wear time tau_f(H) (eq. 8.29)
+at which the flank's deepest wear reaches H = h/m. The stage's life is the smaller of the
+two flanks' tau at the allowable wear, turned back into input revolutions with
+N = tau m / (kD P' n1).
+
+How (eq. 8.32):
+
+    log tau_f(H) = log(H / r0_f) + c_W(x) + c_FE(x)
+
+* ``r0_f`` = max over the flank of the unworn wear rate dH/dtau (one Winkler mesh pass on
+  the unworn profile, ~30 ms): the rigid, running-in-free estimate tau = H / r0. Exact as
+  H -> 0, so the learned corrections start at 0.
+* ``c_W`` : a GP (``surrogate.gp``) of log(tau_W r0 / H) over the features x (module doc of
+  ``surrogate_doe``: groups, log H and the flank), trained on many cheap Winkler runs.
+* ``c_FE``: a GP of the FE/Winkler ratio log(tau_FE / tau_W), trained on the FE runs with the
+  Winkler run of the same design point. Variances add; the band is ``band_sigma`` standard
+  deviations, scaled per fidelity so that leave-one-run-out cross validation on the FE runs
+  covers them (``band_scale_``).
+
+Envelope. Every group must lie inside the range of the FE training runs (``envelope_``),
+the pressure angle, the basic rack and the material pairing must be those of the training
+(20 deg, same material on both gears); outside, ``envelope_violations`` names the group and
+its range, and the life falls back to the direct simulation (``lifepredict.gears.life``).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from lifepredict.errors import InputError
+from surrogate.gp import EstimatorParams
+
+#: the continuous groups of a stage that the envelope checks (surrogate_doe.stage_groups)
+GROUPS = ("load_group", "z1", "ratio", "x1", "x2", "freq_ratio", "nu")
+#: features of the GPs, built by ``features``
+FEATURES = ("log10_load_group", "log10_wear", "z1", "log_ratio", "x1", "x2", "log_freq_ratio", "nu",
+            "internal", "flank")
+#: levels (fractions of a run's allowable wear) at which each training run's curve is sampled
+WEAR_LEVELS = (0.15, 0.3, 0.5, 0.7, 0.85, 1.0)
+
+
+def features(groups: pd.DataFrame) -> np.ndarray:
+    """Feature matrix (rows x FEATURES) from a table of groups with ``wear`` (H) and ``flank`` (1/2)."""
+    g = groups
+    return np.column_stack([np.log10(g["load_group"].to_numpy(float)), np.log10(g["wear"].to_numpy(float)),
+                            g["z1"].to_numpy(float), np.log(g["ratio"].to_numpy(float)),
+                            g["x1"].to_numpy(float), g["x2"].to_numpy(float),
+                            np.log(g["freq_ratio"].to_numpy(float)), g["nu"].to_numpy(float),
+                            g["internal"].to_numpy(float), g["flank"].to_numpy(float) - 1.0])
+
+
+def initial_rates(scene, stage) -> tuple[float, float]:
+    """(r0_1, r0_2): the largest unworn wear rate dH/dtau of each flank (one Winkler mesh pass, eq. 8.32)."""
+    from lifepredict.gears.wear import flank_grids, mesh_pass
+
+    g = stage.geometry
+    grids = flank_grids(g, 481)
+    z = np.zeros(481)
+    mp = mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, z, z, grids,
+                   241, sharing="worn", meshes_per_rev=(stage.meshes_per_input_rev1, stage.meshes_per_input_rev2))
+    n1, n2 = stage.meshes_per_input_rev1, stage.meshes_per_input_rev2
+    # per mesh, kD = 1: rate [mm]; per input rev n kD rate; dH/dtau = (n rate / m) / (P' n1 / m)
+    return float(mp.rate1.max() / stage.load_n_mm), float(mp.rate2.max() * n2 / n1 / stage.load_n_mm)
+
+
+def finished_runs(table: pd.DataFrame) -> pd.DataFrame:
+    """The rows of the runs that finished (``surrogate_doe.simulate`` marks the others ``failed``)."""
+    if "failed" not in table.columns:
+        return table
+    return table[table["failed"].fillna("") == ""]
+
+
+def curve_points(table: pd.DataFrame, levels=WEAR_LEVELS) -> pd.DataFrame:
+    """Each run's (tau, H) curve of each flank sampled at ``levels`` x its allowable wear (where reached).
+
+    Linear interpolation of tau in H between the stored cycle-jump states (the jump controller
+    keeps >= 20 states per run and the curve is smooth, so this is the run's own accuracy).
+    """
+    rows = []
+    table = finished_runs(table)
+    for (cid, flank), f in table.groupby(["case_id", "flank"], sort=True):
+        f = f.sort_values("state")
+        tau, wear = f["tau"].to_numpy(float), f["wear"].to_numpy(float)
+        wear = np.maximum.accumulate(wear)   # wear never falls; guards ties of equal states
+        first = f.iloc[0]
+        hmax = float(first["wear_group"])
+        for lv in levels:
+            h = lv * hmax
+            if h > wear[-1] * (1 + 1e-9) or h <= wear[0]:
+                continue
+            t = float(np.interp(h, wear, tau))
+            rows.append({"design_key": design_key(first),
+                         **{k: first[k] for k in ("case_id", "case_hash", "z1", "z2", "x1", "x2", "internal",
+                                                 "load_group", "wear_group", "freq_ratio", "nu")},
+                         "ratio": float(first["z2"]) / float(first["z1"]), "flank": int(flank), "level": lv,
+                         "wear": h, "tau": t})
+    return pd.DataFrame(rows)
+
+
+def design_key(row) -> str:
+    """The design point of a run (the same for its Winkler and its FE run: both realise one design row)."""
+    return "|".join(repr(float(row[k])) for k in ("z1", "z2", "x1", "x2", "internal", "load_group", "wear_group",
+                                                 "freq_ratio", "nu"))
+
+
+def reference_rates(points: pd.DataFrame) -> np.ndarray:
+    """r0 of the flank of each row (eq. 8.32), one mesh pass per distinct design point."""
+    from lifepredict.gears.surrogate_doe import case_of
+
+    out = np.empty(len(points))
+    cache = {}
+    for i, (_, row) in enumerate(points.iterrows()):
+        key = row["design_key"]
+        if key not in cache:
+            cache[key] = initial_rates(*case_of(row).scene_and_stage())
+        out[i] = cache[key][int(row["flank"]) - 1]
+    return out
+
+
+class GearWearSurrogate(EstimatorParams):
+    """tau_f(H) of a spur mesh stage: rigid estimate x Winkler GP x FE/Winkler GP (module doc).
+
+    Parameters
+    ----------
+    band_sigma : half width of the band in (calibrated) GP standard deviations.
+    n_restarts_optimizer, random_state : of the GP hyper-parameter search (surrogate.gp.fit_gp).
+    """
+
+    def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0):
+        self.band_sigma = band_sigma
+        self.n_restarts_optimizer = n_restarts_optimizer
+        self.random_state = random_state
+
+    # ------------------------------------------------------------------ fitting
+    def fit(self, fe_points: pd.DataFrame, design_space: dict, provenance: dict | None = None):
+        """Fit c_FE (eq. 8.32) from FE curve points (``curve_points`` with the column ``r0``) of a
+        design over ``design_space`` (``GearDesignSpace.to_dict()``: the envelope)."""
+        from surrogate.gp import fit_gp
+
+        if len(fe_points) == 0:
+            raise InputError("no FE training points")
+        X, y = self._xy(fe_points)
+        self.gp_ = fit_gp(X, y, n_restarts_optimizer=self.n_restarts_optimizer, random_state=self.random_state)
+        from lifepredict.gears.surrogate_doe import GearDesignSpace
+
+        # the envelope is the box the seeded design filled (GearDesignSpace.violations)
+        self.design_space_ = GearDesignSpace.from_dict(design_space).to_dict()
+        self.n_fe_runs_ = int(fe_points["design_key"].nunique())
+        self.n_training_points_ = int(len(fe_points))
+        self.band_scale_ = self._cv_band_scale(fe_points, X, y)
+        self.provenance_ = dict(provenance or {})
+        return self
+
+    @staticmethod
+    def _xy(points):
+        X = features(points)
+        y = np.log(points["tau"].to_numpy(float) * points["r0"].to_numpy(float) / points["wear"].to_numpy(float))
+        return X, y
+
+    def _cv_band_scale(self, points, X, y):
+        """Leave-one-FE-run-out cross validation: the factor on the GP's standard deviation that
+        makes the ``band_sigma`` band cover 90 % of the left-out runs' points (>= 1: never narrowed).
+        The left-out residuals are kept (``cv_residuals_``: log tau, model - FE)."""
+        from surrogate.gp import fit_gp
+
+        runs = points["design_key"].to_numpy()
+        z, res = [], []
+        for r in np.unique(runs):
+            out = runs == r
+            if out.all():
+                continue
+            gp = fit_gp(X[~out], y[~out], n_restarts_optimizer=0, random_state=self.random_state)
+            m, s = gp.predict(X[out])
+            z.append(np.abs(y[out] - m) / np.maximum(s, 1e-12))
+            res.append(m - y[out])
+        if not z:
+            return 1.0
+        self.cv_residuals_ = np.concatenate(res)
+        q90 = float(np.quantile(np.concatenate(z), 0.9))
+        return max(1.0, q90 / float(self.band_sigma))
+
+    # ------------------------------------------------------------------ prediction
+    def _check_fitted(self):
+        if not hasattr(self, "gp_"):
+            raise InputError("the gear surrogate is not fitted")
+
+    def envelope_violations(self, groups: dict) -> list[str]:
+        """What of a stage (``surrogate_doe.stage_groups``) lies outside the trained design space."""
+        from lifepredict.gears.surrogate_doe import GearDesignSpace
+
+        self._check_fitted()
+        return GearDesignSpace.from_dict(self.design_space_).violations(groups)
+
+    def predict_tau(self, groups: dict, wear, flank: int, r0: float):
+        """(mean, lo, hi) of tau at the wear depths ``wear`` (H = h/m, array) of ``flank`` (1/2)."""
+        self._check_fitted()
+        H = np.atleast_1d(np.asarray(wear, dtype=float))
+        t = pd.DataFrame({g: np.full(H.size, float(groups[g])) for g in GROUPS})
+        t["internal"] = float(bool(groups["internal"]))
+        t["wear"] = H
+        t["flank"] = int(flank)
+        X = features(t)
+        m, s = self.gp_.predict(X)
+        s = self.band_scale_ * s
+        base = np.log(H / r0)
+        k = float(self.band_sigma)
+        return np.exp(base + m), np.exp(base + m - k * s), np.exp(base + m + k * s)
+
+    def stage_life_tau(self, groups: dict, r0: tuple[float, float], wear: float | None = None) -> dict:
+        """Life of a stage in wear time: the flank that first reaches ``wear`` (default: the
+        stage's allowable wear group) and its tau with the band."""
+        H = float(groups["wear_group"] if wear is None else wear)
+        preds = [self.predict_tau(groups, [H], f, r0[f - 1]) for f in (1, 2)]
+        f = 1 if preds[0][0][0] <= preds[1][0][0] else 2
+        m, lo, hi = (float(v[0]) for v in preds[f - 1])
+        other = preds[2 - f][0][0]
+        return {"flank": f, "mean": m, "lo": lo, "hi": hi, "other_flank_mean": float(other)}
