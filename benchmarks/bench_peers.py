@@ -8,7 +8,9 @@ Parts (``--only`` runs a subset, e.g. ``--only hertz wear``):
            bodies assembled and factorised), cold with the default cache (empty; the disc block is
            condensed as the pin's mirror image), warm in memory (the process built the same mesh
            for another load before) and warm from the disk store (LIFEPREDICT_FE_CACHE written by an
-           earlier process). Medians of --hertz-repeat interleaved fresh processes.
+           earlier process); and the same blocks with one fine element layer in depth
+           (depth_zone = mesh_size instead of zone / 2: half the nodes). Medians of --hertz-repeat
+           interleaved fresh processes.
   wear     pin-on-disc to 71.36 mm (fem.wear_scenes preset): FE axisymmetric and FE 3D frictional
            (mu 0.5) against an explicit BEM wear loop on tamaas' contact solver (tamaas has no wear
            process of its own): 64^2 grid over 4 final contact radii, Euler steps at 0.9 of the
@@ -83,12 +85,17 @@ def worker_fe_hertz(kind: str, h: float) -> dict:
 
     si, hz = _si3n4_hertz()
     axi = dict(mesh_size=h, domain=8.0, growth=2.0)   # 8 a blocks graded by 2 (bench_fe_contact's tuned case)
+    if kind.startswith("axi-layer"):   # ... with one fine element layer in depth instead of zone / 2
+        axi["depth_zone"] = h
+        kind_state = "axi-cold" if kind == "axi-layer" else "axi-disk"
+    else:
+        kind_state = kind
     if kind == "axi-warm":     # the process-wide cache holds the same mesh for another load (scaled copy)
         build_sphere_axi(1.5 * LOAD_N, R_MM, si, si, **axi).model.solve(1.5 * LOAD_N)
     t = _clock()
     if kind == "axi":          # no cache at all: both bodies assembled and factorised
         sc = build_sphere_axi(LOAD_N, R_MM, si, si, **axi, cache=None)
-    elif kind in ("axi-cold", "axi-warm", "axi-disk"):
+    elif kind_state in ("axi-cold", "axi-warm", "axi-disk"):
         # the default process-wide cache: empty (cold: the disc is the pin's mirror image, one
         # factorisation), holding the scaled mesh (warm), or empty in memory and reading the disk
         # store LIFEPREDICT_FE_CACHE that an earlier process wrote (disk)
@@ -206,7 +213,7 @@ def worker(args: list[str]) -> dict:
 
     kind = args[0]
     with blas_threads() as limit:  # LIFEPREDICT_BLAS_THREADS, else 1: what the CLI applies
-        if kind in ("axi", "axi-cold", "axi-warm", "axi-disk", "axi-default", "3d"):
+        if kind in ("axi-default", "3d") or kind in FE_MODES:
             out = worker_fe_hertz(kind, float(args[1]))
         elif kind == "tamaas":
             out = worker_bem_hertz(float(args[1]), int(args[2]))
@@ -245,7 +252,7 @@ def _ratio(x, y, key="cpu_s"):
 
 
 FE_MODES = {"axi": "cold, no cache", "axi-cold": "cold, default", "axi-warm": "warm, memory",
-            "axi-disk": "warm, disk"}
+            "axi-disk": "warm, disk", "axi-layer": "1 layer: cold, default", "axi-layer-disk": "1 layer: warm, disk"}
 
 
 def _median_row(runs):
@@ -271,12 +278,13 @@ def part_hertz(results, repeat=5):
     try:
         for h in AXI_MESHES:   # write the disk store (untimed): the first process of a user's session
             run_sub("axi-disk", h, env=disk_env)
+            run_sub("axi-layer-disk", h, env=disk_env)
         cases = [(m, h) for h in AXI_MESHES for m in FE_MODES] + [("axi-default", h) for h in (0.1, 0.05)]
         fe_runs = {c: [] for c in cases}
         bem_runs = {g: [] for g in BEM_GRIDS}
         for _ in range(repeat):
             for c in cases:
-                fe_runs[c].append(run_sub(*c, env=disk_env if c[0] == "axi-disk" else no_disk))
+                fe_runs[c].append(run_sub(*c, env=disk_env if c[0].endswith("-disk") else no_disk))
             for g in BEM_GRIDS:
                 bem_runs[g].append(run_sub("tamaas", *g))
     finally:
@@ -286,21 +294,21 @@ def part_hertz(results, repeat=5):
     print("\n1. Axisymmetric Hertz vs tamaas BEM-FFT (Si3N4/Si3N4, 200 mN, R 0.794 mm); errors against Hertz")
     print(f"   medians of {repeat} interleaved fresh processes; cpu = process time of build + solve (imports, and"
           " for 'warm, memory' a first build at 1.5x the load, excluded)")
-    print(f"{'solver':>30} {'h/a | grid':>10} {'nodes':>7} {'cpu s':>7} {'min':>6} {'max':>6} {'wall s':>7} "
+    print(f"{'solver':>38} {'h/a | grid':>10} {'nodes':>7} {'cpu s':>7} {'min':>6} {'max':>6} {'wall s':>7} "
           f"{'p_max err':>9} {'a err':>8}  cache")
     for r in fe + bem:
         if "error" in r:
-            print(f"{'failed':>30} {r['args']}: {r['error']}")
+            print(f"{'failed':>38} {r['args']}: {r['error']}")
             continue
         label = (f"FE axi 8a/g2 {FE_MODES[r['kind']]}" if r["kind"] in FE_MODES
                  else "FE axi default" if r["kind"] == "axi-default"
                  else f"tamaas {r.get('version', '')} {r.get('cell', 0):.0f} a")
         size = f"{r['h']:.3g}" if "h" in r else f"{r['n']}^2"
-        print(f"{label:>30} {size:>10} {r.get('nodes', r.get('n', 0) ** 2):7d} {r['cpu_s']:7.4f} "
+        print(f"{label:>38} {size:>10} {r.get('nodes', r.get('n', 0) ** 2):7d} {r['cpu_s']:7.4f} "
               f"{r['cpu_min']:6.3f} {r['cpu_max']:6.3f} {r['wall_s']:7.4f} {100 * r['p_err']:+8.3f}% "
               f"{100 * r['a_err']:+7.3f}%  {r.get('cache', '')}")
     print("\n   equal error (fastest median by process time with max(|p err|, |a err|) <= target)")
-    print(f"{'target':>8} {'FE state':>16} {'FE h':>6} {'FE cpu s':>9} {'tamaas':>14} {'tam cpu s':>9} "
+    print(f"{'target':>8} {'FE state':>22} {'FE h':>6} {'FE cpu s':>9} {'tamaas':>14} {'tam cpu s':>9} "
           f"{'FE/tamaas':>9} {'issue target':>12}")
     rows = []
     for target, goal in ((0.003, 1.5), (0.001, 0.7)):
@@ -308,7 +316,7 @@ def part_hertz(results, repeat=5):
         bl = f"{b['cell']:.0f}a {b['n']}^2" if b else "none"
         for mode, state in FE_MODES.items():
             f = fastest_at([r for r in fe if r.get("kind") == mode], target)
-            print(f"{100 * target:7.2f}% {state:>16} {f['h'] if f else float('nan'):6.3g} "
+            print(f"{100 * target:7.2f}% {state:>22} {f['h'] if f else float('nan'):6.3g} "
                   f"{f['cpu_s'] if f else float('nan'):9.4f} {bl:>14} {b['cpu_s'] if b else float('nan'):9.4f} "
                   f"{_ratio(f, b):>9} {'<= ' + str(goal):>12}")
             rows.append({"target": target, "state": state, "fe": f, "bem": b})

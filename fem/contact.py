@@ -184,7 +184,7 @@ def _schur_factor(name, body, stiffness, candidates, fixed, vert, with_tangentia
         raise InputError(f"{name}: a contact candidate node is constrained; reduce the candidate zone")
     last = np.concatenate([n_pos, t_pos])
     node_order = nested_dissection(body.mesh.doflocs,
-                                   node_adjacency(stiffness.scalar_basis.element_dofs, body.n_nodes))
+                                   node_adjacency(stiffness.element_dofs, body.n_nodes))
     dof_order = pos[(dim * node_order[:, None] + np.arange(dim)).ravel()]
     dof_order = dof_order[dof_order >= 0]
     is_last = np.zeros(free.size, dtype=bool)

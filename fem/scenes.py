@@ -55,11 +55,14 @@ def build_sphere_axi(load_n: float, radius_mm: float, pin: Material, disc: Mater
                      mesh_size: float = 0.05, zone: float = 1.25, domain: float = 40.0, growth: float = 1.25,
                      far_field: str = "half-space", friction: float = 0.0,
                      pin_wear: Callable | None = None, disc_wear: Callable | None = None,
-                     cache=CONDENSATION_CACHE) -> ContactScene:
+                     cache=CONDENSATION_CACHE, depth_zone: float | None = None) -> ContactScene:
     """Sphere (pin) on flat (disc), axisymmetric, quadratic quadrilaterals (Q2, quadratic geometry).
 
-    Refined zone (uniform elements ``mesh_size*a``) up to ``zone*a`` (the contact candidates);
-    blocks of width and height ``domain*a`` graded by ``growth``. far_field 'half-space': Boussinesq
+    Refined zone (uniform elements ``mesh_size*a``) up to ``zone*a`` (the contact candidates) along
+    the face and ``depth_zone*a`` deep (default ``zone/2``); blocks of width and height ``domain*a``
+    graded by ``growth``. ``depth_zone=mesh_size`` (one fine layer, then graded) gives the same
+    contact radius errors and smaller p_max errors than the default with half the nodes
+    (benchmarks/bench_peers.py, hertz). far_field 'half-space': Boussinesq
     displacements on the truncated boundary (the Hertz setting); 'clamped': disc bottom fixed, pin top
     kept parallel, pin face on the real sphere (then the width is limited to 0.45 R).
     ``pin_wear`` / ``disc_wear``: callable(r) -> vertical wear depth [mm] carried by the geometry
@@ -78,7 +81,8 @@ def build_sphere_axi(load_n: float, radius_mm: float, pin: Material, disc: Mater
     length = domain * a if far_field == "half-space" else min(domain * a, 0.45 * r)
     h = h_rel * a
     xs = graded_coordinates(h, zone * a, length, growth)
-    zs = graded_coordinates(h, 0.5 * zone * a, length, growth)
+    depth = 0.5 * zone if depth_zone is None else require_positive("depth zone", depth_zone)
+    zs = graded_coordinates(h, depth * a, length, growth)
     if pin_wear is not None:
         unworn = face
         face = (lambda x: pin_wear(x)) if unworn is None else (lambda x: unworn(x) + pin_wear(x))

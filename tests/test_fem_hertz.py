@@ -46,6 +46,25 @@ def test_axisymmetric_sphere_converges_to_hertz(axi_runs):
     assert abs(fine["a"]) < abs(coarse["a"])
 
 
+@pytest.mark.parametrize("blocks", [dict(), dict(domain=8.0, growth=2.0)])
+def test_one_fine_layer_in_depth_converges_to_hertz(blocks):
+    # depth_zone = mesh_size: one layer of fine elements under the face, then graded (half the nodes
+    # of the default zone/2 deep refined zone). Same tolerances as the default mesh above. Measured:
+    # 40 a / 1.25 blocks p -0.155 / -0.037 %, a +0.056 / +0.028 % (the default mesh's to 0.001 %);
+    # the 8 a / 2 blocks of the peer benchmark p -0.09 / +0.02 %, a +0.03 / +0.01 %, approach
+    # -0.07 % (coarse outer elements of the truncated blocks: bound 1e-3 there).
+    errs = {}
+    for h in (0.1, 0.05):
+        sc = build_sphere_axi(0.2, 0.794, SI, SI, mesh_size=h, depth_zone=h, cache=None, **blocks)
+        errs[h] = _errors(sc, sc.model.solve(0.2))
+    coarse, fine = errs[0.1], errs[0.05]
+    assert abs(fine["p"]) < 0.001 and abs(coarse["p"]) < 0.003
+    assert abs(fine["a"]) < 0.001 and abs(coarse["a"]) < 0.002
+    d_tol = 1e-3 if blocks else 2e-4
+    assert abs(fine["d"]) < d_tol and abs(coarse["d"]) < d_tol
+    assert abs(fine["p"]) < abs(coarse["p"]) and abs(fine["a"]) < abs(coarse["a"])
+
+
 def test_axisymmetric_force_balance(axi_runs):
     sc, res = axi_runs[0.05]
     assert res.total_force_n == pytest.approx(0.2, rel=1e-12)

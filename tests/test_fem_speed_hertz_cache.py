@@ -175,3 +175,24 @@ def test_flat_face_areas(builder, kind, exact):
         x = mesh.doflocs[0, face]
         width = x.max() if axi else 0.5 * (x.max() - x.min())
         assert fast.sum() == pytest.approx(exact(width), rel=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["axisymmetric", "plane-strain"])
+def test_affine_quad2_assembly_equals_scikit_fem(kind):
+    # Flat blocks (affine Q2 elements): the stiffness is assembled from J^-T x reference gradients
+    # without a scikit-fem basis; it equals scikit-fem's own forms on its isoparametric basis (to
+    # round-off), and the element dofs are scikit-fem's numbering.
+    from fem.elasticity import affine_quad2, skfem_axisymmetric_stiffness, skfem_stiffness
+    from fem.meshes import block_2d, graded_coordinates, sphere_profile, symmetric_coordinates
+
+    zs = graded_coordinates(0.1, 0.1, 1.0, 1.5)
+    xs = graded_coordinates(0.1, 0.2, 1.0, 1.5) if kind == "axisymmetric" else symmetric_coordinates(0.1, 0.2, 1.0, 1.5)
+    for pin in (True, False):
+        body = block_2d(xs, zs, pin=pin, axis_at_zero=kind == "axisymmetric")
+        st = assemble_stiffness(body.mesh, SI, kind)
+        assert st.scalar_basis_or_none is None                       # the affine route was taken
+        ref = skfem_axisymmetric_stiffness(st) if kind == "axisymmetric" else skfem_stiffness(st)
+        assert abs(st.matrix - ref).max() < 1e-12 * abs(ref).max()
+        assert np.array_equal(st.element_dofs, st.scalar_basis.element_dofs)
+    curved = block_2d(xs, zs, pin=True, profile=sphere_profile(3.0), axis_at_zero=kind == "axisymmetric")
+    assert affine_quad2(curved.mesh, 4) is None                     # curved face: scikit-fem's basis
