@@ -22,9 +22,11 @@ speeds as the input speed, exactly. One direct simulation per distinct geometry
 variant of torque, face width, allowable wear, speed, friction and material.
 
 Not exact: the worn-profile (final) pressure, which decides part of the window
-check. Winkler on the worn gap makes p_final = Ec sqrt(u) F(u) with u = q / Ec and F
-depending on the worn shape (``wear.mesh_pass``), not a power law (0.5 -> 2 N mm on
-the shipped example: 838 -> 1120 MPa, Hertz scaling would say 1675). It is computed
+check. The band pressure on the worn gap (``wear.band_pressure``, theory §8.8.1) makes
+p_final = Ec sqrt(u) F(u) with u = q / Ec and F depending on the worn shape relative to
+the band width, not exactly a power law (0.5 -> 2 N mm on the shipped example, limiting
+point: 362.87 -> 725.74 MPa, the Hertz scaling to round-off there; the raw Winkler p_max it replaced
+gave 838 -> 1120 MPa against 1675). It is computed
 by ``mesh_pass`` on the reference's final profile at every distinct u of a group when
 there are at most ``n_nodes`` of them, else at ``n_nodes`` log-spaced u and
 interpolated (log-log, per flank point), with the interpolation error measured at the

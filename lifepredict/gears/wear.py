@@ -11,7 +11,14 @@ and the contact location shift x*. The pressure on the worn profile comes from a
 elastic (Winkler) foundation on g, with the foundation modulus matched to Hertz on
 the unworn profile: p_max = p_Hertz(P', R) * d/d0, d the foundation approach on the
 worn gap, d0 = b^2/(2R) the unworn one (exact Hertz before wear, Winkler's
-conformity correction after). Local Archard (eq. 2.35) integrated over the
+conformity correction after). That local p_max is a diagnostic (``p_max_raw_mpa``): the
+Hertz approach b^2/(2R) is nanometres, so sub-micron features of the discretised worn profile
+(flank grid, traverse sampling) swing it by factors. The worn pressure that feeds the
+window check and the report (``p_max_mpa``) is the band pressure of ``band_pressure``
+(theory §8.8.1, eqs. 8.27b-8.27c): the wear profile filtered with the Hertz band, and the
+Winkler load inside the most loaded band of width 2b, relative to the unworn contact
+solved the same way (exact Hertz on the unworn profile; converges under flank grid
+refinement, tests/test_gears_wear.py). Local Archard (eq. 2.35) integrated over the
 passage of the contact band: each interval of the traverse removes the volume
 kD P' |vs| dt per face width from each flank, spread over the arc the contact
 centre sweeps on that flank (v_i dt, which gives Flodin & Andersson's kD p_mean s_i).
@@ -70,9 +77,13 @@ class MeshPass:
 
     ``rate1``/``rate2``: wear depth per mesh on the flank nodes [mm] for kD = 1
     (multiply by kD). Along the traverse (arrays over ``xi_mm``): the load this pair
-    carries ``load_n_mm``, worn-profile ``p_max_mpa``, Hertz half width ``b_mm``,
-    sliding speed ``sliding_mm_s`` (signed), worn-profile pressure centroid shift
-    ``shift_mm`` along the common tangent (diagnostic).
+    carries ``load_n_mm``, worn-profile pressure ``p_max_mpa`` (the band pressure of
+    ``band_pressure``, theory §8.8.1; Hertz p_max on the unworn profile), Hertz half width
+    ``b_mm``, sliding speed ``sliding_mm_s`` (signed), worn-profile pressure centroid shift
+    ``shift_mm`` along the common tangent (diagnostic), ``p_max_raw_mpa``: the local Winkler
+    p_max on the unfiltered worn gap (diagnostic, not converged under grid refinement;
+    None where not computed, e.g. the FE path). ``window_clipped``: a worn contact of the band
+    pressure reached the edge of its window somewhere (p_max an upper estimate there).
     """
 
     rate1: np.ndarray
@@ -86,6 +97,7 @@ class MeshPass:
     rho1_mm: np.ndarray
     rho2_mm: np.ndarray
     window_clipped: bool = False
+    p_max_raw_mpa: np.ndarray | None = None
 
 
 def _deposit(centres_s: np.ndarray, volume: np.ndarray, grid: FlankGrid) -> np.ndarray:
@@ -138,15 +150,97 @@ def worn_load_sharing(geom: MeshGeometry, omega1_rad_s: float, pos: np.ndarray, 
     return load_n_mm * w / w.sum(axis=1, keepdims=True)
 
 
+def _winkler_approach(gap: np.ndarray, dx: np.ndarray, target: np.ndarray, n_iter: int = 60) -> np.ndarray:
+    """Approach d of a Winkler foundation on each row of ``gap`` with sum(max(0, d - gap)) dx = target."""
+    lo = np.zeros_like(target)
+    hi = target / dx  # the minimum node alone carries d*dx, so this d is enough
+    for _ in range(n_iter):  # bisection: the foundation load is monotone in d
+        mid = 0.5 * (lo + hi)
+        f = np.sum(np.clip(mid[:, None] - gap, 0.0, None), axis=1) * dx
+        big = f > target
+        hi = np.where(big, mid, hi)
+        lo = np.where(big, lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def band_pressure(geom: MeshGeometry, ec_mpa: float, load_n_mm: np.ndarray, rho1_mm: np.ndarray, h1: np.ndarray,
+                  h2: np.ndarray, grids: tuple[FlankGrid, FlankGrid], n_search: int = 321, search: float = 12.0,
+                  window: float = 16.0, n_local: int = 513, n_filter: int = 24) -> tuple[np.ndarray, bool]:
+    """Worn-profile contact pressure at the scale of the contact band (theory §8.8.1, eqs. 8.27b-8.27c).
+
+    For the reference pair at ``rho1_mm`` (on the line of action) carrying ``load_n_mm`` per face
+    width: the wear of both flanks is averaged over the Hertz band with the elliptic weight
+    (eq. 8.27b: what one pass of a band of half width b removes; shorter features are not in a
+    continuum Archard profile), a Hertz-matched Winkler foundation is solved on that gap within
+    +-``window`` b of its minimum (searched within +-``search`` b), and the pressure is
+      p = p_Hertz(P', R) * F_worn / F_unworn,
+    F the largest share of the foundation load inside one band of width 2 b (eq. 8.27c), F_unworn
+    the same solve on the unworn gap (so the unworn profile gives p_Hertz exactly, with the
+    same discretisation in numerator and denominator). Zero where unloaded. Returns (p [MPa], clipped):
+    ``clipped`` when a worn contact reached the edge of its window (a contact wider than
+    2 ``window`` b; F, and so p, is an upper estimate there).
+    """
+    g1, g2 = grids
+    q = np.asarray(load_n_mm, dtype=float)
+    out = np.zeros_like(q)
+    jj = np.nonzero(q > 0)[0]
+    if not len(jj):
+        return out, False
+    r1 = np.asarray(rho1_mm, dtype=float)[jj]
+    r2 = geom.rho2_mm(r1)
+    r0 = geom.equivalent_radius_mm(r1)
+    d1, d2 = geom.flank_rate_mm_per_tangent(r1)
+    b, p_hertz = hertz_line_arrays(q[jj], r0, ec_mpa)
+    rho2_tip = float(geom.rho2_mm(geom.xi_start_mm))
+    # elliptic weight sqrt(1 - t^2) on [-1, 1]: Gauss-Chebyshev nodes of the second kind
+    k = np.arange(1, n_filter + 1)
+    tk = np.cos(k * np.pi / (n_filter + 1))
+    wk = np.sin(k * np.pi / (n_filter + 1)) ** 2
+    wk /= wk.sum()
+
+    def filtered_wear(x):
+        acc = np.zeros_like(x)
+        for t, w in zip(tk, wk):
+            xs = x + t * b[:, None]
+            acc += w * (g1.at_rho(h1, r1[:, None] + d1[:, None] * xs) + g2.at_rho(h2, r2[:, None] + d2[:, None] * xs))
+        return acc
+
+    def band_share(worn: bool) -> tuple[np.ndarray, bool]:
+        x = (search * b)[:, None] * np.linspace(-1.0, 1.0, n_search)
+        gap = x**2 / (2.0 * r0[:, None]) + (filtered_wear(x) if worn else 0.0)
+        x0 = x[np.arange(len(jj)), np.argmin(gap, axis=1)]
+        xl = x0[:, None] + (window * b)[:, None] * np.linspace(-1.0, 1.0, n_local)
+        gl = xl**2 / (2.0 * r0[:, None]) + (filtered_wear(xl) if worn else 0.0)
+        q1 = r1[:, None] + d1[:, None] * xl
+        q2 = r2[:, None] + d2[:, None] * xl
+        beyond = (q1 > geom.xi_end_mm) | (np.sign(d2)[:, None] * (q2 - rho2_tip) < 0) | (q1 <= 0) | (q2 <= 0)
+        gl = np.where(beyond, np.inf, gl)
+        gl = gl - np.min(gl, axis=1, keepdims=True)
+        dx = xl[:, 1] - xl[:, 0]
+        d = _winkler_approach(gl, dx, (2.0 / 3.0) * b**3 / r0)
+        pw = np.clip(d[:, None] - gl, 0.0, None)
+        nb = max(1, int(round(2.0 / (2.0 * window / (n_local - 1)))))  # nodes in one band width 2 b
+        c = np.concatenate([np.zeros((len(jj), 1)), np.cumsum(pw, axis=1)], axis=1)
+        clipped = bool(np.any(pw[:, 0] > 0) | np.any(pw[:, -1] > 0))
+        return np.max(c[:, nb:] - c[:, :-nb], axis=1) / c[:, -1], clipped
+
+    f_worn, clipped = band_share(True)
+    out[jj] = p_hertz * f_worn / band_share(False)[0]
+    return out, clipped
+
+
 def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa: float,
               stiffness_n_mm2: float, h1: np.ndarray, h2: np.ndarray, grids: tuple[FlankGrid, FlankGrid],
               n_positions: int = 121, n_gap: int = 321, n_local: int = 64, sharing: str = "worn",
-              meshes_per_rev: tuple[float, float] = (1.0, 1.0)) -> MeshPass:
+              meshes_per_rev: tuple[float, float] = (1.0, 1.0), pressure: bool = True) -> MeshPass:
     """One traverse of the path of contact on the worn profiles h1, h2 [mm].
 
     ``sharing``: "elastic" shares the load by mesh stiffness and worn clearance (the
     unworn state and the first ~F'/c' of wear); "worn" is the quasi-steady sharing of
     ``worn_load_sharing`` that holds once wear exceeds the tooth deflection.
+    ``pressure``: compute the band pressure ``p_max_mpa`` (``band_pressure``); False leaves it
+    NaN (the cycle jumps need only the rates; ``simulate_wear`` computes it on the first and
+    last profile).
     """
     g1, g2 = grids
     xi = np.linspace(geom.xi_start_mm, geom.xi_end_mm, n_positions)
@@ -201,21 +295,17 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
         gl = gl - np.min(gl, axis=1, keepdims=True)
         dx = xl[:, 1] - xl[:, 0]
         target = (2.0 / 3.0) * b[jj] ** 3 / r0[jj]
-        lo = np.zeros_like(target)
-        hi = target / dx  # the minimum node alone carries d*dx, so this d is enough
-        for _ in range(60):  # bisection: the foundation load is monotone in d
-            mid = 0.5 * (lo + hi)
-            f = np.sum(np.clip(mid[:, None] - gl, 0.0, None), axis=1) * dx
-            big = f > target
-            hi = np.where(big, mid, hi)
-            lo = np.where(big, lo, mid)
-        d = 0.5 * (lo + hi)
+        d = _winkler_approach(gl, dx, target)
         pw = np.clip(d[:, None] - gl, 0.0, None)
         clipped = bool(np.any(pw[:, 0] > 0) | np.any(pw[:, -1] > 0))
         d0 = b[jj] ** 2 / (2.0 * r0[jj])
         ratio[jj] = d / d0
         xbar[jj] = np.sum(pw * xl, axis=1) / np.sum(pw, axis=1)
-    p_max = p_hertz * ratio
+    p_raw = p_hertz * ratio
+    if pressure:
+        p_max, clipped = band_pressure(geom, ec_mpa, q, rho1[:, col], h1, h2, grids)
+    else:
+        p_max, clipped = np.full_like(q, np.nan), False
     omega2 = omega1_rad_s * geom.speed_ratio
     r1, r2 = rho1[:, col], rho2[:, col]
     v1, v2 = omega1_rad_s * r1, omega2 * r2
@@ -231,7 +321,7 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
     s2 = r2**2 / (2 * geom.rb2_mm)
     rate1 = _deposit(s1, vol, g1)
     rate2 = _deposit(s2, vol, g2)
-    return MeshPass(rate1, rate2, xi, q, p_max, b, vs, xbar, r1, r2, clipped)
+    return MeshPass(rate1, rate2, xi, q, p_max, b, vs, xbar, r1, r2, clipped, p_raw)
 
 
 @dataclass
@@ -338,9 +428,9 @@ def simulate_wear(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_
     grids = flank_grids(geom, n_nodes)
     n1, n2 = meshes_per_rev
 
-    def rates(a, b, dn):
+    def rates(a, b, dn, pressure=False):
         mp = mesh_pass(geom, omega1_rad_s, load_n_mm, ec_mpa, stiffness_n_mm2, a, b, grids, n_positions,
-                       sharing="worn", meshes_per_rev=meshes_per_rev)
+                       sharing="worn", meshes_per_rev=meshes_per_rev, pressure=pressure)
         return kd * n1 * mp.rate1, kd * n2 * mp.rate2, mp
 
     def report(dn, start, n_rev, h1, h2):
@@ -349,4 +439,8 @@ def simulate_wear(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_
 
     revs, hh1, hh2, life, first, last, rejected, warnings = jump_to_allowable(
         rates, n_nodes, allowable_mm, tol, max_jumps, on_accept=report)
+    # the band pressure (window check, report) on the unworn and the final profile only: the
+    # same deterministic passes again, so every other field is unchanged
+    first = rates(hh1[0], hh2[0], 0.0, pressure=True)[2]
+    last = rates(hh1[-1], hh2[-1], 0.0, pressure=True)[2]
     return WearHistory(kd, allowable_mm, grids, revs, hh1, hh2, life, first, last, rejected, warnings)

@@ -179,8 +179,11 @@ def _report_figures(res, plt) -> list[ReportFigure]:
         "path_of_contact", "Pressure and sliding along the path of contact", png_base64(fig),
         "Left: peak Hertz pressure as a tooth pair travels along the line of action, on new flanks (solid) "
         "and on the worn flanks at the end of life (dotted); steps are where one or two tooth pairs share "
-        "the load. Right: sliding velocity between the flanks; it changes sign at the pitch point, where "
-        "it is zero."))
+        "the load. The worn curve is the pressure over one contact band width (theory §8.8.1): the worn "
+        "contact is nanometres deep, so the local peak of the computed worn profile follows sub-micron "
+        "features that change with the numerical grid and are worn away within a few hundred meshes; the "
+        "band pressure converges and is what the window check uses. Right: sliding velocity between the "
+        "flanks; it changes sign at the pitch point, where it is zero."))
 
     # 4 p-v window map
     fig, ax = plt.subplots(figsize=(6.0, 3.8))
