@@ -26,8 +26,9 @@ Parts (``--only`` runs a subset, e.g. ``--only hertz wear``):
   conv     time vs error of the wear scenes (pin-on-disc axisymmetric and 3D, ring-on-ring): mesh x
            step tolerance against a finer reference run.
   startup  ``lifepredict --help``, an argument error, ``giwm pin ... --distance 500000 --json`` and the
-           surrogate's load + first query against ``python -c "import numpy"``: medians of interleaved
-           runs (wall clock of the whole process).
+           surrogate's load + first query (a script, and ``lifepredict surrogate predict``) against
+           ``python -c "import numpy"``: medians of interleaved runs (wall clock of the whole process;
+           the surrogate's in-process phases: ``bench_surrogate.py --startup``).
 Every FE/BEM case runs in a fresh worker process; "cpu" = process time of build + solve inside it
 (imports excluded), "wall" likewise. Ratios use process time: the machine is shared (2 cores,
 several users), so wall times wait for a core, process time much less. The workers apply our
@@ -460,7 +461,11 @@ def part_startup(results, repeat):
             "argument error": [py, "-m", "lifepredict", "giwm", "pin", "--load", "x"],
             "input error (--load -1)": giwm[:6] + ["-1"] + giwm[7:],
             "giwm pin 500 m --json": giwm,
-            "surrogate load + query": [py, "-c", STARTUP_SURROGATE]}
+            "surrogate load + query": [py, "-c", STARTUP_SURROGATE],
+            "surrogate predict (CLI)": [py, "-m", "lifepredict", "surrogate", "predict", "--load", "0.2", "--radius",
+                                        "0.794", "--pin-material", "si3n4", "--disc-material", "si3n4", "--friction",
+                                        "0.5", "--track-radius", "3", "--velocity", "400", "--cycles", "10,1000",
+                                        "--kd", "1.35e-8", "--json"]}
     times = {k: [] for k in cmds}
     cpu = {k: [] for k in cmds}
     for _ in range(repeat):
@@ -479,7 +484,8 @@ def part_startup(results, repeat):
     print(f"{'command':>26} {'wall s':>7} {'cpu s':>7} {'/ numpy wall':>12} {'/ numpy cpu':>11} {'target':>16}")
     targets = {"lifepredict --help": "<= 2x numpy", "argument error": "<= 2x numpy",
                "input error (--load -1)": "<= 2x numpy",
-               "giwm pin 500 m --json": "<= 1 s", "surrogate load + query": "<= 0.5 s"}
+               "giwm pin 500 m --json": "<= 1 s", "surrogate load + query": "<= 0.5 s",
+               "surrogate predict (CLI)": "<= 0.5 s"}
     out = {}
     for k in cmds:
         w, c = statistics.median(times[k]), statistics.median(cpu[k])
