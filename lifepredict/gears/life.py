@@ -43,6 +43,8 @@ class LifeResult:
     forced: bool
     warnings: list = field(default_factory=list)
     wear_method: str = "giwm"   # "giwm": Winkler path (lifepredict.gears.wear); "fe": tooth-pair FE (fe_wear)
+    extrapolation: str = "giwm"  # "giwm": the cycle-jump simulation; "surrogate": the gear wear surrogate
+    surrogate: dict | None = None  # what the gear surrogate said (model, band, envelope), if it was used
 
 
 def kd_quantiles(kd: float, kd_ci95, friction: float | None = None, friction_std: float = 0.0,
@@ -126,6 +128,13 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
                                  calibration.kd, (st.meshes_per_input_rev1, st.meshes_per_input_rev2),
                                  scene.allowable_wear_mm, tol=tol)
         stages.append(StageResult(st, hist))
+    return life_from_stages(scene, calibration, stages, force, wear_method="fe" if wear == "fe" else "giwm")
+
+
+def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: list, force: bool = False,
+                     wear_method: str = "giwm", extrapolation: str = "giwm") -> LifeResult:
+    """The life, its band, the window check and the criterion from the stages' wear histories
+    (the direct simulation's, or the gear surrogate's: lifepredict.gears.surrogate_life)."""
     i_lim, limiting = _limiting(stages)
     warnings = [w for sr in stages for w in sr.history.warnings]
     win = calibration.window
@@ -165,7 +174,7 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
         warnings.append("no kD interval given: P10 = P50 = P90")
     hours = {k: scene.hours_for_revolutions(v) for k, v in lives.items()}
     return LifeResult(scene, calibration, stages, lives, hours, kq, limiting, window, criterion, refused and force,
-                      warnings, wear_method="fe" if wear == "fe" else "giwm")
+                      warnings, wear_method=wear_method, extrapolation=extrapolation)
 
 
 def _criterion(sr: StageResult, limiting: dict, kd: float, life_revs: float, scene: GearScene) -> dict:

@@ -302,7 +302,11 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
         ratio[jj] = d / d0
         xbar[jj] = np.sum(pw * xl, axis=1) / np.sum(pw, axis=1)
     p_raw = p_hertz * ratio
-    if pressure:
+    if pressure and not (np.any(h1) or np.any(h2)):
+        # unworn flanks: the band pressure is Hertz exactly (F_worn = F_unworn in eq. 8.27c)
+        p_max, clipped = np.where(q > 0, hertz_line_arrays(q, geom.equivalent_radius_mm(rho1[:, col]), ec_mpa)[1],
+                                  0.0), False
+    elif pressure:
         p_max, clipped = band_pressure(geom, ec_mpa, q, rho1[:, col], h1, h2, grids)
     else:
         p_max, clipped = np.full_like(q, np.nan), False
