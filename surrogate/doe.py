@@ -21,7 +21,6 @@ import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
-import pandas as pd
 
 from lifepredict.errors import InputError, require_positive
 from lifepredict.physics.criterion import pi_s
@@ -108,6 +107,7 @@ def latin_hypercube(space: DesignSpace, n_cases: int, seed: int = 0) -> pd.DataF
     n = int(n_cases)
     if n < 1:
         raise InputError(f"number of cases must be >= 1, got {n_cases}")
+    import pandas as pd  # here, not at import: loading a model needs no pandas (~0.5 s)
     from scipy.stats import qmc
 
     u = qmc.LatinHypercube(d=len(DESIGN_COLUMNS), seed=int(seed)).random(n)
