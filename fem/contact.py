@@ -34,8 +34,7 @@ copies (fem.wear_scenes sizes the blocks with the refined zone).
 
 Disk store (opt-in: ``CondensationCache(directory=...)``, for the process-wide cache the environment
 variable LIFEPREDICT_FE_CACHE=DIR): every body condensed here (factorised or mirrored) is also
-written as one .npz (candidate compliance, far field, areas, Schur block, node positions; no
-factor), keyed by what the in-memory key holds except the modulus, and the node positions relative
+written as one .npz (candidate compliance, far field, areas, node positions; no factor), keyed by what the in-memory key holds except the modulus, and the node positions relative
 to the mesh extent. A later process that builds lambda x the same mesh of any modulus E reads it
 instead of assembling and factorising: K = lambda^k (E / E_stored) K_stored, so C, the far field and
 the areas scale as above and C, far field also as 1/E. The sparse factor is made again only if a
@@ -456,8 +455,7 @@ class CondensationCache:
         arrays = {"version": np.array(code_version()), "points": np.asarray(points, dtype=float),
                   "e_mpa": np.array(float(entry.material.e_mpa)), "candidate_nodes": entry.candidate_nodes,
                   "c_nn": entry.c_nn, "c_nt": np.zeros((0, 0)) if entry.c_nt is None else entry.c_nt,
-                  "far_n": entry.far_n, "far_t": entry.far_t, "area": entry.area_mm2,
-                  "schur": np.asarray(entry.lu.schur)}
+                  "far_n": entry.far_n, "far_t": entry.far_t, "area": entry.area_mm2}
         path = self._path(key, points)
 
         def write(tmp: Path) -> None:
@@ -501,18 +499,26 @@ def code_version() -> str:
 
 
 class LazyFactor:
-    """The factor of a body read from the disk store: its Schur block was stored; the sparse
-    factorisation (a displacement field, a mirrored copy's far field) is made on first ``solve``."""
+    """The factor of a body read from the disk store (which holds its condensed blocks, not the
+    factor): the sparse factorisation is made on first use (a displacement field, a mirrored copy's
+    far field, the Schur block)."""
 
-    def __init__(self, make, n: int, schur: np.ndarray):
-        self._make, self.n, self.schur = make, int(n), schur
+    def __init__(self, make, n: int):
+        self._make, self.n = make, int(n)
         self.factor_ = None
         self.backend_ = resolve_backend()
 
-    def solve(self, rhs: np.ndarray) -> np.ndarray:
+    def _factor(self):
         if self.factor_ is None:
             self.factor_ = self._make()
-        return self.factor_.solve(rhs)
+        return self.factor_
+
+    @property
+    def schur(self) -> np.ndarray:
+        return self._factor().schur
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return self._factor().solve(rhs)
 
 
 def _stored_body(data: dict, lam: float, name, body, material: Material, kind, intorder, candidates,
@@ -526,10 +532,8 @@ def _stored_body(data: dict, lam: float, name, body, material: Material, kind, i
     k = stiffness_exponent(kind)
     ratio = material.e_mpa / float(data["e_mpa"])
     s = lam ** k * ratio
-    nc = candidates.size
     qq = np.ix_(q, q)
     c_nt = data["c_nt"][qq] / s if with_tangential else None
-    order = np.concatenate([q, nc + q]) if with_tangential else q
     dim = body.mesh.doflocs.shape[0]
     free = np.setdiff1d(np.arange(dim * body.n_nodes), fixed)
     out = BodyCompliance(name, body, None, candidates, normal_sign, friction_sign, fixed, free, fixed_n, fixed_t,
@@ -537,7 +541,7 @@ def _stored_body(data: dict, lam: float, name, body, material: Material, kind, i
                          data["far_t"][q] / (lam * ratio), data["area"][q] * lam ** (k + 1), material, kind,
                          intorder)
     out.lu = LazyFactor(lambda: _schur_factor(name, body, out.stiffness, candidates, fixed, vert,
-                                              with_tangential)[0], free.size, data["schur"][np.ix_(order, order)] * s)
+                                              with_tangential)[0], free.size)
     return out
 
 

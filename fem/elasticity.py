@@ -242,8 +242,9 @@ def axisymmetric_stiffness(scalar_basis, lam: float, mu: float):
     dmat[:3, :3] = lam + 2.0 * mu * np.eye(3)
     dmat[3, 3] = mu
     # ke = sum_q B^T D B 2 pi r dx as one batched matmul over the (q, strain) axis (einsum with
-    # optimize=True spent milliseconds of a cold 2D build choosing its contraction path)
-    wdb = np.matmul(dmat, b) * (2.0 * np.pi * r * q.dx)[:, :, None, None]
+    # optimize=True spent milliseconds of a cold 2D build choosing its contraction path; D B by a
+    # plain einsum: matmul broadcasting the 4 x 4 D over (nel, nqp) was slower)
+    wdb = np.einsum("ab,eqbj->eqaj", dmat, b) * (2.0 * np.pi * r * q.dx)[:, :, None, None]
     m = 2 * nloc
     ke = np.matmul(np.swapaxes(b.reshape(nel, nqp * 4, m), 1, 2), wdb.reshape(nel, nqp * 4, m))
     return _scatter(q, ke, 2)

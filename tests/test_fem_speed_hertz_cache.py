@@ -46,14 +46,16 @@ def _same_model(a, b, tol):
 def _warnings(caplog):
     """Capture the package's warnings even after the CLI configured its logger (propagate off)."""
     log = logging.getLogger("lifepredict")
-    level = log.level
+    level, propagate = log.level, log.propagate
     log.addHandler(caplog.handler)
     log.setLevel(logging.WARNING)
+    log.propagate = False          # each record once, through the handler added here
     try:
         yield
     finally:
         log.removeHandler(caplog.handler)
         log.setLevel(level)
+        log.propagate = propagate
 
 
 def _build(load, cache, material=SI):
