@@ -320,6 +320,48 @@ def _fillet_points(spec: ToothSpec, n_teeth: int, fillet_teeth: tuple) -> np.nda
     return np.concatenate(out, axis=1) if out else np.zeros((2, 0))
 
 
+@lru_cache(maxsize=64)
+def _fillet_tree(spec: ToothSpec, n_teeth: int, fillet_teeth: tuple):
+    """k-d tree of ``_fillet_points`` (built once per sector kind, not per size-field call), their
+    bounding box (x0, x1, y0, y1) and radial band (r0, r1)."""
+    from scipy.spatial import cKDTree
+
+    fp = _fillet_points(spec, n_teeth, fillet_teeth)
+    r = np.hypot(*fp)
+    return (cKDTree(fp.T), (fp[0].min(), fp[0].max(), fp[1].min(), fp[1].max()), (r.min(), r.max()))
+
+
+def inside_polygon(poly: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Points (2 x M) inside the closed polygon ``poly`` (2 x N, last vertex joined to the first): the
+    crossing-number test of matplotlib's ``Path.contains_points`` (point_in_path_impl, the same
+    comparisons in the same floating-point operations, so the same answer also on the boundary),
+    vectorised: each edge is tested only against the points in its y range (points sorted by y), a few
+    dozen edges per point here instead of all of them, and without importing matplotlib (0.15-0.3 s of
+    a cold start)."""
+    x0, y0 = poly
+    x1, y1 = np.roll(poly, -1, axis=1)
+    tx, ty = points
+    order = np.argsort(ty, kind="stable")
+    ys = ty[order]
+    # matplotlib: the edge counts when (y0 >= ty) != (y1 >= ty), i.e. min(y0, y1) < ty <= max(y0, y1)
+    lo = np.searchsorted(ys, np.minimum(y0, y1), side="right")
+    hi = np.searchsorted(ys, np.maximum(y0, y1), side="right")
+    count = np.maximum(hi - lo, 0)
+    total = int(count.sum())
+    inside = np.zeros(points.shape[1], dtype=bool)
+    if total == 0:
+        return inside
+    edge = np.repeat(np.arange(x0.size), count)
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
+    pt = order[np.repeat(lo - start, count) + np.arange(total)]
+    ex0, ey0, ex1, ey1 = x0[edge], y0[edge], x1[edge], y1[edge]
+    px, py = tx[pt], ty[pt]
+    yflag1 = ey1 >= py
+    hit = ((ey1 - py) * (ex0 - ex1) >= (ex1 - px) * (ey0 - ey1)) == yflag1
+    inside[:] = np.bincount(pt[hit], minlength=points.shape[1]) % 2 == 1
+    return inside
+
+
 def size_field(spec: ToothSpec, points: np.ndarray, targets, h_tooth: float, h_rim: float, h_fillet: float,
                n_teeth: int = 3, fillet_teeth: tuple = ()):
     """Element size [mm] at points (2 x N): tooth size in the teeth, fillet size in the root band, graded
@@ -332,10 +374,15 @@ def size_field(spec: ToothSpec, points: np.ndarray, targets, h_tooth: float, h_r
     # the root fillets (where the root stress is read): h_fillet within 0.3 m of them
     fp = _fillet_points(spec, n_teeth, tuple(fillet_teeth))
     if fp.size:
-        from scipy.spatial import cKDTree
-
-        d_fil, _ = cKDTree(fp.T).query(points.T, distance_upper_bound=0.3 * m)
-        h = np.where(d_fil < 0.3 * m, np.minimum(h, h_fillet), h)
+        # only points that can be within 0.3 m of a fillet point are looked up (the others are farther
+        # than 0.3 m from the fillet points' bounding box or radial band); same sizes as querying all
+        tree, box, band = _fillet_tree(spec, n_teeth, tuple(fillet_teeth))
+        reach = 0.3 * m
+        near = ((points[0] >= box[0] - reach) & (points[0] <= box[1] + reach) & (points[1] >= box[2] - reach)
+                & (points[1] <= box[3] + reach) & (r >= band[0] - reach) & (r <= band[1] + reach))
+        if np.any(near):
+            d_fil, _ = tree.query(points[:, near].T, distance_upper_bound=reach)
+            h[near] = np.where(d_fil < reach, np.minimum(h[near], h_fillet), h[near])
     for tg in targets:
         d = np.hypot(points[0] - tg.x_mm, points[1] - tg.y_mm)
         h = np.minimum(h, tg.h_mm + tg.grading * np.maximum(d - tg.zone_mm, 0.0))
@@ -402,7 +449,6 @@ def sector_mesh(spec: ToothSpec, n_teeth: int, targets=(), *, fillet_teeth=(), h
     level, and never closer than 0.55 h to the boundary; then a Delaunay triangulation restricted to
     the polygon. Every polygon edge must come out as a triangle edge (checked).
     """
-    from matplotlib.path import Path
     from scipy.spatial import Delaunay
     from skfem import MeshTri
 
@@ -427,7 +473,6 @@ def sector_mesh(spec: ToothSpec, n_teeth: int, targets=(), *, fillet_teeth=(), h
     right_d = np.array([rs[::-1] * math.cos(th0), rs[::-1] * math.sin(th0)])
     right = _resample(right_d, hf(right_d))[:, 1:-1]
     poly = np.concatenate([top, left, rim, right], axis=1)
-    path = Path(poly.T)
     lo = poly.min(axis=1)
     hi = poly.max(axis=1)
     # size levels: h_r, h_r/2, ... down to the smallest requested size
@@ -471,7 +516,7 @@ def sector_mesh(spec: ToothSpec, n_teeth: int, targets=(), *, fillet_teeth=(), h
             sel = (hv < coarser * 0.999) & (hv >= h * 0.999 if li < len(levels) - 1 else True)
             c = c[:, sel]
             if c.size:
-                c = c[:, path.contains_points(c.T)]
+                c = c[:, inside_polygon(poly, c)]
             interior.append(c)
     pts = np.concatenate(interior, axis=1)
     d, _ = _segment_distance(pts, poly, closed=True)
@@ -479,11 +524,12 @@ def sector_mesh(spec: ToothSpec, n_teeth: int, targets=(), *, fillet_teeth=(), h
     allp = np.concatenate([poly, pts], axis=1)
     tri = Delaunay(allp.T).simplices.T
     cen = allp[:, tri].mean(axis=1)
-    tri = tri[:, path.contains_points(cen.T)]
+    in_body = inside_polygon(poly, cen)
+    tri = tri[:, in_body]
     a, b, c = allp[:, tri[0]], allp[:, tri[1]], allp[:, tri[2]]
     area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
     # flat triangles over collinear boundary points (cut faces, rim) are not part of the body
-    tri = tri[:, np.abs(area) > 1e-6 * hf(cen[:, path.contains_points(cen.T)]) ** 2]
+    tri = tri[:, np.abs(area) > 1e-6 * hf(cen[:, in_body]) ** 2]
     allp = _smooth(allp, tri, nb=poly.shape[1], sweeps=4)
     nb = poly.shape[1]
     n_all = allp.shape[1]

@@ -36,6 +36,7 @@ pairs comes out of the coupled compliance (tooth bending, shear, rim and Hertz f
 """
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -44,10 +45,11 @@ import numpy as np
 
 from lifepredict.errors import InputError, require_nonnegative, require_positive
 from lifepredict.physics.materials import Material
+from lifepredict.progress import blas_threads
 
 from fem.contact import contact_edges, solve_lcp
 from fem.elasticity import isotropic_stiffness, lame_mpa
-from fem.ordering import SchurFactor, nested_dissection, node_adjacency
+from fem.ordering import SchurFactor, nested_dissection, node_adjacency, resolve_backend
 from fem.gear_mesh import RefineTarget, ToothSpec, sector_mesh, tooth_outline
 
 
@@ -165,7 +167,6 @@ class _Body:
     center: np.ndarray
     rotation: float
     sector: object
-    basis: object
     scalar: object
     k: object
     fixed: np.ndarray
@@ -177,6 +178,17 @@ class _Body:
     c_ee: np.ndarray
     c_et: np.ndarray
     tooth_of_pair: dict
+    _vector_basis: object = field(default=None, repr=False)
+    _fillet: object = field(default=None, repr=False)
+
+    @property
+    def basis(self):
+        """Vector P2 basis of the whole sector, built on first use (only the VTU export needs it)."""
+        if self._vector_basis is None:
+            from skfem import ElementTriP2, ElementVector
+
+            self._vector_basis = self.scalar.with_element(ElementVector(ElementTriP2()))
+        return self._vector_basis
 
 
 class _SparseFactor:
@@ -203,6 +215,20 @@ def _flank_curve(center, rb, tau0, u):
     return center[:, None] + rb * np.array([np.cos(tau) - u * np.sin(tau), np.sin(tau) + u * np.cos(tau)])
 
 
+def _one_blas_thread(method):
+    """Run ``method`` with one BLAS thread (lifepredict.progress.blas_threads: LIFEPREDICT_BLAS_THREADS,
+    default 1; the CLI applies the same for a whole command). The dense work here is small (Schur
+    blocks and compliances of a few hundred rows), and numpy's threaded OpenBLAS spends more time
+    waiting than working on a busy 2-core box: np.linalg.inv of the 228 x 228 Schur block of the steel
+    pair took 0.3 s with two threads under load, 6 ms with one."""
+    @functools.wraps(method)
+    def wrapper(*args, **kwargs):
+        with blas_threads():
+            return method(*args, **kwargs)
+
+    return wrapper
+
+
 class ToothContactModel:
     """Build once per mesh position; ``solve`` re-uses the condensed compliance for other loads/offsets.
 
@@ -210,6 +236,7 @@ class ToothContactModel:
     zone: candidate zone half length / that half width (default 1.6).
     """
 
+    @_one_blas_thread
     def __init__(self, pair: ToothPair, xi_mm: float, load_n_mm: float, *, mesh_size: float = 0.1,
                  zone: float = 1.6, h_tooth_rel: float = 1 / 5, h_fillet_rel: float = 1 / 20,
                  extra_teeth: int = 1, backend: str | None = None, grading: float = 0.45):
@@ -278,8 +305,34 @@ class ToothContactModel:
     def _to_global(self, centre, rot, pts):
         return _rot(rot) @ pts + centre[:, None]
 
+    def _interior_order(self, scalar, pos, n_free, last):
+        """Fill-reducing order of the free dofs that are not candidates (those go last, fem/ordering.py).
+
+        CHOLMOD: approximate minimum degree (AMD) of the node graph of those dofs, both components of a
+        node kept together. On these graded 2D sectors it gives half the factor fill of the geometric
+        nested dissection of fem/ordering (1.5e6 instead of 3.2e6 nonzeros in L for the steel pair, so
+        about half the factorisation time); the Schur block, and with it every result, is the same up to
+        round-off (condensed compliances within ~1e-12 relative, tests/test_gear_fe_contact.py).
+        SuperLU: the nested dissection as before (its results stay bit-identical).
+        """
+        is_last = np.zeros(n_free, dtype=bool)
+        is_last[last] = True
+        adjacency = node_adjacency(scalar.element_dofs, scalar.N)
+        if resolve_backend(self.backend) == "cholmod":
+            from sksparse.cholmod import analyze
+
+            dof0 = pos[0::2]                           # free position of each node's x dof (-1: clamped)
+            keep = np.flatnonzero((dof0 >= 0) & ~is_last[np.maximum(dof0, 0)])
+            graph = adjacency[keep][:, keep].astype(float).tocsc()
+            node_order = keep[analyze(graph, ordering_method="amd").P()]
+        else:
+            node_order = nested_dissection(scalar.doflocs, adjacency)
+        dof_order = pos[(2 * node_order[:, None] + np.arange(2)).ravel()]
+        dof_order = dof_order[dof_order >= 0]
+        return dof_order[~is_last[dof_order]]
+
     def _build_body(self, name, spec, mat, centre, rot, rng, h_tooth_rel, h_fillet_rel):
-        from skfem import Basis, ElementTriP2, ElementVector
+        from skfem import Basis, ElementTriP2
 
         n_teeth = rng[1] - rng[0] + 1
         rot_total = rot    # (rot already puts the sector's local tooth j0 = -rng[0] on the reference pair)
@@ -294,7 +347,6 @@ class ToothContactModel:
                              h_fillet_rel=h_fillet_rel)
         mesh = sector.mesh
         scalar = Basis(mesh, ElementTriP2(), intorder=4)
-        basis = scalar.with_element(ElementVector(ElementTriP2()))
         lam, mu = lame_mpa(mat)
         kmat = isotropic_stiffness(scalar, lam, mu)
         # clamped / rigidly moved: dofs on the rim circle and the two cut faces
@@ -346,20 +398,19 @@ class ToothContactModel:
         if np.unique(cand).size != cand.size:
             raise InputError("two contact zones overlap on one flank (mesh position at a tip edge)")
         ndof = kmat.shape[0]
-        free = np.setdiff1d(np.arange(ndof), fixed)
+        is_free = np.ones(ndof, dtype=bool)
+        is_free[fixed] = False
+        free = np.flatnonzero(is_free)
         pos = np.full(ndof, -1)
         pos[free] = np.arange(free.size)
         last = np.concatenate([pos[2 * cand], pos[2 * cand + 1]])
         if np.any(last < 0):
             raise InputError(f"{name}: a contact candidate is clamped; the contact is too close to the rim")
-        # condensation on the candidates: fill-reducing nested dissection with the candidates last, the
-        # Schur block of the factor is the condensed stiffness (fem/ordering.py)
-        node_order = nested_dissection(loc, node_adjacency(scalar.element_dofs, scalar.N))
-        dof_order = pos[(2 * node_order[:, None] + np.arange(2)).ravel()]
-        dof_order = dof_order[dof_order >= 0]
-        is_last = np.zeros(free.size, dtype=bool)
-        is_last[last] = True
-        factor = SchurFactor(kmat[free][:, free], last, dof_order[~is_last[dof_order]], backend=self.backend)
+        # condensation on the candidates: a fill-reducing order of the interior (_interior_order) with the
+        # candidates last, the Schur block of the factor is the condensed stiffness (fem/ordering.py)
+        kfree = kmat[free][:, free]
+        factor = SchurFactor(kfree, last, self._interior_order(scalar, pos, free.size, last),
+                             backend=self.backend)
         gmat = np.linalg.inv(factor.schur)               # (2nc, 2nc): [x dofs; y dofs] in local axes
         nc = cand.size
         # local components of the global directions e and e_t
@@ -369,7 +420,7 @@ class ToothContactModel:
         tmat = np.concatenate([np.eye(nc) * et_l[0], np.eye(nc) * et_l[1]])
         c_ee = emat.T @ gmat @ emat
         c_et = emat.T @ gmat @ tmat
-        body = _Body(name, spec, mat, centre, rot_total, sector, basis, scalar, kmat, fixed, free, factor, cand,
+        body = _Body(name, spec, mat, centre, rot_total, sector, scalar, kmat, fixed, free, factor, cand,
                      cand_pair, t_all, c_ee, c_et, {})
         body.e_local, body.et_local = e_l, et_l
         body.loaded_teeth = loaded
@@ -482,6 +533,7 @@ class ToothContactModel:
         self.t_v = b1.t[cols]
 
     # -------------------------------------------------------------------------------- solve
+    @_one_blas_thread
     def solve(self, load_n_mm: float, friction: float = 0.0, gap_offset_mm=None,
               pair_compliance_mm_per_n=None) -> ToothContactResult:
         """Contact under the normal load per face width ``load_n_mm`` (= input torque / (rb1 b)).
@@ -569,11 +621,27 @@ class ToothContactModel:
 
     def root_stress(self, f: np.ndarray, mu: float) -> dict:
         """Maximum tensile (max principal, in-plane) stress [MPa] on the root fillets of each gear's teeth."""
-        from skfem import FacetBasis
-
         out = {}
         for name, body in self.bodies.items():
             u = self.displacement(name, f, mu)
+            grad = self._fillet_basis(body).interpolate(u).grad
+            lam, mu_l = lame_mpa(body.material)
+            exx, eyy = grad[0, 0], grad[1, 1]
+            exy = 0.5 * (grad[0, 1] + grad[1, 0])
+            sxx = lam * (exx + eyy) + 2 * mu_l * exx
+            syy = lam * (exx + eyy) + 2 * mu_l * eyy
+            sxy = 2 * mu_l * exy
+            s1 = 0.5 * (sxx + syy) + np.sqrt(0.25 * (sxx - syy) ** 2 + sxy ** 2)
+            out[name] = float(s1.max())
+        return out
+
+    @staticmethod
+    def _fillet_basis(body):
+        """Vector P2 facet basis on the root-fillet facets of the loaded teeth (built once per body: the
+        fillets do not depend on the load, and every solve reads the stress there)."""
+        if body._fillet is None:
+            from skfem import ElementTriP2, ElementVector, FacetBasis
+
             mesh = body.sector.mesh
             spec = body.spec
             bf = mesh.boundary_facets()
@@ -587,17 +655,8 @@ class ToothContactModel:
                 c = math.pi / 2 + 2 * math.pi * j / spec.teeth
                 loaded |= np.abs(np.angle(np.exp(1j * (ang - c)))) < math.pi / spec.teeth
             fil = bf[(r >= lo - 1e-9 * spec.module_mm) & (r <= hi + 0.05 * spec.module_mm) & loaded]
-            fb = FacetBasis(mesh, body.basis.elem, facets=fil, intorder=4)
-            grad = fb.interpolate(u).grad
-            lam, mu_l = lame_mpa(body.material)
-            exx, eyy = grad[0, 0], grad[1, 1]
-            exy = 0.5 * (grad[0, 1] + grad[1, 0])
-            sxx = lam * (exx + eyy) + 2 * mu_l * exx
-            syy = lam * (exx + eyy) + 2 * mu_l * eyy
-            sxy = 2 * mu_l * exy
-            s1 = 0.5 * (sxx + syy) + np.sqrt(0.25 * (sxx - syy) ** 2 + sxy ** 2)
-            out[name] = float(s1.max())
-        return out
+            body._fillet = FacetBasis(mesh, ElementVector(ElementTriP2()), facets=fil, intorder=4)
+        return body._fillet
 
 
 def stiffness_sample(pair: ToothPair, xi_mm: float, load_n_mm: float, **kw) -> ToothContactResult:

@@ -177,3 +177,26 @@ def test_bad_input_names_the_flag(capsys):
                  "--roll-angle", "20", "--json"])
     err = capsys.readouterr().err
     assert code == 2 and "--stage" in err
+
+
+def test_cholmod_amd_order_matches_nested_dissection(steel, pitch):
+    """The CHOLMOD build orders the interior by AMD (fem/tooth_contact._interior_order), the SuperLU one by
+    the nested dissection of fem/ordering: two orderings and two factorisations of the same SPD matrix,
+    so the same condensed compliance and results up to round-off. 1e-9 relative is the bound the
+    speed-ups of issue 11 must keep (measured ~1e-12: the condensed compliance is a 228 x 228 inverse)."""
+    from fem.ordering import cholmod_available
+
+    if not cholmod_available():
+        pytest.skip("scikit-sparse (CHOLMOD) not installed: only the nested-dissection path exists")
+    scene, st, g, _ = steel
+    model, res, _, _ = pitch
+    ref_model, ref, _, _ = gear_fe.tooth_contact(scene, position_mm=g.xi_pitch_mm, backend="superlu")
+    assert {b.factor.backend_ for b in model.bodies.values()} == {"cholmod"}
+    assert {b.factor.backend_ for b in ref_model.bodies.values()} == {"superlu"}
+    scale = abs(ref_model.m_ee).max()
+    assert abs(model.m_ee - ref_model.m_ee).max() <= 1e-9 * scale
+    for key in ("max_pressure_mpa", "mesh_stiffness_n_mm_um", "transmission_error_um", "contact_half_width_mm"):
+        assert getattr(res, key) == pytest.approx(getattr(ref, key), rel=1e-9)
+    assert res.load_share == pytest.approx(ref.load_share, rel=1e-9)
+    for name in ("pinion", "gear"):
+        assert res.root_stress_mpa[name] == pytest.approx(ref.root_stress_mpa[name], rel=1e-9)

@@ -79,3 +79,28 @@ def test_sector_mesh_is_valid_and_graded():
     near = np.hypot(cen[0] - x, cen[1] - y) < 0.01
     assert edges[near].max() < 0.012 and edges.max() > 0.3   # fine at the contact, coarse at the rim
     assert bnd.size > 100
+
+
+def test_inside_polygon_matches_matplotlib():
+    """fem.gear_mesh.inside_polygon is matplotlib's crossing test (Path.contains_points, the reference it
+    replaced) vectorised: the same answer for every point, also for the ties the y-sorting could get
+    wrong (points at the height of a vertex, on vertices, on edge midpoints)."""
+    from matplotlib.path import Path
+
+    from fem.gear_mesh import inside_polygon, sector_outline
+
+    sp = ToothSpec(1.0, 20, 0.0, 20.0, 11.0, 8.75)
+    dense, _ = sector_outline(sp, 3)
+    top = dense[:, ::40]
+    th0, th1 = math.atan2(top[1, 0], top[0, 0]), math.atan2(top[1, -1], top[0, -1])
+    arc = np.linspace(th1, th0, 60)
+    poly = np.concatenate([top, [sp.rim_mm * np.cos(arc), sp.rim_mm * np.sin(arc)]], axis=1)
+    rng = np.random.default_rng(11)
+    lo, hi = poly.min(axis=1) - 0.5, poly.max(axis=1) + 0.5
+    random = lo[:, None] + (hi - lo)[:, None] * rng.random((2, 20000))
+    level = np.array([rng.uniform(lo[0], hi[0], poly.shape[1]), poly[1]])      # at each vertex's height
+    mids = 0.5 * (poly + np.roll(poly, -1, axis=1))
+    pts = np.concatenate([random, level, poly, mids], axis=1)
+    ours = inside_polygon(poly, pts)
+    assert np.array_equal(ours, Path(poly.T).contains_points(pts.T))
+    assert 0.1 < ours[:20000].mean() < 0.9          # the sample has points on both sides
