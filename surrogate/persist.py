@@ -84,14 +84,52 @@ def load_model(path) -> WearSurrogate:
     return model
 
 
-def _load_with_skops(p: Path):
+def estimator_types(cls) -> list[str]:
+    """The allow-list of a file holding a ``cls`` estimator built on FittedGP."""
+    return [f"{cls.__module__}.{cls.__qualname__}", "surrogate.gp.FittedGP"]
+
+
+def save_estimator(model, path) -> Path:
+    """Save any fitted estimator of numpy arrays, FittedGPs and JSON-like attributes with skops
+    (deflated), e.g. the gear wear surrogate (lifepredict.gears.surrogate_model)."""
+    import zipfile
+
     import skops.io as sio
+
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    from lifepredict.files import atomic_write
+
+    atomic_write(p, lambda tmp: sio.dump(model, tmp, compression=zipfile.ZIP_DEFLATED))
+    return p
+
+
+def load_estimator(path, cls):
+    """Load a ``cls`` saved by :func:`save_estimator`: the light reader with ``estimator_types(cls)``
+    as the allow-list (skops' own reader and audit for anything it does not know)."""
+    p = Path(path)
+    if not p.exists():
+        raise InputError(f"no model file at {p}")
+    trusted = estimator_types(cls)
+    try:
+        model = read_skops_light(p, trusted)
+    except _NotLight:
+        model = _load_with_skops(p, trusted)
+    if not isinstance(model, cls):
+        raise InputError(f"{p} holds a {type(model).__name__}, not a {cls.__name__}")
+    return model
+
+
+def _load_with_skops(p: Path, trusted=None):
+    import skops.io as sio
+
+    trusted = TRUSTED_TYPES if trusted is None else trusted
 
     try:
         untrusted = sio.get_untrusted_types(file=p)
     except Exception as exc:  # skops raises a variety of errors for non-skops files
         raise InputError(f"{p} is not a skops surrogate file: {exc}") from None
-    unknown = sorted(set(untrusted) - set(TRUSTED_TYPES))
+    unknown = sorted(set(untrusted) - set(trusted))
     if unknown and set(unknown) <= set(LEGACY_TYPES):
         raise InputError(f"{p} is a surrogate saved by an older lifepredict (scikit-learn GP objects): convert it "
                          "with surrogate.persist.convert_legacy_file(old, new), or rebuild it with "
@@ -171,14 +209,17 @@ class _NotLight(Exception):
     """The file needs skops' general reader (unknown node, type, protocol, or not a skops zip)."""
 
 
-def read_skops_light(path):
+def read_skops_light(path, trusted=None):
     """Read a skops file made of the node kinds a WearSurrogate uses, without importing skops.
 
-    Raises ``_NotLight`` for anything else (the caller then uses ``skops.io``).
+    Raises ``_NotLight`` for anything else (the caller then uses ``skops.io``). ``trusted``: the
+    object types allowed (default ``TRUSTED_TYPES``).
     """
     import io
     import json
     import zipfile
+
+    allowed = frozenset(TRUSTED_TYPES if trusted is None else trusted)
 
     try:
         zf = zipfile.ZipFile(path, "r")
@@ -200,7 +241,7 @@ def read_skops_light(path):
             sid = state.get("__id__")
             if sid is not None and sid in memo:
                 return memo[sid]
-            obj = _construct(state, build, zf, io)
+            obj = _construct(state, build, zf, io, allowed)
             if sid is not None:
                 memo[sid] = obj
             return obj
@@ -213,7 +254,7 @@ def read_skops_light(path):
             raise _NotLight(f"{type(exc).__name__}: {exc}") from None
 
 
-def _construct(state, build, zf, io):
+def _construct(state, build, zf, io, allowed):
     loader, module, cls = state["__loader__"], state.get("__module__"), state.get("__class__")
     if loader == "JsonNode":
         import json
@@ -251,7 +292,7 @@ def _construct(state, build, zf, io):
         rs.set_state(build(state["content"]))
         return rs
     if loader == "ObjectNode":
-        if f"{module}.{cls}" not in TRUSTED_TYPES:
+        if f"{module}.{cls}" not in allowed:
             raise _NotLight(f"object {module}.{cls}")  # skops' path names it in the refusal
         import importlib
 

@@ -5,7 +5,9 @@ with ``--window P_LO:P_HI,V_LO:V_HI`` (contact pressure in MPa, sliding velocity
 and optionally ``--kd-ci LO:HI``. Writes report.html, report.json and CSV tables to
 ``--out``. Exit 2 with a one-line message when the limiting flank point is outside the
 window (a report.json without life figures is still written); ``--force`` computes the
-life anyway and marks it EXTRAPOLATED everywhere.
+life anyway and marks it EXTRAPOLATED everywhere. The life comes from the FE-trained gear
+wear surrogate when the gear set lies inside its envelope (``--direct``: the direct Winkler
+simulation; ``--fe``: the direct FE flank wear simulation), and the report says which.
 """
 from __future__ import annotations
 
@@ -29,6 +31,9 @@ def register(subparsers) -> None:
     p.add_argument("--fe", action="store_true",
                    help="flank wear on plane-strain FE tooth-pair contact of the real involute teeth "
                         "(method.wear = fe; minutes instead of seconds), plus the FE pitch-point Hertz check")
+    p.add_argument("--direct", action="store_true",
+                   help="simulate the flank wear directly (Winkler path) instead of the gear surrogate, which is "
+                        "used by default inside its envelope (method.extrapolation = surrogate)")
     add_json_flag(p)
     p.set_defaults(func=guarded(handler))
 
@@ -118,8 +123,11 @@ def handler(args) -> int:
     from lifepredict.report.page import run_report
 
     cal = calibration_from_args(args)
+    if args.fe and args.direct:
+        raise InputError("give --fe (direct FE flank wear) or --direct (direct Winkler path), not both")
     payload = staged_report(args.out, lambda stage: run_report(args.gear, cal, stage, force=args.force, fe=args.fe,
-                                                               progress=None if args.json else progress))
+                                                               progress=None if args.json else progress,
+                                                               surrogate=not args.direct))
     lc, lh = payload["life_cycles"], payload["life_hours"]
     lim = payload["limiting"]
     text = (f"life (input revolutions) P10 {lc['p10']:.4g}  P50 {lc['p50']:.4g}  P90 {lc['p90']:.4g}\n"

@@ -62,10 +62,12 @@ def kd_quantiles(kd: float, kd_ci95, friction: float | None = None, friction_std
 
 
 def operating_points(stage_results) -> list[dict]:
-    """Every loaded flank operating point (initial and final profile) of every mesh."""
+    """Every loaded flank operating point (initial and final profile) of every mesh; initial only for a
+    history without a worn-profile mesh pass (the gear surrogate's, ``worn_pass`` False)."""
     pts = []
     for sr in stage_results:
-        for state, mp in (("initial", sr.history.first), ("final", sr.history.last)):
+        states = (("initial", sr.history.first), ("final", sr.history.last))
+        for state, mp in states if getattr(sr.history, "worn_pass", True) else states[:1]:
             for j in np.nonzero(mp.load_n_mm > 0)[0]:
                 pts.append({"stage": sr.stage.name, "state": state, "xi_mm": float(mp.xi_mm[j]),
                             "pressure_mpa": float(mp.p_max_mpa[j]), "velocity_mm_s": float(abs(mp.sliding_mm_s[j])),

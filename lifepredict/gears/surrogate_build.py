@@ -115,6 +115,8 @@ def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, 
     fit_s = time.perf_counter() - t1
     hold = holdout_check(model, ho)
     err = hold["error"].abs()
+    model.provenance_["holdout"] = {"n": int(len(hold)), "median_abs_life_error": float(err.median()),
+                                    "max_abs_life_error": float(err.max()), "coverage": float(hold["covered"].mean())}
     card = {"model_file": MODEL_NAME, "fe_runs": model.n_fe_runs_, "winkler_runs": int(lf["case_id"].nunique()),
             "design_space": model.design_space_, "band_sigma": model.band_sigma,
             "band_scale": model.band_scale_, "provenance": provenance,

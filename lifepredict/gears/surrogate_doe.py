@@ -1,6 +1,6 @@
 """Training data for the gear wear surrogate: a seeded design in dimensionless gear groups,
 realised as spur meshes and run through the Winkler and the FE flank wear (docs/gears.md,
-"Gear surrogate"; theory §8.6).
+"Gear surrogate"; theory §8.11).
 
 Dimensional analysis of one mesh stage (eqs. 8.29-8.31). Archard's law is linear in kD and
 in the number of meshes, the contact and the tooth are linear elastic, and all lengths of

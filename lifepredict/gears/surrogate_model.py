@@ -1,5 +1,5 @@
 """Gear wear surrogate: the limiting flank's wear against cycles from FE flank wear runs
-(multi-fidelity on the Winkler path), with a band and a training envelope (theory §8.6).
+(multi-fidelity on the Winkler path), with a band and a training envelope (theory §8.11).
 
 What it predicts. For one mesh stage and either flank f, the wear time tau_f(H) (eq. 8.29)
 at which the flank's deepest wear reaches H = h/m. The stage's life is the smaller of the
@@ -8,22 +8,19 @@ N = tau m / (kD P' n1).
 
 How (eq. 8.32):
 
-    log tau_f(H) = log(H / r0_f) + c_W(x) + c_FE(x)
+    log tau_f(H) = log(H / r0_f) + c_FE(x)
 
-* ``r0_f`` = max over the flank of the unworn wear rate dH/dtau (one Winkler mesh pass on
-  the unworn profile, ~30 ms): the rigid, running-in-free estimate tau = H / r0. Exact as
-  H -> 0, so the learned corrections start at 0.
-* ``c_W`` : a GP (``surrogate.gp``) of log(tau_W r0 / H) over the features x (module doc of
-  ``surrogate_doe``: groups, log H and the flank), trained on many cheap Winkler runs.
-* ``c_FE``: a GP of the FE/Winkler ratio log(tau_FE / tau_W), trained on the FE runs with the
-  Winkler run of the same design point. Variances add; the band is ``band_sigma`` standard
-  deviations, scaled per fidelity so that leave-one-run-out cross validation on the FE runs
-  covers them (``band_scale_``).
+* ``r0_f`` = the largest unworn wear rate dH/dtau of the flank (one Winkler mesh pass on the
+  unworn profile). The Winkler path's wear grows exactly linearly in cycles (its rates do not
+  change with wear), so H / r0 IS the fast model's answer: the low fidelity, exact and cheap.
+* ``c_FE``: a GP (``surrogate.gp``) of log(tau_FE r0 / H) over the features x (groups, log H,
+  the flank), trained on FE flank wear runs; 0 where FE and Winkler agree.
+* The band: ``band_sigma`` GP standard deviations, widened by ``band_scale_`` so that
+  leave-one-FE-run-out cross validation covers 90 % of the left-out runs' points.
 
-Envelope. Every group must lie inside the range of the FE training runs (``envelope_``),
-the pressure angle, the basic rack and the material pairing must be those of the training
-(20 deg, same material on both gears); outside, ``envelope_violations`` names the group and
-its range, and the life falls back to the direct simulation (``lifepredict.gears.life``).
+Envelope. The box the seeded design filled (``surrogate_doe.GearDesignSpace.violations``):
+every group inside its sampled range, 20 deg pressure angle, one material for both gears.
+Outside, the life falls back to the direct simulation (``lifepredict.gears.surrogate_life``).
 """
 from __future__ import annotations
 
@@ -62,9 +59,15 @@ def initial_rates(scene, stage) -> tuple[float, float]:
     grids = flank_grids(g, 481)
     z = np.zeros(481)
     mp = mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, z, z, grids,
-                   241, sharing="worn", meshes_per_rev=(stage.meshes_per_input_rev1, stage.meshes_per_input_rev2))
+                   241, sharing="worn", meshes_per_rev=(stage.meshes_per_input_rev1, stage.meshes_per_input_rev2),
+                   pressure=False)
+    return rates_from_pass(stage, mp)
+
+
+def rates_from_pass(stage, mp) -> tuple[float, float]:
+    """r0 of both flanks from an unworn MeshPass (its per-mesh rates for kD = 1):
+    per input revolution n_f kD rate_f, so dH_f/dtau = (n_f rate_f / m) / (P' n1 / m)."""
     n1, n2 = stage.meshes_per_input_rev1, stage.meshes_per_input_rev2
-    # per mesh, kD = 1: rate [mm]; per input rev n kD rate; dH/dtau = (n rate / m) / (P' n1 / m)
     return float(mp.rate1.max() / stage.load_n_mm), float(mp.rate2.max() * n2 / n1 / stage.load_n_mm)
 
 

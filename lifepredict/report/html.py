@@ -134,7 +134,9 @@ def fmt(x, sig: int = 4, zeros: bool = False) -> str:
 
 
 def fmt_range(pair, unit: str = "", sig: int = 4) -> str:
-    lo, hi = pair
+    """lo-hi of a range (a one-value sequence is that value: a limiting point on new flanks only)."""
+    v = list(pair)
+    lo, hi = v[0], v[-1]
     u = f"&nbsp;{unit}" if unit else ""
     if lo == hi:
         return f"<span class='nw'>{fmt(lo, sig)}{u}</span>"
@@ -280,7 +282,7 @@ def render_report(payload: dict, figures) -> str:
     viol = "".join(f"<li>{esc(v)}</li>" for v in win.get("violations") or [])
     verdict = (f"<div class='card'><h3>Verdict</h3><div class='verdict {verdict_cls}'>{verdict_txt}</div>"
                + _kv([("", "<b>limiting point</b>"),
-                      ("pressure", fmt_range(lp["pressure_mpa"], "MPa") + "<br>(new &ndash; worn)"),
+                      _limiting_pressure_row(lp["pressure_mpa"]),
                       ("sliding velocity", fmt_range(lp["velocity_mm_s"], "mm/s")),
                       ("", "<b>tested window</b>"),
                       ("pressure", fmt_range(win["pressure_mpa"], "MPa")),
@@ -309,6 +311,8 @@ def render_report(payload: dict, figures) -> str:
               f"<p class='note'>{legend}.</p></div>")
     calib = "<div class='card'><h3>Calibration</h3>" + _kv(_calibration_rows(cal, p["kd_quantiles"])) + "</div>"
     parts.append(f"<div class='grid'>{method}{calib}</div>")
+
+    parts.append(_surrogate_card(p.get("surrogate") or {}))
 
     if cal.get("fe_check"):
         rows = [[esc(k), fmt(v["p_max_fe_mpa"]), fmt(v["p_max_hertz_mpa"]), pct(v["relative_difference"])]
@@ -380,6 +384,31 @@ def _first_inside(vs: dict, lp: dict) -> str:
     return f"The limiting point (sliding at {v}) is inside from factor {esc(first)} on."
 
 
+def _limiting_pressure_row(values) -> tuple:
+    if len(values) == 1:
+        return ("pressure", fmt_range(values, "MPa") + "<br>(new flanks; no worn-profile pass)")
+    return ("pressure", fmt_range(values, "MPa") + "<br>(new &ndash; worn)")
+
+
+def _surrogate_card(sur: dict) -> str:
+    """What the gear surrogate did: its life band per stage and how well it met held-out FE runs,
+    or why the direct simulation was used instead."""
+    if not sur.get("used"):
+        why = sur.get("reason")
+        return ("<div class='card'><h3>Gear surrogate</h3><p class='note'>Not used"
+                + (f": {esc(why)}" if why else "") + ".</p></div>") if why else ""
+    rows = [[esc(name), fmt(st["life_cycles_at_kd"]), fmt(st["band_cycles_at_kd"][0]),
+             fmt(st["band_cycles_at_kd"][1]), esc(st["limiting_flank"])] for name, st in sur["stages"].items()]
+    ho = sur.get("holdout") or {}
+    held = (f" Against {ho['n']} held-out FE runs: median life error {pct(ho['median_abs_life_error'])}, max "
+            f"{pct(ho['max_abs_life_error'])}, band covers {pct(ho['coverage'])}." if ho else "")
+    return ("<div class='card'><h3>Gear surrogate</h3>"
+            + _table(["stage", "life at kD [cycles]", "band low", "band high", "limiting flank"], rows)
+            + f"<p class='note'>Trained on {esc(sur['trained_on'])} (theory §8.11); band: "
+              f"{fmt(sur['band_sigma'])} x {fmt(sur['band_scale'], 3)} GP standard deviations.{held} Not computed "
+              f"on this path: {esc(sur['not_computed'])}.</p></div>")
+
+
 def _stages(stages) -> str:
     if not stages:
         return ""
@@ -404,7 +433,8 @@ def _stages(stages) -> str:
         row("max sliding velocity [mm/s]", lambda s: fmt(s["sliding_max_mm_s"])),
         "Wear",
         row("life at the calibrated kD [cycles]", lambda s: fmt(s["life_cycles_p50_at_kd"])),
-        row("cycle jumps (rejected)", lambda s: f"{fmt(int(s['cycle_jumps']))} ({fmt(int(s['rejected_jumps']))})"),
+        row("cycle jumps (rejected)", lambda s: "&mdash; (gear surrogate)" if s["cycle_jumps"] is None
+            else f"{fmt(int(s['cycle_jumps']))} ({fmt(int(s['rejected_jumps']))})"),
         row("max wear at life [µm]", lambda s: "<br>".join(f"{esc(k)}: {fmt(v * 1e3)}"
                                                            for k, v in s["max_wear_mm"].items())),
     ]

@@ -25,7 +25,7 @@ from lifepredict.report.plots import report_figures
 REPORT_CSVS = ("path_of_contact.csv", "wear_vs_cycles.csv", "wear_profiles.csv", "operating_points.csv", "life.csv")
 REPORT_KEYS = frozenset({"life_cycles", "life_hours", "life_days", "limiting", "method", "window", "warnings",
                          "forced", "refused", "kd_quantiles", "scene", "stages", "calibration", "criterion",
-                         "assumptions", "files", "cycles_unit", "velocity_window_sensitivity"})
+                         "assumptions", "files", "cycles_unit", "velocity_window_sensitivity", "surrogate"})
 
 #: theory §3.4: Si3N4 pin (RP = 0.794 mm) on Si3N4 disc, 400 mm/s, 500 m, 200/400/800 mN,
 #: kD = 13.5e-9 fitted on 200 mN, measured sum of linear wear +- 1 um.
@@ -94,14 +94,16 @@ def parse_window(text: str) -> OperatingWindow:
 # ------------------------------------------------------------------ payload
 def _stage_summary(sr) -> dict:
     st, g, h = sr.stage, sr.stage.geometry, sr.history
+    worn = getattr(h, "worn_pass", True)   # False: the gear surrogate's history (no worn-profile pass)
     return {"name": st.name, "gear1": st.gear1.name, "gear2": st.gear2.name, "internal": g.internal,
             "contact_ratio": g.contact_ratio, "center_distance_mm": g.center_distance_mm,
             "operating_pressure_angle_deg": math.degrees(g.operating_pressure_angle_rad),
             "base_pitch_mm": g.base_pitch_mm, "load_n_per_mm": st.load_n_mm, "ec_mpa": st.ec_mpa,
             "meshes_per_input_rev": [st.meshes_per_input_rev1, st.meshes_per_input_rev2],
-            "p_max_initial_mpa": float(h.first.p_max_mpa.max()), "p_max_final_mpa": float(h.last.p_max_mpa.max()),
+            "p_max_initial_mpa": float(h.first.p_max_mpa.max()),
+            "p_max_final_mpa": float(h.last.p_max_mpa.max()) if worn else None,
             "sliding_max_mm_s": float(np.abs(h.first.sliding_mm_s).max()),
-            "life_cycles_p50_at_kd": h.life_revolutions, "cycle_jumps": len(h.revolutions) - 1,
+            "life_cycles_p50_at_kd": h.life_revolutions, "cycle_jumps": len(h.revolutions) - 1 if worn else None,
             "rejected_jumps": h.n_rejected,
             "max_wear_mm": {st.flank1: float(h.h1[-1].max()), st.flank2: float(h.h2[-1].max())}}
 
@@ -134,7 +136,7 @@ def build_payload(res: LifeResult, method_contact: str = "hertz", fe_check: dict
     days = None if sc.hours_per_day is None else {k: v / sc.hours_per_day for k, v in hours.items()}
     method = {"criterion": res.criterion["method"], "contact": method_contact,
               "wear": getattr(res, "wear_method", "giwm"),
-              "extrapolation": "giwm"}
+              "extrapolation": getattr(res, "extrapolation", "giwm")}
     win = {k: v for k, v in res.window.items() if k != "points"}
     cal = res.calibration
     return {
@@ -153,6 +155,7 @@ def build_payload(res: LifeResult, method_contact: str = "hertz", fe_check: dict
                         "source": cal.source, "fe_check": fe_check},
         "criterion": res.criterion, "assumptions": list(sc.assumptions), "files": [],
         "velocity_window_sensitivity": velocity_window_sensitivity(res),
+        "surrogate": res.surrogate or {"used": False},
     }
 
 
@@ -170,14 +173,21 @@ def _write_csvs(res: LifeResult, out: Path) -> list[str]:
     rows = []
     for sr in res.stages:
         mp = sr.history.first
+        worn = getattr(sr.history, "worn_pass", True)
         for j in range(len(mp.xi_mm)):
             rows.append([sr.stage.name, mp.xi_mm[j], mp.rho1_mm[j], mp.rho2_mm[j], mp.load_n_mm[j], mp.b_mm[j],
-                         mp.p_max_mpa[j], sr.history.last.p_max_mpa[j], mp.sliding_mm_s[j]])
+                         mp.p_max_mpa[j], sr.history.last.p_max_mpa[j] if worn else "", mp.sliding_mm_s[j]])
     write("path_of_contact.csv", ["stage", "xi_mm", "rho1_mm", "rho2_mm", "load_n_per_mm", "half_width_mm",
                                   "p_max_initial_mpa", "p_max_worn_mpa", "sliding_mm_s"], rows)
-    rows = [[sr.stage.name, n, hm, res.forced] for sr in res.stages
-            for n, hm in zip(sr.history.revolutions, sr.history.max_wear_mm)]
-    write("wear_vs_cycles.csv", ["stage", "input_revolutions", "max_wear_mm", "extrapolated"], rows)
+    rows = []
+    for sr in res.stages:
+        h = sr.history
+        lo, hi = getattr(h, "revolutions_lo", None), getattr(h, "revolutions_hi", None)
+        for k, (n, hm) in enumerate(zip(h.revolutions, h.max_wear_mm)):
+            rows.append([sr.stage.name, n, hm, res.forced] + ([lo[k], hi[k]] if lo is not None else ["", ""]))
+    # band columns: the gear surrogate's model band in cycles at the same wear (empty: direct simulation)
+    write("wear_vs_cycles.csv", ["stage", "input_revolutions", "max_wear_mm", "extrapolated",
+                                 "surrogate_band_revolutions_lo", "surrogate_band_revolutions_hi"], rows)
     rows = []
     for sr in res.stages:
         h = sr.history
@@ -250,15 +260,30 @@ def fe_pitch_check(res: LifeResult) -> dict:
 
 
 def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = False, fe: bool = False,
-               progress=None, notes: list[str] = ()) -> dict:
+               progress=None, notes: list[str] = (), surrogate: bool = True) -> dict:
     """Scene file + calibration -> report files in ``out_dir``; returns the JSON payload.
+
+    The life comes from the gear wear surrogate (FE-trained, ``method.extrapolation`` =
+    "surrogate") when every stage lies inside its envelope, else from the direct simulation
+    (the Winkler path), and the report says why. ``fe``: the direct FE flank wear simulation
+    (no surrogate); ``surrogate=False``: the direct Winkler simulation.
 
     Raises ``OutOfWindowError`` (after writing a refusal report.json) when the limiting
     point is outside the window and ``force`` is not set.
     """
     scene = load_scene(scene_path)
+    notes = list(notes)
+    fallback = None
     try:
-        res = predict_life(scene, calibration, force=force, progress=progress, wear="fe" if fe else "giwm")
+        res = None
+        if surrogate and not fe:
+            res, fallback = _surrogate_life(scene, calibration, force, progress)
+            if fallback:
+                notes.append(f"gear surrogate not used: {fallback}; life from the direct simulation (Winkler path)")
+        if res is None:
+            res = predict_life(scene, calibration, force=force, progress=progress, wear="fe" if fe else "giwm")
+            res.surrogate = {"used": False, "reason": fallback or ("--fe: direct FE flank wear simulation" if fe
+                                                                  else "direct simulation asked for")}
     except OutOfWindowError as exc:
         write_refusal(out_dir, scene, calibration, str(exc))
         raise
@@ -268,6 +293,20 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
         fe_check = fe_pitch_check(res)
         contact = "fe"
     return write_report(res, out_dir, contact, fe_check, notes=notes)
+
+
+def _surrogate_life(scene, calibration, force, progress):
+    """(LifeResult on the gear surrogate, None), or (None, why it cannot be used)."""
+    from lifepredict.gears.surrogate_life import OutsideEnvelope, predict_life_surrogate, shipped_model
+
+    try:
+        model = shipped_model()
+    except InputError as exc:
+        return None, f"no gear surrogate model ({exc})"
+    try:
+        return predict_life_surrogate(scene, calibration, model, force=force, progress=progress), None
+    except OutsideEnvelope as exc:
+        return None, "outside its envelope (" + "; ".join(exc.reasons) + ")"
 
 
 def run_demo_report(out_dir, describe=str) -> dict:

@@ -118,6 +118,10 @@ def _report_figures(res, plt) -> list[ReportFigure]:
         # reached after n kD / kD_q cycles, so the band spans those cycle counts at each depth.
         ax.fill_betweenx(h.max_wear_mm * 1e3, n * kd / res.kd_quantiles["p90"], n * kd / res.kd_quantiles["p10"],
                          alpha=0.25, color=line.get_color(), lw=0, label=f"{sr.stage.name}: P10-P90 of kD")
+        if getattr(h, "revolutions_lo", None) is not None:   # the gear surrogate's own band
+            ax.plot(h.revolutions_lo, h.max_wear_mm * 1e3, ls="--", lw=0.8, color=line.get_color(),
+                    label=f"{sr.stage.name}: surrogate band")
+            ax.plot(h.revolutions_hi, h.max_wear_mm * 1e3, ls="--", lw=0.8, color=line.get_color())
     ax.axhline(sc.allowable_wear_mm * 1e3, color="k", ls="--", lw=1, label="allowable wear")
     ax.set_xlabel(f"cycles [revolutions of the input shaft ({unit})]")
     ax.set_ylabel("deepest flank wear [µm]")
@@ -128,7 +132,9 @@ def _report_figures(res, plt) -> list[ReportFigure]:
         f"Deepest wear on any flank of each mesh stage against input revolutions. Solid line: the calibrated "
         f"kD; shaded band: the same wear reached sooner or later with the P90 and P10 of kD. The life "
         f"is where a curve first reaches the dashed allowable wear ({sc.allowable_wear_mm * 1e3:.3g} µm); "
-        f"the stage that gets there first limits the gear set." + forced_note))
+        f"the stage that gets there first limits the gear set."
+        + (" Dashed: the gear surrogate's model band (FE-trained, theory §8.11) at the calibrated kD."
+           if res.extrapolation == "surrogate" else "") + forced_note))
 
     # 2 wear profiles along each flank
     internal = [sr.stage.gear2.name for sr in res.stages if sr.stage.geometry.internal]
@@ -158,14 +164,18 @@ def _report_figures(res, plt) -> list[ReportFigure]:
         "Wear depth over the active flank of every gear, one panel per flank and the two flanks of a mesh "
         "side by side, drawn at five cycle counts from new (N = 0) to the end of life. Left of the dotted "
         "pitch radius is the root side, right the tip side" + internal_note + "; wear vanishes near the "
-        "pitch point, where the flanks roll without sliding. The star marks the limiting point." + forced_note))
+        "pitch point, where the flanks roll without sliding. The star marks the limiting point."
+        + (" Life from the gear surrogate: the profiles have the shape of the unworn wear rates (the fast "
+           "model's, which grow linearly in cycles), scaled to the surrogate's deepest wear; the FE profile "
+           "shape is not part of the surrogate." if res.extrapolation == "surrogate" else "") + forced_note))
 
     # 3 pressure and sliding velocity along the path of contact
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.4))
     for sr in res.stages:
         h = sr.history
         line, = a1.plot(h.first.xi_mm, h.first.p_max_mpa, label=f"{sr.stage.name}, new")
-        a1.plot(h.last.xi_mm, h.last.p_max_mpa, ls=":", color=line.get_color(), label=f"{sr.stage.name}, worn")
+        if getattr(h, "worn_pass", True):
+            a1.plot(h.last.xi_mm, h.last.p_max_mpa, ls=":", color=line.get_color(), label=f"{sr.stage.name}, worn")
         a2.plot(h.first.xi_mm, h.first.sliding_mm_s, label=sr.stage.name)
     a1.set_xlabel("position on the line of action from T1 [mm]")
     a1.set_ylabel("peak contact pressure p_max [MPa]")
@@ -183,7 +193,9 @@ def _report_figures(res, plt) -> list[ReportFigure]:
         "contact is nanometres deep, so the local peak of the computed worn profile follows sub-micron "
         "features that change with the numerical grid and are worn away within a few hundred meshes; the "
         "band pressure converges and is what the window check uses. Right: sliding velocity between the "
-        "flanks; it changes sign at the pitch point, where it is zero."))
+        "flanks; it changes sign at the pitch point, where it is zero."
+        + (" Life from the gear surrogate: no worn-profile pass was made, so only the new-flank curve is "
+           "drawn." if res.extrapolation == "surrogate" else "")))
 
     # 4 p-v window map
     fig, ax = plt.subplots(figsize=(6.0, 3.8))

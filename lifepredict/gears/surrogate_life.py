@@ -1,0 +1,185 @@
+"""Gear life on the gear wear surrogate (``method.extrapolation = "surrogate"``, theory §8.11).
+
+Per stage: one mesh pass on the unworn flanks (the path of contact, the operating points,
+the unworn wear rate r0 of each flank; the same first pass as the direct simulation's) and the
+surrogate's tau_f(H) of both flanks (``GearWearSurrogate``, eq. 8.32). The stage's life is the
+flank that first reaches the allowable wear. The wear history handed to the life and the
+report (``SurrogateHistory``) has the surrogate's deepest-wear curve with its band; its flank
+profiles have the shape of the unworn wear rates (the Winkler path's profiles, which grow
+exactly linearly in cycles) scaled to the surrogate's deepest wear, and are labelled so.
+There is no worn-profile mesh pass: the worn state of the window check is the direct
+simulation's business (the report says which points it checked).
+
+Outside the surrogate's envelope (any stage), ``OutsideEnvelope`` lists why and the caller
+runs the direct simulation instead.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lifepredict.errors import InputError
+
+#: wear levels (fractions of the allowable) at which the surrogate curve is evaluated
+CURVE_LEVELS = np.linspace(0.02, 1.0, 50)
+
+
+class OutsideEnvelope(InputError):
+    """A stage lies outside the gear surrogate's training envelope (``reasons``: one line each)."""
+
+    def __init__(self, reasons: list[str]):
+        self.reasons = list(reasons)
+        super().__init__("outside the gear surrogate's envelope: " + "; ".join(self.reasons))
+
+
+@dataclass
+class SurrogateHistory:
+    """The WearHistory interface (lifepredict.gears.wear) filled from the surrogate.
+
+    ``revolutions``/``max_wear_mm``: the limiting flank's curve (model mean); ``revolutions_lo``
+    / ``_hi``: the band's cycles for the same wear; ``h1``/``h2``: profiles shaped like the
+    unworn rates (module doc); ``first`` = ``last``: the unworn mesh pass.
+    """
+
+    kd: float
+    allowable_mm: float
+    grids: tuple
+    revolutions: np.ndarray
+    h1: np.ndarray
+    h2: np.ndarray
+    life_revolutions: float
+    first: object
+    last: object
+    revolutions_lo: np.ndarray
+    revolutions_hi: np.ndarray
+    life_band_revolutions: tuple
+    limiting_flank: int
+    n_rejected: int = 0
+    warnings: list = field(default_factory=list)
+    worn_pass: bool = False   # no worn-profile mesh pass was made
+
+    @property
+    def max_wear_mm(self) -> np.ndarray:
+        return np.maximum(self.h1.max(axis=1), self.h2.max(axis=1))
+
+
+_MODEL_CACHE: dict = {}
+
+
+def shipped_model():
+    """The shipped gear surrogate (loaded once per process)."""
+    from lifepredict.gears.surrogate_build import shipped_model_path
+    from surrogate.persist import load_estimator
+
+    p = shipped_model_path()
+    if p not in _MODEL_CACHE:
+        from lifepredict.gears.surrogate_model import GearWearSurrogate
+
+        _MODEL_CACHE[p] = load_estimator(p, GearWearSurrogate)
+    return _MODEL_CACHE[p]
+
+
+def envelope_reasons(scene, model) -> list[str]:
+    """Every reason a stage of ``scene`` lies outside ``model``'s envelope (stage-prefixed)."""
+    from lifepredict.gears.surrogate_doe import stage_groups
+
+    out = []
+    for st in scene.stages:
+        out += [f"{st.name}: {r}" for r in model.envelope_violations(stage_groups(scene, st))]
+    return out
+
+
+def surrogate_stage_history(scene, stage, kd: float, model) -> SurrogateHistory:
+    """One stage's SurrogateHistory (module doc); InputError if the stage is outside the envelope."""
+    from lifepredict.gears.surrogate_doe import stage_groups
+    from lifepredict.gears.wear import flank_grids, mesh_pass
+
+    groups = stage_groups(scene, stage)
+    bad = model.envelope_violations(groups)
+    if bad:
+        raise OutsideEnvelope([f"{stage.name}: {r}" for r in bad])
+    g = stage.geometry
+    grids = flank_grids(g, 481)
+    zero = np.zeros(481)
+    n1, n2 = stage.meshes_per_input_rev1, stage.meshes_per_input_rev2
+    first = mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, zero, zero,
+                      grids, 241, sharing="worn", meshes_per_rev=(n1, n2))
+    from lifepredict.gears.surrogate_model import rates_from_pass
+
+    r0 = rates_from_pass(stage, first)     # unworn rates dH/dtau of each flank (eq. 8.32)
+    shapes = (first.rate1, first.rate2)
+    m = scene.module_mm
+    H_allow = scene.allowable_wear_mm / m
+    to_rev = m / (kd * stage.load_n_mm * n1)           # eq. 8.29: N = tau m / (kD P' n1)
+    H = CURVE_LEVELS * H_allow
+    curves = [model.predict_tau(groups, H, f, r0[f - 1]) for f in (1, 2)]
+    lim = 1 if curves[0][0][-1] <= curves[1][0][-1] else 2
+    mean, lo, hi = (c * to_rev for c in curves[lim - 1])
+    # each flank's deepest wear at the limiting flank's cycles (tau monotone in H)
+    depth = []
+    for f in (1, 2):
+        tau_f = curves[f - 1][0] * to_rev
+        depth.append(np.interp(mean, tau_f, H * m, left=0.0, right=np.nan))
+    # the other flank's depth beyond its curve (it never reached the allowable): linear in cycles
+    other = 2 - lim
+    d = depth[other]
+    beyond = np.isnan(d)
+    if beyond.any():
+        tau_o = curves[other][0] * to_rev
+        d[beyond] = mean[beyond] * (H[-1] * m / tau_o[-1])
+    rev = np.concatenate([[0.0], mean])
+    profiles = []
+    for f in (1, 2):
+        shape = shapes[f - 1] / shapes[f - 1].max()
+        profiles.append(np.concatenate([[0.0], depth[f - 1]])[:, None] * shape[None, :])
+    hist = SurrogateHistory(kd, scene.allowable_wear_mm, grids, rev, profiles[0], profiles[1], float(mean[-1]),
+                            first, first, np.concatenate([[0.0], lo]), np.concatenate([[0.0], hi]),
+                            (float(lo[-1]), float(hi[-1])), lim)
+    return hist
+
+
+def predict_life_surrogate(scene, calibration, model=None, force: bool = False, progress=None):
+    """The life of ``scene`` on the gear surrogate (``model``: default the shipped one).
+
+    Same LifeResult as ``lifepredict.gears.life.predict_life`` (same kD band, window guard and
+    criterion, through ``life_from_stages``), with ``wear_method`` "fe" (what the surrogate
+    learned), ``extrapolation`` "surrogate" and ``surrogate``: the model's band of each
+    stage's life at the calibrated kD, its training and held-out figures. Raises
+    ``OutsideEnvelope`` if any stage lies outside the model's envelope.
+    """
+    from lifepredict.gears.life import StageResult, life_from_stages
+
+    model = shipped_model() if model is None else model
+    reasons = envelope_reasons(scene, model)
+    if reasons:
+        raise OutsideEnvelope(reasons)
+    stages = []
+    for st in scene.stages:
+        if progress:
+            progress(f"gear surrogate: {st.name}")
+        stages.append(StageResult(st, surrogate_stage_history(scene, st, calibration.kd, model)))
+    res = life_from_stages(scene, calibration, stages, force, wear_method="fe", extrapolation="surrogate")
+    lim = next(sr for sr in stages if sr.stage.name == res.limiting["stage"])
+    lo, hi = lim.history.life_band_revolutions
+    kq = res.kd_quantiles
+    prov = getattr(model, "provenance_", {}) or {}
+    res.surrogate = {
+        "used": True, "model": "lifepredict/data/gear_surrogate.skops",
+        "trained_on": f"{model.n_fe_runs_} FE flank wear runs (seeded Latin hypercube in gear groups)",
+        "band_sigma": model.band_sigma, "band_scale": model.band_scale_,
+        "life_band_cycles_at_kd": [lo, hi],
+        "life_band_cycles": {"p10_lo": lo * calibration.kd / kq["p90"], "p90_hi": hi * calibration.kd / kq["p10"]},
+        "stages": {sr.stage.name: {"life_cycles_at_kd": sr.history.life_revolutions,
+                                   "band_cycles_at_kd": list(sr.history.life_band_revolutions),
+                                   "limiting_flank": sr.stage.flank1 if sr.history.limiting_flank == 1
+                                   else sr.stage.flank2} for sr in stages},
+        "holdout": prov.get("holdout"),
+        "not_computed": "worn-profile mesh pass (worn pressures, the worn state of the window check); flank "
+                        "profiles drawn with the shape of the unworn wear rates",
+    }
+    res.warnings.append(
+        f"life from the gear surrogate (FE-trained, theory §8.11): model band of the limiting stage's life "
+        f"{lo:.4g}..{hi:.4g} cycles at the calibrated kD; the window check uses the unworn operating points "
+        "(no worn-profile pass); run with direct simulation for the worn state")
+    return res
