@@ -273,43 +273,73 @@ def test_bad_objective_exits_2_before_any_simulation(tmp_path, capsys):
 
 
 def test_borderline_window_verdicts_are_computed_exactly(cache, cal, sweep):
-    """The worn-profile pressure interpolated from 3 nodes only, with the window's upper pressure
-    bound inside the designs' range: designs within the measured error of the bound get the
-    exact pass (compared with the all-exact sweep: 9 distinct loads, 9 nodes); the others lie
-    outside that band."""
+    """The worn-profile pressure interpolated from 3 nodes only, against the all-exact sweep
+    (9 distinct loads, 9 nodes). The limiting point's worn pressure is the band pressure
+    (gears.wear.band_pressure, theory §8.8.1), on this geometry Hertz-scaled: p_final / Ec is an
+    exact power law in u = q / Ec there, so the log-log interpolation is exact to round-off and
+    the sampled error is round-off too. Two window upper bounds taken from the data:
+    - between two designs' exact pressures: the bound cuts the sweep, no design lies within the
+      error of it, every (interpolated) verdict is the exact one;
+    - at one design's interpolated pressure (the case the borderline band exists for): that design
+      gets the exact pass, its pressure is the direct simulation's, its verdict its exact pressure's.
+    """
     from lifepredict.calibration.window import OperatingWindow, WearCalibration
 
     _, _, exact = sweep
-    bound = 1000.0
-    tight = WearCalibration(kd=cal.kd, kd_ci95=cal.kd_ci95, window=OperatingWindow((1.0, bound), (100.0, 1000.0)))
     base = read_base(GEAR)
     designs = [Design(p, apply_design(base, p), content_hash(apply_design(base, p)))
                for p in design_points([parse_vary(FW, base), parse_vary(TQ, base)])]
     keys = ["scene.face_width_mm", "operation.input_torque_n_mm"]
     assert [d.point for d in designs] == exact[keys].to_dict("records")
-    m = ScaledLifeModel(tight, cache_dir=cache, n_nodes=3)
-    rows = m.predict(designs)
+    assert (exact["method"] == "scaled").all()  # every worn-profile pass of the sweep is exact
     p_exact = exact["limiting_p_final_mpa"].to_numpy()
-    assert p_exact.min() < bound < p_exact.max()  # the bound cuts through the sweep
-    border = np.array([r["method"].endswith("(limiting point exact)") for r in rows])
-    assert m.stats_["borderline_exact"] == border.sum() >= 1
+
+    def model(bound, **kw):
+        tight = WearCalibration(kd=cal.kd, kd_ci95=cal.kd_ci95,
+                                window=OperatingWindow((1.0, bound), (100.0, 1000.0)))
+        m = ScaledLifeModel(tight, cache_dir=cache, n_nodes=3, **kw)
+        rows = m.predict(designs)
+        return m, rows, np.array([r["method"].endswith("(limiting point exact)") for r in rows])
+
+    # 1) bound halfway (log) between the two exact pressures next to the median
+    ps = np.sort(p_exact)
+    bound = math.sqrt(ps[4] * ps[5])
+    m, rows, border = model(bound)
     err = max(r["pressure_interp_error"] for r in rows)
-    assert err > 0
-    for r, pe, b in zip(rows, p_exact, border):
-        if b:
-            assert r["limiting_p_final_mpa"] == pytest.approx(pe, rel=1e-9)
-            assert r["in_window"] == (pe <= bound)
-        else:
-            p = r["limiting_p_final_mpa"]
-            assert not bound / (1 + err) <= p <= bound * (1 + err)
-            assert r["in_window"] == (p <= bound)
-            assert r["window_verdict"] == "interpolated"
+    # round-off of a power law (measured 2.2e-16), not the +-10 % load jitter of the old Winkler p_max
+    assert 0.0 < err < 1e-12
+    p_interp = np.array([r["limiting_p_final_mpa"] for r in rows])
+    np.testing.assert_allclose(p_interp, p_exact, rtol=1e-12)
+    # every exact pressure is far from the bound compared with the scaled-vs-direct agreement
+    # (1e-9, test_scaled_model_equals_direct_...), so these verdicts are the direct simulation's
+    assert np.min(np.abs(p_exact / bound - 1.0)) > 1e-3
+    assert m.stats_["borderline_exact"] == 0 and not border.any()
+    assert [r["in_window"] for r in rows] == list(p_exact <= bound)
+    assert 0 < sum(r["in_window"] for r in rows) < len(rows)  # the bound cuts through the sweep
+    assert all(r["window_verdict"] == "interpolated" for r in rows)
+
+    # 2) bound at the median design's interpolated pressure: within any error > 0 of it
+    k = int(np.argsort(p_interp)[4])
+    bound = float(p_interp[k])
+    m, rows, border = model(bound)
+    assert list(np.nonzero(border)[0]) == [k] and m.stats_["borderline_exact"] == 1
+    r = rows[k]
+    assert r["window_verdict"] == "exact" and r["pressure_interp_error"] == 0.0
+    direct = DirectLifeModel(cal).predict([designs[k]])[0]
+    assert r["limiting_p_final_mpa"] == pytest.approx(direct["limiting_p_final_mpa"], rel=1e-12)
+    assert r["limiting_p_final_mpa"] == pytest.approx(p_exact[k], rel=1e-12)
+    # the verdict is the exact pressure's (within round-off of the bound, the interpolated one
+    # could say either); the other designs are outside the band and keep interpolated verdicts
+    assert r["in_window"] == (r["limiting_p_final_mpa"] <= bound)
+    for i, (ri, pe) in enumerate(zip(rows, p_exact)):
+        if i != k:
+            assert not bound / (1 + err) <= ri["limiting_p_final_mpa"] <= bound * (1 + err)
+            assert ri["in_window"] == (pe <= bound) and ri["window_verdict"] == "interpolated"
     # borderline designs the caller does not need exactly (e.g. missing the target) are flagged
-    lazy = ScaledLifeModel(tight, cache_dir=cache, n_nodes=3, exact_window_if=lambda lc, lh: False)
-    rows2 = lazy.predict(designs)
-    assert lazy.stats_["borderline_exact"] == 0 and lazy.stats_["borderline_unresolved"] == border.sum()
-    assert [r["window_verdict"].startswith("unresolved") for r in rows2] == list(border)
-    assert [r["life_cycles_p10"] for r in rows2] == [r["life_cycles_p10"] for r in rows]
+    lazy, rows2, _ = model(bound, exact_window_if=lambda lc, lh: False)
+    assert lazy.stats_["borderline_exact"] == 0 and lazy.stats_["borderline_unresolved"] == 1
+    assert [x["window_verdict"].startswith("unresolved") for x in rows2] == list(border)
+    assert [x["life_cycles_p10"] for x in rows2] == [x["life_cycles_p10"] for x in rows]
 
 
 def test_objective_maximise_torque_ties_to_smaller_stage(tmp_path, cache, cal):

@@ -505,9 +505,12 @@ class ScaledLifeModel:
             border = np.zeros(len(idx), dtype=bool)
             unresolved = np.zeros(len(idx), dtype=bool)
             if err > 0.0 and loaded_lim(base):
-                # The worn-profile pressure jitters with the load (the Winkler contact on the worn
-                # profile, gears.wear), so the midpoint error is that jitter's size: within it of a
-                # bound the verdict could flip, and the limiting stage is computed exactly there.
+                # Within the sampled interpolation error of a bound the verdict could flip, so the
+                # limiting stage is computed exactly there. With the band pressure (wear.band_pressure,
+                # theory §8.8.1) p_final / Ec is a power law in u wherever the worn gap is locally
+                # quadratic on the band scale (the shipped example: error ~1e-16, the band a few
+                # ulps wide); features of the worn gap on the band scale (or a path end within the
+                # solve window) make F depend on u, and the error and the band grow.
                 p_lim = g_all[i_lim][:, j_lim] * np.array([scenes[i].stages[i_lim].ec_mpa for i in idx])
                 for bound in (p_lo, p_hi):
                     border |= (p_lim >= bound / (1 + err)) & (p_lim <= bound * (1 + err))
