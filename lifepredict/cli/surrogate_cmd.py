@@ -189,7 +189,7 @@ def _build_locked(args, window) -> int:
                "n_cases": sweep.provenance["n_cases"], "n_rows": len(sweep.table), "n_run": sweep.n_run,
                "n_cached": sweep.n_cached, "sweep_wall_s": sweep.wall_s, "fit_s": res.fit_s, "jobs": args.jobs,
                "backend": args.backend, "training_hash": model.training_hash_, "table_hash": model.source_table_hash_,
-               "envelope": model.envelope_, "calibration_window": window, "kernel": str(model.gp_.kernel_),
+               "envelope": model.envelope_, "calibration_window": window, "kernel": str(model.gp_),
                "low_fidelity": None if res.low_sweep is None else {
                    "simulator": low, "n_cases": res.low_sweep.provenance["n_cases"], "n_run": res.low_sweep.n_run,
                    "sweep_wall_s": res.low_sweep.wall_s, "table_hash": res.low_sweep.provenance["training_hash"]}}
