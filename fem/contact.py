@@ -34,13 +34,15 @@ copies (fem.wear_scenes sizes the blocks with the refined zone).
 
 Disk store (opt-in: ``CondensationCache(directory=...)``, for the process-wide cache the environment
 variable LIFEPREDICT_FE_CACHE=DIR): every body condensed here (factorised or mirrored) is also
-written as one .npz (candidate compliance, far field, areas, node positions; no factor), keyed by what the in-memory key holds except the modulus, and the node positions relative
-to the mesh extent. A later process that builds lambda x the same mesh of any modulus E reads it
-instead of assembling and factorising: K = lambda^k (E / E_stored) K_stored, so C, the far field and
-the areas scale as above and C, far field also as 1/E. The sparse factor is made again only if a
-displacement field is asked for (``LazyFactor``). Entries carry ``code_version()`` (a digest of the
-condensation sources and library versions): an edited source never reads an old entry. Writes are
-atomic (``lifepredict.files.atomic_write``); an unreadable or mismatched entry is logged as a warning,
+written as one .npz (candidate compliance, far field, areas, node positions; no factor), named by
+what the in-memory key holds except the modulus and by the node positions relative to the mesh
+extent. A later process that builds lambda x the same mesh, of any modulus E, reads it instead of
+assembling and factorising: K = lambda^k (E / E_stored) K_stored, so C, the far field and the areas
+scale as above, and C and the far field also as E_stored / E. The sparse factor is made again only
+if a displacement field is asked for (``LazyFactor``). Entry names and contents carry
+``code_version()`` (a digest of the condensation sources and library versions): an edited source
+never reads an old entry (old files are not deleted). Writes are atomic
+(``lifepredict.files.atomic_write``); an unreadable or mismatched entry is logged as a warning,
 condensed again and overwritten.
 """
 from __future__ import annotations
@@ -145,13 +147,15 @@ def tributary_areas(body: BodyMesh, stiffness: Stiffness, nodes: np.ndarray) -> 
     mesh = body.mesh
     if isinstance(mesh, MeshQuad2):
         face = body.surface_nodes[np.argsort(mesh.doflocs[0, body.surface_nodes], kind="stable")]
-        height = mesh.doflocs[1, face]
-        if np.ptp(height) <= 1e-14 * max(np.ptp(mesh.doflocs[1]), 1e-300):
+        height, x = mesh.doflocs[1, face], mesh.doflocs[0, face]
+        flat = face.size % 2 == 1 and np.ptp(height) <= 1e-14 * max(np.ptp(mesh.doflocs[1]), 1e-300) and \
+            np.allclose(x[1::2], 0.5 * (x[:-1:2] + x[2::2]), rtol=0.0, atol=1e-12 * max(np.ptp(x), 1e-300))
+        if flat:
             # flat 2D face (the half-space blocks): its projection is the face itself, and the
             # 4-point Gauss rule of ``projected_face_areas`` integrates N_i (x 2 pi r) exactly, as
             # the FacetBasis below does, without building a facet basis (~3 ms a body)
             areas = np.zeros(body.n_nodes)
-            areas[face] = projected_face_areas(mesh.doflocs[0, face], stiffness.kind == "axisymmetric")
+            areas[face] = projected_face_areas(x, stiffness.kind == "axisymmetric")
             return areas[nodes]
     on_face = np.zeros(body.n_nodes, dtype=bool)
     on_face[body.surface_nodes] = True
