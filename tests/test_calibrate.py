@@ -139,6 +139,19 @@ def test_fit_input_errors():
         fit_kd(t, load_n=1.0, flat_pin_area_mm2=1.0, model="sarkar", velocity_mm_s=1.0)
 
 
+def test_argument_warnings_name_the_parameters():
+    """The library speaks in its parameters (the CLI maps them to flags, test_cli_fit)."""
+    s = np.linspace(0, 1e4, 10)
+    t = WearTest(s, 1e-9 * s, 2.0, 400.0)
+    w = fit_kd(t, load_n=3.0, flat_pin_area_mm2=1.0, velocity_mm_s=100.0).calibration.warnings
+    assert "load_n = 3 N overrides the file's load 2 N" in w
+    assert "velocity_mm_s = 100 mm/s ignored: the data records 400..400 mm/s" in w
+    assert not any("--" in x for x in w)
+    # within 2 % of the file's load and 5 % of its velocity: nothing to say
+    quiet = fit_kd(t, load_n=2.02, flat_pin_area_mm2=1.0, velocity_mm_s=410.0).calibration.warnings
+    assert not any(x.startswith(("load_n", "velocity_mm_s")) for x in quiet)
+
+
 # Fit at 60 N, predict the ~100 N test of the same blend (TE67, flat pin: the area cancels in
 # the prediction h = kD F s / A, so the assumed A only scales kD and the window's pressure).
 PAIRS = [("PPS", "PPS_60N_1.tsv", "PPS_100N_1.tsv"),

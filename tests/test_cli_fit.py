@@ -52,6 +52,20 @@ def test_fit_csv_sphere_json_and_out(capsys, tmp_path, si3n4_csv):
     assert cal.kd == d["kd"] and list(cal.kd_ci95) == d["kd_ci95"]
 
 
+def test_fit_velocity_flag_ignored_warning_names_the_flag(capsys, tmp_path, si3n4_csv):
+    # the file records 400 mm/s: a --velocity outside it is ignored with a warning naming the flag
+    args = ["fit", si3n4_csv, "--radius", "0.794", "--pin-material", "si3n4", "--disc-material", "si3n4",
+            "--velocity", "100"]
+    code, out, err = _run(capsys, args + ["--json", "--out", str(tmp_path / "fit.json")])
+    assert code == 0, err
+    d = json.loads(out)
+    w = "--velocity 100 mm/s ignored: the data records 400..400 mm/s"
+    assert w in d["warnings"] and d["window"]["velocity_mm_s"] == [400.0, 400.0]
+    assert w in WearCalibration.load(tmp_path / "fit.json").warnings   # the file the command wrote
+    code, out, _ = _run(capsys, args)
+    assert code == 0 and f"warning: {w}" in out.splitlines()
+
+
 def test_fit_te67_flat_pin_text_plot_and_load_override(capsys, tmp_path):
     fig = tmp_path / "fit.png"
     code, out, err = _run(capsys, ["fit", TE67_60, "--flat-pin-area", "28.27", "--plot", str(fig)])
@@ -59,7 +73,11 @@ def test_fit_te67_flat_pin_text_plot_and_load_override(capsys, tmp_path):
     assert out.startswith("kD = ") and "tested window" in out and fig.stat().st_size > 1000
     code, out, err = _run(capsys, ["fit", TE67_60, "--flat-pin-area", "28.27", "--load", "80", "--json"])
     d = json.loads(out)
-    assert d["load_n"] == 80.0 and any("overrides the file's load 59.841 N" in w for w in d["warnings"])
+    # fit_kd says "load_n = 80 N ..." (test_calibrate); the command shows its flag, in JSON and text
+    assert d["load_n"] == 80.0 and "--load 80 N overrides the file's load 59.841 N" in d["warnings"]
+    assert not any(w.startswith("load_n") for w in d["warnings"])
+    code, out, _ = _run(capsys, ["fit", TE67_60, "--flat-pin-area", "28.27", "--load", "80"])
+    assert code == 0 and "warning: --load 80 N overrides the file's load 59.841 N" in out.splitlines()
     # With a flat pin, FN/A is the window pressure.
     assert d["window"]["pressure_mpa"] == pytest.approx([80 / 28.27] * 2)
     # An explicit load scales the flat-pin kD by F_file/F (h = kD F s / A).

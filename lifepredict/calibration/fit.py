@@ -273,6 +273,8 @@ def fit_kd(test: WearTest, *, load_n: float | None = None, radius_mm: float | No
     ``velocity_mm_s`` the sliding speed when the data has none (the data wins otherwise).
     The window: pressure from the initial Hertz p_max to the final GIWM mean pressure
     (sphere) or FN/A (flat); velocity range of the data (1st..99th percentile while moving).
+    Warnings about an argument name its parameter (``load_n = 80 N overrides ...``,
+    ``velocity_mm_s = ... ignored ...``); a command line maps the name to its flag.
     """
     if model not in MODELS:
         raise InputError(f"unknown model {model!r}; known: {', '.join(MODELS)}")
@@ -387,7 +389,7 @@ def _resolve_load(test: WearTest, load_n, warnings: list[str]) -> float:
         return require_positive("load from the file", test.load_n, "N")
     load = require_positive("load", load_n, "N")
     if test.load_n is not None and abs(load - test.load_n) > 0.02 * test.load_n:
-        warnings.append(f"--load {load:g} N overrides the file's load {test.load_n:g} N")
+        warnings.append(f"load_n = {load:g} N overrides the file's load {test.load_n:g} N")
     return load
 
 
@@ -443,5 +445,5 @@ def _window(test, geometry, load, kd, s, sk, n_steps, pressure, velocity_mm_s, w
         if velocity_mm_s is not None:
             v = require_positive("velocity", velocity_mm_s, "mm/s")
             if not vr[0] * 0.95 <= v <= vr[1] * 1.05:
-                warnings.append(f"--velocity {v:g} mm/s ignored: the data records {vr[0]:.4g}..{vr[1]:.4g} mm/s")
+                warnings.append(f"velocity_mm_s = {v:g} mm/s ignored: the data records {vr[0]:.4g}..{vr[1]:.4g} mm/s")
     return OperatingWindow(prange, vr), extra

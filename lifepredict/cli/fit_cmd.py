@@ -6,7 +6,18 @@ Thin layer over :mod:`lifepredict.calibration.readers` (readers) and :func:`life
 from __future__ import annotations
 
 from lifepredict.errors import InputError, require_positive
-from lifepredict.cli.common import add_json_flag, add_material_args, check_flags, emit, guarded, progress
+from lifepredict.cli.common import PARAM_FLAGS, add_json_flag, add_material_args, check_flags, emit, guarded, progress
+
+#: the fit_kd parameters its warnings name (``"load_n = 80 N overrides ..."``), shown as this command's flags
+WARNING_PARAMS = ("load_n", "velocity_mm_s")
+
+
+def flag_warning(text: str) -> str:
+    """A fit_kd warning worded in a parameter (``load_n = 80 N ...``) with the flag instead (``--load 80 N ...``)."""
+    for param in WARNING_PARAMS:
+        if text.startswith(f"{param} = "):
+            return f"{PARAM_FLAGS[param].split()[0]} {text[len(param) + 3:]}"
+    return text
 
 
 def register(subparsers) -> None:
@@ -116,6 +127,11 @@ def handler(args) -> int:
                      seed=args.seed, velocity_mm_s=args.velocity, **geom)
     except np.linalg.LinAlgError as exc:
         raise ConvergenceError(f"the least-squares fit of kD did not converge ({exc})") from None
+    import dataclasses
+
+    # what this command writes and prints (--out, JSON, text) names its flags, as the user typed them
+    fit = dataclasses.replace(fit, calibration=dataclasses.replace(
+        fit.calibration, warnings=[flag_warning(w) for w in fit.calibration.warnings]))
     cal = fit.calibration
     from lifepredict.files import staged_files
 
