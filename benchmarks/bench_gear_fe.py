@@ -9,15 +9,28 @@ Tables (printed, and written as JSON with --json):
      in a double-contact position (time, dofs, load share, p_max vs Hertz).
   3. --wear: FE flank wear life of the planetary (kD = 13.5e-9 mm^2/N, the shipped calibration's) next to
      the Winkler path: life, max wear, worn p_max along the path (target <= 5 min for the FE life).
+  4. --compare [REF]: one roll angle before/after the issue-11 speed-ups: the code of git commit REF
+     (default 6cac7c6, before them; unpacked with ``git archive`` into a temporary folder) against the
+     working tree, for the steel pair and both planetary stages at the pitch point. Every run is a fresh
+     subprocess, before and after interleaved, ``--runs`` each (medians): "cold" = the first build +
+     solve in the process (lazy imports, outline caches), "warm" = the median of three more in the same
+     process, "CLI" = wall time of ``lifepredict fe contact --scene gear-pair ... --json`` (process start,
+     imports, build, solve, JSON). p_max error vs Hertz at the pitch point and the largest relative
+     difference of the results between the two versions (max_pressure_mpa, load_share,
+     mesh_stiffness_n_mm_um, transmission_error_um, root_stress_mpa; must stay <= 1e-9).
 "time" is the wall time of one build + solve in this process (the machine is shared: fluctuates).
-Usage: python benchmarks/bench_gear_fe.py [--quick] [--wear] [--json OUT.json]
+Usage: python benchmarks/bench_gear_fe.py [--quick] [--wear] [--compare [REF] [--runs N]] [--json OUT.json]
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import os
+import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -143,15 +156,124 @@ def wear_table():
     return out
 
 
+BEFORE_REF = "6cac7c6"     # the last commit before the issue-11 speed-ups of the tooth-pair FE
+CASES = (("steel", STEEL, None), ("sun-planet", PLANETARY, "sun-planet"), ("planet-ring", PLANETARY, "planet-ring"))
+
+
+def _worker(root, path, stage, repeats):
+    """One fresh process on the code in ``root``: cold + warm build/solve at the pitch point (JSON on stdout)."""
+    sys.path.insert(0, root)
+    import fem.tooth_contact
+    from lifepredict.gears import fe
+    from lifepredict.gears.geometry import load_scene
+    from lifepredict.physics.hertz import line_contact
+
+    if not fem.tooth_contact.__file__.startswith(root):
+        raise SystemExit(f"imported {fem.tooth_contact.__file__}, not the code in {root}")
+    scene = load_scene(path)
+    st = fe.find_stage(scene, stage)
+    g = st.geometry
+    times = []
+    for _ in range(1 + repeats):
+        t0 = time.perf_counter()
+        _, res, _, xi = fe.tooth_contact(scene, stage, position_mm=g.xi_pitch_mm)
+        times.append(time.perf_counter() - t0)
+    hz = line_contact(st.load_n_mm, float(g.equivalent_radius_mm(xi)), st.ec_mpa)
+    print(json.dumps({"cold_s": times[0], "warm_s": statistics.median(times[1:]), "hertz_mpa": hz.p_max_mpa,
+                      "max_pressure_mpa": res.max_pressure_mpa, "load_share": res.load_share,
+                      "mesh_stiffness_n_mm_um": res.mesh_stiffness_n_mm_um,
+                      "transmission_error_um": res.transmission_error_um,
+                      "root_stress_mpa": [res.root_stress_mpa["pinion"], res.root_stress_mpa["gear"]]}))
+
+
+def _run(cmd, cwd, env=None):
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env)
+    wall = time.perf_counter() - t0
+    if proc.returncode:
+        raise RuntimeError(f"{' '.join(map(str, cmd))} failed:\n{proc.stderr[-2000:]}")
+    return proc.stdout, wall
+
+
+def _results(d):
+    return [d["max_pressure_mpa"], *d["load_share"], d["mesh_stiffness_n_mm_um"], d["transmission_error_um"],
+            *d["root_stress_mpa"]]
+
+
+def compare_table(ref=BEFORE_REF, runs=5):
+    """Before/after table of one roll angle (see the module docstring, item 4)."""
+    with tempfile.TemporaryDirectory(prefix="bench_gear_fe_") as tmp:
+        archive = subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", ref, "fem", "lifepredict"],
+                                 capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
+        versions = {"before": tmp, "after": str(ROOT)}
+        # as a user runs it: byte code cached (here PYTHONDONTWRITEBYTECODE may be set, which made every
+        # process compile the project's modules again, ~0.1 s), in a private cache warmed once per version
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+        env["PYTHONPYCACHEPREFIX"] = str(Path(tmp) / "pycache")
+        for root in versions.values():
+            _run(_cli_cmd(root, STEEL, None), ROOT, env)
+        out = {(v, c[0]): {"cold": [], "warm": [], "cli": [], "res": None} for v in versions for c in CASES}
+        for _ in range(runs):                       # interleaved: the box's load hits both alike
+            for name, path, stage in CASES:
+                for v, root in versions.items():
+                    stdout, _ = _run([sys.executable, __file__, "--worker", root, str(path), stage or "", "3"], ROOT,
+                                     env)
+                    d = json.loads(stdout.strip().splitlines()[-1])
+                    cell = out[(v, name)]
+                    cell["cold"].append(d["cold_s"])
+                    cell["warm"].append(d["warm_s"])
+                    cell["res"] = d
+                    _, wall = _run(_cli_cmd(root, path, stage), ROOT, env)
+                    cell["cli"].append(wall)
+    rows = []
+    print(f"one roll angle at the pitch point, before ({ref}) / after (working tree), medians of {runs} "
+          "interleaved fresh processes")
+    print(f"{'scene':>12} {'cold s':>13} {'warm s':>13} {'CLI s':>13} {'p_max err vs Hertz':>21} {'max rel diff':>12}")
+    for name, _, _ in CASES:
+        b, a = out[("before", name)], out[("after", name)]
+        med = {k: (statistics.median(b[k]), statistics.median(a[k])) for k in ("cold", "warm", "cli")}
+        err = [d["res"]["max_pressure_mpa"] / d["res"]["hertz_mpa"] - 1 for d in (b, a)]
+        diff = max(abs(x - y) / abs(x) for x, y in zip(_results(b["res"]), _results(a["res"])))
+        rows.append({"scene": name, **{f"{k}_s": list(v) for k, v in med.items()}, "p_max_err_vs_hertz": err,
+                     "max_rel_diff": diff})
+        print(f"{name:>12} " + " ".join(f"{x:5.2f} / {y:5.2f}" for x, y in med.values())
+              + f" {100 * err[0]:+8.3f}% / {100 * err[1]:+7.3f}% {diff:12.1e}")
+    return rows
+
+
+def _cli_cmd(root, path, stage):
+    """``lifepredict fe contact --scene gear-pair`` at the pitch point, on the code in ``root``."""
+    return [sys.executable, "-c", f"import sys; sys.path.insert(0, {root!r}); from lifepredict.cli import main; "
+            "sys.exit(main())", "fe", "contact", "--scene", "gear-pair", "--gear", str(path), "--position-mm",
+            _pitch_xi(path, stage), "--json"] + (["--stage", stage] if stage else [])
+
+
+def _pitch_xi(path, stage):
+    from lifepredict.gears import fe
+    from lifepredict.gears.geometry import load_scene
+
+    return repr(fe.find_stage(load_scene(path), stage).geometry.xi_pitch_mm)
+
+
 def main():
+    if len(sys.argv) > 1 and sys.argv[1] == "--worker":
+        _worker(sys.argv[2], sys.argv[3], sys.argv[4] or None, int(sys.argv[5]))
+        return
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="one mesh size only")
     ap.add_argument("--wear", action="store_true", help="also the FE wear life of the planetary (minutes)")
+    ap.add_argument("--compare", nargs="?", const=BEFORE_REF, metavar="REF",
+                    help=f"only the before/after table against git commit REF (default {BEFORE_REF})")
+    ap.add_argument("--runs", type=int, default=5, help="--compare: fresh processes per version and scene")
     ap.add_argument("--json", metavar="OUT.json")
     a = ap.parse_args()
-    res = {"steel": steel_table([0.1] if a.quick else [0.2, 0.15, 0.1, 0.07]), "planetary": planetary_table()}
-    if a.wear:
-        res["wear"] = wear_table()
+    if a.compare:
+        res = {"compare": compare_table(a.compare, a.runs)}
+    else:
+        res = {"steel": steel_table([0.1] if a.quick else [0.2, 0.15, 0.1, 0.07]), "planetary": planetary_table()}
+        if a.wear:
+            res["wear"] = wear_table()
     if a.json:
         Path(a.json).write_text(json.dumps(res, indent=2), encoding="utf-8")
 
