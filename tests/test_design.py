@@ -80,7 +80,9 @@ def test_best_meets_target_and_equals_report(sweep, cal, tmp_path):
     feas = df[df["feasible"]]
     # smallest stage volume among the feasible designs (ties: longest life)
     assert math.isclose(best["volume_mm3"], feas["volume_mm3"].min(), rel_tol=1e-12)
-    rep = run_report(out / "best_design.toml", cal, tmp_path / "rep")
+    # the sweep's life model is the direct Winkler simulation: report's --direct path (by default
+    # report takes the gear wear surrogate inside its envelope, c0bb138, a different wear model)
+    rep = run_report(out / "best_design.toml", cal, tmp_path / "rep", surrogate=False)
     for q in ("p10", "p50", "p90"):
         # the issue allows 1 %; the scaling is exact, so this agrees to float rounding
         assert best["life_cycles"][q] == pytest.approx(rep["life_cycles"][q], rel=1e-2)
