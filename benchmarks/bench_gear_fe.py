@@ -11,13 +11,14 @@ Tables (printed, and written as JSON with --json):
      the Winkler path: life, max wear, worn p_max along the path (target <= 5 min for the FE life).
   4. --compare [REF]: one roll angle before/after the issue-11 speed-ups: the code of git commit REF
      (default 6cac7c6, before them; unpacked with ``git archive`` into a temporary folder) against the
-     working tree, for the steel pair and both planetary stages at the pitch point. Every run is a fresh
+     working tree, for the steel pair (pitch point and a double-contact position) and both planetary
+     stages at the pitch point. Every run is a fresh
      subprocess, before and after interleaved, ``--runs`` each (medians): "cold" = the first build +
      solve in the process (lazy imports, outline caches), "warm" = the median of three more in the same
      process, "CLI" = wall time of ``lifepredict fe contact --scene gear-pair ... --json`` (process start,
-     imports, build, solve, JSON). p_max error vs Hertz at the pitch point and the largest relative
-     difference of the results between the two versions (max_pressure_mpa, load_share,
-     mesh_stiffness_n_mm_um, transmission_error_um, root_stress_mpa; must stay <= 1e-9).
+     imports, build, solve, JSON). p_max error vs Hertz (of the pair with the highest pressure, with its
+     FE load and flank radii) and the largest relative difference of the results between the two versions (max_pressure_mpa,
+     load_share, mesh_stiffness_n_mm_um, transmission_error_um, root_stress_mpa; must stay <= 1e-9).
 "time" is the wall time of one build + solve in this process (the machine is shared: fluctuates).
 Usage: python benchmarks/bench_gear_fe.py [--quick] [--wear] [--compare [REF] [--runs N]] [--json OUT.json]
 """
@@ -102,7 +103,8 @@ def planetary_table():
             t0 = time.perf_counter()
             model, res, _, _ = fe.tooth_contact(scene, st.name, position_mm=xi)
             wall = time.perf_counter() - t0
-            ref = max(res.pairs, key=lambda q: q.load_n_mm)
+            # Hertz of the pair with the highest pressure (p_max is the maximum over the pairs), its FE load
+            ref = max(res.pairs, key=lambda q: q.max_pressure_mpa)
             hz = line_contact(ref.load_n_mm, float(g.equivalent_radius_mm(ref.xi_mm)), st.ec_mpa)
             row = {"stage": st.name, "xi_mm": xi, "pairs": len(res.pairs), "dofs": model.n_dofs, "time_s": wall,
                    "load_share": res.load_share, "p_max_mpa": res.max_pressure_mpa, "hertz_mpa": hz.p_max_mpa,
@@ -157,11 +159,17 @@ def wear_table():
 
 
 BEFORE_REF = "6cac7c6"     # the last commit before the issue-11 speed-ups of the tooth-pair FE
-CASES = (("steel", STEEL, None), ("sun-planet", PLANETARY, "sun-planet"), ("planet-ring", PLANETARY, "planet-ring"))
+CASES = (("steel", STEEL, None, "pitch"), ("steel", STEEL, None, "double"),
+         ("sun-planet", PLANETARY, "sun-planet", "pitch"), ("planet-ring", PLANETARY, "planet-ring", "pitch"))
 
 
-def _worker(root, path, stage, repeats):
-    """One fresh process on the code in ``root``: cold + warm build/solve at the pitch point (JSON on stdout)."""
+def _position(g, where):
+    """xi [mm] of a case: the pitch point, or a double-contact position (as in planetary_table)."""
+    return g.xi_pitch_mm if where == "pitch" else g.xi_start_mm + 0.3 * (g.path_length_mm - g.base_pitch_mm)
+
+
+def _worker(root, path, stage, where, repeats):
+    """One fresh process on the code in ``root``: cold + warm build/solve at one position (JSON on stdout)."""
     sys.path.insert(0, root)
     import fem.tooth_contact
     from lifepredict.gears import fe
@@ -176,9 +184,11 @@ def _worker(root, path, stage, repeats):
     times = []
     for _ in range(1 + repeats):
         t0 = time.perf_counter()
-        _, res, _, xi = fe.tooth_contact(scene, stage, position_mm=g.xi_pitch_mm)
+        _, res, _, xi = fe.tooth_contact(scene, stage, position_mm=_position(g, where))
         times.append(time.perf_counter() - t0)
-    hz = line_contact(st.load_n_mm, float(g.equivalent_radius_mm(xi)), st.ec_mpa)
+    # Hertz of the pair with the highest pressure, with its FE load and flank radii
+    ref = max(res.pairs, key=lambda q: q.max_pressure_mpa)
+    hz = line_contact(ref.load_n_mm, float(g.equivalent_radius_mm(ref.xi_mm)), st.ec_mpa)
     print(json.dumps({"cold_s": times[0], "warm_s": statistics.median(times[1:]), "hertz_mpa": hz.p_max_mpa,
                       "max_pressure_mpa": res.max_pressure_mpa, "load_share": res.load_share,
                       "mesh_stiffness_n_mm_um": res.mesh_stiffness_n_mm_um,
@@ -212,53 +222,55 @@ def compare_table(ref=BEFORE_REF, runs=5):
         env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
         env["PYTHONPYCACHEPREFIX"] = str(Path(tmp) / "pycache")
         for root in versions.values():
-            _run(_cli_cmd(root, STEEL, None), ROOT, env)
-        out = {(v, c[0]): {"cold": [], "warm": [], "cli": [], "res": None} for v in versions for c in CASES}
+            _run(_cli_cmd(root, STEEL, None, "pitch"), ROOT, env)
+        out = {(v, c[0], c[3]): {"cold": [], "warm": [], "cli": [], "res": None} for v in versions for c in CASES}
         for _ in range(runs):                       # interleaved: the box's load hits both alike
-            for name, path, stage in CASES:
+            for name, path, stage, where in CASES:
                 for v, root in versions.items():
-                    stdout, _ = _run([sys.executable, __file__, "--worker", root, str(path), stage or "", "3"], ROOT,
-                                     env)
+                    stdout, _ = _run([sys.executable, __file__, "--worker", root, str(path), stage or "", where, "3"],
+                                     ROOT, env)
                     d = json.loads(stdout.strip().splitlines()[-1])
-                    cell = out[(v, name)]
+                    cell = out[(v, name, where)]
                     cell["cold"].append(d["cold_s"])
                     cell["warm"].append(d["warm_s"])
                     cell["res"] = d
-                    _, wall = _run(_cli_cmd(root, path, stage), ROOT, env)
+                    _, wall = _run(_cli_cmd(root, path, stage, where), ROOT, env)
                     cell["cli"].append(wall)
     rows = []
-    print(f"one roll angle at the pitch point, before ({ref}) / after (working tree), medians of {runs} "
-          "interleaved fresh processes")
-    print(f"{'scene':>12} {'cold s':>13} {'warm s':>13} {'CLI s':>13} {'p_max err vs Hertz':>21} {'max rel diff':>12}")
-    for name, _, _ in CASES:
-        b, a = out[("before", name)], out[("after", name)]
+    print(f"one roll angle, before ({ref}) / after (working tree), medians of {runs} interleaved fresh processes; "
+          "p_max error vs Hertz of the pair with the highest pressure (its FE load)")
+    print(f"{'scene':>12} {'position':>8} {'cold s':>13} {'warm s':>13} {'CLI s':>13} {'p_max err vs Hertz':>21} "
+          f"{'max rel diff':>12}")
+    for name, _, _, where in CASES:
+        b, a = out[("before", name, where)], out[("after", name, where)]
         med = {k: (statistics.median(b[k]), statistics.median(a[k])) for k in ("cold", "warm", "cli")}
         err = [d["res"]["max_pressure_mpa"] / d["res"]["hertz_mpa"] - 1 for d in (b, a)]
         diff = max(abs(x - y) / abs(x) for x, y in zip(_results(b["res"]), _results(a["res"])))
-        rows.append({"scene": name, **{f"{k}_s": list(v) for k, v in med.items()}, "p_max_err_vs_hertz": err,
-                     "max_rel_diff": diff})
-        print(f"{name:>12} " + " ".join(f"{x:5.2f} / {y:5.2f}" for x, y in med.values())
-              + f" {100 * err[0]:+8.3f}% / {100 * err[1]:+7.3f}% {diff:12.1e}")
+        rows.append({"scene": name, "position": where, **{f"{k}_s": list(v) for k, v in med.items()},
+                     "p_max_err_vs_hertz": err, "max_rel_diff": diff})
+        hertz = f"{100 * err[0]:+8.3f}% / {100 * err[1]:+7.3f}%"
+        print(f"{name:>12} {where:>8} " + " ".join(f"{x:5.2f} / {y:5.2f}" for x, y in med.values())
+              + f" {hertz} {diff:12.1e}")
     return rows
 
 
-def _cli_cmd(root, path, stage):
-    """``lifepredict fe contact --scene gear-pair`` at the pitch point, on the code in ``root``."""
+def _cli_cmd(root, path, stage, where):
+    """``lifepredict fe contact --scene gear-pair`` at one position, on the code in ``root``."""
     return [sys.executable, "-c", f"import sys; sys.path.insert(0, {root!r}); from lifepredict.cli import main; "
             "sys.exit(main())", "fe", "contact", "--scene", "gear-pair", "--gear", str(path), "--position-mm",
-            _pitch_xi(path, stage), "--json"] + (["--stage", stage] if stage else [])
+            _xi(path, stage, where), "--json"] + (["--stage", stage] if stage else [])
 
 
-def _pitch_xi(path, stage):
+def _xi(path, stage, where):
     from lifepredict.gears import fe
     from lifepredict.gears.geometry import load_scene
 
-    return repr(fe.find_stage(load_scene(path), stage).geometry.xi_pitch_mm)
+    return repr(_position(fe.find_stage(load_scene(path), stage).geometry, where))
 
 
 def main():
     if len(sys.argv) > 1 and sys.argv[1] == "--worker":
-        _worker(sys.argv[2], sys.argv[3], sys.argv[4] or None, int(sys.argv[5]))
+        _worker(sys.argv[2], sys.argv[3], sys.argv[4] or None, sys.argv[5], int(sys.argv[6]))
         return
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="one mesh size only")
