@@ -45,7 +45,7 @@ import numpy as np
 
 from lifepredict.errors import InputError, require_nonnegative, require_positive
 from lifepredict.physics.materials import Material
-from lifepredict.progress import blas_threads
+from lifepredict.progress import resolve_blas_threads
 
 from fem.contact import contact_edges, solve_lcp
 from fem.elasticity import isotropic_stiffness, lame_mpa
@@ -216,14 +216,21 @@ def _flank_curve(center, rb, tau0, u):
 
 
 def _one_blas_thread(method):
-    """Run ``method`` with one BLAS thread (lifepredict.progress.blas_threads: LIFEPREDICT_BLAS_THREADS,
-    default 1; the CLI applies the same for a whole command). The dense work here is small (Schur
-    blocks and compliances of a few hundred rows), and numpy's threaded OpenBLAS spends more time
-    waiting than working on a busy 2-core box: np.linalg.inv of the 228 x 228 Schur block of the steel
-    pair took 0.3 s with two threads under load, 6 ms with one."""
+    """Run ``method`` with the BLAS pools already loaded (numpy's) limited to LIFEPREDICT_BLAS_THREADS
+    threads (lifepredict.progress.resolve_blas_threads: default 1; the CLI applies the same to a whole
+    command). The dense work here is small (Schur blocks and compliances of a few hundred rows), and
+    numpy's threaded OpenBLAS spends more time waiting than working on a busy 2-core box: np.linalg.inv
+    of the 228 x 228 Schur block of the steel pair took 0.3 s with two threads under load, 6 ms with one.
+    Not ``progress.blas_threads``: its thread variables would also pin the pools that first load during a
+    build (scipy's OpenBLAS, OpenMP) to one thread for the rest of a library user's process."""
     @functools.wraps(method)
     def wrapper(*args, **kwargs):
-        with blas_threads():
+        limit = resolve_blas_threads()
+        if limit is None:
+            return method(*args, **kwargs)
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(limits=limit, user_api="blas"):
             return method(*args, **kwargs)
 
     return wrapper
