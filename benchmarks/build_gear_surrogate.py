@@ -36,8 +36,9 @@ def main(argv=None) -> int:
     def on_case(i, n, key):
         print(f"  case {i}/{n} {key}  {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
 
+    named = [ROOT / "lifepredict" / "data" / "planetary_si3n4.toml", ROOT / "tests" / "data" / "spur_steel_m1_z20_40.toml"]
     build = build_gear_surrogate(args.work, n_jobs=args.jobs, backend=args.backend, dask_address=args.dask_address,
-                                 on_case=on_case, **DEFAULT_BUILD)
+                                 on_case=on_case, named_scenes=named, **DEFAULT_BUILD)
     path = save_build(build, args.model or shipped_model_path())
     h = build.holdout
     print(f"model: {path} ({path.stat().st_size / 1e3:.0f} kB), {build.model.n_fe_runs_} FE runs, "
@@ -50,6 +51,10 @@ def main(argv=None) -> int:
     ho = build.card["holdout"]
     print(f"held-out: median |error| {100 * ho['median_abs_life_error']:.2f} %, max {100 * ho['max_abs_life_error']:.2f} %, "
           f"coverage {100 * ho['coverage']:.0f} %, limiting flank agrees {100 * ho['limiting_flank_agrees']:.0f} %")
+    print("named scenes (each stage as its design point, FE vs surrogate vs Winkler):")
+    for r in build.card["named_cases"]:
+        print(f"  {r['scene']:32s} {r['stage']:12s} FE {r['fe_life_tau']:.5g}  surrogate {r['surrogate_life_tau']:.5g} "
+              f"({100 * r['error']:+.2f} %, band {r['lo']:.4g}..{r['hi']:.4g})  Winkler {r['winkler_life_tau']:.5g}")
     print(f"whole build {time.perf_counter() - t0:.0f} s")
     return 0
 

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from lifepredict.gears.surrogate_doe import GearDesignSpace, run_sweep, valid_design
-from lifepredict.gears.surrogate_model import GearWearSurrogate, curve_points, finished_runs, reference_rates
+from lifepredict.gears.surrogate_model import GearWearSurrogate, add_descriptors, curve_points, finished_runs
 
 #: what the shipped model is built with
 DEFAULT_BUILD = {"fe_cases": 36, "fe_seed": 0, "holdout_cases": 10, "holdout_seed": 7, "winkler_cases": 40,
@@ -36,9 +36,7 @@ def shipped_card_path() -> Path:
 
 
 def points_with_rates(table: pd.DataFrame) -> pd.DataFrame:
-    pts = curve_points(table)
-    pts["r0"] = reference_rates(pts)
-    return pts
+    return add_descriptors(curve_points(table))
 
 
 def run_life(table: pd.DataFrame) -> pd.DataFrame:
@@ -54,7 +52,7 @@ def run_life(table: pd.DataFrame) -> pd.DataFrame:
 def holdout_check(model: GearWearSurrogate, fe_table: pd.DataFrame) -> pd.DataFrame:
     """Surrogate life vs each held-out FE run's life: error, band, limiting flank."""
     from lifepredict.gears.surrogate_doe import case_of, stage_groups
-    from lifepredict.gears.surrogate_model import initial_rates
+    from lifepredict.gears.surrogate_model import initial_descriptors
 
     lives = run_life(fe_table)
     rows = []
@@ -62,7 +60,7 @@ def holdout_check(model: GearWearSurrogate, fe_table: pd.DataFrame) -> pd.DataFr
         first = fe_table[fe_table["case_id"] == lr["case_id"]].iloc[0]
         scene, st = case_of(first).scene_and_stage()
         groups = stage_groups(scene, st)
-        pred = model.stage_life_tau(groups, initial_rates(scene, st))
+        pred = model.stage_life_tau(groups, initial_descriptors(scene, st))
         rows.append({"case_id": int(lr["case_id"]), "fe_life_tau": lr["life_tau"], "surrogate_life_tau": pred["mean"],
                      "lo": pred["lo"], "hi": pred["hi"], "error": pred["mean"] / lr["life_tau"] - 1.0,
                      "covered": bool(pred["lo"] <= lr["life_tau"] <= pred["hi"]),
@@ -78,10 +76,42 @@ class GearBuild:
     card: dict
 
 
+def named_check(model: GearWearSurrogate, work, scenes, tol, **kw) -> list[dict]:
+    """Surrogate vs the FE flank wear life of each stage of real scenes (e.g. the shipped planetary),
+    each run as its design point on the 1 mm reference pair (same groups, same tau)."""
+    from lifepredict.gears.geometry import load_scene
+    from lifepredict.gears.surrogate_doe import case_from_stage, design_row, stage_groups
+    from lifepredict.gears.surrogate_model import initial_descriptors
+
+    items = []
+    for path in scenes:
+        sc = load_scene(path)
+        for st in sc.stages:
+            items.append((Path(path).name, sc, st, case_from_stage(sc, st)))
+    if not items:
+        return []
+    table = run_sweep(work / "fe", pd.DataFrame([design_row(c) for *_, c in items]), "fe", tol=tol, **kw)
+    lives = run_life(table).set_index("case_id")
+    out = []
+    for i, (name, sc, st, c) in enumerate(items):
+        groups = stage_groups(sc, st)
+        descs = initial_descriptors(sc, st)
+        pred = model.stage_life_tau(groups, descs)
+        fe_tau = float(lives.loc[i, "life_tau"]) if i in lives.index else float("nan")
+        out.append({"scene": name, "stage": st.name, "fe_life_tau": fe_tau, "surrogate_life_tau": pred["mean"],
+                    "lo": pred["lo"], "hi": pred["hi"], "error": pred["mean"] / fe_tau - 1.0,
+                    # the Winkler path's life, exactly H / r0 of the faster-wearing flank (theory §8.11)
+                    "winkler_life_tau": float(min(groups["wear_group"] / d["r0"] for d in descs)),
+                    "covered": bool(pred["lo"] <= fe_tau <= pred["hi"]),
+                    "outside": "; ".join(model.envelope_violations(groups))})
+    return out
+
+
 def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, holdout_seed=7, winkler_cases=40,
                          winkler_seed=1, tol=0.05, n_jobs=1, backend="loky", dask_address=None, on_case=None,
-                         space: GearDesignSpace = GearDesignSpace()) -> GearBuild:
-    """Run (or reuse) the four sweeps in ``work_dir`` and fit; nothing is saved here (``save_build``)."""
+                         space: GearDesignSpace = GearDesignSpace(), named_scenes=()) -> GearBuild:
+    """Run (or reuse) the four sweeps in ``work_dir`` and fit; nothing is saved here (``save_build``).
+    ``named_scenes``: scene files whose stages are also run by FE and compared (``named_check``)."""
     from surrogate.dataset import code_version
 
     work = Path(work_dir)
@@ -125,6 +155,7 @@ def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, 
                         "limiting_flank_agrees": float((hold["fe_limiting_flank"]
                                                         == hold["surrogate_limiting_flank"]).mean()),
                         "cases": hold.to_dict(orient="records")},
+            "named_cases": named_check(model, work, named_scenes, tol, **kw),
             "timing_s": {"sweeps": sweep_s, "fit": fit_s}}
     return GearBuild(model, hold, card)
 

@@ -221,6 +221,20 @@ def stage_groups(scene, stage) -> dict:
             "pressure_angle_deg": scene.pressure_angle_deg, "wear_group": scene.allowable_wear_mm / m}
 
 
+def case_from_stage(scene, stage) -> GearCase:
+    """The design point of a real stage (its groups, realised on the 1 mm reference pair)."""
+    g = stage_groups(scene, stage)
+    return GearCase(int(g["z1"]), int(g["z2"]), float(g["x1"]), float(g["x2"]), bool(g["internal"]),
+                    float(g["load_group"]), float(g["wear_group"]), float(g["freq_ratio"]), float(g["nu"]))
+
+
+def design_row(case: GearCase) -> dict:
+    """A design-table row of ``case`` (DESIGN_COLUMNS plus z2)."""
+    return {"load_group": case.load_group, "wear_group": case.wear_group, "z1": case.z1, "z2": case.z2,
+            "ratio": case.z2 / case.z1, "x1": case.x1, "x2": case.x2, "freq_ratio": case.freq_ratio, "nu": case.nu,
+            "internal": case.internal}
+
+
 def validity(case: GearCase) -> str | None:
     """None if the case is a valid mesh (the report's own geometry checks), else the reason."""
     try:

@@ -105,22 +105,23 @@ def surrogate_stage_history(scene, stage, kd: float, model) -> SurrogateHistory:
     n1, n2 = stage.meshes_per_input_rev1, stage.meshes_per_input_rev2
     first = mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, zero, zero,
                       grids, 241, sharing="worn", meshes_per_rev=(n1, n2))
-    from lifepredict.gears.surrogate_model import rates_from_pass
+    from lifepredict.gears.surrogate_model import descriptors_from_pass
 
-    r0 = rates_from_pass(stage, first)     # unworn rates dH/dtau of each flank (eq. 8.32)
+    descs = descriptors_from_pass(stage, first)     # r0 (eq. 8.32) and the rate profile of each flank
     shapes = (first.rate1, first.rate2)
     m = scene.module_mm
     H_allow = scene.allowable_wear_mm / m
     to_rev = m / (kd * stage.load_n_mm * n1)           # eq. 8.29: N = tau m / (kD P' n1)
     H = CURVE_LEVELS * H_allow
-    curves = [model.predict_tau(groups, H, f, r0[f - 1]) for f in (1, 2)]
+    curves = [model.predict_tau(groups, H, f, descs[f - 1]) for f in (1, 2)]
     lim = 1 if curves[0][0][-1] <= curves[1][0][-1] else 2
     mean, lo, hi = (c * to_rev for c in curves[lim - 1])
     # each flank's deepest wear at the limiting flank's cycles (tau monotone in H)
     depth = []
     for f in (1, 2):
         tau_f = curves[f - 1][0] * to_rev
-        depth.append(np.interp(mean, tau_f, H * m, left=0.0, right=np.nan))
+        # wear starts at 0 at N = 0 (the rigid estimate's line below the first curve point)
+        depth.append(np.interp(mean, np.concatenate([[0.0], tau_f]), np.concatenate([[0.0], H * m]), right=np.nan))
     # the other flank's depth beyond its curve (it never reached the allowable): linear in cycles
     other = 2 - lim
     d = depth[other]

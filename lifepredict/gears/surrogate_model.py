@@ -36,23 +36,25 @@ from surrogate.gp import EstimatorParams
 GROUPS = ("load_group", "z1", "ratio", "x1", "x2", "freq_ratio", "nu")
 #: features of the GPs, built by ``features``
 FEATURES = ("log10_load_group", "log10_wear", "z1", "log_ratio", "x1", "x2", "log_freq_ratio", "nu",
-            "internal", "flank")
+            "internal", "flank", "log10_wear_over_load_group", "contact_ratio", "edge_lo", "edge_hi", "peak_at")
 #: levels (fractions of a run's allowable wear) at which each training run's curve is sampled
 WEAR_LEVELS = (0.15, 0.3, 0.5, 0.7, 0.85, 1.0)
 
 
-def features(groups: pd.DataFrame) -> np.ndarray:
-    """Feature matrix (rows x FEATURES) from a table of groups with ``wear`` (H) and ``flank`` (1/2)."""
-    g = groups
-    return np.column_stack([np.log10(g["load_group"].to_numpy(float)), np.log10(g["wear"].to_numpy(float)),
-                            g["z1"].to_numpy(float), np.log(g["ratio"].to_numpy(float)),
-                            g["x1"].to_numpy(float), g["x2"].to_numpy(float),
-                            np.log(g["freq_ratio"].to_numpy(float)), g["nu"].to_numpy(float),
-                            g["internal"].to_numpy(float), g["flank"].to_numpy(float) - 1.0])
+def features(groups) -> np.ndarray:
+    """Feature matrix (rows x FEATURES) from a table (DataFrame or dict of arrays) of groups with
+    ``wear`` (H), ``flank`` (1/2) and the flank's DESCRIPTORS."""
+    def col(k):
+        return np.asarray(groups[k], dtype=float)
+
+    lg, lw = np.log10(col("load_group")), np.log10(col("wear"))
+    return np.column_stack([lg, lw, col("z1"), np.log(col("ratio")), col("x1"), col("x2"), np.log(col("freq_ratio")),
+                            col("nu"), col("internal"), col("flank") - 1.0, lw - lg, col("contact_ratio"),
+                            col("edge_lo"), col("edge_hi"), col("peak_at")])
 
 
-def initial_rates(scene, stage) -> tuple[float, float]:
-    """(r0_1, r0_2): the largest unworn wear rate dH/dtau of each flank (one Winkler mesh pass, eq. 8.32)."""
+def initial_descriptors(scene, stage) -> tuple[dict, dict]:
+    """Per flank: r0 and the rate-profile descriptors of the unworn Winkler mesh pass (``descriptors_from_pass``)."""
     from lifepredict.gears.wear import flank_grids, mesh_pass
 
     g = stage.geometry
@@ -61,14 +63,37 @@ def initial_rates(scene, stage) -> tuple[float, float]:
     mp = mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, z, z, grids,
                    241, sharing="worn", meshes_per_rev=(stage.meshes_per_input_rev1, stage.meshes_per_input_rev2),
                    pressure=False)
-    return rates_from_pass(stage, mp)
+    return descriptors_from_pass(stage, mp)
 
 
-def rates_from_pass(stage, mp) -> tuple[float, float]:
-    """r0 of both flanks from an unworn MeshPass (its per-mesh rates for kD = 1):
-    per input revolution n_f kD rate_f, so dH_f/dtau = (n_f rate_f / m) / (P' n1 / m)."""
+#: share of the flank at either end whose rate the edge descriptors look at
+EDGE_SHARE = 0.1
+
+
+def descriptors_from_pass(stage, mp) -> tuple[dict, dict]:
+    """Per flank, from an unworn MeshPass (per-mesh rates for kD = 1; per input revolution n_f kD rate_f,
+    so dH_f/dtau = (n_f rate_f / m) / (P' n1 / m)):
+
+    * ``r0``: the largest rate dH/dtau (eq. 8.32);
+    * ``edge_lo`` / ``edge_hi``: the largest rate on the first / last ``EDGE_SHARE`` of the flank over r0
+      (how close the ends of the active profile come to the deepest point: where the FE's deepest wear
+      moves to when the tooth deflection loads a path end harder than the quasi-steady sharing does);
+    * ``peak_at``: where r0 sits along the flank (0 start, 1 end of the active profile);
+    * ``contact_ratio`` of the mesh.
+    """
     n1, n2 = stage.meshes_per_input_rev1, stage.meshes_per_input_rev2
-    return float(mp.rate1.max() / stage.load_n_mm), float(mp.rate2.max() * n2 / n1 / stage.load_n_mm)
+    out = []
+    for rate in (mp.rate1, mp.rate2 * n2 / n1):
+        r = np.asarray(rate, dtype=float) / stage.load_n_mm
+        r0 = float(r.max())
+        k = max(1, int(round(EDGE_SHARE * r.size)))
+        out.append({"r0": r0, "edge_lo": float(r[:k].max() / r0), "edge_hi": float(r[-k:].max() / r0),
+                    "peak_at": float(np.argmax(r) / (r.size - 1)),
+                    "contact_ratio": float(stage.geometry.contact_ratio)})
+    return out[0], out[1]
+
+
+DESCRIPTORS = ("r0", "edge_lo", "edge_hi", "peak_at", "contact_ratio")
 
 
 def finished_runs(table: pd.DataFrame) -> pd.DataFrame:
@@ -111,17 +136,22 @@ def design_key(row) -> str:
                                                  "freq_ratio", "nu"))
 
 
-def reference_rates(points: pd.DataFrame) -> np.ndarray:
-    """r0 of the flank of each row (eq. 8.32), one mesh pass per distinct design point."""
+def add_descriptors(points: pd.DataFrame) -> pd.DataFrame:
+    """The DESCRIPTORS of the flank of each row as columns (one mesh pass per distinct design point)."""
     from lifepredict.gears.surrogate_doe import case_of
 
-    out = np.empty(len(points))
     cache = {}
+    cols = {k: np.empty(len(points)) for k in DESCRIPTORS}
     for i, (_, row) in enumerate(points.iterrows()):
         key = row["design_key"]
         if key not in cache:
-            cache[key] = initial_rates(*case_of(row).scene_and_stage())
-        out[i] = cache[key][int(row["flank"]) - 1]
+            cache[key] = initial_descriptors(*case_of(row).scene_and_stage())
+        d = cache[key][int(row["flank"]) - 1]
+        for k in DESCRIPTORS:
+            cols[k][i] = d[k]
+    out = points.copy()
+    for k, v in cols.items():
+        out[k] = v
     return out
 
 
@@ -199,14 +229,17 @@ class GearWearSurrogate(EstimatorParams):
         self._check_fitted()
         return GearDesignSpace.from_dict(self.design_space_).violations(groups)
 
-    def predict_tau(self, groups: dict, wear, flank: int, r0: float):
-        """(mean, lo, hi) of tau at the wear depths ``wear`` (H = h/m, array) of ``flank`` (1/2)."""
+    def predict_tau(self, groups: dict, wear, flank: int, desc: dict):
+        """(mean, lo, hi) of tau at the wear depths ``wear`` (H = h/m, array) of ``flank`` (1/2), whose
+        unworn-pass descriptors are ``desc`` (``descriptors_from_pass``)."""
         self._check_fitted()
         H = np.atleast_1d(np.asarray(wear, dtype=float))
-        t = pd.DataFrame({g: np.full(H.size, float(groups[g])) for g in GROUPS})
-        t["internal"] = float(bool(groups["internal"]))
+        t = {g: np.full(H.size, float(groups[g])) for g in GROUPS}
+        t.update({k: np.full(H.size, float(desc[k])) for k in DESCRIPTORS})
+        t["internal"] = np.full(H.size, float(bool(groups["internal"])))
         t["wear"] = H
-        t["flank"] = int(flank)
+        t["flank"] = np.full(H.size, float(flank))
+        r0 = float(desc["r0"])
         X = features(t)
         m, s = self.gp_.predict(X)
         s = self.band_scale_ * s
@@ -214,11 +247,11 @@ class GearWearSurrogate(EstimatorParams):
         k = float(self.band_sigma)
         return np.exp(base + m), np.exp(base + m - k * s), np.exp(base + m + k * s)
 
-    def stage_life_tau(self, groups: dict, r0: tuple[float, float], wear: float | None = None) -> dict:
+    def stage_life_tau(self, groups: dict, descs: tuple[dict, dict], wear: float | None = None) -> dict:
         """Life of a stage in wear time: the flank that first reaches ``wear`` (default: the
         stage's allowable wear group) and its tau with the band."""
         H = float(groups["wear_group"] if wear is None else wear)
-        preds = [self.predict_tau(groups, [H], f, r0[f - 1]) for f in (1, 2)]
+        preds = [self.predict_tau(groups, [H], f, descs[f - 1]) for f in (1, 2)]
         f = 1 if preds[0][0][0] <= preds[1][0][0] else 2
         m, lo, hi = (float(v[0]) for v in preds[f - 1])
         other = preds[2 - f][0][0]
