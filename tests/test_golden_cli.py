@@ -1,6 +1,11 @@
 """The CLI JSON of the referee's runs and the demo is the same as before the package was
 re-laid out into layers (goldens recorded from the flat layout, tests/data/golden/).
 
+Re-recorded on purpose (``python tests/test_golden_cli.py --record NAME``, with the reason in the
+commit): demo.json when the worn pressure of the window check became the band pressure (theory
+§8.8.1) and when the report's life moved to the gear wear surrogate (issue 11; the direct
+simulation the demo used before is report_direct.json, whose life fields equal the earlier demo's).
+
 Numbers must agree to 1e-9 relative (the algorithms did not change; the tolerance only
 absorbs BLAS summation order); strings, keys and list lengths exactly. Wall-clock timings are
 not compared, and paths are compared relative to the output folder and the repository.
@@ -23,6 +28,10 @@ RUNS = {
                     "1.0", "--step", "1.0"],
     "fe_contact_sphere_axi": ["fe", "contact", "--scene", "sphere-axi", "--load", "0.2", "--radius", "0.794", *SI],
     "demo": ["demo", "--out", "{out}"],
+    # the direct Winkler simulation of the shipped planetary, which the demo used before the gear
+    # surrogate became the report's default (issue 11): its life fields equal the old demo golden
+    "report_direct": ["report", "<root>/lifepredict/data/planetary_si3n4.toml", "--calibration",
+                      "<root>/lifepredict/data/si3n4_calibration.json", "--force", "--direct", "--out", "{out}"],
 }
 
 
@@ -44,7 +53,7 @@ def differences(got, want, where="$"):
 @pytest.mark.parametrize("name", sorted(RUNS))
 def test_cli_json_identical_to_the_flat_layout(tmp_path, name):
     out = tmp_path / "out"
-    args = [a.replace("{out}", str(out)) for a in RUNS[name]]
+    args = [a.replace("{out}", str(out)).replace("<root>", str(ROOT)) for a in RUNS[name]]
     r = subprocess.run([sys.executable, "-m", "lifepredict", *args, "--json"], capture_output=True, text=True,
                        timeout=300)
     assert r.returncode == 0, r.stderr
@@ -52,3 +61,20 @@ def test_cli_json_identical_to_the_flat_layout(tmp_path, name):
     want = json.loads((GOLDEN / f"{name}.json").read_text(encoding="utf-8"))
     diffs = differences(got, want)
     assert not diffs, "\n".join(diffs[:20])
+
+
+if __name__ == "__main__":   # re-record a golden file: python tests/test_golden_cli.py --record NAME
+    import argparse
+    import tempfile
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--record", required=True, choices=sorted(RUNS))
+    name = ap.parse_args().record
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "out"
+        args = [a.replace("{out}", str(out)).replace("<root>", str(ROOT)) for a in RUNS[name]]
+        r = subprocess.run([sys.executable, "-m", "lifepredict", *args, "--json"], capture_output=True, text=True,
+                           timeout=600, check=True)
+        text = r.stdout.replace(str(out), "<out>").replace(str(ROOT), "<root>")
+    (GOLDEN / f"{name}.json").write_text(json.dumps(json.loads(text)), encoding="utf-8")
+    print(f"recorded {GOLDEN / (name + '.json')}")

@@ -20,9 +20,18 @@ import pandas as pd
 from lifepredict.gears.surrogate_doe import GearDesignSpace, run_sweep, valid_design
 from lifepredict.gears.surrogate_model import GearWearSurrogate, add_descriptors, curve_points, finished_runs
 
-#: what the shipped model is built with
-DEFAULT_BUILD = {"fe_cases": 36, "fe_seed": 0, "holdout_cases": 10, "holdout_seed": 7, "winkler_cases": 40,
-                 "winkler_seed": 1, "tol": 0.05}
+#: what the shipped model is built with. The design space is the micro-gear regime: allowable wear at
+#: least 1000 load groups (h/m >= 1000 P'/(Ec m), i.e. wear far above the tooth deflection), where FE and
+#: the fast model agree to a few per cent and the correction is learnable from tens of runs. Where wear is
+#: comparable with the deflection (a first design over load groups up to 2e-3, seed 0, 36 runs) the FE
+#: life departs from the fast model by up to 60 % with no pattern 46 runs could learn (held-out median
+#: error 10 %, max 126 %; docs/gear_surrogate.md), so there the report simulates directly. Training:
+#: two seeded LHS blocks of the micro-gear space (seeds 20 and 21, 24 runs each) plus the runs of that
+#: first design that lie inside it (``extra_parts``); held out: seeds 27 and 28, 10 runs each.
+MICRO_GEAR_SPACE = GearDesignSpace(load_group=(1e-5, 1.2e-4), min_wear_over_load=1000.0)
+DEFAULT_BUILD = {"fe_cases": 24, "fe_seed": (20, 21), "holdout_cases": 10, "holdout_seed": (27, 28),
+                 "winkler_cases": 40, "winkler_seed": 1, "tol": 0.05, "space": MICRO_GEAR_SPACE,
+                 "extra_parts": ((GearDesignSpace(), 36, 0),)}
 MODEL_NAME = "gear_surrogate.skops"
 CARD_NAME = "gear_surrogate.json"
 
@@ -76,7 +85,7 @@ class GearBuild:
     card: dict
 
 
-def named_check(model: GearWearSurrogate, work, scenes, tol, **kw) -> list[dict]:
+def named_check(model: GearWearSurrogate, work, scenes, **kw) -> list[dict]:
     """Surrogate vs the FE flank wear life of each stage of real scenes (e.g. the shipped planetary),
     each run as its design point on the 1 mm reference pair (same groups, same tau)."""
     from lifepredict.gears.geometry import load_scene
@@ -90,7 +99,7 @@ def named_check(model: GearWearSurrogate, work, scenes, tol, **kw) -> list[dict]
             items.append((Path(path).name, sc, st, case_from_stage(sc, st)))
     if not items:
         return []
-    table = run_sweep(work / "fe", pd.DataFrame([design_row(c) for *_, c in items]), "fe", tol=tol, **kw)
+    table = run_sweep(work / "fe", pd.DataFrame([design_row(c) for *_, c in items]), "fe", **kw)
     lives = run_life(table).set_index("case_id")
     out = []
     for i, (name, sc, st, c) in enumerate(items):
@@ -107,17 +116,45 @@ def named_check(model: GearWearSurrogate, work, scenes, tol, **kw) -> list[dict]
     return out
 
 
+def _blocks(space, n_cases, seeds):
+    """Stacked seeded LHS blocks of ``space`` (one per seed; ``seeds`` an int or a sequence)."""
+    seeds = (seeds,) if isinstance(seeds, int) else tuple(seeds)
+    designs, rejected, parts = [], [], []
+    for seed in seeds:
+        d, rej = valid_design(space, n_cases, seed)
+        designs.append(d)
+        rejected += rej
+        parts.append({"design_space": space.to_dict(), "n_cases": int(n_cases), "seed": int(seed),
+                      "kept": int(n_cases)})
+    return pd.concat(designs, ignore_index=True), rejected, parts
+
+
+def design_from_parts(parts) -> pd.DataFrame:
+    """The design table of recorded parts (a card's ``provenance.holdout_parts``), rebuilt from their seeds."""
+    return pd.concat([valid_design(GearDesignSpace.from_dict(p["design_space"]), p["n_cases"], p["seed"])[0]
+                      for p in parts], ignore_index=True)
+
+
 def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, holdout_seed=7, winkler_cases=40,
                          winkler_seed=1, tol=0.05, n_jobs=1, backend="loky", dask_address=None, on_case=None,
-                         space: GearDesignSpace = GearDesignSpace(), named_scenes=()) -> GearBuild:
+                         space: GearDesignSpace = GearDesignSpace(), named_scenes=(), extra_parts=()) -> GearBuild:
     """Run (or reuse) the four sweeps in ``work_dir`` and fit; nothing is saved here (``save_build``).
-    ``named_scenes``: scene files whose stages are also run by FE and compared (``named_check``)."""
+    ``named_scenes``: scene files whose stages are also run by FE and compared (``named_check``).
+    ``extra_parts``: (space, n, seed) of other seeded designs whose points inside ``space`` join the
+    training set (their FE runs are cached, so they cost nothing twice)."""
+    from lifepredict.gears.surrogate_doe import case_of, stage_groups
     from surrogate.dataset import code_version
 
     work = Path(work_dir)
     t0 = time.perf_counter()
-    fe_design, fe_rej = valid_design(space, fe_cases, fe_seed)
-    ho_design, ho_rej = valid_design(space, holdout_cases, holdout_seed)
+    fe_design, fe_rej, parts = _blocks(space, fe_cases, fe_seed)
+    for sp, n, seed in extra_parts:
+        d, _ = valid_design(sp, n, seed)
+        inside = [not space.violations(stage_groups(*case_of(r).scene_and_stage())) for _, r in d.iterrows()]
+        d = d[inside]
+        parts.append({"design_space": sp.to_dict(), "n_cases": int(n), "seed": int(seed), "kept": int(len(d))})
+        fe_design = pd.concat([fe_design, d], ignore_index=True)
+    ho_design, ho_rej, ho_parts = _blocks(space, holdout_cases, holdout_seed)
     lf_design, lf_rej = valid_design(space, winkler_cases, winkler_seed)
     kw = dict(tol=tol, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
     fe = run_sweep(work / "fe", fe_design, "fe", **kw)
@@ -133,6 +170,7 @@ def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, 
                   "build": {k: v for k, v in locals().items() if k in ("fe_cases", "fe_seed", "holdout_cases",
                                                                         "holdout_seed", "winkler_cases",
                                                                         "winkler_seed", "tol")},
+                  "design_parts": parts, "holdout_parts": ho_parts,
                   "fe_case_hashes": sorted(fe["case_hash"].unique()),
                   "rejected_designs": {"fe": len(fe_rej), "holdout": len(ho_rej), "winkler": len(lf_rej)}}
     provenance["winkler_max_abs_log_tau_r0_over_h"] = winkler_linearity
@@ -155,7 +193,7 @@ def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, 
                         "limiting_flank_agrees": float((hold["fe_limiting_flank"]
                                                         == hold["surrogate_limiting_flank"]).mean()),
                         "cases": hold.to_dict(orient="records")},
-            "named_cases": named_check(model, work, named_scenes, tol, **kw),
+            "named_cases": named_check(model, work, named_scenes, **kw),
             "timing_s": {"sweeps": sweep_s, "fit": fit_s}}
     return GearBuild(model, hold, card)
 

@@ -80,6 +80,9 @@ class GearDesignSpace:
     freq_ratio: tuple = (0.2, 5.0)
     nu: tuple = (0.22, 0.32)
     internal: float = 0.5
+    #: lower bound of H_max / Pi_P (allowable wear over the load group, ~ wear over tooth deflection);
+    #: 0 = none. With a bound, a point's load group is sampled up to min(hi, H_max / bound).
+    min_wear_over_load: float = 0.0
 
     def to_dict(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
@@ -116,6 +119,11 @@ class GearDesignSpace:
             tol = rtol * max(abs(lo), abs(hi), 1.0)
             if not lo - tol <= v <= hi + tol:
                 out.append(f"{k} = {v:.4g} is outside the trained range [{lo:.4g}, {hi:.4g}]")
+        ratio = float(groups["wear_group"]) / float(groups["load_group"])
+        if self.min_wear_over_load > 0 and ratio < self.min_wear_over_load * (1 - rtol):
+            out.append(f"allowable wear over load group (h/m)/(P'/(Ec m)) = {ratio:.4g} is below the trained "
+                       f"{self.min_wear_over_load:g}: the allowable wear is comparable with the tooth deflection, "
+                       "where the FE life departs from the fast model by up to tens of per cent (theory §8.11)")
         return out
 
 
@@ -140,8 +148,15 @@ def latin_design(space: GearDesignSpace, n_cases: int, seed: int = 0) -> pd.Data
     z2 = np.maximum(np.rint(ratio * z1).astype(int), z1)
     x1 = min_shift(z1) + u[:, 4] * SHIFT_SPAN
     x2 = np.where(internal, u[:, 5] * SHIFT_SPAN + 0.1, min_shift(z2) + u[:, 5] * SHIFT_SPAN)
+    wear = logu(1, *space.wear_group)
+    lg_hi = np.full(n, float(space.load_group[1]))
+    if space.min_wear_over_load > 0:
+        lg_hi = np.minimum(lg_hi, wear / space.min_wear_over_load)
+        if np.any(lg_hi <= space.load_group[0]):
+            raise InputError("design space: wear_group / min_wear_over_load falls below the load group's lower bound")
+    load = np.exp(np.log(space.load_group[0]) + u[:, 0] * (np.log(lg_hi) - np.log(space.load_group[0])))
     return pd.DataFrame({
-        "load_group": logu(0, *space.load_group), "wear_group": logu(1, *space.wear_group),
+        "load_group": load, "wear_group": wear,
         "z1": z1, "z2": z2, "ratio": z2 / z1, "x1": x1, "x2": x2,
         "freq_ratio": logu(6, *space.freq_ratio), "nu": lin(7, *space.nu), "internal": internal,
     })

@@ -155,6 +155,13 @@ def add_descriptors(points: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
+def _life_rows(points: pd.DataFrame) -> np.ndarray:
+    """Rows at a run's life: the deepest wear level of the run's limiting flank (the flank that
+    reached the allowable wear, i.e. has the level 1 point)."""
+    lv = points["level"].to_numpy(float)
+    return np.isclose(lv, max(WEAR_LEVELS))
+
+
 class GearWearSurrogate(EstimatorParams):
     """tau_f(H) of a spur mesh stage: rigid estimate x Winkler GP x FE/Winkler GP (module doc).
 
@@ -197,20 +204,24 @@ class GearWearSurrogate(EstimatorParams):
 
     def _cv_band_scale(self, points, X, y):
         """Leave-one-FE-run-out cross validation: the factor on the GP's standard deviation that
-        makes the ``band_sigma`` band cover 90 % of the left-out runs' points (>= 1: never narrowed).
-        The left-out residuals are kept (``cv_residuals_``: log tau, model - FE)."""
+        makes the ``band_sigma`` band cover 90 % of the left-out runs at their LIFE, i.e. at the
+        deepest wear level of the run's limiting flank (what the band is used for; the early
+        curve points are easier and would make it too narrow). >= 1: never narrowed. The
+        left-out life residuals are kept (``cv_residuals_``: log tau, model - FE)."""
         from surrogate.gp import fit_gp
 
         runs = points["design_key"].to_numpy()
+        life_rows = _life_rows(points)
         z, res = [], []
         for r in np.unique(runs):
             out = runs == r
-            if out.all():
+            pick = out & life_rows
+            if out.all() or not pick.any():
                 continue
             gp = fit_gp(X[~out], y[~out], n_restarts_optimizer=0, random_state=self.random_state)
-            m, s = gp.predict(X[out])
-            z.append(np.abs(y[out] - m) / np.maximum(s, 1e-12))
-            res.append(m - y[out])
+            m, s = gp.predict(X[pick])
+            z.append(np.abs(y[pick] - m) / np.maximum(s, 1e-12))
+            res.append(m - y[pick])
         if not z:
             return 1.0
         self.cv_residuals_ = np.concatenate(res)

@@ -1,0 +1,229 @@
+"""Gear wear surrogate (issue 11 item 3): the dimensional analysis it rests on, the Winkler path's
+exact linearity (its low fidelity), the shipped model against held-out FE flank wear runs, its
+envelope, and save = load. References: the groups' scale invariance on the simulators
+themselves, FE runs the fit never saw (their lives in the model card are re-run here for one
+case), and the direct simulation."""
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from lifepredict.gears.geometry import load_scene
+from lifepredict.gears.surrogate_doe import (GearDesignSpace, case_of, simulate, stage_groups, valid_design)
+from pathlib import Path
+
+STEEL_PAIR = Path(__file__).parent / "data" / "spur_steel_m1_z20_40.toml"
+PLANETARY = Path(__file__).parents[1] / "lifepredict" / "data" / "planetary_si3n4.toml"
+
+SPACE = GearDesignSpace()
+
+
+@pytest.fixture(scope="module")
+def design():
+    d, _ = valid_design(SPACE, 6, seed=11)
+    return d
+
+
+def test_winkler_flank_wear_grows_exactly_linearly_in_cycles(design):
+    """The Winkler path's rates do not change with wear (quasi-steady sharing), so every flank node's
+    wear is rate x N: tau r0 / H = 1 for the deepest point, the low fidelity of eq. 8.32."""
+    from lifepredict.gears.surrogate_model import add_descriptors, curve_points
+
+    for i in range(3):
+        c = case_of(design.iloc[i])
+        rows = simulate(c, f"k{i}", i, method="winkler")
+        pts = add_descriptors(curve_points(rows))
+        ratio = pts["tau"] * pts["r0"] / pts["wear"]
+        assert len(pts) >= 6
+        assert np.max(np.abs(ratio - 1.0)) < 1e-12
+
+
+def test_wear_time_and_groups_are_scale_free(design):
+    """Eq. 8.29-8.31: the same groups on a 0.1 mm module, another modulus and kD give the same
+    (tau, H) curve (Winkler path, to round-off) and the same tooth-pair FE load sharing and
+    p/Ec at a mesh position (FE, to the mesher's round-off)."""
+    for i in range(2):
+        c = case_of(design.iloc[i])
+        a = simulate(c, "a", 0, method="winkler")
+        b = simulate(replace(c, module_mm=0.1, e_mpa=304_000.0, kd=3e-7), "b", 0, method="winkler")
+        assert np.allclose(a["tau"], b["tau"], rtol=1e-10, atol=0)
+        assert np.allclose(a["wear"], b["wear"], rtol=1e-10, atol=1e-15)
+    from fem.tooth_contact import ToothContactModel
+    from lifepredict.gears.fe import tooth_pair
+
+    c = case_of(design.iloc[0])
+    out = []
+    for cc in (c, replace(c, module_mm=0.1, e_mpa=304_000.0)):
+        scene, st = cc.scene_and_stage()
+        g = st.geometry
+        xi = g.xi_start_mm + 0.3 * (g.xi_end_mm - g.xi_start_mm)
+        res = ToothContactModel(tooth_pair(scene, st), xi, st.load_n_mm).solve(st.load_n_mm)
+        out.append((np.array([q.load_n_mm for q in res.pairs]) / st.load_n_mm,
+                    np.array([q.max_pressure_mpa for q in res.pairs]) / st.ec_mpa))
+    assert np.allclose(out[0][0], out[1][0], rtol=1e-6, atol=1e-9)
+    assert np.allclose(out[0][1], out[1][1], rtol=1e-6)
+
+
+def test_stage_groups_of_the_shipped_planetary():
+    """q = n2 z2 / (n1 z1): 1/N on the sun mesh, N on the ring mesh (a ring tooth meets every planet)."""
+    sc = load_scene(PLANETARY)
+    sp, pr = (stage_groups(sc, st) for st in sc.stages)
+    assert sp["freq_ratio"] == pytest.approx(1 / 3, rel=1e-12)
+    assert pr["freq_ratio"] == pytest.approx(3.0, rel=1e-12)
+    st = sc.stages[0]
+    assert sp["load_group"] == pytest.approx(st.load_n_mm / (st.ec_mpa * sc.module_mm), rel=1e-15)
+    assert SPACE.violations(sp) == [] and SPACE.violations(pr) == []
+    pair = load_scene(STEEL_PAIR)
+    assert SPACE.violations(stage_groups(pair, pair.stages[0])) == []
+
+
+def test_envelope_names_what_is_outside():
+    sc = load_scene(STEEL_PAIR)
+    g = stage_groups(sc, sc.stages[0])
+    assert any("pressure angle" in r for r in SPACE.violations(dict(g, pressure_angle_deg=25.0)))
+    assert any(r.startswith("load_group") for r in SPACE.violations(dict(g, load_group=1e-2)))
+    assert any("Young's moduli" in r for r in SPACE.violations(dict(g, e_ratio=1.5)))
+    assert any(r.startswith("x1") for r in SPACE.violations(dict(g, x1=0.8)))
+
+
+# ----------------------------------------------------------------------------- shipped model
+@pytest.fixture(scope="module")
+def shipped():
+    from lifepredict.gears.surrogate_build import shipped_card_path
+    from lifepredict.gears.surrogate_life import shipped_model
+
+    return shipped_model(), json.loads(shipped_card_path().read_text(encoding="utf-8"))
+
+
+def _held_out_lives(shipped):
+    """(relative life errors, band covers the FE life) of the card's held-out FE runs, predicted here
+    by the loaded model (the FE lives are those of the runs: test_a_held_out_fe_life_... re-runs one)."""
+    from lifepredict.gears.surrogate_build import design_from_parts
+    from lifepredict.gears.surrogate_model import initial_descriptors
+
+    model, card = shipped
+    cases = card["holdout"]["cases"]
+    d = design_from_parts(card["provenance"]["holdout_parts"])
+    errors, covered = [], []
+    for c in cases:
+        scene, st = case_of(d.iloc[c["case_id"]]).scene_and_stage()
+        pred = model.stage_life_tau(stage_groups(scene, st), initial_descriptors(scene, st))
+        errors.append(pred["mean"] / c["fe_life_tau"] - 1.0)
+        covered.append(pred["lo"] <= c["fe_life_tau"] <= pred["hi"])
+    return np.abs(errors), np.array(covered)
+
+
+def test_shipped_model_vs_held_out_fe_runs(shipped):
+    """Held-out FE flank wear runs (seeds 27 and 28 of the micro-gear space, never in the fit): the
+    median life error is within 5 % and the band covers >= 90 % of the FE lives (issue targets)."""
+    errors, covered = _held_out_lives(shipped)
+    assert len(errors) >= 15
+    assert np.median(errors) <= 0.05, errors
+    assert np.mean(covered) >= 0.9, covered
+
+
+@pytest.mark.xfail(strict=True, reason="issue target max <= 10 % is NOT met: 3 of 19 held-out runs are off by "
+                                       "11-22 % (docs/gear_surrogate.md); strict: this fails loudly once it is met")
+def test_held_out_max_life_error_target(shipped):
+    errors, _ = _held_out_lives(shipped)
+    assert np.max(errors) <= 0.10, errors
+
+
+@pytest.mark.slow
+def test_a_held_out_fe_life_in_the_card_is_reproduced(shipped):
+    """The card's held-out FE lives are FE results: one is re-run here (the fastest) and must match."""
+    model, card = shipped
+    from lifepredict.gears.surrogate_build import design_from_parts
+
+    b = card["provenance"]["build"]
+    d = design_from_parts(card["provenance"]["holdout_parts"])
+    c = min(card["holdout"]["cases"], key=lambda c: d.iloc[c["case_id"]]["z1"] + d.iloc[c["case_id"]]["z2"])
+    rows = simulate(case_of(d.iloc[c["case_id"]]), "check", c["case_id"], method="fe", tol=b["tol"])
+    assert float(rows["life_tau"].iloc[0]) == pytest.approx(c["fe_life_tau"], rel=1e-6)
+
+
+def test_saved_model_predicts_as_loaded(shipped, tmp_path):
+    from lifepredict.gears.surrogate_model import GearWearSurrogate, initial_descriptors
+    from surrogate.persist import load_estimator, save_estimator
+
+    model, _ = shipped
+    p = save_estimator(model, tmp_path / "g.skops")
+    again = load_estimator(p, GearWearSurrogate)
+    sc = load_scene(PLANETARY)
+    for st in sc.stages:
+        g, descs = stage_groups(sc, st), initial_descriptors(sc, st)
+        H = np.linspace(0.005, 0.05, 7)
+        for f in (1, 2):
+            a, b = model.predict_tau(g, H, f, descs[f - 1]), again.predict_tau(g, H, f, descs[f - 1])
+            for x, y in zip(a, b):
+                assert np.array_equal(x, y)
+
+
+def test_model_refuses_outside_its_envelope(shipped):
+    """The shipped planetary lies inside the micro-gear envelope; the steel pair (allowable wear 56 load
+    groups, comparable with its deflection) and a planetary with another pressure angle do not."""
+    model, _ = shipped
+    sc = load_scene(PLANETARY)
+    for st in sc.stages:
+        assert model.envelope_violations(stage_groups(sc, st)) == []
+    pair = load_scene(STEEL_PAIR)
+    why = model.envelope_violations(stage_groups(pair, pair.stages[0]))
+    assert any("allowable wear over load group" in r for r in why)
+    g = stage_groups(sc, sc.stages[0])
+    assert any("pressure angle" in r for r in model.envelope_violations(dict(g, pressure_angle_deg=25.0)))
+
+
+# ----------------------------------------------------------------------------- report
+def _calibration():
+    from lifepredict.calibration.window import WearCalibration
+
+    return WearCalibration.load(Path(__file__).parents[1] / "lifepredict" / "data" / "si3n4_calibration.json")
+
+
+def test_report_uses_the_surrogate_inside_its_envelope(tmp_path, shipped):
+    """Plain report on the shipped planetary: the life is the surrogate's (method.extrapolation =
+    surrogate), equal to the model's own stage life scaled by the kD quantiles (eq. 8.26), and the
+    report names the model band."""
+    from lifepredict.gears.surrogate_model import initial_descriptors
+    from lifepredict.report.page import run_report
+
+    model, _ = shipped
+    cal = _calibration()
+    p = run_report(PLANETARY, cal, tmp_path / "rep", force=True)
+    assert p["method"]["extrapolation"] == "surrogate" and p["method"]["wear"] == "fe"
+    assert p["surrogate"]["used"] is True
+    sc = load_scene(PLANETARY)
+    taus = []
+    for st in sc.stages:
+        t = model.stage_life_tau(stage_groups(sc, st), initial_descriptors(sc, st))["mean"]
+        taus.append(t * sc.module_mm / (cal.kd * st.load_n_mm * st.meshes_per_input_rev1))
+    n50 = min(taus) * cal.kd / p["kd_quantiles"]["p50"]
+    assert p["life_cycles"]["p50"] == pytest.approx(n50, rel=1e-6)
+    lo, hi = p["surrogate"]["life_band_cycles_at_kd"]
+    assert lo < min(taus) < hi
+    assert any("gear surrogate" in w for w in p["warnings"])
+    html = (tmp_path / "rep" / "report.html").read_text(encoding="utf-8")
+    assert "<h3>Gear surrogate</h3>" in html
+
+
+def test_report_falls_back_to_the_direct_simulation_outside_and_says_why(tmp_path):
+    """A 25 deg pressure angle is outside the trained design: the direct (Winkler) simulation gives the
+    life, method.extrapolation is giwm, and the warning and the JSON name the reason."""
+    import tomllib
+
+    from lifepredict.design.spec import to_toml
+    from lifepredict.report.page import run_report
+
+    d = tomllib.loads(STEEL_PAIR.read_text(encoding="utf-8"))
+    d["scene"]["pressure_angle_deg"] = 25.0
+    scene = tmp_path / "pair25.toml"
+    scene.write_text(to_toml(d), encoding="utf-8")
+    p = run_report(scene, _calibration(), tmp_path / "rep", force=True)
+    assert p["method"]["extrapolation"] == "giwm" and p["surrogate"]["used"] is False
+    assert "pressure angle 25 deg" in p["surrogate"]["reason"]
+    assert any(w.startswith("gear surrogate not used: outside its envelope") for w in p["warnings"])
+    direct = run_report(scene, _calibration(), tmp_path / "rep2", force=True, surrogate=False)
+    assert p["life_cycles"] == direct["life_cycles"]
