@@ -4,20 +4,26 @@ geometry  gear scenes from TOML: involute pairs and planetary stages, validation
 contact   path of contact, kinematics, load sharing, Hertz per pair (theory §8.2-§8.4)
 wear      flank wear over cycles: Flodin & Andersson per mesh, cycle jumping (theory §8.6, §8.8)
 fe        plane-strain FE tooth contact on the equivalent cylinders (fem)
+fe_wear   FE flank wear over cycles on the tooth-pair FE (theory §8.8)
 life      cycles and hours to the allowable wear, P10/P50/P90, window check (theory §8.8)
+surrogate_doe / _model / _build / _life
+          the gear wear surrogate: design in gear groups, FE-trained model, build, life on it (§8.11)
 
 Layer: above ``surrogate`` and ``fem``, below ``report`` and ``cli``.
 """
 from lifepredict.lazy import lazy_exports
 
-_SUBMODULES = ('geometry', 'contact', 'wear', 'fe', 'life')
+_SUBMODULES = ('geometry', 'contact', 'wear', 'fe', 'fe_wear', 'life', 'surrogate_doe', 'surrogate_model',
+               'surrogate_build', 'surrogate_life')
 
 #: public name -> the submodule that defines it (re-exported lazily)
 _EXPORTS = {
     "GearScene": "geometry", "load_scene": "geometry", "scene_from_dict": "geometry",
     "MeshGeometry": "contact", "path_of_contact": "contact",
     "simulate_wear": "wear",
-    "LifeResult": "life", "predict_life": "life", "kd_quantiles": "life",
+    "LifeResult": "life", "predict_life": "life", "kd_quantiles": "life", "life_from_stages": "life",
+    "GearWearSurrogate": "surrogate_model", "GearDesignSpace": "surrogate_doe",
+    "predict_life_surrogate": "surrogate_life", "build_gear_surrogate": "surrogate_build",
 }
 
 __all__, __getattr__, __dir__ = lazy_exports(__name__, _SUBMODULES, _EXPORTS, globals())
