@@ -4,7 +4,7 @@ The code block under "## Python API" is extracted from README.md and executed fr
 root (as the README says). Checks:
 * the fitted kD recovers the kD the record was generated with (13.5e-9, theory §3.4);
 * Pi_s is eq. 3.15b evaluated here by hand, and near the dissertation's point B (0.009148);
-* the life agrees with the golden demo run (kD = 13.5e-9, another CI) through the scaling
+* the life agrees with the golden direct report run (kD = 13.5e-9, another CI) through the scaling
   h(N; kD) = H(kD N) of eq. 8.26;
 * the "prints" block in the README is what the code prints (to the printed digits).
 """
@@ -20,7 +20,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
-GOLDEN_DEMO = ROOT / "tests" / "data" / "golden" / "demo.json"
+# the direct simulation of the shipped planetary (predict_life; the demo itself now uses the gear surrogate)
+GOLDEN_DEMO = ROOT / "tests" / "data" / "golden" / "report_direct.json"
 FLOAT = r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?"
 
 
