@@ -15,11 +15,12 @@ runs the direct simulation instead.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from lifepredict.errors import InputError
+from lifepredict.gears.wear import WearHistory
 
 #: wear levels (fractions of the allowable) at which the surrogate curve is evaluated
 CURVE_LEVELS = np.linspace(0.02, 1.0, 50)
@@ -34,34 +35,20 @@ class OutsideEnvelope(InputError):
 
 
 @dataclass
-class SurrogateHistory:
-    """The WearHistory interface (lifepredict.gears.wear) filled from the surrogate.
+class SurrogateHistory(WearHistory):
+    """A WearHistory (lifepredict.gears.wear) filled from the surrogate.
 
     ``revolutions``/``max_wear_mm``: the limiting flank's curve (model mean); ``revolutions_lo``
     / ``_hi``: the band's cycles for the same wear; ``h1``/``h2``: profiles shaped like the
-    unworn rates (module doc); ``first`` = ``last``: the unworn mesh pass.
+    unworn rates (module doc); ``first`` = ``last``: the unworn mesh pass; ``worn_pass`` False:
+    no worn-profile mesh pass was made.
     """
 
-    kd: float
-    allowable_mm: float
-    grids: tuple
-    revolutions: np.ndarray
-    h1: np.ndarray
-    h2: np.ndarray
-    life_revolutions: float
-    first: object
-    last: object
-    revolutions_lo: np.ndarray
-    revolutions_hi: np.ndarray
-    life_band_revolutions: tuple
-    limiting_flank: int
-    n_rejected: int = 0
-    warnings: list = field(default_factory=list)
-    worn_pass: bool = False   # no worn-profile mesh pass was made
-
-    @property
-    def max_wear_mm(self) -> np.ndarray:
-        return np.maximum(self.h1.max(axis=1), self.h2.max(axis=1))
+    revolutions_lo: np.ndarray | None = None
+    revolutions_hi: np.ndarray | None = None
+    life_band_revolutions: tuple = ()
+    limiting_flank: int = 1
+    worn_pass: bool = False
 
 
 _MODEL_CACHE: dict = {}
@@ -135,8 +122,9 @@ def surrogate_stage_history(scene, stage, kd: float, model) -> SurrogateHistory:
         shape = shapes[f - 1] / shapes[f - 1].max()
         profiles.append(np.concatenate([[0.0], depth[f - 1]])[:, None] * shape[None, :])
     hist = SurrogateHistory(kd, scene.allowable_wear_mm, grids, rev, profiles[0], profiles[1], float(mean[-1]),
-                            first, first, np.concatenate([[0.0], lo]), np.concatenate([[0.0], hi]),
-                            (float(lo[-1]), float(hi[-1])), lim)
+                            first, first, revolutions_lo=np.concatenate([[0.0], lo]),
+                            revolutions_hi=np.concatenate([[0.0], hi]),
+                            life_band_revolutions=(float(lo[-1]), float(hi[-1])), limiting_flank=lim)
     return hist
 
 
