@@ -156,3 +156,17 @@ def test_good_corpus_file_is_accepted(capsys, tmp_path):
     assert code == 0, err
     assert json.loads(out)["kd"] == pytest.approx(1e-5, rel=1e-9)   # h = kD F s / A: 1e-3/(1*100)
     assert math.isfinite(json.loads(out)["rmse_mm"])
+
+
+def test_bootstrap_refusal_names_the_parameter_and_the_cli_names_the_flag():
+    """calibration.fit speaks in parameters (ci='profile'); the CLI shows its flag (--ci profile)."""
+    import inspect
+
+    from lifepredict.calibration import fit as fit_module
+    from lifepredict.cli.common import flag_message
+    from lifepredict.errors import InputError
+
+    src = inspect.getsource(fit_module)
+    assert "--ci" not in src and "ci='profile'" in src
+    exc = InputError("... the data do not determine kD (more data, or ci='profile')", param="ci='profile'")
+    assert flag_message(exc).endswith("(more data, or --ci profile)")

@@ -416,7 +416,7 @@ def _bootstrap_interval(refit, fitted, resid, x_hat, n_boot, seed, r1):
     lo, hi = np.percentile(ks, [2.5, 97.5])
     if not lo > 0:
         raise InputError("bootstrap: over 2.5 % of the resamples show no wear growth; the data do not "
-                         "determine kD (more data, or --ci profile)")
+                         "determine kD (more data, or ci='profile')", param="ci='profile'")
     return float(lo), float(hi), block
 
 

@@ -70,7 +70,7 @@ PARAM_FLAGS = {"load_n [N]": "--load N", "load_n": "--load", "velocity_mm_s": "-
                "fmt='csv'|'te67'": "--format csv|te67", "force=True": "--force",
                "allow_extrapolation=True": "--allow-extrapolation", "window": "--window",
                "fmt='xdmf'": "--format xdmf", "out_dir": "--out", "area_mm2": "--pin-area",
-               "mesh_size": "--mesh-size"}
+               "mesh_size": "--mesh-size", "ci='profile'": "--ci profile"}
 
 
 def flag_message(exc: InputError, flags: dict | None = None) -> str:
