@@ -74,13 +74,32 @@ def code_version() -> dict:
 def run_case(case: PhysicalCase, key: str, case_id: int, *, simulator: str,
              settings: SolverSettings) -> pd.DataFrame:
     """Run one case and return its tidy rows (inputs repeated on every output row)."""
-    rows = get_simulator(simulator)(case, settings)
-    for name, value in case.to_dict().items():
+    return tag_rows(get_simulator(simulator)(case, settings), case.to_dict(), case_id, key, simulator=simulator)
+
+
+def tag_rows(rows: pd.DataFrame, inputs: dict, case_id: int, key: str, **labels) -> pd.DataFrame:
+    """A case's tidy rows with its inputs, ``case_id``, ``case_hash`` and ``labels`` on every row."""
+    for name, value in {**inputs, "case_id": case_id, "case_hash": key, **labels}.items():
         rows[name] = value
-    rows["case_id"] = case_id
-    rows["case_hash"] = key
-    rows["simulator"] = simulator
     return rows
+
+
+def cached_frames(simulate, cases: list, keys: list, cases_dir, **run_options) -> tuple[list, int]:
+    """(tables of every case in order, number run now): runs ``simulate(case, key, index)`` through
+    :func:`run_cached` for the cases without a saved ``cases_dir/<key>.parquet`` and reads all
+    back, each with its index in ``cases`` as ``case_id`` (a cached case may have been run under
+    another index). ``run_options`` go to :func:`run_cached`."""
+    cases_dir = Path(cases_dir)
+    todo = [i for i, k in enumerate(keys) if not (cases_dir / f"{k}.parquet").exists()]
+    if todo:
+        run_cached(simulate, [(cases[i], keys[i], i) for i in todo], [keys[i] for i in todo], cases_dir,
+                   **run_options)
+    frames = []
+    for i, k in enumerate(keys):
+        f = pd.read_parquet(cases_dir / f"{k}.parquet")
+        f["case_id"] = i
+        frames.append(f)
+    return frames, len(todo)
 
 
 def _write_atomic(frame: pd.DataFrame, path: Path) -> None:
@@ -126,20 +145,12 @@ def build_dataset(out_dir, n_cases: int = 48, seed: int = 0, *, space: DesignSpa
         design = latin_hypercube(space, n_cases, seed)
     cases = realise(design, scales)
     keys = [case_hash(c, simulator, settings) for c in cases]
-    todo = [i for i, k in enumerate(keys) if not (cases_dir / f"{k}.parquet").exists()]
-    n_cached = len(cases) - len(todo)
     t0 = time.perf_counter()
-    if todo:
-        run_cached(functools.partial(run_case, simulator=simulator, settings=settings),
-                   [(cases[i], keys[i], i) for i in todo], [keys[i] for i in todo], cases_dir,
-                   n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
+    frames, n_run = cached_frames(functools.partial(run_case, simulator=simulator, settings=settings), cases, keys,
+                                  cases_dir, n_jobs=n_jobs, backend=backend, dask_address=dask_address,
+                                  on_case=on_case)
     wall = time.perf_counter() - t0
-
-    frames = []
-    for i, k in enumerate(keys):
-        f = pd.read_parquet(cases_dir / f"{k}.parquet")
-        f["case_id"] = i  # a cached case may have been run under another index
-        frames.append(f)
+    n_cached = len(cases) - n_run
     table = pd.concat(frames, ignore_index=True)
     for col in design.columns:  # the dimensionless design inputs, per row
         table[f"design_{col}"] = np.repeat(design[col].to_numpy(), [len(f) for f in frames])
@@ -156,7 +167,7 @@ def build_dataset(out_dir, n_cases: int = 48, seed: int = 0, *, space: DesignSpa
         "n_rows": int(len(table)),
         "created_unix": time.time(),
         "design_parts": design_parts,
-        "build": {"n_run": len(todo), "n_cached": n_cached, "wall_s": wall, "n_jobs": int(n_jobs),
+        "build": {"n_run": n_run, "n_cached": n_cached, "wall_s": wall, "n_jobs": int(n_jobs),
                   "backend": backend},
     }
     table_path = out / f"{TABLE_NAME}.{fmt}"
@@ -165,7 +176,7 @@ def build_dataset(out_dir, n_cases: int = 48, seed: int = 0, *, space: DesignSpa
     else:
         table.to_csv(table_path, index=False)
     (out / PROVENANCE_NAME).write_text(json.dumps(provenance, indent=2), encoding="utf-8")
-    return SweepResult(table, provenance, len(todo), n_cached, wall, table_path)
+    return SweepResult(table, provenance, n_run, n_cached, wall, table_path)
 
 
 def run_cached(simulate, tasks: list, keys: list, cases_dir, *, n_jobs: int = 1, backend: str = "loky",

@@ -19,12 +19,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from lifepredict.errors import InputError, require_positive
 from lifepredict.physics.criterion import pi_s
 from lifepredict.physics.sarkar import sarkar_factor
+
+if TYPE_CHECKING:   # annotations only; pandas is imported where a table is made
+    import pandas as pd
 
 GEOMETRIES = ("sphere", "cylinder", "tooth")
 

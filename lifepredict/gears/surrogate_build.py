@@ -58,23 +58,31 @@ def run_life(table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def holdout_check(model: GearWearSurrogate, fe_table: pd.DataFrame) -> pd.DataFrame:
-    """Surrogate life vs each held-out FE run's life: error, band, limiting flank."""
-    from lifepredict.gears.surrogate_doe import case_of, stage_groups
+def versus_fe(model: GearWearSurrogate, scene, stage, fe_life_tau: float) -> dict:
+    """One stage's surrogate life (with its band and limiting flank) against an FE life, and the Winkler
+    path's life H / r0 of the faster-wearing flank (exact, theory §8.11)."""
+    from lifepredict.gears.surrogate_doe import stage_groups
     from lifepredict.gears.surrogate_model import initial_descriptors
 
-    lives = run_life(fe_table)
+    groups = stage_groups(scene, stage)
+    descs = initial_descriptors(scene, stage)
+    pred = model.stage_life_tau(groups, descs)
+    return {"fe_life_tau": fe_life_tau, "surrogate_life_tau": pred["mean"], "lo": pred["lo"], "hi": pred["hi"],
+            "error": pred["mean"] / fe_life_tau - 1.0, "covered": bool(pred["lo"] <= fe_life_tau <= pred["hi"]),
+            "surrogate_limiting_flank": pred["flank"],
+            "winkler_life_tau": float(min(groups["wear_group"] / d["r0"] for d in descs)),
+            "outside": "; ".join(model.envelope_violations(groups))}
+
+
+def holdout_check(model: GearWearSurrogate, fe_table: pd.DataFrame) -> pd.DataFrame:
+    """Surrogate life vs each held-out FE run's life: error, band, limiting flank."""
+    from lifepredict.gears.surrogate_doe import case_of
+
     rows = []
-    for _, lr in lives.iterrows():
+    for _, lr in run_life(fe_table).iterrows():
         first = fe_table[fe_table["case_id"] == lr["case_id"]].iloc[0]
-        scene, st = case_of(first).scene_and_stage()
-        groups = stage_groups(scene, st)
-        pred = model.stage_life_tau(groups, initial_descriptors(scene, st))
-        rows.append({"case_id": int(lr["case_id"]), "fe_life_tau": lr["life_tau"], "surrogate_life_tau": pred["mean"],
-                     "lo": pred["lo"], "hi": pred["hi"], "error": pred["mean"] / lr["life_tau"] - 1.0,
-                     "covered": bool(pred["lo"] <= lr["life_tau"] <= pred["hi"]),
-                     "fe_limiting_flank": int(lr["limiting_flank"]), "surrogate_limiting_flank": pred["flank"],
-                     "outside": "; ".join(model.envelope_violations(groups))})
+        rows.append({"case_id": int(lr["case_id"]), "fe_limiting_flank": int(lr["limiting_flank"]),
+                     **versus_fe(model, *case_of(first).scene_and_stage(), float(lr["life_tau"]))})
     return pd.DataFrame(rows)
 
 
@@ -89,8 +97,7 @@ def named_check(model: GearWearSurrogate, work, scenes, **kw) -> list[dict]:
     """Surrogate vs the FE flank wear life of each stage of real scenes (e.g. the shipped planetary),
     each run as its design point on the 1 mm reference pair (same groups, same tau)."""
     from lifepredict.gears.geometry import load_scene
-    from lifepredict.gears.surrogate_doe import case_from_stage, design_row, stage_groups
-    from lifepredict.gears.surrogate_model import initial_descriptors
+    from lifepredict.gears.surrogate_doe import case_from_stage, design_row
 
     items = []
     for path in scenes:
@@ -101,19 +108,9 @@ def named_check(model: GearWearSurrogate, work, scenes, **kw) -> list[dict]:
         return []
     table = run_sweep(work / "fe", pd.DataFrame([design_row(c) for *_, c in items]), "fe", **kw)
     lives = run_life(table).set_index("case_id")
-    out = []
-    for i, (name, sc, st, c) in enumerate(items):
-        groups = stage_groups(sc, st)
-        descs = initial_descriptors(sc, st)
-        pred = model.stage_life_tau(groups, descs)
-        fe_tau = float(lives.loc[i, "life_tau"]) if i in lives.index else float("nan")
-        out.append({"scene": name, "stage": st.name, "fe_life_tau": fe_tau, "surrogate_life_tau": pred["mean"],
-                    "lo": pred["lo"], "hi": pred["hi"], "error": pred["mean"] / fe_tau - 1.0,
-                    # the Winkler path's life, exactly H / r0 of the faster-wearing flank (theory §8.11)
-                    "winkler_life_tau": float(min(groups["wear_group"] / d["r0"] for d in descs)),
-                    "covered": bool(pred["lo"] <= fe_tau <= pred["hi"]),
-                    "outside": "; ".join(model.envelope_violations(groups))})
-    return out
+    return [{"scene": name, "stage": st.name,
+             **versus_fe(model, sc, st, float(lives.loc[i, "life_tau"]) if i in lives.index else float("nan"))}
+            for i, (name, sc, st, _) in enumerate(items)]
 
 
 def _blocks(space, n_cases, seeds):

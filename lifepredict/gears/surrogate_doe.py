@@ -315,12 +315,9 @@ def simulate(case: GearCase, key: str, case_id: int, *, method: str, tol: float 
     else:
         rows = history_rows(case, st, hist)
         rows["failed"] = ""
-    for name, value in case.to_dict().items():
-        rows[name] = value
-    rows["case_id"] = case_id
-    rows["case_hash"] = key
-    rows["method"] = method
-    return rows
+    from surrogate.dataset import tag_rows
+
+    return tag_rows(rows, case.to_dict(), case_id, key, method=method)
 
 
 def _run(method, scene, st, case, tol):
@@ -347,19 +344,11 @@ def run_sweep(out_dir, design: pd.DataFrame, method: str, *, tol: float = 0.05, 
     """Run (or reuse from ``out_dir/cases``) every design point; the tidy table of all runs."""
     import functools
 
-    from surrogate.dataset import run_cached
+    from surrogate.dataset import cached_frames
 
     cases = [case_of(r) for _, r in design.iterrows()]
     keys = [case_key(c, method, tol) for c in cases]
-    cases_dir = Path(out_dir) / "cases"
-    todo = [i for i, k in enumerate(keys) if not (cases_dir / f"{k}.parquet").exists()]
-    if todo:
-        run_cached(functools.partial(simulate, method=method, tol=tol), [(cases[i], keys[i], i) for i in todo],
-                   [keys[i] for i in todo], cases_dir, n_jobs=n_jobs, backend=backend, dask_address=dask_address,
-                   on_case=on_case)
-    frames = []
-    for i, k in enumerate(keys):
-        f = pd.read_parquet(cases_dir / f"{k}.parquet")
-        f["case_id"] = i
-        frames.append(f)
+    frames, _ = cached_frames(functools.partial(simulate, method=method, tol=tol), cases, keys,
+                              Path(out_dir) / "cases", n_jobs=n_jobs, backend=backend, dask_address=dask_address,
+                              on_case=on_case)
     return pd.concat(frames, ignore_index=True)

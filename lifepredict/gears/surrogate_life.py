@@ -77,15 +77,17 @@ def envelope_reasons(scene, model) -> list[str]:
     return out
 
 
-def surrogate_stage_history(scene, stage, kd: float, model) -> SurrogateHistory:
-    """One stage's SurrogateHistory (module doc); InputError if the stage is outside the envelope."""
+def surrogate_stage_history(scene, stage, kd: float, model, check_envelope: bool = True) -> SurrogateHistory:
+    """One stage's SurrogateHistory (module doc); OutsideEnvelope if the stage is outside the envelope
+    (``check_envelope=False``: the caller has checked every stage already)."""
     from lifepredict.gears.surrogate_doe import stage_groups
     from lifepredict.gears.wear import flank_grids, mesh_pass
 
     groups = stage_groups(scene, stage)
-    bad = model.envelope_violations(groups)
-    if bad:
-        raise OutsideEnvelope([f"{stage.name}: {r}" for r in bad])
+    if check_envelope:
+        bad = model.envelope_violations(groups)
+        if bad:
+            raise OutsideEnvelope([f"{stage.name}: {r}" for r in bad])
     g = stage.geometry
     grids = flank_grids(g, 481)
     zero = np.zeros(481)
@@ -147,7 +149,7 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
     for st in scene.stages:
         if progress:
             progress(f"gear surrogate: {st.name}")
-        stages.append(StageResult(st, surrogate_stage_history(scene, st, calibration.kd, model)))
+        stages.append(StageResult(st, surrogate_stage_history(scene, st, calibration.kd, model, check_envelope=False)))
     res = life_from_stages(scene, calibration, stages, force, wear_method="fe", extrapolation="surrogate")
     lim = next(sr for sr in stages if sr.stage.name == res.limiting["stage"])
     lo, hi = lim.history.life_band_revolutions

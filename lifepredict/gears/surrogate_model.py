@@ -24,8 +24,6 @@ Outside, the life falls back to the direct simulation (``lifepredict.gears.surro
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pandas as pd
 
