@@ -1,9 +1,11 @@
 """Life models behind ``lifepredict design``: one interface, the direct simulation, a fast exact path.
 
-``LifeModel``: ``predict(designs) -> rows`` (one dict per design, keys ``ROW_KEYS``). The
-gear surrogate (issue 11) plugs in here once it exists.
+``LifeModel``: ``predict(designs) -> rows`` (one dict per design, keys ``ROW_KEYS``; a model
+may leave keys out, the table fills None). The gear surrogate's model (``--method surrogate``,
+the default, with the band columns ``life_cycles_band_lo/hi`` and ``surrogate_outside``) is
+``lifepredict.design.surrogate_model``.
 
-``DirectLifeModel``: ``gears.life.predict_life`` on every design (what ``report`` runs,
+``DirectLifeModel``: ``gears.life.predict_life`` on every design (what ``report --direct`` runs,
 ~1-3 s per design on this box).
 
 ``ScaledLifeModel`` (the fast path). What the wear model makes exact (``gears.wear``):
@@ -49,7 +51,8 @@ ROW_KEYS = ("design_id", "valid", "reason", "life_cycles_p10", "life_cycles_p50"
             "life_hours_p10", "life_hours_p50", "life_hours_p90", "limiting_stage", "limiting_gear",
             "limiting_flank", "limiting_position", "limiting_radius_mm", "window_share", "in_window",
             "limiting_p_initial_mpa", "limiting_p_final_mpa", "limiting_velocity_mm_s", "volume_mm3",
-            "method", "pressure_interp_error", "share_interp_error", "window_verdict")
+            "method", "pressure_interp_error", "share_interp_error", "window_verdict",
+            "life_cycles_band_lo", "life_cycles_band_hi", "surrogate_outside")
 
 #: keys whose variation the wear model scales exactly (see the module docstring); the
 #: materials (gears.*.material) are scaling keys too

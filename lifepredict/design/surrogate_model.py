@@ -1,0 +1,286 @@
+"""The gear wear surrogate as a design ``LifeModel`` (``--method surrogate``, the default).
+
+``SurrogateLifeModel`` gives a design inside the surrogate's envelope the life ``report`` gives
+it (``gears.surrogate_life.predict_life_surrogate``, theory §8.11): the same life quantiles,
+limiting stage / gear / flank / position and window verdict (tests/test_design_surrogate.py,
+1e-9). Outside the envelope (any stage) the design falls back to the Winkler-exact scaled model
+(``model.ScaledLifeModel``, what ``report --direct`` gives), and its row says so (``method``
+"scaled...", ``surrogate_outside``: the reasons).
+
+Why one mesh pass per geometry serves every variant. The surrogate's inputs per stage are the
+groups (``surrogate_doe.stage_groups``: load group, wear group, nu, ...; computed per design)
+and the descriptors of the unworn Winkler mesh pass (``descriptors_from_pass``). That pass's
+rates are proportional to the load per face width q and contain neither the speed nor the
+elastic constants (``model`` module docstring), its Hertz pressures scale as sqrt(q Ec) and its
+sliding speeds as the input speed. So the pass of one member of a geometry group (module,
+pressure angle, teeth, shifts, planets: ``model.geometry_key``), scaled per design, is the
+design's own pass to round-off, and only the GP (``GearWearSurrogate.predict_tau``) is evaluated
+per design. The stage life, band, limiting flank point and window follow ``surrogate_stage_history``
+and ``gears.life.life_from_stages`` step by step; the test compares them with
+``predict_life_surrogate`` run on each design.
+
+``ReportLifeModel``: what ``report`` runs, per design (the surrogate inside, the direct
+simulation outside); ``--verify`` checks the sweep against it.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from lifepredict.errors import ConvergenceError, InputError
+from lifepredict.design.model import (ROW_KEYS, Design, ScaledLifeModel, _cached_direct, _row_from_result, _validate,
+                                      geometry_key, invalid_row, parallel_map, stage_volume_mm3)
+
+#: the kD quantile a life quantile belongs to (P10 life: the 90th percentile of kD, gears.life)
+KD_OF_LIFE = {"p10": "p90", "p50": "p50", "p90": "p10"}
+
+
+def _load_model(model):
+    """(model, None), or (None, why the surrogate cannot be used) as ``report`` words it."""
+    if model is not None:
+        return model, None
+    from lifepredict.gears.surrogate_life import shipped_model
+
+    try:
+        return shipped_model(), None
+    except InputError as exc:
+        return None, f"no gear surrogate model ({exc})"
+
+
+def reference_passes(scene_dict: dict, kd: float, model) -> list[tuple]:
+    """Per stage of the scene: (stage, unworn MeshPass, flank grids) of ``surrogate_stage_history``
+    (the very pass ``report`` makes; envelope not checked: only the pass is used)."""
+    from lifepredict.gears.geometry import scene_from_dict
+    from lifepredict.gears.surrogate_life import surrogate_stage_history
+
+    model = _load_model(model)[0]
+    scene = scene_from_dict(scene_dict, "design")
+    out = []
+    for st in scene.stages:
+        h = surrogate_stage_history(scene, st, kd, model, check_envelope=False)
+        out.append((st, h.first, h.grids))
+    return out
+
+
+def scaled_pass(ref_stage, ref_pass, stage):
+    """The unworn mesh pass of ``stage`` from its geometry's reference pass (module doc): rates and
+    loads ~ q, Hertz p_max ~ sqrt(q Ec), half width ~ sqrt(q / Ec), sliding ~ input speed.
+    ``shift_mm`` (a diagnostic, not used by the life or the window) is the reference's."""
+    fq = stage.load_n_mm / ref_stage.load_n_mm
+    fp = math.sqrt(stage.load_n_mm * stage.ec_mpa / (ref_stage.load_n_mm * ref_stage.ec_mpa))
+    fb = math.sqrt(stage.load_n_mm * ref_stage.ec_mpa / (ref_stage.load_n_mm * stage.ec_mpa))
+    fv = stage.omega1_rad_s / ref_stage.omega1_rad_s
+    raw = ref_pass.p_max_raw_mpa
+    return replace(ref_pass, rate1=ref_pass.rate1 * fq, rate2=ref_pass.rate2 * fq, load_n_mm=ref_pass.load_n_mm * fq,
+                   p_max_mpa=ref_pass.p_max_mpa * fp, b_mm=ref_pass.b_mm * fb,
+                   sliding_mm_s=ref_pass.sliding_mm_s * fv, p_max_raw_mpa=None if raw is None else raw * fp)
+
+
+def _end_depths(curves, lim: int, life: float, H, m: float) -> list[float]:
+    """Each flank's deepest wear at the limiting flank's life (``curves``: tau of each flank in
+    revolutions at the wear levels H; as surrogate_stage_history)."""
+    out = []
+    for f in (1, 2):
+        tau_f = curves[f - 1]
+        d = float(np.interp(life, np.concatenate([[0.0], tau_f]), np.concatenate([[0.0], H * m]), right=np.nan))
+        if math.isnan(d) and f != lim:   # beyond the other flank's curve: linear in cycles
+            d = life * (H[-1] * m / tau_f[-1])
+        out.append(d)
+    return out
+
+
+def surrogate_row(design_id: str, scene, refs, model, calibration, quantile: str = "p10",
+                  kq_cache: dict | None = None) -> dict:
+    """The row (``ROW_KEYS``) of a design inside the envelope from its geometry's reference passes."""
+    from lifepredict.gears.life import flank_side, kd_quantiles
+    from lifepredict.gears.surrogate_doe import stage_groups
+    from lifepredict.gears.surrogate_life import CURVE_LEVELS
+    from lifepredict.gears.surrogate_model import descriptors_from_pass
+
+    kd, m = calibration.kd, scene.module_mm
+    H = CURVE_LEVELS * (scene.allowable_wear_mm / m)
+    stages = []
+    for st, (ref_st, ref_mp, grids) in zip(scene.stages, refs):
+        mp = scaled_pass(ref_st, ref_mp, st)
+        groups, descs = stage_groups(scene, st), descriptors_from_pass(st, mp)
+        to_rev = m / (kd * st.load_n_mm * st.meshes_per_input_rev1)     # eq. 8.29
+        # the life needs tau at the allowable wear only (the curve's last level)
+        ends = [model.predict_tau(groups, H[-1:], f, descs[f - 1]) for f in (1, 2)]
+        lim = 1 if ends[0][0][-1] <= ends[1][0][-1] else 2
+        stages.append({"st": st, "mp": mp, "grids": grids, "groups": groups, "descs": descs, "to_rev": to_rev,
+                       "life": float(ends[lim - 1][0][-1] * to_rev)})
+    i_lim = int(np.argmin([s["life"] for s in stages]))
+    s = stages[i_lim]
+    st, mp, (g1, g2) = s["st"], s["mp"], s["grids"]
+    # the limiting stage: its whole curve, as surrogate_stage_history, for the flank point and the band
+    curves = [model.predict_tau(s["groups"], H, f, s["descs"][f - 1]) for f in (1, 2)]
+    lim = 1 if curves[0][0][-1] <= curves[1][0][-1] else 2
+    mean, lo, hi = (float(c[-1] * s["to_rev"]) for c in curves[lim - 1])
+    depth = _end_depths([c[0] * s["to_rev"] for c in curves], lim, mean, H, m)
+    h1 = depth[0] * (mp.rate1 / mp.rate1.max())
+    h2 = depth[1] * (mp.rate2 / mp.rate2.max())
+    # gears.life._limiting on these end profiles
+    k1, k2 = int(np.argmax(h1)), int(np.argmax(h2))
+    if h1[k1] >= h2[k2]:
+        grid, node, gear, flank, rho_path = g1, k1, st.gear1.name, st.flank1, mp.rho1_mm
+    else:
+        grid, node, gear, flank, rho_path = g2, k2, st.gear2.name, st.flank2, mp.rho2_mm
+    j = int(np.argmin(np.abs(rho_path - float(grid.rho_mm[node]))))
+    geom = st.geometry
+    pitch_r = float(np.hypot(geom.xi_pitch_mm if grid is g1 else geom.rho2_mm(geom.xi_pitch_mm), grid.rb_mm))
+    radius = float(grid.radius_mm[node])
+    position = flank_side(radius, pitch_r, grid is g2 and st.gear2.internal)
+    # window on the unworn operating points (the surrogate makes no worn-profile pass)
+    win = calibration.window
+    ps, vs = [], []
+    for x in stages:
+        on = x["mp"].load_n_mm > 0
+        ps.append(x["mp"].p_max_mpa[on])
+        vs.append(np.abs(x["mp"].sliding_mm_s[on]))
+    inside = win.contains(np.concatenate(ps), np.concatenate(vs))
+    lim_p = [float(mp.p_max_mpa[j])] if mp.load_n_mm[j] > 0 else []
+    lim_v = [float(abs(mp.sliding_mm_s[j]))] if lim_p else []
+    kq_cache = {} if kq_cache is None else kq_cache
+    qkey = (scene.friction, scene.friction_std)
+    if qkey not in kq_cache:
+        kq_cache[qkey] = kd_quantiles(kd, calibration.kd_ci95, scene.friction, scene.friction_std)
+    kq = kq_cache[qkey]
+    lives = {q: mean * kd / kq[KD_OF_LIFE[q]] for q in ("p10", "p50", "p90")}
+    kb = kq[KD_OF_LIFE[quantile]]
+    return {"design_id": design_id, "valid": True, "reason": "",
+            **{f"life_cycles_{q}": float(v) for q, v in lives.items()},
+            **{f"life_hours_{q}": float(scene.hours_for_revolutions(v)) for q, v in lives.items()},
+            "limiting_stage": st.name, "limiting_gear": gear, "limiting_flank": flank, "limiting_position": position,
+            "limiting_radius_mm": radius, "window_share": float(np.mean(inside)),
+            "in_window": not win.violations(lim_p, lim_v),
+            "limiting_p_initial_mpa": lim_p[0] if lim_p else None, "limiting_p_final_mpa": lim_p[-1] if lim_p else None,
+            "limiting_velocity_mm_s": lim_v[0] if lim_v else None, "volume_mm3": stage_volume_mm3(scene),
+            "method": "surrogate", "pressure_interp_error": 0.0, "share_interp_error": 0.0, "window_verdict": "exact",
+            "life_cycles_band_lo": lo * kd / kb, "life_cycles_band_hi": hi * kd / kb, "surrogate_outside": ""}
+
+
+class SurrogateLifeModel:
+    """The gear surrogate inside its envelope, the scaled model outside (module docstring).
+
+    ``quantile``: the life quantile of the band columns ``life_cycles_band_lo/hi`` (the model band
+    of the life at that quantile; at p10 the lower end is report's ``surrogate.life_band_cycles.p10_lo``).
+    ``model``: default the shipped gear surrogate. The other arguments go to the fallback
+    ``ScaledLifeModel``.
+    """
+
+    method = "surrogate"
+
+    def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None, progress: bool = False,
+                 quantile: str = "p10", model=None, exact_window_if=None):
+        self.calibration = calibration
+        self.n_jobs = n_jobs
+        self.backend = backend
+        self.cache_dir = cache_dir
+        self.progress = progress
+        self.quantile = quantile
+        self.model = model
+        self.exact_window_if = exact_window_if
+
+    def predict(self, designs: list[Design]) -> list[dict]:
+        from lifepredict.gears.surrogate_life import envelope_reasons
+
+        t0 = time.perf_counter()
+        model, why_not = _load_model(self.model)
+        rows: list[dict | None] = [None] * len(designs)
+        scenes, outside, groups = {}, {}, {}
+        for i, d in enumerate(designs):
+            scene, bad = _validate(d, self.method)
+            if bad is not None:
+                rows[i] = {**bad, "surrogate_outside": None}
+                continue
+            reasons = [why_not] if model is None else envelope_reasons(scene, model)
+            if reasons:
+                outside[i] = "; ".join(reasons)
+            else:
+                scenes[i] = scene
+                groups.setdefault(geometry_key(d.scene), []).append(i)
+        keys = list(groups)
+        cal = self.calibration
+        refs = parallel_map(_reference_task, [(designs[groups[k][0]].scene, cal.kd, self.model) for k in keys],
+                            self.n_jobs, self.backend, "gear surrogate: unworn mesh passes (one per geometry)",
+                            self.progress)
+        kq_cache: dict = {}
+        for k, ref in zip(keys, refs):
+            for i in groups[k]:
+                if isinstance(ref, str):
+                    rows[i] = invalid_row(designs[i].design_id, ref, self.method)
+                else:
+                    rows[i] = surrogate_row(designs[i].design_id, scenes[i], ref, model, cal, self.quantile, kq_cache)
+        fb_stats = {}
+        if outside:
+            idx = list(outside)
+            fallback = ScaledLifeModel(cal, self.n_jobs, self.backend, self.cache_dir, self.progress,
+                                       exact_window_if=self.exact_window_if)
+            for i, r in zip(idx, fallback.predict([designs[i] for i in idx])):
+                rows[i] = {**dict.fromkeys(ROW_KEYS), **r, "surrogate_outside": outside[i]}
+            fb_stats = fallback.stats_
+        self.stats_ = {"seconds": time.perf_counter() - t0,
+                       "geometries": len(keys) + fb_stats.get("geometries", 0), "surrogate_geometries": len(keys),
+                       "inside_envelope": sum(len(v) for v in groups.values()), "outside_envelope": len(outside),
+                       "borderline_exact": fb_stats.get("borderline_exact", 0),
+                       "borderline_unresolved": fb_stats.get("borderline_unresolved", 0)}
+        return rows
+
+
+def _reference_task(scene_dict, kd, model):
+    try:
+        return reference_passes(scene_dict, kd, model)
+    except (InputError, ConvergenceError, ArithmeticError) as exc:
+        return f"simulation: {exc}"
+
+
+def evaluate_report(design: Design, cal_dict: dict, quantile: str = "p10", model=None, cache_dir=None) -> dict:
+    """The row of what ``report`` runs on the design: ``predict_life_surrogate`` inside the envelope,
+    the direct simulation outside (``surrogate_outside``: why). Never raises for a bad design."""
+    from lifepredict.calibration.window import WearCalibration
+    from lifepredict.gears.surrogate_life import OutsideEnvelope, predict_life_surrogate
+
+    scene, bad = _validate(design, "surrogate")
+    if bad is not None:
+        return {**bad, "surrogate_outside": None}
+    model, why_not = _load_model(model)
+    cal = WearCalibration.from_dict(cal_dict)
+    if model is not None:
+        try:
+            res = predict_life_surrogate(scene, cal, model, force=True)
+        except OutsideEnvelope as exc:
+            why_not = "; ".join(exc.reasons)
+        except (InputError, ConvergenceError, ArithmeticError) as exc:
+            return {**invalid_row(design.design_id, f"simulation: {exc}", "surrogate"), "surrogate_outside": None}
+        else:
+            row = _row_from_result(design.design_id, res, "surrogate")
+            lo, hi = res.surrogate["life_band_cycles_at_kd"]
+            kb = res.kd_quantiles[KD_OF_LIFE[quantile]]
+            return {**row, "life_cycles_band_lo": lo * cal.kd / kb, "life_cycles_band_hi": hi * cal.kd / kb,
+                    "surrogate_outside": ""}
+    row = _cached_direct(design, cal_dict, cache_dir, False)[0]
+    return {**dict.fromkeys(ROW_KEYS), **row, "surrogate_outside": why_not}
+
+
+class ReportLifeModel:
+    """Per design what ``report`` runs (``evaluate_report``): the reference of ``--verify`` for the surrogate."""
+
+    method = "report"
+
+    def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None, progress: bool = False,
+                 quantile: str = "p10", model=None):
+        self.calibration = calibration
+        self.n_jobs = n_jobs
+        self.backend = backend
+        self.cache_dir = cache_dir
+        self.progress = progress
+        self.quantile = quantile
+        self.model = model
+
+    def predict(self, designs: list[Design]) -> list[dict]:
+        cal = self.calibration.to_dict()
+        return parallel_map(evaluate_report, [(d, cal, self.quantile, self.model, self.cache_dir) for d in designs],
+                            self.n_jobs, self.backend, "report path (surrogate / direct)", self.progress)
