@@ -50,7 +50,9 @@ def cal():
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory, cache, cal):
     out = tmp_path_factory.mktemp("design-out")
-    payload = run_design(GEAR, [FW, TQ], cal, out, Target(hours=TARGET_H), "p10", verify_k=1, cache_dir=cache)
+    # the Winkler-exact scaled model (the default is the gear surrogate: tests/test_design_surrogate.py)
+    payload = run_design(GEAR, [FW, TQ], cal, out, Target(hours=TARGET_H), "p10", verify_k=1, cache_dir=cache,
+                         method="scaled")
     return out, payload, pd.read_csv(out / "designs.csv")
 
 
@@ -134,7 +136,7 @@ def test_scaled_model_equals_direct_for_material_speed_torque_variant(cache, cal
 def test_invalid_designs_marked_with_reasons_undercut(tmp_path, cache, cal):
     n_before = len(list(Path(cache).glob("base-*.pkl")))
     payload = run_design(GEAR, ["gears.sun.profile_shift=-0.15:0.0:4", FW, TQ], cal, tmp_path, Target(hours=TARGET_H),
-                         verify_k=0, cache_dir=cache)
+                         verify_k=0, cache_dir=cache, method="scaled")
     df = pd.read_csv(tmp_path / "designs.csv")
     assert len(df) == 36 and payload["valid"] == 9
     # rack undercut of an 18-tooth sun, 20 deg: x_min = 1 - z sin^2(alpha) / 2 = -0.0526
@@ -155,7 +157,7 @@ def test_invalid_designs_marked_with_reasons_undercut(tmp_path, cache, cal):
 def test_categorical_material_and_json_schema(tmp_path, cache, capsys):
     code = main(["design", str(GEAR), "--vary", "material=si3n4,zro2,steel", "--vary", "scene.face_width_mm=0.3:0.3:1",
                  "--vary", TQ, "--kd", str(KD), "--kd-ci", KD_CI, "--window", WINDOW, "--target-hours", "0.3",
-                 "--verify", "0", "--cache", str(cache), "--out", str(tmp_path), "--json"])
+                 "--verify", "0", "--method", "scaled", "--cache", str(cache), "--out", str(tmp_path), "--json"])
     assert code == 0
     cap = capsys.readouterr()
     payload = json.loads(cap.out)

@@ -1,13 +1,16 @@
 """``lifepredict design GEAR.toml --vary KEY=LO:HI:N ...``: life maps over the design space.
 
 Every design of the sweep (grid, or seeded LHS with ``--samples``) is validated like
-``report`` (invalid designs are kept with their reason) and given its life P10/P50/P90.
-Feasible: valid, limiting point inside the calibration window, life at ``--quantile``
->= the target. The recommended design minimises ``--objective`` (default the stage
-volume) over the feasible set; the top ``--verify`` candidates are re-run with the
-direct simulation. Writes designs.csv, designs.parquet, design.html, design.json and
-best_design.toml to ``--out``; results are cached per design in ``--out``/cache, so a
-re-run resumes. Calibration as for ``report`` (default: the shipped Si3N4 one).
+``report`` (invalid designs are kept with their reason) and given its life P10/P50/P90, by
+default on the gear wear surrogate as ``report`` computes it (outside the surrogate's envelope:
+the scaled Winkler model, marked). Feasible: valid, limiting point inside the calibration
+window, life at ``--quantile`` >= the target. The recommended design minimises ``--objective``
+(default the stage volume) over the feasible set; the top ``--verify`` candidates are re-run
+with what ``report`` runs on them (the gear surrogate inside its envelope, the direct
+simulation outside; with ``--method scaled|direct``: the direct simulation). Writes
+designs.csv, designs.parquet, design.html, design.json and best_design.toml to ``--out``;
+results are cached per design in ``--out``/cache, so a re-run resumes. Calibration as for
+``report`` (default: the shipped Si3N4 one).
 """
 from __future__ import annotations
 
@@ -40,9 +43,11 @@ def register(subparsers) -> None:
     p.add_argument("--verify-fe", action="store_true",
                    help="also re-run them with the FE flank wear of 'report --fe' (minutes per design) and the "
                         "FE pitch-point contact check")
-    p.add_argument("--method", choices=("scaled", "direct"), default="scaled",
-                   help="scaled: one direct run per distinct geometry, exact scaling for the rest (default); "
-                        "direct: the simulation on every design")
+    p.add_argument("--method", choices=("surrogate", "scaled", "direct"), default="surrogate",
+                   help="surrogate: the FE-trained gear wear surrogate, what 'report' runs (default; outside its "
+                        "envelope a design falls back to scaled); scaled: one direct Winkler run per distinct "
+                        "geometry, exact scaling for the rest (what 'report --direct' gives); direct: the Winkler "
+                        "simulation on every design")
     p.add_argument("--jobs", type=int, default=1, metavar="J", help="parallel workers (default 1)")
     p.add_argument("--backend", choices=("local", "dask"), default="local",
                    help="local: joblib processes; dask: a local Dask cluster (needs the [dask] extra)")
@@ -70,10 +75,12 @@ def handler(args) -> int:
         lines.append("no feasible design")
     else:
         lines.append("recommended: " + ", ".join(f"{k} = {b[k]}" for k in keys)
-                     + f"; life {q.upper()} {b['life_cycles'][q]:.4g} rev = {b['life_hours'][q]:.4g} h")
+                     + f"; life {q.upper()} {b['life_cycles'][q]:.4g} rev = {b['life_hours'][q]:.4g} h"
+                     + (f" (gear surrogate band {b['life_cycles_band']['lo']:.4g}..{b['life_cycles_band']['hi']:.4g} "
+                        "rev)" if b["life_cycles_band"]["lo"] is not None else f" ({b['method']})"))
     v = payload["verification"]
     if v["k"]:
-        lines.append(f"verification of {v['k']} candidates against the direct simulation: max life error "
+        lines.append(f"verification of {v['k']} candidates against {v['reference']}: max life error "
                      f"{v['max_life_error']:.2g}, window verdicts agree: {v['window_verdicts_agree']}")
     lines += [f"warning: {w}" for w in payload["warnings"]]
     lines.append(f"written to {args.out}/design.html")

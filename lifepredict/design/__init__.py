@@ -2,7 +2,9 @@
 
 ``spec``: the ``--vary`` axes, grid / seeded LHS designs, per-design scene dicts and their
 content hashes. ``model``: the ``LifeModel`` interface with the direct simulation
-(``DirectLifeModel``) and the exact-scaling fast path (``ScaledLifeModel``). ``sweep``: a
+(``DirectLifeModel``) and the exact-scaling fast path (``ScaledLifeModel``).
+``surrogate_model``: the gear wear surrogate as report runs it (``SurrogateLifeModel``, the
+default; scaled fallback outside its envelope). ``sweep``: a
 whole design run (evaluate, feasible set, recommended design, sensitivities,
 verification, files). ``page``: design.html. See docs/design.md.
 """

@@ -213,8 +213,18 @@ def ranked_table(df, payload, n: int = 10) -> str:
     keys = [v["key"] for v in payload["varied"]]
     hcol = f"life_hours_{payload['quantile']}"
     rows = [[*(feas.at[i, k] for k in keys), feas.at[i, col], feas.at[i, hcol], feas.at[i, "volume_mm3"],
-             feas.at[i, "window_share"]] for i in order]
-    return _table(rows, [*keys, f"life {payload['quantile']} [rev]", "[h]", "volume [mm^3]", "window share"])
+             feas.at[i, "window_share"], feas.at[i, "method"]] for i in order]
+    head = [*keys, f"life {payload['quantile']} [rev]", "[h]", "volume [mm^3]", "window share", "method"]
+    if "life_cycles_band_lo" in feas and feas["life_cycles_band_lo"].notna().any():
+        for r, i in zip(rows, order):
+            r.append(f"{_fmt(feas.at[i, 'life_cycles_band_lo'])} .. {_fmt(feas.at[i, 'life_cycles_band_hi'])}")
+        head.append("surrogate band [rev]")
+    return _table(rows, head)
+
+
+def _against_report(ver: dict) -> bool:
+    """Whether the verification's reference is plain report (the gear surrogate's)."""
+    return str(ver.get("reference", "")).startswith("report")
 
 
 def page_html(payload: dict, plots: dict[str, str], ranked: str = "") -> str:
@@ -231,6 +241,12 @@ def page_html(payload: dict, plots: dict[str, str], ranked: str = "") -> str:
             ["stage volume [mm^3]", best["volume_mm3"]],
             ["limiting", f"{lim['gear']} ({lim['flank']}), {lim['position']}"],
             ["method", best["method"]], ["scene file", best["toml"]]]
+        band = best.get("life_cycles_band") or {}
+        if band.get("lo") is not None:
+            rows.insert(-2, [f"gear surrogate band of life {best['quantile'].upper()} [rev]",
+                             f"{_fmt(band['lo'])} .. {_fmt(band['hi'])}"])
+        if best.get("surrogate_outside"):
+            rows.insert(-2, ["outside the gear surrogate's envelope", best["surrogate_outside"]])
         rec = _table(rows, ["recommended design", "value"])
     sens = _table([[s["key"], s["value"], s["dlnlife_dlnkey"], s["note"]] for s in payload["sensitivity"]],
                   ["key", "value", "d ln life / d ln key", "note"])
@@ -240,12 +256,27 @@ def page_html(payload: dict, plots: dict[str, str], ranked: str = "") -> str:
               r["limiting_p_final_error"], r.get("life_fe"), r.get("life_fe_error"),
               json.dumps(r["fe_check"].get("pitch_contact")) if r.get("fe_check") else ""]
              for r in ver["rows"]]
-    vtab = _table(vrows, ["design", "method", f"life {payload['quantile']} fast", "life direct", "rel. error",
-                          "in window (fast)", "in window (direct)", "share (fast)", "share (direct)",
+    ref = "report" if _against_report(ver) else "direct"
+    vtab = _table(vrows, ["design", "method", f"life {payload['quantile']} fast", f"life {ref}", "rel. error",
+                          "in window (fast)", f"in window ({ref})", "share (fast)", f"share ({ref})",
                           "limiting p_final rel. error", "life FE wear", "fast vs FE wear",
                           "FE pitch contact vs Hertz"])
     reasons = _table([[k, v] for k, v in payload["invalid_reasons"].items()], ["invalid: reason", "designs"])
     m = payload["method"]
+    n_direct = m["geometries"] if m.get("surrogate_geometries") is None else m["geometries"] - m["surrogate_geometries"]
+    winkler = (f"{n_direct} distinct geometries simulated directly; worn-profile pressure interpolation "
+               f"error at the limiting point up to {_fmt(m['max_pressure_interp_error'])}, window share up to "
+               f"{_fmt(m['max_share_interp_error'])}; {m['borderline_exact']} borderline designs computed exactly, "
+               f"{m.get('borderline_unresolved')} borderline designs that miss the target left interpolated "
+               "(window_verdict in designs.csv)")
+    if m.get("inside_envelope") is not None:
+        model = (f"gear wear surrogate (FE-trained, theory §8.11; what report runs): {m['inside_envelope']} designs "
+                 f"inside its envelope, one unworn mesh pass per geometry ({m.get('surrogate_geometries')}); the "
+                 "window check on the unworn operating points, as report's; the band is the model's at the quantile. "
+                 f"{m['outside_envelope']} designs outside it, on the scaled Winkler model (surrogate_outside in "
+                 "designs.csv)" + (f": {winkler}" if m["outside_envelope"] else ""))
+    else:
+        model = f"{m['model']} ({winkler})"
     imgs = "".join(f"<h3>{e(k)}</h3><img alt='{e(k)}' src='data:image/png;base64,{v}'/>" for k, v in plots.items())
     tgt = payload["target"]
     target = (f"{tgt['hours']:g} h" if tgt["hours"] is not None else
@@ -256,15 +287,12 @@ def page_html(payload: dict, plots: dict[str, str], ranked: str = "") -> str:
             f"<p>{payload['designs']} designs, {payload['valid']} valid, {payload['out_of_window']} of them outside "
             f"the calibration window, {payload['feasible']} feasible. Target: {e(target)} at "
             f"{e(payload['quantile'].upper())}; objective: {e(payload['objective'])}.</p>"
-            f"<p>Model: {e(m['model'])} ({m['geometries']} distinct geometries simulated directly; worn-profile "
-            f"pressure interpolation error at the limiting point up to {_fmt(m['max_pressure_interp_error'])}, "
-            f"window share up to {_fmt(m['max_share_interp_error'])}; {m['borderline_exact']} borderline designs "
-            f"computed exactly, {m.get('borderline_unresolved')} borderline designs that miss the target left "
-            f"interpolated (window_verdict in designs.csv)). Calibration: kD {payload['calibration']['kd']:.4g}, "
+            f"<p>Model: {e(model)}. Calibration: kD {payload['calibration']['kd']:.4g}, "
             f"{e(str(payload['calibration']['source']))}.</p>"
             f"<h2>Recommended design</h2>{rec}<h2>Best feasible designs by {e(payload['objective'])}</h2>{ranked}"
             f"<h2>Sensitivity at the recommended design</h2>{sens}"
-            f"<h2>Verification (direct simulation)</h2><p>max life error {_fmt(ver.get('max_life_error'))}, "
+            f"<h2>Verification ({e(ver.get('reference') or 'direct simulation')})</h2>"
+            f"<p>max life error {_fmt(ver.get('max_life_error'))}, "
             f"window verdicts agree: {ver.get('window_verdicts_agree')}</p>{vtab}"
             f"<h2>Invalid designs</h2>{reasons}<h2>Warnings</h2><ul>{warn}</ul><h2>Plots</h2>{imgs}</body></html>")
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from lifepredict.errors import InputError
 from lifepredict.design.model import (ROW_KEYS, Design, DirectLifeModel, ScaledLifeModel)
+from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
 from lifepredict.design.spec import VaryAxis, apply_design, content_hash, design_points, parse_vary, to_toml
 
 DESIGN_KEYS = frozenset({"designs", "valid", "feasible", "best", "files", "seconds", "method", "quantile",
@@ -79,15 +80,18 @@ def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, pro
                target: Target | None = None, quantile: str = "p10"):
     if method == "direct":
         return DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe)
-    if method == "scaled":
+    if method in ("scaled", "surrogate"):
         exact_if = None
         if target is not None and target.given:
             # a borderline design that misses the target cannot become feasible: its window
             # verdict may stay interpolated (flagged in window_verdict)
             def exact_if(lc, lh):
                 return (lh if target.hours is not None else lc)[quantile] >= target.value
+        if method == "surrogate":  # the scaled model is its fallback outside the envelope
+            return SurrogateLifeModel(calibration, jobs, backend, cache_dir, progress, quantile,
+                                      exact_window_if=exact_if)
         return ScaledLifeModel(calibration, jobs, backend, cache_dir, progress, exact_window_if=exact_if)
-    raise InputError(f"method must be 'scaled' or 'direct', got {method!r}")
+    raise InputError(f"method must be 'surrogate', 'scaled' or 'direct', got {method!r}")
 
 
 def table(designs: list[Design], rows: list[dict], axes: list[VaryAxis], target: Target, quantile: str):
@@ -185,6 +189,11 @@ def sensitivity(model, base: dict, axes: list[VaryAxis], best_point: dict, best_
                 r["reason"] for _, r in pts if not r["valid"]) + ")"
         else:
             entry["note"] = "both neighbours invalid: " + "; ".join(r["reason"] or "" for _, r in pts)
+        methods = {r["method"] for _, r in pts if r["valid"]}
+        if any((m == "surrogate") != (best_row["method"] == "surrogate") for m in methods):
+            # a neighbour across the gear surrogate's envelope: two wear models in one difference
+            cross = f"a neighbour lies across the gear surrogate's envelope ({', '.join(sorted(methods))})"
+            entry["note"] = f"{entry['note']}; {cross}" if entry["note"] else cross
         out.append(entry)
     return out
 
@@ -214,23 +223,64 @@ def torque_capacity(df, axes: list[VaryAxis], best_idx, target: Target, quantile
         t = float(sub.at[i, TORQUE_KEY])
         tmax = t * sub.at[i, col] / target.value
         xv = float(sub.at[i, x.key])
-        pts.setdefault(xv, []).append((tmax, bool(sub.at[i, "in_window"])))
+        pts.setdefault(xv, []).append((tmax, bool(sub.at[i, "in_window"]), int(i)))
     xs = sorted(pts)
     if grid:  # every torque of the slice gives the same T_max (life ~ 1/T)
         tm = [float(np.mean([p[0] for p in pts[v]])) for v in xs]
         inw = [all(p[1] for p in pts[v]) for v in xs]
+        src = [pts[v][0][2] for v in xs]
     else:  # LHS: the best sample at each value, preferring samples inside the window
         chosen = [max(pts[v], key=lambda p: (p[1], p[0])) for v in xs]
-        tm, inw = [c[0] for c in chosen], [c[1] for c in chosen]
+        tm, inw, src = [c[0] for c in chosen], [c[1] for c in chosen], [c[2] for c in chosen]
     return {"key": x.key, "values": xs, "max_torque_n_mm": tm, "in_window_at_design_torque": inw,
+            "from_index": src,
             "note": "T_max = T * life / target (life ~ 1/T exactly); window not re-checked at T_max"
                     + ("" if grid else "; LHS: the largest T_max among the valid samples at each value "
                                         "(the other keys vary)"), "grid": grid}
 
 
+def solve_torque_capacity(tc: dict, model, base: dict, designs: list[Design], target: Target, quantile: str,
+                          rtol: float = 1e-9, max_iter: int = 12) -> dict:
+    """T_max of ``torque_capacity`` solved on a model whose life is not exactly ~ 1/T (the gear
+    surrogate: the load group enters its FE correction): from the T life / target estimate, the
+    fixed point T <- T life(T) / target at each value (the design ``from_index`` with the torque
+    replaced) until life(T_max) = target to ``rtol``. Each step shrinks the error by the factor
+    |1 + d ln life / d ln T| (~0.05 on the shipped example), so a few steps."""
+    col = target.column(quantile)
+    tm = list(tc["max_torque_n_mm"])
+    done = [False] * len(tm)
+    methods = [None] * len(tm)
+    for _ in range(max_iter):
+        todo = [k for k in range(len(tm)) if not done[k]]
+        if not todo:
+            break
+        trial = []
+        for k in todo:
+            p = dict(designs[tc["from_index"][k]].point, **{TORQUE_KEY: tm[k]})
+            scene = apply_design(base, p)
+            trial.append(Design(p, scene, content_hash(scene)))
+        for k, r in zip(todo, model.predict(trial)):
+            methods[k] = r["method"]
+            if not r["valid"] or not r[col]:
+                done[k], methods[k] = True, f"invalid at T_max: {r['reason']}"
+                continue
+            ratio = r[col] / target.value
+            done[k] = abs(ratio - 1.0) <= rtol
+            if not done[k]:
+                tm[k] = tm[k] * ratio
+    return {**tc, "max_torque_n_mm": tm, "converged": done, "method_at_max_torque": methods,
+            "note": f"T_max solved on the {model.method} model: life(T_max) = target to {rtol:g} by T <- T life(T) "
+                    "/ target (life is not exactly ~ 1/T there), from the design at each value; window not "
+                    "re-checked at T_max" + ("" if tc["grid"] else "; LHS: from the sample with the largest "
+                                                                    "estimate at each value")}
+
+
 def verify(designs: list[Design], rows: list[dict], df, best_idx, k: int, calibration, jobs: int, backend: str,
-           cache_dir, progress: bool, fe: bool, quantile: str) -> dict:
-    """Re-run the top ``k`` candidates with the direct simulation (and the FE pitch check)."""
+           cache_dir, progress: bool, fe: bool, quantile: str, method: str = "scaled") -> dict:
+    """Re-run the top ``k`` candidates with what ``report`` runs on them (and the FE pitch check):
+    the direct simulation for the Winkler models (``report --direct``); for ``surrogate`` plain
+    ``report``: ``predict_life_surrogate`` inside the envelope, the direct simulation outside.
+    The keys ``*_direct`` hold that reference (``reference``: which one it was per design)."""
     if k <= 0:
         return {"k": 0, "rows": [], "max_life_error": None}
     col = f"life_cycles_{quantile}"
@@ -241,18 +291,27 @@ def verify(designs: list[Design], rows: list[dict], df, best_idx, k: int, calibr
     order += [i for i in feas.sort_values(col, ascending=False).index if i not in order]
     order += [i for i in df[df["valid"]].sort_values(col, ascending=False).index if i not in order]
     order = order[:k]
-    direct = DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe)
-    full = direct.predict_full([designs[i] for i in order])
+    picked = [designs[i] for i in order]
+    if method == "surrogate":
+        refs = ReportLifeModel(calibration, jobs, backend, cache_dir, progress, quantile).predict(picked)
+        fe_checks = ([f for _, _, f in DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe)
+                      .predict_full(picked)] if fe else [None] * len(picked))
+    else:
+        full = DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe).predict_full(picked)
+        refs, fe_checks = [r for r, _, _ in full], [f for _, _, f in full]
     out = []
-    for i, (row, _, fe_check) in zip(order, full):
+    for i, row, fe_check in zip(order, refs, fe_checks):
         a = rows[i]
         entry = {"index": int(i), "design_id": a["design_id"], "point": designs[i].point,
-                 "method": a["method"], "life_fast": a[col], "life_direct": row[col],
+                 "method": a["method"], "reference": row["method"], "life_fast": a[col], "life_direct": row[col],
                  "life_error": (a[col] / row[col] - 1.0) if (a[col] and row[col]) else None,
                  "in_window_fast": a["in_window"], "in_window_direct": row["in_window"],
                  "window_share_fast": a["window_share"], "window_share_direct": row["window_share"],
                  "limiting_p_final_error": (a["limiting_p_final_mpa"] / row["limiting_p_final_mpa"] - 1.0)
-                 if (a["limiting_p_final_mpa"] and row["limiting_p_final_mpa"]) else None}
+                 if (a["limiting_p_final_mpa"] and row["limiting_p_final_mpa"]) else None,
+                 "limiting_gear_agrees": a["limiting_gear"] == row["limiting_gear"]}
+        if row.get("surrogate_outside"):
+            entry["surrogate_outside"] = row["surrogate_outside"]
         if fe_check is not None:
             entry["fe_check"] = fe_check
             life_fe = (fe_check.get("life_cycles") or {}).get(quantile)
@@ -262,6 +321,8 @@ def verify(designs: list[Design], rows: list[dict], df, best_idx, k: int, calibr
     errs = [abs(e["life_error"]) for e in out if e["life_error"] is not None]
     perr = [abs(e["limiting_p_final_error"]) for e in out if e["limiting_p_final_error"] is not None]
     return {"k": len(out), "rows": out, "max_life_error": max(errs) if errs else None,
+            "reference": "report: gear surrogate inside its envelope, direct simulation outside"
+            if method == "surrogate" else "direct simulation (report --direct)",
             "max_limiting_p_final_error": max(perr) if perr else None,
             "window_verdicts_agree": all(e["in_window_fast"] == e["in_window_direct"] for e in out)}
 
@@ -269,7 +330,7 @@ def verify(designs: list[Design], rows: list[dict], df, best_idx, k: int, calibr
 def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target | None = None,
                quantile: str = "p10", samples: int | None = None, seed: int = 0, objective: str = "volume_mm3",
                verify_k: int = 3, verify_fe: bool = False, jobs: int = 1, backend: str = "local",
-               method: str = "scaled", progress: bool = False, cache_dir=None) -> dict:
+               method: str = "surrogate", progress: bool = False, cache_dir=None) -> dict:
     """The whole ``lifepredict design`` run; returns the JSON payload (``DESIGN_KEYS``)."""
     t0 = time.perf_counter()
     target = target or Target()
@@ -310,6 +371,8 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
     if best_idx is not None:
         sens = sensitivity(model, base, axes, designs[best_idx].point, rows[best_idx], quantile)
         tcap = torque_capacity(df, axes, best_idx, target, quantile, samples is None)
+        if tcap is not None and model.method == "surrogate":
+            tcap = solve_torque_capacity(tcap, model, base, designs, target, quantile)
         r = rows[best_idx]
         best = {**designs[best_idx].point, "design_id": r["design_id"], "index": best_idx,
                 "life_cycles": {q: r[f"life_cycles_{q}"] for q in QUANTILES},
@@ -317,11 +380,13 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
                 "quantile": quantile, "volume_mm3": r["volume_mm3"], "in_window": r["in_window"],
                 "limiting": {"gear": r["limiting_gear"], "flank": r["limiting_flank"],
                              "position": r["limiting_position"], "radius_mm": r["limiting_radius_mm"]},
-                "method": r["method"], "toml": "best_design.toml"}
+                "method": r["method"], "toml": "best_design.toml",
+                "life_cycles_band": {"lo": r.get("life_cycles_band_lo"), "hi": r.get("life_cycles_band_hi")},
+                "surrogate_outside": r.get("surrogate_outside")}
     timing["select_sensitivity_s"] = time.perf_counter() - t1
     t1 = time.perf_counter()
     ver = verify(designs, rows, df, best_idx, verify_k, calibration, jobs, backend, cache, progress, verify_fe,
-                 quantile)
+                 quantile, model.method)
     timing["verify_s"] = time.perf_counter() - t1
     t1 = time.perf_counter()
     files = write_outputs(out, df, designs, best_idx)
@@ -332,8 +397,14 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
     if n_oow:
         warnings.append(f"{n_oow} valid designs have their limiting point outside the calibration window "
                         "(lives computed, marked, never feasible)")
+    n_out = stats.get("outside_envelope") or 0
+    if n_out:
+        warnings.append(f"{n_out} valid designs lie outside the gear surrogate's envelope: their lives come from the "
+                        "scaled Winkler model, as report falls back to the direct simulation (method and "
+                        "surrogate_outside in designs.csv)")
     if any(a.kind == "category" for a in axes):
-        warnings.append("material changes the elastic constants (pressure, window) only: every design uses "
+        also = "; on the gear surrogate also the life, through Poisson's ratio" if model.method == "surrogate" else ""
+        warnings.append(f"material changes the elastic constants (pressure, window{also}) only: every design uses "
                         "the one calibration's kD; calibrate each material for its own wear")
     reasons = df.loc[~df["valid"], "reason"].value_counts().head(10)
     payload = {
@@ -343,7 +414,9 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
                    "borderline_exact": stats.get("borderline_exact"),
                    "borderline_unresolved": stats.get("borderline_unresolved"),
                    "max_pressure_interp_error": _nanmax(df["pressure_interp_error"]),
-                   "max_share_interp_error": _nanmax(df["share_interp_error"])},
+                   "max_share_interp_error": _nanmax(df["share_interp_error"]),
+                   "inside_envelope": stats.get("inside_envelope"), "outside_envelope": stats.get("outside_envelope"),
+                   "surrogate_geometries": stats.get("surrogate_geometries")},
         "quantile": quantile, "target": target.to_dict(), "objective": objective,
         "out_of_window": n_oow, "invalid_reasons": {str(k): int(v) for k, v in reasons.items()},
         "verification": ver, "sensitivity": sens, "torque_capacity": tcap,

@@ -1,0 +1,217 @@
+"""lifepredict design on the gear wear surrogate (``--method surrogate``, the default).
+
+Reference: what ``report`` runs on each design, computed independently per design at run time:
+``gears.surrogate_life.predict_life_surrogate`` (its own unworn mesh pass per stage) inside the
+envelope, the direct simulation outside. The design model makes one mesh pass per geometry and
+scales it (rates ~ q, Hertz p_max ~ sqrt(q Ec), sliding ~ speed: exact in the Winkler pass,
+so agreement to float round-off is expected; 1e-9 is the brief's tolerance, far above the
+~1e-15 of a few scaled multiplications and far below any modelling difference). No surrogate
+number is hard-coded: the shipped model may be rebuilt.
+"""
+from __future__ import annotations
+
+import json
+import math
+
+import pandas as pd
+import pytest
+
+from lifepredict.cli import main
+from lifepredict.design.model import Design, ScaledLifeModel
+from lifepredict.design.spec import apply_design, content_hash
+from lifepredict.design.surrogate_model import SurrogateLifeModel
+from lifepredict.design.sweep import calibration_from_options, read_base
+from lifepredict.gears.geometry import scene_from_dict
+from lifepredict.gears.surrogate_life import envelope_reasons, predict_life_surrogate, shipped_model
+from lifepredict.report.page import shipped_scene_path
+
+GEAR = shipped_scene_path()
+KD, KD_CI, WINDOW = 1.35e-8, "1.2e-8:1.5e-8", "1:2000,100:1000"
+CAL_FLAGS = ["--kd", str(KD), "--kd-ci", KD_CI, "--window", WINDOW]
+RTOL = 1e-9
+LIFE_KEYS = tuple(f"life_{u}_{q}" for u in ("cycles", "hours") for q in ("p10", "p50", "p90"))
+
+# a micro Si3N4 spur pair inside the surrogate's envelope (load group P'/(Ec m) ~ 2e-5,
+# allowable wear over load group ~ 2500 > the trained 1000; checked in the test, not assumed)
+PAIR = {"scene": {"kind": "pair", "module_mm": 0.1, "pressure_angle_deg": 20.0, "face_width_mm": 0.5,
+                  "allowable_wear_mm": 0.005},
+        "operation": {"input_torque_n_mm": 0.15, "input_speed_rpm": 20000.0, "hours_per_day": 8.0,
+                      "friction": 0.5, "friction_std": 0.05},
+        "gears": {"pinion": {"teeth": 20, "profile_shift": 0.1, "material": "si3n4"},
+                  "gear": {"teeth": 40, "profile_shift": 0.0, "material": "si3n4"}}}
+
+
+@pytest.fixture(scope="module")
+def cal():
+    return calibration_from_options(None, KD, WINDOW, KD_CI)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return shipped_model()
+
+
+def _designs(base, points):
+    out = []
+    for p in points:
+        s = apply_design(base, p)
+        out.append(Design(p, s, content_hash(s)))
+    return out
+
+
+def _assert_report_equal(row, design, cal, model, quantile="p10"):
+    """The row against predict_life_surrogate on the design's scene (what report computes)."""
+    scene = scene_from_dict(design.scene)
+    res = predict_life_surrogate(scene, cal, model, force=True)
+    assert row["method"] == "surrogate" and row["valid"] and row["surrogate_outside"] == ""
+    for q in ("p10", "p50", "p90"):
+        assert row[f"life_cycles_{q}"] == pytest.approx(res.life_revolutions[q], rel=RTOL)
+        assert row[f"life_hours_{q}"] == pytest.approx(res.life_hours[q], rel=RTOL)
+    lim = res.limiting
+    assert (row["limiting_stage"], row["limiting_gear"], row["limiting_flank"], row["limiting_position"]) == \
+        (lim["stage"], lim["gear"], lim["flank"], lim["position"])
+    assert row["limiting_radius_mm"] == pytest.approx(lim["flank_position_mm"], rel=RTOL)
+    w = res.window
+    assert row["in_window"] == w["limiting_point_inside"]
+    assert row["window_share"] == pytest.approx(w["share_inside"], rel=RTOL)
+    assert row["limiting_p_initial_mpa"] == pytest.approx(w["limiting_point"]["pressure_mpa"][0], rel=RTOL)
+    assert row["limiting_velocity_mm_s"] == pytest.approx(w["limiting_point"]["velocity_mm_s"][0], rel=RTOL)
+    # the band at the quantile: the limiting stage's model band at kD, through the kD quantile of that life
+    lo, hi = res.surrogate["life_band_cycles_at_kd"]
+    kq = res.kd_quantiles[{"p10": "p90", "p50": "p50", "p90": "p10"}[quantile]]
+    assert row["life_cycles_band_lo"] == pytest.approx(lo * cal.kd / kq, rel=RTOL)
+    assert row["life_cycles_band_hi"] == pytest.approx(hi * cal.kd / kq, rel=RTOL)
+    if quantile == "p10":   # report's own figure
+        assert row["life_cycles_band_lo"] == pytest.approx(res.surrogate["life_band_cycles"]["p10_lo"], rel=RTOL)
+    if quantile == "p90":
+        assert row["life_cycles_band_hi"] == pytest.approx(res.surrogate["life_band_cycles"]["p90_hi"], rel=RTOL)
+    return res
+
+
+def test_planetary_variants_share_one_pass_and_equal_report(cal, model):
+    """Torque, face width, material, speed, allowable wear and friction scatter at one geometry, a
+    second module, and an invalid design: one mesh pass per geometry, each valid row equal to
+    predict_life_surrogate on its own scene."""
+    base = read_base(GEAR)
+    points = [{}, {"operation.input_torque_n_mm": 0.6, "scene.face_width_mm": 0.4},
+              {"operation.input_torque_n_mm": 0.3, "scene.face_width_mm": 0.7},
+              {"material": "zro2", "operation.input_speed_rpm": 16000.0},
+              {"scene.allowable_wear_mm": 0.008, "operation.friction_std": 0.1},
+              {"scene.module_mm": 0.12}, {"scene.module_mm": 0.12, "operation.input_torque_n_mm": 0.9},
+              {"gears.sun.profile_shift": -0.15}]
+    designs = _designs(base, points)
+    m = SurrogateLifeModel(cal, model=model)
+    rows = m.predict(designs)
+    assert not rows[-1]["valid"] and "undercut" in rows[-1]["reason"] and rows[-1]["method"] == "surrogate"
+    assert m.stats_["surrogate_geometries"] == 2 and m.stats_["inside_envelope"] == 7
+    for row, d in zip(rows[:-1], designs[:-1]):
+        assert envelope_reasons(scene_from_dict(d.scene), model) == []
+        _assert_report_equal(row, d, cal, model)
+    # the lives are the surrogate's, not the Winkler model's scaled lives (else this test proves little)
+    scaled = ScaledLifeModel(cal).predict(designs[:3])
+    assert max(abs(r["life_cycles_p10"] / s["life_cycles_p10"] - 1) for r, s in zip(rows, scaled)) > 1e-6
+
+
+def test_pair_variants_equal_report_and_band_at_p90(cal, model):
+    """An external spur pair: torque, teeth (new geometries) and material variants; the band at the
+    P90 quantile is report's p90_hi."""
+    points = [{}, {"operation.input_torque_n_mm": 0.25}, {"gears.pinion.teeth": 22},
+              {"gears.pinion.teeth": 22, "material": "zro2", "scene.face_width_mm": 0.4},
+              {"operation.input_speed_rpm": 5000.0, "scene.allowable_wear_mm": 0.008}]
+    designs = _designs(PAIR, points)
+    m = SurrogateLifeModel(cal, model=model, quantile="p90")
+    rows = m.predict(designs)
+    assert m.stats_["surrogate_geometries"] == 2 and m.stats_["outside_envelope"] == 0
+    for row, d in zip(rows, designs):
+        assert envelope_reasons(scene_from_dict(d.scene), model) == []
+        _assert_report_equal(row, d, cal, model, quantile="p90")
+
+
+def test_outside_the_envelope_falls_back_to_the_scaled_model_and_says_why(cal, model, tmp_path):
+    """Brass (nu 0.35) and a large allowable wear lie outside the trained box: the scaled (Winkler)
+    model's row, marked, with the envelope's reasons; inside designs of the same sweep stay on the
+    surrogate."""
+    base = read_base(GEAR)
+    designs = _designs(base, [{"material": "brass"}, {"scene.allowable_wear_mm": 0.02}, {}])
+    rows = SurrogateLifeModel(cal, model=model, cache_dir=tmp_path).predict(designs)
+    scaled = ScaledLifeModel(cal, cache_dir=tmp_path).predict(designs[:2])
+    for row, ref, d, what in zip(rows, scaled, designs, ("nu = 0.35", "wear_group")):
+        assert row["method"].startswith("scaled") and what in row["surrogate_outside"]
+        assert row["surrogate_outside"] == "; ".join(envelope_reasons(scene_from_dict(d.scene), model))
+        for k in LIFE_KEYS + ("window_share", "limiting_p_final_mpa"):
+            assert row[k] == ref[k], k
+        assert row["life_cycles_band_lo"] is None
+    assert rows[2]["method"] == "surrogate"
+
+
+def _run(argv, capsys):
+    code = main(argv + ["--json"])
+    cap = capsys.readouterr()
+    assert code == 0, cap.err
+    return json.loads(cap.out)
+
+
+def test_recommended_life_is_reports_life_on_best_design(tmp_path, capsys, cal, model):
+    """The default design run recommends a design whose life is what ``report best_design.toml`` gives
+    (JSON, 1e-9), and --verify checks against report's path."""
+    out = tmp_path / "d"
+    # P'/b up to 1.5 x the shipped example's: inside the envelope (asserted below)
+    p = _run(["design", str(GEAR), "--vary", "scene.face_width_mm=0.4:0.7:3",
+              "--vary", "operation.input_torque_n_mm=0.3:0.6:3", "--target-hours", "0.5", "--verify", "2",
+              *CAL_FLAGS, "--out", str(out)], capsys)
+    assert p["method"]["model"] == "surrogate" and p["method"]["inside_envelope"] == 9
+    b = p["best"]
+    assert b["method"] == "surrogate" and b["surrogate_outside"] == ""
+    rep = _run(["report", str(out / "best_design.toml"), *CAL_FLAGS, "--out", str(tmp_path / "r")], capsys)
+    assert rep["surrogate"]["used"] is True
+    for q in ("p10", "p50", "p90"):
+        assert b["life_cycles"][q] == pytest.approx(rep["life_cycles"][q], rel=RTOL)
+        assert b["life_hours"][q] == pytest.approx(rep["life_hours"][q], rel=RTOL)
+    assert (b["limiting"]["gear"], b["limiting"]["flank"], b["limiting"]["position"]) == \
+        (rep["limiting"]["gear"], rep["limiting"]["flank"], rep["limiting"]["position"])
+    assert b["in_window"] == rep["window"]["limiting_point_inside"]
+    assert b["life_cycles_band"]["lo"] == pytest.approx(rep["surrogate"]["life_band_cycles"]["p10_lo"], rel=RTOL)
+    v = p["verification"]
+    assert v["k"] == 2 and v["reference"].startswith("report") and v["max_life_error"] < RTOL
+    assert v["window_verdicts_agree"] and all(r["reference"] == "surrogate" for r in v["rows"])
+    # sensitivity on the surrogate: the +-2 % face-width neighbours' lives as report computes them
+    sens = {e["key"]: e for e in p["sensitivity"]}["scene.face_width_mm"]
+    x0 = b["scene.face_width_mm"]
+    base = read_base(out / "best_design.toml")
+    lives = []
+    for x in (0.98 * x0, 1.02 * x0):
+        s = scene_from_dict(apply_design(base, {"scene.face_width_mm": x}))
+        lives.append(predict_life_surrogate(s, cal, model, force=True).life_revolutions["p10"])
+    d_ref = (math.log(lives[1]) - math.log(lives[0])) / (math.log(1.02 * x0) - math.log(0.98 * x0))
+    # lives to 1e-9 over a log step of 0.04: the derivative to ~5e-8
+    assert sens["dlnlife_dlnkey"] == pytest.approx(d_ref, rel=1e-7) and sens["note"] == ""
+    # torque capacity on the surrogate: report's life at (face width, T_max) is the target
+    tc = p["torque_capacity"]
+    assert tc["key"] == "scene.face_width_mm" and all(tc["converged"])
+    for x, t in zip(tc["values"], tc["max_torque_n_mm"]):
+        s = scene_from_dict(apply_design(base, {"scene.face_width_mm": x, "operation.input_torque_n_mm": t}))
+        assert predict_life_surrogate(s, cal, model, force=True).life_hours["p10"] == pytest.approx(0.5, rel=1e-8)
+    df = pd.read_csv(out / "designs.csv")
+    assert {"life_cycles_band_lo", "life_cycles_band_hi", "surrogate_outside"} <= set(df.columns)
+    assert (df["life_cycles_band_lo"] < df["life_cycles_p10"]).all()
+    assert (df["life_cycles_p10"] < df["life_cycles_band_hi"]).all()
+    html = (out / "design.html").read_text(encoding="utf-8")
+    assert "gear surrogate band" in html and "Verification (report" in html
+
+
+def test_outside_design_is_verified_against_the_direct_simulation_like_report(tmp_path, capsys, cal):
+    """All designs outside the envelope (allowable wear 0.15 m): the scaled model's life, which is
+    what report (falling back to the direct simulation) gives on best_design.toml."""
+    out = tmp_path / "d"
+    p = _run(["design", str(GEAR), "--vary", "scene.allowable_wear_mm=0.015:0.015:1",
+              "--vary", "scene.face_width_mm=0.4:0.6:2", "--verify", "1", *CAL_FLAGS, "--out", str(out)], capsys)
+    b = p["best"]
+    assert b["method"] == "scaled" and "wear_group" in b["surrogate_outside"]
+    assert p["method"]["outside_envelope"] == 2 and any("envelope" in w for w in p["warnings"])
+    v = p["verification"]["rows"][0]
+    assert v["reference"] == "direct" and abs(v["life_error"]) < RTOL and "wear_group" in v["surrogate_outside"]
+    rep = _run(["report", str(out / "best_design.toml"), *CAL_FLAGS, "--out", str(tmp_path / "r")], capsys)
+    assert rep["surrogate"]["used"] is False
+    for q in ("p10", "p50", "p90"):
+        assert b["life_cycles"][q] == pytest.approx(rep["life_cycles"][q], rel=RTOL)
+    assert math.isclose(b["limiting"]["radius_mm"], rep["limiting"]["flank_position_mm"], rel_tol=RTOL)
