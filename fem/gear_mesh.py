@@ -540,7 +540,8 @@ def sector_mesh(spec: ToothSpec, n_teeth: int, targets=(), *, fillet_teeth=(), h
     if np.any(missing):
         raise InputError(f"gear mesh: {int(missing.sum())} boundary edge(s) not recovered by the "
                          "triangulation (mesh builder); change the element sizes")
-    mesh = MeshTri(allp, tri.astype(np.int64))
+    # C-contiguous, as scikit-fem stores them (else it copies and logs a warning per mesh)
+    mesh = MeshTri(np.ascontiguousarray(allp), np.ascontiguousarray(tri, dtype=np.int64))
     n_top = top.shape[1]
     n_fixed_end = n_top + left.shape[1] + rim.shape[1] + right.shape[1]
     return SectorMesh(spec, n_teeth, mesh, np.arange(n_top), np.concatenate([[0, n_top - 1],

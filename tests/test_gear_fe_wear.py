@@ -82,9 +82,44 @@ def test_cycle_jumping_keeps_archard_volume(fw):
     expected = sum(kd * st.meshes_per_input_rev1 * dn * fw.volume_per_mesh(mp) for dn, mp in h.passes)
     assert sum(dn for dn, _ in h.passes) == pytest.approx(h.revolutions[-1], rel=1e-12)
     assert flank_volume(h.h1[-1], fw.grids[0]) == pytest.approx(expected, rel=0.005)
+    # the steel pair's worn load curve stays resolved: no resolution warning
+    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
+
+    assert h.load_roughness < ROUGHNESS_LIMIT
+    assert not any("not resolved in mesh positions" in w for w in h.warnings)
     # zero wear stays at the pitch point on the worn flanks
     g = fw.geom
     assert np.interp(g.xi_pitch_mm, fw.grids[0].rho_mm, h.h1[-1]) < 0.01 * h.h1[-1].max()
+
+
+def test_load_roughness_closed_forms(fw):
+    """The resolution check (fe_wear.load_roughness) on loads with known second differences: a linear
+    load curve has none; a load alternating +-a around P between positions has |d2| = 4 a P at every
+    sample, so the check returns 4 a; a quadratic P (1 + c x^2) sampled at spacing d has d2 = 2 c d^2 P."""
+    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT, load_roughness
+
+    g = fw.geom
+    pb = g.base_pitch_mm
+    x = np.linspace(g.xi_start_mm + 1e-3, g.xi_start_mm + pb - 1e-3, 40)   # inside the first zones
+    assert load_roughness(x, 2.0 + 0.3 * x, g) == pytest.approx(0.0, abs=1e-12)
+    a = 0.25
+    alt = 2.0 * (1.0 + a * (-1.0) ** np.arange(x.size))
+    assert load_roughness(x, alt, g) == pytest.approx(4 * a, rel=0.15)   # 4 a / mean over a zone's samples
+    assert load_roughness(x, alt, g) > ROUGHNESS_LIMIT
+    c, d = 0.05, x[1] - x[0]
+    cuts = np.sort([g.xi_start_mm, g.xi_end_mm - pb, g.xi_start_mm + pb, g.xi_end_mm])
+    sel = (x > cuts[0]) & (x < cuts[1])
+    quad = 1.0 + c * x ** 2
+    expected = 2 * c * d ** 2 / np.mean(quad[sel])
+    assert load_roughness(x, quad, g) == pytest.approx(expected, rel=0.1)
+
+
+def test_unworn_fe_load_curve_is_resolved(fw, unworn):
+    """The unworn FE pair loads are a smooth curve of the position (stiffness sharing): far below the
+    resolution limit at 6 positions per base pitch."""
+    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
+
+    assert unworn.load_roughness < 0.1 * ROUGHNESS_LIMIT
 
 
 def test_report_fe_runs_the_life_on_fe(tmp_path, monkeypatch):

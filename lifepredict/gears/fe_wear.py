@@ -69,6 +69,31 @@ def _load_curve(xi: np.ndarray, load: np.ndarray, geom):
     return at
 
 
+#: load-curve roughness (``load_roughness``) above which an FE wear pass is not resolved in mesh positions
+ROUGHNESS_LIMIT = 0.2
+
+
+def load_roughness(xi: np.ndarray, load: np.ndarray, geom) -> float:
+    """How much the pair load oscillates from one FE position to the next (a resolution check).
+
+    Within each zone of constant pair count (the cuts of ``_load_curve``) the RMS second difference
+    of the sampled pair loads over their mean; the largest zone's value. A smooth load curve sampled
+    at spacing d gives ~ P'' d^2 / P (unworn: 2e-3..1e-2); a load that alternates between positions
+    gives ~ 4 x its relative amplitude (1.4 and 2.0 on the worn internal mesh of docs/fe_wear.md,
+    "Resolution in mesh positions"). Above ``ROUGHNESS_LIMIT`` the worn contact has moved along the
+    flank by more than the position spacing (the FE sees the pressure at the worn contact, the wear is
+    deposited at the nominal point), and the life changes with ``n_positions``."""
+    pb = geom.base_pitch_mm
+    cuts = np.sort(np.array([geom.xi_start_mm, geom.xi_end_mm - pb, geom.xi_start_mm + pb, geom.xi_end_mm]))
+    out = 0.0
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        p = np.asarray(load, dtype=float)[(xi > a) & (xi < b)]
+        if p.size >= 3 and np.mean(np.abs(p)) > 0:
+            d2 = p[2:] - 2.0 * p[1:-1] + p[:-2]
+            out = max(out, float(np.sqrt(np.mean(d2 ** 2)) / np.mean(np.abs(p))))
+    return out
+
+
 def _band_average(rate: np.ndarray, grid, b_mm: np.ndarray) -> np.ndarray:
     """Rate averaged over the contact band: convolution with the elliptic (Hertz) weight of half width b.
 
@@ -232,6 +257,7 @@ class FEMeshWear:
             rate2 = _band_average(rate2, g2, b_at(x2))
         mp = MeshPass(rate1, rate2, xi, load, s[:, 2], s[:, 3], vs, s[:, 4], r1s, np.asarray(r2s))
         mp.load_at = load_at
+        mp.load_roughness = load_roughness(xi, load, g)
         return mp
 
     def volume_per_mesh(self, mp: MeshPass) -> float:
@@ -274,4 +300,13 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
     hist = WearHistory(kd, allowable_mm, fw.grids, revs, hh1, hh2, life, first, last, rejected, warnings)
     hist.fe = fw
     hist.passes = passes    # (dN, MeshPass whose loads made that jump) per accepted jump
+    # resolution in mesh positions: the roughest load curve of the accepted jumps (load_roughness)
+    hist.load_roughness = max([last.load_roughness] + [mp.load_roughness for _, mp in passes])
+    hist.n_positions = len(fw.positions)
+    if hist.load_roughness > ROUGHNESS_LIMIT:
+        hist.warnings.append(
+            f"FE wear {stage.name}: not resolved in mesh positions: the worn pair load alternates from one of the "
+            f"{hist.n_positions} FE positions to the next (roughness {hist.load_roughness:.2f} > {ROUGHNESS_LIMIT}); "
+            "the worn contact moves along the flank by more than the position spacing and the life changes "
+            "with n_positions (docs/fe_wear.md, 'Resolution in mesh positions')")
     return hist
