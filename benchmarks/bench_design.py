@@ -31,7 +31,8 @@ def main(jobs: int = 2):
     gear = shipped_scene_path()
     with tempfile.TemporaryDirectory() as out:
         t = time.perf_counter()
-        p = run_design(gear, VARY, cal, out, Target(hours=0.2), "p10", verify_k=5, jobs=jobs)
+        # the scaled model (what this benchmark measures; the default --method surrogate: bench_design_surrogate.py)
+        p = run_design(gear, VARY, cal, out, Target(hours=0.2), "p10", verify_k=5, jobs=jobs, method="scaled")
         wall = time.perf_counter() - t
         import os
 

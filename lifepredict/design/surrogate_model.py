@@ -79,17 +79,11 @@ def scaled_pass(ref_stage, ref_pass, stage):
                    sliding_mm_s=ref_pass.sliding_mm_s * fv, p_max_raw_mpa=None if raw is None else raw * fp)
 
 
-def _end_depths(curves, lim: int, life: float, H, m: float) -> list[float]:
-    """Each flank's deepest wear at the limiting flank's life (``curves``: tau of each flank in
-    revolutions at the wear levels H; as surrogate_stage_history)."""
-    out = []
-    for f in (1, 2):
-        tau_f = curves[f - 1]
-        d = float(np.interp(life, np.concatenate([[0.0], tau_f]), np.concatenate([[0.0], H * m]), right=np.nan))
-        if math.isnan(d) and f != lim:   # beyond the other flank's curve: linear in cycles
-            d = life * (H[-1] * m / tau_f[-1])
-        out.append(d)
-    return out
+def _other_depth(tau_o, life: float, H, m: float) -> float:
+    """The non-limiting flank's deepest wear at the limiting flank's life (``tau_o``: its tau in
+    revolutions at the wear levels H), as surrogate_stage_history computes it."""
+    d = float(np.interp(life, np.concatenate([[0.0], tau_o]), np.concatenate([[0.0], H * m]), right=np.nan))
+    return life * (H[-1] * m / tau_o[-1]) if math.isnan(d) else d   # beyond its curve: linear in cycles
 
 
 def surrogate_row(design_id: str, scene, refs, model, calibration, quantile: str = "p10",
@@ -111,15 +105,17 @@ def surrogate_row(design_id: str, scene, refs, model, calibration, quantile: str
         ends = [model.predict_tau(groups, H[-1:], f, descs[f - 1]) for f in (1, 2)]
         lim = 1 if ends[0][0][-1] <= ends[1][0][-1] else 2
         stages.append({"st": st, "mp": mp, "grids": grids, "groups": groups, "descs": descs, "to_rev": to_rev,
-                       "life": float(ends[lim - 1][0][-1] * to_rev)})
-    i_lim = int(np.argmin([s["life"] for s in stages]))
+                       "lim": lim, "band": [float(c[-1] * to_rev) for c in ends[lim - 1]]})
+    i_lim = int(np.argmin([s["band"][0] for s in stages]))
     s = stages[i_lim]
-    st, mp, (g1, g2) = s["st"], s["mp"], s["grids"]
-    # the limiting stage: its whole curve, as surrogate_stage_history, for the flank point and the band
-    curves = [model.predict_tau(s["groups"], H, f, s["descs"][f - 1]) for f in (1, 2)]
-    lim = 1 if curves[0][0][-1] <= curves[1][0][-1] else 2
-    mean, lo, hi = (float(c[-1] * s["to_rev"]) for c in curves[lim - 1])
-    depth = _end_depths([c[0] * s["to_rev"] for c in curves], lim, mean, H, m)
+    st, mp, (g1, g2), lim = s["st"], s["mp"], s["grids"], s["lim"]
+    mean, lo, hi = s["band"]
+    # the end profiles of surrogate_stage_history: the limiting flank at the allowable wear (its
+    # curve interpolated at its own last point), the other flank from its whole curve
+    depth = [0.0, 0.0]
+    depth[lim - 1] = float(H[-1] * m)
+    o = 2 - lim
+    depth[o] = _other_depth(model.predict_tau(s["groups"], H, o + 1, s["descs"][o])[0] * s["to_rev"], mean, H, m)
     h1 = depth[0] * (mp.rate1 / mp.rate1.max())
     h2 = depth[1] * (mp.rate2 / mp.rate2.max())
     # gears.life._limiting on these end profiles
