@@ -105,7 +105,19 @@ def _stage_summary(sr) -> dict:
             "sliding_max_mm_s": float(np.abs(h.first.sliding_mm_s).max()),
             "life_cycles_p50_at_kd": h.life_revolutions, "cycle_jumps": len(h.revolutions) - 1 if worn else None,
             "rejected_jumps": h.n_rejected,
-            "max_wear_mm": {st.flank1: float(h.h1[-1].max()), st.flank2: float(h.h2[-1].max())}}
+            "max_wear_mm": {st.flank1: float(h.h1[-1].max()), st.flank2: float(h.h2[-1].max())},
+            **_fe_resolution(h)}
+
+
+def _fe_resolution(h) -> dict:
+    """{"fe_resolution": ...} for an FE wear history (gears.fe_wear.load_roughness), else nothing."""
+    if not hasattr(h, "load_roughness"):
+        return {}
+    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
+
+    return {"fe_resolution": {"positions": h.n_positions, "load_roughness": float(h.load_roughness),
+                              "roughness_limit": ROUGHNESS_LIMIT,
+                              "resolved": bool(h.load_roughness <= ROUGHNESS_LIMIT)}}
 
 
 def velocity_window_sensitivity(res: LifeResult, factors=(1.0, 1.5, 2.0, 4.0, 10.0)) -> dict:
