@@ -125,6 +125,8 @@ def test_pair_variants_equal_report_and_band_at_p90(cal, model):
     for row, d in zip(rows, designs):
         assert envelope_reasons(scene_from_dict(d.scene), model) == []
         _assert_report_equal(row, d, cal, model, quantile="p90")
+    # the mesh passes in two joblib processes (shipped model loaded there): the same rows
+    assert SurrogateLifeModel(cal, n_jobs=2, quantile="p90").predict(designs) == rows
 
 
 def test_outside_the_envelope_falls_back_to_the_scaled_model_and_says_why(cal, model, tmp_path):

@@ -268,11 +268,14 @@ def solve_torque_capacity(tc: dict, model, base: dict, designs: list[Design], ta
             done[k] = abs(ratio - 1.0) <= rtol
             if not done[k]:
                 tm[k] = tm[k] * ratio
+    n_out = sum(1 for x in methods if x != model.method)
     return {**tc, "max_torque_n_mm": tm, "converged": done, "method_at_max_torque": methods,
             "note": f"T_max solved on the {model.method} model: life(T_max) = target to {rtol:g} by T <- T life(T) "
                     "/ target (life is not exactly ~ 1/T there), from the design at each value; window not "
                     "re-checked at T_max" + ("" if tc["grid"] else "; LHS: from the sample with the largest "
-                                                                    "estimate at each value")}
+                                                                    "estimate at each value")
+                    + (f"; at {n_out} values T_max lies outside the gear surrogate's envelope: there it is the "
+                       "fallback model's (method_at_max_torque)" if n_out else "")}
 
 
 def verify(designs: list[Design], rows: list[dict], df, best_idx, k: int, calibration, jobs: int, backend: str,
