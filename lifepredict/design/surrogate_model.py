@@ -15,9 +15,9 @@ elastic constants (``model`` module docstring), its Hertz pressures scale as sqr
 sliding speeds as the input speed. So the pass of one member of a geometry group (module,
 pressure angle, teeth, shifts, planets: ``model.geometry_key``), scaled per design, is the
 design's own pass to round-off, and only the GP (``GearWearSurrogate.predict_tau``) is evaluated
-per design. The stage life, band, limiting flank point and window follow ``surrogate_stage_history``
-and ``gears.life.life_from_stages`` step by step; the test compares them with
-``predict_life_surrogate`` run on each design.
+per design: the row is ``predict_life_surrogate`` given those passes (``first_passes``), so life,
+band, limiting flank point and window are report's own; the test compares them with
+``predict_life_surrogate`` run from scratch on each design.
 
 ``ReportLifeModel``: what ``report`` runs, per design (the surrogate inside, the direct
 simulation outside); ``--verify`` checks the sweep against it.
@@ -28,11 +28,10 @@ import math
 import time
 from dataclasses import replace
 
-import numpy as np
 
 from lifepredict.errors import ConvergenceError, InputError
 from lifepredict.design.model import (ROW_KEYS, Design, ScaledLifeModel, _cached_direct, _row_from_result, _validate,
-                                      geometry_key, invalid_row, parallel_map, stage_volume_mm3)
+                                      geometry_key, invalid_row, parallel_map)
 
 #: the kD quantile a life quantile belongs to (P10 life: the 90th percentile of kD, gears.life)
 KD_OF_LIFE = {"p10": "p90", "p50": "p50", "p90": "p10"}
@@ -79,83 +78,24 @@ def scaled_pass(ref_stage, ref_pass, stage):
                    sliding_mm_s=ref_pass.sliding_mm_s * fv, p_max_raw_mpa=None if raw is None else raw * fp)
 
 
-def _other_depth(tau_o, life: float, H, m: float) -> float:
-    """The non-limiting flank's deepest wear at the limiting flank's life (``tau_o``: its tau in
-    revolutions at the wear levels H), as surrogate_stage_history computes it."""
-    d = float(np.interp(life, np.concatenate([[0.0], tau_o]), np.concatenate([[0.0], H * m]), right=np.nan))
-    return life * (H[-1] * m / tau_o[-1]) if math.isnan(d) else d   # beyond its curve: linear in cycles
+def band_columns(res, calibration, quantile: str) -> dict:
+    """The model band of a surrogate life at ``quantile`` (report's ``surrogate.life_band_cycles_at_kd``
+    turned to that quantile's kD), and an empty ``surrogate_outside``."""
+    lo, hi = res.surrogate["life_band_cycles_at_kd"]
+    kb = res.kd_quantiles[KD_OF_LIFE[quantile]]
+    return {"life_cycles_band_lo": lo * calibration.kd / kb, "life_cycles_band_hi": hi * calibration.kd / kb,
+            "surrogate_outside": ""}
 
 
-def surrogate_row(design_id: str, scene, refs, model, calibration, quantile: str = "p10",
-                  kq_cache: dict | None = None) -> dict:
-    """The row (``ROW_KEYS``) of a design inside the envelope from its geometry's reference passes."""
-    from lifepredict.gears.life import flank_side, kd_quantiles
-    from lifepredict.gears.surrogate_doe import stage_groups
-    from lifepredict.gears.surrogate_life import CURVE_LEVELS
-    from lifepredict.gears.surrogate_model import descriptors_from_pass
+def surrogate_row(design_id: str, scene, refs, model, calibration, quantile: str = "p10") -> dict:
+    """The row (``ROW_KEYS``) of a design inside the envelope: ``predict_life_surrogate`` on the design
+    with its geometry's reference passes scaled to it (``scaled_pass``) instead of new mesh passes."""
+    from lifepredict.gears.surrogate_life import predict_life_surrogate
 
-    kd, m = calibration.kd, scene.module_mm
-    H = CURVE_LEVELS * (scene.allowable_wear_mm / m)
-    stages = []
-    for st, (ref_st, ref_mp, grids) in zip(scene.stages, refs):
-        mp = scaled_pass(ref_st, ref_mp, st)
-        groups, descs = stage_groups(scene, st), descriptors_from_pass(st, mp)
-        to_rev = m / (kd * st.load_n_mm * st.meshes_per_input_rev1)     # eq. 8.29
-        # the life needs tau at the allowable wear only (the curve's last level)
-        ends = [model.predict_tau(groups, H[-1:], f, descs[f - 1]) for f in (1, 2)]
-        lim = 1 if ends[0][0][-1] <= ends[1][0][-1] else 2
-        stages.append({"st": st, "mp": mp, "grids": grids, "groups": groups, "descs": descs, "to_rev": to_rev,
-                       "lim": lim, "band": [float(c[-1] * to_rev) for c in ends[lim - 1]]})
-    i_lim = int(np.argmin([s["band"][0] for s in stages]))
-    s = stages[i_lim]
-    st, mp, (g1, g2), lim = s["st"], s["mp"], s["grids"], s["lim"]
-    mean, lo, hi = s["band"]
-    # the end profiles of surrogate_stage_history: the limiting flank at the allowable wear (its
-    # curve interpolated at its own last point), the other flank from its whole curve
-    depth = [0.0, 0.0]
-    depth[lim - 1] = float(H[-1] * m)
-    o = 2 - lim
-    depth[o] = _other_depth(model.predict_tau(s["groups"], H, o + 1, s["descs"][o])[0] * s["to_rev"], mean, H, m)
-    h1 = depth[0] * (mp.rate1 / mp.rate1.max())
-    h2 = depth[1] * (mp.rate2 / mp.rate2.max())
-    # gears.life._limiting on these end profiles
-    k1, k2 = int(np.argmax(h1)), int(np.argmax(h2))
-    if h1[k1] >= h2[k2]:
-        grid, node, gear, flank, rho_path = g1, k1, st.gear1.name, st.flank1, mp.rho1_mm
-    else:
-        grid, node, gear, flank, rho_path = g2, k2, st.gear2.name, st.flank2, mp.rho2_mm
-    j = int(np.argmin(np.abs(rho_path - float(grid.rho_mm[node]))))
-    geom = st.geometry
-    pitch_r = float(np.hypot(geom.xi_pitch_mm if grid is g1 else geom.rho2_mm(geom.xi_pitch_mm), grid.rb_mm))
-    radius = float(grid.radius_mm[node])
-    position = flank_side(radius, pitch_r, grid is g2 and st.gear2.internal)
-    # window on the unworn operating points (the surrogate makes no worn-profile pass)
-    win = calibration.window
-    ps, vs = [], []
-    for x in stages:
-        on = x["mp"].load_n_mm > 0
-        ps.append(x["mp"].p_max_mpa[on])
-        vs.append(np.abs(x["mp"].sliding_mm_s[on]))
-    inside = win.contains(np.concatenate(ps), np.concatenate(vs))
-    lim_p = [float(mp.p_max_mpa[j])] if mp.load_n_mm[j] > 0 else []
-    lim_v = [float(abs(mp.sliding_mm_s[j]))] if lim_p else []
-    kq_cache = {} if kq_cache is None else kq_cache
-    qkey = (scene.friction, scene.friction_std)
-    if qkey not in kq_cache:
-        kq_cache[qkey] = kd_quantiles(kd, calibration.kd_ci95, scene.friction, scene.friction_std)
-    kq = kq_cache[qkey]
-    lives = {q: mean * kd / kq[KD_OF_LIFE[q]] for q in ("p10", "p50", "p90")}
-    kb = kq[KD_OF_LIFE[quantile]]
-    return {"design_id": design_id, "valid": True, "reason": "",
-            **{f"life_cycles_{q}": float(v) for q, v in lives.items()},
-            **{f"life_hours_{q}": float(scene.hours_for_revolutions(v)) for q, v in lives.items()},
-            "limiting_stage": st.name, "limiting_gear": gear, "limiting_flank": flank, "limiting_position": position,
-            "limiting_radius_mm": radius, "window_share": float(np.mean(inside)),
-            "in_window": not win.violations(lim_p, lim_v),
-            "limiting_p_initial_mpa": lim_p[0] if lim_p else None, "limiting_p_final_mpa": lim_p[-1] if lim_p else None,
-            "limiting_velocity_mm_s": lim_v[0] if lim_v else None, "volume_mm3": stage_volume_mm3(scene),
-            "method": "surrogate", "pressure_interp_error": 0.0, "share_interp_error": 0.0, "window_verdict": "exact",
-            "life_cycles_band_lo": lo * kd / kb, "life_cycles_band_hi": hi * kd / kb, "surrogate_outside": ""}
+    passes = [scaled_pass(ref_st, ref_mp, st) for st, (ref_st, ref_mp, _) in zip(scene.stages, refs)]
+    # force: out-of-window designs keep a (marked) life so the maps show them (as the direct model)
+    res = predict_life_surrogate(scene, calibration, model, force=True, first_passes=passes)
+    return {**_row_from_result(design_id, res, "surrogate"), **band_columns(res, calibration, quantile)}
 
 
 class SurrogateLifeModel:
@@ -203,13 +143,12 @@ class SurrogateLifeModel:
         refs = parallel_map(_reference_task, [(designs[groups[k][0]].scene, cal.kd, self.model) for k in keys],
                             self.n_jobs, self.backend, "gear surrogate: unworn mesh passes (one per geometry)",
                             self.progress)
-        kq_cache: dict = {}
         for k, ref in zip(keys, refs):
             for i in groups[k]:
                 if isinstance(ref, str):
                     rows[i] = invalid_row(designs[i].design_id, ref, self.method)
                 else:
-                    rows[i] = surrogate_row(designs[i].design_id, scenes[i], ref, model, cal, self.quantile, kq_cache)
+                    rows[i] = surrogate_row(designs[i].design_id, scenes[i], ref, model, cal, self.quantile)
         fb_stats = {}
         if outside:
             idx = list(outside)
@@ -252,11 +191,7 @@ def evaluate_report(design: Design, cal_dict: dict, quantile: str = "p10", model
         except (InputError, ConvergenceError, ArithmeticError) as exc:
             return {**invalid_row(design.design_id, f"simulation: {exc}", "surrogate"), "surrogate_outside": None}
         else:
-            row = _row_from_result(design.design_id, res, "surrogate")
-            lo, hi = res.surrogate["life_band_cycles_at_kd"]
-            kb = res.kd_quantiles[KD_OF_LIFE[quantile]]
-            return {**row, "life_cycles_band_lo": lo * cal.kd / kb, "life_cycles_band_hi": hi * cal.kd / kb,
-                    "surrogate_outside": ""}
+            return {**_row_from_result(design.design_id, res, "surrogate"), **band_columns(res, cal, quantile)}
     row = _cached_direct(design, cal_dict, cache_dir, False)[0]
     return {**dict.fromkeys(ROW_KEYS), **row, "surrogate_outside": why_not}
 

@@ -77,9 +77,11 @@ def envelope_reasons(scene, model) -> list[str]:
     return out
 
 
-def surrogate_stage_history(scene, stage, kd: float, model, check_envelope: bool = True) -> SurrogateHistory:
+def surrogate_stage_history(scene, stage, kd: float, model, check_envelope: bool = True,
+                            first=None) -> SurrogateHistory:
     """One stage's SurrogateHistory (module doc); OutsideEnvelope if the stage is outside the envelope
-    (``check_envelope=False``: the caller has checked every stage already)."""
+    (``check_envelope=False``: the caller has checked every stage already). ``first``: the stage's
+    unworn mesh pass if the caller has it (e.g. design's scaled copy of its geometry's pass), else made here."""
     from lifepredict.gears.surrogate_doe import stage_groups
     from lifepredict.gears.wear import flank_grids, mesh_pass
 
@@ -92,8 +94,9 @@ def surrogate_stage_history(scene, stage, kd: float, model, check_envelope: bool
     grids = flank_grids(g, 481)
     zero = np.zeros(481)
     n1, n2 = stage.meshes_per_input_rev1, stage.meshes_per_input_rev2
-    first = mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, zero, zero,
-                      grids, 241, sharing="worn", meshes_per_rev=(n1, n2))
+    if first is None:
+        first = mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, zero,
+                          zero, grids, 241, sharing="worn", meshes_per_rev=(n1, n2))
     from lifepredict.gears.surrogate_model import descriptors_from_pass
 
     descs = descriptors_from_pass(stage, first)     # r0 (eq. 8.32) and the rate profile of each flank
@@ -130,14 +133,15 @@ def surrogate_stage_history(scene, stage, kd: float, model, check_envelope: bool
     return hist
 
 
-def predict_life_surrogate(scene, calibration, model=None, force: bool = False, progress=None):
+def predict_life_surrogate(scene, calibration, model=None, force: bool = False, progress=None, first_passes=None):
     """The life of ``scene`` on the gear surrogate (``model``: default the shipped one).
 
     Same LifeResult as ``lifepredict.gears.life.predict_life`` (same kD band, window guard and
     criterion, through ``life_from_stages``), with ``wear_method`` "fe" (what the surrogate
     learned), ``extrapolation`` "surrogate" and ``surrogate``: the model's band of each
     stage's life at the calibrated kD, its training and held-out figures. Raises
-    ``OutsideEnvelope`` if any stage lies outside the model's envelope.
+    ``OutsideEnvelope`` if any stage lies outside the model's envelope. ``first_passes``: per stage its
+    unworn mesh pass, if the caller has them (``surrogate_stage_history``'s ``first``).
     """
     from lifepredict.gears.life import StageResult, life_from_stages
 
@@ -146,10 +150,12 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
     if reasons:
         raise OutsideEnvelope(reasons)
     stages = []
-    for st in scene.stages:
+    for i, st in enumerate(scene.stages):
         if progress:
             progress(f"gear surrogate: {st.name}")
-        stages.append(StageResult(st, surrogate_stage_history(scene, st, calibration.kd, model, check_envelope=False)))
+        first = None if first_passes is None else first_passes[i]
+        stages.append(StageResult(st, surrogate_stage_history(scene, st, calibration.kd, model, check_envelope=False,
+                                                              first=first)))
     res = life_from_stages(scene, calibration, stages, force, wear_method="fe", extrapolation="surrogate")
     lim = next(sr for sr in stages if sr.stage.name == res.limiting["stage"])
     lo, hi = lim.history.life_band_revolutions
