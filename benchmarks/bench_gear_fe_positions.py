@@ -1,10 +1,11 @@
 """FE flank wear life against the number of FE mesh positions per base pitch (run time vs error).
 
-    python benchmarks/bench_gear_fe_positions.py [--cases 4 8 18] [--positions 12 24 48]
+    python benchmarks/bench_gear_fe_positions.py [--cases 4 8 18] [--scenes GEAR.toml ...] [--positions 12 24 48]
 
 The cases are design points of the gear surrogate's held-out FE design (the shipped card's
 ``provenance.holdout_parts``), each run as in the surrogate sweep (1 mm module, tol 0.05) with
-``n_positions`` FE solves per mesh pass. Prints per run the life in wear time tau (eq. 8.29),
+``n_positions`` FE solves per mesh pass; ``--scenes``: also every stage of these scene files
+(their own module, material and kD of 1e-8 to their allowable wear). Prints per run the life in wear time tau (eq. 8.29),
 its change against the finest run, the worn load curve's roughness (``fe_wear.load_roughness``,
 the resolution check; > ROUGHNESS_LIMIT: not resolved) and the wall time. Measured on this box
 (docs/fe_wear.md, "Resolution in mesh positions").
@@ -18,7 +19,8 @@ import time
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--cases", type=int, nargs="+", default=[4, 8, 18])
+    ap.add_argument("--cases", type=int, nargs="*", default=[4, 8, 18])
+    ap.add_argument("--scenes", nargs="*", default=[])
     ap.add_argument("--positions", type=int, nargs="+", default=[12, 24, 48])
     args = ap.parse_args(argv)
 
@@ -31,21 +33,33 @@ def main(argv=None) -> int:
     tol = card["provenance"]["build"]["tol"]
     print(f"{'case':>4} {'mesh':>8} {'z1/z2':>8} {'eps':>5} {'positions':>9} {'life tau':>10} {'vs finest %':>11} "
           f"{'roughness':>9} {'resolved':>8} {'wall s':>7}")
+    runs = []
     for cid in args.cases:
         case = case_of(design.iloc[cid])
-        scene, st = case.scene_and_stage()
+        runs.append((str(cid), *case.scene_and_stage(), case.kd, case.allowable_mm, case.module_mm))
+    from pathlib import Path
+
+    from lifepredict.gears.geometry import load_scene
+
+    for path in args.scenes:
+        sc = load_scene(path)
+        for st in sc.stages:
+            runs.append((f"{Path(path).stem}:{st.name}", sc, st, 1e-8, sc.allowable_wear_mm, sc.module_mm))
+    for label, scene, st, kd, allow, m in runs:
         rows = []
         for n in sorted(args.positions):
             t0 = time.perf_counter()
-            h = simulate_fe_wear(scene, st, case.kd, case.allowable_mm, tol=tol, n_positions=n)
+            h = simulate_fe_wear(scene, st, kd, allow, tol=tol, n_positions=n)
             wall = time.perf_counter() - t0
-            tau = case.kd * st.load_n_mm * st.meshes_per_input_rev1 * h.life_revolutions / case.module_mm
+            tau = kd * st.load_n_mm * st.meshes_per_input_rev1 * h.life_revolutions / m
             rows.append((n, tau, h.load_roughness, wall))
         finest = rows[-1][1]
+        g = st.geometry
         for n, tau, rough, wall in rows:
-            print(f"{cid:>4} {'internal' if case.internal else 'external':>8} {f'{case.z1}/{case.z2}':>8} "
-                  f"{st.geometry.contact_ratio:5.2f} {n:>9} {tau:10.5g} {100 * (tau / finest - 1):11.2f} "
-                  f"{rough:9.3f} {str(rough <= ROUGHNESS_LIMIT):>8} {wall:7.1f}", flush=True)
+            print(f"{label:>4} {'internal' if g.internal else 'external':>8} "
+                  f"{f'{st.gear1.teeth}/{st.gear2.teeth}':>8} {g.contact_ratio:5.2f} {n:>9} {tau:10.5g} "
+                  f"{100 * (tau / finest - 1):11.2f} {rough:9.3f} {str(rough <= ROUGHNESS_LIMIT):>8} {wall:7.1f}",
+                  flush=True)
     return 0
 
 

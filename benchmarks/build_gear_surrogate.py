@@ -42,7 +42,8 @@ def main(argv=None) -> int:
     path = save_build(build, args.model or shipped_model_path())
     h = build.holdout
     print(f"model: {path} ({path.stat().st_size / 1e3:.0f} kB), {build.model.n_fe_runs_} FE runs, "
-          f"band scale {build.model.band_scale_:.3g}")
+          f"band scale {build.model.band_scale_:.3g} (by mesh: "
+          + ", ".join(f"{k} {v:.3g}" for k, v in build.model.band_scale_by_mesh_.items()) + ")")
     print(f"{'case':>4} {'FE life tau':>12} {'surrogate':>12} {'error %':>8} {'band lo':>10} {'band hi':>10} "
           f"{'covered':>7} {'flank FE/sur':>12}")
     for r in h.itertuples():
@@ -55,6 +56,14 @@ def main(argv=None) -> int:
     for r in build.card["named_cases"]:
         print(f"  {r['scene']:32s} {r['stage']:12s} FE {r['fe_life_tau']:.5g}  surrogate {r['surrogate_life_tau']:.5g} "
               f"({100 * r['error']:+.2f} %, band {r['lo']:.4g}..{r['hi']:.4g})  Winkler {r['winkler_life_tau']:.5g}")
+    un = build.card["holdout"]["unresolved_cases"]
+    if un:
+        print(f"held-out FE runs NOT resolved in mesh positions (no reference; not scored): {len(un)}")
+        for r in un:
+            print(f"  case {r['case_id']}: roughness {r['fe_load_roughness']:.2f}, FE {r['fe_life_tau']:.5g}, "
+                  f"surrogate {r['surrogate_life_tau']:.5g} ({100 * r['error']:+.1f} %)")
+    n_bad = len(build.card["provenance"]["unresolved_runs"]["fe"])
+    print(f"training FE runs left out as not resolved in mesh positions: {n_bad}")
     print(f"whole build {time.perf_counter() - t0:.0f} s")
     return 0
 

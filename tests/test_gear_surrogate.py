@@ -117,26 +117,34 @@ def _held_out_lives(shipped):
 
 
 def test_shipped_model_vs_held_out_fe_runs(shipped):
-    """Held-out FE flank wear runs (seeds 27 and 28 of the micro-gear space, never in the fit): the
-    median life error is within 5 % (issue target), and the band's coverage is consistent with a
-    90 % band: with n held-out runs the number covered is binomial, and fewer than the observed
-    count must not be unlikely (P(X <= k | n, 0.9) >= 5 %). The literal target ">= 90 % observed"
-    is reported, not asserted: 17 of 19 is 89.5 %, one run short (docs/gear_surrogate.md)."""
-    from math import comb
-
+    """Held-out FE flank wear runs (seeds 27-30 of the micro-gear space, never in the fit), the issue's
+    targets: life within 5 % at the median and 10 % at most, the band covering the FE life in >= 90 %
+    of the runs. Scored are the FE runs that are a reference: resolved in mesh positions
+    (test_unresolved_fe_runs_are_neither_trained_on_nor_scored)."""
     errors, covered = _held_out_lives(shipped)
-    n, k = len(covered), int(np.sum(covered))
-    assert n >= 15
+    assert len(covered) >= 15
     assert np.median(errors) <= 0.05, errors
-    p_at_most_k = sum(comb(n, j) * 0.9 ** j * 0.1 ** (n - j) for j in range(k + 1))
-    assert p_at_most_k >= 0.05, (k, n, p_at_most_k)
-
-
-@pytest.mark.xfail(strict=True, reason="issue target max <= 10 % is NOT met: 3 of 19 held-out runs are off by "
-                                       "11-22 % (docs/gear_surrogate.md); strict: this fails loudly once it is met")
-def test_held_out_max_life_error_target(shipped):
-    errors, _ = _held_out_lives(shipped)
     assert np.max(errors) <= 0.10, errors
+    assert np.mean(covered) >= 0.90, covered
+
+
+def test_unresolved_fe_runs_are_neither_trained_on_nor_scored(shipped):
+    """FE runs whose worn pair load alternates between mesh positions (fe_wear.load_roughness above
+    ROUGHNESS_LIMIT) are no reference: the scored held-out runs are all resolved, the left-out ones all
+    above the limit, and the training hashes of the fit exclude them."""
+    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
+
+    model, card = shipped
+    assert all(c["fe_load_roughness"] <= ROUGHNESS_LIMIT for c in card["holdout"]["cases"])
+    assert all(c["fe_load_roughness"] > ROUGHNESS_LIMIT for c in card["holdout"]["unresolved_cases"])
+    un = card["provenance"]["unresolved_runs"]
+    assert un["roughness_limit"] == ROUGHNESS_LIMIT
+    left_out = {r["case_hash"] for r in un["fe"]}
+    assert left_out and all(r["load_roughness"] > ROUGHNESS_LIMIT for r in un["fe"])
+    assert model.n_fe_runs_ == card["fe_runs"]
+    # every FE case the build ran is either trained on, left out (unresolved) or failed
+    failed = {r["case_hash"] for r in card["provenance"]["failed_runs"]["fe"]}
+    assert not left_out & failed
 
 
 @pytest.mark.slow
@@ -150,6 +158,11 @@ def test_a_held_out_fe_life_in_the_card_is_reproduced(shipped):
     c = min(card["holdout"]["cases"], key=lambda c: d.iloc[c["case_id"]]["z1"] + d.iloc[c["case_id"]]["z2"])
     rows = simulate(case_of(d.iloc[c["case_id"]]), "check", c["case_id"], method="fe", tol=b["tol"])
     assert float(rows["life_tau"].iloc[0]) == pytest.approx(c["fe_life_tau"], rel=1e-6)
+    # and its resolution check: a scored held-out run is a resolved FE run (fe_wear.load_roughness)
+    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
+
+    assert float(rows["load_roughness"].iloc[0]) == pytest.approx(c["fe_load_roughness"], rel=1e-6)
+    assert c["fe_load_roughness"] <= ROUGHNESS_LIMIT
 
 
 def test_saved_model_predicts_as_loaded(shipped, tmp_path):
@@ -234,3 +247,26 @@ def test_report_falls_back_to_the_direct_simulation_outside_and_says_why(tmp_pat
     assert any(w.startswith("gear surrogate not used: outside its envelope") for w in p["warnings"])
     direct = run_report(scene, _calibration(), tmp_path / "rep2", force=True, surrogate=False)
     assert p["life_cycles"] == direct["life_cycles"]
+
+
+def test_an_internal_limiting_mesh_is_flagged_as_less_certain(shipped):
+    """Most internal meshes' FE flank wear is not resolved in mesh positions (docs/fe_wear.md), so a
+    surrogate life limited by an internal mesh says so; an external one does not."""
+    from lifepredict.calibration.window import OperatingWindow, WearCalibration
+    from lifepredict.gears.surrogate_build import design_from_parts
+    from lifepredict.gears.surrogate_life import predict_life_surrogate
+
+    model, card = shipped
+    cal = WearCalibration(kd=1e-8, kd_ci95=(1e-8, 1e-8), window=OperatingWindow((1.0, 1e5), (1e-3, 1e6)),
+                          source="test")
+    d = design_from_parts(card["provenance"]["holdout_parts"])
+    by_kind = {}
+    for c in card["holdout"]["cases"]:
+        row = d.iloc[c["case_id"]]
+        by_kind.setdefault(bool(row["internal"]), row)
+    assert set(by_kind) == {True, False}
+    for internal, row in by_kind.items():
+        scene, _ = case_of(row).scene_and_stage()
+        res = predict_life_surrogate(scene, cal, model, force=True)
+        flagged = any("is an internal mesh" in w for w in res.warnings)
+        assert flagged is internal

@@ -82,7 +82,10 @@ def load_roughness(xi: np.ndarray, load: np.ndarray, geom) -> float:
     gives ~ 4 x its relative amplitude (1.4 and 2.0 on the worn internal mesh of docs/fe_wear.md,
     "Resolution in mesh positions"). Above ``ROUGHNESS_LIMIT`` the worn contact has moved along the
     flank by more than the position spacing (the FE sees the pressure at the worn contact, the wear is
-    deposited at the nominal point), and the life changes with ``n_positions``."""
+    deposited at the nominal point), and the life may change with ``n_positions`` (held-out internal
+    mesh 4: -9.5 % from 12 to 24 positions, -4.5 % from 24 to 48). Finer positions do not cure it:
+    the shift stays, the spacing shrinks (external mesh 18: roughness 0.010 at 12, 0.23 at 24
+    positions, life -1.8 %)."""
     pb = geom.base_pitch_mm
     cuts = np.sort(np.array([geom.xi_start_mm, geom.xi_end_mm - pb, geom.xi_start_mm + pb, geom.xi_end_mm]))
     out = 0.0
@@ -307,6 +310,6 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
         hist.warnings.append(
             f"FE wear {stage.name}: not resolved in mesh positions: the worn pair load alternates from one of the "
             f"{hist.n_positions} FE positions to the next (roughness {hist.load_roughness:.2f} > {ROUGHNESS_LIMIT}); "
-            "the worn contact moves along the flank by more than the position spacing and the life changes "
+            "the worn contact moves along the flank by more than the position spacing and the life may change "
             "with n_positions (docs/fe_wear.md, 'Resolution in mesh positions')")
     return hist

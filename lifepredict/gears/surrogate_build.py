@@ -18,7 +18,8 @@ import numpy as np
 import pandas as pd
 
 from lifepredict.gears.surrogate_doe import GearDesignSpace, run_sweep, valid_design
-from lifepredict.gears.surrogate_model import GearWearSurrogate, add_descriptors, curve_points, finished_runs
+from lifepredict.gears.surrogate_model import (GearWearSurrogate, add_descriptors, curve_points, finished_runs,
+                                              resolved_runs)
 
 #: what the shipped model is built with. The design space is the micro-gear regime: allowable wear at
 #: least 1000 load groups (h/m >= 1000 P'/(Ec m), i.e. wear far above the tooth deflection), where FE and
@@ -26,10 +27,11 @@ from lifepredict.gears.surrogate_model import GearWearSurrogate, add_descriptors
 #: comparable with the deflection (a first design over load groups up to 2e-3, seed 0, 36 runs) the FE
 #: life departs from the fast model by up to 60 % with no pattern 46 runs could learn (held-out median
 #: error 10 %, max 126 %; docs/gear_surrogate.md), so there the report simulates directly. Training:
-#: two seeded LHS blocks of the micro-gear space (seeds 20 and 21, 24 runs each) plus the runs of that
-#: first design that lie inside it (``extra_parts``); held out: seeds 27 and 28, 10 runs each.
+#: four seeded LHS blocks of the micro-gear space (seeds 20-23, 24 runs each) plus the runs of that
+#: first design that lie inside it (``extra_parts``); held out: seeds 27-30, 10 runs each. FE runs not
+#: resolved in mesh positions (surrogate_model.resolved_runs) are neither trained on nor scored.
 MICRO_GEAR_SPACE = GearDesignSpace(load_group=(1e-5, 1.2e-4), min_wear_over_load=1000.0)
-DEFAULT_BUILD = {"fe_cases": 24, "fe_seed": (20, 21), "holdout_cases": 10, "holdout_seed": (27, 28),
+DEFAULT_BUILD = {"fe_cases": 24, "fe_seed": (20, 21, 22, 23), "holdout_cases": 10, "holdout_seed": (27, 28, 29, 30),
                  "winkler_cases": 40, "winkler_seed": 1, "tol": 0.05, "space": MICRO_GEAR_SPACE,
                  "extra_parts": ((GearDesignSpace(), 36, 0),)}
 MODEL_NAME = "gear_surrogate.skops"
@@ -54,7 +56,8 @@ def run_life(table: pd.DataFrame) -> pd.DataFrame:
     for cid, f in finished_runs(table).groupby("case_id", sort=True):
         last = f[f["state"] == f["state"].max()]
         lim = int(last.loc[last["wear"].idxmax(), "flank"])
-        rows.append({"case_id": cid, "life_tau": float(f["life_tau"].iloc[0]), "limiting_flank": lim})
+        rows.append({"case_id": cid, "life_tau": float(f["life_tau"].iloc[0]), "limiting_flank": lim,
+                     "load_roughness": float(f["load_roughness"].iloc[0]) if "load_roughness" in f else float("nan")})
     return pd.DataFrame(rows)
 
 
@@ -82,6 +85,7 @@ def holdout_check(model: GearWearSurrogate, fe_table: pd.DataFrame) -> pd.DataFr
     for _, lr in run_life(fe_table).iterrows():
         first = fe_table[fe_table["case_id"] == lr["case_id"]].iloc[0]
         rows.append({"case_id": int(lr["case_id"]), "fe_limiting_flank": int(lr["limiting_flank"]),
+                     "fe_load_roughness": float(lr["load_roughness"]),
                      **versus_fe(model, *case_of(first).scene_and_stage(), float(lr["life_tau"]))})
     return pd.DataFrame(rows)
 
@@ -109,6 +113,7 @@ def named_check(model: GearWearSurrogate, work, scenes, **kw) -> list[dict]:
     table = run_sweep(work / "fe", pd.DataFrame([design_row(c) for *_, c in items]), "fe", **kw)
     lives = run_life(table).set_index("case_id")
     return [{"scene": name, "stage": st.name,
+             "fe_load_roughness": float(lives.loc[i, "load_roughness"]) if i in lives.index else float("nan"),
              **versus_fe(model, sc, st, float(lives.loc[i, "life_tau"]) if i in lives.index else float("nan"))}
             for i, (name, sc, st, _) in enumerate(items)]
 
@@ -159,7 +164,9 @@ def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, 
     lf = run_sweep(work / "winkler", lf_design, "winkler", **kw)
     sweep_s = time.perf_counter() - t0
     t1 = time.perf_counter()
-    fe_pts, lf_pts = points_with_rates(fe), points_with_rates(lf)
+    # FE runs not resolved in mesh positions are no reference: neither trained on nor scored (resolved_runs)
+    (fe_ok, fe_bad), (ho_ok, ho_bad) = resolved_runs(fe), resolved_runs(ho)
+    fe_pts, lf_pts = points_with_rates(fe_ok), points_with_rates(lf)
     # The Winkler path's wear grows exactly linearly in cycles (its rates do not change with
     # wear, docs/gears.md): tau_W = H / r0. The Winkler sweep checks that over the design space.
     winkler_linearity = float(np.max(np.abs(np.log(lf_pts["tau"] * lf_pts["r0"] / lf_pts["wear"]))))
@@ -176,20 +183,37 @@ def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, 
                      .drop_duplicates().itertuples(index=False)]
               for name, t in (("fe", fe), ("holdout", ho), ("winkler", lf))}
     provenance["failed_runs"] = failed
-    model = GearWearSurrogate().fit(fe_pts, space.to_dict(), provenance=provenance)
+    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
+
+    provenance["unresolved_runs"] = {
+        "roughness_limit": ROUGHNESS_LIMIT,
+        **{name: [{"case_hash": str(k), "load_roughness": float(r)} for k, r in
+                  t[["case_hash", "load_roughness"]].drop_duplicates().itertuples(index=False)]
+           for name, t in (("fe", fe_bad), ("holdout", ho_bad))},
+        # per mesh kind: how many finished FE runs (training + held-out) were not resolved
+        "by_mesh": {kind: {"runs": int(pd.concat([finished_runs(fe), finished_runs(ho)])
+                                       .query("internal == @flag")["case_hash"].nunique()),
+                           "unresolved": int(pd.concat([fe_bad, ho_bad]).query("internal == @flag")["case_hash"]
+                                             .nunique())}
+                    for kind, flag in (("external", False), ("internal", True))}}
+    model = GearWearSurrogate(n_jobs=n_jobs).fit(fe_pts, space.to_dict(), provenance=provenance)
     fit_s = time.perf_counter() - t1
-    hold = holdout_check(model, ho)
+    hold = holdout_check(model, ho_ok)
     err = hold["error"].abs()
     model.provenance_["holdout"] = {"n": int(len(hold)), "median_abs_life_error": float(err.median()),
                                     "max_abs_life_error": float(err.max()), "coverage": float(hold["covered"].mean())}
     card = {"model_file": MODEL_NAME, "fe_runs": model.n_fe_runs_, "winkler_runs": int(lf["case_id"].nunique()),
             "design_space": model.design_space_, "band_sigma": model.band_sigma,
-            "band_scale": model.band_scale_, "provenance": provenance,
+            "band_scale": model.band_scale_, "band_scale_by_mesh": dict(model.band_scale_by_mesh_),
+            "provenance": provenance,
             "holdout": {"n": int(len(hold)), "median_abs_life_error": float(err.median()),
                         "max_abs_life_error": float(err.max()), "coverage": float(hold["covered"].mean()),
                         "limiting_flank_agrees": float((hold["fe_limiting_flank"]
                                                         == hold["surrogate_limiting_flank"]).mean()),
-                        "cases": hold.to_dict(orient="records")},
+                        "cases": hold.to_dict(orient="records"),
+                        # held-out FE runs that are no converged reference, with the model against them anyway
+                        "unresolved_cases": holdout_check(model, ho_bad).to_dict(orient="records")
+                        if len(ho_bad) else []},
             "named_cases": named_check(model, work, named_scenes, **kw),
             "timing_s": {"sweeps": sweep_s, "fit": fit_s}}
     return GearBuild(model, hold, card)

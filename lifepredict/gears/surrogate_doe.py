@@ -292,6 +292,8 @@ def history_rows(case: GearCase, stage, hist) -> pd.DataFrame:
                                   "wear": h.max(axis=1) / m, "position": frac}))
     out = pd.concat(rows, ignore_index=True)
     out["life_tau"] = case.kd * stage.load_n_mm * n1 * hist.life_revolutions / m
+    # FE resolution in mesh positions (fe_wear.load_roughness; NaN on the Winkler path)
+    out["load_roughness"] = float(getattr(hist, "load_roughness", np.nan))
     return out
 
 
@@ -336,6 +338,8 @@ def _run(method, scene, st, case, tol):
 def case_key(case: GearCase, method: str, tol: float) -> str:
     payload = {"case": case.to_dict(), "method": method, "tol": tol, "lifepredict": __version__,
                "kind": "gear-wear"}
+    if method == "fe":
+        payload["fe_rows"] = 2    # rows carry load_roughness (the FE resolution check)
     return hashlib.sha256(json.dumps(payload, sort_keys=True, default=repr).encode()).hexdigest()[:20]
 
 

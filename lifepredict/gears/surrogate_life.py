@@ -165,6 +165,7 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
         "used": True, "model": "lifepredict/data/gear_surrogate.skops",
         "trained_on": f"{model.n_fe_runs_} FE flank wear runs (seeded Latin hypercube in gear groups)",
         "band_sigma": model.band_sigma, "band_scale": model.band_scale_,
+        "band_scale_by_mesh": dict(getattr(model, "band_scale_by_mesh_", None) or {}),
         "life_band_cycles_at_kd": [lo, hi],
         "life_band_cycles": {"p10_lo": lo * calibration.kd / kq["p90"], "p90_hi": hi * calibration.kd / kq["p10"]},
         "stages": {sr.stage.name: {"life_cycles_at_kd": sr.history.life_revolutions,
@@ -175,6 +176,13 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
         "not_computed": "worn-profile mesh pass (worn pressures, the worn state of the window check); flank "
                         "profiles drawn with the shape of the unworn wear rates",
     }
+    by_mesh = (prov.get("unresolved_runs") or {}).get("by_mesh", {}).get("internal", {})
+    if lim.stage.geometry.internal and by_mesh.get("unresolved"):
+        res.warnings.append(
+            f"{lim.stage.name} is an internal mesh: the FE flank wear this model learned from was not resolved in "
+            f"mesh positions on {by_mesh['unresolved']} of {by_mesh['runs']} sampled internal meshes (left out of "
+            "the fit; the worn contact moves along the flank by more than the FE position spacing, and refined FE "
+            "gave up to ~20 % shorter lives there, docs/fe_wear.md): this life is less certain than its band")
     res.warnings.append(
         f"life from the gear surrogate (FE-trained, theory §8.11): model band of the limiting stage's life "
         f"{lo:.4g}..{hi:.4g} cycles at the calibrated kD; the window check uses the unworn operating points "

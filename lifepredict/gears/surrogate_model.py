@@ -15,14 +15,17 @@ How (eq. 8.32):
   change with wear), so H / r0 IS the fast model's answer: the low fidelity, exact and cheap.
 * ``c_FE``: a GP (``surrogate.gp``) of log(tau_FE r0 / H) over the features x (groups, log H,
   the flank), trained on FE flank wear runs; 0 where FE and Winkler agree.
-* The band: ``band_sigma`` GP standard deviations, widened by ``band_scale_`` so that
-  leave-one-FE-run-out cross validation covers 90 % of the left-out runs' points.
+* The band: ``band_sigma`` GP standard deviations, widened by ``band_scale_by_mesh_`` (external /
+  internal meshes; ``band_scale_`` overall) so that leave-one-FE-run-out cross validation covers
+  90 % of the left-out runs of that mesh kind at their life.
 
 Envelope. The box the seeded design filled (``surrogate_doe.GearDesignSpace.violations``):
 every group inside its sampled range, 20 deg pressure angle, one material for both gears.
 Outside, the life falls back to the direct simulation (``lifepredict.gears.surrogate_life``).
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pandas as pd
@@ -101,6 +104,20 @@ def finished_runs(table: pd.DataFrame) -> pd.DataFrame:
     return table[table["failed"].fillna("") == ""]
 
 
+def resolved_runs(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(resolved, unresolved) rows of the finished runs: an FE run whose worn load curve alternated between
+    mesh positions (``fe_wear.load_roughness`` above ``fe_wear.ROUGHNESS_LIMIT``) is not a converged
+    reference (its life moves with the number of positions, docs/fe_wear.md) and is neither trained on
+    nor used to score the model. Runs without the column (Winkler) count as resolved."""
+    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
+
+    table = finished_runs(table)
+    if "load_roughness" not in table.columns:
+        return table, table.iloc[:0]
+    bad = table["load_roughness"].to_numpy(float) > ROUGHNESS_LIMIT
+    return table[~bad], table[bad]
+
+
 def curve_points(table: pd.DataFrame, levels=WEAR_LEVELS) -> pd.DataFrame:
     """Each run's (tau, H) curve of each flank sampled at ``levels`` x its allowable wear (where reached).
 
@@ -153,6 +170,10 @@ def add_descriptors(points: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
+#: fewest left-out runs of a mesh kind for its own band calibration (else the overall one)
+MIN_RUNS_PER_KIND = 10
+
+
 def _life_rows(points: pd.DataFrame) -> np.ndarray:
     """Rows at a run's life: the deepest wear level of the run's limiting flank (the flank that
     reached the allowable wear, i.e. has the level 1 point)."""
@@ -167,12 +188,14 @@ class GearWearSurrogate(EstimatorParams):
     ----------
     band_sigma : half width of the band in (calibrated) GP standard deviations.
     n_restarts_optimizer, random_state : of the GP hyper-parameter search (surrogate.gp.fit_gp).
+    n_jobs : processes for the leave-one-run-out fits of the band calibration (joblib).
     """
 
-    def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0):
+    def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0, n_jobs=1):
         self.band_sigma = band_sigma
         self.n_restarts_optimizer = n_restarts_optimizer
         self.random_state = random_state
+        self.n_jobs = n_jobs
 
     # ------------------------------------------------------------------ fitting
     def fit(self, fe_points: pd.DataFrame, design_space: dict, provenance: dict | None = None):
@@ -208,23 +231,44 @@ class GearWearSurrogate(EstimatorParams):
         left-out life residuals are kept (``cv_residuals_``: log tau, model - FE)."""
         from surrogate.gp import fit_gp
 
+        from joblib import Parallel, delayed
+
         runs = points["design_key"].to_numpy()
         life_rows = _life_rows(points)
-        z, res = [], []
-        for r in np.unique(runs):
-            out = runs == r
+        internal = points["internal"].to_numpy(bool)
+        folds = [(runs == r) for r in np.unique(runs)]
+        folds = [out for out in folds if not out.all() and (out & life_rows).any()]
+
+        def left_out(out):
             pick = out & life_rows
-            if out.all() or not pick.any():
-                continue
             gp = fit_gp(X[~out], y[~out], n_restarts_optimizer=0, random_state=self.random_state)
             m, s = gp.predict(X[pick])
-            z.append(np.abs(y[pick] - m) / np.maximum(s, 1e-12))
-            res.append(m - y[pick])
-        if not z:
+            return np.abs(y[pick] - m) / np.maximum(s, 1e-12), m - y[pick], internal[pick]
+
+        # the folds are independent fits with a fixed seed: the same numbers in any order / process
+        found = Parallel(n_jobs=self.n_jobs)(delayed(left_out)(out) for out in folds)
+        if not found:
+            self.band_scale_by_mesh_ = {}
             return 1.0
-        self.cv_residuals_ = np.concatenate(res)
-        q90 = float(np.quantile(np.concatenate(z), 0.9))
-        return max(1.0, q90 / float(self.band_sigma))
+        z, res, kind = (np.concatenate(v) for v in zip(*found))
+        self.cv_residuals_ = res
+        self.cv_z_, self.cv_internal_ = z, kind
+
+        def scale(zs):
+            # finite-sample (split-conformal) rank: the ceil((n + 1) 0.9)-th smallest of n exchangeable
+            # scores covers a new one with probability >= 0.9; the plain 0.9 quantile covers ~0.9 n/(n+1)
+            # and less (held-out 87 % with it on the first build of this design)
+            zs = np.sort(zs)
+            k = min(zs.size, math.ceil((zs.size + 1) * 0.9))
+            return max(1.0, float(zs[k - 1]) / float(self.band_sigma))
+
+        # the same calibration per mesh kind where there are enough left-out runs of it: the FE's
+        # departure from the fast model differs between external and internal meshes (docs/gear_surrogate.md)
+        overall = scale(z)
+        self.band_scale_by_mesh_ = {name: (scale(z[kind == flag]) if np.count_nonzero(kind == flag) >= MIN_RUNS_PER_KIND
+                                           else overall)
+                                    for name, flag in (("external", False), ("internal", True))}
+        return overall
 
     # ------------------------------------------------------------------ prediction
     def _check_fitted(self):
@@ -251,7 +295,8 @@ class GearWearSurrogate(EstimatorParams):
         r0 = float(desc["r0"])
         X = features(t)
         m, s = self.gp_.predict(X)
-        s = self.band_scale_ * s
+        by_mesh = getattr(self, "band_scale_by_mesh_", None) or {}
+        s = by_mesh.get("internal" if bool(groups["internal"]) else "external", self.band_scale_) * s
         base = np.log(H / r0)
         k = float(self.band_sigma)
         return np.exp(base + m), np.exp(base + m - k * s), np.exp(base + m + k * s)
