@@ -106,9 +106,10 @@ def finished_runs(table: pd.DataFrame) -> pd.DataFrame:
 
 def resolved_runs(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(resolved, unresolved) rows of the finished runs: an FE run whose worn load curve alternated between
-    mesh positions (``fe_wear.load_roughness`` above ``fe_wear.ROUGHNESS_LIMIT``) is not a converged
-    reference (its life moves with the number of positions, docs/fe_wear.md) and is neither trained on
-    nor used to score the model. Runs without the column (Winkler) count as resolved."""
+    mesh positions (``fe_wear.load_roughness`` above ``fe_wear.ROUGHNESS_LIMIT``) is no reference: its
+    wear is deposited away from its FE contact, and its life may move with the number of positions
+    (by < 2 % to ~10 % per doubling in docs/fe_wear.md; the check cannot tell which), so it is neither
+    trained on nor used to score the model. Runs without the column (Winkler) count as resolved."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
 
     table = finished_runs(table)
@@ -229,9 +230,9 @@ class GearWearSurrogate(EstimatorParams):
         deepest wear level of the run's limiting flank (what the band is used for; the early
         curve points are easier and would make it too narrow). >= 1: never narrowed. The
         left-out life residuals are kept (``cv_residuals_``: log tau, model - FE)."""
-        from surrogate.gp import fit_gp
-
         from joblib import Parallel, delayed
+
+        from surrogate.gp import fit_gp
 
         runs = points["design_key"].to_numpy()
         life_rows = _life_rows(points)
