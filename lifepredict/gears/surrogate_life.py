@@ -163,7 +163,8 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
     prov = getattr(model, "provenance_", {}) or {}
     res.surrogate = {
         "used": True, "model": "lifepredict/data/gear_surrogate.skops",
-        "trained_on": f"{model.n_fe_runs_} FE flank wear runs (seeded Latin hypercube in gear groups)",
+        "trained_on": f"{model.n_fe_runs_} FE flank wear runs resolved in mesh positions (seeded Latin hypercube "
+                      "in gear groups)",
         "band_sigma": model.band_sigma, "band_scale": model.band_scale_,
         "band_scale_by_mesh": dict(getattr(model, "band_scale_by_mesh_", None) or {}),
         "life_band_cycles_at_kd": [lo, hi],

@@ -400,12 +400,16 @@ def _surrogate_card(sur: dict) -> str:
     rows = [[esc(name), fmt(st["life_cycles_at_kd"]), fmt(st["band_cycles_at_kd"][0]),
              fmt(st["band_cycles_at_kd"][1]), esc(st["limiting_flank"])] for name, st in sur["stages"].items()]
     ho = sur.get("holdout") or {}
-    held = (f" Against {ho['n']} held-out FE runs: median life error {pct(ho['median_abs_life_error'])}, max "
-            f"{pct(ho['max_abs_life_error'])}, band covers {pct(ho['coverage'])}." if ho else "")
+    held = (f" Against {ho['n']} held-out FE runs (those resolved in mesh positions): median life error "
+            f"{pct(ho['median_abs_life_error'])}, max {pct(ho['max_abs_life_error'])}, band covers "
+            f"{pct(ho['coverage'])}." if ho else "")
+    by_mesh = sur.get("band_scale_by_mesh") or {}
+    scale = (" / ".join(f"{fmt(v, 3)} ({esc(k)})" for k, v in by_mesh.items()) if by_mesh
+             else fmt(sur["band_scale"], 3))
     return ("<div class='card'><h3>Gear surrogate</h3>"
             + _table(["stage", "life at kD [cycles]", "band low", "band high", "limiting flank"], rows)
             + f"<p class='note'>Trained on {esc(sur['trained_on'])} (theory §8.11); band: "
-              f"{fmt(sur['band_sigma'])} x {fmt(sur['band_scale'], 3)} GP standard deviations.{held} Not computed "
+              f"{fmt(sur['band_sigma'])} x {scale} GP standard deviations.{held} Not computed "
               f"on this path: {esc(sur['not_computed'])}.</p></div>")
 
 
