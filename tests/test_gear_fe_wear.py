@@ -147,6 +147,8 @@ def test_report_fe_runs_the_life_on_fe(tmp_path, monkeypatch):
     res = saved["stages"][0]["fe_resolution"]     # the resolution check in mesh positions (fe_wear)
     assert res["positions"] == 3 and res["resolved"] is True
     assert 0.0 <= res["load_roughness"] <= res["roughness_limit"]
+    html = (tmp_path / "out" / "report.html").read_text(encoding="utf-8")
+    assert "FE resolution in mesh positions" in html and "resolved: roughness" in html
     # ~1 um of pinion wear at ~2 pinion flank-micrometres per 330 revolutions (FE steel run, docs/gears.md):
     # the life is of the order of 1e2 revolutions, not the Winkler path's ~1e3 (elastic sharing kept)
     assert 50 < saved["life_cycles"]["p50"] < 400

@@ -442,6 +442,16 @@ def _stages(stages) -> str:
         row("max wear at life [µm]", lambda s: "<br>".join(f"{esc(k)}: {fmt(v * 1e3)}"
                                                            for k, v in s["max_wear_mm"].items())),
     ]
+    if any("fe_resolution" in s for s in stages):
+        # FE flank wear: is it resolved in mesh positions (gears.fe_wear.load_roughness)?
+        def resolution(s):
+            r = s.get("fe_resolution")
+            if not r:
+                return "&mdash;"
+            verdict = "resolved" if r["resolved"] else "<b>not resolved</b>"
+            return f"{verdict}: roughness {fmt(r['load_roughness'], 3)} (limit {fmt(r['roughness_limit'])}), " \
+                   f"{int(r['positions'])} positions"
+        rows.append(row("FE resolution in mesh positions", resolution))
     return ("<div class='card'><h3>Mesh stages</h3>" + _table(["quantity"] + names, rows) + "</div>")
 
 
