@@ -185,16 +185,16 @@ def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, 
     provenance["failed_runs"] = failed
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
 
+    finished = pd.concat([fe_ok, fe_bad, ho_ok, ho_bad]).drop_duplicates("case_hash")
+    unresolved = finished["case_hash"].isin(set(fe_bad["case_hash"]) | set(ho_bad["case_hash"]))
     provenance["unresolved_runs"] = {
         "roughness_limit": ROUGHNESS_LIMIT,
         **{name: [{"case_hash": str(k), "load_roughness": float(r)} for k, r in
                   t[["case_hash", "load_roughness"]].drop_duplicates().itertuples(index=False)]
            for name, t in (("fe", fe_bad), ("holdout", ho_bad))},
         # per mesh kind: how many finished FE runs (training + held-out) were not resolved
-        "by_mesh": {kind: {"runs": int(pd.concat([finished_runs(fe), finished_runs(ho)])
-                                       .query("internal == @flag")["case_hash"].nunique()),
-                           "unresolved": int(pd.concat([fe_bad, ho_bad]).query("internal == @flag")["case_hash"]
-                                             .nunique())}
+        "by_mesh": {kind: {"runs": int((finished["internal"] == flag).sum()),
+                           "unresolved": int((unresolved & (finished["internal"] == flag)).sum())}
                     for kind, flag in (("external", False), ("internal", True))}}
     model = GearWearSurrogate(n_jobs=n_jobs).fit(fe_pts, space.to_dict(), provenance=provenance)
     fit_s = time.perf_counter() - t1
