@@ -161,7 +161,11 @@ def test_a_held_out_fe_life_in_the_card_is_reproduced(shipped):
     # and its resolution check: a scored held-out run is a resolved FE run (fe_wear.load_roughness)
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
 
-    assert float(rows["load_roughness"].iloc[0]) == pytest.approx(c["fe_load_roughness"], rel=1e-6)
+    # The roughness is a second difference (weights 1, -2, 1) of pair loads over their mean: with
+    # the loads reproduced to the life's relative 1e-6 (another LAPACK build orders its sums
+    # otherwise), it is reproduced to 4e-6 absolute, not relative: a resolved run's second
+    # difference is a few % of the load (measured across builds: 8.8e-8 on 0.036).
+    assert float(rows["load_roughness"].iloc[0]) == pytest.approx(c["fe_load_roughness"], abs=4e-6)
     assert c["fe_load_roughness"] <= ROUGHNESS_LIMIT
 
 

@@ -114,24 +114,20 @@ def test_shipped_model_vs_held_out_fe_runs(shipped, held_out):
 
 def test_fast_gp_algebra_is_sklearns(shipped, held_out):
     """The shipped model's FittedGP (numpy) against scikit-learn's GaussianProcessRegressor
-    holding the same hyperparameters, fitted on the stored standardised data (which reproduces
-    the stored Cholesky factor and weights bit for bit), at the held-out FE rows."""
-    from sklearn.gaussian_process import GaussianProcessRegressor
-    from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
-    from threadpoolctl import threadpool_limits
+    holding the same hyperparameters, at the held-out FE rows. The model was built on another
+    machine: a refit on the stored standardised data reproduces its Cholesky factor and weights
+    to kappa(K) times round-off (tests/gp_checks.py), and the algebra is compared on the stored
+    factors themselves (same operations on the same numbers)."""
+    from gp_checks import assert_refit_agrees, sklearn_on_stored, sklearn_predict
 
     from surrogate.model import _features
 
     g = shipped.gp_
-    kernel = (ConstantKernel(g.constant_value, "fixed") * Matern(g.length_scale, "fixed", nu=g.nu)
-              + WhiteKernel(g.noise_level, "fixed"))
+    assert_refit_agrees(g)
+    gp = sklearn_on_stored(g)
     d = dimensionless(held_out[list(INPUT_COLUMNS)])
     Z = _features(d["zeta"], d["load_group"], d["friction"], shipped.friction_gap_)
-    with threadpool_limits(limits=1):
-        gp = GaussianProcessRegressor(kernel, alpha=g.jitter, optimizer=None).fit(g.X_train, g.y_train)
-        m_ref, s_ref = gp.predict((Z - g.feature_mean) / g.feature_scale, return_std=True)
-    assert np.array_equal(gp.L_, g.L) and np.array_equal(gp.alpha_, g.alpha)
-    m_ref, s_ref = m_ref * g.target_scale + g.target_mean, s_ref * g.target_scale
+    m_ref, s_ref = sklearn_predict(gp, g, Z)
     m, s = g.predict(Z)
     # the same operations in the same order: agreement to round-off (measured: bit-identical)
     np.testing.assert_allclose(m, m_ref, rtol=1e-12, atol=1e-14)

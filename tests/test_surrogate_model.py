@@ -14,6 +14,7 @@ import pandas as pd
 import pytest
 from sklearn.base import clone
 
+from gp_checks import assert_refit_agrees, sklearn_on_stored, sklearn_predict, sklearn_refit
 from lifepredict.errors import InputError, OutOfWindowError
 from lifepredict.physics.giwm import kauzlarich_williams, pin_wear
 from lifepredict.physics.hertz import sphere_on_flat
@@ -191,28 +192,8 @@ def test_pressure_window_uses_hertz_start_and_worn_end(trained):
         _query(model, window=OperatingWindow((1.01 * lo, p_max), (200.0, 200.0)))
 
 
-def _sklearn_gp_of(fitted):
-    """scikit-learn's GaussianProcessRegressor with a FittedGP's hyperparameters held fixed
-    (optimizer=None), fitted on its stored standardised data, on one BLAS thread as fit_gp runs."""
-    from sklearn.gaussian_process import GaussianProcessRegressor
-    from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
-    from threadpoolctl import threadpool_limits
-
-    kernel = (ConstantKernel(fitted.constant_value, "fixed") * Matern(fitted.length_scale, "fixed", nu=fitted.nu)
-              + WhiteKernel(fitted.noise_level, "fixed"))
-    gp = GaussianProcessRegressor(kernel, alpha=fitted.jitter, optimizer=None, normalize_y=False)
-    with threadpool_limits(limits=1):
-        return gp.fit(fitted.X_train, fitted.y_train)
-
-
-def _sklearn_predict(gp, fitted, Z):
-    """sklearn's predict at raw features Z, with the FittedGP's standardisation (as the model
-    before surrogate.gp predicted: kernel_, X_train_, alpha_, L_ and the stored scaling)."""
-    from threadpoolctl import threadpool_limits
-
-    with threadpool_limits(limits=1):
-        m, s = gp.predict((Z - fitted.feature_mean) / fitted.feature_scale, return_std=True)
-    return m * fitted.target_scale + fitted.target_mean, s * fitted.target_scale
+_sklearn_gp_of = sklearn_refit
+_sklearn_predict = sklearn_predict
 
 
 def test_numpy_gp_is_sklearns_gp_on_the_same_fit(trained):
@@ -325,7 +306,8 @@ def test_legacy_files_are_refused_with_a_pointer_and_convert_exactly(trained, tm
 def test_shipped_model_predicts_what_its_sklearn_gp_predicted():
     """The shipped model (converted from the sklearn format, benchmarks/build_default_surrogate.py
     --convert-legacy) against scikit-learn on its own stored fit: a refit with the stored
-    hyperparameters reproduces its L and alpha bit for bit, and 400 query points spread over
+    hyperparameters reproduces its L and alpha to kappa(K) times round-off, and on those stored
+    factors 400 query points spread over
     its envelope (Pi_s, load group, friction, log-uniform / uniform) get the same GP mean and
     standard deviation (1e-12). If the pre-conversion file is still in git (blob below), its
     sklearn GP is compared directly, and the whole model's answers too."""
@@ -338,8 +320,10 @@ def test_shipped_model_predicts_what_its_sklearn_gp_predicted():
     shipped = load_model(DEFAULT_MODEL)
     g = shipped.gp_
     assert isinstance(g, FittedGP) and shipped.gp_low_ is None
-    gp = _sklearn_gp_of(g)
-    assert np.array_equal(gp.L_, g.L) and np.array_equal(gp.alpha_, g.alpha)
+    # built on another machine: a refit today agrees to kappa(K) x round-off (tests/gp_checks.py),
+    # and the algebra is compared on the stored factors themselves
+    assert_refit_agrees(g)
+    gp = sklearn_on_stored(g)
     env = shipped.envelope_
     rng = np.random.default_rng(5)
     n = 400
