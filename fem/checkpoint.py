@@ -18,6 +18,7 @@ import numpy as np
 
 from lifepredict.errors import InputError
 from lifepredict.files import atomic_write
+from lifepredict.versions import library_versions
 
 FORMAT_VERSION = 1
 
@@ -88,7 +89,10 @@ def start_run(checkpoint: str | Path, inputs: dict) -> None:
     ck = Path(checkpoint)
     ck.parent.mkdir(parents=True, exist_ok=True)
     ck.unlink(missing_ok=True)
-    record = {"code_version": code_version(), "hash": fingerprint(inputs), "inputs": inputs}
+    # the library versions travel with the checkpoint (lifepredict.versions); a resume checks only
+    # the code version and the inputs: a checkpoint is state, not a result compared across builds
+    record = {"code_version": code_version(), "hash": fingerprint(inputs), "inputs": inputs,
+              "versions": library_versions()}
     text = json.dumps(record, sort_keys=True, indent=1, default=str)
     atomic_write(inputs_path(ck), lambda tmp: tmp.write_text(text, encoding="utf-8"))
 

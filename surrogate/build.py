@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from lifepredict.errors import InputError
+from lifepredict.versions import library_versions
 
 if TYPE_CHECKING:
     from surrogate.dataset import SweepResult
@@ -143,6 +144,7 @@ def build_surrogate(out_dir, *, simulator: str = "fe", n_cases: int = 24, seed: 
             low_provenance=None if low is None else low.provenance)
     fit_s = time.perf_counter() - t0
     model.provenance_["fit_s"] = fit_s
+    model.provenance_["versions"] = library_versions()
     path = save_model(model, model_path if model_path is not None else out)
     return BuildResult(model, sweep, low, fit_s, path)
 
@@ -158,6 +160,8 @@ def model_card(result: BuildResult) -> dict:
             "design_space": result.sweep.provenance["design_space"],
             "envelope": m.envelope_, "calibration_window": m.calibration_window,
             "code_version": result.sweep.provenance["code_version"],
+            # the fit's process: its scikit-learn and numpy made the stored factors (lifepredict.versions)
+            "versions": m.provenance_.get("versions"),
             "build": {"sweep_wall_s": result.sweep.wall_s, "n_jobs": result.sweep.provenance["build"]["n_jobs"],
                       "fit_s": result.fit_s},
             "low_fidelity": None}

@@ -28,6 +28,7 @@ import pandas as pd
 from lifepredict import __version__
 from lifepredict.errors import InputError
 from lifepredict.files import atomic_write
+from lifepredict.versions import library_versions
 
 from surrogate.doe import DesignSpace, PhysicalCase, ReferenceScales, latin_hypercube, realise
 from surrogate.simulators import SolverSettings, get_simulator
@@ -162,6 +163,7 @@ def build_dataset(out_dir, n_cases: int = 48, seed: int = 0, *, space: DesignSpa
         "reference_scales": scales.to_dict(),
         "solver_settings": settings.to_dict(),
         "code_version": code_version(),
+        "versions": library_versions(),
         "case_hashes": keys,
         "training_hash": table_hash(table),
         "n_rows": int(len(table)),

@@ -7,8 +7,8 @@ commit): demo.json when the worn pressure of the window check became the band pr
 simulation the demo used before is report_direct.json, whose life fields equal the earlier demo's).
 
 Numbers must agree to 1e-9 relative (the algorithms did not change; the tolerance only
-absorbs BLAS summation order); strings, keys and list lengths exactly. Wall-clock timings are
-not compared, and paths are compared relative to the output folder and the repository.
+absorbs BLAS summation order); strings, keys and list lengths exactly. Wall-clock timings and
+the library versions (``versions``) are not compared, and paths are compared relative to the output folder and the repository.
 """
 import json
 import math
@@ -22,6 +22,8 @@ ROOT = Path(__file__).resolve().parents[1]
 GOLDEN = ROOT / "tests" / "data" / "golden"
 SI = ["--pin-material", "si3n4", "--disc-material", "si3n4"]
 TIMINGS = {"wall_s", "build_s", "solve_s", "seconds"}
+#: Keys whose values describe the machine, not the result: present, never compared
+VOLATILE = TIMINGS | {"versions"}
 RUNS = {
     "decide_point_b": ["decide", "--load", "0.2", "--radius", "0.794", *SI, "--kd", "13.5e-9", "--distance", "8.6"],
     "giwm_pin_a0": ["giwm", "pin", "--load", "0.2", "--radius", "0.794", *SI, "--kd", "13.5e-9", "--distance",
@@ -39,7 +41,7 @@ def differences(got, want, where="$"):
     if isinstance(want, dict):
         if not isinstance(got, dict) or set(got) != set(want):
             return [f"{where}: keys {sorted(got) if isinstance(got, dict) else type(got).__name__} != {sorted(want)}"]
-        return [d for k in want if k not in TIMINGS for d in differences(got[k], want[k], f"{where}.{k}")]
+        return [d for k in want if k not in VOLATILE for d in differences(got[k], want[k], f"{where}.{k}")]
     if isinstance(want, list):
         if not isinstance(got, list) or len(got) != len(want):
             return [f"{where}: list of {len(got) if isinstance(got, list) else got!r} != {len(want)}"]

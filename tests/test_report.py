@@ -180,7 +180,12 @@ def test_report_json_schema_is_stable(demo):
     assert set(d) == REPORT_KEYS == {
         "life_cycles", "life_hours", "life_days", "limiting", "method", "window", "warnings", "forced", "refused",
         "kd_quantiles", "scene", "stages", "calibration", "criterion", "assumptions", "files", "cycles_unit",
-        "velocity_window_sensitivity", "surrogate"}
+        "velocity_window_sensitivity", "surrogate", "versions"}
+    # the versions it was computed with, as the installed distributions say (not our own record)
+    from importlib.metadata import version
+
+    assert {"python", "lifepredict", "numpy", "scipy", "scikit-learn", "scikit-fem"} <= set(d["versions"])
+    assert all(d["versions"][k] == version(k) for k in ("numpy", "scipy", "scikit-learn", "scikit-fem"))
     for key in ("life_cycles", "life_hours"):
         assert set(d[key]) == {"p10", "p50", "p90"}
         assert d[key]["p10"] <= d[key]["p50"] <= d[key]["p90"]

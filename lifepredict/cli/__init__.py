@@ -6,6 +6,7 @@ Errors the user caused (``InputError``) become one line on stderr and exit code 
 """
 from __future__ import annotations
 
+import argparse
 import importlib
 import sys
 
@@ -28,9 +29,8 @@ COMMAND_MODULES = (
 def build_parser() -> LineErrorParser:
     parser = LineErrorParser(prog="lifepredict",
                              description="Dry sliding wear and life prediction for micro-machines.")
-    from lifepredict import __version__
-
-    parser.add_argument("--version", action="version", version=f"lifepredict {__version__}")
+    parser.add_argument("--version", action=_VersionAction,
+                        help="print the versions of lifepredict, Python and its numerical libraries, then exit")
     parser.add_argument("--threads", type=_thread_count, default=None, metavar="N",
                         help="BLAS/OpenMP threads for the numerical work (0 = the libraries' default, "
                              "one per core; default: $LIFEPREDICT_BLAS_THREADS, else 1)")
@@ -50,9 +50,19 @@ def build_parser() -> LineErrorParser:
     return parser
 
 
-def _thread_count(text: str) -> int:
-    import argparse
+class _VersionAction(argparse.Action):
+    """``--version``: the versions every result records (lifepredict.versions), read only when asked."""
 
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from lifepredict.versions import version_text
+
+        parser.exit(0, version_text() + "\n")
+
+
+def _thread_count(text: str) -> int:
     try:
         n = int(text)
     except ValueError:

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from lifepredict.versions import library_versions
 from lifepredict.gears.surrogate_doe import GearDesignSpace, run_sweep, valid_design
 from lifepredict.gears.surrogate_model import (GearWearSurrogate, add_descriptors, curve_points, finished_runs,
                                               resolved_runs)
@@ -170,7 +171,7 @@ def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, 
     # The Winkler path's wear grows exactly linearly in cycles (its rates do not change with
     # wear, docs/gears.md): tau_W = H / r0. The Winkler sweep checks that over the design space.
     winkler_linearity = float(np.max(np.abs(np.log(lf_pts["tau"] * lf_pts["r0"] / lf_pts["wear"]))))
-    provenance = {"design_space": space.to_dict(), "code_version": code_version(),
+    provenance = {"design_space": space.to_dict(), "code_version": code_version(), "versions": library_versions(),
                   "build": {k: v for k, v in locals().items() if k in ("fe_cases", "fe_seed", "holdout_cases",
                                                                         "holdout_seed", "winkler_cases",
                                                                         "winkler_seed", "tol")},

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from lifepredict.errors import InputError, OutOfWindowError
+from lifepredict.versions import library_versions
 from lifepredict.gears.geometry import GearScene, load_scene
 from lifepredict.gears.life import LifeResult, predict_life
 from lifepredict.calibration.window import OperatingWindow, WearCalibration
@@ -25,7 +26,8 @@ from lifepredict.report.plots import report_figures
 REPORT_CSVS = ("path_of_contact.csv", "wear_vs_cycles.csv", "wear_profiles.csv", "operating_points.csv", "life.csv")
 REPORT_KEYS = frozenset({"life_cycles", "life_hours", "life_days", "limiting", "method", "window", "warnings",
                          "forced", "refused", "kd_quantiles", "scene", "stages", "calibration", "criterion",
-                         "assumptions", "files", "cycles_unit", "velocity_window_sensitivity", "surrogate"})
+                         "assumptions", "files", "cycles_unit", "velocity_window_sensitivity", "surrogate",
+                         "versions"})
 
 #: theory §3.4: Si3N4 pin (RP = 0.794 mm) on Si3N4 disc, 400 mm/s, 500 m, 200/400/800 mN,
 #: kD = 13.5e-9 fitted on 200 mN, measured sum of linear wear +- 1 um.
@@ -152,6 +154,7 @@ def build_payload(res: LifeResult, method_contact: str = "hertz", fe_check: dict
     win = {k: v for k, v in res.window.items() if k != "points"}
     cal = res.calibration
     return {
+        "versions": library_versions(),
         "life_cycles": lives, "life_hours": hours, "life_days": days,
         "cycles_unit": "input shaft revolutions (sun for a planetary stage, pinion for a pair)",
         "limiting": res.limiting, "method": method, "window": win, "warnings": list(res.warnings),
@@ -242,7 +245,8 @@ def write_refusal(out_dir, scene: GearScene, calibration: WearCalibration, messa
     payload.update({"refused": True, "forced": False, "warnings": [f"REFUSED: {message}"],
                     "scene": {"kind": scene.kind, "source": scene.source},
                     "calibration": {"kd": calibration.kd, "window": calibration.window.to_dict()},
-                    "assumptions": list(scene.assumptions), "files": ["report.html", "report.json"]})
+                    "assumptions": list(scene.assumptions), "files": ["report.html", "report.json"],
+                    "versions": library_versions()})
     # The folder must not go on showing an earlier run's life: its tables go, the page is replaced.
     for name in REPORT_CSVS:
         (out / name).unlink(missing_ok=True)

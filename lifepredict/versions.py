@@ -1,0 +1,62 @@
+"""The versions of Python and of the libraries a result was computed with (base layer).
+
+Every shipped model card, ``report.json``, ``design.json`` and FE checkpoint records
+``library_versions()``; ``lifepredict --version`` prints it; a model loaded under other major
+versions of its libraries says so in one line (``version_mismatch``). Versions are read from
+the installed distributions' metadata, so nothing heavy is imported to learn them.
+"""
+from __future__ import annotations
+
+import functools
+import platform
+
+#: Distributions whose versions travel with a result (PyPI names), beside Python itself.
+LIBRARIES = ("lifepredict", "numpy", "scipy", "scikit-learn", "scikit-fem", "skops", "pandas")
+
+
+@functools.lru_cache(maxsize=1)
+def _versions() -> tuple:
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = [("python", platform.python_version())]
+    for name in LIBRARIES:
+        try:
+            out.append((name, version(name)))
+        except PackageNotFoundError:  # a source tree run without installing: say so, do not guess
+            out.append((name, "not installed"))
+    return tuple(out)
+
+
+def library_versions() -> dict[str, str]:
+    """{"python": "3.11.7", "lifepredict": "0.1.0", "numpy": ..., ...} of this process."""
+    return dict(_versions())
+
+
+def version_text() -> str:
+    """What ``lifepredict --version`` prints: one line per distribution."""
+    v = library_versions()
+    return f"lifepredict {v['lifepredict']}\n" + "\n".join(f"  {k} {x}" for k, x in v.items() if k != "lifepredict")
+
+
+def release_series(text: str) -> str:
+    """The part of a version that promises compatibility: the major version, or major.minor
+    for a 0.x release (``2.4.6 -> 2``, ``0.13.1 -> 0.13``); the text itself if it is not numeric."""
+    parts = str(text).split(".")
+    if not parts[0].isdigit():
+        return str(text)
+    return ".".join(parts[:2]) if parts[0] == "0" and len(parts) > 1 else parts[0]
+
+
+def version_mismatch(recorded, what: str) -> str | None:
+    """One line naming the libraries whose release series differs from this process's, or None.
+
+    ``recorded``: a ``library_versions()`` dict stored with a result (anything else, e.g. a file
+    from before versions were recorded, gives a line saying so). ``what`` names the result."""
+    if not isinstance(recorded, dict) or not recorded:
+        return f"{what} records no library versions (made before they were recorded): it may differ slightly here"
+    now = library_versions()
+    diff = [f"{k} {recorded[k]} (here {now[k]})" for k in now
+            if k in recorded and k != "lifepredict" and release_series(recorded[k]) != release_series(now[k])]
+    if not diff:
+        return None
+    return f"{what} was made with " + ", ".join(diff) + ": its results may differ slightly from a rebuild here"
