@@ -6,8 +6,9 @@ of script errors and of resources fetched from anywhere but a data: URL into a <
 ``--dump-dom`` prints the DOM after load and the test reads the probe back. Console errors
 are caught from Chromium's own log (``--enable-logging=stderr``): any "Uncaught" line fails.
 
-Skipped when Chromium is missing on a developer box; in CI (CI=true) a missing browser is a
-failure, because .ci/run installs it.
+Chromium is an optional system package: skipped when it is missing. ``.ci/run`` installs it and
+names it in ``LIFEPREDICT_CHROMIUM``, so that a browser that is there but broken fails the test;
+``.ci/run --without-optional`` sets it empty (the suite without the browser).
 """
 import os
 import re
@@ -43,10 +44,17 @@ PROBE = """<script>
 
 
 def chromium() -> str:
+    """The browser: ``$LIFEPREDICT_CHROMIUM`` if set (empty: none, the suite's run without the
+    optional packages; a path that is not there fails), else ``chromium`` on the PATH, else skip."""
+    named = os.environ.get("LIFEPREDICT_CHROMIUM")
+    if named is not None:
+        if not named:
+            pytest.skip("LIFEPREDICT_CHROMIUM is empty: run without the optional browser")
+        if not os.access(named, os.X_OK):
+            pytest.fail(f"LIFEPREDICT_CHROMIUM={named} is not an executable browser")
+        return named
     exe = shutil.which("chromium") or ("/usr/bin/chromium" if os.path.exists("/usr/bin/chromium") else None)
     if exe is None:
-        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
-            pytest.fail("CI: chromium is missing (.ci/run installs the Debian package 'chromium')")
         pytest.skip("headless Chromium not installed (/usr/bin/chromium); apt-get install chromium")
     return exe
 
