@@ -59,7 +59,8 @@ class _VersionAction(argparse.Action):
     def __call__(self, parser, namespace, values, option_string=None):
         from lifepredict.versions import version_text
 
-        parser.exit(0, version_text() + "\n")
+        sys.stdout.write(version_text() + "\n")
+        parser.exit(0)
 
 
 def _thread_count(text: str) -> int:
