@@ -36,7 +36,7 @@ import numpy as np
 from lifepredict.errors import InputError
 
 __all__ = ["atomic_write", "to_jsonable", "dumps_json", "staged_output", "output_lock", "check_output_dir",
-           "check_output_file", "staged_files"]
+           "check_output_file", "check_writable_dir", "staged_files", "owned_files", "staged_run"]
 
 
 def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
@@ -138,14 +138,29 @@ def check_output_file(path, flag: str, suffixes: Iterable[str] | None = None) ->
             break
     if not parent.is_dir():
         raise InputError(f"cannot write {flag} {p}: the folder {parent} does not exist")
-    probe = parent / f".lp-probe-{os.getpid()}"
+    _probe(parent, f"cannot write {flag} {p}")
+    return p
+
+
+def _probe(folder: Path, what: str) -> None:
+    """Create and remove a file in ``folder``: the one reliable test of writability (permission
+    bits do not tell for root, read-only mounts or /proc)."""
+    probe = folder / f".lp-probe-{os.getpid()}"
     try:
         fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
-        raise InputError(f"cannot write {flag} {p}: {_why(exc)}") from None
-    return p
+        raise InputError(f"{what}: {_why(exc)}") from None
+
+
+def check_writable_dir(path, flag: str) -> Path:
+    """``check_output_dir`` and a probe write in the folder (or its nearest existing ancestor),
+    for a folder a run writes into in place (a cache): refused before any work, nothing created."""
+    out = check_output_dir(path, flag)
+    anc = next(a for a in (out.absolute(), *out.absolute().parents) if a.exists())
+    _probe(anc, f"{flag} {out}: cannot write in {anc}")
+    return out
 
 
 @contextlib.contextmanager
@@ -335,3 +350,29 @@ def _commit(stage: Path, out: Path, owned, keep) -> None:
         else:
             with contextlib.suppress(OSError):
                 target.unlink()
+
+def owned_files(out_dir, names: Iterable[str], manifest: str) -> tuple:
+    """``names`` (the files a command writes) and the plain file names the previous run's
+    ``manifest`` JSON in ``out_dir`` lists under "files" (an earlier version may have written others)."""
+    found = set(names)
+    try:
+        files = json.loads((Path(out_dir) / manifest).read_text(encoding="utf-8")).get("files") or []
+        found |= {f for f in files if isinstance(f, str) and f and "/" not in f and "\\" not in f
+                  and f not in (".", "..")}
+    except (OSError, ValueError, AttributeError):
+        pass
+    return tuple(sorted(found))
+
+
+@contextlib.contextmanager
+def staged_run(out_dir, names: Iterable[str], manifest: str, flag: str = "--out", keep: Iterable[str] = ()):
+    """``staged_output`` for a command that writes the run set ``names`` (its ``manifest`` lists
+    the files of an earlier run): refused before any work when ``out_dir`` cannot take it (a
+    file, below a file, not writable, locked by another run, one of ``names`` a folder)."""
+    names = tuple(names)
+    with staged_output(out_dir, flag, owned=owned_files(out_dir, names, manifest), keep=keep) as stage:
+        for name in names:
+            if (Path(out_dir) / name).is_dir():
+                raise InputError(f"{flag} {out_dir}: {name} is a folder; the run writes a file there")
+        yield stage
+

@@ -10,11 +10,19 @@ with what ``report`` runs on them (the gear surrogate inside its envelope, the d
 simulation outside; with ``--method scaled|direct``: the direct simulation). Writes
 designs.csv, designs.parquet, design.html, design.json and best_design.toml to ``--out``;
 results are cached per design in ``--out``/cache, so a re-run resumes. Calibration as for
-``report`` (default: the shipped Si3N4 one).
+``report`` (default: the shipped Si3N4 one). Every input (the base GEAR.toml as ``report``
+validates it, the sweep, the flags, the output folders) is checked before any design is
+evaluated: a bad one exits 2 with one line and writes nothing. A sweep has at most 100 000
+designs (grid product or ``--samples``; lifepredict.design.spec.MAX_DESIGNS); ``--jobs`` above
+the cores available is capped at them with one warning.
 """
 from __future__ import annotations
 
-from lifepredict.cli.common import add_json_flag, emit
+from lifepredict.cli.common import add_json_flag, emit, guarded
+
+#: Library parameters of design's messages -> the flags that set them (``guarded``).
+FLAGS = {"jobs": "--jobs", "verify_k": "--verify", "target_hours": "--target-hours",
+         "target_cycles": "--target-cycles", "kd_ci": "--kd-ci"}
 
 
 def register(subparsers) -> None:
@@ -24,9 +32,9 @@ def register(subparsers) -> None:
     p.add_argument("--vary", action="append", default=[], metavar="KEY=LO:HI:N",
                    help="swept key, dotted (scene.face_width_mm, operation.input_torque_n_mm, gears.sun.teeth, "
                         "...); integer keys step by integers (LO:HI = every integer); material=si3n4,zro2,steel "
-                        "for a categorical key. Repeat for more keys")
-    p.add_argument("--samples", type=int, metavar="N", help="N seeded Latin hypercube samples instead of the grid")
-    p.add_argument("--seed", type=int, default=0, help="LHS seed (default 0)")
+                        "for a categorical key. Repeat for more keys; at most 100 000 designs in all")
+    p.add_argument("--samples", type=int, metavar="N", help="N seeded Latin hypercube samples instead of the grid (1..100 000)")
+    p.add_argument("--seed", type=int, default=0, help="LHS seed, an integer >= 0 (default 0)")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--target-hours", type=float, metavar="H", help="required life [operating hours]")
     g.add_argument("--target-cycles", type=float, metavar="N", help="required life [input revolutions]")
@@ -39,7 +47,7 @@ def register(subparsers) -> None:
     p.add_argument("--kd-ci", metavar="LO:HI", help="95 %% interval of --kd")
     p.add_argument("--window", metavar="P_LO:P_HI,V_LO:V_HI", help="calibration window with --kd (MPa, mm/s)")
     p.add_argument("--verify", type=int, default=3, metavar="K",
-                   help="re-run the top K candidates with the direct simulation (default 3)")
+                   help="re-run the top K candidates with the direct simulation (K >= 0, default 3)")
     p.add_argument("--verify-fe", action="store_true",
                    help="also re-run them with the FE flank wear of 'report --fe' (minutes per design) and the "
                         "FE pitch-point contact check")
@@ -48,14 +56,15 @@ def register(subparsers) -> None:
                         "envelope a design falls back to scaled); scaled: one direct Winkler run per distinct "
                         "geometry, exact scaling for the rest (what 'report --direct' gives); direct: the Winkler "
                         "simulation on every design")
-    p.add_argument("--jobs", type=int, default=1, metavar="J", help="parallel workers (default 1)")
+    p.add_argument("--jobs", type=int, default=1, metavar="J", help="parallel workers (default 1; more than the cores available are capped at them, "
+                                                           "with a warning)")
     p.add_argument("--backend", choices=("local", "dask"), default="local",
                    help="local: joblib processes; dask: a local Dask cluster (needs the [dask] extra)")
     p.add_argument("--out", default="design-out", metavar="DIR", help="output directory (default design-out)")
     p.add_argument("--cache", metavar="DIR", help="result cache (default OUT/cache); share it between runs to reuse "
                                                  "the simulations")
     add_json_flag(p)
-    p.set_defaults(func=handler)
+    p.set_defaults(func=guarded(handler, FLAGS))
 
 
 def handler(args) -> int:

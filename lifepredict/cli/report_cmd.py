@@ -77,38 +77,18 @@ def _window(text):
         raise InputError(f"--window {text}: {exc}") from None
 
 
-def owned_files(out_dir) -> tuple:
-    """REPORT_FILES and the plain file names the previous report.json in ``out_dir`` lists."""
-    import json
-    from pathlib import Path
-
-    names = set(REPORT_FILES)
-    try:
-        files = json.loads((Path(out_dir) / "report.json").read_text(encoding="utf-8")).get("files") or []
-        names |= {f for f in files if isinstance(f, str) and f and "/" not in f and "\\" not in f
-                  and f not in (".", "..")}
-    except (OSError, ValueError, AttributeError):
-        pass
-    return tuple(sorted(names))
-
-
 def staged_report(out_dir, write):
-    """Run ``write(stage)`` into a staging folder and put its files into ``out_dir`` as a set.
+    """Run ``write(stage)`` into a staging folder and put its files into ``out_dir`` as a set
+    (``lifepredict.files.staged_run``: the report files and those the previous report.json lists).
 
     A refusal (``OutOfWindowError`` after the refusal report.json was written) is a run's
     result too: its set (report.json alone) replaces the earlier report, then it is raised.
     """
-    from pathlib import Path
-
     from lifepredict.errors import OutOfWindowError
-    from lifepredict.files import staged_output
+    from lifepredict.files import staged_run
 
     refusal = None
-    owned = owned_files(out_dir)
-    with staged_output(out_dir, "--out", owned=owned) as stage:
-        for name in REPORT_FILES:
-            if (Path(out_dir) / name).is_dir():
-                raise InputError(f"--out {out_dir}: {name} is a folder; a report writes a file there")
+    with staged_run(out_dir, REPORT_FILES, "report.json") as stage:
         try:
             result = write(stage)
         except OutOfWindowError as exc:
@@ -116,7 +96,6 @@ def staged_report(out_dir, write):
     if refusal is not None:
         raise refusal
     return result
-
 
 
 def handler(args) -> int:

@@ -85,7 +85,10 @@ def make_plots(df, axes, payload, target, quantile: str, grid: bool) -> dict[str
     ref = _reference_index(df, payload)
     numeric = [a for a in axes if a.numeric]
     best = payload["best"]
-    for a, b in list(itertools.combinations(numeric, 2))[:MAX_MAPS]:
+    # no valid design has a life (every design invalid): a log axis of nothing cannot be drawn,
+    # and a map of nothing says nothing; the page says so instead (page_html)
+    has_life = bool((df["valid"] & (df[col] > 0)).any())
+    for a, b in list(itertools.combinations(numeric, 2))[:MAX_MAPS] if has_life else []:
         xs, ys, life, tval, inval, oow = _map_arrays(df, a.key, b.key, ref, axes, grid, col, tcol)
         fig, ax = plt.subplots(figsize=(6.4, 4.6))
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -126,7 +129,7 @@ def make_plots(df, axes, payload, target, quantile: str, grid: bool) -> dict[str
     if len(numeric) == 1 or (len(numeric) >= 1 and any(not a.numeric for a in axes)):
         a = numeric[0] if numeric else None
         cats = [c for c in axes if not c.numeric]
-        if a is not None:
+        if a is not None and has_life:
             fig, ax = plt.subplots(figsize=(6.4, 4))
             groups = [(None, df)] if not cats else list(df.groupby(cats[0].key))
             for name, g in groups:
@@ -158,7 +161,7 @@ def make_plots(df, axes, payload, target, quantile: str, grid: bool) -> dict[str
         if best is not None:
             ax.scatter([best[ka]], [df.at[best["index"], kb]], marker="*", s=240, c="gold", edgecolors="k",
                        label="recommended", zorder=5)
-        if kb == col:
+        if kb == col and has_life:
             ax.set_yscale("log")
         ax.set_xlabel(ka)
         ax.set_ylabel(kb)
@@ -231,7 +234,10 @@ def page_html(payload: dict, plots: dict[str, str], ranked: str = "") -> str:
     e = html.escape
     best = payload["best"]
     keys = [v["key"] for v in payload["varied"]]
-    if best is None:
+    if payload["valid"] == 0:
+        rec = ("<p><b>No valid design</b> in this sweep: every design failed the geometry checks (see the "
+               "reasons below and designs.csv), so there are no lives and no life maps.</p>")
+    elif best is None:
         rec = "<p><b>No feasible design</b> in this sweep (see the reasons below and designs.csv).</p>"
     else:
         lim = best["limiting"]

@@ -20,6 +20,13 @@ from lifepredict.errors import InputError
 
 #: bump when the evaluation changes in a way that invalidates cached design results
 CACHE_VERSION = "design-2"
+#: Largest sweep (grid product or --samples) a run accepts, checked before any value is built.
+#: Measured on the shipped planetary stage (2 cores shared, one job): the gear surrogate does
+#: ~40 designs/s when every design is its own geometry, so 100 000 designs are ~40 min on one
+#: core (a night's run on a laptop is 10^5-10^6 with --jobs), the table ~100 MB of CSV
+#: (0.9 MB per 1 000 designs) and the page's maps still draw in seconds. A larger sweep is a
+#: typo (one N too many zeros) more often than a plan; split it, or sample it with --samples.
+MAX_DESIGNS = 100_000
 
 
 @dataclass(frozen=True)
@@ -99,11 +106,17 @@ def parse_vary(text: str, base: dict, lhs: bool = False) -> VaryAxis:
         raise InputError(f"--vary {key}: LO and HI must be finite, got {spec!r}")
     if n is not None and n < 1:
         raise InputError(f"--vary {key}: N must be >= 1, got {n}")
+    if n is not None and n > MAX_DESIGNS:
+        raise InputError(f"--vary {key}: N = {n} is more than the {MAX_DESIGNS} designs a sweep may have")
     if hi < lo or (hi == lo and n not in (None, 1)):
         raise InputError(f"--vary {key}: need LO < HI (or N = 1 with LO = HI), got {spec!r}")
+    _check_range(key, lo, hi)
     if integer:
         if lo != round(lo) or hi != round(hi):
             raise InputError(f"--vary {key}: an integer key needs integer LO and HI, got {spec!r}")
+        if n is None and not lhs and hi - lo + 1 > MAX_DESIGNS:
+            raise InputError(f"--vary {key}: {spec} is {hi - lo + 1:.0f} integers, more than the {MAX_DESIGNS} "
+                             "designs a sweep may have (give LO:HI:N)")
         if n is None:
             vals = np.arange(int(lo), int(hi) + 1)
         else:
@@ -115,6 +128,56 @@ def parse_vary(text: str, base: dict, lhs: bool = False) -> VaryAxis:
     return VaryAxis(key, "float", tuple(float(f"{v:.12g}") for v in np.linspace(lo, hi, n)), lo, hi)
 
 
+def _schema_key(key: str):
+    """The ``lifepredict.schema`` key of a dotted scene key (None: not in the schema)."""
+    from lifepredict.schema import GEAR, GEAR_SCENE
+
+    parts = key.split(".")
+    if len(parts) == 2 and parts[0] in GEAR_SCENE:
+        return GEAR_SCENE[parts[0]].get(parts[1])
+    if len(parts) == 3 and parts[0] == "gears":
+        return GEAR.get(parts[2])
+    return None
+
+
+def _check_range(key: str, lo: float, hi: float) -> None:
+    """LO and HI inside the key's validity range of the gear-scene schema (what ``report``
+    refuses in a file is refused in a sweep too, before any design is built)."""
+    from lifepredict.schema import check_number
+
+    k = _schema_key(key)
+    if k is not None and k.kind in ("number", "integer"):
+        check_number(f"--vary {key} LO", lo, k)
+        check_number(f"--vary {key} HI", hi, k)
+
+
+def sweep_size(axes: list[VaryAxis], samples: int | None = None) -> int:
+    """Number of designs of the sweep (grid product, or ``samples``), without building them."""
+    if samples is not None:
+        return samples
+    return math.prod(len(a.values) for a in axes)
+
+
+def check_sweep_size(axes: list[VaryAxis], samples: int | None = None) -> int:
+    """``sweep_size``, refused (``InputError`` naming the flags) outside 1..MAX_DESIGNS."""
+    if samples is not None and (isinstance(samples, bool) or not isinstance(samples, int) or samples < 1):
+        raise InputError(f"--samples must be an integer >= 1, got {samples!r}")
+    n = sweep_size(axes, samples)
+    if n > MAX_DESIGNS:
+        what = f"--samples {n}" if samples is not None else (
+            f"the grid of {' x '.join(str(len(a.values)) for a in axes)} = {n} designs")
+        raise InputError(f"{what} is more than the {MAX_DESIGNS} designs a sweep may have "
+                         "(see lifepredict design --help)")
+    return n
+
+
+def check_seed(seed) -> int:
+    """The LHS seed: an integer >= 0 (numpy's generators take no negative seed)."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise InputError(f"--seed must be an integer >= 0, got {seed!r}")
+    return seed
+
+
 def design_points(axes: list[VaryAxis], samples: int | None = None, seed: int = 0) -> list[dict]:
     """Full grid over the axes (first axis slowest), or ``samples`` seeded Latin hypercube points."""
     keys = [a.key for a in axes]
@@ -123,12 +186,12 @@ def design_points(axes: list[VaryAxis], samples: int | None = None, seed: int = 
         raise InputError(f"--vary {dup}: given twice")
     if not axes:
         return [{}]
+    check_sweep_size(axes, samples)
     if samples is None:
         grids = np.meshgrid(*[np.arange(len(a.values)) for a in axes], indexing="ij")
         idx = np.stack([g.ravel() for g in grids], axis=1)
         return [{a.key: a.values[i] for a, i in zip(axes, row)} for row in idx]
-    if samples < 1:
-        raise InputError(f"--samples must be >= 1, got {samples}")
+    check_seed(seed)
     from scipy.stats import qmc
 
     u = qmc.LatinHypercube(d=len(axes), seed=seed).random(samples)

@@ -5,12 +5,18 @@ point inside the calibration window, and life at the chosen quantile >= the targ
 The recommended design minimises ``objective`` (default ``volume_mm3``, the stage's
 envelope volume; ``-KEY`` maximises) over the feasible set; without a target it is the
 longest-lived in-window design.
+
+Every input is checked first (``plan_design``: flags, the base scene as ``report`` validates
+it, the sweep and its size, the output folders), so a bad one is one ``InputError`` before any
+design is evaluated or any file written; the files then go to ``out_dir`` as a set
+(``lifepredict.files.staged_run``, as ``report``'s).
 """
 from __future__ import annotations
 
 import math
+import os
 import time
-import tomllib
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,7 +25,8 @@ import numpy as np
 from lifepredict.errors import InputError
 from lifepredict.design.model import (ROW_KEYS, Design, DirectLifeModel, ScaledLifeModel)
 from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
-from lifepredict.design.spec import VaryAxis, apply_design, content_hash, design_points, parse_vary, to_toml
+from lifepredict.design.spec import (VaryAxis, apply_design, check_seed, check_sweep_size, content_hash,
+                                     design_points, parse_vary, to_toml)
 
 DESIGN_KEYS = frozenset({"designs", "valid", "feasible", "best", "files", "seconds", "method", "quantile",
                          "target", "out_of_window", "invalid_reasons", "verification", "sensitivity",
@@ -27,9 +34,15 @@ DESIGN_KEYS = frozenset({"designs", "valid", "feasible", "best", "files", "secon
                          "timing"})
 QUANTILES = ("p10", "p50", "p90")
 TORQUE_KEY = "operation.input_torque_n_mm"
+#: The run set a design run writes into --out (replaced as a set; the cache folder is kept).
+DESIGN_FILES = ("designs.csv", "designs.parquet", "design.html", "design.json", "best_design.toml")
+#: Row keys that are numbers (an objective must be one: text columns are refused before the sweep).
+NUMERIC_ROW_KEYS = tuple(k for k in ROW_KEYS if k not in (
+    "design_id", "valid", "reason", "limiting_stage", "limiting_gear", "limiting_flank", "limiting_position",
+    "in_window", "method", "window_verdict", "surrogate_outside"))
 
 
-@dataclass
+@dataclass(frozen=True)
 class Target:
     """Required life: ``hours`` or ``cycles`` (input revolutions), or neither."""
 
@@ -40,8 +53,9 @@ class Target:
         if self.hours is not None and self.cycles is not None:
             raise InputError("give target_hours or target_cycles, not both")
         for name, v in (("target_hours", self.hours), ("target_cycles", self.cycles)):
-            if v is not None and not (math.isfinite(v) and v > 0):
-                raise InputError(f"{name} must be > 0, got {v!r}")
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))
+                                  or not (math.isfinite(v) and v > 0)):
+                raise InputError(f"{name} must be a finite number > 0, got {v!r}", param=name)
 
     @property
     def given(self) -> bool:
@@ -59,13 +73,22 @@ class Target:
 
 
 def read_base(gear_path) -> dict:
+    """The parsed GEAR.toml, validated as ``report`` validates it (``lifepredict.schema`` reader
+    and ``scene_from_dict``: keys, types, ranges, geometry) before any design is built: one bad
+    value of the base would otherwise make every design of the sweep invalid. The message
+    names the file and the key."""
+    from lifepredict.gears.geometry import scene_from_dict
+    from lifepredict.schema import load_toml
+
     p = Path(gear_path)
+    base = load_toml(p, "gear file")
     try:
-        return tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(f"cannot read gear file {p}: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"gear file {p} is not valid TOML: {exc}") from None
+        scene_from_dict(base, str(p))
+    except InputError as exc:
+        msg = str(exc)
+        # the schema's messages name the file already; the geometry's name only the key
+        raise InputError(msg if msg.startswith("gear file") else f"gear file {p.name}: {msg}") from None
+    return base
 
 
 def make_designs(base: dict, axes: list[VaryAxis], samples: int | None = None, seed: int = 0) -> list[Design]:
@@ -330,19 +353,53 @@ def verify(designs: list[Design], rows: list[dict], df, best_idx, k: int, calibr
             "window_verdicts_agree": all(e["in_window_fast"] == e["in_window_direct"] for e in out)}
 
 
-def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target | None = None,
-               quantile: str = "p10", samples: int | None = None, seed: int = 0, objective: str = "volume_mm3",
-               verify_k: int = 3, verify_fe: bool = False, jobs: int = 1, backend: str = "local",
-               method: str = "surrogate", progress: bool = False, cache_dir=None) -> dict:
-    """The whole ``lifepredict design`` run; returns the JSON payload (``DESIGN_KEYS``)."""
-    t0 = time.perf_counter()
-    target = target or Target()
+def available_cores() -> int:
+    """Cores this process may run on (its affinity mask, not the machine's count)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - macOS / Windows
+        return max(1, os.cpu_count() or 1)
+
+
+def cap_jobs(jobs) -> int:
+    """``jobs`` (an integer >= 1) capped at ``available_cores()`` with one warning: more workers
+    than cores only add start-up time and memory (100 000 workers never started)."""
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise InputError(f"jobs must be an integer >= 1, got {jobs!r}", param="jobs")
+    cores = available_cores()
+    if jobs > cores:
+        warnings.warn(f"jobs = {jobs} is more than the {cores} cores available: running {cores} workers",
+                      stacklevel=2)
+        return cores
+    return jobs
+
+
+@dataclass(frozen=True)
+class DesignPlan:
+    """A checked design request: every input validated, nothing computed or written yet."""
+
+    base: dict
+    axes: tuple
+    designs: int
+    jobs: int
+    cache: Path
+    keep: tuple         # names in --out that survive the swap of the run set (the default cache)
+
+
+def plan_design(gear_path, vary: list[str], out_dir, quantile: str = "p10", samples: int | None = None,
+                seed: int = 0, objective: str = "volume_mm3", verify_k: int = 3, jobs: int = 1,
+                backend: str = "local", cache_dir=None) -> DesignPlan:
+    """Every check of a design run, cheapest first, before any design is evaluated or any file
+    written (``InputError`` naming the parameter / key / file)."""
+    from lifepredict.files import check_output_dir, check_writable_dir
+
     if quantile not in QUANTILES:
         raise InputError(f"quantile must be one of {', '.join(QUANTILES)}, got {quantile!r}")
     if backend not in ("local", "dask"):
         raise InputError(f"backend must be 'local' or 'dask', got {backend!r}")
-    if jobs < 1:
-        raise InputError(f"jobs must be >= 1, got {jobs}")
+    if isinstance(verify_k, bool) or not isinstance(verify_k, int) or verify_k < 0:
+        raise InputError(f"verify_k must be an integer >= 0, got {verify_k!r}", param="verify_k")
+    check_seed(seed)
     if backend == "dask":
         try:
             import dask.distributed  # noqa: F401
@@ -350,17 +407,48 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
             raise InputError("backend 'dask' needs the dask extra: pip install 'lifepredict[dask]'") from None
     if not vary:
         raise InputError("give at least one --vary KEY=LO:HI:N")
+    out = check_output_dir(out_dir)
+    if cache_dir is not None:
+        cache = check_writable_dir(cache_dir, "--cache")
+    else:  # the default cache lives inside --out: a file there is a file where a folder must go
+        cache = check_output_dir(out / "cache")
     base = read_base(gear_path)
-    axes = [parse_vary(v, base, lhs=samples is not None) for v in vary]
+    axes = tuple(parse_vary(v, base, lhs=samples is not None) for v in vary)
+    n = check_sweep_size(list(axes), samples)
     key = objective[1:] if objective.startswith("-") else objective
-    if key not in {a.key for a in axes if a.numeric} | set(ROW_KEYS) | {TORQUE_KEY}:
-        raise InputError(f"--objective {objective}: no such column (a numeric varied key, volume_mm3, "
+    if key not in {a.key for a in axes if a.numeric} | set(NUMERIC_ROW_KEYS) | {TORQUE_KEY}:
+        raise InputError(f"--objective {objective}: no such numeric column (a numeric varied key, volume_mm3, "
                          "life_cycles_p10, ...)")
+    keep = ("cache",) if cache_dir is None else ()
+    return DesignPlan(base, axes, n, cap_jobs(jobs), cache, keep)
+
+
+def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target | None = None,
+               quantile: str = "p10", samples: int | None = None, seed: int = 0, objective: str = "volume_mm3",
+               verify_k: int = 3, verify_fe: bool = False, jobs: int = 1, backend: str = "local",
+               method: str = "surrogate", progress: bool = False, cache_dir=None) -> dict:
+    """The whole ``lifepredict design`` run; returns the JSON payload (``DESIGN_KEYS``).
+
+    Checked first (``plan_design``), then run into a staging folder that becomes ``out_dir``'s
+    run set on success (``lifepredict.files.staged_run``): a refused or failed run writes
+    nothing there but the resumable cache."""
+    from lifepredict.files import staged_run
+
+    t0 = time.perf_counter()
+    target = target or Target()
+    plan = plan_design(gear_path, vary, out_dir, quantile, samples, seed, objective, verify_k, jobs, backend,
+                       cache_dir)
+    model = make_model(method, calibration, plan.jobs, backend, plan.cache, progress, target=target,
+                       quantile=quantile)
+    with staged_run(out_dir, DESIGN_FILES, "design.json", keep=plan.keep) as stage:
+        return _run(plan, model, calibration, stage, target, quantile, samples, seed, objective, verify_k,
+                    verify_fe, backend, method, progress, t0)
+
+
+def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quantile: str, samples, seed: int,
+         objective: str, verify_k: int, verify_fe: bool, backend: str, method: str, progress: bool, t0: float):
+    base, axes, jobs, cache = plan.base, list(plan.axes), plan.jobs, plan.cache
     designs = make_designs(base, axes, samples, seed)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    cache = Path(cache_dir) if cache_dir is not None else out / "cache"
-    model = make_model(method, calibration, jobs, backend, cache, progress, target=target, quantile=quantile)
     timing = {"setup_s": time.perf_counter() - t0}
     t1 = time.perf_counter()
     rows = model.predict(designs)
@@ -462,10 +550,11 @@ def write_outputs(out: Path, df, designs: list[Design], best_idx) -> list[str]:
 
 def calibration_from_options(calibration: str | None = None, kd: float | None = None, window: str | None = None,
                              kd_ci: str | None = None):
-    """The calibration as ``report`` reads it (FIT.json, or kD with its window and optional CI);
-    nothing given: the shipped Si3N4 calibration (lifepredict/data/si3n4_calibration.json)."""
+    """The calibration as ``report`` reads it (FIT.json, or kD with its window and optional CI,
+    checked against ``lifepredict.schema.CALIBRATION`` as a FIT.json would be); nothing given:
+    the shipped Si3N4 calibration (lifepredict/data/si3n4_calibration.json)."""
     from lifepredict.calibration.window import WearCalibration
-    from lifepredict.report.page import parse_window, shipped_calibration_path
+    from lifepredict.report.page import shipped_calibration_path
 
     if calibration and (kd is not None or window or kd_ci):
         raise InputError("give --calibration or --kd/--window, not both")
@@ -475,12 +564,43 @@ def calibration_from_options(calibration: str | None = None, kd: float | None = 
         return WearCalibration.load(shipped_calibration_path())
     if kd is None or not window:
         raise InputError("--kd X needs --window P_LO:P_HI,V_LO:V_HI (and --window needs --kd)")
-    ci = (kd, kd)
-    if kd_ci:
-        try:
-            ci = tuple(float(x) for x in kd_ci.split(":"))
-            if len(ci) != 2:
-                raise ValueError
-        except ValueError:
-            raise InputError(f"--kd-ci must look like LO:HI, got {kd_ci!r}") from None
-    return WearCalibration(kd=kd, kd_ci95=ci, window=parse_window(window), source="command line")
+    from lifepredict.schema import CALIBRATION
+
+    kd = _checked("kd", kd, CALIBRATION["kd"])
+    ci = _kd_interval(kd, kd_ci) if kd_ci else (kd, kd)
+    return WearCalibration(kd=kd, kd_ci95=ci, window=_window(window), source="command line")
+
+
+def _checked(name: str, value, key):
+    """``schema.check_value`` with ``name`` marked as the parameter (the command line shows its flag)."""
+    from lifepredict.schema import check_value
+
+    try:
+        return check_value(name, value, key)
+    except InputError as exc:
+        raise InputError(str(exc), param=name) from None
+
+
+def _kd_interval(kd: float, text: str) -> tuple:
+    """'LO:HI' -> (lo, hi), both valid kD values and around ``kd``."""
+    from lifepredict.schema import CALIBRATION
+
+    try:
+        ci = tuple(float(x) for x in str(text).split(":"))
+        if len(ci) != 2:
+            raise ValueError
+    except ValueError:
+        raise InputError(f"kd_ci must look like LO:HI, got {text!r}", param="kd_ci") from None
+    ci = tuple(_checked("kd_ci", list(ci), CALIBRATION["kd_ci95"]))
+    if not ci[0] <= kd <= ci[1]:
+        raise InputError(f"kd_ci [{ci[0]:g}, {ci[1]:g}] does not contain the kD {kd:g}", param="kd_ci")
+    return ci
+
+
+def _window(text: str):
+    from lifepredict.report.page import parse_window
+
+    try:
+        return parse_window(text)
+    except InputError as exc:   # the messages start with 'window': the command line shows its flag there
+        raise InputError(str(exc), param="window") from None
