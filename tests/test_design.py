@@ -166,7 +166,10 @@ def test_categorical_material_and_json_schema(tmp_path, cache, capsys):
     assert set(payload) == DESIGN_KEYS == {
         "designs", "valid", "feasible", "best", "files", "seconds", "method", "quantile", "target", "out_of_window",
         "invalid_reasons", "verification", "sensitivity", "torque_capacity", "calibration", "geometries", "varied",
-        "objective", "warnings", "timing"}
+        "objective", "warnings", "timing", "versions"}
+    from importlib.metadata import version
+
+    assert all(payload["versions"][k] == version(k) for k in ("numpy", "scipy", "scikit-learn", "scikit-fem"))
     assert {"index", "design_id", "life_cycles", "life_hours", "quantile", "volume_mm3", "in_window", "limiting",
             "method", "toml"} <= set(payload["best"])
     assert set(payload["best"]["life_cycles"]) == {"p10", "p50", "p90"}

@@ -25,13 +25,14 @@ import numpy as np
 from lifepredict.errors import InputError
 from lifepredict.design.model import (ROW_KEYS, Design, DirectLifeModel, ScaledLifeModel)
 from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
+from lifepredict.versions import library_versions
 from lifepredict.design.spec import (VaryAxis, apply_design, check_seed, check_sweep_size, content_hash,
                                      design_points, parse_vary, to_toml)
 
 DESIGN_KEYS = frozenset({"designs", "valid", "feasible", "best", "files", "seconds", "method", "quantile",
                          "target", "out_of_window", "invalid_reasons", "verification", "sensitivity",
                          "torque_capacity", "calibration", "geometries", "varied", "objective", "warnings",
-                         "timing"})
+                         "timing", "versions"})
 QUANTILES = ("p10", "p50", "p90")
 TORQUE_KEY = "operation.input_torque_n_mm"
 #: The run set a design run writes into --out (replaced as a set; the cache folder is kept).
@@ -499,6 +500,7 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
                         "the one calibration's kD; calibrate each material for its own wear")
     reasons = df.loc[~df["valid"], "reason"].value_counts().head(10)
     payload = {
+        "versions": library_versions(),
         "designs": int(len(df)), "valid": int(df["valid"].sum()), "feasible": int(df["feasible"].sum()),
         "best": best, "files": files, "seconds": None,
         "method": {"model": model.method, "geometries": stats.get("geometries"),
