@@ -65,7 +65,7 @@ from lifepredict.progress import get_logger
 
 from fem.elasticity import Stiffness, assemble_stiffness
 from fem.halfspace import boussinesq, cerruti
-from fem.meshes import BodyMesh, projected_face_areas
+from fem.meshes import BodyMesh, face_areas, projected_face_areas
 from fem.ordering import SchurFactor, nested_dissection, node_adjacency, resolve_backend
 from fem.results import ContactResult
 
@@ -136,6 +136,15 @@ class BodyCompliance:
         return self.dim * np.asarray(nodes, dtype=int) + component
 
 
+def _ordered_q2_face(x: np.ndarray) -> bool:
+    """Are the face nodes, sorted by x, corner, mid-side, corner, ... of Q2 edges (a face that is a
+    graph over x, mid-side nodes at the edge mid-points as ``block_2d`` places them)?"""
+    if x.size < 3 or x.size % 2 == 0:
+        return False
+    x0, xm, x2 = x[:-1:2], x[1::2], x[2::2]
+    return bool(np.all(x2 > x0) and np.all(np.abs(xm - 0.5 * (x0 + x2)) <= 1e-6 * (x2 - x0)))
+
+
 def tributary_areas(body: BodyMesh, stiffness: Stiffness, nodes: np.ndarray) -> np.ndarray:
     """A_i = integral of the nodal shape function over the contact face [mm^2] (x 2 pi r for axisymmetric).
 
@@ -156,6 +165,15 @@ def tributary_areas(body: BodyMesh, stiffness: Stiffness, nodes: np.ndarray) -> 
             # the FacetBasis below does, without building a facet basis (~3 ms a body)
             areas = np.zeros(body.n_nodes)
             areas[face] = projected_face_areas(x, stiffness.kind == "axisymmetric")
+            return areas[nodes]
+        if _ordered_q2_face(x):
+            # a curved 2D face that is a graph over x (the clamped sphere, the ring section): the same
+            # 4-point Gauss rule on the arc length. Not FacetBasis: its isoparametric inverse map has an
+            # absolute 1e-12 Newton tolerance on the reference coordinates, which resolve only
+            # ulp(x)/h -- 5e-11 for the ring section 10 mm off the axis with h = 0.05 b = 4e-5 mm at a
+            # 1 N load, so every ring load below ~1e4 N stalled there (and a re-mesh at mesh 0.05 did)
+            areas = np.zeros(body.n_nodes)
+            areas[face] = face_areas(x, height, stiffness.kind == "axisymmetric")
             return areas[nodes]
     on_face = np.zeros(body.n_nodes, dtype=bool)
     on_face[body.surface_nodes] = True
@@ -632,12 +650,27 @@ def _boundary_conditions(body: BodyMesh, material: Material, kind: str, far_fiel
 
 
 def _match_nodes(disc_pts, pin_pts, scale):
-    """Indices into pin_pts with the same lateral coordinates as each disc point (coincident grids)."""
-    key = lambda p: np.round(p / (1e-7 * scale)).astype(np.int64)  # noqa: E731
-    kd, kp = key(disc_pts), key(pin_pts)
-    lookup = {tuple(k): i for i, k in enumerate(kp.T)}
-    out = np.array([lookup.get(tuple(k), -1) for k in kd.T])
-    if np.any(out < 0):
+    """Indices into pin_pts with the same lateral coordinates as each disc point (coincident grids).
+
+    Nearest pin point within a thousandth of the smallest candidate spacing, one pin point per disc
+    point. The tolerance is relative to the spacing, not to the body size ``scale``: the ring-on-ring
+    mesh sits 10 mm off the axis with elements of 0.05 b, and bins of 1e-7 x its size (1e-6 mm) put
+    several candidates of a 1e-6 N contact (b = 8e-7 mm) on one pin node, which then came twice in
+    the condensation ordering ("ordering is not a permutation"). The grids are built from the same
+    coordinate arrays, so they coincide to a few ulps of ``scale``, far below the tolerance."""
+    from scipy.spatial import cKDTree
+
+    disc_pts, pin_pts = np.atleast_2d(disc_pts).T, np.atleast_2d(pin_pts).T
+    if disc_pts.shape[0] > 1:
+        spacing = float(cKDTree(disc_pts).query(disc_pts, k=2)[0][:, 1].min())
+    else:
+        spacing = float(scale)
+    dist, out = cKDTree(pin_pts).query(disc_pts)
+    roundoff = 64 * np.finfo(float).eps * float(scale)
+    if not 1e-3 * spacing > roundoff:   # the spacing is round-off: the grid cannot be told apart
+        raise InputError(f"contact candidates {spacing:.3g} mm apart at a body size of {scale:.3g} mm: "
+                         "below floating-point resolution")
+    if np.any(dist > 1e-3 * spacing) or np.unique(out).size != out.size:
         raise InputError("pin and disc surface grids do not coincide in the candidate zone (mesh builder bug "
                          "or candidate zone wider than the pin)")
     return out

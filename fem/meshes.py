@@ -92,6 +92,16 @@ def _close(a, b, scale):
     return np.abs(a - b) <= 1e-9 * scale
 
 
+def _node_tolerance(points, *grids) -> float:
+    """The ``scale`` of ``_close`` for a block: its extent, but at most 1e6 x the smallest node step
+    of its grids (mid-side nodes: half the element), so that the tolerance stays a millionth of the
+    node step. 1e-9 x the extent alone was 6e-9 mm on a ring section (body 6 mm, 10 mm off the
+    axis), the node step of a 1e-6 N contact 2e-8 mm: the next node layer was almost inside it."""
+    extent = max(float(np.ptp(p)) for p in points)
+    step = min(float(np.min(np.diff(np.asarray(g, dtype=float)))) for g in grids if len(g) > 1)
+    return min(extent, 1e6 * 0.5 * step)
+
+
 def _check_not_folded(mesh) -> None:
     """Raise if the isoparametric map of an element changes orientation (folded element).
 
@@ -127,6 +137,36 @@ def projected_face_areas(x_face_mm: np.ndarray, axisymmetric: bool) -> np.ndarra
     xq = x0[:, None] + (x2 - x0)[:, None] * t[None, :]                                  # (ne, nq)
     weight = 0.5 * gw[None, :] * (x2 - x0)[:, None] * (2.0 * np.pi * xq if axisymmetric else 1.0)
     local = np.einsum("aq,eq->ea", shape, weight)                                        # (ne, 3)
+    areas = np.zeros(x.size)
+    idx = np.arange(0, x.size - 1, 2)
+    for a in range(3):
+        np.add.at(areas, idx + a, local[:, a])
+    return areas
+
+
+def face_areas(x_face_mm: np.ndarray, y_face_mm: np.ndarray, axisymmetric: bool) -> np.ndarray:
+    """Tributary areas A_i = integral of N_i ds (x 2 pi x axisymmetric) over a curved quadratic face.
+
+    Nodes in order corner, mid-side, corner, ... (as ``projected_face_areas``), at positions
+    (x, y); each edge is the isoparametric quadratic through its three nodes, integrated with the
+    4-point Gauss rule on its arc length (the rule of a scikit-fem ``FacetBasis`` with intorder 6,
+    without its inverse map). For a flat face this is ``projected_face_areas``."""
+    x, y = np.asarray(x_face_mm, dtype=float), np.asarray(y_face_mm, dtype=float)
+    if x.size < 3 or x.size % 2 == 0 or y.shape != x.shape:
+        raise InputError("a quadratic face needs an odd number (>= 3) of nodes, with x and y alike")
+    gp, gw = np.polynomial.legendre.leggauss(4)
+    t = 0.5 * (gp + 1.0)
+    shape = np.array([2 * (t - 0.5) * (t - 1.0), 4 * t * (1.0 - t), 2 * t * (t - 0.5)])   # (3, nq)
+    dshape = np.array([4 * t - 3.0, 4.0 - 8.0 * t, 4 * t - 1.0])                          # d/dt
+    xe = np.stack([x[0:-1:2], x[1::2], x[2::2]], axis=1)                                 # (ne, 3)
+    ye = np.stack([y[0:-1:2], y[1::2], y[2::2]], axis=1)
+    # differences to the edge's first node: a face 10 mm off the axis with 1e-8 mm edges keeps its
+    # tangent to relative 1e-7 instead of losing it to ulp(10 mm)
+    dx, dy = xe - xe[:, :1], ye - ye[:, :1]
+    ds = np.hypot(dx @ dshape, dy @ dshape)                                              # (ne, nq)
+    xq = xe[:, :1] + dx @ shape
+    weight = 0.5 * gw[None, :] * ds * (2.0 * np.pi * xq if axisymmetric else 1.0)
+    local = np.einsum("aq,eq->ea", shape, weight)
     areas = np.zeros(x.size)
     idx = np.arange(0, x.size - 1, 2)
     for a in range(3):
@@ -170,7 +210,7 @@ def block_2d(xs: np.ndarray, heights: np.ndarray, *, pin: bool, profile: Profile
         mesh = MeshQuad2(pts, mesh.t) if quadratic else MeshQuad(pts, mesh.t)
         _check_not_folded(mesh)
     pts = mesh.doflocs
-    scale = max(np.ptp(pts[0]), np.ptp(pts[1]))
+    scale = _node_tolerance(pts, xs, heights)
     x, y = pts
     xmin, xmax = xs[0], xs[-1]
     face = profile(x) if profile is not None else 0.0
@@ -211,7 +251,7 @@ def block_3d(xs: np.ndarray, ys: np.ndarray, heights: np.ndarray, *, pin: bool,
         pts[2] = g + pts[2] * (height - g) / height
         mesh = MeshHex2(pts, mesh.t) if quadratic else MeshHex(pts, mesh.t)
     pts = mesh.doflocs
-    scale = max(np.ptp(pts[0]), np.ptp(pts[1]), np.ptp(pts[2]))
+    scale = _node_tolerance(pts, xs, ys, heights)
     x, y, z = pts
     if pin:
         surface = np.nonzero(_close(z, profile(np.hypot(x, y)), scale))[0]
@@ -231,6 +271,9 @@ def sphere_profile(radius_mm: float) -> Profile:
 
     def profile(r):
         r = np.asarray(r, dtype=float)
-        return r0 - np.sqrt(np.clip(r0 * r0 - r * r, 0.0, None))
+        # r^2 / (R + sqrt(R^2 - r^2)), the same height without the cancellation of R - sqrt(R^2 - r^2):
+        # that difference loses ~eps R absolute, which at r ~ 1e-7 R (a tiny load's contact, where the
+        # height is 5e-15 R) was a 2 % error in the gap and 68 % in the cylinder-2d p_max at 1e-9 N/mm
+        return r * r / (r0 + np.sqrt(np.clip(r0 * r0 - r * r, 0.0, None)))
 
     return profile

@@ -17,6 +17,7 @@ import numpy as np
 from lifepredict.errors import InputError, require_positive
 from lifepredict.physics.hertz import line_contact, sphere_on_flat
 from lifepredict.physics.materials import Material, effective_modulus_mpa
+from lifepredict.schema import CASE_RANGES
 
 from fem.contact import CONDENSATION_CACHE, ContactModel
 from fem.meshes import block_2d, block_3d, graded_coordinates, sphere_profile, symmetric_coordinates
@@ -232,6 +233,8 @@ class RingGeometry:
 
 
 RING = RingGeometry()
+#: The smallest ring-on-ring node step, in ulps of the largest coordinate (``build_ring_on_ring``).
+_RING_MIN_STEP_ULPS = 2.0**20
 
 
 def build_ring_on_ring(load_n: float | None, pin: Material, disc: Material, *, radius_mm: float | None = None,
@@ -257,9 +260,29 @@ def build_ring_on_ring(load_n: float | None, pin: Material, disc: Material, *, r
     if rs > 0.5 * (geom.lower_outer_radius_mm - geom.lower_inner_radius_mm):
         raise InputError(f"radius {rs:g} mm: the upper ring section does not fit on the lower ring "
                          f"(radii {geom.lower_inner_radius_mm:g}..{geom.lower_outer_radius_mm:g} mm)")
-    per_length = load / (2.0 * math.pi * geom.mean_radius_mm)
+    circumference = 2.0 * math.pi * geom.mean_radius_mm
+    per_length = load / circumference
+    floor = CASE_RANGES["load_n"].lo
+    if per_length < floor:
+        # the reference is a line contact of load per circumference: its range (lifepredict.schema,
+        # >= 1 nN, below it adhesion dominates) is a floor on the ring load, named in the ring's terms
+        raise InputError(f"load_n {load:g} N is below the ring-on-ring limit {floor * circumference:.3g} N: over the "
+                         f"{circumference:.4g} mm mean circumference it is {per_length:.3g} N/mm, below the "
+                         f"line-contact range (>= {floor:g} N/mm)", param="load_n")
     hz = line_contact(per_length, rs, effective_modulus_mpa(pin, disc))
     b = hz.b_mm
+    h_min = _RING_MIN_STEP_ULPS * np.finfo(float).eps * geom.lower_outer_radius_mm
+    if 0.5 * h_rel * b < h_min:
+        # The ring's nodes sit up to lower_outer_radius_mm (15 mm) off the axis, so a node step carries
+        # only step / ulp(15 mm) of resolution: below 2^20 ulps (1e-6 relative: the element geometry, the
+        # gap profile and the tolerances that pair and find the face nodes) the mesh is round-off, not
+        # the contact. b ~ sqrt(load): the smallest load that keeps the step is load (h_min / step)^2.
+        need = load * (h_min / (0.5 * h_rel * b)) ** 2
+        raise InputError(f"load_n {load:g} N on the ring section radius {rs:g} mm (Ec "
+                         f"{effective_modulus_mpa(pin, disc):.4g} MPa) at mesh size {h_rel:g}: Hertz half width "
+                         f"{b:.3g} mm, node step {0.5 * h_rel * b:.3g} mm below the {h_min:.3g} mm that floating point "
+                         f"resolves {geom.lower_outer_radius_mm:g} mm off the axis; the ring needs load_n >= {need:.3g} N "
+                         "(or a larger mesh size)", param="load_n")
     if zone * b > 0.8 * rs:
         raise InputError(f"load {load:g} N: Hertz half width {b:.3g} mm is too large for the ring section "
                          f"radius {rs:g} mm")

@@ -31,6 +31,12 @@ The two seed strategies (dissertation sec. 4.5) are kept for comparison, both ex
 ``explicit-delta``: ds such that the largest nodal wear of the increment is a fraction delta of
 the surface element height; ``explicit-eps``: eq. 4.14 ds = eps*dh_max/(kD*p_centre), dh_max the
 unloaded height difference between the contact-edge node and the centre node, eps = 0.15.
+Neither rule knows the stability limit: on the pin-on-disc preset (mesh 0.1 a) the delta rule
+asks for 28.7 mm, 76 x the limit 2/lambda_max = 0.377 mm, so the pressure rang up to 3.2 x the
+Hertz peak and the pin wear became a grid-scale spike that re-meshing cut back (the reported pin
+wear fell twice, by up to 9.9e-6 mm). So when the model offers its compliance
+(``compliance_mm_per_mpa``) both explicit rules are capped by ``explicit_monotone_step_mm``;
+``fixed_step_mm`` is not capped (the stability stress tests step beyond the limit on purpose).
 """
 from __future__ import annotations
 
@@ -192,6 +198,37 @@ def explicit_eps_step_mm(ops: list[WearOperator], p: np.ndarray, profile_mm: np.
     if kd <= 0 or p[centre] <= 0:
         return np.inf
     return eps * max(dh_max, 0.0) / (kd * float(p[centre]))
+
+
+def explicit_monotone_step_mm(compliance_mm_per_mpa: np.ndarray, rate_mm2_per_n: np.ndarray) -> float:
+    """The largest forward-Euler step whose every mode decays without changing sign: 1/lambda_max.
+
+    Linearised on a fixed active set a, a wear offset dh changes the pressure by
+    dp = -P C_aa^-1 dh (C: pressure compliance, dg = C dp; P: the projection that keeps the load),
+    so the local wear rate W p has the Jacobian -J, J = W P C_aa^-1, and forward Euler multiplies
+    each of its modes by 1 - ds lambda_i. ds = 1/lambda_max keeps every factor in [0, 1): the
+    pressure relaxes monotonically, as backward Euler's 1/(1 + ds lambda) does, instead of the
+    sign-flipping grid-scale ripple that 1/lambda_max < ds < 2/lambda_max still allows.
+
+    lambda_max is taken over ALL candidates, which bounds every active set's: C = M A (M the
+    symmetric nodal-force compliance, A the nodal areas) makes W C^-1 similar to the symmetric
+    S^-1, S = (W/A)^-1/2 M (W/A)^-1/2, and by Cauchy interlacing a principal submatrix of S has
+    a smaller lambda_min; P only lowers the spectrum further (P C^-1 <= C^-1). So one eigenvalue
+    problem per mesh serves every step. For a non-symmetric C (friction, 3D) the step is the
+    half-limit Re(lambda)/|lambda|^2 of the least stable eigenvalue, over the candidates (not a
+    proven bound there: interlacing needs symmetry). Nodes of zero rate do not wear and are left out.
+    """
+    c = np.asarray(compliance_mm_per_mpa, dtype=float)
+    w = np.asarray(rate_mm2_per_n, dtype=float)
+    keep = np.flatnonzero(w > 0)
+    if keep.size == 0:
+        return np.inf
+    jac = w[keep, None] * np.linalg.inv(c[np.ix_(keep, keep)])
+    lam = np.linalg.eigvals(jac)
+    lam = lam[lam.real > 0]
+    if lam.size == 0:
+        return np.inf
+    return float(np.min(lam.real / np.abs(lam) ** 2))
 
 
 def explicit_stability_limit_mm(stiffness_eig_max_mpa_per_mm: float, kd_max: float) -> float:

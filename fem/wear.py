@@ -29,7 +29,7 @@ from lifepredict.progress import get_logger, progress_bar
 from fem.checkpoint import load_checkpoint, save_checkpoint
 from fem.remesh import RemeshPolicy, ZoneExceeded, map_nodal_field, wear_knots
 from fem.stepping import (StepControl, WearOperator, explicit_delta_step_mm, explicit_eps_step_mm,
-                       explicit_step, implicit_step)
+                       explicit_monotone_step_mm, explicit_step, implicit_step)
 from fem.streamlines import AxisymmetricStreamlineTrack, StreamlineTrack
 
 
@@ -242,6 +242,7 @@ class WearProcessor:
 
     def _set_model(self, model: ContactModel | None) -> None:
         self.model = model
+        self._monotone_step = None     # explicit stepping's cap on this mesh (``_explicit_cap``)
         if model is None:
             return
         self.tracks = {}
@@ -314,10 +315,11 @@ class WearProcessor:
             if ctl.fixed_step_mm is not None:
                 ds = ctl.fixed_step_mm
             elif ctl.strategy == "explicit-delta":
-                ds = explicit_delta_step_mm(self.ops, p, model.element_height_mm, ctl.delta)
+                ds = self._explicit_cap(explicit_delta_step_mm(self.ops, p, model.element_height_mm, ctl.delta), s)
             elif ctl.strategy == "explicit-eps":
-                ds = max(explicit_eps_step_mm(self.ops, p, model.initial_gap_mm + offset, model.radial_mm, ctl.eps),
-                         ctl.min_step_mm or 1e-6 * distance_mm)
+                ds = self._explicit_cap(max(explicit_eps_step_mm(self.ops, p, model.initial_gap_mm + offset,
+                                                                 model.radial_mm, ctl.eps),
+                                            ctl.min_step_mm or 1e-6 * distance_mm), s)
             ds = min(ds, target - s) if target > s else min(ds, distance_mm - s)
             hit_output = abs(s + ds - target) <= 1e-12 * distance_mm
             ds_requested = ds
@@ -379,6 +381,21 @@ class WearProcessor:
         if checkpoint is not None and stop_after_steps is None:
             self._save(checkpoint, state, hist, distance_mm, int(n_out))
         return hist
+
+    def _explicit_cap(self, ds_rule: float, s: float) -> float:
+        """An explicit rule's step, capped at the model's monotone forward-Euler step (fem.stepping:
+        the seed's rules ignore stability). Computed once per mesh; said once per mesh in the log."""
+        if self._monotone_step is None:
+            comp = getattr(self.model, "compliance_mm_per_mpa", None)
+            rate = sum((op.diag for op in self.ops if op.diag is not None), np.zeros(len(self.model.area_mm2)))
+            self._monotone_step = np.inf if comp is None else explicit_monotone_step_mm(comp, rate)
+            self._cap_said = False
+        if ds_rule > self._monotone_step and not self._cap_said:
+            self._cap_said = True
+            self._log(f"{self.control.strategy} at s = {s:.6g} mm: step capped at {self._monotone_step:.4g} mm, the "
+                      f"largest forward-Euler step that keeps the pressure from oscillating (1/lambda_max of the "
+                      f"linearised wear-pressure response); the rule asked {ds_rule:.4g} mm")
+        return min(ds_rule, self._monotone_step)
 
     def _solve_counted(self, offset, extra):
         return self._solve(offset, extra)

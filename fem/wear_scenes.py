@@ -245,6 +245,17 @@ class FEWearModel:
         self._friction = friction
         self.last_result = None
 
+    @property
+    def compliance_mm_per_mpa(self) -> np.ndarray:
+        """dg = C dp on the candidates: the core's nodal-force compliance (with its friction
+        coupling) times the nodal areas the pressure is referred to (explicit stepping's limit)."""
+        core = self.core
+        m = core._c_nn
+        mu = core.friction if self._friction is None else self._friction
+        if mu and core.friction_supported:
+            m = m + mu * core._c_nt
+        return m * (self.area_mm2 * core.load_fraction)[None, :]
+
     def solve(self, gap_offset_mm, extra_compliance):
         try:
             res = self._solve(gap_offset_mm, extra_compliance)
