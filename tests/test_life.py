@@ -39,9 +39,10 @@ def test_cycle_jump_converged():
 def test_kd_quantiles_match_lognormal_and_order():
     q = kd_quantiles(1e-8, (0.8e-8, 1.25e-8))
     sigma = math.log(1.25 / 0.8) / (2 * 1.959964)
-    # 40 000 samples: percentile sampling error ~ 1.3 sigma/sqrt(n) << 0.5 %
-    assert q["p10"] == pytest.approx(1e-8 * math.exp(-1.281552 * sigma), rel=0.005)
-    assert q["p90"] == pytest.approx(1e-8 * math.exp(1.281552 * sigma), rel=0.005)
+    # closed form without friction scatter (z_0.9 to 7 digits here: 4e-7 sigma relative); the
+    # reference checks against scipy and a Monte Carlo are tests/test_kd_quantiles.py
+    assert q["p10"] == pytest.approx(1e-8 * math.exp(-1.281552 * sigma), rel=1e-7)
+    assert q["p90"] == pytest.approx(1e-8 * math.exp(1.281552 * sigma), rel=1e-7)
     assert q["p10"] <= q["p50"] <= q["p90"]
     # friction scatter widens the band (Sarkar factor)
     qf = kd_quantiles(1e-8, (0.8e-8, 1.25e-8), friction=0.5, friction_std=0.1)

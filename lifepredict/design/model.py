@@ -46,6 +46,7 @@ from typing import Protocol
 import numpy as np
 
 from lifepredict.errors import ConvergenceError, InputError
+from lifepredict.physics.kd_band import kd_quantiles, life_quantiles
 
 ROW_KEYS = ("design_id", "valid", "reason", "life_cycles_p10", "life_cycles_p50", "life_cycles_p90",
             "life_hours_p10", "life_hours_p50", "life_hours_p90", "limiting_stage", "limiting_gear",
@@ -442,8 +443,6 @@ class ScaledLifeModel:
 
     def _lives(self, sc, base: dict, kq_cache: dict) -> tuple[dict, dict]:
         """Life quantiles (input revolutions, hours) of a design by exact scaling of its group's run."""
-        from lifepredict.gears.life import kd_quantiles
-
         cal = self.calibration
         i_lim = base["i_lim"]
         st_lim, b_lim = sc.stages[i_lim], base["stages"][i_lim]
@@ -453,8 +452,7 @@ class ScaledLifeModel:
             kq_cache[qkey] = kd_quantiles(cal.kd, cal.kd_ci95, sc.friction, sc.friction_std)
         kq = kq_cache[qkey]
         # kD of the reference run is the calibration's (the base cache is keyed by it), as in predict_life
-        lives = {"p10": n_sim * cal.kd / kq["p90"], "p50": n_sim * cal.kd / kq["p50"],
-                 "p90": n_sim * cal.kd / kq["p10"]}
+        lives = life_quantiles(n_sim, cal.kd, kq)
         return lives, {q: sc.hours_for_revolutions(v) for q, v in lives.items()}
 
     def predict(self, designs: list[Design]) -> list[dict]:

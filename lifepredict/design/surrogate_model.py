@@ -32,9 +32,7 @@ from dataclasses import replace
 from lifepredict.errors import ConvergenceError, InputError
 from lifepredict.design.model import (ROW_KEYS, Design, ScaledLifeModel, _cached_direct, _row_from_result, _validate,
                                       geometry_key, invalid_row, parallel_map)
-
-#: the kD quantile a life quantile belongs to (P10 life: the 90th percentile of kD, gears.life)
-KD_OF_LIFE = {"p10": "p90", "p50": "p50", "p90": "p10"}
+from lifepredict.physics.kd_band import life_quantiles
 
 
 def _load_model(model):
@@ -82,8 +80,8 @@ def band_columns(res, calibration, quantile: str) -> dict:
     """The model band of a surrogate life at ``quantile`` (report's ``surrogate.life_band_cycles_at_kd``
     turned to that quantile's kD), and an empty ``surrogate_outside``."""
     lo, hi = res.surrogate["life_band_cycles_at_kd"]
-    kb = res.kd_quantiles[KD_OF_LIFE[quantile]]
-    return {"life_cycles_band_lo": lo * calibration.kd / kb, "life_cycles_band_hi": hi * calibration.kd / kb,
+    return {"life_cycles_band_lo": life_quantiles(lo, calibration.kd, res.kd_quantiles)[quantile],
+            "life_cycles_band_hi": life_quantiles(hi, calibration.kd, res.kd_quantiles)[quantile],
             "surrogate_outside": ""}
 
 

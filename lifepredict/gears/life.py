@@ -6,16 +6,17 @@ N_life * kD_sim / kD. kD is taken log-normal with median ``calibration.kd`` and 
 95 % interval ``kd_ci95`` (sigma_ln = ln(hi/lo) / (2 * 1.96)); a given friction scatter
 (mu +- std, normal) multiplies kD by the Sarkar factor sqrt(1 + 3 mu^2)/sqrt(1 + 3 mu0^2)
 (eq. 2.36; the calibration already holds the mean friction). P10 life (10 % of
-gears fail earlier) belongs to the 90th percentile of kD. Sampled with a fixed seed.
+gears fail earlier) belongs to the 90th percentile of kD. Both formulas are
+``lifepredict.physics.kd_band`` (``kd_quantiles``: closed form without friction scatter,
+sampled with a fixed seed with it; ``life_quantiles``).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from lifepredict.physics.sarkar import sarkar_factor
+from lifepredict.physics.kd_band import kd_quantiles, life_quantiles
 from lifepredict.gears.wear import WearHistory, simulate_wear
 from lifepredict.gears.geometry import GearScene, MeshStage
 from lifepredict.calibration.window import WearCalibration
@@ -45,20 +46,6 @@ class LifeResult:
     wear_method: str = "giwm"   # "giwm": Winkler path (lifepredict.gears.wear); "fe": tooth-pair FE (fe_wear)
     extrapolation: str = "giwm"  # "giwm": the cycle-jump simulation; "surrogate": the gear wear surrogate
     surrogate: dict | None = None  # what the gear surrogate said (model, band, envelope), if it was used
-
-
-def kd_quantiles(kd: float, kd_ci95, friction: float | None = None, friction_std: float = 0.0,
-                 n_samples: int = 40000, seed: int = 12345) -> dict:
-    """P10/P50/P90 of the effective kD (log-normal from the CI, times the Sarkar friction scatter)."""
-    lo, hi = kd_ci95
-    sigma = math.log(hi / lo) / (2.0 * 1.959964) if hi > lo else 0.0
-    rng = np.random.default_rng(seed)
-    k = kd * np.exp(sigma * rng.standard_normal(n_samples))
-    if friction is not None and friction_std > 0:
-        mu = np.clip(friction + friction_std * rng.standard_normal(n_samples), 0.0, None)
-        k = k * sarkar_factor(mu) / sarkar_factor(friction)
-    q = np.percentile(k, [10, 50, 90])
-    return {"p10": float(q[0]), "p50": float(q[1]), "p90": float(q[2])}
 
 
 def operating_points(stage_results) -> list[dict]:
@@ -158,8 +145,7 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
                         "positions (edge contact); p_max there is an upper estimate")
     kq = kd_quantiles(calibration.kd, calibration.kd_ci95, scene.friction, scene.friction_std)
     n_sim = stages[i_lim].history.life_revolutions
-    lives = {"p10": n_sim * calibration.kd / kq["p90"], "p50": n_sim * calibration.kd / kq["p50"],
-             "p90": n_sim * calibration.kd / kq["p10"]}
+    lives = life_quantiles(n_sim, calibration.kd, kq)
     criterion = _criterion(stages[i_lim], limiting, calibration.kd, n_sim, scene)
     refused = not lim_inside
     # The one window guard (OperatingWindow.check): raises unless forced, else the flags.

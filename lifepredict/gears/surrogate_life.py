@@ -21,6 +21,7 @@ import numpy as np
 
 from lifepredict.errors import InputError
 from lifepredict.gears.wear import WearHistory
+from lifepredict.physics.kd_band import life_quantiles
 
 #: wear levels (fractions of the allowable) at which the surrogate curve is evaluated
 CURVE_LEVELS = np.linspace(0.02, 1.0, 50)
@@ -168,7 +169,9 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
         "band_sigma": model.band_sigma, "band_scale": model.band_scale_,
         "band_scale_by_mesh": dict(getattr(model, "band_scale_by_mesh_", None) or {}),
         "life_band_cycles_at_kd": [lo, hi],
-        "life_band_cycles": {"p10_lo": lo * calibration.kd / kq["p90"], "p90_hi": hi * calibration.kd / kq["p10"]},
+        # the band ends scale with kD as the life does: the lower end at the P10 life, the upper at the P90
+        "life_band_cycles": {"p10_lo": life_quantiles(lo, calibration.kd, kq)["p10"],
+                             "p90_hi": life_quantiles(hi, calibration.kd, kq)["p90"]},
         "stages": {sr.stage.name: {"life_cycles_at_kd": sr.history.life_revolutions,
                                    "band_cycles_at_kd": list(sr.history.life_band_revolutions),
                                    "limiting_flank": sr.stage.flank1 if sr.history.limiting_flank == 1
