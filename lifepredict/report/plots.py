@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lifepredict.errors import InputError
+from lifepredict.physics.kd_band import life_quantiles
 
 
 def plot_giwm_curves(labelled_curves, path, title: str | None = None) -> None:
@@ -114,9 +115,10 @@ def _report_figures(res, plt) -> list[ReportFigure]:
         h = sr.history
         n = h.revolutions
         line, = ax.plot(n, h.max_wear_mm * 1e3, label=f"{sr.stage.name}: calibrated kD")
-        # Wear scales with kD n (the life's own scaling, gears.life): with kD_q the same depth is
-        # reached after n kD / kD_q cycles, so the band spans those cycle counts at each depth.
-        ax.fill_betweenx(h.max_wear_mm * 1e3, n * kd / res.kd_quantiles["p90"], n * kd / res.kd_quantiles["p10"],
+        # Wear scales with kD n (the life's own scaling, physics.kd_band.life_quantiles): with kD_q
+        # the same depth is reached after n kD / kD_q cycles, so the band spans those counts at each depth.
+        band = life_quantiles(n, kd, res.kd_quantiles)
+        ax.fill_betweenx(h.max_wear_mm * 1e3, band["p10"], band["p90"],
                          alpha=0.25, color=line.get_color(), lw=0, label=f"{sr.stage.name}: P10-P90 of kD")
         if getattr(h, "revolutions_lo", None) is not None:   # the gear surrogate's own band
             ax.plot(h.revolutions_lo, h.max_wear_mm * 1e3, ls="--", lw=0.8, color=line.get_color(),
