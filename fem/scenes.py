@@ -143,6 +143,41 @@ def build_pin_on_disc_3d(load_n: float, radius_mm: float, pin: Material, disc: M
     produces a large spurious friction-induced pressure shift (docs/fe_contact.md): keep it ~R.
     Elements: trilinear hexahedra (Hex1, 2x2x2 Gauss) or Hex2 with ``quadratic``.
     """
+    g = pin_on_disc_3d_grid(load_n, radius_mm, pin, disc, mesh_size=mesh_size, zone=zone, domain=domain,
+                            growth=growth, far_field=far_field, disc_thickness_mm=disc_thickness_mm,
+                            pin_height_mm=pin_height_mm, pin_width_mm=pin_width_mm)
+    face, gap = _pin_geometry(far_field, radius_mm)
+    pin_mesh = block_3d(g.xs, g.ys, g.zs_pin, pin=True, profile=face, quadratic=quadratic)
+    disc_mesh = block_3d(g.xs, g.ys, g.zs_disc, pin=False, quadratic=quadratic)
+    model = ContactModel(pin_mesh, disc_mesh, pin, disc, "3d", candidates * g.hertz.a_mm, far_field=far_field,
+                         friction=friction, gap_profile=gap, load_fraction=0.5, cache=cache)
+    return ContactScene("pin-on-disc-3d", model, g.hertz, load_n, g.hertz.a_mm, g.h_mm)
+
+
+@dataclass(frozen=True)
+class Grid3D:
+    """The node coordinates of the pin-on-disc 3D blocks (x symmetric, y from the cut plane, z per body)."""
+    hertz: object
+    h_mm: float
+    xs: np.ndarray
+    ys: np.ndarray
+    zs_pin: np.ndarray
+    zs_disc: np.ndarray
+
+    @property
+    def nodes(self) -> int:
+        """Vertices of both blocks (Hex1): what the memory of the build grows with."""
+        return len(self.xs) * len(self.ys) * (len(self.zs_pin) + len(self.zs_disc))
+
+
+def pin_on_disc_3d_grid(load_n: float, radius_mm: float, pin: Material, disc: Material, *,
+                        mesh_size: float = 0.15, zone: float = 1.25, domain: float = 5.0, growth: float = 1.5,
+                        far_field: str = "half-space", disc_thickness_mm: float = 1.0,
+                        pin_height_mm: float | None = None, pin_width_mm: float | None = None) -> Grid3D:
+    """The coordinates ``build_pin_on_disc_3d`` meshes, without building anything (microseconds), so
+    that the node count of a run is known before its memory is spent: with the 'clamped' far field the
+    blocks are ~R wide and graded down to the contact size, so their node count grows with log(R/a)
+    per axis (a 1 nN load on a 0.794 mm pin: ~10^5 nodes, several GB), which no fixed size model sees."""
     load = require_positive("load", load_n, "N")
     r = require_positive("radius", radius_mm, "mm")
     h_rel = _check_mesh_size(mesh_size)
@@ -151,7 +186,6 @@ def build_pin_on_disc_3d(load_n: float, radius_mm: float, pin: Material, disc: M
     if a > 0.2 * r:
         raise InputError(f"radius {r:g} mm is too small for load {load:g} N: Hertz contact radius {a:.3g} mm "
                          f"is not small against the sphere (a/R = {a / r:.2f} > 0.2)")
-    face, gap = _pin_geometry(far_field, r)
     h = h_rel * a
     if far_field == "half-space":
         width = domain * a
@@ -162,15 +196,9 @@ def build_pin_on_disc_3d(load_n: float, radius_mm: float, pin: Material, disc: M
             raise InputError(f"pin width {width:g} mm must be smaller than the radius {r:g} mm")
         pin_h = width if pin_height_mm is None else require_positive("pin height", pin_height_mm, "mm")
         disc_h = require_positive("disc thickness", disc_thickness_mm, "mm")
-    xs = symmetric_coordinates(h, zone * a, width, growth)
-    ys = graded_coordinates(h, zone * a, width, growth)
-    pin_mesh = block_3d(xs, ys, graded_coordinates(h, 0.5 * zone * a, pin_h, growth), pin=True, profile=face,
-                        quadratic=quadratic)
-    disc_mesh = block_3d(xs, ys, graded_coordinates(h, 0.5 * zone * a, disc_h, growth), pin=False,
-                         quadratic=quadratic)
-    model = ContactModel(pin_mesh, disc_mesh, pin, disc, "3d", candidates * a, far_field=far_field,
-                         friction=friction, gap_profile=gap, load_fraction=0.5, cache=cache)
-    return ContactScene("pin-on-disc-3d", model, hz, load, a, h)
+    return Grid3D(hz, h, symmetric_coordinates(h, zone * a, width, growth),
+                  graded_coordinates(h, zone * a, width, growth), graded_coordinates(h, 0.5 * zone * a, pin_h, growth),
+                  graded_coordinates(h, 0.5 * zone * a, disc_h, growth))
 
 
 @dataclass(frozen=True)

@@ -180,6 +180,10 @@ FE_MESH_MODELS = {
     "axisymmetric": dict(ref_mesh=0.05, ref_nodes=14_162, k=1.16, kb_per_node=3.5, fill=0.0),
     "2d": dict(ref_mesh=0.05, ref_nodes=34_506, k=1.12, kb_per_node=3.2, fill=0.0),
     "3d": dict(ref_mesh=0.15, ref_nodes=10_440, k=2.0, kb_per_node=22.0, fill=1.0 / 3.0),
+    # pin-on-disc-3d --far-field clamped: blocks ~R wide graded to the contact size (node count from
+    # fem.scenes.pin_on_disc_3d_grid, not from k). Measured resident: 31 857 nodes 2.89 GB, 55 125
+    # nodes 6.09 GB (Si3N4, R 0.794 mm, 0.2 N and 1 mN): 86 -> 108 kB per node, ~n^(1/3) as above
+    "3d-clamped": dict(ref_mesh=0.15, ref_nodes=31_857, k=2.0, kb_per_node=78.0, fill=1.0 / 3.0),
 }
 
 

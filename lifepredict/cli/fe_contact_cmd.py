@@ -1,6 +1,7 @@
 """``lifepredict fe contact``: one frictional FE contact solve of a built-in scene (fem/scenes.py)."""
 from __future__ import annotations
 
+import contextlib
 import argparse
 import math
 import time
@@ -111,9 +112,20 @@ def build_from_args(args):
     kind = {"sphere-axi": "axisymmetric", "ring-on-ring": "axisymmetric", "cylinder-2d": "2d",
             "pin-on-disc-3d": "3d"}[args.scene]
     default = 0.15 if kind == "3d" else 0.05
-    check_resources(f"--mesh-size {args.mesh_size if args.mesh_size is not None else default:g}", kind,
-                    args.mesh_size if args.mesh_size is not None else default, args.max_memory)
-    try:
+    size = args.mesh_size if args.mesh_size is not None else default
+    scale = 1.0
+    if args.scene == "pin-on-disc-3d":
+        # the 3D grid is known exactly before the build (fem.scenes.pin_on_disc_3d_grid): scale the
+        # size model to its node count (the 'clamped' blocks grade from the contact size to ~R)
+        from lifepredict.cli.common import estimate_fe
+
+        kind = "3d" if args.far_field == "half-space" else "3d-clamped"
+        with _mesh_size_flag():
+            grid = scenes.pin_on_disc_3d_grid(args.load, args.radius, pin, disc, far_field=args.far_field, **kw)
+        scale = grid.nodes / max(estimate_fe(kind, size)[0], 1)
+    check_resources(f"--mesh-size {size:g} (--far-field {args.far_field})" if args.scene == "pin-on-disc-3d"
+                    else f"--mesh-size {size:g}", kind, size, args.max_memory, scale=scale)
+    with _mesh_size_flag():
         if args.scene == "sphere-axi":
             return scenes.build_sphere_axi(args.load, args.radius, pin, disc, far_field=args.far_field,
                                            friction=mu, **kw)
@@ -124,6 +136,13 @@ def build_from_args(args):
             return scenes.build_pin_on_disc_3d(args.load, args.radius, pin, disc, far_field=args.far_field,
                                                friction=mu, **kw)
         return scenes.build_ring_on_ring(args.load, pin, disc, radius_mm=args.radius, friction=mu, **kw)
+
+
+@contextlib.contextmanager
+def _mesh_size_flag():
+    """The scene builders' "mesh size ..." errors name the flag (--mesh-size)."""
+    try:
+        yield
     except InputError as exc:
         msg = str(exc)
         if msg.startswith("mesh size"):
