@@ -269,17 +269,9 @@ def test_as_subprocess(case_id, tmp_path):
 
 
 if __name__ == "__main__":
-    import tempfile
+    from test_corpus_malformed import run_case
 
     for case in CASES:
-        with tempfile.TemporaryDirectory() as td:
-            tmp = Path(td)
-            argv = _prepare(case, tmp)
-            before = _tree(tmp)
-            t = time.perf_counter()
-            code, stderr, tb = run_in_process(argv)
-            dt = time.perf_counter() - t
-            bad = classify(code, stderr, tb, before, _tree(tmp))
+        bad, dt, last = run_case(case)
         if bad or dt > 2:
-            last = (tb.strip().splitlines() or stderr.strip().splitlines() or [""])[-1]
             print(f"{'FAIL' if bad else 'slow'} {case.id}: {bad} ({dt:.1f}s) :: {last[:160]}", flush=True)

@@ -443,11 +443,22 @@ def classify(code, stderr, tb, before, after) -> list[str]:
     return bad
 
 
+#: Bad input is refused before any work: no case may run longer (the issue's target; the slowest
+#: refusal measured is an FE mesh estimate or a scene validation, well under a second on a quiet box).
+MAX_SECONDS = 10.0
+
+
 def _check(case, tmp, runner):
+    import time
+
     argv = _prepare(case, tmp)
     before = _tree(tmp)
+    t0 = time.perf_counter()
     code, stderr, tb = runner(argv)
+    seconds = time.perf_counter() - t0
     bad = classify(code, stderr, tb, before, _tree(tmp))
+    if seconds > MAX_SECONDS:
+        bad.append(f"ran {seconds:.1f} s on bad input")
     assert not bad, f"{case.id}: {bad}\n$ lifepredict {' '.join(argv)}\n{stderr}{tb}"
 
 
@@ -489,6 +500,22 @@ def test_malformed_as_subprocesses(tmp_path):
     assert len(chosen) >= 26 and not failures, "\n".join(failures)
 
 
+def run_case(case) -> tuple[list[str], float, str]:
+    """(failure classes, seconds, last line of the output) of one case in a fresh folder (the tallies)."""
+    import tempfile
+    import time
+
+    with tempfile.TemporaryDirectory() as td:
+        tmp = Path(td)
+        argv = _prepare(case, tmp)
+        before = _tree(tmp)
+        t = time.perf_counter()
+        code, stderr, tb = run_in_process(argv)
+        dt = time.perf_counter() - t
+        bad = classify(code, stderr, tb, before, _tree(tmp))
+    return bad, dt, (tb.strip().splitlines() or stderr.strip().splitlines() or [""])[-1]
+
+
 if __name__ == "__main__":  # tally by failure class
     import collections
     import tempfile
@@ -501,21 +528,13 @@ if __name__ == "__main__":  # tally by failure class
     for case in CASES:
         if only not in case.id or any(s and s in case.id for s in skip):
             continue
-        with tempfile.TemporaryDirectory() as td:
-            tmp = Path(td)
-            argv = _prepare(case, tmp)
-            before = _tree(tmp)
-            t = time.perf_counter()
-            code, stderr, tb = run_in_process(argv)
-            dt = time.perf_counter() - t
-            bad = classify(code, stderr, tb, before, _tree(tmp))
+        bad, dt, last = run_case(case)
         tally["cases"] += 1
         for b in bad:
             key = b if not b.endswith("stderr lines") else "multi-line stderr" if b[0] != "0" else "no stderr"
             tally[key] += 1
         if bad:
             tally["failed cases"] += 1
-            last = (tb.strip().splitlines() or stderr.strip().splitlines() or [""])[-1]
             print(f"FAIL {case.id}: {bad} ({dt:.1f}s) :: {last[:160]}", flush=True)
         elif dt > 2:
             print(f"slow {case.id} {dt:.1f}s")
