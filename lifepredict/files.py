@@ -351,6 +351,7 @@ def _commit(stage: Path, out: Path, owned, keep) -> None:
             with contextlib.suppress(OSError):
                 target.unlink()
 
+
 def owned_files(out_dir, names: Iterable[str], manifest: str) -> tuple:
     """``names`` (the files a command writes) and the plain file names the previous run's
     ``manifest`` JSON in ``out_dir`` lists under "files" (an earlier version may have written others)."""
@@ -376,3 +377,58 @@ def staged_run(out_dir, names: Iterable[str], manifest: str, flag: str = "--out"
                 raise InputError(f"{flag} {out_dir}: {name} is a folder; the run writes a file there")
         yield stage
 
+
+# ------------------------------------------------------------------ input files
+#: Bytes read per chunk when a reader scans a file before parsing it (rows, NUL bytes, line
+#: lengths): 1 MiB keeps the scan's memory flat and a 256 MiB file costs ~0.2 s.
+SCAN_CHUNK_BYTES = 2**20
+
+
+def check_input_file(path, what: str, max_bytes: int) -> tuple[Path, int]:
+    """The one guard every reader of a user's file calls BEFORE reading or parsing it.
+
+    Refuses (one ``InputError`` naming ``what`` and the file): a missing path, a folder, anything
+    that is not a regular file (a FIFO would block forever, ``/dev/zero`` never ends, a socket
+    cannot be read) and a file larger than ``max_bytes`` (each reader states and argues its own
+    limit next to its parser: the size decides what parsing it may cost). Returns (path, size).
+    """
+    import stat
+
+    p = Path(path)
+    try:
+        st = p.stat()
+    except FileNotFoundError:
+        raise InputError(f"{what} {p} does not exist") from None
+    except OSError as exc:
+        raise InputError(f"cannot read {what} {p}: {_why(exc)}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError(f"{what} {p} is a directory, not a file")
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(f"{what} {p} is not a regular file (a device, pipe or socket cannot be read as one)")
+    if st.st_size > max_bytes:
+        raise InputError(f"{what} {p} is {_size_text(st.st_size)}, above the limit of {_size_text(max_bytes)} "
+                         "for such a file")
+    return p, int(st.st_size)
+
+
+def read_input_bytes(path, what: str, max_bytes: int) -> bytes:
+    """The bytes of a user's file after :func:`check_input_file`, never more than ``max_bytes``
+    (a file that grows while it is read, or a /proc file that reports size 0, is cut at the
+    limit and refused rather than read on)."""
+    p, _size = check_input_file(path, what, max_bytes)
+    try:
+        with open(p, "rb") as fh:
+            data = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise InputError(f"cannot read {what} {p}: {_why(exc)}") from None
+    if len(data) > max_bytes:
+        raise InputError(f"{what} {p} is larger than the limit of {_size_text(max_bytes)} for such a file")
+    return data
+
+
+def _size_text(n: int) -> str:
+    if n >= 2**20:
+        return f"{n / 2**20:.4g} MiB"
+    if n >= 2**10:
+        return f"{n / 2**10:.4g} KiB"
+    return f"{n} bytes"

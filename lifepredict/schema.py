@@ -57,8 +57,12 @@ HERTZ_MAX_RADIUS_RATIO = 0.2
 KD_MAX_MM2_N = 1e-3
 FRICTION_MAX = 2.0
 MODULUS_MAX_MPA = 1.5e6
-#: Input files larger than this are not scenes or calibrations (a TE67 export of a day is ~20 MB).
-MAX_FILE_BYTES = 200 * 2**20
+#: Scene TOML and calibration JSON files larger than this are refused before they are read: the
+#: shipped gear scene is 1.8 kB, a calibration 1-3 kB (``fit --out`` with its warnings), a wear
+#: scene < 1 kB; 1 MiB is 300x the largest of them, and the parsers (tomllib, json, the nesting
+#: scan) take < 0.5 s and < 50 MB on it. (Test-data tables have their own, larger limits:
+#: lifepredict.calibration.readers.)
+MAX_FILE_BYTES = 2**20
 
 
 @dataclass(frozen=True)
@@ -79,6 +83,7 @@ class Key:
     choices: tuple | None = None
     length: int | None = None
     required: bool = False
+    nullable: bool = False          # JSON null accepted (a NaN statistic is written as null)
 
 
 def nearest(name: str, known) -> str:
@@ -117,6 +122,8 @@ def check_number(name: str, value, k: Key) -> float:
 
 def check_value(name: str, value, k: Key):
     """``value`` checked (and converted: ints of a number key -> float) against ``k``."""
+    if value is None and k.nullable:
+        return None
     if k.kind == "number":
         return check_number(name, value, k)
     if k.kind == "integer":
@@ -230,19 +237,10 @@ def _show(value) -> str:
 # ------------------------------------------------------------------ files
 def read_text(path, what: str) -> str:
     """The UTF-8 text of a user's file, or one InputError naming the file and what is wrong."""
+    from lifepredict.files import read_input_bytes   # the one size / file-kind guard of every reader
+
     p = Path(path)
-    try:
-        if p.is_dir():
-            raise InputError(f"{what} {p} is a directory, not a file")
-        if not p.exists():
-            raise InputError(f"{what} {p} does not exist")
-        size = p.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise InputError(f"{what} {p} is {size / 2**20:.0f} MB; larger than {MAX_FILE_BYTES / 2**20:.0f} MB "
-                             "is not a scene or calibration file")
-        data = p.read_bytes()
-    except OSError as exc:
-        raise InputError(f"cannot read {what} {p}: {exc.strerror or exc}") from None
+    data = read_input_bytes(p, what, MAX_FILE_BYTES)
     if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
         raise InputError(f"{what} {p} is UTF-16 encoded; save it as UTF-8")
     if b"\0" in data:
@@ -354,6 +352,28 @@ GEAR_SCENE = {
     },
     "planetary": {"planets": Key("integer", "", 1, 64, required=True)},
 }
+#: Largest allowable flank wear depth against the module. A standard 20 deg tooth's tip land is
+#: ~0.4-0.7 m wide (z = 12..100, no shift); flank wear of 0.25 m on both flanks takes most of it,
+#: long after the tooth has failed (the involute and Winkler models assume wear << the tooth).
+#: The scenes use 0.05-0.15 m. A larger value is a units mistake (um written as mm), named so.
+ALLOWABLE_WEAR_MAX_MODULE = 0.25
+
+
+def check_gear_scene(scene: dict, where: str) -> None:
+    """Relations between the checked keys of a gear scene's [scene] table (each key's own range
+    is ``GEAR_SCENE``): the allowable wear against the module, named as a units mistake."""
+    m, h = scene.get("module_mm"), scene.get("allowable_wear_mm")
+    if m is None or h is None or h <= ALLOWABLE_WEAR_MAX_MODULE * m:
+        return
+    ratio = h / m
+    size = f"{ratio:.3g}x" if ratio >= 1 else f"{100 * ratio:.3g} % of"
+    guess = h * 1e-3
+    hint = (f" (did you mean {h:g} um = {guess:g} mm?)" if guess <= ALLOWABLE_WEAR_MAX_MODULE * m else "")
+    raise InputError(f"{where}.allowable_wear_mm = {h:g} mm is {size} the module {m:g} mm: allowable wear is in "
+                     f"mm and at most {ALLOWABLE_WEAR_MAX_MODULE:g} x the module ({ALLOWABLE_WEAR_MAX_MODULE * m:g} mm) "
+                     f"before the tooth is worn away{hint}")
+
+
 #: One gear of a scene ([gears.NAME]).
 GEAR = {
     "teeth": Key("integer", "", 5, 10_000, required=True),
@@ -385,11 +405,31 @@ CALIBRATION = {
     "sarkar": Key("any"),
     "source": Key("string"),
 }
-#: Informational keys a calibration may carry (fit statistics, derivations).
-CALIBRATION_EXTRA = {k: Key("any") for k in (
-    "r2", "geometry", "residual_lag1", "ci_inflation", "distance_max_mm", "final_wear_mm", "giwm_steps",
-    "giwm_pressure", "p_max_hertz_mpa", "p_mean_final_mpa", "contact_radius_final_mm", "velocity_source",
-    "derivation")}
+#: Informational keys a calibration may carry (fit statistics, derivations): typed, so that a
+#: hand-edited file with a block of the wrong kind (``"geometry": "sphere"``) is refused by its
+#: key here instead of failing where a command reads the block. Statistics may be null (NaN).
+CALIBRATION_EXTRA = {
+    "r2": Key("number", nullable=True),
+    "geometry": Key("table"),
+    "residual_lag1": Key("number", "", -1.0, 1.0, nullable=True),
+    "ci_inflation": Key("number", "", 0.0, None, nullable=True),
+    "distance_max_mm": Key("number", "mm", 0.0, None, nullable=True),
+    "final_wear_mm": Key("number", "mm", nullable=True),
+    "giwm_steps": Key("integer", "", 1, None),
+    "giwm_pressure": Key("string"),
+    "p_max_hertz_mpa": Key("number", "MPa", 0.0, None, nullable=True),
+    "p_mean_final_mpa": Key("number", "MPa", 0.0, None, nullable=True),
+    "contact_radius_final_mm": Key("number", "mm", 0.0, None, nullable=True),
+    "velocity_source": Key("string"),
+    "derivation": Key("table"),
+}
+#: The pin geometry block of a calibration (``PinGeometry.to_dict``): ranges of CASE_RANGES.
+CALIBRATION_GEOMETRY = {
+    "kind": Key("string", choices=("sphere", "flat"), required=True),
+    "radius_mm": Key("number", "mm", 1e-4, 1e4, nullable=True),
+    "ec_mpa": Key("number", "MPa", 0.0, MODULUS_MAX_MPA, lo_open=True, nullable=True),
+    "area_mm2": Key("number", "mm^2", 1e-8, 1e6, nullable=True),
+}
 
 #: Wear-scene TOML (fem/wear_scenes.py). kD up to KD_MAX_MM2_N; friction up to FRICTION_MAX;
 #: mesh sizes down to 1e-3 of the contact radius (finer is a resource question, estimated
@@ -453,10 +493,18 @@ def check_calibration(d, where: str) -> dict:
         if hi < lo:
             raise InputError(f"{where}: window.{key} is reversed: [{lo:g}, {hi:g}]")
     lo, hi = out["kd_ci95"]
+    if hi < lo:
+        raise InputError(f"{where}: kd_ci95 is reversed: [{lo:g}, {hi:g}] (LO < HI)")
     if not lo <= out["kd"] <= hi:
         raise InputError(f"{where}: kd {out['kd']:g} is not inside kd_ci95 [{lo:g}, {hi:g}]")
     if d.get("sarkar") is not None:
         out["sarkar"] = check_table(f"{where}: sarkar", d["sarkar"], SARKAR)
+    if "geometry" in d:
+        g = out["geometry"] = check_table(f"{where}: geometry", d["geometry"], CALIBRATION_GEOMETRY)
+        need = ("area_mm2",) if g["kind"] == "flat" else ("radius_mm", "ec_mpa")
+        missing = [k for k in need if g.get(k) is None]
+        if missing:
+            raise InputError(f"{where}: geometry.kind = {g['kind']!r} needs geometry.{missing[0]} (a number)")
     if out.get("model") == "sarkar" and d.get("sarkar") is None:
         pass  # a Sarkar-law kD may be carried without its friction fit (predict takes --friction)
     for key, unit in (("load_n", "N"), ("rmse_mm", "mm")):

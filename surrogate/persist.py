@@ -50,6 +50,53 @@ LEGACY_TYPES = [
 ]
 
 
+#: Resource limits of a model file, checked before anything is decompressed or built. The
+#: shipped models hold 3.8 MB (WearSurrogate, 690 training rows: the GP's n^2 Cholesky factor is
+#: nearly all of it) and 2.2 MB (gear surrogate) uncompressed. 256 MiB is n ~ 5 800 training
+#: rows, 8x the shipped model and a GP fit (O(n^3)) of hours: no build writes more, and reading
+#: it costs < 1 s. The zip's directory states every member's size (zipfile never inflates a
+#: member past its stated size, and checks the CRC at its end), so a zip bomb or a copy whose
+#: directory was damaged is refused from the directory alone.
+MAX_MODEL_BYTES = 256 * 2**20
+#: A WearSurrogate file has ~10 members (schema.json and one .npy per array); 10 000 is far above.
+MAX_MODEL_MEMBERS = 10_000
+
+
+class _Damaged(Exception):
+    """The file is a damaged or foreign zip (bad CRC, truncated, inflated past its size)."""
+
+
+def check_model_file(path) -> Path:
+    """The size guard of a model file (``lifepredict.files.check_input_file``) and of its zip
+    directory (members, stated uncompressed sizes), before skops or the light reader opens it."""
+    import zipfile
+
+    from lifepredict.files import check_input_file
+
+    p, size = check_input_file(path, "surrogate model", MAX_MODEL_BYTES)
+    if size == 0:
+        raise InputError(f"surrogate model {p} is empty (0 bytes), not a skops model file")
+    try:
+        with zipfile.ZipFile(p, "r") as zf:
+            infos = zf.infolist()
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, OSError, ValueError, EOFError) as exc:
+        raise InputError(f"surrogate model {p} is not a skops model file (not a readable zip: {exc}); "
+                         "a damaged or truncated copy? rebuild or copy it again") from None
+    if len(infos) > MAX_MODEL_MEMBERS:
+        raise InputError(f"surrogate model {p} holds {len(infos)} members (a model has ~10, at most "
+                         f"{MAX_MODEL_MEMBERS}); not a skops model file")
+    total = sum(i.file_size for i in infos)
+    if total > MAX_MODEL_BYTES:
+        raise InputError(f"surrogate model {p} unpacks to {total / 2**20:.4g} MiB, above the limit of "
+                         f"{MAX_MODEL_BYTES / 2**20:.4g} MiB for a model file")
+    return p
+
+
+def _damaged(p: Path, exc: BaseException) -> InputError:
+    return InputError(f"surrogate model {p} is damaged ({type(exc).__name__}: {exc}); rebuild it with "
+                      "'lifepredict surrogate build' or copy it again")
+
+
 def model_path(path) -> Path:
     """A model file, or the model.skops inside a build directory."""
     p = Path(path)
@@ -75,10 +122,13 @@ def load_model(path) -> WearSurrogate:
     p = model_path(path)
     if not p.exists():
         raise InputError(f"no surrogate model at {p} (build one with 'lifepredict surrogate build')")
+    check_model_file(p)
     try:
         model = read_skops_light(p)
     except _NotLight:
         model = _load_with_skops(p)
+    except _Damaged as exc:
+        raise _damaged(p, exc.__cause__ or exc) from None
     if not isinstance(model, WearSurrogate):
         raise InputError(f"{p} holds a {type(model).__name__}, not a WearSurrogate")
     return model
@@ -110,11 +160,14 @@ def load_estimator(path, cls):
     p = Path(path)
     if not p.exists():
         raise InputError(f"no model file at {p}")
+    check_model_file(p)
     trusted = estimator_types(cls)
     try:
         model = read_skops_light(p, trusted)
     except _NotLight:
         model = _load_with_skops(p, trusted)
+    except _Damaged as exc:
+        raise _damaged(p, exc.__cause__ or exc) from None
     if not isinstance(model, cls):
         raise InputError(f"{p} holds a {type(model).__name__}, not a {cls.__name__}")
     return model
@@ -136,7 +189,10 @@ def _load_with_skops(p: Path, trusted=None):
                          "'lifepredict surrogate build'")
     if unknown:
         raise InputError(f"{p} contains types outside the surrogate allow-list, refusing to load: {unknown}")
-    return sio.load(p, trusted=untrusted)
+    try:
+        return sio.load(p, trusted=untrusted)
+    except Exception as exc:  # noqa: BLE001 - skops' reader fails in many ways on a damaged file
+        raise _damaged(p, exc) from None
 
 
 # --------------------------------------------------------------------------- legacy files
@@ -230,6 +286,8 @@ def read_skops_light(path, trusted=None):
             schema = json.loads(zf.read("schema.json"))
         except (KeyError, ValueError) as exc:
             raise _NotLight(str(exc)) from None
+        except (zipfile.BadZipFile, EOFError, OSError, _zlib_error()) as exc:
+            raise _Damaged(str(exc)) from exc
         protocol = schema.get("protocol") if isinstance(schema, dict) else None
         if isinstance(protocol, bool) or protocol not in _LIGHT_PROTOCOLS:
             raise _NotLight(f"protocol {protocol!r}")
@@ -250,6 +308,10 @@ def read_skops_light(path, trusted=None):
             return build(schema)
         except _NotLight:
             raise
+        except (zipfile.BadZipFile, EOFError, OSError, _zlib_error()) as exc:
+            # a member that does not inflate or fails its CRC: the file is damaged, and skops'
+            # reader would only fail on it again (after a 1 s import)
+            raise _Damaged(str(exc)) from exc
         except (KeyError, TypeError, ValueError, AttributeError) as exc:  # a malformed file: skops says why
             raise _NotLight(f"{type(exc).__name__}: {exc}") from None
 
@@ -281,7 +343,7 @@ def _construct(state, build, zf, io, allowed):
 
         if state.get("type") != "numpy" or module != "numpy" or cls not in _NUMPY_CLASSES:
             raise _NotLight(f"array node {module}.{cls} ({state.get('type')})")
-        content = np.load(io.BytesIO(zf.read(state["file"])), allow_pickle=False)
+        content = _load_npy(np, io.BytesIO(zf.read(state["file"])))
         return content if cls == "ndarray" else getattr(np, cls)(content)
     if loader == "RandomStateNode":
         import numpy as np
@@ -308,3 +370,24 @@ def _construct(state, build, zf, io, allowed):
                     instance.__dict__.update(attrs)
         return instance
     raise _NotLight(f"node kind {loader}")
+
+
+def _zlib_error():
+    import zlib
+
+    return zlib.error
+
+
+def _load_npy(np, buf):
+    """``np.load`` of one member, after checking that the shape its header states fits in the
+    member's bytes: a damaged header must not make numpy allocate terabytes before it notices
+    that the data are missing."""
+    fmt = np.lib.format
+    version = fmt.read_magic(buf)
+    shape, _fortran, dtype = (fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0)(buf)
+    need = dtype.itemsize * int(np.prod(shape, dtype=object))
+    have = len(buf.getbuffer()) - buf.tell()
+    if need > have:
+        raise _Damaged(f"array member states shape {shape} ({need} bytes) but holds {have} bytes")
+    buf.seek(0)
+    return np.load(buf, allow_pickle=False)

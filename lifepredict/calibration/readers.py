@@ -7,7 +7,8 @@ reader noticed and did (dropped rows, negative wear, drift) is said there, never
 CSV layout (``docs/calibration.md``): a header row with
 
 * distance: ``distance_mm`` or ``distance_m`` (m -> mm x 1000), required, non-decreasing;
-* wear: ``wear_mm`` or ``wear_um`` (um -> mm / 1000), required, linear wear depth;
+* wear: ``wear_mm`` or ``wear_um`` (um -> mm / 1000), required, linear wear depth
+  (``wear_depth_mm``, as ``lifepredict giwm pin --csv`` writes it, is read as ``wear_mm``);
 * optional ``load_n`` (one value or constant per row), ``velocity_mm_s``, ``friction``.
 
 Lines starting with ``#`` are comments. Column names are case-insensitive.
@@ -103,17 +104,99 @@ class WearTest:
                        velocity_mm_s=v, friction=fr, warnings=list(self.warnings), meta=dict(self.meta))
 
 
+# --------------------------------------------------------------------------- resource limits
+# Checked BEFORE the table is parsed (pandas holds every cell of the text table as a Python
+# string: measured 4.5 s and 0.6 GB of resident memory for 10^6 rows x 4 columns, 51 MB), so
+# that no file makes a command take more than seconds or hundreds of MB before it is refused:
+#
+# * MAX_TEST_COLUMNS: a tribometer record has a few dozen columns at most (the TE67 export has
+#   15, the documented CSV layout 2-5); 256 is 10x that. A header of two million columns is
+#   refused from its first line, never tokenized.
+# * MAX_TEST_ROWS: a TE67 logs at <= 10 Hz, a 24 h test is 8.6e5 rows and a day's export is
+#   ~20 MB; longer tests are logged slower. 5e6 rows (nearly 6 days at 10 Hz) is what the reader
+#   accepts; the rows are counted by a chunked scan of the raw bytes (~0.2 s for 256 MiB, 1 MiB
+#   of memory), not estimated.
+# * MAX_TEST_BYTES: 5e6 rows of a few short numbers (~50 bytes each) is 256 MiB; a bigger file
+#   is refused from its size, before a byte is read (a 10^8-row file, a sparse 1 GB file).
+# * MAX_LINE_BYTES: a line of 256 cells of 64 characters is 16 KiB; 64 KiB leaves room for the
+#   TE67's free-text header lines. One enormous line (a file without line breaks, a header of
+#   megabytes) is refused from the scan.
+# * MAX_TEST_CELLS: the cells of the whole file (delimiters counted by the scan): rows x columns
+#   of the largest accepted shapes, so that short rows with hundreds of extra cells cannot make
+#   the tokenizer produce 10^9 fields within the byte limit.
+MAX_TEST_COLUMNS = 256
+MAX_TEST_ROWS = 5_000_000
+MAX_TEST_BYTES = 256 * 2**20
+MAX_LINE_BYTES = 64 * 2**10
+MAX_TEST_CELLS = 50_000_000
+
+
+def _scan_table_bytes(p: Path, size: int) -> None:
+    """Rows, line lengths, cells and NUL bytes of a test-data file, by a chunked scan of the raw
+    bytes (flat memory), each refused with one line naming the file and the limit."""
+    from lifepredict.files import SCAN_CHUNK_BYTES
+
+    rows = cells = 0
+    line = 0          # bytes of the line being scanned (carried across chunks)
+    offset = 0
+    try:
+        fh = open(p, "rb")
+    except OSError as exc:
+        raise InputError(f"cannot read test data file {p}: {exc.strerror or exc}") from None
+    with fh:
+        while True:
+            chunk = fh.read(SCAN_CHUNK_BYTES)
+            if not chunk:
+                break
+            if offset == 0 and chunk[:2] in (b"\xff\xfe", b"\xfe\xff"):
+                raise InputError(f"test data file {p} is UTF-16 encoded; save it as UTF-8 (or the TE67 software's "
+                                 "own export) and read it again")
+            if b"\x00" in chunk:
+                raise InputError(f"test data file {p} looks binary (NUL bytes at byte {offset + chunk.index(0)}); "
+                                 "expected CSV or a TE67 text export")
+            # CR-only files (old Mac exports) count CRs as line ends
+            ends = chunk.count(b"\n") or chunk.count(b"\r")
+            rows += ends
+            cells += chunk.count(b",") + chunk.count(b"\t")
+            # line lengths: split at the line ends (C speed; a CR-only file splits at CR); the
+            # first piece continues the carried line, the last one is carried on
+            parts = chunk.split(b"\n" if b"\n" in chunk else b"\r")
+            if len(parts) == 1:
+                line += len(chunk)
+            else:
+                if line + len(parts[0]) > MAX_LINE_BYTES or max(map(len, parts[1:-1]), default=0) > MAX_LINE_BYTES:
+                    raise InputError(f"test data file {p} has a line of more than {MAX_LINE_BYTES // 1024} KiB "
+                                     f"(near byte {offset}); a table row of at most {MAX_TEST_COLUMNS} columns is "
+                                     "far shorter: not a CSV or TE67 table")
+                line = len(parts[-1])
+            if line > MAX_LINE_BYTES:
+                raise InputError(f"test data file {p} has a line of more than {MAX_LINE_BYTES // 1024} KiB "
+                                 f"(near byte {offset}); a table row of at most {MAX_TEST_COLUMNS} columns is far "
+                                 "shorter: not a CSV or TE67 table")
+            if rows > MAX_TEST_ROWS:
+                raise InputError(f"test data file {p} has more than {MAX_TEST_ROWS:.3g} rows (the limit of a "
+                                 "tribometer record: ~6 days at 10 Hz); split or decimate it")
+            if cells > MAX_TEST_CELLS:
+                raise InputError(f"test data file {p} has more than {MAX_TEST_CELLS:.3g} cells (the limit is "
+                                 f"{MAX_TEST_ROWS:.3g} rows of ~10 columns); decimate it or drop unused columns")
+            offset += len(chunk)
+
+
+def _check_header_width(p: Path, line: str, sep: str, where: str) -> None:
+    """Columns of the header (the CSV's first line, the TE67 column line) against MAX_TEST_COLUMNS."""
+    n = line.count(sep) + 1
+    if n > MAX_TEST_COLUMNS:
+        raise InputError(f"{p}: the {where} has {n} columns; a tribometer record has at most a few dozen "
+                         f"(limit {MAX_TEST_COLUMNS})")
+
+
 # --------------------------------------------------------------------------- detection
 def _read_text(path) -> tuple[Path, str]:
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"test data file {p} does not exist")
-    if p.is_dir():
-        raise InputError(f"test data file {p} is a directory")
-    try:
-        raw = p.read_bytes()
-    except OSError as exc:
-        raise InputError(f"cannot read test data file {p}: {exc.strerror}") from None
+    from lifepredict.files import check_input_file, read_input_bytes
+
+    p, size = check_input_file(path, "test data file", MAX_TEST_BYTES)
+    _scan_table_bytes(p, size)
+    raw = read_input_bytes(p, "test data file", MAX_TEST_BYTES)
     if not raw.strip():
         raise InputError(f"test data file {p} is empty")
     if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
@@ -222,8 +305,15 @@ def read_test(path, fmt: str | None = None) -> WearTest:
 _CSV_UNITS = {  # column -> (canonical, factor to the canonical unit)
     "distance_mm": ("distance_mm", 1.0), "distance_m": ("distance_mm", 1000.0),
     "wear_mm": ("wear_mm", 1.0), "wear_um": ("wear_mm", 1e-3),
+    # what ``lifepredict giwm pin --csv`` writes (lifepredict.physics.giwm.WearCurve.columns): the
+    # tool reads its own output
+    "wear_depth_mm": ("wear_mm", 1.0),
     "load_n": ("load_n", 1.0), "velocity_mm_s": ("velocity_mm_s", 1.0), "friction": ("friction", 1.0),
 }
+#: The other columns of a GIWM curve (giwm --csv): known, not used by a fit (no "ignored" warning).
+_GIWM_COLUMNS = ("contact_radius_mm", "mean_pressure_mpa", "elastic_displacement_mm")
+#: Columns only a GIWM *disc* curve has: its wear_depth_mm is the disc track's, not a pin's.
+_GIWM_DISC_COLUMNS = ("revolutions", "contact_half_length_mm")
 
 
 def read_csv_test(path) -> WearTest:
@@ -236,6 +326,8 @@ def _parse_csv(p: Path, text: str) -> WearTest:
     import pandas as pd  # here, not at module level: importing WearTest stays cheap
     lines = _lines(text)
     comments = [i for i, ln in enumerate(lines) if ln.lstrip().startswith("#")]
+    header_line = next((ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")), "")
+    _check_header_width(p, header_line, ",", "header row")
     # Every cell as text first: the header row is ours to read (case, duplicates, units) and
     # a cell that is not a number is reported by row and column. Extra cells beyond the
     # header are ignored (usecols), missing ones are blank.
@@ -257,9 +349,14 @@ def _parse_csv(p: Path, text: str) -> WearTest:
     cols: dict[str, int] = {}
     factors: dict[str, float] = {}
     ignored = []
+    disc = [c for c in _GIWM_DISC_COLUMNS if c in header]
+    if disc and "wear_depth_mm" in header:
+        raise InputError(f"{p}: a GIWM disc curve (columns {', '.join(disc)}; 'lifepredict giwm disc --csv'): its "
+                         "wear_depth_mm is the disc track's; a fit calibrates kD from a pin's wear")
     for j, name in enumerate(header):
         if name not in _CSV_UNITS:
-            ignored.append(name)
+            if name not in _GIWM_COLUMNS:
+                ignored.append(name)
             continue
         canon, fac = _CSV_UNITS[name]
         if canon in cols:
@@ -379,6 +476,7 @@ def _parse_te67(p: Path, text: str) -> WearTest:
     if ic is None:
         raise InputError(f"{p}: no TE67 column line (tab separated, with Distance and Displacement) "
                          "in the first 200 lines")
+    _check_header_width(p, lines[ic], "\t", "TE67 column line")
     names = [_norm_te67(c) for c in lines[ic].split("\t")]
     header = {}
     for line in lines[:ic]:

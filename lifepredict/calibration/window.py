@@ -149,6 +149,8 @@ class WearCalibration:
         lo, hi = self.kd_ci95
         require_positive("kD CI lower bound", lo, "mm^2/N")
         require_positive("kD CI upper bound", hi, "mm^2/N")
+        if lo > hi:   # the order first: "kD not inside" would hide that the bounds are swapped
+            raise InputError(f"kd_ci95 LO:HI must have LO < HI, got {lo:g}:{hi:g}", param="kd_ci95")
         if not lo <= self.kd <= hi:
             raise InputError(f"kD {self.kd:g} is not inside its CI [{lo:g}, {hi:g}]")
         self.kd_ci95 = (float(lo), float(hi))
@@ -209,3 +211,25 @@ class WearCalibration:
 
         p = Path(path)
         return cls.from_dict(check_calibration(load_json(p, "calibration file"), f"calibration file {p.name}"))
+
+
+def parse_kd_ci(text: str, kd: float, flag: str = "--kd-ci") -> tuple[float, float]:
+    """The ``LO:HI`` 95 % interval of a command line's kD (``report --kd-ci``), checked: two
+    numbers, each a valid kD, LO < HI (named as such: a swapped pair is not "kD outside"), and
+    ``kd`` inside. The one parse of the flag."""
+    from lifepredict.schema import CALIBRATION, check_value
+
+    parts = str(text).split(":")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        lo, hi = (float(x) for x in parts)
+    except ValueError:
+        raise InputError(f"{flag} must look like LO:HI, got {text!r}") from None
+    lo, hi = check_value(flag, [lo, hi], CALIBRATION["kd_ci95"])
+    if not lo < hi:
+        raise InputError(f"{flag} LO:HI must have LO < HI, got {lo:g}:{hi:g}"
+                         + (" (omit it for no interval)" if lo == hi else ""))
+    if not lo <= kd <= hi:
+        raise InputError(f"--kd {kd:g} is not inside {flag} [{lo:g}, {hi:g}]")
+    return lo, hi

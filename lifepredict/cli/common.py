@@ -9,10 +9,66 @@ from lifepredict.files import dumps_json, to_jsonable  # noqa: F401 (re-exported
 
 
 class LineErrorParser(argparse.ArgumentParser):
-    """argparse with a single-line error message on stderr and exit code 2 (no usage dump)."""
+    """argparse with a single-line error message on stderr and exit code 2 (no usage dump), and
+    negative numbers as flag values (``--kd -8e-9``, ``--load -inf``, ``--sarkar -1,0.1,1``).
+
+    argparse takes a token that starts with '-' for an option unless it looks like ``-1`` or
+    ``-.5``: ``-8e-9``, ``-inf`` and ``-1:2`` answered "expected one argument" instead of the
+    value's own check ("kd must be > 0"). ``parse_known_args`` (which argparse also calls for
+    each sub-command's parser) first joins ``--flag VALUE`` into ``--flag=VALUE`` when the flag
+    takes one value and VALUE is a number or starts with '-' and a digit or '.': no option of
+    the command line looks like that, so nothing else changes meaning.
+    """
 
     def error(self, message):  # noqa: D401 - argparse API
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+    def parse_known_args(self, args=None, namespace=None):
+        if args is None:
+            args = sys.argv[1:]
+        return super().parse_known_args(self._join_negative_values(list(args)), namespace)
+
+    def _value_flags(self) -> dict:
+        """{option string: takes exactly one value} of this parser's own options."""
+        return {opt: a.nargs in (None, "?", 1) for a in self._actions for opt in a.option_strings}
+
+    def _join_negative_values(self, args: list) -> list:
+        flags = self._value_flags()
+        longs = [f for f in flags if f.startswith("--")]
+        out, i = [], 0
+        while i < len(args):
+            tok = args[i]
+            if tok == "--":              # everything after is positional: argparse's rule
+                out.extend(args[i:])
+                break
+            opt = tok if tok in flags else _unique_prefix(tok, longs) if self.allow_abbrev else None
+            if (opt is not None and flags.get(opt) and "=" not in tok and i + 1 < len(args)
+                    and _negative_value(args[i + 1]) and args[i + 1] not in flags):
+                out.append(f"{tok}={args[i + 1]}")
+                i += 2
+                continue
+            out.append(tok)
+            i += 1
+        return out
+
+
+def _negative_value(token) -> bool:
+    """``-8e-9``, ``-inf``, ``-nan``, ``-1,2``, ``-1e-9:1e-9``: a negative number (or a list or
+    range starting with one), never an option name."""
+    if not isinstance(token, str) or not token.startswith("-") or token.startswith("--"):
+        return False
+    try:
+        float(token)
+        return True
+    except ValueError:
+        return len(token) > 1 and (token[1].isdigit() or token[1] == ".")
+
+
+def _unique_prefix(token, longs):
+    if not isinstance(token, str) or not token.startswith("--") or "=" in token:
+        return None
+    hits = [f for f in longs if f.startswith(token)]
+    return hits[0] if len(hits) == 1 else None
 
 
 def add_json_flag(parser: argparse.ArgumentParser) -> None:
@@ -70,7 +126,8 @@ PARAM_FLAGS = {"load_n [N]": "--load N", "load_n": "--load", "velocity_mm_s": "-
                "fmt='csv'|'te67'": "--format csv|te67", "force=True": "--force",
                "allow_extrapolation=True": "--allow-extrapolation", "window": "--window",
                "fmt='xdmf'": "--format xdmf", "out_dir": "--out", "area_mm2": "--pin-area",
-               "mesh_size": "--mesh-size", "ci='profile'": "--ci profile"}
+               "mesh_size": "--mesh-size", "ci='profile'": "--ci profile",
+               "kd_ci95": "--kd-ci"}
 
 
 def flag_message(exc: InputError, flags: dict | None = None) -> str:
@@ -85,7 +142,11 @@ def guarded(handler, flags: dict | None = None):
     """Wrap a command handler: a library error's parameter becomes the flag (``flag_message``;
     ``flags`` adds or overrides parameter -> flag for this command), warnings become one line
     each on stderr (never a numpy dump), an unexpected file-system error or running out of
-    memory becomes an ``InputError`` (one line, exit 2) naming the file."""
+    memory becomes an ``InputError`` (one line, exit 2) naming the file.
+
+    Warnings are held until the handler returns: a run that ends in an ``InputError`` prints
+    that one line only (the underflow warnings of a refused 1e-300 input are not the user's
+    news), a run that succeeds or fails otherwise prints them, each once."""
     import functools
 
     @functools.wraps(handler)
@@ -94,32 +155,43 @@ def guarded(handler, flags: dict | None = None):
 
         import numpy as np
 
-        seen = set()
+        seen: dict = {}
 
         def one_line(message, category, filename, lineno, file=None, line=None):
             text = str(message).splitlines()[0] if str(message) else category.__name__
-            if text not in seen:
-                seen.add(text)
+            seen.setdefault(text, None)
+
+        def flush():
+            for text in seen:
                 print(f"lifepredict {args.command}: warning: {text}", file=sys.stderr, flush=True)
+            seen.clear()
 
         with warnings.catch_warnings(), np.errstate(all="warn"):
             warnings.simplefilter("default")
             warnings.showwarning = one_line
+            refused = False
             try:
                 return handler(args)
             except InputError as exc:
+                refused = True
                 if getattr(exc, "param", None) is None:
                     raise
                 raise InputError(flag_message(exc, flags)) from None
             except MemoryError:
+                refused = True
                 raise InputError("ran out of memory: the problem is too large for this machine (reduce the mesh "
                                  "refinement or the number of output points)") from None
             except (IsADirectoryError, NotADirectoryError, PermissionError, FileExistsError) as exc:
+                refused = True
                 raise InputError(f"{exc.filename}: {exc.strerror}") from None
             except OSError as exc:
                 if exc.filename is None or isinstance(exc, (BrokenPipeError, InterruptedError)):
                     raise
+                refused = True
                 raise InputError(f"{exc.filename}: {exc.strerror or exc}") from None
+            finally:
+                if not refused:
+                    flush()
 
     return run
 

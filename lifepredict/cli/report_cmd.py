@@ -52,17 +52,9 @@ def calibration_from_args(args):
     from lifepredict.schema import CALIBRATION, check_value
 
     check_value("--kd (kD)", args.kd, CALIBRATION["kd"])
-    ci = (args.kd, args.kd)
-    if args.kd_ci:
-        try:
-            ci = tuple(float(x) for x in args.kd_ci.split(":"))
-            if len(ci) != 2:
-                raise ValueError
-        except ValueError:
-            raise InputError(f"--kd-ci must look like LO:HI, got {args.kd_ci!r}") from None
-        check_value("--kd-ci", list(ci), CALIBRATION["kd_ci95"])
-        if not ci[0] <= args.kd <= ci[1]:
-            raise InputError(f"--kd {args.kd:g} is not inside --kd-ci [{ci[0]:g}, {ci[1]:g}]")
+    from lifepredict.calibration.window import parse_kd_ci
+
+    ci = parse_kd_ci(args.kd_ci, args.kd) if args.kd_ci else (args.kd, args.kd)
     return WearCalibration(kd=args.kd, kd_ci95=ci, window=_window(args.window), source="command line")
 
 

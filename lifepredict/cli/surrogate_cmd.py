@@ -17,6 +17,9 @@ from lifepredict.cli.common import (LineErrorParser, add_json_flag, add_material
 
 #: DOE cases of one build: 10 000 FE cases are days of CPU; the GP fit is O(n^3) in the rows.
 MAX_CASES = 10_000
+#: The LHS seed names a reproducible sweep; numpy's seed sequences take any integer >= 0, the
+#: legacy RandomState (and the seeds derived for worker processes) 32 bits: one range for all.
+MAX_SEED = 2**32 - 1
 
 
 def register(subparsers) -> None:
@@ -134,6 +137,8 @@ def _build(args) -> int:
             raise InputError(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
         if name != "jobs" and getattr(args, name) > MAX_CASES:
             raise InputError(f"--{name.replace('_', '-')} must be <= {MAX_CASES}, got {getattr(args, name)}")
+    if not 0 <= args.seed <= MAX_SEED:
+        raise InputError(f"--seed must be an integer >= 0 and <= {MAX_SEED}, got {args.seed}")
     check_flags(args, {"--friction-max": CASE_RANGES["friction"], "--fe-mesh-size": CASE_RANGES["mesh_size"],
                        "--fe-tolerance": Key("number", "", 0.0, 1.0, lo_open=True)})
     window = WearCalibration.load(args.calibration).window.to_dict() if args.calibration else None
@@ -257,8 +262,16 @@ def _predict(args) -> int:
         if not args.track_radius > 0:
             raise InputError(f"--track-radius must be > 0, got {args.track_radius}")
         spc = 2.0 * math.pi * args.track_radius
+        per = f"2 pi x --track-radius {args.track_radius:g}"
     else:
         spc = args.sliding_per_cycle
+        per = f"--sliding-per-cycle {spc:g}"
+    # the sliding distance every model sees, in the range every command uses (1e-300 cycles
+    # would only underflow inside the model, 1e15 overflow the wear law)
+    from lifepredict.schema import check_number
+
+    for c in (min(cycles), max(cycles)):
+        check_number(f"--cycles {c:g} x {per} mm (sliding distance)", c * spc, CASE_RANGES["distance_mm"])
     result = model.query(load_n=args.load, radius_mm=args.radius, ec_mpa=ec, kd=kd, friction=args.friction,
                          cycles=cycles, sliding_per_cycle_mm=spc, velocity_mm_s=args.velocity,
                          window=calibration.window if calibration else None, geometry=args.geometry,

@@ -370,6 +370,10 @@ def _checked(d: dict, source: str) -> dict:
             out[key] = {name: check_table(f"{prefix}gears.{name}", g, GEAR) for name, g in value.items()}
         else:
             out[key] = check_table(f"{prefix}{key}", value, GEAR_SCENE[key])
+    if isinstance(out.get("scene"), dict):
+        from lifepredict.schema import check_gear_scene
+
+        check_gear_scene(out["scene"], f"{prefix}scene")
     return out
 
 
