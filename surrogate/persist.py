@@ -131,6 +131,7 @@ def load_model(path) -> WearSurrogate:
         raise _damaged(p, exc.__cause__ or exc) from None
     if not isinstance(model, WearSurrogate):
         raise InputError(f"{p} holds a {type(model).__name__}, not a WearSurrogate")
+    _note_versions(model, p)
     return model
 
 
@@ -170,7 +171,21 @@ def load_estimator(path, cls):
         raise _damaged(p, exc.__cause__ or exc) from None
     if not isinstance(model, cls):
         raise InputError(f"{p} holds a {type(model).__name__}, not a {cls.__name__}")
+    _note_versions(model, p)
     return model
+
+
+def _note_versions(model, p: Path) -> None:
+    """One warning line when the model was built under other major versions of its libraries
+    (lifepredict.versions; recorded in ``provenance_["versions"]`` by the builds). A model from
+    before versions were recorded says so only in the debug log: there is nothing to compare."""
+    from lifepredict.progress import get_logger
+    from lifepredict.versions import version_mismatch
+
+    recorded = (getattr(model, "provenance_", None) or {}).get("versions")
+    line = version_mismatch(recorded, f"model {p.name}")
+    if line:
+        get_logger(__name__).log(30 if recorded else 10, line)
 
 
 def _load_with_skops(p: Path, trusted=None):

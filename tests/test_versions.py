@@ -67,3 +67,22 @@ def test_a_built_model_and_its_card_record_the_versions(tmp_path):
     assert card["versions"]["scikit-learn"] == version("scikit-learn")
     assert res.model.provenance_["versions"] == card["versions"]
     assert res.sweep.provenance["versions"]["numpy"] == version("numpy")
+
+
+def test_a_model_built_under_other_major_versions_says_so_in_one_line(tmp_path, caplog):
+    import logging
+
+    from surrogate.build import build_surrogate
+    from surrogate.persist import load_model, save_model
+
+    res = build_surrogate(tmp_path / "m", simulator="giwm", n_cases=4, low_fidelity=None)
+    with caplog.at_level(logging.DEBUG):
+        load_model(res.path)
+    assert not [r for r in caplog.records if r.levelno >= logging.WARNING]   # built here: nothing to say
+    res.model.provenance_["versions"] = dict(library_versions(), numpy="1.26.4")
+    save_model(res.model, tmp_path / "old.skops")
+    caplog.clear()
+    with caplog.at_level(logging.WARNING):
+        load_model(tmp_path / "old.skops")
+    lines = [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING]
+    assert len(lines) == 1 and "\n" not in lines[0] and "numpy 1.26.4" in lines[0] and "old.skops" in lines[0]

@@ -555,7 +555,7 @@ def calibration_from_options(calibration: str | None = None, kd: float | None = 
     """The calibration as ``report`` reads it (FIT.json, or kD with its window and optional CI,
     checked against ``lifepredict.schema.CALIBRATION`` as a FIT.json would be); nothing given:
     the shipped Si3N4 calibration (lifepredict/data/si3n4_calibration.json)."""
-    from lifepredict.calibration.window import WearCalibration
+    from lifepredict.calibration.window import WearCalibration, parse_kd_ci
     from lifepredict.report.page import shipped_calibration_path
 
     if calibration and (kd is not None or window or kd_ci):
@@ -569,7 +569,7 @@ def calibration_from_options(calibration: str | None = None, kd: float | None = 
     from lifepredict.schema import CALIBRATION
 
     kd = _checked("kd", kd, CALIBRATION["kd"])
-    ci = _kd_interval(kd, kd_ci) if kd_ci else (kd, kd)
+    ci = parse_kd_ci(kd_ci, kd) if kd_ci else (kd, kd)
     return WearCalibration(kd=kd, kd_ci95=ci, window=_window(window), source="command line")
 
 
@@ -581,22 +581,6 @@ def _checked(name: str, value, key):
         return check_value(name, value, key)
     except InputError as exc:
         raise InputError(str(exc), param=name) from None
-
-
-def _kd_interval(kd: float, text: str) -> tuple:
-    """'LO:HI' -> (lo, hi), both valid kD values and around ``kd``."""
-    from lifepredict.schema import CALIBRATION
-
-    try:
-        ci = tuple(float(x) for x in str(text).split(":"))
-        if len(ci) != 2:
-            raise ValueError
-    except ValueError:
-        raise InputError(f"kd_ci must look like LO:HI, got {text!r}", param="kd_ci") from None
-    ci = tuple(_checked("kd_ci", list(ci), CALIBRATION["kd_ci95"]))
-    if not ci[0] <= kd <= ci[1]:
-        raise InputError(f"kd_ci [{ci[0]:g}, {ci[1]:g}] does not contain the kD {kd:g}", param="kd_ci")
-    return ci
 
 
 def _window(text: str):
