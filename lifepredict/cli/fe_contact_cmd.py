@@ -107,7 +107,7 @@ def build_from_args(args):
         check_hertz_ratio(sphere_on_flat(args.load, args.radius, ec).a_mm, args.radius,
                           f"--load {args.load:g} N on --radius {args.radius:g} mm (Ec {ec:.4g} MPa)")
     # resource estimate before the build: refuse with the estimate and the limit
-    from lifepredict.cli.common import check_resources
+    from fem.memory import check_resources
 
     kind = {"sphere-axi": "axisymmetric", "ring-on-ring": "axisymmetric", "cylinder-2d": "2d",
             "pin-on-disc-3d": "3d"}[args.scene]
@@ -117,7 +117,7 @@ def build_from_args(args):
     if args.scene == "pin-on-disc-3d":
         # the 3D grid is known exactly before the build (fem.scenes.pin_on_disc_3d_grid): scale the
         # size model to its node count (the 'clamped' blocks grade from the contact size to ~R)
-        from lifepredict.cli.common import estimate_fe
+        from fem.memory import estimate_fe
 
         kind = "3d" if args.far_field == "half-space" else "3d-clamped"
         with _mesh_size_flag():

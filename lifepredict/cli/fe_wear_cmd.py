@@ -51,7 +51,7 @@ def handle(args) -> int:
     from fem.checkpoint import check_resume, start_run
     from fem.wear import write_outputs
     from fem.wear_scenes import build_wear_run, load_scene
-    from lifepredict.cli.common import check_resources
+    from fem.memory import check_resources
     from lifepredict.files import staged_output
     from lifepredict.schema import CASE_RANGES, Key, check_value
 
