@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from lifepredict.cli import main
-from lifepredict.cli.common import fast_dumps_json
+from lifepredict.cli.common import _fast_json_bytes
 from lifepredict.errors import InputError
 from lifepredict.files import dumps_json, to_jsonable
 from lifepredict.progress import blas_threads, configure_logging, get_logger, progress_bar, resolve_blas_threads
@@ -109,11 +109,11 @@ def test_fast_json_equals_json_dumps_on_awkward_values():
         3: "int key", "nested": ({"x": np.array([[1.0, 2.0], [3.0, 4.0]])}, None, "text"), "empty": np.zeros(0),
     }
     want = json.loads(dumps_json(payload))
-    text = fast_dumps_json(payload)
+    text = _fast_json_bytes(payload).decode()
     assert json.loads(text) == want
     assert "NaN" not in text and "Infinity" not in text          # strict JSON either way
     # something orjson cannot write (a big int) falls back to the standard encoder
-    assert json.loads(fast_dumps_json({"big": 2**70})) == {"big": 2**70}
+    assert json.loads(_fast_json_bytes({"big": 2**70})) == {"big": 2**70}
 
 
 # --------------------------------------------------------------------------- BLAS threads

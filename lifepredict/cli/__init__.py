@@ -40,13 +40,7 @@ def build_parser() -> LineErrorParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=LineErrorParser)
     sub.required = True
     for name in COMMAND_MODULES:
-        try:
-            mod = importlib.import_module(name)
-        except ModuleNotFoundError as exc:  # a command module not written yet
-            if exc.name != name:
-                raise
-            continue
-        mod.register(sub)
+        importlib.import_module(name).register(sub)
     return parser
 
 

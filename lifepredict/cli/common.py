@@ -262,8 +262,8 @@ def emit(args, payload: dict, text: str | None = None) -> None:
         print(text if text is not None else dumps_json(payload, indent=2))
 
 
-def fast_dumps_json(payload) -> str:
-    """Compact strict JSON of ``payload``, numerically identical to ``dumps_json``.
+def _fast_json_bytes(payload) -> bytes:
+    """Compact strict JSON of ``payload`` as UTF-8 bytes, numerically identical to ``dumps_json``.
 
     orjson writes float64/integer arrays straight from their buffers (0.12 s for the 2.5 M
     floats of a 500 m GIWM run, against 1.4 s for ``json.dumps`` of the ``tolist()`` data);
@@ -272,10 +272,6 @@ def fast_dumps_json(payload) -> str:
     arrays and scalars, 0-d or non-contiguous arrays, non-str keys) is first converted as
     ``to_jsonable`` does; anything it refuses goes through ``dumps_json``.
     """
-    return _fast_json_bytes(payload).decode()
-
-
-def _fast_json_bytes(payload) -> bytes:
     try:
         import orjson
     except ImportError:  # pragma: no cover - orjson is a dependency; stay correct without it
