@@ -1,6 +1,7 @@
 """Plane-strain meshes of involute spur-gear sectors, refined only where the teeth touch.
 
-Tooth geometry (GEARS.md "Involute pair geometry", ISO 21771 / KHK conventions):
+Tooth geometry (GEARS.md "Involute pair geometry", ISO 21771 / KHK conventions; the formulas are
+those of lifepredict.physics.gear_geometry, the one copy shared with lifepredict.gears):
   r = m z / 2, rb = r cos(alpha), s = m (pi/2 + 2 x tan(alpha)) tooth thickness at r,
   half angular thickness of an external tooth  psi(R) = s/(2 r) + inv(alpha) - inv(alpha_R),
   internal (ring) gear: the SPACE is an external "tooth" of width e = m (pi/2 + 2 x tan(alpha)),
@@ -34,10 +35,7 @@ from functools import lru_cache
 import numpy as np
 
 from lifepredict.errors import InputError, require_positive
-
-
-def involute(angle):
-    return np.tan(angle) - angle
+from lifepredict.physics import gear_geometry as gg
 
 
 @dataclass(frozen=True)
@@ -73,11 +71,11 @@ class ToothSpec:
 
     @property
     def pitch_radius_mm(self) -> float:
-        return self.module_mm * self.teeth / 2.0
+        return gg.pitch_radius_mm(self.module_mm, self.teeth)
 
     @property
     def base_radius_mm(self) -> float:
-        return self.pitch_radius_mm * math.cos(self.alpha)
+        return gg.base_radius_mm(self.module_mm, self.teeth, self.alpha)
 
     @property
     def rho_fp_mm(self) -> float:
@@ -91,14 +89,12 @@ class ToothSpec:
     @property
     def thickness_ref_mm(self) -> float:
         """Tooth thickness (external) or space width (ring) at the reference circle."""
-        return self.module_mm * (math.pi / 2.0 + 2.0 * self.profile_shift * math.tan(self.alpha))
+        return gg.reference_thickness_mm(self.module_mm, self.profile_shift, self.alpha)
 
     def psi_involute(self, radius_mm):
         """Half angular tooth thickness on the involute at radius R (R >= rb)."""
-        r = np.asarray(radius_mm, dtype=float)
-        a_r = np.arccos(np.clip(self.base_radius_mm / r, -1.0, 1.0))
-        psi_s = self.thickness_ref_mm / (2.0 * self.pitch_radius_mm) + involute(self.alpha) - involute(a_r)
-        return math.pi / self.teeth - psi_s if self.internal else psi_s
+        return gg.half_tooth_angle(radius_mm, self.module_mm, self.teeth, self.profile_shift, self.alpha,
+                                   self.internal)
 
 
 # ---------------------------------------------------------------------------------- outline

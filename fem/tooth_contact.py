@@ -44,7 +44,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lifepredict.errors import InputError, require_nonnegative, require_positive
-from lifepredict.physics.materials import Material
+from lifepredict.physics import gear_geometry as gg
+from lifepredict.physics.hertz import line_half_width_mm
+from lifepredict.physics.materials import Material, effective_modulus_mpa
 from lifepredict.progress import resolve_blas_threads
 
 from fem.contact import contact_edges, solve_lcp
@@ -76,35 +78,33 @@ class ToothPair:
     def rb2(self) -> float:
         return self.gear.base_radius_mm
 
+    # the path-of-contact formulas: lifepredict.physics.gear_geometry (as lifepredict.gears.contact)
     @property
     def line_length_mm(self) -> float:
-        return self.center_distance_mm * math.sin(self.working_pressure_angle_rad)
+        return gg.line_of_action_mm(self.center_distance_mm, self.working_pressure_angle_rad)
 
     @property
     def base_pitch_mm(self) -> float:
-        return 2 * math.pi * self.rb1 / self.pinion.teeth
+        return gg.base_pitch_mm(self.pinion.module_mm, self.pinion.alpha)
 
     @property
     def xi_pitch_mm(self) -> float:
-        return self.rb1 * math.tan(self.working_pressure_angle_rad)
+        return gg.pitch_point_xi_mm(self.rb1, self.working_pressure_angle_rad)
 
     @property
     def xi_start_mm(self) -> float:
-        rho2_tip = math.sqrt(max(self.gear.tip_radius_mm ** 2 - self.rb2 ** 2, 0.0))
-        return rho2_tip - self.line_length_mm if self.internal else self.line_length_mm - rho2_tip
+        return gg.contact_start_xi_mm(self.gear.tip_radius_mm, self.rb2, self.line_length_mm, self.internal)
 
     @property
     def xi_end_mm(self) -> float:
-        return math.sqrt(max(self.pinion.tip_radius_mm ** 2 - self.rb1 ** 2, 0.0))
+        return gg.contact_end_xi_mm(self.pinion.tip_radius_mm, self.rb1)
 
     def rho2_mm(self, xi):
-        return xi + self.line_length_mm if self.internal else self.line_length_mm - xi
+        return gg.mating_radius_mm(xi, self.line_length_mm, self.internal)
 
     @property
     def ec_mpa(self) -> float:
-        e1 = self.pinion_material.e_mpa / (1 - self.pinion_material.nu ** 2)
-        e2 = self.gear_material.e_mpa / (1 - self.gear_material.nu ** 2)
-        return 1.0 / (1.0 / e1 + 1.0 / e2)
+        return effective_modulus_mpa(self.pinion_material, self.gear_material)
 
     def engaged(self, xi_mm: float) -> list[tuple[int, float]]:
         """(k, xi_k) of the pairs in contact when the reference pair (k = 0) is at xi (xi_k = xi + k p_b)."""
@@ -191,28 +191,12 @@ class _Body:
         return self._vector_basis
 
 
-class _SparseFactor:
-    """SuperLU factor of an SPD matrix (symmetric mode, minimum degree ordering); ``solve(b)``."""
-
-    def __init__(self, matrix):
-        from scipy.sparse.linalg import splu
-
-        self.lu = splu(matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                       options={"SymmetricMode": True})
-
-    def solve(self, rhs):
-        return self.lu.solve(np.asarray(rhs, dtype=float))
-
-
 def _rot(a):
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s], [s, c]])
 
 
-def _flank_curve(center, rb, tau0, u):
-    """Involute (string along the counter-clockwise tangent) about ``center``: tangent angle tau0 - u."""
-    tau = tau0 - u
-    return center[:, None] + rb * np.array([np.cos(tau) - u * np.sin(tau), np.sin(tau) + u * np.cos(tau)])
+_flank_curve = gg.involute_points     # the involute about a centre (name kept for lifepredict.gears.fe_wear)
 
 
 def _one_blas_thread(method):
@@ -266,8 +250,7 @@ class ToothContactModel:
         self.points = []
         for k, x in self.engaged:
             rho1, rho2 = x, pair.rho2_mm(x)
-            r_eq = rho1 * rho2 / (rho2 - rho1) if pair.internal else rho1 * rho2 / (rho1 + rho2)
-            b = math.sqrt(4 * load * r_eq / (math.pi * pair.ec_mpa))
+            b = line_half_width_mm(load, gg.equivalent_radius_mm(rho1, rho2, pair.internal), pair.ec_mpa)
             self.points.append((k, x, self.t1 + x * self.e, b, rho1, rho2))
         ks = [k for k, _ in self.engaged]
         self.teeth_range1 = (min(ks) - extra_teeth, max(ks) + extra_teeth)

@@ -1,7 +1,8 @@
 """Involute spur mesh: path of contact kinematics, load sharing and Hertz loads.
 
-Physics layer (imports only errors and hertz): the application builds a
-``MeshGeometry`` from a gear scene (``lifepredict.gears.geometry``) and hands it here.
+The application builds a ``MeshGeometry`` from a gear scene (``lifepredict.gears.geometry``)
+and hands it here. The geometry formulas are those of ``lifepredict.physics.gear_geometry``
+(shared with fem's tooth meshes), the Hertz half width is ``physics.hertz.line_half_width_mm``.
 
 Coordinates. ``xi_mm`` is the position along the line of action measured from T1,
 the tangent point of the line of action on the base circle of gear 1 (the
@@ -32,6 +33,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from lifepredict.errors import InputError, require_positive
+from lifepredict.physics import gear_geometry as gg
+from lifepredict.physics.hertz import line_half_width_mm
 
 
 @dataclass(frozen=True)
@@ -61,23 +64,22 @@ class MeshGeometry:
     @property
     def line_length_mm(self) -> float:
         """T1T2 = a_w sin(alpha_w)."""
-        return self.center_distance_mm * math.sin(self.operating_pressure_angle_rad)
+        return gg.line_of_action_mm(self.center_distance_mm, self.operating_pressure_angle_rad)
 
     @property
     def xi_pitch_mm(self) -> float:
         """Pitch point C: rho1 = rb1 tan(alpha_w)."""
-        return self.rb1_mm * math.tan(self.operating_pressure_angle_rad)
+        return gg.pitch_point_xi_mm(self.rb1_mm, self.operating_pressure_angle_rad)
 
     @property
     def xi_start_mm(self) -> float:
         """Start of active contact A: tip of gear 2 meets flank 1."""
-        rho2_tip = math.sqrt(max(self.ra2_mm**2 - self.rb2_mm**2, 0.0))
-        return rho2_tip - self.line_length_mm if self.internal else self.line_length_mm - rho2_tip
+        return gg.contact_start_xi_mm(self.ra2_mm, self.rb2_mm, self.line_length_mm, self.internal)
 
     @property
     def xi_end_mm(self) -> float:
         """End of active contact E: tip of gear 1 leaves flank 2."""
-        return math.sqrt(max(self.ra1_mm**2 - self.rb1_mm**2, 0.0))
+        return gg.contact_end_xi_mm(self.ra1_mm, self.rb1_mm)
 
     @property
     def path_length_mm(self) -> float:
@@ -95,14 +97,12 @@ class MeshGeometry:
 
     def rho2_mm(self, xi_mm):
         """Radius of curvature of flank 2 at line-of-action position xi (concave for a ring)."""
-        xi = np.asarray(xi_mm, dtype=float)
-        return xi + self.line_length_mm if self.internal else self.line_length_mm - xi
+        return gg.mating_radius_mm(np.asarray(xi_mm, dtype=float), self.line_length_mm, self.internal)
 
     def equivalent_radius_mm(self, xi_mm):
         """1/R = 1/rho1 + 1/rho2 (external) or 1/rho1 - 1/rho2 (internal, concave ring flank)."""
         rho1 = np.asarray(xi_mm, dtype=float)
-        rho2 = self.rho2_mm(rho1)
-        return rho1 * rho2 / (rho2 - rho1) if self.internal else rho1 * rho2 / (rho1 + rho2)
+        return gg.equivalent_radius_mm(rho1, self.rho2_mm(rho1), self.internal)
 
     def flank_rate_mm_per_tangent(self, xi_mm):
         """d(rho_i)/dx for a shift x along the common tangent (toward tip of flank 1).
@@ -231,7 +231,7 @@ def hertz_line_arrays(load_n_mm, radius_mm, ec_mpa: float) -> tuple[np.ndarray, 
     """
     q = np.asarray(load_n_mm, dtype=float)
     r = np.asarray(radius_mm, dtype=float)
-    b = np.sqrt(4.0 * np.clip(q, 0.0, None) * r / (math.pi * ec_mpa))
+    b = line_half_width_mm(np.clip(q, 0.0, None), r, ec_mpa)
     with np.errstate(invalid="ignore", divide="ignore"):
         p = np.where(b > 0, 2.0 * q / (math.pi * np.where(b > 0, b, 1.0)), 0.0)
     return b, p

@@ -8,7 +8,10 @@ profile shift coefficients x:
                  a_w = m (z1 + z2) cos(alpha) / (2 cos(alpha_w)),  ra = r + m (1 + x)
   internal pair: inv(alpha_w) = inv(alpha) + 2 tan(alpha) (x2 - x1)/(z2 - z1),
                  a_w = m (z2 - z1) cos(alpha) / (2 cos(alpha_w)),  ra2 = r2 - m (1 - x2)
-Tip radii carry no tip shortening (assumption, stated in every report).
+Tip radii carry no tip shortening (assumption, stated in every report). The formulas are
+those of ``lifepredict.physics.gear_geometry`` (the one copy, shared with fem's tooth meshes);
+``involute`` and ``inverse_involute`` are re-exported from there. The pressure angle's range is
+checked once, by the scene schema (``lifepredict.schema.GEAR_SCENE``), not again here.
 Validation raises ``InputError`` naming the parameter: contact ratio > 1, no rack
 undercut (x >= 1 - z sin^2(alpha)/2), no involute interference (the mating tip must
 meet the flank above its base circle), no pointed tips, and for planetary stages
@@ -29,31 +32,17 @@ from pathlib import Path
 
 from lifepredict.errors import InputError, require_nonnegative, require_positive
 from lifepredict.gears.contact import MeshGeometry
+from lifepredict.physics.gear_geometry import involute, inverse_involute  # noqa: F401  (re-exported)
+from lifepredict.physics.gear_geometry import (base_pitch_mm, base_radius_mm, half_tooth_angle, operating_mesh,
+                                               tip_radius_mm, undercut_min_shift)
+from lifepredict.physics.hertz import line_half_width_mm
 from lifepredict.physics.materials import Material, effective_modulus_mpa, get_material, resolve_material
 
 # ISO 6336-1 single tooth pair stiffness for solid steel spur gears, c' ~ 14 N/(mm um),
 # scaled with the combined modulus for other materials (assumption: same tooth shape).
 ISO_STEEL_MESH_STIFFNESS_N_MM2 = 14.0e3
-STEEL_PAIR_EC_MPA = 206000.0 / (2.0 * (1.0 - 0.3**2))
-
-
-def involute(angle_rad: float) -> float:
-    return math.tan(angle_rad) - angle_rad
-
-
-def inverse_involute(value: float) -> float:
-    """alpha with inv(alpha) = value (Newton from a cube-root start, converges in a few steps)."""
-    if value < 0:
-        raise InputError(f"operating pressure angle does not exist (inv alpha_w = {value:.3g} < 0): "
-                         "reduce the negative profile shift")
-    a = (3.0 * value) ** (1.0 / 3.0) if value > 0 else 0.0
-    for _ in range(50):
-        f = math.tan(a) - a - value
-        da = f / math.tan(a) ** 2 if a > 0 else 0.0
-        a -= da
-        if abs(da) < 1e-15:
-            break
-    return a
+_ISO_STEEL = Material("steel (ISO 6336)", 206000.0, 0.3, "ISO 6336-1")
+STEEL_PAIR_EC_MPA = effective_modulus_mpa(_ISO_STEEL, _ISO_STEEL)
 
 
 @dataclass(frozen=True)
@@ -119,22 +108,17 @@ class GearScene:
 
 
 def _tip_radius(gear: Gear, m: float) -> float:
-    r = m * gear.teeth / 2.0
-    return r - m * (1.0 - gear.profile_shift) if gear.internal else r + m * (1.0 + gear.profile_shift)
+    return tip_radius_mm(m, gear.teeth, gear.profile_shift, gear.internal)
 
 
 def _check_external_gear(gear: Gear, m: float, alpha: float) -> None:
     """Rack undercut and pointed tip checks for an external gear."""
-    x_min = 1.0 - gear.teeth * math.sin(alpha) ** 2 / 2.0
+    x_min = undercut_min_shift(gear.teeth, alpha)
     if gear.profile_shift < x_min - 1e-9:
         raise InputError(f"gears.{gear.name}.profile_shift = {gear.profile_shift:g}: {gear.teeth} teeth are "
                          f"undercut by the generating rack; need profile_shift >= {x_min:.3f}")
-    r = m * gear.teeth / 2.0
-    rb = r * math.cos(alpha)
     ra = _tip_radius(gear, m)
-    alpha_a = math.acos(rb / ra)
-    s_tip = 2.0 * ra * (math.pi / (2 * gear.teeth) + 2 * gear.profile_shift * math.tan(alpha) / gear.teeth
-                        + involute(alpha) - involute(alpha_a))
+    s_tip = 2.0 * ra * float(half_tooth_angle(ra, m, gear.teeth, gear.profile_shift, alpha))
     if s_tip <= 0.0:
         raise InputError(f"gears.{gear.name}.profile_shift = {gear.profile_shift:g}: the tooth tip is pointed "
                          f"(tip thickness {s_tip:.3g} mm); reduce the profile shift")
@@ -144,9 +128,7 @@ def build_mesh(g1: Gear, g2: Gear, module_mm: float, pressure_angle_deg: float,
                face_width_mm: float) -> MeshGeometry:
     """Operating geometry of the pair g1 (external) with g2 (external or internal), validated."""
     m = require_positive("module_mm", module_mm, "mm")
-    alpha_deg = require_positive("pressure_angle_deg", pressure_angle_deg, "deg")
-    if not 10.0 <= alpha_deg <= 35.0:
-        raise InputError(f"pressure_angle_deg = {alpha_deg:g} is outside the usual 10..35 deg")
+    alpha_deg = require_positive("pressure_angle_deg", pressure_angle_deg, "deg")  # range: the schema's
     b = require_positive("face_width_mm", face_width_mm, "mm")
     alpha = math.radians(alpha_deg)
     if g1.internal:
@@ -157,21 +139,15 @@ def build_mesh(g1: Gear, g2: Gear, module_mm: float, pressure_angle_deg: float,
         if z2 - z1 < 4:
             raise InputError(f"gears.{g2.name}.teeth = {z2}: a ring needs clearly more teeth than its "
                              f"pinion ({z1})")
-        inv_w = involute(alpha) + 2.0 * math.tan(alpha) * (g2.profile_shift - g1.profile_shift) / (z2 - z1)
-        alpha_w = inverse_involute(inv_w)
-        a_w = m * (z2 - z1) * math.cos(alpha) / (2.0 * math.cos(alpha_w))
     else:
         _check_external_gear(g2, m, alpha)
-        inv_w = involute(alpha) + 2.0 * math.tan(alpha) * (g1.profile_shift + g2.profile_shift) / (z1 + z2)
-        alpha_w = inverse_involute(inv_w)
-        a_w = m * (z1 + z2) * math.cos(alpha) / (2.0 * math.cos(alpha_w))
-    rb1 = m * z1 * math.cos(alpha) / 2.0
-    rb2 = m * z2 * math.cos(alpha) / 2.0
+    alpha_w, a_w = operating_mesh(m, z1, z2, g1.profile_shift, g2.profile_shift, alpha, g2.internal)
+    rb1, rb2 = base_radius_mm(m, z1, alpha), base_radius_mm(m, z2, alpha)
     ra1, ra2 = _tip_radius(g1, m), _tip_radius(g2, m)
     if g2.internal and ra2 <= rb2:
         raise InputError(f"gears.{g2.name}: ring tip radius {ra2:.4g} mm lies inside its base circle "
                          f"{rb2:.4g} mm (no involute there); increase gears.{g2.name}.profile_shift or teeth")
-    geom = MeshGeometry(rb1, rb2, ra1, ra2, a_w, alpha_w, math.pi * m * math.cos(alpha), b, g2.internal)
+    geom = MeshGeometry(rb1, rb2, ra1, ra2, a_w, alpha_w, base_pitch_mm(m, alpha), b, g2.internal)
     if geom.xi_start_mm <= 0.0:
         raise InputError(f"gears.{g1.name}.profile_shift: involute interference - the tip of {g2.name} meets "
                          f"{g1.name} below its base circle (start of contact {geom.xi_start_mm:.4g} mm from T1); "
@@ -391,5 +367,5 @@ def _check_contact_scale(stage: "MeshStage", where: str) -> None:
         r = float(g.equivalent_radius_mm(xi))
         if not r > 0:
             continue
-        b = math.sqrt(4.0 * stage.load_n_mm * r / (math.pi * stage.ec_mpa))
+        b = line_half_width_mm(stage.load_n_mm, r, stage.ec_mpa)
         check_hertz_ratio(b, r, f"{where} on the {stage.name} mesh", "relative flank radius of curvature")

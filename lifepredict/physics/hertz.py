@@ -64,6 +64,14 @@ class HertzLine:
         return self.p_max_mpa * np.sqrt(np.clip(1.0 - (x / self.b_mm) ** 2, 0.0, None))
 
 
+def line_half_width_mm(load_per_length_n_per_mm, radius_mm, ec_mpa):
+    """Johnson eq. 4.45, the one copy: b = sqrt(4 P' R / (pi Ec)) [mm]; floats or numpy arrays, no checks
+    (``line_contact`` is the checked entry point; the gear and tooth-pair models call this on their own
+    validated or array inputs)."""
+    x = 4.0 * load_per_length_n_per_mm * radius_mm / (math.pi * ec_mpa)
+    return math.sqrt(x) if isinstance(x, (int, float)) else x ** 0.5
+
+
 def line_contact(load_per_length_n_per_mm: float, radius_mm: float, ec_mpa: float) -> HertzLine:
     """Johnson eq. 4.45: b = sqrt(4 P' R / (pi Ec)), p_max = 2 P' / (pi b), p_mean = P'/(2b)."""
     q = require_positive("load per unit length", load_per_length_n_per_mm, "N/mm")
@@ -72,5 +80,5 @@ def line_contact(load_per_length_n_per_mm: float, radius_mm: float, ec_mpa: floa
     from lifepredict.schema import check_contact_inputs
 
     check_contact_inputs(q, r, ec)      # load per length in the load range [N/mm]: no overflow below
-    b = math.sqrt(4.0 * q * r / (math.pi * ec))
+    b = line_half_width_mm(q, r, ec)
     return HertzLine(q, r, ec, b, 2.0 * q / (math.pi * b), q / (2.0 * b))
