@@ -332,13 +332,17 @@ MATERIAL_TABLE = {
 }
 
 #: Gear scene TOML (docs/gears.md). Ranges: modules of micro (5 um) to large (100 mm) gears;
-#: pressure angles of involute gearing (flank angle > 0, tooth tip not pointed below 45 deg);
+#: pressure angles 10-35 deg, the range the involute geometry of lifepredict.gears.geometry was
+#: written and checked for (standard gearing is 14.5-25 deg). At 10 deg an unshifted gear needs
+#: z >= 2 / sin^2(alpha) = 67 teeth not to undercut (12-20 teeth: shift >= 0.7-0.8); at 35 deg an
+#: unshifted 12-tooth tip is pointed and a 20-tooth tip is 0.05 m thick (beyond: pointed), so the
+#: geometry's own checks refuse nearly every gear outside (was (0, 45) here, 10-35 in the geometry);
 #: the rest: positive, finite and below values no gear transmits.
 GEAR_SCENE = {
     "scene": {
         "kind": Key("string", choices=("pair", "planetary"), required=True),
         "module_mm": Key("number", "mm", 0.005, 100.0, required=True),
-        "pressure_angle_deg": Key("number", "deg", 0.0, 45.0, lo_open=True, hi_open=True, required=True),
+        "pressure_angle_deg": Key("number", "deg", 10.0, 35.0, required=True),
         "face_width_mm": Key("number", "mm", 1e-3, 1e4, required=True),
         "allowable_wear_mm": Key("number", "mm", 0.0, 100.0, lo_open=True, required=True),
         "mesh_stiffness_n_mm_um": Key("number", "N/(mm um)", 0.0, 1e3, lo_open=True),
