@@ -23,6 +23,11 @@ candidate column, which dominated the 3D cost). Re-solving with another load, ga
 friction coefficient costs only the dense LCP (milliseconds), which is what the
 wear processor needs.
 
+The parts (one job each): ``fem.compliance`` (a body condensed: ``BodyCompliance`` and the ways to
+make one), ``fem.factor`` (the ``Factor`` protocol of their factorisations), ``fem.condensation_cache``
+(which way: memory, disk store, mirror, else factorise); this module pairs the candidates, sets the
+supports and solves the contact.
+
 One factorisation per distinct mesh (``CondensationCache``): a body whose mesh is a copy of an
 already condensed one scaled by lambda (same connectivity, nodes lambda x the old ones, same
 material, supports and candidates) is condensed by scaling, not refactorised. Linear elasticity
@@ -47,559 +52,25 @@ condensed again and overwritten.
 """
 from __future__ import annotations
 
-import hashlib
-import os
 import time
-import zipfile
-from collections import OrderedDict
-from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
-import scipy.sparse as sp
 
 from lifepredict.errors import ConvergenceError, InputError, require_array, require_nonnegative, require_positive
-from lifepredict.files import atomic_write
 from lifepredict.physics.materials import Material
-from lifepredict.progress import get_logger
 
-from fem.elasticity import Stiffness, assemble_stiffness
+from fem.compliance import BodyCompliance, BodyRequest, stiffness_exponent, tributary_areas
+from fem.condensation_cache import CACHE_ENV, CONDENSATION_CACHE, CondensationCache, code_version, condense_body
 from fem.halfspace import boussinesq, cerruti
-from fem.meshes import BodyMesh, face_areas, projected_face_areas
-from fem.ordering import SchurFactor, nested_dissection, node_adjacency, resolve_backend
+from fem.meshes import BodyMesh
 from fem.results import ContactResult
 
+# the condensation's parts, importable from here as before the split (fem.compliance, fem.factor,
+# fem.condensation_cache)
+__all__ = ["BodyCompliance", "CACHE_ENV", "CONDENSATION_CACHE", "CondensationCache", "ContactModel", "FAR_FIELDS",
+           "code_version", "contact_edges", "solve_lcp", "stiffness_exponent", "tributary_areas"]
+
 FAR_FIELDS = ("half-space", "clamped")
-CACHE_ENV = "LIFEPREDICT_FE_CACHE"   # directory of the process-wide cache's disk store (unset: memory only)
-_LOG = get_logger(__name__)
-
-
-@dataclass
-class BodyCompliance:
-    """One body condensed onto the candidate nodes (see module docstring for the signs)."""
-
-    name: str
-    body: BodyMesh
-    stiffness_or_none: Stiffness | None   # None once condensed: assembled again on first use (stress fields)
-    candidate_nodes: np.ndarray
-    normal_sign: float          # +1: pin (into-body normal is +vertical), -1: disc
-    friction_sign: float        # direction of the friction force on this body along +x: pin -1, disc +1
-    fixed_dofs: np.ndarray
-    free_dofs: np.ndarray
-    fixed_unit_normal: np.ndarray      # Dirichlet values per N of total normal load (half-space far field)
-    fixed_unit_tangential: np.ndarray  # ... per N of tangential load on this body along +x
-    rigid_dofs: np.ndarray      # pin: vertical Dirichlet dofs that carry the rigid approach -delta
-    lu: SchurFactor
-    c_nn: np.ndarray
-    c_nt: np.ndarray | None
-    far_n: np.ndarray           # normal displacement at candidates per N of normal far-field load
-    far_t: np.ndarray           # ... per N of tangential far-field load
-    area_mm2: np.ndarray        # tributary areas of the candidates (whole ring for axisymmetric)
-    material: Material | None = None
-    kind: str = ""
-    intorder: int | None = None
-    scale: float = 1.0          # this mesh = scale x the factorised one (1: factorised here)
-    matrix_or_none: object = None            # the stiffness matrix kept after condensation (csr)
-    source: "BodyCompliance | None" = None   # a scaled (or mirrored) copy: the condensed body it maps
-    dof_map: np.ndarray | None = None        # mirrored copy: dof d is the source's dof_map[d] ...
-    dof_sign: np.ndarray | None = None       # ... with this sign (-1: the vertical components)
-
-    @property
-    def stiffness(self) -> Stiffness:
-        """The body's assembled stiffness with its bases. Not kept after condensation (the 3D bases
-        are ~150 MB a body and a wear run never needs them): assembled again when a stress field is
-        asked for."""
-        if self.stiffness_or_none is None:
-            self.stiffness_or_none = assemble_stiffness(self.body.mesh, self.material, self.kind, self.intorder)
-        return self.stiffness_or_none
-
-    @property
-    def matrix(self):
-        """Stiffness matrix K [N/mm] (a scaled copy: scale^k times its source's)."""
-        if self.matrix_or_none is not None:
-            return self.matrix_or_none
-        if self.stiffness_or_none is not None:
-            return self.stiffness_or_none.matrix
-        if self.source is not None:
-            m = self.source.matrix * (self.scale / self.source.scale) ** stiffness_exponent(self.kind)
-            if self.dof_map is not None:
-                d = sp.diags(self.dof_sign)
-                m = (d @ m[self.dof_map][:, self.dof_map] @ d).tocsr()
-            return m
-        return self.stiffness.matrix
-
-    @property
-    def dim(self) -> int:
-        return self.body.mesh.doflocs.shape[0]
-
-    def dof(self, nodes, component) -> np.ndarray:
-        return self.dim * np.asarray(nodes, dtype=int) + component
-
-
-def _ordered_q2_face(x: np.ndarray) -> bool:
-    """Are the face nodes, sorted by x, corner, mid-side, corner, ... of Q2 edges (a face that is a
-    graph over x, mid-side nodes at the edge mid-points as ``block_2d`` places them)?"""
-    if x.size < 3 or x.size % 2 == 0:
-        return False
-    x0, xm, x2 = x[:-1:2], x[1::2], x[2::2]
-    return bool(np.all(x2 > x0) and np.all(np.abs(xm - 0.5 * (x0 + x2)) <= 1e-6 * (x2 - x0)))
-
-
-def tributary_areas(body: BodyMesh, stiffness: Stiffness, nodes: np.ndarray) -> np.ndarray:
-    """A_i = integral of the nodal shape function over the contact face [mm^2] (x 2 pi r for axisymmetric).
-
-    A consistent nodal load for a uniform pressure p is p*A_i, so p_i = f_i/A_i is exact for
-    uniform pressure and the "tributary area" route of theory §5 for any element order.
-    """
-    from skfem import FacetBasis, LinearForm, MeshQuad2, asm
-
-    mesh = body.mesh
-    if isinstance(mesh, MeshQuad2):
-        face = body.surface_nodes[np.argsort(mesh.doflocs[0, body.surface_nodes], kind="stable")]
-        height, x = mesh.doflocs[1, face], mesh.doflocs[0, face]
-        flat = face.size % 2 == 1 and np.ptp(height) <= 1e-14 * max(np.ptp(mesh.doflocs[1]), 1e-300) and \
-            np.allclose(x[1::2], 0.5 * (x[:-1:2] + x[2::2]), rtol=0.0, atol=1e-12 * max(np.ptp(x), 1e-300))
-        if flat:
-            # flat 2D face (the half-space blocks): its projection is the face itself, and the
-            # 4-point Gauss rule of ``projected_face_areas`` integrates N_i (x 2 pi r) exactly, as
-            # the FacetBasis below does, without building a facet basis (~3 ms a body)
-            areas = np.zeros(body.n_nodes)
-            areas[face] = projected_face_areas(x, stiffness.kind == "axisymmetric")
-            return areas[nodes]
-        if _ordered_q2_face(x):
-            # a curved 2D face that is a graph over x (the clamped sphere, the ring section): the same
-            # 4-point Gauss rule on the arc length. Not FacetBasis: its isoparametric inverse map has an
-            # absolute 1e-12 Newton tolerance on the reference coordinates, which resolve only
-            # ulp(x)/h -- 5e-11 for the ring section 10 mm off the axis with h = 0.05 b = 4e-5 mm at a
-            # 1 N load, so every ring load below ~1e4 N stalled there (and a re-mesh at mesh 0.05 did)
-            areas = np.zeros(body.n_nodes)
-            areas[face] = face_areas(x, height, stiffness.kind == "axisymmetric")
-            return areas[nodes]
-    on_face = np.zeros(body.n_nodes, dtype=bool)
-    on_face[body.surface_nodes] = True
-    facets = mesh.boundary_facets()
-    facet_nodes = mesh.facets[:, facets]
-    keep = facets[np.all(on_face[facet_nodes], axis=0)]
-    fb = FacetBasis(mesh, stiffness.scalar_basis.elem, facets=keep, intorder=6)
-    axisym = stiffness.kind == "axisymmetric"
-
-    @LinearForm
-    def area(v, w):
-        return 2.0 * np.pi * w.x[0] * v if axisym else v
-
-    return asm(area, fb)[nodes]
-
-
-def _schur_factor(name, body, stiffness, candidates, fixed, vert, with_tangential):
-    """(factor, free dofs, positions of the normal candidate dofs among them): the free-free stiffness
-    factorised with the candidate dofs (normal, then tangential) last."""
-    k = stiffness.matrix
-    dim = body.mesh.doflocs.shape[0]
-    ndof = k.shape[0]
-    free = np.setdiff1d(np.arange(ndof), fixed)
-    pos = np.full(ndof, -1)
-    pos[free] = np.arange(free.size)
-    n_pos = pos[dim * candidates + vert]
-    t_pos = pos[dim * candidates] if with_tangential else np.zeros(0, dtype=int)
-    if np.any(n_pos < 0) or np.any(t_pos < 0):
-        raise InputError(f"{name}: a contact candidate node is constrained; reduce the candidate zone")
-    last = np.concatenate([n_pos, t_pos])
-    node_order = nested_dissection(body.mesh.doflocs,
-                                   node_adjacency(stiffness.element_dofs, body.n_nodes))
-    dof_order = pos[(dim * node_order[:, None] + np.arange(dim)).ravel()]
-    dof_order = dof_order[dof_order >= 0]
-    is_last = np.zeros(free.size, dtype=bool)
-    is_last[last] = True
-    return SchurFactor(k[free][:, free], last, dof_order[~is_last[dof_order]]), free, n_pos
-
-
-def _condense(name, body, stiffness, candidates, normal_sign, friction_sign, fixed, fixed_n, fixed_t,
-              rigid, vert, with_tangential):
-    """Factorise the free-free stiffness with the candidate dofs last; compliance = inverse Schur block."""
-    k = stiffness.matrix
-    factor, free, n_pos = _schur_factor(name, body, stiffness, candidates, fixed, vert, with_tangential)
-    compliance = np.linalg.inv(factor.schur)
-    nc = candidates.size
-    # displacement into the body per unit force into the body: the two normal signs cancel
-    c_nn = np.ascontiguousarray(compliance[:nc, :nc])
-    c_nt = np.ascontiguousarray(normal_sign * compliance[:nc, nc:]) if with_tangential else None
-    kfd = k[free][:, fixed]
-    far = factor.solve(-np.column_stack([kfd @ fixed_n, kfd @ fixed_t]))
-    far_n = normal_sign * far[n_pos, 0]
-    far_t = normal_sign * far[n_pos, 1]
-    area = tributary_areas(body, stiffness, candidates)
-    return BodyCompliance(name, body, stiffness, candidates, normal_sign, friction_sign, fixed, free,
-                          fixed_n, fixed_t, rigid, factor, c_nn, c_nt, far_n, far_t, area,
-                          stiffness.material, stiffness.kind)
-
-
-def stiffness_exponent(kind: str) -> int:
-    """k in K(lambda * mesh) = lambda^k K(mesh): stiffness ~ E L in 3D and axisymmetric (whole ring),
-    E (per unit thickness) in plane strain."""
-    return 0 if kind == "plane-strain" else 1
-
-
-class ScaledFactor:
-    """The factorisation of K seen as that of lambda^k K (a scaled copy of the mesh)."""
-
-    def __init__(self, base, factor: float):
-        self.base = base
-        self.factor = float(factor)
-
-    @property
-    def schur(self) -> np.ndarray:
-        return self.factor * self.base.schur
-
-    def solve(self, rhs: np.ndarray) -> np.ndarray:
-        return self.base.solve(rhs) / self.factor
-
-
-def _candidate_order(mapped: np.ndarray, src_nodes: np.ndarray) -> np.ndarray | None:
-    """q with mapped == src_nodes[q] (the same candidate set in another order), else None.
-
-    The model orders its candidates by their exact lateral coordinates, and nodes of one grid
-    column differ by ulps (Hex2 mid-nodes): a scaled copy may list them in another order."""
-    if mapped.size != src_nodes.size:
-        return None
-    o = np.argsort(src_nodes)
-    idx = np.minimum(np.searchsorted(src_nodes[o], mapped), mapped.size - 1)
-    if not np.array_equal(src_nodes[o][idx], mapped):
-        return None
-    return o[idx]
-
-
-def _scaled_body(src: BodyCompliance, lam: float, name, body, candidates, fixed, fixed_n, fixed_t,
-                 rigid) -> BodyCompliance | None:
-    """``src`` condensed on a mesh ``lam`` times larger (module docstring): no factorisation.
-    None if the candidates are not the source's."""
-    q = _candidate_order(candidates, src.candidate_nodes)
-    if q is None:
-        return None
-    k = stiffness_exponent(src.kind)
-    cs = lam ** -k
-    base = src.lu.base if isinstance(src.lu, ScaledFactor) else src.lu
-    total = src.scale * lam
-    qq = np.ix_(q, q)
-    return BodyCompliance(name, body, None, candidates, src.normal_sign, src.friction_sign, fixed,
-                          src.free_dofs, fixed_n, fixed_t, rigid, ScaledFactor(base, total ** k),
-                          src.c_nn[qq] * cs, None if src.c_nt is None else src.c_nt[qq] * cs, src.far_n[q] / lam,
-                          src.far_t[q] / lam, src.area_mm2[q] * lam ** (k + 1), src.material, src.kind,
-                          src.intorder, total, source=src.source if src.source is not None else src)
-
-
-class MappedFactor:
-    """The factorisation of K_src seen as that of K = s D P^T K_src P D: the free dofs of a mirrored
-    copy map to the source's (``free_map``) with signs ``free_sign`` (D), stiffness factor s."""
-
-    def __init__(self, base, free_map: np.ndarray, free_sign: np.ndarray, factor: float, last_sign: np.ndarray):
-        self.base, self.free_map, self.free_sign, self.factor = base, free_map, free_sign, float(factor)
-        self.last_sign = last_sign
-        self.backend_ = getattr(base, "backend_", "")
-
-    @property
-    def schur(self) -> np.ndarray:
-        d = self.last_sign
-        return self.factor * (d[:, None] * self.base.schur * d[None, :])
-
-    def solve(self, rhs: np.ndarray) -> np.ndarray:
-        rhs = np.asarray(rhs, dtype=float)
-        sign = self.free_sign if rhs.ndim == 1 else self.free_sign[:, None]
-        b = np.zeros((self.base.n,) + rhs.shape[1:])
-        b[self.free_map] = sign * rhs
-        return sign * self.base.solve(b)[self.free_map] / self.factor
-
-
-def _mirror_map(points: np.ndarray, src_points: np.ndarray, vert: int, rtol: float):
-    """(lambda, perm) with points[:, i] = lambda * R src_points[:, perm[i]], R the reflection of the
-    vertical axis, or None. Nodes are matched by their sorted rounded coordinates."""
-    q = np.array(points, dtype=float, copy=True)
-    q[vert] *= -1.0
-    lam = float(np.linalg.norm(q) / np.linalg.norm(src_points))
-    if not lam > 0:
-        return None
-    q /= lam
-    scale = float(np.max(np.abs(src_points)))
-    grid = 1e-6 * scale   # far below any node spacing, far above round-off
-
-    def order(p):
-        return np.lexsort(np.round(p / grid).astype(np.int64)[::-1])
-
-    o_new, o_src = order(q), order(src_points)
-    perm = np.empty(q.shape[1], dtype=np.int64)
-    perm[o_new] = o_src
-    if np.max(np.abs(q - src_points[:, perm])) > rtol * scale:
-        return None
-    return lam, perm
-
-
-def _same_elements(t_new: np.ndarray, t_src: np.ndarray, perm: np.ndarray) -> bool:
-    """Do the new elements, with their nodes mapped by ``perm``, make the source's element set?"""
-    a = np.sort(perm[t_new], axis=0)
-    b = np.sort(t_src, axis=0)
-    return np.array_equal(a[:, np.lexsort(a[::-1])], b[:, np.lexsort(b[::-1])])
-
-
-def _mirrored_body(src: BodyCompliance, lam: float, perm: np.ndarray, name, body, candidates, normal_sign,
-                   friction_sign, fixed, fixed_n, fixed_t, rigid, vert, with_tangential):
-    """``src`` condensed on its mirror image (vertical axis reflected, scaled by ``lam``, nodes
-    renumbered by ``perm``): the pin's block condenses the disc's of a flat (half-space) pair of one
-    material. Stiffness K = lam^k D P^T K_src P D (D: -1 on the vertical dofs), so the compliance is
-    D C_src D / lam^k; the far field is solved with the source's factor. None if the supports or
-    the candidates do not map onto the source's."""
-    dim = body.mesh.doflocs.shape[0]
-    q = _candidate_order(perm[candidates], src.candidate_nodes)
-    if q is None:
-        return None
-    ndof = dim * body.n_nodes
-    dof_map = (dim * perm[:, None] + np.arange(dim)).ravel()
-    dof_sign = np.ones(ndof)
-    dof_sign[vert::dim] = -1.0
-    if not np.array_equal(np.sort(dof_map[fixed]), src.fixed_dofs):
-        return None
-    k = stiffness_exponent(src.kind)
-    s = lam ** k
-    free = np.setdiff1d(np.arange(ndof), fixed)
-    src_pos = np.full(ndof, -1)
-    src_pos[src.free_dofs] = np.arange(src.free_dofs.size)
-    free_map = src_pos[dof_map[free]]
-    nc = candidates.size
-    last_sign = np.concatenate([-np.ones(nc), np.ones(nc if with_tangential else 0)])
-    factor = MappedFactor(src.lu, free_map, dof_sign[free], s, last_sign)
-    qq = np.ix_(q, q)
-    c_nn = src.c_nn[qq] / s
-    # normal-tangential block: one vertical index, so the reflection flips its sign
-    c_nt = None if src.c_nt is None else (normal_sign / src.normal_sign) * (-src.c_nt[qq]) / s
-    # far field: the new supports' values carried to the source's dofs, solved there, carried back
-    u_src = np.zeros((src.fixed_dofs.size, 2))
-    at = np.searchsorted(src.fixed_dofs, dof_map[fixed])
-    u_src[at, 0] = dof_sign[fixed] * fixed_n
-    u_src[at, 1] = dof_sign[fixed] * fixed_t
-    ksrc = src.matrix
-    far_src = src.lu.solve(-(ksrc[src.free_dofs][:, src.fixed_dofs] @ u_src))
-    pos = np.full(ndof, -1)
-    pos[free] = np.arange(free.size)
-    n_pos = pos[dim * candidates + vert]
-    far = -far_src[free_map[n_pos]]            # vertical components: reflected
-    return BodyCompliance(name, body, None, candidates, normal_sign, friction_sign, fixed, free, fixed_n,
-                          fixed_t, rigid, factor, c_nn, c_nt, normal_sign * far[:, 0], normal_sign * far[:, 1],
-                          src.area_mm2[q] * lam ** (k + 1), src.material, src.kind, src.intorder, lam,
-                          source=src, dof_map=dof_map, dof_sign=dof_sign)
-
-
-@dataclass
-class CondensationCache:
-    """Condensed bodies by mesh shape (least recently used first out): one factorisation per distinct
-    mesh. ``find`` returns (condensed body, lambda) for a mesh that is lambda x a stored one: same
-    connectivity and key (kind, material, supports, candidates, ...), nodes lambda x the stored
-    ones to ``rtol`` of the mesh extent (generated meshes: a few ulps); ``find_mirror`` one whose
-    mesh is the mirror image of a stored one (the two flat blocks of a half-space pair)."""
-
-    max_bodies: int = 4
-    rtol: float = 1e-11
-    directory: str | Path | None = None   # on-disk store (module docstring); None: memory only
-    _items: OrderedDict = field(default_factory=OrderedDict, repr=False)
-    hits: int = 0      # bodies condensed from a stored one (scaled or mirrored)
-    misses: int = 0    # bodies factorised (and stored)
-    disk_hits: int = 0  # bodies read from the disk store
-
-    def find(self, key, points: np.ndarray):
-        for k, (pts, entry) in self._items.items():
-            if k[0] != key or pts.shape != points.shape:
-                continue
-            lam = float(np.vdot(points, pts) / np.vdot(pts, pts))
-            if lam > 0 and np.max(np.abs(points - lam * pts)) <= self.rtol * np.max(np.abs(points)):
-                self._items.move_to_end(k)
-                return entry, lam
-        return None
-
-    def find_mirror(self, mirror_key, body: BodyMesh, vert: int):
-        """(condensed body, lambda, perm) of a stored mesh whose mirror image (vertical axis
-        reflected), scaled by lambda and renumbered by perm, is ``body``'s mesh; else None."""
-        for k, (pts, entry) in self._items.items():
-            if k[2] != mirror_key or pts.shape != body.mesh.doflocs.shape:
-                continue
-            found = _mirror_map(body.mesh.doflocs, pts, vert, self.rtol)
-            if found is not None and _same_elements(body.mesh.t, entry.body.mesh.t, found[1]):
-                self._items.move_to_end(k)
-                return entry, found[0], found[1]
-        return None
-
-    def store(self, key, points: np.ndarray, entry: BodyCompliance, mirror_key=None) -> None:
-        self._items[(key, id(entry), mirror_key)] = (np.array(points, copy=True), entry)
-        while len(self._items) > self.max_bodies:
-            self._items.popitem(last=False)
-
-    def clear(self) -> None:
-        self._items.clear()
-
-    # -------------------------------------------------------------- disk store
-    def _path(self, key, points: np.ndarray) -> Path:
-        """Entry file of a body: its key without E and its node positions relative to the mesh extent,
-        rounded (a rounding that falls the other way for a scaled copy only costs a miss; the nodes
-        are matched to ``rtol`` on reading)."""
-        grid = np.round(points * (1e7 / max(float(np.max(np.abs(points))), 1e-300))).astype(np.int64)
-        h = hashlib.sha1(f"{code_version()} {key[:-1]!r} {points.shape}".encode())
-        h.update(np.ascontiguousarray(grid).tobytes())
-        return Path(self.directory) / f"{h.hexdigest()}.npz"
-
-    def load(self, key, points: np.ndarray):
-        """(stored arrays, lambda) of a body whose mesh is lambda x a stored one (any modulus), else
-        None. An unreadable, foreign or mismatched entry is logged and treated as missing: the body
-        is condensed again and the entry overwritten."""
-        if self.directory is None:
-            return None
-        path = self._path(key, points)
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                data = {k: z[k] for k in z.files}
-            if str(data["version"]) != code_version():
-                raise ValueError("written by another code version")
-            pts = data["points"]
-            if pts.shape != points.shape:
-                raise ValueError(f"mesh shape {pts.shape}, expected {points.shape}")
-            lam = float(np.vdot(points, pts) / np.vdot(pts, pts))
-            if not (lam > 0 and np.max(np.abs(points - lam * pts)) <= self.rtol * np.max(np.abs(points))):
-                raise ValueError("node positions do not match")
-            if not float(data["e_mpa"]) > 0:
-                raise ValueError("no modulus")
-        except FileNotFoundError:
-            return None
-        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
-            _LOG.warning("FE condensation cache: ignoring entry %s (%s); condensing again", path.name, exc)
-            return None
-        return data, lam
-
-    def save(self, key, points: np.ndarray, entry: "BodyCompliance") -> None:
-        """Write a condensed body (arrays only, no factor) to the disk store, atomically; a store
-        that cannot be written is logged, never an error of the solve."""
-        if self.directory is None:
-            return
-        arrays = {"version": np.array(code_version()), "points": np.asarray(points, dtype=float),
-                  "e_mpa": np.array(float(entry.material.e_mpa)), "candidate_nodes": entry.candidate_nodes,
-                  "c_nn": entry.c_nn, "c_nt": np.zeros((0, 0)) if entry.c_nt is None else entry.c_nt,
-                  "far_n": entry.far_n, "far_t": entry.far_t, "area": entry.area_mm2}
-        path = self._path(key, points)
-
-        def write(tmp: Path) -> None:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, **arrays)
-
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            atomic_write(path, write)
-        except OSError as exc:
-            _LOG.warning("FE condensation cache: could not write %s (%s)", path, exc)
-
-
-_CODE_FILES = ("contact.py", "elasticity.py", "halfspace.py", "meshes.py", "ordering.py")
-_code_version: list = []
-
-
-def code_version() -> str:
-    """Digest of what a stored condensation depends on: the sources of the condensation path (this
-    module, elasticity, half-space, meshes, ordering) and the versions of lifepredict, numpy,
-    scipy, scikit-fem and scikit-sparse. Editing any of those files invalidates every disk entry."""
-    if not _code_version:
-        import scipy
-        import skfem
-
-        import lifepredict
-
-        h = hashlib.sha1()
-        for lib in (lifepredict, np, scipy, skfem):
-            h.update(f"{lib.__name__} {getattr(lib, '__version__', '?')};".encode())
-        try:
-            import sksparse
-            h.update(f"sksparse {getattr(sksparse, '__version__', '?')};".encode())
-        except ImportError:
-            pass
-        here = Path(__file__).resolve().parent
-        for name in _CODE_FILES:
-            h.update((here / name).read_bytes())
-        _code_version.append(h.hexdigest()[:24])
-    return _code_version[0]
-
-
-class LazyFactor:
-    """The factor of a body read from the disk store (which holds its condensed blocks, not the
-    factor): the sparse factorisation is made on first use (a displacement field, a mirrored copy's
-    far field, the Schur block)."""
-
-    def __init__(self, make, n: int):
-        self._make, self.n = make, int(n)
-        self.factor_ = None
-        self.backend_ = resolve_backend()
-
-    def _factor(self):
-        if self.factor_ is None:
-            self.factor_ = self._make()
-        return self.factor_
-
-    @property
-    def schur(self) -> np.ndarray:
-        return self._factor().schur
-
-    def solve(self, rhs: np.ndarray) -> np.ndarray:
-        return self._factor().solve(rhs)
-
-
-def _stored_body(data: dict, lam: float, name, body, material: Material, kind, intorder, candidates,
-                 normal_sign, friction_sign, fixed, fixed_n, fixed_t, rigid, vert, with_tangential):
-    """A body condensed from a disk entry of its mesh / lambda (module docstring): K = s K_stored with
-    s = lambda^k E / E_stored, so C = C_stored / s, the far field (prescribed values ~ 1/(E rho))
-    ~ 1 / (lambda E), areas ~ lambda^(k+1). None if the candidates are not the entry's."""
-    q = _candidate_order(candidates, data["candidate_nodes"])
-    if q is None:
-        return None
-    k = stiffness_exponent(kind)
-    ratio = material.e_mpa / float(data["e_mpa"])
-    s = lam ** k * ratio
-    qq = np.ix_(q, q)
-    c_nt = data["c_nt"][qq] / s if with_tangential else None
-    dim = body.mesh.doflocs.shape[0]
-    free = np.setdiff1d(np.arange(dim * body.n_nodes), fixed)
-    out = BodyCompliance(name, body, None, candidates, normal_sign, friction_sign, fixed, free, fixed_n, fixed_t,
-                         rigid, None, data["c_nn"][qq] / s, c_nt, data["far_n"][q] / (lam * ratio),
-                         data["far_t"][q] / (lam * ratio), data["area"][q] * lam ** (k + 1), material, kind,
-                         intorder)
-    out.lu = LazyFactor(lambda: _schur_factor(name, body, out.stiffness, candidates, fixed, vert,
-                                              with_tangential)[0], free.size)
-    return out
-
-
-def _default_directory():
-    return os.environ.get(CACHE_ENV) or None
-
-
-# Process-wide: a wear run's re-meshes and a family of runs (other loads: scaled meshes) share it;
-# with LIFEPREDICT_FE_CACHE=DIR also across processes (the disk store).
-CONDENSATION_CACHE = CondensationCache(directory=_default_directory())
-
-
-def _digest(*arrays) -> str:
-    h = hashlib.sha1()
-    for a in arrays:
-        a = np.ascontiguousarray(a)
-        h.update(str(a.dtype).encode() + str(a.shape).encode())
-        h.update(a.tobytes())
-    return h.hexdigest()
-
-
-def _mirror_key(body: BodyMesh, material: Material, kind, far_field, vert, with_tangential, intorder):
-    """What must be equal for a body to be condensed as the mirror image of a stored one (the
-    node-by-node match is checked on lookup)."""
-    mesh = body.mesh
-    return (kind, far_field, type(mesh).__name__, material.e_mpa, material.nu, intorder, vert,
-            bool(with_tangential), resolve_backend(), mesh.doflocs.shape, mesh.t.shape)
-
-
-def _shape_key(name, body: BodyMesh, material: Material, kind, far_field, candidates, fixed, rigid, vert,
-               with_tangential, intorder):
-    """What must be equal (besides the scaled node positions) for a condensed body to be reused."""
-    mesh = body.mesh
-    # E last: the disk store keys on the rest (a body's compliance is exactly 1/E times its E = 1 one)
-    return (name, kind, far_field, type(mesh).__name__, material.nu, intorder, vert, bool(with_tangential),
-            body.is_pin, resolve_backend(), _digest(mesh.t, np.sort(candidates), fixed, rigid), material.e_mpa)
 
 
 def _boundary_conditions(body: BodyMesh, material: Material, kind: str, far_field: str, vert: int,
@@ -707,13 +178,43 @@ class ContactModel:
         self.dim = dim
         self.vert = dim - 1
         self.friction_supported = kind != "axisymmetric"  # axisymmetric sliding is circumferential: decoupled
+        rc = require_positive("candidate radius", candidate_radius_mm, "mm")
+        pin_c, disc_c = self._pair_candidates(pin, disc, rc, center_mm)
+        if gap_profile is not None:  # half-space idealisation: flat blocks, the profile enters as a gap only
+            self.initial_gap_mm = self.initial_gap_mm + gap_profile(self.radial_mm)
+        self.candidate_radius_mm = rc
+        self.n_candidates = disc_c.size
+        self.factorised = []   # names of the bodies factorised here (the others: scaled copies)
+        bodies = []
+        for name, body, mat, cand, nsign, tsign in (("pin", pin, pin_material, pin_c, 1.0, -1.0),
+                                                   ("disc", disc, disc_material, disc_c, -1.0, 1.0)):
+            condensed, how = condense_body(self._request(name, body, mat, cand, nsign, tsign, intorder), cache)
+            if how == "factorised":
+                self.factorised.append(name)
+            bodies.append(condensed)
+        self.pin, self.disc = bodies
+        self.n_nodes = pin.n_nodes + disc.n_nodes
+        self.n_dofs = dim * self.n_nodes
+        self._c_nn = self.pin.c_nn + self.disc.c_nn
+        self._c_nt = (self.pin.friction_sign * self.pin.c_nt + self.disc.friction_sign * self.disc.c_nt) \
+            if self.friction_supported else None
+        self._last_active = None
+        # candidates on the rim of the refined zone: contact reaching them has left the zone
+        spacing = float(np.min(self.radial_mm[self.radial_mm > 1e-9 * rc]))  # node spacing at the centre
+        self._zone_edge = self.radial_mm > self.radial_mm.max() - 0.75 * spacing
+        self.build_s = time.perf_counter() - t0
+
+    def _pair_candidates(self, pin: BodyMesh, disc: BodyMesh, rc: float, center_mm):
+        """(pin candidates, disc candidates): the disc's surface nodes within ``rc`` of the centre,
+        ordered by their lateral coordinates, and the pin's facing them; sets the candidates'
+        coordinates, distances and initial gap."""
+        dim = self.dim
         lateral_axes = [0] if dim == 2 else [0, 1]
         center = np.zeros(len(lateral_axes)) if center_mm is None else np.atleast_1d(center_mm).astype(float)
         self.center_mm = center
         dpts = disc.mesh.doflocs[:, disc.surface_nodes]
         lat = dpts[lateral_axes] - center[:, None]
         dist = np.sqrt(np.sum(lat * lat, axis=0))
-        rc = require_positive("candidate radius", candidate_radius_mm, "mm")
         sel = dist <= rc * (1 + 1e-9)
         if np.count_nonzero(sel) < 3:
             raise InputError("mesh size: fewer than 3 surface nodes in the contact zone; refine mesh_size",
@@ -729,66 +230,17 @@ class ContactModel:
         self.lateral_mm = self.coords_mm[:, lateral_axes] - center
         self.radial_mm = np.sqrt(np.sum(self.lateral_mm**2, axis=1))
         self.initial_gap_mm = pin.mesh.doflocs[self.vert, pin_c] - disc.mesh.doflocs[self.vert, disc_c]
-        if gap_profile is not None:  # half-space idealisation: flat blocks, the profile enters as a gap only
-            self.initial_gap_mm = self.initial_gap_mm + gap_profile(self.radial_mm)
-        self.candidate_radius_mm = rc
-        self.n_candidates = disc_c.size
-        bodies = []
-        self.factorised = []   # names of the bodies factorised here (the others: scaled copies)
-        for name, body, mat, cand, nsign, tsign in (("pin", pin, pin_material, pin_c, 1.0, -1.0),
-                                                   ("disc", disc, disc_material, disc_c, -1.0, 1.0)):
-            fixed, vn, vt, rigid = _boundary_conditions(body, mat, kind, far_field, self.vert,
-                                                        self.friction_supported)
-            key = _shape_key(name, body, mat, kind, far_field, cand, fixed, rigid, self.vert,
-                             self.friction_supported, intorder)
-            hit = cache.find(key, body.mesh.doflocs) if cache is not None else None
-            scaled = _scaled_body(hit[0], hit[1], name, body, cand, fixed, vn, vt, rigid) if hit else None
-            if scaled is not None:
-                cache.hits += 1
-                bodies.append(scaled)
-                continue
-            mkey = _mirror_key(body, mat, kind, far_field, self.vert, self.friction_supported, intorder)
-            stored = cache.load(key, body.mesh.doflocs) if cache is not None else None
-            if stored is not None:
-                restored = _stored_body(stored[0], stored[1], name, body, mat, kind, intorder, cand, nsign, tsign,
-                                        fixed, vn, vt, rigid, self.vert, self.friction_supported)
-                if restored is not None:
-                    cache.disk_hits += 1
-                    cache.store(key, body.mesh.doflocs, restored, mkey)
-                    bodies.append(restored)
-                    continue
-            mirror = cache.find_mirror(mkey, body, self.vert) if cache is not None else None
-            if mirror is not None:
-                mirrored = _mirrored_body(mirror[0], mirror[1], mirror[2], name, body, cand, nsign, tsign, fixed,
-                                          vn, vt, rigid, self.vert, self.friction_supported)
-                if mirrored is not None:
-                    cache.hits += 1
-                    cache.save(key, body.mesh.doflocs, mirrored)
-                    bodies.append(mirrored)
-                    continue
-            stiff = assemble_stiffness(body.mesh, mat, kind, intorder)
-            condensed = _condense(name, body, stiff, cand, nsign, tsign, fixed, vn, vt, rigid, self.vert,
-                                  self.friction_supported)
-            condensed.intorder = intorder
-            condensed.matrix_or_none, condensed.stiffness_or_none = stiff.matrix, None
-            del stiff
-            self.factorised.append(name)
-            if cache is not None:
-                cache.misses += 1
-                cache.store(key, body.mesh.doflocs, condensed, mkey)
-                cache.save(key, body.mesh.doflocs, condensed)
-            bodies.append(condensed)
-        self.pin, self.disc = bodies
-        self.n_nodes = pin.n_nodes + disc.n_nodes
-        self.n_dofs = dim * self.n_nodes
-        self._c_nn = self.pin.c_nn + self.disc.c_nn
-        self._c_nt = (self.pin.friction_sign * self.pin.c_nt + self.disc.friction_sign * self.disc.c_nt) \
-            if self.friction_supported else None
-        self._last_active = None
-        # candidates on the rim of the refined zone: contact reaching them has left the zone
-        spacing = float(np.min(self.radial_mm[self.radial_mm > 1e-9 * rc]))  # node spacing at the centre
-        self._zone_edge = self.radial_mm > self.radial_mm.max() - 0.75 * spacing
-        self.build_s = time.perf_counter() - t0
+        return pin_c, disc_c
+
+    def _request(self, name, body: BodyMesh, material: Material, candidates, normal_sign, friction_sign,
+                 intorder) -> BodyRequest:
+        """What body ``name`` is condensed from: its supports for this model's far field."""
+        fixed, vn, vt, rigid = _boundary_conditions(body, material, self.kind, self.far_field, self.vert,
+                                                    self.friction_supported)
+        return BodyRequest(name=name, body=body, material=material, kind=self.kind, far_field=self.far_field,
+                           intorder=intorder, candidates=candidates, normal_sign=normal_sign,
+                           friction_sign=friction_sign, fixed=fixed, fixed_n=vn, fixed_t=vt, rigid=rigid,
+                           vert=self.vert, with_tangential=self.friction_supported)
 
     # ------------------------------------------------------------------ solve
     def system(self, load_n: float, friction: float, gap_offset_mm=None, extra_compliance=None):

@@ -16,7 +16,7 @@ import pytest
 
 from lifepredict.physics.materials import Material, get_material
 
-from fem import contact
+from fem import condensation_cache as contact_cache
 from fem.contact import CondensationCache, tributary_areas
 from fem.elasticity import assemble_stiffness
 from fem.scenes import build_cylinder_2d, build_sphere_axi
@@ -114,15 +114,15 @@ def test_a_corrupt_or_stale_entry_is_recomputed_with_a_warning(tmp_path, caplog,
         for p in entries:
             p.write_bytes(p.read_bytes()[:200])
     else:   # written by other sources: the stored version no longer matches this code's
-        digest = contact.code_version()
-        monkeypatch.setattr(contact, "_code_version", ["0" * len(digest)])
+        digest = contact_cache.code_version()
+        monkeypatch.setattr(contact_cache, "_code_version", ["0" * len(digest)])
         for p in entries:   # rewrite each entry under the same name with the foreign version
             with np.load(p) as z:
                 data = {k: z[k] for k in z.files}
             data["version"] = np.array("0" * len(digest))
             with open(p, "wb") as fh:
                 np.savez(fh, **data)
-        monkeypatch.setattr(contact, "_code_version", [digest])
+        monkeypatch.setattr(contact_cache, "_code_version", [digest])
     cache = CondensationCache(directory=tmp_path)
     with _warnings(caplog):
         recovered = _build(0.2, cache)
@@ -146,10 +146,11 @@ def test_unwritable_store_only_warns(tmp_path, caplog):
 
 def test_code_version_changes_with_the_sources(tmp_path, monkeypatch):
     # the digest covers the condensation sources: an edited file gives another version
-    base = contact.code_version()
-    monkeypatch.setattr(contact, "_code_version", [])
-    monkeypatch.setattr(contact, "_CODE_FILES", contact._CODE_FILES[:-1])
-    assert contact.code_version() != base
+    assert {"compliance.py", "condensation_cache.py", "contact.py", "factor.py"} <= set(contact_cache._CODE_FILES)
+    base = contact_cache.code_version()
+    monkeypatch.setattr(contact_cache, "_code_version", [])
+    monkeypatch.setattr(contact_cache, "_CODE_FILES", contact_cache._CODE_FILES[:-1])
+    assert contact_cache.code_version() != base
 
 
 @pytest.mark.parametrize("builder,kind,exact", [
@@ -198,3 +199,25 @@ def test_affine_quad2_assembly_equals_scikit_fem(kind):
         assert np.array_equal(st.element_dofs, st.scalar_basis.element_dofs)
     curved = block_2d(xs, zs, pin=True, profile=sphere_profile(3.0), axis_at_zero=kind == "axisymmetric")
     assert affine_quad2(curved.mesh, 4) is None                     # curved face: scikit-fem's basis
+
+
+def test_every_factor_satisfies_the_one_protocol(tmp_path):
+    # fem.factor.Factor: the sparse factor and its three views (scaled, mirrored, read from disk)
+    import inspect
+
+    from fem.factor import FACTOR_MEMBERS, Factor, LazyFactor, MappedFactor, ScaledFactor
+    from fem.ordering import SchurFactor
+
+    protocol = {m for m in dir(Factor) if not m.startswith("_")} | set(Factor.__annotations__)
+    assert protocol == set(FACTOR_MEMBERS)
+    cache = CondensationCache(directory=tmp_path)
+    first = _build(0.2, cache)                              # factorised (SchurFactor) and mirrored
+    scaled = _build(0.4, cache)                             # a scaled copy (pin)
+    stored = _build(0.2, CondensationCache(directory=tmp_path))   # read from the disk store
+    factors = [first.pin.lu, first.disc.lu, scaled.pin.lu, stored.disc.lu]
+    assert [type(f) for f in factors] == [SchurFactor, MappedFactor, ScaledFactor, LazyFactor]
+    for f in factors:
+        for m in FACTOR_MEMBERS:
+            assert inspect.getattr_static(f, m, None) is not None, (type(f).__name__, m)
+        assert isinstance(f.n, int) and f.backend_ in ("cholmod", "superlu")
+    assert stored.disc.lu.factor_ is None                   # the check did not factorise
