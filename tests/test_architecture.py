@@ -1,11 +1,14 @@
-"""The layer rule (CONTRIBUTING.md): physics -> calibration -> fem -> surrogate -> gears ->
-report -> cli, imports pointing down only, CLI commands independent, no cycles anywhere.
+"""The layer rule (CONTRIBUTING.md): base (errors; files, progress, schema, lazy, versions) ->
+physics -> calibration -> fem -> surrogate -> gears -> report -> design -> cli, imports pointing
+down only, CLI commands independent, no cycles anywhere; CONTRIBUTING.md's layer list is the
+contract's (parsed and compared).
 
 The contracts live in pyproject.toml ([tool.importlinter]) and are checked by import-linter on
 the real import graph (every module, also those no test imports). The contracts are shown to
 bite: a reverse import or a cycle planted in a temporary copy of the sources breaks them.
 """
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -56,3 +59,42 @@ def test_planted_violation_breaks_a_contract(tmp_path, module, planted, contract
     assert r.returncode != 0, r.stdout
     broken = [line for line in r.stdout.splitlines() if line.endswith("BROKEN")]
     assert any(contract in line for line in broken), r.stdout
+
+
+def _contributing_layers() -> list:
+    """The layers of CONTRIBUTING.md's fenced block under "## The layer rule": one per line that
+    does not start with a space (a description's continuation does), the part before the first
+    run of two spaces, each layer as its list of modules (``a : b``)."""
+    text = (ROOT / "CONTRIBUTING.md").read_text(encoding="utf-8")
+    section = text.split("## The layer rule", 1)[1]
+    block = section.split("```", 2)[1]
+    layers = []
+    for line in block.splitlines()[1:]:          # the first line: the fence's language tag (none)
+        if not line.strip() or line[0].isspace():
+            continue
+        layers.append([m.strip() for m in re.split(r"\s{2,}", line.strip(), maxsplit=1)[0].split(":")])
+    return layers
+
+
+def _contract_layers() -> list:
+    import tomllib
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    contract = next(c for c in config["tool"]["importlinter"]["contracts"] if c["id"] == "layers")
+    return [[m.strip() for m in layer.split(":")] for layer in contract["layers"]]
+
+
+def test_contributing_layer_list_is_the_contract():
+    """CONTRIBUTING.md's layer list names the layers of the import-linter contract, in its order."""
+    assert _contributing_layers() == _contract_layers()
+
+
+def test_contributing_layer_parser_sees_a_difference(monkeypatch):
+    """The comparison bites: a layer missing from the document's block is a difference."""
+    text = (ROOT / "CONTRIBUTING.md").read_text(encoding="utf-8")
+    assert "\nlifepredict.design " in text
+    changed = text.replace("\nlifepredict.design ", "\n  lifepredict.design ", 1)
+    original = Path.read_text
+    monkeypatch.setattr(Path, "read_text", lambda self, *a, **k: changed if self.name == "CONTRIBUTING.md"
+                        else original(self, *a, **k))
+    assert _contributing_layers() != _contract_layers()
