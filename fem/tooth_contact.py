@@ -46,117 +46,15 @@ import numpy as np
 from lifepredict.errors import InputError, require_nonnegative, require_positive
 from lifepredict.physics import gear_geometry as gg
 from lifepredict.physics.hertz import line_half_width_mm
-from lifepredict.physics.materials import Material, effective_modulus_mpa
+from lifepredict.physics.materials import Material
 from lifepredict.progress import resolve_blas_threads
 
 from fem.contact import contact_edges, solve_lcp
 from fem.elasticity import isotropic_stiffness, lame_mpa
 from fem.ordering import SchurFactor, nested_dissection, node_adjacency, resolve_backend
 from fem.gear_mesh import RefineTarget, ToothSpec, sector_mesh, tooth_outline
-
-
-@dataclass(frozen=True)
-class ToothPair:
-    """A spur mesh for the FE: gear 1 (pinion, external) with gear 2 (external or ring)."""
-
-    pinion: ToothSpec
-    gear: ToothSpec
-    pinion_material: Material
-    gear_material: Material
-    center_distance_mm: float
-    working_pressure_angle_rad: float
-
-    @property
-    def internal(self) -> bool:
-        return self.gear.internal
-
-    @property
-    def rb1(self) -> float:
-        return self.pinion.base_radius_mm
-
-    @property
-    def rb2(self) -> float:
-        return self.gear.base_radius_mm
-
-    # the path-of-contact formulas: lifepredict.physics.gear_geometry (as lifepredict.gears.contact)
-    @property
-    def line_length_mm(self) -> float:
-        return gg.line_of_action_mm(self.center_distance_mm, self.working_pressure_angle_rad)
-
-    @property
-    def base_pitch_mm(self) -> float:
-        return gg.base_pitch_mm(self.pinion.module_mm, self.pinion.alpha)
-
-    @property
-    def xi_pitch_mm(self) -> float:
-        return gg.pitch_point_xi_mm(self.rb1, self.working_pressure_angle_rad)
-
-    @property
-    def xi_start_mm(self) -> float:
-        return gg.contact_start_xi_mm(self.gear.tip_radius_mm, self.rb2, self.line_length_mm, self.internal)
-
-    @property
-    def xi_end_mm(self) -> float:
-        return gg.contact_end_xi_mm(self.pinion.tip_radius_mm, self.rb1)
-
-    def rho2_mm(self, xi):
-        return gg.mating_radius_mm(xi, self.line_length_mm, self.internal)
-
-    @property
-    def ec_mpa(self) -> float:
-        return effective_modulus_mpa(self.pinion_material, self.gear_material)
-
-    def engaged(self, xi_mm: float) -> list[tuple[int, float]]:
-        """(k, xi_k) of the pairs in contact when the reference pair (k = 0) is at xi (xi_k = xi + k p_b)."""
-        tol = 1e-9 * self.base_pitch_mm
-        out = []
-        for k in range(-4, 5):
-            x = xi_mm + k * self.base_pitch_mm
-            if self.xi_start_mm - tol <= x <= self.xi_end_mm + tol:
-                out.append((k, x))
-        return out
-
-
-@dataclass
-class PairContact:
-    """One engaged tooth pair: tangent coordinate t [mm] of the pinion candidates, pressure, gap, force."""
-
-    k: int
-    xi_mm: float
-    t_mm: np.ndarray
-    pressure_mpa: np.ndarray
-    gap_mm: np.ndarray
-    load_n_mm: float
-    max_pressure_mpa: float
-    half_width_mm: float
-    edges_mm: tuple
-    sliding_sign: float
-    radius1_mm: float
-    radius2_mm: float
-
-
-@dataclass
-class ToothContactResult:
-    xi_mm: float
-    load_n_mm: float
-    friction: float
-    pairs: list
-    transmission_error_um: float
-    mesh_stiffness_n_mm_um: float
-    root_stress_mpa: dict
-    max_pressure_mpa: float
-    contact_half_width_mm: float
-    n_dofs: int
-    iterations: int
-    wall_s: float
-    bodies: dict = field(default_factory=dict)
-
-    @property
-    def load_share(self) -> list:
-        """Normal load of each engaged pair over the total normal load (sums to 1; without friction the
-        total is the nominal P' = T/(rb1 b), with friction the torque balance shifts it by mu xi/rb1)."""
-        total = sum(p.load_n_mm for p in self.pairs)
-        return [p.load_n_mm / total for p in self.pairs]
+from fem.tooth_fields import export_vtu, max_principal_mpa, plane_stress_mpa  # noqa: F401  (export_vtu: re-exported)
+from fem.tooth_pair import PairContact, ToothContactResult, ToothPair  # noqa: F401  (ToothPair: re-exported)
 
 
 @dataclass
@@ -322,24 +220,38 @@ class ToothContactModel:
         return dof_order[~is_last[dof_order]]
 
     def _build_body(self, name, spec, mat, centre, rot, rng, h_tooth_rel, h_fillet_rel):
+        """One gear's sector (``rot`` puts its local tooth j0 = -rng[0] on the reference pair): the mesh
+        refined at the contacts, P2 stiffness, clamped dofs, flank candidates, condensed compliance."""
         from skfem import Basis, ElementTriP2
 
-        n_teeth = rng[1] - rng[0] + 1
-        rot_total = rot    # (rot already puts the sector's local tooth j0 = -rng[0] on the reference pair)
-        targets = []
-        for k, x, p, b, _, _ in self.points:
-            loc = self._to_local(centre, rot_total, p[:, None])[:, 0]
-            tl = _rot(-rot_total) @ self.et
-            targets.append(RefineTarget(loc[0], loc[1], self.mesh_size * b, 1.2 * b, self.grading,
-                                        math.atan2(tl[1], tl[0])))
         loaded = [(k if name == "pinion" or self.pair.internal else -k) - rng[0] for k, *_ in self.points]
-        sector = sector_mesh(spec, n_teeth, targets, fillet_teeth=loaded, h_tooth_rel=h_tooth_rel,
-                             h_fillet_rel=h_fillet_rel)
-        mesh = sector.mesh
-        scalar = Basis(mesh, ElementTriP2(), intorder=4)
+        sector = self._sector(spec, centre, rot, rng[1] - rng[0] + 1, loaded, h_tooth_rel, h_fillet_rel)
+        scalar = Basis(sector.mesh, ElementTriP2(), intorder=4)
         lam, mu = lame_mpa(mat)
         kmat = isotropic_stiffness(scalar, lam, mu)
-        # clamped / rigidly moved: dofs on the rim circle and the two cut faces
+        fixed = self._clamped_dofs(spec, sector, scalar)
+        cand, cand_pair, t_all = self._candidates(name, spec, sector.mesh, scalar, centre, rot)
+        free, factor, c_ee, c_et, e_l, et_l = self._condense(name, scalar, kmat, fixed, cand, rot)
+        body = _Body(name, spec, mat, centre, rot, sector, scalar, kmat, fixed, free, factor, cand,
+                     cand_pair, t_all, c_ee, c_et, {})
+        body.e_local, body.et_local = e_l, et_l
+        body.loaded_teeth = loaded
+        return body
+
+    def _sector(self, spec, centre, rot, n_teeth, loaded, h_tooth_rel, h_fillet_rel):
+        """The sector mesh, refined to mesh_size x the Hertz half width around each contact point."""
+        targets = []
+        for k, x, p, b, _, _ in self.points:
+            loc = self._to_local(centre, rot, p[:, None])[:, 0]
+            tl = _rot(-rot) @ self.et
+            targets.append(RefineTarget(loc[0], loc[1], self.mesh_size * b, 1.2 * b, self.grading,
+                                        math.atan2(tl[1], tl[0])))
+        return sector_mesh(spec, n_teeth, targets, fillet_teeth=loaded, h_tooth_rel=h_tooth_rel,
+                           h_fillet_rel=h_fillet_rel)
+
+    @staticmethod
+    def _clamped_dofs(spec, sector, scalar):
+        """Clamped / rigidly moved dofs: those on the rim circle and the two cut faces."""
         loc = scalar.doflocs
         r = np.hypot(*loc)
         ang = np.arctan2(loc[1], loc[0])
@@ -349,11 +261,14 @@ class ToothContactModel:
         between = (r - spec.root_radius_mm) * (r - spec.rim_mm) <= tol
         on_side = between & ((np.abs(r * np.sin(ang - th0)) < tol) | (np.abs(r * np.sin(ang - th1)) < tol))
         fixed_nodes = np.flatnonzero(on_rim | on_side)
-        fixed = np.sort(np.concatenate([2 * fixed_nodes, 2 * fixed_nodes + 1]))
-        # candidates: toothed-boundary dofs within the zone of each contact point (in global coordinates)
-        bfacets = mesh.boundary_facets()
-        bdofs = np.unique(scalar.get_dofs(bfacets).all())
-        g = self._to_global(centre, rot_total, loc[:, bdofs])
+        return np.sort(np.concatenate([2 * fixed_nodes, 2 * fixed_nodes + 1]))
+
+    def _candidates(self, name, spec, mesh, scalar, centre, rot):
+        """Toothed-boundary dofs within the zone of each contact point (global coordinates), grouped per
+        pair: (scalar dofs, pair index, tangent coordinate t)."""
+        loc = scalar.doflocs
+        bdofs = np.unique(scalar.get_dofs(mesh.boundary_facets()).all())
+        g = self._to_global(centre, rot, loc[:, bdofs])
         # only the involute part of the flank (the exact gap is that of the involutes): not the fillet
         # below the form circle, not the tip
         rr = np.hypot(*loc[:, bdofs])
@@ -376,17 +291,20 @@ class ToothContactModel:
             if np.any(vert):   # the zone starts and ends on element vertices (corner nodes)
                 first, lastv = np.flatnonzero(vert)[[0, -1]]
                 idx = idx[first:lastv + 1]
-            order = np.arange(idx.size)
-            cand.append(bdofs[idx[order]])
+            cand.append(bdofs[idx])
             cpair.append(np.full(idx.size, ip))
-            tt.append(t[idx[order]])
+            tt.append(t[idx])
             if idx.size < 5:
                 raise InputError("mesh-size: fewer than 5 flank nodes in a contact zone; reduce the mesh size")
         cand = np.concatenate(cand)
-        cand_pair = np.concatenate(cpair)
-        t_all = np.concatenate(tt)
         if np.unique(cand).size != cand.size:
             raise InputError("two contact zones overlap on one flank (mesh position at a tip edge)")
+        return cand, np.concatenate(cpair), np.concatenate(tt)
+
+    def _condense(self, name, scalar, kmat, fixed, cand, rot):
+        """Schur complement on the candidates (a fill-reducing order of the interior, _interior_order, with
+        the candidates last: the Schur block of the factor is the condensed stiffness, fem/ordering.py) and
+        the compliances C_ee, C_et along e / e_t. Returns (free, factor, c_ee, c_et, e local, e_t local)."""
         ndof = kmat.shape[0]
         is_free = np.ones(ndof, dtype=bool)
         is_free[fixed] = False
@@ -396,25 +314,17 @@ class ToothContactModel:
         last = np.concatenate([pos[2 * cand], pos[2 * cand + 1]])
         if np.any(last < 0):
             raise InputError(f"{name}: a contact candidate is clamped; the contact is too close to the rim")
-        # condensation on the candidates: a fill-reducing order of the interior (_interior_order) with the
-        # candidates last, the Schur block of the factor is the condensed stiffness (fem/ordering.py)
         kfree = kmat[free][:, free]
         factor = SchurFactor(kfree, last, self._interior_order(scalar, pos, free.size, last),
                              backend=self.backend)
         gmat = np.linalg.inv(factor.schur)               # (2nc, 2nc): [x dofs; y dofs] in local axes
         nc = cand.size
         # local components of the global directions e and e_t
-        r_loc = _rot(-rot_total)
+        r_loc = _rot(-rot)
         e_l, et_l = r_loc @ self.e, r_loc @ self.et
         emat = np.concatenate([np.eye(nc) * e_l[0], np.eye(nc) * e_l[1]])
         tmat = np.concatenate([np.eye(nc) * et_l[0], np.eye(nc) * et_l[1]])
-        c_ee = emat.T @ gmat @ emat
-        c_et = emat.T @ gmat @ tmat
-        body = _Body(name, spec, mat, centre, rot_total, sector, scalar, kmat, fixed, free, factor, cand,
-                     cand_pair, t_all, c_ee, c_et, {})
-        body.e_local, body.et_local = e_l, et_l
-        body.loaded_teeth = loaded
-        return body
+        return free, factor, emat.T @ gmat @ emat, emat.T @ gmat @ tmat, e_l, et_l
 
     # -------------------------------------------------------------------------------- contact
     def _assemble_contact(self):
@@ -466,18 +376,6 @@ class ToothContactModel:
         self.c_ee = b1.c_ee + interp @ b2.c_ee @ interp.T
         self.c_et = b1.c_et + interp @ b2.c_et @ interp.T
         self.xi_of_candidate = np.array([self.points[ip][1] for ip in b1.cand_pair])
-        # tributary lengths of the pinion candidates (P2: consistent nodal weights, p = f/A exact for uniform p)
-        from skfem import FacetBasis, LinearForm, asm
-
-        mesh = b1.sector.mesh
-        bf = mesh.boundary_facets()
-        fb = FacetBasis(mesh, b1.scalar.elem, facets=bf, intorder=6)
-
-        @LinearForm
-        def one(v, w):
-            return v
-
-        self.area_mm = asm(one, fb)[b1.cand]
         self.n_dofs = b1.k.shape[0] + b2.k.shape[0]
         self._mortar(b1)
 
@@ -573,27 +471,10 @@ class ToothContactModel:
                                   max(q.max_pressure_mpa for q in pairs), ref.half_width_mm, self.n_dofs,
                                   len(history), time.perf_counter() - t0, {"forces": f, "pressure": p})
 
-    def pressure(self, f: np.ndarray) -> np.ndarray:
-        """Nodal pressure [MPa] from the contact forces: force over tributary length on 3-node patches.
-
-        With quadratic elements the node-wise forces that close the gap alternate between corner and
-        mid-side nodes (about 1:1 instead of the 1:2 of a consistent load), so f_i/A_i zig-zags by
-        +-40 %; the patch ratio sum(f)/sum(A) over a node and its two flank neighbours removes that
-        and errs by O((h/b)^2) at the Hertz peak.
-        """
-        p = np.zeros_like(f)
-        for i1 in self.pair_slices:
-            fs, a = f[i1], self.area_mm[i1]
-            num = fs + np.concatenate([[0.0], fs[:-1]]) + np.concatenate([fs[1:], [0.0]])
-            den = a + np.concatenate([[0.0], a[:-1]]) + np.concatenate([a[1:], [0.0]])
-            p[i1] = num / den
-        return p
-
     # -------------------------------------------------------------------------------- fields
     def displacement(self, name: str, f: np.ndarray, mu: float) -> np.ndarray:
         """Elastic displacement (local axes of the body's sector, clamped rim/cut faces) under the contact forces."""
         body = self.bodies[name]
-        nc = body.cand.size
         q = mu * self.sliding_sign * f
         if name == "pinion":
             fn, ft = -f, -q
@@ -606,7 +487,6 @@ class ToothContactModel:
         rhs[2 * body.cand + 1] += fy
         u = np.zeros(body.k.shape[0])
         u[body.free] = body.factor.solve(rhs[body.free])
-        del nc
         return u
 
     def root_stress(self, f: np.ndarray, mu: float) -> dict:
@@ -614,15 +494,8 @@ class ToothContactModel:
         out = {}
         for name, body in self.bodies.items():
             u = self.displacement(name, f, mu)
-            grad = self._fillet_basis(body).interpolate(u).grad
-            lam, mu_l = lame_mpa(body.material)
-            exx, eyy = grad[0, 0], grad[1, 1]
-            exy = 0.5 * (grad[0, 1] + grad[1, 0])
-            sxx = lam * (exx + eyy) + 2 * mu_l * exx
-            syy = lam * (exx + eyy) + 2 * mu_l * eyy
-            sxy = 2 * mu_l * exy
-            s1 = 0.5 * (sxx + syy) + np.sqrt(0.25 * (sxx - syy) ** 2 + sxy ** 2)
-            out[name] = float(s1.max())
+            stress = plane_stress_mpa(self._fillet_basis(body).interpolate(u).grad, body.material)
+            out[name] = float(max_principal_mpa(*stress).max())
         return out
 
     @staticmethod
@@ -655,52 +528,3 @@ def stiffness_sample(pair: ToothPair, xi_mm: float, load_n_mm: float, **kw) -> T
     res = model.solve(load_n_mm)
     res.wall_s += model.build_s
     return res
-
-
-def export_vtu(model: ToothContactModel, result: ToothContactResult, directory, names=None, fmt: str = "vtu"):
-    """Write both bodies, deformed, in the mesh frame of fem/tooth_contact (global axes), with the elastic
-    displacement, the in-plane max principal stress (element means at the vertices) and the contact pressure.
-    ``names``: file stems for (pinion, gear). Returns the written paths."""
-    from pathlib import Path
-
-    import meshio
-
-    out = Path(directory)
-    out.mkdir(parents=True, exist_ok=True)
-    names = names or ("pinion", "gear")
-    f = result.bodies["forces"]
-    paths = []
-    for stem, (name, body) in zip(names, model.bodies.items()):
-        mesh = body.sector.mesh
-        nv = mesh.p.shape[1]
-        u = model.displacement(name, f, result.friction)
-        ux, uy = u[0::2][:nv], u[1::2][:nv]
-        rot = _rot(body.rotation)
-        xy = rot @ mesh.p + body.center[:, None]
-        disp = rot @ np.array([ux, uy])
-        # element-mean stress, averaged onto the vertices
-        grad = body.basis.interpolate(u).grad
-        lam, mu_l = lame_mpa(body.material)
-        exx, eyy, exy = grad[0, 0], grad[1, 1], 0.5 * (grad[0, 1] + grad[1, 0])
-        sxx = (lam * (exx + eyy) + 2 * mu_l * exx).mean(axis=1)
-        syy = (lam * (exx + eyy) + 2 * mu_l * eyy).mean(axis=1)
-        sxy = (2 * mu_l * exy).mean(axis=1)
-        s1 = 0.5 * (sxx + syy) + np.sqrt(0.25 * (sxx - syy) ** 2 + sxy ** 2)
-        acc, cnt = np.zeros(nv), np.zeros(nv)
-        for i in range(3):
-            np.add.at(acc, mesh.t[i], s1)
-            np.add.at(cnt, mesh.t[i], 1)
-        pressure = np.zeros(nv)
-        if name == "pinion":
-            v = model.bodies["pinion"].cand[model.vertex]
-            keep = v < nv
-            pressure[v[keep]] = (np.asarray(result.bodies["pressure"]))[keep]
-        pts = np.column_stack([(xy + disp).T, np.zeros(nv)])
-        m = meshio.Mesh(pts, [("triangle", mesh.t.T)], point_data={
-            "displacement_mm": np.column_stack([disp.T, np.zeros(nv)]),
-            "max_principal_stress_mpa": acc / np.maximum(cnt, 1),
-            "contact_pressure_mpa": pressure})
-        path = out / f"{stem}.{fmt}"
-        m.write(path)
-        paths.append(path)
-    return paths

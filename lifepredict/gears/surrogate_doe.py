@@ -185,8 +185,11 @@ class GearCase:
 
     @property
     def ec_mpa(self) -> float:
-        # eq. 3.1 with E1 = E2, nu1 = nu2
-        return self.e_mpa / (2.0 * (1.0 - self.nu ** 2))
+        """eq. 3.1 with E1 = E2, nu1 = nu2 (physics.materials.effective_modulus_mpa, the one copy)."""
+        from lifepredict.physics.materials import Material, effective_modulus_mpa
+
+        material = Material("doe", self.e_mpa, self.nu)
+        return effective_modulus_mpa(material, material)
 
     @property
     def load_n_mm(self) -> float:
