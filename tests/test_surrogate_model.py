@@ -304,15 +304,12 @@ def test_legacy_files_are_refused_with_a_pointer_and_convert_exactly(trained, tm
 
 
 def test_shipped_model_predicts_what_its_sklearn_gp_predicted():
-    """The shipped model (converted from the sklearn format, benchmarks/build_default_surrogate.py
-    --convert-legacy) against scikit-learn on its own stored fit: a refit with the stored
+    """The shipped model (benchmarks/build_default_surrogate.py) against scikit-learn on its own
+    stored fit: a refit with the stored
     hyperparameters reproduces its L and alpha to kappa(K) times round-off, and on those stored
     factors 400 query points spread over
     its envelope (Pi_s, load group, friction, log-uniform / uniform) get the same GP mean and
-    standard deviation (1e-12). If the pre-conversion file is still in git (blob below), its
-    sklearn GP is compared directly, and the whole model's answers too."""
-    import subprocess
-
+    standard deviation (1e-12)."""
     from surrogate.build import DEFAULT_MODEL
     from surrogate.gp import FittedGP
     from surrogate.model import _features
@@ -336,25 +333,23 @@ def test_shipped_model_predicts_what_its_sklearn_gp_predicted():
     m, s = g.predict(Z)
     np.testing.assert_allclose(m, m_ref, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(s, s_ref, rtol=1e-12, atol=1e-14)
-    # the file before the conversion, from git, if this is a checkout that has it
-    blob = "783cf40af9b2521d6ec3657f30b859ac284661cd"
-    try:
-        old = subprocess.run(["git", "cat-file", "blob", blob], capture_output=True, cwd=DEFAULT_MODEL.parent,
-                             timeout=60).stdout
-    except (OSError, subprocess.SubprocessError):
-        old = b""
-    if not old:
-        pytest.skip("the pre-conversion model file is not in this checkout's git history")
-    import skops.io as sio
 
-    legacy = sio.loads(old, trusted=sio.get_untrusted_types(data=old))
-    assert legacy.training_hash_ == shipped.training_hash_
-    m_old, s_old = _sklearn_predict(legacy.gp_, g, Z)
-    np.testing.assert_allclose(m, m_old, rtol=1e-12, atol=1e-14)
-    np.testing.assert_allclose(s, s_old, rtol=1e-12, atol=1e-14)
-    np.testing.assert_array_equal(legacy.gp_.L_, g.L)
-    np.testing.assert_array_equal(legacy.feature_mean_, g.feature_mean)
-    assert (legacy.target_mean_, legacy.target_scale_) == (g.target_mean, g.target_scale)
+
+def test_shipped_model_was_built_under_the_constraints_file():
+    """The shipped pin-on-disc model is rebuilt by its documented command under
+    benchmarks/constraints.txt (README): its card and the model record those versions."""
+    import json
+    from pathlib import Path
+
+    from surrogate.build import DEFAULT_CARD, DEFAULT_MODEL
+
+    pins = dict(line.strip().split("==") for line in
+                (Path(__file__).resolve().parents[1] / "benchmarks" / "constraints.txt").read_text().splitlines()
+                if "==" in line and not line.startswith("#"))
+    card = json.loads(Path(DEFAULT_CARD).read_text())
+    for lib in ("numpy", "scipy", "scikit-learn", "scikit-fem", "skops", "pandas"):
+        assert card["versions"][lib] == pins[lib], lib
+    assert load_model(DEFAULT_MODEL).provenance_["versions"] == card["versions"]
 
 
 def test_predict_guards_the_envelope_too(trained):
