@@ -445,7 +445,6 @@ def sector_mesh(spec: ToothSpec, n_teeth: int, targets=(), *, fillet_teeth=(), h
     level, and never closer than 0.55 h to the boundary; then a Delaunay triangulation restricted to
     the polygon. Every polygon edge must come out as a triangle edge (checked).
     """
-    from scipy.spatial import Delaunay
     from skfem import MeshTri
 
     m = spec.module_mm
@@ -453,7 +452,22 @@ def sector_mesh(spec: ToothSpec, n_teeth: int, targets=(), *, fillet_teeth=(), h
     targets = tuple(targets)
     fillet_teeth = tuple(int(j) for j in fillet_teeth)
     hf = lambda pts: size_field(spec, pts, targets, h_t, h_r, h_fil, n_teeth, fillet_teeth)  # noqa: E731
-    dense, kinds = sector_outline(spec, n_teeth)
+    (top, left, rim, right), (th0, th1) = _sector_boundary(spec, n_teeth, hf)
+    poly = np.concatenate([top, left, rim, right], axis=1)
+    pts = _interior_points(spec, n_teeth, targets, fillet_teeth, poly, hf, h_t, h_r, h_fil)
+    allp, tri = _triangulate(poly, pts, hf)
+    # C-contiguous, as scikit-fem stores them (else it copies and logs a warning per mesh)
+    mesh = MeshTri(np.ascontiguousarray(allp), np.ascontiguousarray(tri, dtype=np.int64))
+    n_top = top.shape[1]
+    n_fixed_end = n_top + left.shape[1] + rim.shape[1] + right.shape[1]
+    return SectorMesh(spec, n_teeth, mesh, np.arange(n_top), np.concatenate([[0, n_top - 1],
+                      np.arange(n_top, n_fixed_end)]), (th0, th1))
+
+
+def _sector_boundary(spec: ToothSpec, n_teeth: int, hf):
+    """The sector's boundary resampled with the size field ``hf``, counter-clockwise: (toothed outline,
+    left cut face, rim arc, right cut face) and the cut angles (th0, th1)."""
+    dense, _ = sector_outline(spec, n_teeth)
     top = _resample(dense, hf(dense))
     th0 = math.atan2(dense[1, 0], dense[0, 0])
     th1 = math.atan2(dense[1, -1], dense[0, -1])
@@ -468,7 +482,14 @@ def sector_mesh(spec: ToothSpec, n_teeth: int, targets=(), *, fillet_teeth=(), h
     rim = _resample(rim_d, hf(rim_d))[:, 1:]
     right_d = np.array([rs[::-1] * math.cos(th0), rs[::-1] * math.sin(th0)])
     right = _resample(right_d, hf(right_d))[:, 1:-1]
-    poly = np.concatenate([top, left, rim, right], axis=1)
+    return (top, left, rim, right), (th0, th1)
+
+
+def _interior_points(spec: ToothSpec, n_teeth: int, targets: tuple, fillet_teeth: tuple, poly, hf, h_t, h_r,
+                     h_fil):
+    """Interior points inside ``poly``: one hexagonal lattice per size level (surface-aligned around the
+    contact targets), each kept where the size field falls in its level, none within 0.55 h of the boundary."""
+    m = spec.module_mm
     lo = poly.min(axis=1)
     hi = poly.max(axis=1)
     # size levels: h_r, h_r/2, ... down to the smallest requested size
@@ -517,6 +538,14 @@ def sector_mesh(spec: ToothSpec, n_teeth: int, targets=(), *, fillet_teeth=(), h
     pts = np.concatenate(interior, axis=1)
     d, _ = _segment_distance(pts, poly, closed=True)
     pts = pts[:, d > 0.55 * hf(pts)]
+    return pts
+
+
+def _triangulate(poly, pts, hf):
+    """Delaunay triangulation of boundary + interior points restricted to the polygon, flat boundary
+    triangles dropped, smoothed; every polygon edge must be a triangle edge. Returns (points, triangles)."""
+    from scipy.spatial import Delaunay
+
     allp = np.concatenate([poly, pts], axis=1)
     tri = Delaunay(allp.T).simplices.T
     cen = allp[:, tri].mean(axis=1)
@@ -536,9 +565,4 @@ def sector_mesh(spec: ToothSpec, n_teeth: int, targets=(), *, fillet_teeth=(), h
     if np.any(missing):
         raise InputError(f"gear mesh: {int(missing.sum())} boundary edge(s) not recovered by the "
                          "triangulation (mesh builder); change the element sizes")
-    # C-contiguous, as scikit-fem stores them (else it copies and logs a warning per mesh)
-    mesh = MeshTri(np.ascontiguousarray(allp), np.ascontiguousarray(tri, dtype=np.int64))
-    n_top = top.shape[1]
-    n_fixed_end = n_top + left.shape[1] + rim.shape[1] + right.shape[1]
-    return SectorMesh(spec, n_teeth, mesh, np.arange(n_top), np.concatenate([[0, n_top - 1],
-                      np.arange(n_top, n_fixed_end)]), (th0, th1))
+    return allp, tri

@@ -104,3 +104,64 @@ def test_inside_polygon_matches_matplotlib():
     ours = inside_polygon(poly, pts)
     assert np.array_equal(ours, Path(poly.T).contains_points(pts.T))
     assert 0.1 < ours[:20000].mean() < 0.9          # the sample has points on both sides
+
+
+def test_fem_tooth_mesh_and_gears_share_one_involute():
+    """One copy of the involute geometry (lifepredict.physics.gear_geometry): the closed forms
+    inv(a) = tan(a) - a and rb = r cos(alpha), the same base circle and tooth half angle in fem's
+    tooth mesh as in the gear scene, the mesh outline's flank on that involute, and the FE tooth pair's
+    path of contact and Ec equal to the gear scene's."""
+    from pathlib import Path
+
+    import fem.gear_mesh
+    import fem.tooth_contact
+    from lifepredict.gears import fe as gear_fe
+    from lifepredict.gears import geometry
+    from lifepredict.gears.geometry import load_scene
+    from lifepredict.physics import gear_geometry as gg
+    from lifepredict.physics.materials import effective_modulus_mpa
+
+    a = np.linspace(0.05, 0.8, 7)
+    assert gg.involute(0.35) == math.tan(0.35) - 0.35
+    np.testing.assert_array_equal(gg.involute(a), np.tan(a) - a)
+    assert gg.inverse_involute(gg.involute(0.35)) == pytest.approx(0.35, rel=1e-14)
+    assert not hasattr(fem.gear_mesh, "involute")             # no second copy in fem
+    assert geometry.involute is gg.involute and geometry.inverse_involute is gg.inverse_involute
+    assert fem.tooth_contact._flank_curve is gg.involute_points
+    alpha = math.radians(20.0)
+    sp = ToothSpec(1.0, 20, 0.2, 20.0, 11.2, 8.95)
+    assert sp.base_radius_mm == pytest.approx(10.0 * math.cos(alpha), rel=1e-15)
+    assert sp.base_radius_mm == gg.base_radius_mm(1.0, 20, alpha)
+    # the outline's flank points lie on the involute: psi(R) = s/(2r) + inv(alpha) - inv(acos(rb/R))
+    o = tooth_outline(sp)
+    rr, psi = o.r[o.kind == 1], o.psi[o.kind == 1]
+    s_ref = math.pi / 2 + 2 * 0.2 * math.tan(alpha)
+    closed = s_ref / 20.0 + (math.tan(alpha) - alpha) - (np.tan(np.arccos(sp.base_radius_mm / rr))
+                                                          - np.arccos(sp.base_radius_mm / rr))
+    np.testing.assert_allclose(psi, closed, rtol=0, atol=1e-14)
+    # FE tooth pair vs the gear scene's mesh geometry: the same numbers from the same functions
+    data = Path(__file__).parent / "data"
+    for path in (data / "spur_steel_m1_z20_40.toml",
+                 Path(__file__).parents[1] / "lifepredict" / "data" / "planetary_si3n4.toml"):
+        scene = load_scene(path)
+        for st in scene.stages:
+            g, pair = st.geometry, gear_fe.tooth_pair(scene, st)
+            assert (pair.rb1, pair.rb2) == (g.rb1_mm, g.rb2_mm)
+            assert (pair.xi_start_mm, pair.xi_end_mm, pair.xi_pitch_mm) == (g.xi_start_mm, g.xi_end_mm,
+                                                                             g.xi_pitch_mm)
+            assert (pair.line_length_mm, pair.base_pitch_mm) == (g.line_length_mm, g.base_pitch_mm)
+            assert pair.rho2_mm(g.xi_pitch_mm) == float(g.rho2_mm(g.xi_pitch_mm))
+            assert pair.ec_mpa == st.ec_mpa == effective_modulus_mpa(st.gear1.material, st.gear2.material)
+
+
+def test_one_hertz_half_width():
+    """The half width of the gear models is physics.hertz's (Johnson eq. 4.45), scalar and vectorised."""
+    from lifepredict.gears.contact import hertz_line_arrays
+    from lifepredict.physics.hertz import line_contact, line_half_width_mm
+
+    assert line_half_width_mm(50.0, 3.2, 1.1e5) == line_contact(50.0, 3.2, 1.1e5).b_mm
+    assert line_half_width_mm(50.0, 3.2, 1.1e5) == pytest.approx(math.sqrt(4 * 50.0 * 3.2 / (math.pi * 1.1e5)),
+                                                                 rel=1e-15)
+    q, r = np.array([0.0, 10.0, 50.0]), np.array([1.0, 2.0, 3.2])
+    np.testing.assert_array_equal(hertz_line_arrays(q, r, 1.1e5)[0], [0.0] + [line_contact(x, y, 1.1e5).b_mm
+                                                                            for x, y in zip(q[1:], r[1:])])
