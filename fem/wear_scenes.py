@@ -402,10 +402,10 @@ def _pin_on_disc_3d_factory(sc: WearScene, log, cache):
         # solution is unique.
         from fem.scenes import build_pin_on_disc_3d
 
-        # (Rounded as the family cache before it keyed them: zone = refined / a_size is sc.zone up to
-        # ulps, and the candidate radius zone * a decides which rim nodes are candidates.)
-        zone = round(zone, 12)
-        scene = build_pin_on_disc_3d(round(sizing_load, 12), sc.pin_radius_mm, pin, disc,
+        # zone and sizing load exactly as computed (no value is rounded for a cache key: the
+        # condensation cache matches a scaled mesh by its node positions, to 1e-11 of its extent;
+        # zone is sc.zone up to ulps, far inside the candidate selection's 1e-9 tolerance)
+        scene = build_pin_on_disc_3d(sizing_load, sc.pin_radius_mm, pin, disc,
                                      mesh_size=sc.mesh_size_3d, zone=zone, candidates=zone,
                                      domain=max(sc.domain_3d, 1.9 * zone), friction=0.0,
                                      quadratic=sc.quadratic_3d, cache=cache)
