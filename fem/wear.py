@@ -10,8 +10,10 @@ factorisation/compliance is reused step after step) until it approaches the surf
 height or the contact outgrows the refined zone; then the model is rebuilt (``fem.remesh``).
 The total surface displacement is u_total = u_elastic + u_wear along the inward normal.
 
-The contact model is anything with the attributes/methods of ``ContactModel`` below; the
-scikit-fem contact core is wrapped into one in ``fem.wear_scenes``.
+The contact model is anything with the attributes/methods of the ``WearContact`` protocol below (not
+``fem.contact.ContactModel``, whose ``solve`` takes a load and returns a ``ContactResult``); the
+scikit-fem contact core is wrapped into one in ``fem.wear_scenes.FEWearModel``. Output files:
+``fem.wear_outputs.write_outputs`` (importable from here).
 """
 from __future__ import annotations
 
@@ -31,9 +33,13 @@ from fem.remesh import RemeshPolicy, ZoneExceeded, map_nodal_field, wear_knots
 from fem.stepping import (StepControl, WearOperator, explicit_delta_step_mm, explicit_eps_step_mm,
                        explicit_monotone_step_mm, explicit_step, implicit_step)
 from fem.streamlines import AxisymmetricStreamlineTrack, StreamlineTrack
+from fem.wear_outputs import write_outputs
+
+__all__ = ["FEWearHistory", "WearBody", "WearContact", "WearProcessor", "argatov_contact_radius_mm",
+           "contact_radius_from_pressure", "ring_rigid_flattening", "write_outputs"]
 
 
-class ContactModel(Protocol):
+class WearContact(Protocol):
     """What the wear processor needs from a contact model (one mesh).
 
     Arrays are per contact-candidate node of the wearing surface pair (same order everywhere).
@@ -58,7 +64,7 @@ class ContactModel(Protocol):
     def contact_radius_mm(self, pressure_mpa: np.ndarray) -> float: ...
 
 
-ModelFactory = Callable[[float], ContactModel]   # refined radius [mm] -> model
+ModelFactory = Callable[[float], WearContact]   # refined radius [mm] -> model
 
 _LOG = get_logger(__name__)
 
@@ -73,7 +79,7 @@ class WearBody:
     name: str
     kd_mm2_per_n: float
     kind: str = "local"
-    sliding_factor: Callable[[ContactModel], np.ndarray] | None = None
+    sliding_factor: Callable[[WearContact], np.ndarray] | None = None
     track_radius_mm: float | None = None
     half_model: bool = False
 
@@ -240,7 +246,7 @@ class WearProcessor:
         if self._log_fn is not None:
             self._log_fn(msg)
 
-    def _set_model(self, model: ContactModel | None) -> None:
+    def _set_model(self, model: WearContact | None) -> None:
         self.model = model
         self._monotone_step = None     # explicit stepping's cap on this mesh (``_explicit_cap``)
         if model is None:
@@ -257,7 +263,7 @@ class WearProcessor:
                 kd = b.kd_mm2_per_n
                 self.ops.append(WearOperator(b.name, nonlocal_rate=lambda p, t=track, k=kd: t.to_nodes(t.wear_rate(p, k))))
 
-    def _make_track(self, body: WearBody, model: ContactModel) -> StreamlineTrack:
+    def _make_track(self, body: WearBody, model: WearContact) -> StreamlineTrack:
         ext = 1.05 * model.refined_radius_mm
         coords = np.asarray(model.coords_mm, dtype=float)
         if coords.ndim == 1 or coords.shape[1] == 1:
@@ -301,72 +307,19 @@ class WearProcessor:
         else:
             state = self._initial_state(first_step_mm)
             self._record(hist, state)
-        s, wear, tracks, p, ds = state["s"], state["wear"], state["tracks"], state["p"], state["ds"]
-        out_idx = int(np.searchsorted(outputs, s, side="right"))
+        out_idx = int(np.searchsorted(outputs, state["s"], side="right"))
         last_ckpt = time.perf_counter()
         steps_here = 0
-        ctl = self.control
         bar = progress_bar(float(distance_mm), "fe wear", enabled=None if progress else False, unit="mm",
-                           initial=float(s))
-        while s < distance_mm * (1 - 1e-12):
-            model = self.model
-            offset = self._offset(wear, tracks)
-            target = outputs[min(out_idx, len(outputs) - 1)]
-            if ctl.fixed_step_mm is not None:
-                ds = ctl.fixed_step_mm
-            elif ctl.strategy == "explicit-delta":
-                ds = self._explicit_cap(explicit_delta_step_mm(self.ops, p, model.element_height_mm, ctl.delta), s)
-            elif ctl.strategy == "explicit-eps":
-                ds = self._explicit_cap(max(explicit_eps_step_mm(self.ops, p, model.initial_gap_mm + offset,
-                                                                 model.radial_mm, ctl.eps),
-                                            ctl.min_step_mm or 1e-6 * distance_mm), s)
-            ds = min(ds, target - s) if target > s else min(ds, distance_mm - s)
-            hit_output = abs(s + ds - target) <= 1e-12 * distance_mm
-            ds_requested = ds
-            try:
-                if ctl.strategy == "implicit":
-                    res = implicit_step(self._solve_counted, self.ops, offset, p, ds, ctl.tolerance,
-                                        accumulated_mm=self._local_total(wear), adapt=ctl.fixed_step_mm is None,
-                                        max_growth=ctl.max_growth, min_shrink=ctl.min_shrink)
-                    hist.rejected_steps += res.rejected
-                else:
-                    res = explicit_step(self._solve_counted, self.ops, offset, p, ds)
-            except ZoneExceeded:
-                # The trial step pushed the contact to the rim of the refined zone: enlarge it, retry.
-                wear, tracks, p = self._remesh(wear, tracks, p, "contact reached the rim of the refined zone",
-                                               s, force_growth=True)
-                state["wear_at_remesh"] = {k: v.copy() for k, v in wear.items()}
-                hist.remeshes += 1
-                state.update(wear=wear, tracks=tracks, p=p)
-                continue
-            if res.ds_mm < ds_requested:
-                hit_output = False
-            p_old = p
-            for op in self.ops:
-                if op.name in tracks:
-                    tracks[op.name] = tracks[op.name] + res.ds_mm * self.tracks[op.name].wear_rate(
-                        p_old, self._kd(op.name))
-                else:
-                    wear[op.name] = wear[op.name] + res.increments_mm[op.name]
-            s = target if hit_output else s + res.ds_mm
-            p = res.pressure_mpa
-            if ctl.strategy == "implicit" and ctl.fixed_step_mm is None:
-                # Keep the controller's proposal, not the step shortened to hit an output.
-                ds = res.next_ds_mm if not hit_output or res.ds_mm >= ds else max(res.next_ds_mm, ds)
-            hist.steps += 1
+                           initial=float(state["s"]))
+        while state["s"] < distance_mm * (1 - 1e-12):
+            if not self._step(state, hist, outputs[min(out_idx, len(outputs) - 1)], distance_mm):
+                continue       # the trial step left the refined zone: re-meshed, tried again
             steps_here += 1
-            # Re-mesh only when needed (wear ~ element height, or contact outgrowing the zone).
-            reason = self.remesh_policy.reason(self.model, self._local_wear_since_remesh(wear, state),
-                                               self.model.contact_radius_mm(p))
-            if reason:
-                wear, tracks, p = self._remesh(wear, tracks, p, reason, s)
-                state["wear_at_remesh"] = {k: v.copy() for k, v in wear.items()}
-                hist.remeshes += 1
-            state.update(s=s, wear=wear, tracks=tracks, p=p, ds=ds)
-            while out_idx < len(outputs) and s >= outputs[out_idx] * (1 - 1e-12):
+            while out_idx < len(outputs) and state["s"] >= outputs[out_idx] * (1 - 1e-12):
                 self._record(hist, state)
                 out_idx += 1
-            bar.update(min(s, distance_mm) - bar.n)
+            bar.update(min(state["s"], distance_mm) - bar.n)
             bar.set_postfix_str(f"solves {self.solves}", refresh=False)
             if checkpoint is not None and (time.perf_counter() - last_ckpt > checkpoint_every_s):
                 self._save(checkpoint, state, hist, distance_mm, int(n_out))
@@ -381,6 +334,73 @@ class WearProcessor:
         if checkpoint is not None and stop_after_steps is None:
             self._save(checkpoint, state, hist, distance_mm, int(n_out))
         return hist
+
+    def _trial_step(self, s: float, ds: float, p, offset, target: float, distance_mm: float) -> float:
+        """The increment to try from ``s``: the strategy's (``ds``: the controller's proposal), cut to
+        land on the next output ``target``."""
+        ctl, model = self.control, self.model
+        if ctl.fixed_step_mm is not None:
+            ds = ctl.fixed_step_mm
+        elif ctl.strategy == "explicit-delta":
+            ds = self._explicit_cap(explicit_delta_step_mm(self.ops, p, model.element_height_mm, ctl.delta), s)
+        elif ctl.strategy == "explicit-eps":
+            ds = self._explicit_cap(max(explicit_eps_step_mm(self.ops, p, model.initial_gap_mm + offset,
+                                                             model.radial_mm, ctl.eps),
+                                        ctl.min_step_mm or 1e-6 * distance_mm), s)
+        return min(ds, target - s) if target > s else min(ds, distance_mm - s)
+
+    def _integrate(self, offset, p, ds: float, wear, hist: FEWearHistory):
+        """One step of the strategy from the wear state (``fem.stepping``); raises ``ZoneExceeded``."""
+        ctl = self.control
+        if ctl.strategy == "implicit":
+            res = implicit_step(self._solve_counted, self.ops, offset, p, ds, ctl.tolerance,
+                                accumulated_mm=self._local_total(wear), adapt=ctl.fixed_step_mm is None,
+                                max_growth=ctl.max_growth, min_shrink=ctl.min_shrink)
+            hist.rejected_steps += res.rejected
+            return res
+        return explicit_step(self._solve_counted, self.ops, offset, p, ds)
+
+    def _step(self, state: dict, hist: FEWearHistory, target: float, distance_mm: float) -> bool:
+        """Advance ``state`` (in place) by one sliding increment towards output ``target``, re-meshing
+        after it if needed. False: the trial step pushed the contact to the rim of the refined zone;
+        the zone was enlarged (re-mesh) and nothing else changed."""
+        ctl = self.control
+        s, wear, tracks, p = state["s"], state["wear"], state["tracks"], state["p"]
+        offset = self._offset(wear, tracks)
+        ds = self._trial_step(s, state["ds"], p, offset, target, distance_mm)
+        hit_output = abs(s + ds - target) <= 1e-12 * distance_mm
+        ds_requested = ds
+        try:
+            res = self._integrate(offset, p, ds, wear, hist)
+        except ZoneExceeded:
+            wear, tracks, p = self._remesh(wear, tracks, p, "contact reached the rim of the refined zone",
+                                           s, force_growth=True)
+            state["wear_at_remesh"] = {k: v.copy() for k, v in wear.items()}
+            hist.remeshes += 1
+            state.update(wear=wear, tracks=tracks, p=p, ds=ds)
+            return False
+        if res.ds_mm < ds_requested:
+            hit_output = False
+        for op in self.ops:
+            if op.name in tracks:
+                tracks[op.name] = tracks[op.name] + res.ds_mm * self.tracks[op.name].wear_rate(p, self._kd(op.name))
+            else:
+                wear[op.name] = wear[op.name] + res.increments_mm[op.name]
+        s = target if hit_output else s + res.ds_mm
+        p = res.pressure_mpa
+        if ctl.strategy == "implicit" and ctl.fixed_step_mm is None:
+            # Keep the controller's proposal, not the step shortened to hit an output.
+            ds = res.next_ds_mm if not hit_output or res.ds_mm >= ds else max(res.next_ds_mm, ds)
+        hist.steps += 1
+        # Re-mesh only when needed (wear ~ element height, or contact outgrowing the zone).
+        reason = self.remesh_policy.reason(self.model, self._local_wear_since_remesh(wear, state),
+                                           self.model.contact_radius_mm(p))
+        if reason:
+            wear, tracks, p = self._remesh(wear, tracks, p, reason, s)
+            state["wear_at_remesh"] = {k: v.copy() for k, v in wear.items()}
+            hist.remeshes += 1
+        state.update(s=s, wear=wear, tracks=tracks, p=p, ds=ds)
+        return True
 
     def _explicit_cap(self, ds_rule: float, s: float) -> float:
         """An explicit rule's step, capped at the model's monotone forward-Euler step (fem.stepping:
@@ -561,53 +581,3 @@ class WearProcessor:
         self._log(f"resumed from {path} at s = {meta['s']:.6g} mm")
         return {"s": float(meta["s"]), "wear": wear, "tracks": tracks, "p": arrays["p"], "ds": float(meta["ds"]),
                 "wear_at_remesh": ref}
-
-
-# --------------------------------------------------------------------------- outputs
-def write_outputs(hist: FEWearHistory, directory: str | Path, model_kind: str = "") -> list[Path]:
-    """Time series (CSV + Parquet), wear/pressure profiles (long CSV + Parquet) and one VTU per
-    output (surface nodes as a polyline/point cloud with pressure, wear per body and the worn
-    profile u_wear) for ParaView. Returns the written paths."""
-    import meshio
-    import pandas as pd
-
-    out = Path(directory)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
-    ts = hist.to_frame()
-    for path, writer in ((out / "wear_history.csv", lambda p: ts.to_csv(p, index=False)),
-                         (out / "wear_history.parquet", lambda p: ts.to_parquet(p, index=False))):
-        writer(path)
-        written.append(path)
-    rows = []
-    for k, prof in enumerate(hist.profiles):
-        c = np.asarray(prof["coords_mm"], dtype=float)
-        c = c.reshape(len(c), -1)
-        frame = {"output": k, "distance_mm": prof["distance_mm"], "x_mm": c[:, 0],
-                 "y_mm": c[:, 1] if c.shape[1] > 1 else 0.0, "pressure_mpa": prof["pressure_mpa"],
-                 "initial_gap_mm": prof["initial_gap_mm"]}
-        for name, w in prof["wear_mm"].items():
-            frame[f"{name}_wear_mm"] = w
-        df = pd.DataFrame(frame)
-        rows.append(df)
-        pts = np.column_stack([c[:, 0], c[:, 1] if c.shape[1] > 1 else np.zeros(len(c)), np.zeros(len(c))])
-        order = np.argsort(c[:, 0]) if c.shape[1] == 1 else np.arange(len(c))
-        cells = [("line", np.column_stack([order[:-1], order[1:]]))] if c.shape[1] == 1 else [
-            ("vertex", np.arange(len(c)).reshape(-1, 1))]
-        data = {"pressure_mpa": np.asarray(prof["pressure_mpa"], float),
-                "initial_gap_mm": np.asarray(prof["initial_gap_mm"], float)}
-        for name, w in prof["wear_mm"].items():
-            data[f"{name}_wear_mm"] = np.asarray(w, float)
-        path = out / f"wear_profile_{k:04d}.vtu"
-        meshio.Mesh(pts, cells, point_data=data).write(path)
-        written.append(path)
-    if rows:
-        allp = pd.concat(rows, ignore_index=True)
-        for path, writer in ((out / "wear_profiles.csv", lambda p: allp.to_csv(p, index=False)),
-                             (out / "wear_profiles.parquet", lambda p: allp.to_parquet(p, index=False))):
-            writer(path)
-            written.append(path)
-    (out / "wear_log.txt").write_text("\n".join([f"model: {model_kind}"] + list(hist.log)) + "\n", encoding="utf-8")
-    written.append(out / "wear_log.txt")
-    return written
-

@@ -204,7 +204,7 @@ def load_scene(name: str, toml_path: str | Path | None = None, **overrides) -> W
 
 # --------------------------------------------------------------------------- FE adapters
 class FEWearModel:
-    """The contact core's ``ContactModel`` seen through the wear processor's ``ContactModel`` protocol.
+    """The contact core's ``ContactModel`` seen through the wear processor's ``fem.wear.WearContact`` protocol.
 
     Pressure unit conversion: the core's extra compliance is per N of nodal force, the wear
     increment is kD*ds*p = kD*ds*f/A_i, so extra_core = extra_per_mpa / A_i (A_i the disc-side
