@@ -2,10 +2,12 @@
 
 Contact: graded meshes (``meshes``), elasticity (plane strain, axisymmetric, 3D:
 ``elasticity``), frictional deformable-deformable contact on condensed compliance
-(``contact.ContactModel``: build once per mesh, ``solve`` many times; ``results.ContactResult``),
+(``contact.ContactModel``: build once per mesh, ``solve`` many times; ``results.ContactResult``;
+its bodies condensed in ``compliance``, factorised per the ``factor.Factor`` protocol, reused
+through ``condensation_cache``),
 pressure on both surfaces from the stress (``pressure``), the built-in contact scenes
 (``scenes``: one ``build_*`` function per scene). Wear: the local Archard wear processor
-(``wear.WearProcessor``), sliding-distance stepping (``stepping``), streamlines on the disc
+(``wear.WearProcessor``, its files ``wear_outputs``), sliding-distance stepping (``stepping``), streamlines on the disc
 (``streamlines``), re-meshing (``remesh``), checkpoints, the wear scenes and their presets
 (``wear_scenes``), the worn pin's front/back asymmetry (``asymmetry``).
 
@@ -14,7 +16,9 @@ the application (gears, report, CLI).
 """
 from lifepredict.lazy import lazy_exports
 
-_SUBMODULES = ('asymmetry', 'checkpoint', 'contact', 'elasticity', 'halfspace', 'meshes', 'ordering', 'pressure', 'remesh', 'results', 'scenes', 'stepping', 'streamlines', 'wear', 'wear_scenes')
+_SUBMODULES = ('asymmetry', 'checkpoint', 'compliance', 'condensation_cache', 'contact', 'elasticity', 'factor',
+               'halfspace', 'meshes', 'ordering', 'pressure', 'remesh', 'results', 'scenes', 'stepping',
+               'streamlines', 'wear', 'wear_outputs', 'wear_scenes')
 
 #: public name -> the submodule that defines it (re-exported lazily)
 _EXPORTS = {

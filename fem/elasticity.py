@@ -43,30 +43,12 @@ def default_intorder(scalar_element) -> int:
     return 4 if isinstance(scalar_element, (ElementQuad2, ElementHex2)) else 2
 
 
-def _axisymmetric_form(lam: float, mu: float):
-    from skfem import BilinearForm
-
-    @BilinearForm
-    def form(u, v, w):
-        r = w.x[0]
-        # strain components (rr, zz, tt, rz engineering) of trial and test fields
-        eu = (u.grad[0][0], u.grad[1][1], u[0] / r, u.grad[0][1] + u.grad[1][0])
-        ev = (v.grad[0][0], v.grad[1][1], v[0] / r, v.grad[0][1] + v.grad[1][0])
-        tr_u = eu[0] + eu[1] + eu[2]
-        tr_v = ev[0] + ev[1] + ev[2]
-        energy = lam * tr_u * tr_v + 2.0 * mu * (eu[0] * ev[0] + eu[1] * ev[1] + eu[2] * ev[2]) \
-            + mu * eu[3] * ev[3]
-        return 2.0 * np.pi * r * energy
-
-    return form
-
-
 @dataclass
 class Stiffness:
     """Assembled body: ``matrix`` (csr, N/mm), ``kind``, ``material``, ``element_dofs`` (nloc, nel);
     ``scalar_basis`` and ``basis`` (vector) of scikit-fem.
 
-    The bases are built on first use (stress fields, facet integrals, the scikit-fem reference forms):
+    The bases are built on first use (stress fields, facet integrals, the scikit-fem reference forms of the tests):
     the assembly of a mesh of affine Q2 elements (``affine_quad2``: the flat blocks) needs neither,
     and building them took ~4 ms of the ~20 ms a 2D body costs to condense."""
 
@@ -185,21 +167,6 @@ def assemble_stiffness(mesh, material: Material, kind: str, intorder: int | None
     return Stiffness(matrix, kind, material, mesh, order, arrays.element_dofs, scalar_basis)
 
 
-def skfem_stiffness(stiff: Stiffness):
-    """The same matrix through scikit-fem's own ``linear_elasticity`` form (reference for the tests)."""
-    from skfem import asm
-    from skfem.models.elasticity import linear_elasticity
-
-    return asm(linear_elasticity(*lame_mpa(stiff.material)), stiff.basis).tocsr()
-
-
-def skfem_axisymmetric_stiffness(stiff: Stiffness):
-    """The axisymmetric matrix through a scikit-fem BilinearForm (reference for the vectorised one)."""
-    from skfem import asm
-
-    return asm(_axisymmetric_form(*lame_mpa(stiff.material)), stiff.basis).tocsr()
-
-
 def _scatter(q: QuadratureArrays, ke: np.ndarray, dim: int):
     """Global csr matrix from element matrices ke (nel, nloc*dim, nloc*dim); dofs dim*node + component
     (scikit-fem's ElementVector numbering)."""
@@ -223,7 +190,7 @@ def axisymmetric_stiffness(scalar_basis, lam: float, mu: float):
     """Axisymmetric stiffness (strains rr, zz, tt = u_r/r, rz; weight 2 pi r) as batched B^T D B.
 
     ``scalar_basis``: a scikit-fem scalar basis or its ``QuadratureArrays``. Same matrix as the
-    BilinearForm ``_axisymmetric_form`` (tested); scikit-fem's kernel call per pair of local dofs took
+    scikit-fem BilinearForm of tests/fem_reference_forms.py (tested); scikit-fem's kernel call per pair of local dofs took
     ~0.3 s of the 0.7 s axisymmetric Hertz run.
     """
     q = _arrays(scalar_basis)

@@ -115,10 +115,6 @@ class StepResult:
     error_estimate: float = field(default=float("nan"))
 
 
-def _total_rate(ops: list[WearOperator], p: np.ndarray) -> np.ndarray:
-    return sum((op.rate(p) for op in ops), np.zeros_like(p))
-
-
 def implicit_step(solve: SolveFn, ops: list[WearOperator], offset_mm: np.ndarray, p_old: np.ndarray,
                   ds_mm: float, tolerance: float, *, accumulated_mm: np.ndarray | float = 0.0,
                   adapt: bool = True, max_growth: float = 2.0,

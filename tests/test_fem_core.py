@@ -5,8 +5,9 @@ import pytest
 from scipy.optimize import minimize
 
 from fem.contact import solve_lcp
-from fem.elasticity import assemble_stiffness, skfem_axisymmetric_stiffness, skfem_stiffness
+from fem.elasticity import assemble_stiffness
 from fem.meshes import block_2d, block_3d, graded_coordinates, sphere_profile, symmetric_coordinates
+from fem_reference_forms import skfem_axisymmetric_stiffness, skfem_stiffness
 from fem.scenes import build_cylinder_2d, build_pin_on_disc_3d, build_ring_on_ring, build_sphere_axi
 from lifepredict.errors import ConvergenceError, InputError
 from lifepredict.physics.materials import get_material

@@ -185,7 +185,8 @@ def test_affine_quad2_assembly_equals_scikit_fem(kind):
     # Flat blocks (affine Q2 elements): the stiffness is assembled from J^-T x reference gradients
     # without a scikit-fem basis; it equals scikit-fem's own forms on its isoparametric basis (to
     # round-off), and the element dofs are scikit-fem's numbering.
-    from fem.elasticity import affine_quad2, skfem_axisymmetric_stiffness, skfem_stiffness
+    from fem.elasticity import affine_quad2
+    from fem_reference_forms import skfem_axisymmetric_stiffness, skfem_stiffness
     from fem.meshes import block_2d, graded_coordinates, sphere_profile, symmetric_coordinates
 
     zs = graded_coordinates(0.1, 0.1, 1.0, 1.5)
