@@ -1,6 +1,8 @@
 """Calibration: from a pin-on-disc record to a wear coefficient with its interval and window.
 
-readers  WearTest and the CSV / TE67 readers (pandas), run-in trimming
+readers  read_test (format detection) and the readers' public names, run-in trimming, CSV writing;
+         the parts: wear_test (WearTest, the checks both readers share), table_text (size and
+         shape guards, decoding, pandas), csv_reader, te67_reader
 fit      kD fitted by least squares on the GIWM (theory §3), profile or bootstrap CI
 window   OperatingWindow (the tested pressure / velocity ranges, the one window guard, theory §7)
          and WearCalibration (what ``lifepredict fit`` writes and life prediction reads)
@@ -9,7 +11,7 @@ Layer: imports ``lifepredict.physics`` and the base modules only.
 """
 from lifepredict.lazy import lazy_exports
 
-_SUBMODULES = ('readers', 'fit', 'window')
+_SUBMODULES = ('readers', 'wear_test', 'table_text', 'csv_reader', 'te67_reader', 'fit', 'window')
 
 #: public name -> the submodule that defines it (re-exported lazily)
 _EXPORTS = {

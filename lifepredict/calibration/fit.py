@@ -283,9 +283,48 @@ def fit_kd(test: WearTest, *, load_n: float | None = None, radius_mm: float | No
     warnings = list(test.warnings)
     load = _resolve_load(test, load_n, warnings)
     geometry = make_geometry(radius_mm, ec_mpa, flat_pin_area_mm2)
+    s, y = _checked_curve(test, load, geometry)
+    sk = _fit_sarkar(model, sarkar, test, s, warnings)
+    wear_at, make_sse, refit = _objective(geometry, load, s, sk, n_steps, pressure)
+    sse = make_sse(y)
+    x_hat, nfev = refit(y, _kd_start(geometry, load, s, y))
+    sse_min = sse(x_hat)
+    kd = math.exp(x_hat)
+    fitted = wear_at(kd)
+    resid = y - fitted
+    n = s.size
+    r1 = _residual_lag1(resid)
+    inflation = max(1.0, (1.0 + min(r1, 0.99)) / (1.0 - min(r1, 0.99)))
+    if ci == "profile":
+        lo, hi, ci_method = _profile_ci(sse, x_hat, sse_min, n, r1, inflation)
+    else:
+        lo, hi, block = _bootstrap_interval(refit, fitted, resid, x_hat, n_boot, seed, r1)
+        ci_method = f"moving-block residual bootstrap ({n_boot} resamples, block {block}), percentile"
+        lo, hi = min(lo, kd), max(hi, kd)
+    if r1 > 0.5:
+        warnings.append(f"fit residuals are serially correlated (lag-1 r = {r1:.2f}): the model misses a trend "
+                        "(run-in, drift) or the data are oversampled; the CI accounts for it only approximately")
+    sst = float(((y - y.mean()) ** 2).sum())
+    r2 = 1.0 - sse_min / sst if sst > 0 else float("nan")
+    rmse = math.sqrt(sse_min / n)
+    window, wextra = _window(test, geometry, load, kd, s, sk, n_steps, pressure, velocity_mm_s, warnings)
+    extra = {"r2": r2, "geometry": geometry.to_dict(), "residual_lag1": r1, "ci_inflation": inflation,
+             "distance_max_mm": float(s.max()), "final_wear_mm": float(fitted[-1]), **wextra}
+    if geometry.kind == "sphere":
+        extra["giwm_steps"] = int(n_steps)
+        extra["giwm_pressure"] = pressure
+    cal = WearCalibration(kd=kd, kd_ci95=(lo, hi), window=window, model=model, rmse_mm=rmse, n_points=int(n),
+                          warnings=warnings, ci_method=ci_method, load_n=load, sarkar=sarkar_dict(sk),
+                          source=test.source, extra=extra)
+    return KdFit(cal, geometry, load, sk, r2, s, y, fitted, r1, inflation, n_steps, pressure,
+                 {"nfev": nfev})
+
+
+def _checked_curve(test: WearTest, load: float, geometry) -> tuple[np.ndarray, np.ndarray]:
+    """(distance, wear) of ``test`` once the case and the curve are inside the shared validity
+    ranges (lifepredict.schema: the least squares cannot overflow) and some wear is positive."""
     from lifepredict.schema import CASE_RANGES, check_contact_inputs, check_number, check_wear_data
 
-    # the shared validity ranges (lifepredict.schema): the least squares cannot overflow below
     check_contact_inputs(load, geometry.radius_mm, geometry.ec_mpa)
     check_wear_data(test.distance_mm, test.wear_mm, test.source or "wear data")
     if geometry.area_mm2 is not None:
@@ -297,20 +336,28 @@ def fit_kd(test: WearTest, *, load_n: float | None = None, radius_mm: float | No
     if float(np.max(y)) <= 0:
         hint = next((w for w in test.warnings if w.startswith("wear is negative")), "drift? sign?")
         raise InputError(f"the measured wear is never positive; kD cannot be fitted ({hint})")
-    sk = None
-    if model == "sarkar":
-        if sarkar is not None:
-            sk = as_sarkar(sarkar)
-        elif test.friction is not None:
-            sk = fit_friction(s, test.friction)
-            warnings.append(f"Sarkar friction fitted to the test's friction record: mu(s) = {sk.a:.4g} "
-                            f"exp(-s/{sk.c_m:.4g} m) + {sk.b:.4g}")
-        else:
-            raise InputError("model 'sarkar' needs mu(s): give sarkar=(A, b, c) or data with a friction column",
-                             param="sarkar=(A, b, c)")
-    elif sarkar is not None:
-        raise InputError("a Sarkar friction curve was given but the model is 'archard'; use model 'sarkar'")
+    return s, y
 
+
+def _fit_sarkar(model: str, sarkar, test: WearTest, s: np.ndarray, warnings: list):
+    """The Sarkar friction of a 'sarkar' fit (given, or fitted to the test's friction record), else None."""
+    if model != "sarkar":
+        if sarkar is not None:
+            raise InputError("a Sarkar friction curve was given but the model is 'archard'; use model 'sarkar'")
+        return None
+    if sarkar is not None:
+        return as_sarkar(sarkar)
+    if test.friction is None:
+        raise InputError("model 'sarkar' needs mu(s): give sarkar=(A, b, c) or data with a friction column",
+                         param="sarkar=(A, b, c)")
+    sk = fit_friction(s, test.friction)
+    warnings.append(f"Sarkar friction fitted to the test's friction record: mu(s) = {sk.a:.4g} "
+                    f"exp(-s/{sk.c_m:.4g} m) + {sk.b:.4g}")
+    return sk
+
+
+def _objective(geometry, load: float, s: np.ndarray, sk, n_steps: int, pressure: str):
+    """(wear_at(kd), make_sse(data) -> sse(log kd), refit(data, start) -> (log kd, nfev)) of the fit."""
     def wear_at(kd):
         return model_wear(geometry, load, kd, s, sarkar=sk, n_steps=n_steps, pressure=pressure)
 
@@ -340,46 +387,21 @@ def fit_kd(test: WearTest, *, load_n: float | None = None, radius_mm: float | No
         x, _, nf = _least_squares_logk(make_sse(yy), start)
         return x, nf
 
-    sse = make_sse(y)
-    x_hat, nfev = refit(y, _kd_start(geometry, load, s, y))
-    sse_min = sse(x_hat)
-    kd = math.exp(x_hat)
-    fitted = wear_at(kd)
-    resid = y - fitted
-    n = s.size
-    r1 = _residual_lag1(resid)
-    inflation = max(1.0, (1.0 + min(r1, 0.99)) / (1.0 - min(r1, 0.99)))
-    if ci == "profile":
-        from scipy.stats import f as f_dist
+    return wear_at, make_sse, refit
 
-        fq = float(f_dist.ppf(0.95, 1, max(n - 1, 1)))
-        threshold = sse_min * (1.0 + inflation * fq / max(n - 1, 1))
-        xlo, xhi = _profile_interval(sse, x_hat, threshold)
-        lo, hi = math.exp(xlo), math.exp(xhi)
-        ci_method = "profile likelihood (F(1, n-1) threshold)"
-        if inflation > 1.0:
-            ci_method += f", widened x{inflation:.3g} for lag-1 residual autocorrelation {r1:.2f}"
-    else:
-        lo, hi, block = _bootstrap_interval(refit, fitted, resid, x_hat, n_boot, seed, r1)
-        ci_method = f"moving-block residual bootstrap ({n_boot} resamples, block {block}), percentile"
-        lo, hi = min(lo, kd), max(hi, kd)
-    if r1 > 0.5:
-        warnings.append(f"fit residuals are serially correlated (lag-1 r = {r1:.2f}): the model misses a trend "
-                        "(run-in, drift) or the data are oversampled; the CI accounts for it only approximately")
-    sst = float(((y - y.mean()) ** 2).sum())
-    r2 = 1.0 - sse_min / sst if sst > 0 else float("nan")
-    rmse = math.sqrt(sse_min / n)
-    window, wextra = _window(test, geometry, load, kd, s, sk, n_steps, pressure, velocity_mm_s, warnings)
-    extra = {"r2": r2, "geometry": geometry.to_dict(), "residual_lag1": r1, "ci_inflation": inflation,
-             "distance_max_mm": float(s.max()), "final_wear_mm": float(fitted[-1]), **wextra}
-    if geometry.kind == "sphere":
-        extra["giwm_steps"] = int(n_steps)
-        extra["giwm_pressure"] = pressure
-    cal = WearCalibration(kd=kd, kd_ci95=(lo, hi), window=window, model=model, rmse_mm=rmse, n_points=int(n),
-                          warnings=warnings, ci_method=ci_method, load_n=load, sarkar=sarkar_dict(sk),
-                          source=test.source, extra=extra)
-    return KdFit(cal, geometry, load, sk, r2, s, y, fitted, r1, inflation, n_steps, pressure,
-                 {"nfev": nfev})
+
+def _profile_ci(sse, x_hat: float, sse_min: float, n: int, r1: float, inflation: float) -> tuple[float, float, str]:
+    """(lo, hi, method) of the profile-likelihood 95 % interval (F(1, n-1) threshold, widened
+    for lag-1 residual autocorrelation)."""
+    from scipy.stats import f as f_dist
+
+    fq = float(f_dist.ppf(0.95, 1, max(n - 1, 1)))
+    threshold = sse_min * (1.0 + inflation * fq / max(n - 1, 1))
+    xlo, xhi = _profile_interval(sse, x_hat, threshold)
+    ci_method = "profile likelihood (F(1, n-1) threshold)"
+    if inflation > 1.0:
+        ci_method += f", widened x{inflation:.3g} for lag-1 residual autocorrelation {r1:.2f}"
+    return math.exp(xlo), math.exp(xhi), ci_method
 
 
 def _resolve_load(test: WearTest, load_n, warnings: list[str]) -> float:

@@ -44,19 +44,41 @@ def register(verbs) -> None:
 
 
 def handle(args) -> int:
-    import contextlib
-    import dataclasses
+    """The steps: every input checked (before any work or log line), the run, the output."""
+    from fem.wear_scenes import load_scene
+
+    sc = load_scene(args.scene, args.scene_file)
+    distance, n_out = _checked_inputs(args, sc)
+    run, hist = _run(args, sc, distance, n_out)
+    kd = {"pin": sc.kd_pin, "disc": sc.kd_disc}
+    load = sc.ring_load_n if sc.scene == "ring-on-ring" else sc.load_n
+    payload = {
+        "scene": sc.scene, "model": run.model_kind, "stepping": args.stepping,
+        "distance_mm": hist.distance_mm,
+        "pin_wear_mm": hist.max_wear_mm["pin"], "disc_wear_mm": hist.max_wear_mm["disc"],
+        "contact_radius_mm": hist.contact_radius_mm, "max_pressure_mpa": hist.max_pressure_mpa,
+        "contact_solves": hist.contact_solves, "remeshes": hist.remeshes, "steps": hist.steps,
+        "rejected_steps": hist.rejected_steps, "wall_s": hist.wall_s,
+        "worn_volume_mm3": {b: hist.volume_mm3[b][-1] for b in ("pin", "disc")},
+        "archard_volume_mm3": {b: kd[b] * load * hist.distance_mm[-1] for b in ("pin", "disc")},
+        "decisions": run.decisions, "log": hist.log,
+    }
+    text = (f"{sc.scene} ({run.model_kind}), s = {hist.distance_mm[-1]:.6g} mm: pin wear "
+            f"{hist.max_wear_mm['pin'][-1] * 1e3:.4g} um, disc wear {hist.max_wear_mm['disc'][-1] * 1e3:.4g} um, "
+            f"contact radius {hist.contact_radius_mm[-1]:.4g} mm, max pressure {hist.max_pressure_mpa[-1]:.4g} MPa; "
+            f"{hist.contact_solves} contact solves, {hist.remeshes} re-meshes, {hist.wall_s:.1f} s")
+    emit(args, payload, text)
+    return 0
+
+
+def _checked_inputs(args, sc) -> tuple[float, int]:
+    """(sliding distance [mm], output points) of the run, every flag and the scene's size checked:
+    the distance against the pin's geometric end (GIWM closed form), the FE model's memory."""
     import math
 
-    from fem.checkpoint import check_resume, start_run
-    from fem.wear import write_outputs
-    from fem.wear_scenes import build_wear_run, load_scene
     from fem.memory import check_resources
-    from lifepredict.files import staged_output
     from lifepredict.schema import CASE_RANGES, Key, check_value
 
-    # every input and the output location checked before any work (and before any log line)
-    sc = load_scene(args.scene, args.scene_file)
     if args.distance is not None:
         distance = check_value("--distance", args.distance, CASE_RANGES["distance_mm"])
     elif args.rotations is not None:
@@ -89,6 +111,19 @@ def handle(args) -> int:
         check_resources(f"mesh_size_3d = {sc.mesh_size_3d:g}", "3d", sc.mesh_size_3d / 2, args.max_memory)
     else:
         check_resources(f"mesh_size = {sc.mesh_size:g}", "axisymmetric", sc.mesh_size, args.max_memory)
+    return distance, n_out
+
+
+def _run(args, sc, distance: float, n_out: int):
+    """(run, history) of the wear processor, its files staged into --out (written as a set)."""
+    import contextlib
+    import dataclasses
+
+    from fem.checkpoint import check_resume, start_run
+    from fem.wear import write_outputs
+    from fem.wear_scenes import build_wear_run
+    from lifepredict.files import staged_output
+
     inputs = {k: v for k, v in dataclasses.asdict(sc).items() if k != "notes"}
     inputs.update(distance_mm=distance, n_out=n_out, stepping=args.stepping, tolerance=args.tolerance)
     ckpt = Path(args.out) / "checkpoint.npz" if args.out else None
@@ -111,22 +146,4 @@ def handle(args) -> int:
     if args.out and not args.json:
         for path in written:
             progress(f"wrote {Path(args.out) / Path(path).name}")
-    kd = {"pin": sc.kd_pin, "disc": sc.kd_disc}
-    load = sc.ring_load_n if sc.scene == "ring-on-ring" else sc.load_n
-    payload = {
-        "scene": sc.scene, "model": run.model_kind, "stepping": args.stepping,
-        "distance_mm": hist.distance_mm,
-        "pin_wear_mm": hist.max_wear_mm["pin"], "disc_wear_mm": hist.max_wear_mm["disc"],
-        "contact_radius_mm": hist.contact_radius_mm, "max_pressure_mpa": hist.max_pressure_mpa,
-        "contact_solves": hist.contact_solves, "remeshes": hist.remeshes, "steps": hist.steps,
-        "rejected_steps": hist.rejected_steps, "wall_s": hist.wall_s,
-        "worn_volume_mm3": {b: hist.volume_mm3[b][-1] for b in ("pin", "disc")},
-        "archard_volume_mm3": {b: kd[b] * load * hist.distance_mm[-1] for b in ("pin", "disc")},
-        "decisions": run.decisions, "log": hist.log,
-    }
-    text = (f"{sc.scene} ({run.model_kind}), s = {hist.distance_mm[-1]:.6g} mm: pin wear "
-            f"{hist.max_wear_mm['pin'][-1] * 1e3:.4g} um, disc wear {hist.max_wear_mm['disc'][-1] * 1e3:.4g} um, "
-            f"contact radius {hist.contact_radius_mm[-1]:.4g} mm, max pressure {hist.max_pressure_mpa[-1]:.4g} MPa; "
-            f"{hist.contact_solves} contact solves, {hist.remeshes} re-meshes, {hist.wall_s:.1f} s")
-    emit(args, payload, text)
-    return 0
+    return run, hist
