@@ -131,6 +131,44 @@ class FittedGP:
         var = self.prior_variance - np.einsum("ij,ij->j", v, v)
         return m, np.sqrt(np.maximum(var, 0.0)) * self.target_scale
 
+    # ---- validation --------------------------------------------------------------
+    def validate(self) -> "FittedGP":
+        """Raise ValueError unless the fields are what a fit writes: float64 arrays of consistent
+        shapes (n training rows, d features: X_train (n, d), y_train and alpha (n,), L (n, n);
+        feature_mean, feature_scale, length_scale (d,)), finite, positive scales, and finite float
+        scalars; nu 2.5. A loaded file is checked with it (surrogate.persist), so that a damaged or
+        re-assembled file (arrays swapped between members) is refused at load, not by numpy
+        inside a query."""
+        arrays = {k: getattr(self, k, None) for k in ("feature_mean", "feature_scale", "X_train", "y_train", "alpha",
+                                                      "L", "length_scale")}
+        for k, v in arrays.items():
+            if type(v) is not np.ndarray or v.dtype != np.float64:
+                raise ValueError(f"FittedGP.{k} is a {type(v).__name__} (dtype {getattr(v, 'dtype', None)}), "
+                                 "not a float64 array")
+            if not np.isfinite(v).all():
+                raise ValueError(f"FittedGP.{k} holds non-finite values")
+        X = arrays["X_train"]
+        if X.ndim != 2 or X.shape[0] < 1 or X.shape[1] < 1:
+            raise ValueError(f"FittedGP.X_train has shape {X.shape}, not (rows, features)")
+        n, d = X.shape
+        want = {"feature_mean": (d,), "feature_scale": (d,), "length_scale": (d,), "y_train": (n,), "alpha": (n,),
+                "L": (n, n)}
+        for k, shape in want.items():
+            if arrays[k].shape != shape:
+                raise ValueError(f"FittedGP.{k} has shape {arrays[k].shape}, not {shape} "
+                                 f"({n} training rows, {d} features)")
+        for k in ("target_mean", "target_scale", "constant_value", "nu", "noise_level", "jitter",
+                  "log_marginal_likelihood"):
+            v = getattr(self, k, None)
+            if type(v) is not float or not math.isfinite(v):
+                raise ValueError(f"FittedGP.{k} is {v!r}, not a finite float")
+        if not (np.all(arrays["feature_scale"] > 0) and np.all(arrays["length_scale"] > 0) and self.target_scale > 0
+                and self.constant_value > 0 and self.noise_level >= 0):
+            raise ValueError("FittedGP has a scale, length scale, constant or noise level out of range")
+        if self.nu != 2.5:
+            raise ValueError(f"FittedGP evaluates the Matern 5/2 kernel only, not nu = {self.nu}")
+        return self
+
     # ---- description -------------------------------------------------------------
     def __str__(self) -> str:
         """The fitted kernel in scikit-learn's notation (as str(GaussianProcessRegressor.kernel_))."""

@@ -79,7 +79,8 @@ def check_model_file(path) -> Path:
     try:
         with zipfile.ZipFile(p, "r") as zf:
             infos = zf.infolist()
-    except (zipfile.BadZipFile, zipfile.LargeZipFile, OSError, ValueError, EOFError) as exc:
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, OSError, ValueError, EOFError, NotImplementedError,
+            RuntimeError) as exc:  # NotImplementedError: a zip version/compression zipfile lacks
         raise InputError(f"surrogate model {p} is not a skops model file (not a readable zip: {exc}); "
                          "a damaged or truncated copy? rebuild or copy it again") from None
     if len(infos) > MAX_MODEL_MEMBERS:
@@ -131,6 +132,7 @@ def load_model(path) -> WearSurrogate:
         raise _damaged(p, exc.__cause__ or exc) from None
     if not isinstance(model, WearSurrogate):
         raise InputError(f"{p} holds a {type(model).__name__}, not a WearSurrogate")
+    _check_gps(model, p)
     _note_versions(model, p)
     return model
 
@@ -171,8 +173,26 @@ def load_estimator(path, cls):
         raise _damaged(p, exc.__cause__ or exc) from None
     if not isinstance(model, cls):
         raise InputError(f"{p} holds a {type(model).__name__}, not a {cls.__name__}")
+    _check_gps(model, p)
     _note_versions(model, p)
     return model
+
+
+def _check_gps(model, p: Path) -> None:
+    """Every FittedGP of a loaded model (``gp_``, ``gp_low_``) consistent (``FittedGP.validate``),
+    whichever reader built it: a file whose arrays were damaged or swapped is refused here."""
+    from surrogate.gp import FittedGP
+
+    for name in ("gp_", "gp_low_"):
+        gp = getattr(model, name, None)
+        if gp is None:
+            continue
+        if not isinstance(gp, FittedGP):
+            raise InputError(f"surrogate model {p} holds a {type(gp).__name__} as its {name}, not a FittedGP")
+        try:
+            gp.validate()
+        except (ValueError, TypeError) as exc:
+            raise _damaged(p, exc) from None
 
 
 def _note_versions(model, p: Path) -> None:
@@ -182,7 +202,10 @@ def _note_versions(model, p: Path) -> None:
     from lifepredict.progress import get_logger
     from lifepredict.versions import version_mismatch
 
-    recorded = (getattr(model, "provenance_", None) or {}).get("versions")
+    prov = getattr(model, "provenance_", None)
+    recorded = prov.get("versions") if isinstance(prov, dict) else None
+    if not isinstance(recorded, dict):   # absent, or not what a build writes: nothing to compare
+        recorded = None
     line = version_mismatch(recorded, f"model {p.name}")
     if line:
         get_logger(__name__).log(30 if recorded else 10, line)
@@ -294,19 +317,22 @@ def read_skops_light(path, trusted=None):
 
     try:
         zf = zipfile.ZipFile(path, "r")
-    except (OSError, zipfile.BadZipFile) as exc:
-        raise _NotLight(str(exc)) from None
+    except _zip_errors() as exc:
+        raise _Damaged(str(exc)) from exc
     with zf:
         try:
             schema = json.loads(zf.read("schema.json"))
         except (KeyError, ValueError) as exc:
             raise _NotLight(str(exc)) from None
-        except (zipfile.BadZipFile, EOFError, OSError, _zlib_error()) as exc:
+        except RecursionError:
+            raise _Damaged("schema.json is nested deeper than Python's recursion limit") from None
+        except _zip_errors() as exc:
             raise _Damaged(str(exc)) from exc
         protocol = schema.get("protocol") if isinstance(schema, dict) else None
         if isinstance(protocol, bool) or protocol not in _LIGHT_PROTOCOLS:
             raise _NotLight(f"protocol {protocol!r}")
         memo: dict = {}
+        open_ids: set = set()   # ids of the nodes being built (the path from the root)
 
         def build(state):
             if not isinstance(state, dict) or "__loader__" not in state:
@@ -314,16 +340,28 @@ def read_skops_light(path, trusted=None):
             sid = state.get("__id__")
             if sid is not None and sid in memo:
                 return memo[sid]
-            obj = _construct(state, build, zf, io, allowed)
+            if sid is not None:
+                try:
+                    if sid in open_ids:   # an object inside itself: skops writes no such file
+                        raise _Damaged(f"node {sid!r} lies inside itself")
+                except TypeError:         # an unhashable id
+                    raise _NotLight(f"node id {sid!r}") from None
+                open_ids.add(sid)
+            try:
+                obj = _construct(state, build, zf, io, allowed)
+            finally:
+                open_ids.discard(sid)
             if sid is not None:
                 memo[sid] = obj
             return obj
 
         try:
             return build(schema)
-        except _NotLight:
+        except (_NotLight, _Damaged):
             raise
-        except (zipfile.BadZipFile, EOFError, OSError, _zlib_error()) as exc:
+        except RecursionError:
+            raise _Damaged("the model's object tree is nested deeper than Python's recursion limit") from None
+        except _zip_errors() as exc:
             # a member that does not inflate or fails its CRC: the file is damaged, and skops'
             # reader would only fail on it again (after a 1 s import)
             raise _Damaged(str(exc)) from exc
@@ -332,10 +370,13 @@ def read_skops_light(path, trusted=None):
 
 
 def _construct(state, build, zf, io, allowed):
-    loader, module, cls = state["__loader__"], state.get("__module__"), state.get("__class__")
+    # every node skops writes names its loader, module and class (skops' own reader needs them)
+    loader, module, cls = state["__loader__"], state["__module__"], state["__class__"]
     if loader == "JsonNode":
         import json
 
+        if (module, cls) != ("builtins", "str"):   # what skops writes for every JSON scalar
+            raise _NotLight(f"JSON node of {module}.{cls}")
         return json.loads(state["content"])
     if loader in ("DictNode", "ListNode", "TupleNode"):
         want = {"DictNode": "dict", "ListNode": "list", "TupleNode": "tuple"}[loader]
@@ -387,22 +428,33 @@ def _construct(state, build, zf, io, allowed):
     raise _NotLight(f"node kind {loader}")
 
 
-def _zlib_error():
+def _zip_errors() -> tuple:
+    """What zipfile / zlib raise on a damaged archive or member: bad CRC or header (BadZipFile),
+    truncation (EOFError, OSError), a stated zip version or compression it lacks
+    (NotImplementedError), an encrypted member (RuntimeError), a bad deflate stream (zlib.error)."""
+    import zipfile
     import zlib
 
-    return zlib.error
+    return (zipfile.BadZipFile, zipfile.LargeZipFile, EOFError, OSError, NotImplementedError, RuntimeError, zlib.error)
 
 
 def _load_npy(np, buf):
     """``np.load`` of one member, after checking that the shape its header states fits in the
     member's bytes: a damaged header must not make numpy allocate terabytes before it notices
-    that the data are missing."""
+    that the data are missing. Any failure of numpy's header parser (it raises ValueError,
+    SyntaxError, tokenize.TokenError, TypeError, ... on damaged bytes) means a damaged member."""
     fmt = np.lib.format
-    version = fmt.read_magic(buf)
-    shape, _fortran, dtype = (fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0)(buf)
-    need = dtype.itemsize * int(np.prod(shape, dtype=object))
+    try:
+        version = fmt.read_magic(buf)
+        shape, _fortran, dtype = (fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0)(buf)
+        need = dtype.itemsize * int(np.prod(shape, dtype=object))
+    except Exception as exc:  # noqa: BLE001 - see the docstring
+        raise _Damaged(f"array member header: {type(exc).__name__}: {exc}") from None
     have = len(buf.getbuffer()) - buf.tell()
     if need > have:
         raise _Damaged(f"array member states shape {shape} ({need} bytes) but holds {have} bytes")
     buf.seek(0)
-    return np.load(buf, allow_pickle=False)
+    try:
+        return np.load(buf, allow_pickle=False)
+    except Exception as exc:  # noqa: BLE001 - an object dtype (pickle refused) or bytes numpy cannot read
+        raise _Damaged(f"array member: {type(exc).__name__}: {exc}") from None

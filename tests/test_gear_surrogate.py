@@ -274,3 +274,36 @@ def test_an_internal_limiting_mesh_is_flagged_as_less_certain(shipped):
         res = predict_life_surrogate(scene, cal, model, force=True)
         flagged = any("is an internal mesh" in w for w in res.warnings)
         assert flagged is internal
+
+
+def test_score_is_sklearns_r2_of_predict_on_a_points_table(shipped):
+    """GearWearSurrogate.score (inherited from surrogate.gp.EstimatorParams; it raised
+    AttributeError while the class had no ``predict``): scikit-learn's regressor score, R^2 of
+    ``predict(X)`` against y, on a table of what ``fit`` takes: here the held-out FE lives of the
+    card at the FE's limiting flank and allowable wear. ``predict`` is ``predict_tau``'s mean row by
+    row (a batch and a single-row GP mean differ by the BLAS's summation order: 1e-12 relative)."""
+    import pandas as pd
+    from sklearn.metrics import r2_score
+
+    from lifepredict.gears.surrogate_build import design_from_parts
+    from lifepredict.gears.surrogate_model import DESCRIPTORS, initial_descriptors
+
+    model, card = shipped
+    d = design_from_parts(card["provenance"]["holdout_parts"])
+    rows, y, single = [], [], []
+    for c in card["holdout"]["cases"][:6]:
+        scene, st = case_of(d.iloc[c["case_id"]]).scene_and_stage()
+        groups, descs = stage_groups(scene, st), initial_descriptors(scene, st)
+        f = c["fe_limiting_flank"]
+        H = float(groups["wear_group"])
+        rows.append({**groups, **{k: descs[f - 1][k] for k in DESCRIPTORS}, "internal": float(bool(groups["internal"])),
+                     "wear": H, "flank": f})
+        y.append(c["fe_life_tau"])
+        single.append(model.predict_tau(groups, [H], f, descs[f - 1])[0][0])
+    X = pd.DataFrame(rows)
+    pred = model.predict(X)
+    np.testing.assert_allclose(pred, single, rtol=1e-12)
+    assert model.score(X, y) == pytest.approx(r2_score(y, pred), rel=1e-12)
+    w = np.linspace(0.5, 2.0, len(y))
+    assert model.score(X, y, sample_weight=w) == pytest.approx(r2_score(y, pred, sample_weight=w), rel=1e-12)
+    assert model.score(X, y) > 0.9          # held-out lives within 10 % (the card's targets)

@@ -8,12 +8,24 @@ from lifepredict.physics.hermite import hermite_eval
 
 
 def test_equals_scipy_on_random_knots():
+    """hermite_eval is CubicHermiteSpline's arithmetic (same coefficients, same interval rule, same
+    summation order), so the two differ only where a compiler fuses or reorders scipy's C loop:
+    at most one rounding per coefficient formula and per multiply-add, i.e. a few units of
+    round-off u of the largest term. Bound: 16 u (|c3| + |c2 s| + |c1 s^2| + |c0 s^3|) per point,
+    the terms taken from scipy's own coefficients (measured in this environment: bit-identical)."""
     rng = np.random.default_rng(3)
-    x = np.cumsum(rng.uniform(0.01, 1.0, 60))
-    y, dydx = rng.normal(size=60), rng.normal(size=60)
-    xq = np.concatenate([rng.uniform(x[0], x[-1], 5000), x])  # knots included (right-closed end)
-    ref = CubicHermiteSpline(x, y, dydx)(xq)
-    assert np.allclose(hermite_eval(x, y, dydx, xq), ref, rtol=1e-12, atol=1e-12)
+    for n in (2, 3, 60, 2049):
+        x = np.cumsum(rng.uniform(0.01, 1.0, n))
+        y, dydx = rng.normal(size=n), rng.normal(size=n) * rng.choice([1e-3, 1.0, 1e3], size=n)
+        xq = np.concatenate([rng.uniform(x[0], x[-1], 5000), x])  # knots included (right-closed end)
+        spline = CubicHermiteSpline(x, y, dydx)
+        ref = spline(xq)
+        i = np.clip(np.searchsorted(x, xq, side="right") - 1, 0, n - 2)
+        s = xq - x[i]
+        terms = sum(np.abs(spline.c[k, i]) * np.abs(s) ** (3 - k) for k in range(4))
+        got = hermite_eval(x, y, dydx, xq)
+        assert np.all(np.abs(got - ref) <= 16 * np.finfo(float).eps * terms)
+        np.testing.assert_array_equal(hermite_eval(x, y, dydx, xq[::-1]), got[::-1])  # order-free
 
 
 def test_cubic_reproduced_exactly():

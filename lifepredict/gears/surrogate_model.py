@@ -302,6 +302,22 @@ class GearWearSurrogate(EstimatorParams):
         k = float(self.band_sigma)
         return np.exp(base + m), np.exp(base + m - k * s), np.exp(base + m + k * s)
 
+    def predict(self, X) -> np.ndarray:
+        """Mean wear time tau per row of a table X (DataFrame or dict of arrays) of what ``fit`` is
+        given: the GROUPS, ``internal``, ``wear`` (H), ``flank`` (1/2) and the flank's DESCRIPTORS
+        (``r0`` ...), e.g. ``add_descriptors(curve_points(table))``. Row by row the mean of
+        :meth:`predict_tau`. No envelope check here (:meth:`envelope_violations`).
+
+        With it, the inherited ``score(X, y)`` is scikit-learn's regressor score: R^2 of
+        ``predict(X)`` against the wear times y (``sklearn.metrics.r2_score(y, predict(X))``).
+        Lives span decades, so R^2 in tau is dominated by the longest; score log tau with
+        ``r2_score(np.log(y), np.log(model.predict(X)))``."""
+        self._check_fitted()
+        Z = features(X)
+        m, _ = self.gp_.predict(Z, return_std=False)
+        wear = np.asarray(X["wear"], dtype=float)
+        return np.exp(np.log(wear / np.asarray(X["r0"], dtype=float)) + m)
+
     def stage_life_tau(self, groups: dict, descs: tuple[dict, dict], wear: float | None = None) -> dict:
         """Life of a stage in wear time: the flank that first reaches ``wear`` (default: the
         stage's allowable wear group) and its tau with the band."""

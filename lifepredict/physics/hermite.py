@@ -1,9 +1,16 @@
 """Piecewise cubic Hermite interpolation in plain numpy (values and slopes at the knots).
 
 The GIWM inverts its closed-form state functions and integrates Sarkar's friction factor
-with cubic Hermite interpolants whose slopes are known exactly. The same arithmetic as
-``scipy.interpolate.CubicHermiteSpline`` (tests compare them), without importing
-scipy.interpolate, which costs ~0.5 s of start-up on every GIWM command.
+with cubic Hermite interpolants whose slopes are known exactly. This is the arithmetic of
+``scipy.interpolate.CubicHermiteSpline`` (its piecewise-polynomial coefficients, formula for
+formula, and ``PPoly``'s evaluation: the interval by ``x[i] <= xq < x[i+1]``, the last one
+closed, then ``c3 + c2 s + c1 s^2 + c0 s^3`` summed in that order with the powers built by
+repeated multiplication), without importing scipy.interpolate.
+
+Why a copy (benchmarks/bench_hand_copies.py, docs/performance.md "Hand copies of library
+code"): ``import scipy.interpolate`` costs ~0.5 s of CPU on every GIWM command, more than the
+whole 500 m ``giwm pin --json`` run takes without it. tests/test_hermite.py compares it with
+scipy to the round-off bound of the evaluation (bit-identical in the development environment).
 """
 from __future__ import annotations
 
@@ -19,10 +26,22 @@ def hermite_eval(x, y, dydx, xq) -> np.ndarray:
     """
     x, y, dydx = (np.asarray(v, dtype=float) for v in (x, y, dydx))
     xq = np.asarray(xq, dtype=float)
-    i = np.clip(np.searchsorted(x, xq, side="right") - 1, 0, x.size - 2)
-    h = x[i + 1] - x[i]
-    t = (xq - x[i]) / h
-    t2, t3 = t * t, t * t * t
-    h00, h10 = 2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + t
-    h01, h11 = -2 * t3 + 3 * t2, t3 - t2
-    return h00 * y[i] + h10 * h * dydx[i] + h01 * y[i + 1] + h11 * h * dydx[i + 1]
+    # CubicHermiteSpline's coefficients (highest power first: c0 s^3 + c1 s^2 + c2 s + c3)
+    dx = np.diff(x)
+    slope = np.diff(y) / dx
+    t = (dydx[:-1] + dydx[1:] - 2 * slope) / dx
+    c0 = t / dx
+    c1 = (slope - dydx[:-1]) / dx - t
+    i = np.searchsorted(x, xq, side="right")
+    i -= 1
+    np.clip(i, 0, x.size - 2, out=i)
+    s = xq - x[i]
+    # PPoly's sum in its order: c3, + c2 z, + c1 z, + c0 z with z = s, s^2, s^3
+    z = s.copy()
+    res = y[:-1][i]
+    res += dydx[:-1][i] * z
+    z *= s
+    res += c1[i] * z
+    z *= s
+    res += c0[i] * z
+    return res
