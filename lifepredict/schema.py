@@ -46,7 +46,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from lifepredict.errors import InputError, require_finite, require_nonnegative, require_positive
+from lifepredict.errors import InputError, param_error, require_finite, require_nonnegative, require_positive
 
 __all__ = ["Key", "check_table", "check_value", "read_text", "load_toml", "load_json", "nearest",
            "HERTZ_MAX_RADIUS_RATIO", "KD_MAX_MM2_N", "FRICTION_MAX", "MODULUS_MAX_MPA", "MAX_FILE_BYTES",
@@ -102,34 +102,38 @@ def _unit(k: Key) -> str:
     return f" [{k.unit}]" if k.unit else ""
 
 
-def check_number(name: str, value, k: Key) -> float:
-    """A finite number inside ``k``'s range (bools and strings refused, whatever they spell)."""
+def check_number(name: str, value, k: Key, *, param: str | None = None) -> float:
+    """A finite number inside ``k``'s range (bools and strings refused, whatever they spell).
+
+    ``name``: the words naming the value in a message; ``param`` (optional): the parameter's name
+    a command line shows as its flag (``lifepredict.errors.InputError``)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(f"{name} must be a number{_unit(k)}, got {_show(value)}")
-    v = require_finite(name, value, k.unit)
+        raise param_error(name, param, f"must be a number{_unit(k)}, got {_show(value)}")
+    v = require_finite(name, value, k.unit, param=param)
     # the sign first, in the words of the flags' require_positive / require_nonnegative
     if k.lo is not None and k.lo >= 0 and v <= 0:
         if k.lo > 0 or k.lo_open:
-            require_positive(name, v, k.unit)
+            require_positive(name, v, k.unit, param=param)
         else:
-            require_nonnegative(name, v, k.unit)
+            require_nonnegative(name, v, k.unit, param=param)
     bad = ((k.lo is not None and (v < k.lo or (k.lo_open and v == k.lo)))
            or (k.hi is not None and (v > k.hi or (k.hi_open and v == k.hi))))
     if bad:
-        raise InputError(f"{name} must be {_range_text(k)}{_unit(k)}, got {v:g}")
+        raise param_error(name, param, f"must be {_range_text(k)}{_unit(k)}, got {v:g}")
     return v
 
 
-def check_value(name: str, value, k: Key):
-    """``value`` checked (and converted: ints of a number key -> float) against ``k``."""
+def check_value(name: str, value, k: Key, *, param: str | None = None):
+    """``value`` checked (and converted: ints of a number key -> float) against ``k``
+    (``param`` as in :func:`check_number`)."""
     if value is None and k.nullable:
         return None
     if k.kind == "number":
-        return check_number(name, value, k)
+        return check_number(name, value, k, param=param)
     if k.kind == "integer":
         if isinstance(value, bool) or not isinstance(value, int):
-            raise InputError(f"{name} must be an integer{_unit(k)}, got {_show(value)}")
-        check_number(name, value, k)
+            raise param_error(name, param, f"must be an integer{_unit(k)}, got {_show(value)}")
+        check_number(name, value, k, param=param)
         return int(value)
     if k.kind == "bool":
         if not isinstance(value, bool):
@@ -189,12 +193,13 @@ def check_table(where: str, table, schema: dict, *, extra: dict | None = None, a
 def check_contact_inputs(load_n, radius_mm, ec_mpa, kd=None, distance_mm=None) -> None:
     """The library's guard of a contact / wear case: every input inside CASE_RANGES (the
     ranges every command uses, so that the physics never overflows or underflows), named by
-    its parameter. Called by the physics entry points after their own sign checks."""
+    its parameter (``param``: the CASE_RANGES key, which a command line shows as its flag).
+    Called by the physics entry points after their own sign checks, and by the commands."""
     for name, value, key in (("load", load_n, "load_n"), ("radius", radius_mm, "radius_mm"),
                              ("effective modulus Ec", ec_mpa, "ec_mpa"), ("kD", kd, "kd"),
                              ("distance", distance_mm, "distance_mm")):
         if value is not None:
-            check_number(name, value, CASE_RANGES[key])
+            check_number(name, value, CASE_RANGES[key], param=key)
 
 
 def check_wear_data(distance_mm, wear_mm, where: str) -> None:
@@ -320,7 +325,8 @@ CASE_RANGES = {
     "cycles": Key("number", "", 0.0, 1e15, lo_open=True),
     "sliding_per_cycle_mm": Key("number", "mm", 0.0, 1e6, lo_open=True),
     "area_mm2": Key("number", "mm^2", 1e-8, 1e6),
-    "mesh_size": Key("number", "", 0.0, 1.0, lo_open=True),
+    # FE contact mesh size (element / contact size): fem.scenes builds no contact zone above 0.5
+    "mesh_size": Key("number", "", 0.0, 0.5, lo_open=True),
     "step_mm": Key("number", "mm", 0.0, 1e12, lo_open=True),
 }
 

@@ -167,6 +167,7 @@ def test_bootstrap_refusal_names_the_parameter_and_the_cli_names_the_flag():
     from lifepredict.errors import InputError
 
     src = inspect.getsource(fit_module)
-    assert "--ci" not in src and "ci='profile'" in src
-    exc = InputError("... the data do not determine kD (more data, or ci='profile')", param="ci='profile'")
+    assert "--ci" not in src and 'param="ci", value="profile"' in src
+    exc = InputError("... the data do not determine kD (more data, or {param})", param="ci", value="profile")
+    assert str(exc).endswith("(more data, or ci='profile')")
     assert flag_message(exc).endswith("(more data, or --ci profile)")

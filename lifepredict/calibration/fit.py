@@ -27,10 +27,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lifepredict.errors import ConvergenceError, InputError, require_positive
+from lifepredict.errors import PARAM_SLOT, ConvergenceError, InputError, ParamText, require_positive
 from lifepredict.physics.hertz import sphere_on_flat
 from lifepredict.calibration.readers import WearTest
 from lifepredict.calibration.window import OperatingWindow, WearCalibration
+
+#: the ``sarkar`` parameter as its refusals suggest it (``give sarkar=(A, b, c)``; a command line: ``--sarkar A,b,c``)
+_SARKAR = dict(param="sarkar", value="A,b,c", spelled="sarkar=(A, b, c)")
 
 MODELS = ("archard", "sarkar")
 CI_METHODS = ("profile", "bootstrap")
@@ -103,8 +106,7 @@ def fit_friction(distance_mm, mu):
     ok = np.isfinite(s_m) & np.isfinite(m)
     s_m, m = s_m[ok], m[ok]
     if s_m.size < 4:
-        raise InputError("too few friction values to fit mu(s) = A exp(-s/c) + b; give sarkar=(A, b, c)",
-                         param="sarkar=(A, b, c)")
+        raise InputError("too few friction values to fit mu(s) = A exp(-s/c) + b; give {param}", **_SARKAR)
     span = max(float(s_m[-1] - s_m[0]), 1e-9)
 
     def f(s, a, b, logc):
@@ -115,8 +117,8 @@ def fit_friction(distance_mm, mu):
     try:
         (a, b, logc), _ = curve_fit(f, s_m, m, p0=p0, maxfev=5000)
     except RuntimeError:
-        raise InputError("could not fit mu(s) = A exp(-s/c) + b to the friction record; give sarkar=(A, b, c)",
-                         param="sarkar=(A, b, c)") from None
+        raise InputError("could not fit mu(s) = A exp(-s/c) + b to the friction record; give {param}",
+                         **_SARKAR) from None
     return _giwm().SarkarFriction(float(a), float(b), float(math.exp(logc)))
 
 
@@ -274,7 +276,8 @@ def fit_kd(test: WearTest, *, load_n: float | None = None, radius_mm: float | No
     The window: pressure from the initial Hertz p_max to the final GIWM mean pressure
     (sphere) or FN/A (flat); velocity range of the data (1st..99th percentile while moving).
     Warnings about an argument name its parameter (``load_n = 80 N overrides ...``,
-    ``velocity_mm_s = ... ignored ...``); a command line maps the name to its flag.
+    ``velocity_mm_s = ... ignored ...``) as ``lifepredict.errors.ParamText``: a command line
+    shows its flag there (``param`` -> flag, no text searched).
     """
     if model not in MODELS:
         raise InputError(f"unknown model {model!r}; known: {', '.join(MODELS)}")
@@ -348,8 +351,7 @@ def _fit_sarkar(model: str, sarkar, test: WearTest, s: np.ndarray, warnings: lis
     if sarkar is not None:
         return as_sarkar(sarkar)
     if test.friction is None:
-        raise InputError("model 'sarkar' needs mu(s): give sarkar=(A, b, c) or data with a friction column",
-                         param="sarkar=(A, b, c)")
+        raise InputError("model 'sarkar' needs mu(s): give {param} or data with a friction column", **_SARKAR)
     sk = fit_friction(s, test.friction)
     warnings.append(f"Sarkar friction fitted to the test's friction record: mu(s) = {sk.a:.4g} "
                     f"exp(-s/{sk.c_m:.4g} m) + {sk.b:.4g}")
@@ -407,11 +409,12 @@ def _profile_ci(sse, x_hat: float, sse_min: float, n: int, r1: float, inflation:
 def _resolve_load(test: WearTest, load_n, warnings: list[str]) -> float:
     if load_n is None:
         if test.load_n is None:
-            raise InputError("the data records no load: give load_n [N]", param="load_n [N]")
+            raise InputError("the data records no load: give {param}", param="load_n", value="N", spelled="load_n [N]")
         return require_positive("load from the file", test.load_n, "N")
     load = require_positive("load", load_n, "N")
     if test.load_n is not None and abs(load - test.load_n) > 0.02 * test.load_n:
-        warnings.append(f"load_n = {load:g} N overrides the file's load {test.load_n:g} N")
+        warnings.append(ParamText(f"{PARAM_SLOT} {load:g} N overrides the file's load {test.load_n:g} N", "load_n",
+                                  spelled="load_n ="))
     return load
 
 
@@ -438,7 +441,7 @@ def _bootstrap_interval(refit, fitted, resid, x_hat, n_boot, seed, r1):
     lo, hi = np.percentile(ks, [2.5, 97.5])
     if not lo > 0:
         raise InputError("bootstrap: over 2.5 % of the resamples show no wear growth; the data do not "
-                         "determine kD (more data, or ci='profile')", param="ci='profile'")
+                         "determine kD (more data, or {param})", param="ci", value="profile")
     return float(lo), float(hi), block
 
 
@@ -457,8 +460,8 @@ def _window(test, geometry, load, kd, s, sk, n_steps, pressure, velocity_mm_s, w
     vr = test.velocity_range_mm_s()
     if vr is None:
         if velocity_mm_s is None:
-            raise InputError("the data records no sliding velocity: give velocity_mm_s (needed for the "
-                             "tested window)", param="velocity_mm_s")
+            raise InputError("the data records no sliding velocity: give {param} (needed for the "
+                             "tested window)", param="velocity_mm_s", value="MM_S", spelled="velocity_mm_s")
         v = require_positive("velocity", velocity_mm_s, "mm/s")
         vr = (v, v)
         extra["velocity_source"] = "user"
@@ -467,5 +470,6 @@ def _window(test, geometry, load, kd, s, sk, n_steps, pressure, velocity_mm_s, w
         if velocity_mm_s is not None:
             v = require_positive("velocity", velocity_mm_s, "mm/s")
             if not vr[0] * 0.95 <= v <= vr[1] * 1.05:
-                warnings.append(f"velocity_mm_s = {v:g} mm/s ignored: the data records {vr[0]:.4g}..{vr[1]:.4g} mm/s")
+                warnings.append(ParamText(f"{PARAM_SLOT} {v:g} mm/s ignored: the data records {vr[0]:.4g}..{vr[1]:.4g} mm/s",
+                                          "velocity_mm_s", spelled="velocity_mm_s ="))
     return OperatingWindow(prange, vr), extra

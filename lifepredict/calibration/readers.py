@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from lifepredict.errors import InputError
+from lifepredict.errors import PARAM_SLOT, InputError
 from lifepredict.calibration.csv_reader import _parse_csv, read_csv_test
 from lifepredict.calibration.table_text import (MAX_LINE_BYTES, MAX_TEST_BYTES, MAX_TEST_CELLS,  # noqa: F401
                                                 MAX_TEST_COLUMNS, MAX_TEST_ROWS, _lines, _read_text)
@@ -64,7 +64,8 @@ def detect_format(text: str) -> str:
         break
     raise InputError("cannot tell the file format: not a TE67 export (no tab-separated column line with "
                      "Distance and Displacement) and not a lifepredict CSV (first line must name "
-                     "distance_mm|distance_m and wear_mm|wear_um); pass fmt='csv'|'te67'", param="fmt='csv'|'te67'")
+                     "distance_mm|distance_m and wear_mm|wear_um); pass {param}", param="fmt", value="csv|te67",
+                     spelled="fmt='csv'|'te67'")
 
 
 def read_test(path, fmt: str | None = None) -> WearTest:
@@ -75,8 +76,8 @@ def read_test(path, fmt: str | None = None) -> WearTest:
     if fmt is None:
         try:
             fmt = detect_format(text)
-        except InputError as exc:
-            raise InputError(f"{p}: {exc}") from None
+        except InputError as exc:   # the file named in front; the parameter kept
+            raise InputError(f"{p}: {exc.template}", param=exc.param, value=exc.value, spelled=exc.spelled) from None
     return _parse_te67(p, text) if fmt == "te67" else _parse_csv(p, text)
 
 
@@ -98,7 +99,7 @@ def parse_trim(value: str | float | None) -> tuple[str, float] | None:
             raise ValueError
         return "m", m
     except ValueError:
-        raise InputError(f"trim_run_in must be metres (e.g. 20 or 20m) or a percentage of the distance "
+        raise InputError(f"{PARAM_SLOT} must be metres (e.g. 20 or 20m) or a percentage of the distance "
                          f"(e.g. 10%), got {value!r}", param="trim_run_in") from None
 
 
@@ -115,7 +116,7 @@ def trim_run_in(test: WearTest, value) -> WearTest:
     cut_mm = x * 1000.0 if kind == "m" else x * float(test.distance_mm[-1])
     keep = test.distance_mm >= cut_mm
     if keep.sum() < 3:
-        raise InputError(f"trim_run_in {value}: fewer than 3 points remain after {cut_mm / 1e3:g} m "
+        raise InputError(f"{PARAM_SLOT} {value}: fewer than 3 points remain after {cut_mm / 1e3:g} m "
                          f"(the test is {test.distance_mm[-1] / 1e3:g} m long)", param="trim_run_in")
     out = test.subset(keep)
     s0, w0 = float(out.distance_mm[0]), float(out.wear_mm[0])

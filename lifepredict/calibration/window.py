@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lifepredict.errors import InputError, OutOfWindowError, require_positive
+from lifepredict.errors import PARAM_SLOT, InputError, OutOfWindowError, require_positive
 
 #: Relative tolerance of the window edges. The edges are model values stored as floats
 #: (e.g. the GIWM mean pressure at the end of the calibrating test). Recomputing that state
@@ -27,17 +27,20 @@ WINDOW_RTOL = 1e-5
 
 
 def refuse_or_flag(problems: list[str], allow_extrapolation: bool, *, subject: str | None = None,
-                   refusal: str = "refusing to extrapolate; pass allow_extrapolation=True",
-                   param: str = "allow_extrapolation=True") -> list[str]:
+                   refusal: str = "refusing to extrapolate; pass {param}",
+                   param: str = "allow_extrapolation") -> list[str]:
     """Raise OutOfWindowError listing ``problems``, or return them flagged "EXTRAPOLATED: ..."
     when ``allow_extrapolation``; [] when there are none. The refusal/flag rule of every guard.
 
     The message is "[<subject> is outside the calibration window: ]<problems> (<refusal>)";
-    ``param`` marks the text in ``refusal`` that names the switch (the CLI shows its flag).
+    ``refusal`` shows the switch at ``{param}`` (``lifepredict.errors.PARAM_SLOT``): the library
+    spells it ``param=True``, a command line shows its flag (``param`` -> flag). A refusal without
+    the slot is shown as written (``param`` still names the switch).
     """
     if problems and not allow_extrapolation:
         head = f"{subject} is outside the calibration window: " if subject else ""
-        raise OutOfWindowError(head + "; ".join(problems) + f" ({refusal})", param=param if param in refusal else None)
+        switch = dict(param=param, value=True) if PARAM_SLOT in refusal else dict(param=param)
+        raise OutOfWindowError(head + "; ".join(problems) + f" ({refusal})", **switch)
     return [f"EXTRAPOLATED: {m}" for m in problems]
 
 
@@ -98,8 +101,8 @@ class OperatingWindow:
 
     def check(self, pressure_mpa, velocity_mm_s, allow_extrapolation: bool = False, *, also=(),
               subject: str | None = None,
-              refusal: str = "refusing to extrapolate; pass allow_extrapolation=True",
-              param: str = "allow_extrapolation=True") -> list[str]:
+              refusal: str = "refusing to extrapolate; pass {param}",
+              param: str = "allow_extrapolation") -> list[str]:
         """THE window guard (surrogate, gear life and, through life, the report use it).
 
         Points outside (``contains`` with the WINDOW_RTOL edges), worded by ``violations``,
@@ -150,7 +153,7 @@ class WearCalibration:
         require_positive("kD CI lower bound", lo, "mm^2/N")
         require_positive("kD CI upper bound", hi, "mm^2/N")
         if lo > hi:   # the order first: "kD not inside" would hide that the bounds are swapped
-            raise InputError(f"kd_ci95 LO:HI must have LO < HI, got {lo:g}:{hi:g}", param="kd_ci95")
+            raise InputError(f"{PARAM_SLOT} LO:HI must have LO < HI, got {lo:g}:{hi:g}", param="kd_ci95")
         if not lo <= self.kd <= hi:
             raise InputError(f"kD {self.kd:g} is not inside its CI [{lo:g}, {hi:g}]")
         self.kd_ci95 = (float(lo), float(hi))

@@ -98,11 +98,8 @@ def material_from_args(args, role: str):
         nu = check_value(f"--{role}-nu", nu, MATERIAL_TABLE["nu"])
     try:
         return resolve_material(getattr(args, f"{role}_material"), e, nu, role=role)
-    except InputError as exc:  # the library speaks of the role; name the flags
-        msg = str(exc)
-        if msg.startswith(f"{role}: "):
-            msg += f" (--{role}-material NAME, or --{role}-E MPA with --{role}-nu X)"
-        raise InputError(msg) from None
+    except InputError as exc:  # every refusal of resolve_material is about these flags: name them
+        raise InputError(f"{exc} (--{role}-material NAME, or --{role}-E MPA with --{role}-nu X)") from None
 
 
 def check_flags(args, spec: dict) -> None:
@@ -120,30 +117,56 @@ def check_flags(args, spec: dict) -> None:
             setattr(args, dest, check_value(flag, value, key))
 
 
-#: Library parameter (the exact text an ``InputError.param`` marks) -> the flag that sets it.
-PARAM_FLAGS = {"load_n [N]": "--load N", "load_n": "--load", "velocity_mm_s": "--velocity MM_S",
-               "sarkar=(A, b, c)": "--sarkar A,b,c", "radius_mm": "--radius", "kd": "--kd",
-               "distance_mm": "--distance", "friction": "--friction", "trim_run_in": "--trim-run-in",
-               "fmt='csv'|'te67'": "--format csv|te67", "force=True": "--force",
-               "allow_extrapolation=True": "--allow-extrapolation", "window": "--window",
-               "fmt='xdmf'": "--format xdmf", "out_dir": "--out", "area_mm2": "--pin-area",
-               "mesh_size": "--mesh-size", "ci='profile'": "--ci profile",
-               "kd_ci95": "--kd-ci"}
+#: THE table: library parameter (``InputError.param``) -> the flag that sets it. A tuple lists the
+#: flags of different commands (the first one the running command has is shown); a command shows a
+#: flag only if it has it (a gear report's ``load_n`` is no ``--load``). A message shows the flag at
+#: its slot (``InputError.shown_as``); one without a slot (a lower layer's older wording) is shown
+#: as written after its flag: ``--jobs: jobs must be ...``.
+PARAM_FLAGS = {
+    # case inputs (lifepredict.schema.CASE_RANGES keys)
+    "load_n": "--load", "radius_mm": "--radius", "kd": "--kd", "distance_mm": "--distance",
+    "velocity_mm_s": "--velocity", "friction": "--friction", "track_radius_mm": "--track-radius",
+    "revolutions": "--revolutions", "threshold": "--threshold", "area_mm2": ("--flat-pin-area", "--pin-area"),
+    "mesh_size": ("--mesh-size", "--fe-mesh-size"), "cycles": "--cycles", "step_mm": "--step",
+    # fit, reports, design
+    "sarkar": "--sarkar", "ci": "--ci", "fmt": "--format", "trim_run_in": "--trim-run-in",
+    "force": "--force", "allow_extrapolation": "--allow-extrapolation", "window": "--window",
+    "kd_ci95": "--kd-ci", "kd_ci": "--kd-ci", "out_dir": "--out", "jobs": "--jobs", "verify_k": "--verify",
+    "target_hours": "--target-hours", "target_cycles": "--target-cycles",
+    # params spelled as message text by fem.results and gears.life (their owners move them to names)
+    "fmt='xdmf'": "--format", "force=True": "--force",
+}
 
 
-def flag_message(exc: InputError, flags: dict | None = None) -> str:
-    """The message of a library ``InputError`` with its parameter shown as the command's flag."""
-    mapping = {**PARAM_FLAGS, **(flags or {})}
-    param = getattr(exc, "param", None)
-    msg = str(exc)
-    return msg.replace(param, mapping[param]) if param in mapping else msg
+def flag_for(param, args=None, *, given: bool = True) -> str | None:
+    """The flag of library parameter ``param`` (PARAM_FLAGS) that the command of ``args`` has, or
+    None. ``given``: only a flag the user set (not None): a value at fault is the flag's only if
+    it came from the flag (``fit``'s load may come from the file). Any command's flag without ``args``."""
+    flags = PARAM_FLAGS.get(param, ()) if param is not None else ()
+    for flag in (flags,) if isinstance(flags, str) else flags:
+        dest = flag.lstrip("-").replace("-", "_").lower()
+        if args is None or (hasattr(args, dest) and (not given or getattr(args, dest) is not None)):
+            return flag
+    return None
 
 
-def guarded(handler, flags: dict | None = None):
-    """Wrap a command handler: a library error's parameter becomes the flag (``flag_message``;
-    ``flags`` adds or overrides parameter -> flag for this command), warnings become one line
-    each on stderr (never a numpy dump), an unexpected file-system error or running out of
-    memory becomes an ``InputError`` (one line, exit 2) naming the file.
+def flag_message(exc: InputError, args=None) -> str:
+    """The message of a library ``InputError`` with its parameter shown as the command's flag
+    (``flag_for``; a suggested value, ``exc.value``, needs the flag to exist, a value at fault
+    the flag to be given): at the message's slot, or in front of a message without one."""
+    flag = flag_for(getattr(exc, "param", None), args, given=getattr(exc, "value", None) is None)
+    if flag is None:
+        return str(exc)
+    if exc.has_slot:
+        return exc.shown_as(flag)
+    return f"{flag}: {exc}"
+
+
+def guarded(handler):
+    """Wrap a command handler: a library error's parameter becomes the command's flag
+    (``flag_message``), warnings become one line each on stderr (never a numpy dump), an
+    unexpected file-system error or running out of memory becomes an ``InputError`` (one line,
+    exit 2) naming the file.
 
     Warnings are held until the handler returns: a run that ends in an ``InputError`` prints
     that one line only (the underflow warnings of a refused 1e-300 input are not the user's
@@ -177,7 +200,7 @@ def guarded(handler, flags: dict | None = None):
                 refused = True
                 if getattr(exc, "param", None) is None:
                     raise
-                raise InputError(flag_message(exc, flags)) from None
+                raise InputError(flag_message(exc, args)) from None
             except MemoryError:
                 refused = True
                 raise InputError("ran out of memory: the problem is too large for this machine (reduce the mesh "

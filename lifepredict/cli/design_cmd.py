@@ -20,9 +20,6 @@ from __future__ import annotations
 
 from lifepredict.cli.common import add_json_flag, emit, guarded
 
-#: Library parameters of design's messages -> the flags that set them (``guarded``).
-FLAGS = {"jobs": "--jobs", "verify_k": "--verify", "target_hours": "--target-hours",
-         "target_cycles": "--target-cycles", "kd_ci": "--kd-ci"}
 
 
 def register(subparsers) -> None:
@@ -64,7 +61,7 @@ def register(subparsers) -> None:
     p.add_argument("--cache", metavar="DIR", help="result cache (default OUT/cache); share it between runs to reuse "
                                                  "the simulations")
     add_json_flag(p)
-    p.set_defaults(func=guarded(handler, FLAGS))
+    p.set_defaults(func=guarded(handler))
 
 
 def handler(args) -> int:

@@ -1,7 +1,6 @@
 """``lifepredict fe contact``: one frictional FE contact solve of a built-in scene (fem/scenes.py)."""
 from __future__ import annotations
 
-import contextlib
 import argparse
 import math
 import time
@@ -72,7 +71,7 @@ def build_from_args(args):
     """The ContactScene for the parsed arguments (shared by the handler and scripts)."""
     from fem import scenes
 
-    from lifepredict.schema import CASE_RANGES, check_hertz_ratio, check_value
+    from lifepredict.schema import CASE_RANGES, check_contact_inputs, check_hertz_ratio, check_value
 
     pin, disc = _materials(args)
     mu = require_nonnegative("--friction", args.friction)
@@ -87,18 +86,11 @@ def build_from_args(args):
             raise InputError(f"--load is required for scene {args.scene}")
         if args.radius is None:
             raise InputError(f"--radius is required for scene {args.scene}")
-    # checked here for every scene (ring-on-ring too: both are optional there) so the message names the flag
-    if args.radius is not None:
-        require_positive("--radius", args.radius, "mm")
-    if args.load is not None:
-        require_positive("--load", args.load, "N/mm" if args.scene == "cylinder-2d" else "N")
+    # the schema's ranges for every scene (ring-on-ring too: both are optional there), before any
+    # build; InputError.param names the parameter, guarded shows its flag
+    check_contact_inputs(args.load, args.radius, None)
     if args.mesh_size is not None:
-        require_positive("--mesh-size", args.mesh_size)
-        check_value("--mesh-size", args.mesh_size, CASE_RANGES["mesh_size"])
-    for flag, key in (("--radius", "radius_mm"), ("--load", "load_n")):
-        value = getattr(args, flag[2:])
-        if value is not None:
-            check_value(flag, value, CASE_RANGES[key])
+        check_value("mesh size", args.mesh_size, CASE_RANGES["mesh_size"], param="mesh_size")
     if args.scene in ("sphere-axi", "pin-on-disc-3d") and args.load is not None and args.radius is not None:
         from lifepredict.physics.hertz import sphere_on_flat
         from lifepredict.physics.materials import effective_modulus_mpa
@@ -120,34 +112,19 @@ def build_from_args(args):
         from fem.memory import estimate_fe
 
         kind = "3d" if args.far_field == "half-space" else "3d-clamped"
-        with _mesh_size_flag():
-            grid = scenes.pin_on_disc_3d_grid(args.load, args.radius, pin, disc, far_field=args.far_field, **kw)
+        grid = scenes.pin_on_disc_3d_grid(args.load, args.radius, pin, disc, far_field=args.far_field, **kw)
         scale = grid.nodes / max(estimate_fe(kind, size)[0], 1)
     check_resources(f"--mesh-size {size:g} (--far-field {args.far_field})" if args.scene == "pin-on-disc-3d"
                     else f"--mesh-size {size:g}", kind, size, args.max_memory, scale=scale)
-    with _mesh_size_flag():
-        if args.scene == "sphere-axi":
-            return scenes.build_sphere_axi(args.load, args.radius, pin, disc, far_field=args.far_field,
+    if args.scene == "sphere-axi":
+        return scenes.build_sphere_axi(args.load, args.radius, pin, disc, far_field=args.far_field, friction=mu, **kw)
+    if args.scene == "cylinder-2d":
+        return scenes.build_cylinder_2d(args.load, args.radius, pin, disc, far_field=args.far_field, friction=mu,
+                                        **kw)
+    if args.scene == "pin-on-disc-3d":
+        return scenes.build_pin_on_disc_3d(args.load, args.radius, pin, disc, far_field=args.far_field,
                                            friction=mu, **kw)
-        if args.scene == "cylinder-2d":
-            return scenes.build_cylinder_2d(args.load, args.radius, pin, disc, far_field=args.far_field,
-                                            friction=mu, **kw)
-        if args.scene == "pin-on-disc-3d":
-            return scenes.build_pin_on_disc_3d(args.load, args.radius, pin, disc, far_field=args.far_field,
-                                               friction=mu, **kw)
-        return scenes.build_ring_on_ring(args.load, pin, disc, radius_mm=args.radius, friction=mu, **kw)
-
-
-@contextlib.contextmanager
-def _mesh_size_flag():
-    """The scene builders' "mesh size ..." errors name the flag (--mesh-size)."""
-    try:
-        yield
-    except InputError as exc:
-        msg = str(exc)
-        if msg.startswith("mesh size"):
-            raise InputError("--" + msg.replace("mesh size", "mesh-size", 1)) from None
-        raise
+    return scenes.build_ring_on_ring(args.load, pin, disc, radius_mm=args.radius, friction=mu, **kw)
 
 
 def handler(args) -> int:

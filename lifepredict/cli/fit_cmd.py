@@ -6,18 +6,13 @@ Thin layer over :mod:`lifepredict.calibration.readers` (readers) and :func:`life
 from __future__ import annotations
 
 from lifepredict.errors import InputError, require_positive
-from lifepredict.cli.common import PARAM_FLAGS, add_json_flag, add_material_args, check_flags, emit, guarded, progress
+from lifepredict.cli.common import add_json_flag, add_material_args, check_flags, emit, flag_for, guarded, progress
 
-#: the fit_kd parameters its warnings name (``"load_n = 80 N overrides ..."``), shown as this command's flags
-WARNING_PARAMS = ("load_n", "velocity_mm_s")
-
-
-def flag_warning(text: str) -> str:
-    """A fit_kd warning worded in a parameter (``load_n = 80 N ...``) with the flag instead (``--load 80 N ...``)."""
-    for param in WARNING_PARAMS:
-        if text.startswith(f"{param} = "):
-            return f"{PARAM_FLAGS[param].split()[0]} {text[len(param) + 3:]}"
-    return text
+def flag_warning(text: str, args) -> str:
+    """A fit_kd warning about a parameter (``lifepredict.errors.ParamText``: ``load_n = 80 N ...``)
+    with the command's flag there (``--load = 80 N ...``); any other warning as it is."""
+    flag = flag_for(getattr(text, "param", None), args)
+    return text.shown_as(flag) if flag is not None else str(text)
 
 
 def register(subparsers) -> None:
@@ -131,7 +126,7 @@ def handler(args) -> int:
 
     # what this command writes and prints (--out, JSON, text) names its flags, as the user typed them
     fit = dataclasses.replace(fit, calibration=dataclasses.replace(
-        fit.calibration, warnings=[flag_warning(w) for w in fit.calibration.warnings]))
+        fit.calibration, warnings=[flag_warning(w, args) for w in fit.calibration.warnings]))
     cal = fit.calibration
     from lifepredict.files import staged_files
 

@@ -12,7 +12,7 @@ simulation; ``--fe``: the direct FE flank wear simulation), and the report says 
 from __future__ import annotations
 
 from lifepredict.errors import InputError
-from lifepredict.cli.common import REPORT_FILES, add_json_flag, emit, flag_message, guarded, progress
+from lifepredict.cli.common import REPORT_FILES, add_json_flag, emit, guarded, progress
 
 
 def register(subparsers) -> None:
@@ -64,8 +64,8 @@ def _window(text):
     try:
         return parse_window(text)
     except InputError as exc:   # the library speaks of the window; name the flag
-        if getattr(exc, "param", None) == "window":
-            raise InputError(flag_message(exc)) from None
+        if getattr(exc, "param", None) is not None:
+            raise
         raise InputError(f"--window {text}: {exc}") from None
 
 
