@@ -126,10 +126,10 @@ def test_scaled_model_equals_direct_for_material_speed_torque_variant(cache, cal
 
     sc = scene_from_dict(d.scene)
     _, ref = _cached_base(d, cal.to_dict(), cache, geometry_key(d.scene))
-    i = ref["i_lim"]
+    i = ref.i_lim
     us = [[st.load_n_mm / st.ec_mpa] for st in sc.stages]
     g = final_pressures(base, ref, sc.allowable_wear_mm, us, 1, stages=[i])[i]["g"][0]
-    j = ref["limiting"]["traverse_index"]
+    j = ref.limiting.traverse_index
     assert g[j] * sc.stages[i].ec_mpa == pytest.approx(direct["limiting_p_final_mpa"], rel=1e-9)
 
 

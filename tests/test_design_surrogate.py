@@ -69,13 +69,13 @@ def _assert_report_equal(row, design, cal, model, quantile="p10"):
         assert row[f"life_hours_{q}"] == pytest.approx(res.life_hours[q], rel=RTOL)
     lim = res.limiting
     assert (row["limiting_stage"], row["limiting_gear"], row["limiting_flank"], row["limiting_position"]) == \
-        (lim["stage"], lim["gear"], lim["flank"], lim["position"])
-    assert row["limiting_radius_mm"] == pytest.approx(lim["flank_position_mm"], rel=RTOL)
+        (lim.stage, lim.gear, lim.flank, lim.position)
+    assert row["limiting_radius_mm"] == pytest.approx(lim.flank_position_mm, rel=RTOL)
     w = res.window
-    assert row["in_window"] == w["limiting_point_inside"]
-    assert row["window_share"] == pytest.approx(w["share_inside"], rel=RTOL)
-    assert row["limiting_p_initial_mpa"] == pytest.approx(w["limiting_point"]["pressure_mpa"][0], rel=RTOL)
-    assert row["limiting_velocity_mm_s"] == pytest.approx(w["limiting_point"]["velocity_mm_s"][0], rel=RTOL)
+    assert row["in_window"] == w.limiting_point_inside
+    assert row["window_share"] == pytest.approx(w.share_inside, rel=RTOL)
+    assert row["limiting_p_initial_mpa"] == pytest.approx(w.limiting_point.pressure_mpa[0], rel=RTOL)
+    assert row["limiting_velocity_mm_s"] == pytest.approx(w.limiting_point.velocity_mm_s[0], rel=RTOL)
     # the band at the quantile: the limiting stage's model band at kD, through the kD quantile of that life
     lo, hi = res.surrogate["life_band_cycles_at_kd"]
     kq = res.kd_quantiles[{"p10": "p90", "p50": "p50", "p90": "p10"}[quantile]]

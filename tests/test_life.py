@@ -56,8 +56,8 @@ def test_life_quantiles_ordered_and_hours():
     lc, lh = res.life_revolutions, res.life_hours
     assert lc["p10"] <= lc["p50"] <= lc["p90"]
     assert lh["p50"] == pytest.approx(lc["p50"] / (10000 * 60), rel=1e-12)
-    assert res.limiting["gear"] in ("sun", "planet", "ring")
-    assert res.window["share_inside"] == 1.0 and res.window["limiting_point_inside"]
+    assert res.limiting.gear in ("sun", "planet", "ring")
+    assert res.window.share_inside == 1.0 and res.window.limiting_point_inside
 
 
 def test_window_refuses_and_force_marks():
@@ -67,7 +67,7 @@ def test_window_refuses_and_force_marks():
         predict_life(scene, cal)
     res = predict_life(scene, cal, force=True)
     assert res.forced and any(w.startswith("EXTRAPOLATED") for w in res.warnings)
-    assert not res.window["limiting_point_inside"] and 0 < res.window["share_inside"] < 1
+    assert not res.window.limiting_point_inside and 0 < res.window.share_inside < 1
 
 
 def test_shipped_calibration_is_the_documented_derivation():

@@ -85,7 +85,7 @@ def test_life_scales_with_kd_like_the_golden_demo(run):
     h = life.life_hours
     assert h["p10"] < h["p50"] < h["p90"]
     assert life.forced and any("EXTRAPOLATED" in w for w in life.warnings)
-    assert life.limiting["gear"] == demo["limiting"]["gear"]
+    assert life.limiting.gear == demo["limiting"]["gear"]
 
 
 def test_readme_prints_what_the_code_prints(run):

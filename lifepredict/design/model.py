@@ -41,12 +41,15 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from lifepredict.errors import ConvergenceError, InputError
 from lifepredict.physics.kd_band import kd_quantiles, life_quantiles
+
+if TYPE_CHECKING:
+    from lifepredict.gears.life import LimitingFlankPoint
 
 ROW_KEYS = ("design_id", "valid", "reason", "life_cycles_p10", "life_cycles_p50", "life_cycles_p90",
             "life_hours_p10", "life_hours_p50", "life_hours_p90", "limiting_stage", "limiting_gear",
@@ -54,6 +57,10 @@ ROW_KEYS = ("design_id", "valid", "reason", "life_cycles_p10", "life_cycles_p50"
             "limiting_p_initial_mpa", "limiting_p_final_mpa", "limiting_velocity_mm_s", "volume_mm3",
             "method", "pressure_interp_error", "share_interp_error", "window_verdict",
             "life_cycles_band_lo", "life_cycles_band_hi", "surrogate_outside")
+
+#: in the cache keys of the cached direct runs and reference runs (they hold a ``ReferenceRun``; the
+#: dicts of earlier versions are recomputed, not read); not in ``spec.CACHE_VERSION``, which is in the design ids
+REFERENCE_FORMAT = "reference-run-1"
 
 #: keys whose variation the wear model scales exactly (see the module docstring); the
 #: materials (gears.*.material) are scaling keys too
@@ -73,6 +80,7 @@ class Design:
 
 class LifeModel(Protocol):
     method: str
+    stats_: dict   # what the last ``predict`` measured ({} if nothing)
 
     def predict(self, designs: list[Design]) -> list[dict]:
         """One row (``ROW_KEYS``) per design, in order; invalid designs carry their reason."""
@@ -118,33 +126,73 @@ def _validate(design: Design, method: str):
 
 def _row_from_result(design_id: str, res, method: str = "direct") -> dict:
     lc, lh, lim, w = res.life_revolutions, res.life_hours, res.limiting, res.window
-    lp = w["limiting_point"]
+    lp = w.limiting_point
     return {"design_id": design_id, "valid": True, "reason": "",
             **{f"life_cycles_{q}": float(lc[q]) for q in ("p10", "p50", "p90")},
             **{f"life_hours_{q}": float(lh[q]) for q in ("p10", "p50", "p90")},
-            "limiting_stage": lim["stage"], "limiting_gear": lim["gear"], "limiting_flank": lim["flank"],
-            "limiting_position": lim["position"], "limiting_radius_mm": float(lim["flank_position_mm"]),
-            "window_share": float(w["share_inside"]), "in_window": bool(w["limiting_point_inside"]),
-            "limiting_p_initial_mpa": float(lp["pressure_mpa"][0]) if lp["pressure_mpa"] else None,
-            "limiting_p_final_mpa": float(lp["pressure_mpa"][-1]) if lp["pressure_mpa"] else None,
-            "limiting_velocity_mm_s": float(lp["velocity_mm_s"][0]) if lp["velocity_mm_s"] else None,
+            "limiting_stage": lim.stage, "limiting_gear": lim.gear, "limiting_flank": lim.flank,
+            "limiting_position": lim.position, "limiting_radius_mm": float(lim.flank_position_mm),
+            "window_share": float(w.share_inside), "in_window": bool(w.limiting_point_inside),
+            "limiting_p_initial_mpa": float(lp.pressure_mpa[0]) if lp.pressure_mpa else None,
+            "limiting_p_final_mpa": float(lp.pressure_mpa[-1]) if lp.pressure_mpa else None,
+            "limiting_velocity_mm_s": float(lp.velocity_mm_s[0]) if lp.velocity_mm_s else None,
             "volume_mm3": stage_volume_mm3(res.scene), "method": method, "pressure_interp_error": 0.0,
             "share_interp_error": 0.0, "window_verdict": "exact"}
 
 
-def _base_from_result(res) -> dict:
+@dataclass(frozen=True)
+class ReferenceStage:
+    """What the scaled model reuses of one stage of a reference run: the life at the calibrated kD,
+    the operating point, the final wear profiles and, along the traverse, which samples are loaded,
+    the unworn and worn pressure and the sliding speed."""
+
+    name: str
+    life_revolutions: float
+    load_n_mm: float
+    ec_mpa: float
+    omega1_rad_s: float
+    h1_final_mm: np.ndarray
+    h2_final_mm: np.ndarray
+    loaded: np.ndarray
+    p_initial_mpa: np.ndarray
+    velocity_mm_s: np.ndarray
+    p_final_mpa: np.ndarray
+    n_positions: int
+
+
+@dataclass(frozen=True)
+class ReferenceRun:
+    """One direct run of a geometry group, what ``ScaledLifeModel`` scales (``_reference_from_result``).
+    ``i_lim``: index of the limiting stage; ``limiting``: its ``gears.life.LimitingFlankPoint``."""
+
+    stages: tuple
+    allowable_wear_mm: float
+    input_speed_rpm: float
+    kd: float
+    i_lim: int
+    limiting: LimitingFlankPoint
+
+    @property
+    def limiting_loaded(self) -> bool:
+        """The limiting traverse sample carries load (its pressures are in the window check)."""
+        return bool(self.stages[self.i_lim].loaded[self.limiting.traverse_index])
+
+
+def _reference_from_result(res) -> ReferenceRun:
     """What the scaled model reuses from one direct run (per stage: life, loads, profiles)."""
     stages = []
     for sr in res.stages:
         h, st = sr.history, sr.stage
-        stages.append({"name": st.name, "life": float(h.life_revolutions), "load": st.load_n_mm, "ec": st.ec_mpa,
-                       "omega": st.omega1_rad_s, "h1": h.h1[-1].copy(), "h2": h.h2[-1].copy(),
-                       "loaded": h.first.load_n_mm > 0, "p_init": h.first.p_max_mpa.copy(),
-                       "v": np.abs(h.first.sliding_mm_s), "p_final": h.last.p_max_mpa.copy(),
-                       "n_positions": len(h.first.xi_mm)})
-    i_lim = [s["name"] for s in stages].index(res.limiting["stage"])
-    return {"stages": stages, "allow": res.scene.allowable_wear_mm, "rpm": res.scene.input_speed_rpm,
-            "kd": res.calibration.kd, "i_lim": i_lim, "limiting": dict(res.limiting)}
+        stages.append(ReferenceStage(
+            name=st.name, life_revolutions=float(h.life_revolutions), load_n_mm=st.load_n_mm, ec_mpa=st.ec_mpa,
+            omega1_rad_s=st.omega1_rad_s, h1_final_mm=h.h1[-1].copy(), h2_final_mm=h.h2[-1].copy(),
+            loaded=h.first.load_n_mm > 0, p_initial_mpa=h.first.p_max_mpa.copy(),
+            velocity_mm_s=np.abs(h.first.sliding_mm_s), p_final_mpa=h.last.p_max_mpa.copy(),
+            n_positions=len(h.first.xi_mm)))
+    i_lim = [s.name for s in stages].index(res.limiting.stage)
+    return ReferenceRun(stages=tuple(stages), allowable_wear_mm=res.scene.allowable_wear_mm,
+                        input_speed_rpm=res.scene.input_speed_rpm, kd=res.calibration.kd, i_lim=i_lim,
+                        limiting=res.limiting)
 
 
 def evaluate_direct(design: Design, cal_dict: dict, want_base: bool = False, fe: bool = False):
@@ -172,10 +220,10 @@ def evaluate_direct(design: Design, cal_dict: dict, want_base: bool = False, fe:
         try:
             rfe = predict_life(scene, cal, force=True, wear="fe")
             fe_check.update({"life_cycles": dict(rfe.life_revolutions),
-                             "in_window": bool(rfe.window["limiting_point_inside"])})
+                             "in_window": bool(rfe.window.limiting_point_inside)})
         except (InputError, ConvergenceError, ArithmeticError) as exc:
             fe_check["error"] = f"FE wear: {exc}"
-    return _row_from_result(design.design_id, res), (_base_from_result(res) if want_base else None), fe_check
+    return _row_from_result(design.design_id, res), (_reference_from_result(res) if want_base else None), fe_check
 
 
 # ------------------------------------------------------------------ parallel map with cache
@@ -245,7 +293,8 @@ def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc:
 def _direct_path(design: Design, cal_dict: dict, fe: bool, cache_dir):
     from lifepredict.design.spec import content_hash
 
-    return _cache_path(cache_dir, f"direct-{content_hash('direct', design.scene, cal_dict, fe)}.pkl")
+    key = content_hash("direct", REFERENCE_FORMAT, design.scene, cal_dict, fe)
+    return _cache_path(cache_dir, f"direct-{key}.pkl")
 
 
 def _cached_direct(design: Design, cal_dict: dict, cache_dir, fe: bool):
@@ -272,6 +321,7 @@ class DirectLifeModel:
         self.cache_dir = cache_dir
         self.progress = progress
         self.fe = fe
+        self.stats_: dict = {}   # what the last predict measured (design.json stats)
 
     def predict_full(self, designs: list[Design]) -> list[tuple]:
         cal = self.calibration.to_dict()
@@ -298,7 +348,7 @@ def geometry_key(scene_dict: dict) -> str:
     return content_hash("geometry", d)
 
 
-def final_pressures(scene_dict: dict, base: dict, allow_mm: float, u_by_stage: list[np.ndarray],
+def final_pressures(scene_dict: dict, base: ReferenceRun, allow_mm: float, u_by_stage: list[np.ndarray],
                     n_nodes: int, window=None, stages=None) -> list[dict | None]:
     """Worn-profile p_max / Ec along each stage's traverse at nodes in u = q / Ec.
 
@@ -313,20 +363,20 @@ def final_pressures(scene_dict: dict, base: dict, allow_mm: float, u_by_stage: l
     from lifepredict.gears.wear import flank_grids, mesh_pass
 
     scene = scene_from_dict(scene_dict, "design")
-    scale_h = allow_mm / base["allow"]
-    n_points = 2 * sum(int(np.sum(b["loaded"])) for b in base["stages"])
+    scale_h = allow_mm / base.allowable_wear_mm
+    n_points = 2 * sum(int(np.sum(b.loaded)) for b in base.stages)
     out = []
-    for s, (st, b, us) in enumerate(zip(scene.stages, base["stages"], u_by_stage)):
+    for s, (st, b, us) in enumerate(zip(scene.stages, base.stages, u_by_stage)):
         if stages is not None and s not in stages:
             out.append(None)
             continue
         us = np.unique(np.asarray(us, dtype=float))
-        grids = flank_grids(st.geometry, len(b["h1"]))
-        h1, h2 = b["h1"] * scale_h, b["h2"] * scale_h
+        grids = flank_grids(st.geometry, len(b.h1_final_mm))
+        h1, h2 = b.h1_final_mm * scale_h, b.h2_final_mm * scale_h
 
         def p_over_ec(u):
             mp = mesh_pass(st.geometry, st.omega1_rad_s, u * st.ec_mpa, st.ec_mpa, st.mesh_stiffness_n_mm2, h1, h2,
-                           grids, b["n_positions"], sharing="worn",
+                           grids, b.n_positions, sharing="worn",
                            meshes_per_rev=(st.meshes_per_input_rev1, st.meshes_per_input_rev2))
             return mp.p_max_mpa / st.ec_mpa
 
@@ -337,8 +387,8 @@ def final_pressures(scene_dict: dict, base: dict, allow_mm: float, u_by_stage: l
             checks = np.sqrt(nodes[:-1] * nodes[1:])  # worst place of a piecewise-linear interpolant
         g = np.array([p_over_ec(u) for u in nodes])
         err = share_err = 0.0
-        loaded = b["loaded"]
-        j = base["limiting"]["traverse_index"]
+        loaded = b.loaded
+        j = base.limiting.traverse_index
         # error samples: the midpoints (extra exact passes) and, free, every interior node left
         # out of the interpolation (over two intervals, so it if anything overstates the error)
         samples = [(p_over_ec(u), interp_g(nodes, g, np.array([u]))[0]) for u in checks]
@@ -346,7 +396,7 @@ def final_pressures(scene_dict: dict, base: dict, allow_mm: float, u_by_stage: l
             samples += [(g[k], interp_g(np.delete(nodes, k), np.delete(g, k, axis=0), nodes[k:k + 1])[0])
                         for k in range(1, len(nodes) - 1)]
         for exact, approx in samples:
-            if s == base["i_lim"] and loaded[j]:
+            if s == base.i_lim and loaded[j]:
                 err = max(err, abs(approx[j] / exact[j] - 1.0))
             if window is not None:
                 # velocities do not change the verdict difference: take them inside
@@ -377,7 +427,8 @@ def _cached_base(design: Design, cal_dict: dict, cache_dir, gkey: str):
     from lifepredict.design.spec import content_hash
 
     # what the base holds (lives, worn profiles, pressures) depends on kD, not on the window or the CI
-    path = _cache_path(cache_dir, f"base-{content_hash('base', gkey, float(cal_dict['kd']))}.pkl")
+    key = content_hash("base", REFERENCE_FORMAT, gkey, float(cal_dict["kd"]))
+    path = _cache_path(cache_dir, f"base-{key}.pkl")
     hit = _cache_load(path)
     if hit is not None:
         return hit
@@ -393,8 +444,8 @@ def _cached_nodes(scene_dict, base, allow, us, n_nodes, cache_dir, window=None, 
 
     # keyed by the geometry group (p_final / Ec is a function of u = q / Ec there, whichever
     # member's scene carries the mesh passes)
-    key = content_hash("nodes", gkey or scene_dict, base["allow"], base["kd"], allow, [list(map(float, np.unique(u)))
-                                                                               for u in us], n_nodes,
+    key = content_hash("nodes", gkey or scene_dict, base.allowable_wear_mm, base.kd, allow,
+                       [list(map(float, np.unique(u))) for u in us], n_nodes,
                        None if window is None else window.to_dict())
     path = _cache_path(cache_dir, f"nodes-{key}.pkl")
     hit = _cache_load(path)
@@ -409,7 +460,7 @@ def _cached_final_pressures(scene_dict, base, allow, us, n_nodes, window, stages
     """``final_pressures`` of borderline designs, cached so an interrupted sweep resumes."""
     from lifepredict.design.spec import content_hash
 
-    key = content_hash("exact", gkey, base["allow"], base["kd"], allow, [list(map(float, u)) for u in us], stages)
+    key = content_hash("exact", gkey, base.allowable_wear_mm, base.kd, allow, [list(map(float, u)) for u in us], stages)
     path = _cache_path(cache_dir, f"exact-{key}.pkl")
     hit = _cache_load(path)
     if hit is not None:
@@ -417,10 +468,6 @@ def _cached_final_pressures(scene_dict, base, allow, us, n_nodes, window, stages
     out = final_pressures(scene_dict, base, allow, us, n_nodes, window, stages)
     _cache_save(path, out)
     return out
-
-
-def loaded_lim(base: dict) -> bool:
-    return bool(base["stages"][base["i_lim"]]["loaded"][base["limiting"]["traverse_index"]])
 
 
 class ScaledLifeModel:
@@ -440,13 +487,15 @@ class ScaledLifeModel:
         self.cache_dir = cache_dir
         self.progress = progress
         self.n_nodes = n_nodes
+        self.stats_: dict = {}   # what the last predict measured (design.json stats)
 
-    def _lives(self, sc, base: dict, kq_cache: dict) -> tuple[dict, dict]:
+    def _lives(self, sc, base: ReferenceRun, kq_cache: dict) -> tuple[dict, dict]:
         """Life quantiles (input revolutions, hours) of a design by exact scaling of its group's run."""
         cal = self.calibration
-        i_lim = base["i_lim"]
-        st_lim, b_lim = sc.stages[i_lim], base["stages"][i_lim]
-        n_sim = b_lim["life"] * (b_lim["load"] / st_lim.load_n_mm) * (sc.allowable_wear_mm / base["allow"])
+        i_lim = base.i_lim
+        st_lim, b_lim = sc.stages[i_lim], base.stages[i_lim]
+        n_sim = (b_lim.life_revolutions * (b_lim.load_n_mm / st_lim.load_n_mm)
+                 * (sc.allowable_wear_mm / base.allowable_wear_mm))
         qkey = (sc.friction, sc.friction_std)
         if qkey not in kq_cache:
             kq_cache[qkey] = kd_quantiles(cal.kd, cal.kd_ci95, sc.friction, sc.friction_std)
@@ -459,18 +508,8 @@ class ScaledLifeModel:
         t0 = time.perf_counter()
         cal = self.calibration
         cal_dict = cal.to_dict()
-        rows: list[dict | None] = [None] * len(designs)
         self.n_borderline_ = 0
-        n_unresolved = 0
-        scenes = [None] * len(designs)
-        groups: dict[str, list[int]] = {}
-        for i, d in enumerate(designs):
-            scene, bad = _validate(d, self.method)
-            if bad is not None:
-                rows[i] = bad
-                continue
-            scenes[i] = scene
-            groups.setdefault(geometry_key(d.scene), []).append(i)
+        rows, scenes, groups = self._validated_groups(designs)
         keys = list(groups)
         bases = parallel_map(_cached_base, [(designs[groups[k][0]], cal_dict, self.cache_dir, k) for k in keys],
                              self.n_jobs, self.backend, "direct runs (one per geometry)", self.progress)
@@ -486,105 +525,140 @@ class ScaledLifeModel:
                 by_allow.setdefault(scenes[i].allowable_wear_mm, []).append(i)
             for allow, idx in by_allow.items():
                 us = [np.array([scenes[i].stages[s].load_n_mm / scenes[i].stages[s].ec_mpa for i in idx])
-                      for s in range(len(base["stages"]))]
+                      for s in range(len(base.stages))]
                 node_tasks.append((designs[groups[k][0]].scene, base, allow, us, self.n_nodes, self.cache_dir,
                                    cal.window, k))
                 node_index.append((base, idx, k))
         node_results = parallel_map(_cached_nodes, node_tasks, self.n_jobs, self.backend,
                                     "worn-profile pressures", self.progress)
         kq_cache: dict = {}
-        win = cal.window
         # 1) interpolate the worn-profile pressures; find the borderline designs
-        p_lo, p_hi = win.pressure_mpa
         subgroups, exact_tasks, exact_index = [], [], []
+        n_unresolved = 0
         for (base, idx, gkey), nodes in zip(node_index, node_results):
-            i_lim, j_lim = base["i_lim"], base["limiting"]["traverse_index"]
-            err = max(n["error"] for n in nodes)
-            u_all = [np.array([scenes[i].stages[s].load_n_mm / scenes[i].stages[s].ec_mpa for i in idx])
-                     for s in range(len(nodes))]
-            g_all = [interp_g(n["u"], n["g"], u) for n, u in zip(nodes, u_all)]
-            border = np.zeros(len(idx), dtype=bool)
-            unresolved = np.zeros(len(idx), dtype=bool)
-            if err > 0.0 and loaded_lim(base):
-                # Within the sampled interpolation error of a bound the verdict could flip, so the
-                # limiting stage is computed exactly there. With the band pressure (wear.band_pressure,
-                # theory §8.8.1) p_final / Ec is a power law in u wherever the worn gap is locally
-                # quadratic on the band scale (the shipped example: error ~1e-16, the band a few
-                # ulps wide); features of the worn gap on the band scale (or a path end within the
-                # solve window) make F depend on u, and the error and the band grow.
-                p_lim = g_all[i_lim][:, j_lim] * np.array([scenes[i].stages[i_lim].ec_mpa for i in idx])
-                for bound in (p_lo, p_hi):
-                    border |= (p_lim >= bound / (1 + err)) & (p_lim <= bound * (1 + err))
-                if self.exact_window_if is not None:
-                    for r in np.nonzero(border)[0]:
-                        lc, lh = self._lives(scenes[idx[r]], base, kq_cache)
-                        if not self.exact_window_if(lc, lh):
-                            border[r], unresolved[r] = False, True
-                n_unresolved += int(unresolved.sum())
-            subgroups.append((base, idx, nodes, err, g_all, border, unresolved))
-            ub = np.unique(u_all[i_lim][border])
-            allow = scenes[idx[0]].allowable_wear_mm
-            for chunk in np.array_split(ub, max(1, min(len(ub), 4 * self.n_jobs))) if len(ub) else []:
-                us = [chunk if s == i_lim else [] for s in range(len(nodes))]
-                exact_tasks.append((designs[idx[0]].scene, base, allow, us, len(chunk), None, [i_lim],
-                                    self.cache_dir, gkey))
-                exact_index.append(len(subgroups) - 1)
+            sub, tasks = self._interpolated_group(designs, scenes, base, idx, gkey, nodes, kq_cache)
+            n_unresolved += int(sub[-1].sum())
+            subgroups.append(sub)
+            exact_tasks += tasks
+            exact_index += [len(subgroups) - 1] * len(tasks)
         exact = parallel_map(_cached_final_pressures, exact_tasks, self.n_jobs, self.backend,
                              "borderline designs (exact worn-profile pressure)", self.progress)
         exact_by_group: dict[int, list] = {}
         for k, res in zip(exact_index, exact):
-            exact_by_group.setdefault(k, []).append(res[subgroups[k][0]["i_lim"]])
+            exact_by_group.setdefault(k, []).append(res[subgroups[k][0].i_lim])
         # 2) rows
-        for k, (base, idx, nodes, err, g_all, border, unresolved) in enumerate(subgroups):
-            lim = base["limiting"]
-            i_lim, j_lim = base["i_lim"], lim["traverse_index"]
-            method = self.method if err == 0.0 else "scaled+interp"
-            share_err = max(n["share_error"] for n in nodes)
-            if border.any():
-                u_ex = np.concatenate([e["u"] for e in exact_by_group[k]])
-                g_ex = np.concatenate([e["g"] for e in exact_by_group[k]])
-                order = np.argsort(u_ex)
-                u_ex, g_ex = u_ex[order], g_ex[order]
-            for r, i in enumerate(idx):
-                sc = scenes[i]
-                row_method, row_err, row_share_err = method, err, share_err
-                verdict = "exact" if err == 0.0 else (
-                    "unresolved (borderline, misses the target)" if unresolved[r] else "interpolated")
-                if border[r]:
-                    verdict = "exact"
-                    u = sc.stages[i_lim].load_n_mm / sc.stages[i_lim].ec_mpa
-                    g_all[i_lim][r] = g_ex[np.searchsorted(u_ex, u)]
-                    row_method, row_err = "scaled+interp (limiting point exact)", 0.0
-                    self.n_borderline_ += 1
-                lives, hours = self._lives(sc, base, kq_cache)
-                vr = sc.input_speed_rpm / base["rpm"]
-                ps, vs, lim_p, lim_v = [], [], [], []
-                for s, (st, b) in enumerate(zip(sc.stages, base["stages"])):
-                    f = math.sqrt(st.load_n_mm * st.ec_mpa / (b["load"] * b["ec"]))
-                    loaded = b["loaded"]
-                    p0 = b["p_init"][loaded] * f
-                    p1 = (g_all[s][r] * st.ec_mpa)[loaded]
-                    v = b["v"][loaded] * vr
-                    ps += [p0, p1]
-                    vs += [v, v]
-                    if s == i_lim and loaded[j_lim]:
-                        lim_p = [b["p_init"][j_lim] * f, g_all[s][r][j_lim] * st.ec_mpa]
-                        lim_v = [b["v"][j_lim] * vr] * 2
-                inside = win.contains(np.concatenate(ps), np.concatenate(vs))
-                rows[i] = {"design_id": designs[i].design_id, "valid": True, "reason": "",
-                           **{f"life_cycles_{q}": float(v) for q, v in lives.items()},
-                           **{f"life_hours_{q}": float(v) for q, v in hours.items()},
-                           "limiting_stage": lim["stage"], "limiting_gear": lim["gear"],
-                           "limiting_flank": lim["flank"], "limiting_position": lim["position"],
-                           "limiting_radius_mm": float(lim["flank_position_mm"]),
-                           "window_share": float(np.mean(inside)),
-                           "in_window": bool(np.all(win.contains(lim_p, lim_v))),
-                           "limiting_p_initial_mpa": float(lim_p[0]) if lim_p else None,
-                           "limiting_p_final_mpa": float(lim_p[1]) if lim_p else None,
-                           "limiting_velocity_mm_s": float(lim_v[0]) if lim_v else None,
-                           "volume_mm3": stage_volume_mm3(sc), "method": row_method,
-                           "pressure_interp_error": row_err, "share_interp_error": row_share_err,
-                           "window_verdict": verdict}
+        for k, sub in enumerate(subgroups):
+            self._group_rows(rows, designs, scenes, sub, exact_by_group.get(k), kq_cache)
         self.stats_ = {"seconds": time.perf_counter() - t0, "geometries": len(keys),
                        "borderline_exact": self.n_borderline_, "borderline_unresolved": n_unresolved}
         return rows
+
+    def _validated_groups(self, designs: list[Design]) -> tuple[list, list, dict[str, list[int]]]:
+        """(rows with the invalid designs' filled in, scenes of the valid ones, design indices per geometry)."""
+        rows: list[dict | None] = [None] * len(designs)
+        scenes = [None] * len(designs)
+        groups: dict[str, list[int]] = {}
+        for i, d in enumerate(designs):
+            scene, bad = _validate(d, self.method)
+            if bad is not None:
+                rows[i] = bad
+                continue
+            scenes[i] = scene
+            groups.setdefault(geometry_key(d.scene), []).append(i)
+        return rows, scenes, groups
+
+    def _interpolated_group(self, designs, scenes, base: ReferenceRun, idx: list[int], gkey: str, nodes: list,
+                            kq_cache: dict) -> tuple[tuple, list]:
+        """The interpolated worn-profile pressures of one (geometry, allowable wear) group and its borderline
+        designs: ((base, idx, nodes, err, g_all, border, unresolved), exact-pass tasks of the borderline)."""
+        p_lo, p_hi = self.calibration.window.pressure_mpa
+        i_lim, j_lim = base.i_lim, base.limiting.traverse_index
+        err = max(n["error"] for n in nodes)
+        u_all = [np.array([scenes[i].stages[s].load_n_mm / scenes[i].stages[s].ec_mpa for i in idx])
+                 for s in range(len(nodes))]
+        g_all = [interp_g(n["u"], n["g"], u) for n, u in zip(nodes, u_all)]
+        border = np.zeros(len(idx), dtype=bool)
+        unresolved = np.zeros(len(idx), dtype=bool)
+        if err > 0.0 and base.limiting_loaded:
+            # Within the sampled interpolation error of a bound the verdict could flip, so the
+            # limiting stage is computed exactly there. With the band pressure (wear.band_pressure,
+            # theory §8.8.1) p_final / Ec is a power law in u wherever the worn gap is locally
+            # quadratic on the band scale (the shipped example: error ~1e-16, the band a few
+            # ulps wide); features of the worn gap on the band scale (or a path end within the
+            # solve window) make F depend on u, and the error and the band grow.
+            p_lim = g_all[i_lim][:, j_lim] * np.array([scenes[i].stages[i_lim].ec_mpa for i in idx])
+            for bound in (p_lo, p_hi):
+                border |= (p_lim >= bound / (1 + err)) & (p_lim <= bound * (1 + err))
+            if self.exact_window_if is not None:
+                for r in np.nonzero(border)[0]:
+                    lc, lh = self._lives(scenes[idx[r]], base, kq_cache)
+                    if not self.exact_window_if(lc, lh):
+                        border[r], unresolved[r] = False, True
+        ub = np.unique(u_all[i_lim][border])
+        allow = scenes[idx[0]].allowable_wear_mm
+        tasks = []
+        for chunk in np.array_split(ub, max(1, min(len(ub), 4 * self.n_jobs))) if len(ub) else []:
+            us = [chunk if s == i_lim else [] for s in range(len(nodes))]
+            tasks.append((designs[idx[0]].scene, base, allow, us, len(chunk), None, [i_lim], self.cache_dir, gkey))
+        return (base, idx, nodes, err, g_all, border, unresolved), tasks
+
+    def _group_rows(self, rows: list, designs, scenes, sub: tuple, exact: list | None, kq_cache: dict) -> None:
+        """The rows of one group's designs (``sub`` from ``_interpolated_group``; ``exact``: the exact
+        worn-profile passes of its borderline designs)."""
+        base, idx, nodes, err, g_all, border, unresolved = sub
+        i_lim = base.i_lim
+        method = self.method if err == 0.0 else "scaled+interp"
+        share_err = max(n["share_error"] for n in nodes)
+        if border.any():
+            u_ex = np.concatenate([e["u"] for e in exact])
+            g_ex = np.concatenate([e["g"] for e in exact])
+            order = np.argsort(u_ex)
+            u_ex, g_ex = u_ex[order], g_ex[order]
+        for r, i in enumerate(idx):
+            sc = scenes[i]
+            row_method, row_err, row_share_err = method, err, share_err
+            verdict = "exact" if err == 0.0 else (
+                "unresolved (borderline, misses the target)" if unresolved[r] else "interpolated")
+            if border[r]:
+                verdict = "exact"
+                u = sc.stages[i_lim].load_n_mm / sc.stages[i_lim].ec_mpa
+                g_all[i_lim][r] = g_ex[np.searchsorted(u_ex, u)]
+                row_method, row_err = "scaled+interp (limiting point exact)", 0.0
+                self.n_borderline_ += 1
+            rows[i] = {"design_id": designs[i].design_id, "valid": True, "reason": "",
+                       **self._scaled_life_and_window(sc, base, [g[r] for g in g_all], kq_cache),
+                       "volume_mm3": stage_volume_mm3(sc), "method": row_method,
+                       "pressure_interp_error": row_err, "share_interp_error": row_share_err,
+                       "window_verdict": verdict}
+
+    def _scaled_life_and_window(self, sc, base: ReferenceRun, g_final: list, kq_cache: dict) -> dict:
+        """A design's row columns of the life, the limiting point and the window check, by exact scaling of
+        the reference run (``g_final``: per stage the worn-profile p / Ec along its traverse)."""
+        win = self.calibration.window
+        lim = base.limiting
+        i_lim, j_lim = base.i_lim, lim.traverse_index
+        lives, hours = self._lives(sc, base, kq_cache)
+        vr = sc.input_speed_rpm / base.input_speed_rpm
+        ps, vs, lim_p, lim_v = [], [], [], []
+        for s, (st, b) in enumerate(zip(sc.stages, base.stages)):
+            f = math.sqrt(st.load_n_mm * st.ec_mpa / (b.load_n_mm * b.ec_mpa))
+            loaded = b.loaded
+            p0 = b.p_initial_mpa[loaded] * f
+            p1 = (g_final[s] * st.ec_mpa)[loaded]
+            v = b.velocity_mm_s[loaded] * vr
+            ps += [p0, p1]
+            vs += [v, v]
+            if s == i_lim and loaded[j_lim]:
+                lim_p = [b.p_initial_mpa[j_lim] * f, g_final[s][j_lim] * st.ec_mpa]
+                lim_v = [b.velocity_mm_s[j_lim] * vr] * 2
+        inside = win.contains(np.concatenate(ps), np.concatenate(vs))
+        return {**{f"life_cycles_{q}": float(v) for q, v in lives.items()},
+                **{f"life_hours_{q}": float(v) for q, v in hours.items()},
+                "limiting_stage": lim.stage, "limiting_gear": lim.gear,
+                "limiting_flank": lim.flank, "limiting_position": lim.position,
+                "limiting_radius_mm": float(lim.flank_position_mm),
+                "window_share": float(np.mean(inside)),
+                "in_window": bool(np.all(win.contains(lim_p, lim_v))),
+                "limiting_p_initial_mpa": float(lim_p[0]) if lim_p else None,
+                "limiting_p_final_mpa": float(lim_p[1]) if lim_p else None,
+                "limiting_velocity_mm_s": float(lim_v[0]) if lim_v else None}

@@ -73,11 +73,12 @@ def _map_arrays(df, ka, kb, ref, axes, grid: bool, col: str, target_col: str | N
 
 
 def make_plots(df, axes, payload, target, quantile: str, grid: bool) -> dict[str, str]:
+    """The design page's figures (title -> PNG base64): life maps over pairs of numeric keys, the life
+    along a single numeric key, the feasible set and the torque capacity."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Patch
 
     out = {}
     col = f"life_cycles_{quantile}"
@@ -89,101 +90,124 @@ def make_plots(df, axes, payload, target, quantile: str, grid: bool) -> dict[str
     # and a map of nothing says nothing; the page says so instead (page_html)
     has_life = bool((df["valid"] & (df[col] > 0)).any())
     for a, b in list(itertools.combinations(numeric, 2))[:MAX_MAPS] if has_life else []:
-        xs, ys, life, tval, inval, oow = _map_arrays(df, a.key, b.key, ref, axes, grid, col, tcol)
-        fig, ax = plt.subplots(figsize=(6.4, 4.6))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            z = np.log10(np.where(life > 0, life, np.nan))
-        if np.isfinite(z).any():
-            m = ax.pcolormesh(xs, ys, np.ma.masked_invalid(z), shading="nearest", cmap="viridis")
-            fig.colorbar(m, ax=ax, label=f"log10 life {quantile.upper()} [input revolutions]")
-        if tcol and np.isfinite(tval).sum() >= 4 and len(xs) > 1 and len(ys) > 1:
-            tv = np.where(np.isfinite(tval), tval, np.nanmin(tval))
-            if tv.min() < target.value < tv.max():
-                ax.contour(xs, ys, tv, levels=[target.value], colors="k", linewidths=2)
-        for mask, hatch, color in ((inval, "//", "0.4"), (oow, "\\\\", "red")):
-            if mask.any() and len(xs) > 1 and len(ys) > 1:
-                ax.contourf(xs, ys, mask.astype(float), levels=[0.5, 1.5], colors="none", hatches=[hatch])
-            if mask.any() and grid:
-                # contourf only hatches between cell centres: mark the grid cells as well
-                gx, gy = np.meshgrid(xs, ys)
-                if hatch == "//":
-                    ax.scatter(gx[mask], gy[mask], s=12, marker="x", c=color, linewidths=0.8)
-                else:
-                    ax.scatter(gx[mask], gy[mask], s=14, marker="o", facecolors="none", edgecolors=color,
-                               linewidths=0.8)
-        if best is not None:
-            ax.scatter([best[a.key]], [best[b.key]], marker="*", s=220, c="gold", edgecolors="k", zorder=5)
-        handles = [Patch(facecolor="none", hatch="//", edgecolor="0.4", label="invalid geometry"),
-                   Patch(facecolor="none", hatch="\\\\", edgecolor="red", label="outside calibration window")]
-        if tcol:
-            handles.append(plt.Line2D([], [], color="k", lw=2, label=f"target {target.value:g} "
-                                      f"{'h' if target.hours is not None else 'rev'}"))
-        handles.append(plt.Line2D([], [], marker="*", color="gold", mec="k", ls="", ms=12, label="recommended"))
-        ax.legend(handles=handles, fontsize=7, loc="best")
-        ax.set_xlabel(a.key)
-        ax.set_ylabel(b.key)
-        kind = "slice at recommended design" if grid else "LHS, nearest sample"
-        ax.set_title(f"Life map {quantile.upper()} ({kind})",
-                     fontsize=9)
-        out[f"life_map {a.key} x {b.key}"] = _png(fig)
+        out[f"life_map {a.key} x {b.key}"] = _life_map(plt, df, a, b, ref, axes, grid, col, tcol, target, quantile,
+                                                      best)
     if len(numeric) == 1 or (len(numeric) >= 1 and any(not a.numeric for a in axes)):
         a = numeric[0] if numeric else None
         cats = [c for c in axes if not c.numeric]
         if a is not None and has_life:
-            fig, ax = plt.subplots(figsize=(6.4, 4))
-            groups = [(None, df)] if not cats else list(df.groupby(cats[0].key))
-            for name, g in groups:
-                g = g[g["valid"]].sort_values(a.key)
-                ax.plot(g[a.key], g[col], "o-", ms=3, label=str(name) if name is not None else col)
-                oo = g[~g["in_window"]]
-                ax.scatter(oo[a.key], oo[col], marker="o", s=40, facecolors="none", edgecolors="red")
-            if tcol and target.cycles is not None:
-                ax.axhline(target.cycles, color="k", lw=2, label="target")
-            ax.set_yscale("log")
-            ax.set_xlabel(a.key)
-            ax.set_ylabel(f"life {quantile.upper()} [input revolutions]")
-            ax.set_title("Life along the varied key (red rings: outside window)", fontsize=9)
-            ax.legend(fontsize=7)
-            out[f"life vs {a.key}"] = _png(fig)
+            out[f"life vs {a.key}"] = _life_along_key(plt, df, a, cats, col, tcol, target, quantile)
     # feasible set
     if numeric:
-        ka = numeric[0].key
-        kb = numeric[1].key if len(numeric) > 1 else col
-        fig, ax = plt.subplots(figsize=(6.4, 4.4))
-        yv = df[kb]
-        cats = [("invalid", ~df["valid"], "0.6", "x"),
-                ("valid, outside window", df["valid"] & ~df["in_window"], "red", "o"),
-                ("in window, misses target", df["valid"] & df["in_window"] & ~df["meets_target"], "tab:blue", "o"),
-                ("feasible", df["feasible"], "tab:green", "o")]
-        for label, m, c, mk in cats:
-            if m.any():
-                ax.scatter(df.loc[m, ka], yv[m], s=14, c=c, marker=mk, label=f"{label} ({int(m.sum())})")
-        if best is not None:
-            ax.scatter([best[ka]], [df.at[best["index"], kb]], marker="*", s=240, c="gold", edgecolors="k",
-                       label="recommended", zorder=5)
-        if kb == col and has_life:
-            ax.set_yscale("log")
-        ax.set_xlabel(ka)
-        ax.set_ylabel(kb)
-        ax.set_title("Feasible set (all designs)", fontsize=9)
-        ax.legend(fontsize=7)
-        out["feasible set"] = _png(fig)
+        out["feasible set"] = _feasible_set(plt, df, numeric, col, best, has_life)
     tc = payload.get("torque_capacity")
     if tc and tc["values"]:
-        fig, ax = plt.subplots(figsize=(6.4, 4))
-        ok = np.array(tc["in_window_at_design_torque"])
-        xv, tv = np.array(tc["values"]), np.array(tc["max_torque_n_mm"])
-        if tc.get("grid", True):
-            ax.plot(xv, tv, "-", color="tab:blue")
-        ax.scatter(xv[ok], tv[ok], c="tab:blue", s=20, label="in window at the design torque")
-        ax.scatter(xv[~ok], tv[~ok], facecolors="none", edgecolors="red", s=30, label="outside window")
-        ax.set_xlabel(tc["key"])
-        ax.set_ylabel("max input torque for the target life [N mm]")
-        ax.set_title("Torque capacity (" + ("other keys at the recommended design" if tc.get("grid", True)
-                                             else "LHS: best sample per value") + ")", fontsize=9)
-        ax.legend(fontsize=7)
-        out["torque capacity"] = _png(fig)
+        out["torque capacity"] = _torque_capacity(plt, tc)
     return out
+
+
+def _life_map(plt, df, a, b, ref, axes, grid: bool, col: str, tcol, target, quantile: str, best) -> str:
+    """Life map over the numeric keys a x b (slice at the recommended design, or nearest LHS sample)."""
+    from matplotlib.patches import Patch
+
+    xs, ys, life, tval, inval, oow = _map_arrays(df, a.key, b.key, ref, axes, grid, col, tcol)
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.log10(np.where(life > 0, life, np.nan))
+    if np.isfinite(z).any():
+        m = ax.pcolormesh(xs, ys, np.ma.masked_invalid(z), shading="nearest", cmap="viridis")
+        fig.colorbar(m, ax=ax, label=f"log10 life {quantile.upper()} [input revolutions]")
+    if tcol and np.isfinite(tval).sum() >= 4 and len(xs) > 1 and len(ys) > 1:
+        tv = np.where(np.isfinite(tval), tval, np.nanmin(tval))
+        if tv.min() < target.value < tv.max():
+            ax.contour(xs, ys, tv, levels=[target.value], colors="k", linewidths=2)
+    for mask, hatch, color in ((inval, "//", "0.4"), (oow, "\\\\", "red")):
+        if mask.any() and len(xs) > 1 and len(ys) > 1:
+            ax.contourf(xs, ys, mask.astype(float), levels=[0.5, 1.5], colors="none", hatches=[hatch])
+        if mask.any() and grid:
+            # contourf only hatches between cell centres: mark the grid cells as well
+            gx, gy = np.meshgrid(xs, ys)
+            if hatch == "//":
+                ax.scatter(gx[mask], gy[mask], s=12, marker="x", c=color, linewidths=0.8)
+            else:
+                ax.scatter(gx[mask], gy[mask], s=14, marker="o", facecolors="none", edgecolors=color,
+                           linewidths=0.8)
+    if best is not None:
+        ax.scatter([best[a.key]], [best[b.key]], marker="*", s=220, c="gold", edgecolors="k", zorder=5)
+    handles = [Patch(facecolor="none", hatch="//", edgecolor="0.4", label="invalid geometry"),
+               Patch(facecolor="none", hatch="\\\\", edgecolor="red", label="outside calibration window")]
+    if tcol:
+        handles.append(plt.Line2D([], [], color="k", lw=2, label=f"target {target.value:g} "
+                                  f"{'h' if target.hours is not None else 'rev'}"))
+    handles.append(plt.Line2D([], [], marker="*", color="gold", mec="k", ls="", ms=12, label="recommended"))
+    ax.legend(handles=handles, fontsize=7, loc="best")
+    ax.set_xlabel(a.key)
+    ax.set_ylabel(b.key)
+    kind = "slice at recommended design" if grid else "LHS, nearest sample"
+    ax.set_title(f"Life map {quantile.upper()} ({kind})",
+                 fontsize=9)
+    return _png(fig)
+
+
+def _life_along_key(plt, df, a, cats, col: str, tcol, target, quantile: str) -> str:
+    """Life along the one numeric key (a line per value of the first categorical key)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4))
+    groups = [(None, df)] if not cats else list(df.groupby(cats[0].key))
+    for name, g in groups:
+        g = g[g["valid"]].sort_values(a.key)
+        ax.plot(g[a.key], g[col], "o-", ms=3, label=str(name) if name is not None else col)
+        oo = g[~g["in_window"]]
+        ax.scatter(oo[a.key], oo[col], marker="o", s=40, facecolors="none", edgecolors="red")
+    if tcol and target.cycles is not None:
+        ax.axhline(target.cycles, color="k", lw=2, label="target")
+    ax.set_yscale("log")
+    ax.set_xlabel(a.key)
+    ax.set_ylabel(f"life {quantile.upper()} [input revolutions]")
+    ax.set_title("Life along the varied key (red rings: outside window)", fontsize=9)
+    ax.legend(fontsize=7)
+    return _png(fig)
+
+
+def _feasible_set(plt, df, numeric, col: str, best, has_life: bool) -> str:
+    """Every design over the first numeric key (and the second, or the life), by verdict."""
+    ka = numeric[0].key
+    kb = numeric[1].key if len(numeric) > 1 else col
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    yv = df[kb]
+    cats = [("invalid", ~df["valid"], "0.6", "x"),
+            ("valid, outside window", df["valid"] & ~df["in_window"], "red", "o"),
+            ("in window, misses target", df["valid"] & df["in_window"] & ~df["meets_target"], "tab:blue", "o"),
+            ("feasible", df["feasible"], "tab:green", "o")]
+    for label, m, c, mk in cats:
+        if m.any():
+            ax.scatter(df.loc[m, ka], yv[m], s=14, c=c, marker=mk, label=f"{label} ({int(m.sum())})")
+    if best is not None:
+        ax.scatter([best[ka]], [df.at[best["index"], kb]], marker="*", s=240, c="gold", edgecolors="k",
+                   label="recommended", zorder=5)
+    if kb == col and has_life:
+        ax.set_yscale("log")
+    ax.set_xlabel(ka)
+    ax.set_ylabel(kb)
+    ax.set_title("Feasible set (all designs)", fontsize=9)
+    ax.legend(fontsize=7)
+    return _png(fig)
+
+
+def _torque_capacity(plt, tc: dict) -> str:
+    """Max input torque for the target life along the swept key (payload ``torque_capacity``)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4))
+    ok = np.array(tc["in_window_at_design_torque"])
+    xv, tv = np.array(tc["values"]), np.array(tc["max_torque_n_mm"])
+    if tc.get("grid", True):
+        ax.plot(xv, tv, "-", color="tab:blue")
+    ax.scatter(xv[ok], tv[ok], c="tab:blue", s=20, label="in window at the design torque")
+    ax.scatter(xv[~ok], tv[~ok], facecolors="none", edgecolors="red", s=30, label="outside window")
+    ax.set_xlabel(tc["key"])
+    ax.set_ylabel("max input torque for the target life [N mm]")
+    ax.set_title("Torque capacity (" + ("other keys at the recommended design" if tc.get("grid", True)
+                                         else "LHS: best sample per value") + ")", fontsize=9)
+    ax.legend(fontsize=7)
+    return _png(fig)
 
 
 def _table(rows: list[list], header: list[str]) -> str:

@@ -117,6 +117,7 @@ class SurrogateLifeModel:
         self.quantile = quantile
         self.model = model
         self.exact_window_if = exact_window_if
+        self.stats_: dict = {}   # what the last predict measured (design.json stats)
 
     def predict(self, designs: list[Design]) -> list[dict]:
         from lifepredict.gears.surrogate_life import envelope_reasons
@@ -208,6 +209,7 @@ class ReportLifeModel:
         self.progress = progress
         self.quantile = quantile
         self.model = model
+        self.stats_: dict = {}
 
     def predict(self, designs: list[Design]) -> list[dict]:
         cal = self.calibration.to_dict()

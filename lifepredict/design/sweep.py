@@ -453,7 +453,7 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
     timing = {"setup_s": time.perf_counter() - t0}
     t1 = time.perf_counter()
     rows = model.predict(designs)
-    stats = dict(getattr(model, "stats_", {}))  # before the sensitivity runs predict again
+    stats = dict(model.stats_)  # before the sensitivity runs predict again
     timing["evaluate_s"] = time.perf_counter() - t1
     timing["designs_per_s"] = len(designs) / max(timing["evaluate_s"], 1e-9)
     t1 = time.perf_counter()
@@ -465,16 +465,7 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
         tcap = torque_capacity(df, axes, best_idx, target, quantile, samples is None)
         if tcap is not None and model.method == "surrogate":
             tcap = solve_torque_capacity(tcap, model, base, designs, target, quantile)
-        r = rows[best_idx]
-        best = {**designs[best_idx].point, "design_id": r["design_id"], "index": best_idx,
-                "life_cycles": {q: r[f"life_cycles_{q}"] for q in QUANTILES},
-                "life_hours": {q: r[f"life_hours_{q}"] for q in QUANTILES},
-                "quantile": quantile, "volume_mm3": r["volume_mm3"], "in_window": r["in_window"],
-                "limiting": {"gear": r["limiting_gear"], "flank": r["limiting_flank"],
-                             "position": r["limiting_position"], "radius_mm": r["limiting_radius_mm"]},
-                "method": r["method"], "toml": "best_design.toml",
-                "life_cycles_band": {"lo": r.get("life_cycles_band_lo"), "hi": r.get("life_cycles_band_hi")},
-                "surrogate_outside": r.get("surrogate_outside")}
+        best = _best_summary(designs, rows, best_idx, quantile)
     timing["select_sensitivity_s"] = time.perf_counter() - t1
     t1 = time.perf_counter()
     ver = verify(designs, rows, df, best_idx, verify_k, calibration, jobs, backend, cache, progress, verify_fe,
@@ -482,22 +473,8 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
     timing["verify_s"] = time.perf_counter() - t1
     t1 = time.perf_counter()
     files = write_outputs(out, df, designs, best_idx)
-    warnings = []
-    if not df["valid"].any():
-        warnings.append("no valid design in the sweep: see the reasons in designs.csv")
     n_oow = int((df["valid"] & ~df["in_window"]).sum())
-    if n_oow:
-        warnings.append(f"{n_oow} valid designs have their limiting point outside the calibration window "
-                        "(lives computed, marked, never feasible)")
-    n_out = stats.get("outside_envelope") or 0
-    if n_out:
-        warnings.append(f"{n_out} valid designs lie outside the gear surrogate's envelope: their lives come from the "
-                        "scaled Winkler model, as report falls back to the direct simulation (method and "
-                        "surrogate_outside in designs.csv)")
-    if any(a.kind == "category" for a in axes):
-        also = "; on the gear surrogate also the life, through Poisson's ratio" if model.method == "surrogate" else ""
-        warnings.append(f"material changes the elastic constants (pressure, window{also}) only: every design uses "
-                        "the one calibration's kD; calibrate each material for its own wear")
+    warnings = _run_warnings(df, n_oow, stats, axes, model.method)
     reasons = df.loc[~df["valid"], "reason"].value_counts().head(10)
     payload = {
         "versions": library_versions(),
@@ -530,6 +507,41 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
 
     atomic_write(out / "design.json", lambda p: p.write_text(dumps_json(payload, indent=2), encoding="utf-8"))
     return payload
+
+
+def _best_summary(designs, rows, best_idx: int, quantile: str) -> dict:
+    """design.json ``best``: the recommended design's point, lives, limiting flank point and method."""
+    r = rows[best_idx]
+    return {**designs[best_idx].point, "design_id": r["design_id"], "index": best_idx,
+            "life_cycles": {q: r[f"life_cycles_{q}"] for q in QUANTILES},
+            "life_hours": {q: r[f"life_hours_{q}"] for q in QUANTILES},
+            "quantile": quantile, "volume_mm3": r["volume_mm3"], "in_window": r["in_window"],
+            "limiting": {"gear": r["limiting_gear"], "flank": r["limiting_flank"],
+                         "position": r["limiting_position"], "radius_mm": r["limiting_radius_mm"]},
+            "method": r["method"], "toml": "best_design.toml",
+            "life_cycles_band": {"lo": r.get("life_cycles_band_lo"), "hi": r.get("life_cycles_band_hi")},
+            "surrogate_outside": r.get("surrogate_outside")}
+
+
+def _run_warnings(df, n_oow: int, stats: dict, axes, method: str) -> list[str]:
+    """design.json ``warnings``: no valid design, designs outside the window or the surrogate's envelope,
+    materials sharing one kD."""
+    warnings = []
+    if not df["valid"].any():
+        warnings.append("no valid design in the sweep: see the reasons in designs.csv")
+    if n_oow:
+        warnings.append(f"{n_oow} valid designs have their limiting point outside the calibration window "
+                        "(lives computed, marked, never feasible)")
+    n_out = stats.get("outside_envelope") or 0
+    if n_out:
+        warnings.append(f"{n_out} valid designs lie outside the gear surrogate's envelope: their lives come from the "
+                        "scaled Winkler model, as report falls back to the direct simulation (method and "
+                        "surrogate_outside in designs.csv)")
+    if any(a.kind == "category" for a in axes):
+        also = "; on the gear surrogate also the life, through Poisson's ratio" if method == "surrogate" else ""
+        warnings.append(f"material changes the elastic constants (pressure, window{also}) only: every design uses "
+                        "the one calibration's kD; calibrate each material for its own wear")
+    return warnings
 
 
 def _nanmax(s):

@@ -59,7 +59,7 @@ def fe_contact_at_mesh(pair: EquivalentCylinders, mesh_size: float = 0.1) -> Gea
     res = scene.model.solve(pair.load_n_mm)
     p = max(float(res.pressure_pin_mpa.max()), float(res.pressure_disc_mpa.max()))
     return GearFEResult(p, scene.hertz.p_max_mpa, float(res.contact_radius_mm), scene.hertz.b_mm,
-                        float(getattr(res, "solve_seconds", float("nan"))))
+                        float(res.solve_seconds))
 
 
 # ------------------------------------------------------------------------------------ tooth-pair FE

@@ -29,6 +29,8 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
+from typing import Any, Callable
 
 import numpy as np
 
@@ -71,6 +73,36 @@ def _load_curve(xi: np.ndarray, load: np.ndarray, geom):
 
 #: load-curve roughness (``load_roughness``) above which an FE wear pass is not resolved in mesh positions
 ROUGHNESS_LIMIT = 0.2
+
+
+@dataclass(kw_only=True)
+class FEMeshPass(MeshPass):
+    """A ``MeshPass`` from the tooth-pair FE (``FEMeshWear.mesh_pass``): also the pair's load curve
+    ``load_at(xi) -> P'`` (``_load_curve``) and its ``load_roughness`` (the resolution check)."""
+
+    load_at: Callable[[np.ndarray], np.ndarray]
+    load_roughness: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class FEFlankWearHistory(WearHistory):
+    """The ``WearHistory`` of the FE flank wear (``simulate_fe_wear``). ``fe``: the ``FEMeshWear`` that made
+    it; ``passes``: (dN, FEMeshPass whose loads made that jump) per accepted jump; ``load_roughness``: the
+    roughest load curve of the accepted jumps and the last pass; ``n_positions``: FE positions per pitch."""
+
+    fe: Any
+    passes: list
+    load_roughness: float
+    n_positions: int
+
+    @property
+    def resolved(self) -> bool:
+        return bool(self.load_roughness <= ROUGHNESS_LIMIT)
+
+    def fe_resolution(self) -> dict:
+        """The resolution in mesh positions (report.json ``stages[].fe_resolution``)."""
+        return {"positions": self.n_positions, "load_roughness": float(self.load_roughness),
+                "roughness_limit": ROUGHNESS_LIMIT, "resolved": self.resolved}
 
 
 def load_roughness(xi: np.ndarray, load: np.ndarray, geom) -> float:
@@ -208,7 +240,7 @@ class FEMeshWear:
         return model.solve(self.stage.load_n_mm, friction=self.friction, gap_offset_mm=off,
                            pair_compliance_mm_per_n=comp)
 
-    def mesh_pass(self, h1, h2, implicit: float = 0.0) -> MeshPass:
+    def mesh_pass(self, h1, h2, implicit: float = 0.0) -> FEMeshPass:
         """FE at every position on the worn flanks h1, h2 [mm]; wear per mesh (kD = 1) on both flank grids.
 
         ``implicit`` = kD * dN: the loads are those at the end of a cycle jump of dN revolutions, the gap of
@@ -258,16 +290,14 @@ class FEMeshWear:
             b_at = lambda x: np.interp(x, xi, np.maximum(s[:, 3], 1e-12))   # noqa: E731  FE half width
             rate1 = _band_average(rate1, g1, b_at(x1))
             rate2 = _band_average(rate2, g2, b_at(x2))
-        mp = MeshPass(rate1, rate2, xi, load, s[:, 2], s[:, 3], vs, s[:, 4], r1s, np.asarray(r2s))
-        mp.load_at = load_at
-        mp.load_roughness = load_roughness(xi, load, g)
-        return mp
+        return FEMeshPass(rate1, rate2, xi, load, s[:, 2], s[:, 3], vs, s[:, 4], r1s, np.asarray(r2s),
+                          load_at=load_at, load_roughness=load_roughness(xi, load, g))
 
     def volume_per_mesh(self, mp: MeshPass) -> float:
         """kD = 1 reference: integral(P |v1 - v2| dt) over one mesh [mm^3/mm per mm^2/N], P piecewise linear."""
         g = self.geom
         x = np.linspace(g.xi_start_mm, g.xi_end_mm, 200001)
-        p = mp.load_at(x) if hasattr(mp, "load_at") else np.interp(x, mp.xi_mm, mp.load_n_mm)
+        p = mp.load_at(x) if isinstance(mp, FEMeshPass) else np.interp(x, mp.xi_mm, mp.load_n_mm)
         vs = np.abs(self.stage.omega1_rad_s * (x - g.speed_ratio * g.rho2_mm(x)))
         dt = 1.0 / (g.rb1_mm * self.stage.omega1_rad_s)
         f = p * vs
@@ -275,7 +305,7 @@ class FEMeshWear:
 
 
 def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 0.05, max_jumps: int = 200,
-                     progress=None, model: FEMeshWear | None = None, **options) -> WearHistory:
+                     progress=None, model: FEMeshWear | None = None, **options) -> FEFlankWearHistory:
     """Cycle-jumping FE wear of one stage until the deepest flank wear reaches ``allowable_mm``.
 
     Same jump controller and history as ``lifepredict.gears.wear.simulate_wear`` (the Winkler path),
@@ -300,16 +330,14 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
     revs, hh1, hh2, life, first, last, rejected, warnings = jump_to_allowable(
         rates, fw.grids[0].s_mm.size, allowable_mm, tol, max_jumps, implicit=True, label="FE wear",
         on_accept=accepted)
-    hist = WearHistory(kd, allowable_mm, fw.grids, revs, hh1, hh2, life, first, last, rejected, warnings)
-    hist.fe = fw
-    hist.passes = passes    # (dN, MeshPass whose loads made that jump) per accepted jump
     # resolution in mesh positions: the roughest load curve of the accepted jumps (load_roughness)
-    hist.load_roughness = max([last.load_roughness] + [mp.load_roughness for _, mp in passes])
-    hist.n_positions = len(fw.positions)
-    if hist.load_roughness > ROUGHNESS_LIMIT:
-        hist.warnings.append(
+    roughness = max([last.load_roughness] + [mp.load_roughness for _, mp in passes])
+    n_positions = len(fw.positions)
+    if roughness > ROUGHNESS_LIMIT:
+        warnings.append(
             f"FE wear {stage.name}: not resolved in mesh positions: the worn pair load alternates from one of the "
-            f"{hist.n_positions} FE positions to the next (roughness {hist.load_roughness:.2f} > {ROUGHNESS_LIMIT}); "
+            f"{n_positions} FE positions to the next (roughness {roughness:.2f} > {ROUGHNESS_LIMIT}); "
             "the worn contact moves along the flank by more than the position spacing and the life may change "
             "with n_positions (docs/fe_wear.md, 'Resolution in mesh positions')")
-    return hist
+    return FEFlankWearHistory(kd, allowable_mm, fw.grids, revs, hh1, hh2, life, first, last, rejected, warnings,
+                              fe=fw, passes=passes, load_roughness=roughness, n_positions=n_positions)

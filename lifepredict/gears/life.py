@@ -22,13 +22,94 @@ from lifepredict.gears.geometry import GearScene, MeshStage
 from lifepredict.calibration.window import WearCalibration
 
 
-@dataclass
+@dataclass(frozen=True)
+class LimitingFlankPoint:
+    """The flank point that limits the life (report.json ``limiting``): the deepest-worn node of the
+    stage that reaches the allowable wear first. ``flank_position_mm``: its distance from the gear
+    centre; ``position``: which side of the pitch point (``flank_side``); ``traverse_index``: the
+    traverse sample that loads it; ``roll_distance_mm``: its involute roll distance rho."""
+
+    gear: str
+    flank_position_mm: float
+    flank: str
+    stage: str
+    pitch_radius_mm: float
+    position: str
+    traverse_index: int
+    roll_distance_mm: float
+
+    def to_dict(self) -> dict:
+        return {"gear": self.gear, "flank_position_mm": self.flank_position_mm, "flank": self.flank,
+                "stage": self.stage, "pitch_radius_mm": self.pitch_radius_mm, "position": self.position,
+                "traverse_index": self.traverse_index, "roll_distance_mm": self.roll_distance_mm}
+
+
+@dataclass(frozen=True)
+class LimitingOperatingPoint:
+    """The limiting point's operating states on the traverse: initial (and final, for a history with
+    a worn-profile pass) pressure and sliding speed."""
+
+    pressure_mpa: list
+    velocity_mm_s: list
+
+    def to_dict(self) -> dict:
+        return {"pressure_mpa": self.pressure_mpa, "velocity_mm_s": self.velocity_mm_s}
+
+
+@dataclass(frozen=True)
+class WindowCheck:
+    """The calibration window check of a life (report.json ``window``, without ``points``).
+
+    ``share_inside``: share of all flank operating points (``points``, dicts of ``operating_points``
+    with ``inside``) inside the window; ``pressure_mpa`` / ``velocity_mm_s``: the window's bounds;
+    ``violations``: why the limiting point is outside (empty: inside)."""
+
+    share_inside: float
+    limiting_point_inside: bool
+    pressure_mpa: list
+    velocity_mm_s: list
+    limiting_point: LimitingOperatingPoint
+    points: list
+    violations: list
+
+    def to_dict(self, points: bool = True) -> dict:
+        out = {"share_inside": self.share_inside, "limiting_point_inside": self.limiting_point_inside,
+               "pressure_mpa": self.pressure_mpa, "velocity_mm_s": self.velocity_mm_s,
+               "limiting_point": self.limiting_point.to_dict(), "points": self.points,
+               "violations": self.violations}
+        if not points:
+            del out["points"]
+        return out
+
+
+@dataclass(frozen=True)
+class LifeCriterion:
+    """Pi_s / Pi_e of the limiting contact over its life (``physics.criterion.decide``) and the line-contact
+    analogy's inputs (report.json ``criterion``)."""
+
+    method: str
+    pi_s: float
+    pi_e: float
+    threshold: float
+    reasons: list
+    giwm_valid_from_mm: float
+    load_n: float
+    radius_mm: float
+    distance_mm: float
+
+    def to_dict(self) -> dict:
+        return {"method": self.method, "pi_s": self.pi_s, "pi_e": self.pi_e, "threshold": self.threshold,
+                "reasons": list(self.reasons), "giwm_valid_from_mm": self.giwm_valid_from_mm,
+                "load_n": self.load_n, "radius_mm": self.radius_mm, "distance_mm": self.distance_mm}
+
+
+@dataclass(frozen=True)
 class StageResult:
     stage: MeshStage
     history: WearHistory
 
 
-@dataclass
+@dataclass(frozen=True)
 class LifeResult:
     """Life of a scene. ``life_revolutions``/``life_hours``: {p10, p50, p90} (None if refused)."""
 
@@ -38,9 +119,9 @@ class LifeResult:
     life_revolutions: dict | None
     life_hours: dict | None
     kd_quantiles: dict
-    limiting: dict
-    window: dict
-    criterion: dict
+    limiting: LimitingFlankPoint
+    window: WindowCheck
+    criterion: LifeCriterion
     forced: bool
     warnings: list = field(default_factory=list)
     wear_method: str = "giwm"   # "giwm": Winkler path (lifepredict.gears.wear); "fe": tooth-pair FE (fe_wear)
@@ -54,7 +135,7 @@ def operating_points(stage_results) -> list[dict]:
     pts = []
     for sr in stage_results:
         states = (("initial", sr.history.first), ("final", sr.history.last))
-        for state, mp in states if getattr(sr.history, "worn_pass", True) else states[:1]:
+        for state, mp in states if sr.history.worn_pass else states[:1]:
             for j in np.nonzero(mp.load_n_mm > 0)[0]:
                 pts.append({"stage": sr.stage.name, "state": state, "xi_mm": float(mp.xi_mm[j]),
                             "pressure_mpa": float(mp.p_max_mpa[j]), "velocity_mm_s": float(abs(mp.sliding_mm_s[j])),
@@ -62,7 +143,7 @@ def operating_points(stage_results) -> list[dict]:
     return pts
 
 
-def _limiting(stage_results) -> tuple[int, dict]:
+def _limiting(stage_results) -> tuple[int, LimitingFlankPoint]:
     lives = [sr.history.life_revolutions for sr in stage_results]
     i = int(np.argmin(lives))
     sr = stage_results[i]
@@ -78,10 +159,10 @@ def _limiting(stage_results) -> tuple[int, dict]:
     pitch_r = float(np.hypot(sr.stage.geometry.xi_pitch_mm if grid is g1 else
                              sr.stage.geometry.rho2_mm(sr.stage.geometry.xi_pitch_mm), grid.rb_mm))
     internal = grid is g2 and sr.stage.gear2.internal
-    return i, {"gear": gear, "flank_position_mm": float(grid.radius_mm[node]), "flank": flank,
-               "stage": sr.stage.name, "pitch_radius_mm": pitch_r,
-               "position": flank_side(float(grid.radius_mm[node]), pitch_r, internal), "traverse_index": j,
-               "roll_distance_mm": rho}
+    return i, LimitingFlankPoint(gear=gear, flank_position_mm=float(grid.radius_mm[node]), flank=flank,
+                                 stage=sr.stage.name, pitch_radius_mm=pitch_r,
+                                 position=flank_side(float(grid.radius_mm[node]), pitch_r, internal),
+                                 traverse_index=j, roll_distance_mm=rho)
 
 
 def flank_side(radius_mm: float, pitch_radius_mm: float, internal: bool) -> str:
@@ -131,15 +212,14 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
     inside = win.contains([p["pressure_mpa"] for p in pts], [p["velocity_mm_s"] for p in pts])
     for p, ok in zip(pts, inside):
         p["inside"] = bool(ok)
-    lim_pts = [p for p in pts if p["stage"] == limiting["stage"] and p["j"] == limiting["traverse_index"]]
+    lim_pts = [p for p in pts if p["stage"] == limiting.stage and p["j"] == limiting.traverse_index]
     lim_p = [p["pressure_mpa"] for p in lim_pts]
     lim_v = [p["velocity_mm_s"] for p in lim_pts]
     violations = win.violations(lim_p, lim_v)
     lim_inside = not violations
-    window = {"share_inside": float(np.mean(inside)), "limiting_point_inside": lim_inside,
-              "pressure_mpa": list(win.pressure_mpa), "velocity_mm_s": list(win.velocity_mm_s),
-              "limiting_point": {"pressure_mpa": lim_p, "velocity_mm_s": lim_v},
-              "points": pts, "violations": violations}
+    window = WindowCheck(share_inside=float(np.mean(inside)), limiting_point_inside=lim_inside,
+                         pressure_mpa=list(win.pressure_mpa), velocity_mm_s=list(win.velocity_mm_s),
+                         limiting_point=LimitingOperatingPoint(lim_p, lim_v), points=pts, violations=violations)
     if any(sr.history.last.window_clipped for sr in stages):
         warnings.append("worn-profile pressure: the contact reached the edge of its local window at some "
                         "positions (edge contact); p_max there is an upper estimate")
@@ -155,8 +235,8 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
         warnings.append("EXTRAPOLATED: the limiting flank point lies outside the calibration window; "
                         "the life figures are extrapolations (forced)")
         warnings += flags
-    if window["share_inside"] < 1.0:
-        warnings.append(f"{100 * (1 - window['share_inside']):.1f} % of the flank operating points lie outside "
+    if window.share_inside < 1.0:
+        warnings.append(f"{100 * (1 - window.share_inside):.1f} % of the flank operating points lie outside "
                         "the calibration window (wear there uses an untested kD)")
     if calibration.kd_ci95[0] == calibration.kd_ci95[1] and not scene.friction_std:
         warnings.append("no kD interval given: P10 = P50 = P90")
@@ -165,16 +245,17 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
                       warnings, wear_method=wear_method, extrapolation=extrapolation)
 
 
-def _criterion(sr: StageResult, limiting: dict, kd: float, life_revs: float, scene: GearScene) -> dict:
+def _criterion(sr: StageResult, limiting: LimitingFlankPoint, kd: float, life_revs: float,
+               scene: GearScene) -> LifeCriterion:
     """Pi_s / Pi_e of the limiting contact over its life (theory §4) with ``criterion.decide``."""
     from lifepredict.physics.criterion import decide
 
-    st, j, mp = sr.stage, limiting["traverse_index"], sr.history.first
+    st, j, mp = sr.stage, limiting.traverse_index, sr.history.first
     geom = st.geometry
     xi = mp.xi_mm[j]
     q = max(float(mp.load_n_mm[j]), st.load_n_mm / 2)
     r_eq = float(geom.equivalent_radius_mm(xi))
-    on1 = limiting["gear"] == st.gear1.name
+    on1 = limiting.gear == st.gear1.name
     v1 = st.omega1_rad_s * xi
     v2 = st.omega1_rad_s * geom.speed_ratio * float(geom.rho2_mm(xi))
     vs = abs(v1 - v2)
@@ -184,6 +265,4 @@ def _criterion(sr: StageResult, limiting: dict, kd: float, life_revs: float, sce
     # Pi for a line contact: the pin-on-disc parameters with FN = P' * face width and R the
     # equivalent radius (an analogy; the Pi map was built for sphere-on-flat).
     d = decide(q * geom.face_width_mm, r_eq, st.ec_mpa, kd, distance)
-    out = d.to_dict()
-    out.update({"load_n": q * geom.face_width_mm, "radius_mm": r_eq, "distance_mm": distance})
-    return out
+    return LifeCriterion(**d.to_dict(), load_n=q * geom.face_width_mm, radius_mm=r_eq, distance_mm=distance)

@@ -15,7 +15,8 @@ runs the direct simulation instead.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import ClassVar
 
 import numpy as np
 
@@ -35,21 +36,25 @@ class OutsideEnvelope(InputError):
         super().__init__("outside the gear surrogate's envelope: " + "; ".join(self.reasons))
 
 
-@dataclass
+@dataclass(frozen=True, kw_only=True)
 class SurrogateHistory(WearHistory):
     """A WearHistory (lifepredict.gears.wear) filled from the surrogate.
 
     ``revolutions``/``max_wear_mm``: the limiting flank's curve (model mean); ``revolutions_lo``
-    / ``_hi``: the band's cycles for the same wear; ``h1``/``h2``: profiles shaped like the
-    unworn rates (module doc); ``first`` = ``last``: the unworn mesh pass; ``worn_pass`` False:
-    no worn-profile mesh pass was made.
+    / ``_hi``: the band's cycles for the same wear (``revolution_band()``); ``h1``/``h2``: profiles
+    shaped like the unworn rates (module doc); ``first`` = ``last``: the unworn mesh pass;
+    ``worn_pass`` False: no worn-profile mesh pass was made.
     """
 
-    revolutions_lo: np.ndarray | None = None
-    revolutions_hi: np.ndarray | None = None
-    life_band_revolutions: tuple = ()
-    limiting_flank: int = 1
-    worn_pass: bool = False
+    worn_pass: ClassVar[bool] = False
+
+    revolutions_lo: np.ndarray
+    revolutions_hi: np.ndarray
+    life_band_revolutions: tuple
+    limiting_flank: int
+
+    def revolution_band(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.revolutions_lo, self.revolutions_hi
 
 
 _MODEL_CACHE: dict = {}
@@ -127,11 +132,10 @@ def surrogate_stage_history(scene, stage, kd: float, model, check_envelope: bool
     for f in (1, 2):
         shape = shapes[f - 1] / shapes[f - 1].max()
         profiles.append(np.concatenate([[0.0], depth[f - 1]])[:, None] * shape[None, :])
-    hist = SurrogateHistory(kd, scene.allowable_wear_mm, grids, rev, profiles[0], profiles[1], float(mean[-1]),
+    return SurrogateHistory(kd, scene.allowable_wear_mm, grids, rev, profiles[0], profiles[1], float(mean[-1]),
                             first, first, revolutions_lo=np.concatenate([[0.0], lo]),
                             revolutions_hi=np.concatenate([[0.0], hi]),
                             life_band_revolutions=(float(lo[-1]), float(hi[-1])), limiting_flank=lim)
-    return hist
 
 
 def predict_life_surrogate(scene, calibration, model=None, force: bool = False, progress=None, first_passes=None):
@@ -158,11 +162,12 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
         stages.append(StageResult(st, surrogate_stage_history(scene, st, calibration.kd, model, check_envelope=False,
                                                               first=first)))
     res = life_from_stages(scene, calibration, stages, force, wear_method="fe", extrapolation="surrogate")
-    lim = next(sr for sr in stages if sr.stage.name == res.limiting["stage"])
+    lim = next(sr for sr in stages if sr.stage.name == res.limiting.stage)
     lo, hi = lim.history.life_band_revolutions
     kq = res.kd_quantiles
+    # fitted attributes of models built before they were recorded (surrogate.persist loads those too)
     prov = getattr(model, "provenance_", {}) or {}
-    res.surrogate = {
+    surrogate = {
         "used": True, "model": "lifepredict/data/gear_surrogate.skops",
         "trained_on": f"{model.n_fe_runs_} FE flank wear runs resolved in mesh positions (seeded Latin hypercube "
                       "in gear groups)",
@@ -180,15 +185,16 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
         "not_computed": "worn-profile mesh pass (worn pressures, the worn state of the window check); flank "
                         "profiles drawn with the shape of the unworn wear rates",
     }
+    warnings = list(res.warnings)
     by_mesh = (prov.get("unresolved_runs") or {}).get("by_mesh", {}).get("internal", {})
     if lim.stage.geometry.internal and by_mesh.get("unresolved"):
-        res.warnings.append(
+        warnings.append(
             f"{lim.stage.name} is an internal mesh: the FE flank wear this model learned from was not resolved in "
             f"mesh positions on {by_mesh['unresolved']} of {by_mesh['runs']} sampled internal meshes (left out of "
             "the fit; the worn contact moves along the flank by more than the FE position spacing, and refined FE "
             "gave up to ~20 % shorter lives there, docs/fe_wear.md): this life is less certain than its band")
-    res.warnings.append(
+    warnings.append(
         f"life from the gear surrogate (FE-trained, theory §8.11): model band of the limiting stage's life "
         f"{lo:.4g}..{hi:.4g} cycles at the calibrated kD; the window check uses the unworn operating points "
         "(no worn-profile pass); run with direct simulation for the worn state")
-    return res
+    return replace(res, surrogate=surrogate, warnings=warnings)

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
@@ -229,29 +230,15 @@ def band_pressure(geom: MeshGeometry, ec_mpa: float, load_n_mm: np.ndarray, rho1
     return out, clipped
 
 
-def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa: float,
-              stiffness_n_mm2: float, h1: np.ndarray, h2: np.ndarray, grids: tuple[FlankGrid, FlankGrid],
-              n_positions: int = 121, n_gap: int = 321, n_local: int = 64, sharing: str = "worn",
-              meshes_per_rev: tuple[float, float] = (1.0, 1.0), pressure: bool = True) -> MeshPass:
-    """One traverse of the path of contact on the worn profiles h1, h2 [mm].
-
-    ``sharing``: "elastic" shares the load by mesh stiffness and worn clearance (the
-    unworn state and the first ~F'/c' of wear); "worn" is the quasi-steady sharing of
-    ``worn_load_sharing`` that holds once wear exceeds the tooth deflection.
-    ``pressure``: compute the band pressure ``p_max_mpa`` (``band_pressure``); False leaves it
-    NaN (the cycle jumps need only the rates; ``simulate_wear`` computes it on the first and
-    last profile).
-    """
+def _worn_gap_minimum(geom: MeshGeometry, load_n_mm: float, ec_mpa: float, h1: np.ndarray, h2: np.ndarray,
+                      grids: tuple[FlankGrid, FlankGrid], pairs: tuple, n_gap: int) -> tuple[np.ndarray, np.ndarray]:
+    """Clearance e and contact shift x* (the worn gap's minimum along the common tangent) of the pairs
+    (``pairs``: rho1, rho2, equivalent radius, flank rates d1, d2; positions x pairs), searched within the
+    Hertz band plus the shift a wear slope can cause."""
     g1, g2 = grids
-    xi = np.linspace(geom.xi_start_mm, geom.xi_end_mm, n_positions)
-    pos, k = pairs_at(geom, xi)
-    on = ~np.isnan(pos)
-    p = np.where(on, pos, geom.xi_pitch_mm)  # dummy position where not engaged
-    rho1, rho2 = p, geom.rho2_mm(p)
-    r_eq = geom.equivalent_radius_mm(p)
-    d1, d2 = geom.flank_rate_mm_per_tangent(p)
+    rho1, rho2, r_eq, d1, d2 = pairs
     rho2_tip = float(geom.rho2_mm(geom.xi_start_mm))
-    b_full, _ = hertz_line_arrays(np.full(p.shape, load_n_mm), r_eq, ec_mpa)
+    b_full, _ = hertz_line_arrays(np.full(rho1.shape, load_n_mm), r_eq, ec_mpa)
     # search window along the tangent: the Hertz band plus the shift a wear slope can cause
     slope1 = np.max(np.abs(np.gradient(h1, g1.rho_mm))) if np.any(h1) else 0.0
     slope2 = np.max(np.abs(np.gradient(h2, g2.rho_mm))) if np.any(h2) else 0.0
@@ -267,16 +254,19 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
     i_min = np.argmin(gap, axis=-1)
     e = np.take_along_axis(gap, i_min[..., None], axis=-1)[..., 0]
     x_star = np.take_along_axis(x, i_min[..., None], axis=-1)[..., 0]
-    if sharing == "elastic":
-        share, _ = load_sharing(np.where(on & np.isfinite(e), e, np.nan), load_n_mm, stiffness_n_mm2)
-    elif sharing == "worn":
-        share = worn_load_sharing(geom, omega1_rad_s, pos, load_n_mm, meshes_per_rev)
-    else:
-        raise InputError(f"sharing must be 'elastic' or 'worn', got {sharing!r}")
-    col = list(k).index(0)
-    q = share[:, col]
-    r0, x0 = r_eq[:, col], x_star[:, col]
-    b, p_hertz = hertz_line_arrays(q, r0, ec_mpa)
+    return e, x_star
+
+
+def _winkler_worn_contact(geom: MeshGeometry, q: np.ndarray, b: np.ndarray, r0: np.ndarray, x0: np.ndarray,
+                          pair: tuple, h1: np.ndarray, h2: np.ndarray, grids: tuple[FlankGrid, FlankGrid],
+                          n_local: int) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Local Winkler contact of the reference pair on the worn gap (``p_max_raw_mpa``, diagnostic):
+    (approach ratio d/d0 to the unworn Hertz approach, pressure centroid shift, clipped) along the traverse;
+    ``q``/``b``/``r0``/``x0``: the pair's load, Hertz half width, radius and gap minimum; ``pair``: its
+    rho1, rho2, d1, d2 along the traverse."""
+    g1, g2 = grids
+    rho1, rho2, d1, d2 = pair
+    rho2_tip = float(geom.rho2_mm(geom.xi_start_mm))
     # Winkler on the worn gap, foundation matched to Hertz: find approach d with
     # integral max(0, d - G) dx = (2/3) b^3 / R  (the unworn parabola gives d0 = b^2/(2R))
     loaded = q > 0
@@ -287,10 +277,10 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
         jj = np.nonzero(loaded)[0]
         w = 4.0 * b[jj]
         xl = x0[jj, None] + w[:, None] * np.linspace(-1.0, 1.0, n_local)
-        ql1 = rho1[jj, col, None] + d1[jj, col, None] * xl
-        ql2 = rho2[jj, col, None] + d2[jj, col, None] * xl
+        ql1 = rho1[jj, None] + d1[jj, None] * xl
+        ql2 = rho2[jj, None] + d2[jj, None] * xl
         gl = xl**2 / (2.0 * r0[jj, None]) + g1.at_rho(h1, ql1) + g2.at_rho(h2, ql2)
-        bey = (ql1 > geom.xi_end_mm) | (np.sign(d2[jj, col])[:, None] * (ql2 - rho2_tip) < 0)
+        bey = (ql1 > geom.xi_end_mm) | (np.sign(d2[jj])[:, None] * (ql2 - rho2_tip) < 0)
         gl = np.where(bey, np.inf, gl)
         gl = gl - np.min(gl, axis=1, keepdims=True)
         dx = xl[:, 1] - xl[:, 0]
@@ -301,17 +291,15 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
         d0 = b[jj] ** 2 / (2.0 * r0[jj])
         ratio[jj] = d / d0
         xbar[jj] = np.sum(pw * xl, axis=1) / np.sum(pw, axis=1)
-    p_raw = p_hertz * ratio
-    if pressure and not (np.any(h1) or np.any(h2)):
-        # unworn flanks: the band pressure is Hertz exactly (F_worn = F_unworn in eq. 8.27c)
-        p_max, clipped = np.where(q > 0, hertz_line_arrays(q, geom.equivalent_radius_mm(rho1[:, col]), ec_mpa)[1],
-                                  0.0), False
-    elif pressure:
-        p_max, clipped = band_pressure(geom, ec_mpa, q, rho1[:, col], h1, h2, grids)
-    else:
-        p_max, clipped = np.full_like(q, np.nan), False
+    return ratio, xbar, clipped
+
+
+def _traverse_wear_rates(geom: MeshGeometry, omega1_rad_s: float, xi: np.ndarray, q: np.ndarray, r1: np.ndarray,
+                         r2: np.ndarray, grids: tuple[FlankGrid, FlankGrid]) -> tuple[np.ndarray, ...]:
+    """Wear per mesh (kD = 1) on both flank grids from the reference pair's load ``q`` at roll distances r1, r2
+    along the traverse ``xi`` (local Archard over the passage of the band); also the signed sliding speed."""
+    g1, g2 = grids
     omega2 = omega1_rad_s * geom.speed_ratio
-    r1, r2 = rho1[:, col], rho2[:, col]
     v1, v2 = omega1_rad_s * r1, omega2 * r2
     vs = v1 - v2
     dt = (xi[1] - xi[0]) / (geom.rb1_mm * omega1_rad_s)  # contact moves at the base circle speed
@@ -325,10 +313,57 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
     s2 = r2**2 / (2 * geom.rb2_mm)
     rate1 = _deposit(s1, vol, g1)
     rate2 = _deposit(s2, vol, g2)
+    return rate1, rate2, vs
+
+
+def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa: float,
+              stiffness_n_mm2: float, h1: np.ndarray, h2: np.ndarray, grids: tuple[FlankGrid, FlankGrid],
+              n_positions: int = 121, n_gap: int = 321, n_local: int = 64, sharing: str = "worn",
+              meshes_per_rev: tuple[float, float] = (1.0, 1.0), pressure: bool = True) -> MeshPass:
+    """One traverse of the path of contact on the worn profiles h1, h2 [mm].
+
+    ``sharing``: "elastic" shares the load by mesh stiffness and worn clearance (the
+    unworn state and the first ~F'/c' of wear); "worn" is the quasi-steady sharing of
+    ``worn_load_sharing`` that holds once wear exceeds the tooth deflection.
+    ``pressure``: compute the band pressure ``p_max_mpa`` (``band_pressure``); False leaves it
+    NaN (the cycle jumps need only the rates; ``simulate_wear`` computes it on the first and
+    last profile).
+    """
+    xi = np.linspace(geom.xi_start_mm, geom.xi_end_mm, n_positions)
+    pos, k = pairs_at(geom, xi)
+    on = ~np.isnan(pos)
+    p = np.where(on, pos, geom.xi_pitch_mm)  # dummy position where not engaged
+    rho1, rho2 = p, geom.rho2_mm(p)
+    r_eq = geom.equivalent_radius_mm(p)
+    d1, d2 = geom.flank_rate_mm_per_tangent(p)
+    e, x_star = _worn_gap_minimum(geom, load_n_mm, ec_mpa, h1, h2, grids, (rho1, rho2, r_eq, d1, d2), n_gap)
+    if sharing == "elastic":
+        share, _ = load_sharing(np.where(on & np.isfinite(e), e, np.nan), load_n_mm, stiffness_n_mm2)
+    elif sharing == "worn":
+        share = worn_load_sharing(geom, omega1_rad_s, pos, load_n_mm, meshes_per_rev)
+    else:
+        raise InputError(f"sharing must be 'elastic' or 'worn', got {sharing!r}")
+    col = list(k).index(0)
+    q = share[:, col]
+    r0, x0 = r_eq[:, col], x_star[:, col]
+    b, p_hertz = hertz_line_arrays(q, r0, ec_mpa)
+    ratio, xbar, clipped = _winkler_worn_contact(geom, q, b, r0, x0, (rho1[:, col], rho2[:, col], d1[:, col],
+                                                                      d2[:, col]), h1, h2, grids, n_local)
+    p_raw = p_hertz * ratio
+    if pressure and not (np.any(h1) or np.any(h2)):
+        # unworn flanks: the band pressure is Hertz exactly (F_worn = F_unworn in eq. 8.27c)
+        p_max, clipped = np.where(q > 0, hertz_line_arrays(q, geom.equivalent_radius_mm(rho1[:, col]), ec_mpa)[1],
+                                  0.0), False
+    elif pressure:
+        p_max, clipped = band_pressure(geom, ec_mpa, q, rho1[:, col], h1, h2, grids)
+    else:
+        p_max, clipped = np.full_like(q, np.nan), False
+    r1, r2 = rho1[:, col], rho2[:, col]
+    rate1, rate2, vs = _traverse_wear_rates(geom, omega1_rad_s, xi, q, r1, r2, grids)
     return MeshPass(rate1, rate2, xi, q, p_max, b, vs, xbar, r1, r2, clipped, p_raw)
 
 
-@dataclass
+@dataclass(frozen=True)
 class WearHistory:
     """Wear of the two flanks of one mesh against input revolutions (kD as simulated).
 
@@ -336,7 +371,15 @@ class WearHistory:
     wear depths [mm]; ``max_wear_mm``: max over both flanks; ``life_revolutions``: where it
     reaches ``allowable_mm`` (linear interpolation between states); ``first``/``last``: the
     mesh passes on the unworn and the final profile.
+
+    Variants are subclasses, constructed complete: ``lifepredict.gears.fe_wear.FEFlankWearHistory``
+    (FE flank wear, with its resolution in mesh positions) and
+    ``lifepredict.gears.surrogate_life.SurrogateHistory`` (the gear surrogate's, with its band and
+    no worn-profile pass). Readers ask the type: ``worn_pass``, ``fe_resolution()``, ``revolution_band()``.
     """
+
+    #: a mesh pass on the final (worn) profile was made (``last`` is it); False: ``last`` is ``first``
+    worn_pass: ClassVar[bool] = True
 
     kd: float
     allowable_mm: float
@@ -353,6 +396,14 @@ class WearHistory:
     @property
     def max_wear_mm(self) -> np.ndarray:
         return np.maximum(self.h1.max(axis=1), self.h2.max(axis=1))
+
+    def fe_resolution(self) -> dict | None:
+        """The FE flank wear's resolution in mesh positions (``FEFlankWearHistory``); None here."""
+        return None
+
+    def revolution_band(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(lo, hi) revolutions of a model band at the stored wear levels (``SurrogateHistory``); None here."""
+        return None
 
 
 def jump_to_allowable(rates, n_nodes: int, allowable_mm: float, tol: float, max_jumps: int, *,

@@ -232,8 +232,7 @@ def _assumptions(items) -> str:
 def render_report(payload: dict, figures) -> str:
     """The report page of a computed life (``payload`` as written to report.json)."""
     p = payload
-    sc, lim, win, cal = p["scene"], p["limiting"], p["window"], p["calibration"]
-    lc, lh, ld = p["life_cycles"], p["life_hours"], p["life_days"]
+    sc, win, cal = p["scene"], p["window"], p["calibration"]
     inside = bool(win["limiting_point_inside"])
     forced = bool(p["forced"])
     gear_in = _input_gear(sc.get("kind"))
@@ -243,12 +242,46 @@ def render_report(payload: dict, figures) -> str:
         parts.append("<div class='banner bad'><b>EXTRAPOLATED.</b> The limiting flank point lies outside the "
                      "window in which the wear coefficient was measured; the life below was computed anyway "
                      "(forced) and is an extrapolation, not a calibrated prediction.</div>")
-
     # --- summary: life, limiting point, verdict
+    parts.append(f"<div class='grid summary'>{_life_card(p, gear_in)}{_limiting_card(p['limiting'], sc)}"
+                 f"{_verdict_card(win)}</div>")
+    # --- method, calibration, scene
+    crit = p["criterion"] or {}
+    calib = "<div class='card'><h3>Calibration</h3>" + _kv(_calibration_rows(cal, p["kd_quantiles"])) + "</div>"
+    parts.append(f"<div class='grid'>{_method_card(p, crit)}{calib}</div>")
+    parts.append(_surrogate_card(p.get("surrogate") or {}))
+    if cal.get("fe_check"):
+        rows = [[esc(k), fmt(v["p_max_fe_mpa"]), fmt(v["p_max_hertz_mpa"]), pct(v["relative_difference"])]
+                for k, v in cal["fe_check"].items()]
+        parts.append("<div class='card'><h3>FE check of the contact pressure at the pitch point</h3>"
+                     + _table(["stage", "p_max FE [MPa]", "p_max Hertz [MPa]", "FE / Hertz &minus; 1"], rows)
+                     + "</div>")
+    # --- scene and stages
+    parts.append("<h2>Gear set</h2>")
+    parts.append(_scene_cards(sc, gear_in))
+    parts.append(_stages(p["stages"]))
+    # --- velocity window sensitivity
+    parts.append(_velocity_sensitivity(p["velocity_window_sensitivity"], cal, win["limiting_point"]))
+    # --- warnings, criterion
+    parts.append(_warnings(p["warnings"]))
+    if crit.get("reasons"):
+        li = "".join(f"<li>{esc(r)}</li>" for r in crit["reasons"])
+        parts.append(f"<h2>Model choice (Pi_s criterion)</h2><div class='card'><ul class='plain'>{li}</ul></div>")
+    # --- figures
+    parts += _figures(figures)
+    parts.append(_assumptions(p["assumptions"]))
+    parts += _files_note(p)
+    title = f"Gear life report: {_scene_name(sc)}" + (" (EXTRAPOLATED)" if forced else "")
+    return _page(title, "".join(parts))
+
+
+def _life_card(p: dict, gear_in: str) -> str:
+    """The summary card of the life: P50 in hours, the P10/P50/P90 table in cycles, hours and days."""
+    sc, lc, lh, ld = p["scene"], p["life_cycles"], p["life_hours"], p["life_days"]
     hpd = (lh["p50"] / ld["p50"]) if ld else None
     life_rows = [[q.upper(), fmt(lc[q]), fmt(lh[q]), fmt(ld[q]) if ld else "&mdash;"] for q in ("p10", "p50", "p90")]
     day_head = f"days ({fmt(hpd, 3)} h/day)" if hpd else "days"
-    life = (f"<div class='card'><h3>Life to the allowable wear</h3>"
+    return (f"<div class='card'><h3>Life to the allowable wear</h3>"
             f"<div class='life-main'>{fmt(lh['p50'], 3)} h <small>P50</small></div>"
             f"<p class='note' style='margin-top:0'>{esc(_duration(lh['p50']))}; "
             f"P10&ndash;P90: {fmt(lh['p10'], 3, True)}&ndash;{fmt(lh['p90'], 3, True)} h</p>"
@@ -259,40 +292,50 @@ def render_report(payload: dict, figures) -> str:
             + f"<p class='note'>1 cycle = one revolution of the input shaft (the {gear_in}) at "
               f"{fmt(sc['input_speed_rpm'])} 1/min. P10/P50/P90: quantiles of the life from the scatter of "
               f"kD; 10 % of gear sets are expected to reach the allowable wear before P10.</p></div>")
+
+
+def _limiting_card(lim: dict, sc: dict) -> str:
+    """The summary card of the limiting flank point (report.json ``limiting``)."""
     flank = lim["flank"]
     flank_txt = esc(lim["gear"]) + ("" if flank == lim["gear"] else f" &ndash; flank {esc(flank)}")
     side = esc(lim["position"]).replace(" of the pitch point", "")
-    limiting = ("<div class='card'><h3>Limiting point</h3>"
-                f"<div class='life-main' style='font-size:24px'>{flank_txt}</div>"
-                f"<p class='note' style='margin-top:0'>flank radius {fmt(lim['flank_position_mm'], 3)} mm, "
-                f"{side}</p>"
-                + _kv([("mesh stage", esc(lim["stage"])),
-                       ("flank radius", f"{fmt(lim['flank_position_mm'], zeros=True)} mm"),
-                       ("side", f"{side} of the pitch point<br>(pitch radius "
-                                f"{fmt(lim['pitch_radius_mm'], zeros=True)} mm)"),
-                       ("roll distance", f"{fmt(lim['roll_distance_mm'], zeros=True)} mm"),
-                       ("allowable wear", f"{fmt(sc['allowable_wear_mm'] * 1e3)} µm")])
-                + "<p class='note'>The flank point that first reaches the allowable wear depth; the roll distance "
-                  "is measured along the line of action from the base circle.</p></div>")
+    return ("<div class='card'><h3>Limiting point</h3>"
+            f"<div class='life-main' style='font-size:24px'>{flank_txt}</div>"
+            f"<p class='note' style='margin-top:0'>flank radius {fmt(lim['flank_position_mm'], 3)} mm, "
+            f"{side}</p>"
+            + _kv([("mesh stage", esc(lim["stage"])),
+                   ("flank radius", f"{fmt(lim['flank_position_mm'], zeros=True)} mm"),
+                   ("side", f"{side} of the pitch point<br>(pitch radius "
+                            f"{fmt(lim['pitch_radius_mm'], zeros=True)} mm)"),
+                   ("roll distance", f"{fmt(lim['roll_distance_mm'], zeros=True)} mm"),
+                   ("allowable wear", f"{fmt(sc['allowable_wear_mm'] * 1e3)} µm")])
+            + "<p class='note'>The flank point that first reaches the allowable wear depth; the roll distance "
+              "is measured along the line of action from the base circle.</p></div>")
+
+
+def _verdict_card(win: dict) -> str:
+    """The summary card of the window verdict of the limiting point (report.json ``window``)."""
+    inside = bool(win["limiting_point_inside"])
     lp = win["limiting_point"]
     verdict_cls = "ok" if inside else "bad"
     verdict_txt = ("Inside the tested window: the life rests on measured wear behaviour." if inside else
                    "Outside the tested window: the wear coefficient was not measured at this "
                    "pressure/sliding speed.")
     viol = "".join(f"<li>{esc(v)}</li>" for v in win.get("violations") or [])
-    verdict = (f"<div class='card'><h3>Verdict</h3><div class='verdict {verdict_cls}'>{verdict_txt}</div>"
-               + _kv([("", "<b>limiting point</b>"),
-                      _limiting_pressure_row(lp["pressure_mpa"]),
-                      ("sliding velocity", fmt_range(lp["velocity_mm_s"], "mm/s")),
-                      ("", "<b>tested window</b>"),
-                      ("pressure", fmt_range(win["pressure_mpa"], "MPa")),
-                      ("sliding velocity", fmt_range(win["velocity_mm_s"], "mm/s")),
-                      ("points inside", pct(win["share_inside"]) + " of all flank points")])
-               + (f"<ul class='plain note'>{viol}</ul>" if viol else "") + "</div>")
-    parts.append(f"<div class='grid summary'>{life}{limiting}{verdict}</div>")
+    return (f"<div class='card'><h3>Verdict</h3><div class='verdict {verdict_cls}'>{verdict_txt}</div>"
+            + _kv([("", "<b>limiting point</b>"),
+                   _limiting_pressure_row(lp["pressure_mpa"]),
+                   ("sliding velocity", fmt_range(lp["velocity_mm_s"], "mm/s")),
+                   ("", "<b>tested window</b>"),
+                   ("pressure", fmt_range(win["pressure_mpa"], "MPa")),
+                   ("sliding velocity", fmt_range(win["velocity_mm_s"], "mm/s")),
+                   ("points inside", pct(win["share_inside"]) + " of all flank points")])
+            + (f"<ul class='plain note'>{viol}</ul>" if viol else "") + "</div>")
 
-    # --- method, calibration, scene
-    crit = p["criterion"] or {}
+
+def _method_card(p: dict, crit: dict) -> str:
+    """The card of the methods used (criterion, contact, wear, extrapolation) and what each decides."""
+    cal = p["calibration"]
     mrows = []
     for key, label, what in _METHOD_ROWS:
         val = p["method"][key]
@@ -306,23 +349,13 @@ def render_report(payload: dict, figures) -> str:
         mrows.append(f"<tr><th>{esc(label)}</th><td><b>{esc(_METHOD_NAMES.get(val, val))}</b></td>"
                      f"<td>{detail}</td></tr>")
     legend = "; ".join(esc(_METHOD_LEGEND[v]) for v in dict.fromkeys(p["method"].values()) if v in _METHOD_LEGEND)
-    method = ("<div class='card'><h3>Method used</h3><table><thead><tr><th>step</th><th>method</th><th>what it "
-              f"decides</th></tr></thead><tbody>{''.join(mrows)}</tbody></table>"
-              f"<p class='note'>{legend}.</p></div>")
-    calib = "<div class='card'><h3>Calibration</h3>" + _kv(_calibration_rows(cal, p["kd_quantiles"])) + "</div>"
-    parts.append(f"<div class='grid'>{method}{calib}</div>")
+    return ("<div class='card'><h3>Method used</h3><table><thead><tr><th>step</th><th>method</th><th>what it "
+            f"decides</th></tr></thead><tbody>{''.join(mrows)}</tbody></table>"
+            f"<p class='note'>{legend}.</p></div>")
 
-    parts.append(_surrogate_card(p.get("surrogate") or {}))
 
-    if cal.get("fe_check"):
-        rows = [[esc(k), fmt(v["p_max_fe_mpa"]), fmt(v["p_max_hertz_mpa"]), pct(v["relative_difference"])]
-                for k, v in cal["fe_check"].items()]
-        parts.append("<div class='card'><h3>FE check of the contact pressure at the pitch point</h3>"
-                     + _table(["stage", "p_max FE [MPa]", "p_max Hertz [MPa]", "FE / Hertz &minus; 1"], rows)
-                     + "</div>")
-
-    # --- scene and stages
-    parts.append("<h2>Gear set</h2>")
+def _scene_cards(sc: dict, gear_in: str) -> str:
+    """The scene and gears cards of the gear set section."""
     scene_rows = [("scene file", f"<code>{esc(_scene_name(sc))}</code>"), ("kind", esc(_kind_text(sc["kind"]))),
                   ("module", f"{fmt(sc['module_mm'])} mm"),
                   ("reference pressure angle", f"{fmt(sc['pressure_angle_deg'])}°"),
@@ -335,44 +368,44 @@ def render_report(payload: dict, figures) -> str:
     gears = list(sc["teeth"])
     gear_table = _table(["gear", "teeth", "profile shift x"],
                         [[esc(g), fmt(int(sc["teeth"][g])), fmt(sc["profile_shift"][g])] for g in gears])
-    parts.append(f"<div class='grid'><div class='card'><h3>Scene</h3>{_kv(scene_rows)}</div>"
-                 f"<div class='card'><h3>Gears</h3>{gear_table}</div></div>")
-    parts.append(_stages(p["stages"]))
+    return (f"<div class='grid'><div class='card'><h3>Scene</h3>{_kv(scene_rows)}</div>"
+            f"<div class='card'><h3>Gears</h3>{gear_table}</div></div>")
 
-    # --- velocity window sensitivity
-    vs = p["velocity_window_sensitivity"]
+
+def _velocity_sensitivity(vs: dict, cal: dict, lp: dict) -> str:
+    """The section of how the verdict depends on the velocity window (``page.velocity_window_sensitivity``)."""
     cur = tuple(cal["window"]["velocity_mm_s"])
     keys = list(vs["by_factor"])
     rows = [[f"&times;/&divide; {esc(k)}", fmt_range(d["velocity_mm_s"], "mm/s"), pct(d["share_inside"]),
              fmt(bool(d["limiting_point_inside"]))] for k, d in vs["by_factor"].items()]
     current = {i for i, k in enumerate(keys) if all(math.isclose(a, b, rel_tol=1e-9) for a, b in
                                                     zip(vs["by_factor"][k]["velocity_mm_s"], cur))}
-    parts.append("<h2>How much the verdict depends on the velocity window</h2><div class='card'>"
-                 f"<p style='margin-top:0'>The wear coefficient is trusted in a velocity window v<sub>c</sub> "
-                 f"&times;/&divide; factor around v<sub>c</sub> = {fmt(vs['centre_mm_s'])} mm/s (pressure window "
-                 f"kept). Highlighted: the window of this calibration. {_first_inside(vs, lp)}</p>"
-                 + _table(["factor", "velocity window", "flank points inside", "limiting point inside"], rows,
-                          row_class=lambda r: "current" if r in current else "") + "</div>")
+    return ("<h2>How much the verdict depends on the velocity window</h2><div class='card'>"
+            f"<p style='margin-top:0'>The wear coefficient is trusted in a velocity window v<sub>c</sub> "
+            f"&times;/&divide; factor around v<sub>c</sub> = {fmt(vs['centre_mm_s'])} mm/s (pressure window "
+            f"kept). Highlighted: the window of this calibration. {_first_inside(vs, lp)}</p>"
+            + _table(["factor", "velocity window", "flank points inside", "limiting point inside"], rows,
+                     row_class=lambda r: "current" if r in current else "") + "</div>")
 
-    # --- warnings, criterion
-    parts.append(_warnings(p["warnings"]))
-    if crit.get("reasons"):
-        li = "".join(f"<li>{esc(r)}</li>" for r in crit["reasons"])
-        parts.append(f"<h2>Model choice (Pi_s criterion)</h2><div class='card'><ul class='plain'>{li}</ul></div>")
 
-    # --- figures
+def _figures(figures) -> list[str]:
+    """The figures section: each figure with its number, title and caption."""
+    parts = []
     parts.append("<h2>Figures</h2>")
     for i, f in enumerate(figures, 1):
         parts.append(f"<figure id='{esc(f.key)}'><img alt='{esc(f.title)}' src='data:image/png;base64,"
                      f"{f.png_base64}'><figcaption><b>Figure {i}. {esc(f.title)}.</b> {esc(f.caption)}"
                      f"</figcaption></figure>")
-    parts.append(_assumptions(p["assumptions"]))
+    return parts
+
+
+def _files_note(p: dict) -> list[str]:
+    """The note that links the data files next to the page (none: nothing)."""
     files = [f for f in p.get("files") or [] if f != "report.html"]
-    if files:
-        parts.append("<p class='note'>Data next to this page: "
-                     + ", ".join(f"<a href='{esc(f)}'><code>{esc(f)}</code></a>" for f in files) + ".</p>")
-    title = f"Gear life report: {_scene_name(sc)}" + (" (EXTRAPOLATED)" if forced else "")
-    return _page(title, "".join(parts))
+    if not files:
+        return []
+    return ["<p class='note'>Data next to this page: "
+            + ", ".join(f"<a href='{esc(f)}'><code>{esc(f)}</code></a>" for f in files) + ".</p>"]
 
 
 def _first_inside(vs: dict, lp: dict) -> str:

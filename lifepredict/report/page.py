@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 
@@ -96,7 +97,7 @@ def parse_window(text: str) -> OperatingWindow:
 # ------------------------------------------------------------------ payload
 def _stage_summary(sr) -> dict:
     st, g, h = sr.stage, sr.stage.geometry, sr.history
-    worn = getattr(h, "worn_pass", True)   # False: the gear surrogate's history (no worn-profile pass)
+    worn = h.worn_pass   # False: the gear surrogate's history (no worn-profile pass)
     return {"name": st.name, "gear1": st.gear1.name, "gear2": st.gear2.name, "internal": g.internal,
             "contact_ratio": g.contact_ratio, "center_distance_mm": g.center_distance_mm,
             "operating_pressure_angle_deg": math.degrees(g.operating_pressure_angle_rad),
@@ -112,14 +113,9 @@ def _stage_summary(sr) -> dict:
 
 
 def _fe_resolution(h) -> dict:
-    """{"fe_resolution": ...} for an FE wear history (gears.fe_wear.load_roughness), else nothing."""
-    if not hasattr(h, "load_roughness"):
-        return {}
-    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
-
-    return {"fe_resolution": {"positions": h.n_positions, "load_roughness": float(h.load_roughness),
-                              "roughness_limit": ROUGHNESS_LIMIT,
-                              "resolved": bool(h.load_roughness <= ROUGHNESS_LIMIT)}}
+    """{"fe_resolution": ...} for an FE wear history (gears.fe_wear.FEFlankWearHistory), else nothing."""
+    r = h.fe_resolution()
+    return {} if r is None else {"fe_resolution": r}
 
 
 def velocity_window_sensitivity(res: LifeResult, factors=(1.0, 1.5, 2.0, 4.0, 10.0)) -> dict:
@@ -131,15 +127,15 @@ def velocity_window_sensitivity(res: LifeResult, factors=(1.0, 1.5, 2.0, 4.0, 10
     """
     w = res.calibration.window
     vc = math.sqrt(w.velocity_mm_s[0] * w.velocity_mm_s[1])
-    pts = res.window["points"]
+    pts = res.window.points
     p = np.array([q["pressure_mpa"] for q in pts])
     v = np.array([q["velocity_mm_s"] for q in pts])
-    lp = res.window["limiting_point"]
+    lp = res.window.limiting_point
     out = {}
     for f in factors:
         ww = OperatingWindow(w.pressure_mpa, (vc / f, vc * f))
         out[f"{f:g}"] = {"velocity_mm_s": [vc / f, vc * f], "share_inside": float(np.mean(ww.contains(p, v))),
-                         "limiting_point_inside": bool(np.all(ww.contains(lp["pressure_mpa"], lp["velocity_mm_s"])))}
+                         "limiting_point_inside": bool(np.all(ww.contains(lp.pressure_mpa, lp.velocity_mm_s)))}
     return {"centre_mm_s": vc, "by_factor": out}
 
 
@@ -148,16 +144,15 @@ def build_payload(res: LifeResult, method_contact: str = "hertz", fe_check: dict
     lives = res.life_revolutions
     hours = res.life_hours
     days = None if sc.hours_per_day is None else {k: v / sc.hours_per_day for k, v in hours.items()}
-    method = {"criterion": res.criterion["method"], "contact": method_contact,
-              "wear": getattr(res, "wear_method", "giwm"),
-              "extrapolation": getattr(res, "extrapolation", "giwm")}
-    win = {k: v for k, v in res.window.items() if k != "points"}
+    method = {"criterion": res.criterion.method, "contact": method_contact,
+              "wear": res.wear_method, "extrapolation": res.extrapolation}
+    win = res.window.to_dict(points=False)
     cal = res.calibration
     return {
         "versions": library_versions(),
         "life_cycles": lives, "life_hours": hours, "life_days": days,
         "cycles_unit": "input shaft revolutions (sun for a planetary stage, pinion for a pair)",
-        "limiting": res.limiting, "method": method, "window": win, "warnings": list(res.warnings),
+        "limiting": res.limiting.to_dict(), "method": method, "window": win, "warnings": list(res.warnings),
         "forced": res.forced, "refused": False, "kd_quantiles": res.kd_quantiles,
         "scene": {"kind": sc.kind, "source": sc.source, "module_mm": sc.module_mm,
                   "pressure_angle_deg": sc.pressure_angle_deg, "face_width_mm": sc.face_width_mm,
@@ -168,7 +163,7 @@ def build_payload(res: LifeResult, method_contact: str = "hertz", fe_check: dict
         "stages": [_stage_summary(sr) for sr in res.stages],
         "calibration": {"kd": cal.kd, "kd_ci95": list(cal.kd_ci95), "window": cal.window.to_dict(),
                         "source": cal.source, "fe_check": fe_check},
-        "criterion": res.criterion, "assumptions": list(sc.assumptions), "files": [],
+        "criterion": res.criterion.to_dict(), "assumptions": list(sc.assumptions), "files": [],
         "velocity_window_sensitivity": velocity_window_sensitivity(res),
         "surrogate": res.surrogate or {"used": False},
     }
@@ -188,7 +183,7 @@ def _write_csvs(res: LifeResult, out: Path) -> list[str]:
     rows = []
     for sr in res.stages:
         mp = sr.history.first
-        worn = getattr(sr.history, "worn_pass", True)
+        worn = sr.history.worn_pass
         for j in range(len(mp.xi_mm)):
             rows.append([sr.stage.name, mp.xi_mm[j], mp.rho1_mm[j], mp.rho2_mm[j], mp.load_n_mm[j], mp.b_mm[j],
                          mp.p_max_mpa[j], sr.history.last.p_max_mpa[j] if worn else "", mp.sliding_mm_s[j]])
@@ -197,9 +192,9 @@ def _write_csvs(res: LifeResult, out: Path) -> list[str]:
     rows = []
     for sr in res.stages:
         h = sr.history
-        lo, hi = getattr(h, "revolutions_lo", None), getattr(h, "revolutions_hi", None)
+        band = h.revolution_band()
         for k, (n, hm) in enumerate(zip(h.revolutions, h.max_wear_mm)):
-            rows.append([sr.stage.name, n, hm, res.forced] + ([lo[k], hi[k]] if lo is not None else ["", ""]))
+            rows.append([sr.stage.name, n, hm, res.forced] + ([band[0][k], band[1][k]] if band else ["", ""]))
     # band columns: the gear surrogate's model band in cycles at the same wear (empty: direct simulation)
     write("wear_vs_cycles.csv", ["stage", "input_revolutions", "max_wear_mm", "extrapolated",
                                  "surrogate_band_revolutions_lo", "surrogate_band_revolutions_hi"], rows)
@@ -211,7 +206,7 @@ def _write_csvs(res: LifeResult, out: Path) -> list[str]:
                 rows.append([name, h.grids[f].radius_mm[i], hh[-1, i]])
     write("wear_profiles.csv", ["flank", "radius_mm", "wear_at_life_mm"], rows)
     rows = [[p["stage"], p["state"], p["xi_mm"], p["pressure_mpa"], p["velocity_mm_s"], p["inside"]]
-            for p in res.window["points"]]
+            for p in res.window.points]
     write("operating_points.csv", ["stage", "state", "xi_mm", "pressure_mpa", "velocity_mm_s", "inside"], rows)
     lv = res.life_revolutions
     write("life.csv", ["quantile", "cycles", "hours", "extrapolated"],
@@ -298,14 +293,14 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
                 notes.append(f"gear surrogate not used: {fallback}; life from the direct simulation (Winkler path)")
         if res is None:
             res = predict_life(scene, calibration, force=force, progress=progress, wear="fe" if fe else "giwm")
-            res.surrogate = {"used": False, "reason": fallback or ("--fe: direct FE flank wear simulation" if fe
-                                                                  else "direct simulation asked for")}
+            why = fallback or ("--fe: direct FE flank wear simulation" if fe else "direct simulation asked for")
+            res = replace(res, surrogate={"used": False, "reason": why})
     except OutOfWindowError as exc:
         write_refusal(out_dir, scene, calibration, str(exc))
         raise
     fe_check = None
     contact = "hertz"
-    if fe or res.criterion["method"] == "fe":
+    if fe or res.criterion.method == "fe":
         fe_check = fe_pitch_check(res)
         contact = "fe"
     return write_report(res, out_dir, contact, fe_check, notes=notes)

@@ -100,16 +100,18 @@ def report_figures(res) -> list[ReportFigure]:
 
 
 def _report_figures(res, plt) -> list[ReportFigure]:
-    from lifepredict.physics.criterion import REFERENCE_POINTS
-
     mark = " (EXTRAPOLATED)" if res.forced else ""
     forced_note = (" The limiting point lies outside the calibration window: every curve is an "
                    "extrapolation of the calibrated kD." if res.forced else "")
-    sc, kd, lim = res.scene, res.calibration.kd, res.limiting
-    unit = "sun" if sc.kind == "planetary" else "pinion"
-    out = []
+    return [figure(res, plt, mark, forced_note) for figure in
+            (_figure_wear_vs_cycles, _figure_wear_profiles, _figure_path_of_contact, _figure_pv_window,
+             _figure_pi_map)]
 
-    # 1 wear depth vs cycles with band and limit
+
+def _figure_wear_vs_cycles(res, plt, mark: str, forced_note: str) -> ReportFigure:
+    """Report figure: wear depth vs cycles with band and limit."""
+    sc, kd = res.scene, res.calibration.kd
+    unit = "sun" if sc.kind == "planetary" else "pinion"
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     for sr in res.stages:
         h = sr.history
@@ -120,25 +122,29 @@ def _report_figures(res, plt) -> list[ReportFigure]:
         band = life_quantiles(n, kd, res.kd_quantiles)
         ax.fill_betweenx(h.max_wear_mm * 1e3, band["p10"], band["p90"],
                          alpha=0.25, color=line.get_color(), lw=0, label=f"{sr.stage.name}: P10-P90 of kD")
-        if getattr(h, "revolutions_lo", None) is not None:   # the gear surrogate's own band
-            ax.plot(h.revolutions_lo, h.max_wear_mm * 1e3, ls="--", lw=0.8, color=line.get_color(),
+        surrogate_band = h.revolution_band()
+        if surrogate_band is not None:   # the gear surrogate's own band
+            ax.plot(surrogate_band[0], h.max_wear_mm * 1e3, ls="--", lw=0.8, color=line.get_color(),
                     label=f"{sr.stage.name}: surrogate band")
-            ax.plot(h.revolutions_hi, h.max_wear_mm * 1e3, ls="--", lw=0.8, color=line.get_color())
+            ax.plot(surrogate_band[1], h.max_wear_mm * 1e3, ls="--", lw=0.8, color=line.get_color())
     ax.axhline(sc.allowable_wear_mm * 1e3, color="k", ls="--", lw=1, label="allowable wear")
     ax.set_xlabel(f"cycles [revolutions of the input shaft ({unit})]")
     ax.set_ylabel("deepest flank wear [µm]")
     ax.set_title("Wear depth vs cycles" + mark)
     ax.legend(fontsize=7)
-    out.append(ReportFigure(
+    return ReportFigure(
         "wear_vs_cycles", "Wear depth against cycles", png_base64(fig),
         f"Deepest wear on any flank of each mesh stage against input revolutions. Solid line: the calibrated "
         f"kD; shaded band: the same wear reached sooner or later with the P90 and P10 of kD. The life "
         f"is where a curve first reaches the dashed allowable wear ({sc.allowable_wear_mm * 1e3:.3g} µm); "
         f"the stage that gets there first limits the gear set."
         + (" Dashed: the gear surrogate's model band (FE-trained, theory §8.11) at the calibrated kD."
-           if res.extrapolation == "surrogate" else "") + forced_note))
+           if res.extrapolation == "surrogate" else "") + forced_note)
 
-    # 2 wear profiles along each flank
+
+def _figure_wear_profiles(res, plt, mark: str, forced_note: str) -> ReportFigure:
+    """Report figure: wear profiles along each flank."""
+    lim = res.limiting
     internal = [sr.stage.gear2.name for sr in res.stages if sr.stage.geometry.internal]
     internal_note = (f" (on the internal {', '.join(internal)} the other way round: its teeth point inwards)"
                      if internal else "")
@@ -153,7 +159,7 @@ def _report_figures(res, plt) -> list[ReportFigure]:
         for idx in np.unique(np.linspace(0, len(hh) - 1, 5).astype(int)):
             ax.plot(grid.radius_mm, hh[idx] * 1e3, label=f"N = {h.revolutions[idx]:.3g}")
         ax.axvline(_pitch_radius_mm(sr.stage, f), color="gray", ls=":", lw=1)
-        if sr.stage.name == lim["stage"] and name == lim["flank"]:
+        if sr.stage.name == lim.stage and name == lim.flank:
             k = int(np.argmax(hh[-1]))
             ax.plot([grid.radius_mm[k]], [hh[-1, k] * 1e3], "k*", ms=10, label="limiting point")
         ax.set_title(f"{name}\n({sr.stage.name} mesh)", fontsize=8)
@@ -161,7 +167,7 @@ def _report_figures(res, plt) -> list[ReportFigure]:
     axes[0][0].set_ylabel("wear depth [µm]")
     axes[0][0].legend(fontsize=6)
     fig.suptitle("Wear profile along each flank" + mark)
-    out.append(ReportFigure(
+    return ReportFigure(
         "wear_profiles", "Wear profile along each flank", png_base64(fig),
         "Wear depth over the active flank of every gear, one panel per flank and the two flanks of a mesh "
         "side by side, drawn at five cycle counts from new (N = 0) to the end of life. Left of the dotted "
@@ -169,14 +175,16 @@ def _report_figures(res, plt) -> list[ReportFigure]:
         "pitch point, where the flanks roll without sliding. The star marks the limiting point."
         + (" Life from the gear surrogate: the profiles have the shape of the unworn wear rates (the fast "
            "model's, which grow linearly in cycles), scaled to the surrogate's deepest wear; the FE profile "
-           "shape is not part of the surrogate." if res.extrapolation == "surrogate" else "") + forced_note))
+           "shape is not part of the surrogate." if res.extrapolation == "surrogate" else "") + forced_note)
 
-    # 3 pressure and sliding velocity along the path of contact
+
+def _figure_path_of_contact(res, plt, mark: str, forced_note: str) -> ReportFigure:
+    """Report figure: pressure and sliding velocity along the path of contact."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.4))
     for sr in res.stages:
         h = sr.history
         line, = a1.plot(h.first.xi_mm, h.first.p_max_mpa, label=f"{sr.stage.name}, new")
-        if getattr(h, "worn_pass", True):
+        if h.worn_pass:
             a1.plot(h.last.xi_mm, h.last.p_max_mpa, ls=":", color=line.get_color(), label=f"{sr.stage.name}, worn")
         a2.plot(h.first.xi_mm, h.first.sliding_mm_s, label=sr.stage.name)
     a1.set_xlabel("position on the line of action from T1 [mm]")
@@ -187,7 +195,7 @@ def _report_figures(res, plt) -> list[ReportFigure]:
     a2.set_ylabel("sliding velocity v1 - v2 [mm/s]")
     a2.legend(fontsize=7)
     fig.suptitle("Along the path of contact")
-    out.append(ReportFigure(
+    return ReportFigure(
         "path_of_contact", "Pressure and sliding along the path of contact", png_base64(fig),
         "Left: peak Hertz pressure as a tooth pair travels along the line of action, on new flanks (solid) "
         "and on the worn flanks at the end of life (dotted); steps are where one or two tooth pairs share "
@@ -197,22 +205,24 @@ def _report_figures(res, plt) -> list[ReportFigure]:
         "band pressure converges and is what the window check uses. Right: sliding velocity between the "
         "flanks; it changes sign at the pitch point, where it is zero."
         + (" Life from the gear surrogate: no worn-profile pass was made, so only the new-flank curve is "
-           "drawn." if res.extrapolation == "surrogate" else "")))
+           "drawn." if res.extrapolation == "surrogate" else ""))
 
-    # 4 p-v window map
+
+def _figure_pv_window(res, plt, mark: str, forced_note: str) -> ReportFigure:
+    """Report figure: p-v window map."""
     fig, ax = plt.subplots(figsize=(6.0, 3.8))
     w = res.calibration.window
     ax.add_patch(plt.Rectangle((w.velocity_mm_s[0], w.pressure_mpa[0]), w.velocity_mm_s[1] - w.velocity_mm_s[0],
                                w.pressure_mpa[1] - w.pressure_mpa[0], fill=False, ec="g", lw=2,
                                label="calibration window"))
-    pts = res.window["points"]
+    pts = res.window.points
     v = np.array([p["velocity_mm_s"] for p in pts])
     p = np.array([p["pressure_mpa"] for p in pts])
     ins = np.array([q["inside"] for q in pts], dtype=bool)
     ax.scatter(np.maximum(v[ins], 1e-3), p[ins], s=5, c="tab:blue", label="inside")
     ax.scatter(np.maximum(v[~ins], 1e-3), p[~ins], s=5, c="tab:red", label="outside")
-    lp = res.window["limiting_point"]
-    ax.scatter(np.maximum(lp["velocity_mm_s"], 1e-3), lp["pressure_mpa"], s=90, marker="*", c="k",
+    lp = res.window.limiting_point
+    ax.scatter(np.maximum(lp.velocity_mm_s, 1e-3), lp.pressure_mpa, s=90, marker="*", c="k",
                label="limiting point", zorder=5)
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -220,22 +230,26 @@ def _report_figures(res, plt) -> list[ReportFigure]:
     ax.set_ylabel("contact pressure p_max [MPa]")
     ax.set_title("p-v window map" + mark)
     ax.legend(fontsize=7)
-    out.append(ReportFigure(
+    return ReportFigure(
         "pv_window", "Operating points against the calibration window", png_base64(fig),
         "Every flank operating point (sliding velocity, peak pressure; new and worn) against the "
         "pressure-velocity window in which kD was measured (green box). Blue points are inside, red "
         "outside; the stars are the limiting point (its pressure when new and worn). The life figure is "
         "trusted only when the stars are inside the box. Velocities near zero (the pitch point) are drawn "
-        "at 0.001 mm/s."))
+        "at 0.001 mm/s.")
 
-    # 5 Pi_e / Pi_s map
+
+def _figure_pi_map(res, plt, mark: str, forced_note: str) -> ReportFigure:
+    """Report figure: Pi_e / Pi_s map."""
+    from lifepredict.physics.criterion import REFERENCE_POINTS
+
     fig, ax = plt.subplots(figsize=(6.0, 3.8))
     s = np.logspace(-5, 0, 50)
     ax.plot(s, math.sqrt(math.pi) / 2 * s, "k-", lw=1, label="Pi_e = sqrt(pi)/2 Pi_s (eq. 3.15b)")
-    ax.axvline(res.criterion["threshold"], color="gray", ls="--", label="GIWM/FE threshold")
+    ax.axvline(res.criterion.threshold, color="gray", ls="--", label="GIWM/FE threshold")
     for label, ps, _verdict in REFERENCE_POINTS:
         ax.scatter([ps], [math.sqrt(math.pi) / 2 * ps], marker="o", label=label)
-    ax.scatter([res.criterion["pi_s"]], [res.criterion["pi_e"]], marker="*", s=150, c="r", label="this gear",
+    ax.scatter([res.criterion.pi_s], [res.criterion.pi_e], marker="*", s=150, c="r", label="this gear",
                zorder=5)
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -243,10 +257,9 @@ def _report_figures(res, plt) -> list[ReportFigure]:
     ax.set_ylabel("Pi_e = he / sqrt(hw RP)")
     ax.set_title("When is FE needed (Pi_e / Pi_s)")
     ax.legend(fontsize=7)
-    out.append(ReportFigure(
+    return ReportFigure(
         "pi_map", "Is the global wear model enough? (Pi_s criterion)", png_base64(fig),
         f"The dimensionless criterion of theory §4 for the limiting contact (red star) against the "
         f"reference points of the dissertation. Left of the dashed threshold (Pi_s = "
-        f"{res.criterion['threshold']:.3g}) elastic deformation is small against the wear depth and the "
-        f"global wear model (GIWM) is sufficient; right of it an FE wear simulation is required."))
-    return out
+        f"{res.criterion.threshold:.3g}) elastic deformation is small against the wear depth and the "
+        f"global wear model (GIWM) is sufficient; right of it an FE wear simulation is required.")
