@@ -29,6 +29,13 @@ class InputError(ValueError):
     """
 
     def __init__(self, *args, param: str | None = None, value=None, spelled: str | None = None):
+        # the older convention (fem, gears, report, design, surrogate until their owners move to
+        # the slot): ``param`` was the text of the message naming the parameter; it is read as
+        # the slot once, here, so that no command line ever searches a message
+        self.legacy = bool(param and len(args) == 1 and isinstance(args[0], str) and PARAM_SLOT not in args[0]
+                           and param in args[0])
+        if self.legacy:
+            args = (args[0].replace(param, PARAM_SLOT, 1),)
         super().__init__(*args)
         self.param = param
         self.value = value

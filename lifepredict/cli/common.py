@@ -133,7 +133,7 @@ PARAM_FLAGS = {
     "force": "--force", "allow_extrapolation": "--allow-extrapolation", "window": "--window",
     "kd_ci95": "--kd-ci", "kd_ci": "--kd-ci", "out_dir": "--out", "jobs": "--jobs", "verify_k": "--verify",
     "target_hours": "--target-hours", "target_cycles": "--target-cycles",
-    # params spelled as message text by fem.results and gears.life (their owners move them to names)
+    # the older convention's params (the text naming them: lifepredict.errors.InputError.legacy)
     "fmt='xdmf'": "--format", "force=True": "--force",
 }
 
@@ -154,7 +154,8 @@ def flag_message(exc: InputError, args=None) -> str:
     """The message of a library ``InputError`` with its parameter shown as the command's flag
     (``flag_for``; a suggested value, ``exc.value``, needs the flag to exist, a value at fault
     the flag to be given): at the message's slot, or in front of a message without one."""
-    flag = flag_for(getattr(exc, "param", None), args, given=getattr(exc, "value", None) is None)
+    given = getattr(exc, "value", None) is None and not getattr(exc, "legacy", False)
+    flag = flag_for(getattr(exc, "param", None), args, given=given)
     if flag is None:
         return str(exc)
     if exc.has_slot:
