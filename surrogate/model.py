@@ -340,6 +340,12 @@ class WearSurrogate(EstimatorParams):
         self.source_table_hash_ = str(self.provenance_.get("training_hash", ""))
         return self
 
+    def _validate_loaded(self) -> None:
+        """The loaded attributes the queries use (surrogate.loaded; surrogate.persist calls it)."""
+        from surrogate.loaded import check_wear_surrogate
+
+        check_wear_surrogate(self)
+
     # ---- envelope ----------------------------------------------------------------
     def envelope_violations(self, d: dict, geometry: str = "sphere", kd_ratio: float = 0.0) -> tuple[list, list]:
         """(violations, notes) of dimensionless inputs against the training envelope."""
@@ -515,7 +521,7 @@ class WearSurrogate(EstimatorParams):
         from lifepredict.physics.giwm import flat_pin_wear
 
         if area_mm2 is None:
-            raise InputError("a flat pin needs its contact area area_mm2 [mm^2]", param="area_mm2")
+            raise InputError("a flat pin needs its contact area {param} [mm^2]", param="area_mm2", suggest=True)
         area = require_positive("flat pin area", area_mm2, "mm^2")
         f = require_positive("load", load_n, "N")
         if not (np.isfinite(friction) and friction >= 0):

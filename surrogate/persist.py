@@ -133,18 +133,22 @@ def load_model(path) -> WearSurrogate:
     if not isinstance(model, WearSurrogate):
         raise InputError(f"{p} holds a {type(model).__name__}, not a WearSurrogate")
     _check_gps(model, p)
+    _check_attributes(model, p)
     _note_versions(model, p)
     return model
 
 
 def estimator_types(cls) -> list[str]:
-    """The allow-list of a file holding a ``cls`` estimator built on FittedGP."""
-    return [f"{cls.__module__}.{cls.__qualname__}", "surrogate.gp.FittedGP"]
+    """The allow-list of a file holding a ``cls`` estimator built on FittedGP: the class's path,
+    the paths files saved before a move name it by (``cls.PERSIST_ALIASES``, e.g. the gear
+    surrogate's ``lifepredict.gears.surrogate_model.GearWearSurrogate``: both readers import that
+    module, which re-exports the class, and ``load_estimator`` checks it is ``cls``) and FittedGP."""
+    return [f"{cls.__module__}.{cls.__qualname__}", *getattr(cls, "PERSIST_ALIASES", ()), "surrogate.gp.FittedGP"]
 
 
 def save_estimator(model, path) -> Path:
     """Save any fitted estimator of numpy arrays, FittedGPs and JSON-like attributes with skops
-    (deflated), e.g. the gear wear surrogate (lifepredict.gears.surrogate_model)."""
+    (deflated), e.g. the gear wear surrogate (surrogate.gear_model)."""
     import zipfile
 
     import skops.io as sio
@@ -174,6 +178,7 @@ def load_estimator(path, cls):
     if not isinstance(model, cls):
         raise InputError(f"{p} holds a {type(model).__name__}, not a {cls.__name__}")
     _check_gps(model, p)
+    _check_attributes(model, p)
     _note_versions(model, p)
     return model
 
@@ -193,6 +198,19 @@ def _check_gps(model, p: Path) -> None:
             gp.validate()
         except (ValueError, TypeError) as exc:
             raise _damaged(p, exc) from None
+
+
+def _check_attributes(model, p: Path) -> None:
+    """The estimator's own check of its loaded attributes (``_validate_loaded``, surrogate.loaded),
+    whichever reader built it: a file whose object tree was edited (a key renamed, a value of
+    the wrong kind) is refused here rather than by a KeyError in its first query."""
+    check = getattr(model, "_validate_loaded", None)
+    if check is None:
+        return
+    try:
+        check()
+    except (ValueError, TypeError, KeyError, AttributeError, InputError) as exc:
+        raise _damaged(p, exc) from None
 
 
 def _note_versions(model, p: Path) -> None:

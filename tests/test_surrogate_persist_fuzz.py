@@ -57,7 +57,7 @@ def files(tmp_path_factory):
 
 
 def _loader(kind):
-    from lifepredict.gears.surrogate_model import GearWearSurrogate
+    from surrogate.gear_model import GearWearSurrogate
     from surrogate.persist import load_estimator, load_model
 
     return load_model if kind == "wear" else (lambda p: load_estimator(p, GearWearSurrogate))
@@ -65,7 +65,7 @@ def _loader(kind):
 
 def _skops_reference(kind, p):
     """skops' own reader on the same bytes (its audit with the same allow-list), or InputError."""
-    from lifepredict.gears.surrogate_model import GearWearSurrogate
+    from surrogate.gear_model import GearWearSurrogate
     from surrogate.persist import _load_with_skops, estimator_types
 
     return _load_with_skops(p, None if kind == "wear" else estimator_types(GearWearSurrogate))
@@ -171,12 +171,27 @@ def test_every_mutant_ends_in_input_error_or_the_model_skops_builds(files, kind,
     _fuzz(files, kind, tmp_path, query=False)
 
 
-@pytest.mark.xfail(reason="open: a schema edit that renames a key of envelope_ (or another model attribute) "
-                          "loads in both readers and the query then raises KeyError; needs a model-level "
-                          "check of the loaded attributes (FittedGP.validate covers the GPs only)")
 @pytest.mark.parametrize("kind", ["wear", "gear"])
 def test_every_loaded_mutant_answers_a_query_or_refuses_it(files, kind, tmp_path):
+    """A schema edit that renames a key of ``envelope_`` / ``design_space_`` (or changes another model
+    attribute) loads in both skops readers; the estimator's ``_validate_loaded`` (surrogate.loaded,
+    called by surrogate.persist after either reader) refuses it at load, so no query raises KeyError."""
     _fuzz(files, kind, tmp_path, query=True)
+
+
+@pytest.mark.parametrize("kind", ["wear", "gear"])
+def test_a_renamed_envelope_key_is_refused_at_load(files, kind, tmp_path):
+    """The case the fuzz loop found: one key of the envelope renamed in schema.json."""
+    members = _members(dict(files)[kind])
+    schema = json.loads(dict(members)["schema.json"])
+    attr = "envelope_" if kind == "wear" else "design_space_"
+    node = schema["content"]["content"][attr]["content"]
+    key = next(iter(node))
+    node[key + "_"] = node.pop(key)
+    p = tmp_path / "renamed.skops"
+    p.write_bytes(_pack([(n, json.dumps(schema).encode() if n == "schema.json" else d) for n, d in members]))
+    with pytest.raises(InputError, match="damaged"):
+        _loader(kind)(p)
 
 
 def _fuzz(files, kind, tmp_path, query):
@@ -226,3 +241,21 @@ def _fuzz(files, kind, tmp_path, query):
         p.unlink()
     refused = sum(v for (h, r), v in tally.items() if r)
     assert refused >= 0.5 * sum(tally.values()), tally   # the mutations do reach the checks
+
+
+def test_the_shipped_gear_model_saved_under_the_old_class_path_loads_in_both_readers():
+    """lifepredict/data/gear_surrogate.skops names its class by the path before the move into
+    surrogate/ (lifepredict.gears.surrogate_model.GearWearSurrogate, GearWearSurrogate.PERSIST_ALIASES):
+    the light reader and skops' own reader both build the moved class from it."""
+    from lifepredict.gears.surrogate_build import shipped_model_path
+    from surrogate.gear_model import GearWearSurrogate
+    from surrogate.persist import _load_with_skops, estimator_types, load_estimator
+
+    p = shipped_model_path()
+    with zipfile.ZipFile(p) as zf:
+        assert json.loads(zf.read("schema.json"))["__module__"] == "lifepredict.gears.surrogate_model"
+    light = load_estimator(p, GearWearSurrogate)
+    ref = _load_with_skops(p, estimator_types(GearWearSurrogate))
+    assert type(light) is type(ref) is GearWearSurrogate
+    assert GearWearSurrogate.__module__ == "surrogate.gear_model"
+    _query("gear", light)

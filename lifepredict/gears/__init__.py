@@ -7,7 +7,9 @@ fe        plane-strain FE tooth contact on the equivalent cylinders (fem)
 fe_wear   FE flank wear over cycles on the tooth-pair FE (theory §8.8)
 life      cycles and hours to the allowable wear, P10/P50/P90, window check (theory §8.8)
 surrogate_doe / _model / _build / _life
-          the gear wear surrogate: design in gear groups, FE-trained model, build, life on it (§8.11)
+          the gear wear surrogate's gear side (§8.11): design points realised as gear scenes and run
+          (Winkler / FE), the unworn-pass descriptors of a stage, the build, the life on it; the
+          learning part (GearWearSurrogate, design space, card) is surrogate.gear_*, re-exported there
 
 Layer: above ``surrogate`` and ``fem``, below ``report`` and ``cli``.
 """

@@ -5,22 +5,24 @@ calls :func:`build_gear_surrogate` with ``DEFAULT_BUILD``). The sweeps are cache
 (``surrogate.dataset.run_cached``): a rerun only runs what is missing, an interrupted build
 resumes. Held-out FE runs (their own seed, never seen by the fit) measure the life error
 and the band's coverage; the figures go into the model card beside the model.
+
+What needs no gear scenes (run lives from a sweep table, the provenance summaries, the card,
+``save_build``) is ``surrogate.gear_build``, re-exported here.
 """
 from __future__ import annotations
 
-import json
 import time
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from lifepredict.versions import library_versions
 from lifepredict.gears.surrogate_doe import GearDesignSpace, run_sweep, valid_design
-from lifepredict.gears.surrogate_model import (GearWearSurrogate, add_descriptors, curve_points, finished_runs,
-                                              resolved_runs)
+from lifepredict.gears.surrogate_model import GearWearSurrogate, add_descriptors, curve_points, resolved_runs
+# the plumbing that needs no gear scenes lives in the surrogate layer; re-exported here, its old home
+from surrogate.gear_build import (GearBuild, failed_summary, holdout_summary, model_card,  # noqa: F401
+                                  run_life, save_build, unresolved_summary, winkler_linearity)
 
 #: what the shipped model is built with. The design space is the micro-gear regime: allowable wear at
 #: least 1000 load groups (h/m >= 1000 P'/(Ec m), i.e. wear far above the tooth deflection), where FE and
@@ -51,17 +53,6 @@ def points_with_rates(table: pd.DataFrame) -> pd.DataFrame:
     return add_descriptors(curve_points(table))
 
 
-def run_life(table: pd.DataFrame) -> pd.DataFrame:
-    """Per run: its life tau (the run's own interpolation to its allowable wear) and which flank limits."""
-    rows = []
-    for cid, f in finished_runs(table).groupby("case_id", sort=True):
-        last = f[f["state"] == f["state"].max()]
-        lim = int(last.loc[last["wear"].idxmax(), "flank"])
-        rows.append({"case_id": cid, "life_tau": float(f["life_tau"].iloc[0]), "limiting_flank": lim,
-                     "load_roughness": float(f["load_roughness"].iloc[0]) if "load_roughness" in f else float("nan")})
-    return pd.DataFrame(rows)
-
-
 def versus_fe(model: GearWearSurrogate, scene, stage, fe_life_tau: float) -> dict:
     """One stage's surrogate life (with its band and limiting flank) against an FE life, and the Winkler
     path's life H / r0 of the faster-wearing flank (exact, theory §8.11)."""
@@ -89,13 +80,6 @@ def holdout_check(model: GearWearSurrogate, fe_table: pd.DataFrame) -> pd.DataFr
                      "fe_load_roughness": float(lr["load_roughness"]),
                      **versus_fe(model, *case_of(first).scene_and_stage(), float(lr["life_tau"]))})
     return pd.DataFrame(rows)
-
-
-@dataclass
-class GearBuild:
-    model: GearWearSurrogate
-    holdout: pd.DataFrame
-    card: dict
 
 
 def named_check(model: GearWearSurrogate, work, scenes, **kw) -> list[dict]:
@@ -170,63 +154,25 @@ def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, 
     fe_pts, lf_pts = points_with_rates(fe_ok), points_with_rates(lf)
     # The Winkler path's wear grows exactly linearly in cycles (its rates do not change with
     # wear, docs/gears.md): tau_W = H / r0. The Winkler sweep checks that over the design space.
-    winkler_linearity = float(np.max(np.abs(np.log(lf_pts["tau"] * lf_pts["r0"] / lf_pts["wear"]))))
     provenance = {"design_space": space.to_dict(), "code_version": code_version(), "versions": library_versions(),
                   "build": {k: v for k, v in locals().items() if k in ("fe_cases", "fe_seed", "holdout_cases",
                                                                         "holdout_seed", "winkler_cases",
                                                                         "winkler_seed", "tol")},
                   "design_parts": parts, "holdout_parts": ho_parts,
                   "fe_case_hashes": sorted(fe["case_hash"].unique()),
-                  "rejected_designs": {"fe": len(fe_rej), "holdout": len(ho_rej), "winkler": len(lf_rej)}}
-    provenance["winkler_max_abs_log_tau_r0_over_h"] = winkler_linearity
-    failed = {name: [{"case_hash": str(k), "reason": str(r)} for k, r in
-                     t.loc[t.get("failed", pd.Series("", index=t.index)).fillna("") != "", ["case_hash", "failed"]]
-                     .drop_duplicates().itertuples(index=False)]
-              for name, t in (("fe", fe), ("holdout", ho), ("winkler", lf))}
-    provenance["failed_runs"] = failed
+                  "rejected_designs": {"fe": len(fe_rej), "holdout": len(ho_rej), "winkler": len(lf_rej)},
+                  "winkler_max_abs_log_tau_r0_over_h": winkler_linearity(lf_pts),
+                  "failed_runs": failed_summary({"fe": fe, "holdout": ho, "winkler": lf})}
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
 
-    finished = pd.concat([fe_ok, fe_bad, ho_ok, ho_bad]).drop_duplicates("case_hash")
-    unresolved = finished["case_hash"].isin(set(fe_bad["case_hash"]) | set(ho_bad["case_hash"]))
-    provenance["unresolved_runs"] = {
-        "roughness_limit": ROUGHNESS_LIMIT,
-        **{name: [{"case_hash": str(k), "load_roughness": float(r)} for k, r in
-                  t[["case_hash", "load_roughness"]].drop_duplicates().itertuples(index=False)]
-           for name, t in (("fe", fe_bad), ("holdout", ho_bad))},
-        # per mesh kind: how many finished FE runs (training + held-out) were not resolved
-        "by_mesh": {kind: {"runs": int((finished["internal"] == flag).sum()),
-                           "unresolved": int((unresolved & (finished["internal"] == flag)).sum())}
-                    for kind, flag in (("external", False), ("internal", True))}}
+    provenance["unresolved_runs"] = unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": ho_ok},
+                                                       {"fe": fe_bad, "holdout": ho_bad})
     model = GearWearSurrogate(n_jobs=n_jobs).fit(fe_pts, space.to_dict(), provenance=provenance)
     fit_s = time.perf_counter() - t1
     hold = holdout_check(model, ho_ok)
-    err = hold["error"].abs()
-    model.provenance_["holdout"] = {"n": int(len(hold)), "median_abs_life_error": float(err.median()),
-                                    "max_abs_life_error": float(err.max()), "coverage": float(hold["covered"].mean())}
-    card = {"model_file": MODEL_NAME, "fe_runs": model.n_fe_runs_, "winkler_runs": int(lf["case_id"].nunique()),
-            "design_space": model.design_space_, "band_sigma": model.band_sigma,
-            "band_scale": model.band_scale_, "band_scale_by_mesh": dict(model.band_scale_by_mesh_),
-            "provenance": provenance,
-            "holdout": {"n": int(len(hold)), "median_abs_life_error": float(err.median()),
-                        "max_abs_life_error": float(err.max()), "coverage": float(hold["covered"].mean()),
-                        "limiting_flank_agrees": float((hold["fe_limiting_flank"]
-                                                        == hold["surrogate_limiting_flank"]).mean()),
-                        "cases": hold.to_dict(orient="records"),
-                        # held-out FE runs that are no converged reference, with the model against them anyway
-                        "unresolved_cases": holdout_check(model, ho_bad).to_dict(orient="records")
-                        if len(ho_bad) else []},
-            "named_cases": named_check(model, work, named_scenes, **kw),
-            "timing_s": {"sweeps": sweep_s, "fit": fit_s}}
+    model.provenance_["holdout"] = holdout_summary(hold)
+    card = model_card(model, MODEL_NAME, provenance=provenance, winkler_runs=lf["case_id"].nunique(), hold=hold,
+                      unresolved_hold=holdout_check(model, ho_bad) if len(ho_bad) else None,
+                      named_cases=named_check(model, work, named_scenes, **kw),
+                      timing_s={"sweeps": sweep_s, "fit": fit_s})
     return GearBuild(model, hold, card)
-
-
-def save_build(build: GearBuild, model_path, card_path=None) -> Path:
-    from surrogate.persist import save_estimator
-
-    p = save_estimator(build.model, model_path)
-    card = dict(build.card, size_bytes=p.stat().st_size)
-    from lifepredict.files import to_jsonable
-
-    Path(card_path or p.with_suffix(".json")).write_text(json.dumps(to_jsonable(card), indent=2) + "\n",
-                                                         encoding="utf-8")
-    return p

@@ -1,57 +1,20 @@
 """Gear wear surrogate: the limiting flank's wear against cycles from FE flank wear runs
 (multi-fidelity on the Winkler path), with a band and a training envelope (theory §8.11).
 
-What it predicts. For one mesh stage and either flank f, the wear time tau_f(H) (eq. 8.29)
-at which the flank's deepest wear reaches H = h/m. The stage's life is the smaller of the
-two flanks' tau at the allowable wear, turned back into input revolutions with
-N = tau m / (kD P' n1).
-
-How (eq. 8.32):
-
-    log tau_f(H) = log(H / r0_f) + c_FE(x)
-
-* ``r0_f`` = the largest unworn wear rate dH/dtau of the flank (one Winkler mesh pass on the
-  unworn profile). The Winkler path's wear grows exactly linearly in cycles (its rates do not
-  change with wear), so H / r0 IS the fast model's answer: the low fidelity, exact and cheap.
-* ``c_FE``: a GP (``surrogate.gp``) of log(tau_FE r0 / H) over the features x (groups, log H,
-  the flank), trained on FE flank wear runs; 0 where FE and Winkler agree.
-* The band: ``band_sigma`` GP standard deviations, widened by ``band_scale_by_mesh_`` (external /
-  internal meshes; ``band_scale_`` overall) so that leave-one-FE-run-out cross validation covers
-  90 % of the left-out runs of that mesh kind at their life.
-
-Envelope. The box the seeded design filled (``surrogate_doe.GearDesignSpace.violations``):
-every group inside its sampled range, 20 deg pressure angle, one material for both gears.
-Outside, the life falls back to the direct simulation (``lifepredict.gears.surrogate_life``).
+The learning part (features, descriptors of a mesh pass, curve points, GearWearSurrogate) is
+``surrogate.gear_model``, re-exported here (its old home: report, design and tests import it from
+here, and model files saved before the move name the class by this path). What stays here needs
+the gear scenes or the gear wear simulation: the unworn Winkler mesh pass of a stage, the
+descriptors of a design table, which FE runs are resolved in mesh positions.
 """
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pandas as pd
 
-from lifepredict.errors import InputError
-from surrogate.gp import EstimatorParams
-
-#: the continuous groups of a stage that the envelope checks (surrogate_doe.stage_groups)
-GROUPS = ("load_group", "z1", "ratio", "x1", "x2", "freq_ratio", "nu")
-#: features of the GPs, built by ``features``
-FEATURES = ("log10_load_group", "log10_wear", "z1", "log_ratio", "x1", "x2", "log_freq_ratio", "nu",
-            "internal", "flank", "log10_wear_over_load_group", "contact_ratio", "edge_lo", "edge_hi", "peak_at")
-#: levels (fractions of a run's allowable wear) at which each training run's curve is sampled
-WEAR_LEVELS = (0.15, 0.3, 0.5, 0.7, 0.85, 1.0)
-
-
-def features(groups) -> np.ndarray:
-    """Feature matrix (rows x FEATURES) from a table (DataFrame or dict of arrays) of groups with
-    ``wear`` (H), ``flank`` (1/2) and the flank's DESCRIPTORS."""
-    def col(k):
-        return np.asarray(groups[k], dtype=float)
-
-    lg, lw = np.log10(col("load_group")), np.log10(col("wear"))
-    return np.column_stack([lg, lw, col("z1"), np.log(col("ratio")), col("x1"), col("x2"), np.log(col("freq_ratio")),
-                            col("nu"), col("internal"), col("flank") - 1.0, lw - lg, col("contact_ratio"),
-                            col("edge_lo"), col("edge_hi"), col("peak_at")])
+from surrogate.gear_model import (DESCRIPTORS, EDGE_SHARE, FEATURES, GROUPS, MIN_RUNS_PER_KIND,  # noqa: F401
+                                  WEAR_LEVELS, GearWearSurrogate, _life_rows, curve_points, descriptors_from_pass,
+                                  design_key, features, finished_runs)
 
 
 def initial_descriptors(scene, stage) -> tuple[dict, dict]:
@@ -67,43 +30,6 @@ def initial_descriptors(scene, stage) -> tuple[dict, dict]:
     return descriptors_from_pass(stage, mp)
 
 
-#: share of the flank at either end whose rate the edge descriptors look at
-EDGE_SHARE = 0.1
-
-
-def descriptors_from_pass(stage, mp) -> tuple[dict, dict]:
-    """Per flank, from an unworn MeshPass (per-mesh rates for kD = 1; per input revolution n_f kD rate_f,
-    so dH_f/dtau = (n_f rate_f / m) / (P' n1 / m)):
-
-    * ``r0``: the largest rate dH/dtau (eq. 8.32);
-    * ``edge_lo`` / ``edge_hi``: the largest rate on the first / last ``EDGE_SHARE`` of the flank over r0
-      (how close the ends of the active profile come to the deepest point: where the FE's deepest wear
-      moves to when the tooth deflection loads a path end harder than the quasi-steady sharing does);
-    * ``peak_at``: where r0 sits along the flank (0 start, 1 end of the active profile);
-    * ``contact_ratio`` of the mesh.
-    """
-    n1, n2 = stage.meshes_per_input_rev1, stage.meshes_per_input_rev2
-    out = []
-    for rate in (mp.rate1, mp.rate2 * n2 / n1):
-        r = np.asarray(rate, dtype=float) / stage.load_n_mm
-        r0 = float(r.max())
-        k = max(1, int(round(EDGE_SHARE * r.size)))
-        out.append({"r0": r0, "edge_lo": float(r[:k].max() / r0), "edge_hi": float(r[-k:].max() / r0),
-                    "peak_at": float(np.argmax(r) / (r.size - 1)),
-                    "contact_ratio": float(stage.geometry.contact_ratio)})
-    return out[0], out[1]
-
-
-DESCRIPTORS = ("r0", "edge_lo", "edge_hi", "peak_at", "contact_ratio")
-
-
-def finished_runs(table: pd.DataFrame) -> pd.DataFrame:
-    """The rows of the runs that finished (``surrogate_doe.simulate`` marks the others ``failed``)."""
-    if "failed" not in table.columns:
-        return table
-    return table[table["failed"].fillna("") == ""]
-
-
 def resolved_runs(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(resolved, unresolved) rows of the finished runs: an FE run whose worn load curve alternated between
     mesh positions (``fe_wear.load_roughness`` above ``fe_wear.ROUGHNESS_LIMIT``) is no reference: its
@@ -117,39 +43,6 @@ def resolved_runs(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
         return table, table.iloc[:0]
     bad = table["load_roughness"].to_numpy(float) > ROUGHNESS_LIMIT
     return table[~bad], table[bad]
-
-
-def curve_points(table: pd.DataFrame, levels=WEAR_LEVELS) -> pd.DataFrame:
-    """Each run's (tau, H) curve of each flank sampled at ``levels`` x its allowable wear (where reached).
-
-    Linear interpolation of tau in H between the stored cycle-jump states (the jump controller
-    keeps >= 20 states per run and the curve is smooth, so this is the run's own accuracy).
-    """
-    rows = []
-    table = finished_runs(table)
-    for (cid, flank), f in table.groupby(["case_id", "flank"], sort=True):
-        f = f.sort_values("state")
-        tau, wear = f["tau"].to_numpy(float), f["wear"].to_numpy(float)
-        wear = np.maximum.accumulate(wear)   # wear never falls; guards ties of equal states
-        first = f.iloc[0]
-        hmax = float(first["wear_group"])
-        for lv in levels:
-            h = lv * hmax
-            if h > wear[-1] * (1 + 1e-9) or h <= wear[0]:
-                continue
-            t = float(np.interp(h, wear, tau))
-            rows.append({"design_key": design_key(first),
-                         **{k: first[k] for k in ("case_id", "case_hash", "z1", "z2", "x1", "x2", "internal",
-                                                 "load_group", "wear_group", "freq_ratio", "nu")},
-                         "ratio": float(first["z2"]) / float(first["z1"]), "flank": int(flank), "level": lv,
-                         "wear": h, "tau": t})
-    return pd.DataFrame(rows)
-
-
-def design_key(row) -> str:
-    """The design point of a run (the same for its Winkler and its FE run: both realise one design row)."""
-    return "|".join(repr(float(row[k])) for k in ("z1", "z2", "x1", "x2", "internal", "load_group", "wear_group",
-                                                 "freq_ratio", "nu"))
 
 
 def add_descriptors(points: pd.DataFrame) -> pd.DataFrame:
@@ -169,161 +62,3 @@ def add_descriptors(points: pd.DataFrame) -> pd.DataFrame:
     for k, v in cols.items():
         out[k] = v
     return out
-
-
-#: fewest left-out runs of a mesh kind for its own band calibration (else the overall one)
-MIN_RUNS_PER_KIND = 10
-
-
-def _life_rows(points: pd.DataFrame) -> np.ndarray:
-    """Rows at a run's life: the deepest wear level of the run's limiting flank (the flank that
-    reached the allowable wear, i.e. has the level 1 point)."""
-    lv = points["level"].to_numpy(float)
-    return np.isclose(lv, max(WEAR_LEVELS))
-
-
-class GearWearSurrogate(EstimatorParams):
-    """tau_f(H) of a spur mesh stage: rigid estimate x Winkler GP x FE/Winkler GP (module doc).
-
-    Parameters
-    ----------
-    band_sigma : half width of the band in (calibrated) GP standard deviations.
-    n_restarts_optimizer, random_state : of the GP hyper-parameter search (surrogate.gp.fit_gp).
-    n_jobs : processes for the leave-one-run-out fits of the band calibration (joblib).
-    """
-
-    def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0, n_jobs=1):
-        self.band_sigma = band_sigma
-        self.n_restarts_optimizer = n_restarts_optimizer
-        self.random_state = random_state
-        self.n_jobs = n_jobs
-
-    # ------------------------------------------------------------------ fitting
-    def fit(self, fe_points: pd.DataFrame, design_space: dict, provenance: dict | None = None):
-        """Fit c_FE (eq. 8.32) from FE curve points (``curve_points`` with the column ``r0``) of a
-        design over ``design_space`` (``GearDesignSpace.to_dict()``: the envelope)."""
-        from surrogate.gp import fit_gp
-
-        if len(fe_points) == 0:
-            raise InputError("no FE training points")
-        X, y = self._xy(fe_points)
-        self.gp_ = fit_gp(X, y, n_restarts_optimizer=self.n_restarts_optimizer, random_state=self.random_state)
-        from lifepredict.gears.surrogate_doe import GearDesignSpace
-
-        # the envelope is the box the seeded design filled (GearDesignSpace.violations)
-        self.design_space_ = GearDesignSpace.from_dict(design_space).to_dict()
-        self.n_fe_runs_ = int(fe_points["design_key"].nunique())
-        self.n_training_points_ = int(len(fe_points))
-        self.band_scale_ = self._cv_band_scale(fe_points, X, y)
-        self.provenance_ = dict(provenance or {})
-        return self
-
-    @staticmethod
-    def _xy(points):
-        X = features(points)
-        y = np.log(points["tau"].to_numpy(float) * points["r0"].to_numpy(float) / points["wear"].to_numpy(float))
-        return X, y
-
-    def _cv_band_scale(self, points, X, y):
-        """Leave-one-FE-run-out cross validation: the factor on the GP's standard deviation that
-        makes the ``band_sigma`` band cover 90 % of the left-out runs at their LIFE, i.e. at the
-        deepest wear level of the run's limiting flank (what the band is used for; the early
-        curve points are easier and would make it too narrow). >= 1: never narrowed. The
-        left-out life residuals are kept (``cv_residuals_``: log tau, model - FE)."""
-        from joblib import Parallel, delayed
-
-        from surrogate.gp import fit_gp
-
-        runs = points["design_key"].to_numpy()
-        life_rows = _life_rows(points)
-        internal = points["internal"].to_numpy(bool)
-        folds = [(runs == r) for r in np.unique(runs)]
-        folds = [out for out in folds if not out.all() and (out & life_rows).any()]
-
-        def left_out(out):
-            pick = out & life_rows
-            gp = fit_gp(X[~out], y[~out], n_restarts_optimizer=0, random_state=self.random_state)
-            m, s = gp.predict(X[pick])
-            return np.abs(y[pick] - m) / np.maximum(s, 1e-12), m - y[pick], internal[pick]
-
-        # the folds are independent fits with a fixed seed: the same numbers in any order / process
-        found = Parallel(n_jobs=self.n_jobs)(delayed(left_out)(out) for out in folds)
-        if not found:
-            self.band_scale_by_mesh_ = {}
-            return 1.0
-        z, res, kind = (np.concatenate(v) for v in zip(*found))
-        self.cv_residuals_ = res
-        self.cv_z_, self.cv_internal_ = z, kind
-
-        def scale(zs):
-            # finite-sample (split-conformal) rank: the ceil((n + 1) 0.9)-th smallest of n exchangeable
-            # scores covers a new one with probability >= 0.9; the plain 0.9 quantile covers ~0.9 n/(n+1)
-            # and less (held-out 87 % with it on the first build of this design)
-            zs = np.sort(zs)
-            k = min(zs.size, math.ceil((zs.size + 1) * 0.9))
-            return max(1.0, float(zs[k - 1]) / float(self.band_sigma))
-
-        # the same calibration per mesh kind where there are enough left-out runs of it: the FE's
-        # departure from the fast model differs between external and internal meshes (docs/gear_surrogate.md)
-        overall = scale(z)
-        self.band_scale_by_mesh_ = {name: (scale(z[kind == flag]) if np.count_nonzero(kind == flag) >= MIN_RUNS_PER_KIND
-                                           else overall)
-                                    for name, flag in (("external", False), ("internal", True))}
-        return overall
-
-    # ------------------------------------------------------------------ prediction
-    def _check_fitted(self):
-        if not hasattr(self, "gp_"):
-            raise InputError("the gear surrogate is not fitted")
-
-    def envelope_violations(self, groups: dict) -> list[str]:
-        """What of a stage (``surrogate_doe.stage_groups``) lies outside the trained design space."""
-        from lifepredict.gears.surrogate_doe import GearDesignSpace
-
-        self._check_fitted()
-        return GearDesignSpace.from_dict(self.design_space_).violations(groups)
-
-    def predict_tau(self, groups: dict, wear, flank: int, desc: dict):
-        """(mean, lo, hi) of tau at the wear depths ``wear`` (H = h/m, array) of ``flank`` (1/2), whose
-        unworn-pass descriptors are ``desc`` (``descriptors_from_pass``)."""
-        self._check_fitted()
-        H = np.atleast_1d(np.asarray(wear, dtype=float))
-        t = {g: np.full(H.size, float(groups[g])) for g in GROUPS}
-        t.update({k: np.full(H.size, float(desc[k])) for k in DESCRIPTORS})
-        t["internal"] = np.full(H.size, float(bool(groups["internal"])))
-        t["wear"] = H
-        t["flank"] = np.full(H.size, float(flank))
-        r0 = float(desc["r0"])
-        X = features(t)
-        m, s = self.gp_.predict(X)
-        by_mesh = getattr(self, "band_scale_by_mesh_", None) or {}
-        s = by_mesh.get("internal" if bool(groups["internal"]) else "external", self.band_scale_) * s
-        base = np.log(H / r0)
-        k = float(self.band_sigma)
-        return np.exp(base + m), np.exp(base + m - k * s), np.exp(base + m + k * s)
-
-    def predict(self, X) -> np.ndarray:
-        """Mean wear time tau per row of a table X (DataFrame or dict of arrays) of what ``fit`` is
-        given: the GROUPS, ``internal``, ``wear`` (H), ``flank`` (1/2) and the flank's DESCRIPTORS
-        (``r0`` ...), e.g. ``add_descriptors(curve_points(table))``. Row by row the mean of
-        :meth:`predict_tau`. No envelope check here (:meth:`envelope_violations`).
-
-        With it, the inherited ``score(X, y)`` is scikit-learn's regressor score: R^2 of
-        ``predict(X)`` against the wear times y (``sklearn.metrics.r2_score(y, predict(X))``).
-        Lives span decades, so R^2 in tau is dominated by the longest; score log tau with
-        ``r2_score(np.log(y), np.log(model.predict(X)))``."""
-        self._check_fitted()
-        Z = features(X)
-        m, _ = self.gp_.predict(Z, return_std=False)
-        wear = np.asarray(X["wear"], dtype=float)
-        return np.exp(np.log(wear / np.asarray(X["r0"], dtype=float)) + m)
-
-    def stage_life_tau(self, groups: dict, descs: tuple[dict, dict], wear: float | None = None) -> dict:
-        """Life of a stage in wear time: the flank that first reaches ``wear`` (default: the
-        stage's allowable wear group) and its tau with the band."""
-        H = float(groups["wear_group"] if wear is None else wear)
-        preds = [self.predict_tau(groups, [H], f, descs[f - 1]) for f in (1, 2)]
-        f = 1 if preds[0][0][0] <= preds[1][0][0] else 2
-        m, lo, hi = (float(v[0]) for v in preds[f - 1])
-        other = preds[2 - f][0][0]
-        return {"flank": f, "mean": m, "lo": lo, "hi": hi, "other_flank_mean": float(other)}
