@@ -56,7 +56,7 @@ import time
 
 import numpy as np
 
-from lifepredict.errors import ConvergenceError, InputError, require_array, require_nonnegative, require_positive
+from lifepredict.errors import PARAM_SLOT, ConvergenceError, InputError, require_array, require_nonnegative, require_positive
 from lifepredict.physics.materials import Material
 
 from fem.compliance import BodyCompliance, BodyRequest, stiffness_exponent, tributary_areas
@@ -217,8 +217,8 @@ class ContactModel:
         dist = np.sqrt(np.sum(lat * lat, axis=0))
         sel = dist <= rc * (1 + 1e-9)
         if np.count_nonzero(sel) < 3:
-            raise InputError("mesh size: fewer than 3 surface nodes in the contact zone; refine mesh_size",
-                             param="mesh_size")
+            raise InputError("mesh size: fewer than 3 surface nodes in the contact zone; refine {param}",
+                             param="mesh_size", suggest=True)
         disc_c = disc.surface_nodes[sel]
         order = np.lexsort(dpts[lateral_axes][::-1][:, sel]) if dim == 3 else np.argsort(dpts[0, sel])
         disc_c = disc_c[order]
@@ -286,8 +286,8 @@ class ContactModel:
             raise InputError(f"load {load:g} N: the contact reaches the edge of the refined zone "
                              f"(candidate radius {self.candidate_radius_mm:g} mm); build the model for this load")
         if np.count_nonzero(active) < 3:
-            raise InputError(f"mesh size: only {np.count_nonzero(active)} node(s) in contact; refine mesh_size",
-                             param="mesh_size")
+            raise InputError(f"mesh size: only {np.count_nonzero(active)} node(s) in contact; refine {PARAM_SLOT}",
+                             param="mesh_size", suggest=True)
         return self._result(load, mu, f, delta, gap, active, history, time.perf_counter() - t0)
 
     @property

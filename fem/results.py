@@ -66,7 +66,7 @@ def check_export_format(fmt: str) -> None:
         try:  # meshio's XDMF writer needs h5py even for inline XML data
             import h5py  # noqa: F401
         except ModuleNotFoundError:
-            raise InputError("fmt='xdmf' needs h5py (pip install h5py); use 'vtu'", param="fmt='xdmf'") from None
+            raise InputError("{param} needs h5py (pip install h5py); use 'vtu'", param="fmt", value="xdmf") from None
 
 
 def export_deformed(model, result: ContactResult, directory, fmt: str = "vtu", stress: bool = True) -> list[Path]:

@@ -14,7 +14,7 @@ from typing import Callable
 
 import numpy as np
 
-from lifepredict.errors import InputError, require_positive
+from lifepredict.errors import PARAM_SLOT, InputError, require_positive
 from lifepredict.physics.hertz import line_contact, sphere_on_flat
 from lifepredict.physics.materials import Material, effective_modulus_mpa
 from lifepredict.schema import CASE_RANGES
@@ -39,9 +39,10 @@ class ContactScene:
 
 
 def _check_mesh_size(mesh_size: float) -> float:
-    h = require_positive("mesh size", mesh_size)
+    h = require_positive("mesh size", mesh_size, param="mesh_size")
     if h > 0.5:
-        raise InputError(f"mesh size {h:g} (element size / contact size) gives too few contact nodes; use <= 0.5")
+        raise InputError(f"{PARAM_SLOT} {h:g} (element size / contact size) gives too few contact nodes; use <= 0.5",
+                         param="mesh_size", spelled="mesh size")
     return h
 
 
@@ -294,7 +295,7 @@ def build_ring_on_ring(load_n: float | None, pin: Material, disc: Material, *, r
     if per_length < floor:
         # the reference is a line contact of load per circumference: its range (lifepredict.schema,
         # >= 1 nN, below it adhesion dominates) is a floor on the ring load, named in the ring's terms
-        raise InputError(f"load_n {load:g} N is below the ring-on-ring limit {floor * circumference:.3g} N: over the "
+        raise InputError(f"{PARAM_SLOT} {load:g} N is below the ring-on-ring limit {floor * circumference:.3g} N: over the "
                          f"{circumference:.4g} mm mean circumference it is {per_length:.3g} N/mm, below the "
                          f"line-contact range (>= {floor:g} N/mm)", param="load_n")
     hz = line_contact(per_length, rs, effective_modulus_mpa(pin, disc))
@@ -306,10 +307,10 @@ def build_ring_on_ring(load_n: float | None, pin: Material, disc: Material, *, r
         # gap profile and the tolerances that pair and find the face nodes) the mesh is round-off, not
         # the contact. b ~ sqrt(load): the smallest load that keeps the step is load (h_min / step)^2.
         need = load * (h_min / (0.5 * h_rel * b)) ** 2
-        raise InputError(f"load_n {load:g} N on the ring section radius {rs:g} mm (Ec "
+        raise InputError(f"{PARAM_SLOT} {load:g} N on the ring section radius {rs:g} mm (Ec "
                          f"{effective_modulus_mpa(pin, disc):.4g} MPa) at mesh size {h_rel:g}: Hertz half width "
                          f"{b:.3g} mm, node step {0.5 * h_rel * b:.3g} mm below the {h_min:.3g} mm that floating point "
-                         f"resolves {geom.lower_outer_radius_mm:g} mm off the axis; the ring needs load_n >= {need:.3g} N "
+                         f"resolves {geom.lower_outer_radius_mm:g} mm off the axis; the ring needs {PARAM_SLOT} >= {need:.3g} N "
                          "(or a larger mesh size)", param="load_n")
     if zone * b > 0.8 * rs:
         raise InputError(f"load {load:g} N: Hertz half width {b:.3g} mm is too large for the ring section "

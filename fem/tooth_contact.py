@@ -295,7 +295,8 @@ class ToothContactModel:
             cpair.append(np.full(idx.size, ip))
             tt.append(t[idx])
             if idx.size < 5:
-                raise InputError("mesh-size: fewer than 5 flank nodes in a contact zone; reduce the mesh size")
+                raise InputError("{param}: fewer than 5 flank nodes in a contact zone; reduce the mesh size",
+                                 param="mesh_size", suggest=True, spelled="mesh size")
         cand = np.concatenate(cand)
         if np.unique(cand).size != cand.size:
             raise InputError("two contact zones overlap on one flank (mesh position at a tip edge)")

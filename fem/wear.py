@@ -545,7 +545,8 @@ class WearProcessor:
 
     def _restore(self, path, hist: FEWearHistory, distance_mm, n_out):
         if path is None:
-            raise InputError("resume needs a checkpoint: give out_dir of the interrupted run", param="out_dir")
+            raise InputError("resume needs a checkpoint: give {param} of the interrupted run", param="out_dir",
+                             suggest=True)
         arrays, meta = load_checkpoint(path)
         for key, mine in (("distance_mm", distance_mm), ("n_out", n_out), ("strategy", self.control.strategy),
                           ("tolerance", self.control.tolerance), ("bodies", self.all_body_names)):

@@ -25,20 +25,17 @@ class InputError(ValueError):
     ``param``, or ``param=value`` when a ``value`` is suggested: ``ci='profile'``), a command
     line its flag (:meth:`shown_as`: ``--ci profile``). No text of a message is ever searched:
     a message without the slot is shown as written (a TOML or JSON reader's messages name the
-    file's key and carry no ``param``).
+    file's key and carry no ``param``). ``suggest``: the message advises setting the parameter
+    (``refine {param}``) rather than blaming its value, so a command line shows its flag whether
+    or not it was given (as for a suggested ``value``).
     """
 
-    def __init__(self, *args, param: str | None = None, value=None, spelled: str | None = None):
-        # the older convention (fem, gears, report, design, surrogate until their owners move to
-        # the slot): ``param`` was the text of the message naming the parameter; it is read as
-        # the slot once, here, so that no command line ever searches a message
-        self.legacy = bool(param and len(args) == 1 and isinstance(args[0], str) and PARAM_SLOT not in args[0]
-                           and param in args[0])
-        if self.legacy:
-            args = (args[0].replace(param, PARAM_SLOT, 1),)
+    def __init__(self, *args, param: str | None = None, value=None, spelled: str | None = None,
+                 suggest: bool = False):
         super().__init__(*args)
         self.param = param
         self.value = value
+        self.suggest = bool(suggest)
         if spelled is None and param is not None:
             spelled = param if value is None else f"{param}={value!r}"
         self.spelled = spelled

@@ -77,7 +77,8 @@ def read_test(path, fmt: str | None = None) -> WearTest:
         try:
             fmt = detect_format(text)
         except InputError as exc:   # the file named in front; the parameter kept
-            raise InputError(f"{p}: {exc.template}", param=exc.param, value=exc.value, spelled=exc.spelled) from None
+            raise InputError(f"{p}: {exc.template}", param=exc.param, value=exc.value, spelled=exc.spelled,
+                             suggest=exc.suggest) from None
     return _parse_te67(p, text) if fmt == "te67" else _parse_csv(p, text)
 
 

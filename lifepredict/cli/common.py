@@ -133,8 +133,8 @@ PARAM_FLAGS = {
     "force": "--force", "allow_extrapolation": "--allow-extrapolation", "window": "--window",
     "kd_ci95": "--kd-ci", "kd_ci": "--kd-ci", "out_dir": "--out", "jobs": "--jobs", "verify_k": "--verify",
     "target_hours": "--target-hours", "target_cycles": "--target-cycles",
-    # the older convention's params (the text naming them: lifepredict.errors.InputError.legacy)
-    "fmt='xdmf'": "--format", "force=True": "--force",
+    # fe contact's gear pair
+    "stage": "--stage", "position_mm": ("--position-mm", "--roll-angle"),
 }
 
 
@@ -152,9 +152,9 @@ def flag_for(param, args=None, *, given: bool = True) -> str | None:
 
 def flag_message(exc: InputError, args=None) -> str:
     """The message of a library ``InputError`` with its parameter shown as the command's flag
-    (``flag_for``; a suggested value, ``exc.value``, needs the flag to exist, a value at fault
-    the flag to be given): at the message's slot, or in front of a message without one."""
-    given = getattr(exc, "value", None) is None and not getattr(exc, "legacy", False)
+    (``flag_for``; a suggested value, ``exc.value``, or a suggested parameter, ``exc.suggest``,
+    needs the flag to exist, a value at fault the flag to be given): at the message's slot, or in front of a message without one."""
+    given = getattr(exc, "value", None) is None and not getattr(exc, "suggest", False)
     flag = flag_for(getattr(exc, "param", None), args, given=given)
     if flag is None:
         return str(exc)

@@ -222,16 +222,9 @@ def _gear_pair(args, t0, stage_dir=None) -> int:
     mu = require_nonnegative("--friction", args.friction)
     kw = {} if args.mesh_size is None else {"mesh_size": require_positive("--mesh-size", args.mesh_size)}
     scene = load_scene(args.gear)
-    try:
-        model, res, stage, xi = gear_fe.tooth_contact(scene, args.stage, roll_angle_deg=args.roll_angle,
-                                                      position_mm=args.position_mm, friction=mu, **kw)
-    except InputError as exc:
-        msg = str(exc)
-        for key, flag in (("stage =", "--stage"), ("position ", "--position-mm/--roll-angle"),
-                          ("mesh-size", "--mesh-size")):
-            if msg.startswith(key):
-                raise InputError(f"{flag}: {msg}") from None
-        raise
+    # the library's errors name their parameter (stage, position_mm, mesh_size): guarded shows the flag
+    model, res, stage, xi = gear_fe.tooth_contact(scene, args.stage, roll_angle_deg=args.roll_angle,
+                                                  position_mm=args.position_mm, friction=mu, **kw)
     names = (stage.gear1.name, stage.gear2.name)
     payload = {
         "scene": "gear-pair", "gear_file": args.gear, "stage": stage.name,

@@ -61,12 +61,7 @@ def calibration_from_args(args):
 def _window(text):
     from lifepredict.report.page import parse_window
 
-    try:
-        return parse_window(text)
-    except InputError as exc:   # the library speaks of the window; name the flag
-        if getattr(exc, "param", None) is not None:
-            raise
-        raise InputError(f"--window {text}: {exc}") from None
+    return parse_window(text)      # its errors name the parameter (guarded shows --window)
 
 
 def staged_report(out_dir, write):

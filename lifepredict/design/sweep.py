@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lifepredict.errors import InputError
+from lifepredict.errors import PARAM_SLOT, InputError
 from lifepredict.design.model import (ROW_KEYS, Design, DirectLifeModel, ScaledLifeModel)
 from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
 from lifepredict.versions import library_versions
@@ -56,7 +56,7 @@ class Target:
         for name, v in (("target_hours", self.hours), ("target_cycles", self.cycles)):
             if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))
                                   or not (math.isfinite(v) and v > 0)):
-                raise InputError(f"{name} must be a finite number > 0, got {v!r}", param=name)
+                raise InputError(f"{PARAM_SLOT} must be a finite number > 0, got {v!r}", param=name)
 
     @property
     def given(self) -> bool:
@@ -366,7 +366,7 @@ def cap_jobs(jobs) -> int:
     """``jobs`` (an integer >= 1) capped at ``available_cores()`` with one warning: more workers
     than cores only add start-up time and memory (100 000 workers never started)."""
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-        raise InputError(f"jobs must be an integer >= 1, got {jobs!r}", param="jobs")
+        raise InputError(f"{PARAM_SLOT} must be an integer >= 1, got {jobs!r}", param="jobs")
     cores = available_cores()
     if jobs > cores:
         warnings.warn(f"jobs = {jobs} is more than the {cores} cores available: running {cores} workers",
@@ -399,7 +399,7 @@ def plan_design(gear_path, vary: list[str], out_dir, quantile: str = "p10", samp
     if backend not in ("local", "dask"):
         raise InputError(f"backend must be 'local' or 'dask', got {backend!r}")
     if isinstance(verify_k, bool) or not isinstance(verify_k, int) or verify_k < 0:
-        raise InputError(f"verify_k must be an integer >= 0, got {verify_k!r}", param="verify_k")
+        raise InputError(f"{PARAM_SLOT} must be an integer >= 0, got {verify_k!r}", param="verify_k")
     check_seed(seed)
     if backend == "dask":
         try:
@@ -589,16 +589,10 @@ def _checked(name: str, value, key):
     """``schema.check_value`` with ``name`` marked as the parameter (the command line shows its flag)."""
     from lifepredict.schema import check_value
 
-    try:
-        return check_value(name, value, key)
-    except InputError as exc:
-        raise InputError(str(exc), param=name) from None
+    return check_value(name, value, key, param=name)
 
 
 def _window(text: str):
     from lifepredict.report.page import parse_window
 
-    try:
-        return parse_window(text)
-    except InputError as exc:   # the messages start with 'window': the command line shows its flag there
-        raise InputError(str(exc), param="window") from None
+    return parse_window(text)

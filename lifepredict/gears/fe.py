@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from lifepredict.errors import InputError, require_positive
+from lifepredict.errors import PARAM_SLOT, InputError, require_positive
 from lifepredict.physics.materials import Material
 
 
@@ -97,7 +97,8 @@ def find_stage(scene, name: str | None):
     for st in scene.stages:
         if st.name == name:
             return st
-    raise InputError(f"stage = {name!r} is not in the scene; choose one of {', '.join(s.name for s in scene.stages)}")
+    raise InputError(f"{PARAM_SLOT} {name!r} is not in the scene; choose one of {', '.join(s.name for s in scene.stages)}",
+                     param="stage")
 
 
 def position_from(stage, roll_angle_deg: float | None = None, position_mm: float | None = None) -> float:
@@ -110,7 +111,8 @@ def position_from(stage, roll_angle_deg: float | None = None, position_mm: float
     if not g.xi_start_mm - 1e-9 <= xi <= g.xi_end_mm + 1e-9:
         lo, hi = g.xi_start_mm, g.xi_end_mm
         raise InputError(f"position {xi:.6g} mm is outside the path of contact {lo:.6g}..{hi:.6g} mm "
-                         f"(roll angle {math.degrees(lo / g.rb1_mm):.4g}..{math.degrees(hi / g.rb1_mm):.4g} deg)")
+                         f"(roll angle {math.degrees(lo / g.rb1_mm):.4g}..{math.degrees(hi / g.rb1_mm):.4g} deg)",
+                         param="position_mm")
     return float(xi)
 
 

@@ -230,7 +230,7 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
     refused = not lim_inside
     # The one window guard (OperatingWindow.check): raises unless forced, else the flags.
     flags = win.check(lim_p, lim_v, allow_extrapolation=force, subject="limiting flank point",
-                      refusal="refusing a life figure; pass force=True", param="force=True")
+                      refusal="refusing a life figure; pass {param}", param="force")
     if refused:
         warnings.append("EXTRAPOLATED: the limiting flank point lies outside the calibration window; "
                         "the life figures are extrapolations (forced)")

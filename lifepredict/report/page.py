@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lifepredict.errors import InputError, OutOfWindowError
+from lifepredict.errors import PARAM_SLOT, InputError, OutOfWindowError
 from lifepredict.versions import library_versions
 from lifepredict.gears.geometry import GearScene, load_scene
 from lifepredict.gears.life import LifeResult, predict_life
@@ -89,9 +89,12 @@ def parse_window(text: str) -> OperatingWindow:
         plo, phi = (float(x) for x in p.split(":"))
         vlo, vhi = (float(x) for x in v.split(":"))
     except ValueError:
-        raise InputError(f"window must look like P_LO:P_HI,V_LO:V_HI (MPa, mm/s), got {text!r}",
+        raise InputError(f"{PARAM_SLOT} must look like P_LO:P_HI,V_LO:V_HI (MPa, mm/s), got {text!r}",
                          param="window") from None
-    return OperatingWindow((plo, phi), (vlo, vhi))
+    try:
+        return OperatingWindow((plo, phi), (vlo, vhi))
+    except InputError as exc:   # the window's own words (its bounds): the parameter in front
+        raise InputError(f"{PARAM_SLOT} {text}: {exc}", param="window") from None
 
 
 # ------------------------------------------------------------------ payload
