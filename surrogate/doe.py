@@ -102,30 +102,42 @@ class ReferenceScales:
         return asdict(self)
 
 
+def unit_hypercube(n_dims: int, n_cases: int, seed: int = 0) -> np.ndarray:
+    """(n_cases, n_dims) points of a seeded, scrambled Latin hypercube in the unit cube."""
+    n = int(n_cases)
+    if n < 1:
+        raise InputError(f"number of cases must be >= 1, got {n_cases}")
+    from scipy.stats import qmc
+
+    return qmc.LatinHypercube(d=int(n_dims), seed=int(seed)).random(n)
+
+
+def uniform(u, lo, hi):
+    """Unit-cube coordinates ``u`` mapped linearly onto [lo, hi] (arrays broadcast)."""
+    return lo + u * (hi - lo)
+
+
+def log_uniform(u, lo, hi):
+    """Unit-cube coordinates ``u`` mapped log-uniformly onto [lo, hi] (lo, hi > 0; arrays broadcast)."""
+    return np.exp(np.log(lo) + u * (np.log(hi) - np.log(lo)))
+
+
 def latin_hypercube(space: DesignSpace, n_cases: int, seed: int = 0) -> pd.DataFrame:
     """``n_cases`` points of a seeded, scrambled Latin hypercube over ``space``.
 
     Fixed inputs (lo == hi, one geometry) still take an LHS dimension so that the points
     of the varied inputs do not depend on which inputs are held fixed elsewhere.
     """
-    n = int(n_cases)
-    if n < 1:
-        raise InputError(f"number of cases must be >= 1, got {n_cases}")
+    u = unit_hypercube(len(DESIGN_COLUMNS), n_cases, seed)
     import pandas as pd  # here, not at import: loading a model needs no pandas (~0.5 s)
-    from scipy.stats import qmc
-
-    u = qmc.LatinHypercube(d=len(DESIGN_COLUMNS), seed=int(seed)).random(n)
-
-    def log_uniform(col, lo, hi):
-        return np.exp(np.log(lo) + u[:, col] * (np.log(hi) - np.log(lo)))
 
     geometry_index = np.minimum((u[:, 3] * len(space.geometry)).astype(int), len(space.geometry) - 1)
     return pd.DataFrame({
-        "pi_s": log_uniform(0, *space.pi_s),
-        "load_group": log_uniform(1, *space.load_group),
-        "friction": space.friction[0] + u[:, 2] * (space.friction[1] - space.friction[0]),
+        "pi_s": log_uniform(u[:, 0], *space.pi_s),
+        "load_group": log_uniform(u[:, 1], *space.load_group),
+        "friction": uniform(u[:, 2], *space.friction),
         "geometry": [space.geometry[i] for i in geometry_index],
-        "kd_ratio": space.kd_ratio[0] + u[:, 4] * (space.kd_ratio[1] - space.kd_ratio[0]),
+        "kd_ratio": uniform(u[:, 4], *space.kd_ratio),
     })
 
 

@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 
 from lifepredict.errors import InputError
+from surrogate.doe import log_uniform, uniform, unit_hypercube
 
 PRESSURE_ANGLE_DEG = 20.0
 #: columns of a design table, in LHS dimension order
@@ -99,18 +100,14 @@ class GearDesignSpace:
 
 def latin_design(space: GearDesignSpace, n_cases: int, seed: int = 0) -> pd.DataFrame:
     """``n_cases`` points of a seeded scrambled Latin hypercube over ``space`` (teeth rounded)."""
-    n = int(n_cases)
-    if n < 1:
-        raise InputError(f"number of cases must be >= 1, got {n_cases}")
-    from scipy.stats import qmc
-
-    u = qmc.LatinHypercube(d=len(DESIGN_COLUMNS), seed=int(seed)).random(n)
+    u = unit_hypercube(len(DESIGN_COLUMNS), n_cases, seed)
+    n = len(u)
 
     def logu(col, lo, hi):
-        return np.exp(np.log(lo) + u[:, col] * (np.log(hi) - np.log(lo)))
+        return log_uniform(u[:, col], lo, hi)
 
     def lin(col, lo, hi):
-        return lo + u[:, col] * (hi - lo)
+        return uniform(u[:, col], lo, hi)
 
     internal = u[:, 8] < space.internal
     z1 = np.rint(lin(2, space.z1[0] - 0.499, space.z1[1] + 0.499)).astype(int)
@@ -124,7 +121,7 @@ def latin_design(space: GearDesignSpace, n_cases: int, seed: int = 0) -> pd.Data
         lg_hi = np.minimum(lg_hi, wear / space.min_wear_over_load)
         if np.any(lg_hi <= space.load_group[0]):
             raise InputError("design space: wear_group / min_wear_over_load falls below the load group's lower bound")
-    load = np.exp(np.log(space.load_group[0]) + u[:, 0] * (np.log(lg_hi) - np.log(space.load_group[0])))
+    load = log_uniform(u[:, 0], space.load_group[0], lg_hi)
     return pd.DataFrame({
         "load_group": load, "wear_group": wear,
         "z1": z1, "z2": z2, "ratio": z2 / z1, "x1": x1, "x2": x2,
