@@ -254,12 +254,13 @@ def _cache_save(path: Path | None, value) -> None:
 
 
 def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc: str = "", progress: bool = False):
-    """``[fn(*t) for t in tasks]`` with joblib (local processes) or Dask; tqdm bar on stderr."""
+    """``[fn(*t) for t in tasks]`` with joblib (local processes) or Dask; a progress bar on stderr
+    when ``progress`` and the one switch (``lifepredict.progress``) are on."""
     if not tasks:
         return []
-    from tqdm import tqdm
+    from lifepredict.progress import progress_bar, progress_enabled
 
-    bar = tqdm(total=len(tasks), desc=desc, disable=not progress, file=None, leave=False)
+    bar = progress_bar(len(tasks), desc=desc, enabled=progress and progress_enabled(), leave=False)
     try:
         if n_jobs == 1 and backend == "local":
             out = []
