@@ -213,7 +213,7 @@ def worker(args: list[str]) -> dict:
     from lifepredict.progress import blas_threads
 
     kind = args[0]
-    with blas_threads() as limit:  # LIFEPREDICT_BLAS_THREADS, else 1: what the CLI applies
+    with blas_threads(whole_process=True) as limit:  # LIFEPREDICT_BLAS_THREADS, else 1: what the CLI applies
         if kind in ("axi-default", "3d") or kind in FE_MODES:
             out = worker_fe_hertz(kind, float(args[1]))
         elif kind == "tamaas":

@@ -47,7 +47,7 @@ from lifepredict.errors import InputError, require_nonnegative, require_positive
 from lifepredict.physics import gear_geometry as gg
 from lifepredict.physics.hertz import line_half_width_mm
 from lifepredict.physics.materials import Material
-from lifepredict.progress import resolve_blas_threads
+from lifepredict.progress import blas_threads
 
 from fem.contact import contact_edges, solve_lcp
 from fem.elasticity import isotropic_stiffness, lame_mpa
@@ -103,16 +103,12 @@ def _one_blas_thread(method):
     command). The dense work here is small (Schur blocks and compliances of a few hundred rows), and
     numpy's threaded OpenBLAS spends more time waiting than working on a busy 2-core box: np.linalg.inv
     of the 228 x 228 Schur block of the steel pair took 0.3 s with two threads under load, 6 ms with one.
-    Not ``progress.blas_threads``: its thread variables would also pin the pools that first load during a
-    build (scipy's OpenBLAS, OpenMP) to one thread for the rest of a library user's process."""
+    ``progress.blas_threads`` as a library call: only the pools already loaded (thread variables would
+    also pin the pools that first load during a build, scipy's OpenBLAS, OpenMP, for the rest of a
+    library user's process)."""
     @functools.wraps(method)
     def wrapper(*args, **kwargs):
-        limit = resolve_blas_threads()
-        if limit is None:
-            return method(*args, **kwargs)
-        from threadpoolctl import threadpool_limits
-
-        with threadpool_limits(limits=limit, user_api="blas"):
+        with blas_threads():
             return method(*args, **kwargs)
 
     return wrapper

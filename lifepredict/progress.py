@@ -39,18 +39,20 @@ API
     ``logging_configured()`` says whether it ran (the CLI's ``progress`` lines use the logger
     then, and print to stderr otherwise).
 
-``blas_threads(n=None)``
-    Context manager limiting BLAS/OpenMP thread pools to ``n`` threads while inside.
+``blas_threads(n=None, whole_process=False)``
+    The one BLAS limit: a context manager limiting the BLAS pools already loaded to ``n``
+    threads while inside (threadpoolctl; every layer's limit is this one).
     ``n=None`` reads ``LIFEPREDICT_BLAS_THREADS`` (default 1); ``n=0`` means no limit
     (the libraries' own default: one thread per core). Why one thread: on a 2-core box
     numpy's and scipy's OpenBLAS each start a pool and fight over the cores; our sparse
     and small dense work does not gain from BLAS threads (issue 10: the 3D wear run takes
     0.62x the time with one thread). Libraries already loaded are limited through
-    ``threadpoolctl.threadpool_limits``; for ones loaded later inside the block (our imports
-    are lazy, so scipy's OpenBLAS usually is) the ``OPENBLAS_NUM_THREADS`` /
-    ``OMP_NUM_THREADS`` / ``MKL_NUM_THREADS`` variables are set for the duration of the block,
-    which those libraries read when they load (such a pool keeps the limit after the block;
-    the CLI applies it once for the whole command). ``resolve_blas_threads(n)`` returns the
+    threadpoolctl and restored after the block. With ``whole_process`` (the CLI, once for the
+    whole command) also the ones loaded later inside the block (our imports are lazy, so
+    scipy's OpenBLAS usually is): the ``OPENBLAS_NUM_THREADS`` / ``OMP_NUM_THREADS`` /
+    ``MKL_NUM_THREADS`` variables are set for the duration of the block, which those libraries
+    read when they load (such a pool keeps the limit after the block, so a library call never
+    sets them). ``resolve_blas_threads(n)`` returns the
     number that would be applied (``None`` = no limit) and raises ``InputError`` on a bad
     value.
 """
@@ -161,9 +163,30 @@ def resolve_blas_threads(n=None) -> int | None:
     return None if n == 0 else n
 
 
+_CONTROLLER: list = []      # [(len(sys.modules) when made, ThreadpoolController)]
+
+
+def _loaded_pools():
+    """A threadpoolctl controller of the pools loaded now: made once per process (finding the
+    libraries costs ~1 ms, a limit on a known controller ~0.02 ms) and made again when modules were
+    imported since (a new extension module may have brought its own BLAS: scipy's OpenBLAS)."""
+    n_modules = len(sys.modules)
+    if not _CONTROLLER or _CONTROLLER[0][0] != n_modules:
+        from threadpoolctl import ThreadpoolController  # a scikit-learn dependency
+
+        _CONTROLLER[:] = [(len(sys.modules), ThreadpoolController())]
+    return _CONTROLLER[0][1]
+
+
 @contextlib.contextmanager
-def blas_threads(n=None):
-    """Limit BLAS/OpenMP pools to ``n`` threads inside the block (see the module docstring).
+def blas_threads(n=None, *, whole_process: bool = False):
+    """THE BLAS limit (see the module docstring): the BLAS pools loaded now limited to ``n``
+    threads inside the block (``n=None``: $LIFEPREDICT_BLAS_THREADS, default 1; 0: no limit),
+    through threadpoolctl, and restored after. A library call uses it as it is: a pool that first
+    loads inside the block is not touched (its thread variables would pin it for the rest of the
+    caller's process). ``whole_process``: the caller owns the process (the CLI, for a whole
+    command): the load-time variables (OPENBLAS_NUM_THREADS, OMP_NUM_THREADS, MKL_NUM_THREADS)
+    are set for the block too, so pools loading inside it start at the limit and keep it.
 
     Yields the applied limit (``None`` when unlimited).
     """
@@ -171,13 +194,11 @@ def blas_threads(n=None):
     if limit is None:
         yield None
         return
-    saved = {k: os.environ.get(k) for k in _LOAD_TIME_VARS}
-    for k in _LOAD_TIME_VARS:  # for pools that load inside the block
+    saved = {k: os.environ.get(k) for k in _LOAD_TIME_VARS} if whole_process else {}
+    for k in saved:  # for pools that load inside the block
         os.environ[k] = str(limit)
     try:
-        from threadpoolctl import threadpool_limits
-
-        with threadpool_limits(limits=limit):  # for pools already loaded
+        with _loaded_pools().limit(limits=limit, user_api="blas"):  # for pools already loaded
             yield limit
     finally:
         for k, v in saved.items():

@@ -37,25 +37,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lifepredict.progress import blas_threads
+
 SQRT5 = math.sqrt(5.0)
-
-_BLAS_CONTROLLER = []
-
-
-def _blas_controller():
-    """One threadpoolctl controller per process (discovering the BLAS libraries costs ms; a
-    limit() context on a known controller costs ~0.07 ms)."""
-    if not _BLAS_CONTROLLER:
-        # The controller limits the BLAS libraries loaded when it is made: scipy's (its own
-        # OpenBLAS in the wheels, used by solve_triangular) must be among them. Without this
-        # import a first batch prediction in a fresh process ran its solve on 2 threads (one
-        # standard deviation in 300 came out 4e-13 relative away from the one-thread value).
-        import scipy.linalg  # noqa: F401
-        from threadpoolctl import ThreadpoolController  # a scikit-learn dependency
-
-        _BLAS_CONTROLLER.append(ThreadpoolController())
-    return _BLAS_CONTROLLER[0]
-
 
 @dataclass(eq=False)
 class FittedGP:
@@ -115,7 +99,13 @@ class FittedGP:
             # Several rows: the triangular solve becomes a BLAS-3 call, and OpenBLAS's threads on
             # a busy 2-core box made it 2-4x slower than one thread at every batch size measured
             # (2..5000 rows, benchmarks/bench_surrogate.py); one row is a BLAS-2 solve, unthreaded.
-            with _blas_controller().limit(limits=1, user_api="blas"):
+            # scipy's BLAS (its own OpenBLAS in the wheels, used by solve_triangular) loaded
+            # before the limit, so that the limit covers it: without this import a first batch
+            # prediction in a fresh process ran its solve on 2 threads (one standard deviation
+            # in 300 came out 4e-13 relative away from the one-thread value).
+            import scipy.linalg  # noqa: F401
+
+            with blas_threads(1):
                 return self._predict(Z, return_std)
         return self._predict(Z, return_std)
 
@@ -246,8 +236,6 @@ def fit_gp(Z, target, *, n_restarts_optimizer: int = 1, random_state=0, length_s
     from sklearn.exceptions import ConvergenceWarning
     from sklearn.gaussian_process import GaussianProcessRegressor
     from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
-    from threadpoolctl import threadpool_limits  # a scikit-learn dependency
-
     Z = np.asarray(Z, dtype=float)
     target = np.asarray(target, dtype=float)
     mean = Z.mean(axis=0)
@@ -265,7 +253,7 @@ def fit_gp(Z, target, *, n_restarts_optimizer: int = 1, random_state=0, length_s
                                   random_state=random_state)
     # A few hundred rows: multi-threaded BLAS gains nothing and, on a busy 2-core box,
     # oversubscription made the fit ~10x slower (20 s vs 2 s measured). One thread.
-    with threadpool_limits(limits=1), warnings.catch_warnings():
+    with blas_threads(1), warnings.catch_warnings():
         # A length scale at its upper bound means "this feature does not matter" (friction
         # is already inside kD_eff for the GIWM twin, or held at 0 for FE): expected.
         warnings.simplefilter("ignore", ConvergenceWarning)

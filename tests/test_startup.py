@@ -188,11 +188,13 @@ def test_bad_thread_settings_are_one_line_errors():
 def test_blas_threads_context_restores_the_environment(monkeypatch):
     monkeypatch.setenv("OMP_NUM_THREADS", "7")
     monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
-    with blas_threads(1) as n:
+    with blas_threads(1, whole_process=True) as n:
         assert n == 1 and os.environ["OPENBLAS_NUM_THREADS"] == "1" and os.environ["OMP_NUM_THREADS"] == "1"
     assert os.environ["OMP_NUM_THREADS"] == "7" and "OPENBLAS_NUM_THREADS" not in os.environ
     with blas_threads(0) as n:   # no limit: nothing touched
         assert n is None and os.environ["OMP_NUM_THREADS"] == "7"
+    with blas_threads(1) as n:   # a library call: only the pools already loaded, no variables
+        assert n == 1 and os.environ["OMP_NUM_THREADS"] == "7" and "OPENBLAS_NUM_THREADS" not in os.environ
 
 
 # --------------------------------------------------------------------------- progress and logging

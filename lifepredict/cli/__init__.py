@@ -78,7 +78,7 @@ def main(argv=None) -> int:
     bars_were_on = progress.progress_enabled()
     progress.set_progress_enabled(not (getattr(args, "no_progress", False) or getattr(args, "json", False)))
     try:
-        with progress.blas_threads(getattr(args, "threads", None)):
+        with progress.blas_threads(getattr(args, "threads", None), whole_process=True):
             code = args.func(args)
     except InputError as exc:
         print(f"lifepredict {args.command}: error: {exc}", file=sys.stderr)
