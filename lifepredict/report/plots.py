@@ -99,6 +99,17 @@ def report_figures(res) -> list[ReportFigure]:
         return _report_figures(res, plt)
 
 
+def _single_axes_figure(fig, ax, xlabel: str, ylabel: str, axes_title: str, key: str, title: str,
+                        caption: str) -> ReportFigure:
+    """A one-axes report figure finished: axis labels, axes title, legend, then the figure as a
+    ``ReportFigure`` (its PNG; the figure is closed)."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(axes_title)
+    ax.legend(fontsize=7)
+    return ReportFigure(key, title, png_base64(fig), caption)
+
+
 def _report_figures(res, plt) -> list[ReportFigure]:
     mark = " (EXTRAPOLATED)" if res.forced else ""
     forced_note = (" The limiting point lies outside the calibration window: every curve is an "
@@ -128,12 +139,9 @@ def _figure_wear_vs_cycles(res, plt, mark: str, forced_note: str) -> ReportFigur
                     label=f"{sr.stage.name}: surrogate band")
             ax.plot(surrogate_band[1], h.max_wear_mm * 1e3, ls="--", lw=0.8, color=line.get_color())
     ax.axhline(sc.allowable_wear_mm * 1e3, color="k", ls="--", lw=1, label="allowable wear")
-    ax.set_xlabel(f"cycles [revolutions of the input shaft ({unit})]")
-    ax.set_ylabel("deepest flank wear [µm]")
-    ax.set_title("Wear depth vs cycles" + mark)
-    ax.legend(fontsize=7)
-    return ReportFigure(
-        "wear_vs_cycles", "Wear depth against cycles", png_base64(fig),
+    return _single_axes_figure(
+        fig, ax, f"cycles [revolutions of the input shaft ({unit})]", "deepest flank wear [µm]",
+        "Wear depth vs cycles" + mark, "wear_vs_cycles", "Wear depth against cycles",
         f"Deepest wear on any flank of each mesh stage against input revolutions. Solid line: the calibrated "
         f"kD; shaded band: the same wear reached sooner or later with the P90 and P10 of kD. The life "
         f"is where a curve first reaches the dashed allowable wear ({sc.allowable_wear_mm * 1e3:.3g} µm); "
@@ -226,12 +234,9 @@ def _figure_pv_window(res, plt, mark: str, forced_note: str) -> ReportFigure:
                label="limiting point", zorder=5)
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("sliding velocity [mm/s]")
-    ax.set_ylabel("contact pressure p_max [MPa]")
-    ax.set_title("p-v window map" + mark)
-    ax.legend(fontsize=7)
-    return ReportFigure(
-        "pv_window", "Operating points against the calibration window", png_base64(fig),
+    return _single_axes_figure(
+        fig, ax, "sliding velocity [mm/s]", "contact pressure p_max [MPa]", "p-v window map" + mark,
+        "pv_window", "Operating points against the calibration window",
         "Every flank operating point (sliding velocity, peak pressure; new and worn) against the "
         "pressure-velocity window in which kD was measured (green box). Blue points are inside, red "
         "outside; the stars are the limiting point (its pressure when new and worn). The life figure is "
@@ -253,12 +258,9 @@ def _figure_pi_map(res, plt, mark: str, forced_note: str) -> ReportFigure:
                zorder=5)
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("Pi_s = sqrt(FN / (Ec² RP kD s))  (system parameter, eq. 3.15b)")
-    ax.set_ylabel("Pi_e = he / sqrt(hw RP)")
-    ax.set_title("When is FE needed (Pi_e / Pi_s)")
-    ax.legend(fontsize=7)
-    return ReportFigure(
-        "pi_map", "Is the global wear model enough? (Pi_s criterion)", png_base64(fig),
+    return _single_axes_figure(
+        fig, ax, "Pi_s = sqrt(FN / (Ec² RP kD s))  (system parameter, eq. 3.15b)", "Pi_e = he / sqrt(hw RP)",
+        "When is FE needed (Pi_e / Pi_s)", "pi_map", "Is the global wear model enough? (Pi_s criterion)",
         f"The dimensionless criterion of theory §4 for the limiting contact (red star) against the "
         f"reference points of the dissertation. Left of the dashed threshold (Pi_s = "
         f"{res.criterion.threshold:.3g}) elastic deformation is small against the wear depth and the "
