@@ -96,7 +96,23 @@ def surrogate_row(design_id: str, scene, refs, model, calibration, quantile: str
     return {**_row_from_result(design_id, res, "surrogate"), **band_columns(res, calibration, quantile)}
 
 
-class SurrogateLifeModel:
+class _SurrogateSettings:
+    """The run settings the surrogate-based models share: the calibration, the parallel run
+    (``n_jobs``, ``backend``, ``progress``), the direct-run cache, the band quantile and the model."""
+
+    def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None, progress: bool = False,
+                 quantile: str = "p10", model=None):
+        self.calibration = calibration
+        self.n_jobs = n_jobs
+        self.backend = backend
+        self.cache_dir = cache_dir
+        self.progress = progress
+        self.quantile = quantile
+        self.model = model
+        self.stats_: dict = {}   # what the last predict measured (design.json stats)
+
+
+class SurrogateLifeModel(_SurrogateSettings):
     """The gear surrogate inside its envelope, the scaled model outside (module docstring).
 
     ``quantile``: the life quantile of the band columns ``life_cycles_band_lo/hi`` (the model band
@@ -109,15 +125,8 @@ class SurrogateLifeModel:
 
     def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None, progress: bool = False,
                  quantile: str = "p10", model=None, exact_window_if=None):
-        self.calibration = calibration
-        self.n_jobs = n_jobs
-        self.backend = backend
-        self.cache_dir = cache_dir
-        self.progress = progress
-        self.quantile = quantile
-        self.model = model
+        super().__init__(calibration, n_jobs, backend, cache_dir, progress, quantile, model)
         self.exact_window_if = exact_window_if
-        self.stats_: dict = {}   # what the last predict measured (design.json stats)
 
     def predict(self, designs: list[Design]) -> list[dict]:
         from lifepredict.gears.surrogate_life import envelope_reasons
@@ -195,21 +204,10 @@ def evaluate_report(design: Design, cal_dict: dict, quantile: str = "p10", model
     return {**dict.fromkeys(ROW_KEYS), **row, "surrogate_outside": why_not}
 
 
-class ReportLifeModel:
+class ReportLifeModel(_SurrogateSettings):
     """Per design what ``report`` runs (``evaluate_report``): the reference of ``--verify`` for the surrogate."""
 
     method = "report"
-
-    def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None, progress: bool = False,
-                 quantile: str = "p10", model=None):
-        self.calibration = calibration
-        self.n_jobs = n_jobs
-        self.backend = backend
-        self.cache_dir = cache_dir
-        self.progress = progress
-        self.quantile = quantile
-        self.model = model
-        self.stats_: dict = {}
 
     def predict(self, designs: list[Design]) -> list[dict]:
         cal = self.calibration.to_dict()
