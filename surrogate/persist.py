@@ -123,15 +123,23 @@ def load_model(path) -> WearSurrogate:
     p = model_path(path)
     if not p.exists():
         raise InputError(f"no surrogate model at {p} (build one with 'lifepredict surrogate build')")
+    return _read_checked(p, WearSurrogate)
+
+
+def _read_checked(p: Path, cls, trusted=None):
+    """The steps both loaders share, on an existing file ``p``: the size guard, the light reader
+    (skops' own for anything it does not know; ``trusted``: the allow-list, default
+    ``TRUSTED_TYPES``), then the object a ``cls``, its FittedGPs and attributes checked and its
+    library versions noted."""
     check_model_file(p)
     try:
-        model = read_skops_light(p)
+        model = read_skops_light(p, trusted)
     except _NotLight:
-        model = _load_with_skops(p)
+        model = _load_with_skops(p, trusted)
     except _Damaged as exc:
         raise _damaged(p, exc.__cause__ or exc) from None
-    if not isinstance(model, WearSurrogate):
-        raise InputError(f"{p} holds a {type(model).__name__}, not a WearSurrogate")
+    if not isinstance(model, cls):
+        raise InputError(f"{p} holds a {type(model).__name__}, not a {cls.__name__}")
     _check_gps(model, p)
     _check_attributes(model, p)
     _note_versions(model, p)
@@ -167,20 +175,7 @@ def load_estimator(path, cls):
     p = Path(path)
     if not p.exists():
         raise InputError(f"no model file at {p}")
-    check_model_file(p)
-    trusted = estimator_types(cls)
-    try:
-        model = read_skops_light(p, trusted)
-    except _NotLight:
-        model = _load_with_skops(p, trusted)
-    except _Damaged as exc:
-        raise _damaged(p, exc.__cause__ or exc) from None
-    if not isinstance(model, cls):
-        raise InputError(f"{p} holds a {type(model).__name__}, not a {cls.__name__}")
-    _check_gps(model, p)
-    _check_attributes(model, p)
-    _note_versions(model, p)
-    return model
+    return _read_checked(p, cls, estimator_types(cls))
 
 
 def _check_gps(model, p: Path) -> None:
