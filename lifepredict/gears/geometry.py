@@ -216,16 +216,54 @@ def _number(sec: dict, secname: str, key: str, unit: str, positive: bool = True,
     return f(f"{secname}.{key}", sec[key], unit)
 
 
+@dataclass(frozen=True)
+class _SceneTerms:
+    """The [scene] and [operation] values of a checked scene dict, read once (``_scene_terms``)."""
+
+    kind: str
+    m: float
+    alpha: float
+    b: float
+    h_allow: float
+    torque: float
+    rpm: float
+    hpd: float | None
+    mu: float | None
+    mu_std: float
+    stiff_override: float | None
+    omega_in: float
+
+
+# what every gear scene assumes (a pair or a planetary stage adds its own load lines)
+_SCENE_ASSUMPTIONS = (
+    "involute spur teeth, no tip relief, no tip shortening, no manufacturing errors",
+    "all teeth of a gear wear alike (each tooth sees the same mesh history); unidirectional drive",
+    "tooth pair compliance: ISO 6336 single pair stiffness 14 N/(mm um) for steel, scaled by Ec",
+    "dry sliding, local Archard law with the calibrated kD on both flanks",
+)
+
+
 def scene_from_dict(d: dict, source: str = "") -> GearScene:
     """Build and validate a scene from the parsed TOML (layout: see docs/gears.md).
 
     Types, ranges and key names are checked first against ``lifepredict.schema.GEAR_SCENE``
-    (unknown keys refused with the nearest valid name); messages name the TOML key.
+    (unknown keys refused with the nearest valid name); messages name the TOML key. The steps:
+    ``_scene_terms`` ([scene], [operation]), then ``_pair_stages`` or ``_planetary_stages``.
     """
     d = _checked(d, source)
     scene = _section(d, "scene")
     op = _section(d, "operation")
     gears = _section(d, "gears")
+    t = _scene_terms(scene, op)
+    build = _pair_stages if t.kind == "pair" else _planetary_stages
+    gear_map, stages, planets, notes = build(d, gears, t)
+    return GearScene(t.kind, t.m, t.alpha, t.b, gear_map, stages, t.torque, t.rpm, t.h_allow, t.hpd, t.mu,
+                     t.mu_std, planets, source, _SCENE_ASSUMPTIONS + notes)
+
+
+def _scene_terms(scene: dict, op: dict) -> _SceneTerms:
+    """Kind, geometry, allowable wear, load, speed, duty and friction of the scene, with the
+    checks that tie them together (hours per day <= 24, friction_std needs friction)."""
     kind = scene.get("kind")
     if kind not in ("pair", "planetary"):
         raise InputError(f"scene.kind must be 'pair' or 'planetary', got {kind!r}")
@@ -247,35 +285,36 @@ def scene_from_dict(d: dict, source: str = "") -> GearScene:
         raise InputError("operation.friction_std needs operation.friction")
     stiff_override = scene.get("mesh_stiffness_n_mm_um")
     omega_in = 2.0 * math.pi * rpm / 60.0
-    assumptions = [
-        "involute spur teeth, no tip relief, no tip shortening, no manufacturing errors",
-        "all teeth of a gear wear alike (each tooth sees the same mesh history); unidirectional drive",
-        "tooth pair compliance: ISO 6336 single pair stiffness 14 N/(mm um) for steel, scaled by Ec",
-        "dry sliding, local Archard law with the calibrated kD on both flanks",
-    ]
-    if kind == "pair":
-        if set(gears) != {"pinion", "gear"}:
-            raise InputError("a pair scene needs exactly [gears.pinion] and [gears.gear]")
-        internal = bool(gears["gear"].get("internal", False)) if isinstance(gears["gear"], dict) else False
-        gd = dict(gears["gear"])
-        gd.pop("internal", None)
-        g1 = _gear("pinion", gears["pinion"])
-        g2 = _gear("gear", gd, internal)
-        geom = build_mesh(g1, g2, m, alpha, b)
-        ec = effective_modulus_mpa(g1.material, g2.material)
-        stage = MeshStage("pinion-gear", g1, g2, geom, ec, torque / geom.rb1_mm / b, omega_in,
-                          1.0, g1.teeth / g2.teeth, "pinion", "gear", mesh_stiffness_for(ec, stiff_override))
-        assumptions.append("input torque on the pinion")
-        _check_contact_scale(stage, "operation.input_torque_n_mm / scene.face_width_mm")
-        return GearScene(kind, m, alpha, b, {"pinion": g1, "gear": g2}, (stage,), torque, rpm, h_allow, hpd, mu,
-                         mu_std, None, source, tuple(assumptions))
-    # planetary
+    return _SceneTerms(kind, m, alpha, b, h_allow, torque, rpm, hpd, mu, mu_std, stiff_override, omega_in)
+
+
+def _pair_stages(d: dict, gears: dict, t: _SceneTerms):
+    """(gears, stages, planets, assumptions) of a pinion-gear pair (external or internal gear)."""
+    if set(gears) != {"pinion", "gear"}:
+        raise InputError("a pair scene needs exactly [gears.pinion] and [gears.gear]")
+    internal = bool(gears["gear"].get("internal", False)) if isinstance(gears["gear"], dict) else False
+    gd = dict(gears["gear"])
+    gd.pop("internal", None)
+    g1 = _gear("pinion", gears["pinion"])
+    g2 = _gear("gear", gd, internal)
+    geom = build_mesh(g1, g2, t.m, t.alpha, t.b)
+    ec = effective_modulus_mpa(g1.material, g2.material)
+    stage = MeshStage("pinion-gear", g1, g2, geom, ec, t.torque / geom.rb1_mm / t.b, t.omega_in,
+                      1.0, g1.teeth / g2.teeth, "pinion", "gear", mesh_stiffness_for(ec, t.stiff_override))
+    _check_contact_scale(stage, "operation.input_torque_n_mm / scene.face_width_mm")
+    return {"pinion": g1, "gear": g2}, (stage,), None, ("input torque on the pinion",)
+
+
+def _planetary_stages(d: dict, gears: dict, t: _SceneTerms):
+    """(gears, stages, planets, assumptions) of a planetary stage: ring fixed, sun input, carrier
+    output; the assembly checks (centre distances, (z_sun + z_ring)/N, neighbouring planets) first."""
     if set(gears) != {"sun", "planet", "ring"}:
         raise InputError("a planetary scene needs exactly [gears.sun], [gears.planet] and [gears.ring]")
     plan = _section(d, "planetary")
     n = plan.get("planets")
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise InputError(f"planetary.planets must be an integer >= 1, got {n!r}")
+    m, alpha, b = t.m, t.alpha, t.b
     sun, planet = _gear("sun", gears["sun"]), _gear("planet", gears["planet"])
     ring = _gear("ring", gears["ring"], internal=True)
     unshifted = sun.profile_shift == planet.profile_shift == ring.profile_shift == 0.0
@@ -296,9 +335,9 @@ def scene_from_dict(d: dict, source: str = "") -> GearScene:
                          f"planet spacing {2 * g_sp.center_distance_mm * math.sin(math.pi / n):.4g} mm)")
     zs, zp, zr = sun.teeth, planet.teeth, ring.teeth
     carrier_fraction = zs / (zs + zr)  # carrier rev per sun rev, ring fixed (Willis)
-    omega_sun_rel = omega_in * (1.0 - carrier_fraction)
+    omega_sun_rel = t.omega_in * (1.0 - carrier_fraction)
     omega_planet_rel = omega_sun_rel * zs / zp
-    fn = torque / (n * g_sp.rb1_mm)  # normal force per planet mesh, equal sharing
+    fn = t.torque / (n * g_sp.rb1_mm)  # normal force per planet mesh, equal sharing
     ec_sp = effective_modulus_mpa(sun.material, planet.material)
     ec_pr = effective_modulus_mpa(planet.material, ring.material)
     # meshes per input (sun) revolution for one tooth flank:
@@ -306,16 +345,15 @@ def scene_from_dict(d: dict, source: str = "") -> GearScene:
     planet_meshes = (1.0 - carrier_fraction) * zs / zp  # one sun mesh and one ring mesh per relative rev
     ring_meshes = n * carrier_fraction                # N planets pass a ring tooth per carrier rev
     st_sp = MeshStage("sun-planet", sun, planet, g_sp, ec_sp, fn / b, omega_sun_rel, sun_meshes, planet_meshes,
-                      "sun", "planet (sun side)", mesh_stiffness_for(ec_sp, stiff_override), n)
+                      "sun", "planet (sun side)", mesh_stiffness_for(ec_sp, t.stiff_override), n)
     st_pr = MeshStage("planet-ring", planet, ring, g_pr, ec_pr, fn / b, omega_planet_rel, planet_meshes,
-                      ring_meshes, "planet (ring side)", "ring", mesh_stiffness_for(ec_pr, stiff_override), n)
+                      ring_meshes, "planet (ring side)", "ring", mesh_stiffness_for(ec_pr, t.stiff_override), n)
     for st in (st_sp, st_pr):
         _check_contact_scale(st, "operation.input_torque_n_mm / scene.face_width_mm")
-    assumptions += ["ring fixed, input torque and speed on the sun, carrier output",
-                    f"the {n} planets share the load equally; kinematics in the carrier frame",
-                    "planet flanks: the sun mesh and the ring mesh load opposite flanks of a tooth"]
-    return GearScene(kind, m, alpha, b, {"sun": sun, "planet": planet, "ring": ring}, (st_sp, st_pr), torque, rpm,
-                     h_allow, hpd, mu, mu_std, n, source, tuple(assumptions))
+    notes = ("ring fixed, input torque and speed on the sun, carrier output",
+             f"the {n} planets share the load equally; kinematics in the carrier frame",
+             "planet flanks: the sun mesh and the ring mesh load opposite flanks of a tooth")
+    return {"sun": sun, "planet": planet, "ring": ring}, (st_sp, st_pr), n, notes
 
 
 def load_scene(path) -> GearScene:
