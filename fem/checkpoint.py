@@ -59,14 +59,16 @@ def load_checkpoint(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
 
 
 # ------------------------------------------------------------------ inputs of a run
-def code_version() -> str:
-    """The installed lifepredict version (a checkpoint resumes only under the code that wrote it)."""
-    from importlib.metadata import PackageNotFoundError, version
+#: the sources a wear run's state depends on (lifepredict.versions.source_digest)
+WEAR_CODE = ("fem", "lifepredict/physics", "lifepredict/schema.py")
 
-    try:
-        return version("lifepredict")
-    except PackageNotFoundError:  # pragma: no cover - running from a source tree
-        return "unknown"
+
+def wear_code_digest() -> str:
+    """Digest of the code that determines a wear run's state (``WEAR_CODE`` and the library
+    versions): a checkpoint resumes only under the code that wrote it, whatever the version number."""
+    from lifepredict.versions import source_digest
+
+    return source_digest(*WEAR_CODE)
 
 
 def inputs_path(checkpoint: str | Path) -> Path:
@@ -76,10 +78,10 @@ def inputs_path(checkpoint: str | Path) -> Path:
 
 
 def fingerprint(inputs: dict) -> str:
-    """sha256 of the canonical JSON of ``inputs`` and the code version."""
+    """sha256 of the canonical JSON of ``inputs`` and the code digest."""
     import hashlib
 
-    text = json.dumps({"code_version": code_version(), "inputs": inputs}, sort_keys=True, default=str)
+    text = json.dumps({"code_digest": wear_code_digest(), "inputs": inputs}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -90,15 +92,15 @@ def start_run(checkpoint: str | Path, inputs: dict) -> None:
     ck.parent.mkdir(parents=True, exist_ok=True)
     ck.unlink(missing_ok=True)
     # the library versions travel with the checkpoint (lifepredict.versions); a resume checks only
-    # the code version and the inputs: a checkpoint is state, not a result compared across builds
-    record = {"code_version": code_version(), "hash": fingerprint(inputs), "inputs": inputs,
+    # the code digest and the inputs: a checkpoint is state, not a result compared across builds
+    record = {"code_digest": wear_code_digest(), "hash": fingerprint(inputs), "inputs": inputs,
               "versions": library_versions()}
     text = json.dumps(record, sort_keys=True, indent=1, default=str)
     atomic_write(inputs_path(ck), lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
 def check_resume(checkpoint: str | Path, inputs: dict) -> None:
-    """InputError unless the checkpoint was written for ``inputs`` by this code version; the
+    """InputError unless the checkpoint was written for ``inputs`` by this code (digest); the
     message names the first input that differs."""
     ck = Path(checkpoint)
     rec_path = inputs_path(ck)
@@ -106,16 +108,16 @@ def check_resume(checkpoint: str | Path, inputs: dict) -> None:
         raise InputError(f"no checkpoint to resume from at {ck}")
     try:
         record = json.loads(rec_path.read_text(encoding="utf-8"))
-        recorded, version, digest = record["inputs"], record["code_version"], record["hash"]
+        recorded, code, digest = record["inputs"], record.get("code_digest"), record["hash"]
     except FileNotFoundError:
         raise InputError(f"checkpoint {ck} has no inputs record {rec_path.name}: it cannot be checked against "
                          "this run; start a fresh run") from None
     except Exception as exc:  # noqa: BLE001 - damaged record
         raise InputError(f"checkpoint inputs record {rec_path} is damaged ({type(exc).__name__}); start a "
                          "fresh run") from None
-    if version != code_version():
-        raise InputError(f"checkpoint {ck} was written by lifepredict {version}, this is {code_version()}: "
-                         "start a fresh run")
+    if code != wear_code_digest():
+        raise InputError(f"checkpoint {ck} was written by other code (sources or libraries, digest {code}; "
+                         f"this is {wear_code_digest()}): start a fresh run")
     if not isinstance(recorded, dict) or fingerprint(recorded) != digest:
         raise InputError(f"checkpoint {ck}: its inputs record {rec_path.name} does not match its hash (edited or "
                          "damaged); start a fresh run")

@@ -12,7 +12,7 @@ Three layers, asked in this order by ``condense_body`` for each body of a contac
 else the body is factorised (``fem.compliance.condense``) and stored in memory and on disk.
 
 Keys are exact: the inputs' values and a digest of their bytes (connectivity, candidates,
-supports), never a rounded value. A disk entry's name is a digest of ``code_version()`` (the
+supports), never a rounded value. A disk entry's name is a digest of ``condensation_code_digest()`` (the
 condensation sources and library versions), the key without the modulus and the node positions
 relative to the mesh extent on a 1e-7 grid -- only the file name: the stored positions are compared
 with the mesh's to ``rtol`` on reading, so a rounding that falls the other way costs a miss, never
@@ -133,7 +133,7 @@ class CondensationCache:
         on a grid (a grid point that falls the other way for a scaled copy only costs a miss; the
         nodes are matched to ``rtol`` on reading)."""
         grid = np.round(points * (1e7 / max(float(np.max(np.abs(points))), 1e-300))).astype(np.int64)
-        h = hashlib.sha1(f"{code_version()} {key[:-1]!r} {points.shape}".encode())
+        h = hashlib.sha1(f"{condensation_code_digest()} {key[:-1]!r} {points.shape}".encode())
         h.update(np.ascontiguousarray(grid).tobytes())
         return Path(self.directory) / f"{h.hexdigest()}.npz"
 
@@ -147,7 +147,7 @@ class CondensationCache:
         try:
             with np.load(path, allow_pickle=False) as z:
                 data = {k: z[k] for k in z.files}
-            if str(data["version"]) != code_version():
+            if str(data["version"]) != condensation_code_digest():
                 raise ValueError("written by another code version")
             pts = data["points"]
             if pts.shape != points.shape:
@@ -169,7 +169,7 @@ class CondensationCache:
         that cannot be written is logged, never an error of the solve."""
         if self.directory is None:
             return
-        arrays = {"version": np.array(code_version()), "points": np.asarray(points, dtype=float),
+        arrays = {"version": np.array(condensation_code_digest()), "points": np.asarray(points, dtype=float),
                   "e_mpa": np.array(float(entry.material.e_mpa)), "candidate_nodes": entry.candidate_nodes,
                   "c_nn": entry.c_nn, "c_nt": np.zeros((0, 0)) if entry.c_nt is None else entry.c_nt,
                   "far_n": entry.far_n, "far_t": entry.far_t, "area": entry.area_mm2}
@@ -192,7 +192,7 @@ _CODE_FILES = ("compliance.py", "condensation_cache.py", "contact.py", "elastici
 _code_version: list = []
 
 
-def code_version() -> str:
+def condensation_code_digest() -> str:
     """Digest of what a stored condensation depends on: the sources of the condensation path
     (``_CODE_FILES``) and the versions of lifepredict, numpy, scipy, scikit-fem and scikit-sparse.
     Editing any of those files invalidates every disk entry."""
@@ -215,6 +215,10 @@ def code_version() -> str:
             h.update((here / name).read_bytes())
         _code_version.append(h.hexdigest()[:24])
     return _code_version[0]
+
+
+#: the older name (tests and fem.contact's exports)
+code_version = condensation_code_digest
 
 
 def disk_store_setting(environ=None) -> str | None:

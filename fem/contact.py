@@ -45,7 +45,7 @@ extent. A later process that builds lambda x the same mesh, of any modulus E, re
 assembling and factorising: K = lambda^k (E / E_stored) K_stored, so C, the far field and the areas
 scale as above, and C and the far field also as E_stored / E. The sparse factor is made again only
 if a displacement field is asked for (``LazyFactor``). Entry names and contents carry
-``code_version()`` (a digest of the condensation sources and library versions): an edited source
+``condensation_code_digest()`` (a digest of the condensation sources and library versions): an edited source
 never reads an old entry (old files are not deleted). Writes are atomic
 (``lifepredict.files.atomic_write``); an unreadable or mismatched entry is logged as a warning,
 condensed again and overwritten.
@@ -60,7 +60,8 @@ from lifepredict.errors import PARAM_SLOT, ConvergenceError, InputError, require
 from lifepredict.physics.materials import Material
 
 from fem.compliance import BodyCompliance, BodyRequest, stiffness_exponent, tributary_areas
-from fem.condensation_cache import CACHE_ENV, CONDENSATION_CACHE, CondensationCache, code_version, condense_body
+from fem.condensation_cache import (CACHE_ENV, CONDENSATION_CACHE, CondensationCache, code_version,
+                                   condensation_code_digest, condense_body)
 from fem.halfspace import boussinesq, cerruti
 from fem.meshes import BodyMesh
 from fem.results import ContactResult
@@ -68,7 +69,7 @@ from fem.results import ContactResult
 # the condensation's parts, importable from here as before the split (fem.compliance, fem.factor,
 # fem.condensation_cache)
 __all__ = ["BodyCompliance", "CACHE_ENV", "CONDENSATION_CACHE", "CondensationCache", "ContactModel", "FAR_FIELDS",
-           "code_version", "contact_edges", "solve_lcp", "stiffness_exponent", "tributary_areas"]
+           "code_version", "condensation_code_digest", "contact_edges", "solve_lcp", "stiffness_exponent", "tributary_areas"]
 
 FAR_FIELDS = ("half-space", "clamped")
 

@@ -172,7 +172,7 @@ PRESETS = {
 }
 
 
-def load_scene(name: str, toml_path: str | Path | None = None, **overrides) -> WearScene:
+def load_wear_scene(name: str, toml_path: str | Path | None = None, **overrides) -> WearScene:
     """The preset ``name`` with the TOML file's keys and then ``overrides`` (None values ignored) applied."""
     if name not in PRESETS:
         raise InputError(f"unknown wear scene {name!r}; known: {', '.join(WEAR_SCENES)}")
@@ -286,6 +286,10 @@ class FEWearModel:
         right = contact_radius_from_pressure(np.where(x >= 0, x, np.inf), np.where(x >= 0, p, 0.0), gap)
         left = contact_radius_from_pressure(np.where(x <= 0, -x, np.inf), np.where(x <= 0, p, 0.0), gap)
         return 0.5 * (right + left)
+
+
+#: the older name (tests, docs/fe_wear.md)
+load_scene = load_wear_scene
 
 
 AXI_DOMAIN = 40.0   # axisymmetric blocks: width and height / Hertz radius at the first mesh
@@ -521,7 +525,7 @@ def simulate_pin_wear(load_n: float, radius_mm: float, pin_material, disc_materi
     radius, step tolerance 3 %: ~2 % on the wear depth). friction 0 runs the axisymmetric model,
     friction > 0 the 3D frictional half model (the scene's own choice, logged).
     """
-    sc = load_scene("pin-on-disc", load_n=load_n, pin_radius_mm=radius_mm, pin_material=pin_material,
+    sc = load_wear_scene("pin-on-disc", load_n=load_n, pin_radius_mm=radius_mm, pin_material=pin_material,
                     disc_material=disc_material, kd_pin=kd_pin, kd_disc=kd_disc, friction=friction,
                     distance_mm=distance_mm, track_radius_mm=track_radius_mm, mesh_size=mesh_size,
                     tolerance=tolerance)

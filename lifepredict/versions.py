@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import platform
+from pathlib import Path
 
 #: Distributions whose versions travel with a result (PyPI names), beside Python itself.
 LIBRARIES = ("lifepredict", "numpy", "scipy", "scikit-learn", "scikit-fem", "skops", "pandas")
@@ -60,3 +61,31 @@ def version_mismatch(recorded, what: str) -> str | None:
     if not diff:
         return None
     return f"{what} was made with " + ", ".join(diff) + ": its results may differ slightly from a rebuild here"
+
+
+#: The folder holding the lifepredict, fem and surrogate packages (their sources are read by path).
+_SOURCE_ROOT = Path(__file__).resolve().parents[1]
+
+
+@functools.lru_cache(maxsize=None)
+def source_digest(*parts: str) -> str:
+    """sha256 (24 hex digits) of the code that determines a stored result, once per process: the
+    files of ``parts`` (paths from the source root: a package folder, ``"fem"``,
+    ``"lifepredict/physics"``, or one file, ``"lifepredict/schema.py"``; a folder's ``.py`` files
+    and, for a data folder, every file, by relative path and content) and ``library_versions()``.
+    A cache keyed by it is invalidated by any edit to those sources (or another numpy, scipy, ...),
+    never by a version number someone has to remember to bump."""
+    import hashlib
+
+    h = hashlib.sha256(repr(sorted(_versions())).encode())
+    for part in parts:
+        p = _SOURCE_ROOT / part
+        if p.is_dir():
+            files = sorted(f for f in p.rglob("*") if f.is_file() and "__pycache__" not in f.parts
+                           and (f.suffix == ".py" or p.name == "data"))
+        else:
+            files = [p]
+        for f in files:
+            h.update(f"\0{f.relative_to(_SOURCE_ROOT).as_posix()}\0".encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()[:24]

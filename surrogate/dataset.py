@@ -28,7 +28,7 @@ import pandas as pd
 from lifepredict import __version__
 from lifepredict.errors import InputError
 from lifepredict.files import atomic_write
-from lifepredict.versions import library_versions
+from lifepredict.versions import library_versions, source_digest
 
 from surrogate.doe import DesignSpace, PhysicalCase, ReferenceScales, latin_hypercube, realise
 from surrogate.simulators import SolverSettings, get_simulator
@@ -37,10 +37,15 @@ TABLE_NAME = "training"
 PROVENANCE_NAME = "provenance.json"
 
 
+#: the sources a case's result depends on (lifepredict.versions.source_digest): the simulators,
+#: the design's realisation of a case, the FE and the physics they call
+SIMULATOR_CODE = ("surrogate/simulators.py", "surrogate/doe.py", "fem", "lifepredict/physics")
+
+
 def case_hash(case: PhysicalCase, simulator: str, settings: SolverSettings) -> str:
     """Content hash of everything that determines a case's result (floats by repr: exact)."""
     payload = {"case": case.to_dict(), "simulator": simulator, "settings": settings.to_dict(),
-               "lifepredict": __version__}
+               "code": source_digest(*SIMULATOR_CODE)}
     if simulator == "fe" and case.friction > 0:
         # The FE simulator's wear law at friction > 0 is Sarkar's kD_eff (simulators module doc);
         # a frictional case cached before it was (plain kD) must not be reused. Frictionless
@@ -57,8 +62,9 @@ def table_hash(table: pd.DataFrame) -> str:
     return h.hexdigest()[:20]
 
 
-def code_version() -> dict:
-    """lifepredict version and, when run from a git checkout, the commit and whether it is dirty."""
+def build_provenance() -> dict:
+    """Where a build's code came from: the lifepredict version and, when run from a git checkout,
+    the commit and whether it is dirty (a provenance record, not a cache key)."""
     out = {"lifepredict": __version__, "git_commit": None, "git_dirty": None}
     root = Path(__file__).resolve().parents[1]
     try:
@@ -70,6 +76,10 @@ def code_version() -> dict:
     except (OSError, subprocess.SubprocessError):
         pass
     return out
+
+
+#: the older name (lifepredict.gears.surrogate_build imports it)
+code_version = build_provenance
 
 
 def run_case(case: PhysicalCase, key: str, case_id: int, *, simulator: str,
@@ -162,7 +172,7 @@ def build_dataset(out_dir, n_cases: int = 48, seed: int = 0, *, space: DesignSpa
         "design_space": space.to_dict(),
         "reference_scales": scales.to_dict(),
         "solver_settings": settings.to_dict(),
-        "code_version": code_version(),
+        "code_version": build_provenance(),
         "versions": library_versions(),
         "case_hashes": keys,
         "training_hash": table_hash(table),

@@ -213,7 +213,7 @@ def _solve(args, t0, stage) -> int:
 def _gear_pair(args, t0, stage_dir=None) -> int:
     """Tooth-pair FE of one stage of a gear TOML at one mesh position (lifepredict.gears.fe.tooth_contact)."""
     from lifepredict.gears import fe as gear_fe
-    from lifepredict.gears.geometry import load_scene
+    from lifepredict.gears.geometry import load_gear_scene
 
     if not args.gear:
         raise InputError("--gear GEAR.toml is required for scene gear-pair")
@@ -221,7 +221,7 @@ def _gear_pair(args, t0, stage_dir=None) -> int:
         raise InputError("scene gear-pair needs --roll-angle DEG or --position-mm XI")
     mu = require_nonnegative("--friction", args.friction)
     kw = {} if args.mesh_size is None else {"mesh_size": require_positive("--mesh-size", args.mesh_size)}
-    scene = load_scene(args.gear)
+    scene = load_gear_scene(args.gear)
     # the library's errors name their parameter (stage, position_mm, mesh_size): guarded shows the flag
     model, res, stage, xi = gear_fe.tooth_contact(scene, args.stage, roll_angle_deg=args.roll_angle,
                                                   position_mm=args.position_mm, friction=mu, **kw)

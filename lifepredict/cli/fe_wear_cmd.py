@@ -45,9 +45,9 @@ def register(verbs) -> None:
 
 def handle(args) -> int:
     """The steps: every input checked (before any work or log line), the run, the output."""
-    from fem.wear_scenes import load_scene
+    from fem.wear_scenes import load_wear_scene
 
-    sc = load_scene(args.scene, args.scene_file)
+    sc = load_wear_scene(args.scene, args.scene_file)
     distance, n_out = _checked_inputs(args, sc)
     run, hist = _run(args, sc, distance, n_out)
     kd = {"pin": sc.kd_pin, "disc": sc.kd_disc}

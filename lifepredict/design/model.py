@@ -59,7 +59,7 @@ ROW_KEYS = ("design_id", "valid", "reason", "life_cycles_p10", "life_cycles_p50"
             "life_cycles_band_lo", "life_cycles_band_hi", "surrogate_outside")
 
 #: in the cache keys of the cached direct runs and reference runs (they hold a ``ReferenceRun``; the
-#: dicts of earlier versions are recomputed, not read); not in ``spec.CACHE_VERSION``, which is in the design ids
+#: dicts of earlier versions are recomputed, not read); not in ``spec.DESIGN_ID_FORMAT``, which is in the design ids
 REFERENCE_FORMAT = "reference-run-1"
 
 #: keys whose variation the wear model scales exactly (see the module docstring); the
@@ -292,9 +292,9 @@ def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc:
 
 
 def _direct_path(design: Design, cal_dict: dict, fe: bool, cache_dir):
-    from lifepredict.design.spec import content_hash
+    from lifepredict.design.spec import cache_key
 
-    key = content_hash("direct", REFERENCE_FORMAT, design.scene, cal_dict, fe)
+    key = cache_key("direct", REFERENCE_FORMAT, design.scene, cal_dict, fe)
     return _cache_path(cache_dir, f"direct-{key}.pkl")
 
 
@@ -336,7 +336,7 @@ class DirectLifeModel:
 # ------------------------------------------------------------------ scaled (fast) model
 def geometry_key(scene_dict: dict) -> str:
     """Content hash of what the scaled model cannot scale: everything but ``SCALING_KEYS`` and materials."""
-    from lifepredict.design.spec import content_hash
+    from lifepredict.design.spec import design_id
 
     d = copy.deepcopy(scene_dict)
     for key in SCALING_KEYS:
@@ -346,7 +346,7 @@ def geometry_key(scene_dict: dict) -> str:
     for g in d.get("gears", {}).values():
         if isinstance(g, dict):
             g.pop("material", None)
-    return content_hash("geometry", d)
+    return design_id("geometry", d)
 
 
 def final_pressures(scene_dict: dict, base: ReferenceRun, allow_mm: float, u_by_stage: list[np.ndarray],
@@ -425,10 +425,10 @@ def interp_g(nodes: np.ndarray, g: np.ndarray, u: np.ndarray) -> np.ndarray:
 def _cached_base(design: Design, cal_dict: dict, cache_dir, gkey: str):
     """The reference run of a geometry group, cached by the group (any member serves: that is
     the scaling claim), so a later sweep over other torques / widths / materials reuses it."""
-    from lifepredict.design.spec import content_hash
+    from lifepredict.design.spec import cache_key
 
     # what the base holds (lives, worn profiles, pressures) depends on kD, not on the window or the CI
-    key = content_hash("base", REFERENCE_FORMAT, gkey, float(cal_dict["kd"]))
+    key = cache_key("base", REFERENCE_FORMAT, gkey, float(cal_dict["kd"]))
     path = _cache_path(cache_dir, f"base-{key}.pkl")
     hit = _cache_load(path)
     if hit is not None:
@@ -441,11 +441,11 @@ def _cached_base(design: Design, cal_dict: dict, cache_dir, gkey: str):
 
 
 def _cached_nodes(scene_dict, base, allow, us, n_nodes, cache_dir, window=None, gkey: str = ""):
-    from lifepredict.design.spec import content_hash
+    from lifepredict.design.spec import cache_key
 
     # keyed by the geometry group (p_final / Ec is a function of u = q / Ec there, whichever
     # member's scene carries the mesh passes)
-    key = content_hash("nodes", gkey or scene_dict, base.allowable_wear_mm, base.kd, allow,
+    key = cache_key("nodes", gkey or scene_dict, base.allowable_wear_mm, base.kd, allow,
                        [list(map(float, np.unique(u))) for u in us], n_nodes,
                        None if window is None else window.to_dict())
     path = _cache_path(cache_dir, f"nodes-{key}.pkl")
@@ -459,9 +459,9 @@ def _cached_nodes(scene_dict, base, allow, us, n_nodes, cache_dir, window=None, 
 
 def _cached_final_pressures(scene_dict, base, allow, us, n_nodes, window, stages, cache_dir, gkey):
     """``final_pressures`` of borderline designs, cached so an interrupted sweep resumes."""
-    from lifepredict.design.spec import content_hash
+    from lifepredict.design.spec import cache_key
 
-    key = content_hash("exact", gkey, base.allowable_wear_mm, base.kd, allow, [list(map(float, u)) for u in us], stages)
+    key = cache_key("exact", gkey, base.allowable_wear_mm, base.kd, allow, [list(map(float, u)) for u in us], stages)
     path = _cache_path(cache_dir, f"exact-{key}.pkl")
     hit = _cache_load(path)
     if hit is not None:

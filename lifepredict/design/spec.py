@@ -18,8 +18,13 @@ import numpy as np
 
 from lifepredict.errors import InputError
 
-#: bump when the evaluation changes in a way that invalidates cached design results
-CACHE_VERSION = "design-2"
+#: the scheme of a design id (``design_id``: a hash of the scene, shown in every output); fixed, so
+#: that a design keeps its id. Cached results are keyed by the code instead (``cache_key``).
+DESIGN_ID_FORMAT = "design-2"
+#: the sources a design result depends on (lifepredict.versions.source_digest): an edit to any of
+#: them invalidates the cached results, with no version to bump
+DESIGN_CODE = ("lifepredict/design", "lifepredict/gears", "lifepredict/physics", "lifepredict/calibration",
+               "lifepredict/schema.py", "lifepredict/data", "fem", "surrogate")
 #: Largest sweep (grid product or --samples) a run accepts, checked before any value is built.
 #: Measured on the shipped planetary stage (2 cores shared, one job): the gear surrogate does
 #: ~40 designs/s when every design is its own geometry, so 100 000 designs are ~40 min on one
@@ -228,10 +233,28 @@ def apply_design(base: dict, point: dict) -> dict:
     return d
 
 
-def content_hash(*objs) -> str:
-    """Stable hash of JSON-able objects (sorted keys): the cache key of a design result."""
-    text = json.dumps([CACHE_VERSION, *objs], sort_keys=True, separators=(",", ":"), default=str)
+def _hash(*objs) -> str:
+    text = json.dumps(list(objs), sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:20]
+
+
+def design_id(*objs) -> str:
+    """Stable hash of JSON-able objects (sorted keys) under ``DESIGN_ID_FORMAT``: a design's id
+    (of its scene dict), the same whatever the code that evaluates it."""
+    return _hash(DESIGN_ID_FORMAT, *objs)
+
+
+#: the older name (tests build designs with it)
+content_hash = design_id
+
+
+def cache_key(*objs) -> str:
+    """The key of a cached design result computed from ``objs``: their hash together with the
+    digest of the code that computes it (``DESIGN_CODE``), so an edited source never reads a stale
+    entry."""
+    from lifepredict.versions import source_digest
+
+    return _hash(source_digest(*DESIGN_CODE), *objs)
 
 
 def _toml_value(v) -> str:
@@ -251,7 +274,7 @@ def _toml_value(v) -> str:
 
 
 def to_toml(d: dict) -> str:
-    """TOML text of a scene dict (tables and sub-tables of scalars), readable by ``load_scene``."""
+    """TOML text of a scene dict (tables and sub-tables of scalars), readable by ``load_gear_scene``."""
     lines: list[str] = []
 
     def table(node: dict, prefix: str) -> None:

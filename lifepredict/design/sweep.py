@@ -26,7 +26,7 @@ from lifepredict.errors import PARAM_SLOT, InputError
 from lifepredict.design.model import (ROW_KEYS, Design, DirectLifeModel, ScaledLifeModel)
 from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
 from lifepredict.versions import library_versions
-from lifepredict.design.spec import (VaryAxis, apply_design, check_seed, check_sweep_size, content_hash,
+from lifepredict.design.spec import (VaryAxis, apply_design, check_seed, check_sweep_size, design_id,
                                      design_points, parse_vary, to_toml)
 
 DESIGN_KEYS = frozenset({"designs", "valid", "feasible", "best", "files", "seconds", "method", "quantile",
@@ -96,7 +96,7 @@ def make_designs(base: dict, axes: list[VaryAxis], samples: int | None = None, s
     out = []
     for point in design_points(axes, samples, seed):
         scene = apply_design(base, point)
-        out.append(Design(point, scene, content_hash(scene)))
+        out.append(Design(point, scene, design_id(scene)))
     return out
 
 
@@ -188,7 +188,7 @@ def sensitivity(model, base: dict, axes: list[VaryAxis], best_point: dict, best_
             p = dict(best_point)
             p[a.key] = type(x0)(x) if a.kind == "int" else float(x)
             scene = apply_design(base, p)
-            designs.append(Design(p, scene, content_hash(scene)))
+            designs.append(Design(p, scene, design_id(scene)))
             where.append(a.key)
     rows = model.predict(designs) if designs else []
     col = f"life_cycles_{quantile}"
@@ -282,7 +282,7 @@ def solve_torque_capacity(tc: dict, model, base: dict, designs: list[Design], ta
         for k in todo:
             p = dict(designs[tc["from_index"][k]].point, **{TORQUE_KEY: tm[k]})
             scene = apply_design(base, p)
-            trial.append(Design(p, scene, content_hash(scene)))
+            trial.append(Design(p, scene, design_id(scene)))
         for k, r in zip(todo, model.predict(trial)):
             methods[k] = r["method"]
             if not r["valid"] or not r[col]:

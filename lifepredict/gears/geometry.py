@@ -356,12 +356,16 @@ def _planetary_stages(d: dict, gears: dict, t: _SceneTerms):
     return {"sun": sun, "planet": planet, "ring": ring}, (st_sp, st_pr), n, notes
 
 
-def load_scene(path) -> GearScene:
+def load_gear_scene(path) -> GearScene:
     """Read a gear scene TOML file (see docs/gears.md for the layout)."""
     from lifepredict.schema import load_toml
 
     p = Path(path)
     return scene_from_dict(load_toml(p, "gear file"), str(p))
+
+
+#: the public name (lifepredict.gears, README, tests)
+load_scene = load_gear_scene
 
 
 def _checked(d: dict, source: str) -> dict:

@@ -17,7 +17,7 @@ import numpy as np
 
 from lifepredict.errors import PARAM_SLOT, InputError, OutOfWindowError
 from lifepredict.versions import library_versions
-from lifepredict.gears.geometry import GearScene, load_scene
+from lifepredict.gears.geometry import GearScene, load_gear_scene
 from lifepredict.gears.life import LifeResult, predict_life
 from lifepredict.calibration.window import OperatingWindow, WearCalibration
 from lifepredict.report.html import render_refusal, render_report
@@ -285,7 +285,7 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
     Raises ``OutOfWindowError`` (after writing a refusal report.json) when the limiting
     point is outside the window and ``force`` is not set.
     """
-    scene = load_scene(scene_path)
+    scene = load_gear_scene(scene_path)
     notes = list(notes)
     fallback = None
     try:
