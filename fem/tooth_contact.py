@@ -517,11 +517,3 @@ class ToothContactModel:
             fil = bf[(r >= lo - 1e-9 * spec.module_mm) & (r <= hi + 0.05 * spec.module_mm) & loaded]
             body._fillet = FacetBasis(mesh, ElementVector(ElementTriP2()), facets=fil, intorder=4)
         return body._fillet
-
-
-def stiffness_sample(pair: ToothPair, xi_mm: float, load_n_mm: float, **kw) -> ToothContactResult:
-    """Build and solve at one position (convenience for tests and benchmarks)."""
-    model = ToothContactModel(pair, xi_mm, load_n_mm, **kw)
-    res = model.solve(load_n_mm)
-    res.wall_s += model.build_s
-    return res
