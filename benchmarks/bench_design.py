@@ -4,7 +4,7 @@ What is measured (wall clock, shared 2-core box, cold cache, --jobs 2):
   a 10 000-design grid on the shipped Si3N4 planetary stage with the shipped calibration,
   module 0.08..0.14 mm (4) x face width 0.3..0.8 mm (25) x input torque 0.2..2 N mm (25)
   x input speed 10 000 / 20 000 1/min (2) x material si3n4 / zro2 (2), target 0.2 h at P10.
-  The fast path ("scaled", lifepredict.design.model) simulates each of the 4 distinct
+  The fast path ("scaled", lifepredict.design.scaled_model) simulates each of the 4 distinct
   geometries directly once and scales the rest exactly; the worn-profile pressure (window
   check) is computed at 9 load nodes per geometry and interpolated, its error measured at
   the midpoints. Printed: time to evaluate the 10 000 designs, the whole run (selection,

@@ -21,7 +21,7 @@ import statistics
 import sys
 import time
 
-from lifepredict.design.model import ScaledLifeModel
+from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.design.spec import parse_vary
 from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
 from lifepredict.design.sweep import calibration_from_options, make_designs, read_base

@@ -23,7 +23,8 @@ import pandas as pd
 import pytest
 
 from lifepredict.cli import main
-from lifepredict.design.model import Design, DirectLifeModel, ScaledLifeModel
+from lifepredict.design.model import Design, DirectLifeModel
+from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.design.spec import apply_design, content_hash, design_points, parse_vary
 from lifepredict.design.sweep import DESIGN_KEYS, Target, calibration_from_options, read_base, run_design
 from lifepredict.report.page import run_report, shipped_scene_path
@@ -121,7 +122,7 @@ def test_scaled_model_equals_direct_for_material_speed_torque_variant(cache, cal
     assert (fast["in_window"], fast["limiting_gear"]) == (direct["in_window"], direct["limiting_gear"])
     # worn-profile pressure / Ec depends on u = q / Ec only: computed on the Si3N4 reference scene
     # at the ZrO2 design's u it gives the ZrO2 design's direct value
-    from lifepredict.design.model import _cached_base, final_pressures, geometry_key
+    from lifepredict.design.scaled_model import _cached_base, final_pressures, geometry_key
     from lifepredict.gears.geometry import scene_from_dict
 
     sc = scene_from_dict(d.scene)

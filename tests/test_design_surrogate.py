@@ -17,7 +17,8 @@ import pandas as pd
 import pytest
 
 from lifepredict.cli import main
-from lifepredict.design.model import Design, ScaledLifeModel
+from lifepredict.design.model import Design
+from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.design.spec import apply_design, content_hash
 from lifepredict.design.surrogate_model import SurrogateLifeModel
 from lifepredict.design.sweep import calibration_from_options, read_base

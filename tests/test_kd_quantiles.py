@@ -130,7 +130,8 @@ def shipped_runs(tmp_path_factory):
     """The shipped example under the shipped calibration, with its friction scatter (sampled kD
     quantiles) and without (closed form): report's direct and surrogate results and design's
     scaled and surrogate rows of the same designs."""
-    from lifepredict.design.model import Design, ScaledLifeModel
+    from lifepredict.design.model import Design
+    from lifepredict.design.scaled_model import ScaledLifeModel
     from lifepredict.design.spec import apply_design, content_hash
     from lifepredict.design.surrogate_model import SurrogateLifeModel
     from lifepredict.design.sweep import read_base

@@ -2,7 +2,8 @@
 
 ``spec``: the ``--vary`` axes, grid / seeded LHS designs, per-design scene dicts and their
 content hashes. ``model``: the ``LifeModel`` interface with the direct simulation
-(``DirectLifeModel``) and the exact-scaling fast path (``ScaledLifeModel``).
+(``DirectLifeModel``); ``scaled_model``: the exact-scaling fast path (``ScaledLifeModel``);
+``runner``: the result cache and the parallel map of design evaluations.
 ``surrogate_model``: the gear wear surrogate as report runs it (``SurrogateLifeModel``, the
 default; scaled fallback outside its envelope). ``sweep``: a
 whole design run (evaluate, feasible set, recommended design, sensitivities,

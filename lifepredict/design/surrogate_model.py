@@ -30,8 +30,9 @@ from dataclasses import replace
 
 
 from lifepredict.errors import ConvergenceError, InputError
-from lifepredict.design.model import (ROW_KEYS, Design, ScaledLifeModel, _cached_direct, _row_from_result, _validate,
-                                      geometry_key, invalid_row, parallel_map)
+from lifepredict.design.model import ROW_KEYS, Design, _cached_direct, _row_from_result, _validate, invalid_row
+from lifepredict.design.runner import parallel_map
+from lifepredict.design.scaled_model import ScaledLifeModel, geometry_key
 from lifepredict.physics.kd_band import life_quantiles
 
 

@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from lifepredict.errors import PARAM_SLOT, InputError
-from lifepredict.design.model import (ROW_KEYS, Design, DirectLifeModel, ScaledLifeModel)
+from lifepredict.design.model import ROW_KEYS, Design, DirectLifeModel
+from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
 from lifepredict.versions import library_versions
 from lifepredict.design.spec import (VaryAxis, apply_design, check_seed, check_sweep_size, design_id,

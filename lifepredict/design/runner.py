@@ -1,0 +1,72 @@
+"""How ``lifepredict design`` evaluates designs: a result cache on disk (joblib files keyed by
+content digests, ``lifepredict.design.spec.cache_key``) and a parallel map (joblib processes or
+Dask) with one progress bar under the one progress switch (``lifepredict.progress``)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from lifepredict.errors import InputError
+
+
+def cache_path(cache_dir, name: str) -> Path | None:
+    return None if cache_dir is None else Path(cache_dir) / name
+
+
+def cache_load(path: Path | None):
+    if path is None or not path.exists():
+        return None
+    import joblib
+
+    try:
+        return joblib.load(path)
+    except Exception:  # noqa: BLE001 - a damaged cache entry is recomputed, never fatal
+        return None
+
+
+def cache_save(path: Path | None, value) -> None:
+    if path is None:
+        return
+    import joblib
+
+    from lifepredict.files import atomic_write
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, lambda tmp: joblib.dump(value, tmp))
+
+
+def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc: str = "", progress: bool = False):
+    """``[fn(*t) for t in tasks]`` with joblib (local processes) or Dask; a progress bar on stderr
+    when ``progress`` and the one switch (``lifepredict.progress``) are on."""
+    if not tasks:
+        return []
+    from lifepredict.progress import progress_bar, progress_enabled
+
+    bar = progress_bar(len(tasks), desc=desc, enabled=progress and progress_enabled(), leave=False)
+    try:
+        if n_jobs == 1 and backend == "local":
+            out = []
+            for t in tasks:
+                out.append(fn(*t))
+                bar.update(1)
+            return out
+        import joblib
+
+        if backend == "dask":
+            try:
+                from dask.distributed import Client, LocalCluster
+            except ImportError:
+                raise InputError("--backend dask needs the dask extra: pip install 'lifepredict[dask]'") from None
+            with LocalCluster(n_workers=max(n_jobs, 1), threads_per_worker=1, processes=True) as cluster, \
+                    Client(cluster), joblib.parallel_config(backend="dask"):
+                out = []
+                for r in joblib.Parallel(return_as="generator")(joblib.delayed(fn)(*t) for t in tasks):
+                    out.append(r)
+                    bar.update(1)
+                return out
+        out = []
+        for r in joblib.Parallel(n_jobs=n_jobs, return_as="generator")(joblib.delayed(fn)(*t) for t in tasks):
+            out.append(r)
+            bar.update(1)
+        return out
+    finally:
+        bar.close()
