@@ -53,6 +53,23 @@ def _pin_geometry(far_field: str, radius_mm: float):
     return (None, prof) if far_field == "half-space" else (prof, None)
 
 
+def _hertz_scene(load_n: float, radius_mm: float, pin: Material, disc: Material, mesh_size: float, *,
+                 line: bool) -> tuple:
+    """(load, radius, relative mesh size, Hertz solution, its contact size a or b) of a sphere scene,
+    or with ``line`` a cylinder scene per unit length (load in N/mm), checked: the contact must be
+    small against the radius (a/R <= 0.2, the Hertz assumption the scene's reference rests on)."""
+    unit, body, size, sym = ("N/mm", "cylinder", "half width", "b") if line else ("N", "sphere", "contact radius", "a")
+    load = require_positive("load", load_n, unit)
+    r = require_positive("radius", radius_mm, "mm")
+    h_rel = _check_mesh_size(mesh_size)
+    hz = (line_contact if line else sphere_on_flat)(load, r, effective_modulus_mpa(pin, disc))
+    a = hz.b_mm if line else hz.a_mm
+    if a > 0.2 * r:
+        raise InputError(f"radius {r:g} mm is too small for load {load:g} {unit}: Hertz {size} {a:.3g} mm "
+                         f"is not small against the {body} ({sym}/R = {a / r:.2f} > 0.2)")
+    return load, r, h_rel, hz, a
+
+
 def build_sphere_axi(load_n: float, radius_mm: float, pin: Material, disc: Material, *,
                      mesh_size: float = 0.05, zone: float = 1.25, domain: float = 40.0, growth: float = 1.25,
                      far_field: str = "half-space", friction: float = 0.0,
@@ -71,14 +88,7 @@ def build_sphere_axi(load_n: float, radius_mm: float, pin: Material, disc: Mater
     (worn-profile re-mesh): the pin face is raised, the disc face lowered by it.
     ``cache``: condensed bodies reused for scaled copies of a mesh (``fem.contact``); None: factorise.
     """
-    load = require_positive("load", load_n, "N")
-    r = require_positive("radius", radius_mm, "mm")
-    h_rel = _check_mesh_size(mesh_size)
-    hz = sphere_on_flat(load, r, effective_modulus_mpa(pin, disc))
-    a = hz.a_mm
-    if a > 0.2 * r:
-        raise InputError(f"radius {r:g} mm is too small for load {load:g} N: Hertz contact radius {a:.3g} mm "
-                         f"is not small against the sphere (a/R = {a / r:.2f} > 0.2)")
+    load, r, h_rel, hz, a = _hertz_scene(load_n, radius_mm, pin, disc, mesh_size, line=False)
     face, gap = _pin_geometry(far_field, r)
     length = domain * a if far_field == "half-space" else min(domain * a, 0.45 * r)
     h = h_rel * a
@@ -106,14 +116,7 @@ def build_cylinder_2d(load_n_per_mm: float, radius_mm: float, pin: Material, dis
     pressure and half width converge as (b/L)^2, the approach depends on L (reported, no Hertz value).
     'clamped': the same supports with the pin face on the real cylinder (width limited to 0.45 R).
     """
-    load = require_positive("load", load_n_per_mm, "N/mm")
-    r = require_positive("radius", radius_mm, "mm")
-    h_rel = _check_mesh_size(mesh_size)
-    hz = line_contact(load, r, effective_modulus_mpa(pin, disc))
-    b = hz.b_mm
-    if b > 0.2 * r:
-        raise InputError(f"radius {r:g} mm is too small for load {load:g} N/mm: Hertz half width {b:.3g} mm "
-                         f"is not small against the cylinder (b/R = {b / r:.2f} > 0.2)")
+    load, r, h_rel, hz, b = _hertz_scene(load_n_per_mm, radius_mm, pin, disc, mesh_size, line=True)
     face, gap = _pin_geometry(far_field, r)
     length = domain * b if far_field == "half-space" else min(domain * b, 0.45 * r)
     h = h_rel * b
@@ -179,14 +182,7 @@ def pin_on_disc_3d_grid(load_n: float, radius_mm: float, pin: Material, disc: Ma
     that the node count of a run is known before its memory is spent: with the 'clamped' far field the
     blocks are ~R wide and graded down to the contact size, so their node count grows with log(R/a)
     per axis (a 1 nN load on a 0.794 mm pin: ~10^5 nodes, several GB), which no fixed size model sees."""
-    load = require_positive("load", load_n, "N")
-    r = require_positive("radius", radius_mm, "mm")
-    h_rel = _check_mesh_size(mesh_size)
-    hz = sphere_on_flat(load, r, effective_modulus_mpa(pin, disc))
-    a = hz.a_mm
-    if a > 0.2 * r:
-        raise InputError(f"radius {r:g} mm is too small for load {load:g} N: Hertz contact radius {a:.3g} mm "
-                         f"is not small against the sphere (a/R = {a / r:.2f} > 0.2)")
+    load, r, h_rel, hz, a = _hertz_scene(load_n, radius_mm, pin, disc, mesh_size, line=False)
     h = h_rel * a
     if far_field == "half-space":
         width = domain * a
