@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lifepredict.errors import InputError
 from lifepredict.progress import blas_threads
 
 SQRT5 = math.sqrt(5.0)
@@ -110,16 +111,24 @@ class FittedGP:
         return self._predict(Z, return_std)
 
     def _predict(self, Z, return_std):
-        Zs = (Z - self.feature_mean) / self.feature_scale
-        K = self.cross_kernel(Zs, self.X_train)
-        m = (K @ self.alpha) * self.target_scale + self.target_mean
-        if not return_std:
-            return m, None
-        from scipy.linalg import solve_triangular
+        # A fitted model's kernel stays finite (distances over its length scales); only a damaged
+        # file (finite but absurd scales: validate() passes them) overflows: refused, never a NaN
+        # answer or a numpy warning on the user's terminal.
+        with np.errstate(over="ignore", invalid="ignore"):
+            Zs = (Z - self.feature_mean) / self.feature_scale
+            K = self.cross_kernel(Zs, self.X_train)
+            m = (K @ self.alpha) * self.target_scale + self.target_mean
+            s = None
+            if return_std:
+                from scipy.linalg import solve_triangular
 
-        v = solve_triangular(self.L, K.T, lower=True, check_finite=False)
-        var = self.prior_variance - np.einsum("ij,ij->j", v, v)
-        return m, np.sqrt(np.maximum(var, 0.0)) * self.target_scale
+                v = solve_triangular(self.L, K.T, lower=True, check_finite=False)
+                var = self.prior_variance - np.einsum("ij,ij->j", v, v)
+                s = np.sqrt(np.maximum(var, 0.0)) * self.target_scale
+        if not (np.isfinite(m).all() and (s is None or np.isfinite(s).all())):
+            raise InputError("the surrogate model's GP gives non-finite predictions at finite inputs: the model file "
+                             "is damaged (rebuild it)")
+        return m, s
 
     # ---- validation --------------------------------------------------------------
     def validate(self) -> "FittedGP":

@@ -72,14 +72,19 @@ def _skops_reference(kind, p):
 
 
 def _query(kind, model):
+    """A query's answer, which must be finite numbers (a NaN is a wrong answer, not a refusal)."""
     if kind == "wear":
-        model.query(load_n=0.2, radius_mm=0.794, ec_mpa=161290.0, kd=13.5e-9, friction=0.0, cycles=[10.0, 1e3],
-                    sliding_per_cycle_mm=18.85, velocity_mm_s=400.0, allow_extrapolation=True)
+        r = model.query(load_n=0.2, radius_mm=0.794, ec_mpa=161290.0, kd=13.5e-9, friction=0.0, cycles=[10.0, 1e3],
+                        sliding_per_cycle_mm=18.85, velocity_mm_s=400.0, allow_extrapolation=True)
+        out = [r.wear_depth_mm, r.wear_depth_lo_mm, r.wear_depth_hi_mm]
     else:
         groups = {"load_group": 1e-3, "z1": 20.0, "ratio": 2.0, "x1": 0.0, "x2": 0.0, "freq_ratio": 1.0, "nu": 0.3,
                   "internal": False, "wear_group": 0.01}
         desc = {"r0": 1.0, "edge_lo": 0.5, "edge_hi": 0.5, "peak_at": 0.5, "contact_ratio": 1.5}
-        model.stage_life_tau(groups, (desc, desc))
+        r = model.stage_life_tau(groups, (desc, desc))
+        out = [r["mean"], r["lo"], r["hi"], r["other_flank_mean"]]
+    flat = np.concatenate([np.ravel(np.asarray(x, dtype=float)) for x in out])
+    assert np.isfinite(flat).all(), "a loaded model answered with non-finite numbers"
 
 
 def _members(p):
