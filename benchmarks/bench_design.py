@@ -75,10 +75,10 @@ def main(jobs: int = 2):
         print(f"{'design':60s} {'p_fin err':>9} {'sampled':>8} {'share err':>9} {'sampled':>8}")
         for i, d in zip(pick, direct):
             f = df.iloc[i]
-            errs.append(abs(f["life_cycles_p10"] / d["life_cycles_p10"] - 1))
-            perrs.append(abs(f["limiting_p_final_mpa"] / d["limiting_p_final_mpa"] - 1))
-            serrs.append(abs(f["window_share"] - d["window_share"]))
-            agree &= bool(f["in_window"]) == d["in_window"]
+            errs.append(abs(f["life_cycles_p10"] / d.life_cycles_p10 - 1))
+            perrs.append(abs(f["limiting_p_final_mpa"] / d.limiting_p_final_mpa - 1))
+            serrs.append(abs(f["window_share"] - d.window_share))
+            agree &= bool(f["in_window"]) == d.in_window
             pt = ", ".join(f"{k.split('.')[-1]}={v}" for k, v in designs[i].point.items())
             # realised error of this design against the error its geometry group sampled
             print(f"{pt[:60]:60s} {perrs[-1]:9.3f} {f['pressure_interp_error']:8.3f} {serrs[-1]:9.4f} "

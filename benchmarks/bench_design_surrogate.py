@@ -59,15 +59,15 @@ def main(repeats: int = 3):
                 rows[k] = m.predict(designs)
                 times[k].append((time.perf_counter() - t) / len(designs))
         for k, ts in times.items():
-            out = sum(1 for r in rows[k] if r.get("surrogate_outside")) if k != "scaled" else 0
+            out = sum(1 for r in rows[k] if r.surrogate_outside) if k != "scaled" else 0
             print(f"{name:20s} {len(designs):7d} {k:>9} {1e3 * statistics.median(ts):17.2f} "
                   f"{1e3 * min(ts):7.2f}..{1e3 * max(ts):7.2f} {out:7d}")
-        err = max(abs(a[f"life_cycles_{q}"] / b[f"life_cycles_{q}"] - 1)
+        err = max(abs(getattr(a, f"life_cycles_{q}") / getattr(b, f"life_cycles_{q}") - 1)
                   for a, b in zip(rows["surrogate"], rows["report"]) for q in ("p10", "p50", "p90"))
-        same = all((a["limiting_gear"], a["limiting_position"], a["in_window"]) ==
-                   (b["limiting_gear"], b["limiting_position"], b["in_window"])
+        same = all((a.limiting_gear, a.limiting_position, a.in_window) ==
+                   (b.limiting_gear, b.limiting_position, b.in_window)
                    for a, b in zip(rows["surrogate"], rows["report"]))
-        diff = max(abs(a["life_cycles_p10"] / b["life_cycles_p10"] - 1)
+        diff = max(abs(a.life_cycles_p10 / b.life_cycles_p10 - 1)
                    for a, b in zip(rows["surrogate"], rows["scaled"]))
         print(f"{'':20s} surrogate vs report (per-design predict_life_surrogate): max life rel. diff {err:.1e}, "
               f"limiting point and window verdict agree: {same}; surrogate vs scaled (Winkler) P10 life: up to "

@@ -115,11 +115,11 @@ def test_scaled_model_equals_direct_for_material_speed_torque_variant(cache, cal
     # the scaled model takes the shared geometry's reference run from the cache
     fast = ScaledLifeModel(cal, cache_dir=cache).predict([d])[0]
     direct = DirectLifeModel(cal).predict([d])[0]
-    assert fast["method"] == "scaled"  # a single design: its worn-profile pass is exact, no interpolation
+    assert fast.method == "scaled"  # a single design: its worn-profile pass is exact, no interpolation
     for k in ("life_cycles_p10", "life_cycles_p50", "life_cycles_p90", "life_hours_p10",
               "limiting_p_initial_mpa", "limiting_p_final_mpa", "limiting_velocity_mm_s", "window_share"):
-        assert fast[k] == pytest.approx(direct[k], rel=1e-9), k
-    assert (fast["in_window"], fast["limiting_gear"]) == (direct["in_window"], direct["limiting_gear"])
+        assert getattr(fast, k) == pytest.approx(getattr(direct, k), rel=1e-9), k
+    assert (fast.in_window, fast.limiting_gear) == (direct.in_window, direct.limiting_gear)
     # worn-profile pressure / Ec depends on u = q / Ec only: computed on the Si3N4 reference scene
     # at the ZrO2 design's u it gives the ZrO2 design's direct value
     from lifepredict.design.scaled_model import _cached_base, final_pressures, geometry_key
@@ -131,7 +131,7 @@ def test_scaled_model_equals_direct_for_material_speed_torque_variant(cache, cal
     us = [[st.load_n_mm / st.ec_mpa] for st in sc.stages]
     g = final_pressures(base, ref, sc.allowable_wear_mm, us, 1, stages=[i])[i]["g"][0]
     j = ref.limiting.traverse_index
-    assert g[j] * sc.stages[i].ec_mpa == pytest.approx(direct["limiting_p_final_mpa"], rel=1e-9)
+    assert g[j] * sc.stages[i].ec_mpa == pytest.approx(direct.limiting_p_final_mpa, rel=1e-9)
 
 
 def test_invalid_designs_marked_with_reasons_undercut(tmp_path, cache, cal):
@@ -307,24 +307,24 @@ def test_borderline_window_verdicts_are_computed_exactly(cache, cal, sweep):
                                 window=OperatingWindow((1.0, bound), (100.0, 1000.0)))
         m = ScaledLifeModel(tight, cache_dir=cache, n_nodes=3, **kw)
         rows = m.predict(designs)
-        return m, rows, np.array([r["method"].endswith("(limiting point exact)") for r in rows])
+        return m, rows, np.array([r.method.endswith("(limiting point exact)") for r in rows])
 
     # 1) bound halfway (log) between the two exact pressures next to the median
     ps = np.sort(p_exact)
     bound = math.sqrt(ps[4] * ps[5])
     m, rows, border = model(bound)
-    err = max(r["pressure_interp_error"] for r in rows)
+    err = max(r.pressure_interp_error for r in rows)
     # round-off of a power law (measured 2.2e-16), not the +-10 % load jitter of the old Winkler p_max
     assert 0.0 < err < 1e-12
-    p_interp = np.array([r["limiting_p_final_mpa"] for r in rows])
+    p_interp = np.array([r.limiting_p_final_mpa for r in rows])
     np.testing.assert_allclose(p_interp, p_exact, rtol=1e-12)
     # every exact pressure is far from the bound compared with the scaled-vs-direct agreement
     # (1e-9, test_scaled_model_equals_direct_...), so these verdicts are the direct simulation's
     assert np.min(np.abs(p_exact / bound - 1.0)) > 1e-3
     assert m.stats_["borderline_exact"] == 0 and not border.any()
-    assert [r["in_window"] for r in rows] == list(p_exact <= bound)
-    assert 0 < sum(r["in_window"] for r in rows) < len(rows)  # the bound cuts through the sweep
-    assert all(r["window_verdict"] == "interpolated" for r in rows)
+    assert [r.in_window for r in rows] == list(p_exact <= bound)
+    assert 0 < sum(r.in_window for r in rows) < len(rows)  # the bound cuts through the sweep
+    assert all(r.window_verdict == "interpolated" for r in rows)
 
     # 2) bound at the median design's interpolated pressure: within any error > 0 of it
     k = int(np.argsort(p_interp)[4])
@@ -332,22 +332,22 @@ def test_borderline_window_verdicts_are_computed_exactly(cache, cal, sweep):
     m, rows, border = model(bound)
     assert list(np.nonzero(border)[0]) == [k] and m.stats_["borderline_exact"] == 1
     r = rows[k]
-    assert r["window_verdict"] == "exact" and r["pressure_interp_error"] == 0.0
+    assert r.window_verdict == "exact" and r.pressure_interp_error == 0.0
     direct = DirectLifeModel(cal).predict([designs[k]])[0]
-    assert r["limiting_p_final_mpa"] == pytest.approx(direct["limiting_p_final_mpa"], rel=1e-12)
-    assert r["limiting_p_final_mpa"] == pytest.approx(p_exact[k], rel=1e-12)
+    assert r.limiting_p_final_mpa == pytest.approx(direct.limiting_p_final_mpa, rel=1e-12)
+    assert r.limiting_p_final_mpa == pytest.approx(p_exact[k], rel=1e-12)
     # the verdict is the exact pressure's (within round-off of the bound, the interpolated one
     # could say either); the other designs are outside the band and keep interpolated verdicts
-    assert r["in_window"] == (r["limiting_p_final_mpa"] <= bound)
+    assert r.in_window == (r.limiting_p_final_mpa <= bound)
     for i, (ri, pe) in enumerate(zip(rows, p_exact)):
         if i != k:
-            assert not bound / (1 + err) <= ri["limiting_p_final_mpa"] <= bound * (1 + err)
-            assert ri["in_window"] == (pe <= bound) and ri["window_verdict"] == "interpolated"
+            assert not bound / (1 + err) <= ri.limiting_p_final_mpa <= bound * (1 + err)
+            assert ri.in_window == (pe <= bound) and ri.window_verdict == "interpolated"
     # borderline designs the caller does not need exactly (e.g. missing the target) are flagged
     lazy, rows2, _ = model(bound, exact_window_if=lambda lc, lh: False)
     assert lazy.stats_["borderline_exact"] == 0 and lazy.stats_["borderline_unresolved"] == 1
-    assert [x["window_verdict"].startswith("unresolved") for x in rows2] == list(border)
-    assert [x["life_cycles_p10"] for x in rows2] == [x["life_cycles_p10"] for x in rows]
+    assert [x.window_verdict.startswith("unresolved") for x in rows2] == list(border)
+    assert [x.life_cycles_p10 for x in rows2] == [x.life_cycles_p10 for x in rows]
 
 
 def test_objective_maximise_torque_ties_to_smaller_stage(tmp_path, cache, cal):

@@ -64,28 +64,28 @@ def _assert_report_equal(row, design, cal, model, quantile="p10"):
     """The row against predict_life_surrogate on the design's scene (what report computes)."""
     scene = scene_from_dict(design.scene)
     res = predict_life_surrogate(scene, cal, model, force=True)
-    assert row["method"] == "surrogate" and row["valid"] and row["surrogate_outside"] == ""
+    assert row.method == "surrogate" and row.valid and row.surrogate_outside == ""
     for q in ("p10", "p50", "p90"):
-        assert row[f"life_cycles_{q}"] == pytest.approx(res.life_revolutions[q], rel=RTOL)
-        assert row[f"life_hours_{q}"] == pytest.approx(res.life_hours[q], rel=RTOL)
+        assert getattr(row, f"life_cycles_{q}") == pytest.approx(res.life_revolutions[q], rel=RTOL)
+        assert getattr(row, f"life_hours_{q}") == pytest.approx(res.life_hours[q], rel=RTOL)
     lim = res.limiting
-    assert (row["limiting_stage"], row["limiting_gear"], row["limiting_flank"], row["limiting_position"]) == \
+    assert (row.limiting_stage, row.limiting_gear, row.limiting_flank, row.limiting_position) == \
         (lim.stage, lim.gear, lim.flank, lim.position)
-    assert row["limiting_radius_mm"] == pytest.approx(lim.flank_position_mm, rel=RTOL)
+    assert row.limiting_radius_mm == pytest.approx(lim.flank_position_mm, rel=RTOL)
     w = res.window
-    assert row["in_window"] == w.limiting_point_inside
-    assert row["window_share"] == pytest.approx(w.share_inside, rel=RTOL)
-    assert row["limiting_p_initial_mpa"] == pytest.approx(w.limiting_point.pressure_mpa[0], rel=RTOL)
-    assert row["limiting_velocity_mm_s"] == pytest.approx(w.limiting_point.velocity_mm_s[0], rel=RTOL)
+    assert row.in_window == w.limiting_point_inside
+    assert row.window_share == pytest.approx(w.share_inside, rel=RTOL)
+    assert row.limiting_p_initial_mpa == pytest.approx(w.limiting_point.pressure_mpa[0], rel=RTOL)
+    assert row.limiting_velocity_mm_s == pytest.approx(w.limiting_point.velocity_mm_s[0], rel=RTOL)
     # the band at the quantile: the limiting stage's model band at kD, through the kD quantile of that life
     lo, hi = res.surrogate["life_band_cycles_at_kd"]
     kq = res.kd_quantiles[{"p10": "p90", "p50": "p50", "p90": "p10"}[quantile]]
-    assert row["life_cycles_band_lo"] == pytest.approx(lo * cal.kd / kq, rel=RTOL)
-    assert row["life_cycles_band_hi"] == pytest.approx(hi * cal.kd / kq, rel=RTOL)
+    assert row.life_cycles_band_lo == pytest.approx(lo * cal.kd / kq, rel=RTOL)
+    assert row.life_cycles_band_hi == pytest.approx(hi * cal.kd / kq, rel=RTOL)
     if quantile == "p10":   # report's own figure
-        assert row["life_cycles_band_lo"] == pytest.approx(res.surrogate["life_band_cycles"]["p10_lo"], rel=RTOL)
+        assert row.life_cycles_band_lo == pytest.approx(res.surrogate["life_band_cycles"]["p10_lo"], rel=RTOL)
     if quantile == "p90":
-        assert row["life_cycles_band_hi"] == pytest.approx(res.surrogate["life_band_cycles"]["p90_hi"], rel=RTOL)
+        assert row.life_cycles_band_hi == pytest.approx(res.surrogate["life_band_cycles"]["p90_hi"], rel=RTOL)
     return res
 
 
@@ -103,14 +103,14 @@ def test_planetary_variants_share_one_pass_and_equal_report(cal, model):
     designs = _designs(base, points)
     m = SurrogateLifeModel(cal, model=model)
     rows = m.predict(designs)
-    assert not rows[-1]["valid"] and "undercut" in rows[-1]["reason"] and rows[-1]["method"] == "surrogate"
+    assert not rows[-1].valid and "undercut" in rows[-1].reason and rows[-1].method == "surrogate"
     assert m.stats_["surrogate_geometries"] == 2 and m.stats_["inside_envelope"] == 7
     for row, d in zip(rows[:-1], designs[:-1]):
         assert envelope_reasons(scene_from_dict(d.scene), model) == []
         _assert_report_equal(row, d, cal, model)
     # the lives are the surrogate's, not the Winkler model's scaled lives (else this test proves little)
     scaled = ScaledLifeModel(cal).predict(designs[:3])
-    assert max(abs(r["life_cycles_p10"] / s["life_cycles_p10"] - 1) for r, s in zip(rows, scaled)) > 1e-6
+    assert max(abs(r.life_cycles_p10 / s.life_cycles_p10 - 1) for r, s in zip(rows, scaled)) > 1e-6
 
 
 def test_pair_variants_equal_report_and_band_at_p90(cal, model):
@@ -139,12 +139,12 @@ def test_outside_the_envelope_falls_back_to_the_scaled_model_and_says_why(cal, m
     rows = SurrogateLifeModel(cal, model=model, cache_dir=tmp_path).predict(designs)
     scaled = ScaledLifeModel(cal, cache_dir=tmp_path).predict(designs[:2])
     for row, ref, d, what in zip(rows, scaled, designs, ("nu = 0.35", "wear_group")):
-        assert row["method"].startswith("scaled") and what in row["surrogate_outside"]
-        assert row["surrogate_outside"] == "; ".join(envelope_reasons(scene_from_dict(d.scene), model))
+        assert row.method.startswith("scaled") and what in row.surrogate_outside
+        assert row.surrogate_outside == "; ".join(envelope_reasons(scene_from_dict(d.scene), model))
         for k in LIFE_KEYS + ("window_share", "limiting_p_final_mpa"):
-            assert row[k] == ref[k], k
-        assert row["life_cycles_band_lo"] is None
-    assert rows[2]["method"] == "surrogate"
+            assert getattr(row, k) == getattr(ref, k), k
+        assert row.life_cycles_band_lo is None
+    assert rows[2].method == "surrogate"
 
 
 def _run(argv, capsys):

@@ -167,10 +167,10 @@ def test_four_call_sites_give_identical_lives_on_the_shipped_example(shipped_run
         n_d = min(sr.history.life_revolutions for sr in d.stages)
         assert d.life_revolutions == life_quantiles(n_d, cal.kd, kq)
         # design (scaled) on the same design: report's life
-        assert row["method"] == "scaled"
+        assert row.method == "scaled"
         for q in ("p10", "p50", "p90"):
-            assert row[f"life_cycles_{q}"] == pytest.approx(d.life_revolutions[q], rel=1e-12, abs=0)
-            assert row[f"life_hours_{q}"] == pytest.approx(d.life_hours[q], rel=1e-12, abs=0)
+            assert getattr(row, f"life_cycles_{q}") == pytest.approx(d.life_revolutions[q], rel=1e-12, abs=0)
+            assert getattr(row, f"life_hours_{q}") == pytest.approx(d.life_hours[q], rel=1e-12, abs=0)
         # report (surrogate) and its band ends
         n_s = min(sr.history.life_revolutions for sr in s.stages)
         assert s.life_revolutions == life_quantiles(n_s, cal.kd, kq)
@@ -181,13 +181,13 @@ def test_four_call_sites_give_identical_lives_on_the_shipped_example(shipped_run
         # design (surrogate) on the same design: report's life and band
         for q, rows in sur_rows.items():
             r = rows[i]
-            assert r["method"] == "surrogate"
+            assert r.method == "surrogate"
             for k in ("p10", "p50", "p90"):
-                assert r[f"life_cycles_{k}"] == pytest.approx(s.life_revolutions[k], rel=1e-12, abs=0)
-            assert r["life_cycles_band_lo"] == pytest.approx(life_quantiles(lo, cal.kd, kq)[q], rel=1e-12, abs=0)
-            assert r["life_cycles_band_hi"] == pytest.approx(life_quantiles(hi, cal.kd, kq)[q], rel=1e-12, abs=0)
-        assert sur_rows["p10"][i]["life_cycles_band_lo"] == pytest.approx(band["p10_lo"], rel=1e-12, abs=0)
-        assert sur_rows["p90"][i]["life_cycles_band_hi"] == pytest.approx(band["p90_hi"], rel=1e-12, abs=0)
+                assert getattr(r, f"life_cycles_{k}") == pytest.approx(s.life_revolutions[k], rel=1e-12, abs=0)
+            assert r.life_cycles_band_lo == pytest.approx(life_quantiles(lo, cal.kd, kq)[q], rel=1e-12, abs=0)
+            assert r.life_cycles_band_hi == pytest.approx(life_quantiles(hi, cal.kd, kq)[q], rel=1e-12, abs=0)
+        assert sur_rows["p10"][i].life_cycles_band_lo == pytest.approx(band["p10_lo"], rel=1e-12, abs=0)
+        assert sur_rows["p90"][i].life_cycles_band_hi == pytest.approx(band["p90_hi"], rel=1e-12, abs=0)
     # without friction scatter the band is the log-normal's closed form
     assert direct[1].kd_quantiles == {q: cal.kd * math.exp(kd_sigma_ln(cal.kd_ci95) * z)
                                       for q, z in Z_OF_QUANTILE.items()}

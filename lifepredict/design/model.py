@@ -1,7 +1,7 @@
 """Life models behind ``lifepredict design``: one interface, the direct simulation, a fast exact path.
 
-``LifeModel``: ``predict(designs) -> rows`` (one dict per design, keys ``ROW_KEYS``; a model
-may leave keys out, the table fills None). The gear surrogate's model (``--method surrogate``,
+``LifeModel``: ``predict(designs) -> rows`` (one ``DesignRow`` per design, its fields the
+columns ``ROW_KEYS``; the columns a model has no value for are None). The gear surrogate's model (``--method surrogate``,
 the default, with the band columns ``life_cycles_band_lo/hi`` and ``surrogate_outside``) is
 ``lifepredict.design.surrogate_model``.
 
@@ -15,7 +15,7 @@ the default, with the band columns ``life_cycles_band_lo/hi`` and ``surrogate_ou
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
@@ -26,16 +26,51 @@ from lifepredict.design.runner import cache_load, cache_path, cache_save, parall
 if TYPE_CHECKING:
     from lifepredict.gears.life import LimitingFlankPoint
 
-ROW_KEYS = ("design_id", "valid", "reason", "life_cycles_p10", "life_cycles_p50", "life_cycles_p90",
-            "life_hours_p10", "life_hours_p50", "life_hours_p90", "limiting_stage", "limiting_gear",
-            "limiting_flank", "limiting_position", "limiting_radius_mm", "window_share", "in_window",
-            "limiting_p_initial_mpa", "limiting_p_final_mpa", "limiting_velocity_mm_s", "volume_mm3",
-            "method", "pressure_interp_error", "share_interp_error", "window_verdict",
-            "life_cycles_band_lo", "life_cycles_band_hi", "surrogate_outside")
+@dataclass(frozen=True, kw_only=True)
+class DesignRow:
+    """One design's result, what every ``LifeModel`` returns (built complete by the model; amended with
+    ``dataclasses.replace``). The field names are the columns of designs.csv / designs.parquet and of
+    design.json (a contract); ``to_dict`` is the row as those columns. ``life_cycles_band_lo/hi`` and
+    ``surrogate_outside`` are the gear surrogate's (None from the other models)."""
 
-#: in the cache keys of the cached direct runs and reference runs (they hold a ``ReferenceRun``; the
-#: dicts of earlier versions are recomputed, not read); not in ``spec.DESIGN_ID_FORMAT``, which is in the design ids
-REFERENCE_FORMAT = "reference-run-1"
+    design_id: str
+    valid: bool
+    reason: str
+    life_cycles_p10: float | None = None
+    life_cycles_p50: float | None = None
+    life_cycles_p90: float | None = None
+    life_hours_p10: float | None = None
+    life_hours_p50: float | None = None
+    life_hours_p90: float | None = None
+    limiting_stage: str | None = None
+    limiting_gear: str | None = None
+    limiting_flank: str | None = None
+    limiting_position: str | None = None
+    limiting_radius_mm: float | None = None
+    window_share: float | None = None
+    in_window: bool
+    limiting_p_initial_mpa: float | None = None
+    limiting_p_final_mpa: float | None = None
+    limiting_velocity_mm_s: float | None = None
+    volume_mm3: float | None = None
+    method: str
+    pressure_interp_error: float | None = None
+    share_interp_error: float | None = None
+    window_verdict: str | None = None
+    life_cycles_band_lo: float | None = None
+    life_cycles_band_hi: float | None = None
+    surrogate_outside: str | None = None
+
+    def to_dict(self) -> dict:
+        """The row as its columns (``ROW_KEYS``, in order)."""
+        return {k: getattr(self, k) for k in ROW_KEYS}
+
+
+ROW_KEYS = tuple(f.name for f in fields(DesignRow))
+
+#: in the cache keys of the cached direct runs and reference runs (they hold a ``DesignRow`` and a
+#: ``ReferenceRun``; the dicts of earlier versions are recomputed, not read); not in ``spec.DESIGN_ID_FORMAT``, which is in the design ids
+REFERENCE_FORMAT = "reference-run-2"
 
 #: keys whose variation the wear model scales exactly (see the module docstring); the
 #: materials (gears.*.material) are scaling keys too
@@ -57,8 +92,8 @@ class LifeModel(Protocol):
     method: str
     stats_: dict   # what the last ``predict`` measured ({} if nothing)
 
-    def predict(self, designs: list[Design]) -> list[dict]:
-        """One row (``ROW_KEYS``) per design, in order; invalid designs carry their reason."""
+    def predict(self, designs: list[Design]) -> list[DesignRow]:
+        """One row per design, in order; invalid designs carry their reason."""
 
 
 # ------------------------------------------------------------------ shared helpers
@@ -83,11 +118,8 @@ def stage_volume_mm3(scene) -> float:
     return math.pi / 4.0 * (d1 * d1 + d2 * d2) * b
 
 
-def invalid_row(design_id: str, reason: str, method: str) -> dict:
-    row = {k: None for k in ROW_KEYS}
-    row.update({"design_id": design_id, "valid": False, "reason": reason, "method": method,
-                "in_window": False})
-    return row
+def invalid_row(design_id: str, reason: str, method: str) -> DesignRow:
+    return DesignRow(design_id=design_id, valid=False, reason=reason, method=method, in_window=False)
 
 
 def _validate(design: Design, method: str):
@@ -99,20 +131,21 @@ def _validate(design: Design, method: str):
         return None, invalid_row(design.design_id, str(exc), method)
 
 
-def _row_from_result(design_id: str, res, method: str = "direct") -> dict:
+def _row_from_result(design_id: str, res, method: str = "direct") -> DesignRow:
     lc, lh, lim, w = res.life_revolutions, res.life_hours, res.limiting, res.window
     lp = w.limiting_point
-    return {"design_id": design_id, "valid": True, "reason": "",
-            **{f"life_cycles_{q}": float(lc[q]) for q in ("p10", "p50", "p90")},
-            **{f"life_hours_{q}": float(lh[q]) for q in ("p10", "p50", "p90")},
-            "limiting_stage": lim.stage, "limiting_gear": lim.gear, "limiting_flank": lim.flank,
-            "limiting_position": lim.position, "limiting_radius_mm": float(lim.flank_position_mm),
-            "window_share": float(w.share_inside), "in_window": bool(w.limiting_point_inside),
-            "limiting_p_initial_mpa": float(lp.pressure_mpa[0]) if lp.pressure_mpa else None,
-            "limiting_p_final_mpa": float(lp.pressure_mpa[-1]) if lp.pressure_mpa else None,
-            "limiting_velocity_mm_s": float(lp.velocity_mm_s[0]) if lp.velocity_mm_s else None,
-            "volume_mm3": stage_volume_mm3(res.scene), "method": method, "pressure_interp_error": 0.0,
-            "share_interp_error": 0.0, "window_verdict": "exact"}
+    return DesignRow(
+        design_id=design_id, valid=True, reason="",
+        life_cycles_p10=float(lc["p10"]), life_cycles_p50=float(lc["p50"]), life_cycles_p90=float(lc["p90"]),
+        life_hours_p10=float(lh["p10"]), life_hours_p50=float(lh["p50"]), life_hours_p90=float(lh["p90"]),
+        limiting_stage=lim.stage, limiting_gear=lim.gear, limiting_flank=lim.flank,
+        limiting_position=lim.position, limiting_radius_mm=float(lim.flank_position_mm),
+        window_share=float(w.share_inside), in_window=bool(w.limiting_point_inside),
+        limiting_p_initial_mpa=float(lp.pressure_mpa[0]) if lp.pressure_mpa else None,
+        limiting_p_final_mpa=float(lp.pressure_mpa[-1]) if lp.pressure_mpa else None,
+        limiting_velocity_mm_s=float(lp.velocity_mm_s[0]) if lp.velocity_mm_s else None,
+        volume_mm3=stage_volume_mm3(res.scene), method=method, pressure_interp_error=0.0,
+        share_interp_error=0.0, window_verdict="exact")
 
 
 @dataclass(frozen=True)
@@ -213,7 +246,7 @@ def _cached_direct(design: Design, cal_dict: dict, cache_dir, fe: bool):
     hit = cache_load(path)
     if hit is not None:
         row, base, fe_check = hit
-        return {**row, "design_id": design.design_id}, base, fe_check
+        return replace(row, design_id=design.design_id), base, fe_check
     out = evaluate_direct(design, cal_dict, True, fe)
     cache_save(path, out)
     return out
@@ -239,5 +272,5 @@ class DirectLifeModel:
         return parallel_map(_cached_direct, [(d, cal, self.cache_dir, self.fe) for d in designs],
                             self.n_jobs, self.backend, "direct simulation", self.progress)
 
-    def predict(self, designs: list[Design]) -> list[dict]:
+    def predict(self, designs: list[Design]) -> list[DesignRow]:
         return [r[0] for r in self.predict_full(designs)]

@@ -29,12 +29,13 @@ from __future__ import annotations
 import copy
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 
 from lifepredict.physics.kd_band import kd_quantiles, life_quantiles
-from lifepredict.design.model import (REFERENCE_FORMAT, SCALING_KEYS, Design, ReferenceRun, _direct_path, _validate,
-                                      evaluate_direct, stage_volume_mm3)
+from lifepredict.design.model import (REFERENCE_FORMAT, SCALING_KEYS, Design, DesignRow, ReferenceRun, _direct_path,
+                                      _validate, evaluate_direct, stage_volume_mm3)
 from lifepredict.design.runner import cache_load, cache_path, cache_save, parallel_map
 
 
@@ -209,7 +210,7 @@ class ScaledLifeModel:
         lives = life_quantiles(n_sim, cal.kd, kq)
         return lives, {q: sc.hours_for_revolutions(v) for q, v in lives.items()}
 
-    def predict(self, designs: list[Design]) -> list[dict]:
+    def predict(self, designs: list[Design]) -> list[DesignRow]:
         t0 = time.perf_counter()
         cal = self.calibration
         cal_dict = cal.to_dict()
@@ -223,7 +224,7 @@ class ScaledLifeModel:
         for k, (brow, base) in zip(keys, bases):
             if base is None:
                 for i in groups[k]:
-                    rows[i] = {**brow, "design_id": designs[i].design_id, "method": self.method}
+                    rows[i] = replace(brow, design_id=designs[i].design_id, method=self.method)
                 continue
             by_allow: dict[float, list[int]] = {}
             for i in groups[k]:
@@ -260,7 +261,7 @@ class ScaledLifeModel:
 
     def _validated_groups(self, designs: list[Design]) -> tuple[list, list, dict[str, list[int]]]:
         """(rows with the invalid designs' filled in, scenes of the valid ones, design indices per geometry)."""
-        rows: list[dict | None] = [None] * len(designs)
+        rows: list[DesignRow | None] = [None] * len(designs)
         scenes = [None] * len(designs)
         groups: dict[str, list[int]] = {}
         for i, d in enumerate(designs):
@@ -330,11 +331,11 @@ class ScaledLifeModel:
                 g_all[i_lim][r] = g_ex[np.searchsorted(u_ex, u)]
                 row_method, row_err = "scaled+interp (limiting point exact)", 0.0
                 self.n_borderline_ += 1
-            rows[i] = {"design_id": designs[i].design_id, "valid": True, "reason": "",
-                       **self._scaled_life_and_window(sc, base, [g[r] for g in g_all], kq_cache),
-                       "volume_mm3": stage_volume_mm3(sc), "method": row_method,
-                       "pressure_interp_error": row_err, "share_interp_error": row_share_err,
-                       "window_verdict": verdict}
+            rows[i] = DesignRow(design_id=designs[i].design_id, valid=True, reason="",
+                                **self._scaled_life_and_window(sc, base, [g[r] for g in g_all], kq_cache),
+                                volume_mm3=stage_volume_mm3(sc), method=row_method,
+                                pressure_interp_error=row_err, share_interp_error=row_share_err,
+                                window_verdict=verdict)
 
     def _scaled_life_and_window(self, sc, base: ReferenceRun, g_final: list, kq_cache: dict) -> dict:
         """A design's row columns of the life, the limiting point and the window check, by exact scaling of

@@ -30,7 +30,7 @@ from dataclasses import replace
 
 
 from lifepredict.errors import ConvergenceError, InputError
-from lifepredict.design.model import ROW_KEYS, Design, _cached_direct, _row_from_result, _validate, invalid_row
+from lifepredict.design.model import Design, DesignRow, _cached_direct, _row_from_result, _validate, invalid_row
 from lifepredict.design.runner import parallel_map
 from lifepredict.design.scaled_model import ScaledLifeModel, geometry_key
 from lifepredict.physics.kd_band import life_quantiles
@@ -79,22 +79,23 @@ def scaled_pass(ref_stage, ref_pass, stage):
 
 def band_columns(res, calibration, quantile: str) -> dict:
     """The model band of a surrogate life at ``quantile`` (report's ``surrogate.life_band_cycles_at_kd``
-    turned to that quantile's kD), and an empty ``surrogate_outside``."""
+    turned to that quantile's kD), and an empty ``surrogate_outside``: the ``DesignRow`` fields the gear
+    surrogate adds to its rows (``dataclasses.replace``)."""
     lo, hi = res.surrogate["life_band_cycles_at_kd"]
     return {"life_cycles_band_lo": life_quantiles(lo, calibration.kd, res.kd_quantiles)[quantile],
             "life_cycles_band_hi": life_quantiles(hi, calibration.kd, res.kd_quantiles)[quantile],
             "surrogate_outside": ""}
 
 
-def surrogate_row(design_id: str, scene, refs, model, calibration, quantile: str = "p10") -> dict:
-    """The row (``ROW_KEYS``) of a design inside the envelope: ``predict_life_surrogate`` on the design
+def surrogate_row(design_id: str, scene, refs, model, calibration, quantile: str = "p10") -> DesignRow:
+    """The row of a design inside the envelope: ``predict_life_surrogate`` on the design
     with its geometry's reference passes scaled to it (``scaled_pass``) instead of new mesh passes."""
     from lifepredict.gears.surrogate_life import predict_life_surrogate
 
     passes = [scaled_pass(ref_st, ref_mp, st) for st, (ref_st, ref_mp, _) in zip(scene.stages, refs)]
     # force: out-of-window designs keep a (marked) life so the maps show them (as the direct model)
     res = predict_life_surrogate(scene, calibration, model, force=True, first_passes=passes)
-    return {**_row_from_result(design_id, res, "surrogate"), **band_columns(res, calibration, quantile)}
+    return replace(_row_from_result(design_id, res, "surrogate"), **band_columns(res, calibration, quantile))
 
 
 class _SurrogateSettings:
@@ -129,17 +130,17 @@ class SurrogateLifeModel(_SurrogateSettings):
         super().__init__(calibration, n_jobs, backend, cache_dir, progress, quantile, model)
         self.exact_window_if = exact_window_if
 
-    def predict(self, designs: list[Design]) -> list[dict]:
+    def predict(self, designs: list[Design]) -> list[DesignRow]:
         from lifepredict.gears.surrogate_life import envelope_reasons
 
         t0 = time.perf_counter()
         model, why_not = _load_model(self.model)
-        rows: list[dict | None] = [None] * len(designs)
+        rows: list[DesignRow | None] = [None] * len(designs)
         scenes, outside, groups = {}, {}, {}
         for i, d in enumerate(designs):
             scene, bad = _validate(d, self.method)
             if bad is not None:
-                rows[i] = {**bad, "surrogate_outside": None}
+                rows[i] = bad
                 continue
             reasons = [why_not] if model is None else envelope_reasons(scene, model)
             if reasons:
@@ -164,7 +165,7 @@ class SurrogateLifeModel(_SurrogateSettings):
             fallback = ScaledLifeModel(cal, self.n_jobs, self.backend, self.cache_dir, self.progress,
                                        exact_window_if=self.exact_window_if)
             for i, r in zip(idx, fallback.predict([designs[i] for i in idx])):
-                rows[i] = {**dict.fromkeys(ROW_KEYS), **r, "surrogate_outside": outside[i]}
+                rows[i] = replace(r, surrogate_outside=outside[i])
             fb_stats = fallback.stats_
         self.stats_ = {"seconds": time.perf_counter() - t0,
                        "geometries": len(keys) + fb_stats.get("geometries", 0), "surrogate_geometries": len(keys),
@@ -181,7 +182,7 @@ def _reference_task(scene_dict, kd, model):
         return f"simulation: {exc}"
 
 
-def evaluate_report(design: Design, cal_dict: dict, quantile: str = "p10", model=None, cache_dir=None) -> dict:
+def evaluate_report(design: Design, cal_dict: dict, quantile: str = "p10", model=None, cache_dir=None) -> DesignRow:
     """The row of what ``report`` runs on the design: ``predict_life_surrogate`` inside the envelope,
     the direct simulation outside (``surrogate_outside``: why). Never raises for a bad design."""
     from lifepredict.calibration.window import WearCalibration
@@ -189,7 +190,7 @@ def evaluate_report(design: Design, cal_dict: dict, quantile: str = "p10", model
 
     scene, bad = _validate(design, "surrogate")
     if bad is not None:
-        return {**bad, "surrogate_outside": None}
+        return bad
     model, why_not = _load_model(model)
     cal = WearCalibration.from_dict(cal_dict)
     if model is not None:
@@ -198,11 +199,10 @@ def evaluate_report(design: Design, cal_dict: dict, quantile: str = "p10", model
         except OutsideEnvelope as exc:
             why_not = "; ".join(exc.reasons)
         except (InputError, ConvergenceError, ArithmeticError) as exc:
-            return {**invalid_row(design.design_id, f"simulation: {exc}", "surrogate"), "surrogate_outside": None}
+            return invalid_row(design.design_id, f"simulation: {exc}", "surrogate")
         else:
-            return {**_row_from_result(design.design_id, res, "surrogate"), **band_columns(res, cal, quantile)}
-    row = _cached_direct(design, cal_dict, cache_dir, False)[0]
-    return {**dict.fromkeys(ROW_KEYS), **row, "surrogate_outside": why_not}
+            return replace(_row_from_result(design.design_id, res, "surrogate"), **band_columns(res, cal, quantile))
+    return replace(_cached_direct(design, cal_dict, cache_dir, False)[0], surrogate_outside=why_not)
 
 
 class ReportLifeModel(_SurrogateSettings):
@@ -210,7 +210,7 @@ class ReportLifeModel(_SurrogateSettings):
 
     method = "report"
 
-    def predict(self, designs: list[Design]) -> list[dict]:
+    def predict(self, designs: list[Design]) -> list[DesignRow]:
         cal = self.calibration.to_dict()
         return parallel_map(evaluate_report, [(d, cal, self.quantile, self.model, self.cache_dir) for d in designs],
                             self.n_jobs, self.backend, "report path (surrogate / direct)", self.progress)

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from lifepredict.errors import PARAM_SLOT, InputError
-from lifepredict.design.model import ROW_KEYS, Design, DirectLifeModel
+from lifepredict.design.model import ROW_KEYS, Design, DesignRow, DirectLifeModel
 from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
 from lifepredict.versions import library_versions
@@ -119,12 +119,11 @@ def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, pro
     raise InputError(f"method must be 'surrogate', 'scaled' or 'direct', got {method!r}")
 
 
-def table(designs: list[Design], rows: list[dict], axes: list[VaryAxis], target: Target, quantile: str):
+def table(designs: list[Design], rows: list[DesignRow], axes: list[VaryAxis], target: Target, quantile: str):
     import pandas as pd
 
-    data = {a.key: [d.point[a.key] for d in designs] for a in axes}
-    for k in ROW_KEYS:
-        data[k] = [r.get(k) for r in rows]
+    data, cols = {a.key: [d.point[a.key] for d in designs] for a in axes}, [r.to_dict() for r in rows]
+    data.update({k: [c[k] for c in cols] for k in ROW_KEYS})
     # the torque of every design (varied or not): the torque-capacity curve scales from it
     data.setdefault(TORQUE_KEY, [d.scene.get("operation", {}).get("input_torque_n_mm") for d in designs])
     df = pd.DataFrame(data)
@@ -177,7 +176,7 @@ def _step(axis: VaryAxis, value):
     return [value - h, value + h]
 
 
-def sensitivity(model, base: dict, axes: list[VaryAxis], best_point: dict, best_row: dict, quantile: str) -> list[dict]:
+def sensitivity(model, base: dict, axes: list[VaryAxis], best_point: dict, best_row: DesignRow, quantile: str) -> list[dict]:
     """d ln(life) / d ln(key) at the recommended design, central differences (+-2 %, +-1 for
     integer keys) on fresh evaluations with the same model; one-sided where a neighbour is invalid."""
     designs, where = [], []
@@ -193,14 +192,14 @@ def sensitivity(model, base: dict, axes: list[VaryAxis], best_point: dict, best_
             where.append(a.key)
     rows = model.predict(designs) if designs else []
     col = f"life_cycles_{quantile}"
-    l0 = best_row[col]
+    l0 = getattr(best_row, col)
     out = []
     for a in axes:
         if not a.numeric:
             continue
         x0 = best_point[a.key]
         pts = [(d.point[a.key], r) for d, r, k in zip(designs, rows, where) if k == a.key]
-        ok = [(x, r[col]) for x, r in pts if r["valid"] and r[col] and x > 0]
+        ok = [(x, getattr(r, col)) for x, r in pts if r.valid and getattr(r, col) and x > 0]
         entry = {"key": a.key, "value": x0, "dlnlife_dlnkey": None, "note": ""}
         if x0 <= 0:
             entry["note"] = "key <= 0: no log derivative"
@@ -211,11 +210,11 @@ def sensitivity(model, base: dict, axes: list[VaryAxis], best_point: dict, best_
             (xa, la), = ok
             entry["dlnlife_dlnkey"] = (math.log(la) - math.log(l0)) / (math.log(xa) - math.log(x0))
             entry["note"] = "one-sided (other neighbour invalid: " + "; ".join(
-                r["reason"] for _, r in pts if not r["valid"]) + ")"
+                r.reason for _, r in pts if not r.valid) + ")"
         else:
-            entry["note"] = "both neighbours invalid: " + "; ".join(r["reason"] or "" for _, r in pts)
-        methods = {r["method"] for _, r in pts if r["valid"]}
-        if any((m == "surrogate") != (best_row["method"] == "surrogate") for m in methods):
+            entry["note"] = "both neighbours invalid: " + "; ".join(r.reason or "" for _, r in pts)
+        methods = {r.method for _, r in pts if r.valid}
+        if any((m == "surrogate") != (best_row.method == "surrogate") for m in methods):
             # a neighbour across the gear surrogate's envelope: two wear models in one difference
             cross = f"a neighbour lies across the gear surrogate's envelope ({', '.join(sorted(methods))})"
             entry["note"] = f"{entry['note']}; {cross}" if entry["note"] else cross
@@ -285,11 +284,11 @@ def solve_torque_capacity(tc: dict, model, base: dict, designs: list[Design], ta
             scene = apply_design(base, p)
             trial.append(Design(p, scene, design_id(scene)))
         for k, r in zip(todo, model.predict(trial)):
-            methods[k] = r["method"]
-            if not r["valid"] or not r[col]:
-                done[k], methods[k] = True, f"invalid at T_max: {r['reason']}"
+            methods[k], life = r.method, getattr(r, col)
+            if not r.valid or not life:
+                done[k], methods[k] = True, f"invalid at T_max: {r.reason}"
                 continue
-            ratio = r[col] / target.value
+            ratio = life / target.value
             done[k] = abs(ratio - 1.0) <= rtol
             if not done[k]:
                 tm[k] = tm[k] * ratio
@@ -303,7 +302,7 @@ def solve_torque_capacity(tc: dict, model, base: dict, designs: list[Design], ta
                        "fallback model's (method_at_max_torque)" if n_out else "")}
 
 
-def verify(designs: list[Design], rows: list[dict], df, best_idx, k: int, calibration, jobs: int, backend: str,
+def verify(designs: list[Design], rows: list[DesignRow], df, best_idx, k: int, calibration, jobs: int, backend: str,
            cache_dir, progress: bool, fe: bool, quantile: str, method: str = "scaled") -> dict:
     """Re-run the top ``k`` candidates with what ``report`` runs on them (and the FE pitch check):
     the direct simulation for the Winkler models (``report --direct``); for ``surrogate`` plain
@@ -329,22 +328,22 @@ def verify(designs: list[Design], rows: list[dict], df, best_idx, k: int, calibr
         refs, fe_checks = [r for r, _, _ in full], [f for _, _, f in full]
     out = []
     for i, row, fe_check in zip(order, refs, fe_checks):
-        a = rows[i]
-        entry = {"index": int(i), "design_id": a["design_id"], "point": designs[i].point,
-                 "method": a["method"], "reference": row["method"], "life_fast": a[col], "life_direct": row[col],
-                 "life_error": (a[col] / row[col] - 1.0) if (a[col] and row[col]) else None,
-                 "in_window_fast": a["in_window"], "in_window_direct": row["in_window"],
-                 "window_share_fast": a["window_share"], "window_share_direct": row["window_share"],
-                 "limiting_p_final_error": (a["limiting_p_final_mpa"] / row["limiting_p_final_mpa"] - 1.0)
-                 if (a["limiting_p_final_mpa"] and row["limiting_p_final_mpa"]) else None,
-                 "limiting_gear_agrees": a["limiting_gear"] == row["limiting_gear"]}
-        if row.get("surrogate_outside"):
-            entry["surrogate_outside"] = row["surrogate_outside"]
+        a, la, lr = rows[i], getattr(rows[i], col), getattr(row, col)
+        entry = {"index": int(i), "design_id": a.design_id, "point": designs[i].point,
+                 "method": a.method, "reference": row.method, "life_fast": la, "life_direct": lr,
+                 "life_error": (la / lr - 1.0) if (la and lr) else None,
+                 "in_window_fast": a.in_window, "in_window_direct": row.in_window,
+                 "window_share_fast": a.window_share, "window_share_direct": row.window_share,
+                 "limiting_p_final_error": (a.limiting_p_final_mpa / row.limiting_p_final_mpa - 1.0)
+                 if (a.limiting_p_final_mpa and row.limiting_p_final_mpa) else None,
+                 "limiting_gear_agrees": a.limiting_gear == row.limiting_gear}
+        if row.surrogate_outside:
+            entry["surrogate_outside"] = row.surrogate_outside
         if fe_check is not None:
             entry["fe_check"] = fe_check
             life_fe = (fe_check.get("life_cycles") or {}).get(quantile)
             entry["life_fe"] = life_fe
-            entry["life_fe_error"] = (a[col] / life_fe - 1.0) if (a[col] and life_fe) else None
+            entry["life_fe_error"] = (la / life_fe - 1.0) if (la and life_fe) else None
         out.append(entry)
     errs = [abs(e["life_error"]) for e in out if e["life_error"] is not None]
     perr = [abs(e["limiting_p_final_error"]) for e in out if e["limiting_p_final_error"] is not None]
@@ -513,15 +512,15 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
 def _best_summary(designs, rows, best_idx: int, quantile: str) -> dict:
     """design.json ``best``: the recommended design's point, lives, limiting flank point and method."""
     r = rows[best_idx]
-    return {**designs[best_idx].point, "design_id": r["design_id"], "index": best_idx,
-            "life_cycles": {q: r[f"life_cycles_{q}"] for q in QUANTILES},
-            "life_hours": {q: r[f"life_hours_{q}"] for q in QUANTILES},
-            "quantile": quantile, "volume_mm3": r["volume_mm3"], "in_window": r["in_window"],
-            "limiting": {"gear": r["limiting_gear"], "flank": r["limiting_flank"],
-                         "position": r["limiting_position"], "radius_mm": r["limiting_radius_mm"]},
-            "method": r["method"], "toml": "best_design.toml",
-            "life_cycles_band": {"lo": r.get("life_cycles_band_lo"), "hi": r.get("life_cycles_band_hi")},
-            "surrogate_outside": r.get("surrogate_outside")}
+    return {**designs[best_idx].point, "design_id": r.design_id, "index": best_idx,
+            "life_cycles": {q: getattr(r, f"life_cycles_{q}") for q in QUANTILES},
+            "life_hours": {q: getattr(r, f"life_hours_{q}") for q in QUANTILES},
+            "quantile": quantile, "volume_mm3": r.volume_mm3, "in_window": r.in_window,
+            "limiting": {"gear": r.limiting_gear, "flank": r.limiting_flank,
+                         "position": r.limiting_position, "radius_mm": r.limiting_radius_mm},
+            "method": r.method, "toml": "best_design.toml",
+            "life_cycles_band": {"lo": r.life_cycles_band_lo, "hi": r.life_cycles_band_hi},
+            "surrogate_outside": r.surrogate_outside}
 
 
 def _run_warnings(df, n_oow: int, stats: dict, axes, method: str) -> list[str]:
