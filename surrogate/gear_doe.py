@@ -35,6 +35,12 @@ def min_shift(teeth) -> np.ndarray:
     return np.maximum(0.0, 1.0 - np.asarray(teeth, dtype=float) * math.sin(a) ** 2 / 2.0)
 
 
+def group_values(groups):
+    """A stage's groups by name: a mapping (a dict, a table row) as given, the groups of a real stage
+    (``lifepredict.gears.surrogate_doe.StageGroups``, a frozen dataclass) by its ``to_dict``."""
+    return groups.to_dict() if hasattr(groups, "to_dict") else groups
+
+
 @dataclass(frozen=True)
 class GearDesignSpace:
     """Ranges of the dimensionless gear groups (module doc). ``load_group`` and ``wear_group``
@@ -62,13 +68,14 @@ class GearDesignSpace:
     def from_dict(cls, d: dict) -> "GearDesignSpace":
         return cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()})
 
-    def violations(self, groups: dict, rtol: float = 1e-9) -> list[str]:
-        """Why a stage's groups (``stage_groups``) lie outside this design space (empty: inside).
+    def violations(self, groups, rtol: float = 1e-9) -> list[str]:
+        """Why a stage's groups (``stage_groups``; ``group_values``) lie outside this design space (empty: inside).
 
         The box the Latin hypercube filled: each group's range, the profile shifts relative to
         their sampled ranges (external: ``SHIFT_SPAN`` above the undercut limit ``min_shift``;
         a ring: 0.1 .. 0.1 + SHIFT_SPAN), the ratio range of its mesh kind, and the fixed choices
         (pressure angle, same material on both gears)."""
+        groups = group_values(groups)
         out = []
         if not math.isclose(float(groups["pressure_angle_deg"]), PRESSURE_ANGLE_DEG, rel_tol=1e-12):
             out.append(f"pressure angle {groups['pressure_angle_deg']:g} deg (trained at {PRESSURE_ANGLE_DEG:g} "

@@ -40,7 +40,7 @@ import numpy as np
 import pandas as pd
 
 from lifepredict.errors import InputError
-from surrogate.gear_doe import GearDesignSpace
+from surrogate.gear_doe import GearDesignSpace, group_values
 from surrogate.gp import EstimatorParams
 
 #: the continuous groups of a stage that the envelope checks (surrogate_doe.stage_groups)
@@ -276,15 +276,17 @@ class GearWearSurrogate(EstimatorParams):
         if not hasattr(self, "gp_"):
             raise InputError("the gear surrogate is not fitted")
 
-    def envelope_violations(self, groups: dict) -> list[str]:
+    def envelope_violations(self, groups) -> list[str]:
         """What of a stage (``lifepredict.gears.surrogate_doe.stage_groups``) lies outside the trained design space."""
         self._check_fitted()
         return GearDesignSpace.from_dict(self.design_space_).violations(groups)
 
-    def predict_tau(self, groups: dict, wear, flank: int, desc: dict):
+    def predict_tau(self, groups, wear, flank: int, desc: dict):
         """(mean, lo, hi) of tau at the wear depths ``wear`` (H = h/m, array) of ``flank`` (1/2), whose
-        unworn-pass descriptors are ``desc`` (``descriptors_from_pass``)."""
+        unworn-pass descriptors are ``desc`` (``descriptors_from_pass``); ``groups``: a stage's groups
+        (``surrogate.gear_doe.group_values``)."""
         self._check_fitted()
+        groups = group_values(groups)
         H = np.atleast_1d(np.asarray(wear, dtype=float))
         t = {g: np.full(H.size, float(groups[g])) for g in GROUPS}
         t.update({k: np.full(H.size, float(desc[k])) for k in DESCRIPTORS})
@@ -316,9 +318,10 @@ class GearWearSurrogate(EstimatorParams):
         wear = np.asarray(X["wear"], dtype=float)
         return np.exp(np.log(wear / np.asarray(X["r0"], dtype=float)) + m)
 
-    def stage_life_tau(self, groups: dict, descs: tuple[dict, dict], wear: float | None = None) -> dict:
+    def stage_life_tau(self, groups, descs: tuple[dict, dict], wear: float | None = None) -> dict:
         """Life of a stage in wear time: the flank that first reaches ``wear`` (default: the
         stage's allowable wear group) and its tau with the band."""
+        groups = group_values(groups)
         H = float(groups["wear_group"] if wear is None else wear)
         preds = [self.predict_tau(groups, [H], f, descs[f - 1]) for f in (1, 2)]
         f = 1 if preds[0][0][0] <= preds[1][0][0] else 2

@@ -71,10 +71,10 @@ def test_stage_groups_of_the_shipped_planetary():
     """q = n2 z2 / (n1 z1): 1/N on the sun mesh, N on the ring mesh (a ring tooth meets every planet)."""
     sc = load_scene(PLANETARY)
     sp, pr = (stage_groups(sc, st) for st in sc.stages)
-    assert sp["freq_ratio"] == pytest.approx(1 / 3, rel=1e-12)
-    assert pr["freq_ratio"] == pytest.approx(3.0, rel=1e-12)
+    assert sp.freq_ratio == pytest.approx(1 / 3, rel=1e-12)
+    assert pr.freq_ratio == pytest.approx(3.0, rel=1e-12)
     st = sc.stages[0]
-    assert sp["load_group"] == pytest.approx(st.load_n_mm / (st.ec_mpa * sc.module_mm), rel=1e-15)
+    assert sp.load_group == pytest.approx(st.load_n_mm / (st.ec_mpa * sc.module_mm), rel=1e-15)
     assert SPACE.violations(sp) == [] and SPACE.violations(pr) == []
     pair = load_scene(STEEL_PAIR)
     assert SPACE.violations(stage_groups(pair, pair.stages[0])) == []
@@ -83,10 +83,10 @@ def test_stage_groups_of_the_shipped_planetary():
 def test_envelope_names_what_is_outside():
     sc = load_scene(STEEL_PAIR)
     g = stage_groups(sc, sc.stages[0])
-    assert any("pressure angle" in r for r in SPACE.violations(dict(g, pressure_angle_deg=25.0)))
-    assert any(r.startswith("load_group") for r in SPACE.violations(dict(g, load_group=1e-2)))
-    assert any("Young's moduli" in r for r in SPACE.violations(dict(g, e_ratio=1.5)))
-    assert any(r.startswith("x1") for r in SPACE.violations(dict(g, x1=0.8)))
+    assert any("pressure angle" in r for r in SPACE.violations(replace(g, pressure_angle_deg=25.0)))
+    assert any(r.startswith("load_group") for r in SPACE.violations(replace(g, load_group=1e-2)))
+    assert any("Young's moduli" in r for r in SPACE.violations(replace(g, e_ratio=1.5)))
+    assert any(r.startswith("x1") for r in SPACE.violations(replace(g, x1=0.8)))
 
 
 # ----------------------------------------------------------------------------- shipped model
@@ -197,7 +197,7 @@ def test_model_refuses_outside_its_envelope(shipped):
     why = model.envelope_violations(stage_groups(pair, pair.stages[0]))
     assert any("allowable wear over load group" in r for r in why)
     g = stage_groups(sc, sc.stages[0])
-    assert any("pressure angle" in r for r in model.envelope_violations(dict(g, pressure_angle_deg=25.0)))
+    assert any("pressure angle" in r for r in model.envelope_violations(replace(g, pressure_angle_deg=25.0)))
 
 
 # ----------------------------------------------------------------------------- report
@@ -295,8 +295,8 @@ def test_score_is_sklearns_r2_of_predict_on_a_points_table(shipped):
         scene, st = case_of(d.iloc[c["case_id"]]).scene_and_stage()
         groups, descs = stage_groups(scene, st), initial_descriptors(scene, st)
         f = c["fe_limiting_flank"]
-        H = float(groups["wear_group"])
-        rows.append({**groups, **{k: descs[f - 1][k] for k in DESCRIPTORS}, "internal": float(bool(groups["internal"])),
+        H = float(groups.wear_group)
+        rows.append({**groups.to_dict(), **{k: descs[f - 1][k] for k in DESCRIPTORS}, "internal": float(groups.internal),
                      "wear": H, "flank": f})
         y.append(c["fe_life_tau"])
         single.append(model.predict_tau(groups, [H], f, descs[f - 1])[0][0])

@@ -65,7 +65,7 @@ def versus_fe(model: GearWearSurrogate, scene, stage, fe_life_tau: float) -> dic
     return {"fe_life_tau": fe_life_tau, "surrogate_life_tau": pred["mean"], "lo": pred["lo"], "hi": pred["hi"],
             "error": pred["mean"] / fe_life_tau - 1.0, "covered": bool(pred["lo"] <= fe_life_tau <= pred["hi"]),
             "surrogate_limiting_flank": pred["flank"],
-            "winkler_life_tau": float(min(groups["wear_group"] / d["r0"] for d in descs)),
+            "winkler_life_tau": float(min(groups.wear_group / d["r0"] for d in descs)),
             "outside": "; ".join(model.envelope_violations(groups))}
 
 

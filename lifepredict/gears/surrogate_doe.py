@@ -35,7 +35,7 @@ one parquet per finished case, resumable).
 
 The design space and its Latin hypercube (``GearDesignSpace``, ``latin_design``, ``min_shift``)
 are numbers only and live in ``surrogate.gear_doe``, re-exported here; what stays here needs
-gear scenes (``GearCase``, ``stage_groups``, ``valid_design``) or runs the gear wear simulation.
+gear scenes (``GearCase``, ``StageGroups``/``stage_groups``, ``valid_design``) or runs the gear wear simulation.
 """
 from __future__ import annotations
 
@@ -126,23 +126,52 @@ def case_of(row) -> GearCase:
                     float(row["load_group"]), float(row["wear_group"]), float(row["freq_ratio"]), float(row["nu"]))
 
 
-def stage_groups(scene, stage) -> dict:
+@dataclass(frozen=True)
+class StageGroups:
+    """The dimensionless groups of a real stage (the surrogate's inputs, module doc): the design point
+    (``case``) and what the envelope checks besides (the two gears' modulus and Poisson ratios, the
+    pressure angle). ``to_dict``: the groups by name, what the surrogate layer's envelope and model
+    read (``surrogate.gear_doe.group_values``)."""
+
+    load_group: float
+    z1: int
+    z2: int
+    ratio: float
+    x1: float
+    x2: float
+    freq_ratio: float
+    nu: float
+    internal: bool
+    e_ratio: float
+    nu_ratio: float
+    pressure_angle_deg: float
+    wear_group: float
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    def case(self) -> GearCase:
+        """The design point (realised on the 1 mm reference pair)."""
+        return GearCase(int(self.z1), int(self.z2), float(self.x1), float(self.x2), bool(self.internal),
+                        float(self.load_group), float(self.wear_group), float(self.freq_ratio), float(self.nu))
+
+
+def stage_groups(scene, stage) -> StageGroups:
     """The dimensionless groups of a real stage (the surrogate's inputs, module doc)."""
     g1, g2 = stage.gear1, stage.gear2
     m = scene.module_mm
-    return {"load_group": stage.load_n_mm / (stage.ec_mpa * m), "z1": g1.teeth, "z2": g2.teeth,
-            "ratio": g2.teeth / g1.teeth, "x1": g1.profile_shift, "x2": g2.profile_shift,
-            "freq_ratio": stage.meshes_per_input_rev2 * g2.teeth / (stage.meshes_per_input_rev1 * g1.teeth),
-            "nu": g1.material.nu, "internal": bool(g2.internal), "e_ratio": g1.material.e_mpa / g2.material.e_mpa,
-            "nu_ratio": g1.material.nu / g2.material.nu,
-            "pressure_angle_deg": scene.pressure_angle_deg, "wear_group": scene.allowable_wear_mm / m}
+    return StageGroups(
+        load_group=stage.load_n_mm / (stage.ec_mpa * m), z1=g1.teeth, z2=g2.teeth, ratio=g2.teeth / g1.teeth,
+        x1=g1.profile_shift, x2=g2.profile_shift,
+        freq_ratio=stage.meshes_per_input_rev2 * g2.teeth / (stage.meshes_per_input_rev1 * g1.teeth),
+        nu=g1.material.nu, internal=bool(g2.internal), e_ratio=g1.material.e_mpa / g2.material.e_mpa,
+        nu_ratio=g1.material.nu / g2.material.nu, pressure_angle_deg=scene.pressure_angle_deg,
+        wear_group=scene.allowable_wear_mm / m)
 
 
 def case_from_stage(scene, stage) -> GearCase:
     """The design point of a real stage (its groups, realised on the 1 mm reference pair)."""
-    g = stage_groups(scene, stage)
-    return GearCase(int(g["z1"]), int(g["z2"]), float(g["x1"]), float(g["x2"]), bool(g["internal"]),
-                    float(g["load_group"]), float(g["wear_group"]), float(g["freq_ratio"]), float(g["nu"]))
+    return stage_groups(scene, stage).case()
 
 
 def design_row(case: GearCase) -> dict:
