@@ -34,6 +34,9 @@ def register(subparsers) -> None:
     p.add_argument("--direct", action="store_true",
                    help="simulate the flank wear directly (Winkler path) instead of the gear surrogate, which is "
                         "used by default inside its envelope (method.extrapolation = surrogate)")
+    p.add_argument("--allow-material-mismatch", action="store_true",
+                   help="use a calibration measured on other materials than the gears' (marked MATERIAL "
+                        "MISMATCH in report.json and on the page)")
     add_json_flag(p)
     p.set_defaults(func=guarded(handler))
 
@@ -91,9 +94,13 @@ def handler(args) -> int:
     cal = calibration_from_args(args)
     if args.fe and args.direct:
         raise InputError("give --fe (direct FE flank wear) or --direct (direct Winkler path), not both")
+    from lifepredict.calibration.materials import mark_json, report_check
+
+    material_notes, mismatch = report_check(args, cal)
     payload = staged_report(args.out, lambda stage: run_report(args.gear, cal, stage, force=args.force, fe=args.fe,
                                                                progress=None if args.json else progress,
-                                                               surrogate=not args.direct))
+                                                               surrogate=not args.direct, notes=material_notes))
+    mark_json(f"{args.out}/report.json", payload, mismatch)
     lc, lh = payload["life_cycles"], payload["life_hours"]
     lim = payload["limiting"]
     text = (f"life (input revolutions) P10 {lc['p10']:.4g}  P50 {lc['p50']:.4g}  P90 {lc['p90']:.4g}\n"
