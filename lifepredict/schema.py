@@ -50,7 +50,7 @@ from lifepredict.errors import InputError, param_error, require_finite, require_
 
 __all__ = ["Key", "check_table", "check_value", "read_text", "load_toml", "load_json", "nearest",
            "HERTZ_MAX_RADIUS_RATIO", "KD_MAX_MM2_N", "FRICTION_MAX", "MODULUS_MAX_MPA", "MAX_FILE_BYTES",
-           "check_hertz_ratio", "check_contact_inputs", "check_wear_data", "CASE_RANGES", "MAX_CURVE_POINTS", "GEAR_SCENE", "GEAR", "MATERIAL_TABLE", "CALIBRATION", "WINDOW",
+           "check_hertz_ratio", "check_contact_inputs", "check_wear_data", "CASE_RANGES", "MAX_CURVE_POINTS", "FE_POSITIONS_DEFAULT", "FE_POSITIONS_MAX", "GEAR_SCENE", "GEAR", "MATERIAL_TABLE", "CALIBRATION", "WINDOW",
            "SARKAR", "WEAR_SCENE", "CHECKPOINT_META"]
 
 HERTZ_MAX_RADIUS_RATIO = 0.2
@@ -337,6 +337,16 @@ MATERIAL_TABLE = {
     "nu": Key("number", "", -1.0, 0.5, lo_open=True, hi_open=True, required=True),
 }
 
+#: FE flank wear positions per base pitch (``[fe] positions`` / ``report --positions N``). Below 4 the
+#: load curve has fewer samples per pair-count zone than the resolution check (``load_roughness``,
+#: a second difference) needs. Each position is a full tooth-pair FE model held in memory for the
+#: whole run: measured 0.36 GB resident per position on the shipped planetary's planet-ring mesh
+#: (2 positions 0.78 GB, 6 positions 2.21 GB peak; the issue's Si3N4 20/50 pair: 12 -> 4.9 GB,
+#: 24 -> 9.3 GB, 0.37 GB per position). 48 positions (~17 GB) is the finest study of the issue
+#: (12, 24, 48) and the most a 24 GB machine holds; above it the run cannot fit, so it is refused.
+FE_POSITIONS_DEFAULT = 12
+FE_POSITIONS_MAX = 48
+
 #: Gear scene TOML (docs/gears.md). Ranges: modules of micro (5 um) to large (100 mm) gears;
 #: pressure angles 10-35 deg, the range the involute geometry of lifepredict.gears.geometry was
 #: written and checked for (standard gearing is 14.5-25 deg). At 10 deg an unshifted gear needs
@@ -361,6 +371,8 @@ GEAR_SCENE = {
         "friction_std": Key("number", "", 0.0, 1.0),
     },
     "planetary": {"planets": Key("integer", "", 1, 64, required=True)},
+    # FE flank wear (``report --fe``): mesh positions per base pitch (``report --positions N`` wins)
+    "fe": {"positions": Key("integer", "", 4, FE_POSITIONS_MAX)},
 }
 #: Largest allowable flank wear depth against the module. A standard 20 deg tooth's tip land is
 #: ~0.4-0.7 m wide (z = 12..100, no shift); flank wear of 0.25 m on both flanks takes most of it,
@@ -432,10 +444,6 @@ CALIBRATION_EXTRA = {
     "contact_radius_final_mm": Key("number", "mm", 0.0, None, nullable=True),
     "velocity_source": Key("string"),
     "derivation": Key("table"),
-    # what the kD was measured on (lifepredict.calibration.materials): null = not recorded
-    "pin_material": Key("material", nullable=True),
-    "disc_material": Key("material", nullable=True),
-    "environment": Key("string", nullable=True),
 }
 #: The pin geometry block of a calibration (``PinGeometry.to_dict``): ranges of CASE_RANGES.
 CALIBRATION_GEOMETRY = {
@@ -519,14 +527,6 @@ def check_calibration(d, where: str) -> dict:
         missing = [k for k in need if g.get(k) is None]
         if missing:
             raise InputError(f"{where}: geometry.kind = {g['kind']!r} needs geometry.{missing[0]} (a number)")
-    for key in ("pin_material", "disc_material"):
-        if isinstance(out.get(key), str):
-            from lifepredict.physics.materials import get_material
-
-            try:
-                get_material(out[key])
-            except InputError as exc:
-                raise InputError(f"{where}.{key}: {exc}") from None
     if out.get("model") == "sarkar" and d.get("sarkar") is None:
         pass  # a Sarkar-law kD may be carried without its friction fit (predict takes --friction)
     for key, unit in (("load_n", "N"), ("rmse_mm", "mm")):

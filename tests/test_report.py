@@ -199,9 +199,15 @@ def test_report_json_schema_is_stable(demo):
 def test_cli_refuses_outside_window_then_forces(tmp_path, capsys):
     code = main(["report", SCENE, "--calibration", CAL, "--out", str(tmp_path / "a"), "--json"])
     assert code == 2
-    assert "outside the calibration window" in capsys.readouterr().err
+    cap = capsys.readouterr()
+    assert "outside the calibration window" in cap.err and cap.err.count("\n") == 1
     refused = json.loads((tmp_path / "a" / "report.json").read_text())
-    assert refused["refused"] is True and refused["life_cycles"] is None and set(refused) == REPORT_KEYS
+    # a refusal keeps its work (issue 21 item 4): the life and the limiting point, marked REFUSED
+    assert refused["refused"] is True and refused["forced"] is False and set(refused) == REPORT_KEYS
+    assert refused["life_cycles"]["p10"] <= refused["life_cycles"]["p50"] <= refused["life_cycles"]["p90"]
+    assert refused["limiting"]["gear"] and refused["window"]["limiting_point_inside"] is False
+    assert refused["warnings"][0].startswith("REFUSED: ") and "not valid for use" in refused["warnings"][0]
+    assert json.loads(cap.out) == refused      # --json prints it, exit 2
     code = main(["report", SCENE, "--kd", "13.5e-9", "--kd-ci", "12e-9:15e-9", "--window", "1:3000,10:2000",
                  "--out", str(tmp_path / "b"), "--json"])
     assert code == 0

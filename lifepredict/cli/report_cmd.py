@@ -34,11 +34,28 @@ def register(subparsers) -> None:
     p.add_argument("--direct", action="store_true",
                    help="simulate the flank wear directly (Winkler path) instead of the gear surrogate, which is "
                         "used by default inside its envelope (method.extrapolation = surrogate)")
-    p.add_argument("--allow-material-mismatch", action="store_true",
-                   help="use a calibration measured on other materials than the gears' (marked MATERIAL "
-                        "MISMATCH in report.json and on the page)")
+    p.add_argument("--positions", type=int, metavar="N",
+                   help="with --fe: FE mesh positions per base pitch (integer 4..48; default the scene's "
+                        "[fe] positions, else 12); more positions resolve a worn contact that moves along the "
+                        "flank, at ~0.36 GB of memory each")
     add_json_flag(p)
-    p.set_defaults(func=guarded(handler))
+    p.set_defaults(func=guarded(_report))
+
+
+def _report(args) -> int:
+    """``handler``; a refusal (exit 2, its one line on stderr) prints its REFUSED report.json on stdout
+    with ``--json`` (the life it computed, marked ``refused``)."""
+    from lifepredict.errors import OutOfWindowError
+
+    try:
+        return handler(args)
+    except OutOfWindowError as exc:
+        payload = getattr(exc, "payload", None)
+        if args.json and payload is not None:
+            emit(args, payload)
+        raise
+
+
 
 
 def calibration_from_args(args):
@@ -89,18 +106,25 @@ def staged_report(out_dir, write):
 
 
 def handler(args) -> int:
-    from lifepredict.report.page import run_report
+    from functools import partial
+
+    from lifepredict.report import page
+
+    if args.positions is not None:
+        if not args.fe:
+            raise InputError("--positions sets the FE mesh positions: give it with --fe")
+        from lifepredict.schema import GEAR_SCENE, check_value
+
+        check_value("positions", args.positions, GEAR_SCENE["fe"]["positions"], param="positions")
+    # --positions to the FE wear; a rerun into --out reuses the stage histories a refusal stored there
+    run_report = partial(page.run_report, positions=args.positions, reuse_from=args.out)
 
     cal = calibration_from_args(args)
     if args.fe and args.direct:
         raise InputError("give --fe (direct FE flank wear) or --direct (direct Winkler path), not both")
-    from lifepredict.calibration.materials import mark_json, report_check
-
-    material_notes, mismatch = report_check(args, cal)
     payload = staged_report(args.out, lambda stage: run_report(args.gear, cal, stage, force=args.force, fe=args.fe,
                                                                progress=None if args.json else progress,
-                                                               surrogate=not args.direct, notes=material_notes))
-    mark_json(f"{args.out}/report.json", payload, mismatch)
+                                                               surrogate=not args.direct))
     lc, lh = payload["life_cycles"], payload["life_hours"]
     lim = payload["limiting"]
     text = (f"life (input revolutions) P10 {lc['p10']:.4g}  P50 {lc['p50']:.4g}  P90 {lc['p90']:.4g}\n"

@@ -37,6 +37,7 @@ import numpy as np
 from lifepredict.errors import InputError, require_positive
 from lifepredict.gears.fe import tooth_pair
 from lifepredict.gears.wear import MeshPass, WearHistory, flank_grids, jump_to_allowable
+from lifepredict.schema import FE_POSITIONS_DEFAULT, FE_POSITIONS_MAX
 
 
 def _load_curve(xi: np.ndarray, load: np.ndarray, geom):
@@ -162,7 +163,7 @@ class FEMeshWear:
     a wider zone than for a single solve, because wear moves the contact along the flank).
     """
 
-    def __init__(self, scene, stage, n_positions: int = 12, mesh_size: float = 0.15, zone: float = 4.0,
+    def __init__(self, scene, stage, n_positions: int = FE_POSITIONS_DEFAULT, mesh_size: float = 0.15, zone: float = 4.0,
                  friction: float = 0.0, n_nodes: int | None = None, band_smoothing: bool = False, progress=None):
         from fem.tooth_contact import ToothContactModel
 
@@ -338,6 +339,7 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
             f"FE wear {stage.name}: not resolved in mesh positions: the worn pair load alternates from one of the "
             f"{n_positions} FE positions to the next (roughness {roughness:.2f} > {ROUGHNESS_LIMIT}); "
             "the worn contact moves along the flank by more than the position spacing and the life may change "
-            "with n_positions (docs/fe_wear.md, 'Resolution in mesh positions')")
+            "with the position count: rerun with --positions N (report) or [fe] positions = N (scene TOML), e.g. "
+            f"{min(2 * n_positions, FE_POSITIONS_MAX)} (docs/fe_wear.md, 'Resolution in mesh positions')")
     return FEFlankWearHistory(kd, allowable_mm, fw.grids, revs, hh1, hh2, life, first, last, rejected, warnings,
                               fe=fw, passes=passes, load_roughness=roughness, n_positions=n_positions)

@@ -98,6 +98,7 @@ class GearScene:
     planets: int | None = None
     source: str = ""
     assumptions: tuple = field(default_factory=tuple)
+    fe_positions: int | None = None   # [fe] positions: FE flank wear positions per base pitch (None: default)
 
     @property
     def input_omega_rad_s(self) -> float:
@@ -258,7 +259,8 @@ def scene_from_dict(d: dict, source: str = "") -> GearScene:
     build = _pair_stages if t.kind == "pair" else _planetary_stages
     gear_map, stages, planets, notes = build(d, gears, t)
     return GearScene(t.kind, t.m, t.alpha, t.b, gear_map, stages, t.torque, t.rpm, t.h_allow, t.hpd, t.mu,
-                     t.mu_std, planets, source, _SCENE_ASSUMPTIONS + notes)
+                     t.mu_std, planets, source, _SCENE_ASSUMPTIONS + notes,
+                     fe_positions=(d.get("fe") or {}).get("positions"))
 
 
 def _scene_terms(scene: dict, op: dict) -> _SceneTerms:

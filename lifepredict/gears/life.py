@@ -20,6 +20,7 @@ from lifepredict.physics.kd_band import kd_quantiles, life_quantiles
 from lifepredict.gears.wear import WearHistory, simulate_wear
 from lifepredict.gears.geometry import GearScene, MeshStage
 from lifepredict.calibration.window import WearCalibration
+from lifepredict.errors import OutOfWindowError
 
 
 @dataclass(frozen=True)
@@ -111,7 +112,9 @@ class StageResult:
 
 @dataclass(frozen=True)
 class LifeResult:
-    """Life of a scene. ``life_revolutions``/``life_hours``: {p10, p50, p90} (None if refused)."""
+    """Life of a scene. ``life_revolutions``/``life_hours``: {p10, p50, p90}. ``refused``: the limiting
+    point is outside the calibration window and the run was not forced; the figures are computed but
+    not valid for use (the ``OutOfWindowError`` of ``life_from_stages`` carries this result)."""
 
     scene: GearScene
     calibration: WearCalibration
@@ -127,6 +130,7 @@ class LifeResult:
     wear_method: str = "giwm"   # "giwm": Winkler path (lifepredict.gears.wear); "fe": tooth-pair FE (fe_wear)
     extrapolation: str = "giwm"  # "giwm": the cycle-jump simulation; "surrogate": the gear wear surrogate
     surrogate: dict | None = None  # what the gear surrogate said (model, band, envelope), if it was used
+    refused: bool = False  # the limiting point is outside the window and not forced: figures REFUSED (not valid)
 
 
 def operating_points(stage_results) -> list[dict]:
@@ -176,29 +180,51 @@ def flank_side(radius_mm: float, pitch_radius_mm: float, internal: bool) -> str:
 
 
 def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = False, tol: float = 0.05,
-                 progress=None, wear: str = "giwm") -> LifeResult:
+                 progress=None, wear: str = "giwm", positions: int | None = None,
+                 histories: dict | None = None) -> LifeResult:
     """Simulate every mesh, check the window, and give the life with its band.
 
     ``wear``: "giwm" (Winkler foundation on the worn gap) or "fe" (plane-strain tooth-pair FE on the
-    worn flanks, ``lifepredict.gears.fe_wear``).
+    worn flanks, ``lifepredict.gears.fe_wear``). ``positions``: FE mesh positions per base pitch
+    (default: the scene's ``[fe] positions``, else ``schema.FE_POSITIONS_DEFAULT``). ``histories``:
+    {stage name: WearHistory} already computed for these inputs (``gears.history_store``, the
+    stored work of a refused run): those stages are not simulated again.
 
     Raises ``OutOfWindowError`` when the limiting operating point lies outside the
     calibration window, unless ``force`` (then the result is marked extrapolated).
     """
     stages = []
+    stored = histories or {}
     for st in scene.stages:
-        if progress:
-            progress(f"wear simulation: {st.name}")
-        if wear == "fe":
+        hist = stored.get(st.name)
+        if hist is not None:
+            if progress:
+                progress(f"wear simulation: {st.name}: stored history reused")
+        elif wear == "fe":
+            if progress:
+                progress(f"wear simulation: {st.name}")
             from lifepredict.gears.fe_wear import simulate_fe_wear
 
-            hist = simulate_fe_wear(scene, st, calibration.kd, scene.allowable_wear_mm, tol=tol, progress=progress)
+            hist = simulate_fe_wear(scene, st, calibration.kd, scene.allowable_wear_mm, tol=tol, progress=progress,
+                                    n_positions=fe_positions(scene, positions))
         else:
+            if progress:
+                progress(f"wear simulation: {st.name}")
             hist = simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2,
                                  calibration.kd, (st.meshes_per_input_rev1, st.meshes_per_input_rev2),
                                  scene.allowable_wear_mm, tol=tol)
         stages.append(StageResult(st, hist))
     return life_from_stages(scene, calibration, stages, force, wear_method="fe" if wear == "fe" else "giwm")
+
+
+def fe_positions(scene: GearScene, positions: int | None = None) -> int:
+    """FE mesh positions per base pitch: ``positions`` (``report --positions N``, checked), else the
+    scene's ``[fe] positions``, else ``schema.FE_POSITIONS_DEFAULT``."""
+    from lifepredict.schema import FE_POSITIONS_DEFAULT, GEAR_SCENE, check_value
+
+    if positions is not None:
+        return int(check_value("positions", positions, GEAR_SCENE["fe"]["positions"], param="positions"))
+    return int(scene.fe_positions or FE_POSITIONS_DEFAULT)
 
 
 def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: list, force: bool = False,
@@ -228,21 +254,33 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
     lives = life_quantiles(n_sim, calibration.kd, kq)
     criterion = _criterion(stages[i_lim], limiting, calibration.kd, n_sim, scene)
     refused = not lim_inside
-    # The one window guard (OperatingWindow.check): raises unless forced, else the flags.
-    flags = win.check(lim_p, lim_v, allow_extrapolation=force, subject="limiting flank point",
-                      refusal="refusing a life figure; pass {param}", param="force")
+    tail = []   # warnings after the window verdict's
+    if window.share_inside < 1.0:
+        tail.append(f"{100 * (1 - window.share_inside):.1f} % of the flank operating points lie outside "
+                    "the calibration window (wear there uses an untested kD)")
+    if calibration.kd_ci95[0] == calibration.kd_ci95[1] and not scene.friction_std:
+        tail.append("no kD interval given: P10 = P50 = P90")
+    hours = {k: scene.hours_for_revolutions(v) for k, v in lives.items()}
+
+    def result(forced: bool, refused_: bool, ws: list) -> LifeResult:
+        return LifeResult(scene, calibration, stages, lives, hours, kq, limiting, window, criterion, forced, ws,
+                          wear_method=wear_method, extrapolation=extrapolation, refused=refused_)
+
+    # The life is computed; now the verdict. The one window guard (OperatingWindow.check) raises
+    # unless forced, else gives the flags. A refusal carries the computed, REFUSED-marked result
+    # (``exc.result``): the report writes it (life, limiting point, profiles, warnings) marked so.
+    try:
+        flags = win.check(lim_p, lim_v, allow_extrapolation=force, subject="limiting flank point",
+                          refusal="refusing a life figure; pass {param}", param="force")
+    except OutOfWindowError as exc:
+        exc.result = result(False, True, [f"REFUSED: {exc}; the life figures below are outside the calibration "
+                                          "window and not valid for use"] + warnings + tail)
+        raise
     if refused:
         warnings.append("EXTRAPOLATED: the limiting flank point lies outside the calibration window; "
                         "the life figures are extrapolations (forced)")
         warnings += flags
-    if window.share_inside < 1.0:
-        warnings.append(f"{100 * (1 - window.share_inside):.1f} % of the flank operating points lie outside "
-                        "the calibration window (wear there uses an untested kD)")
-    if calibration.kd_ci95[0] == calibration.kd_ci95[1] and not scene.friction_std:
-        warnings.append("no kD interval given: P10 = P50 = P90")
-    hours = {k: scene.hours_for_revolutions(v) for k, v in lives.items()}
-    return LifeResult(scene, calibration, stages, lives, hours, kq, limiting, window, criterion, refused and force,
-                      warnings, wear_method=wear_method, extrapolation=extrapolation)
+    return result(refused and force, False, warnings + tail)
 
 
 def _criterion(sr: StageResult, limiting: LimitingFlankPoint, kd: float, life_revs: float,

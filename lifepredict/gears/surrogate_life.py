@@ -161,7 +161,20 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
         first = None if first_passes is None else first_passes[i]
         stages.append(StageResult(st, surrogate_stage_history(scene, st, calibration.kd, model, check_envelope=False,
                                                               first=first)))
-    res = life_from_stages(scene, calibration, stages, force, wear_method="fe", extrapolation="surrogate")
+    from lifepredict.errors import OutOfWindowError
+
+    try:
+        res = life_from_stages(scene, calibration, stages, force, wear_method="fe", extrapolation="surrogate")
+    except OutOfWindowError as exc:
+        # refused: the computed life goes with the refusal, with what the surrogate said (REFUSED-marked)
+        if getattr(exc, "result", None) is not None:
+            exc.result = _with_surrogate(exc.result, stages, calibration, model)
+        raise
+    return _with_surrogate(res, stages, calibration, model)
+
+
+def _with_surrogate(res, stages, calibration, model):
+    """``res`` with the gear surrogate's record (``surrogate``) and warnings."""
     lim = next(sr for sr in stages if sr.stage.name == res.limiting.stage)
     lo, hi = lim.history.life_band_revolutions
     kq = res.kd_quantiles

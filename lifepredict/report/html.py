@@ -235,9 +235,18 @@ def render_report(payload: dict, figures) -> str:
     sc, win, cal = p["scene"], p["window"], p["calibration"]
     inside = bool(win["limiting_point_inside"])
     forced = bool(p["forced"])
+    refused = bool(p.get("refused"))
     gear_in = _input_gear(sc.get("kind"))
-    parts = [_header(sc, "EXTRAPOLATED" if forced else ("INSIDE TESTED WINDOW" if inside else "OUTSIDE WINDOW"),
-                     "bad" if forced or not inside else "ok")]
+    tag = "REFUSED" if refused else ("EXTRAPOLATED" if forced else ("INSIDE TESTED WINDOW" if inside else
+                                                                   "OUTSIDE WINDOW"))
+    parts = [_header(sc, tag, "bad" if refused or forced or not inside else "ok")]
+    if refused:
+        parts.append("<div class='banner bad'><b>REFUSED &mdash; not valid for use.</b> The limiting flank point "
+                     "lies outside the window in which the wear coefficient was measured. The life below was "
+                     "computed and is shown for diagnosis only: it is an extrapolation, not a calibrated "
+                     "prediction. Widen the calibration window, change the design, or rerun with "
+                     "<code>--force</code> (the stored wear histories are reused) for a report marked "
+                     "EXTRAPOLATED.</div>")
     if forced:
         parts.append("<div class='banner bad'><b>EXTRAPOLATED.</b> The limiting flank point lies outside the "
                      "window in which the wear coefficient was measured; the life below was computed anyway "
@@ -271,7 +280,8 @@ def render_report(payload: dict, figures) -> str:
     parts += _figures(figures)
     parts.append(_assumptions(p["assumptions"]))
     parts += _files_note(p)
-    title = f"Gear life report: {_scene_name(sc)}" + (" (EXTRAPOLATED)" if forced else "")
+    title = f"Gear life report: {_scene_name(sc)}" + (" (REFUSED)" if refused else
+                                                       " (EXTRAPOLATED)" if forced else "")
     return _page(title, "".join(parts))
 
 
@@ -281,7 +291,9 @@ def _life_card(p: dict, gear_in: str) -> str:
     hpd = (lh["p50"] / ld["p50"]) if ld else None
     life_rows = [[q.upper(), fmt(lc[q]), fmt(lh[q]), fmt(ld[q]) if ld else "&mdash;"] for q in ("p10", "p50", "p90")]
     day_head = f"days ({fmt(hpd, 3)} h/day)" if hpd else "days"
-    return (f"<div class='card'><h3>Life to the allowable wear</h3>"
+    void = ("<p class='verdict bad'><b>REFUSED: not valid for use</b> (the limiting point is outside the "
+            "calibration window)</p>") if p.get("refused") else ""
+    return (f"<div class='card'><h3>Life to the allowable wear</h3>{void}"
             f"<div class='life-main'>{fmt(lh['p50'], 3)} h <small>P50</small></div>"
             f"<p class='note' style='margin-top:0'>{esc(_duration(lh['p50']))}; "
             f"P10&ndash;P90: {fmt(lh['p10'], 3, True)}&ndash;{fmt(lh['p90'], 3, True)} h</p>"

@@ -71,10 +71,7 @@ def si3n4_calibration() -> WearCalibration:
                   f"{SI3N4_VELOCITY_FACTOR:g}"],
         extra={"derivation": {"pressure_low": "GIWM mean pressure, 200 mN, 500 m", "pressure_low_mpa": p_lo,
                               "pressure_high": "Hertz p_max, 800 mN, unworn", "pressure_high_mpa": p_hi,
-                              "wear_depth_200mN_500m_mm": fin["wear_depth_mm"]},
-               # the materials the kD holds for (lifepredict.calibration.materials); the
-               # atmosphere of the tests is not stated in theory §3.4
-               "pin_material": "si3n4", "disc_material": "si3n4", "environment": "unknown"})
+                              "wear_depth_200mN_500m_mm": fin["wear_depth_mm"]}})
 
 
 def shipped_calibration_path() -> Path:
@@ -159,7 +156,7 @@ def build_payload(res: LifeResult, method_contact: str = "hertz", fe_check: dict
         "life_cycles": lives, "life_hours": hours, "life_days": days,
         "cycles_unit": "input shaft revolutions (sun for a planetary stage, pinion for a pair)",
         "limiting": res.limiting.to_dict(), "method": method, "window": win, "warnings": list(res.warnings),
-        "forced": res.forced, "refused": False, "kd_quantiles": res.kd_quantiles,
+        "forced": res.forced, "refused": res.refused, "kd_quantiles": res.kd_quantiles,
         "scene": {"kind": sc.kind, "source": sc.source, "module_mm": sc.module_mm,
                   "pressure_angle_deg": sc.pressure_angle_deg, "face_width_mm": sc.face_width_mm,
                   "input_torque_n_mm": sc.input_torque_n_mm, "input_speed_rpm": sc.input_speed_rpm,
@@ -200,7 +197,8 @@ def _write_csvs(res: LifeResult, out: Path) -> list[str]:
         h = sr.history
         band = h.revolution_band()
         for k, (n, hm) in enumerate(zip(h.revolutions, h.max_wear_mm)):
-            rows.append([sr.stage.name, n, hm, res.forced] + ([band[0][k], band[1][k]] if band else ["", ""]))
+            rows.append([sr.stage.name, n, hm, res.forced or res.refused]
+                        + ([band[0][k], band[1][k]] if band else ["", ""]))
     # band columns: the gear surrogate's model band in cycles at the same wear (empty: direct simulation)
     write("wear_vs_cycles.csv", ["stage", "input_revolutions", "max_wear_mm", "extrapolated",
                                  "surrogate_band_revolutions_lo", "surrogate_band_revolutions_hi"], rows)
@@ -216,19 +214,22 @@ def _write_csvs(res: LifeResult, out: Path) -> list[str]:
     write("operating_points.csv", ["stage", "state", "xi_mm", "pressure_mpa", "velocity_mm_s", "inside"], rows)
     lv = res.life_revolutions
     write("life.csv", ["quantile", "cycles", "hours", "extrapolated"],
-          [[q, lv[q], res.life_hours[q], res.forced] for q in ("p10", "p50", "p90")])
+          [[q, lv[q], res.life_hours[q], res.forced or res.refused] for q in ("p10", "p50", "p90")])
     return files
 
 
 def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_check: dict | None = None,
-                 notes: list[str] = ()) -> dict:
-    """report.json, report.html and the CSV tables of a computed life; ``notes`` go first in the warnings."""
+                 notes: list[str] = (), extra_files: list[str] = ()) -> dict:
+    """report.json, report.html and the CSV tables of a computed life; ``notes`` go first in the warnings
+    (after the REFUSED line of a refused life). ``extra_files``: files the caller wrote to ``out_dir``
+    (report.json ``files``)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     payload = build_payload(res, method_contact, fe_check)
-    payload["warnings"][:0] = list(notes)
+    at = 1 if res.refused else 0
+    payload["warnings"][at:at] = list(notes)
     files = _write_csvs(res, out)
-    payload["files"] = files + ["report.html", "report.json"]
+    payload["files"] = files + list(extra_files) + ["report.html", "report.json"]
     (out / "report.html").write_text(render_report(payload, report_figures(res)), encoding="utf-8")
     from lifepredict.files import to_jsonable
 
@@ -277,20 +278,28 @@ def fe_pitch_check(res: LifeResult) -> dict:
 
 
 def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = False, fe: bool = False,
-               progress=None, notes: list[str] = (), surrogate: bool = True) -> dict:
+               progress=None, notes: list[str] = (), surrogate: bool = True, positions: int | None = None,
+               reuse_from=None) -> dict:
     """Scene file + calibration -> report files in ``out_dir``; returns the JSON payload.
 
     The life comes from the gear wear surrogate (FE-trained, ``method.extrapolation`` =
     "surrogate") when every stage lies inside its envelope, else from the direct simulation
     (the Winkler path), and the report says why. ``fe``: the direct FE flank wear simulation
-    (no surrogate); ``surrogate=False``: the direct Winkler simulation.
+    (no surrogate); ``surrogate=False``: the direct Winkler simulation. ``positions``: FE mesh
+    positions per base pitch (``report --positions N``; default the scene's ``[fe] positions``).
 
-    Raises ``OutOfWindowError`` (after writing a refusal report.json) when the limiting
-    point is outside the window and ``force`` is not set.
+    When the limiting point is outside the window and ``force`` is not set, the computed life is
+    written marked REFUSED (report.json ``refused`` true, the CSVs, the page) and
+    ``OutOfWindowError`` is raised with that payload as ``exc.payload``. A direct simulation's
+    stage histories go with it to ``HISTORY_FILE`` (``gears.history_store``, keyed by its inputs and
+    code); a run whose ``reuse_from`` folder (the output folder of the earlier run) holds a store
+    under the same key loads them instead of simulating again.
     """
     scene = load_gear_scene(scene_path)
     notes = list(notes)
     fallback = None
+    store = None    # (key, histories or None) of a direct simulation
+    refusal = None
     try:
         res = None
         if surrogate and not fe:
@@ -298,18 +307,44 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
             if fallback:
                 notes.append(f"gear surrogate not used: {fallback}; life from the direct simulation (Winkler path)")
         if res is None:
-            res = predict_life(scene, calibration, force=force, progress=progress, wear="fe" if fe else "giwm")
+            from lifepredict.gears.history_store import HISTORY_FILE, history_key, load_histories
+            from lifepredict.gears.life import fe_positions
+            from lifepredict.schema import load_toml
+
+            n_pos = fe_positions(scene, positions) if fe else None
+            key = history_key(load_toml(Path(scene_path), "gear file"), calibration.kd, "fe" if fe else "giwm",
+                              {"positions": n_pos, "tol": 0.05})
+            stored = load_histories(Path(reuse_from) / HISTORY_FILE, key) if reuse_from is not None else None
+            store = (key, stored)
             why = fallback or ("--fe: direct FE flank wear simulation" if fe else "direct simulation asked for")
+            res = predict_life(scene, calibration, force=force, progress=progress, wear="fe" if fe else "giwm",
+                               positions=n_pos, histories=stored)
             res = replace(res, surrogate={"used": False, "reason": why})
     except OutOfWindowError as exc:
-        write_refusal(out_dir, scene, calibration, str(exc))
-        raise
+        res = getattr(exc, "result", None)
+        if res is None:     # refused before a life was computed
+            write_refusal(out_dir, scene, calibration, str(exc))
+            raise
+        if store is not None:
+            res = replace(res, surrogate={"used": False, "reason": why})
+        refusal = exc
     fe_check = None
     contact = "hertz"
     if fe or res.criterion.method == "fe":
         fe_check = fe_pitch_check(res)
         contact = "fe"
-    return write_report(res, out_dir, contact, fe_check, notes=notes)
+    extra = []
+    if refusal is not None and store is not None:
+        from lifepredict.gears.history_store import HISTORY_FILE, save_histories
+
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        save_histories(Path(out_dir) / HISTORY_FILE, store[0], {sr.stage.name: sr.history for sr in res.stages})
+        extra = [HISTORY_FILE]
+    payload = write_report(res, out_dir, contact, fe_check, notes=notes, extra_files=extra)
+    if refusal is not None:
+        refusal.payload = payload
+        raise refusal
+    return payload
 
 
 def _surrogate_life(scene, calibration, force, progress):
