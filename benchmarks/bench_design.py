@@ -20,14 +20,14 @@ import time
 from lifepredict.design.model import DirectLifeModel
 from lifepredict.design.sweep import Target, calibration_from_options, make_designs, read_base, run_design
 from lifepredict.design.spec import parse_vary
-from lifepredict.report.page import shipped_scene_path
+from lifepredict.report.page import shipped_calibration_path, shipped_scene_path
 
 VARY = ["scene.module_mm=0.08:0.14:4", "scene.face_width_mm=0.3:0.8:25", "operation.input_torque_n_mm=0.2:2.0:25",
         "operation.input_speed_rpm=10000:20000:2", "material=si3n4,zro2"]
 
 
 def main(jobs: int = 2):
-    cal = calibration_from_options()
+    cal = calibration_from_options(str(shipped_calibration_path()))   # design requires one, as report does
     gear = shipped_scene_path()
     with tempfile.TemporaryDirectory() as out:
         t = time.perf_counter()

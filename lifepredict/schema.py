@@ -444,6 +444,10 @@ CALIBRATION_EXTRA = {
     "contact_radius_final_mm": Key("number", "mm", 0.0, None, nullable=True),
     "velocity_source": Key("string"),
     "derivation": Key("table"),
+    # what the kD was measured on (lifepredict.calibration.materials): null = not recorded
+    "pin_material": Key("material", nullable=True),
+    "disc_material": Key("material", nullable=True),
+    "environment": Key("string", nullable=True),
 }
 #: The pin geometry block of a calibration (``PinGeometry.to_dict``): ranges of CASE_RANGES.
 CALIBRATION_GEOMETRY = {
@@ -527,6 +531,14 @@ def check_calibration(d, where: str) -> dict:
         missing = [k for k in need if g.get(k) is None]
         if missing:
             raise InputError(f"{where}: geometry.kind = {g['kind']!r} needs geometry.{missing[0]} (a number)")
+    for key in ("pin_material", "disc_material"):
+        if isinstance(out.get(key), str):
+            from lifepredict.physics.materials import get_material
+
+            try:
+                get_material(out[key])
+            except InputError as exc:
+                raise InputError(f"{where}.{key}: {exc}") from None
     if out.get("model") == "sarkar" and d.get("sarkar") is None:
         pass  # a Sarkar-law kD may be carried without its friction fit (predict takes --friction)
     for key, unit in (("load_n", "N"), ("rmse_mm", "mm")):

@@ -20,13 +20,17 @@ from test_corpus_malformed import (CAL, SCENE, SCENE_MUTATIONS, Case, _check, _m
                                    classify, run_in_process, run_subprocess)
 
 TINY = ["--vary", "scene.face_width_mm=0.4:0.6:2"]
-BASE = ["design", SCENE, *TINY, "--verify", "0", "--out", "{tmp}/out"]
+#: design requires a calibration, as report does (issue 20): the shipped Si3N4 one for the Si3N4 scene
+SI_CAL = ["--calibration", CAL]
+BASE = ["design", SCENE, *TINY, *SI_CAL, "--verify", "0", "--out", "{tmp}/out"]
 KD = ["--kd", "1.35e-8", "--window", "1:2000,100:1000"]
 MAX_SECONDS = 10.0
 
 
 def _with(*extra):
-    return [*BASE, *extra]
+    """BASE with ``extra``, and the shipped calibration unless ``extra`` gives its own."""
+    own = {"--calibration", "--kd", "--kd-ci", "--window"} & set(extra)
+    return [*(BASE if not own else [a for a in BASE if a not in SI_CAL]), *extra]
 
 
 def _swap(flag, value):
@@ -51,7 +55,7 @@ def _without_section(section):
     return "\n".join(out)
 
 
-GEAR_ARGV = ["design", "{tmp}/g.toml", *TINY, "--verify", "0", "--out", "{tmp}/out"]
+GEAR_ARGV = ["design", "{tmp}/g.toml", *TINY, *SI_CAL, "--verify", "0", "--out", "{tmp}/out"]
 
 
 def _base_file_cases():
@@ -85,7 +89,7 @@ def _output_cases():
 
 
 def _sweep_cases():
-    vary = ["design", SCENE, "--verify", "0", "--out", "{tmp}/out"]
+    vary = ["design", SCENE, *SI_CAL, "--verify", "0", "--out", "{tmp}/out"]
     bad_vary = {
         "huge-n": "scene.face_width_mm=0.3:0.6:100000000", "unknown-key": "scene.colour=1:2:3",
         "lo-above-hi": "scene.face_width_mm=0.6:0.3:3", "n-zero": "scene.face_width_mm=0.3:0.6:0",
@@ -209,7 +213,7 @@ def test_jobs_beyond_the_cores_are_capped_with_one_warning(tmp_path):
     from lifepredict.design.sweep import available_cores
 
     t0 = time.perf_counter()
-    code, stderr, tb = run_in_process(["design", SCENE, *TINY, "--verify", "0", "--jobs", "100000", "--json",
+    code, stderr, tb = run_in_process(["design", SCENE, *TINY, *SI_CAL, "--verify", "0", "--jobs", "100000", "--json",
                                        "--out", str(tmp_path / "out"), "--cache", str(tmp_path / "cache")])
     assert code == 0 and not tb, stderr + tb
     lines = stderr.strip().splitlines()
@@ -224,7 +228,7 @@ def test_every_design_invalid_writes_a_page_that_says_so(tmp_path):
     the plot ('Data cannot be log-scaled'); the page now says there is no valid design."""
     out = tmp_path / "out"
     code, stderr, tb = run_in_process(["design", SCENE, "--vary", "gears.sun.profile_shift=-0.3:-0.2:2",
-                                       *TINY, "--verify", "1", "--target-hours", "1", "--json", "--out", str(out)])
+                                       *TINY, *SI_CAL, "--verify", "1", "--target-hours", "1", "--json", "--out", str(out)])
     assert code == 0 and not tb and "Traceback" not in stderr, stderr + tb
     assert "No valid design" in (out / "design.html").read_text(encoding="utf-8")
     assert {p.name for p in out.iterdir()} >= {"design.html", "design.json", "designs.csv"}
@@ -236,7 +240,7 @@ def test_out_keeps_the_users_files_and_replaces_its_own(tmp_path):
     out.mkdir()
     (out / "notes.txt").write_text("mine", encoding="utf-8")
     (out / "best_design.toml").write_text("stale", encoding="utf-8")   # an earlier run's, not written now
-    code, stderr, tb = run_in_process(["design", SCENE, *TINY, "--verify", "0", "--json", "--out", str(out),
+    code, stderr, tb = run_in_process(["design", SCENE, *TINY, *SI_CAL, "--verify", "0", "--json", "--out", str(out),
                                        "--cache", str(tmp_path / "cache")])
     assert code == 0 and not tb, stderr + tb
     names = {p.name for p in out.iterdir()}

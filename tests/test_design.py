@@ -30,6 +30,8 @@ from lifepredict.design.sweep import DESIGN_KEYS, Target, calibration_from_optio
 from lifepredict.report.page import run_report, shipped_scene_path
 
 GEAR = shipped_scene_path()
+#: design requires a calibration, as report does (issue 20): the shipped one for these Si3N4 gears
+SI_CAL = ["--calibration", str(GEAR.parent / "si3n4_calibration.json")]
 # kD of the shipped calibration with a window wide enough that these designs are inside it
 # (the shipped window refuses the example: its limiting point slides at 151 mm/s < 200 mm/s)
 KD, KD_CI, WINDOW = 1.35e-8, "1.2e-8:1.5e-8", "1:2000,100:1000"
@@ -201,7 +203,7 @@ def test_categorical_material_and_json_schema(tmp_path, cache, capsys):
     ("scene.face_width_mm", "scene.face_width_mm"),                # no '='
 ])
 def test_bad_vary_exits_2_naming_the_key(capsys, vary, key, tmp_path):
-    code = main(["design", str(GEAR), "--vary", vary, "--out", str(tmp_path), "--json"])
+    code = main(["design", str(GEAR), *SI_CAL, "--vary", vary, "--out", str(tmp_path), "--json"])
     err = capsys.readouterr().err
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and key in err
@@ -269,13 +271,13 @@ def test_lhs_bounds_and_missing_dask_message(tmp_path, capsys):
         pytest.skip("dask is installed: test_dask_backend covers it")
     except ImportError:
         pass
-    code = main(["design", str(GEAR), "--vary", FW, "--backend", "dask", "--out", str(tmp_path), "--json"])
+    code = main(["design", str(GEAR), *SI_CAL, "--vary", FW, "--backend", "dask", "--out", str(tmp_path), "--json"])
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1 and "dask" in err
 
 
 def test_bad_objective_exits_2_before_any_simulation(tmp_path, capsys):
-    code = main(["design", str(GEAR), "--vary", FW, "--objective", "scene.colour", "--out", str(tmp_path), "--json"])
+    code = main(["design", str(GEAR), *SI_CAL, "--vary", FW, "--objective", "scene.colour", "--out", str(tmp_path), "--json"])
     err = capsys.readouterr().err
     assert code == 2 and "--objective scene.colour" in err and not (tmp_path / "cache").exists()
 

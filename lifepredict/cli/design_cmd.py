@@ -10,7 +10,9 @@ with what ``report`` runs on them (the gear surrogate inside its envelope, the d
 simulation outside; with ``--method scaled|direct``: the direct simulation). Writes
 designs.csv, designs.parquet, design.html, design.json and best_design.toml to ``--out``;
 results are cached per design in ``--out``/cache, so a re-run resumes. Calibration as for
-``report`` (default: the shipped Si3N4 one). Every input (the base GEAR.toml as ``report``
+``report``, required as there (Si3N4 gears: ``--calibration lifepredict/data/si3n4_calibration.json``);
+a calibration measured on other materials than the gears' (base and swept) is refused unless
+``--allow-material-mismatch`` (then marked in design.json). Every input (the base GEAR.toml as ``report``
 validates it, the sweep, the flags, the output folders) is checked before any design is
 evaluated: a bad one exits 2 with one line and writes nothing. A sweep has at most 100 000
 designs (grid product or ``--samples``; lifepredict.design.spec.MAX_DESIGNS); ``--jobs`` above
@@ -60,6 +62,8 @@ def register(subparsers) -> None:
     p.add_argument("--out", default="design-out", metavar="DIR", help="output directory (default design-out)")
     p.add_argument("--cache", metavar="DIR", help="result cache (default OUT/cache); share it between runs to reuse "
                                                  "the simulations")
+    p.add_argument("--allow-material-mismatch", action="store_true",
+                   help="use a calibration measured on other materials than the gears' (marked in design.json)")
     add_json_flag(p)
     p.set_defaults(func=guarded(handler))
 
@@ -67,10 +71,14 @@ def register(subparsers) -> None:
 def handler(args) -> int:
     from lifepredict.design.sweep import Target, calibration_from_options, run_design
 
+    from lifepredict.calibration.materials import design_check, mark_json
+
     cal = calibration_from_options(args.calibration, args.kd, args.window, args.kd_ci)
+    material_notes, mismatch = design_check(args, cal)
     payload = run_design(args.gear, args.vary, cal, args.out, Target(args.target_hours, args.target_cycles),
                          args.quantile, args.samples, args.seed, args.objective, args.verify, args.verify_fe,
                          args.jobs, args.backend, args.method, progress=not args.json, cache_dir=args.cache)
+    mark_json(f"{args.out}/design.json", payload, mismatch, material_notes)
     b = payload["best"]
     keys = [v["key"] for v in payload["varied"]]
     q = payload["quantile"]

@@ -30,6 +30,9 @@ def register(subparsers) -> None:
                         "not this)")
     add_material_args(p, "pin")
     add_material_args(p, "disc")
+    p.add_argument("--environment", default="unknown", metavar="TEXT",
+                   help="test environment recorded with the calibration, e.g. 'air, 23 C, 50 %% RH' "
+                        "(default unknown)")
     p.add_argument("--flat-pin-area", dest="flat_pin_area", type=float, metavar="MM2",
                    help="flat-ended pin of constant contact area [mm^2] (then no radius/materials needed)")
     p.add_argument("--model", default="archard", metavar="archard|sarkar",
@@ -87,6 +90,23 @@ def _geometry_args(args, warnings: list[str]) -> dict:
     return {"radius_mm": radius, "ec_mpa": effective_modulus_mpa(pin, disc)}
 
 
+def _tested_materials(args) -> dict:
+    """pin_material, disc_material (library name or {e_mpa, nu}; None when not given, as a flat
+    pin may be) and environment, as the calibration records them."""
+    from lifepredict.calibration.materials import material_record
+    from lifepredict.cli.common import material_from_args
+
+    out = {}
+    for role in ("pin", "disc"):
+        given = any(getattr(args, f"{role}_{k}") is not None for k in ("material", "e", "nu"))
+        out[f"{role}_material"] = material_record(material_from_args(args, role)) if given else None
+    env = str(args.environment).strip()
+    if not env or len(env) > 200 or any(not c.isprintable() for c in env):
+        raise InputError(f"--environment must be one line of printable text (<= 200 characters), got {env!r}")
+    out["environment"] = env
+    return out
+
+
 def handler(args) -> int:
     from lifepredict.calibration.fit import fit_kd
     from lifepredict.calibration.readers import read_test, trim_run_in
@@ -105,6 +125,7 @@ def handler(args) -> int:
         check_output_file(args.plot, "--plot", PLOT_SUFFIXES)
     cli_warnings: list[str] = []
     geom = _geometry_args(args, cli_warnings)
+    tested = _tested_materials(args)
     sarkar = parse_sarkar(args.sarkar)
     test = _read(args.file, args.format, read_test)
     if args.trim_run_in is not None:
@@ -128,6 +149,7 @@ def handler(args) -> int:
     fit = dataclasses.replace(fit, calibration=dataclasses.replace(
         fit.calibration, warnings=[flag_warning(w, args) for w in fit.calibration.warnings]))
     cal = fit.calibration
+    cal.extra.update(tested)
     from lifepredict.files import staged_files
 
     # --out and --plot as a set: both to temporary files, then both moved in place

@@ -34,6 +34,9 @@ def register(subparsers) -> None:
     p.add_argument("--direct", action="store_true",
                    help="simulate the flank wear directly (Winkler path) instead of the gear surrogate, which is "
                         "used by default inside its envelope (method.extrapolation = surrogate)")
+    p.add_argument("--allow-material-mismatch", action="store_true",
+                   help="use a calibration measured on other materials than the gears' (marked MATERIAL "
+                        "MISMATCH in report.json and on the page)")
     p.add_argument("--positions", type=int, metavar="N",
                    help="with --fe: FE mesh positions per base pitch (integer 4..48; default the scene's "
                         "[fe] positions, else 12); more positions resolve a worn contact that moves along the "
@@ -54,8 +57,6 @@ def _report(args) -> int:
         if args.json and payload is not None:
             emit(args, payload)
         raise
-
-
 
 
 def calibration_from_args(args):
@@ -122,9 +123,13 @@ def handler(args) -> int:
     cal = calibration_from_args(args)
     if args.fe and args.direct:
         raise InputError("give --fe (direct FE flank wear) or --direct (direct Winkler path), not both")
+    from lifepredict.calibration.materials import mark_json, report_check
+
+    material_notes, mismatch = report_check(args, cal)
     payload = staged_report(args.out, lambda stage: run_report(args.gear, cal, stage, force=args.force, fe=args.fe,
                                                                progress=None if args.json else progress,
-                                                               surrogate=not args.direct))
+                                                               surrogate=not args.direct, notes=material_notes))
+    mark_json(f"{args.out}/report.json", payload, mismatch)
     lc, lh = payload["life_cycles"], payload["life_hours"]
     lim = payload["limiting"]
     text = (f"life (input revolutions) P10 {lc['p10']:.4g}  P50 {lc['p50']:.4g}  P90 {lc['p90']:.4g}\n"

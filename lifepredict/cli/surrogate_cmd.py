@@ -98,6 +98,8 @@ def register(subparsers) -> None:
                         "when it was fitted as a flat pin)")
     p.add_argument("--kd-ratio", type=float, default=0.0, metavar="X",
                    help="kD of the disc / kD of the pin (default 0: hard disc)")
+    p.add_argument("--allow-material-mismatch", action="store_true",
+                   help="use a --calibration measured on another pin/disc pair (marked material_mismatch)")
     p.add_argument("--allow-extrapolation", action="store_true",
                    help="answer outside the window/envelope instead of refusing; results are flagged")
     add_json_flag(p)
@@ -229,7 +231,7 @@ def _predict(args) -> int:
     model_ref = DEFAULT_MODEL if args.model == "default" else args.model
     model = load_model(model_ref)
     calibration = WearCalibration.load(args.calibration) if args.calibration else None
-    notes = []
+    notes, mismatch = [], False
     kd = args.kd
     if kd is None:
         if calibration is None:
@@ -253,7 +255,14 @@ def _predict(args) -> int:
             raise InputError("--pin-area is a flat pin's input: give --geometry flat with it")
         if args.radius is None:
             raise InputError(f"--radius is required for --geometry {args.geometry}")
-        ec = effective_modulus_mpa(material_from_args(args, "pin"), material_from_args(args, "disc"))
+        pin, disc = material_from_args(args, "pin"), material_from_args(args, "disc")
+        ec = effective_modulus_mpa(pin, disc)
+        if calibration is not None:
+            from lifepredict.calibration.materials import check_pair
+
+            material_notes, mismatch = check_pair(calibration, [(pin, disc)], args.allow_material_mismatch,
+                                                  what="the pin/disc")
+            notes[:0] = material_notes
         if args.geometry == "sphere":
             from lifepredict.cli.common import check_hertz_args
 
@@ -279,7 +288,7 @@ def _predict(args) -> int:
     result.warnings.extend(notes)
     payload = result.to_dict()
     payload.update({"ec_mpa": ec, "area_mm2": area, "geometry": args.geometry, "kd": kd, "sliding_per_cycle_mm": spc, "model": str(model_ref),
-                    "training_hash": model.training_hash_})
+                    "training_hash": model.training_hash_, "material_mismatch": mismatch})
     lines = [f"{'cycles':>12} {'wear_mm':>12} {'lo_mm':>12} {'hi_mm':>12} {'p_mean_MPa':>11}"]
     for i in range(len(result.cycles)):
         flag = " *" if result.extrapolated[i] else ""

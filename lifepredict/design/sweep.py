@@ -566,16 +566,17 @@ def calibration_from_options(calibration: str | None = None, kd: float | None = 
                              kd_ci: str | None = None):
     """The calibration as ``report`` reads it (FIT.json, or kD with its window and optional CI,
     checked against ``lifepredict.schema.CALIBRATION`` as a FIT.json would be); nothing given:
-    the shipped Si3N4 calibration (lifepredict/data/si3n4_calibration.json)."""
+    refused with ``report``'s message (one rule: a Si3N4 kD is never applied silently; pass
+    lifepredict/data/si3n4_calibration.json for Si3N4 gears)."""
     from lifepredict.calibration.window import WearCalibration, parse_kd_ci
-    from lifepredict.report.page import shipped_calibration_path
 
     if calibration and (kd is not None or window or kd_ci):
         raise InputError("give --calibration or --kd/--window, not both")
     if calibration:
         return WearCalibration.load(calibration)
     if kd is None and not window and not kd_ci:
-        return WearCalibration.load(shipped_calibration_path())
+        raise InputError("a calibration is needed: --calibration FIT.json, or --kd X with --window "
+                         "P_LO:P_HI,V_LO:V_HI")
     if kd is None or not window:
         raise InputError("--kd X needs --window P_LO:P_HI,V_LO:V_HI (and --window needs --kd)")
     from lifepredict.schema import CALIBRATION

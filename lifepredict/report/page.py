@@ -71,7 +71,10 @@ def si3n4_calibration() -> WearCalibration:
                   f"{SI3N4_VELOCITY_FACTOR:g}"],
         extra={"derivation": {"pressure_low": "GIWM mean pressure, 200 mN, 500 m", "pressure_low_mpa": p_lo,
                               "pressure_high": "Hertz p_max, 800 mN, unworn", "pressure_high_mpa": p_hi,
-                              "wear_depth_200mN_500m_mm": fin["wear_depth_mm"]}})
+                              "wear_depth_200mN_500m_mm": fin["wear_depth_mm"]},
+               # the materials the kD holds for (lifepredict.calibration.materials); the
+               # atmosphere of the tests is not stated in theory §3.4
+               "pin_material": "si3n4", "disc_material": "si3n4", "environment": "unknown"})
 
 
 def shipped_calibration_path() -> Path:

@@ -1,0 +1,176 @@
+"""The materials and environment a calibration was measured on, and the one check that a
+calibration's kD is applied only to the material pair it was measured on.
+
+A calibration (``lifepredict fit --out``, the shipped Si3N4 one) records ``pin_material`` and
+``disc_material`` (a library name, or a table {e_mpa, nu}; null: not recorded) and
+``environment`` (free text, "unknown" when not stated). ``report``, ``design`` and
+``surrogate predict`` call :func:`check_pair`: the set {gear 1, gear 2} of every mesh (or
+{pin, disc} of the query) must equal the calibration's set {pin, disc}; otherwise one
+``InputError`` naming both pairs (exit 2), unless ``--allow-material-mismatch``, which
+returns a warning and marks the result (``material_mismatch: true``). A calibration that
+records no materials (files written before they were recorded, flat-pin fits without
+materials) gives one warning and is used. Two materials match when their library names are
+equal, or when E and nu are equal (a table against a name: the name's library values).
+"""
+from __future__ import annotations
+
+import math
+
+from lifepredict.errors import InputError
+
+FLAG = "--allow-material-mismatch"
+
+
+def material_record(material) -> str | dict | None:
+    """The JSON of a ``Material`` (``physics.materials``): its library name when it is the
+    library's material, else {e_mpa, nu}; None stays None (not recorded)."""
+    if material is None:
+        return None
+    from lifepredict.physics.materials import _library
+
+    lib = _library().get(str(material.name).strip().lower())
+    if lib is not None and (lib.e_mpa, lib.nu) == (material.e_mpa, material.nu):
+        return lib.name
+    return {"e_mpa": float(material.e_mpa), "nu": float(material.nu)}
+
+
+def _resolve(rec) -> tuple[str | None, float | None, float | None]:
+    """(library name or None, E, nu) of a recorded material or a ``Material``."""
+    from lifepredict.physics.materials import _library
+
+    if isinstance(rec, str):
+        m = _library().get(rec.strip().lower())
+        return (rec.strip().lower(), m.e_mpa, m.nu) if m else (rec.strip().lower(), None, None)
+    if isinstance(rec, dict):
+        return None, float(rec["e_mpa"]), float(rec["nu"])
+    rec = material_record(rec)       # a Material
+    return _resolve(rec)
+
+
+def same_material(a, b) -> bool:
+    """Equal library names, or equal E and nu."""
+    na, ea, va = _resolve(a)
+    nb, eb, vb = _resolve(b)
+    if na is not None and na == nb:
+        return True
+    if None in (ea, va, eb, vb):
+        return False
+    return math.isclose(ea, eb, rel_tol=1e-12) and math.isclose(va, vb, rel_tol=1e-12, abs_tol=1e-15)
+
+
+def describe(rec) -> str:
+    """A material for a message: its name, or "E 210000 MPa, nu 0.3"."""
+    if not isinstance(rec, (str, dict)):
+        rec = material_record(rec)
+    if isinstance(rec, str):
+        return rec
+    return f"(E {rec['e_mpa']:g} MPa, nu {rec['nu']:g})"
+
+
+def pair_text(a, b) -> str:
+    return f"{describe(a)}/{describe(b)}"
+
+
+def _same_set(pair, ref) -> bool:
+    """The set {pair} equals the set {ref} (each a 2-tuple of materials)."""
+    return (all(any(same_material(x, y) for y in ref) for x in pair)
+            and all(any(same_material(y, x) for x in pair) for y in ref))
+
+
+def calibration_materials(cal) -> tuple:
+    """(pin, disc) recorded by ``cal`` (a ``WearCalibration``), None where not recorded."""
+    return cal.extra.get("pin_material"), cal.extra.get("disc_material")
+
+
+def check_pair(cal, pairs, allow: bool, what: str = "the gears") -> tuple[list[str], bool]:
+    """The material check of ``report``, ``design`` and ``surrogate predict``.
+
+    ``pairs``: the material pairs the kD is applied to (gear 1, gear 2 of every mesh; the pin
+    and disc of a query). Returns (warnings, mismatch). Raises ``InputError`` (one line naming
+    both pairs) when a pair differs from the calibration's and ``allow`` is not set."""
+    pin, disc = calibration_materials(cal)
+    if pin is None or disc is None:
+        return ([f"the calibration does not record the materials it was measured on: its kD is used for "
+                 f"{what} ({', '.join(dict.fromkeys(pair_text(a, b) for a, b in pairs))}) unchecked"], False)
+    bad = list(dict.fromkeys(pair_text(a, b) for a, b in pairs if not _same_set((a, b), (pin, disc))))
+    if not bad:
+        return [], False
+    head = f"the calibration was measured on {pair_text(pin, disc)}, {what} are {', '.join(bad)}"
+    if not allow:
+        raise InputError(f"{head}: pass {FLAG} to use it anyway")
+    return [f"MATERIAL MISMATCH: {head}; its kD is used anyway ({FLAG})"], True
+
+
+def scene_pairs(scene) -> list[tuple]:
+    """(gear 1, gear 2) materials of every mesh of a ``GearScene``."""
+    return [(st.gear1.material, st.gear2.material) for st in scene.stages]
+
+
+def report_check(args, cal) -> tuple[list[str], bool]:
+    """``report``'s material check of ``cal`` against the scene ``args.gear`` (a kD typed on the
+    command line, ``--kd``, is the user's own for these gears: not checked)."""
+    if cal.source == "command line":
+        return [], False
+    from lifepredict.gears.geometry import load_gear_scene
+
+    return check_pair(cal, scene_pairs(load_gear_scene(args.gear)), args.allow_material_mismatch)
+
+
+def mark_json(path, payload: dict, mismatch: bool, warnings: list[str] = ()) -> None:
+    """Mark a written result JSON (report.json, design.json) and its payload: ``warnings`` go
+    first in its warnings, ``calibration.material_mismatch`` is set when ``mismatch``."""
+    if not mismatch and not warnings:
+        return
+    import json
+    from pathlib import Path
+
+    from lifepredict.files import to_jsonable
+
+    new = [w for w in warnings if w not in payload.get("warnings", [])]
+    payload["warnings"] = new + list(payload.get("warnings") or [])
+    if mismatch and isinstance(payload.get("calibration"), dict):
+        payload["calibration"]["material_mismatch"] = True
+    p = Path(path)
+    if p.is_file():
+        p.write_text(json.dumps(to_jsonable(payload), indent=2, allow_nan=False), encoding="utf-8")
+
+
+def design_check(args, cal) -> tuple[list[str], bool]:
+    """``design``'s material check: the base GEAR.toml and every material the sweep sets
+    (``--vary material=...`` / ``gears.NAME.material=...``). Inputs that do not parse are left
+    to the sweep's own checks (their messages, in their order)."""
+    if cal.source == "command line":
+        return [], False
+    import copy
+    import itertools
+
+    from lifepredict.design.sweep import read_base
+    from lifepredict.gears.geometry import scene_from_dict
+
+    try:
+        base = read_base(args.gear)
+    except InputError:
+        return [], False
+    axes = []
+    for text in args.vary:
+        key, _, spec = str(text).partition("=")
+        key = key.strip()
+        parts = key.split(".")
+        if key == "material" or (len(parts) == 3 and parts[0] == "gears" and parts[2] == "material"):
+            names = [s.strip() for s in spec.split(",") if s.strip()]
+            if names and ":" not in spec:
+                axes.append((key, names))
+    pairs = []
+    for combo in itertools.islice(itertools.product(*[n for _, n in axes]), 1000):
+        d = copy.deepcopy(base)
+        for (key, _), name in zip(axes, combo):
+            for gname, g in (d.get("gears") or {}).items():
+                if isinstance(g, dict) and (key == "material" or key == f"gears.{gname}.material"):
+                    g["material"] = name
+        try:
+            pairs += scene_pairs(scene_from_dict(d, str(args.gear)))
+        except InputError:
+            continue
+    if not pairs:
+        return [], False
+    return check_pair(cal, pairs, args.allow_material_mismatch)
