@@ -531,14 +531,8 @@ def check_calibration(d, where: str) -> dict:
         missing = [k for k in need if g.get(k) is None]
         if missing:
             raise InputError(f"{where}: geometry.kind = {g['kind']!r} needs geometry.{missing[0]} (a number)")
-    for key in ("pin_material", "disc_material"):
-        if isinstance(out.get(key), str):
-            from lifepredict.physics.materials import get_material
-
-            try:
-                get_material(out[key])
-            except InputError as exc:
-                raise InputError(f"{where}.{key}: {exc}") from None
+    # recorded material names are checked against the library by the calibration's loader
+    # (lifepredict.calibration.materials.check_recorded_names): the library is above this module
     if out.get("model") == "sarkar" and d.get("sarkar") is None:
         pass  # a Sarkar-law kD may be carried without its friction fit (predict takes --friction)
     for key, unit in (("load_n", "N"), ("rmse_mm", "mm")):

@@ -107,11 +107,16 @@ def test_fit_refuses_a_multiline_environment(tmp_path):
     ("pin_material", "unobtainium", "unknown material"),
     ("environment", 23, "environment"),
 ])
-def test_schema_rejects_a_malformed_materials_block(key, value, words):
+def test_schema_rejects_a_malformed_materials_block(key, value, words, tmp_path):
+    """Through the loader (the schema checks types; the loader, a layer up, the library names)."""
+    from lifepredict.calibration.window import WearCalibration
+
     d = json.loads(SHIPPED.read_text(encoding="utf-8"))
     d[key] = value
+    p = tmp_path / "x.json"
+    p.write_text(json.dumps(d), encoding="utf-8")
     with pytest.raises(InputError) as exc:
-        check_calibration(d, "calibration file x.json")
+        WearCalibration.load(p)
     assert words in str(exc.value) and "x.json" in str(exc.value)
 
 

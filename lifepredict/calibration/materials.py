@@ -106,16 +106,6 @@ def scene_pairs(scene) -> list[tuple]:
     return [(st.gear1.material, st.gear2.material) for st in scene.stages]
 
 
-def report_check(args, cal) -> tuple[list[str], bool]:
-    """``report``'s material check of ``cal`` against the scene ``args.gear`` (a kD typed on the
-    command line, ``--kd``, is the user's own for these gears: not checked)."""
-    if cal.source == "command line":
-        return [], False
-    from lifepredict.gears.geometry import load_gear_scene
-
-    return check_pair(cal, scene_pairs(load_gear_scene(args.gear)), args.allow_material_mismatch)
-
-
 def mark_json(path, payload: dict, mismatch: bool, warnings: list[str] = ()) -> None:
     """Mark a written result JSON (report.json, design.json) and its payload: ``warnings`` go
     first in its warnings, ``calibration.material_mismatch`` is set when ``mismatch``."""
@@ -135,42 +125,15 @@ def mark_json(path, payload: dict, mismatch: bool, warnings: list[str] = ()) -> 
         p.write_text(json.dumps(to_jsonable(payload), indent=2, allow_nan=False), encoding="utf-8")
 
 
-def design_check(args, cal) -> tuple[list[str], bool]:
-    """``design``'s material check: the base GEAR.toml and every material the sweep sets
-    (``--vary material=...`` / ``gears.NAME.material=...``). Inputs that do not parse are left
-    to the sweep's own checks (their messages, in their order)."""
-    if cal.source == "command line":
-        return [], False
-    import copy
-    import itertools
+def check_recorded_names(d: dict, where: str) -> dict:
+    """A schema-checked calibration dict whose recorded material names are the library's (the
+    schema, a base module, checks the types; the library is physics, above it)."""
+    from lifepredict.physics.materials import get_material
 
-    from lifepredict.design.sweep import read_base
-    from lifepredict.gears.geometry import scene_from_dict
-
-    try:
-        base = read_base(args.gear)
-    except InputError:
-        return [], False
-    axes = []
-    for text in args.vary:
-        key, _, spec = str(text).partition("=")
-        key = key.strip()
-        parts = key.split(".")
-        if key == "material" or (len(parts) == 3 and parts[0] == "gears" and parts[2] == "material"):
-            names = [s.strip() for s in spec.split(",") if s.strip()]
-            if names and ":" not in spec:
-                axes.append((key, names))
-    pairs = []
-    for combo in itertools.islice(itertools.product(*[n for _, n in axes]), 1000):
-        d = copy.deepcopy(base)
-        for (key, _), name in zip(axes, combo):
-            for gname, g in (d.get("gears") or {}).items():
-                if isinstance(g, dict) and (key == "material" or key == f"gears.{gname}.material"):
-                    g["material"] = name
-        try:
-            pairs += scene_pairs(scene_from_dict(d, str(args.gear)))
-        except InputError:
-            continue
-    if not pairs:
-        return [], False
-    return check_pair(cal, pairs, args.allow_material_mismatch)
+    for key in ("pin_material", "disc_material"):
+        if isinstance(d.get(key), str):
+            try:
+                get_material(d[key])
+            except InputError as exc:
+                raise InputError(f"{where}.{key}: {exc}") from None
+    return d

@@ -210,10 +210,12 @@ class WearCalibration:
     def load(cls, path) -> "WearCalibration":
         """Read a calibration JSON checked by ``lifepredict.schema.CALIBRATION`` (types, ranges,
         key names; messages name the file and the key)."""
+        from lifepredict.calibration.materials import check_recorded_names
         from lifepredict.schema import check_calibration, load_json
 
         p = Path(path)
-        return cls.from_dict(check_calibration(load_json(p, "calibration file"), f"calibration file {p.name}"))
+        where = f"calibration file {p.name}"
+        return cls.from_dict(check_recorded_names(check_calibration(load_json(p, "calibration file"), where), where))
 
 
 def parse_kd_ci(text: str, kd: float, flag: str = "--kd-ci") -> tuple[float, float]:

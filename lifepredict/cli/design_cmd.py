@@ -71,7 +71,8 @@ def register(subparsers) -> None:
 def handler(args) -> int:
     from lifepredict.design.sweep import Target, calibration_from_options, run_design
 
-    from lifepredict.calibration.materials import design_check, mark_json
+    from lifepredict.calibration.materials import mark_json
+    from lifepredict.design.materials import design_check
 
     cal = calibration_from_options(args.calibration, args.kd, args.window, args.kd_ci)
     material_notes, mismatch = design_check(args, cal)

@@ -123,7 +123,8 @@ def handler(args) -> int:
     cal = calibration_from_args(args)
     if args.fe and args.direct:
         raise InputError("give --fe (direct FE flank wear) or --direct (direct Winkler path), not both")
-    from lifepredict.calibration.materials import mark_json, report_check
+    from lifepredict.calibration.materials import mark_json
+    from lifepredict.report.materials import report_check
 
     material_notes, mismatch = report_check(args, cal)
     payload = staged_report(args.out, lambda stage: run_report(args.gear, cal, stage, force=args.force, fe=args.fe,
