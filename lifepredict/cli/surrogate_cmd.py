@@ -26,7 +26,11 @@ def register(subparsers) -> None:
     parser = subparsers.add_parser("surrogate", help="fast wear surrogate: build from simulator runs, predict")
     verbs = parser.add_subparsers(dest="surrogate_command", metavar="VERB", parser_class=LineErrorParser)
     verbs.required = True
+    _register_build(verbs)
+    _register_predict(verbs)
 
+
+def _register_build(verbs) -> None:
     b = verbs.add_parser("build", help="run the training sweep (cached, resumable) and fit the surrogate",
                          description="Latin-hypercube sweep over Pi_s, load group FN/(Ec RP^2) and friction, "
                                      "each case run through the simulator, then a Gaussian-process correction "
@@ -63,6 +67,8 @@ def register(subparsers) -> None:
     add_json_flag(b)
     b.set_defaults(func=guarded(_build))
 
+
+def _register_predict(verbs) -> None:
     p = verbs.add_parser("predict", help="wear depth vs cycles with uncertainty band from a built surrogate",
                          description="Pin wear depth (maximum linear wear) at the given cycle counts. The "
                                      "sliding distance is cycles x sliding per cycle (--sliding-per-cycle, or "
@@ -211,8 +217,61 @@ def _build_locked(args, window) -> int:
     return 0
 
 
-def _predict(args) -> int:
+def _pin_geometry(args, calibration) -> tuple:
+    """(flat-pin area or None, Ec or None, material notes, mismatch) of ``surrogate predict``'s pin."""
     from lifepredict.physics.materials import effective_modulus_mpa
+
+    material_notes, mismatch = [], False
+    area = None
+    if args.geometry == "flat":
+        area = args.pin_area
+        if area is None and calibration is not None:
+            area = (calibration.extra.get("geometry") or {}).get("area_mm2")
+        if area is None:
+            raise InputError("--geometry flat needs --pin-area MM2 (or a flat-pin --calibration)")
+        ec = None
+    else:
+        if args.pin_area is not None:
+            raise InputError("--pin-area is a flat pin's input: give --geometry flat with it")
+        if args.radius is None:
+            raise InputError(f"--radius is required for --geometry {args.geometry}")
+        pin, disc = material_from_args(args, "pin"), material_from_args(args, "disc")
+        ec = effective_modulus_mpa(pin, disc)
+        if calibration is not None:
+            from lifepredict.calibration.materials import check_pair
+
+            material_notes, mismatch = check_pair(calibration, [(pin, disc)], args.allow_material_mismatch,
+                                                  what="the pin/disc")
+        if args.geometry == "sphere":
+            from lifepredict.cli.common import check_hertz_args
+
+            check_hertz_args(args, ec)
+    return area, ec, material_notes, mismatch
+
+
+def _sliding_per_cycle(args, cycles) -> float:
+    """Sliding per cycle [mm] from --track-radius or --sliding-per-cycle, with the sliding distance
+    of the first and last cycle count checked."""
+    from lifepredict.schema import CASE_RANGES
+
+    if args.track_radius is not None:
+        if not args.track_radius > 0:
+            raise InputError(f"--track-radius must be > 0, got {args.track_radius}")
+        spc = 2.0 * math.pi * args.track_radius
+        per = f"2 pi x --track-radius {args.track_radius:g}"
+    else:
+        spc = args.sliding_per_cycle
+        per = f"--sliding-per-cycle {spc:g}"
+    # the sliding distance every model sees, in the range every command uses (1e-300 cycles
+    # would only underflow inside the model, 1e15 overflow the wear law)
+    from lifepredict.schema import check_number
+
+    for c in (min(cycles), max(cycles)):
+        check_number(f"--cycles {c:g} x {per} mm (sliding distance)", c * spc, CASE_RANGES["distance_mm"])
+    return spc
+
+
+def _predict(args) -> int:
     from lifepredict.calibration.window import WearCalibration
     from surrogate.persist import load_model
 
@@ -242,45 +301,9 @@ def _predict(args) -> int:
                          "Sarkar's sqrt(1+3 mu^2): give --friction 0 to use it unchanged")
     if args.friction < 0 or not math.isfinite(args.friction):
         raise InputError(f"--friction must be >= 0, got {args.friction}")
-    area = None
-    if args.geometry == "flat":
-        area = args.pin_area
-        if area is None and calibration is not None:
-            area = (calibration.extra.get("geometry") or {}).get("area_mm2")
-        if area is None:
-            raise InputError("--geometry flat needs --pin-area MM2 (or a flat-pin --calibration)")
-        ec = None
-    else:
-        if args.pin_area is not None:
-            raise InputError("--pin-area is a flat pin's input: give --geometry flat with it")
-        if args.radius is None:
-            raise InputError(f"--radius is required for --geometry {args.geometry}")
-        pin, disc = material_from_args(args, "pin"), material_from_args(args, "disc")
-        ec = effective_modulus_mpa(pin, disc)
-        if calibration is not None:
-            from lifepredict.calibration.materials import check_pair
-
-            material_notes, mismatch = check_pair(calibration, [(pin, disc)], args.allow_material_mismatch,
-                                                  what="the pin/disc")
-            notes[:0] = material_notes
-        if args.geometry == "sphere":
-            from lifepredict.cli.common import check_hertz_args
-
-            check_hertz_args(args, ec)
-    if args.track_radius is not None:
-        if not args.track_radius > 0:
-            raise InputError(f"--track-radius must be > 0, got {args.track_radius}")
-        spc = 2.0 * math.pi * args.track_radius
-        per = f"2 pi x --track-radius {args.track_radius:g}"
-    else:
-        spc = args.sliding_per_cycle
-        per = f"--sliding-per-cycle {spc:g}"
-    # the sliding distance every model sees, in the range every command uses (1e-300 cycles
-    # would only underflow inside the model, 1e15 overflow the wear law)
-    from lifepredict.schema import check_number
-
-    for c in (min(cycles), max(cycles)):
-        check_number(f"--cycles {c:g} x {per} mm (sliding distance)", c * spc, CASE_RANGES["distance_mm"])
+    area, ec, material_notes, mismatch = _pin_geometry(args, calibration)
+    notes[:0] = material_notes
+    spc = _sliding_per_cycle(args, cycles)
     result = model.query(load_n=args.load, radius_mm=args.radius, ec_mpa=ec, kd=kd, friction=args.friction,
                          cycles=cycles, sliding_per_cycle_mm=spc, velocity_mm_s=args.velocity,
                          window=calibration.window if calibration else None, geometry=args.geometry,
