@@ -122,30 +122,26 @@ def test_unworn_fe_load_curve_is_resolved(fw, unworn):
     assert unworn.load_roughness < 0.1 * ROUGHNESS_LIMIT
 
 
-def test_report_fe_runs_the_life_on_fe(tmp_path, monkeypatch):
+def test_report_fe_runs_the_life_on_fe(tmp_path):
     """`report --fe`: the life comes from the FE wear (method.wear = fe) and equals its own history."""
     import json as _json
 
     from lifepredict.calibration.window import OperatingWindow, WearCalibration
-    from lifepredict.gears import fe_wear
     from lifepredict.report.page import run_report
 
-    # 3 positions per base pitch instead of 12 keep this contract test at seconds (physics: tests above)
-    init = fe_wear.FEMeshWear.__init__
-    defaults = list(init.__defaults__)
-    defaults[0] = 3
-    monkeypatch.setattr(init, "__defaults__", tuple(defaults))
+    # 4 positions per base pitch (the setting's lower limit, report --positions) instead of the
+    # default 12 keep this contract test at seconds (physics: tests above)
     toml = STEEL_PAIR.read_text(encoding="utf-8").replace("allowable_wear_mm = 0.1", "allowable_wear_mm = 0.001")
     scene_file = tmp_path / "steel.toml"
     scene_file.write_text(toml, encoding="utf-8")
     cal = WearCalibration(kd=1e-8, kd_ci95=(1e-8, 1e-8),
                           window=OperatingWindow((1.0, 5000.0), (1.0, 1e5)), source="test")
-    payload = run_report(scene_file, cal, tmp_path / "out", force=True, fe=True)
+    payload = run_report(scene_file, cal, tmp_path / "out", force=True, fe=True, positions=4)
     assert payload["method"]["wear"] == "fe"
     saved = _json.loads((tmp_path / "out" / "report.json").read_text(encoding="utf-8"))
     assert saved["method"]["wear"] == "fe"
     res = saved["stages"][0]["fe_resolution"]     # the resolution check in mesh positions (fe_wear)
-    assert res["positions"] == 3 and res["resolved"] is True
+    assert res["positions"] == 4 and res["resolved"] is True
     assert 0.0 <= res["load_roughness"] <= res["roughness_limit"]
     html = (tmp_path / "out" / "report.html").read_text(encoding="utf-8")
     assert "FE resolution in mesh positions" in html and "resolved: roughness" in html
