@@ -156,14 +156,18 @@ def test_two_reports_into_one_out_serialise_or_refuse(tmp_path):
 
 def test_refusal_over_an_older_report_leaves_no_stale_files(old_report, tmp_path, capsys):
     out = _copy(old_report[0], tmp_path / "rep")
+    assert list(out.glob("*.csv"))
+    t0 = time.time_ns()
     code = main(["report", SCENE, "--kd", "13.5e-9", "--window", "1.7:1855,399:401", "--out", str(out), "--json"])
     err = capsys.readouterr().err
     assert code == 2 and "outside the calibration window" in err
     refused = json.loads((out / "report.json").read_text())
     assert refused["refused"] is True
-    # exactly the refusal's own files: no stale CSVs (or HTML) of the older report beside it
+    # exactly the refusal's own files (a refusal keeps its work: its CSVs, marked extrapolated),
+    # none of the older report's left beside them: every CSV is this run's
     assert sorted(p.name for p in out.iterdir()) == sorted(refused["files"])
-    assert not list(out.glob("*.csv"))
+    assert all(p.stat().st_mtime_ns >= t0 for p in out.glob("*.csv"))   # written by this run
+    assert "True" in (out / "life.csv").read_text(encoding="utf-8")      # the extrapolated column
     if (out / "report.html").exists():
         assert "REFUSED" in (out / "report.html").read_text(encoding="utf-8").upper()
 
