@@ -158,6 +158,20 @@ def test_report_allow_material_mismatch_marks_json_and_page(tmp_path):
     assert "MATERIAL MISMATCH" in (out / "report.html").read_text(encoding="utf-8")
 
 
+def test_an_allowed_mismatch_is_marked_in_a_refused_report_too(tmp_path):
+    """The shipped planetary's flanks slide below the calibration's window: unforced, the run is
+    refused (and keeps its work); the mismatch it was allowed is marked there as well."""
+    out = tmp_path / "out"
+    shipped_window = json.loads(SHIPPED.read_text(encoding="utf-8"))["window"]   # 200..800 mm/s
+    cal = _calibration(tmp_path, window=shipped_window)
+    code, err, tb = run_in_process(["report", _zro2_scene(tmp_path), "--calibration", cal,
+                                    "--allow-material-mismatch", "--out", str(out), "--json"])
+    assert code == 2 and not tb and "outside the calibration window" in err, err + tb
+    d = json.loads((out / "report.json").read_text(encoding="utf-8"))
+    assert d["refused"] is True and d["calibration"]["material_mismatch"] is True
+    assert [w for w in d["warnings"] if w.startswith("MATERIAL MISMATCH")]
+
+
 def test_report_matching_pair_passes_unmarked(tmp_path):
     out = tmp_path / "out"
     code, err, tb = run_in_process(["report", str(SCENE), "--calibration", _calibration(tmp_path),

@@ -123,14 +123,13 @@ def handler(args) -> int:
     cal = calibration_from_args(args)
     if args.fe and args.direct:
         raise InputError("give --fe (direct FE flank wear) or --direct (direct Winkler path), not both")
-    from lifepredict.calibration.materials import mark_json
     from lifepredict.report.materials import report_check
 
     material_notes, mismatch = report_check(args, cal)
     payload = staged_report(args.out, lambda stage: run_report(args.gear, cal, stage, force=args.force, fe=args.fe,
                                                                progress=None if args.json else progress,
-                                                               surrogate=not args.direct, notes=material_notes))
-    mark_json(f"{args.out}/report.json", payload, mismatch)
+                                                               surrogate=not args.direct, notes=material_notes,
+                                                               material_mismatch=mismatch))
     lc, lh = payload["life_cycles"], payload["life_hours"]
     lim = payload["limiting"]
     text = (f"life (input revolutions) P10 {lc['p10']:.4g}  P50 {lc['p50']:.4g}  P90 {lc['p90']:.4g}\n"

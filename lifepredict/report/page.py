@@ -222,15 +222,18 @@ def _write_csvs(res: LifeResult, out: Path) -> list[str]:
 
 
 def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_check: dict | None = None,
-                 notes: list[str] = (), extra_files: list[str] = ()) -> dict:
+                 notes: list[str] = (), extra_files: list[str] = (), material_mismatch: bool = False) -> dict:
     """report.json, report.html and the CSV tables of a computed life; ``notes`` go first in the warnings
     (after the REFUSED line of a refused life). ``extra_files``: files the caller wrote to ``out_dir``
-    (report.json ``files``)."""
+    (report.json ``files``). ``material_mismatch``: the calibration was allowed on another material
+    pair (``calibration.material_mismatch`` true; its note is among ``notes``)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     payload = build_payload(res, method_contact, fe_check)
     at = 1 if res.refused else 0
     payload["warnings"][at:at] = list(notes)
+    if material_mismatch:
+        payload["calibration"]["material_mismatch"] = True
     files = _write_csvs(res, out)
     payload["files"] = files + list(extra_files) + ["report.html", "report.json"]
     (out / "report.html").write_text(render_report(payload, report_figures(res)), encoding="utf-8")
@@ -282,7 +285,7 @@ def fe_pitch_check(res: LifeResult) -> dict:
 
 def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = False, fe: bool = False,
                progress=None, notes: list[str] = (), surrogate: bool = True, positions: int | None = None,
-               reuse_from=None) -> dict:
+               reuse_from=None, material_mismatch: bool = False) -> dict:
     """Scene file + calibration -> report files in ``out_dir``; returns the JSON payload.
 
     The life comes from the gear wear surrogate (FE-trained, ``method.extrapolation`` =
@@ -343,7 +346,8 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
         Path(out_dir).mkdir(parents=True, exist_ok=True)
         save_histories(Path(out_dir) / HISTORY_FILE, store[0], {sr.stage.name: sr.history for sr in res.stages})
         extra = [HISTORY_FILE]
-    payload = write_report(res, out_dir, contact, fe_check, notes=notes, extra_files=extra)
+    payload = write_report(res, out_dir, contact, fe_check, notes=notes, extra_files=extra,
+                           material_mismatch=material_mismatch)
     if refusal is not None:
         refusal.payload = payload
         raise refusal
