@@ -210,7 +210,7 @@ def test_error_line_names_the_parameter(case_id, words, tmp_path):
 
 def test_jobs_beyond_the_cores_are_capped_with_one_warning(tmp_path):
     """--jobs 100000 used to start 100 000 workers (> 120 s): now the cores, one warning line."""
-    from lifepredict.design.sweep import available_cores
+    from lifepredict.design.runner import available_cores
 
     t0 = time.perf_counter()
     code, stderr, tb = run_in_process(["design", SCENE, *TINY, *SI_CAL, "--verify", "0", "--jobs", "100000", "--json",

@@ -106,25 +106,6 @@ def scene_pairs(scene) -> list[tuple]:
     return [(st.gear1.material, st.gear2.material) for st in scene.stages]
 
 
-def mark_json(path, payload: dict, mismatch: bool, warnings: list[str] = ()) -> None:
-    """Mark a written result JSON (report.json, design.json) and its payload: ``warnings`` go
-    first in its warnings, ``calibration.material_mismatch`` is set when ``mismatch``."""
-    if not mismatch and not warnings:
-        return
-    import json
-    from pathlib import Path
-
-    from lifepredict.files import to_jsonable
-
-    new = [w for w in warnings if w not in payload.get("warnings", [])]
-    payload["warnings"] = new + list(payload.get("warnings") or [])
-    if mismatch and isinstance(payload.get("calibration"), dict):
-        payload["calibration"]["material_mismatch"] = True
-    p = Path(path)
-    if p.is_file():
-        p.write_text(json.dumps(to_jsonable(payload), indent=2, allow_nan=False), encoding="utf-8")
-
-
 def check_recorded_names(d: dict, where: str) -> dict:
     """A schema-checked calibration dict whose recorded material names are the library's (the
     schema, a base module, checks the types; the library is physics, above it)."""

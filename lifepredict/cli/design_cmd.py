@@ -71,15 +71,14 @@ def register(subparsers) -> None:
 def handler(args) -> int:
     from lifepredict.design.sweep import Target, calibration_from_options, run_design
 
-    from lifepredict.calibration.materials import mark_json
     from lifepredict.design.materials import design_check
 
     cal = calibration_from_options(args.calibration, args.kd, args.window, args.kd_ci)
     material_notes, mismatch = design_check(args, cal)
     payload = run_design(args.gear, args.vary, cal, args.out, Target(args.target_hours, args.target_cycles),
                          args.quantile, args.samples, args.seed, args.objective, args.verify, args.verify_fe,
-                         args.jobs, args.backend, args.method, progress=not args.json, cache_dir=args.cache)
-    mark_json(f"{args.out}/design.json", payload, mismatch, material_notes)
+                         args.jobs, args.backend, args.method, progress=not args.json, cache_dir=args.cache,
+                         notes=material_notes, material_mismatch=mismatch)
     b = payload["best"]
     keys = [v["key"] for v in payload["varied"]]
     q = payload["quantile"]

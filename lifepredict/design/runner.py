@@ -3,9 +3,11 @@ content digests, ``lifepredict.design.spec.cache_key``) and a parallel map (jobl
 Dask) with one progress bar under the one progress switch (``lifepredict.progress``)."""
 from __future__ import annotations
 
+import os
+import warnings
 from pathlib import Path
 
-from lifepredict.errors import InputError
+from lifepredict.errors import PARAM_SLOT, InputError
 
 
 def cache_path(cache_dir, name: str) -> Path | None:
@@ -70,3 +72,24 @@ def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc:
         return out
     finally:
         bar.close()
+
+
+def available_cores() -> int:
+    """Cores this process may run on (its affinity mask, not the machine's count)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - macOS / Windows
+        return max(1, os.cpu_count() or 1)
+
+
+def cap_jobs(jobs) -> int:
+    """``jobs`` (an integer >= 1) capped at ``available_cores()`` with one warning: more workers
+    than cores only add start-up time and memory (100 000 workers never started)."""
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise InputError(f"{PARAM_SLOT} must be an integer >= 1, got {jobs!r}", param="jobs")
+    cores = available_cores()
+    if jobs > cores:
+        warnings.warn(f"jobs = {jobs} is more than the {cores} cores available: running {cores} workers",
+                      stacklevel=2)
+        return cores
+    return jobs

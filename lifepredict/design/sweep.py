@@ -14,9 +14,7 @@ design is evaluated or any file written; the files then go to ``out_dir`` as a s
 from __future__ import annotations
 
 import math
-import os
 import time
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,6 +23,7 @@ import numpy as np
 from lifepredict.errors import PARAM_SLOT, InputError
 from lifepredict.design.model import ROW_KEYS, Design, DesignRow, DirectLifeModel
 from lifepredict.design.scaled_model import ScaledLifeModel
+from lifepredict.design.runner import cap_jobs
 from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
 from lifepredict.versions import library_versions
 from lifepredict.design.spec import (VaryAxis, apply_design, check_seed, check_sweep_size, design_id,
@@ -354,27 +353,6 @@ def verify(designs: list[Design], rows: list[DesignRow], df, best_idx, k: int, c
             "window_verdicts_agree": all(e["in_window_fast"] == e["in_window_direct"] for e in out)}
 
 
-def available_cores() -> int:
-    """Cores this process may run on (its affinity mask, not the machine's count)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - macOS / Windows
-        return max(1, os.cpu_count() or 1)
-
-
-def cap_jobs(jobs) -> int:
-    """``jobs`` (an integer >= 1) capped at ``available_cores()`` with one warning: more workers
-    than cores only add start-up time and memory (100 000 workers never started)."""
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-        raise InputError(f"{PARAM_SLOT} must be an integer >= 1, got {jobs!r}", param="jobs")
-    cores = available_cores()
-    if jobs > cores:
-        warnings.warn(f"jobs = {jobs} is more than the {cores} cores available: running {cores} workers",
-                      stacklevel=2)
-        return cores
-    return jobs
-
-
 @dataclass(frozen=True)
 class DesignPlan:
     """A checked design request: every input validated, nothing computed or written yet."""
@@ -427,8 +405,10 @@ def plan_design(gear_path, vary: list[str], out_dir, quantile: str = "p10", samp
 def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target | None = None,
                quantile: str = "p10", samples: int | None = None, seed: int = 0, objective: str = "volume_mm3",
                verify_k: int = 3, verify_fe: bool = False, jobs: int = 1, backend: str = "local",
-               method: str = "surrogate", progress: bool = False, cache_dir=None) -> dict:
-    """The whole ``lifepredict design`` run; returns the JSON payload (``DESIGN_KEYS``).
+               method: str = "surrogate", progress: bool = False, cache_dir=None, notes: list[str] = (),
+               material_mismatch: bool = False) -> dict:
+    """The whole ``lifepredict design`` run; returns the JSON payload (``DESIGN_KEYS``). ``notes`` go
+    first in its warnings; ``material_mismatch``: the calibration was allowed on another material pair.
 
     Checked first (``plan_design``), then run into a staging folder that becomes ``out_dir``'s
     run set on success (``lifepredict.files.staged_run``): a refused or failed run writes
@@ -443,11 +423,12 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
                        quantile=quantile)
     with staged_run(out_dir, DESIGN_FILES, "design.json", keep=plan.keep) as stage:
         return _run(plan, model, calibration, stage, target, quantile, samples, seed, objective, verify_k,
-                    verify_fe, backend, method, progress, t0)
+                    verify_fe, backend, method, progress, t0, list(notes), material_mismatch)
 
 
 def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quantile: str, samples, seed: int,
-         objective: str, verify_k: int, verify_fe: bool, backend: str, method: str, progress: bool, t0: float):
+         objective: str, verify_k: int, verify_fe: bool, backend: str, method: str, progress: bool, t0: float,
+         notes: list[str], material_mismatch: bool):
     base, axes, jobs, cache = plan.base, list(plan.axes), plan.jobs, plan.cache
     designs = make_designs(base, axes, samples, seed)
     timing = {"setup_s": time.perf_counter() - t0}
@@ -491,11 +472,12 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
         "out_of_window": n_oow, "invalid_reasons": {str(k): int(v) for k, v in reasons.items()},
         "verification": ver, "sensitivity": sens, "torque_capacity": tcap,
         "calibration": {"kd": calibration.kd, "kd_ci95": list(calibration.kd_ci95),
-                        "window": calibration.window.to_dict(), "source": calibration.source},
+                        "window": calibration.window.to_dict(), "source": calibration.source,
+                        **({"material_mismatch": True} if material_mismatch else {})},
         "geometries": stats.get("geometries", len(designs) if method == "direct" else None),
         "varied": [{"key": a.key, "kind": a.kind, "values": list(a.values) if samples is None else
                     (list(a.values) if a.kind == "category" else [a.lo, a.hi])} for a in axes],
-        "warnings": warnings, "timing": timing,
+        "warnings": notes + warnings, "timing": timing,
     }
     from lifepredict.design.page import write_html
 
