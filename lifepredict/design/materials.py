@@ -12,9 +12,9 @@ def design_check(args, cal) -> tuple[list[str], bool]:
     to the sweep's own checks (their messages, in their order)."""
     if cal.source == "command line":
         return [], False
-    import copy
     import itertools
 
+    from lifepredict.design.spec import apply_design, parse_vary
     from lifepredict.design.sweep import read_base
     from lifepredict.gears.geometry import scene_from_dict
 
@@ -23,23 +23,18 @@ def design_check(args, cal) -> tuple[list[str], bool]:
     except InputError:
         return [], False
     axes = []
-    for text in args.vary:
-        key, _, spec = str(text).partition("=")
-        key = key.strip()
-        parts = key.split(".")
-        if key == "material" or (len(parts) == 3 and parts[0] == "gears" and parts[2] == "material"):
-            names = [s.strip() for s in spec.split(",") if s.strip()]
-            if names and ":" not in spec:
-                axes.append((key, names))
-    pairs = []
-    for combo in itertools.islice(itertools.product(*[n for _, n in axes]), 1000):
-        d = copy.deepcopy(base)
-        for (key, _), name in zip(axes, combo):
-            for gname, g in (d.get("gears") or {}).items():
-                if isinstance(g, dict) and (key == "material" or key == f"gears.{gname}.material"):
-                    g["material"] = name
+    for text in args.vary:       # the sweep's own parse; what it refuses, it refuses later in order
         try:
-            pairs += scene_pairs(scene_from_dict(d, str(args.gear)))
+            axis = parse_vary(text, base)
+        except InputError:
+            continue
+        if axis.kind == "category":
+            axes.append(axis)
+    pairs = []
+    for combo in itertools.islice(itertools.product(*[a.values for a in axes]), 1000):
+        try:
+            pairs += scene_pairs(scene_from_dict(apply_design(base, dict(zip((a.key for a in axes), combo))),
+                                                 str(args.gear)))
         except InputError:
             continue
     if not pairs:
