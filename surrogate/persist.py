@@ -86,6 +86,12 @@ def check_model_file(path) -> Path:
     if len(infos) > MAX_MODEL_MEMBERS:
         raise InputError(f"surrogate model {p} holds {len(infos)} members (a model has ~10, at most "
                          f"{MAX_MODEL_MEMBERS}); not a skops model file")
+    # a member's stated compressed size beyond the file's own bytes is a damaged directory; zipfile
+    # would ask the OS for that many bytes in one read (a bit flip in the size field: 2**29 bytes)
+    over = [i.filename for i in infos if i.compress_size > size]
+    if over:
+        raise InputError(f"surrogate model {p} is damaged: member {over[0]!r} states a compressed size above "
+                         f"the file's {size} bytes; rebuild it or copy it again")
     total = sum(i.file_size for i in infos)
     if total > MAX_MODEL_BYTES:
         raise InputError(f"surrogate model {p} unpacks to {total / 2**20:.4g} MiB, above the limit of "

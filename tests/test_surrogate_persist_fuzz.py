@@ -53,7 +53,10 @@ def files(tmp_path_factory):
     gear = copy.copy(gear)
     gear.gp_ = _small_gp(gear.gp_.X_train.shape[1], seed=1)
     gear.provenance_ = {"versions": gear.provenance_.get("versions"), "note": "fuzz"}
-    return [("wear", save_model(wear, tmp / "wear.skops")), ("gear", save_estimator(gear, tmp / "gear.skops"))]
+    out = [("wear", save_model(wear, tmp / "wear.skops")), ("gear", save_estimator(gear, tmp / "gear.skops"))]
+    for _, p in out:   # fixed zip timestamps: the seeded mutants are then the same bytes on every run
+        p.write_bytes(_pack(_members(p)))
+    return out
 
 
 def _loader(kind):
@@ -96,7 +99,7 @@ def _pack(members) -> bytes:
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
         for name, data in members:
-            zf.writestr(name, data)
+            zf.writestr(zipfile.ZipInfo(name, date_time=(2026, 1, 1, 0, 0, 0)), data, zipfile.ZIP_DEFLATED)
     return buf.getvalue()
 
 
@@ -264,3 +267,34 @@ def test_the_shipped_gear_model_saved_under_the_old_class_path_loads_in_both_rea
     assert type(light) is type(ref) is GearWearSurrogate
     assert GearWearSurrogate.__module__ == "surrogate.gear_model"
     _query("gear", light)
+
+
+@pytest.mark.parametrize("kind", ["wear", "gear"])
+def test_every_flipped_size_bit_of_the_zip_directory_is_bounded(files, kind, tmp_path):
+    """The case CI found (a run whose zip timestamps put one random flip there): a bit flipped in a
+    central-directory size field. A compressed size of 2**29 made zipfile ask for 2**29 bytes in one
+    read (566 MB traced) before noticing the file is 7 kB. Every bit of both size fields of every
+    member, exhaustively: each load ends in InputError or a model, within the fuzz loop's bounds."""
+    raw = dict(files)[kind].read_bytes()
+    load = _loader(kind)
+    starts = [i for i in range(len(raw)) if raw.startswith(b"PK\x01\x02", i)]
+    assert len(starts) == len(_members(dict(files)[kind]))
+    n = 0
+    for start in starts:
+        for field in (20, 24):                  # compressed size, uncompressed size (APPNOTE 4.3.12)
+            for bit in range(32):
+                b = bytearray(raw)
+                b[start + field + bit // 8] ^= 1 << (bit % 8)
+                p = tmp_path / "m.skops"
+                p.write_bytes(bytes(b))
+                tracemalloc.start()
+                try:
+                    load(p)
+                except InputError:
+                    pass
+                finally:
+                    peak = tracemalloc.get_traced_memory()[1]
+                    tracemalloc.stop()
+                assert peak <= MAX_PEAK_BYTES, (start, field, bit, peak)
+                n += 1
+    assert n == 64 * len(starts)
