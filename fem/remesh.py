@@ -110,8 +110,11 @@ def _map_on_tensor_grid(old_c, v, new_c):
         return None
     grid = np.zeros((xs.size, ys.size))
     grid[ix, iy] = v
-    interp = RegularGridInterpolator((xs * 1e-9 * scale, ys * 1e-9 * scale), grid, bounds_error=False,
-                                     fill_value=0.0)
+    # the rounded keys only group the nodes into grid lines; each line's coordinate is the mean of
+    # its nodes' own coordinates (a rounded coordinate moved the axes by up to 5e-10 of the mesh size,
+    # which a few re-meshes amplified into 5.5e-6 of p_max between library builds)
+    axes = tuple(np.bincount(k, weights=old_c[:, d]) / np.bincount(k) for d, k in enumerate((ix, iy)))
+    interp = RegularGridInterpolator(axes, grid, bounds_error=False, fill_value=0.0)
     return np.clip(interp(new_c), 0.0, None)
 
 

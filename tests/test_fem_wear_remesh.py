@@ -234,3 +234,23 @@ def test_ring_worn_geometry_resume_reproduces_uninterrupted(tmp_path):
     with pytest.raises(Exception, match="worn_geometry"):
         build_wear_run(load_scene("ring-on-ring", distance_mm=sc.distance_mm, worn_geometry=False)).processor.run(
             sc.distance_mm, n_out=3, checkpoint=ck, resume=True)
+
+
+def test_tensor_grid_map_uses_the_nodes_own_coordinates():
+    """The tensor-grid detection groups nodes by coordinates rounded to 1e-9 of the mesh size;
+    the interpolation axes must be the nodes' own coordinates, not the rounded keys. A bilinear
+    map reproduces a linear field exactly, so on a grid whose lines sit off the rounding lattice
+    the only error left is float round-off: a few ulp of values O(1), far below 1e-12. With the
+    rounded axes the lines moved by up to 5e-10 and the error was ~slope * 5e-10 = 1e-9."""
+    from fem.remesh import _map_on_tensor_grid
+
+    rng = np.random.default_rng(7)
+    x = np.sort(rng.uniform(0.0, 1.0, 9)) + 1.234567891234e-10
+    y = np.sort(rng.uniform(0.0, 1.0, 7)) + 3.21987654321e-10
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    old = np.column_stack([X.ravel(), Y.ravel()])
+    f = lambda c: 1.0 + 2.0 * c[:, 0] + 3.0 * c[:, 1]  # noqa: E731
+    new = rng.uniform([x[0], y[0]], [x[-1], y[-1]], size=(200, 2))
+    mapped = _map_on_tensor_grid(old, f(old), new)
+    assert mapped is not None
+    np.testing.assert_allclose(mapped, f(new), rtol=0, atol=1e-12)
