@@ -407,6 +407,8 @@ GEAR = {
 WINDOW = {
     "pressure_mpa": Key("list", "MPa", 0.0, None, lo_open=True, length=2, required=True),
     "velocity_mm_s": Key("list", "mm/s", 0.0, None, lo_open=True, length=2, required=True),
+    # a campaign's union of test boxes [{pressure_mpa, velocity_mm_s}] (calibration.window.swept_window)
+    "boxes": Key("any"),
 }
 SARKAR = {
     "a": Key("number", "", 0.0, FRICTION_MAX, required=True),
@@ -448,6 +450,16 @@ CALIBRATION_EXTRA = {
     "pin_material": Key("material", nullable=True),
     "disc_material": Key("material", nullable=True),
     "environment": Key("string", nullable=True),
+    # the window policy (calibration.window.swept_window) and a campaign fit (calibration.campaign)
+    "velocity_tolerance": Key("number", "", 1.0, None),
+    "window_rule": Key("string"),
+    "swept": Key("table"),
+    "tests": Key("any"),
+    "pooled": Key("table"),
+    "kd_law": Key("table", nullable=True),
+    "dependence_test": Key("table"),
+    "law": Key("string", choices=("constant", "power")),
+    "campaign": Key("string"),
 }
 #: The pin geometry block of a calibration (``PinGeometry.to_dict``): ranges of CASE_RANGES.
 CALIBRATION_GEOMETRY = {

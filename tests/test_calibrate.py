@@ -47,7 +47,10 @@ def test_si3n4_recovers_kd_and_window():
         h = hw + 0.2 / (2 * EC_SI3N4 * a)
         a = math.sqrt(2 * R_SI3N4 * h - h * h)
     assert plo == pytest.approx(0.2 / (math.pi * a * a), rel=1e-3)
-    assert fit.calibration.window.velocity_mm_s == (400.0, 400.0)
+    # one recorded speed, widened by the default velocity tolerance x/ 2 (window.tolerance_band)
+    assert fit.calibration.window.velocity_mm_s == pytest.approx((200.0, 800.0), rel=1e-15)
+    assert fit.calibration.extra["velocity_tolerance"] == 2.0
+    assert fit.calibration.extra["swept"]["velocity_mm_s"] == [400.0, 400.0]
     # The calibration JSON round-trips through the consumer's loader.
     back = WearCalibration.from_dict(fit.to_dict())
     assert back.kd == fit.kd and back.window == fit.calibration.window
@@ -126,7 +129,7 @@ def test_fit_input_errors():
         fit_kd(t, flat_pin_area_mm2=1.0)
     with pytest.raises(InputError, match="records no sliding velocity"):
         fit_kd(t, load_n=1.0, flat_pin_area_mm2=1.0)
-    assert fit_kd(t, load_n=1.0, flat_pin_area_mm2=1.0, velocity_mm_s=5.0).calibration.window.velocity_mm_s == (5.0, 5.0)
+    assert fit_kd(t, load_n=1.0, flat_pin_area_mm2=1.0, velocity_mm_s=5.0).calibration.window.velocity_mm_s == (2.5, 10.0)
     with pytest.raises(InputError, match="unknown model"):
         fit_kd(t, load_n=1.0, flat_pin_area_mm2=1.0, model="linear")
     with pytest.raises(InputError, match="unknown CI method"):

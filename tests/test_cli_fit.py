@@ -47,7 +47,8 @@ def test_fit_csv_sphere_json_and_out(capsys, tmp_path, si3n4_csv):
     assert lo <= 13.5e-9 <= hi and d["kd"] == pytest.approx(13.5e-9, rel=0.02)   # 1 um noise: ~0.7 % SE
     assert d["load_n"] == 0.2                                         # taken from the file's load_n
     assert d["window"]["pressure_mpa"][1] == pytest.approx(1169.0, abs=1.0)   # Hertz p_max, theory §3.2
-    assert d["window"]["velocity_mm_s"] == [400.0, 400.0]
+    assert d["window"]["velocity_mm_s"] == [200.0, 800.0]           # 400 mm/s x/ the default tolerance 2
+    assert d["velocity_tolerance"] == 2.0 and d["swept"]["velocity_mm_s"] == [400.0, 400.0]
     cal = WearCalibration.load(out_json)                              # what report --calibration reads
     assert cal.kd == d["kd"] and list(cal.kd_ci95) == d["kd_ci95"]
 
@@ -60,7 +61,7 @@ def test_fit_velocity_flag_ignored_warning_names_the_flag(capsys, tmp_path, si3n
     assert code == 0, err
     d = json.loads(out)
     w = "--velocity 100 mm/s ignored: the data records 400..400 mm/s"
-    assert w in d["warnings"] and d["window"]["velocity_mm_s"] == [400.0, 400.0]
+    assert w in d["warnings"] and d["window"]["velocity_mm_s"] == [200.0, 800.0]
     assert w in WearCalibration.load(tmp_path / "fit.json").warnings   # the file the command wrote
     code, out, _ = _run(capsys, args)
     assert code == 0 and f"warning: {w}" in out.splitlines()

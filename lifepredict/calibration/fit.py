@@ -30,7 +30,8 @@ import numpy as np
 from lifepredict.errors import PARAM_SLOT, ConvergenceError, InputError, ParamText, require_positive
 from lifepredict.physics.hertz import sphere_on_flat
 from lifepredict.calibration.readers import WearTest
-from lifepredict.calibration.window import OperatingWindow, WearCalibration
+from lifepredict.calibration.window import (DEFAULT_VELOCITY_TOLERANCE, VELOCITY_TOLERANCE_RULE, SweptStates,
+                                            WearCalibration, swept_window)
 
 #: the ``sarkar`` parameter as its refusals suggest it (``give sarkar=(A, b, c)``; a command line: ``--sarkar A,b,c``)
 _SARKAR = dict(param="sarkar", value="A,b,c", spelled="sarkar=(A, b, c)")
@@ -265,7 +266,7 @@ def fit_kd(test: WearTest, *, load_n: float | None = None, radius_mm: float | No
            ec_mpa: float | None = None, flat_pin_area_mm2: float | None = None, model: str = "archard",
            sarkar=None, ci: str = "profile", n_boot: int = 200, seed: int | None = 0,
            velocity_mm_s: float | None = None, n_steps: int = DEFAULT_GIWM_STEPS,
-           pressure: str = "mean") -> KdFit:
+           pressure: str = "mean", velocity_tolerance: float = DEFAULT_VELOCITY_TOLERANCE) -> KdFit:
     """Fit kD [mm^3/(N*mm)] of the GIWM to ``test`` by least squares on the linear wear depth.
 
     ``load_n`` overrides the file's load (a warning says so when they differ by > 2 %);
@@ -273,8 +274,9 @@ def fit_kd(test: WearTest, *, load_n: float | None = None, radius_mm: float | No
     ``model`` 'archard' or 'sarkar' (``sarkar`` = (A, b, c_m) or fitted to ``test.friction``);
     ``ci`` 'profile' (default) or 'bootstrap' (``n_boot`` resamples, ``seed``);
     ``velocity_mm_s`` the sliding speed when the data has none (the data wins otherwise).
-    The window: pressure from the initial Hertz p_max to the final GIWM mean pressure
-    (sphere) or FN/A (flat); velocity range of the data (1st..99th percentile while moving).
+    The window (``window.swept_window``, the one policy): pressure from the initial Hertz p_max to
+    the final GIWM mean pressure (sphere) or FN/A (flat); the velocity range of the data (1st..99th
+    percentile while moving) widened x/ ``velocity_tolerance`` (``window.tolerance_band``).
     Warnings about an argument name its parameter (``load_n = 80 N overrides ...``,
     ``velocity_mm_s = ... ignored ...``) as ``lifepredict.errors.ParamText``: a command line
     shows its flag there (``param`` -> flag, no text searched).
@@ -310,7 +312,10 @@ def fit_kd(test: WearTest, *, load_n: float | None = None, radius_mm: float | No
     sst = float(((y - y.mean()) ** 2).sum())
     r2 = 1.0 - sse_min / sst if sst > 0 else float("nan")
     rmse = math.sqrt(sse_min / n)
-    window, wextra = _window(test, geometry, load, kd, s, sk, n_steps, pressure, velocity_mm_s, warnings)
+    sweep, wextra = swept_states(test, geometry, load, kd, s, sk, n_steps, pressure, velocity_mm_s, warnings)
+    window = swept_window([sweep], velocity_tolerance)
+    wextra.update(velocity_tolerance=float(velocity_tolerance), window_rule=VELOCITY_TOLERANCE_RULE,
+                  swept=sweep.to_dict())
     extra = {"r2": r2, "geometry": geometry.to_dict(), "residual_lag1": r1, "ci_inflation": inflation,
              "distance_max_mm": float(s.max()), "final_wear_mm": float(fitted[-1]), **wextra}
     if geometry.kind == "sphere":
@@ -445,7 +450,10 @@ def _bootstrap_interval(refit, fitted, resid, x_hat, n_boot, seed, r1):
     return float(lo), float(hi), block
 
 
-def _window(test, geometry, load, kd, s, sk, n_steps, pressure, velocity_mm_s, warnings):
+def swept_states(test, geometry, load, kd, s, sk, n_steps, pressure, velocity_mm_s, warnings):
+    """(SweptStates, extra): the (p, v) states a test swept (pressure from the unworn Hertz peak
+    down to the GIWM mean pressure at its end, eq. 3.2 and 3.4; its recorded speeds) and the
+    JSON facts of the sweep."""
     extra = {}
     if geometry.kind == "flat":
         p = load / geometry.area_mm2
@@ -472,4 +480,4 @@ def _window(test, geometry, load, kd, s, sk, n_steps, pressure, velocity_mm_s, w
             if not vr[0] * 0.95 <= v <= vr[1] * 1.05:
                 warnings.append(ParamText(f"{PARAM_SLOT} {v:g} mm/s ignored: the data records {vr[0]:.4g}..{vr[1]:.4g} mm/s",
                                           "velocity_mm_s", spelled="velocity_mm_s ="))
-    return OperatingWindow(prange, vr), extra
+    return SweptStates(test.source or "test", prange, vr), extra

@@ -4,6 +4,13 @@ A wear coefficient identified on a pin-on-disc test is only valid inside the con
 pressure and sliding velocity window the test covered (theory §7). Every consumer
 (surrogate, gear life, and the report through gear life) checks its operating points with
 ``OperatingWindow.check``: one guard, one tolerance (``WINDOW_RTOL``), used everywhere.
+
+The window policy, also one (``swept_window``): the window is the set of (p, v) states the tests
+swept. A test's pressure sweeps from its unworn Hertz peak down to its worn mean pressure at the
+end of the test (the GIWM, theory §3.1; a flat pin: FN/A throughout); its speeds are the recorded
+ones, widened by the velocity tolerance (``tolerance_band``: x/ ``velocity_tolerance``, default
+``DEFAULT_VELOCITY_TOLERANCE``); the window is the union of the tests' boxes. No other code
+widens a window.
 """
 from __future__ import annotations
 
@@ -24,6 +31,59 @@ from lifepredict.errors import PARAM_SLOT, InputError, OutOfWindowError, require
 #: and stays far below any physical uncertainty of a window (load and radius ~1e-3, the kD
 #: interval ~10 %), so nothing that was not tested slips in.
 WINDOW_RTOL = 1e-5
+
+#: The velocity tolerance of a test (``lifepredict fit --velocity-tolerance``): a test covers its
+#: recorded speeds v_lo..v_hi widened to v_lo/f..v_hi*f. Why a factor and why 2: a pin-on-disc
+#: test at one speed says nothing about another speed, but kD of a dry ceramic contact moves
+#: with speed through the flash temperature, which rises like v^(1/2) to v (Peclet number of
+#: order one for the Si3N4 tests: a ~ 0.1 mm, 400 mm/s, kappa ~ 10 mm^2/s); a factor 2 in speed
+#: changes it by 41-100 %, the scatter of kD between nominally equal tests (+-40-60 %, theory
+#: §8.10). A wider factor is the user's stated choice (recorded in the calibration); f = 1 keeps
+#: only the recorded speeds and is refused for a test that ran at one speed (a zero-width window).
+DEFAULT_VELOCITY_TOLERANCE = 2.0
+VELOCITY_TOLERANCE_RULE = ("each test covers the contact pressures it swept (unworn Hertz p_max down to the "
+                           "worn mean pressure at its end) at its recorded speeds v_lo..v_hi widened to "
+                           "v_lo/f..v_hi*f (f = velocity_tolerance); the window is the union over the tests")
+
+
+def tolerance_band(v_lo: float, v_hi: float, factor: float) -> tuple[float, float]:
+    """The speeds a test at v_lo..v_hi [mm/s] covers with the velocity tolerance ``factor``:
+    (v_lo/factor, v_hi*factor). THE widening rule of a velocity window (docs/calibration.md)."""
+    f = float(factor)
+    if not (f >= 1.0) or f != f or f == float("inf"):
+        raise InputError(f"{PARAM_SLOT} must be a factor >= 1, got {factor!r}", param="velocity_tolerance")
+    return float(v_lo) / f, float(v_hi) * f
+
+
+@dataclass(frozen=True)
+class SweptStates:
+    """The (p, v) states one test swept: ``pressure_mpa`` (worn mean at the end, unworn Hertz peak)
+    and ``velocity_mm_s`` (the recorded speed range, before the tolerance)."""
+
+    label: str
+    pressure_mpa: tuple[float, float]
+    velocity_mm_s: tuple[float, float]
+
+    def to_dict(self) -> dict:
+        return {"label": self.label, "pressure_mpa": list(self.pressure_mpa), "velocity_mm_s": list(self.velocity_mm_s)}
+
+
+def swept_window(sweeps, velocity_tolerance: float = DEFAULT_VELOCITY_TOLERANCE) -> "OperatingWindow":
+    """THE window policy: the union over ``sweeps`` (``SweptStates``) of each test's pressure sweep
+    times its speeds widened by ``tolerance_band``. Refuses a zero-width velocity band (a test at
+    one speed with ``velocity_tolerance`` 1): never a silent window of one speed."""
+    sweeps = list(sweeps)
+    if not sweeps:
+        raise InputError("a window needs at least one test")
+    boxes = []
+    for sw in sweeps:
+        vlo, vhi = tolerance_band(*sw.velocity_mm_s, velocity_tolerance)
+        if not vhi > vlo:
+            raise InputError(f"{sw.label}: ran at one speed ({sw.velocity_mm_s[0]:g} mm/s) and {PARAM_SLOT} is "
+                             f"{velocity_tolerance:g}: its velocity window would have zero width; give a factor > 1 "
+                             f"(default {DEFAULT_VELOCITY_TOLERANCE:g})", param="velocity_tolerance")
+        boxes.append(((min(sw.pressure_mpa), max(sw.pressure_mpa)), (vlo, vhi)))
+    return OperatingWindow.union(boxes)
 
 
 def refuse_or_flag(problems: list[str], allow_extrapolation: bool, *, subject: str | None = None,
@@ -46,10 +106,42 @@ def refuse_or_flag(problems: list[str], allow_extrapolation: bool, *, subject: s
 
 @dataclass(frozen=True)
 class OperatingWindow:
-    """Closed ranges of contact pressure [MPa] and sliding velocity [mm/s] that were tested."""
+    """Closed ranges of contact pressure [MPa] and sliding velocity [mm/s] that were tested.
+
+    ``boxes``: for a campaign whose tests' states do not fill one rectangle, the tests' (p, v)
+    boxes ((p_lo, p_hi), (v_lo, v_hi)); the window is their union and ``pressure_mpa`` /
+    ``velocity_mm_s`` its bounding ranges. Empty: the window is the one rectangle."""
 
     pressure_mpa: tuple[float, float]
     velocity_mm_s: tuple[float, float]
+    boxes: tuple = ()
+
+    @classmethod
+    def union(cls, boxes) -> "OperatingWindow":
+        """The union of (p, v) boxes: one rectangle when that is what they fill (a box inside
+        another is dropped; boxes of equal speeds whose pressures overlap merge), else their list."""
+        bs = sorted({((float(a), float(b)), (float(c), float(d))) for (a, b), (c, d) in boxes})
+        merged = True
+        while merged and len(bs) > 1:
+            merged = False
+            for i in range(len(bs)):
+                for j in range(len(bs)):
+                    if i == j:
+                        continue
+                    (p1, v1), (p2, v2) = bs[i], bs[j]
+                    inside = p1[0] >= p2[0] and p1[1] <= p2[1] and v1[0] >= v2[0] and v1[1] <= v2[1]
+                    same_v = v1 == v2 and p1[0] <= p2[1] and p2[0] <= p1[1]
+                    same_p = p1 == p2 and v1[0] <= v2[1] and v2[0] <= v1[1]
+                    if inside or same_v or same_p:
+                        new = ((min(p1[0], p2[0]), max(p1[1], p2[1])), (min(v1[0], v2[0]), max(v1[1], v2[1])))
+                        bs = [b for k, b in enumerate(bs) if k not in (i, j)] + [new]
+                        merged = True
+                        break
+                if merged:
+                    break
+        p = (min(b[0][0] for b in bs), max(b[0][1] for b in bs))
+        v = (min(b[1][0] for b in bs), max(b[1][1] for b in bs))
+        return cls(p, v, tuple(sorted(bs)) if len(bs) > 1 else ())
 
     def __post_init__(self):
         for name, (lo, hi), unit in (("pressure", self.pressure_mpa, "MPa"),
@@ -60,18 +152,35 @@ class OperatingWindow:
                 raise InputError(f"window {name} range is reversed: [{lo:g}, {hi:g}] {unit}")
         object.__setattr__(self, "pressure_mpa", (float(self.pressure_mpa[0]), float(self.pressure_mpa[1])))
         object.__setattr__(self, "velocity_mm_s", (float(self.velocity_mm_s[0]), float(self.velocity_mm_s[1])))
+        boxes = tuple(((float(a), float(b)), (float(c), float(d))) for (a, b), (c, d) in self.boxes)
+        for (a, b), (c, d) in boxes:
+            if not (self.pressure_mpa[0] <= a <= b <= self.pressure_mpa[1]
+                    and self.velocity_mm_s[0] <= c <= d <= self.velocity_mm_s[1]):
+                raise InputError(f"window box [{a:g}, {b:g}] MPa x [{c:g}, {d:g}] mm/s is not inside the window's "
+                                 "ranges (or is reversed)")
+        object.__setattr__(self, "boxes", boxes)
 
     def contains(self, pressure_mpa, velocity_mm_s) -> np.ndarray:
         """Boolean array: which (p, v) points lie inside (edges included, WINDOW_RTOL slack)."""
         p = np.asarray(pressure_mpa, dtype=float)
         v = np.asarray(velocity_mm_s, dtype=float)
-        (plo, phi), (vlo, vhi) = self._edges()
-        return (p >= plo) & (p <= phi) & (v >= vlo) & (v <= vhi)
+        out = np.zeros(np.broadcast(p, v).shape, dtype=bool)
+        for (plo, phi), (vlo, vhi) in self._box_edges():
+            out |= (p >= plo) & (p <= phi) & (v >= vlo) & (v <= vhi)
+        return out
 
     def _edges(self):
         """The closed ranges widened by WINDOW_RTOL: the one place the tolerance is applied."""
+        return self._widen((self.pressure_mpa, self.velocity_mm_s))
+
+    @staticmethod
+    def _widen(box):
         t = WINDOW_RTOL
-        return tuple((lo * (1.0 - t), hi * (1.0 + t)) for lo, hi in (self.pressure_mpa, self.velocity_mm_s))
+        return tuple((lo * (1.0 - t), hi * (1.0 + t)) for lo, hi in box)
+
+    def _box_edges(self):
+        """Every box of the union (the one rectangle when ``boxes`` is empty), WINDOW_RTOL-widened."""
+        return [self._widen(b) for b in (self.boxes or ((self.pressure_mpa, self.velocity_mm_s),))]
 
     def violations(self, pressure_mpa, velocity_mm_s) -> list[str]:
         """Human-readable reasons why points fall outside, naming variable and range.
@@ -97,6 +206,14 @@ class OperatingWindow:
                 g = f".{digits}g"
                 out.append(f"{what} {vmin:{g}}..{vmax:{g}} {unit} is outside the tested window "
                            f"[{lo:{g}}, {hi:{g}}] {unit}")
+        if not out and self.boxes:
+            pp, vv = np.broadcast_arrays(p, v)
+            miss = ~self.contains(pp, vv)
+            if np.any(miss):
+                k = int(np.flatnonzero(miss)[0])
+                tested = "; ".join(f"{a:.4g}..{b:.4g} MPa at {c:.4g}..{d:.4g} mm/s" for (a, b), (c, d) in self.boxes)
+                out.append(f"(contact pressure, sliding velocity) = ({pp.flat[k]:.4g} MPa, {vv.flat[k]:.4g} mm/s) "
+                           f"lies between the tested states ({tested})")
         return out
 
     def check(self, pressure_mpa, velocity_mm_s, allow_extrapolation: bool = False, *, also=(),
@@ -114,12 +231,16 @@ class OperatingWindow:
                               subject=subject, refusal=refusal, param=param)
 
     def to_dict(self) -> dict:
-        return {"pressure_mpa": list(self.pressure_mpa), "velocity_mm_s": list(self.velocity_mm_s)}
+        d = {"pressure_mpa": list(self.pressure_mpa), "velocity_mm_s": list(self.velocity_mm_s)}
+        if self.boxes:
+            d["boxes"] = [{"pressure_mpa": list(p), "velocity_mm_s": list(v)} for p, v in self.boxes]
+        return d
 
     @classmethod
     def from_dict(cls, d: dict) -> "OperatingWindow":
         try:
-            return cls(tuple(d["pressure_mpa"]), tuple(d["velocity_mm_s"]))
+            boxes = tuple((tuple(b["pressure_mpa"]), tuple(b["velocity_mm_s"])) for b in d.get("boxes") or ())
+            return cls(tuple(d["pressure_mpa"]), tuple(d["velocity_mm_s"]), boxes)
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(f"window needs pressure_mpa [lo, hi] and velocity_mm_s [lo, hi]: {exc}") from None
 

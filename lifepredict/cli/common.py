@@ -132,7 +132,7 @@ PARAM_FLAGS = {
     "sarkar": "--sarkar", "ci": "--ci", "fmt": "--format", "trim_run_in": "--trim-run-in",
     "force": "--force", "allow_extrapolation": "--allow-extrapolation", "window": "--window",
     "kd_ci95": "--kd-ci", "kd_ci": "--kd-ci", "out_dir": "--out", "jobs": "--jobs", "verify_k": "--verify",
-    "positions": "--positions",
+    "positions": "--positions", "velocity_tolerance": "--velocity-tolerance",
     "target_hours": "--target-hours", "target_cycles": "--target-cycles",
     # fe contact's gear pair
     "stage": "--stage", "position_mm": ("--position-mm", "--roll-angle"),

@@ -1,7 +1,9 @@
-"""``lifepredict fit FILE``: fit the wear coefficient kD to a pin-on-disc wear curve.
+"""``lifepredict fit FILE [FILE ...] | CAMPAIGN.toml``: fit the wear coefficient kD to pin-on-disc wear curves.
 
-Thin layer over :mod:`lifepredict.calibration.readers` (readers) and :func:`lifepredict.calibration.fit.fit_kd`.
-``--out FIT.json`` writes ``WearCalibration.to_dict()`` for ``lifepredict report --calibration``.
+Thin layer over :mod:`lifepredict.calibration.readers` (readers), :func:`lifepredict.calibration.fit.fit_kd`
+(one test) and :mod:`lifepredict.calibration.campaign` (several tests: per-test and pooled kD, the
+dependence test, the united window). ``--out FIT.json`` writes ``WearCalibration.to_dict()`` for
+``lifepredict report --calibration``.
 """
 from __future__ import annotations
 
@@ -22,7 +24,10 @@ def register(subparsers) -> None:
                     "to a measured wear curve, with a 95 %% CI and the tested pressure/velocity window. "
                     "CSV columns: distance_mm|distance_m, wear_mm|wear_um [, load_n, velocity_mm_s, friction]. "
                     "An explicit --load wins over the load recorded in the file (a warning says so).")
-    p.add_argument("file", metavar="FILE", help="test data: lifepredict CSV or TE67 export")
+    p.add_argument("file", metavar="FILE", nargs="+",
+                   help="test data: lifepredict CSV or TE67 export; several files, or one campaign TOML "
+                        "([[test]] tables: file, load_n, velocity_mm_s, pin_radius_mm or flat_area_mm2, "
+                        "track_radius_mm, pin_material, disc_material, environment, trim), make a campaign")
     p.add_argument("--format", default=None, metavar="csv|te67", help="file format (default: detect from content)")
     p.add_argument("--load", type=float, metavar="N", help="normal load [N] (default: the load the file records)")
     p.add_argument("--radius", type=float, metavar="MM",
@@ -42,6 +47,11 @@ def register(subparsers) -> None:
                         "(default: fitted to the file's friction column)")
     p.add_argument("--velocity", type=float, metavar="MM_S",
                    help="sliding velocity [mm/s] when the file records none (for the tested window)")
+    p.add_argument("--velocity-tolerance", dest="velocity_tolerance", type=float, default=None, metavar="F",
+                   help="a test covers its recorded speeds v_lo/F..v_hi*F (default 2, or the campaign's "
+                        "velocity_tolerance; docs/calibration.md 'Tested window')")
+    p.add_argument("--alpha", type=float, default=None, metavar="P",
+                   help="campaign: significance level of the kD(p, v) dependence test (default 0.01)")
     p.add_argument("--trim-run-in", dest="trim_run_in", metavar="M|P%",
                    help="drop the run-in: the first M metres, or P %% of the distance; re-zeroes the curve")
     p.add_argument("--ci", default="profile", metavar="profile|bootstrap",
@@ -116,6 +126,10 @@ def handler(args) -> int:
 
     check_flags(args, {"--flat-pin-area": CASE_RANGES["area_mm2"], "--load": CASE_RANGES["load_n"],
                        "--radius": CASE_RANGES["radius_mm"], "--velocity": CASE_RANGES["velocity_mm_s"]})
+    if args.velocity_tolerance is not None and not args.velocity_tolerance >= 1.0:
+        raise InputError(f"--velocity-tolerance must be a factor >= 1, got {args.velocity_tolerance:g}")
+    if args.alpha is not None and not 0.0 < args.alpha < 1.0:
+        raise InputError(f"--alpha must be in (0, 1), got {args.alpha:g}")
     if args.n_boot < 20:
         raise InputError(f"--n-boot must be an integer >= 20 (a 95 % interval from fewer resamples is noise), "
                          f"got {args.n_boot}")
@@ -123,6 +137,9 @@ def handler(args) -> int:
         check_output_file(args.out, "--out")
     if args.plot:
         check_output_file(args.plot, "--plot", PLOT_SUFFIXES)
+    if len(args.file) > 1 or str(args.file[0]).lower().endswith(".toml"):
+        return _campaign_handler(args)
+    args.file = args.file[0]
     cli_warnings: list[str] = []
     geom = _geometry_args(args, cli_warnings)
     tested = _tested_materials(args)
@@ -140,7 +157,7 @@ def handler(args) -> int:
 
     try:
         fit = fit_kd(test, load_n=args.load, model=args.model, sarkar=sarkar, ci=args.ci, n_boot=args.n_boot,
-                     seed=args.seed, velocity_mm_s=args.velocity, **geom)
+                     seed=args.seed, velocity_mm_s=args.velocity, velocity_tolerance=_tolerance(args, {}), **geom)
     except np.linalg.LinAlgError as exc:
         raise ConvergenceError(f"the least-squares fit of kD did not converge ({exc})") from None
     import dataclasses
@@ -165,6 +182,81 @@ def handler(args) -> int:
         payload["plot"] = args.plot
     emit(args, payload, _text(fit, args))
     return 0
+
+
+def _tolerance(args, opts: dict) -> float:
+    from lifepredict.calibration.window import DEFAULT_VELOCITY_TOLERANCE
+
+    if args.velocity_tolerance is not None:
+        return args.velocity_tolerance
+    return float(opts.get("velocity_tolerance", DEFAULT_VELOCITY_TOLERANCE))
+
+
+def _campaign_tests(args) -> tuple[list, dict, str]:
+    """(CampaignTest list, options, source) of a campaign TOML, or of several files with this
+    command's flags for every one of them."""
+    from lifepredict.calibration.campaign import CampaignTest, read_campaign
+
+    if len(args.file) == 1:
+        tests, opts = read_campaign(args.file[0])
+        return tests, opts, opts.get("source", str(args.file[0]))
+    if any(str(f).lower().endswith(".toml") for f in args.file):
+        raise InputError("give one campaign TOML, or several data files, not both")
+    tested = _tested_materials(args)
+    common = dict(load_n=args.load, velocity_mm_s=args.velocity, pin_radius_mm=args.radius,
+                  flat_area_mm2=args.flat_pin_area, pin_material=tested["pin_material"],
+                  disc_material=tested["disc_material"], environment=tested["environment"], trim=args.trim_run_in,
+                  format=args.format)
+    from pathlib import Path
+
+    return [CampaignTest(file=str(f), label=Path(f).name, **common) for f in args.file], {}, ", ".join(args.file)
+
+
+def _campaign_handler(args) -> int:
+    """Several tests: per-test fits, pooled kD, the dependence test, the united window."""
+    from lifepredict.calibration.campaign import DEFAULT_ALPHA, run_campaign
+    from lifepredict.files import atomic_write, check_output_file
+
+    if args.plot:
+        raise InputError("--plot draws one test; fit each file on its own for its plot")
+    if args.out:
+        check_output_file(args.out, "--out")
+    tests, opts, source = _campaign_tests(args)
+    alpha = args.alpha if args.alpha is not None else float(opts.get("alpha", DEFAULT_ALPHA))
+    camp = run_campaign(tests, velocity_tolerance=_tolerance(args, opts), alpha=alpha, source=source,
+                        model=args.model, sarkar=parse_sarkar(args.sarkar), ci=args.ci, n_boot=args.n_boot,
+                        seed=args.seed)
+    cal = camp.calibration
+    if args.out:
+        atomic_write(args.out, cal.save)
+    payload = cal.to_dict()
+    if args.out:
+        payload["out"] = args.out
+    emit(args, payload, _campaign_text(camp, args))
+    return 0
+
+
+def _campaign_text(camp, args) -> str:
+    cal = camp.calibration
+    lines = [f"campaign of {len(camp.fits)} tests ({cal.source})"]
+    for t in cal.extra["tests"]:
+        lines.append(f"  {t['label']}: {t['load_n']:g} N, {t['velocity_mm_s']:.4g} mm/s, p {t['test_pressure_mpa']:.4g} MPa: "
+                     f"kD = {t['kd']:.4g} [{t['kd_ci95'][0]:.4g}, {t['kd_ci95'][1]:.4g}]")
+    lines.append(f"pooled kD = {cal.kd:.4g} mm^3/(N mm)   95 % CI [{cal.kd_ci95[0]:.4g}, {cal.kd_ci95[1]:.4g}]")
+    dep = cal.extra["dependence_test"]
+    if dep["p_value"] is None:
+        lines.append(f"kD(p, v): {dep.get('note', 'not tested')}")
+    else:
+        lines.append(f"kD(p, v) = k0 (p/p0)^a (v/v0)^b vs constant: likelihood ratio {dep['statistic']:.4g} on "
+                     f"{dep['df']} df, p = {dep['p_value']:.3g}: law {cal.extra['law']}")
+    (plo, phi), (vlo, vhi) = cal.window.pressure_mpa, cal.window.velocity_mm_s
+    lines.append(f"tested window: pressure {plo:.4g}..{phi:.4g} MPa, velocity {vlo:.4g}..{vhi:.4g} mm/s"
+                 + (f" ({len(cal.window.boxes)} test boxes)" if cal.window.boxes else "")
+                 + f", velocity tolerance x/ {cal.extra['velocity_tolerance']:g}")
+    lines += [f"warning: {w}" for w in cal.warnings]
+    if args.out:
+        lines.append(f"calibration written to {args.out}")
+    return "\n".join(lines)
 
 
 def _read(path, fmt, read_test):

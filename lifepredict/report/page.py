@@ -34,10 +34,8 @@ REPORT_KEYS = frozenset({"life_cycles", "life_hours", "life_days", "limiting", "
 #: kD = 13.5e-9 fitted on 200 mN, measured sum of linear wear +- 1 um.
 SI3N4_TESTS = {"radius_mm": 0.794, "loads_n": (0.2, 0.4, 0.8), "distance_mm": 500e3, "velocity_mm_s": 400.0,
                "kd": 13.5e-9, "measurement_mm": 1e-3}
-#: Velocity window: only 400 mm/s was tested. We assume kD holds within a factor 2 of the
-#: tested speed (flash temperature rises ~sqrt(v) for these Peclet numbers, so a factor 2
-#: changes it by ~40 %); the report shows how the share of points inside depends on this.
-SI3N4_VELOCITY_FACTOR = 2.0
+#: Velocity window: only 400 mm/s was tested; the window policy's velocity tolerance
+#: (calibration.window.DEFAULT_VELOCITY_TOLERANCE, argued there) applies, as for every fit.
 
 
 def si3n4_calibration() -> WearCalibration:
@@ -52,23 +50,28 @@ def si3n4_calibration() -> WearCalibration:
     from lifepredict.physics.hertz import sphere_on_flat
     from lifepredict.physics.materials import effective_modulus_mpa, get_material
 
+    from lifepredict.calibration.window import DEFAULT_VELOCITY_TOLERANCE, SweptStates, swept_window
+
     t = SI3N4_TESTS
     m = get_material("si3n4")
     ec = effective_modulus_mpa(m, m)
-    p_hi = sphere_on_flat(max(t["loads_n"]), t["radius_mm"], ec).p_max_mpa
-    curve = pin_wear(min(t["loads_n"]), t["radius_mm"], ec, t["kd"], t["distance_mm"], step_mm=t["distance_mm"])
-    fin = curve.final()
-    p_lo = fin["mean_pressure_mpa"]
-    rel = 2.0 * t["measurement_mm"] / fin["wear_depth_mm"]
     v = t["velocity_mm_s"]
-    window = OperatingWindow((p_lo, p_hi), (v / SI3N4_VELOCITY_FACTOR, v * SI3N4_VELOCITY_FACTOR))
+    sweeps, finals = [], {}
+    for load in t["loads_n"]:   # the window policy: each test's Hertz peak down to its worn mean pressure
+        finals[load] = pin_wear(load, t["radius_mm"], ec, t["kd"], t["distance_mm"], step_mm=t["distance_mm"]).final()
+        sweeps.append(SweptStates(f"{load * 1e3:g} mN", (finals[load]["mean_pressure_mpa"],
+                                  sphere_on_flat(load, t["radius_mm"], ec).p_max_mpa), (v, v)))
+    window = swept_window(sweeps, DEFAULT_VELOCITY_TOLERANCE)
+    p_lo, p_hi = window.pressure_mpa
+    fin = finals[min(t["loads_n"])]
+    rel = 2.0 * t["measurement_mm"] / fin["wear_depth_mm"]
     return WearCalibration(
         kd=t["kd"], kd_ci95=(t["kd"] * (1 - rel), t["kd"] * (1 + rel)), window=window, model="archard",
         n_points=3, ci_method="+-1 um measurement on hw(200 mN, 500 m) via hw ~ sqrt(kD)", load_n=0.2,
         source="theory §3.4 (Herz et al. 2004): Si3N4 pin-on-disc, 400 mm/s, 500 m, 200/400/800 mN",
         warnings=["kD fitted on 200 mN; overestimates the 800 mN wear (theory §3.4): model-form scatter "
-                  "is larger than this interval", f"velocity window assumed: tested 400 mm/s x/ "
-                  f"{SI3N4_VELOCITY_FACTOR:g}"],
+                  "is larger than this interval", f"velocity window: tested 400 mm/s x/ "
+                  f"{DEFAULT_VELOCITY_TOLERANCE:g} (the velocity tolerance rule, docs/calibration.md)"],
         extra={"derivation": {"pressure_low": "GIWM mean pressure, 200 mN, 500 m", "pressure_low_mpa": p_lo,
                               "pressure_high": "Hertz p_max, 800 mN, unworn", "pressure_high_mpa": p_hi,
                               "wear_depth_200mN_500m_mm": fin["wear_depth_mm"]},
@@ -138,9 +141,12 @@ def velocity_window_sensitivity(res: LifeResult, factors=(1.0, 1.5, 2.0, 4.0, 10
     v = np.array([q["velocity_mm_s"] for q in pts])
     lp = res.window.limiting_point
     out = {}
+    from lifepredict.calibration.window import tolerance_band
+
     for f in factors:
-        ww = OperatingWindow(w.pressure_mpa, (vc / f, vc * f))
-        out[f"{f:g}"] = {"velocity_mm_s": [vc / f, vc * f], "share_inside": float(np.mean(ww.contains(p, v))),
+        band = tolerance_band(vc, vc, f)   # the one widening rule of a velocity window
+        ww = OperatingWindow(w.pressure_mpa, band)
+        out[f"{f:g}"] = {"velocity_mm_s": list(band), "share_inside": float(np.mean(ww.contains(p, v))),
                          "limiting_point_inside": bool(np.all(ww.contains(lp.pressure_mpa, lp.velocity_mm_s)))}
     return {"centre_mm_s": vc, "by_factor": out}
 
