@@ -4,6 +4,9 @@
    (the closed-form GIWM is sampled on n_steps points and interpolated to the data).
 2. Run time vs number of data points (sphere, profile CI) and CI method (profile vs bootstrap).
 3. Real TE67 file (3600 rows): read + fit time.
+4. Campaign fit (``lifepredict fit CAMPAIGN.toml``; issue 20 target <= 2 s for 3 tests): 3 Si3N4
+   CSV tests (sphere, 100 points each, kD ~ v^0.5) read + per-test fits + pooled + LRT, and the
+   3-test TE67 flat-pin campaign (3600 rows each), end to end through ``run_campaign``.
 Timings on a shared 2-core machine are noisy (+-30 %).
 """
 import time
@@ -58,6 +61,33 @@ def main():
     print(f"read {dt_r:.3f} s, fit+profile CI {dt_f:.4f} s, fit+bootstrap(200) {dt_b:.3f} s; "
           f"kD {f.kd:.3g} profile CI {f.kd_ci95[0]:.3g}..{f.kd_ci95[1]:.3g}, "
           f"bootstrap CI {fb.kd_ci95[0]:.3g}..{fb.kd_ci95[1]:.3g}")
+
+    print("\n4. campaign fit, 3 tests (read + per-test fits + pooled kD + likelihood-ratio test)")
+    import tempfile
+
+    from lifepredict.calibration.campaign import CampaignTest, run_campaign
+    from lifepredict.calibration.readers import write_csv_test
+
+    with tempfile.TemporaryDirectory() as tmp:
+        sphere = []
+        for i, (load, v) in enumerate(((0.2, 100.0), (0.4, 400.0), (0.8, 1600.0))):
+            rng = np.random.default_rng(i)
+            s = np.linspace(0, 500e3, 101)[1:]
+            c = giwm.pin_wear(load, 0.794, EC, KD * (v / 400.0) ** 0.5, 500e3, step_mm=250.0)
+            f = Path(tmp) / f"t{i}.csv"
+            write_csv_test(WearTest(s, np.interp(s, c.distance_mm, c.wear_depth_mm) + rng.normal(0, 1e-3, s.size),
+                                    load, np.full(s.size, v)), f)
+            sphere.append(CampaignTest(str(f), f"t{i}", pin_radius_mm=0.794, pin_material="si3n4",
+                                       disc_material="si3n4"))
+        flat = [CampaignTest(str(DATA / n), n, flat_area_mm2=28.27)
+                for n in ("PPS+30PTFE_60N_200RPM_30MINS_1.tsv", "PPS+30PTFE_60N_200RPM_30MINS_2.tsv",
+                          "PPS+30PTFE_100N_200RPM_30MINS_1.tsv")]
+        print(f"{'campaign':>22} {'time_s (best of 3)':>19} {'pooled kD':>11} {'LR stat':>9} {'p':>9} {'law':>9}")
+        for name, tests in (("Si3N4 sphere, 3 CSV", sphere), ("TE67 PPS+30PTFE, 3", flat)):
+            dt, camp = timed(lambda: run_campaign(tests))
+            st = camp.statistic
+            print(f"{name:>22} {dt:19.3f} {camp.pooled_kd:11.4g} {st if st is not None else float('nan'):9.4g} "
+                  f"{camp.p_value if camp.p_value is not None else float('nan'):9.3g} {camp.law:>9}")
 
 
 if __name__ == "__main__":
