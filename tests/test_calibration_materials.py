@@ -28,9 +28,9 @@ SCENE = DATA / "planetary_si3n4.toml"
 PAIR = "si3n4/si3n4"
 
 
-def _zro2_scene(tmp_path) -> str:
+def _zro2_scene(tmp_path, scene=None) -> str:
     p = tmp_path / "zro2.toml"
-    p.write_text(SCENE.read_text(encoding="utf-8").replace('material = "si3n4"', 'material = "zro2"'),
+    p.write_text((scene or SCENE).read_text(encoding="utf-8").replace('material = "si3n4"', 'material = "zro2"'),
                  encoding="utf-8")
     return str(p)
 
@@ -159,12 +159,14 @@ def test_report_allow_material_mismatch_marks_json_and_page(tmp_path):
 
 
 def test_an_allowed_mismatch_is_marked_in_a_refused_report_too(tmp_path):
-    """The shipped planetary's flanks slide below the calibration's window: unforced, the run is
-    refused (and keeps its work); the mismatch it was allowed is marked there as well."""
+    """The shipped planetary at 10 000 1/min (the refusal example) slides below the calibration's
+    window: unforced, the run is refused (and keeps its work); the mismatch it was allowed is marked
+    there as well."""
     out = tmp_path / "out"
     shipped_window = json.loads(SHIPPED.read_text(encoding="utf-8"))["window"]   # 200..800 mm/s
     cal = _calibration(tmp_path, window=shipped_window)
-    code, err, tb = run_in_process(["report", _zro2_scene(tmp_path), "--calibration", cal,
+    slow = SCENE.with_name("planetary_si3n4_10000rpm.toml")
+    code, err, tb = run_in_process(["report", _zro2_scene(tmp_path, slow), "--calibration", cal,
                                     "--allow-material-mismatch", "--out", str(out), "--json"])
     assert code == 2 and not tb and "outside the calibration window" in err, err + tb
     d = json.loads((out / "report.json").read_text(encoding="utf-8"))

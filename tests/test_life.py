@@ -55,13 +55,13 @@ def test_life_quantiles_ordered_and_hours():
     res = predict_life(scene, cal)
     lc, lh = res.life_revolutions, res.life_hours
     assert lc["p10"] <= lc["p50"] <= lc["p90"]
-    assert lh["p50"] == pytest.approx(lc["p50"] / (10000 * 60), rel=1e-12)
+    assert lh["p50"] == pytest.approx(lc["p50"] / (scene.input_speed_rpm * 60), rel=1e-12)
     assert res.limiting.gear in ("sun", "planet", "ring")
     assert res.window.share_inside == 1.0 and res.window.limiting_point_inside
 
 
 def test_window_refuses_and_force_marks():
-    scene = load_scene(SCENE)
+    scene = load_scene(SCENE.replace(".toml", "_10000rpm.toml"))   # the documented refusal example
     cal = WearCalibration.load("lifepredict/data/si3n4_calibration.json")
     with pytest.raises(OutOfWindowError, match="outside"):
         predict_life(scene, cal)
@@ -76,14 +76,14 @@ def test_shipped_calibration_is_the_documented_derivation():
     from lifepredict.report.page import si3n4_calibration
 
     shipped = json.load(open("lifepredict/data/si3n4_calibration.json"))
-    fresh = si3n4_calibration()
-    assert np.allclose(shipped["window"]["pressure_mpa"], fresh.window.pressure_mpa, rtol=1e-12)
-    assert shipped["kd_ci95"] == pytest.approx(list(fresh.kd_ci95), rel=1e-12)
-    # independent references: Hertz p_max at 800 mN (eq. 3.2) and the Kauzlarich-Williams
-    # closed form hw = sqrt(FN kD s/(pi RP)) for 200 mN, 500 m (eq. 3.14): at a = 0.19 mm the
-    # elastic part is negligible, so the GIWM mean pressure FN/(pi (2 RP hw - hw^2)) agrees to 1 %
+    fresh = si3n4_calibration()          # lifepredict fit lifepredict/data/si3n4_campaign.toml, rebuilt
+    assert np.allclose(shipped["window"]["pressure_mpa"], fresh.window.pressure_mpa, rtol=1e-9)
+    assert shipped["kd_ci95"] == pytest.approx(list(fresh.kd_ci95), rel=1e-9)
+    # independent references: Hertz p_max at 400 mN, the campaign's highest load (eq. 3.2), and the
+    # Kauzlarich-Williams closed form hw = sqrt(FN kD s/(pi RP)) for 200 mN, 500 m (eq. 3.14): at
+    # a = 0.19 mm the elastic part is negligible, so the GIWM mean pressure FN/(pi (2 RP hw - hw^2)) agrees to 1 %
     ec = 304000 / (2 * (1 - 0.24**2))
-    assert shipped["window"]["pressure_mpa"][1] == pytest.approx(sphere_on_flat(0.8, 0.794, ec).p_max_mpa, rel=1e-9)
+    assert shipped["window"]["pressure_mpa"][1] == pytest.approx(sphere_on_flat(0.4, 0.794, ec).p_max_mpa, rel=1e-9)
     hw = float(kauzlarich_williams(0.2, 0.794, 13.5e-9, np.array([500e3]))[-1])
     p_kw = 0.2 / (math.pi * (2 * 0.794 * hw - hw * hw))
     assert shipped["window"]["pressure_mpa"][0] == pytest.approx(p_kw, rel=0.01)

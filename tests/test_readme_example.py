@@ -84,7 +84,9 @@ def test_life_scales_with_kd_like_the_golden_demo(run):
     assert mine == pytest.approx(golden, rel=1e-6)
     h = life.life_hours
     assert h["p10"] < h["p50"] < h["p90"]
-    assert life.forced and any("EXTRAPOLATED" in w for w in life.warnings)
+    # the shipped stage runs where the test ran (its scene's comments): a calibrated life
+    assert not life.forced and life.window.limiting_point_inside
+    assert not any("EXTRAPOLATED" in w for w in life.warnings)
     assert life.limiting.gear == demo["limiting"]["gear"]
 
 
@@ -97,3 +99,48 @@ def test_readme_prints_what_the_code_prints(run):
         # the README shows 3-4 significant digits: equal to half a unit of the last one
         for a, b in zip(re.findall(FLOAT, g), re.findall(FLOAT, s)):
             assert float(a) == pytest.approx(float(b), rel=5e-3), (g, s)
+
+
+def designer_session():
+    """The commands of the README's "typical session of a designer" block, one string each."""
+    text = README.read_text(encoding="utf-8")
+    section = text[text.index("A typical session of a designer"):]
+    block = re.search(r"```bash\n(.*?)```", section, re.S).group(1)
+    lines = block.replace("\\\n", " ").splitlines()
+    return [ln.strip() for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
+
+
+def test_the_designer_walkthrough_as_written_ends_in_a_calibrated_life(tmp_path, capsys):
+    """fit, decide, report as the README prints them, on a mytest.csv of the Si3N4 test (theory
+    §3.4: 200 mN, 0.794 mm pin, 500 m, GIWM at 13.5e-9 plus the rig's 1 um noise): the report
+    gives a life inside the window, with no EXTRAPOLATED mark anywhere in report.json."""
+    import shlex
+
+    import numpy as np
+
+    from lifepredict.calibration.readers import WearTest, write_csv_test
+    from lifepredict.cli import main
+    from lifepredict.physics import giwm
+
+    ec = 1.0 / (2.0 * (1.0 - 0.24**2) / 304e3)
+    c = giwm.pin_wear(0.2, 0.794, ec, 13.5e-9, 500e3, step_mm=5e3)
+    y = c.wear_depth_mm + np.random.default_rng(1).normal(0.0, 1e-3, len(c.distance_mm))
+    write_csv_test(WearTest(c.distance_mm, y), tmp_path / "mytest.csv")   # no load, no speed: the flags give them
+    (tmp_path / "lifepredict").mkdir()
+    (tmp_path / "lifepredict" / "data").symlink_to(ROOT / "lifepredict" / "data")   # the README's relative path
+    commands = designer_session()
+    assert [shlex.split(c)[1] for c in commands] == ["fit", "decide", "report"]
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        for cmd in commands:
+            argv = shlex.split(cmd)
+            assert argv[0] == "lifepredict"
+            code = main(argv[1:])
+            assert code == 0, (cmd, capsys.readouterr().err)
+    finally:
+        os.chdir(cwd)
+    report = json.loads((tmp_path / "report" / "report.json").read_text(encoding="utf-8"))
+    assert report["window"]["limiting_point_inside"] and not report["forced"] and not report["refused"]
+    assert "EXTRAPOLATED" not in json.dumps(report)
+    assert report["life_hours"]["p50"] > 0

@@ -17,6 +17,10 @@ Each test is fitted on its own (``fit.fit_kd``, the single-file fit, unchanged),
 * the pooled interval: the profile of chi2_const at chi2_min + chi2_0.95(1) x max(1, Q/(m-1)),
   Q = chi2_const,min - sum_i chi2_i,min the tests' heterogeneity (Cochran's Q, m tests): tests
   that disagree beyond their own noise widen it by their Birge ratio.
+* a stated wear-measurement uncertainty per test (``wear_uncertainty_um``, e.g. the +-1 um of the
+  Si3N4 rig, theory §3.4) is systematic within a test, so no fit sees it: it moves that test's kD by
+  u / (h_end d ln h_end / d ln kD) (2 u / h_end for a worn sphere, h ~ sqrt(kD)), and the pooled
+  interval adds the tests' independent systematic parts in quadrature (on log kD) to the profile's.
 * the window: ``window.swept_window`` over the tests (the one policy).
 """
 from __future__ import annotations
@@ -53,6 +57,7 @@ class CampaignTest:
     environment: str = "unknown"
     trim: str | None = None
     format: str | None = None
+    wear_uncertainty_um: float = 0.0
 
 
 @dataclass
@@ -138,11 +143,25 @@ def _median_speed(fit: KdFit) -> float:
     return math.sqrt(sw[0] * sw[1])
 
 
+def _systematic_rel(fit: KdFit, u_mm: float) -> float:
+    """The relative kD error of a systematic wear error u [mm] at the end of the test."""
+    if not u_mm:
+        return 0.0
+    s_end = fit.distance_mm[-1:]
+    h = [float(model_wear(fit.geometry, fit.load_n, fit.kd * f, s_end, sarkar=fit.sarkar, n_steps=fit.n_steps,
+                          pressure=fit.pressure)[-1]) for f in (1.0 - 1e-4, 1.0 + 1e-4)]
+    sens = math.log(h[1] / h[0]) / math.log((1.0 + 1e-4) / (1.0 - 1e-4))     # d ln h_end / d ln kD
+    return u_mm / (0.5 * (h[0] + h[1]) * sens)
+
+
 def fit_campaign(fits: list[KdFit], labels: list[str], *, velocity_tolerance: float = DEFAULT_VELOCITY_TOLERANCE,
-                 alpha: float = DEFAULT_ALPHA, source: str = "", materials: dict | None = None) -> CampaignFit:
+                 alpha: float = DEFAULT_ALPHA, source: str = "", materials: dict | None = None,
+                 wear_uncertainty_mm=None, notes=(), campaign: str = "") -> CampaignFit:
     """The campaign calibration from per-test ``fit_kd`` results (see the module text).
 
-    ``materials``: pin_material, disc_material, environment to record (one pair for all tests)."""
+    ``materials``: pin_material, disc_material, environment to record (one pair for all tests);
+    ``wear_uncertainty_mm``: per test, a systematic wear uncertainty [mm] (0: none stated);
+    ``notes``: warnings the campaign states about itself (copied into the calibration)."""
     from scipy.stats import chi2 as chi2_dist
 
     if len(fits) < 1:
@@ -163,6 +182,11 @@ def fit_campaign(fits: list[KdFit], labels: list[str], *, velocity_tolerance: fl
     q = max(c_min - sum(own), 0.0)
     birge = max(1.0, q / (m - 1)) if m > 1 else 1.0
     lo, hi = _profile_interval(chi2_const, x_pool, c_min + CHI2_95_1DF * birge)
+    rel = [_systematic_rel(f, u) for f, u in zip(fits, wear_uncertainty_mm or [0.0] * m)]
+    sys_se = 1.0 / math.sqrt(sum(1.0 / r**2 for r in rel)) if all(r > 0 for r in rel) else 0.0
+    if sys_se > 0:   # profile (statistical) and systematic half-widths in quadrature, on log kD
+        lo = x_pool - math.hypot(x_pool - lo, 1.96 * sys_se)
+        hi = x_pool + math.hypot(hi - x_pool, 1.96 * sys_se)
     kd_pool = math.exp(x_pool)
     pressures = np.array([_test_pressure(f) for f in fits])
     speeds = np.array([_median_speed(f) for f in fits])
@@ -187,6 +211,13 @@ def fit_campaign(fits: list[KdFit], labels: list[str], *, velocity_tolerance: fl
     cal = _calibration(fits, labels, weights, kd_pool, (math.exp(lo), math.exp(hi)), birge, q, window, stat, df,
                        p_value, alpha, law, law_params, fitted_law, pressures, speeds, velocity_tolerance, source,
                        materials or {})
+    cal.extra["pooled"]["systematic_rel_se"] = sys_se
+    cal.extra["campaign"] = campaign or source
+    for t, r in zip(cal.extra["tests"], rel):
+        t["systematic_rel"] = r
+    if sys_se > 0:
+        cal.ci_method += f", with the stated wear uncertainty (systematic, {100 * sys_se:.3g} % on kD) in quadrature"
+    cal.warnings[:0] = [str(n) for n in notes]
     return CampaignFit(cal, fits, labels, kd_pool, (math.exp(lo), math.exp(hi)), stat, p_value, law, law_params,
                        {"chi2_const_min": c_min, "heterogeneity_q": q})
 
@@ -237,7 +268,8 @@ def _test_schema():
             "velocity_mm_s": CASE_RANGES["velocity_mm_s"], "pin_radius_mm": CASE_RANGES["radius_mm"],
             "flat_area_mm2": CASE_RANGES["area_mm2"], "track_radius_mm": Key("number", "mm", 0.0, 1e4, lo_open=True),
             "pin_material": Key("material"), "disc_material": Key("material"), "environment": Key("string"),
-            "trim": Key("any"), "format": Key("string", choices=("csv", "te67"))}
+            "trim": Key("any"), "format": Key("string", choices=("csv", "te67")),
+            "wear_uncertainty_um": Key("number", "um", 0.0, 1e4)}
 
 
 def read_campaign(path) -> tuple[list[CampaignTest], dict]:
@@ -251,7 +283,7 @@ def read_campaign(path) -> tuple[list[CampaignTest], dict]:
     schema = _test_schema()
     opts_schema = {"velocity_tolerance": Key("number", "", 1.0, None), "alpha": Key("number", "", 0.0, 1.0,
                                                                                       lo_open=True, hi_open=True),
-                   "source": Key("string"), "test": Key("any")}
+                   "source": Key("string"), "notes": Key("any"), "test": Key("any")}
     defaults = {k: v for k, v in raw.items() if k in schema and k != "file"}
     opts = check_table(p.name, {k: v for k, v in raw.items() if k not in defaults}, opts_schema)
     tests_raw = raw.get("test")
@@ -267,6 +299,9 @@ def read_campaign(path) -> tuple[list[CampaignTest], dict]:
         if d.get("trim") is not None:
             d["trim"] = str(d["trim"])
         tests.append(CampaignTest(**d))
+    notes = opts.get("notes", [])
+    if not (isinstance(notes, list) and all(isinstance(n, str) for n in notes)):
+        raise InputError(f"{p.name}: notes must be a list of strings")
     return tests, {k: v for k, v in opts.items() if k != "test"}
 
 
@@ -321,12 +356,15 @@ def campaign_materials(tests: list[CampaignTest]) -> dict:
 
 
 def run_campaign(tests: list[CampaignTest], *, velocity_tolerance: float = DEFAULT_VELOCITY_TOLERANCE,
-                 alpha: float = DEFAULT_ALPHA, source: str = "", **fit_kwargs) -> CampaignFit:
+                 alpha: float = DEFAULT_ALPHA, source: str = "", notes=(), campaign: str = "",
+                 **fit_kwargs) -> CampaignFit:
     """Fit every test of a campaign and combine them (:func:`fit_campaign`)."""
     materials = campaign_materials(tests)
     fits = [fit_test(t, velocity_tolerance=velocity_tolerance, **fit_kwargs) for t in tests]
+    unc = [t.wear_uncertainty_um * 1e-3 for t in tests]
     for f, t in zip(fits, tests):
         f.calibration.extra.update(pin_material=materials["pin_material"], disc_material=materials["disc_material"],
                                    environment=materials["environment"])
     return fit_campaign(fits, [t.label for t in tests], velocity_tolerance=velocity_tolerance, alpha=alpha,
-                        source=source, materials=materials)
+                        source=source, materials=materials, wear_uncertainty_mm=unc, notes=notes,
+                        campaign=campaign)

@@ -224,6 +224,7 @@ def _campaign_handler(args) -> int:
     tests, opts, source = _campaign_tests(args)
     alpha = args.alpha if args.alpha is not None else float(opts.get("alpha", DEFAULT_ALPHA))
     camp = run_campaign(tests, velocity_tolerance=_tolerance(args, opts), alpha=alpha, source=source,
+                        notes=opts.get("notes", ()), campaign=" ".join(map(str, args.file)),
                         model=args.model, sarkar=parse_sarkar(args.sarkar), ci=args.ci, n_boot=args.n_boot,
                         seed=args.seed)
     cal = camp.calibration

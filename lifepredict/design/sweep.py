@@ -513,7 +513,8 @@ def _run_warnings(df, n_oow: int, stats: dict, axes, method: str) -> list[str]:
         warnings.append("no valid design in the sweep: see the reasons in designs.csv")
     if n_oow:
         warnings.append(f"{n_oow} valid designs have their limiting point outside the calibration window "
-                        "(lives computed, marked, never feasible)")
+                        "(lives computed, marked, never feasible; `lifepredict plan GEAR.toml --calibration "
+                        "FIT.json` proposes the pin-on-disc tests that would cover a design)")
     n_out = stats.get("outside_envelope") or 0
     if n_out:
         warnings.append(f"{n_out} valid designs lie outside the gear surrogate's envelope: their lives come from the "

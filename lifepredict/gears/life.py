@@ -22,6 +22,9 @@ from lifepredict.gears.geometry import GearScene, MeshStage
 from lifepredict.calibration.window import WearCalibration
 from lifepredict.errors import OutOfWindowError
 
+#: What every refusal of a life figure suggests (report, design): the command that proposes the tests.
+PLAN_HINT = "`lifepredict plan GEAR.toml --calibration FIT.json` proposes the pin-on-disc tests that would cover it"
+
 
 @dataclass(frozen=True)
 class LimitingFlankPoint:
@@ -271,7 +274,7 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
     # (``exc.result``): the report writes it (life, limiting point, profiles, warnings) marked so.
     try:
         flags = win.check(lim_p, lim_v, allow_extrapolation=force, subject="limiting flank point",
-                          refusal="refusing a life figure; pass {param}", param="force")
+                          refusal=f"refusing a life figure; {PLAN_HINT}, or pass {{param}}", param="force")
     except OutOfWindowError as exc:
         exc.result = result(False, True, [f"REFUSED: {exc}; the life figures below are outside the calibration "
                                           "window and not valid for use"] + warnings + tail)

@@ -521,7 +521,8 @@ def render_refusal(payload: dict, message: str) -> str:
              f"<div class='card'><h3>Why</h3><div class='verdict bad'>{esc(message)}</div>"
              + _kv(scene_rows) +
              "<p class='note'>Options: measure kD at the operating pressure and sliding speed of this gear "
-             "(a wider calibration window), change the design so the limiting point moves into the window, "
+             "(a wider calibration window: <code>lifepredict plan GEAR.toml --calibration FIT.json</code> "
+             "proposes the pin-on-disc tests), change the design so the limiting point moves into the window, "
              "or run forced (<code>force=True</code>; on the command line <code>--force</code>) to obtain "
              "a life figure marked EXTRAPOLATED everywhere.</p></div>",
              "<div class='card'><h3>Calibration</h3>" + _kv(_calibration_rows(cal, None)) + "</div>",

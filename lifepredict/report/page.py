@@ -30,54 +30,16 @@ REPORT_KEYS = frozenset({"life_cycles", "life_hours", "life_days", "limiting", "
                          "assumptions", "files", "cycles_unit", "velocity_window_sensitivity", "surrogate",
                          "versions"})
 
-#: theory §3.4: Si3N4 pin (RP = 0.794 mm) on Si3N4 disc, 400 mm/s, 500 m, 200/400/800 mN,
-#: kD = 13.5e-9 fitted on 200 mN, measured sum of linear wear +- 1 um.
-SI3N4_TESTS = {"radius_mm": 0.794, "loads_n": (0.2, 0.4, 0.8), "distance_mm": 500e3, "velocity_mm_s": 400.0,
-               "kd": 13.5e-9, "measurement_mm": 1e-3}
-#: Velocity window: only 400 mm/s was tested; the window policy's velocity tolerance
-#: (calibration.window.DEFAULT_VELOCITY_TOLERANCE, argued there) applies, as for every fit.
-
-
 def si3n4_calibration() -> WearCalibration:
-    """Si3N4 calibration of theory §3.4 with its pressure window from the GIWM of the tests.
+    """The shipped Si3N4 calibration rebuilt as ``lifepredict fit lifepredict/data/si3n4_campaign.toml``
+    does it (theory §3.4; the campaign, its reconstructed records and why: the TOML's comments and
+    benchmarks/build_si3n4_campaign.py)."""
+    from lifepredict.calibration.campaign import read_campaign, run_campaign
 
-    Pressure window: from the final GIWM mean pressure at 200 mN after 500 m (lowest
-    pressure the tests saw) up to the initial Hertz p_max at 800 mN (highest).
-    kD interval: the +- 1 um measurement on the 200 mN wear depth hw, through the GIWM
-    sensitivity (hw ~ sqrt(kD) once wear dominates: d kD/kD = 2 d hw/hw).
-    """
-    from lifepredict.physics.giwm import pin_wear
-    from lifepredict.physics.hertz import sphere_on_flat
-    from lifepredict.physics.materials import effective_modulus_mpa, get_material
-
-    from lifepredict.calibration.window import DEFAULT_VELOCITY_TOLERANCE, SweptStates, swept_window
-
-    t = SI3N4_TESTS
-    m = get_material("si3n4")
-    ec = effective_modulus_mpa(m, m)
-    v = t["velocity_mm_s"]
-    sweeps, finals = [], {}
-    for load in t["loads_n"]:   # the window policy: each test's Hertz peak down to its worn mean pressure
-        finals[load] = pin_wear(load, t["radius_mm"], ec, t["kd"], t["distance_mm"], step_mm=t["distance_mm"]).final()
-        sweeps.append(SweptStates(f"{load * 1e3:g} mN", (finals[load]["mean_pressure_mpa"],
-                                  sphere_on_flat(load, t["radius_mm"], ec).p_max_mpa), (v, v)))
-    window = swept_window(sweeps, DEFAULT_VELOCITY_TOLERANCE)
-    p_lo, p_hi = window.pressure_mpa
-    fin = finals[min(t["loads_n"])]
-    rel = 2.0 * t["measurement_mm"] / fin["wear_depth_mm"]
-    return WearCalibration(
-        kd=t["kd"], kd_ci95=(t["kd"] * (1 - rel), t["kd"] * (1 + rel)), window=window, model="archard",
-        n_points=3, ci_method="+-1 um measurement on hw(200 mN, 500 m) via hw ~ sqrt(kD)", load_n=0.2,
-        source="theory §3.4 (Herz et al. 2004): Si3N4 pin-on-disc, 400 mm/s, 500 m, 200/400/800 mN",
-        warnings=["kD fitted on 200 mN; overestimates the 800 mN wear (theory §3.4): model-form scatter "
-                  "is larger than this interval", f"velocity window: tested 400 mm/s x/ "
-                  f"{DEFAULT_VELOCITY_TOLERANCE:g} (the velocity tolerance rule, docs/calibration.md)"],
-        extra={"derivation": {"pressure_low": "GIWM mean pressure, 200 mN, 500 m", "pressure_low_mpa": p_lo,
-                              "pressure_high": "Hertz p_max, 800 mN, unworn", "pressure_high_mpa": p_hi,
-                              "wear_depth_200mN_500m_mm": fin["wear_depth_mm"]},
-               # the materials the kD holds for (lifepredict.calibration.materials); the
-               # atmosphere of the tests is not stated in theory §3.4
-               "pin_material": "si3n4", "disc_material": "si3n4", "environment": "unknown"})
+    path = Path(str(resources.files("lifepredict").joinpath("data/si3n4_campaign.toml")))
+    tests, opts = read_campaign(path)
+    return run_campaign(tests, velocity_tolerance=opts.get("velocity_tolerance", 2.0), source=opts.get("source", ""),
+                        notes=opts.get("notes", ()), campaign="lifepredict/data/si3n4_campaign.toml").calibration
 
 
 def shipped_calibration_path() -> Path:
@@ -384,9 +346,9 @@ def run_demo_report(out_dir, describe=str) -> dict:
     try:
         return run_report(shipped_scene_path(), cal, out_dir)
     except OutOfWindowError as exc:
-        # Only 400 mm/s was tested: with the assumed x/2 velocity window the limiting point
-        # (lowest point of single tooth contact on the sun, ~140 mm/s) is outside, so the
-        # plain run refuses. The demo shows that verdict and then the forced, marked report;
-        # velocity_window_sensitivity in the JSON shows which window would include it.
+        # The shipped example runs where the Si3N4 tests were run (its scene's comments): this
+        # happens only for a calibration whose window misses its limiting point. The demo then
+        # shows that verdict and the forced, marked report; velocity_window_sensitivity in the
+        # JSON shows which window would include it.
         return run_report(shipped_scene_path(), cal, out_dir, force=True,
                           notes=[f"demo: the unforced run refused a life figure ({describe(exc)}); shown forced"])
