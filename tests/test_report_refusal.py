@@ -21,7 +21,7 @@ from lifepredict.gears.history_store import HISTORY_FILE
 from lifepredict.report.page import REPORT_CSVS, REPORT_KEYS
 from lifepredict.schema import FE_POSITIONS_MAX, load_toml
 
-SCENE = "lifepredict/data/planetary_si3n4.toml"
+SCENE = "lifepredict/data/planetary_si3n4_10000rpm.toml"   # the documented refusal example (151 mm/s)
 CAL = "lifepredict/data/si3n4_calibration.json"
 
 

@@ -60,6 +60,36 @@ class CampaignTest:
     wear_uncertainty_um: float = 0.0
 
 
+@dataclass(frozen=True)
+class PowerLaw:
+    """kD(p, v) = k0 (p/p0)^a (v/v0)^b [mm^2/N], p [MPa], v [mm/s] (a calibration's ``kd_law``)."""
+
+    k0: float
+    a: float
+    b: float
+    p0_mpa: float
+    v0_mm_s: float
+
+    def factor(self, pressure_mpa, velocity_mm_s):
+        """kD(p, v) / k0."""
+        return (np.asarray(pressure_mpa, float) / self.p0_mpa) ** self.a * \
+            (np.asarray(velocity_mm_s, float) / self.v0_mm_s) ** self.b
+
+    def kd(self, pressure_mpa, velocity_mm_s):
+        return self.k0 * self.factor(pressure_mpa, velocity_mm_s)
+
+
+def kd_law_of(calibration) -> PowerLaw | None:
+    """The calibration's chosen kD(p, v) law (``law`` "power", ``kd_law``), or None (constant kD)."""
+    d = calibration.extra.get("kd_law") if calibration.extra.get("law") == "power" else None
+    if not d:
+        return None
+    try:
+        return PowerLaw(float(d["k0"]), float(d["a"]), float(d["b"]), float(d["p0_mpa"]), float(d["v0_mm_s"]))
+    except (KeyError, TypeError, ValueError):
+        raise InputError("calibration.kd_law needs k0, a, b, p0_mpa, v0_mm_s (numbers)") from None
+
+
 @dataclass
 class CampaignFit:
     """Result of :func:`fit_campaign`: the calibration plus the per-test fits."""
@@ -240,7 +270,8 @@ def _calibration(fits, labels, weights, kd, ci, birge, q, window, stat, df, p_va
     if law == "power":
         warnings.append(f"kD depends on the test conditions: kD = {law_params['k0']:.4g} (p/{law_params['p0_mpa']:.4g} "
                         f"MPa)^{law_params['a']:.3g} (v/{law_params['v0_mm_s']:.4g} mm/s)^{law_params['b']:.3g} "
-                        f"(likelihood ratio {stat:.4g}, p = {p_value:.3g}); kd is the pooled constant")
+                        f"(likelihood ratio {stat:.4g}, p = {p_value:.3g}); the direct gear life (report --direct) integrates "
+                        "it along the flank; kd is the pooled constant, which the gear surrogate and the FE use")
     if birge > 1.0:
         warnings.append(f"the tests disagree beyond their own noise (Q = {q:.4g} on {len(fits) - 1} df): the pooled "
                         f"interval is widened x{math.sqrt(birge):.3g} (Birge ratio)")

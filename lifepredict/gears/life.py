@@ -213,9 +213,12 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
         else:
             if progress:
                 progress(f"wear simulation: {st.name}")
+            from lifepredict.calibration.campaign import kd_law_of
+
+            law = kd_law_of(calibration)    # a campaign's kD(p, v): local kD along the flank (k0 * factor)
             hist = simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2,
-                                 calibration.kd, (st.meshes_per_input_rev1, st.meshes_per_input_rev2),
-                                 scene.allowable_wear_mm, tol=tol)
+                                 law.k0 if law else calibration.kd, (st.meshes_per_input_rev1, st.meshes_per_input_rev2),
+                                 scene.allowable_wear_mm, tol=tol, kd_law=law.factor if law else None)
         stages.append(StageResult(st, hist))
     return life_from_stages(scene, calibration, stages, force, wear_method="fe" if wear == "fe" else "giwm")
 

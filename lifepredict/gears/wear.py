@@ -295,15 +295,22 @@ def _winkler_worn_contact(geom: MeshGeometry, q: np.ndarray, b: np.ndarray, r0: 
 
 
 def _traverse_wear_rates(geom: MeshGeometry, omega1_rad_s: float, xi: np.ndarray, q: np.ndarray, r1: np.ndarray,
-                         r2: np.ndarray, grids: tuple[FlankGrid, FlankGrid]) -> tuple[np.ndarray, ...]:
+                         r2: np.ndarray, grids: tuple[FlankGrid, FlankGrid], kd_law=None,
+                         b_mm: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
     """Wear per mesh (kD = 1) on both flank grids from the reference pair's load ``q`` at roll distances r1, r2
-    along the traverse ``xi`` (local Archard over the passage of the band); also the signed sliding speed."""
+    along the traverse ``xi`` (local Archard over the passage of the band); also the signed sliding speed.
+    ``kd_law``: kD(p, v)/k0 of a calibration's law (``calibration.campaign.PowerLaw.factor``) at the band
+    mean pressure q/(2 b) (eq. 8.22, ``b_mm`` the Hertz half widths) and the sliding speed |vs|."""
     g1, g2 = grids
     omega2 = omega1_rad_s * geom.speed_ratio
     v1, v2 = omega1_rad_s * r1, omega2 * r2
     vs = v1 - v2
     dt = (xi[1] - xi[0]) / (geom.rb1_mm * omega1_rad_s)  # contact moves at the base circle speed
     flux = q * np.abs(vs)
+    if kd_law is not None:      # the local kD(p, v) along the path (zero flux stays zero)
+        loaded = (flux > 0) & (b_mm > 0)
+        p_mean = np.where(loaded, q / (2.0 * np.where(b_mm > 0, b_mm, 1.0)), 1.0)
+        flux = np.where(loaded, flux * kd_law(p_mean, np.where(loaded, np.abs(vs), 1.0)), 0.0)
     vol = 0.5 * (flux[:-1] + flux[1:]) * dt  # volume per face width per interval, kD = 1
     # Wear is deposited at the nominal (line of action) contact point. Depositing it at the
     # worn-profile pressure centroid xbar instead was tried and roughens the profile
@@ -319,7 +326,7 @@ def _traverse_wear_rates(geom: MeshGeometry, omega1_rad_s: float, xi: np.ndarray
 def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa: float,
               stiffness_n_mm2: float, h1: np.ndarray, h2: np.ndarray, grids: tuple[FlankGrid, FlankGrid],
               n_positions: int = 121, n_gap: int = 321, n_local: int = 64, sharing: str = "worn",
-              meshes_per_rev: tuple[float, float] = (1.0, 1.0), pressure: bool = True) -> MeshPass:
+              meshes_per_rev: tuple[float, float] = (1.0, 1.0), pressure: bool = True, kd_law=None) -> MeshPass:
     """One traverse of the path of contact on the worn profiles h1, h2 [mm].
 
     ``sharing``: "elastic" shares the load by mesh stiffness and worn clearance (the
@@ -359,7 +366,7 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
     else:
         p_max, clipped = np.full_like(q, np.nan), False
     r1, r2 = rho1[:, col], rho2[:, col]
-    rate1, rate2, vs = _traverse_wear_rates(geom, omega1_rad_s, xi, q, r1, r2, grids)
+    rate1, rate2, vs = _traverse_wear_rates(geom, omega1_rad_s, xi, q, r1, r2, grids, kd_law, b)
     return MeshPass(rate1, rate2, xi, q, p_max, b, vs, xbar, r1, r2, clipped, p_raw)
 
 
@@ -472,10 +479,11 @@ def jump_to_allowable(rates, n_nodes: int, allowable_mm: float, tol: float, max_
 def simulate_wear(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa: float,
                   stiffness_n_mm2: float, kd: float, meshes_per_rev: tuple[float, float], allowable_mm: float,
                   tol: float = 0.05, n_nodes: int = 481, n_positions: int = 241,
-                  max_jumps: int = 400, progress=None) -> WearHistory:
+                  max_jumps: int = 400, progress=None, kd_law=None) -> WearHistory:
     """Cycle-jumping wear simulation until the deepest flank wear reaches ``allowable_mm``.
 
     ``meshes_per_rev``: meshes per input revolution seen by one flank of gear 1 / gear 2.
+    ``kd_law``: the local kD(p, v) = kd * kd_law(p, v) (``kd`` is then the law's k0); None: constant.
     """
     kd = require_positive("kD", kd, "mm^2/N")
     allowable_mm = require_positive("allowable wear", allowable_mm, "mm")
@@ -485,7 +493,7 @@ def simulate_wear(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_
 
     def rates(a, b, dn, pressure=False):
         mp = mesh_pass(geom, omega1_rad_s, load_n_mm, ec_mpa, stiffness_n_mm2, a, b, grids, n_positions,
-                       sharing="worn", meshes_per_rev=meshes_per_rev, pressure=pressure)
+                       sharing="worn", meshes_per_rev=meshes_per_rev, pressure=pressure, kd_law=kd_law)
         return kd * n1 * mp.rate1, kd * n2 * mp.rate2, mp
 
     def report(dn, start, n_rev, h1, h2):
