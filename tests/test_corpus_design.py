@@ -240,7 +240,10 @@ def test_out_keeps_the_users_files_and_replaces_its_own(tmp_path):
     out.mkdir()
     (out / "notes.txt").write_text("mine", encoding="utf-8")
     (out / "best_design.toml").write_text("stale", encoding="utf-8")   # an earlier run's, not written now
-    code, stderr, tb = run_in_process(["design", SCENE, *TINY, *SI_CAL, "--verify", "0", "--json", "--out", str(out),
+    # the 10 000 1/min refusal example: every design's limiting point is outside the window, so
+    # this run writes no best design and the stale one must go
+    slow = str(SCENE).replace("planetary_si3n4.toml", "planetary_si3n4_10000rpm.toml")
+    code, stderr, tb = run_in_process(["design", slow, *TINY, *SI_CAL, "--verify", "0", "--json", "--out", str(out),
                                        "--cache", str(tmp_path / "cache")])
     assert code == 0 and not tb, stderr + tb
     names = {p.name for p in out.iterdir()}

@@ -115,7 +115,8 @@ def test_demo_report_files_html_and_images(demo):
     for src in p.imgs:
         assert src.startswith("data:image/png;base64,")
         assert base64.b64decode(src.split(",", 1)[1])[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "EXTRAPOLATED" in (out / "report.html").read_text(encoding="utf-8")  # demo is forced, marked
+    # the demo's stage runs where the Si3N4 tests ran (docs/calibration.md): a calibrated life, unmarked
+    assert "EXTRAPOLATED" not in (out / "report.html").read_text(encoding="utf-8")
 
 
 def test_demo_page_reads_like_a_report(demo):
@@ -136,7 +137,7 @@ def test_demo_page_reads_like_a_report(demo):
     for q in ("p10", "p50", "p90"):   # the life table's row, formatted to 4 significant digits
         assert f"{q.upper()} {fmt(lc[q]).replace('&#8239;', chr(0x202f))} {fmt(lh[q])} {fmt(ld[q])}" in text
     assert "one revolution of the input shaft (the sun)" in text and "days (8 h/day)" in text
-    assert "Outside the tested window" in text and "root side" in text
+    assert "Inside the tested window" in text and "root side" in text
     for word in ("Method used", "Calibration", "Mesh stages", "Warnings", "Assumptions", "velocity window"):
         assert word in text
     # the velocity-window sensitivity is a table with one row per factor
@@ -193,11 +194,12 @@ def test_report_json_schema_is_stable(demo):
     assert {"share_inside", "limiting_point_inside"} <= set(d["window"])
     assert set(d["method"]) == {"criterion", "contact", "wear", "extrapolation"}
     assert all(v in ("giwm", "hertz", "fe", "surrogate") for v in d["method"].values())
-    assert d["forced"] is True and d["warnings"][0].startswith("demo: the unforced run refused")
+    assert d["forced"] is False and d["refused"] is False and not any("EXTRAPOLATED" in w for w in d["warnings"])
 
 
 def test_cli_refuses_outside_window_then_forces(tmp_path, capsys):
-    code = main(["report", SCENE, "--calibration", CAL, "--out", str(tmp_path / "a"), "--json"])
+    slow = SCENE.replace(".toml", "_10000rpm.toml")    # the documented refusal example (151 mm/s)
+    code = main(["report", slow, "--calibration", CAL, "--out", str(tmp_path / "a"), "--json"])
     assert code == 2
     cap = capsys.readouterr()
     assert "outside the calibration window" in cap.err and cap.err.count("\n") == 1
