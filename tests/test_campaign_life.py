@@ -63,3 +63,14 @@ def test_predict_life_uses_the_calibrations_law():
                                                                              "p0_mpa": 1.0, "v0_mm_s": 1.0}})
     a, b = predict_life(scene, const), predict_life(scene, doubled)
     assert b.life_revolutions["p50"] == pytest.approx(0.5 * a.life_revolutions["p50"], rel=1e-6)
+
+
+def test_report_with_a_law_uses_the_direct_simulation_that_integrates_it(tmp_path):
+    from lifepredict.report.page import run_report
+
+    wide = OperatingWindow((1e-3, 1e5), (1e-3, 1e6))
+    cal = WearCalibration(1e-8, (0.9e-8, 1.1e-8), wide, extra={
+        "law": "power", "kd_law": {"k0": 1e-8, "a": 0.0, "b": 0.5, "p0_mpa": 300.0, "v0_mm_s": 500.0}})
+    p = run_report("lifepredict/data/planetary_si3n4.toml", cal, tmp_path / "r")
+    assert p["method"]["extrapolation"] == "giwm" and not p["surrogate"]["used"]
+    assert "kD(p, v) law" in p["surrogate"]["reason"]

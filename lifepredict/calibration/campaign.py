@@ -270,8 +270,9 @@ def _calibration(fits, labels, weights, kd, ci, birge, q, window, stat, df, p_va
     if law == "power":
         warnings.append(f"kD depends on the test conditions: kD = {law_params['k0']:.4g} (p/{law_params['p0_mpa']:.4g} "
                         f"MPa)^{law_params['a']:.3g} (v/{law_params['v0_mm_s']:.4g} mm/s)^{law_params['b']:.3g} "
-                        f"(likelihood ratio {stat:.4g}, p = {p_value:.3g}); the direct gear life (report --direct) integrates "
-                        "it along the flank; kd is the pooled constant, which the gear surrogate and the FE use")
+                        f"(likelihood ratio {stat:.4g}, p = {p_value:.3g}); report integrates it along the flank on the "
+                        "direct simulation (the gear surrogate is not used); kd is the pooled constant, which the FE "
+                        "flank wear (--fe) uses")
     if birge > 1.0:
         warnings.append(f"the tests disagree beyond their own noise (Q = {q:.4g} on {len(fits) - 1} df): the pooled "
                         f"interval is widened x{math.sqrt(birge):.3g} (Birge ratio)")

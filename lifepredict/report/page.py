@@ -286,8 +286,9 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
             from lifepredict.schema import load_toml
 
             n_pos = fe_positions(scene, positions) if fe else None
+            law = {"kd_law": calibration.extra["kd_law"]} if calibration.extra.get("law") == "power" else {}
             key = history_key(load_toml(Path(scene_path), "gear file"), calibration.kd, "fe" if fe else "giwm",
-                              {"positions": n_pos, "tol": 0.05})
+                              {"positions": n_pos, "tol": 0.05, **law})
             stored = load_histories(Path(reuse_from) / HISTORY_FILE, key) if reuse_from is not None else None
             store = (key, stored)
             why = fallback or ("--fe: direct FE flank wear simulation" if fe else "direct simulation asked for")
@@ -324,8 +325,11 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
 
 def _surrogate_life(scene, calibration, force, progress):
     """(LifeResult on the gear surrogate, None), or (None, why it cannot be used)."""
+    from lifepredict.calibration.campaign import kd_law_of
     from lifepredict.gears.surrogate_life import OutsideEnvelope, predict_life_surrogate, shipped_model
 
+    if kd_law_of(calibration) is not None:    # the direct simulation integrates the local kD(p, v)
+        return None, "the calibration carries a kD(p, v) law, which only the direct simulation integrates"
     try:
         model = shipped_model()
     except InputError as exc:
