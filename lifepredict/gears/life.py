@@ -22,6 +22,9 @@ from lifepredict.gears.geometry import GearScene, MeshStage
 from lifepredict.calibration.window import WearCalibration
 from lifepredict.errors import OutOfWindowError
 
+#: What every refusal of a life figure suggests (report, design): the command that proposes the tests.
+PLAN_HINT = "`lifepredict plan GEAR.toml --calibration FIT.json` proposes the pin-on-disc tests that would cover it"
+
 
 @dataclass(frozen=True)
 class LimitingFlankPoint:
@@ -210,9 +213,12 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
         else:
             if progress:
                 progress(f"wear simulation: {st.name}")
+            from lifepredict.calibration.campaign import kd_law_of
+
+            law = kd_law_of(calibration)    # a campaign's kD(p, v): local kD along the flank (k0 * factor)
             hist = simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2,
-                                 calibration.kd, (st.meshes_per_input_rev1, st.meshes_per_input_rev2),
-                                 scene.allowable_wear_mm, tol=tol)
+                                 law.k0 if law else calibration.kd, (st.meshes_per_input_rev1, st.meshes_per_input_rev2),
+                                 scene.allowable_wear_mm, tol=tol, kd_law=law.factor if law else None)
         stages.append(StageResult(st, hist))
     return life_from_stages(scene, calibration, stages, force, wear_method="fe" if wear == "fe" else "giwm")
 
@@ -271,7 +277,7 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
     # (``exc.result``): the report writes it (life, limiting point, profiles, warnings) marked so.
     try:
         flags = win.check(lim_p, lim_v, allow_extrapolation=force, subject="limiting flank point",
-                          refusal="refusing a life figure; pass {param}", param="force")
+                          refusal=f"refusing a life figure; {PLAN_HINT}, or pass {{param}}", param="force")
     except OutOfWindowError as exc:
         exc.result = result(False, True, [f"REFUSED: {exc}; the life figures below are outside the calibration "
                                           "window and not valid for use"] + warnings + tail)

@@ -30,51 +30,16 @@ REPORT_KEYS = frozenset({"life_cycles", "life_hours", "life_days", "limiting", "
                          "assumptions", "files", "cycles_unit", "velocity_window_sensitivity", "surrogate",
                          "versions"})
 
-#: theory §3.4: Si3N4 pin (RP = 0.794 mm) on Si3N4 disc, 400 mm/s, 500 m, 200/400/800 mN,
-#: kD = 13.5e-9 fitted on 200 mN, measured sum of linear wear +- 1 um.
-SI3N4_TESTS = {"radius_mm": 0.794, "loads_n": (0.2, 0.4, 0.8), "distance_mm": 500e3, "velocity_mm_s": 400.0,
-               "kd": 13.5e-9, "measurement_mm": 1e-3}
-#: Velocity window: only 400 mm/s was tested. We assume kD holds within a factor 2 of the
-#: tested speed (flash temperature rises ~sqrt(v) for these Peclet numbers, so a factor 2
-#: changes it by ~40 %); the report shows how the share of points inside depends on this.
-SI3N4_VELOCITY_FACTOR = 2.0
-
-
 def si3n4_calibration() -> WearCalibration:
-    """Si3N4 calibration of theory §3.4 with its pressure window from the GIWM of the tests.
+    """The shipped Si3N4 calibration rebuilt as ``lifepredict fit lifepredict/data/si3n4_campaign.toml``
+    does it (theory §3.4; the campaign, its reconstructed records and why: the TOML's comments and
+    benchmarks/build_si3n4_campaign.py)."""
+    from lifepredict.calibration.campaign import read_campaign, run_campaign
 
-    Pressure window: from the final GIWM mean pressure at 200 mN after 500 m (lowest
-    pressure the tests saw) up to the initial Hertz p_max at 800 mN (highest).
-    kD interval: the +- 1 um measurement on the 200 mN wear depth hw, through the GIWM
-    sensitivity (hw ~ sqrt(kD) once wear dominates: d kD/kD = 2 d hw/hw).
-    """
-    from lifepredict.physics.giwm import pin_wear
-    from lifepredict.physics.hertz import sphere_on_flat
-    from lifepredict.physics.materials import effective_modulus_mpa, get_material
-
-    t = SI3N4_TESTS
-    m = get_material("si3n4")
-    ec = effective_modulus_mpa(m, m)
-    p_hi = sphere_on_flat(max(t["loads_n"]), t["radius_mm"], ec).p_max_mpa
-    curve = pin_wear(min(t["loads_n"]), t["radius_mm"], ec, t["kd"], t["distance_mm"], step_mm=t["distance_mm"])
-    fin = curve.final()
-    p_lo = fin["mean_pressure_mpa"]
-    rel = 2.0 * t["measurement_mm"] / fin["wear_depth_mm"]
-    v = t["velocity_mm_s"]
-    window = OperatingWindow((p_lo, p_hi), (v / SI3N4_VELOCITY_FACTOR, v * SI3N4_VELOCITY_FACTOR))
-    return WearCalibration(
-        kd=t["kd"], kd_ci95=(t["kd"] * (1 - rel), t["kd"] * (1 + rel)), window=window, model="archard",
-        n_points=3, ci_method="+-1 um measurement on hw(200 mN, 500 m) via hw ~ sqrt(kD)", load_n=0.2,
-        source="theory §3.4 (Herz et al. 2004): Si3N4 pin-on-disc, 400 mm/s, 500 m, 200/400/800 mN",
-        warnings=["kD fitted on 200 mN; overestimates the 800 mN wear (theory §3.4): model-form scatter "
-                  "is larger than this interval", f"velocity window assumed: tested 400 mm/s x/ "
-                  f"{SI3N4_VELOCITY_FACTOR:g}"],
-        extra={"derivation": {"pressure_low": "GIWM mean pressure, 200 mN, 500 m", "pressure_low_mpa": p_lo,
-                              "pressure_high": "Hertz p_max, 800 mN, unworn", "pressure_high_mpa": p_hi,
-                              "wear_depth_200mN_500m_mm": fin["wear_depth_mm"]},
-               # the materials the kD holds for (lifepredict.calibration.materials); the
-               # atmosphere of the tests is not stated in theory §3.4
-               "pin_material": "si3n4", "disc_material": "si3n4", "environment": "unknown"})
+    path = Path(str(resources.files("lifepredict").joinpath("data/si3n4_campaign.toml")))
+    tests, opts = read_campaign(path)
+    return run_campaign(tests, velocity_tolerance=opts.get("velocity_tolerance", 2.0), source=opts.get("source", ""),
+                        notes=opts.get("notes", ()), campaign="lifepredict/data/si3n4_campaign.toml").calibration
 
 
 def shipped_calibration_path() -> Path:
@@ -138,9 +103,12 @@ def velocity_window_sensitivity(res: LifeResult, factors=(1.0, 1.5, 2.0, 4.0, 10
     v = np.array([q["velocity_mm_s"] for q in pts])
     lp = res.window.limiting_point
     out = {}
+    from lifepredict.calibration.window import tolerance_band
+
     for f in factors:
-        ww = OperatingWindow(w.pressure_mpa, (vc / f, vc * f))
-        out[f"{f:g}"] = {"velocity_mm_s": [vc / f, vc * f], "share_inside": float(np.mean(ww.contains(p, v))),
+        band = tolerance_band(vc, vc, f)   # the one widening rule of a velocity window
+        ww = OperatingWindow(w.pressure_mpa, band)
+        out[f"{f:g}"] = {"velocity_mm_s": list(band), "share_inside": float(np.mean(ww.contains(p, v))),
                          "limiting_point_inside": bool(np.all(ww.contains(lp.pressure_mpa, lp.velocity_mm_s)))}
     return {"centre_mm_s": vc, "by_factor": out}
 
@@ -318,8 +286,9 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
             from lifepredict.schema import load_toml
 
             n_pos = fe_positions(scene, positions) if fe else None
+            law = {"kd_law": calibration.extra["kd_law"]} if calibration.extra.get("law") == "power" else {}
             key = history_key(load_toml(Path(scene_path), "gear file"), calibration.kd, "fe" if fe else "giwm",
-                              {"positions": n_pos, "tol": 0.05})
+                              {"positions": n_pos, "tol": 0.05, **law})
             stored = load_histories(Path(reuse_from) / HISTORY_FILE, key) if reuse_from is not None else None
             store = (key, stored)
             why = fallback or ("--fe: direct FE flank wear simulation" if fe else "direct simulation asked for")
@@ -356,8 +325,11 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
 
 def _surrogate_life(scene, calibration, force, progress):
     """(LifeResult on the gear surrogate, None), or (None, why it cannot be used)."""
+    from lifepredict.calibration.campaign import kd_law_of
     from lifepredict.gears.surrogate_life import OutsideEnvelope, predict_life_surrogate, shipped_model
 
+    if kd_law_of(calibration) is not None:    # the direct simulation integrates the local kD(p, v)
+        return None, "the calibration carries a kD(p, v) law, which only the direct simulation integrates"
     try:
         model = shipped_model()
     except InputError as exc:
@@ -378,9 +350,9 @@ def run_demo_report(out_dir, describe=str) -> dict:
     try:
         return run_report(shipped_scene_path(), cal, out_dir)
     except OutOfWindowError as exc:
-        # Only 400 mm/s was tested: with the assumed x/2 velocity window the limiting point
-        # (lowest point of single tooth contact on the sun, ~140 mm/s) is outside, so the
-        # plain run refuses. The demo shows that verdict and then the forced, marked report;
-        # velocity_window_sensitivity in the JSON shows which window would include it.
+        # The shipped example runs where the Si3N4 tests were run (its scene's comments): this
+        # happens only for a calibration whose window misses its limiting point. The demo then
+        # shows that verdict and the forced, marked report; velocity_window_sensitivity in the
+        # JSON shows which window would include it.
         return run_report(shipped_scene_path(), cal, out_dir, force=True,
                           notes=[f"demo: the unforced run refused a life figure ({describe(exc)}); shown forced"])
