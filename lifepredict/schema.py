@@ -50,7 +50,7 @@ from lifepredict.errors import InputError, param_error, require_finite, require_
 
 __all__ = ["Key", "check_table", "check_value", "read_text", "load_toml", "load_json", "nearest",
            "HERTZ_MAX_RADIUS_RATIO", "KD_MAX_MM2_N", "FRICTION_MAX", "MODULUS_MAX_MPA", "MAX_FILE_BYTES",
-           "check_hertz_ratio", "check_contact_inputs", "check_wear_data", "CASE_RANGES", "MAX_CURVE_POINTS", "FE_POSITIONS_DEFAULT", "FE_POSITIONS_MAX", "GEAR_SCENE", "GEAR", "MATERIAL_TABLE", "CALIBRATION", "WINDOW",
+           "check_hertz_ratio", "check_contact_inputs", "check_wear_data", "CASE_RANGES", "MAX_CURVE_POINTS", "DUTY_BIN", "REQUIREMENTS", "check_duty", "MAX_DUTY_BINS", "FE_POSITIONS_DEFAULT", "FE_POSITIONS_MAX", "GEAR_SCENE", "GEAR", "MATERIAL_TABLE", "CALIBRATION", "WINDOW",
            "SARKAR", "WEAR_SCENE", "CHECKPOINT_META"]
 
 HERTZ_MAX_RADIUS_RATIO = 0.2
@@ -347,6 +347,16 @@ MATERIAL_TABLE = {
 FE_POSITIONS_DEFAULT = 12
 FE_POSITIONS_MAX = 48
 
+#: ``[requirements]``: what the stage must achieve, apart from the design variables (docs/design.md
+#: "Requirements"). Ranges: a life up to 1e6 h (114 years of continuous running); the limits positive.
+REQUIREMENTS = {
+    "life_hours": Key("number", "h", 0.0, 1e6, lo_open=True),
+    "quantile": Key("string", choices=("p10", "p50", "p90")),
+    "hours_per_day": Key("number", "h", 0.0, 24.0, lo_open=True),
+    "max_volume_mm3": Key("number", "mm^3", 0.0, 1e12, lo_open=True),
+    "max_backlash_increase_um": Key("number", "um", 0.0, 1e5, lo_open=True),
+    "max_transmission_error_um": Key("number", "um", 0.0, 1e5, lo_open=True),
+}
 #: Gear scene TOML (docs/gears.md). Ranges: modules of micro (5 um) to large (100 mm) gears;
 #: pressure angles 10-35 deg, the range the involute geometry of lifepredict.gears.geometry was
 #: written and checked for (standard gearing is 14.5-25 deg). At 10 deg an unshifted gear needs
@@ -373,12 +383,45 @@ GEAR_SCENE = {
     "planetary": {"planets": Key("integer", "", 1, 64, required=True)},
     # FE flank wear (``report --fe``): mesh positions per base pitch (``report --positions N`` wins)
     "fe": {"positions": Key("integer", "", 4, FE_POSITIONS_MAX)},
+    "requirements": REQUIREMENTS,
 }
 #: Largest allowable flank wear depth against the module. A standard 20 deg tooth's tip land is
 #: ~0.4-0.7 m wide (z = 12..100, no shift); flank wear of 0.25 m on both flanks takes most of it,
 #: long after the tooth has failed (the involute and Winkler models assume wear << the tooth).
 #: The scenes use 0.05-0.15 m. A larger value is a units mistake (um written as mm), named so.
 ALLOWABLE_WEAR_MAX_MODULE = 0.25
+
+
+#: One ``[[duty]]`` bin of a gear scene's duty cycle (docs/gears.md "Duty cycles"): the input torque and
+#: speed of ``[operation]`` (same ranges), the share of the operating time spent in the bin, and the
+#: drive direction ("reverse" loads the other flank of every tooth).
+DUTY_BIN = {
+    "input_torque_n_mm": Key("number", "N*mm", 0.0, 1e9, lo_open=True, required=True),
+    "input_speed_rpm": Key("number", "1/min", 0.0, 1e6, lo_open=True, required=True),
+    "time_share": Key("number", "", 0.0, 1.0, lo_open=True, required=True),
+    "direction": Key("string", choices=("forward", "reverse")),
+}
+#: At most this many duty bins: a load spectrum of a rainflow count is binned into 8-32 classes
+#: (DIN 3990 / ISO 6336-6 examples); each bin costs one mesh pass per stage.
+MAX_DUTY_BINS = 64
+#: The time shares must sum to 1 within this: shares written with 6 significant digits (1/3 as
+#: 0.333333) sum to 1 within 3e-6 for the 64 bins at most; a larger gap is a missing or extra bin.
+DUTY_SHARE_TOL = 1e-5
+
+
+
+def check_duty(bins, where: str) -> list[dict]:
+    """The ``[[duty]]`` array of a gear scene: 1..MAX_DUTY_BINS tables of ``DUTY_BIN`` whose time shares
+    sum to 1 (within ``DUTY_SHARE_TOL``); ``direction`` defaults to "forward". One-line ``InputError``."""
+    if not isinstance(bins, list) or not bins or not all(isinstance(b, dict) for b in bins):
+        raise InputError(f"{where} must be an array of tables ([[duty]] bins), got {_show(bins)}")
+    if len(bins) > MAX_DUTY_BINS:
+        raise InputError(f"{where}: {len(bins)} bins, at most {MAX_DUTY_BINS}")
+    out = [{"direction": "forward", **check_table(f"{where}[{i}]", b, DUTY_BIN)} for i, b in enumerate(bins)]
+    total = math.fsum(b["time_share"] for b in out)
+    if abs(total - 1.0) > DUTY_SHARE_TOL:
+        raise InputError(f"{where}: the time_share of the {len(out)} bins sum to {total:.6g}, must sum to 1")
+    return out
 
 
 def check_gear_scene(scene: dict, where: str) -> None:

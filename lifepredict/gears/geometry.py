@@ -27,7 +27,7 @@ are evaluated in the carrier frame, where all axes are fixed.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from lifepredict.errors import InputError, require_nonnegative, require_positive
@@ -82,6 +82,17 @@ class MeshStage:
 
 
 @dataclass(frozen=True)
+class DutyBin:
+    """One ``[[duty]]`` bin (docs/gears.md "Duty cycles"): input torque and speed, the share of the
+    operating time, and the drive ``direction`` ("reverse": the other flank of every tooth is loaded)."""
+
+    input_torque_n_mm: float
+    input_speed_rpm: float
+    time_share: float
+    direction: str = "forward"
+
+
+@dataclass(frozen=True)
 class GearScene:
     kind: str
     module_mm: float
@@ -99,6 +110,8 @@ class GearScene:
     source: str = ""
     assumptions: tuple = field(default_factory=tuple)
     fe_positions: int | None = None   # [fe] positions: FE flank wear positions per base pitch (None: default)
+    duty: tuple = ()                  # [[duty]] bins (DutyBin); empty: [operation] is the one bin
+    requirements: dict = field(default_factory=dict)   # [requirements] as checked (lifepredict.schema)
 
     @property
     def input_omega_rad_s(self) -> float:
@@ -258,9 +271,24 @@ def scene_from_dict(d: dict, source: str = "") -> GearScene:
     t = _scene_terms(scene, op)
     build = _pair_stages if t.kind == "pair" else _planetary_stages
     gear_map, stages, planets, notes = build(d, gears, t)
-    return GearScene(t.kind, t.m, t.alpha, t.b, gear_map, stages, t.torque, t.rpm, t.h_allow, t.hpd, t.mu,
+    req = d.get("requirements") or {}
+    hpd = _hours_per_day(t.hpd, req.get("hours_per_day"))
+    duty = tuple(DutyBin(**b) for b in d.get("duty") or ())
+    for i, bin_ in enumerate(duty):   # every bin's load inside the Hertz range, as [operation]'s
+        for st in stages:
+            _check_contact_scale(replace(st, load_n_mm=st.load_n_mm * bin_.input_torque_n_mm / t.torque),
+                                 f"duty[{i}].input_torque_n_mm / scene.face_width_mm")
+    return GearScene(t.kind, t.m, t.alpha, t.b, gear_map, stages, t.torque, t.rpm, t.h_allow, hpd, t.mu,
                      t.mu_std, planets, source, _SCENE_ASSUMPTIONS + notes,
-                     fe_positions=(d.get("fe") or {}).get("positions"))
+                     fe_positions=(d.get("fe") or {}).get("positions"), duty=duty, requirements=dict(req))
+
+
+def _hours_per_day(operation: float | None, requirements: float | None) -> float | None:
+    """hours_per_day from [operation] or [requirements] (both: they must agree)."""
+    if operation is not None and requirements is not None and operation != requirements:
+        raise InputError(f"operation.hours_per_day = {operation:g} and requirements.hours_per_day = "
+                         f"{requirements:g} differ: give it once")
+    return operation if operation is not None else requirements
 
 
 def _scene_terms(scene: dict, op: dict) -> _SceneTerms:
@@ -377,7 +405,7 @@ def _checked(d: dict, source: str) -> dict:
     prefix = f"gear file {Path(source).name}: " if source else ""
     if not isinstance(d, dict):
         raise InputError(f"{prefix}a gear scene is a TOML table")
-    top = {k: None for k in (*GEAR_SCENE, "gears")}
+    top = {k: None for k in (*GEAR_SCENE, "gears", "duty")}
     out = {}
     for key, value in d.items():
         if key not in top:
@@ -388,6 +416,10 @@ def _checked(d: dict, source: str) -> dict:
             if not isinstance(value, dict):
                 raise InputError(f"{prefix}[gears] must hold [gears.NAME] tables")
             out[key] = {name: check_table(f"{prefix}gears.{name}", g, GEAR) for name, g in value.items()}
+        elif key == "duty":
+            from lifepredict.schema import check_duty
+
+            out[key] = check_duty(value, f"{prefix}duty")
         else:
             out[key] = check_table(f"{prefix}{key}", value, GEAR_SCENE[key])
     if isinstance(out.get("scene"), dict):

@@ -228,13 +228,15 @@ def fe_positions(scene: GearScene, positions: int | None = None) -> int:
 
 
 def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: list, force: bool = False,
-                     wear_method: str = "giwm", extrapolation: str = "giwm") -> LifeResult:
+                     wear_method: str = "giwm", extrapolation: str = "giwm", window_stages: list | None = None) -> LifeResult:
     """The life, its band, the window check and the criterion from the stages' wear histories
-    (the direct simulation's, or the gear surrogate's: lifepredict.gears.surrogate_life)."""
+    (the direct simulation's, or the gear surrogate's: lifepredict.gears.surrogate_life).
+    ``window_stages``: the stage results whose operating points the window checks (default
+    ``stages``; a duty cycle's: every bin's, lifepredict.gears.duty)."""
     i_lim, limiting = _limiting(stages)
     warnings = [w for sr in stages for w in sr.history.warnings]
     win = calibration.window
-    pts = operating_points(stages)
+    pts = operating_points(window_stages or stages)
     inside = win.contains([p["pressure_mpa"] for p in pts], [p["velocity_mm_s"] for p in pts])
     for p, ok in zip(pts, inside):
         p["inside"] = bool(ok)
