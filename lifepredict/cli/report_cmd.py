@@ -41,6 +41,14 @@ def register(subparsers) -> None:
                    help="with --fe: FE mesh positions per base pitch (integer 4..48; default the scene's "
                         "[fe] positions, else 12); more positions resolve a worn contact that moves along the "
                         "flank, at ~0.36 GB of memory each")
+    p.add_argument("--target-hours", type=float, metavar="H",
+                   help="required life [operating hours]: pass/fail at the scene's [requirements] quantile (default "
+                        "P10) and the margins life/target at P10 and P50 (report.json target; default the scene's "
+                        "[requirements] life_hours)")
+    p.add_argument("--at-hours", type=float, metavar="H",
+                   help="the worn state after H operating hours: flank wear profiles, max wear, backlash increase "
+                        "and loaded transmission error (fast model's compliance; tooth FE with --fe), plotted "
+                        "against hours (report.json at_hours)")
     add_json_flag(p)
     p.set_defaults(func=guarded(_report))
 
@@ -120,6 +128,13 @@ def handler(args) -> int:
     # --positions to the FE wear; a rerun into --out reuses the stage histories a refusal stored there
     run_report = partial(page.run_report, positions=args.positions, reuse_from=args.out)
 
+    from lifepredict.errors import require_nonnegative, require_positive
+
+    if args.target_hours is not None:
+        require_positive("target hours", args.target_hours, "h", param="target_hours")
+    if args.at_hours is not None:
+        require_nonnegative("hours", args.at_hours, "h", param="at_hours")
+    run_report = partial(run_report, target_hours=args.target_hours, at_hours=args.at_hours)
     cal = calibration_from_args(args)
     if args.fe and args.direct:
         raise InputError("give --fe (direct FE flank wear) or --direct (direct Winkler path), not both")
@@ -138,7 +153,24 @@ def handler(args) -> int:
             f"{lim['position']}\n"
             f"window: {100 * payload['window']['share_inside']:.1f} % of points inside, limiting point inside: "
             f"{payload['window']['limiting_point_inside']}\n"
+            + _requirement_lines(payload)
             + "".join(f"warning: {w}\n" for w in payload["warnings"])
             + f"report written to {args.out}/report.html")
     emit(args, payload, text)
     return 0
+
+
+def _requirement_lines(payload: dict) -> str:
+    """Console lines of the target and the state at H hours (when asked for)."""
+    out = ""
+    t = payload.get("target")
+    if t:
+        out += (f"target {t['hours']:.4g} h at {t['quantile'].upper()}: {'PASS' if t['pass'] else 'FAIL'}; margin "
+                f"(life/target) P10 {t['margin_p10']:.3g}, P50 {t['margin_p50']:.3g}\n")
+    a = payload.get("at_hours")
+    if a:
+        s = a["p50"]
+        out += (f"after {a['hours']:.4g} h (P50): max wear {s['max_wear_um']:.4g} um, backlash increase "
+                f"{s['backlash_increase_um']:.4g} um, loaded TE {s['transmission_error_um']:.4g} um ({a['model']})"
+                + (" [beyond the life: extrapolated]" if a["beyond_life"] else "") + "\n")
+    return out

@@ -222,7 +222,8 @@ def _write_csvs(res: LifeResult, out: Path) -> list[str]:
 
 
 def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_check: dict | None = None,
-                 notes: list[str] = (), extra_files: list[str] = (), material_mismatch: bool = False) -> dict:
+                 notes: list[str] = (), extra_files: list[str] = (), material_mismatch: bool = False,
+                 extras: dict | None = None) -> dict:
     """report.json, report.html and the CSV tables of a computed life; ``notes`` go first in the warnings
     (after the REFUSED line of a refused life). ``extra_files``: files the caller wrote to ``out_dir``
     (report.json ``files``). ``material_mismatch``: the calibration was allowed on another material
@@ -236,7 +237,17 @@ def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_che
         payload["calibration"]["material_mismatch"] = True
     files = _write_csvs(res, out)
     payload["files"] = files + list(extra_files) + ["report.html", "report.json"]
-    (out / "report.html").write_text(render_report(payload, report_figures(res)), encoding="utf-8")
+    from lifepredict.report.target_blocks import precision_figure, render_blocks
+
+    extras = extras or {}
+    payload.update(extras)      # duty / target / at_hours: only when there (target_blocks.OPTIONAL_REPORT_KEYS)
+    figures = report_figures(res) + ([precision_figure(extras["at_hours"])] if "at_hours" in extras else [])
+    html = render_report(payload, figures)
+    blocks = render_blocks(extras)
+    if blocks:
+        at = html.find("<h2>Gear set</h2>")
+        html = html[:at] + blocks + html[at:] if at >= 0 else html
+    (out / "report.html").write_text(html, encoding="utf-8")
     from lifepredict.files import to_jsonable
 
     (out / "report.json").write_text(json.dumps(to_jsonable(payload), indent=2, allow_nan=False), encoding="utf-8")
@@ -285,7 +296,8 @@ def fe_pitch_check(res: LifeResult) -> dict:
 
 def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = False, fe: bool = False,
                progress=None, notes: list[str] = (), surrogate: bool = True, positions: int | None = None,
-               reuse_from=None, material_mismatch: bool = False) -> dict:
+               reuse_from=None, material_mismatch: bool = False, target_hours: float | None = None,
+               at_hours: float | None = None) -> dict:
     """Scene file + calibration -> report files in ``out_dir``; returns the JSON payload.
 
     The life comes from the gear wear surrogate (FE-trained, ``method.extrapolation`` =
@@ -306,9 +318,19 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
     fallback = None
     store = None    # (key, histories or None) of a direct simulation
     refusal = None
+    why = None
     try:
         res = None
-        if surrogate and not fe:
+        if scene.duty:      # a duty cycle: the fast model, every bin (lifepredict.gears.duty)
+            if fe:
+                raise InputError("--fe with a [[duty]] cycle: the FE flank wear runs one operating point; run "
+                                 "the duty cycle on the fast model (without --fe)")
+            from lifepredict.gears.duty import predict_duty_life
+
+            why = "duty cycle: every bin on the fast model (Winkler path), wear summed by time share"
+            notes.append(f"gear surrogate not used: {why}")
+            res = replace(predict_duty_life(scene, calibration, force), surrogate={"used": False, "reason": why})
+        if res is None and surrogate and not fe:
             res, fallback = _surrogate_life(scene, calibration, force, progress)
             if fallback:
                 notes.append(f"gear surrogate not used: {fallback}; life from the direct simulation (Winkler path)")
@@ -331,7 +353,7 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
         if res is None:     # refused before a life was computed
             write_refusal(out_dir, scene, calibration, str(exc))
             raise
-        if store is not None:
+        if why is not None:
             res = replace(res, surrogate={"used": False, "reason": why})
         refusal = exc
     fe_check = None
@@ -346,8 +368,11 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
         Path(out_dir).mkdir(parents=True, exist_ok=True)
         save_histories(Path(out_dir) / HISTORY_FILE, store[0], {sr.stage.name: sr.history for sr in res.stages})
         extra = [HISTORY_FILE]
+    from lifepredict.report.target_blocks import report_extras
+
+    extras = report_extras(res, target_hours, at_hours, fe_precision=fe)
     payload = write_report(res, out_dir, contact, fe_check, notes=notes, extra_files=extra,
-                           material_mismatch=material_mismatch)
+                           material_mismatch=material_mismatch, extras=extras)
     if refusal is not None:
         refusal.payload = payload
         raise refusal
