@@ -37,8 +37,9 @@ def register(subparsers) -> None:
     g = p.add_mutually_exclusive_group()
     g.add_argument("--target-hours", type=float, metavar="H", help="required life [operating hours]")
     g.add_argument("--target-cycles", type=float, metavar="N", help="required life [input revolutions]")
-    p.add_argument("--quantile", choices=("p10", "p50", "p90"), default="p10",
-                   help="life quantile the target applies to (default p10: 90 %% of stages last longer)")
+    p.add_argument("--quantile", choices=("p10", "p50", "p90"), default=None,
+                   help="life quantile the target applies to (default the scene's [requirements] quantile, else "
+                        "p10: 90 %% of stages last longer)")
     p.add_argument("--objective", default="volume_mm3", metavar="KEY",
                    help="minimised over the feasible set (default volume_mm3; -KEY maximises)")
     p.add_argument("--calibration", metavar="FIT.json", help="wear calibration from 'lifepredict fit'")
@@ -82,6 +83,7 @@ def handler(args) -> int:
     b = payload["best"]
     keys = [v["key"] for v in payload["varied"]]
     q = payload["quantile"]
+    keys = [k for k in keys if not k.startswith("operation.")] + [k for k in keys if k.startswith("operation.")]
     lines = [f"{payload['designs']} designs: {payload['valid']} valid, {payload['out_of_window']} outside the "
              f"window, {payload['feasible']} feasible ({payload['seconds']:.1f} s, "
              f"{payload['geometries']} geometries simulated)"]

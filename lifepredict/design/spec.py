@@ -133,6 +133,25 @@ def parse_vary(text: str, base: dict, lhs: bool = False) -> VaryAxis:
     return VaryAxis(key, "float", tuple(float(f"{v:.12g}") for v in np.linspace(lo, hi, n)), lo, hi)
 
 
+#: Keys of the duty (load and speed), not of the design: a sweep over them is a capacity curve
+#: (life against torque or speed), never the objective or the recommendation (docs/design.md).
+OPERATING_KEYS = ("operation.input_torque_n_mm", "operation.input_speed_rpm")
+
+
+def requirement_axis(axis: VaryAxis, base: dict, lhs: bool = False) -> VaryAxis:
+    """An ``OPERATING_KEYS`` axis with the requirement's value (the base file's ``[operation]``) on its
+    grid, so that the recommendation is taken at the required load and speed; other axes unchanged."""
+    if axis.key not in OPERATING_KEYS:
+        return axis
+    if lhs:
+        raise InputError(f"--vary {axis.key}: a load or speed is a requirement, not a design variable; with "
+                         "--samples sweep design keys only (a grid --vary of it gives a capacity curve)")
+    value = float(_lookup(base, axis.key)[0])
+    if value in axis.values:
+        return axis
+    return VaryAxis(axis.key, axis.kind, tuple(sorted(axis.values + (value,))), axis.lo, axis.hi)
+
+
 def _schema_key(key: str):
     """The ``lifepredict.schema`` key of a dotted scene key (None: not in the schema)."""
     from lifepredict.schema import GEAR, GEAR_SCENE

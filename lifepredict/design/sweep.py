@@ -26,8 +26,8 @@ from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.design.runner import cap_jobs
 from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
 from lifepredict.versions import library_versions
-from lifepredict.design.spec import (VaryAxis, apply_design, check_seed, check_sweep_size, design_id,
-                                     design_points, parse_vary, to_toml)
+from lifepredict.design.spec import (OPERATING_KEYS, VaryAxis, apply_design, check_seed, check_sweep_size, design_id,
+                                     design_points, parse_vary, requirement_axis, to_toml)
 
 DESIGN_KEYS = frozenset({"designs", "valid", "feasible", "best", "files", "seconds", "method", "quantile",
                          "target", "out_of_window", "invalid_reasons", "verification", "sensitivity",
@@ -118,7 +118,8 @@ def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, pro
     raise InputError(f"method must be 'surrogate', 'scaled' or 'direct', got {method!r}")
 
 
-def table(designs: list[Design], rows: list[DesignRow], axes: list[VaryAxis], target: Target, quantile: str):
+def table(designs: list[Design], rows: list[DesignRow], axes: list[VaryAxis], target: Target, quantile: str,
+          base: dict | None = None):
     import pandas as pd
 
     data, cols = {a.key: [d.point[a.key] for d in designs] for a in axes}, [r.to_dict() for r in rows]
@@ -138,6 +139,15 @@ def table(designs: list[Design], rows: list[DesignRow], axes: list[VaryAxis], ta
     else:
         df["meets_target"] = df["valid"] & life.notna()
     df["feasible"] = df["valid"] & df["in_window"] & df["meets_target"]
+    # requirements apart from design variables: only a design at the required load and speed ([operation]) may
+    # be recommended; the other rows of a torque/speed axis are its capacity curve. Then the volume limit.
+    req = (base or {}).get("requirements") or {}
+    df["at_requirement"] = True
+    for a in axes:
+        if a.key in OPERATING_KEYS:
+            df["at_requirement"] &= df[a.key] == float(base["operation"][a.key.split(".")[1]])
+    df["feasible"] &= df["at_requirement"]
+    df["feasible"] &= df["volume_mm3"] <= req.get("max_volume_mm3", np.inf)
     # as report's CSVs: a life whose limiting point is outside the window is an extrapolation
     df["extrapolated"] = df["valid"] & ~df["in_window"]
     return df
@@ -392,9 +402,13 @@ def plan_design(gear_path, vary: list[str], out_dir, quantile: str = "p10", samp
     else:  # the default cache lives inside --out: a file there is a file where a folder must go
         cache = check_output_dir(out / "cache")
     base = read_base(gear_path)
-    axes = tuple(parse_vary(v, base, lhs=samples is not None) for v in vary)
+    axes = tuple(requirement_axis(parse_vary(v, base, lhs=samples is not None), base, samples is not None)
+                 for v in vary)
     n = check_sweep_size(list(axes), samples)
     key = objective[1:] if objective.startswith("-") else objective
+    if key in OPERATING_KEYS:
+        raise InputError(f"--objective {objective}: torque and speed are requirements, not design variables "
+                         "(a --vary of them is a capacity curve); minimise a design's volume_mm3 or a design key")
     if key not in {a.key for a in axes if a.numeric} | set(NUMERIC_ROW_KEYS) | {TORQUE_KEY}:
         raise InputError(f"--objective {objective}: no such numeric column (a numeric varied key, volume_mm3, "
                          "life_cycles_p10, ...)")
@@ -417,6 +431,9 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
 
     t0 = time.perf_counter()
     target = target or Target()
+    req = read_base(gear_path).get("requirements") or {}   # [requirements]: the flags override it
+    target = target if target.given or req.get("life_hours") is None else Target(hours=req["life_hours"])
+    quantile = quantile or req.get("quantile", "p10")
     plan = plan_design(gear_path, vary, out_dir, quantile, samples, seed, objective, verify_k, jobs, backend,
                        cache_dir)
     model = make_model(method, calibration, plan.jobs, backend, plan.cache, progress, target=target,
@@ -438,7 +455,7 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
     timing["evaluate_s"] = time.perf_counter() - t1
     timing["designs_per_s"] = len(designs) / max(timing["evaluate_s"], 1e-9)
     t1 = time.perf_counter()
-    df = table(designs, rows, axes, target, quantile)
+    df = table(designs, rows, axes, target, quantile, base)
     best_idx = pick_best(df, target, quantile, objective)
     sens, tcap, best = [], None, None
     if best_idx is not None:
@@ -476,7 +493,8 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
                         **({"material_mismatch": True} if material_mismatch else {})},
         "geometries": stats.get("geometries", len(designs) if method == "direct" else None),
         "varied": [{"key": a.key, "kind": a.kind, "values": list(a.values) if samples is None else
-                    (list(a.values) if a.kind == "category" else [a.lo, a.hi])} for a in axes],
+                    (list(a.values) if a.kind == "category" else [a.lo, a.hi]),
+                    "role": "requirement (capacity curve)" if a.key in OPERATING_KEYS else "design"} for a in axes],
         "warnings": notes + warnings, "timing": timing,
     }
     from lifepredict.design.page import write_html

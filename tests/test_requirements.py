@@ -1,0 +1,71 @@
+"""Requirements apart from design variables (issue 23 item 1): a torque or speed --vary is a capacity
+curve, never the objective nor the recommendation; [requirements] gives the target and limits."""
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+
+from lifepredict.cli import main
+from lifepredict.design.sweep import Target, calibration_from_options, run_design
+from lifepredict.errors import InputError
+from lifepredict.report.page import shipped_scene_path
+
+GEAR = shipped_scene_path()
+KD, KD_CI, WINDOW = 1.35e-8, "1.2e-8:1.5e-8", "1:2000,100:1000"
+BASE_TORQUE = 0.5     # the shipped scene's [operation] input torque
+
+
+@pytest.fixture(scope="module")
+def cal():
+    return calibration_from_options(None, KD, WINDOW, KD_CI)
+
+
+def test_a_torque_vary_never_becomes_the_recommendation(tmp_path, cal):
+    # lower torques live longer and smaller stages would meet the target there: they must not be picked
+    p = run_design(GEAR, ["scene.face_width_mm=0.3:0.7:3", "operation.input_torque_n_mm=0.1:0.3:3"], cal, tmp_path,
+                   Target(hours=0.3), "p10", verify_k=0, method="scaled")
+    df = pd.read_csv(tmp_path / "designs.csv")
+    # the requirement's torque was put on the grid, and the recommendation sits there
+    assert sorted(df["operation.input_torque_n_mm"].unique()) == [0.1, 0.2, 0.3, BASE_TORQUE]
+    assert p["best"]["operation.input_torque_n_mm"] == BASE_TORQUE
+    assert not df.loc[df["operation.input_torque_n_mm"] != BASE_TORQUE, "feasible"].any()
+    # designs at the low torques meet the target with the same stage and a longer life: the old tie-break
+    # (smaller stage, then longer life) would have recommended the lowest torque
+    low = df[(df["operation.input_torque_n_mm"] < BASE_TORQUE) & df["meets_target"] & df["in_window"]]
+    same = low[low["volume_mm3"] <= p["best"]["volume_mm3"] * (1 + 1e-12)]
+    assert not same.empty and (same["life_cycles_p10"] > p["best"]["life_cycles"]["p10"]).all()
+    # the recommended design is the smallest at the requirement that meets the target
+    at = df[(df["operation.input_torque_n_mm"] == BASE_TORQUE) & df["in_window"] & df["meets_target"]]
+    assert p["best"]["volume_mm3"] == at["volume_mm3"].min()
+    roles = {v["key"]: v["role"] for v in p["varied"]}
+    assert roles["operation.input_torque_n_mm"].startswith("requirement")
+
+
+def test_torque_is_refused_as_objective(tmp_path, cal):
+    with pytest.raises(InputError, match="torque and speed are requirements"):
+        run_design(GEAR, ["scene.face_width_mm=0.3:0.7:3"], cal, tmp_path, Target(hours=0.3),
+                   objective="-operation.input_torque_n_mm", verify_k=0, method="scaled")
+
+
+def test_torque_with_lhs_is_refused(tmp_path, cal):
+    with pytest.raises(InputError, match="a load or speed is a requirement"):
+        run_design(GEAR, ["operation.input_torque_n_mm=0.1:0.3"], cal, tmp_path, Target(hours=0.3), samples=4,
+                   verify_k=0, method="scaled")
+
+
+def test_requirements_section_sets_target_and_volume_limit(tmp_path, capsys):
+    text = GEAR.read_text(encoding="utf-8").replace("hours_per_day = 8.0\n", "")
+    req = "\n[requirements]\nlife_hours = 0.3\nquantile = \"p50\"\nhours_per_day = 8.0\nmax_volume_mm3 = 1e-9\n"
+    gear = tmp_path / "req.toml"
+    gear.write_text(text + req, encoding="utf-8")
+    code = main(["design", str(gear), "--vary", "scene.face_width_mm=0.3:0.7:3", "--kd", str(KD), "--kd-ci", KD_CI,
+                 "--window", WINDOW, "--verify", "0", "--method", "scaled", "--out", str(tmp_path / "o"), "--json"])
+    assert code == 0
+    d = json.loads(capsys.readouterr().out)
+    # the target and quantile come from [requirements]; no stage is below 1e-9 mm^3: nothing feasible
+    assert d["target"]["hours"] == 0.3 and d["quantile"] == "p50"
+    assert d["feasible"] == 0 and d["best"] is None
+    df = pd.read_csv(tmp_path / "o" / "designs.csv")
+    assert (df["meets_target"] & df["in_window"]).any()
