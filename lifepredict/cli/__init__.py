@@ -22,6 +22,7 @@ COMMAND_MODULES = (
     "lifepredict.cli.surrogate_cmd",
     "lifepredict.cli.report_cmd",
     "lifepredict.cli.design_cmd",
+    "lifepredict.cli.compare_cmd",
     "lifepredict.cli.demo_cmd",
 )
 

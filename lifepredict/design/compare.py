@@ -1,0 +1,78 @@
+"""Designs side by side (``lifepredict compare A.toml B.toml ...``, issue 23 item 4).
+
+Each gear scene gets its life on the fast model over its duty (``gears.duty``: ``[[duty]]`` or
+``[operation]`` as the one bin; forced, and marked when the limiting point is outside the
+calibration window), the target and margins (``--target-hours`` or the scene's ``[requirements]``),
+and the worn state at the target (backlash increase and loaded transmission error from the fast
+model's compliance, ``gears.precision``). One compare.json and one compare.html in the report
+page's style (lifepredict.report.html). Lives in the design layer: the stage volume is
+``design.model.stage_volume_mm3``.
+"""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from lifepredict.errors import InputError, OutOfWindowError
+from lifepredict.versions import library_versions
+
+COMPARE_KEYS = ("designs", "calibration", "target_hours", "seconds", "files", "versions")
+MAX_COMPARE = 20
+
+
+def compare_one(path, calibration, target_hours: float | None = None) -> dict:
+    """One design's row of the comparison (module doc)."""
+    from lifepredict.design.model import stage_volume_mm3
+    from lifepredict.gears import precision
+    from lifepredict.gears.duty import predict_duty_life
+    from lifepredict.gears.geometry import load_gear_scene
+    from lifepredict.report.target_blocks import target_of
+
+    scene = load_gear_scene(path)
+    try:
+        res = predict_duty_life(scene, calibration, force=False)
+    except OutOfWindowError:
+        res = predict_duty_life(scene, calibration, force=True)   # shown, marked extrapolated
+    hours, q = target_of(scene, target_hours)
+    row = {"file": str(path), "name": Path(path).stem, "kind": scene.kind,
+           "life_hours": {k: float(v) for k, v in res.life_hours.items()},
+           "life_cycles": {k: float(v) for k, v in res.life_revolutions.items()},
+           "life_days": (None if scene.hours_per_day is None else
+                         {k: float(v) / scene.hours_per_day for k, v in res.life_hours.items()}),
+           "limiting": res.limiting.to_dict(), "window_share_inside": res.window.share_inside,
+           "limiting_point_inside": res.window.limiting_point_inside, "extrapolated": res.forced,
+           "method": {"wear": "giwm", "extrapolation": "giwm", "criterion": res.criterion.method,
+                      "words": "direct simulation (Winkler path), duty bins summed by time share"},
+           "volume_mm3": stage_volume_mm3(scene), "duty_bins": max(len(scene.duty), 1),
+           "target": None, "at_target": None}
+    if hours is not None:
+        row["target"] = precision.target_summary(res, hours, q)
+        s = precision.state_at(res, hours, "p50")
+        row["at_target"] = {"hours": hours, "quantile": "p50", "model": s["model"], "beyond_life": s["beyond_life"],
+                            "max_wear_um": s["max_wear_um"], "backlash_increase_um": s["backlash_increase_um"],
+                            "transmission_error_um": s["transmission_error_um"]}
+    return row
+
+
+def run_compare(paths, calibration, out_dir, target_hours: float | None = None) -> dict:
+    """compare.json and compare.html of the designs ``paths`` in ``out_dir``; returns the payload."""
+    from lifepredict.files import atomic_write, check_output_dir, dumps_json
+
+    paths = [str(p) for p in paths]
+    if not 1 <= len(paths) <= MAX_COMPARE:
+        raise InputError(f"compare takes 1..{MAX_COMPARE} gear files, got {len(paths)}")
+    out = check_output_dir(out_dir)
+    t0 = time.perf_counter()
+    rows = [compare_one(p, calibration, target_hours) for p in paths]
+    payload = {"designs": rows, "target_hours": target_hours, "files": ["compare.html", "compare.json"],
+               "calibration": {"kd": calibration.kd, "kd_ci95": list(calibration.kd_ci95),
+                               "window": calibration.window.to_dict(), "source": calibration.source},
+               "versions": library_versions(), "seconds": None}
+    out.mkdir(parents=True, exist_ok=True)
+    from lifepredict.report.compare import render_compare
+
+    atomic_write(out / "compare.html", lambda p: p.write_text(render_compare(payload), encoding="utf-8"))
+    payload["seconds"] = time.perf_counter() - t0
+    atomic_write(out / "compare.json", lambda p: p.write_text(dumps_json(payload, indent=2), encoding="utf-8"))
+    return json.loads(dumps_json(payload))

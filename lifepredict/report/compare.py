@@ -1,0 +1,36 @@
+"""compare.html: designs side by side in the report page's style (lifepredict.report.html as it is).
+
+The payload is compare.json (``lifepredict.design.compare.run_compare``); this module only renders.
+"""
+from __future__ import annotations
+
+from lifepredict.report.html import _page, _table, esc, fmt
+
+
+def _cell(v, sig: int = 4) -> str:
+    return "&mdash;" if v is None else fmt(v, sig)
+
+
+def render_compare(payload: dict) -> str:
+    rows = []
+    for d in payload["designs"]:
+        t, a, lim = d["target"] or {}, d["at_target"] or {}, d["limiting"]
+        verdict = "&mdash;" if not t else ("PASS" if t["pass"] else "FAIL")
+        rows.append([esc(d["name"]) + (" (EXTRAPOLATED)" if d["extrapolated"] else ""),
+                     f"{fmt(d['life_hours']['p10'], 3)} / {fmt(d['life_hours']['p50'], 3)} / "
+                     f"{fmt(d['life_hours']['p90'], 3)}",
+                     verdict, _cell(t.get("margin_p10"), 3), _cell(t.get("margin_p50"), 3),
+                     esc(f"{lim['gear']} ({lim['flank']}), r = {lim['flank_position_mm']:.4g} mm"),
+                     f"{100 * d['window_share_inside']:.1f} %", esc(d["method"]["words"]),
+                     _cell(d["volume_mm3"]), _cell(a.get("backlash_increase_um")),
+                     _cell(a.get("transmission_error_um"))])
+    head = ["design", "life P10 / P50 / P90 [h]", "target", "margin P10", "margin P50", "limiting point",
+            "window share inside", "method", "volume [mm^3]", "backlash increase at target [um]",
+            "loaded TE at target [um]"]
+    cal = payload["calibration"]
+    body = ("<header><h1>Designs side by side</h1></header>"
+            "<div class='card'><h3>Comparison</h3>" + _table(head, rows) +
+            "<p class='note'>Margin = life / target (&ge; 1 meets it). Backlash increase (normal, along the line "
+            "of action) and loaded transmission error at the target hours, P50, from the fast model's "
+            f"compliance. Calibration kD = {fmt(cal['kd'])} mm^3/(N mm) ({esc(cal['source'])}).</p></div>")
+    return _page("Designs side by side", body)
