@@ -1,0 +1,57 @@
+"""Designs side by side (issue 23 item 4): ``lifepredict compare`` JSON and its page in Chromium."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from lifepredict.cli import main
+from lifepredict.report.page import shipped_calibration_path, shipped_scene_path
+
+CAL = ["--calibration", str(shipped_calibration_path())]
+
+
+@pytest.fixture(scope="module")
+def compared(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("compare")
+    base = shipped_scene_path().read_text(encoding="utf-8")
+    a, b = tmp / "a.toml", tmp / "b.toml"
+    a.write_text(base, encoding="utf-8")
+    b.write_text(base.replace("face_width_mm = 0.5", "face_width_mm = 0.7"), encoding="utf-8")
+    out = tmp / "out"
+    return a, b, out, main(["compare", str(a), str(b), *CAL, "--target-hours", "0.8", "--out", str(out), "--json"])
+
+
+def test_compare_json_has_every_column_per_design(compared, capsys):
+    a, b, out, code = compared
+    assert code == 0
+    d = json.loads((out / "compare.json").read_text(encoding="utf-8"))
+    assert [x["name"] for x in d["designs"]] == ["a", "b"]
+    for x in d["designs"]:
+        assert x["life_hours"]["p10"] <= x["life_hours"]["p50"] <= x["life_hours"]["p90"]
+        assert x["target"]["margin_p10"] == pytest.approx(x["life_hours"]["p10"] / 0.8, rel=1e-12)
+        assert {"gear", "flank_position_mm"} <= set(x["limiting"]) and 0 <= x["window_share_inside"] <= 1
+        assert x["method"]["words"] and x["volume_mm3"] > 0
+        assert x["at_target"]["backlash_increase_um"] > 0 and x["at_target"]["transmission_error_um"] > 0
+    wa, wb = d["designs"]
+    # the same load on a 1.4x wider face: the load per face width and the wear rates fall by 1/1.4
+    # (Archard, linear in the load), so the life rises by 1.4 (fast model, exact up to round-off)
+    assert wb["life_hours"]["p50"] / wa["life_hours"]["p50"] == pytest.approx(1.4, rel=1e-9)
+    assert wb["volume_mm3"] / wa["volume_mm3"] == pytest.approx(1.4, rel=1e-12)
+
+
+def test_compare_page_passes_the_browser_check(compared, tmp_path):
+    from tests.test_report_browser import render
+
+    _, _, out, _ = compared
+    probe, log = render(out / "compare.html", tmp_path)
+    assert probe["broken"] == 0 and probe["fetched"] == 0 and probe["errors"] == 0
+    assert not [line for line in log.splitlines() if "Uncaught" in line or ":CONSOLE" in line]
+    text = (out / "compare.html").read_text(encoding="utf-8")
+    assert "Designs side by side" in text and "margin P10" in text
+
+
+def test_compare_refuses_a_bad_target_in_one_line(tmp_path, capsys):
+    code = main(["compare", str(shipped_scene_path()), *CAL, "--target-hours", "0", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 2 and "--target-hours" in err and err.count("\n") == 1
