@@ -26,6 +26,7 @@ from lifepredict.cli import main
 from lifepredict.design.model import Design, DirectLifeModel
 from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.design.spec import apply_design, content_hash, design_points, parse_vary
+from lifepredict.errors import InputError
 from lifepredict.design.sweep import DESIGN_KEYS, Target, calibration_from_options, read_base, run_design
 from lifepredict.report.page import run_report, shipped_scene_path
 
@@ -36,7 +37,9 @@ SI_CAL = ["--calibration", str(GEAR.parent / "si3n4_calibration.json")]
 # (the shipped window refuses the example: its limiting point slides at 151 mm/s < 200 mm/s)
 KD, KD_CI, WINDOW = 1.35e-8, "1.2e-8:1.5e-8", "1:2000,100:1000"
 FW = "scene.face_width_mm=0.3:0.7:3"
-TQ = "operation.input_torque_n_mm=0.3:0.9:3"
+# a torque axis is a requirement axis (issue 23): the base file's 0.5 N*mm is on this grid, so the
+# recommendation (at the required torque) is one of the 9 designs
+TQ = "operation.input_torque_n_mm=0.4:0.6:3"
 TARGET_H = 0.5
 
 
@@ -352,12 +355,8 @@ def test_borderline_window_verdicts_are_computed_exactly(cache, cal, sweep):
     assert [x.life_cycles_p10 for x in rows2] == [x.life_cycles_p10 for x in rows]
 
 
-def test_objective_maximise_torque_ties_to_smaller_stage(tmp_path, cache, cal):
-    p = run_design(GEAR, [FW, TQ], cal, tmp_path, Target(hours=TARGET_H), objective="-operation.input_torque_n_mm",
+def test_objective_maximise_torque_is_refused(tmp_path, cache, cal):
+    # issue 23: the torque is a requirement, not a design variable (was: maximise it over the feasible set)
+    with pytest.raises(InputError, match="torque and speed are requirements"):
+        run_design(GEAR, [FW, TQ], cal, tmp_path, Target(hours=TARGET_H), objective="-operation.input_torque_n_mm",
                    verify_k=0, cache_dir=cache)
-    df = pd.read_csv(tmp_path / "designs.csv")
-    feas = df[df["feasible"]]
-    t_max = feas["operation.input_torque_n_mm"].max()
-    at = feas[feas["operation.input_torque_n_mm"] == t_max]
-    assert p["best"]["operation.input_torque_n_mm"] == t_max
-    assert p["best"]["scene.face_width_mm"] == at["scene.face_width_mm"].min()

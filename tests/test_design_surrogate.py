@@ -160,7 +160,7 @@ def test_recommended_life_is_reports_life_on_best_design(tmp_path, capsys, cal, 
     out = tmp_path / "d"
     # P'/b up to 1.5 x the shipped example's: inside the envelope (asserted below)
     p = _run(["design", str(GEAR), "--vary", "scene.face_width_mm=0.4:0.7:3",
-              "--vary", "operation.input_torque_n_mm=0.3:0.6:3", "--target-hours", "0.5", "--verify", "2",
+              "--vary", "operation.input_torque_n_mm=0.4:0.6:3", "--target-hours", "0.5", "--verify", "2",
               *CAL_FLAGS, "--out", str(out)], capsys)
     assert p["method"]["model"] == "surrogate" and p["method"]["inside_envelope"] == 9
     b = p["best"]
