@@ -92,3 +92,26 @@ def test_bad_duty_bins_are_one_line_input_errors(bins, words):
 def test_a_bad_direction_names_the_choices():
     with pytest.raises(InputError, match="direction must be one of forward, reverse"):
         scene_from_dict(_with_duty([(0.5, 1e4, 1.0)], ["backwards"]))
+
+
+def test_a_reversed_planetary_swaps_the_planet_flanks():
+    """Planetary: the planet's two loaded flanks swap meshes in reverse; the sun and ring wear their coast
+    flanks. Symmetric teeth: an all-reverse duty has the forward life, on the sun's reverse flank."""
+    import tomllib
+
+    from lifepredict.gears.duty import reverse_flank_names
+    from lifepredict.report.page import shipped_scene_path
+
+    d = tomllib.loads(shipped_scene_path().read_text(encoding="utf-8"))
+    op = d["operation"]
+    cal = si3n4_calibration()
+    fwd = predict_duty_life(scene_from_dict(d), cal, force=True)
+    d["duty"] = [{"input_torque_n_mm": op["input_torque_n_mm"], "input_speed_rpm": op["input_speed_rpm"],
+                  "time_share": 1.0, "direction": "reverse"}]
+    sc = scene_from_dict(d)
+    names = reverse_flank_names(sc)
+    assert names["planet (sun side)"] == "planet (ring side)" and names["sun"] == "sun (reverse flank)"
+    rev = predict_duty_life(sc, cal, force=True)
+    # the same wear on mirrored flanks: the same life to round-off
+    assert rev.life_hours["p50"] == pytest.approx(fwd.life_hours["p50"], rel=1e-12)
+    assert rev.limiting.flank == names[fwd.limiting.flank]
