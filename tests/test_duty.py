@@ -115,3 +115,37 @@ def test_a_reversed_planetary_swaps_the_planet_flanks():
     # the same wear on mirrored flanks: the same life to round-off
     assert rev.life_hours["p50"] == pytest.approx(fwd.life_hours["p50"], rel=1e-12)
     assert rev.limiting.flank == names[fwd.limiting.flank]
+
+
+def test_per_bin_on_the_gear_surrogate():
+    """A duty on the gear surrogate: one bin equal to [operation] gives the surrogate's own life; two bins
+    that limit on one stage give 1 / sum(share_i / L_i) of the surrogate's single-bin lives."""
+    import tomllib
+
+    from lifepredict.gears.surrogate_life import predict_life_surrogate, shipped_model
+    from lifepredict.report.page import shipped_scene_path
+
+    model = shipped_model()
+    d = tomllib.loads(shipped_scene_path().read_text(encoding="utf-8"))
+    cal = si3n4_calibration()
+    bins = [(0.5, 10000.0, 0.7), (0.4, 8000.0, 0.3)]
+    singles = []
+    for t, n, _ in bins:
+        dd = copy.deepcopy(d)
+        dd["operation"].update(input_torque_n_mm=t, input_speed_rpm=n)
+        singles.append(predict_life_surrogate(scene_from_dict(dd), cal, model, force=True))
+    one = copy.deepcopy(d)
+    one["duty"] = [{"input_torque_n_mm": 0.5, "input_speed_rpm": 10000.0, "time_share": 1.0}]
+    res1 = predict_duty_life(scene_from_dict(one), cal, force=True, surrogate=model)
+    assert res1.extrapolation == "surrogate" and res1.surrogate["used"] is True
+    # the factor makes the bin's fast-model stage life the surrogate's: equal to round-off (a ratio and
+    # a product of the same numbers)
+    assert res1.life_hours["p50"] == pytest.approx(singles[0].life_hours["p50"], rel=1e-9)
+    two = copy.deepcopy(d)
+    two["duty"] = [{"input_torque_n_mm": t, "input_speed_rpm": n, "time_share": s} for t, n, s in bins]
+    res2 = predict_duty_life(scene_from_dict(two), cal, force=True, surrogate=model)
+    assert {s.limiting.stage for s in singles} == {res2.limiting.stage}
+    expected = 1.0 / sum(s / r.life_hours["p50"] for (_, _, s), r in zip(bins, singles))
+    # the bins' corrected rate profiles are the fast model's shapes: they peak at one node (same limiting
+    # point), so the harmonic rule is exact to round-off
+    assert res2.life_hours["p50"] == pytest.approx(expected, rel=1e-9)

@@ -25,8 +25,8 @@ the other); reversed, the sun mesh loads the flank the ring mesh loads forward a
 planet flank sums the wear of both meshes over the radius (each mesh's profile interpolated onto the
 other's flank grid). The other gears' coast flanks are their own.
 
-The gear surrogate is per bin (``surrogate_duty_lives``): its stage lives of each bin combined with
-the same rule per stage and drive side (the surrogate gives a life per stage, not a profile).
+The gear surrogate is per bin (``surrogate_factors``): each bin alone on the surrogate gives a life
+per stage; that bin's fast-model wear rates on that stage are scaled to it, then summed as above.
 """
 from __future__ import annotations
 
@@ -114,10 +114,12 @@ class FlankRate:
     rate_mm_h: np.ndarray
 
 
-def flank_rates(scene: GearScene, passes: dict, bins) -> dict:
-    """{physical flank name: [FlankRate]} of the mix: every bin's rates times its time share, on the
-    flank the bin's direction loads (``reverse_flank_names``). ``passes``: {(stage, bin index): BinPass}."""
+def flank_rates(scene: GearScene, passes: dict, bins, factors: dict | None = None) -> dict:
+    """{physical flank name: [FlankRate]} of the mix: every bin's rates times its time share (and its
+    surrogate factor, ``surrogate_factors``), on the flank the bin's direction loads
+    (``reverse_flank_names``). ``passes``: {(stage, bin index): BinPass}."""
     rev = reverse_flank_names(scene)
+    factors = factors or {}
     out: dict = {}
     for st in scene.stages:
         g1, g2 = passes[(st.name, 0)].grids
@@ -125,7 +127,8 @@ def flank_rates(scene: GearScene, passes: dict, bins) -> dict:
             bp = passes[(st.name, i)].bin_pass
             for name, grid, rate in ((st.flank1, g1, bp.rate1_mm_h), (st.flank2, g2, bp.rate2_mm_h)):
                 flank = name if b.direction == "forward" else rev[name]
-                out.setdefault(flank, []).append(FlankRate(grid.radius_mm, b.time_share * rate))
+                f = factors.get((st.name, i), 1.0)
+                out.setdefault(flank, []).append(FlankRate(grid.radius_mm, b.time_share * f * rate))
     return out
 
 
@@ -152,7 +155,8 @@ def duty_passes(scene: GearScene, kd: float, bins=None) -> dict:
     return out
 
 
-def duty_stage_results(scene: GearScene, kd: float, allowable_mm: float, passes: dict | None = None):
+def duty_stage_results(scene: GearScene, kd: float, allowable_mm: float, passes: dict | None = None,
+                       factors: dict | None = None):
     """(stage results of the mix, window stage results, mean speed [1/min]) of the fast model.
 
     Stage results: one per stage and drive side used (``NAME (reverse)``: the coast flanks), each
@@ -164,7 +168,7 @@ def duty_stage_results(scene: GearScene, kd: float, allowable_mm: float, passes:
 
     bins = duty_bins(scene)
     passes = passes or duty_passes(scene, kd, bins)
-    rates = flank_rates(scene, passes, bins)
+    rates = flank_rates(scene, passes, bins, factors)
     rpm = mean_speed_rpm(bins)
     rev = reverse_flank_names(scene)
     results, window = [], []
@@ -225,13 +229,27 @@ def duty_scene(scene: GearScene) -> GearScene:
     return replace(scene, input_speed_rpm=mean_speed_rpm(bins), assumptions=assumptions + tuple(notes))
 
 
-def predict_duty_life(scene: GearScene, calibration, force: bool = False):
-    """The life of the scene's duty cycle on the fast model (a ``LifeResult`` with the duty's stage
-    results; the window check covers every bin's operating points)."""
+def predict_duty_life(scene: GearScene, calibration, force: bool = False, surrogate=None):
+    """The life of the scene's duty cycle (a ``LifeResult`` with the duty's stage results; the window
+    check covers every bin's operating points): on the fast model, or with ``surrogate`` (a gear
+    surrogate model, or True for the shipped one) every bin's wear rates corrected per stage by the
+    surrogate (``surrogate_factors``; ``OutsideEnvelope`` when a bin lies outside it)."""
+    from lifepredict.errors import OutOfWindowError
     from lifepredict.gears.life import life_from_stages
 
-    stages, window, _ = duty_stage_results(scene, calibration.kd, scene.allowable_wear_mm)
-    return life_from_stages(duty_scene(scene), calibration, stages, force, window_stages=window)
+    bins = duty_bins(scene)
+    passes = duty_passes(scene, calibration.kd, bins)
+    factors, record = (None, None) if not surrogate else surrogate_factors(
+        scene, calibration, passes, None if surrogate is True else surrogate)
+    stages, window, _ = duty_stage_results(scene, calibration.kd, scene.allowable_wear_mm, passes, factors)
+    how = {} if not surrogate else {"wear_method": "fe", "extrapolation": "surrogate"}
+    try:
+        res = life_from_stages(duty_scene(scene), calibration, stages, force, window_stages=window, **how)
+    except OutOfWindowError as exc:
+        if record is not None and getattr(exc, "result", None) is not None:
+            exc.result = replace(exc.result, surrogate=record)
+        raise
+    return res if record is None else replace(res, surrogate=record)
 
 
 def duty_summary(scene: GearScene, calibration) -> dict:
@@ -257,17 +275,27 @@ def duty_summary(scene: GearScene, calibration) -> dict:
                     "L = 1 / sum_i(share_i / L_i) where the bins limit at one flank point"}
 
 
-def surrogate_duty_lives(scene: GearScene, calibration, model=None) -> dict:
-    """The gear surrogate per bin: {stage (and drive side): life [h] at the P50 kD} combined over the bins
-    with L = 1 / sum(share_i / L_i) per stage and side (the surrogate's life per stage and bin; a planet's
-    two flanks are not summed across meshes here). Raises ``OutsideEnvelope`` for a bin outside it."""
+def surrogate_factors(scene: GearScene, calibration, passes: dict, model=None) -> tuple[dict, dict]:
+    """Per bin on the gear surrogate: ({(stage, bin index): L_fast / L_surrogate}, the surrogate record).
+
+    Each bin alone (``bin_scene``) on the surrogate gives a life per stage; the factor scales that bin's
+    fast-model wear rates on that stage so that the bin alone has the surrogate's stage life (the surrogate
+    is an FE-trained correction of the same wear, theory §8.11). The record is the surrogate's of the bin
+    that wears most, with the factors (``duty_factors``)."""
     from lifepredict.gears.surrogate_life import predict_life_surrogate
 
-    acc: dict = {}
-    for b in duty_bins(scene):
+    bins = duty_bins(scene)
+    factors, top, best = {}, None, -1.0
+    for i, b in enumerate(bins):
         res = predict_life_surrogate(bin_scene(scene, b), calibration, model, force=True)
         for sr in res.stages:
-            key = sr.stage.name + ("" if b.direction == "forward" else " (reverse)")
-            hours = sr.history.life_revolutions / (60.0 * b.input_speed_rpm)
-            acc[key] = acc.get(key, 0.0) + b.time_share / hours
-    return {k: 1.0 / v for k, v in acc.items()}
+            bp = passes[(sr.stage.name, i)].bin_pass
+            fast_rev = scene.allowable_wear_mm / max(bp.rate1_mm_h.max(), bp.rate2_mm_h.max()) * 60 * b.input_speed_rpm
+            factors[(sr.stage.name, i)] = fast_rev / sr.history.life_revolutions
+            if b_wear(bp) > best:
+                top, best = res, b_wear(bp)
+    record = dict(top.surrogate, duty_factors={f"{k[0]} / bin {k[1] + 1}": v for k, v in factors.items()},
+                  duty_note="per bin on the gear surrogate: each bin's fast-model wear rates on each stage scaled by "
+                            "L_fast / L_surrogate of the bin alone; the stage table and band are those of the bin "
+                            "that wears most")
+    return factors, record

@@ -325,11 +325,9 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
             if fe:
                 raise InputError("--fe with a [[duty]] cycle: the FE flank wear runs one operating point; run "
                                  "the duty cycle on the fast model (without --fe)")
-            from lifepredict.gears.duty import predict_duty_life
-
-            why = "duty cycle: every bin on the fast model (Winkler path), wear summed by time share"
-            notes.append(f"gear surrogate not used: {why}")
-            res = replace(predict_duty_life(scene, calibration, force), surrogate={"used": False, "reason": why})
+            res, why = _duty_life(scene, calibration, force, surrogate)
+            if why is not None:
+                notes.append(f"gear surrogate not used: {why}")
         if res is None and surrogate and not fe:
             res, fallback = _surrogate_life(scene, calibration, force, progress)
             if fallback:
@@ -377,6 +375,33 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
         refusal.payload = payload
         raise refusal
     return payload
+
+
+def _duty_life(scene, calibration, force, surrogate: bool):
+    """(LifeResult of a [[duty]] scene, why the surrogate was not used or None): every bin on the gear
+    surrogate when each lies inside its envelope, else on the fast model (lifepredict.gears.duty)."""
+    from lifepredict.gears.duty import predict_duty_life
+    from lifepredict.gears.surrogate_life import OutsideEnvelope, shipped_model
+
+    fast = "duty cycle on the fast model (Winkler path), every bin, wear summed by time share"
+    if not surrogate:
+        why = f"direct simulation asked for; {fast}"
+    else:
+        try:
+            model = shipped_model()
+        except InputError as exc:
+            model, why = None, f"no gear surrogate model ({exc}); {fast}"
+        if model is not None:
+            try:
+                return predict_duty_life(scene, calibration, force, surrogate=model), None
+            except OutsideEnvelope as exc:
+                why = "a duty bin lies outside its envelope (" + "; ".join(exc.reasons) + f"); {fast}"
+    try:
+        res = predict_duty_life(scene, calibration, force)
+    except OutOfWindowError as exc:
+        exc.result = replace(exc.result, surrogate={"used": False, "reason": why})
+        raise
+    return replace(res, surrogate={"used": False, "reason": why}), why
 
 
 def _surrogate_life(scene, calibration, force, progress):
