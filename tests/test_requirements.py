@@ -69,3 +69,29 @@ def test_requirements_section_sets_target_and_volume_limit(tmp_path, capsys):
     assert d["feasible"] == 0 and d["best"] is None
     df = pd.read_csv(tmp_path / "o" / "designs.csv")
     assert (df["meets_target"] & df["in_window"]).any()
+
+
+def test_precision_limits_pick_the_smallest_design_that_meets_them(tmp_path, cal):
+    """max_backlash_increase_um: the smallest feasible stages wear most (narrow face), so a tight backlash
+    limit moves the recommendation to a wider face; the limit is met by the worn state at the target."""
+    from lifepredict.design.requirements import precision_at_target
+    from lifepredict.design.sweep import read_base
+    from lifepredict.design.spec import apply_design
+
+    base_text = GEAR.read_text(encoding="utf-8")
+    free = run_design(GEAR, ["scene.face_width_mm=0.4:0.8:3"], cal, tmp_path / "free", Target(hours=0.3),
+                      verify_k=0, method="scaled")
+    w0 = free["best"]["scene.face_width_mm"]
+    base = read_base(GEAR)
+    p0 = precision_at_target(apply_design(base, {"scene.face_width_mm": w0}), cal, 0.3, "p10")
+    # a limit just below the free recommendation's backlash increase at the target
+    limit = 0.99 * p0["backlash_increase_um"]
+    gear = tmp_path / "limited.toml"
+    gear.write_text(base_text + f"\n[requirements]\nmax_backlash_increase_um = {limit!r}\n", encoding="utf-8")
+    lim = run_design(gear, ["scene.face_width_mm=0.4:0.8:3"], cal, tmp_path / "lim", Target(hours=0.3),
+                     verify_k=0, method="scaled")
+    b = lim["best"]
+    assert b["scene.face_width_mm"] > w0
+    rec = b["precision_at_target"]
+    assert rec["checked"][0]["meets_limits"] is False and rec["checked"][-1]["meets_limits"] is True
+    assert rec["checked"][-1]["backlash_increase_um"] <= limit

@@ -23,6 +23,7 @@ import numpy as np
 from lifepredict.errors import PARAM_SLOT, InputError
 from lifepredict.design.model import ROW_KEYS, Design, DesignRow, DirectLifeModel
 from lifepredict.design.scaled_model import ScaledLifeModel
+from lifepredict.design.requirements import feasible_order, recommend
 from lifepredict.design.runner import cap_jobs
 from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
 from lifepredict.versions import library_versions
@@ -161,21 +162,6 @@ def _objective(df, objective: str):
     if vals.dtype == object:
         raise InputError(f"--objective {objective}: not a numeric column")
     return -vals if objective.startswith("-") else vals
-
-
-def pick_best(df, target: Target, quantile: str, objective: str):
-    """Index of the recommended design (None when nothing is feasible)."""
-    life = df[f"life_cycles_{quantile}"]
-    feas = df[df["feasible"]]
-    if feas.empty:
-        return None
-    if not target.given:
-        return int(life[feas.index].idxmax())
-    obj = _objective(df, objective)[feas.index]
-    vol = df["volume_mm3"]
-    # ties go to the smaller stage (for another objective), then to the longer life
-    order = sorted(feas.index, key=lambda i: (obj[i], vol[i] if objective != "volume_mm3" else 0.0, -life[i]))
-    return int(order[0])
 
 
 def _step(axis: VaryAxis, value):
@@ -456,7 +442,9 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
     timing["designs_per_s"] = len(designs) / max(timing["evaluate_s"], 1e-9)
     t1 = time.perf_counter()
     df = table(designs, rows, axes, target, quantile, base)
-    best_idx = pick_best(df, target, quantile, objective)
+    order = feasible_order(df, target, quantile, objective, _objective(df, objective)) if df["feasible"].any() else []
+    best_idx, precision = recommend(order, designs, base, calibration, target, quantile)
+    notes += [precision["note"]] if precision and best_idx is None else []
     sens, tcap, best = [], None, None
     if best_idx is not None:
         sens = sensitivity(model, base, axes, designs[best_idx].point, rows[best_idx], quantile)
@@ -464,6 +452,7 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
         if tcap is not None and model.method == "surrogate":
             tcap = solve_torque_capacity(tcap, model, base, designs, target, quantile)
         best = _best_summary(designs, rows, best_idx, quantile)
+        best["precision_at_target"] = precision
     timing["select_sensitivity_s"] = time.perf_counter() - t1
     t1 = time.perf_counter()
     ver = verify(designs, rows, df, best_idx, verify_k, calibration, jobs, backend, cache, progress, verify_fe,
