@@ -149,3 +149,17 @@ def test_per_bin_on_the_gear_surrogate():
     # the bins' corrected rate profiles are the fast model's shapes: they peak at one node (same limiting
     # point), so the harmonic rule is exact to round-off
     assert res2.life_hours["p50"] == pytest.approx(expected, rel=1e-9)
+
+
+def test_per_bin_factors_of_the_fast_model_itself_are_one(singles):
+    """The per-bin machinery (gear surrogate, FE) with the fast model's own single-bin lives as the model:
+    every factor is 1 (the cycle-jumping life equals the rate-based life) and the duty life is unchanged.
+    (The FE per bin, ``report --fe`` on a duty scene, runs minutes per bin: not run here.)"""
+    from lifepredict.gears.duty import bin_factors, duty_passes
+
+    cal = si3n4_calibration()
+    sc = scene_from_dict(_with_duty(BINS))
+    passes = duty_passes(sc, cal.kd)
+    factors, _ = bin_factors(sc, passes, lambda s: predict_life(s, cal, force=True))
+    # 1e-9: the Winkler path's wear rates are profile-independent, its life is the rate-based one to round-off
+    assert all(f == pytest.approx(1.0, rel=1e-9) for f in factors.values())

@@ -25,8 +25,9 @@ the other); reversed, the sun mesh loads the flank the ring mesh loads forward a
 planet flank sums the wear of both meshes over the radius (each mesh's profile interpolated onto the
 other's flank grid). The other gears' coast flanks are their own.
 
-The gear surrogate is per bin (``surrogate_factors``): each bin alone on the surrogate gives a life
-per stage; that bin's fast-model wear rates on that stage are scaled to it, then summed as above.
+The gear surrogate and the FE flank wear are per bin (``bin_factors``): each bin alone on the model
+gives a life per stage; that bin's fast-model wear rates on that stage are scaled to it, then summed
+as above (the fast model's profile shapes, the model's magnitudes).
 """
 from __future__ import annotations
 
@@ -229,20 +230,26 @@ def duty_scene(scene: GearScene) -> GearScene:
     return replace(scene, input_speed_rpm=mean_speed_rpm(bins), assumptions=assumptions + tuple(notes))
 
 
-def predict_duty_life(scene: GearScene, calibration, force: bool = False, surrogate=None):
+def predict_duty_life(scene: GearScene, calibration, force: bool = False, surrogate=None, fe: bool = False,
+                      positions: int | None = None, progress=None):
     """The life of the scene's duty cycle (a ``LifeResult`` with the duty's stage results; the window
     check covers every bin's operating points): on the fast model, or with ``surrogate`` (a gear
     surrogate model, or True for the shipped one) every bin's wear rates corrected per stage by the
-    surrogate (``surrogate_factors``; ``OutsideEnvelope`` when a bin lies outside it)."""
+    surrogate (``surrogate_factors``; ``OutsideEnvelope`` when a bin lies outside it), or with ``fe``
+    by the FE flank wear of each bin (``fe_factors``, ``positions`` per base pitch; minutes per bin)."""
     from lifepredict.errors import OutOfWindowError
     from lifepredict.gears.life import life_from_stages
 
     bins = duty_bins(scene)
     passes = duty_passes(scene, calibration.kd, bins)
-    factors, record = (None, None) if not surrogate else surrogate_factors(
-        scene, calibration, passes, None if surrogate is True else surrogate)
+    factors, record, how = None, None, {}
+    if fe:
+        factors, record = fe_factors(scene, calibration, passes, positions, progress)
+        how = {"wear_method": "fe"}
+    elif surrogate:
+        factors, record = surrogate_factors(scene, calibration, passes, None if surrogate is True else surrogate)
+        how = {"wear_method": "fe", "extrapolation": "surrogate"}
     stages, window, _ = duty_stage_results(scene, calibration.kd, scene.allowable_wear_mm, passes, factors)
-    how = {} if not surrogate else {"wear_method": "fe", "extrapolation": "surrogate"}
     try:
         res = life_from_stages(duty_scene(scene), calibration, stages, force, window_stages=window, **how)
     except OutOfWindowError as exc:
@@ -275,27 +282,48 @@ def duty_summary(scene: GearScene, calibration) -> dict:
                     "L = 1 / sum_i(share_i / L_i) where the bins limit at one flank point"}
 
 
-def surrogate_factors(scene: GearScene, calibration, passes: dict, model=None) -> tuple[dict, dict]:
-    """Per bin on the gear surrogate: ({(stage, bin index): L_fast / L_surrogate}, the surrogate record).
+def bin_factors(scene: GearScene, passes: dict, life_of_bin) -> tuple[dict, dict]:
+    """({(stage, bin index): L_fast / L_model}, {bin index: the model's LifeResult}) of a per-bin model.
 
-    Each bin alone (``bin_scene``) on the surrogate gives a life per stage; the factor scales that bin's
-    fast-model wear rates on that stage so that the bin alone has the surrogate's stage life (the surrogate
-    is an FE-trained correction of the same wear, theory §8.11). The record is the surrogate's of the bin
-    that wears most, with the factors (``duty_factors``)."""
-    from lifepredict.gears.surrogate_life import predict_life_surrogate
-
-    bins = duty_bins(scene)
-    factors, top, best = {}, None, -1.0
-    for i, b in enumerate(bins):
-        res = predict_life_surrogate(bin_scene(scene, b), calibration, model, force=True)
+    Each bin alone (``bin_scene``) on the model (``life_of_bin(scene) -> LifeResult``: the gear surrogate,
+    the FE flank wear) gives a life per stage; the factor scales that bin's fast-model wear rates on that
+    stage so that the bin alone has the model's stage life. Summed by time share as the fast model's."""
+    factors, results = {}, {}
+    for i, b in enumerate(duty_bins(scene)):
+        res = results[i] = life_of_bin(bin_scene(scene, b))
         for sr in res.stages:
             bp = passes[(sr.stage.name, i)].bin_pass
             fast_rev = scene.allowable_wear_mm / max(bp.rate1_mm_h.max(), bp.rate2_mm_h.max()) * 60 * b.input_speed_rpm
             factors[(sr.stage.name, i)] = fast_rev / sr.history.life_revolutions
-            if b_wear(bp) > best:
-                top, best = res, b_wear(bp)
+    return factors, results
+
+
+def _most_wearing_bin(scene: GearScene, passes: dict) -> int:
+    bins = duty_bins(scene)
+    return max(range(len(bins)), key=lambda i: max(b_wear(passes[(st.name, i)].bin_pass) for st in scene.stages))
+
+
+def surrogate_factors(scene: GearScene, calibration, passes: dict, model=None) -> tuple[dict, dict]:
+    """Per bin on the gear surrogate (``bin_factors``): (factors, the surrogate record of the bin that wears
+    most, with the factors as ``duty_factors``; the surrogate is an FE-trained correction, theory §8.11)."""
+    from lifepredict.gears.surrogate_life import predict_life_surrogate
+
+    factors, results = bin_factors(scene, passes, lambda s: predict_life_surrogate(s, calibration, model, force=True))
+    top = results[_most_wearing_bin(scene, passes)]
     record = dict(top.surrogate, duty_factors={f"{k[0]} / bin {k[1] + 1}": v for k, v in factors.items()},
                   duty_note="per bin on the gear surrogate: each bin's fast-model wear rates on each stage scaled by "
                             "L_fast / L_surrogate of the bin alone; the stage table and band are those of the bin "
                             "that wears most")
     return factors, record
+
+
+def fe_factors(scene: GearScene, calibration, passes: dict, positions: int | None = None,
+               progress=None) -> tuple[dict, dict]:
+    """Per bin on the FE flank wear (``report --fe``, ``bin_factors``): (factors, a record of them)."""
+    from lifepredict.gears.life import predict_life
+
+    factors, _ = bin_factors(scene, passes, lambda s: predict_life(s, calibration, force=True, wear="fe",
+                                                                   positions=positions, progress=progress))
+    return factors, {"used": False, "reason": "--fe: every duty bin on the FE flank wear, its rates summed by time "
+                                              "share", "duty_factors": {f"{k[0]} / bin {k[1] + 1}": v
+                                                                        for k, v in factors.items()}}

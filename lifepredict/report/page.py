@@ -322,10 +322,7 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
     try:
         res = None
         if scene.duty:      # a duty cycle: the fast model, every bin (lifepredict.gears.duty)
-            if fe:
-                raise InputError("--fe with a [[duty]] cycle: the FE flank wear runs one operating point; run "
-                                 "the duty cycle on the fast model (without --fe)")
-            res, why = _duty_life(scene, calibration, force, surrogate)
+            res, why = _duty_life(scene, calibration, force, surrogate, fe, positions, progress)
             if why is not None:
                 notes.append(f"gear surrogate not used: {why}")
         if res is None and surrogate and not fe:
@@ -377,13 +374,18 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
     return payload
 
 
-def _duty_life(scene, calibration, force, surrogate: bool):
-    """(LifeResult of a [[duty]] scene, why the surrogate was not used or None): every bin on the gear
-    surrogate when each lies inside its envelope, else on the fast model (lifepredict.gears.duty)."""
+def _duty_life(scene, calibration, force, surrogate: bool, fe: bool = False, positions=None, progress=None):
+    """(LifeResult of a [[duty]] scene, why the surrogate was not used or None): every bin on the FE flank
+    wear with ``fe``, else on the gear surrogate when each lies inside its envelope, else on the fast model
+    (lifepredict.gears.duty)."""
     from lifepredict.gears.duty import predict_duty_life
+    from lifepredict.gears.life import fe_positions
     from lifepredict.gears.surrogate_life import OutsideEnvelope, shipped_model
 
     fast = "duty cycle on the fast model (Winkler path), every bin, wear summed by time share"
+    if fe:
+        return predict_duty_life(scene, calibration, force, fe=True, positions=fe_positions(scene, positions),
+                                 progress=progress), "--fe: every duty bin on the FE flank wear"
     if not surrogate:
         why = f"direct simulation asked for; {fast}"
     else:
