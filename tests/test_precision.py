@@ -98,6 +98,8 @@ def test_report_target_pass_fail_and_state_at_hours(tmp_path, capsys, life):
     assert len(a["curves"]["hours"]) == len(a["curves"]["transmission_error_um"])
     html = (tmp_path / "a" / "report.html").read_text(encoding="utf-8")
     assert "State after" in html and "precision_vs_hours" in html and "Target" in html
+    # the page with the new blocks passes the headless browser check (skipped without Chromium)
+    _browser_check(tmp_path / "a" / "report.html", tmp_path)
     # a target above the P10 life fails
     main(args + ["--out", str(tmp_path / "b"), "--target-hours", f"{1.5 * lh['p90']}"])
     d = json.loads(capsys.readouterr().out)
@@ -110,3 +112,15 @@ def test_bad_hours_are_one_line_errors(tmp_path, capsys):
                  "--out", str(tmp_path / "x")])
     err = capsys.readouterr().err
     assert code == 2 and "--target-hours" in err and err.count("\n") == 1
+
+
+def _browser_check(page, tmp):
+    from tests.test_report_browser import chromium, render
+
+    try:
+        chromium()
+    except pytest.skip.Exception:
+        return
+    probe, log = render(page, tmp)
+    assert probe["images"] == 6 and probe["broken"] == 0 and probe["fetched"] == 0 and probe["errors"] == 0
+    assert not [line for line in log.splitlines() if "Uncaught" in line or ":CONSOLE" in line]
