@@ -43,7 +43,7 @@ def compare_one(path, calibration, target_hours: float | None = None) -> dict:
            "limiting": res.limiting.to_dict(), "window_share_inside": res.window.share_inside,
            "limiting_point_inside": res.window.limiting_point_inside, "extrapolated": res.forced,
            "method": {"wear": "giwm", "extrapolation": "giwm", "criterion": res.criterion.method,
-                      "words": "direct simulation (Winkler path), duty bins summed by time share"},
+                      "words": "Winkler path, duty summed"},
            "volume_mm3": stage_volume_mm3(scene), "duty_bins": max(len(scene.duty), 1),
            "target": None, "at_target": None}
     if hours is not None:

@@ -11,26 +11,35 @@ def _cell(v, sig: int = 4) -> str:
     return "&mdash;" if v is None else fmt(v, sig)
 
 
+def _column(d: dict) -> list:
+    """One design's cells, in the order of ``ROWS``."""
+    t, a, lim = d["target"] or {}, d["at_target"] or {}, d["limiting"]
+    lh = d["life_hours"]
+    verdict = "&mdash;" if not t else (f"<b>{'PASS' if t['pass'] else 'FAIL'}</b> ({fmt(t['hours'])} h at "
+                                       f"{t['quantile'].upper()})")
+    return [f"{fmt(lh['p10'], 3)} / {fmt(lh['p50'], 3)} / {fmt(lh['p90'], 3)}", verdict,
+            _cell(t.get("margin_p10"), 3), _cell(t.get("margin_p50"), 3),
+            esc(f"{lim['flank']}, r = {lim['flank_position_mm']:.4g} mm"),
+            f"{100 * d['window_share_inside']:.1f} %" + (" (EXTRAPOLATED)" if d["extrapolated"] else ""),
+            esc(d["method"]["words"]), _cell(d["volume_mm3"]), _cell(a.get("max_wear_um")),
+            _cell(a.get("backlash_increase_um")), _cell(a.get("transmission_error_um"))]
+
+
+ROWS = ("life P10 / P50 / P90 [h]", "target", "margin P10", "margin P50", "limiting point", "window share inside",
+        "method", "stage volume [mm^3]", "max wear at target [um]", "backlash increase at target [um]",
+        "loaded TE at target [um]")
+
+
 def render_compare(payload: dict) -> str:
-    rows = []
-    for d in payload["designs"]:
-        t, a, lim = d["target"] or {}, d["at_target"] or {}, d["limiting"]
-        verdict = "&mdash;" if not t else ("PASS" if t["pass"] else "FAIL")
-        rows.append([esc(d["name"]) + (" (EXTRAPOLATED)" if d["extrapolated"] else ""),
-                     f"{fmt(d['life_hours']['p10'], 3)} / {fmt(d['life_hours']['p50'], 3)} / "
-                     f"{fmt(d['life_hours']['p90'], 3)}",
-                     verdict, _cell(t.get("margin_p10"), 3), _cell(t.get("margin_p50"), 3),
-                     esc(f"{lim['gear']} ({lim['flank']}), r = {lim['flank_position_mm']:.4g} mm"),
-                     f"{100 * d['window_share_inside']:.1f} %", esc(d["method"]["words"]),
-                     _cell(d["volume_mm3"]), _cell(a.get("backlash_increase_um")),
-                     _cell(a.get("transmission_error_um"))])
-    head = ["design", "life P10 / P50 / P90 [h]", "target", "margin P10", "margin P50", "limiting point",
-            "window share inside", "method", "volume [mm^3]", "backlash increase at target [um]",
-            "loaded TE at target [um]"]
+    """compare.html: one column per design, one row per quantity."""
+    cols = [_column(d) for d in payload["designs"]]
+    rows = [[esc(name)] + [c[k] for c in cols] for k, name in enumerate(ROWS)]
+    head = [""] + [esc(d["name"]) for d in payload["designs"]]
     cal = payload["calibration"]
     body = ("<header><h1>Designs side by side</h1></header>"
             "<div class='card'><h3>Comparison</h3>" + _table(head, rows) +
-            "<p class='note'>Margin = life / target (&ge; 1 meets it). Backlash increase (normal, along the line "
-            "of action) and loaded transmission error at the target hours, P50, from the fast model's "
-            f"compliance. Calibration kD = {fmt(cal['kd'])} mm^3/(N mm) ({esc(cal['source'])}).</p></div>")
+            "<p class='note'>Margin = life / target (&ge; 1 meets it). Wear, backlash increase (normal, along the "
+            "line of action) and loaded transmission error at the target hours, P50, from the fast model's "
+            "compliance. EXTRAPOLATED: the limiting point lies outside the calibration window (life forced). "
+            f"Calibration kD = {fmt(cal['kd'])} mm^3/(N mm) ({esc(cal['source'])}).</p></div>")
     return _page("Designs side by side", body)
