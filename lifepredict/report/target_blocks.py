@@ -69,21 +69,19 @@ def _at_hours_card(a: dict) -> str:
     beyond = ("<p class='verdict bad'>beyond the life: the wear is extrapolated past the allowable depth</p>"
               if a["beyond_life"] else "")
     return (f"<div class='card'><h3>State after {fmt(a['hours'])} h</h3>{beyond}"
-            + _table(["quantile", "max wear [um]", "backlash increase [um]", "loaded TE [um]"], rows)
-            + f"<p class='note'>Backlash and transmission error {esc(a['direction'])}; transmission error from "
-              f"the {esc(a['model'])}.</p></div>")
+            + _table(["", "max wear [um]", "backlash incr. [um]", "loaded TE [um]"], rows)
+            + f"<p class='note'>Max wear: the deepest flank point; backlash increase (unloaded play) and loaded "
+              f"transmission error (TE) {esc(a['direction'])}; TE from the {esc(a['model'])}.</p></div>")
 
 
 def render_blocks(extras: dict) -> str:
-    """The cards of ``report_extras`` (empty when there are none)."""
-    parts = []
-    if "duty" in extras:
-        parts.append(_duty_card(extras["duty"]))
-    if "target" in extras:
-        parts.append(_target_card(extras["target"]))
-    if "at_hours" in extras:
-        parts.append(_at_hours_card(extras["at_hours"]))
-    return f"<h2>Requirements</h2><div class='grid'>{''.join(parts)}</div>" if parts else ""
+    """The cards of ``report_extras`` (empty when there are none): the duty table full width, then the
+    target and the state at H hours side by side."""
+    duty = _duty_card(extras["duty"]) if "duty" in extras else ""
+    pair = [f(extras[k]) for k, f in (("target", _target_card), ("at_hours", _at_hours_card)) if k in extras]
+    if not duty and not pair:
+        return ""
+    return "<h2>Requirements</h2>" + duty + (f"<div class='grid'>{''.join(pair)}</div>" if pair else "")
 
 
 def precision_figure(at_hours: dict):
