@@ -36,11 +36,12 @@ def main(repeats: int = 3) -> None:
         files[0].write_text(base, encoding="utf-8")
         files[1].write_text(base.replace("face_width_mm = 0.5", "face_width_mm = 0.7"), encoding="utf-8")
         files[2].write_text(base + DUTY, encoding="utf-8")
-        print("| run | designs | wall [s] |\n|---|---|---|")
+        # CPU time beside the wall time: on a shared machine the wall time carries the other jobs' load
+        print("| run | designs | wall [s] | CPU [s] |\n|---|---|---|---|")
         for k in range(repeats):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             run_compare(files, cal, t / f"out{k}", target_hours=0.8)
-            print(f"| {k + 1} | 3 | {time.perf_counter() - t0:.2f} |")
+            print(f"| {k + 1} | 3 | {time.perf_counter() - t0:.2f} | {time.process_time() - c0:.2f} |")
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ import json
 import time
 from pathlib import Path
 
-from lifepredict.errors import InputError, OutOfWindowError
+from lifepredict.errors import InputError
 from lifepredict.versions import library_versions
 
 COMPARE_KEYS = ("designs", "calibration", "target_hours", "seconds", "files", "versions")
@@ -30,10 +30,8 @@ def compare_one(path, calibration, target_hours: float | None = None) -> dict:
     from lifepredict.report.target_blocks import target_of
 
     scene = load_gear_scene(path)
-    try:
-        res = predict_duty_life(scene, calibration, force=False)
-    except OutOfWindowError:
-        res = predict_duty_life(scene, calibration, force=True)   # shown, marked extrapolated
+    # forced: a limiting point outside the window is shown, marked extrapolated (res.forced), not refused
+    res = predict_duty_life(scene, calibration, force=True)
     hours, q = target_of(scene, target_hours)
     row = {"file": str(path), "name": Path(path).stem, "kind": scene.kind,
            "life_hours": {k: float(v) for k, v in res.life_hours.items()},
