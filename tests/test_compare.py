@@ -26,6 +26,9 @@ def test_compare_json_has_every_column_per_design(compared, capsys):
     a, b, out, code = compared
     assert code == 0
     d = json.loads((out / "compare.json").read_text(encoding="utf-8"))
+    from lifepredict.design.compare import COMPARE_KEYS
+
+    assert set(d) == set(COMPARE_KEYS)
     assert [x["name"] for x in d["designs"]] == ["a", "b"]
     for x in d["designs"]:
         assert x["life_hours"]["p10"] <= x["life_hours"]["p50"] <= x["life_hours"]["p90"]
