@@ -87,6 +87,7 @@ def render_blocks(extras: dict) -> str:
 def precision_figure(at_hours: dict):
     """Max wear, backlash increase and transmission error against hours (a ``ReportFigure``)."""
     import matplotlib
+    import numpy as np
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -94,7 +95,7 @@ def precision_figure(at_hours: dict):
     from lifepredict.report.plots import ReportFigure, png_base64
 
     c = at_hours["curves"]
-    fig, ax = plt.subplots(figsize=(6.4, 3.4))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.6, 3.4))
     for key, label in (("max_wear_um", "max flank wear"), ("backlash_increase_um", "backlash increase"),
                        ("transmission_error_um", f"loaded TE ({at_hours['model']})")):
         ax.plot(c["hours"], c[key], marker="o", ms=3, label=label)
@@ -102,7 +103,16 @@ def precision_figure(at_hours: dict):
     ax.set_ylabel("um")
     ax.set_title("Wear and precision against hours (P50)")
     ax.legend(fontsize=7)
+    for st in at_hours["p50"]["stages"]:
+        for prof in st["profiles"]:
+            r = np.asarray(prof["radius_mm"])
+            bx.plot((r - r[0]) / (r[-1] - r[0]), prof["wear_um"], label=f"{prof['flank']} ({st['stage']})")
+    bx.set_xlabel("position on the active flank (0: smallest radius, 1: largest)")
+    bx.set_ylabel("wear depth [um]")
+    bx.set_title(f"Flank wear profiles after {at_hours['hours']:g} h (P50)")
+    bx.legend(fontsize=6)
     return ReportFigure("precision_vs_hours", "Wear, backlash and transmission error against hours", png_base64(fig),
-                        "Deepest flank wear, backlash increase (normal, along the line of action) and loaded "
-                        f"transmission error of the worn flanks from 0 to {at_hours['hours']:g} h at the P50 kD.")
-
+                        "Left: deepest flank wear, backlash increase (normal, along the line of action) and loaded "
+                        f"transmission error of the worn flanks from 0 to {at_hours['hours']:g} h at the P50 kD. "
+                        "Right: the wear profile of every loaded flank at that time along its active profile (radius "
+                        "scaled from the smallest to the largest loaded radius; the radii are in report.json).")
