@@ -95,3 +95,26 @@ def test_precision_limits_pick_the_smallest_design_that_meets_them(tmp_path, cal
     rec = b["precision_at_target"]
     assert rec["checked"][0]["meets_limits"] is False and rec["checked"][-1]["meets_limits"] is True
     assert rec["checked"][-1]["backlash_increase_um"] <= limit
+
+
+def test_design_on_a_duty_scene_runs_the_duty(tmp_path, cal):
+    """A [[duty]] base scene: the direct design model takes every bin (its life is report --direct's on the
+    same design), the scaled / surrogate models and an [operation] torque axis are refused."""
+    from lifepredict.report.page import run_report
+
+    duty = ("\n[[duty]]\ninput_torque_n_mm = 0.5\ninput_speed_rpm = 10000.0\ntime_share = 0.8\n"
+            "[[duty]]\ninput_torque_n_mm = 0.3\ninput_speed_rpm = 6000.0\ntime_share = 0.2\ndirection = \"reverse\"\n")
+    gear = tmp_path / "duty.toml"
+    gear.write_text(GEAR.read_text(encoding="utf-8") + duty, encoding="utf-8")
+    with pytest.raises(InputError, match="needs --method direct"):
+        run_design(gear, ["scene.face_width_mm=0.5:0.6:2"], cal, tmp_path / "x", Target(hours=0.3), verify_k=0)
+    with pytest.raises(InputError, match="bins set the loads"):
+        run_design(gear, ["operation.input_torque_n_mm=0.3:0.6:2"], cal, tmp_path / "y", Target(hours=0.3),
+                   verify_k=0, method="direct")
+    p = run_design(gear, ["scene.face_width_mm=0.5:0.6:2"], cal, tmp_path / "d", Target(hours=0.3), verify_k=0,
+                   method="direct")
+    rep = run_report(tmp_path / "d" / "best_design.toml", cal, tmp_path / "r", surrogate=False)
+    assert "duty" in rep
+    for q in ("p10", "p50", "p90"):
+        # the same duty simulation twice (design's direct model and report --direct): round-off
+        assert p["best"]["life_hours"][q] == pytest.approx(rep["life_hours"][q], rel=1e-9)

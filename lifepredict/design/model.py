@@ -215,7 +215,12 @@ def evaluate_direct(design: Design, cal_dict: dict, want_base: bool = False, fe:
     cal = WearCalibration.from_dict(cal_dict)
     try:
         # force: out-of-window designs keep a (marked) life so the maps show them
-        res = predict_life(scene, cal, force=True)
+        if scene.duty:      # a [[duty]] cycle: every bin, wear summed by time share (as report --direct)
+            from lifepredict.gears.duty import predict_duty_life
+
+            res = predict_duty_life(scene, cal, force=True)
+        else:
+            res = predict_life(scene, cal, force=True)
     except (InputError, ConvergenceError, ArithmeticError) as exc:
         return invalid_row(design.design_id, f"simulation: {exc}", "direct"), None, None
     fe_check = None

@@ -143,6 +143,9 @@ def requirement_axis(axis: VaryAxis, base: dict, lhs: bool = False) -> VaryAxis:
     grid, so that the recommendation is taken at the required load and speed; other axes unchanged."""
     if axis.key not in OPERATING_KEYS:
         return axis
+    if base.get("duty"):
+        raise InputError(f"--vary {axis.key}: the scene's [[duty]] bins set the loads and speeds; a sweep of "
+                         "[operation] would change nothing (vary a bin in the file instead)")
     if lhs:
         raise InputError(f"--vary {axis.key}: a load or speed is a requirement, not a design variable; with "
                          "--samples sweep design keys only (a grid --vary of it gives a capacity curve)")

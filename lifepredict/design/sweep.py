@@ -417,9 +417,13 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
 
     t0 = time.perf_counter()
     target = target or Target()
-    req = read_base(gear_path).get("requirements") or {}   # [requirements]: the flags override it
+    first = read_base(gear_path)
+    req = first.get("requirements") or {}   # [requirements]: the flags override it
     target = target if target.given or req.get("life_hours") is None else Target(hours=req["life_hours"])
     quantile = quantile or req.get("quantile", "p10")
+    if first.get("duty") and method != "direct":
+        raise InputError("a [[duty]] scene needs --method direct (the scaled and surrogate design models run one "
+                         "operating point); report and compare take the duty on every model")
     plan = plan_design(gear_path, vary, out_dir, quantile, samples, seed, objective, verify_k, jobs, backend,
                        cache_dir)
     model = make_model(method, calibration, plan.jobs, backend, plan.cache, progress, target=target,
