@@ -58,3 +58,19 @@ def test_compare_refuses_a_bad_target_in_one_line(tmp_path, capsys):
     code = main(["compare", str(shipped_scene_path()), *CAL, "--target-hours", "0", "--out", str(tmp_path)])
     err = capsys.readouterr().err
     assert code == 2 and "--target-hours" in err and err.count("\n") == 1
+
+
+def test_compare_checks_each_designs_materials(tmp_path, capsys):
+    base = shipped_scene_path().read_text(encoding="utf-8")
+    z = tmp_path / "z.toml"
+    z.write_text(base.replace('material = "si3n4"', 'material = "zro2"'), encoding="utf-8")
+    args = ["compare", str(shipped_scene_path()), str(z), *CAL, "--json"]
+    code = main(args + ["--out", str(tmp_path / "a")])
+    err = capsys.readouterr().err
+    # the Si3N4 calibration on ZrO2 gears: refused before any life is computed, as report refuses it
+    assert code == 2 and "--allow-material-mismatch" in err and err.count("\n") == 1
+    assert not (tmp_path / "a" / "compare.json").exists()
+    assert main(args + ["--out", str(tmp_path / "b"), "--allow-material-mismatch"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert [x["material_mismatch"] for x in d["designs"]] == [False, True]
+    assert d["designs"][1]["notes"][0].startswith("MATERIAL MISMATCH")

@@ -19,6 +19,8 @@ def register(subparsers) -> None:
     p.add_argument("--kd", type=float, metavar="X", help="wear coefficient kD [mm^3/(N*mm)] (with --window)")
     p.add_argument("--kd-ci", metavar="LO:HI", help="95 %% interval of --kd")
     p.add_argument("--window", metavar="P_LO:P_HI,V_LO:V_HI", help="calibration window with --kd (MPa, mm/s)")
+    p.add_argument("--allow-material-mismatch", action="store_true",
+                   help="use a calibration measured on other materials than a design's gears (marked per design)")
     p.add_argument("--out", default="compare-out", metavar="DIR", help="output directory (default compare-out)")
     add_json_flag(p)
     p.set_defaults(func=guarded(handler))
@@ -32,13 +34,14 @@ def handler(args) -> int:
     if args.target_hours is not None:
         require_positive("target hours", args.target_hours, "h", param="target_hours")
     cal = calibration_from_options(args.calibration, args.kd, args.window, args.kd_ci)
-    payload = run_compare(args.gears, cal, args.out, args.target_hours)
+    payload = run_compare(args.gears, cal, args.out, args.target_hours, args.allow_material_mismatch)
     lines = []
     for d in payload["designs"]:
         t = d["target"]
         lines.append(f"{d['name']}: life P10 {d['life_hours']['p10']:.4g} h, P50 {d['life_hours']['p50']:.4g} h"
                      + (f"; target {t['hours']:.4g} h {'PASS' if t['pass'] else 'FAIL'} (margin P10 "
-                        f"{t['margin_p10']:.3g})" if t else "") + f"; volume {d['volume_mm3']:.4g} mm^3")
+                        f"{t['margin_p10']:.3g})" if t else "") + f"; volume {d['volume_mm3']:.4g} mm^3"
+                     + "".join(f"\n  note: {n}" for n in d["notes"]))
     lines.append(f"written to {args.out}/compare.html")
     emit(args, payload, "\n".join(lines))
     return 0

@@ -21,6 +21,17 @@ COMPARE_KEYS = ("designs", "calibration", "target_hours", "seconds", "files", "v
 MAX_COMPARE = 20
 
 
+def material_check(path, calibration, allow: bool = False) -> tuple[list[str], bool]:
+    """``report``'s material check of one design (``calibration.materials.check_pair``): the calibration's
+    pin/disc against the design's meshes; a kD typed on the command line is not checked."""
+    if calibration.source == "command line":
+        return [], False
+    from lifepredict.calibration.materials import check_pair, scene_pairs
+    from lifepredict.gears.geometry import load_gear_scene
+
+    return check_pair(calibration, scene_pairs(load_gear_scene(path)), allow)
+
+
 def compare_one(path, calibration, target_hours: float | None = None) -> dict:
     """One design's row of the comparison (module doc)."""
     from lifepredict.design.model import stage_volume_mm3
@@ -53,8 +64,10 @@ def compare_one(path, calibration, target_hours: float | None = None) -> dict:
     return row
 
 
-def run_compare(paths, calibration, out_dir, target_hours: float | None = None) -> dict:
-    """compare.json and compare.html of the designs ``paths`` in ``out_dir``; returns the payload."""
+def run_compare(paths, calibration, out_dir, target_hours: float | None = None,
+                allow_material_mismatch: bool = False) -> dict:
+    """compare.json and compare.html of the designs ``paths`` in ``out_dir``; returns the payload. Every
+    design's material check runs first (a refused one is one ``InputError`` before any life is computed)."""
     from lifepredict.files import atomic_write, check_output_dir, dumps_json
 
     paths = [str(p) for p in paths]
@@ -62,7 +75,9 @@ def run_compare(paths, calibration, out_dir, target_hours: float | None = None) 
         raise InputError(f"compare takes 1..{MAX_COMPARE} gear files, got {len(paths)}")
     out = check_output_dir(out_dir)
     t0 = time.perf_counter()
-    rows = [compare_one(p, calibration, target_hours) for p in paths]
+    checks = [material_check(p, calibration, allow_material_mismatch) for p in paths]
+    rows = [dict(compare_one(p, calibration, target_hours), notes=n, material_mismatch=m)
+            for p, (n, m) in zip(paths, checks)]
     payload = {"designs": rows, "target_hours": target_hours, "files": ["compare.html", "compare.json"],
                "calibration": {"kd": calibration.kd, "kd_ci95": list(calibration.kd_ci95),
                                "window": calibration.window.to_dict(), "source": calibration.source},

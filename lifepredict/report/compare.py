@@ -22,12 +22,13 @@ def _column(d: dict) -> list:
             esc(f"{lim['flank']}, r = {lim['flank_position_mm']:.4g} mm"),
             f"{100 * d['window_share_inside']:.1f} %" + (" (EXTRAPOLATED)" if d["extrapolated"] else ""),
             esc(d["method"]["words"]), _cell(d["volume_mm3"]), _cell(a.get("max_wear_um")),
-            _cell(a.get("backlash_increase_um")), _cell(a.get("transmission_error_um"))]
+            _cell(a.get("backlash_increase_um")), _cell(a.get("transmission_error_um")),
+            "MATERIAL MISMATCH" if d.get("material_mismatch") else "&mdash;"]
 
 
 ROWS = ("life P10 / P50 / P90 [h]", "target", "margin P10", "margin P50", "limiting point", "window share inside",
         "method", "stage volume [mm^3]", "max wear at target [um]", "backlash increase at target [um]",
-        "loaded TE at target [um]")
+        "loaded TE at target [um]", "calibration material")
 
 
 def render_compare(payload: dict) -> str:
