@@ -23,6 +23,7 @@ COMMAND_MODULES = (
     "lifepredict.cli.report_cmd",
     "lifepredict.cli.design_cmd",
     "lifepredict.cli.plan_cmd",
+    "lifepredict.cli.compare_cmd",
     "lifepredict.cli.demo_cmd",
 )
 

@@ -23,11 +23,12 @@ import numpy as np
 from lifepredict.errors import PARAM_SLOT, InputError
 from lifepredict.design.model import ROW_KEYS, Design, DesignRow, DirectLifeModel
 from lifepredict.design.scaled_model import ScaledLifeModel
+from lifepredict.design.requirements import feasible_order, recommend
 from lifepredict.design.runner import cap_jobs
 from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
 from lifepredict.versions import library_versions
-from lifepredict.design.spec import (VaryAxis, apply_design, check_seed, check_sweep_size, design_id,
-                                     design_points, parse_vary, to_toml)
+from lifepredict.design.spec import (OPERATING_KEYS, VaryAxis, apply_design, check_seed, check_sweep_size, design_id,
+                                     design_points, parse_vary, requirement_axis, to_toml)
 
 DESIGN_KEYS = frozenset({"designs", "valid", "feasible", "best", "files", "seconds", "method", "quantile",
                          "target", "out_of_window", "invalid_reasons", "verification", "sensitivity",
@@ -118,7 +119,8 @@ def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, pro
     raise InputError(f"method must be 'surrogate', 'scaled' or 'direct', got {method!r}")
 
 
-def table(designs: list[Design], rows: list[DesignRow], axes: list[VaryAxis], target: Target, quantile: str):
+def table(designs: list[Design], rows: list[DesignRow], axes: list[VaryAxis], target: Target, quantile: str,
+          base: dict | None = None):
     import pandas as pd
 
     data, cols = {a.key: [d.point[a.key] for d in designs] for a in axes}, [r.to_dict() for r in rows]
@@ -138,6 +140,15 @@ def table(designs: list[Design], rows: list[DesignRow], axes: list[VaryAxis], ta
     else:
         df["meets_target"] = df["valid"] & life.notna()
     df["feasible"] = df["valid"] & df["in_window"] & df["meets_target"]
+    # requirements apart from design variables: only a design at the required load and speed ([operation]) may
+    # be recommended; the other rows of a torque/speed axis are its capacity curve. Then the volume limit.
+    req = (base or {}).get("requirements") or {}
+    df["at_requirement"] = True
+    for a in axes:
+        if a.key in OPERATING_KEYS:
+            df["at_requirement"] &= df[a.key] == float(base["operation"][a.key.split(".")[1]])
+    df["feasible"] &= df["at_requirement"]
+    df["feasible"] &= df["volume_mm3"] <= req.get("max_volume_mm3", np.inf)
     # as report's CSVs: a life whose limiting point is outside the window is an extrapolation
     df["extrapolated"] = df["valid"] & ~df["in_window"]
     return df
@@ -151,21 +162,6 @@ def _objective(df, objective: str):
     if vals.dtype == object:
         raise InputError(f"--objective {objective}: not a numeric column")
     return -vals if objective.startswith("-") else vals
-
-
-def pick_best(df, target: Target, quantile: str, objective: str):
-    """Index of the recommended design (None when nothing is feasible)."""
-    life = df[f"life_cycles_{quantile}"]
-    feas = df[df["feasible"]]
-    if feas.empty:
-        return None
-    if not target.given:
-        return int(life[feas.index].idxmax())
-    obj = _objective(df, objective)[feas.index]
-    vol = df["volume_mm3"]
-    # ties go to the smaller stage (for another objective), then to the longer life
-    order = sorted(feas.index, key=lambda i: (obj[i], vol[i] if objective != "volume_mm3" else 0.0, -life[i]))
-    return int(order[0])
 
 
 def _step(axis: VaryAxis, value):
@@ -392,9 +388,13 @@ def plan_design(gear_path, vary: list[str], out_dir, quantile: str = "p10", samp
     else:  # the default cache lives inside --out: a file there is a file where a folder must go
         cache = check_output_dir(out / "cache")
     base = read_base(gear_path)
-    axes = tuple(parse_vary(v, base, lhs=samples is not None) for v in vary)
+    axes = tuple(requirement_axis(parse_vary(v, base, lhs=samples is not None), base, samples is not None)
+                 for v in vary)
     n = check_sweep_size(list(axes), samples)
     key = objective[1:] if objective.startswith("-") else objective
+    if key in OPERATING_KEYS:
+        raise InputError(f"--objective {objective}: torque and speed are requirements, not design variables "
+                         "(a --vary of them is a capacity curve); minimise a design's volume_mm3 or a design key")
     if key not in {a.key for a in axes if a.numeric} | set(NUMERIC_ROW_KEYS) | {TORQUE_KEY}:
         raise InputError(f"--objective {objective}: no such numeric column (a numeric varied key, volume_mm3, "
                          "life_cycles_p10, ...)")
@@ -417,6 +417,13 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
 
     t0 = time.perf_counter()
     target = target or Target()
+    first = read_base(gear_path)
+    req = first.get("requirements") or {}   # [requirements]: the flags override it
+    target = target if target.given or req.get("life_hours") is None else Target(hours=req["life_hours"])
+    quantile = quantile or req.get("quantile", "p10")
+    if first.get("duty") and method != "direct":
+        raise InputError("a [[duty]] scene needs --method direct (the scaled and surrogate design models run one "
+                         "operating point); report and compare take the duty on every model")
     plan = plan_design(gear_path, vary, out_dir, quantile, samples, seed, objective, verify_k, jobs, backend,
                        cache_dir)
     model = make_model(method, calibration, plan.jobs, backend, plan.cache, progress, target=target,
@@ -438,8 +445,10 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
     timing["evaluate_s"] = time.perf_counter() - t1
     timing["designs_per_s"] = len(designs) / max(timing["evaluate_s"], 1e-9)
     t1 = time.perf_counter()
-    df = table(designs, rows, axes, target, quantile)
-    best_idx = pick_best(df, target, quantile, objective)
+    df = table(designs, rows, axes, target, quantile, base)
+    order = feasible_order(df, target, quantile, objective, _objective(df, objective)) if df["feasible"].any() else []
+    best_idx, precision = recommend(order, designs, base, calibration, target, quantile)
+    notes += [precision["note"]] if precision and best_idx is None else []
     sens, tcap, best = [], None, None
     if best_idx is not None:
         sens = sensitivity(model, base, axes, designs[best_idx].point, rows[best_idx], quantile)
@@ -447,6 +456,7 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
         if tcap is not None and model.method == "surrogate":
             tcap = solve_torque_capacity(tcap, model, base, designs, target, quantile)
         best = _best_summary(designs, rows, best_idx, quantile)
+        best["precision_at_target"] = precision
     timing["select_sensitivity_s"] = time.perf_counter() - t1
     t1 = time.perf_counter()
     ver = verify(designs, rows, df, best_idx, verify_k, calibration, jobs, backend, cache, progress, verify_fe,
@@ -476,7 +486,8 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
                         **({"material_mismatch": True} if material_mismatch else {})},
         "geometries": stats.get("geometries", len(designs) if method == "direct" else None),
         "varied": [{"key": a.key, "kind": a.kind, "values": list(a.values) if samples is None else
-                    (list(a.values) if a.kind == "category" else [a.lo, a.hi])} for a in axes],
+                    (list(a.values) if a.kind == "category" else [a.lo, a.hi]),
+                    "role": "requirement (capacity curve)" if a.key in OPERATING_KEYS else "design"} for a in axes],
         "warnings": notes + warnings, "timing": timing,
     }
     from lifepredict.design.page import write_html

@@ -190,7 +190,8 @@ def _write_csvs(res: LifeResult, out: Path) -> list[str]:
 
 
 def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_check: dict | None = None,
-                 notes: list[str] = (), extra_files: list[str] = (), material_mismatch: bool = False) -> dict:
+                 notes: list[str] = (), extra_files: list[str] = (), material_mismatch: bool = False,
+                 extras: dict | None = None) -> dict:
     """report.json, report.html and the CSV tables of a computed life; ``notes`` go first in the warnings
     (after the REFUSED line of a refused life). ``extra_files``: files the caller wrote to ``out_dir``
     (report.json ``files``). ``material_mismatch``: the calibration was allowed on another material
@@ -204,7 +205,17 @@ def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_che
         payload["calibration"]["material_mismatch"] = True
     files = _write_csvs(res, out)
     payload["files"] = files + list(extra_files) + ["report.html", "report.json"]
-    (out / "report.html").write_text(render_report(payload, report_figures(res)), encoding="utf-8")
+    from lifepredict.report.target_blocks import precision_figure, render_blocks
+
+    extras = extras or {}
+    payload.update(extras)      # duty / target / at_hours: only when there (target_blocks.OPTIONAL_REPORT_KEYS)
+    figures = report_figures(res) + ([precision_figure(extras["at_hours"])] if "at_hours" in extras else [])
+    html = render_report(payload, figures)
+    blocks = render_blocks(extras)
+    if blocks:
+        at = html.find("<h2>Gear set</h2>")
+        html = html[:at] + blocks + html[at:] if at >= 0 else html
+    (out / "report.html").write_text(html, encoding="utf-8")
     from lifepredict.files import to_jsonable
 
     (out / "report.json").write_text(json.dumps(to_jsonable(payload), indent=2, allow_nan=False), encoding="utf-8")
@@ -253,7 +264,8 @@ def fe_pitch_check(res: LifeResult) -> dict:
 
 def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = False, fe: bool = False,
                progress=None, notes: list[str] = (), surrogate: bool = True, positions: int | None = None,
-               reuse_from=None, material_mismatch: bool = False) -> dict:
+               reuse_from=None, material_mismatch: bool = False, target_hours: float | None = None,
+               at_hours: float | None = None) -> dict:
     """Scene file + calibration -> report files in ``out_dir``; returns the JSON payload.
 
     The life comes from the gear wear surrogate (FE-trained, ``method.extrapolation`` =
@@ -274,9 +286,14 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
     fallback = None
     store = None    # (key, histories or None) of a direct simulation
     refusal = None
+    why = None
     try:
         res = None
-        if surrogate and not fe:
+        if scene.duty:      # a duty cycle: the fast model, every bin (lifepredict.gears.duty)
+            res, why = _duty_life(scene, calibration, force, surrogate, fe, positions, progress)
+            if why is not None:
+                notes.append(f"gear surrogate not used: {why}")
+        if res is None and surrogate and not fe:
             res, fallback = _surrogate_life(scene, calibration, force, progress)
             if fallback:
                 notes.append(f"gear surrogate not used: {fallback}; life from the direct simulation (Winkler path)")
@@ -300,7 +317,7 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
         if res is None:     # refused before a life was computed
             write_refusal(out_dir, scene, calibration, str(exc))
             raise
-        if store is not None:
+        if why is not None:
             res = replace(res, surrogate={"used": False, "reason": why})
         refusal = exc
     fe_check = None
@@ -315,12 +332,47 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
         Path(out_dir).mkdir(parents=True, exist_ok=True)
         save_histories(Path(out_dir) / HISTORY_FILE, store[0], {sr.stage.name: sr.history for sr in res.stages})
         extra = [HISTORY_FILE]
+    from lifepredict.report.target_blocks import report_extras
+
+    extras = report_extras(res, target_hours, at_hours, fe_precision=fe)
     payload = write_report(res, out_dir, contact, fe_check, notes=notes, extra_files=extra,
-                           material_mismatch=material_mismatch)
+                           material_mismatch=material_mismatch, extras=extras)
     if refusal is not None:
         refusal.payload = payload
         raise refusal
     return payload
+
+
+def _duty_life(scene, calibration, force, surrogate: bool, fe: bool = False, positions=None, progress=None):
+    """(LifeResult of a [[duty]] scene, why the surrogate was not used or None): every bin on the FE flank
+    wear with ``fe``, else on the gear surrogate when each lies inside its envelope, else on the fast model
+    (lifepredict.gears.duty)."""
+    from lifepredict.gears.duty import predict_duty_life
+    from lifepredict.gears.life import fe_positions
+    from lifepredict.gears.surrogate_life import OutsideEnvelope, shipped_model
+
+    fast = "duty cycle on the fast model (Winkler path), every bin, wear summed by time share"
+    if fe:
+        return predict_duty_life(scene, calibration, force, fe=True, positions=fe_positions(scene, positions),
+                                 progress=progress), "--fe: every duty bin on the FE flank wear"
+    if not surrogate:
+        why = f"direct simulation asked for; {fast}"
+    else:
+        try:
+            model = shipped_model()
+        except InputError as exc:
+            model, why = None, f"no gear surrogate model ({exc}); {fast}"
+        if model is not None:
+            try:
+                return predict_duty_life(scene, calibration, force, surrogate=model), None
+            except OutsideEnvelope as exc:
+                why = "a duty bin lies outside its envelope (" + "; ".join(exc.reasons) + f"); {fast}"
+    try:
+        res = predict_duty_life(scene, calibration, force)
+    except OutOfWindowError as exc:
+        exc.result = replace(exc.result, surrogate={"used": False, "reason": why})
+        raise
+    return replace(res, surrogate={"used": False, "reason": why}), why
 
 
 def _surrogate_life(scene, calibration, force, progress):
