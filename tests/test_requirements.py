@@ -34,8 +34,11 @@ def test_a_torque_vary_never_becomes_the_recommendation(tmp_path, cal):
     # designs at the low torques meet the target with the same stage and a longer life: the old tie-break
     # (smaller stage, then longer life) would have recommended the lowest torque
     low = df[(df["operation.input_torque_n_mm"] < BASE_TORQUE) & df["meets_target"] & df["in_window"]]
+    # (a smaller face at a lower torque can carry the same load per face width: the same life to
+    # round-off, hence >= with 1e-12; at least one such design is strictly smaller)
     same = low[low["volume_mm3"] <= p["best"]["volume_mm3"] * (1 + 1e-12)]
-    assert not same.empty and (same["life_cycles_p10"] > p["best"]["life_cycles"]["p10"]).all()
+    assert not same.empty and (same["life_cycles_p10"] >= p["best"]["life_cycles"]["p10"] * (1 - 1e-12)).all()
+    assert (same["volume_mm3"] < p["best"]["volume_mm3"] * (1 - 1e-12)).any()
     # the recommended design is the smallest at the requirement that meets the target
     at = df[(df["operation.input_torque_n_mm"] == BASE_TORQUE) & df["in_window"] & df["meets_target"]]
     assert p["best"]["volume_mm3"] == at["volume_mm3"].min()
