@@ -43,16 +43,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lifepredict.errors import InputError, require_nonnegative, require_positive
+from lifepredict.errors import InputError, require_positive
 from lifepredict.physics import gear_geometry as gg
 from lifepredict.physics.hertz import line_half_width_mm
 from lifepredict.physics.materials import Material
 from lifepredict.progress import blas_threads
 
-from fem.contact import contact_edges, solve_lcp
 from fem.elasticity import isotropic_stiffness, lame_mpa
 from fem.ordering import SchurFactor, nested_dissection, node_adjacency, resolve_backend
 from fem.gear_mesh import RefineTarget, ToothSpec, sector_mesh, tooth_outline
+from fem.tooth_condensed import CondensedToothContact, contact_result, solve_contact
 from fem.tooth_fields import export_vtu, max_principal_mpa, plane_stress_mpa  # noqa: F401  (export_vtu: re-exported)
 from fem.tooth_pair import PairContact, ToothContactResult, ToothPair  # noqa: F401  (ToothPair: re-exported)
 
@@ -429,44 +429,14 @@ class ToothContactModel:
         load P_k (an implicit wear increment over a cycle jump: rank-one blocks added to M).
         """
         t0 = time.perf_counter()
-        load = require_positive("load_n_mm", load_n_mm, "N/mm")
-        mu = require_nonnegative("friction", friction)
-        m = self.m_ee + (mu * self.m_et * self.sign_v[None, :] if mu else 0.0)
-        if pair_compliance_mm_per_n is not None:
-            m = m.copy()
-            for i1, c in zip(self.pair_slices_v, pair_compliance_mm_per_n):
-                m[np.ix_(i1, i1)] += float(c)
-        b = self.g0_v.copy()
-        if gap_offset_mm is not None:
-            b = b + np.asarray(gap_offset_mm, dtype=float)
-        w = 1.0 + mu * self.sign_v * self.xi_v / self.pair.rb1
-        lam, delta, active, history = solve_lcp(m, b, load, initial_active=self._last_active, weights=w)
-        self._last_active = active
-        gap = b - delta + m @ lam
-        p = lam / self.d_mortar
-        f = self.w_mortar @ p                      # consistent nodal forces on all flank nodes
-        pairs = []
-        for ip, (k, x, pt, bh, rho1, rho2) in enumerate(self.points):
-            i1 = self.pair_slices_v[ip]
-            tt = self.t_v[i1]
-            act = active[i1]
-            edge_lo, edge_hi = self.truncated[ip]
-            if np.any(act) and ((act[0] and not edge_lo) or (act[-1] and not edge_hi)):
-                raise InputError(f"mesh position xi = {self.xi_mm:.6g} mm: the contact of pair {k} reaches the "
-                                 "edge of its candidate zone (tip contact or zone too small); raise zone")
-            if np.count_nonzero(act) >= 2:
-                left, right = contact_edges(tt, p[i1], gap[i1])
-            else:
-                left = right = 0.0
-            pairs.append(PairContact(k, x, tt, p[i1], gap[i1], float(lam[i1].sum()), float(p[i1].max()),
-                                     0.5 * (right - left), (left, right), float(self.sign_v[i1][0]),
-                                     rho1, rho2))
-        te_um = 1e3 * delta
-        stress = self.root_stress(f, mu)
-        ref = max(pairs, key=lambda q: q.load_n_mm)
-        return ToothContactResult(self.xi_mm, load, mu, pairs, te_um, load / te_um, stress,
-                                  max(q.max_pressure_mpa for q in pairs), ref.half_width_mm, self.n_dofs,
-                                  len(history), time.perf_counter() - t0, {"forces": f, "pressure": p})
+        pairs, f, p, te_um, iterations, load, mu = solve_contact(self, load_n_mm, friction, gap_offset_mm,
+                                                                 pair_compliance_mm_per_n)
+        return contact_result(self, pairs, f, p, te_um, iterations, load, mu, self.root_stress(f, mu), t0)
+
+    def condensed(self) -> CondensedToothContact:
+        """This position's contact operator alone (fem/tooth_condensed.py): solves as this model without
+        the root stress, holding ~0.2 MB instead of the meshes, bases, stiffness and factorisation."""
+        return CondensedToothContact(self)
 
     # -------------------------------------------------------------------------------- fields
     def displacement(self, name: str, f: np.ndarray, mu: float) -> np.ndarray:

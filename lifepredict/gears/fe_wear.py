@@ -164,7 +164,8 @@ class FEMeshWear:
     """
 
     def __init__(self, scene, stage, n_positions: int = FE_POSITIONS_DEFAULT, mesh_size: float = 0.15, zone: float = 4.0,
-                 friction: float = 0.0, n_nodes: int | None = None, band_smoothing: bool = False, progress=None):
+                 friction: float = 0.0, n_nodes: int | None = None, band_smoothing: bool = False, progress=None,
+                 condensed: bool = True):
         from fem.tooth_contact import ToothContactModel
 
         self.scene, self.stage = scene, stage
@@ -173,6 +174,9 @@ class FEMeshWear:
         self.friction = friction
         self.mesh_size, self.zone = mesh_size, zone
         self.band_smoothing = band_smoothing
+        # keep each position's contact operator only (fem/tooth_condensed.py: ~0.2 MB instead of ~0.3 GB a
+        # position); False keeps the full models (their root stress, VTU), for comparison
+        self.condensed = condensed
         if n_nodes is None:
             # flank grid fine enough to resolve the contact band: spacing <= b/4 (b at the pitch point load)
             from lifepredict.physics.hertz import line_contact
@@ -198,6 +202,8 @@ class FEMeshWear:
 
     def _build(self, xi, zone, mesh_size):
         model = self._cls(self.pair, xi, self.stage.load_n_mm, mesh_size=mesh_size, zone=zone)
+        if self.condensed:
+            model = model.condensed()
         model._flank_map = self._flank_map(model)
         return model
 
