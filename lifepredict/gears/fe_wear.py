@@ -337,6 +337,10 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
     revs, hh1, hh2, life, first, last, rejected, warnings = jump_to_allowable(
         rates, fw.grids[0].s_mm.size, allowable_mm, tol, max_jumps, implicit=True, label="FE wear",
         on_accept=accepted)
+    # the window check and the report read the band pressure of the FE state, not the per-node FE maximum
+    from lifepredict.gears.fe_band import with_band_pressure
+
+    first, last = with_band_pressure(fw, first, hh1[0], hh2[0]), with_band_pressure(fw, last, hh1[-1], hh2[-1])
     # resolution in mesh positions: the roughest load curve of the accepted jumps (load_roughness)
     roughness = max([last.load_roughness] + [mp.load_roughness for _, mp in passes])
     n_positions = len(fw.positions)
