@@ -110,3 +110,44 @@ class CondensedToothContact:
         t0 = time.perf_counter()
         out = solve_contact(self, load_n_mm, friction, gap_offset_mm, pair_compliance_mm_per_n)
         return contact_result(self, *out, root_stress={}, t0=t0)
+
+
+#: position models built at once (threads) by ``build_positions``: two, the cores of the machine these
+#: targets are set on; more would hold more full models (~0.3 GB each) at a time for little gain
+BUILD_THREADS = 2
+
+
+def build_positions(build, positions, threads: int | None = None, progress=None) -> list:
+    """``[build(xi) for xi in positions]``, up to ``threads`` (default ``BUILD_THREADS``, capped at the
+    cores this process may use) built at once in threads. ``build`` returns the condensed operator, so at
+    most ``threads`` full models (meshes, factorisations) are alive at a time. Threads, not processes:
+    SuperLU's factorisation (scipy) releases the GIL, so two builds overlap there without copying the
+    process; CHOLMOD (scikit-sparse 0.4) holds it, so with it the builds mostly take turns (same results,
+    less gain). ``progress(j)`` after each finished build, in order. The results are the serial ones:
+    each build is independent and deterministic."""
+    import os
+    from concurrent.futures import ThreadPoolExecutor
+
+    from lifepredict.progress import blas_threads
+
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - macOS / Windows
+        cores = os.cpu_count() or 1
+    n = max(1, min(BUILD_THREADS if threads is None else int(threads), cores, len(positions)))
+    if n == 1:
+        out = []
+        for j, xi in enumerate(positions):
+            out.append(build(xi))
+            if progress:
+                progress(j)
+        return out
+    # one BLAS limit around all threads (the builds' own nested limits then restore this one, not the caller's)
+    with blas_threads(), ThreadPoolExecutor(max_workers=n) as pool:
+        futures = [pool.submit(build, xi) for xi in positions]
+        out = []
+        for j, fut in enumerate(futures):
+            out.append(fut.result())
+            if progress:
+                progress(j)
+        return out

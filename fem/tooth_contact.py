@@ -29,7 +29,9 @@ displacement per tangential force) the gap is
 
     g = g0 + offset - rb1 theta + M f,   M = C1_ee + P C2_ee P^T + mu (C1_et + P C2_et P^T) S,
 
-S = diag(sign(v1 - v2)) (Coulomb friction in gross sliding, on the pinion -mu f S e_t),
+S = diag(s_a) (Coulomb friction in gross sliding, on the pinion -mu f S e_t; s_a the sliding sign of
+each flank node's own flank points, sign(v1 - v2), hat-averaged on the mortar vertices, so it turns
+over inside a band that straddles the pitch point: fem/tooth_friction.py),
 and the torque balance sum f_i (1 + mu s_i xi_i / rb1) = T / rb1 = P' closes the system,
 solved exactly by the active-set LCP of fem/contact.py. Load sharing between the engaged
 pairs comes out of the coupled compliance (tooth bending, shear, rim and Hertz flattening).
@@ -53,6 +55,7 @@ from fem.elasticity import isotropic_stiffness, lame_mpa
 from fem.ordering import SchurFactor, nested_dissection, node_adjacency, resolve_backend
 from fem.gear_mesh import RefineTarget, ToothSpec, sector_mesh, tooth_outline
 from fem.tooth_condensed import CondensedToothContact, contact_result, solve_contact
+from fem.tooth_friction import mortar_signs, sliding_signs
 from fem.tooth_fields import export_vtu, max_principal_mpa, plane_stress_mpa  # noqa: F401  (export_vtu: re-exported)
 from fem.tooth_pair import PairContact, ToothContactResult, ToothPair  # noqa: F401  (ToothPair: re-exported)
 
@@ -330,7 +333,7 @@ class ToothContactModel:
         n1, n2 = b1.cand.size, b2.cand.size
         interp = np.zeros((n1, n2))
         g0 = np.zeros(n1)
-        sign = np.zeros(n1)
+        slip = np.zeros(n1)
         self.pair_slices = []
         self.truncated = []       # per pair: (low end, high end) of the zone is a flank end, not the zone limit
         for ip, (k, x, p, b, rho1, rho2) in enumerate(self.points):
@@ -357,19 +360,20 @@ class ToothContactModel:
             u2 = rho2 / pair.rb2 + np.linspace(-1, 1, 4001) * span / rho2
             u2 = u2[u2 > 1e-9]
             c2 = _flank_curve(self.c2, pair.rb2, self.tau0_2 + 2 * math.pi * k2 / pair.gear.teeth, u2)
-            n_of_t = []
-            for c in (c1, c2):
+            n_of_t, u_of_t = [], []
+            for c, u in ((c1, u1), (c2, u2)):
                 d = c - p[:, None]
                 tc, nc = d.T @ self.et, d.T @ self.e
                 o = np.argsort(tc)
                 n_of_t.append(np.interp(t1, tc[o], nc[o]))
+                u_of_t.append(np.interp(t1, tc[o], u[o]))     # roll parameter of the flank point at t
             g0[i1] = np.where(covered, n_of_t[1] - n_of_t[0], 1.0 * self.pair.pinion.module_mm)
-            v_rel = x / pair.rb1 - rho2 / pair.rb2       # (v1 - v2)/(omega1 rb1) with omega2 = omega1 rb1/rb2
-            sign[i1] = np.sign(v_rel) if abs(v_rel) > 1e-12 else 0.0
+            slip[i1] = u_of_t[0] - u_of_t[1]      # (v1 - v2)/(omega1 rb1) of each node's own flank points
             self.pair_slices.append(i1)
         self.interp = interp
         self.g0 = g0
-        self.sliding_sign = sign
+        self.slip = slip
+        self.sliding_sign = sliding_signs(slip, np.zeros(n1))
         self.c_ee = b1.c_ee + interp @ b2.c_ee @ interp.T
         self.c_et = b1.c_et + interp @ b2.c_et @ interp.T
         self.xi_of_candidate = np.array([self.points[ip][1] for ip in b1.cand_pair])
@@ -412,7 +416,8 @@ class ToothContactModel:
         self.m_et = wd.T @ self.c_et @ wd
         self.g0_v = wd.T @ self.g0
         self.vertex = cols
-        self.sign_v = self.sliding_sign[cols]
+        # friction factor of each vertex: its own sliding sign, hat-averaged (fem/tooth_friction.py)
+        self.sign_v = mortar_signs(pts, self.slip, cols, self.pair_slices)
         self.xi_v = self.xi_of_candidate[cols]
         self.pair_slices_v = [np.flatnonzero(np.isin(cols, i1)) for i1 in self.pair_slices]
         self.t_v = b1.t[cols]
@@ -442,7 +447,9 @@ class ToothContactModel:
     def displacement(self, name: str, f: np.ndarray, mu: float) -> np.ndarray:
         """Elastic displacement (local axes of the body's sector, clamped rim/cut faces) under the contact forces."""
         body = self.bodies[name]
-        q = mu * self.sliding_sign * f
+        # tangential nodal forces consistent with the LCP's friction (mu s_a p_a at the vertices): f = W p
+        p = np.linalg.lstsq(self.w_mortar, f, rcond=None)[0]
+        q = mu * (self.w_mortar @ (self.sign_v * p))
         if name == "pinion":
             fn, ft = -f, -q
         else:

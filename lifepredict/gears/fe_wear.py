@@ -191,12 +191,13 @@ class FEMeshWear:
         # positions over one base pitch, offset so no pair sits exactly on a path end (tip edge)
         self.positions = g.xi_start_mm + (np.arange(n_positions) + 0.5) / n_positions * pb
         self._cls = ToothContactModel
-        self.models = []
         t0 = time.perf_counter()
-        for j, xi in enumerate(self.positions):
-            self.models.append(self._build(xi, zone, mesh_size))
-            if progress:
-                progress(f"FE wear {stage.name}: position model {j + 1}/{n_positions} built")
+        from fem.tooth_condensed import build_positions
+
+        self.models = build_positions(lambda xi: self._build(xi, zone, mesh_size), self.positions,
+                                      threads=None if condensed else 1, progress=progress and (
+                                          lambda j: progress(f"FE wear {stage.name}: position model {j + 1}/"
+                                                             f"{n_positions} built")))
         self.build_s = time.perf_counter() - t0
         self.n_solves = 0
 
