@@ -19,8 +19,16 @@ Tables (printed, and written as JSON with --json):
      imports, build, solve, JSON). p_max error vs Hertz (of the pair with the highest pressure, with its
      FE load and flank radii) and the largest relative difference of the results between the two versions (max_pressure_mpa,
      load_share, mesh_stiffness_n_mm_um, transmission_error_um, root_stress_mpa; must stay <= 1e-9).
+  5. --memory: bounded memory of the FE flank wear (issue 21 item 5). (a) per position: resident memory
+     of one full position model (``ToothContactModel``: meshes, bases, stiffness, factorisation) against
+     its condensed contact operator (``.condensed()``, what ``FEMeshWear`` keeps), both stages of the
+     shipped planetary; (b) ``lifepredict report --fe`` in a fresh process (wall and CPU time, peak
+     resident memory of the process) against the position count, on the shipped planetary and on a ZrO2
+     micro planetary of the design space (sun 20, planet 16, ring 52, m 0.15, 4 planets: the issue's).
+     Targets: shipped <= 30 s and <= 1.5 GB; design space <= 60 s and <= 2 GB (2-core machine).
 "time" is the wall time of one build + solve in this process (the machine is shared: fluctuates).
-Usage: python benchmarks/bench_gear_fe.py [--quick] [--wear] [--compare [REF] [--runs N]] [--json OUT.json]
+Usage: python benchmarks/bench_gear_fe.py [--quick] [--wear] [--compare [REF] [--runs N]] [--memory [N ...]]
+       [--json OUT.json]
 """
 from __future__ import annotations
 
@@ -268,9 +276,126 @@ def _xi(path, stage, where):
     return repr(_position(fe.find_stage(load_scene(path), stage).geometry, where))
 
 
+# ------------------------------------------------------------------------------------ --memory
+CALIBRATION = ROOT / "lifepredict" / "data" / "si3n4_calibration.json"
+
+
+def _rss_mb() -> float:
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmRSS"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def zro2_planetary(directory) -> Path:
+    """The issue's ZrO2 micro planetary (sun 20, planet 16, ring 52, m 0.15, 4 planets) from the shipped
+    scene (profile shifts kept: planet +0.2, ring +0.4, both centre distances 2.7 mm + shift)."""
+    text = PLANETARY.read_text(encoding="utf-8")
+    for old, new in (("module_mm = 0.1", "module_mm = 0.15"), ("planets = 3", "planets = 4"),
+                     ('material = "si3n4"', 'material = "zro2"')):
+        text = text.replace(old, new)
+    for gear, z in (("sun", 20), ("planet", 16), ("ring", 52)):
+        head = f"[gears.{gear}]\nteeth = "
+        i = text.index(head) + len(head)
+        text = text[:i] + str(z) + text[text.index("\n", i):]
+    path = Path(directory) / "planetary_zro2.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _memory_worker(mode, scene_path, positions):
+    """One measurement in this (fresh) process; prints one JSON line."""
+    import gc
+    import resource
+
+    if mode == "position":
+        from lifepredict.gears.fe import tooth_pair
+        from lifepredict.gears.geometry import load_scene
+        from fem.tooth_contact import ToothContactModel
+
+        scene = load_scene(scene_path)
+        rows = []
+        for st in scene.stages:
+            pair, g = tooth_pair(scene, st), st.geometry
+            xi = g.xi_start_mm + 0.5 / 12 * g.base_pitch_mm
+            ToothContactModel(pair, xi, st.load_n_mm, mesh_size=0.15, zone=4.0)   # warm: imports, caches
+            gc.collect()
+            r0 = _rss_mb()
+            model = ToothContactModel(pair, xi, st.load_n_mm, mesh_size=0.15, zone=4.0)
+            r1 = _rss_mb()
+            factor_mb = 0.0
+            for body in model.bodies.values():
+                f = body.factor
+                if getattr(f, "lu", None) is not None:
+                    factor_mb += 12e-6 * (f.lu.L.nnz + f.lu.U.nnz)
+                elif getattr(f, "chol", None) is not None:
+                    factor_mb += 12e-6 * f.chol.L().nnz
+            k_mb = sum(1e-6 * (b.k.data.nbytes + b.k.indices.nbytes + b.k.indptr.nbytes) for b in model.bodies.values())
+            cond = model.condensed()
+            rows.append({"stage": st.name, "nodes": sum(b.sector.mesh.p.shape[1] for b in model.bodies.values()),
+                         "full_model_rss_mb": r1 - r0, "factor_mb": factor_mb, "stiffness_mb": k_mb,
+                         "condensed_mb": cond.nbytes / 1e6, "backend": model.bodies["pinion"].factor.backend_})
+            del model
+        print(json.dumps({"positions": rows}))
+        return
+    import contextlib
+    import io
+
+    from lifepredict.cli import main as cli
+
+    args = ["report", scene_path, "--calibration", str(CALIBRATION), "--fe", "--positions", positions,
+            "--allow-material-mismatch", "--json", "--out", tempfile.mkdtemp(prefix="bench-memory-")]
+    t0, c0 = time.perf_counter(), time.process_time()
+    with contextlib.redirect_stdout(io.StringIO()) as out, contextlib.redirect_stderr(io.StringIO()):
+        code = cli(args)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    ru = resource.getrusage(resource.RUSAGE_SELF)
+    try:
+        life = json.loads(out.getvalue()).get("life", {})
+    except ValueError:
+        life = {}
+    print(json.dumps({"wall_s": wall, "cpu_s": cpu, "peak_rss_gb": ru.ru_maxrss / 1024 ** 2, "exit": code,
+                      "life": life}))
+
+
+def _memory_run(mode, scene_path, positions="0"):
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, __file__, "--memory-worker", mode, str(scene_path), str(positions)],
+                         capture_output=True, text=True, env=env, check=True)
+    return {**json.loads(out.stdout.strip().splitlines()[-1]), "process_wall_s": time.perf_counter() - t0}
+
+
+def memory_table(position_counts):
+    tmp = tempfile.mkdtemp(prefix="bench-memory-")
+    scenes = {"shipped Si3N4": PLANETARY, "ZrO2 20/16/52": zro2_planetary(tmp)}
+    per = _memory_run("position", PLANETARY)["positions"]
+    print("memory per position (shipped planetary, one position model of each stage)")
+    print(f"{'stage':>12} {'nodes':>6} {'full model MB':>13} {'factor MB':>9} {'stiffness MB':>12} "
+          f"{'condensed MB':>12} backend")
+    for r in per:
+        print(f"{r['stage']:>12} {r['nodes']:6d} {r['full_model_rss_mb']:13.0f} {r['factor_mb']:9.0f} "
+              f"{r['stiffness_mb']:12.1f} {r['condensed_mb']:12.3f} {r['backend']}")
+    rows = []
+    print("report --fe (fresh process; CPU = this process's user + system; peak RSS of the process)")
+    print(f"{'scene':>14} {'positions':>9} {'wall s':>7} {'process s':>9} {'CPU s':>6} {'peak RSS GB':>11} exit")
+    for name, path in scenes.items():
+        for n in position_counts:
+            r = _memory_run("report", path, n)
+            rows.append({"scene": name, "positions": n, **r})
+            print(f"{name:>14} {n:9d} {r['wall_s']:7.1f} {r['process_wall_s']:9.1f} {r['cpu_s']:6.1f} "
+                  f"{r['peak_rss_gb']:11.2f} {r['exit']}",
+                  flush=True)
+    return {"per_position": per, "report": rows}
+
+
 def main():
     if len(sys.argv) > 1 and sys.argv[1] == "--worker":
         _worker(sys.argv[2], sys.argv[3], sys.argv[4] or None, sys.argv[5], int(sys.argv[6]))
+        return
+    if len(sys.argv) > 1 and sys.argv[1] == "--memory-worker":
+        _memory_worker(*sys.argv[2:5])
         return
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="one mesh size only")
@@ -278,9 +403,13 @@ def main():
     ap.add_argument("--compare", nargs="?", const=BEFORE_REF, metavar="REF",
                     help=f"only the before/after table against git commit REF (default {BEFORE_REF})")
     ap.add_argument("--runs", type=int, default=5, help="--compare: fresh processes per version and scene")
+    ap.add_argument("--memory", nargs="*", type=int, metavar="N",
+                    help="only the memory tables: report --fe at these position counts (default 12 24)")
     ap.add_argument("--json", metavar="OUT.json")
     a = ap.parse_args()
-    if a.compare:
+    if a.memory is not None:
+        res = {"memory": memory_table(a.memory or [12, 24])}
+    elif a.compare:
         res = {"compare": compare_table(a.compare, a.runs)}
     else:
         res = {"steel": steel_table([0.1] if a.quick else [0.2, 0.15, 0.1, 0.07]), "planetary": planetary_table()}
