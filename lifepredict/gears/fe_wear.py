@@ -165,7 +165,7 @@ class FEMeshWear:
 
     def __init__(self, scene, stage, n_positions: int = FE_POSITIONS_DEFAULT, mesh_size: float = 0.15, zone: float = 4.0,
                  friction: float = 0.0, n_nodes: int | None = None, band_smoothing: bool = False, progress=None,
-                 condensed: bool = True):
+                 condensed: bool = True, h_fillet_rel: float | None = None):
         from fem.tooth_contact import ToothContactModel
 
         self.scene, self.stage = scene, stage
@@ -177,6 +177,9 @@ class FEMeshWear:
         # keep each position's contact operator only (fem/tooth_condensed.py: ~0.2 MB instead of ~0.3 GB a
         # position); False keeps the full models (their root stress, VTU), for comparison
         self.condensed = condensed
+        from fem.tooth_condensed import WEAR_FILLET_REL
+
+        self.h_fillet_rel = WEAR_FILLET_REL if h_fillet_rel is None else h_fillet_rel
         if n_nodes is None:
             # flank grid fine enough to resolve the contact band: spacing <= b/4 (b at the pitch point load)
             from lifepredict.physics.hertz import line_contact
@@ -202,7 +205,8 @@ class FEMeshWear:
         self.n_solves = 0
 
     def _build(self, xi, zone, mesh_size):
-        model = self._cls(self.pair, xi, self.stage.load_n_mm, mesh_size=mesh_size, zone=zone)
+        model = self._cls(self.pair, xi, self.stage.load_n_mm, mesh_size=mesh_size, zone=zone,
+                          h_fillet_rel=self.h_fillet_rel)
         if self.condensed:
             model = model.condensed()
         model._flank_map = self._flank_map(model)
