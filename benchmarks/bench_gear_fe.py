@@ -20,9 +20,10 @@ Tables (printed, and written as JSON with --json):
      FE load and flank radii) and the largest relative difference of the results between the two versions (max_pressure_mpa,
      load_share, mesh_stiffness_n_mm_um, transmission_error_um, root_stress_mpa; must stay <= 1e-9).
   5. --memory: bounded memory of the FE flank wear (issue 21 item 5). (a) per position: resident memory
-     of one full position model (``ToothContactModel``: meshes, bases, stiffness, factorisation) against
-     its condensed contact operator (``.condensed()``, what ``FEMeshWear`` keeps), both stages of the
-     shipped planetary; (b) ``lifepredict report --fe`` in a fresh process (wall and CPU time, peak
+     (growth of this process's RSS) and build CPU of one full position model (``ToothContactModel``:
+     meshes, bases, stiffness, factorisation) at the root-stress fillet mesh m/20 and at the wear
+     models' m/10, against its condensed contact operator (``.condensed()``, what ``FEMeshWear``
+     keeps), both stages of the shipped planetary; (b) ``lifepredict report --fe`` in a fresh process (wall and CPU time, peak
      resident memory of the process) against the position count, on the shipped planetary and on a ZrO2
      micro planetary of the design space (sun 20, planet 16, ring 52, m 0.15, 4 planets: the issue's).
      Targets: shipped <= 30 s and <= 1.5 GB; design space <= 60 s and <= 2 GB (2-core machine).
@@ -312,18 +313,20 @@ def _memory_worker(mode, scene_path, positions):
     if mode == "position":
         from lifepredict.gears.fe import tooth_pair
         from lifepredict.gears.geometry import load_scene
+        from fem.tooth_condensed import WEAR_FILLET_REL
         from fem.tooth_contact import ToothContactModel
 
         scene = load_scene(scene_path)
         rows = []
-        for st in scene.stages:
+        for st, hf in [(st, hf) for st in scene.stages for hf in (1 / 20, WEAR_FILLET_REL)]:
             pair, g = tooth_pair(scene, st), st.geometry
-            xi = g.xi_start_mm + 0.5 / 12 * g.base_pitch_mm
-            ToothContactModel(pair, xi, st.load_n_mm, mesh_size=0.15, zone=4.0)   # warm: imports, caches
+            xi = g.xi_start_mm + 0.5 / 12 * g.base_pitch_mm      # the first position (double contact)
+            opts = dict(mesh_size=0.15, zone=4.0, h_fillet_rel=hf)
+            ToothContactModel(pair, xi, st.load_n_mm, **opts)   # warm: imports, caches
             gc.collect()
-            r0 = _rss_mb()
-            model = ToothContactModel(pair, xi, st.load_n_mm, mesh_size=0.15, zone=4.0)
-            r1 = _rss_mb()
+            r0, c0 = _rss_mb(), time.process_time()
+            model = ToothContactModel(pair, xi, st.load_n_mm, **opts)
+            r1, cpu = _rss_mb(), time.process_time() - c0
             factor_mb = 0.0
             for body in model.bodies.values():
                 f = body.factor
@@ -333,7 +336,7 @@ def _memory_worker(mode, scene_path, positions):
                     factor_mb += 12e-6 * f.chol.L().nnz
             k_mb = sum(1e-6 * (b.k.data.nbytes + b.k.indices.nbytes + b.k.indptr.nbytes) for b in model.bodies.values())
             cond = model.condensed()
-            rows.append({"stage": st.name, "nodes": sum(b.sector.mesh.p.shape[1] for b in model.bodies.values()),
+            rows.append({"stage": st.name, "fillet_rel": hf, "build_cpu_s": cpu, "nodes": sum(b.sector.mesh.p.shape[1] for b in model.bodies.values()),
                          "full_model_rss_mb": r1 - r0, "factor_mb": factor_mb, "stiffness_mb": k_mb,
                          "condensed_mb": cond.nbytes / 1e6, "backend": model.bodies["pinion"].factor.backend_})
             del model
@@ -372,10 +375,11 @@ def memory_table(position_counts):
     scenes = {"shipped Si3N4": PLANETARY, "ZrO2 20/16/52": zro2_planetary(tmp)}
     per = _memory_run("position", PLANETARY)["positions"]
     print("memory per position (shipped planetary, one position model of each stage)")
-    print(f"{'stage':>12} {'nodes':>6} {'full model MB':>13} {'factor MB':>9} {'stiffness MB':>12} "
-          f"{'condensed MB':>12} backend")
+    print(f"{'stage':>12} {'fillet/m':>8} {'nodes':>6} {'build CPU s':>11} {'full model MB':>13} {'factor MB':>9} "
+          f"{'stiffness MB':>12} {'condensed MB':>12} backend")
     for r in per:
-        print(f"{r['stage']:>12} {r['nodes']:6d} {r['full_model_rss_mb']:13.0f} {r['factor_mb']:9.0f} "
+        print(f"{r['stage']:>12} {r['fillet_rel']:8.3f} {r['nodes']:6d} {r['build_cpu_s']:11.2f} "
+              f"{r['full_model_rss_mb']:13.0f} {r['factor_mb']:9.0f} "
               f"{r['stiffness_mb']:12.1f} {r['condensed_mb']:12.3f} {r['backend']}")
     rows = []
     print("report --fe (fresh process; CPU = this process's user + system; peak RSS of the process)")
