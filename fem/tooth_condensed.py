@@ -112,13 +112,17 @@ class CondensedToothContact:
         return contact_result(self, *out, root_stress={}, t0=t0)
 
 
-#: root-fillet element size / module of the FE flank wear's position models (``ToothContactModel``'s
-#: default is 1/20, for the root stress). The wear reads the pair loads and the contact, never the root
+#: root-fillet element size / module of the FE flank wear's position models: 1/20, ``ToothContactModel``'s
+#: default (set for the root stress). The wear reads the pair loads and the contact, never the root
 #: stress, and the tooth compliance that shares the load converges on a coarser fillet: at m/10 the load
 #: shares moved <= 3e-4 and the FE wear life -0.08 % on the textbook steel pair (wear below the tooth
 #: deflection, where the compliance matters most) and 0 to 6 digits on the planetary's sun-planet, with
-#: 40-45 % fewer nodes and build time (tests/test_gear_fe_memory.py, docs/performance.md)
-WEAR_FILLET_REL = 1 / 10
+#: 40-45 % fewer nodes and build time (tests/test_gear_fe_memory.py, docs/performance.md). Not the
+#: default yet: it moves the load-curve roughness of the gear surrogate card's held-out FE runs
+#: (0.036 -> 0.025 on the one tests/test_gear_surrogate.py re-runs), so it goes with the card's rebuild.
+WEAR_FILLET_REL = 1 / 20
+#: the coarser fillet measured above (``FEMeshWear(..., h_fillet_rel=WEAR_FILLET_COARSE_REL)``)
+WEAR_FILLET_COARSE_REL = 1 / 10
 
 #: position models built at once (threads) by ``build_positions``: two, the cores of the machine these
 #: targets are set on; more would hold more full models (~0.3 GB each) at a time for little gain

@@ -83,16 +83,18 @@ def test_condensed_solve_has_no_root_stress_but_the_same_contact(pair_of_models)
     assert rc.load_share == pytest.approx(rf.load_share, rel=1e-10)
 
 
-def test_the_coarser_fillet_of_the_wear_models_keeps_the_life(pair_of_models):
-    from fem.tooth_condensed import WEAR_FILLET_REL
+def test_a_coarser_fillet_keeps_the_life(pair_of_models):
+    from fem.tooth_condensed import WEAR_FILLET_COARSE_REL, WEAR_FILLET_REL
     from lifepredict.gears.fe_wear import simulate_fe_wear
 
-    condensed, _, _ = pair_of_models
-    assert condensed.h_fillet_rel == WEAR_FILLET_REL
-    fine = FEMeshWear(condensed.scene, condensed.stage, n_positions=4, zone=1.6, mesh_size=0.15, h_fillet_rel=1 / 20)
+    fine, _, _ = pair_of_models
+    assert fine.h_fillet_rel == WEAR_FILLET_REL == 1 / 20
+    coarse = FEMeshWear(fine.scene, fine.stage, n_positions=4, zone=1.6, mesh_size=0.15,
+                        h_fillet_rel=WEAR_FILLET_COARSE_REL)
     kd, allowable = 1e-6, 0.002
-    a = simulate_fe_wear(condensed.scene, condensed.stage, kd, allowable, model=condensed)
-    b = simulate_fe_wear(condensed.scene, condensed.stage, kd, allowable, model=fine)
+    a = simulate_fe_wear(fine.scene, fine.stage, kd, allowable, model=coarse)
+    b = simulate_fe_wear(fine.scene, fine.stage, kd, allowable, model=fine)
+    condensed = fine
     # reference: the root stress's fillet mesh (m/20). On this pair the wear (2 um) is below the tooth
     # deflection (~11 um), so the tooth compliance shares the load and a fillet discretisation error would
     # show; the shares move <= 3e-4 (measured), so the life within 0.5 % (measured -0.08 % at 6 positions)
