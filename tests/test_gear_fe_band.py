@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fem.tooth_condensed import WEAR_FILLET_COARSE_REL
 from lifepredict.gears.fe_wear import FEMeshWear, simulate_fe_wear
 from lifepredict.gears.geometry import load_scene
 from lifepredict.gears.life import StageResult, operating_points
@@ -28,15 +29,16 @@ def runs():
     assert scene.allowable_wear_mm > 100 * st.load_n_mm / st.mesh_stiffness_n_mm2    # wear >> deflection
     direct = simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2, KD,
                            (st.meshes_per_input_rev1, st.meshes_per_input_rev2), scene.allowable_wear_mm)
-    # contact mesh 0.3 b (default 0.15): the band pressure is set by the worn profile and the pair loads,
-    # which wear governs here; the contact mesh only refines the FE pressure under the band
-    fw6 = FEMeshWear(scene, st, n_positions=6, mesh_size=0.3)
+    # contact mesh 0.3 b (default 0.15) and root fillet m/10 (default m/20): the band pressure is set by the
+    # worn profile and the pair loads, which wear governs here; the contact mesh only refines the FE
+    # pressure under the band, the fillet the root stress (load shares within 3e-4: test_gear_fe_memory)
+    opts = dict(mesh_size=0.3, h_fillet_rel=WEAR_FILLET_COARSE_REL)
+    fw6 = FEMeshWear(scene, st, n_positions=6, **opts)
     fe6 = simulate_fe_wear(scene, st, KD, scene.allowable_wear_mm, model=fw6)
     fine = copy.copy(fw6)                    # the same position models on a flank grid twice as fine
     fine.grids = flank_grids(fw6.geom, 2 * fw6.grids[0].s_mm.size - 1)
     fe6_fine = simulate_fe_wear(scene, st, KD, scene.allowable_wear_mm, model=fine)
-    fe12 = simulate_fe_wear(scene, st, KD, scene.allowable_wear_mm, model=FEMeshWear(scene, st, n_positions=12,
-                                                                                     mesh_size=0.3))
+    fe12 = simulate_fe_wear(scene, st, KD, scene.allowable_wear_mm, model=FEMeshWear(scene, st, n_positions=12, **opts))
     return st, direct, fe6, fe6_fine, fe12
 
 
