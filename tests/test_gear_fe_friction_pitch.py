@@ -103,3 +103,27 @@ def test_mortar_sign_is_the_hat_average_of_the_sign():
     assert s[0] == -1.0 and s[-1] == 1.0
     assert -1.0 < s[2] < 0.0 < s[3] < 1.0   # the vertices of the edge holding the pitch point (0.4, 0.6)
     assert math.isclose(float(np.max(np.abs(s))), 1.0)
+
+
+def test_load_share_is_continuous_through_the_pitch_point_in_double_contact(tmp_path):
+    # the textbook pair with profile shifts +0.5 / -0.5 (same centre distance): its pitch point lies in
+    # double contact (the second pair near the pinion tip, in full sliding), so the load share is a
+    # function of the roll angle there and the friction of the band at the pitch point turns over in it
+    text = STEEL.read_text(encoding="utf-8")
+    text = text.replace("profile_shift = 0.0", "profile_shift = 0.5", 1).replace("profile_shift = 0.0",
+                                                                                "profile_shift = -0.5", 1)
+    (tmp_path / "shifted.toml").write_text(text, encoding="utf-8")
+    scene = load_scene(tmp_path / "shifted.toml")
+    st = scene.stages[0]
+    g = st.geometry
+    pair = tooth_pair(scene, st)
+    assert len(pair.engaged(g.xi_pitch_mm)) == 2
+    b = line_contact(st.load_n_mm, float(g.equivalent_radius_mm(g.xi_pitch_mm)), st.ec_mpa).b_mm
+    rows = []
+    for s in (-0.125, 0.0, 0.125):
+        res = ToothContactModel(pair, g.xi_pitch_mm + s * b, st.load_n_mm).solve(st.load_n_mm, friction=MU)
+        rows.append({"share": res.load_share[0], **quantities(res)})
+    # neighbouring roll angles (b/8) within 2 %, the load share included (measured 0.3 % per step)
+    for a, b_ in zip(rows[:-1], rows[1:]):
+        for name in a:
+            assert b_[name] == pytest.approx(a[name], rel=0.02), name
