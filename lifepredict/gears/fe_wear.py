@@ -164,7 +164,8 @@ class FEMeshWear:
     """
 
     def __init__(self, scene, stage, n_positions: int = FE_POSITIONS_DEFAULT, mesh_size: float = 0.15, zone: float = 4.0,
-                 friction: float = 0.0, n_nodes: int | None = None, band_smoothing: bool = False, progress=None):
+                 friction: float = 0.0, n_nodes: int | None = None, band_smoothing: bool = False, progress=None,
+                 condensed: bool = True, h_fillet_rel: float | None = None):
         from fem.tooth_contact import ToothContactModel
 
         self.scene, self.stage = scene, stage
@@ -173,6 +174,12 @@ class FEMeshWear:
         self.friction = friction
         self.mesh_size, self.zone = mesh_size, zone
         self.band_smoothing = band_smoothing
+        # keep each position's contact operator only (fem/tooth_condensed.py: ~0.2 MB instead of ~0.3 GB a
+        # position); False keeps the full models (their root stress, VTU), for comparison
+        self.condensed = condensed
+        from fem.tooth_condensed import WEAR_FILLET_REL
+
+        self.h_fillet_rel = WEAR_FILLET_REL if h_fillet_rel is None else h_fillet_rel
         if n_nodes is None:
             # flank grid fine enough to resolve the contact band: spacing <= b/4 (b at the pitch point load)
             from lifepredict.physics.hertz import line_contact
@@ -187,17 +194,21 @@ class FEMeshWear:
         # positions over one base pitch, offset so no pair sits exactly on a path end (tip edge)
         self.positions = g.xi_start_mm + (np.arange(n_positions) + 0.5) / n_positions * pb
         self._cls = ToothContactModel
-        self.models = []
         t0 = time.perf_counter()
-        for j, xi in enumerate(self.positions):
-            self.models.append(self._build(xi, zone, mesh_size))
-            if progress:
-                progress(f"FE wear {stage.name}: position model {j + 1}/{n_positions} built")
+        from fem.tooth_condensed import build_positions
+
+        self.models = build_positions(lambda xi: self._build(xi, zone, mesh_size), self.positions,
+                                      threads=None if condensed else 1, progress=progress and (
+                                          lambda j: progress(f"FE wear {stage.name}: position model {j + 1}/"
+                                                             f"{n_positions} built")))
         self.build_s = time.perf_counter() - t0
         self.n_solves = 0
 
     def _build(self, xi, zone, mesh_size):
-        model = self._cls(self.pair, xi, self.stage.load_n_mm, mesh_size=mesh_size, zone=zone)
+        model = self._cls(self.pair, xi, self.stage.load_n_mm, mesh_size=mesh_size, zone=zone,
+                          h_fillet_rel=self.h_fillet_rel)
+        if self.condensed:
+            model = model.condensed()
         model._flank_map = self._flank_map(model)
         return model
 
@@ -331,6 +342,10 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
     revs, hh1, hh2, life, first, last, rejected, warnings = jump_to_allowable(
         rates, fw.grids[0].s_mm.size, allowable_mm, tol, max_jumps, implicit=True, label="FE wear",
         on_accept=accepted)
+    # the window check and the report read the band pressure of the FE state, not the per-node FE maximum
+    from lifepredict.gears.fe_band import with_band_pressure
+
+    first, last = with_band_pressure(fw, first, hh1[0], hh2[0]), with_band_pressure(fw, last, hh1[-1], hh2[-1])
     # resolution in mesh positions: the roughest load curve of the accepted jumps (load_roughness)
     roughness = max([last.load_roughness] + [mp.load_roughness for _, mp in passes])
     n_positions = len(fw.positions)
