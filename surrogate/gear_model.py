@@ -293,12 +293,23 @@ class GearWearSurrogate(EstimatorParams):
         t["internal"] = np.full(H.size, float(bool(groups["internal"])))
         t["wear"] = H
         t["flank"] = np.full(H.size, float(flank))
-        r0 = float(desc["r0"])
+        t["r0"] = np.full(H.size, float(desc["r0"]))
+        return self.predict_tau_rows(t)
+
+    def predict_tau_rows(self, t, chunk: int = 4096):
+        """(mean, lo, hi) of tau row by row of a table ``t`` (dict of arrays or DataFrame) of the GROUPS,
+        ``internal``, ``wear`` (H), ``flank`` and the flank's DESCRIPTORS: :meth:`predict_tau` of each row
+        (which calls this), for many stages at once (``lifepredict.design``'s sweeps; ``chunk`` rows per
+        GP call bound the kernel matrix's memory)."""
+        self._check_fitted()
         X = features(t)
-        m, s = self.gp_.predict(X)
+        m, s = np.empty(len(X)), np.empty(len(X))
+        for a in range(0, len(X), chunk):
+            m[a:a + chunk], s[a:a + chunk] = self.gp_.predict(X[a:a + chunk])
         by_mesh = getattr(self, "band_scale_by_mesh_", None) or {}
-        s = by_mesh.get("internal" if bool(groups["internal"]) else "external", self.band_scale_) * s
-        base = np.log(H / r0)
+        internal = np.asarray(t["internal"], dtype=float) > 0.5
+        s = np.where(internal, by_mesh.get("internal", self.band_scale_), by_mesh.get("external", self.band_scale_)) * s
+        base = np.log(np.asarray(t["wear"], dtype=float) / np.asarray(t["r0"], dtype=float))
         k = float(self.band_sigma)
         return np.exp(base + m), np.exp(base + m - k * s), np.exp(base + m + k * s)
 

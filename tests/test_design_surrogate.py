@@ -104,7 +104,8 @@ def test_planetary_variants_share_one_pass_and_equal_report(cal, model):
     m = SurrogateLifeModel(cal, model=model)
     rows = m.predict(designs)
     assert not rows[-1].valid and "undercut" in rows[-1].reason and rows[-1].method == "surrogate"
-    assert m.stats_["surrogate_geometries"] == 2 and m.stats_["inside_envelope"] == 7
+    # the second module is the same tooth geometry: one mesh pass serves both (geometry_cache)
+    assert m.stats_["surrogate_geometries"] == 1 and m.stats_["inside_envelope"] == 7
     for row, d in zip(rows[:-1], designs[:-1]):
         assert envelope_reasons(scene_from_dict(d.scene), model) == []
         _assert_report_equal(row, d, cal, model)

@@ -258,8 +258,9 @@ class DirectLifeModel:
     method = "direct"
 
     def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None,
-                 progress: bool = False, fe: bool = False):
+                 progress: bool = False, fe: bool = False, dask_address: str | None = None):
         self.calibration = calibration
+        self.dask_address = dask_address   # a running Dask scheduler (runner.parallel_map)
         self.n_jobs = n_jobs
         self.backend = backend
         self.cache_dir = cache_dir
@@ -270,7 +271,7 @@ class DirectLifeModel:
     def predict_full(self, designs: list[Design]) -> list[tuple]:
         cal = self.calibration.to_dict()
         return parallel_map(_cached_direct, [(d, cal, self.cache_dir, self.fe) for d in designs],
-                            self.n_jobs, self.backend, "direct simulation", self.progress)
+                            self.n_jobs, self.backend, "direct simulation", self.progress, self.dask_address)
 
     def predict(self, designs: list[Design]) -> list[DesignRow]:
         return [r[0] for r in self.predict_full(designs)]

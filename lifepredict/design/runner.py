@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 from lifepredict.errors import PARAM_SLOT, InputError
@@ -36,16 +37,18 @@ def cache_save(path: Path | None, value) -> None:
     atomic_write(path, lambda tmp: joblib.dump(value, tmp))
 
 
-def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc: str = "", progress: bool = False):
-    """``[fn(*t) for t in tasks]`` with joblib (local processes) or Dask; a progress bar on stderr
-    when ``progress`` and the one switch (``lifepredict.progress``) are on."""
+def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc: str = "", progress: bool = False,
+                 dask_address: str | None = None):
+    """``[fn(*t) for t in tasks]`` with joblib (local processes) or Dask (``backend="dask"``: the running
+    cluster at ``dask_address``, e.g. tcp://host:8786, else a local cluster of ``n_jobs`` workers); a
+    progress bar on stderr when ``progress`` and the one switch (``lifepredict.progress``) are on."""
     if not tasks:
         return []
     from lifepredict.progress import progress_bar, progress_enabled
 
     bar = progress_bar(len(tasks), desc=desc, enabled=progress and progress_enabled(), leave=False)
     try:
-        if n_jobs == 1 and backend == "local":
+        if n_jobs == 1 and backend == "local" and not dask_address:
             out = []
             for t in tasks:
                 out.append(fn(*t))
@@ -53,13 +56,8 @@ def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc:
             return out
         import joblib
 
-        if backend == "dask":
-            try:
-                from dask.distributed import Client, LocalCluster
-            except ImportError:
-                raise InputError("--backend dask needs the dask extra: pip install 'lifepredict[dask]'") from None
-            with LocalCluster(n_workers=max(n_jobs, 1), threads_per_worker=1, processes=True) as cluster, \
-                    Client(cluster), joblib.parallel_config(backend="dask"):
+        if backend == "dask" or dask_address:
+            with dask_client(dask_address, n_jobs), joblib.parallel_config(backend="dask"):
                 out = []
                 for r in joblib.Parallel(return_as="generator")(joblib.delayed(fn)(*t) for t in tasks):
                     out.append(r)
@@ -72,6 +70,30 @@ def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc:
         return out
     finally:
         bar.close()
+
+
+@contextmanager
+def dask_client(address: str | None, n_jobs: int = 1):
+    """A dask.distributed client of the scheduler at ``address`` (an existing cluster: only the client is
+    closed afterwards), or of a local cluster of ``n_jobs`` single-threaded worker processes (closed
+    afterwards), as ``surrogate build --dask-scheduler`` connects (``surrogate.dataset.run_cached``)."""
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise InputError("the dask backend needs the dask extra: pip install 'lifepredict[dask]'") from None
+    if address:
+        try:
+            client = Client(address, timeout=30)
+        except (OSError, TimeoutError) as exc:
+            raise InputError(f"--dask-scheduler {address}: no dask scheduler answers there ({exc})") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    with LocalCluster(n_workers=max(n_jobs, 1), threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        yield client
 
 
 def available_cores() -> int:

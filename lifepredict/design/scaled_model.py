@@ -182,8 +182,9 @@ class ScaledLifeModel:
     method = "scaled"
 
     def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None,
-                 progress: bool = False, n_nodes: int = 9, exact_window_if=None):
+                 progress: bool = False, n_nodes: int = 9, exact_window_if=None, dask_address: str | None = None):
         self.calibration = calibration
+        self.dask_address = dask_address   # a running Dask scheduler (runner.parallel_map)
         # exact_window_if(life_cycles, life_hours) -> bool: which borderline designs get the exact
         # worn-profile pass (e.g. only those meeting the target: the others cannot become
         # feasible, their verdict stays interpolated and is flagged); None: all of them
@@ -218,7 +219,8 @@ class ScaledLifeModel:
         rows, scenes, groups = self._validated_groups(designs)
         keys = list(groups)
         bases = parallel_map(_cached_base, [(designs[groups[k][0]], cal_dict, self.cache_dir, k) for k in keys],
-                             self.n_jobs, self.backend, "direct runs (one per geometry)", self.progress)
+                             self.n_jobs, self.backend, "direct runs (one per geometry)", self.progress,
+                             self.dask_address)
         # final-profile pressure nodes per (geometry, allowable wear)
         node_tasks, node_index = [], []
         for k, (brow, base) in zip(keys, bases):
@@ -236,7 +238,7 @@ class ScaledLifeModel:
                                    cal.window, k))
                 node_index.append((base, idx, k))
         node_results = parallel_map(_cached_nodes, node_tasks, self.n_jobs, self.backend,
-                                    "worn-profile pressures", self.progress)
+                                    "worn-profile pressures", self.progress, self.dask_address)
         kq_cache: dict = {}
         # 1) interpolate the worn-profile pressures; find the borderline designs
         subgroups, exact_tasks, exact_index = [], [], []
@@ -248,7 +250,7 @@ class ScaledLifeModel:
             exact_tasks += tasks
             exact_index += [len(subgroups) - 1] * len(tasks)
         exact = parallel_map(_cached_final_pressures, exact_tasks, self.n_jobs, self.backend,
-                             "borderline designs (exact worn-profile pressure)", self.progress)
+                             "borderline designs (exact worn-profile pressure)", self.progress, self.dask_address)
         exact_by_group: dict[int, list] = {}
         for k, res in zip(exact_index, exact):
             exact_by_group.setdefault(k, []).append(res[subgroups[k][0].i_lim])

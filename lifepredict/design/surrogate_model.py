@@ -7,32 +7,35 @@ limiting stage / gear / flank / position and window verdict (tests/test_design_s
 (``model.ScaledLifeModel``, what ``report --direct`` gives), and its row says so (``method``
 "scaled...", ``surrogate_outside``: the reasons).
 
-Why one mesh pass per geometry serves every variant. The surrogate's inputs per stage are the
-groups (``surrogate_doe.stage_groups``: load group, wear group, nu, ...; computed per design)
-and the descriptors of the unworn Winkler mesh pass (``descriptors_from_pass``). That pass's
-rates are proportional to the load per face width q and contain neither the speed nor the
-elastic constants (``model`` module docstring), its Hertz pressures scale as sqrt(q Ec) and its
-sliding speeds as the input speed. So the pass of one member of a geometry group (module,
-pressure angle, teeth, shifts, planets: ``model.geometry_key``), scaled per design, is the
-design's own pass to round-off, and only the GP (``GearWearSurrogate.predict_tau``) is evaluated
-per design: the row is ``predict_life_surrogate`` given those passes (``first_passes``), so life,
-band, limiting flank point and window are report's own; the test compares them with
-``predict_life_surrogate`` run from scratch on each design.
+Why one mesh pass per tooth geometry serves every variant. The surrogate's inputs per stage are
+the groups (``surrogate_doe.stage_groups``: load group, wear group, nu, ...; computed per design)
+and the descriptors of the unworn Winkler mesh pass (``descriptors_from_pass``: rates over the
+load, scale-free). That pass is fixed by the tooth geometry in units of the module; every length
+in it scales with the module, its rates with the load per face width, its Hertz pressures as
+sqrt(q Ec / m) and its sliding speeds as omega m, and kD does not enter it
+(``geometry_cache``). So the pass of one member of a scale-free geometry group (teeth, shifts,
+pressure angle, planets: ``geometry_cache.scale_free_key``), scaled per design, is the design's
+own pass to round-off, whatever its module, face width, torque, speed, materials or kD; only a
+new tooth geometry costs a pass (computed in parallel, cached on disk by the digest). The rows
+are then computed for all designs at once (``surrogate_rows``: one GP call for every stage and
+flank at its allowable wear, the life, band, limiting flank point and window check as
+``predict_life_surrogate`` and ``life_from_stages`` give them); tests/test_design_scale_free.py
+compares them with ``predict_life_surrogate`` run from scratch on each design (1e-9).
 
 ``ReportLifeModel``: what ``report`` runs, per design (the surrogate inside, the direct
 simulation outside); ``--verify`` checks the sweep against it.
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import replace
 
 
 from lifepredict.errors import ConvergenceError, InputError
 from lifepredict.design.model import Design, DesignRow, _cached_direct, _row_from_result, _validate, invalid_row
+from lifepredict.design.geometry_cache import ReferenceGeometry, scale_free_key, scaled_pass
 from lifepredict.design.runner import parallel_map
-from lifepredict.design.scaled_model import ScaledLifeModel, geometry_key
+from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.physics.kd_band import life_quantiles
 
 
@@ -48,35 +51,6 @@ def _load_model(model):
         return None, f"no gear surrogate model ({exc})"
 
 
-def reference_passes(scene_dict: dict, kd: float, model) -> list[tuple]:
-    """Per stage of the scene: (stage, unworn MeshPass, flank grids) of ``surrogate_stage_history``
-    (the very pass ``report`` makes; envelope not checked: only the pass is used)."""
-    from lifepredict.gears.geometry import scene_from_dict
-    from lifepredict.gears.surrogate_life import surrogate_stage_history
-
-    model = _load_model(model)[0]
-    scene = scene_from_dict(scene_dict, "design")
-    out = []
-    for st in scene.stages:
-        h = surrogate_stage_history(scene, st, kd, model, check_envelope=False)
-        out.append((st, h.first, h.grids))
-    return out
-
-
-def scaled_pass(ref_stage, ref_pass, stage):
-    """The unworn mesh pass of ``stage`` from its geometry's reference pass (module doc): rates and
-    loads ~ q, Hertz p_max ~ sqrt(q Ec), half width ~ sqrt(q / Ec), sliding ~ input speed.
-    ``shift_mm`` (a diagnostic, not used by the life or the window) is the reference's."""
-    fq = stage.load_n_mm / ref_stage.load_n_mm
-    fp = math.sqrt(stage.load_n_mm * stage.ec_mpa / (ref_stage.load_n_mm * ref_stage.ec_mpa))
-    fb = math.sqrt(stage.load_n_mm * ref_stage.ec_mpa / (ref_stage.load_n_mm * stage.ec_mpa))
-    fv = stage.omega1_rad_s / ref_stage.omega1_rad_s
-    raw = ref_pass.p_max_raw_mpa
-    return replace(ref_pass, rate1=ref_pass.rate1 * fq, rate2=ref_pass.rate2 * fq, load_n_mm=ref_pass.load_n_mm * fq,
-                   p_max_mpa=ref_pass.p_max_mpa * fp, b_mm=ref_pass.b_mm * fb,
-                   sliding_mm_s=ref_pass.sliding_mm_s * fv, p_max_raw_mpa=None if raw is None else raw * fp)
-
-
 def band_columns(res, calibration, quantile: str) -> dict:
     """The model band of a surrogate life at ``quantile`` (report's ``surrogate.life_band_cycles_at_kd``
     turned to that quantile's kD), and an empty ``surrogate_outside``: the ``DesignRow`` fields the gear
@@ -87,12 +61,14 @@ def band_columns(res, calibration, quantile: str) -> dict:
             "surrogate_outside": ""}
 
 
-def surrogate_row(design_id: str, scene, refs, model, calibration, quantile: str = "p10") -> DesignRow:
-    """The row of a design inside the envelope: ``predict_life_surrogate`` on the design
-    with its geometry's reference passes scaled to it (``scaled_pass``) instead of new mesh passes."""
+def surrogate_row(design_id: str, scene, ref: ReferenceGeometry, model, calibration, quantile: str = "p10") -> DesignRow:
+    """One design's row the slow way: ``predict_life_surrogate`` on the design with its geometry's
+    reference passes scaled to it (``scaled_pass``) instead of new mesh passes (what
+    ``surrogate_rows`` computes for many designs at once)."""
     from lifepredict.gears.surrogate_life import predict_life_surrogate
 
-    passes = [scaled_pass(ref_st, ref_mp, st) for st, (ref_st, ref_mp, _) in zip(scene.stages, refs)]
+    passes = [scaled_pass(ref_st, ref_mp, st, ref.module_mm, scene.module_mm)
+              for st, (ref_st, ref_mp) in zip(scene.stages, ref.stages)]
     # force: out-of-window designs keep a (marked) life so the maps show them (as the direct model)
     res = predict_life_surrogate(scene, calibration, model, force=True, first_passes=passes)
     return replace(_row_from_result(design_id, res, "surrogate"), **band_columns(res, calibration, quantile))
@@ -103,8 +79,9 @@ class _SurrogateSettings:
     (``n_jobs``, ``backend``, ``progress``), the direct-run cache, the band quantile and the model."""
 
     def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None, progress: bool = False,
-                 quantile: str = "p10", model=None):
+                 quantile: str = "p10", model=None, dask_address: str | None = None):
         self.calibration = calibration
+        self.dask_address = dask_address
         self.n_jobs = n_jobs
         self.backend = backend
         self.cache_dir = cache_dir
@@ -126,11 +103,12 @@ class SurrogateLifeModel(_SurrogateSettings):
     method = "surrogate"
 
     def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None, progress: bool = False,
-                 quantile: str = "p10", model=None, exact_window_if=None):
-        super().__init__(calibration, n_jobs, backend, cache_dir, progress, quantile, model)
+                 quantile: str = "p10", model=None, exact_window_if=None, dask_address: str | None = None):
+        super().__init__(calibration, n_jobs, backend, cache_dir, progress, quantile, model, dask_address)
         self.exact_window_if = exact_window_if
 
     def predict(self, designs: list[Design]) -> list[DesignRow]:
+        from lifepredict.design.surrogate_rows import surrogate_rows
         from lifepredict.gears.surrogate_life import envelope_reasons
 
         t0 = time.perf_counter()
@@ -147,39 +125,48 @@ class SurrogateLifeModel(_SurrogateSettings):
                 outside[i] = "; ".join(reasons)
             else:
                 scenes[i] = scene
-                groups.setdefault(geometry_key(d.scene), []).append(i)
+                groups.setdefault(scale_free_key(d.scene), []).append(i)
         keys = list(groups)
-        cal = self.calibration
-        refs = parallel_map(_reference_task, [(designs[groups[k][0]].scene, cal.kd, self.model) for k in keys],
-                            self.n_jobs, self.backend, "gear surrogate: unworn mesh passes (one per geometry)",
-                            self.progress)
-        for k, ref in zip(keys, refs):
+        refs = parallel_map(_geometry_task, [(designs[groups[k][0]].scene, self.cache_dir, k) for k in keys],
+                            self.n_jobs, self.backend, "gear surrogate: unworn mesh passes (one per tooth geometry)",
+                            self.progress, self.dask_address)
+        items, where = [], []
+        for k, (ref, _) in zip(keys, refs):
             for i in groups[k]:
                 if isinstance(ref, str):
                     rows[i] = invalid_row(designs[i].design_id, ref, self.method)
                 else:
-                    rows[i] = surrogate_row(designs[i].design_id, scenes[i], ref, model, cal, self.quantile)
+                    items.append((designs[i].design_id, scenes[i], ref, k))
+                    where.append(i)
+        for i, row in zip(where, surrogate_rows(items, model, self.calibration, self.quantile)):
+            rows[i] = row
         fb_stats = {}
         if outside:
             idx = list(outside)
-            fallback = ScaledLifeModel(cal, self.n_jobs, self.backend, self.cache_dir, self.progress,
-                                       exact_window_if=self.exact_window_if)
+            fallback = ScaledLifeModel(self.calibration, self.n_jobs, self.backend, self.cache_dir, self.progress,
+                                       exact_window_if=self.exact_window_if, dask_address=self.dask_address)
             for i, r in zip(idx, fallback.predict([designs[i] for i in idx])):
                 rows[i] = replace(r, surrogate_outside=outside[i])
             fb_stats = fallback.stats_
         self.stats_ = {"seconds": time.perf_counter() - t0,
                        "geometries": len(keys) + fb_stats.get("geometries", 0), "surrogate_geometries": len(keys),
+                       "mesh_passes": sum(n for _, n in refs),
                        "inside_envelope": sum(len(v) for v in groups.values()), "outside_envelope": len(outside),
                        "borderline_exact": fb_stats.get("borderline_exact", 0),
                        "borderline_unresolved": fb_stats.get("borderline_unresolved", 0)}
         return rows
 
 
-def _reference_task(scene_dict, kd, model):
+def _geometry_task(scene_dict, cache_dir, key):
+    """(ReferenceGeometry or why it failed, unworn mesh passes computed for it here: 0 from the cache)."""
+    from lifepredict.design.geometry_cache import mesh_passes_made, reference_geometry
+
+    n0 = mesh_passes_made()
     try:
-        return reference_passes(scene_dict, kd, model)
+        ref = reference_geometry(scene_dict, cache_dir, key)
     except (InputError, ConvergenceError, ArithmeticError) as exc:
-        return f"simulation: {exc}"
+        return f"simulation: {exc}", mesh_passes_made() - n0
+    return ref, mesh_passes_made() - n0
 
 
 def evaluate_report(design: Design, cal_dict: dict, quantile: str = "p10", model=None, cache_dir=None) -> DesignRow:
@@ -213,4 +200,5 @@ class ReportLifeModel(_SurrogateSettings):
     def predict(self, designs: list[Design]) -> list[DesignRow]:
         cal = self.calibration.to_dict()
         return parallel_map(evaluate_report, [(d, cal, self.quantile, self.model, self.cache_dir) for d in designs],
-                            self.n_jobs, self.backend, "report path (surrogate / direct)", self.progress)
+                            self.n_jobs, self.backend, "report path (surrogate / direct)", self.progress,
+                            self.dask_address)

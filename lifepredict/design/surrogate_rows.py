@@ -1,0 +1,158 @@
+"""The gear surrogate's design rows for many designs at once (``SurrogateLifeModel``'s fast path).
+
+Per design and stage, what ``gears.surrogate_life.predict_life_surrogate`` computes and
+``gears.life.life_from_stages`` reads, without building a wear history per design:
+
+* the stage's groups (``surrogate_doe.stage_groups``) and its geometry's flank descriptors
+  (``descriptors_from_pass`` of the reference pass: rates over the load, scale-free);
+* tau of both flanks at the allowable wear H = h/m (the last level of the surrogate's curve,
+  ``CURVE_LEVELS[-1]`` = 1), all designs in one GP call (``GearWearSurrogate.predict_tau_rows``);
+  the limiting flank is the one with the smaller tau (``surrogate_stage_history``), the stage's
+  life tau m / (kD P' n1) and its band the same of the band ends;
+* the limiting stage (smallest life), its deepest node (the largest unworn rate: the surrogate's
+  profiles are the rate shape scaled), the traverse sample that loads it and the window check of
+  the unworn operating points (the reference pass scaled: ``geometry_cache.scale_factors``).
+
+The other flank's depth at the life is below the allowable (its tau there is larger and tau grows
+with H), so the limiting flank of ``life_from_stages`` is the surrogate's; the figures agree with
+``predict_life_surrogate`` on each design to round-off (tests/test_design_scale_free.py, 1e-9).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from lifepredict.design.model import DesignRow, stage_volume_mm3
+from lifepredict.physics.kd_band import kd_quantiles, life_quantiles
+
+
+def stage_descriptors(ref) -> list[tuple[dict, dict]]:
+    """Per stage of a ``ReferenceGeometry``: the two flanks' descriptors of its unworn pass."""
+    from lifepredict.gears.surrogate_model import descriptors_from_pass
+
+    return [descriptors_from_pass(st, mp) for st, mp in ref.stages]
+
+
+def _gp_table(items, descs_of) -> tuple[dict, list]:
+    """The GP's rows (dict of arrays) of every (design, stage, flank) at the allowable wear, and per
+    row its (item, stage, flank)."""
+    from lifepredict.gears.surrogate_doe import stage_groups
+    from lifepredict.gears.surrogate_model import DESCRIPTORS, GROUPS
+
+    cols = {k: [] for k in GROUPS + DESCRIPTORS + ("internal", "wear", "flank")}
+    where = []
+    for n, (_, scene, ref, gkey) in enumerate(items):
+        for s, st in enumerate(scene.stages):
+            g = stage_groups(scene, st).to_dict()
+            for f in (1, 2):
+                d = descs_of[gkey][s][f - 1]
+                for k in GROUPS:
+                    cols[k].append(float(g[k]))
+                for k in DESCRIPTORS:
+                    cols[k].append(float(d[k]))
+                cols["internal"].append(float(bool(g["internal"])))
+                cols["wear"].append(scene.allowable_wear_mm / scene.module_mm)
+                cols["flank"].append(float(f))
+                where.append((n, s, f))
+    return {k: np.asarray(v, dtype=float) for k, v in cols.items()}, where
+
+
+def surrogate_rows(items, model, calibration, quantile: str = "p10") -> list[DesignRow]:
+    """Rows of ``items``: (design_id, scene, ReferenceGeometry, its scale-free key) of designs inside the
+    envelope (module doc)."""
+    if not items:
+        return []
+    descs_of = {}
+    for _, _, ref, gkey in items:
+        if gkey not in descs_of:
+            descs_of[gkey] = stage_descriptors(ref)
+    table, where = _gp_table(items, descs_of)
+    mean, lo, hi = model.predict_tau_rows(table)
+    tau = {}
+    for r, key in enumerate(where):
+        tau[key] = (mean[r], lo[r], hi[r])
+    kq_cache: dict = {}
+    return [_row(design_id, scene, ref, [(tau[(n, s, 1)], tau[(n, s, 2)]) for s in range(len(scene.stages))],
+                 calibration, quantile, kq_cache)
+            for n, (design_id, scene, ref, _) in enumerate(items)]
+
+
+def _stage_lives(scene, taus, kd: float) -> list[tuple]:
+    """Per stage: (life [input rev], band (lo, hi) [input rev], limiting flank 1/2) from the flanks' tau."""
+    out = []
+    m = scene.module_mm
+    for st, (t1, t2) in zip(scene.stages, taus):
+        lim = 1 if t1[0] <= t2[0] else 2
+        to_rev = m / (kd * st.load_n_mm * st.meshes_per_input_rev1)   # eq. 8.29
+        t = t1 if lim == 1 else t2
+        out.append((t[0] * to_rev, (t[1] * to_rev, t[2] * to_rev), lim))
+    return out
+
+
+def _limiting_point(scene, ref, i_lim: int, lim_flank: int) -> dict:
+    """The limiting flank point of ``gears.life._limiting`` on the design's grids: gear, flank, node
+    radius, side of the pitch point, and the traverse sample that loads it."""
+    from lifepredict.gears.life import flank_side
+    from lifepredict.gears.wear import flank_grids
+
+    st = scene.stages[i_lim]
+    ref_st, ref_mp = ref.stages[i_lim]
+    s = scene.module_mm / ref.module_mm
+    geom = st.geometry
+    g1, g2 = flank_grids(geom, 481)
+    if lim_flank == 1:
+        grid, rate, gear, flank, path = g1, ref_mp.rate1, st.gear1.name, st.flank1, ref_mp.rho1_mm * s
+    else:
+        grid, rate, gear, flank, path = g2, ref_mp.rate2, st.gear2.name, st.flank2, ref_mp.rho2_mm * s
+    node = int(np.argmax(rate))
+    rho = float(grid.rho_mm[node])
+    radius = float(grid.radius_mm[node])
+    pitch_r = float(np.hypot(geom.xi_pitch_mm if grid is g1 else geom.rho2_mm(geom.xi_pitch_mm), grid.rb_mm))
+    internal = grid is g2 and st.gear2.internal
+    return {"stage": st.name, "gear": gear, "flank": flank, "radius_mm": radius,
+            "position": flank_side(radius, pitch_r, internal), "j": int(np.argmin(np.abs(path - rho)))}
+
+
+def _window(scene, ref, calibration, i_lim: int, j: int) -> dict:
+    """The window check of the unworn operating points (``life_from_stages`` on a history without a
+    worn-profile pass): share inside, limiting point inside, its pressure and sliding speed."""
+    from lifepredict.design.geometry_cache import scale_factors
+
+    win = calibration.window
+    ps, vs = [], []
+    lim_p, lim_v = [], []
+    for s, (st, (ref_st, ref_mp)) in enumerate(zip(scene.stages, ref.stages)):
+        f = scale_factors(ref_st, st, ref.module_mm, scene.module_mm)
+        loaded = ref_mp.load_n_mm > 0
+        p = ref_mp.p_max_mpa * f["p"]
+        v = np.abs(ref_mp.sliding_mm_s * f["v"])
+        ps.append(p[loaded])
+        vs.append(v[loaded])
+        if s == i_lim and loaded[j]:
+            lim_p, lim_v = [float(p[j])], [float(v[j])]
+    inside = win.contains(np.concatenate(ps), np.concatenate(vs))
+    return {"share": float(np.mean(inside)), "inside": not win.violations(lim_p, lim_v), "p": lim_p, "v": lim_v}
+
+
+def _row(design_id: str, scene, ref, taus, calibration, quantile: str, kq_cache: dict) -> DesignRow:
+    cal = calibration
+    lives = _stage_lives(scene, taus, cal.kd)
+    i_lim = int(np.argmin([life for life, _, _ in lives]))
+    n_sim, (band_lo, band_hi), lim_flank = lives[i_lim]
+    qkey = (scene.friction, scene.friction_std)
+    if qkey not in kq_cache:
+        kq_cache[qkey] = kd_quantiles(cal.kd, cal.kd_ci95, scene.friction, scene.friction_std)
+    kq = kq_cache[qkey]
+    lc = life_quantiles(n_sim, cal.kd, kq)
+    pt = _limiting_point(scene, ref, i_lim, lim_flank)
+    w = _window(scene, ref, cal, i_lim, pt["j"])
+    return DesignRow(
+        design_id=design_id, valid=True, reason="",
+        **{f"life_cycles_{q}": float(v) for q, v in lc.items()},
+        **{f"life_hours_{q}": float(scene.hours_for_revolutions(v)) for q, v in lc.items()},
+        limiting_stage=pt["stage"], limiting_gear=pt["gear"], limiting_flank=pt["flank"],
+        limiting_position=pt["position"], limiting_radius_mm=pt["radius_mm"], window_share=w["share"],
+        in_window=bool(w["inside"]), limiting_p_initial_mpa=w["p"][0] if w["p"] else None,
+        limiting_p_final_mpa=w["p"][-1] if w["p"] else None, limiting_velocity_mm_s=w["v"][0] if w["v"] else None,
+        volume_mm3=stage_volume_mm3(scene), method="surrogate", pressure_interp_error=0.0, share_interp_error=0.0,
+        window_verdict="exact", life_cycles_band_lo=float(life_quantiles(band_lo, cal.kd, kq)[quantile]),
+        life_cycles_band_hi=float(life_quantiles(band_hi, cal.kd, kq)[quantile]), surrogate_outside="")
