@@ -18,8 +18,8 @@ keys the wear model scales (``model.SCALING_KEYS``): exact values, never a round
 number, so two geometries share a pass only when they are the same geometry.
 ``reference_geometry``: the pass of one member, computed once and cached on disk under that
 digest and the code's digest (``spec.cache_key``), so a later sweep over other modules,
-loads or materials reuses it. ``mesh_passes_made``: how many passes this process computed
-(what the design runner reports as ``mesh_passes``).
+loads or materials reuses it; it says how many passes it computed (0: read from the cache), what
+design.json reports as ``method.mesh_passes``.
 """
 from __future__ import annotations
 
@@ -31,15 +31,6 @@ from lifepredict.design.runner import cache_load, cache_path, cache_save
 
 #: in the cache key of a stored reference geometry (what ``ReferenceGeometry`` holds)
 GEOMETRY_FORMAT = "scale-free-pass-1"
-#: passes computed by this process (``reference_geometry`` misses): a counter for stats and tests
-_PASSES = {"n": 0}
-
-
-def mesh_passes_made() -> int:
-    """Unworn mesh passes ``reference_geometry`` computed in this process so far."""
-    return _PASSES["n"]
-
-
 def scale_free_key(scene_dict: dict) -> str:
     """Digest of what a mesh pass cannot scale: the scene without ``scene.module_mm``, the materials
     and the ``SCALING_KEYS`` (face width, loads, speed, allowable wear, stiffness, friction)."""
@@ -76,7 +67,6 @@ def unworn_pass(stage):
     g = stage.geometry
     grids = flank_grids(g, 481)
     zero = np.zeros(481)
-    _PASSES["n"] += 1
     return mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, zero, zero,
                      grids, 241, sharing="worn", meshes_per_rev=(stage.meshes_per_input_rev1,
                                                                  stage.meshes_per_input_rev2))
@@ -89,19 +79,20 @@ def compute_reference(scene_dict: dict) -> ReferenceGeometry:
     return ReferenceGeometry(tuple((st, unworn_pass(st)) for st in scene.stages), float(scene.module_mm))
 
 
-def reference_geometry(scene_dict: dict, cache_dir=None, key: str | None = None) -> ReferenceGeometry:
-    """The reference passes of ``scene_dict``'s scale-free geometry (``key``: its ``scale_free_key``),
-    from ``cache_dir`` if stored there, else computed (one pass per stage) and stored."""
+def reference_geometry(scene_dict: dict, cache_dir=None, key: str | None = None) -> tuple[ReferenceGeometry, int]:
+    """(the reference passes of ``scene_dict``'s scale-free geometry, the mesh passes computed for them
+    here): from ``cache_dir`` if stored there (0 passes), else computed (one pass per stage) and
+    stored. ``key``: its ``scale_free_key`` if the caller has it."""
     from lifepredict.design.spec import cache_key
 
     key = key or scale_free_key(scene_dict)
     path = cache_path(cache_dir, f"geometry-{cache_key(GEOMETRY_FORMAT, key)}.pkl")
     hit = cache_load(path)
     if isinstance(hit, ReferenceGeometry):
-        return hit
+        return hit, 0
     ref = compute_reference(scene_dict)
     cache_save(path, ref)
-    return ref
+    return ref, len(ref.stages)
 
 
 def scale_factors(ref_stage, stage, ref_module_mm: float, module_mm: float) -> dict:

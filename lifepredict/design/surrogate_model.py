@@ -159,14 +159,12 @@ class SurrogateLifeModel(_SurrogateSettings):
 
 def _geometry_task(scene_dict, cache_dir, key):
     """(ReferenceGeometry or why it failed, unworn mesh passes computed for it here: 0 from the cache)."""
-    from lifepredict.design.geometry_cache import mesh_passes_made, reference_geometry
+    from lifepredict.design.geometry_cache import reference_geometry
 
-    n0 = mesh_passes_made()
     try:
-        ref = reference_geometry(scene_dict, cache_dir, key)
+        return reference_geometry(scene_dict, cache_dir, key)
     except (InputError, ConvergenceError, ArithmeticError) as exc:
-        return f"simulation: {exc}", mesh_passes_made() - n0
-    return ref, mesh_passes_made() - n0
+        return f"simulation: {exc}", 0
 
 
 def evaluate_report(design: Design, cal_dict: dict, quantile: str = "p10", model=None, cache_dir=None) -> DesignRow:
