@@ -100,9 +100,24 @@ class GearDesignSpace:
         ratio = float(groups["wear_group"]) / float(groups["load_group"])
         if self.min_wear_over_load > 0 and ratio < self.min_wear_over_load * (1 - rtol):
             out.append(f"allowable wear over load group (h/m)/(P'/(Ec m)) = {ratio:.4g} is below the trained "
-                       f"{self.min_wear_over_load:g}: the allowable wear is comparable with the tooth deflection, "
-                       "where the FE life departs from the fast model by up to tens of per cent (theory §8.11)")
+                       f"{self.min_wear_over_load:g}{wear_over_deflection_text(groups, ratio, self.min_wear_over_load)}"
+                       ", a regime where the FE life departed from the fast model's by up to 60 % in the first "
+                       "design over it (docs/gear_surrogate.md, theory §8.11)")
         return out
+
+
+def wear_over_deflection_text(groups, ratio: float, bound: float) -> str:
+    """The allowable wear against the tooth deflection P'/c' of the stage, computed, for the envelope's
+    message: ``groups`` may carry ``allowable_mm`` and ``deflection_mm`` (``lifepredict.gears.surrogate_life
+    .envelope_reasons`` adds them from the stage's load and mesh stiffness); h/delta = (h/m)/(P'/(Ec m)) x
+    c'/Ec, so the trained bound in load groups is ``bound`` x (h/delta) / ratio for this stage's stiffness.
+    Empty when they are not given (the message then names only the groups' ratio)."""
+    h, d = groups.get("allowable_mm"), groups.get("deflection_mm")
+    if not (h and d and d > 0):
+        return ""
+    r = float(h) / float(d)
+    return (f": the allowable wear {1e3 * float(h):.3g} um is {r:.3g} x the tooth deflection P'/c' = "
+            f"{1e3 * float(d):.3g} um (the trained runs: at least {bound * r / ratio:.3g} x)")
 
 
 def latin_design(space: GearDesignSpace, n_cases: int, seed: int = 0) -> pd.DataFrame:

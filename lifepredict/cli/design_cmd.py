@@ -58,7 +58,11 @@ def register(subparsers) -> None:
     p.add_argument("--jobs", type=int, default=1, metavar="J", help="parallel workers (default 1; more than the cores available are capped at them, "
                                                            "with a warning)")
     p.add_argument("--backend", choices=("local", "dask"), default="local",
-                   help="local: joblib processes; dask: a local Dask cluster (needs the [dask] extra)")
+                   help="local: joblib processes; dask: a local Dask cluster of --jobs workers, or the running one "
+                        "of --dask-scheduler (needs the [dask] extra)")
+    p.add_argument("--dask-scheduler", metavar="ADDRESS", default=None,
+                   help="address of a running dask.distributed scheduler, e.g. tcp://host:8786: the sweep's mesh "
+                        "passes and simulations run on its workers (as 'surrogate build --dask-scheduler')")
     p.add_argument("--out", default="design-out", metavar="DIR", help="output directory (default design-out)")
     p.add_argument("--cache", metavar="DIR", help="result cache (default OUT/cache); share it between runs to reuse "
                                                  "the simulations")
@@ -78,7 +82,7 @@ def handler(args) -> int:
     payload = run_design(args.gear, args.vary, cal, args.out, Target(args.target_hours, args.target_cycles),
                          args.quantile, args.samples, args.seed, args.objective, args.verify, args.verify_fe,
                          args.jobs, args.backend, args.method, progress=not args.json, cache_dir=args.cache,
-                         notes=material_notes, material_mismatch=mismatch)
+                         notes=material_notes, material_mismatch=mismatch, dask_address=args.dask_scheduler)
     b = payload["best"]
     keys = [v["key"] for v in payload["varied"]]
     q = payload["quantile"]

@@ -1,8 +1,13 @@
-"""``lifepredict surrogate build|predict``: train the wear surrogate, query it in milliseconds.
+"""``lifepredict surrogate build|build-gear|predict``: train the wear surrogates, query one in milliseconds.
 
 build    runs the DOE sweep through a simulator (FE wear processor by default; GIWM twin
          with --simulator giwm), cached and resumable, optionally a GIWM low-fidelity sweep
          for the multi-fidelity correction, fits the surrogate and saves DIR/model.skops.
+build-gear  rebuilds the gear wear surrogate (the model behind ``report`` and ``design``): the
+         seeded FE flank wear sweeps of lifepredict.gears.surrogate_build.DEFAULT_BUILD, cached
+         per run in --work (resumable: a rerun runs only what is missing), in parallel locally
+         (--jobs) or on a running Dask cluster (--dask-scheduler), fit, held-out check, model and
+         card (its time and FE run counts) to --model.
 predict  wear depth vs cycles for one operating point with its band; refuses points
          outside the training envelope or the kD calibration's pressure/velocity window
          unless --allow-extrapolation (then flagged in every output).
@@ -27,6 +32,7 @@ def register(subparsers) -> None:
     verbs = parser.add_subparsers(dest="surrogate_command", metavar="VERB", parser_class=LineErrorParser)
     verbs.required = True
     _register_build(verbs)
+    _register_build_gear(verbs)
     _register_predict(verbs)
 
 
@@ -66,6 +72,107 @@ def _register_build(verbs) -> None:
     b.add_argument("--format", choices=("parquet", "csv"), default="parquet", help="training table format")
     add_json_flag(b)
     b.set_defaults(func=guarded(_build))
+
+
+def _register_build_gear(verbs) -> None:
+    b = verbs.add_parser("build-gear", help="rebuild the gear wear surrogate from its seeded FE sweeps (cached, "
+                                            "resumable)",
+                         description="Runs (or reuses from --work) the seeded FE flank wear runs of the gear "
+                                     "surrogate's design (training, held-out) and the Winkler linearity runs, fits "
+                                     "the GP, checks the held-out runs and writes the model and its card. Finished "
+                                     "runs are cached in --work by content hash: a rerun runs only what is "
+                                     "missing, an interrupted build resumes. docs/gear_surrogate.md.")
+    b.add_argument("--work", default="gear-surrogate-work", metavar="DIR",
+                   help="FE/Winkler run cache (default ./gear-surrogate-work); benchmarks/out/gear_surrogate holds "
+                        "the shipped model's runs")
+    b.add_argument("--model", default="gear-surrogate/gear_surrogate.skops", metavar="PATH",
+                   help="model file to write, its card beside it (.json); lifepredict/data/gear_surrogate.skops "
+                        "replaces the shipped one (default gear-surrogate/gear_surrogate.skops)")
+    b.add_argument("--fe-cases", type=int, default=None, metavar="N", help="FE training runs per seeded block "
+                                                                          "(default the shipped build's)")
+    b.add_argument("--fe-seeds", default=None, metavar="S1,S2,...", help="seeds of the training blocks")
+    b.add_argument("--holdout-cases", type=int, default=None, metavar="N", help="held-out FE runs per block")
+    b.add_argument("--holdout-seeds", default=None, metavar="S1,S2,...", help="seeds of the held-out blocks")
+    b.add_argument("--winkler-cases", type=int, default=None, metavar="N", help="Winkler linearity-check runs")
+    b.add_argument("--no-extra", action="store_true",
+                   help="leave out the shipped build's extra design (its first, wider design's runs inside the space)")
+    b.add_argument("--named", action="append", default=[], metavar="GEAR.toml",
+                   help="also run each stage of this scene by FE and compare (repeat; the shipped card: "
+                        "lifepredict/data/planetary_si3n4.toml and tests/data/spur_steel_m1_z20_40.toml)")
+    b.add_argument("--jobs", type=int, default=1, metavar="J", help="parallel FE runs (default 1)")
+    b.add_argument("--backend", choices=("loky", "dask"), default="loky",
+                   help="loky: local processes (default); dask: a local Dask cluster of --jobs workers, or the "
+                        "running one of --dask-scheduler (pip install 'lifepredict[dask]')")
+    b.add_argument("--dask-scheduler", metavar="ADDRESS", default=None,
+                   help="address of a running dask.distributed scheduler, e.g. tcp://host:8786")
+    add_json_flag(b)
+    b.set_defaults(func=guarded(_build_gear))
+
+
+def _seeds(text, flag: str):
+    if text is None:
+        return None
+    try:
+        seeds = tuple(int(t) for t in str(text).split(",") if t.strip())
+    except ValueError:
+        raise InputError(f"{flag}: expected comma-separated integers, got {text!r}") from None
+    if not seeds or any(not 0 <= x <= MAX_SEED for x in seeds):
+        raise InputError(f"{flag}: every seed must be an integer >= 0 and <= {MAX_SEED}, got {text!r}")
+    return seeds
+
+
+def _build_gear(args) -> int:
+    import shlex
+    import sys
+
+    from lifepredict.files import output_lock
+    from lifepredict.gears.surrogate_build import rebuild
+
+    build = {}
+    for flag, key in (("fe_cases", "fe_cases"), ("holdout_cases", "holdout_cases"), ("winkler_cases", "winkler_cases")):
+        v = getattr(args, flag)
+        if v is not None:
+            if not 1 <= v <= MAX_CASES:
+                raise InputError(f"--{flag.replace('_', '-')} must be >= 1 and <= {MAX_CASES}, got {v}")
+            build[key] = v
+    for flag, key in (("fe_seeds", "fe_seed"), ("holdout_seeds", "holdout_seed")):
+        seeds = _seeds(getattr(args, flag), f"--{flag.replace('_', '-')}")
+        if seeds is not None:
+            build[key] = seeds
+    if args.no_extra:
+        build["extra_parts"] = ()
+    if args.jobs < 1:
+        raise InputError(f"--jobs must be >= 1, got {args.jobs}")
+    if args.dask_scheduler is not None:
+        from lifepredict.design.runner import check_dask_address
+
+        check_dask_address(args.dask_scheduler)
+    backend = "dask" if args.dask_scheduler else args.backend
+    if backend == "dask":
+        try:
+            import dask.distributed  # noqa: F401
+        except ImportError:
+            raise InputError("--backend dask needs the dask extra: pip install 'lifepredict[dask]'") from None
+
+    def on_case(i, n, key):
+        progress(f"surrogate build-gear: run {i}/{n} done ({key})")
+
+    with output_lock(args.work, "--work"):
+        b, path = rebuild(args.work, args.model, n_jobs=args.jobs, backend=backend, dask_address=args.dask_scheduler,
+                          on_case=on_case, named_scenes=tuple(args.named),
+                          command=shlex.join(["lifepredict"] + sys.argv[1:]), **build)
+    ho, runs = b.card["holdout"], b.card["build"]
+    payload = {"model": str(path), "card": str(path.with_suffix(".json")), "fe_runs": runs["fe_runs"],
+               "fe_runs_run": runs["fe_runs_run"], "fe_runs_reused": runs["fe_runs_reused"],
+               "wall_s": runs["wall_s"], "holdout": {k: ho[k] for k in ("n", "median_abs_life_error",
+                                                                         "max_abs_life_error", "coverage")}}
+    text = (f"gear surrogate written to {path} (card {path.with_suffix('.json').name})\n"
+            f"  {runs['fe_runs']} FE runs ({runs['fe_runs_run']} run, {runs['fe_runs_reused']} reused from {args.work}), "
+            f"{runs['wall_s']:.1f} s\n"
+            f"  held-out: {ho['n']} runs, median |life error| {100 * ho['median_abs_life_error']:.2f} %, max "
+            f"{100 * ho['max_abs_life_error']:.2f} %, band coverage {100 * ho['coverage']:.0f} %")
+    emit(args, payload, text)
+    return 0
 
 
 def _register_predict(verbs) -> None:

@@ -72,6 +72,16 @@ def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc:
         bar.close()
 
 
+def check_dask_address(address: str) -> str:
+    """``--dask-scheduler ADDRESS``: a scheduler address (tcp://host:8786, tls://..., or host:port)."""
+    text = str(address).strip()
+    rest = text.split("://", 1)[1] if "://" in text else text
+    if not rest or any(c.isspace() for c in text) or ("://" not in text and ":" not in text):
+        raise InputError(f"--dask-scheduler {address!r}: expected a scheduler address such as tcp://host:8786",
+                         param="dask_scheduler")
+    return text
+
+
 @contextmanager
 def dask_client(address: str | None, n_jobs: int = 1):
     """A dask.distributed client of the scheduler at ``address`` (an existing cluster: only the client is

@@ -23,7 +23,7 @@ import numpy as np
 from lifepredict.errors import PARAM_SLOT, InputError
 from lifepredict.design.model import ROW_KEYS, Design, DesignRow, DirectLifeModel
 from lifepredict.design.scaled_model import ScaledLifeModel
-from lifepredict.design.runner import cap_jobs
+from lifepredict.design.runner import cap_jobs, check_dask_address
 from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
 from lifepredict.versions import library_versions
 from lifepredict.design.spec import (VaryAxis, apply_design, check_seed, check_sweep_size, design_id,
@@ -101,9 +101,9 @@ def make_designs(base: dict, axes: list[VaryAxis], samples: int | None = None, s
 
 
 def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, progress: bool, fe: bool = False,
-               target: Target | None = None, quantile: str = "p10"):
+               target: Target | None = None, quantile: str = "p10", dask_address: str | None = None):
     if method == "direct":
-        return DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe)
+        return DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe, dask_address=dask_address)
     if method in ("scaled", "surrogate"):
         exact_if = None
         if target is not None and target.given:
@@ -113,8 +113,9 @@ def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, pro
                 return (lh if target.hours is not None else lc)[quantile] >= target.value
         if method == "surrogate":  # the scaled model is its fallback outside the envelope
             return SurrogateLifeModel(calibration, jobs, backend, cache_dir, progress, quantile,
-                                      exact_window_if=exact_if)
-        return ScaledLifeModel(calibration, jobs, backend, cache_dir, progress, exact_window_if=exact_if)
+                                      exact_window_if=exact_if, dask_address=dask_address)
+        return ScaledLifeModel(calibration, jobs, backend, cache_dir, progress, exact_window_if=exact_if,
+                               dask_address=dask_address)
     raise InputError(f"method must be 'surrogate', 'scaled' or 'direct', got {method!r}")
 
 
@@ -363,11 +364,12 @@ class DesignPlan:
     jobs: int
     cache: Path
     keep: tuple         # names in --out that survive the swap of the run set (the default cache)
+    dask_address: str | None = None   # a running Dask scheduler (--dask-scheduler): the sweep runs there
 
 
 def plan_design(gear_path, vary: list[str], out_dir, quantile: str = "p10", samples: int | None = None,
                 seed: int = 0, objective: str = "volume_mm3", verify_k: int = 3, jobs: int = 1,
-                backend: str = "local", cache_dir=None) -> DesignPlan:
+                backend: str = "local", cache_dir=None, dask_address: str | None = None) -> DesignPlan:
     """Every check of a design run, cheapest first, before any design is evaluated or any file
     written (``InputError`` naming the parameter / key / file)."""
     from lifepredict.files import check_output_dir, check_writable_dir
@@ -379,7 +381,9 @@ def plan_design(gear_path, vary: list[str], out_dir, quantile: str = "p10", samp
     if isinstance(verify_k, bool) or not isinstance(verify_k, int) or verify_k < 0:
         raise InputError(f"{PARAM_SLOT} must be an integer >= 0, got {verify_k!r}", param="verify_k")
     check_seed(seed)
-    if backend == "dask":
+    if dask_address is not None:
+        check_dask_address(dask_address)
+    if backend == "dask" or dask_address is not None:
         try:
             import dask.distributed  # noqa: F401
         except ImportError:
@@ -399,16 +403,19 @@ def plan_design(gear_path, vary: list[str], out_dir, quantile: str = "p10", samp
         raise InputError(f"--objective {objective}: no such numeric column (a numeric varied key, volume_mm3, "
                          "life_cycles_p10, ...)")
     keep = ("cache",) if cache_dir is None else ()
-    return DesignPlan(base, axes, n, cap_jobs(jobs), cache, keep)
+    return DesignPlan(base, axes, n, cap_jobs(jobs), cache, keep, dask_address)
+
 
 
 def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target | None = None,
                quantile: str = "p10", samples: int | None = None, seed: int = 0, objective: str = "volume_mm3",
                verify_k: int = 3, verify_fe: bool = False, jobs: int = 1, backend: str = "local",
                method: str = "surrogate", progress: bool = False, cache_dir=None, notes: list[str] = (),
-               material_mismatch: bool = False) -> dict:
+               material_mismatch: bool = False, dask_address: str | None = None) -> dict:
     """The whole ``lifepredict design`` run; returns the JSON payload (``DESIGN_KEYS``). ``notes`` go
-    first in its warnings; ``material_mismatch``: the calibration was allowed on another material pair.
+    first in its warnings; ``material_mismatch``: the calibration was allowed on another material pair;
+    ``dask_address``: a running Dask scheduler the sweep's simulations go to (the few verification runs
+    stay local, on ``jobs``).
 
     Checked first (``plan_design``), then run into a staging folder that becomes ``out_dir``'s
     run set on success (``lifepredict.files.staged_run``): a refused or failed run writes
@@ -418,9 +425,9 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
     t0 = time.perf_counter()
     target = target or Target()
     plan = plan_design(gear_path, vary, out_dir, quantile, samples, seed, objective, verify_k, jobs, backend,
-                       cache_dir)
-    model = make_model(method, calibration, plan.jobs, backend, plan.cache, progress, target=target,
-                       quantile=quantile)
+                       cache_dir, dask_address)
+    model = make_model(method, calibration, plan.jobs, "dask" if dask_address else backend, plan.cache, progress,
+                       target=target, quantile=quantile, dask_address=dask_address)
     with staged_run(out_dir, DESIGN_FILES, "design.json", keep=plan.keep) as stage:
         return _run(plan, model, calibration, stage, target, quantile, samples, seed, objective, verify_k,
                     verify_fe, backend, method, progress, t0, list(notes), material_mismatch)

@@ -1,7 +1,9 @@
 """Build the gear wear surrogate: seeded FE and Winkler sweeps -> fit -> held-out check -> save.
 
-One command rebuilds the shipped model (``python benchmarks/build_gear_surrogate.py``, which
-calls :func:`build_gear_surrogate` with ``DEFAULT_BUILD``). The sweeps are cached per case
+One command rebuilds the shipped model: ``lifepredict surrogate build-gear`` (``rebuild`` with
+``DEFAULT_BUILD``; ``benchmarks/build_gear_surrogate.py`` is the same call with the held-out table
+printed). FE runs run in parallel locally (joblib, ``n_jobs``) or on a running Dask cluster
+(``dask_address``); the model card records the build's time and how many FE runs it ran and reused. The sweeps are cached per case
 (``surrogate.dataset.run_cached``): a rerun only runs what is missing, an interrupted build
 resumes. Held-out FE runs (their own seed, never seen by the fit) measure the life error
 and the band's coverage; the figures go into the model card beside the model.
@@ -144,6 +146,7 @@ def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, 
     ho_design, ho_rej, ho_parts = _blocks(space, holdout_cases, holdout_seed)
     lf_design, lf_rej = valid_design(space, winkler_cases, winkler_seed)
     kw = dict(tol=tol, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
+    fe_counts = fe_run_counts(work / "fe", [fe_design, ho_design], tol)
     fe = run_sweep(work / "fe", fe_design, "fe", **kw)
     ho = run_sweep(work / "fe", ho_design, "fe", **kw)
     lf = run_sweep(work / "winkler", lf_design, "winkler", **kw)
@@ -175,4 +178,34 @@ def build_gear_surrogate(work_dir, *, fe_cases=36, fe_seed=0, holdout_cases=10, 
                       unresolved_hold=holdout_check(model, ho_bad) if len(ho_bad) else None,
                       named_cases=named_check(model, work, named_scenes, **kw),
                       timing_s={"sweeps": sweep_s, "fit": fit_s})
+    card["fe_run_count"] = fe_counts
     return GearBuild(model, hold, card)
+
+
+def fe_run_counts(fe_dir, designs, tol: float) -> dict:
+    """FE runs of the training and held-out designs: how many the sweep finds cached in ``fe_dir``
+    (``surrogate.dataset``'s one parquet per finished case, by content hash) and so reuses, and how
+    many it runs now; distinct design points (a point in both designs is one run)."""
+    from lifepredict.gears.surrogate_doe import case_key, case_of
+
+    keys = {case_key(case_of(r), "fe", tol) for d in designs for _, r in d.iterrows()}
+    cached = sum(1 for k in keys if (Path(fe_dir) / "cases" / f"{k}.parquet").exists())
+    return {"total": len(keys), "reused": cached, "run": len(keys) - cached}
+
+
+def rebuild(work_dir, model_path, *, n_jobs: int = 1, backend: str = "loky", dask_address: str | None = None,
+            on_case=None, named_scenes=(), command: str = "", **build) -> tuple[GearBuild, Path]:
+    """``build_gear_surrogate`` (``DEFAULT_BUILD`` updated by ``build``) in ``work_dir``, saved to
+    ``model_path`` with its card beside it; the card's ``build`` records the command, the wall time
+    and the FE runs run and reused (``fe_run_count``): ``lifepredict surrogate build-gear``."""
+    t0 = time.perf_counter()
+    options = {**DEFAULT_BUILD, **build}
+    b = build_gear_surrogate(work_dir, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case,
+                             named_scenes=named_scenes, **options)
+    b.card["build"] = {"command": command, "wall_s": time.perf_counter() - t0, "n_jobs": int(n_jobs),
+                       "backend": "dask" if dask_address else backend, "dask_scheduler": dask_address,
+                       "fe_runs": b.card["fe_run_count"]["total"], "fe_runs_run": b.card["fe_run_count"]["run"],
+                       "fe_runs_reused": b.card["fe_run_count"]["reused"],
+                       "options": {k: (v.to_dict() if hasattr(v, "to_dict") else v) for k, v in options.items()
+                                   if k != "extra_parts"}}
+    return b, save_build(b, model_path)

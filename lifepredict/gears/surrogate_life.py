@@ -79,7 +79,10 @@ def envelope_reasons(scene, model) -> list[str]:
 
     out = []
     for st in scene.stages:
-        out += [f"{st.name}: {r}" for r in model.envelope_violations(stage_groups(scene, st))]
+        # with the allowable wear and the tooth deflection P'/c', so that a message on their ratio computes it
+        groups = {**stage_groups(scene, st).to_dict(), "allowable_mm": scene.allowable_wear_mm,
+                  "deflection_mm": st.load_n_mm / st.mesh_stiffness_n_mm2}
+        out += [f"{st.name}: {r}" for r in model.envelope_violations(groups)]
     return out
 
 
