@@ -2,6 +2,11 @@
 
     python benchmarks/build_gear_surrogate.py [--work DIR] [--jobs N] [--backend loky|dask]
 
+The same build as ``lifepredict surrogate build-gear --work benchmarks/out/gear_surrogate --model
+lifepredict/data/gear_surrogate.skops --named lifepredict/data/planetary_si3n4.toml --named
+tests/data/spur_steel_m1_z20_40.toml`` (``lifepredict.gears.surrogate_build.rebuild``), with the
+held-out table printed.
+
 Runs (or reuses from DIR, default benchmarks/out/gear_surrogate) the seeded FE flank wear
 sweep of ``lifepredict.gears.surrogate_build.DEFAULT_BUILD`` (36 training and 10 held-out
 FE runs, 40 Winkler runs for the linearity check), fits, checks the held-out runs and writes
@@ -29,7 +34,7 @@ def main(argv=None) -> int:
     ap.add_argument("--model", default=None, help="where to write the model (default: the shipped one)")
     args = ap.parse_args(argv)
 
-    from lifepredict.gears.surrogate_build import DEFAULT_BUILD, build_gear_surrogate, save_build, shipped_model_path
+    from lifepredict.gears.surrogate_build import rebuild, shipped_model_path
 
     t0 = time.perf_counter()
 
@@ -37,9 +42,9 @@ def main(argv=None) -> int:
         print(f"  case {i}/{n} {key}  {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
 
     named = [ROOT / "lifepredict" / "data" / "planetary_si3n4.toml", ROOT / "tests" / "data" / "spur_steel_m1_z20_40.toml"]
-    build = build_gear_surrogate(args.work, n_jobs=args.jobs, backend=args.backend, dask_address=args.dask_address,
-                                 on_case=on_case, named_scenes=named, **DEFAULT_BUILD)
-    path = save_build(build, args.model or shipped_model_path())
+    build, path = rebuild(args.work, args.model or shipped_model_path(), n_jobs=args.jobs, backend=args.backend,
+                          dask_address=args.dask_address, on_case=on_case, named_scenes=named,
+                          command="python benchmarks/build_gear_surrogate.py " + " ".join(argv or sys.argv[1:]))
     h = build.holdout
     print(f"model: {path} ({path.stat().st_size / 1e3:.0f} kB), {build.model.n_fe_runs_} FE runs, "
           f"band scale {build.model.band_scale_:.3g} (by mesh: "
@@ -64,6 +69,8 @@ def main(argv=None) -> int:
                   f"surrogate {r['surrogate_life_tau']:.5g} ({100 * r['error']:+.1f} %)")
     n_bad = len(build.card["provenance"]["unresolved_runs"]["fe"])
     print(f"training FE runs left out as not resolved in mesh positions: {n_bad}")
+    fe = build.card["fe_run_count"]
+    print(f"FE runs: {fe['total']} ({fe['run']} run now, {fe['reused']} reused from {args.work})")
     print(f"whole build {time.perf_counter() - t0:.0f} s")
     return 0
 
