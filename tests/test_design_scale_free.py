@@ -182,3 +182,26 @@ def test_design_on_a_running_dask_cluster(cal, model, tmp_path):
     for a, b in zip(remote, local):
         assert a.life_cycles_p10 == pytest.approx(b.life_cycles_p10, rel=RTOL)
         assert (a.limiting_gear, a.in_window) == (b.limiting_gear, b.in_window)
+
+
+def test_design_command_on_a_running_dask_cluster(tmp_path, capsys):
+    """``lifepredict design --dask-scheduler ADDRESS``: the sweep's passes on a cluster this test starts;
+    two modules x two pinion tooth numbers are two tooth geometries, two mesh passes (design.json)."""
+    import json
+
+    from lifepredict.cli import main
+    from lifepredict.design.spec import to_toml
+
+    distributed = pytest.importorskip("dask.distributed")
+    gear = tmp_path / "pair.toml"
+    gear.write_text(to_toml(PAIR), encoding="utf-8")
+    args = ["design", str(gear), "--vary", "scene.module_mm=0.1:0.12:2", "--vary", "gears.pinion.teeth=20:21",
+            "--kd", str(KD), "--kd-ci", KD_CI, "--window", WINDOW, "--verify", "0", "--json"]
+    assert main(args + ["--out", str(tmp_path / "bad"), "--dask-scheduler", "not an address"]) == 2
+    assert "--dask-scheduler" in capsys.readouterr().err
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        assert main(args + ["--out", str(tmp_path / "out"), "--dask-scheduler", cluster.scheduler_address]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["designs"] == 4 and payload["method"]["surrogate_geometries"] == 2
+    assert payload["method"]["mesh_passes"] == 2

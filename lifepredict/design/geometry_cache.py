@@ -23,7 +23,6 @@ design.json reports as ``method.mesh_passes``.
 """
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass, replace
 
@@ -31,20 +30,21 @@ from lifepredict.design.runner import cache_load, cache_path, cache_save
 
 #: in the cache key of a stored reference geometry (what ``ReferenceGeometry`` holds)
 GEOMETRY_FORMAT = "scale-free-pass-1"
+
+
 def scale_free_key(scene_dict: dict) -> str:
     """Digest of what a mesh pass cannot scale: the scene without ``scene.module_mm``, the materials
     and the ``SCALING_KEYS`` (face width, loads, speed, allowable wear, stiffness, friction)."""
     from lifepredict.design.model import SCALING_KEYS
     from lifepredict.design.spec import design_id
 
-    d = copy.deepcopy(scene_dict)
-    for key in SCALING_KEYS + ("scene.module_mm",):
-        sec, name = key.split(".")
-        if isinstance(d.get(sec), dict):
-            d[sec].pop(name, None)
-    for g in d.get("gears", {}).values():
-        if isinstance(g, dict):
-            g.pop("material", None)
+    drop = {tuple(k.split(".")) for k in SCALING_KEYS + ("scene.module_mm",)}
+    # a shallow rebuild (the scene dict is tables of scalars): the design's own dict is not touched
+    d = {sec: ({k: v for k, v in tab.items() if (sec, k) not in drop} if isinstance(tab, dict) else tab)
+         for sec, tab in scene_dict.items()}
+    if isinstance(d.get("gears"), dict):
+        d["gears"] = {name: ({k: v for k, v in g.items() if k != "material"} if isinstance(g, dict) else g)
+                      for name, g in d["gears"].items()}
     return design_id("scale-free geometry", d)
 
 

@@ -109,22 +109,23 @@ class SurrogateLifeModel(_SurrogateSettings):
 
     def predict(self, designs: list[Design]) -> list[DesignRow]:
         from lifepredict.design.surrogate_rows import surrogate_rows
-        from lifepredict.gears.surrogate_life import envelope_reasons
+        from lifepredict.gears.surrogate_life import envelope_groups, envelope_reasons
 
         t0 = time.perf_counter()
         model, why_not = _load_model(self.model)
         rows: list[DesignRow | None] = [None] * len(designs)
-        scenes, outside, groups = {}, {}, {}
+        scenes, outside, groups, stage_groups = {}, {}, {}, {}
         for i, d in enumerate(designs):
             scene, bad = _validate(d, self.method)
             if bad is not None:
                 rows[i] = bad
                 continue
-            reasons = [why_not] if model is None else envelope_reasons(scene, model)
+            sg = envelope_groups(scene)
+            reasons = [why_not] if model is None else envelope_reasons(scene, model, sg)
             if reasons:
                 outside[i] = "; ".join(reasons)
             else:
-                scenes[i] = scene
+                scenes[i], stage_groups[i] = scene, sg
                 groups.setdefault(scale_free_key(d.scene), []).append(i)
         keys = list(groups)
         refs = parallel_map(_geometry_task, [(designs[groups[k][0]].scene, self.cache_dir, k) for k in keys],
@@ -136,7 +137,7 @@ class SurrogateLifeModel(_SurrogateSettings):
                 if isinstance(ref, str):
                     rows[i] = invalid_row(designs[i].design_id, ref, self.method)
                 else:
-                    items.append((designs[i].design_id, scenes[i], ref, k))
+                    items.append((designs[i].design_id, scenes[i], ref, k, stage_groups[i]))
                     where.append(i)
         for i, row in zip(where, surrogate_rows(items, model, self.calibration, self.quantile)):
             rows[i] = row

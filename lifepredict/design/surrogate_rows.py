@@ -35,14 +35,12 @@ def stage_descriptors(ref) -> list[tuple[dict, dict]]:
 def _gp_table(items, descs_of) -> tuple[dict, list]:
     """The GP's rows (dict of arrays) of every (design, stage, flank) at the allowable wear, and per
     row its (item, stage, flank)."""
-    from lifepredict.gears.surrogate_doe import stage_groups
     from lifepredict.gears.surrogate_model import DESCRIPTORS, GROUPS
 
     cols = {k: [] for k in GROUPS + DESCRIPTORS + ("internal", "wear", "flank")}
     where = []
-    for n, (_, scene, ref, gkey) in enumerate(items):
-        for s, st in enumerate(scene.stages):
-            g = stage_groups(scene, st).to_dict()
+    for n, (_, scene, ref, gkey, groups) in enumerate(items):
+        for s, g in enumerate(groups):
             for f in (1, 2):
                 d = descs_of[gkey][s][f - 1]
                 for k in GROUPS:
@@ -57,12 +55,12 @@ def _gp_table(items, descs_of) -> tuple[dict, list]:
 
 
 def surrogate_rows(items, model, calibration, quantile: str = "p10") -> list[DesignRow]:
-    """Rows of ``items``: (design_id, scene, ReferenceGeometry, its scale-free key) of designs inside the
-    envelope (module doc)."""
+    """Rows of ``items``: (design_id, scene, ReferenceGeometry, its scale-free key, the scene's
+    ``surrogate_life.envelope_groups``) of designs inside the envelope (module doc)."""
     if not items:
         return []
     descs_of = {}
-    for _, _, ref, gkey in items:
+    for _, _, ref, gkey, _ in items:
         if gkey not in descs_of:
             descs_of[gkey] = stage_descriptors(ref)
     table, where = _gp_table(items, descs_of)
@@ -73,7 +71,7 @@ def surrogate_rows(items, model, calibration, quantile: str = "p10") -> list[Des
     kq_cache: dict = {}
     return [_row(design_id, scene, ref, [(tau[(n, s, 1)], tau[(n, s, 2)]) for s in range(len(scene.stages))],
                  calibration, quantile, kq_cache)
-            for n, (design_id, scene, ref, _) in enumerate(items)]
+            for n, (design_id, scene, ref, _, _) in enumerate(items)]
 
 
 def _stage_lives(scene, taus, kd: float) -> list[tuple]:
@@ -88,26 +86,34 @@ def _stage_lives(scene, taus, kd: float) -> list[tuple]:
     return out
 
 
+def _node_rho_mm(geom, flank: int, node: int, n_nodes: int = 481) -> tuple[float, float]:
+    """(roll distance, base radius) of node ``node`` of the design's flank grid (``gears.wear.flank_grids``:
+    nodes equally spaced in involute arc length S = rho^2 / (2 rb) between the ends of the active profile)."""
+    if flank == 1:
+        r, rb = (geom.xi_start_mm, geom.xi_end_mm), geom.rb1_mm
+    else:
+        r, rb = sorted((float(geom.rho2_mm(geom.xi_start_mm)), float(geom.rho2_mm(geom.xi_end_mm)))), geom.rb2_mm
+    s = np.linspace(r[0] ** 2, r[1] ** 2, n_nodes)[node] / (2 * rb)
+    return float(np.sqrt(2.0 * rb * s)), float(rb)
+
+
 def _limiting_point(scene, ref, i_lim: int, lim_flank: int) -> dict:
     """The limiting flank point of ``gears.life._limiting`` on the design's grids: gear, flank, node
     radius, side of the pitch point, and the traverse sample that loads it."""
     from lifepredict.gears.life import flank_side
-    from lifepredict.gears.wear import flank_grids
 
     st = scene.stages[i_lim]
     ref_st, ref_mp = ref.stages[i_lim]
     s = scene.module_mm / ref.module_mm
     geom = st.geometry
-    g1, g2 = flank_grids(geom, 481)
     if lim_flank == 1:
-        grid, rate, gear, flank, path = g1, ref_mp.rate1, st.gear1.name, st.flank1, ref_mp.rho1_mm * s
+        rate, gear, flank, path = ref_mp.rate1, st.gear1.name, st.flank1, ref_mp.rho1_mm * s
     else:
-        grid, rate, gear, flank, path = g2, ref_mp.rate2, st.gear2.name, st.flank2, ref_mp.rho2_mm * s
-    node = int(np.argmax(rate))
-    rho = float(grid.rho_mm[node])
-    radius = float(grid.radius_mm[node])
-    pitch_r = float(np.hypot(geom.xi_pitch_mm if grid is g1 else geom.rho2_mm(geom.xi_pitch_mm), grid.rb_mm))
-    internal = grid is g2 and st.gear2.internal
+        rate, gear, flank, path = ref_mp.rate2, st.gear2.name, st.flank2, ref_mp.rho2_mm * s
+    rho, rb = _node_rho_mm(geom, lim_flank, int(np.argmax(rate)))
+    radius = float(np.hypot(rho, rb))
+    pitch_r = float(np.hypot(geom.xi_pitch_mm if lim_flank == 1 else geom.rho2_mm(geom.xi_pitch_mm), rb))
+    internal = lim_flank == 2 and st.gear2.internal
     return {"stage": st.name, "gear": gear, "flank": flank, "radius_mm": radius,
             "position": flank_side(radius, pitch_r, internal), "j": int(np.argmin(np.abs(path - rho)))}
 
@@ -130,7 +136,9 @@ def _window(scene, ref, calibration, i_lim: int, j: int) -> dict:
         if s == i_lim and loaded[j]:
             lim_p, lim_v = [float(p[j])], [float(v[j])]
     inside = win.contains(np.concatenate(ps), np.concatenate(vs))
-    return {"share": float(np.mean(inside)), "inside": not win.violations(lim_p, lim_v), "p": lim_p, "v": lim_v}
+    # the limiting point inside: no violation (life_from_stages), i.e. every one of its points contained
+    return {"share": float(np.mean(inside)), "inside": bool(np.all(win.contains(lim_p, lim_v))), "p": lim_p,
+            "v": lim_v}
 
 
 def _row(design_id: str, scene, ref, taus, calibration, quantile: str, kq_cache: dict) -> DesignRow:

@@ -73,16 +73,28 @@ def shipped_model():
     return _MODEL_CACHE[p]
 
 
-def envelope_reasons(scene, model) -> list[str]:
-    """Every reason a stage of ``scene`` lies outside ``model``'s envelope (stage-prefixed)."""
+def envelope_groups(scene) -> list[dict]:
+    """Per stage of ``scene``: its groups (``surrogate_doe.stage_groups``, as a flat dict) with the allowable
+    wear and the tooth deflection P'/c' (``allowable_mm``, ``deflection_mm``), so that an envelope
+    message on their ratio computes it (``surrogate.gear_doe.wear_over_deflection_text``)."""
+    from dataclasses import fields
+
     from lifepredict.gears.surrogate_doe import stage_groups
 
     out = []
     for st in scene.stages:
-        # with the allowable wear and the tooth deflection P'/c', so that a message on their ratio computes it
-        groups = {**stage_groups(scene, st).to_dict(), "allowable_mm": scene.allowable_wear_mm,
-                  "deflection_mm": st.load_n_mm / st.mesh_stiffness_n_mm2}
-        out += [f"{st.name}: {r}" for r in model.envelope_violations(groups)]
+        g = stage_groups(scene, st)
+        out.append({**{f.name: getattr(g, f.name) for f in fields(g)}, "allowable_mm": scene.allowable_wear_mm,
+                    "deflection_mm": st.load_n_mm / st.mesh_stiffness_n_mm2})
+    return out
+
+
+def envelope_reasons(scene, model, groups: list[dict] | None = None) -> list[str]:
+    """Every reason a stage of ``scene`` lies outside ``model``'s envelope (stage-prefixed); ``groups``:
+    the scene's ``envelope_groups`` if the caller has them."""
+    out = []
+    for st, g in zip(scene.stages, groups or envelope_groups(scene)):
+        out += [f"{st.name}: {r}" for r in model.envelope_violations(g)]
     return out
 
 
