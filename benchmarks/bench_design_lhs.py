@@ -5,7 +5,7 @@ What is measured (wall clock, shared 2-core box, --jobs 2): ``run_design`` (what
 verification of the top 3 against report, designs.csv/.parquet, design.html, design.json) on a
 micro Si3N4 spur pair (m 0.1, z 20/40, the pair of tests/test_design_surrogate.py) varying
 
-    module 0.1..0.14 mm, face width 0.5..0.8 mm, input torque 0.3..0.5 N mm (allowable wear 8 um),
+    module 0.1..0.14 mm, face width 0.55..0.8 mm, input torque 0.3..0.45 N mm (allowable wear 8 um),
     input speed 5 000..20 000 1/min, pinion teeth 18..30, gear teeth 40..52, material si3n4 / zro2
 
 (ranges inside the gear surrogate's envelope for all but ~0.1 % of the designs: load group
@@ -32,7 +32,7 @@ PAIR = {"scene": {"kind": "pair", "module_mm": 0.1, "pressure_angle_deg": 20.0, 
                       "friction": 0.5, "friction_std": 0.05},
         "gears": {"pinion": {"teeth": 20, "profile_shift": 0.1, "material": "si3n4"},
                   "gear": {"teeth": 40, "profile_shift": 0.0, "material": "si3n4"}}}
-VARY = ["scene.module_mm=0.1:0.14", "scene.face_width_mm=0.5:0.8", "operation.input_torque_n_mm=0.3:0.5",
+VARY = ["scene.module_mm=0.1:0.14", "scene.face_width_mm=0.55:0.8", "operation.input_torque_n_mm=0.3:0.45",
         "operation.input_speed_rpm=5000:20000", "gears.pinion.teeth=18:30", "gears.gear.teeth=40:52",
         "material=si3n4,zro2"]
 

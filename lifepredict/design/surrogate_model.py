@@ -108,39 +108,28 @@ class SurrogateLifeModel(_SurrogateSettings):
         self.exact_window_if = exact_window_if
 
     def predict(self, designs: list[Design]) -> list[DesignRow]:
-        from lifepredict.design.surrogate_rows import surrogate_rows
-        from lifepredict.gears.surrogate_life import envelope_groups, envelope_reasons
-
         t0 = time.perf_counter()
-        model, why_not = _load_model(self.model)
+        keys = [scale_free_key(d.scene) for d in designs]
+        by_key: dict[str, list[int]] = {}
+        for i, k in enumerate(keys):
+            by_key.setdefault(k, []).append(i)
+        # whole tooth geometries per chunk (each pass made once), the chunks balanced in designs: the
+        # validation, the passes and the rows of a chunk run in one worker (joblib or Dask)
+        chunks = balanced_chunks(list(by_key.values()), max(8, self.n_jobs) if self.dask_address else self.n_jobs)
+        tasks = [([designs[i] for i in idx], [keys[i] for i in idx], self.calibration, self.quantile, self.model,
+                  self.cache_dir) for idx in chunks]
+        done = parallel_map(_surrogate_chunk, tasks, self.n_jobs, self.backend,
+                            "gear surrogate: designs (one unworn mesh pass per tooth geometry)", self.progress,
+                            self.dask_address)
         rows: list[DesignRow | None] = [None] * len(designs)
-        scenes, outside, groups, stage_groups = {}, {}, {}, {}
-        for i, d in enumerate(designs):
-            scene, bad = _validate(d, self.method)
-            if bad is not None:
-                rows[i] = bad
-                continue
-            sg = envelope_groups(scene)
-            reasons = [why_not] if model is None else envelope_reasons(scene, model, sg)
-            if reasons:
-                outside[i] = "; ".join(reasons)
-            else:
-                scenes[i], stage_groups[i] = scene, sg
-                groups.setdefault(scale_free_key(d.scene), []).append(i)
-        keys = list(groups)
-        refs = parallel_map(_geometry_task, [(designs[groups[k][0]].scene, self.cache_dir, k) for k in keys],
-                            self.n_jobs, self.backend, "gear surrogate: unworn mesh passes (one per tooth geometry)",
-                            self.progress, self.dask_address)
-        items, where = [], []
-        for k, (ref, _) in zip(keys, refs):
-            for i in groups[k]:
-                if isinstance(ref, str):
-                    rows[i] = invalid_row(designs[i].design_id, ref, self.method)
-                else:
-                    items.append((designs[i].design_id, scenes[i], ref, k, stage_groups[i]))
-                    where.append(i)
-        for i, row in zip(where, surrogate_rows(items, model, self.calibration, self.quantile)):
-            rows[i] = row
+        outside: dict[int, str] = {}
+        stats = {"surrogate_geometries": 0, "mesh_passes": 0, "inside_envelope": 0}
+        for idx, (chunk_rows, chunk_outside, chunk_stats) in zip(chunks, done):
+            for j, r in enumerate(chunk_rows):
+                rows[idx[j]] = r
+            outside.update({idx[j]: why for j, why in chunk_outside.items()})
+            for k in stats:
+                stats[k] += chunk_stats[k]
         fb_stats = {}
         if outside:
             idx = list(outside)
@@ -149,13 +138,58 @@ class SurrogateLifeModel(_SurrogateSettings):
             for i, r in zip(idx, fallback.predict([designs[i] for i in idx])):
                 rows[i] = replace(r, surrogate_outside=outside[i])
             fb_stats = fallback.stats_
-        self.stats_ = {"seconds": time.perf_counter() - t0,
-                       "geometries": len(keys) + fb_stats.get("geometries", 0), "surrogate_geometries": len(keys),
-                       "mesh_passes": sum(n for _, n in refs),
-                       "inside_envelope": sum(len(v) for v in groups.values()), "outside_envelope": len(outside),
+        self.stats_ = {"seconds": time.perf_counter() - t0, **stats,
+                       "geometries": stats["surrogate_geometries"] + fb_stats.get("geometries", 0),
+                       "outside_envelope": len(outside),
                        "borderline_exact": fb_stats.get("borderline_exact", 0),
                        "borderline_unresolved": fb_stats.get("borderline_unresolved", 0)}
         return rows
+
+
+def balanced_chunks(groups: list[list[int]], n: int) -> list[list[int]]:
+    """``groups`` (lists of indices) dealt into at most ``n`` non-empty chunks, largest first onto the
+    smallest chunk (each group whole); each chunk's indices in order."""
+    bins: list[list[int]] = [[] for _ in range(max(1, min(n, len(groups))))]
+    for g in sorted(groups, key=len, reverse=True):
+        min(bins, key=len).extend(g)
+    return [sorted(b) for b in bins if b]
+
+
+def _surrogate_chunk(designs: list[Design], keys: list[str], calibration, quantile: str, model, cache_dir):
+    """One worker's share of a sweep (whole tooth geometries): (rows, None where outside the envelope;
+    {index: why} of those; stats). Validation as ``report``'s, the envelope, one unworn mesh pass per
+    tooth geometry (``geometry_cache``, from ``cache_dir`` when stored) and the rows (``surrogate_rows``)."""
+    from lifepredict.design.surrogate_rows import surrogate_rows
+    from lifepredict.gears.surrogate_life import envelope_groups, envelope_reasons
+
+    model, why_not = _load_model(model)
+    rows: list[DesignRow | None] = [None] * len(designs)
+    outside, groups, items, where = {}, {}, [], []
+    for i, d in enumerate(designs):
+        scene, bad = _validate(d, SurrogateLifeModel.method)
+        if bad is not None:
+            rows[i] = bad
+            continue
+        sg = envelope_groups(scene)
+        reasons = [why_not] if model is None else envelope_reasons(scene, model, sg)
+        if reasons:
+            outside[i] = "; ".join(reasons)
+        else:
+            groups.setdefault(keys[i], []).append((i, scene, sg))
+    n_passes = 0
+    for k, members in groups.items():
+        ref, n = _geometry_task(designs[members[0][0]].scene, cache_dir, k)
+        n_passes += n
+        for i, scene, sg in members:
+            if isinstance(ref, str):
+                rows[i] = invalid_row(designs[i].design_id, ref, SurrogateLifeModel.method)
+            else:
+                items.append((designs[i].design_id, scene, ref, k, sg))
+                where.append(i)
+    for i, row in zip(where, surrogate_rows(items, model, calibration, quantile)):
+        rows[i] = row
+    return rows, outside, {"surrogate_geometries": len(groups), "mesh_passes": n_passes,
+                           "inside_envelope": sum(len(v) for v in groups.values())}
 
 
 def _geometry_task(scene_dict, cache_dir, key):
