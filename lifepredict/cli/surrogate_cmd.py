@@ -121,10 +121,22 @@ def _seeds(text, flag: str):
     return seeds
 
 
-def _build_gear(args) -> int:
+def _build_gear_command(args) -> str:
+    """The command line of this build, from its parsed flags (recorded in the card)."""
     import shlex
-    import sys
 
+    words = ["lifepredict", "surrogate", "build-gear", "--work", str(args.work), "--model", str(args.model)]
+    for flag in ("fe_cases", "fe_seeds", "holdout_cases", "holdout_seeds", "winkler_cases", "dask_scheduler"):
+        if getattr(args, flag) is not None:
+            words += [f"--{flag.replace('_', '-')}", str(getattr(args, flag))]
+    words += ["--no-extra"] if args.no_extra else []
+    for n in args.named:
+        words += ["--named", str(n)]
+    words += ["--jobs", str(args.jobs), "--backend", args.backend]
+    return shlex.join(words)
+
+
+def _build_gear(args) -> int:
     from lifepredict.files import output_lock
     from lifepredict.gears.surrogate_build import rebuild
 
@@ -160,7 +172,7 @@ def _build_gear(args) -> int:
     with output_lock(args.work, "--work"):
         b, path = rebuild(args.work, args.model, n_jobs=args.jobs, backend=backend, dask_address=args.dask_scheduler,
                           on_case=on_case, named_scenes=tuple(args.named),
-                          command=shlex.join(["lifepredict"] + sys.argv[1:]), **build)
+                          command=_build_gear_command(args), **build)
     ho, runs = b.card["holdout"], b.card["build"]
     payload = {"model": str(path), "card": str(path.with_suffix(".json")), "fe_runs": runs["fe_runs"],
                "fe_runs_run": runs["fe_runs_run"], "fe_runs_reused": runs["fe_runs_reused"],
