@@ -39,6 +39,10 @@ from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.physics.kd_band import life_quantiles
 
 
+#: fewer designs than this are evaluated in this process (no local worker processes), whatever ``n_jobs``
+SMALL_SWEEP = 64
+
+
 def _load_model(model):
     """(model, None), or (None, why the surrogate cannot be used) as ``report`` words it."""
     if model is not None:
@@ -115,12 +119,17 @@ class SurrogateLifeModel(_SurrogateSettings):
             by_key.setdefault(k, []).append(i)
         # whole tooth geometries per chunk (each pass made once), the chunks balanced in designs: the
         # validation, the passes and the rows of a chunk run in one worker (joblib or Dask)
-        chunks = balanced_chunks(list(by_key.values()), max(8, self.n_jobs) if self.dask_address else self.n_jobs)
+        # a few designs (the sensitivities, the torque-capacity steps) stay in this process when the workers are
+        # local processes (they cost more than they save); a Dask cluster asked for is used whatever the size
+        local = self.backend == "local" and not self.dask_address
+        n_jobs, backend, address = ((1, "local", None) if local and len(designs) < SMALL_SWEEP
+                                    else (self.n_jobs, self.backend, self.dask_address))
+        chunks = balanced_chunks(list(by_key.values()), max(8, n_jobs) if address else n_jobs)
         tasks = [([designs[i] for i in idx], [keys[i] for i in idx], self.calibration, self.quantile, self.model,
                   self.cache_dir) for idx in chunks]
-        done = parallel_map(_surrogate_chunk, tasks, self.n_jobs, self.backend,
+        done = parallel_map(_surrogate_chunk, tasks, n_jobs, backend,
                             "gear surrogate: designs (one unworn mesh pass per tooth geometry)", self.progress,
-                            self.dask_address)
+                            address)
         rows: list[DesignRow | None] = [None] * len(designs)
         outside: dict[int, str] = {}
         stats = {"surrogate_geometries": 0, "mesh_passes": 0, "inside_envelope": 0}
