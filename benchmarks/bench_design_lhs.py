@@ -48,7 +48,8 @@ def main(samples: int = 10_000, jobs: int = 2) -> int:
         cache = Path(tmp, "cache")
         cache.mkdir()
         print(f"{'run':6s} {'designs':>7} {'valid':>6} {'tooth geom.':>11} {'mesh passes':>11} {'inside':>6} "
-              f"{'outside':>7} {'evaluate s':>10} {'outputs s':>9} {'whole run s':>11}")
+              f"{'outside':>7} {'evaluate s':>10} {'select+sens s':>13} {'verify s':>8} {'outputs s':>9} "
+              f"{'whole run s':>11}")
         for run in ("cold", "warm"):
             t = time.perf_counter()
             p = run_design(gear, VARY, cal, Path(tmp, f"out-{run}"), Target(hours=50.0), "p10", samples=samples,
@@ -57,7 +58,8 @@ def main(samples: int = 10_000, jobs: int = 2) -> int:
             m, tm = p["method"], p["timing"]
             print(f"{run:6s} {p['designs']:7d} {p['valid']:6d} {m['surrogate_geometries']:11d} "
                   f"{m.get('mesh_passes', 0):11d} {m['inside_envelope']:6d} {m['outside_envelope']:7d} "
-                  f"{tm['evaluate_s']:10.1f} {tm['outputs_s']:9.1f} {wall:11.1f}")
+                  f"{tm['evaluate_s']:10.1f} {tm['select_sensitivity_s']:13.1f} {tm['verify_s']:8.1f} "
+                  f"{tm['outputs_s']:9.1f} {wall:11.1f}")
         print(f"load average (1/5/15 min): {', '.join(f'{x:.1f}' for x in os.getloadavg())} on "
               f"{os.cpu_count()} cores; verification of the top 3 against report: max life error "
               f"{p['verification']['max_life_error']}")
