@@ -6,12 +6,13 @@ What is measured (wall clock, one process, no result cache, shared 2-core box):
   shipped calibration, 1:2000 MPa, 100:1000 mm/s), A and B inside the surrogate's envelope:
   A: one geometry, face width 0.4..0.7 mm (5) x input torque 0.3..0.55 N mm (4) x material
      si3n4 / zro2 / steel (3) = 60 designs;
-  B: three geometries, module 0.09..0.11 mm (3) x face width 0.4..0.7 mm (4) x torque 0.35..0.6 (5) = 60;
+  B: module 0.09..0.11 mm (3) x face width 0.4..0.7 mm (4) x torque 0.35..0.6 (5) = 60: three geometries
+     for the scaled model, one tooth geometry (one mesh pass) for the surrogate (design.geometry_cache);
   D: A on a finer grid (10 x 8 x 3 = 240): the per-geometry cost amortised further;
   C: A with the torque up to 0.8 N mm: the highest loads leave the envelope (allowable wear over
      load group < 1000) and fall back to the scaled model, whose direct run then dominates.
-  Models (lifepredict.design): "surrogate" (SurrogateLifeModel: one unworn mesh pass per geometry,
-  the GP per design), "scaled" (ScaledLifeModel: one direct Winkler run per geometry plus the
+  Models (lifepredict.design): "surrogate" (SurrogateLifeModel: one unworn mesh pass per tooth geometry,
+  scaled to every module, load, speed and material; the GP for all designs at once), "scaled" (ScaledLifeModel: one direct Winkler run per geometry plus the
   worn-profile pressure nodes), and "report" (ReportLifeModel: predict_life_surrogate on every
   design, what `lifepredict report` runs). Runs interleaved, REPEATS times each; the median and the
   spread (min..max) are printed. Also the largest relative difference of the surrogate rows from
@@ -31,7 +32,7 @@ from lifepredict.report.page import shipped_scene_path
 SWEEPS = {
     "A (1 geometry)": ["scene.face_width_mm=0.4:0.7:5", "operation.input_torque_n_mm=0.3:0.55:4",
                        "material=si3n4,zro2,steel"],
-    "B (3 geometries)": ["scene.module_mm=0.09:0.11:3", "scene.face_width_mm=0.4:0.7:4",
+    "B (3 modules)": ["scene.module_mm=0.09:0.11:3", "scene.face_width_mm=0.4:0.7:4",
                          "operation.input_torque_n_mm=0.35:0.6:5"],
     "D (A, 240 designs)": ["scene.face_width_mm=0.4:0.7:10", "operation.input_torque_n_mm=0.3:0.55:8",
                            "material=si3n4,zro2,steel"],
