@@ -7,33 +7,40 @@ limiting stage / gear / flank / position and window verdict (tests/test_design_s
 (``model.ScaledLifeModel``, what ``report --direct`` gives), and its row says so (``method``
 "scaled...", ``surrogate_outside``: the reasons).
 
-Why one mesh pass per geometry serves every variant. The surrogate's inputs per stage are the
-groups (``surrogate_doe.stage_groups``: load group, wear group, nu, ...; computed per design)
-and the descriptors of the unworn Winkler mesh pass (``descriptors_from_pass``). That pass's
-rates are proportional to the load per face width q and contain neither the speed nor the
-elastic constants (``model`` module docstring), its Hertz pressures scale as sqrt(q Ec) and its
-sliding speeds as the input speed. So the pass of one member of a geometry group (module,
-pressure angle, teeth, shifts, planets: ``model.geometry_key``), scaled per design, is the
-design's own pass to round-off, and only the GP (``GearWearSurrogate.predict_tau``) is evaluated
-per design: the row is ``predict_life_surrogate`` given those passes (``first_passes``), so life,
-band, limiting flank point and window are report's own; the test compares them with
-``predict_life_surrogate`` run from scratch on each design.
+Why one mesh pass per tooth geometry serves every variant. The surrogate's inputs per stage are
+the groups (``surrogate_doe.stage_groups``: load group, wear group, nu, ...; computed per design)
+and the descriptors of the unworn Winkler mesh pass (``descriptors_from_pass``: rates over the
+load, scale-free). That pass is fixed by the tooth geometry in units of the module; every length
+in it scales with the module, its rates with the load per face width, its Hertz pressures as
+sqrt(q Ec / m) and its sliding speeds as omega m, and kD does not enter it
+(``geometry_cache``). So the pass of one member of a scale-free geometry group (teeth, shifts,
+pressure angle, planets: ``geometry_cache.scale_free_key``), scaled per design, is the design's
+own pass to round-off, whatever its module, face width, torque, speed, materials or kD; only a
+new tooth geometry costs a pass (computed in parallel, cached on disk by the digest). The rows
+are then computed for all designs at once (``surrogate_rows``: one GP call for every stage and
+flank at its allowable wear, the life, band, limiting flank point and window check as
+``predict_life_surrogate`` and ``life_from_stages`` give them); tests/test_design_scale_free.py
+compares them with ``predict_life_surrogate`` run from scratch on each design (1e-9).
 
 ``ReportLifeModel``: what ``report`` runs, per design (the surrogate inside, the direct
 simulation outside); ``--verify`` checks the sweep against it.
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import replace
 
 
 from lifepredict.errors import ConvergenceError, InputError
 from lifepredict.design.model import Design, DesignRow, _cached_direct, _row_from_result, _validate, invalid_row
+from lifepredict.design.geometry_cache import ReferenceGeometry, scale_free_key, scaled_pass
 from lifepredict.design.runner import parallel_map
-from lifepredict.design.scaled_model import ScaledLifeModel, geometry_key
+from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.physics.kd_band import life_quantiles
+
+
+#: fewer designs than this are evaluated in this process (no local worker processes), whatever ``n_jobs``
+SMALL_SWEEP = 64
 
 
 def _load_model(model):
@@ -48,35 +55,6 @@ def _load_model(model):
         return None, f"no gear surrogate model ({exc})"
 
 
-def reference_passes(scene_dict: dict, kd: float, model) -> list[tuple]:
-    """Per stage of the scene: (stage, unworn MeshPass, flank grids) of ``surrogate_stage_history``
-    (the very pass ``report`` makes; envelope not checked: only the pass is used)."""
-    from lifepredict.gears.geometry import scene_from_dict
-    from lifepredict.gears.surrogate_life import surrogate_stage_history
-
-    model = _load_model(model)[0]
-    scene = scene_from_dict(scene_dict, "design")
-    out = []
-    for st in scene.stages:
-        h = surrogate_stage_history(scene, st, kd, model, check_envelope=False)
-        out.append((st, h.first, h.grids))
-    return out
-
-
-def scaled_pass(ref_stage, ref_pass, stage):
-    """The unworn mesh pass of ``stage`` from its geometry's reference pass (module doc): rates and
-    loads ~ q, Hertz p_max ~ sqrt(q Ec), half width ~ sqrt(q / Ec), sliding ~ input speed.
-    ``shift_mm`` (a diagnostic, not used by the life or the window) is the reference's."""
-    fq = stage.load_n_mm / ref_stage.load_n_mm
-    fp = math.sqrt(stage.load_n_mm * stage.ec_mpa / (ref_stage.load_n_mm * ref_stage.ec_mpa))
-    fb = math.sqrt(stage.load_n_mm * ref_stage.ec_mpa / (ref_stage.load_n_mm * stage.ec_mpa))
-    fv = stage.omega1_rad_s / ref_stage.omega1_rad_s
-    raw = ref_pass.p_max_raw_mpa
-    return replace(ref_pass, rate1=ref_pass.rate1 * fq, rate2=ref_pass.rate2 * fq, load_n_mm=ref_pass.load_n_mm * fq,
-                   p_max_mpa=ref_pass.p_max_mpa * fp, b_mm=ref_pass.b_mm * fb,
-                   sliding_mm_s=ref_pass.sliding_mm_s * fv, p_max_raw_mpa=None if raw is None else raw * fp)
-
-
 def band_columns(res, calibration, quantile: str) -> dict:
     """The model band of a surrogate life at ``quantile`` (report's ``surrogate.life_band_cycles_at_kd``
     turned to that quantile's kD), and an empty ``surrogate_outside``: the ``DesignRow`` fields the gear
@@ -87,12 +65,14 @@ def band_columns(res, calibration, quantile: str) -> dict:
             "surrogate_outside": ""}
 
 
-def surrogate_row(design_id: str, scene, refs, model, calibration, quantile: str = "p10") -> DesignRow:
-    """The row of a design inside the envelope: ``predict_life_surrogate`` on the design
-    with its geometry's reference passes scaled to it (``scaled_pass``) instead of new mesh passes."""
+def surrogate_row(design_id: str, scene, ref: ReferenceGeometry, model, calibration, quantile: str = "p10") -> DesignRow:
+    """One design's row the slow way: ``predict_life_surrogate`` on the design with its geometry's
+    reference passes scaled to it (``scaled_pass``) instead of new mesh passes (what
+    ``surrogate_rows`` computes for many designs at once)."""
     from lifepredict.gears.surrogate_life import predict_life_surrogate
 
-    passes = [scaled_pass(ref_st, ref_mp, st) for st, (ref_st, ref_mp, _) in zip(scene.stages, refs)]
+    passes = [scaled_pass(ref_st, ref_mp, st, ref.module_mm, scene.module_mm)
+              for st, (ref_st, ref_mp) in zip(scene.stages, ref.stages)]
     # force: out-of-window designs keep a (marked) life so the maps show them (as the direct model)
     res = predict_life_surrogate(scene, calibration, model, force=True, first_passes=passes)
     return replace(_row_from_result(design_id, res, "surrogate"), **band_columns(res, calibration, quantile))
@@ -103,8 +83,9 @@ class _SurrogateSettings:
     (``n_jobs``, ``backend``, ``progress``), the direct-run cache, the band quantile and the model."""
 
     def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None, progress: bool = False,
-                 quantile: str = "p10", model=None):
+                 quantile: str = "p10", model=None, dask_address: str | None = None):
         self.calibration = calibration
+        self.dask_address = dask_address
         self.n_jobs = n_jobs
         self.backend = backend
         self.cache_dir = cache_dir
@@ -126,60 +107,108 @@ class SurrogateLifeModel(_SurrogateSettings):
     method = "surrogate"
 
     def __init__(self, calibration, n_jobs: int = 1, backend: str = "local", cache_dir=None, progress: bool = False,
-                 quantile: str = "p10", model=None, exact_window_if=None):
-        super().__init__(calibration, n_jobs, backend, cache_dir, progress, quantile, model)
+                 quantile: str = "p10", model=None, exact_window_if=None, dask_address: str | None = None):
+        super().__init__(calibration, n_jobs, backend, cache_dir, progress, quantile, model, dask_address)
         self.exact_window_if = exact_window_if
 
     def predict(self, designs: list[Design]) -> list[DesignRow]:
-        from lifepredict.gears.surrogate_life import envelope_reasons
-
         t0 = time.perf_counter()
-        model, why_not = _load_model(self.model)
+        keys = [scale_free_key(d.scene) for d in designs]
+        by_key: dict[str, list[int]] = {}
+        for i, k in enumerate(keys):
+            by_key.setdefault(k, []).append(i)
+        # whole tooth geometries per chunk (each pass made once), the chunks balanced in designs: the
+        # validation, the passes and the rows of a chunk run in one worker (joblib or Dask)
+        # a few designs (the sensitivities, the torque-capacity steps) stay in this process when the workers are
+        # local processes (they cost more than they save); a Dask cluster asked for is used whatever the size
+        local = self.backend == "local" and not self.dask_address
+        n_jobs, backend, address = ((1, "local", None) if local and len(designs) < SMALL_SWEEP
+                                    else (self.n_jobs, self.backend, self.dask_address))
+        chunks = balanced_chunks(list(by_key.values()), max(8, n_jobs) if address else n_jobs)
+        tasks = [([designs[i] for i in idx], [keys[i] for i in idx], self.calibration, self.quantile, self.model,
+                  self.cache_dir) for idx in chunks]
+        done = parallel_map(_surrogate_chunk, tasks, n_jobs, backend,
+                            "gear surrogate: designs (one unworn mesh pass per tooth geometry)", self.progress,
+                            address)
         rows: list[DesignRow | None] = [None] * len(designs)
-        scenes, outside, groups = {}, {}, {}
-        for i, d in enumerate(designs):
-            scene, bad = _validate(d, self.method)
-            if bad is not None:
-                rows[i] = bad
-                continue
-            reasons = [why_not] if model is None else envelope_reasons(scene, model)
-            if reasons:
-                outside[i] = "; ".join(reasons)
-            else:
-                scenes[i] = scene
-                groups.setdefault(geometry_key(d.scene), []).append(i)
-        keys = list(groups)
-        cal = self.calibration
-        refs = parallel_map(_reference_task, [(designs[groups[k][0]].scene, cal.kd, self.model) for k in keys],
-                            self.n_jobs, self.backend, "gear surrogate: unworn mesh passes (one per geometry)",
-                            self.progress)
-        for k, ref in zip(keys, refs):
-            for i in groups[k]:
-                if isinstance(ref, str):
-                    rows[i] = invalid_row(designs[i].design_id, ref, self.method)
-                else:
-                    rows[i] = surrogate_row(designs[i].design_id, scenes[i], ref, model, cal, self.quantile)
+        outside: dict[int, str] = {}
+        stats = {"surrogate_geometries": 0, "mesh_passes": 0, "inside_envelope": 0}
+        for idx, (chunk_rows, chunk_outside, chunk_stats) in zip(chunks, done):
+            for j, r in enumerate(chunk_rows):
+                rows[idx[j]] = r
+            outside.update({idx[j]: why for j, why in chunk_outside.items()})
+            for k in stats:
+                stats[k] += chunk_stats[k]
         fb_stats = {}
         if outside:
             idx = list(outside)
-            fallback = ScaledLifeModel(cal, self.n_jobs, self.backend, self.cache_dir, self.progress,
-                                       exact_window_if=self.exact_window_if)
+            fallback = ScaledLifeModel(self.calibration, self.n_jobs, self.backend, self.cache_dir, self.progress,
+                                       exact_window_if=self.exact_window_if, dask_address=self.dask_address)
             for i, r in zip(idx, fallback.predict([designs[i] for i in idx])):
                 rows[i] = replace(r, surrogate_outside=outside[i])
             fb_stats = fallback.stats_
-        self.stats_ = {"seconds": time.perf_counter() - t0,
-                       "geometries": len(keys) + fb_stats.get("geometries", 0), "surrogate_geometries": len(keys),
-                       "inside_envelope": sum(len(v) for v in groups.values()), "outside_envelope": len(outside),
+        self.stats_ = {"seconds": time.perf_counter() - t0, **stats,
+                       "geometries": stats["surrogate_geometries"] + fb_stats.get("geometries", 0),
+                       "outside_envelope": len(outside),
                        "borderline_exact": fb_stats.get("borderline_exact", 0),
                        "borderline_unresolved": fb_stats.get("borderline_unresolved", 0)}
         return rows
 
 
-def _reference_task(scene_dict, kd, model):
+def balanced_chunks(groups: list[list[int]], n: int) -> list[list[int]]:
+    """``groups`` (lists of indices) dealt into at most ``n`` non-empty chunks, largest first onto the
+    smallest chunk (each group whole); each chunk's indices in order."""
+    bins: list[list[int]] = [[] for _ in range(max(1, min(n, len(groups))))]
+    for g in sorted(groups, key=len, reverse=True):
+        min(bins, key=len).extend(g)
+    return [sorted(b) for b in bins if b]
+
+
+def _surrogate_chunk(designs: list[Design], keys: list[str], calibration, quantile: str, model, cache_dir):
+    """One worker's share of a sweep (whole tooth geometries): (rows, None where outside the envelope;
+    {index: why} of those; stats). Validation as ``report``'s, the envelope, one unworn mesh pass per
+    tooth geometry (``geometry_cache``, from ``cache_dir`` when stored) and the rows (``surrogate_rows``)."""
+    from lifepredict.design.surrogate_rows import surrogate_rows
+    from lifepredict.gears.surrogate_life import envelope_groups, envelope_reasons
+
+    model, why_not = _load_model(model)
+    rows: list[DesignRow | None] = [None] * len(designs)
+    outside, groups, items, where = {}, {}, [], []
+    for i, d in enumerate(designs):
+        scene, bad = _validate(d, SurrogateLifeModel.method)
+        if bad is not None:
+            rows[i] = bad
+            continue
+        sg = envelope_groups(scene)
+        reasons = [why_not] if model is None else envelope_reasons(scene, model, sg)
+        if reasons:
+            outside[i] = "; ".join(reasons)
+        else:
+            groups.setdefault(keys[i], []).append((i, scene, sg))
+    n_passes = 0
+    for k, members in groups.items():
+        ref, n = _geometry_task(designs[members[0][0]].scene, cache_dir, k)
+        n_passes += n
+        for i, scene, sg in members:
+            if isinstance(ref, str):
+                rows[i] = invalid_row(designs[i].design_id, ref, SurrogateLifeModel.method)
+            else:
+                items.append((designs[i].design_id, scene, ref, k, sg))
+                where.append(i)
+    for i, row in zip(where, surrogate_rows(items, model, calibration, quantile)):
+        rows[i] = row
+    return rows, outside, {"surrogate_geometries": len(groups), "mesh_passes": n_passes,
+                           "inside_envelope": sum(len(v) for v in groups.values())}
+
+
+def _geometry_task(scene_dict, cache_dir, key):
+    """(ReferenceGeometry or why it failed, unworn mesh passes computed for it here: 0 from the cache)."""
+    from lifepredict.design.geometry_cache import reference_geometry
+
     try:
-        return reference_passes(scene_dict, kd, model)
+        return reference_geometry(scene_dict, cache_dir, key)
     except (InputError, ConvergenceError, ArithmeticError) as exc:
-        return f"simulation: {exc}"
+        return f"simulation: {exc}", 0
 
 
 def evaluate_report(design: Design, cal_dict: dict, quantile: str = "p10", model=None, cache_dir=None) -> DesignRow:
@@ -213,4 +242,5 @@ class ReportLifeModel(_SurrogateSettings):
     def predict(self, designs: list[Design]) -> list[DesignRow]:
         cal = self.calibration.to_dict()
         return parallel_map(evaluate_report, [(d, cal, self.quantile, self.model, self.cache_dir) for d in designs],
-                            self.n_jobs, self.backend, "report path (surrogate / direct)", self.progress)
+                            self.n_jobs, self.backend, "report path (surrogate / direct)", self.progress,
+                            self.dask_address)
