@@ -39,6 +39,15 @@ API
     ``logging_configured()`` says whether it ran (the CLI's ``progress`` lines use the logger
     then, and print to stderr otherwise).
 
+``captured_warnings()``
+    THE warning capture of a run (``report``'s and ``design``'s run functions): a context
+    manager yielding a list that receives, after the block, every warning raised inside it
+    (numpy's floating-point RuntimeWarnings included) as one line each, first occurrence only
+    (``warning_note``); the run writes them into its page and JSON instead of the terminal.
+    ``call_capturing_warnings(fn, *args)`` runs ``fn`` in a worker process the same way and
+    returns (result, records); ``reissue_warnings(records)`` raises them again in the parent,
+    inside its capture (a joblib worker's stderr is the terminal's).
+
 ``blas_threads(n=None, whole_process=False)``
     The one BLAS limit: a context manager limiting the BLAS pools already loaded to ``n``
     threads while inside (threadpoolctl; every layer's limit is this one).
@@ -64,7 +73,8 @@ import os
 import sys
 
 __all__ = ["progress_bar", "set_progress_enabled", "progress_enabled", "get_logger",
-           "configure_logging", "logging_configured", "blas_threads", "resolve_blas_threads", "BLAS_THREADS_ENV"]
+           "configure_logging", "logging_configured", "blas_threads", "resolve_blas_threads", "BLAS_THREADS_ENV",
+           "captured_warnings", "warning_note", "call_capturing_warnings", "reissue_warnings"]
 
 #: Environment variable with the default number of BLAS threads (0 = no limit).
 BLAS_THREADS_ENV = "LIFEPREDICT_BLAS_THREADS"
@@ -99,6 +109,53 @@ def progress_bar(total, desc: str = "", enabled: bool | None = None, unit: str =
                              " [{elapsed}<{remaining}{postfix}]"
     opts.update(tqdm_kwargs)
     return tqdm(**opts)
+
+
+# --------------------------------------------------------------------------- warnings
+def warning_note(message, category, filename: str = "", lineno: int = 0) -> str:
+    """One line for a warning: ``RuntimeWarning in numpy/_core/fromnumeric.py:86: overflow ...``
+    (the file's last two path parts; the message's first line)."""
+    text = str(message).splitlines()[0].strip() if str(message).strip() else ""
+    name = getattr(category, "__name__", str(category))
+    where = "/".join(str(filename).replace("\\", "/").split("/")[-2:]) if filename else ""
+    return f"{name}" + (f" in {where}:{lineno}" if where else "") + (f": {text}" if text else "")
+
+
+@contextlib.contextmanager
+def captured_warnings():
+    """Every warning inside the block as a one-line note (``warning_note``, each once), appended to
+    the yielded list when the block ends (also when it raises)."""
+    import warnings
+
+    notes: list[str] = []
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        try:
+            yield notes
+        finally:
+            for w in rec:
+                line = warning_note(w.message, w.category, w.filename, w.lineno)
+                if line not in notes:
+                    notes.append(line)
+
+
+def call_capturing_warnings(fn, *args):
+    """(fn(*args), [(message, category, filename, lineno), ...]) for a worker process: its warnings
+    are returned to the parent (``reissue_warnings``) instead of printed on its stderr."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        out = fn(*args)
+    return out, [(str(w.message), w.category, str(w.filename), int(w.lineno)) for w in rec]
+
+
+def reissue_warnings(records) -> None:
+    """Raise a worker's warnings (``call_capturing_warnings``) again here, where they are captured."""
+    import warnings
+
+    for message, category, filename, lineno in records:
+        warnings.warn_explicit(message, category, filename, lineno)
 
 
 # --------------------------------------------------------------------------- logging

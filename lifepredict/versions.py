@@ -89,3 +89,40 @@ def source_digest(*parts: str) -> str:
             h.update(f"\0{f.relative_to(_SOURCE_ROOT).as_posix()}\0".encode())
             h.update(f.read_bytes())
     return h.hexdigest()[:24]
+
+
+def file_sha256(path) -> str:
+    """sha256 (64 hex digits) of a file's bytes, read in 1 MiB chunks."""
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(2**20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def run_provenance(inputs: dict, methods: list[str] | None = None) -> dict:
+    """What every page and its JSON state about the run (``provenance``): the lifepredict
+    version, the date (UTC, ISO 8601), the sha256 of each input and the methods in words.
+
+    ``inputs``: {role: path (hashed from its bytes), or a dict (hashed from its canonical JSON:
+    a calibration given on the command line), or None (skipped)}. Each entry is
+    {"role", "name", "sha256", "from": "file" | "values"}."""
+    import datetime
+    import hashlib
+    import json
+
+    rows = []
+    for role, src in inputs.items():
+        if src is None:
+            continue
+        if isinstance(src, dict):
+            text = json.dumps(src, sort_keys=True, default=str, separators=(",", ":"))
+            rows.append({"role": role, "name": "(given as values)", "from": "values",
+                         "sha256": hashlib.sha256(text.encode()).hexdigest()})
+        else:
+            rows.append({"role": role, "name": Path(src).name, "from": "file", "sha256": file_sha256(src)})
+    return {"lifepredict": library_versions()["lifepredict"],
+            "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+            "inputs": rows, "methods": list(methods or [])}

@@ -180,7 +180,7 @@ def test_report_json_schema_is_stable(demo):
     assert set(d) == REPORT_KEYS == {
         "life_cycles", "life_hours", "life_days", "limiting", "method", "window", "warnings", "forced", "refused",
         "kd_quantiles", "scene", "stages", "calibration", "criterion", "assumptions", "files", "cycles_unit",
-        "velocity_window_sensitivity", "surrogate", "versions"}
+        "velocity_window_sensitivity", "surrogate", "versions", "provenance"}
     # the versions it was computed with, as the installed distributions say (not our own record)
     from importlib.metadata import version
 
@@ -214,7 +214,15 @@ def test_cli_refuses_outside_window_then_forces(tmp_path, capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["window"]["limiting_point_inside"] is True and d["forced"] is False
     text = visible(parse(tmp_path / "b" / "report.html"))
-    assert "Inside the tested window" in text and "EXTRAPOLATED" not in text
+    assert "EXTRAPOLATED" not in text
+    # the verdict agrees with the share of flank points inside (issue 23): never "every flank point" while
+    # some are outside, and the share outside is stated
+    share = d["window"]["share_inside"]
+    if share < 1.0:
+        assert "Limiting point inside the tested window, but" in text and "every flank point" not in text
+        assert f"{100 * (1 - share):.1f} % of the flank points lie outside" in text
+    else:
+        assert "Inside the tested window: every flank point" in text
 
 
 @pytest.mark.parametrize("argv, word", [

@@ -325,11 +325,18 @@ def _orjson_ready(obj):
 
 
 def progress(message: str) -> None:
-    """Progress and log lines go to stderr so --json stdout stays clean.
+    """Progress lines go to stderr so --json stdout stays clean; off with the progress bars
+    (``--no-progress``, ``--json``: the one switch, ``lifepredict.progress.progress_enabled``).
+    Lines that are not progress (a file written, a warning) go through ``log_line``."""
+    from lifepredict.progress import progress_enabled
 
-    Through the ``lifepredict.cli`` logger once ``lifepredict.cli.main`` configured logging
-    (so ``--quiet`` silences them), else straight to stderr.
-    """
+    if progress_enabled():
+        log_line(message)
+
+
+def log_line(message: str) -> None:
+    """A log line on stderr: through the ``lifepredict.cli`` logger once ``lifepredict.cli.main``
+    configured logging (so ``--quiet`` silences it), else straight to stderr."""
     from lifepredict.progress import get_logger, logging_configured
 
     if logging_configured():

@@ -7,7 +7,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from lifepredict.errors import InputError
-from lifepredict.cli.common import add_json_flag, add_max_memory_flag, emit, guarded, held_logs, progress, replay
+from lifepredict.cli.common import (add_json_flag, add_max_memory_flag, emit, guarded, held_logs, log_line,
+                                    replay)
 
 #: Output points: each costs at least one contact solve and one stored profile; 10 000 is
 #: hours of FE and ~1 GB of profiles on the default meshes.
@@ -145,5 +146,5 @@ def _run(args, sc, distance: float, n_out: int):
             written = write_outputs(hist, stage, run.model_kind)
     if args.out and not args.json:
         for path in written:
-            progress(f"wrote {Path(args.out) / Path(path).name}")
+            log_line(f"wrote {Path(args.out) / Path(path).name}")
     return run, hist

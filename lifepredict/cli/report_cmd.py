@@ -129,10 +129,13 @@ def handler(args) -> int:
     payload = staged_report(args.out, lambda stage: run_report(args.gear, cal, stage, force=args.force, fe=args.fe,
                                                                progress=None if args.json else progress,
                                                                surrogate=not args.direct, notes=material_notes,
-                                                               material_mismatch=mismatch))
+                                                               material_mismatch=mismatch,
+                                                               calibration_path=args.calibration))
     lc, lh = payload["life_cycles"], payload["life_hours"]
     lim = payload["limiting"]
-    text = (f"life (input revolutions) P10 {lc['p10']:.4g}  P50 {lc['p50']:.4g}  P90 {lc['p90']:.4g}\n"
+    from lifepredict.report.html import life_method
+
+    text = (f"method: {life_method(payload['method'])}\n"f"life (input revolutions) P10 {lc['p10']:.4g}  P50 {lc['p50']:.4g}  P90 {lc['p90']:.4g}\n"
             f"life (hours)             P10 {lh['p10']:.4g}  P50 {lh['p50']:.4g}  P90 {lh['p90']:.4g}\n"
             f"limiting: {lim['gear']} ({lim['flank']}) at radius {lim['flank_position_mm']:.4g} mm, "
             f"{lim['position']}\n"

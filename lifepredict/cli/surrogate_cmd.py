@@ -13,7 +13,7 @@ import math
 
 from lifepredict.errors import InputError
 from lifepredict.cli.common import (LineErrorParser, add_json_flag, add_material_args, check_flags, emit, guarded,
-                                    material_from_args, progress)
+                                    log_line, material_from_args, progress)
 
 #: DOE cases of one build: 10 000 FE cases are days of CPU; the GP fit is O(n^3) in the rows.
 MAX_CASES = 10_000
@@ -173,7 +173,7 @@ def _discard_damaged_cache(out_dir) -> None:
     for entry in damaged:
         entry.unlink(missing_ok=True)
     if damaged:
-        progress(f"lifepredict surrogate: warning: discarded {len(damaged)} damaged cache entr"
+        log_line(f"lifepredict surrogate: warning: discarded {len(damaged)} damaged cache entr"
                  f"{'y' if len(damaged) == 1 else 'ies'} in {Path(out_dir, 'cases')} ({damaged[0].name}"
                  f"{', ...' if len(damaged) > 1 else ''}); recomputing")
 

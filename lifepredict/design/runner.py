@@ -41,7 +41,7 @@ def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc:
     when ``progress`` and the one switch (``lifepredict.progress``) are on."""
     if not tasks:
         return []
-    from lifepredict.progress import progress_bar, progress_enabled
+    from lifepredict.progress import call_capturing_warnings, progress_bar, progress_enabled, reissue_warnings
 
     bar = progress_bar(len(tasks), desc=desc, enabled=progress and progress_enabled(), leave=False)
     try:
@@ -61,12 +61,16 @@ def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc:
             with LocalCluster(n_workers=max(n_jobs, 1), threads_per_worker=1, processes=True) as cluster, \
                     Client(cluster), joblib.parallel_config(backend="dask"):
                 out = []
-                for r in joblib.Parallel(return_as="generator")(joblib.delayed(fn)(*t) for t in tasks):
+                for r, recs in joblib.Parallel(return_as="generator")(
+                        joblib.delayed(call_capturing_warnings)(fn, *t) for t in tasks):
+                    reissue_warnings(recs)   # a worker's warnings go to the run's notes, not its stderr
                     out.append(r)
                     bar.update(1)
                 return out
         out = []
-        for r in joblib.Parallel(n_jobs=n_jobs, return_as="generator")(joblib.delayed(fn)(*t) for t in tasks):
+        for r, recs in joblib.Parallel(n_jobs=n_jobs, return_as="generator")(
+                joblib.delayed(call_capturing_warnings)(fn, *t) for t in tasks):
+            reissue_warnings(recs)   # a worker's warnings go to the run's notes, not its stderr
             out.append(r)
             bar.update(1)
         return out

@@ -303,4 +303,24 @@ def _criterion(sr: StageResult, limiting: LimitingFlankPoint, kd: float, life_re
     # Pi for a line contact: the pin-on-disc parameters with FN = P' * face width and R the
     # equivalent radius (an analogy; the Pi map was built for sphere-on-flat).
     d = decide(q * geom.face_width_mm, r_eq, st.ec_mpa, kd, distance)
-    return LifeCriterion(**d.to_dict(), load_n=q * geom.face_width_mm, radius_mm=r_eq, distance_mm=distance)
+    return LifeCriterion(**dict(d.to_dict(), reasons=_gear_reasons(d, distance)), load_n=q * geom.face_width_mm,
+                         radius_mm=r_eq, distance_mm=distance)
+
+
+def _gear_reasons(d, distance_mm: float) -> list[str]:
+    """``decide``'s reasons in a gear's words (its own are a pin's: "wear stays axisymmetric")."""
+    thr, ps = d.threshold, d.pi_s
+    analogy = "at the limiting contact (line-contact analogy: FN = P' b, R = equivalent radius of curvature)"
+    if d.method == "giwm":
+        out = [f"Pi_s = {ps:.4g} < {thr:g} {analogy}: elastic deformation is small against the wear depth; "
+               "the Winkler path (GIWM on the flanks) suffices"]
+    else:
+        out = [f"Pi_s = {ps:.4g} >= {thr:g} {analogy}: elastic deformation is large against the wear depth; "
+               "the worn flank may depart from the Winkler path's: check with the tooth-pair FE (report --fe)",
+               f"Pi_s falls below {thr:g} after s = {d.giwm_valid_from_mm:.4g} mm of sliding: the Winkler path "
+               "holds for the later, wear-dominated stage"]
+    out.append(f"Pi_e = he/sqrt(hw R) = {d.pi_e:.4g} over the sliding distance of the limiting flank point "
+               f"(s = {distance_mm:.4g} mm)")
+    out.append("threshold from the reference points A (Pi_s = 0.349, FE required) and B (Pi_s = 0.009148, GIWM "
+               "sufficient), theory §4")
+    return out

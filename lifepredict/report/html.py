@@ -3,6 +3,12 @@
 ``render_report`` turns the report.json payload (``page.build_payload``) and the figures
 (``plots.report_figures``) into the page; ``render_refusal`` the page of a refused run. Both
 read only the payload, so the page shows exactly what report.json says.
+
+The page family (report.html, design.html, and any further page such as a comparison) shares
+one skeleton: ``page_shell(title, heading, subtitle, tag, tag_cls, body, provenance, data_file)``
+(CSS, header with the verdict tag, the run card of ``provenance_card``, footer) and the pieces
+``card``, ``kv_table``, ``data_table``, ``figure_html``, ``notes_list``, ``fmt``. ``METHOD_WORDS`` /
+``method_words`` are the one source of method names for pages and console.
 """
 from __future__ import annotations
 
@@ -46,6 +52,10 @@ h3 { font-size: 14px; margin: 0 0 8px; text-transform: uppercase; letter-spacing
 .verdict { border-radius: 6px; padding: 10px 12px; font-weight: 600; margin: 0 0 8px; }
 .verdict.ok { background: var(--ok-bg); color: var(--ok); }
 .verdict.bad { background: var(--bad-bg); color: var(--bad); }
+.verdict.warn { background: var(--warn-bg); color: var(--warn); }
+.tag.warn { background: var(--warn); color: #fff; }
+.banner.warn { background: var(--warn-bg); color: var(--warn); border: 1px solid var(--warn); }
+code.hash { word-break: break-all; font-size: 11px; }
 table { border-collapse: collapse; width: 100%; font-size: 14px; }
 th, td { text-align: left; padding: 5px 8px; border-bottom: 1px solid var(--line); vertical-align: top; }
 thead th { background: #eef2f7; font-weight: 600; border-bottom: 2px solid var(--line); }
@@ -94,7 +104,33 @@ _METHOD_ROWS = (
     ("wear", "Wear model", "how wear is integrated on the flanks"),
     ("extrapolation", "Extrapolation to life", "how wear is carried forward to the allowable depth"),
 )
-_METHOD_NAMES = {"giwm": "GIWM", "hertz": "Hertz", "fe": "FE", "surrogate": "surrogate"}
+#: THE words of each life method (report.json ``method``, design rows ``method``): every page and the
+#: console print these, never a second spelling.
+METHOD_WORDS = {"surrogate": "gear wear surrogate (FE-trained, theory §8.11)",
+                "giwm": "direct simulation (Winkler path)", "direct": "direct simulation (Winkler path)",
+                "fe": "direct FE flank wear simulation (tooth-pair FE)",
+                "scaled": "scaled Winkler model (one direct simulation per geometry, exact scaling)",
+                "report": "what report runs (gear wear surrogate inside its envelope, direct simulation outside)"}
+#: The steps of the method table, per value.
+_STEP_WORDS = {"criterion": {"giwm": "GIWM suffices (Pi_s below threshold)", "fe": "FE advised (Pi_s above threshold)"},
+               "contact": {"hertz": "Hertz line contact", "fe": "FE contact"},
+               "wear": {"giwm": "Winkler path (GIWM on the flanks)", "fe": "tooth-pair FE"},
+               "extrapolation": {"giwm": "cycle jumps of the direct simulation",
+                                 "surrogate": "gear wear surrogate (FE-trained)"}}
+
+
+def method_words(method: str) -> str:
+    """The words of a method key (``METHOD_WORDS``); a fallback model's ``scaled (...)`` keeps its detail."""
+    key = str(method).split(" ", 1)[0]
+    rest = str(method)[len(key):]
+    return METHOD_WORDS.get(key, str(method)) + (rest if key in METHOD_WORDS else "")
+
+
+def life_method(method: dict) -> str:
+    """The words of the method a report's life comes from (report.json ``method``)."""
+    if method.get("extrapolation") == "surrogate":
+        return METHOD_WORDS["surrogate"]
+    return METHOD_WORDS["fe" if method.get("wear") == "fe" else "giwm"]
 _METHOD_LEGEND = {"giwm": "GIWM = global incremental wear model: Archard wear with the worn geometry "
                           "updated step by step (theory §3; on gear flanks §8.6, §8.8)",
                   "hertz": "Hertz = analytic line contact of the equivalent cylinders (theory §8.3)",
@@ -189,20 +225,64 @@ def _input_gear(kind) -> str:
     return "sun" if kind == "planetary" else "pinion"
 
 
-def _page(title: str, body: str) -> str:
+# ------------------------------------------------------------------ the page family's skeleton
+def card(title: str, inner: str) -> str:
+    """A titled card (``title`` plain text, ``inner`` HTML)."""
+    return f"<div class='card'><h3>{esc(title)}</h3>{inner}</div>"
+
+
+def kv_table(rows) -> str:
+    """A two-column table of (label HTML, value HTML)."""
+    return _kv(rows)
+
+
+def data_table(header, rows, num_from: int = 1, row_class=None) -> str:
+    """A table with a header (HTML cells), rows of HTML cells (a str row: a group heading)."""
+    return _table(header, rows, num_from, row_class)
+
+
+def notes_list(lines, title: str = "Warnings") -> str:
+    """The warnings section: one item each (EXTRAPOLATED / REFUSED lines in red)."""
+    return _warnings(lines).replace("<h2>Warnings</h2>", f"<h2>{esc(title)}</h2>", 1)
+
+
+def figure_html(number: int, key: str, title: str, png_base64: str, caption: str) -> str:
+    """One numbered figure with its caption (the PNG inline)."""
+    return (f"<figure id='{esc(key)}'><img alt='{esc(title)}' src='data:image/png;base64,{png_base64}'>"
+            f"<figcaption><b>Figure {number}. {esc(title)}.</b> {esc(caption)}</figcaption></figure>")
+
+
+def provenance_card(prov: dict | None) -> str:
+    """The run card: lifepredict version, date, sha256 of every input, the methods in words
+    (``lifepredict.versions.run_provenance``)."""
+    if not prov:
+        return ""
+    rows = [("lifepredict", esc(prov.get("lifepredict"))), ("date (UTC)", esc(prov.get("date")))]
+    for inp in prov.get("inputs") or []:
+        rows.append((f"{esc(inp['role'])}", f"<code>{esc(inp['name'])}</code><br>sha256 "
+                                            f"<code class='hash'>{esc(inp['sha256'])}</code>"))
+    for i, m in enumerate(prov.get("methods") or []):
+        rows.append(("method" if i == 0 else "", esc(m)))
+    return card("Run", _kv(rows))
+
+
+def page_shell(title: str, heading: str, subtitle: str, tag: str, tag_cls: str, body: str,
+               provenance: dict | None = None, data_file: str = "report.json") -> str:
+    """THE page skeleton of the family: header (``heading``, ``subtitle`` HTML, the verdict tag),
+    ``body``, the run card (``provenance_card``) and the footer naming ``data_file``."""
+    header = (f"<header class='top'><div><h1>{esc(heading)}</h1><p class='sub'>{subtitle}</p></div>"
+              f"<span class='tag {tag_cls}'>{esc(tag)}</span></header>")
+    run = f"<h2>Run</h2>{provenance_card(provenance)}" if provenance else ""
     return ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
             "<meta name='viewport' content='width=device-width, initial-scale=1'>"
-            f"<title>{esc(title)}</title><style>{CSS}</style></head><body><main>{body}"
+            f"<title>{esc(title)}</title><style>{CSS}</style></head><body><main>{header}{body}{run}"
             "<footer>Written by lifepredict (dry-sliding wear life of micro-gears). Equation and section "
             "numbers refer to docs/theory.md of the lifepredict repository. The numbers on this page are "
-            "those of report.json next to it.</footer></main></body></html>")
+            f"those of {esc(data_file)} next to it.</footer></main></body></html>")
 
 
-def _header(scene: dict, tag: str, tag_cls: str) -> str:
-    name = _scene_name(scene)
-    return (f"<header class='top'><div><h1>Gear wear life report</h1><p class='sub'>Scene <code>{esc(name)}"
-            f"</code> &middot; {esc(_kind_text(scene.get('kind')))}</p></div>"
-            f"<span class='tag {tag_cls}'>{esc(tag)}</span></header>")
+def _scene_subtitle(scene: dict) -> str:
+    return f"Scene <code>{esc(_scene_name(scene))}</code> &middot; {esc(_kind_text(scene.get('kind')))}"
 
 
 def _calibration_rows(cal: dict, kd_q: dict | None) -> list:
@@ -237,9 +317,11 @@ def render_report(payload: dict, figures) -> str:
     forced = bool(p["forced"])
     refused = bool(p.get("refused"))
     gear_in = _input_gear(sc.get("kind"))
-    tag = "REFUSED" if refused else ("EXTRAPOLATED" if forced else ("INSIDE TESTED WINDOW" if inside else
-                                                                   "OUTSIDE WINDOW"))
-    parts = [_header(sc, tag, "bad" if refused or forced or not inside else "ok")]
+    partial = inside and win.get("share_inside") is not None and win["share_inside"] < 1.0
+    tag = "REFUSED" if refused else ("EXTRAPOLATED" if forced else (
+        ("LIMITING POINT INSIDE WINDOW" if partial else "INSIDE TESTED WINDOW") if inside else "OUTSIDE WINDOW"))
+    tag_cls = "bad" if refused or forced or not inside else ("warn" if partial else "ok")
+    parts = []
     if refused:
         parts.append("<div class='banner bad'><b>REFUSED &mdash; not valid for use.</b> The limiting flank point "
                      "lies outside the window in which the wear coefficient was measured. The life below was "
@@ -282,7 +364,8 @@ def render_report(payload: dict, figures) -> str:
     parts += _files_note(p)
     title = f"Gear life report: {_scene_name(sc)}" + (" (REFUSED)" if refused else
                                                        " (EXTRAPOLATED)" if forced else "")
-    return _page(title, "".join(parts))
+    return page_shell(title, "Gear wear life report", _scene_subtitle(sc), tag, tag_cls, "".join(parts),
+                      p.get("provenance"), "report.json")
 
 
 def _life_card(p: dict, gear_in: str) -> str:
@@ -329,10 +412,7 @@ def _verdict_card(win: dict) -> str:
     """The summary card of the window verdict of the limiting point (report.json ``window``)."""
     inside = bool(win["limiting_point_inside"])
     lp = win["limiting_point"]
-    verdict_cls = "ok" if inside else "bad"
-    verdict_txt = ("Inside the tested window: the life rests on measured wear behaviour." if inside else
-                   "Outside the tested window: the wear coefficient was not measured at this "
-                   "pressure/sliding speed.")
+    verdict_cls, verdict_txt = verdict_words(inside, win.get("share_inside"))
     viol = "".join(f"<li>{esc(v)}</li>" for v in win.get("violations") or [])
     return (f"<div class='card'><h3>Verdict</h3><div class='verdict {verdict_cls}'>{verdict_txt}</div>"
             + _kv([("", "<b>limiting point</b>"),
@@ -343,6 +423,19 @@ def _verdict_card(win: dict) -> str:
                    ("sliding velocity", fmt_range(win["velocity_mm_s"], "mm/s")),
                    ("points inside", pct(win["share_inside"]) + " of all flank points")])
             + (f"<ul class='plain note'>{viol}</ul>" if viol else "") + "</div>")
+
+
+def verdict_words(inside: bool, share_inside: float | None) -> tuple[str, str]:
+    """(css class, sentence) of the window verdict, consistent with the share of flank points inside:
+    a limiting point inside with flank points outside is said so, never "rests on measured behaviour"."""
+    if not inside:
+        return "bad", ("Outside the tested window: the wear coefficient was not measured at the limiting "
+                       "point's pressure/sliding speed.")
+    if share_inside is None or share_inside >= 1.0:
+        return "ok", "Inside the tested window: every flank point, the limiting one too, lies where kD was measured."
+    return "warn", (f"Limiting point inside the tested window, but {100 * (1 - share_inside):.1f} % of the flank "
+                    "points lie outside it: the life rests on measured wear behaviour at the limiting point; "
+                    "the wear computed elsewhere on the flanks is an extrapolation.")
 
 
 def _method_card(p: dict, crit: dict) -> str:
@@ -358,10 +451,12 @@ def _method_card(p: dict, crit: dict) -> str:
         if key == "contact" and cal.get("fe_check"):
             detail = ("Hertz along the path of contact; plane-strain FE contact at each pitch point "
                       "checks it (table below)")
-        mrows.append(f"<tr><th>{esc(label)}</th><td><b>{esc(_METHOD_NAMES.get(val, val))}</b></td>"
-                     f"<td>{detail}</td></tr>")
+        words = _STEP_WORDS.get(key, {}).get(val, str(val))
+        mrows.append(f"<tr><th>{esc(label)}</th><td><b>{esc(words)}</b></td><td>{detail}</td></tr>")
     legend = "; ".join(esc(_METHOD_LEGEND[v]) for v in dict.fromkeys(p["method"].values()) if v in _METHOD_LEGEND)
-    return ("<div class='card'><h3>Method used</h3><table><thead><tr><th>step</th><th>method</th><th>what it "
+    return ("<div class='card'><h3>Method used</h3>"
+            f"<div class='verdict ok' style='font-weight:500'>Life from: <b>{esc(life_method(p['method']))}</b></div>"
+            "<table><thead><tr><th>step</th><th>method</th><th>what it "
             f"decides</th></tr></thead><tbody>{''.join(mrows)}</tbody></table>"
             f"<p class='note'>{legend}.</p></div>")
 
@@ -402,12 +497,9 @@ def _velocity_sensitivity(vs: dict, cal: dict, lp: dict) -> str:
 
 def _figures(figures) -> list[str]:
     """The figures section: each figure with its number, title and caption."""
-    parts = []
-    parts.append("<h2>Figures</h2>")
+    parts = ["<h2>Figures</h2>"]
     for i, f in enumerate(figures, 1):
-        parts.append(f"<figure id='{esc(f.key)}'><img alt='{esc(f.title)}' src='data:image/png;base64,"
-                     f"{f.png_base64}'><figcaption><b>Figure {i}. {esc(f.title)}.</b> {esc(f.caption)}"
-                     f"</figcaption></figure>")
+        parts.append(figure_html(i, f.key, f.title, f.png_base64, f.caption))
     return parts
 
 
@@ -513,8 +605,7 @@ def render_refusal(payload: dict, message: str) -> str:
     """The page of a refused run: why there is no life figure, what was given, what would help."""
     sc, cal = payload["scene"] or {}, payload["calibration"] or {}
     scene_rows = [("scene file", f"<code>{esc(_scene_name(sc))}</code>"), ("kind", esc(_kind_text(sc.get("kind"))))]
-    parts = [_header(sc, "REFUSED", "bad"),
-             "<div class='banner bad'><b>No life figure.</b> The flank point that limits the life lies "
+    parts = ["<div class='banner bad'><b>No life figure.</b> The flank point that limits the life lies "
              "outside the window in which the wear coefficient was measured, so a life computed from it "
              "would be an extrapolation. The report refuses rather than print an untested number.</div>",
              "<div class='grid'>"
@@ -522,9 +613,9 @@ def render_refusal(payload: dict, message: str) -> str:
              + _kv(scene_rows) +
              "<p class='note'>Options: measure kD at the operating pressure and sliding speed of this gear "
              "(a wider calibration window), change the design so the limiting point moves into the window, "
-             "or run forced (<code>force=True</code>; on the command line <code>--force</code>) to obtain "
-             "a life figure marked EXTRAPOLATED everywhere.</p></div>",
+             "or rerun with <code>--force</code> to obtain a life figure marked EXTRAPOLATED everywhere.</p></div>",
              "<div class='card'><h3>Calibration</h3>" + _kv(_calibration_rows(cal, None)) + "</div>",
              "</div>",
              _warnings(payload["warnings"]), _assumptions(payload["assumptions"])]
-    return _page(f"Gear life report: {_scene_name(sc)} (REFUSED)", "".join(parts))
+    return page_shell(f"Gear life report: {_scene_name(sc)} (REFUSED)", "Gear wear life report", _scene_subtitle(sc),
+                      "REFUSED", "bad", "".join(parts), payload.get("provenance"), "report.json")

@@ -16,11 +16,12 @@ from pathlib import Path
 import numpy as np
 
 from lifepredict.errors import PARAM_SLOT, InputError, OutOfWindowError
-from lifepredict.versions import library_versions
+from lifepredict.progress import captured_warnings
+from lifepredict.versions import library_versions, run_provenance
 from lifepredict.gears.geometry import GearScene, load_gear_scene
 from lifepredict.gears.life import LifeResult, predict_life
 from lifepredict.calibration.window import OperatingWindow, WearCalibration
-from lifepredict.report.html import render_refusal, render_report
+from lifepredict.report.html import METHOD_WORDS, life_method, render_refusal, render_report
 from lifepredict.report.plots import report_figures
 
 #: The CSV tables of a report (page._write_csvs), in the order written.
@@ -28,7 +29,7 @@ REPORT_CSVS = ("path_of_contact.csv", "wear_vs_cycles.csv", "wear_profiles.csv",
 REPORT_KEYS = frozenset({"life_cycles", "life_hours", "life_days", "limiting", "method", "window", "warnings",
                          "forced", "refused", "kd_quantiles", "scene", "stages", "calibration", "criterion",
                          "assumptions", "files", "cycles_unit", "velocity_window_sensitivity", "surrogate",
-                         "versions"})
+                         "versions", "provenance"})
 
 #: theory §3.4: Si3N4 pin (RP = 0.794 mm) on Si3N4 disc, 400 mm/s, 500 m, 200/400/800 mN,
 #: kD = 13.5e-9 fitted on 200 mN, measured sum of linear wear +- 1 um.
@@ -221,8 +222,21 @@ def _write_csvs(res: LifeResult, out: Path) -> list[str]:
     return files
 
 
+def report_inputs(scene_path, calibration: WearCalibration, calibration_path=None) -> dict:
+    """The inputs a report's provenance hashes: the scene file, the calibration file (or, given as
+    values, its JSON)."""
+    scene = Path(scene_path) if scene_path and Path(scene_path).is_file() else None
+    return {"scene": scene, "calibration": calibration_path if calibration_path else calibration.to_dict()}
+
+
+def library_notes(caught) -> list[str]:
+    """The captured warnings of a run (``progress.captured_warnings``) as its notes."""
+    return [f"library warning: {w}" for w in caught]
+
+
 def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_check: dict | None = None,
-                 notes: list[str] = (), extra_files: list[str] = (), material_mismatch: bool = False) -> dict:
+                 notes: list[str] = (), extra_files: list[str] = (), material_mismatch: bool = False,
+                 inputs: dict | None = None) -> dict:
     """report.json, report.html and the CSV tables of a computed life; ``notes`` go first in the warnings
     (after the REFUSED line of a refused life). ``extra_files``: files the caller wrote to ``out_dir``
     (report.json ``files``). ``material_mismatch``: the calibration was allowed on another material
@@ -234,6 +248,9 @@ def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_che
     payload["warnings"][at:at] = list(notes)
     if material_mismatch:
         payload["calibration"]["material_mismatch"] = True
+    payload["provenance"] = run_provenance(inputs if inputs is not None else
+                                           report_inputs(res.scene.source, res.calibration),
+                                           [life_method(payload["method"])])
     files = _write_csvs(res, out)
     payload["files"] = files + list(extra_files) + ["report.html", "report.json"]
     (out / "report.html").write_text(render_report(payload, report_figures(res)), encoding="utf-8")
@@ -243,7 +260,8 @@ def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_che
     return payload
 
 
-def write_refusal(out_dir, scene: GearScene, calibration: WearCalibration, message: str) -> dict:
+def write_refusal(out_dir, scene: GearScene, calibration: WearCalibration, message: str,
+                  calibration_path=None) -> dict:
     """report.json without a life figure and a report.html that says why, when the limiting point is
     outside the window. The CSV tables of an earlier run in ``out_dir`` are removed (they would
     show a life this run refused)."""
@@ -254,7 +272,9 @@ def write_refusal(out_dir, scene: GearScene, calibration: WearCalibration, messa
                     "scene": {"kind": scene.kind, "source": scene.source},
                     "calibration": {"kd": calibration.kd, "window": calibration.window.to_dict()},
                     "assumptions": list(scene.assumptions), "files": ["report.html", "report.json"],
-                    "versions": library_versions()})
+                    "versions": library_versions(),
+                    "provenance": run_provenance(report_inputs(scene.source, calibration, calibration_path),
+                                                  ["none (refused)"])})
     # The folder must not go on showing an earlier run's life: its tables go, the page is replaced.
     for name in REPORT_CSVS:
         (out / name).unlink(missing_ok=True)
@@ -285,7 +305,7 @@ def fe_pitch_check(res: LifeResult) -> dict:
 
 def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = False, fe: bool = False,
                progress=None, notes: list[str] = (), surrogate: bool = True, positions: int | None = None,
-               reuse_from=None, material_mismatch: bool = False) -> dict:
+               reuse_from=None, material_mismatch: bool = False, calibration_path=None) -> dict:
     """Scene file + calibration -> report files in ``out_dir``; returns the JSON payload.
 
     The life comes from the gear wear surrogate (FE-trained, ``method.extrapolation`` =
@@ -301,9 +321,37 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
     code); a run whose ``reuse_from`` folder (the output folder of the earlier run) holds a store
     under the same key loads them instead of simulating again.
     """
+    with captured_warnings() as caught:
+        res, notes, store, refusal, why = _compute_life(scene_path, calibration, out_dir, force, fe, progress,
+                                                        list(notes), surrogate, positions, reuse_from,
+                                                        calibration_path)
+        fe_check = None
+        contact = "hertz"
+        if fe or res.criterion.method == "fe":
+            fe_check = fe_pitch_check(res)
+            contact = "fe"
+    notes += library_notes(caught)
+    extra = []
+    if refusal is not None and store is not None:
+        from lifepredict.gears.history_store import HISTORY_FILE, save_histories
+
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        save_histories(Path(out_dir) / HISTORY_FILE, store[0], {sr.stage.name: sr.history for sr in res.stages})
+        extra = [HISTORY_FILE]
+    payload = write_report(res, out_dir, contact, fe_check, notes=notes, extra_files=extra,
+                           material_mismatch=material_mismatch,
+                           inputs=report_inputs(scene_path, calibration, calibration_path))
+    if refusal is not None:
+        refusal.payload = payload
+        raise refusal
+    return payload
+
+
+def _compute_life(scene_path, calibration, out_dir, force, fe, progress, notes, surrogate, positions, reuse_from,
+                  calibration_path):
+    """(LifeResult, notes, history store or None, the refusal or None, why not the surrogate) of ``run_report``."""
     scene = load_gear_scene(scene_path)
-    notes = list(notes)
-    fallback = None
+    fallback = why = None
     store = None    # (key, histories or None) of a direct simulation
     refusal = None
     try:
@@ -311,7 +359,7 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
         if surrogate and not fe:
             res, fallback = _surrogate_life(scene, calibration, force, progress)
             if fallback:
-                notes.append(f"gear surrogate not used: {fallback}; life from the direct simulation (Winkler path)")
+                notes.append(f"gear surrogate not used: {fallback}; life from the {METHOD_WORDS['giwm']}")
         if res is None:
             from lifepredict.gears.history_store import HISTORY_FILE, history_key, load_histories
             from lifepredict.gears.life import fe_positions
@@ -329,29 +377,12 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
     except OutOfWindowError as exc:
         res = getattr(exc, "result", None)
         if res is None:     # refused before a life was computed
-            write_refusal(out_dir, scene, calibration, str(exc))
+            write_refusal(out_dir, scene, calibration, str(exc), calibration_path)
             raise
         if store is not None:
             res = replace(res, surrogate={"used": False, "reason": why})
         refusal = exc
-    fe_check = None
-    contact = "hertz"
-    if fe or res.criterion.method == "fe":
-        fe_check = fe_pitch_check(res)
-        contact = "fe"
-    extra = []
-    if refusal is not None and store is not None:
-        from lifepredict.gears.history_store import HISTORY_FILE, save_histories
-
-        Path(out_dir).mkdir(parents=True, exist_ok=True)
-        save_histories(Path(out_dir) / HISTORY_FILE, store[0], {sr.stage.name: sr.history for sr in res.stages})
-        extra = [HISTORY_FILE]
-    payload = write_report(res, out_dir, contact, fe_check, notes=notes, extra_files=extra,
-                           material_mismatch=material_mismatch)
-    if refusal is not None:
-        refusal.payload = payload
-        raise refusal
-    return payload
+    return res, notes, store, refusal, why
 
 
 def _surrogate_life(scene, calibration, force, progress):
