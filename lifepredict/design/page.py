@@ -1,7 +1,8 @@
-"""design.html: self-contained page (plots as base64 PNG) of a design sweep.
+"""design.html: self-contained page (plots as base64 PNG) of a design sweep, in the page family of
+report.html (``lifepredict.report.html.page_shell``: the same style, header, run card and footer).
 
-Life maps over every pair of numeric varied keys (log10 life at the chosen quantile; the
-target as a black line; invalid designs hatched '//' in grey, out-of-window '\\\\' in red;
+Life maps over every pair of numeric varied keys (life in operating hours at the chosen quantile,
+log colour scale; the target as a black contour line; invalid designs hatched '//' in grey, out-of-window '\\\\' in red;
 the recommended design as a star). On a grid the other keys sit at the recommended
 design's values (a slice); for LHS samples the map is the nearest sample's value
 (a projection: the other keys vary). Further: the feasible set, the torque-capacity
@@ -81,7 +82,7 @@ def make_plots(df, axes, payload, target, quantile: str, grid: bool) -> dict[str
     import matplotlib.pyplot as plt
 
     out = {}
-    col = f"life_cycles_{quantile}"
+    col = f"life_hours_{quantile}"     # the maps and curves are in operating hours (the target's unit)
     tcol = target.column(quantile) if target.given else None
     ref = _reference_index(df, payload)
     numeric = [a for a in axes if a.numeric]
@@ -111,12 +112,15 @@ def _life_map(plt, df, a, b, ref, axes, grid: bool, col: str, tcol, target, quan
     from matplotlib.patches import Patch
 
     xs, ys, life, tval, inval, oow = _map_arrays(df, a.key, b.key, ref, axes, grid, col, tcol)
+    from matplotlib.colors import LogNorm
+
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        z = np.log10(np.where(life > 0, life, np.nan))
+    z = np.where(life > 0, life, np.nan)
     if np.isfinite(z).any():
-        m = ax.pcolormesh(xs, ys, np.ma.masked_invalid(z), shading="nearest", cmap="viridis")
-        fig.colorbar(m, ax=ax, label=f"log10 life {quantile.upper()} [input revolutions]")
+        lo, hi = np.nanmin(z), np.nanmax(z)
+        m = ax.pcolormesh(xs, ys, np.ma.masked_invalid(z), shading="nearest", cmap="viridis",
+                          norm=LogNorm(vmin=lo, vmax=hi if hi > lo else lo * 1.001))
+        fig.colorbar(m, ax=ax, label=f"life {quantile.upper()} [operating hours]")
     if tcol and np.isfinite(tval).sum() >= 4 and len(xs) > 1 and len(ys) > 1:
         tv = np.where(np.isfinite(tval), tval, np.nanmin(tval))
         if tv.min() < target.value < tv.max():
@@ -158,11 +162,11 @@ def _life_along_key(plt, df, a, cats, col: str, tcol, target, quantile: str) -> 
         ax.plot(g[a.key], g[col], "o-", ms=3, label=str(name) if name is not None else col)
         oo = g[~g["in_window"]]
         ax.scatter(oo[a.key], oo[col], marker="o", s=40, facecolors="none", edgecolors="red")
-    if tcol and target.cycles is not None:
-        ax.axhline(target.cycles, color="k", lw=2, label="target")
+    if tcol and target.hours is not None:
+        ax.axhline(target.hours, color="k", lw=2, label=f"target {target.hours:g} h")
     ax.set_yscale("log")
     ax.set_xlabel(a.key)
-    ax.set_ylabel(f"life {quantile.upper()} [input revolutions]")
+    ax.set_ylabel(f"life {quantile.upper()} [operating hours]")
     ax.set_title("Life along the varied key (red rings: outside window)", fontsize=9)
     ax.legend(fontsize=7)
     return _png(fig)
@@ -210,11 +214,32 @@ def _torque_capacity(plt, tc: dict) -> str:
     return _png(fig)
 
 
-def _table(rows: list[list], header: list[str]) -> str:
-    e = html.escape
-    head = "".join(f"<th>{e(h)}</th>" for h in header)
-    body = "".join("<tr>" + "".join(f"<td>{e(_fmt(c))}</td>" for c in r) + "</tr>" for r in rows)
-    return f"<table border='1' cellspacing='0' cellpadding='3'><tr>{head}</tr>{body}</table>"
+def _table(rows: list[list], header: list[str], row_class=None) -> str:
+    """A table in the family's style (``report.html`` CSS): numbers right-aligned, text wraps."""
+    from lifepredict.report.html import esc
+
+    def is_num(v):
+        return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+
+    kinds = [any(is_num(r[j]) for r in rows if j < len(r)) for j in range(len(header))]
+    th = "".join(f"<th class='num'>{esc(h)}</th>" if kinds[j] else f"<th>{esc(h)}</th>"
+                 for j, h in enumerate(header))
+    body = []
+    for n, r in enumerate(rows):
+        cls = row_class(n) if row_class else ""
+        cells = "".join(f"<td class='num'>{_cell(c)}</td>" if is_num(c) else f"<td>{_cell(c)}</td>" for c in r)
+        body.append(f"<tr class='{cls}'>{cells}</tr>" if cls else f"<tr>{cells}</tr>")
+    return f"<div class='scroll'><table><thead><tr>{th}</tr></thead><tbody>{''.join(body)}</tbody></table></div>"
+
+
+def _cell(v) -> str:
+    from lifepredict.report.html import esc, fmt
+
+    if isinstance(v, bool) or v is None:
+        return fmt(v)
+    if isinstance(v, (int, float, np.integer, np.floating)):
+        return fmt(v.item() if hasattr(v, "item") else v)
+    return esc(v)
 
 
 def _fmt(v) -> str:
@@ -227,9 +252,11 @@ def _fmt(v) -> str:
 
 def ranked_table(df, payload, n: int = 10) -> str:
     """The first ``n`` feasible designs by the objective (ties: longer life)."""
+    from lifepredict.report.html import method_words
+
     feas = df[df["feasible"]]
     if feas.empty:
-        return "<p>none</p>"
+        return "<p class='note'>none</p>"
     obj = payload["objective"]
     key = obj.lstrip("-")
     col = f"life_cycles_{payload['quantile']}"
@@ -239,14 +266,16 @@ def ranked_table(df, payload, n: int = 10) -> str:
                                               -feas.at[i, col]))[:n]
     keys = [v["key"] for v in payload["varied"]]
     hcol = f"life_hours_{payload['quantile']}"
-    rows = [[*(feas.at[i, k] for k in keys), feas.at[i, col], feas.at[i, hcol], feas.at[i, "volume_mm3"],
-             feas.at[i, "window_share"], feas.at[i, "method"]] for i in order]
-    head = [*keys, f"life {payload['quantile']} [rev]", "[h]", "volume [mm^3]", "window share", "method"]
+    rows = [[*(feas.at[i, k] for k in keys), feas.at[i, hcol], feas.at[i, col], feas.at[i, "volume_mm3"],
+             feas.at[i, "window_share"], method_words(feas.at[i, "method"])] for i in order]
+    q = payload["quantile"].upper()
+    head = [*keys, f"life {q} [h]", f"life {q} [rev]", "volume [mm³]", "window share", "method"]
     if "life_cycles_band_lo" in feas and feas["life_cycles_band_lo"].notna().any():
         for r, i in zip(rows, order):
             r.append(f"{_fmt(feas.at[i, 'life_cycles_band_lo'])} .. {_fmt(feas.at[i, 'life_cycles_band_hi'])}")
         head.append("surrogate band [rev]")
-    return _table(rows, head)
+    best = payload["best"]["index"] if payload["best"] else None
+    return _table(rows, head, row_class=lambda r: "current" if order[r] == best else "")
 
 
 def _against_report(ver: dict) -> bool:
@@ -254,45 +283,72 @@ def _against_report(ver: dict) -> bool:
     return str(ver.get("reference", "")).startswith("report")
 
 
-def page_html(payload: dict, plots: dict[str, str], ranked: str = "") -> str:
-    e = html.escape
+def _recommended(payload: dict, keys: list[str]) -> str:
+    from lifepredict.report.html import method_words
+
     best = payload["best"]
-    keys = [v["key"] for v in payload["varied"]]
     if payload["valid"] == 0:
-        rec = ("<p><b>No valid design</b> in this sweep: every design failed the geometry checks (see the "
-               "reasons below and designs.csv), so there are no lives and no life maps.</p>")
-    elif best is None:
-        rec = "<p><b>No feasible design</b> in this sweep (see the reasons below and designs.csv).</p>"
-    else:
-        lim = best["limiting"]
-        rows = [[k, best[k]] for k in keys] + [
-            [f"life {q.upper()} [rev]", best["life_cycles"][q]] for q in ("p10", "p50", "p90")] + [
-            [f"life {q.upper()} [h]", best["life_hours"][q]] for q in ("p10", "p50", "p90")] + [
-            ["stage volume [mm^3]", best["volume_mm3"]],
-            ["limiting", f"{lim['gear']} ({lim['flank']}), {lim['position']}"],
-            ["method", best["method"]], ["scene file", best["toml"]]]
-        band = best.get("life_cycles_band") or {}
-        if band.get("lo") is not None:
-            rows.insert(-2, [f"gear surrogate band of life {best['quantile'].upper()} [rev]",
-                             f"{_fmt(band['lo'])} .. {_fmt(band['hi'])}"])
-        if best.get("surrogate_outside"):
-            rows.insert(-2, ["outside the gear surrogate's envelope", best["surrogate_outside"]])
-        rec = _table(rows, ["recommended design", "value"])
-    sens = _table([[s["key"], s["value"], s["dlnlife_dlnkey"], s["note"]] for s in payload["sensitivity"]],
-                  ["key", "value", "d ln life / d ln key", "note"])
+        return ("<p><b>No valid design</b> in this sweep: every design failed the geometry checks (see the "
+                "reasons below and designs.csv), so there are no lives and no life maps.</p>")
+    if best is None:
+        return "<p><b>No feasible design</b> in this sweep (see the reasons below and designs.csv).</p>"
+    lim = best["limiting"]
+    rows = [[k, best[k]] for k in keys] + [
+        [f"life {q.upper()} [h]", best["life_hours"][q]] for q in ("p10", "p50", "p90")] + [
+        [f"life {q.upper()} [rev]", best["life_cycles"][q]] for q in ("p10", "p50", "p90")] + [
+        ["stage volume [mm³]", best["volume_mm3"]],
+        ["limiting", f"{lim['gear']} ({lim['flank']}), {lim['position']}"],
+        ["method", method_words(best["method"])], ["scene file", best["toml"]]]
+    band = best.get("life_cycles_band") or {}
+    if band.get("lo") is not None:
+        rows.insert(-2, [f"gear surrogate band of life {best['quantile'].upper()} [rev]",
+                         f"{_fmt(band['lo'])} .. {_fmt(band['hi'])}"])
+    if best.get("surrogate_outside"):
+        rows.insert(-2, ["outside the gear surrogate's envelope", best["surrogate_outside"]])
+    from lifepredict.report.html import kv_table
+
+    return kv_table([(esc_k, _cell(v)) for esc_k, v in ((_cell(k), v) for k, v in rows)])
+
+
+def _verification(payload: dict) -> str:
+    """The verification section: the K best feasible designs on the reference model, re-ranked, misses flagged."""
+    from lifepredict.report.html import esc, fmt, method_words
+
     ver = payload["verification"]
-    vrows = [[json.dumps(r["point"]), r["method"], r["life_fast"], r["life_direct"], r["life_error"],
-              r["in_window_fast"], r["in_window_direct"], r["window_share_fast"], r["window_share_direct"],
-              r["limiting_p_final_error"], r.get("life_fe"), r.get("life_fe_error"),
-              json.dumps(r["fe_check"].get("pitch_contact")) if r.get("fe_check") else ""]
-             for r in ver["rows"]]
-    ref = "report" if _against_report(ver) else "direct"
-    vtab = _table(vrows, ["design", "method", f"life {payload['quantile']} fast", f"life {ref}", "rel. error",
-                          "in window (fast)", f"in window ({ref})", "share (fast)", f"share ({ref})",
-                          "limiting p_final rel. error", "life FE wear", "fast vs FE wear",
-                          "FE pitch contact vs Hertz"])
-    reasons = _table([[k, v] for k, v in payload["invalid_reasons"].items()], ["invalid: reason", "designs"])
-    m = payload["method"]
+    if not ver.get("k"):
+        return ("<h2>Verification</h2><div class='card'><p class='note'>No design verified (--verify 0, or no "
+                "feasible design).</p></div>")
+    rank = {i: n for n, i in enumerate(ver.get("ranking") or [], 1)}
+    q = payload["quantile"]
+    vrows = [[rank.get(r["index"]), ", ".join(f"{k} = {_fmt(v)}" for k, v in r["point"].items()), method_words(r["method"]),
+              r.get("reference_model", r["reference"]), r["life_fast"], r.get("life_reference_cycles"),
+              r.get("life_reference_hours"), r.get("in_window_reference"), r.get("independent"),
+              "MISSES" if r.get("misses_target") else "meets"] for r in ver["rows"]]
+    vtab = _table(vrows, ["verified rank", "design", "sweep method", "reference", f"life {q} sweep [rev]",
+                          f"life {q} reference [rev]", f"life {q} reference [h]", "in window (reference)",
+                          "independent model", "target"],
+                  row_class=lambda r: "current" if ver["rows"][r].get("misses_target") else "")
+    misses = ver.get("misses") or []
+    best = payload["best"]
+    flag = ""
+    if best is not None and best["index"] in misses:
+        vb = ver.get("verified_best")
+        flag = ("<div class='banner bad'><b>The recommended design misses on the reference model.</b> "
+                + (f"The best design that stays feasible there is #{vb}." if vb is not None else
+                   "None of the verified designs stays feasible there.") + "</div>")
+    elif misses:
+        flag = f"<div class='banner warn'>{len(misses)} verified design(s) miss on the reference model.</div>"
+    chain = " &lt; ".join(esc(m) for m in ver.get("fidelity_chain") or [])
+    return (f"<h2>Verification ({esc(ver.get('reference') or 'direct simulation')})</h2>{flag}<div class='card'>"
+            f"<p style='margin-top:0'>The {ver['k']} best feasible designs of the sweep, re-run on a model of higher "
+            f"fidelity (chain: {chain}) and re-ranked on its values; max life difference "
+            f"{fmt(ver.get('max_life_error'))}, window verdicts agree: {fmt(ver.get('window_verdicts_agree'))}.</p>"
+            f"{vtab}</div>")
+
+
+def _model_text(m: dict) -> str:
+    from lifepredict.report.html import method_words
+
     n_direct = m["geometries"] if m.get("surrogate_geometries") is None else m["geometries"] - m["surrogate_geometries"]
     winkler = (f"{n_direct} distinct geometries simulated directly; worn-profile pressure interpolation "
                f"error at the limiting point up to {_fmt(m['max_pressure_interp_error'])}, window share up to "
@@ -300,31 +356,64 @@ def page_html(payload: dict, plots: dict[str, str], ranked: str = "") -> str:
                f"{m.get('borderline_unresolved')} borderline designs that miss the target left interpolated "
                "(window_verdict in designs.csv)")
     if m.get("inside_envelope") is not None:
-        model = (f"gear wear surrogate (FE-trained, theory §8.11; what report runs): {m['inside_envelope']} designs "
-                 f"inside its envelope, one unworn mesh pass per geometry ({m.get('surrogate_geometries')}); the "
-                 "window check on the unworn operating points, as report's; the band is the model's at the quantile. "
-                 f"{m['outside_envelope']} designs outside it, on the scaled Winkler model (surrogate_outside in "
-                 "designs.csv)" + (f": {winkler}" if m["outside_envelope"] else ""))
-    else:
-        model = f"{m['model']} ({winkler})"
-    imgs = "".join(f"<h3>{e(k)}</h3><img alt='{e(k)}' src='data:image/png;base64,{v}'/>" for k, v in plots.items())
+        return (f"{method_words('surrogate')}, what report runs: {m['inside_envelope']} designs inside its envelope, "
+                f"one unworn mesh pass per geometry ({m.get('surrogate_geometries')}); the window check on the unworn "
+                f"operating points, as report's; the band is the model's at the quantile. {m['outside_envelope']} "
+                f"designs outside it, on the {method_words('scaled')} (surrogate_outside in designs.csv)"
+                + (f": {winkler}" if m["outside_envelope"] else ""))
+    return f"{method_words(m['model'])} ({winkler})"
+
+
+_CAPTIONS = {"life_map": "Life at the quantile in operating hours (log colour scale) over two varied keys; black "
+                         "line: the target; grey '//' and crosses: invalid geometry; red '\\\\' and rings: limiting "
+                         "point outside the calibration window (never feasible); star: the recommended design.",
+             "life vs": "Life along the varied key in operating hours; red rings: outside the calibration window; "
+                        "black line: the target.",
+             "feasible set": "Every design by verdict: invalid, outside the window, inside but short of the target, "
+                             "feasible; star: the recommended design.",
+             "torque capacity": "The largest input torque that still meets the target life along the swept key "
+                                "(a capacity curve; the torque is a requirement, not a design variable)."}
+
+
+def page_html(payload: dict, plots: dict[str, str], ranked: str = "") -> str:
+    from lifepredict.report.html import card, esc, figure_html, fmt, kv_table, notes_list, page_shell
+
+    keys = [v["key"] for v in payload["varied"]]
     tgt = payload["target"]
     target = (f"{tgt['hours']:g} h" if tgt["hours"] is not None else
               f"{tgt['cycles']:g} input revolutions" if tgt["cycles"] is not None else "none (longest life)")
-    warn = "".join(f"<li>{e(w)}</li>" for w in payload["warnings"]) or "<li>none</li>"
-    return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>lifepredict design sweep</title></head>"
-            f"<body><h1>Design sweep</h1>"
-            f"<p>{payload['designs']} designs, {payload['valid']} valid, {payload['out_of_window']} of them outside "
-            f"the calibration window, {payload['feasible']} feasible. Target: {e(target)} at "
-            f"{e(payload['quantile'].upper())}; objective: {e(payload['objective'])}.</p>"
-            f"<p>Model: {e(model)}. Calibration: kD {payload['calibration']['kd']:.4g}, "
-            f"{e(str(payload['calibration']['source']))}.</p>"
-            f"<h2>Recommended design</h2>{rec}<h2>Best feasible designs by {e(payload['objective'])}</h2>{ranked}"
-            f"<h2>Sensitivity at the recommended design</h2>{sens}"
-            f"<h2>Verification ({e(ver.get('reference') or 'direct simulation')})</h2>"
-            f"<p>max life error {_fmt(ver.get('max_life_error'))}, "
-            f"window verdicts agree: {ver.get('window_verdicts_agree')}</p>{vtab}"
-            f"<h2>Invalid designs</h2>{reasons}<h2>Warnings</h2><ul>{warn}</ul><h2>Plots</h2>{imgs}</body></html>")
+    misses = payload["verification"].get("misses") or []
+    best = payload["best"]
+    if best is None:
+        tag, cls = "NO FEASIBLE DESIGN", "bad"
+    elif best["index"] in misses:
+        tag, cls = "RECOMMENDED DESIGN MISSES ON VERIFICATION", "bad"
+    else:
+        tag, cls = "FEASIBLE DESIGN FOUND", "ok"
+    sweep = kv_table([("designs", fmt(payload["designs"])), ("valid", fmt(payload["valid"])),
+                      ("outside the calibration window", fmt(payload["out_of_window"])),
+                      ("feasible", fmt(payload["feasible"])),
+                      ("target", f"{esc(target)} at {esc(payload['quantile'].upper())}"),
+                      ("objective", f"<code>{esc(payload['objective'])}</code> (minimised; -KEY maximises)"),
+                      ("calibration", f"kD {fmt(payload['calibration']['kd'])}, "
+                                      f"{esc(str(payload['calibration']['source']))}")])
+    figs = [figure_html(i, k.replace(" ", "-"), k, v, next((c for p, c in _CAPTIONS.items() if k.startswith(p)), ""))
+            for i, (k, v) in enumerate(plots.items(), 1)]
+    sens = _table([[s["key"], s["value"], s["dlnlife_dlnkey"], s["note"]] for s in payload["sensitivity"]],
+                  ["key", "value", "d ln life / d ln key", "note"])
+    reasons = _table([[k, v] for k, v in payload["invalid_reasons"].items()], ["invalid: reason", "designs"])
+    body = (f"<div class='grid'>{card('Recommended design', _recommended(payload, keys))}"
+            f"{card('Sweep', sweep)}</div>"
+            + card("Model", f"<p style='margin-top:0'>{esc(_model_text(payload['method']))}</p>")
+            + f"<h2>Best feasible designs by {esc(payload['objective'])}</h2><div class='card'>{ranked}</div>"
+            + _verification(payload)
+            + f"<h2>Sensitivity at the recommended design</h2><div class='card'>{sens}</div>"
+            + f"<h2>Invalid designs</h2><div class='card'>{reasons}</div>"
+            + notes_list(payload["warnings"])
+            + ("<h2>Figures</h2>" + "".join(figs) if figs else ""))
+    sub = (f"Base scene varied over {esc(', '.join(keys))} &middot; {payload['designs']} designs")
+    return page_shell("lifepredict design sweep", "Gear design sweep", sub, tag, cls, body,
+                      payload.get("provenance"), "design.json")
 
 
 def write_html(path, df, axes, payload, target, quantile: str, grid: bool) -> None:

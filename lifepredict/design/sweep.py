@@ -24,7 +24,7 @@ from lifepredict.errors import PARAM_SLOT, InputError
 from lifepredict.design.model import ROW_KEYS, Design, DesignRow, DirectLifeModel
 from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.design.runner import cap_jobs
-from lifepredict.design.surrogate_model import ReportLifeModel, SurrogateLifeModel
+from lifepredict.design.surrogate_model import SurrogateLifeModel
 from lifepredict.versions import library_versions
 from lifepredict.design.spec import (VaryAxis, apply_design, check_seed, check_sweep_size, design_id,
                                      design_points, parse_vary, to_toml)
@@ -32,7 +32,7 @@ from lifepredict.design.spec import (VaryAxis, apply_design, check_seed, check_s
 DESIGN_KEYS = frozenset({"designs", "valid", "feasible", "best", "files", "seconds", "method", "quantile",
                          "target", "out_of_window", "invalid_reasons", "verification", "sensitivity",
                          "torque_capacity", "calibration", "geometries", "varied", "objective", "warnings",
-                         "timing", "versions"})
+                         "timing", "versions", "provenance"})
 QUANTILES = ("p10", "p50", "p90")
 TORQUE_KEY = "operation.input_torque_n_mm"
 #: The run set a design run writes into --out (replaced as a set; the cache folder is kept).
@@ -155,17 +155,21 @@ def _objective(df, objective: str):
 
 def pick_best(df, target: Target, quantile: str, objective: str):
     """Index of the recommended design (None when nothing is feasible)."""
-    life = df[f"life_cycles_{quantile}"]
     feas = df[df["feasible"]]
     if feas.empty:
         return None
+    return int(sorted(feas.index, key=order_key(df, target, quantile, objective))[0])
+
+
+def order_key(df, target: Target, quantile: str, objective: str):
+    """The sweep's order of designs (a sort key of an index): the objective, ties to the smaller stage
+    (for another objective), then to the longer life; without a target the longest life first."""
+    life = df[f"life_cycles_{quantile}"]
     if not target.given:
-        return int(life[feas.index].idxmax())
-    obj = _objective(df, objective)[feas.index]
+        return lambda i: -life[i]
+    obj = _objective(df, objective)
     vol = df["volume_mm3"]
-    # ties go to the smaller stage (for another objective), then to the longer life
-    order = sorted(feas.index, key=lambda i: (obj[i], vol[i] if objective != "volume_mm3" else 0.0, -life[i]))
-    return int(order[0])
+    return lambda i: (obj[i], vol[i] if objective != "volume_mm3" else 0.0, -life[i])
 
 
 def _step(axis: VaryAxis, value):
@@ -302,55 +306,14 @@ def solve_torque_capacity(tc: dict, model, base: dict, designs: list[Design], ta
 
 
 def verify(designs: list[Design], rows: list[DesignRow], df, best_idx, k: int, calibration, jobs: int, backend: str,
-           cache_dir, progress: bool, fe: bool, quantile: str, method: str = "scaled") -> dict:
-    """Re-run the top ``k`` candidates with what ``report`` runs on them (and the FE pitch check):
-    the direct simulation for the Winkler models (``report --direct``); for ``surrogate`` plain
-    ``report``: ``predict_life_surrogate`` inside the envelope, the direct simulation outside.
-    The keys ``*_direct`` hold that reference (``reference``: which one it was per design)."""
-    if k <= 0:
-        return {"k": 0, "rows": [], "max_life_error": None}
-    col = f"life_cycles_{quantile}"
-    feas = df[df["feasible"]]
-    order = []
-    if best_idx is not None:
-        order.append(best_idx)
-    order += [i for i in feas.sort_values(col, ascending=False).index if i not in order]
-    order += [i for i in df[df["valid"]].sort_values(col, ascending=False).index if i not in order]
-    order = order[:k]
-    picked = [designs[i] for i in order]
-    if method == "surrogate":
-        refs = ReportLifeModel(calibration, jobs, backend, cache_dir, progress, quantile).predict(picked)
-        fe_checks = ([f for _, _, f in DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe)
-                      .predict_full(picked)] if fe else [None] * len(picked))
-    else:
-        full = DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe).predict_full(picked)
-        refs, fe_checks = [r for r, _, _ in full], [f for _, _, f in full]
-    out = []
-    for i, row, fe_check in zip(order, refs, fe_checks):
-        a, la, lr = rows[i], getattr(rows[i], col), getattr(row, col)
-        entry = {"index": int(i), "design_id": a.design_id, "point": designs[i].point,
-                 "method": a.method, "reference": row.method, "life_fast": la, "life_direct": lr,
-                 "life_error": (la / lr - 1.0) if (la and lr) else None,
-                 "in_window_fast": a.in_window, "in_window_direct": row.in_window,
-                 "window_share_fast": a.window_share, "window_share_direct": row.window_share,
-                 "limiting_p_final_error": (a.limiting_p_final_mpa / row.limiting_p_final_mpa - 1.0)
-                 if (a.limiting_p_final_mpa and row.limiting_p_final_mpa) else None,
-                 "limiting_gear_agrees": a.limiting_gear == row.limiting_gear}
-        if row.surrogate_outside:
-            entry["surrogate_outside"] = row.surrogate_outside
-        if fe_check is not None:
-            entry["fe_check"] = fe_check
-            life_fe = (fe_check.get("life_cycles") or {}).get(quantile)
-            entry["life_fe"] = life_fe
-            entry["life_fe_error"] = (la / life_fe - 1.0) if (la and life_fe) else None
-        out.append(entry)
-    errs = [abs(e["life_error"]) for e in out if e["life_error"] is not None]
-    perr = [abs(e["limiting_p_final_error"]) for e in out if e["limiting_p_final_error"] is not None]
-    return {"k": len(out), "rows": out, "max_life_error": max(errs) if errs else None,
-            "reference": "report: gear surrogate inside its envelope, direct simulation outside"
-            if method == "surrogate" else "direct simulation (report --direct)",
-            "max_limiting_p_final_error": max(perr) if perr else None,
-            "window_verdicts_agree": all(e["in_window_fast"] == e["in_window_direct"] for e in out)}
+           cache_dir, progress: bool, fe: bool, quantile: str, method: str = "scaled", target: Target | None = None,
+           objective: str = "volume_mm3") -> dict:
+    """The K best feasible designs on a model of higher fidelity, re-ranked (``design.verify``)."""
+    from lifepredict.design.verify import verify_designs
+
+    target = target or Target()
+    return verify_designs(designs, rows, df, order_key(df, target, quantile, objective), k, calibration, jobs,
+                          backend, cache_dir, progress, fe, quantile, method, target)
 
 
 @dataclass(frozen=True)
@@ -406,9 +369,11 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
                quantile: str = "p10", samples: int | None = None, seed: int = 0, objective: str = "volume_mm3",
                verify_k: int = 3, verify_fe: bool = False, jobs: int = 1, backend: str = "local",
                method: str = "surrogate", progress: bool = False, cache_dir=None, notes: list[str] = (),
-               material_mismatch: bool = False) -> dict:
+               material_mismatch: bool = False, calibration_path=None) -> dict:
     """The whole ``lifepredict design`` run; returns the JSON payload (``DESIGN_KEYS``). ``notes`` go
-    first in its warnings; ``material_mismatch``: the calibration was allowed on another material pair.
+    first in its warnings; ``material_mismatch``: the calibration was allowed on another material pair;
+    ``calibration_path``: the calibration's file (hashed in ``provenance``; else its values are).
+    Every library warning of the computation becomes a one-line note in the warnings.
 
     Checked first (``plan_design``), then run into a staging folder that becomes ``out_dir``'s
     run set on success (``lifepredict.files.staged_run``): a refused or failed run writes
@@ -422,40 +387,47 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
     model = make_model(method, calibration, plan.jobs, backend, plan.cache, progress, target=target,
                        quantile=quantile)
     with staged_run(out_dir, DESIGN_FILES, "design.json", keep=plan.keep) as stage:
+        inputs = {"base scene": gear_path, "calibration": calibration_path or calibration.to_dict()}
         return _run(plan, model, calibration, stage, target, quantile, samples, seed, objective, verify_k,
-                    verify_fe, backend, method, progress, t0, list(notes), material_mismatch)
+                    verify_fe, backend, method, progress, t0, list(notes), material_mismatch, inputs)
 
 
 def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quantile: str, samples, seed: int,
          objective: str, verify_k: int, verify_fe: bool, backend: str, method: str, progress: bool, t0: float,
-         notes: list[str], material_mismatch: bool):
+         notes: list[str], material_mismatch: bool, inputs: dict):
     base, axes, jobs, cache = plan.base, list(plan.axes), plan.jobs, plan.cache
-    designs = make_designs(base, axes, samples, seed)
-    timing = {"setup_s": time.perf_counter() - t0}
-    t1 = time.perf_counter()
-    rows = model.predict(designs)
-    stats = dict(model.stats_)  # before the sensitivity runs predict again
-    timing["evaluate_s"] = time.perf_counter() - t1
-    timing["designs_per_s"] = len(designs) / max(timing["evaluate_s"], 1e-9)
-    t1 = time.perf_counter()
-    df = table(designs, rows, axes, target, quantile)
-    best_idx = pick_best(df, target, quantile, objective)
-    sens, tcap, best = [], None, None
-    if best_idx is not None:
-        sens = sensitivity(model, base, axes, designs[best_idx].point, rows[best_idx], quantile)
-        tcap = torque_capacity(df, axes, best_idx, target, quantile, samples is None)
-        if tcap is not None and model.method == "surrogate":
-            tcap = solve_torque_capacity(tcap, model, base, designs, target, quantile)
-        best = _best_summary(designs, rows, best_idx, quantile)
-    timing["select_sensitivity_s"] = time.perf_counter() - t1
-    t1 = time.perf_counter()
-    ver = verify(designs, rows, df, best_idx, verify_k, calibration, jobs, backend, cache, progress, verify_fe,
-                 quantile, model.method)
-    timing["verify_s"] = time.perf_counter() - t1
+    from lifepredict.progress import captured_warnings
+
+    with captured_warnings() as caught:   # every library warning becomes a note of the page and JSON
+        designs = make_designs(base, axes, samples, seed)
+        timing = {"setup_s": time.perf_counter() - t0}
+        t1 = time.perf_counter()
+        rows = model.predict(designs)
+        stats = dict(model.stats_)  # before the sensitivity runs predict again
+        timing["evaluate_s"] = time.perf_counter() - t1
+        timing["designs_per_s"] = len(designs) / max(timing["evaluate_s"], 1e-9)
+        t1 = time.perf_counter()
+        df = table(designs, rows, axes, target, quantile)
+        best_idx = pick_best(df, target, quantile, objective)
+        sens, tcap, best = [], None, None
+        if best_idx is not None:
+            sens = sensitivity(model, base, axes, designs[best_idx].point, rows[best_idx], quantile)
+            tcap = torque_capacity(df, axes, best_idx, target, quantile, samples is None)
+            if tcap is not None and model.method == "surrogate":
+                tcap = solve_torque_capacity(tcap, model, base, designs, target, quantile)
+            best = _best_summary(designs, rows, best_idx, quantile)
+        timing["select_sensitivity_s"] = time.perf_counter() - t1
+        t1 = time.perf_counter()
+        ver = verify(designs, rows, df, best_idx, verify_k, calibration, jobs, backend, cache, progress, verify_fe,
+                     quantile, model.method, target, objective)
+        timing["verify_s"] = time.perf_counter() - t1
+    notes += [f"library warning: {w}" for w in caught]
     t1 = time.perf_counter()
     files = write_outputs(out, df, designs, best_idx)
     n_oow = int((df["valid"] & ~df["in_window"]).sum())
-    warnings = _run_warnings(df, n_oow, stats, axes, model.method)
+    from lifepredict.design.verify import miss_warnings
+
+    warnings = miss_warnings(ver, target, quantile) + _run_warnings(df, n_oow, stats, axes, model.method)
     reasons = df.loc[~df["valid"], "reason"].value_counts().head(10)
     payload = {
         "versions": library_versions(),
@@ -478,6 +450,7 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
         "varied": [{"key": a.key, "kind": a.kind, "values": list(a.values) if samples is None else
                     (list(a.values) if a.kind == "category" else [a.lo, a.hi])} for a in axes],
         "warnings": notes + warnings, "timing": timing,
+        "provenance": _provenance(inputs, model.method, ver),
     }
     from lifepredict.design.page import write_html
 
@@ -489,6 +462,17 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
 
     atomic_write(out / "design.json", lambda p: p.write_text(dumps_json(payload, indent=2), encoding="utf-8"))
     return payload
+
+
+def _provenance(inputs: dict, method: str, ver: dict) -> dict:
+    """design.json ``provenance``: version, date, the inputs' sha256, the methods in the page's words."""
+    from lifepredict.report.html import method_words
+    from lifepredict.versions import run_provenance
+
+    methods = [f"sweep: {method_words(method)}"]
+    if ver.get("k"):
+        methods.append(f"verification: {ver['reference']}")
+    return run_provenance(inputs, methods)
 
 
 def _best_summary(designs, rows, best_idx: int, quantile: str) -> dict:
