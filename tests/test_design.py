@@ -93,8 +93,18 @@ def test_best_meets_target_and_equals_report(sweep, cal, tmp_path):
         assert best["life_cycles"][q] == pytest.approx(rep["life_cycles"][q], rel=1e-2)
         assert best["life_cycles"][q] == pytest.approx(rep["life_cycles"][q], rel=1e-9)
     assert rep["limiting"]["gear"] == best["limiting"]["gear"]
+    # --verify checks the scaled sweep one step up the fidelity chain (design.verify): what plain report
+    # runs, the gear wear surrogate (an independent model: the error is the models' difference, not 0)
     ver = payload["verification"]
-    assert ver["k"] == 1 and ver["max_life_error"] < 1e-9 and ver["window_verdicts_agree"]
+    assert ver["k"] == 1 and ver["reference_model"] == "report" and ver["window_verdicts_agree"]
+    row = ver["rows"][0]
+    assert row["index"] == best["index"] and row["independent"] is True and row["reference"] == "surrogate"
+    rep_s = run_report(out / "best_design.toml", cal, tmp_path / "rep-s")
+    assert rep_s["surrogate"]["used"] is True
+    # the reference is report's own computation on the same scene: equal to round-off (1e-9 as above)
+    assert row["life_reference_cycles"] == pytest.approx(rep_s["life_cycles"]["p10"], rel=1e-9)
+    assert ver["max_life_error"] == pytest.approx(abs(rep_s["life_cycles"]["p10"] / best["life_cycles"]["p10"] - 1),
+                                                  rel=1e-6)
 
 
 def test_sensitivity_and_torque_capacity_follow_archard(sweep):
@@ -169,7 +179,7 @@ def test_categorical_material_and_json_schema(tmp_path, cache, capsys):
     assert set(payload) == DESIGN_KEYS == {
         "designs", "valid", "feasible", "best", "files", "seconds", "method", "quantile", "target", "out_of_window",
         "invalid_reasons", "verification", "sensitivity", "torque_capacity", "calibration", "geometries", "varied",
-        "objective", "warnings", "timing", "versions"}
+        "objective", "warnings", "timing", "versions", "provenance"}
     from importlib.metadata import version
 
     assert all(payload["versions"][k] == version(k) for k in ("numpy", "scipy", "scikit-learn", "scikit-fem"))

@@ -174,9 +174,15 @@ def test_recommended_life_is_reports_life_on_best_design(tmp_path, capsys, cal, 
         (rep["limiting"]["gear"], rep["limiting"]["flank"], rep["limiting"]["position"])
     assert b["in_window"] == rep["window"]["limiting_point_inside"]
     assert b["life_cycles_band"]["lo"] == pytest.approx(rep["surrogate"]["life_band_cycles"]["p10_lo"], rel=RTOL)
+    # --verify: one step up the fidelity chain (design.verify): the surrogate sweep against the direct
+    # simulation of report --direct, an independent model (its difference is the models', not 0)
     v = p["verification"]
-    assert v["k"] == 2 and v["reference"].startswith("report") and v["max_life_error"] < RTOL
-    assert v["window_verdicts_agree"] and all(r["reference"] == "surrogate" for r in v["rows"])
+    assert v["k"] == 2 and v["reference_model"] == "direct" and v["window_verdicts_agree"]
+    assert all(r["reference"] == "direct" and r["independent"] for r in v["rows"])
+    assert v["rows"][0]["index"] == b["index"]
+    rep_d = _run(["report", str(out / "best_design.toml"), *CAL_FLAGS, "--direct", "--out", str(tmp_path / "rd")],
+                 capsys)
+    assert v["rows"][0]["life_reference_cycles"] == pytest.approx(rep_d["life_cycles"]["p10"], rel=RTOL)
     # sensitivity on the surrogate: the +-2 % face-width neighbours' lives as report computes them
     sens = {e["key"]: e for e in p["sensitivity"]}["scene.face_width_mm"]
     x0 = b["scene.face_width_mm"]
@@ -199,7 +205,7 @@ def test_recommended_life_is_reports_life_on_best_design(tmp_path, capsys, cal, 
     assert (df["life_cycles_band_lo"] < df["life_cycles_p10"]).all()
     assert (df["life_cycles_p10"] < df["life_cycles_band_hi"]).all()
     html = (out / "design.html").read_text(encoding="utf-8")
-    assert "gear surrogate band" in html and "Verification (report" in html
+    assert "gear surrogate band" in html and "Verification (direct simulation" in html
 
 
 def test_outside_design_is_verified_against_the_direct_simulation_like_report(tmp_path, capsys, cal):
@@ -212,7 +218,9 @@ def test_outside_design_is_verified_against_the_direct_simulation_like_report(tm
     assert b["method"] == "scaled" and "wear_group" in b["surrogate_outside"]
     assert p["method"]["outside_envelope"] == 2 and any("envelope" in w for w in p["warnings"])
     v = p["verification"]["rows"][0]
-    assert v["reference"] == "direct" and abs(v["life_error"]) < RTOL and "wear_group" in v["surrogate_outside"]
+    # outside the envelope the sweep's row is the scaled model, which reproduces the direct simulation
+    # exactly: the verification says it is no independent check
+    assert v["reference"] == "direct" and abs(v["life_error"]) < RTOL and v["independent"] is False
     rep = _run(["report", str(out / "best_design.toml"), *CAL_FLAGS, "--out", str(tmp_path / "r")], capsys)
     assert rep["surrogate"]["used"] is False
     for q in ("p10", "p50", "p90"):
