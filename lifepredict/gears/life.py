@@ -273,7 +273,9 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
         flags = win.check(lim_p, lim_v, allow_extrapolation=force, subject="limiting flank point",
                           refusal="refusing a life figure; pass {param}", param="force")
     except OutOfWindowError as exc:
-        exc.result = result(False, True, [f"REFUSED: {exc}; the life figures below are outside the calibration "
+        # the REFUSED line goes onto the report page: it names the command line's switch (--force)
+        exc.result = result(False, True, [f"REFUSED: {exc.shown_as('--force')}; the life figures below are "
+                                          "outside the calibration "
                                           "window and not valid for use"] + warnings + tail)
         raise
     if refused:
