@@ -440,7 +440,18 @@ def classify(code, stderr, tb, before, after) -> list[str]:
             bad.append("unprefixed error line")
     if after - before:
         bad.append("leftover files")
+    if python_warning_text(stderr):
+        bad.append("python warning text")
     return bad
+
+
+def python_warning_text(stderr: str) -> list[str]:
+    """Lines of Python's own warning printer (``file.py:12: RuntimeWarning: ...``, ``warnings.warn(``)
+    in ``stderr`` (tests/test_clean_terminal.py: none may reach the terminal)."""
+    import re
+
+    pat = re.compile(r"(\.py:\d+: \w*Warning\b)|(^\s*warnings\.warn\()|(\b\w+Warning: )")
+    return [ln for ln in stderr.splitlines() if pat.search(ln)]
 
 
 #: Bad input is refused before any work: no case may run longer (the issue's target; the slowest
