@@ -4,7 +4,10 @@ re-laid out into layers (goldens recorded from the flat layout, tests/data/golde
 Re-recorded on purpose (``python tests/test_golden_cli.py --record NAME``, with the reason in the
 commit): demo.json when the worn pressure of the window check became the band pressure (theory
 §8.8.1) and when the report's life moved to the gear wear surrogate (issue 11; the direct
-simulation the demo used before is report_direct.json, whose life fields equal the earlier demo's).
+simulation the demo used before is report_direct.json, whose life fields equal the earlier demo's);
+demo.json and report_direct.json when report.json gained ``provenance`` (issue 23: version, date,
+input sha256, methods; not compared: it holds the date) and the Pi_s reasons became a gear's words
+(criterion.reasons; every number unchanged).
 
 Numbers must agree to 1e-9 relative (the algorithms did not change; the tolerance only
 absorbs BLAS summation order); strings, keys and list lengths exactly. Wall-clock timings and
@@ -23,7 +26,7 @@ GOLDEN = ROOT / "tests" / "data" / "golden"
 SI = ["--pin-material", "si3n4", "--disc-material", "si3n4"]
 TIMINGS = {"wall_s", "build_s", "solve_s", "seconds"}
 #: Keys whose values describe the machine, not the result: present, never compared
-VOLATILE = TIMINGS | {"versions"}
+VOLATILE = TIMINGS | {"versions", "provenance"}
 RUNS = {
     "decide_point_b": ["decide", "--load", "0.2", "--radius", "0.794", *SI, "--kd", "13.5e-9", "--distance", "8.6"],
     "giwm_pin_a0": ["giwm", "pin", "--load", "0.2", "--radius", "0.794", *SI, "--kd", "13.5e-9", "--distance",
