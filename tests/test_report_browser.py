@@ -1,4 +1,4 @@
-"""The lifetime report in a real browser: headless Chromium (Debian package ``chromium``).
+"""The lifetime report and the design page in a real browser: headless Chromium (Debian package ``chromium``).
 
 A copy of report.html gets a small probe script in <head> (the report has none) that, after the
 load event, writes the number of images, of broken images (not complete or naturalWidth 0),
@@ -90,6 +90,30 @@ def pages(tmp_path_factory):
                   "limiting flank point is outside the calibration window (test message)")
     return {name: (*render(tmp / name / "report.html", tmp / name), tmp / name / "report.html")
             for name in ("demo", "refused")}
+
+
+@pytest.fixture(scope="module")
+def design_page(tmp_path_factory):
+    """design.html of a two-key sweep (life map, feasible set, torque capacity), in the same browser."""
+    chromium()
+    from lifepredict.design.sweep import Target, calibration_from_options, run_design
+
+    tmp = tmp_path_factory.mktemp("browser-design")
+    cal = calibration_from_options(None, 1.35e-8, "1:3000,10:2000")
+    payload = run_design(shipped_scene_path(), ["scene.face_width_mm=0.4:0.7:3", "operation.input_torque_n_mm=0.3:0.6:2"],
+                         cal, tmp / "d", Target(hours=0.5), verify_k=1, method="scaled")
+    html = tmp / "d" / "design.html"
+    return (*render(html, tmp), html), payload
+
+
+def test_design_page_loads_in_the_browser(design_page):
+    """design.html, like report.html: every image loads, nothing fetched, no script or console error."""
+    (probe, log, _), payload = design_page
+    assert payload["best"] is not None
+    assert probe["images"] >= 3 and probe["broken"] == 0 and probe["min_width"] > 100
+    assert probe["fetched"] == 0 and probe["errors"] == 0
+    bad = [line for line in log.splitlines() if "Uncaught" in line or ":CONSOLE" in line]
+    assert not bad, "\n".join(bad)
 
 
 @pytest.mark.parametrize("name, n_images", [("demo", 5), ("refused", 0)])
