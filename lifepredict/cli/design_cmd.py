@@ -5,9 +5,9 @@ Every design of the sweep (grid, or seeded LHS with ``--samples``) is validated 
 default on the gear wear surrogate as ``report`` computes it (outside the surrogate's envelope:
 the scaled Winkler model, marked). Feasible: valid, limiting point inside the calibration
 window, life at ``--quantile`` >= the target. The recommended design minimises ``--objective``
-(default the stage volume) over the feasible set; the top ``--verify`` candidates are re-run
-with what ``report`` runs on them (the gear surrogate inside its envelope, the direct
-simulation outside; with ``--method scaled|direct``: the direct simulation). Writes
+(default the stage volume) over the feasible set; the ``--verify`` best feasible designs are re-run
+on a model of higher fidelity, one step up the chain scaled < surrogate < direct < fe
+(``--verify-fe``: fe), re-ranked on it, a miss of the target flagged (lifepredict.design.verify). Writes
 designs.csv, designs.parquet, design.html, design.json and best_design.toml to ``--out``;
 results are cached per design in ``--out``/cache, so a re-run resumes. Calibration as for
 ``report``, required as there (Si3N4 gears: ``--calibration lifepredict/data/si3n4_calibration.json``);
@@ -46,10 +46,12 @@ def register(subparsers) -> None:
     p.add_argument("--kd-ci", metavar="LO:HI", help="95 %% interval of --kd")
     p.add_argument("--window", metavar="P_LO:P_HI,V_LO:V_HI", help="calibration window with --kd (MPa, mm/s)")
     p.add_argument("--verify", type=int, default=3, metavar="K",
-                   help="re-run the top K candidates with the direct simulation (K >= 0, default 3)")
+                   help="re-run the K best feasible designs on a model of higher fidelity (chain scaled < surrogate "
+                        "< direct < fe; one step up from --method), re-rank on it and flag any that miss the "
+                        "target (K >= 0, default 3)")
     p.add_argument("--verify-fe", action="store_true",
-                   help="also re-run them with the FE flank wear of 'report --fe' (minutes per design) and the "
-                        "FE pitch-point contact check")
+                   help="verify on the top of the chain: the FE flank wear of 'report --fe' (minutes per design) "
+                        "with the FE pitch-point contact check")
     p.add_argument("--method", choices=("surrogate", "scaled", "direct"), default="surrogate",
                    help="surrogate: the FE-trained gear wear surrogate, what 'report' runs (default; outside its "
                         "envelope a design falls back to scaled); scaled: one direct Winkler run per distinct "
@@ -72,13 +74,14 @@ def handler(args) -> int:
     from lifepredict.design.sweep import Target, calibration_from_options, run_design
 
     from lifepredict.design.materials import design_check
+    from lifepredict.report.html import method_words
 
     cal = calibration_from_options(args.calibration, args.kd, args.window, args.kd_ci)
     material_notes, mismatch = design_check(args, cal)
     payload = run_design(args.gear, args.vary, cal, args.out, Target(args.target_hours, args.target_cycles),
                          args.quantile, args.samples, args.seed, args.objective, args.verify, args.verify_fe,
                          args.jobs, args.backend, args.method, progress=not args.json, cache_dir=args.cache,
-                         notes=material_notes, material_mismatch=mismatch)
+                         notes=material_notes, material_mismatch=mismatch, calibration_path=args.calibration)
     b = payload["best"]
     keys = [v["key"] for v in payload["varied"]]
     q = payload["quantile"]
@@ -91,11 +94,14 @@ def handler(args) -> int:
         lines.append("recommended: " + ", ".join(f"{k} = {b[k]}" for k in keys)
                      + f"; life {q.upper()} {b['life_cycles'][q]:.4g} rev = {b['life_hours'][q]:.4g} h"
                      + (f" (gear surrogate band {b['life_cycles_band']['lo']:.4g}..{b['life_cycles_band']['hi']:.4g} "
-                        "rev)" if b["life_cycles_band"]["lo"] is not None else f" ({b['method']})"))
+                        "rev)" if b["life_cycles_band"]["lo"] is not None else "")
+                     + f"; method: {method_words(b['method'])}")
     v = payload["verification"]
     if v["k"]:
-        lines.append(f"verification of {v['k']} candidates against {v['reference']}: max life error "
-                     f"{v['max_life_error']:.2g}, window verdicts agree: {v['window_verdicts_agree']}")
+        err = "n/a" if v["max_life_error"] is None else f"{v['max_life_error']:.2g}"
+        lines.append(f"verification of the {v['k']} best feasible designs against {v['reference']}: max life "
+                     f"difference {err}, window verdicts agree: {v['window_verdicts_agree']}, "
+                     f"{len(v['misses'])} miss the target there")
     lines += [f"warning: {w}" for w in payload["warnings"]]
     lines.append(f"written to {args.out}/design.html")
     emit(args, payload, "\n".join(lines))

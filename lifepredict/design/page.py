@@ -10,9 +10,7 @@ curve, life per category, the sensitivity table and the verification table.
 """
 from __future__ import annotations
 
-import html
 import itertools
-import json
 import math
 
 import numpy as np
