@@ -452,6 +452,8 @@ def _method_card(p: dict, crit: dict) -> str:
             detail = ("Hertz along the path of contact; plane-strain FE contact at each pitch point "
                       "checks it (table below)")
         words = _STEP_WORDS.get(key, {}).get(val, str(val))
+        if key == "wear" and val == "fe" and p["method"].get("extrapolation") == "surrogate":
+            words = "tooth-pair FE, as learned by the gear surrogate from its FE training runs"
         mrows.append(f"<tr><th>{esc(label)}</th><td><b>{esc(words)}</b></td><td>{detail}</td></tr>")
     legend = "; ".join(esc(_METHOD_LEGEND[v]) for v in dict.fromkeys(p["method"].values()) if v in _METHOD_LEGEND)
     return ("<div class='card'><h3>Method used</h3>"
