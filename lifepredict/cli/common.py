@@ -192,7 +192,9 @@ def guarded(handler):
                 print(f"lifepredict {args.command}: warning: {text}", file=sys.stderr, flush=True)
             seen.clear()
 
-        with warnings.catch_warnings(), np.errstate(all="warn"):
+        # overflow, division by zero and invalid operations are news; gradual underflow to zero (the GP
+        # kernel's exp of a far point) is not: numpy's own default, kept
+        with warnings.catch_warnings(), np.errstate(all="warn", under="ignore"):
             warnings.simplefilter("default")
             warnings.showwarning = one_line
             refused = False

@@ -101,7 +101,9 @@ def handler(args) -> int:
         err = "n/a" if v["max_life_error"] is None else f"{v['max_life_error']:.2g}"
         lines.append(f"verification of the {v['k']} best feasible designs against {v['reference']}: max life "
                      f"difference {err}, window verdicts agree: {v['window_verdicts_agree']}, "
-                     f"{len(v['misses'])} miss the target there")
+                     f"{len(v['misses'])} miss the target there"
+                     + "".join(f"; {n} not independent (the sweep's model reproduces the reference there)"
+                               for n in [sum(not r.get("independent", True) for r in v["rows"])] if n))
     lines += [f"warning: {w}" for w in payload["warnings"]]
     lines.append(f"written to {args.out}/design.html")
     emit(args, payload, "\n".join(lines))
