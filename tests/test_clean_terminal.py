@@ -132,3 +132,13 @@ def test_an_output_path_error_is_one_line_exit_2(argv, tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1 and err.startswith("lifepredict")
     assert f.read_text(encoding="utf-8") == "keep me"
+
+
+def test_console_summary_counts_library_warnings_instead_of_printing_them():
+    from lifepredict.cli.common import summary_warnings
+
+    lines = summary_warnings(["5 designs outside the window", "library warning: RuntimeWarning in a.py:1: x",
+                              "library warning: RuntimeWarning in b.py:2: y"], "design.html")
+    assert lines == ["warning: 5 designs outside the window",
+                     "note: 2 library warnings recorded in design.html and its JSON"]
+    assert summary_warnings([], "report.html") == []

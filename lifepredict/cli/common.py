@@ -336,6 +336,15 @@ def progress(message: str) -> None:
         log_line(message)
 
 
+def summary_warnings(warnings, page: str) -> list[str]:
+    """The console's warning lines of a run with a page: its own warnings, and the library warnings
+    it noted (``library warning: ...``) counted in one line pointing at the page and JSON (they are
+    notes there, never terminal text)."""
+    own = [f"warning: {w}" for w in warnings if not str(w).startswith("library warning: ")]
+    n = len(warnings) - len(own)
+    return own + ([f"note: {n} library warning{'s' if n > 1 else ''} recorded in {page} and its JSON"] if n else [])
+
+
 def log_line(message: str) -> None:
     """A log line on stderr: through the ``lifepredict.cli`` logger once ``lifepredict.cli.main``
     configured logging (so ``--quiet`` silences it), else straight to stderr."""

@@ -20,7 +20,7 @@ the cores available is capped at them with one warning.
 """
 from __future__ import annotations
 
-from lifepredict.cli.common import add_json_flag, emit, guarded
+from lifepredict.cli.common import add_json_flag, emit, guarded, summary_warnings
 
 
 
@@ -104,7 +104,7 @@ def handler(args) -> int:
                      f"{len(v['misses'])} miss the target there"
                      + "".join(f"; {n} not independent (the sweep's model reproduces the reference there)"
                                for n in [sum(not r.get("independent", True) for r in v["rows"])] if n))
-    lines += [f"warning: {w}" for w in payload["warnings"]]
+    lines += summary_warnings(payload["warnings"], "design.html")
     lines.append(f"written to {args.out}/design.html")
     emit(args, payload, "\n".join(lines))
     return 0

@@ -12,7 +12,7 @@ simulation; ``--fe``: the direct FE flank wear simulation), and the report says 
 from __future__ import annotations
 
 from lifepredict.errors import InputError
-from lifepredict.cli.common import REPORT_FILES, add_json_flag, emit, guarded, progress
+from lifepredict.cli.common import REPORT_FILES, add_json_flag, emit, guarded, progress, summary_warnings
 
 
 def register(subparsers) -> None:
@@ -141,7 +141,7 @@ def handler(args) -> int:
             f"{lim['position']}\n"
             f"window: {100 * payload['window']['share_inside']:.1f} % of points inside, limiting point inside: "
             f"{payload['window']['limiting_point_inside']}\n"
-            + "".join(f"warning: {w}\n" for w in payload["warnings"])
+            + "".join(f"{w}\n" for w in summary_warnings(payload["warnings"], "report.html"))
             + f"report written to {args.out}/report.html")
     emit(args, payload, text)
     return 0
