@@ -178,3 +178,24 @@ def test_design_verification_flags_the_recommended_design_that_misses(tmp_path, 
     assert any(w.startswith("VERIFICATION: design #") for w in p["warnings"])
     text, _ = _page(tmp_path / "design.html")
     assert "RECOMMENDED DESIGN MISSES ON VERIFICATION" in text and "MISSES" in text
+
+
+def test_fe_reference_uses_the_fe_wear_life_and_flags_the_issues_miss():
+    """--verify-fe (reference fe): the entry's reference life is the FE wear's, in hours at the design's own
+    speed; the issue's case, FE 1.995 h against a 2 h target on a design the sweep gave 2.05 h, is flagged."""
+    from lifepredict.design.model import Design, DesignRow
+    from lifepredict.design.verify import _entry
+
+    rev_per_h = 3000.0 * 60.0                   # 3000 1/min
+    sweep = DesignRow(design_id="d0", valid=True, reason="", method="surrogate", in_window=True,
+                      life_cycles_p10=2.05 * rev_per_h, life_hours_p10=2.05, window_share=1.0)
+    direct = DesignRow(design_id="d0", valid=True, reason="", method="direct", in_window=True,
+                       life_cycles_p10=2.2 * rev_per_h, life_hours_p10=2.2, window_share=1.0)
+    fe_check = {"life_cycles": {"p10": 1.995 * rev_per_h}, "in_window": True}
+    e = _entry(0, Design({"scene.face_width_mm": 0.4}, {}, "d0"), sweep, direct, fe_check, "fe", "p10")
+    assert e["reference_model"] == "fe" and e["independent"] is True
+    assert e["life_reference_cycles"] == 1.995 * rev_per_h
+    assert e["life_reference_hours"] == pytest.approx(1.995, rel=1e-12)   # one product and quotient: round-off
+    r = verified_ranking([e], 2.0, "hours")
+    assert r["misses"] == [0] and r["verified_best"] is None and e["misses_target"] is True
+    assert "1.995 h < target 2 h" in miss_warnings({"rows": [e]}, Target(hours=2.0), "p10")[0]
