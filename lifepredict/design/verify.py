@@ -17,8 +17,8 @@ exactly: such a row is marked ``independent`` false), surrogate -> direct, direc
 ``--verify-fe`` verifies every sweep on ``fe``, the top of the chain (the issue's "FE where the
 sweep used the surrogate or the scaled model", opt-in because it costs minutes per design).
 
-The candidates are the K best feasible designs in the sweep's order (objective, then volume, then
-life: ``sweep.pick_best``); with fewer than K feasible, none are added (a longest-lived design that
+The candidates are the K best feasible designs in the sweep's order (the recommended one, then
+``requirements.feasible_order``: objective, then volume, then life); with fewer than K feasible, none are added (a longest-lived design that
 misses the window is not a candidate). Each is re-judged on the reference: its life at the
 quantile against the target and its limiting point against the window. ``verified_ranking``
 re-ranks on those values; a candidate that misses on the reference is flagged
@@ -42,10 +42,10 @@ def reference_for(method: str, fe: bool) -> str:
     return "report" if method == "scaled" else "direct"
 
 
-def candidates(df, order_key, k: int) -> list[int]:
-    """The first ``k`` feasible designs in the sweep's order (``order_key(index)`` sorts them)."""
-    feas = list(df.index[df["feasible"]])
-    return sorted(feas, key=order_key)[:k]
+def candidates(df, ranked: list[int], k: int) -> list[int]:
+    """The first ``k`` feasible designs of ``ranked`` (the sweep's order, the recommended one first)."""
+    feas = set(df.index[df["feasible"]])
+    return [i for i in ranked if i in feas][:k]
 
 
 def verified_ranking(entries: list[dict], target_value, target_kind: str) -> dict:
@@ -112,13 +112,13 @@ def _entry(i, design, a, row, fe_check, ref: str, quantile: str) -> dict:
     return entry
 
 
-def verify_designs(designs, rows, df, order_key, k: int, calibration, jobs: int, backend: str, cache_dir,
+def verify_designs(designs, rows, df, ranked, k: int, calibration, jobs: int, backend: str, cache_dir,
                    progress: bool, fe: bool, quantile: str, method: str, target) -> dict:
     """design.json ``verification`` (module docstring): the K best feasible designs on the reference."""
     if k <= 0:
         return {"k": 0, "rows": [], "max_life_error": None}
     ref = reference_for(method, fe)
-    order = candidates(df, order_key, k)
+    order = candidates(df, ranked, k)
     picked = [designs[i] for i in order]
     refs = _reference_rows(ref, picked, calibration, jobs, backend, cache_dir, progress, quantile)
     out = [_entry(i, designs[i], rows[i], r, f, ref, quantile) for i, (r, f) in zip(order, refs)]

@@ -22,6 +22,9 @@ from lifepredict.gears.geometry import GearScene, MeshStage
 from lifepredict.calibration.window import WearCalibration
 from lifepredict.errors import OutOfWindowError
 
+#: What every refusal of a life figure suggests (report, design): the command that proposes the tests.
+PLAN_HINT = "`lifepredict plan GEAR.toml --calibration FIT.json` proposes the pin-on-disc tests that would cover it"
+
 
 @dataclass(frozen=True)
 class LimitingFlankPoint:
@@ -210,9 +213,12 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
         else:
             if progress:
                 progress(f"wear simulation: {st.name}")
+            from lifepredict.calibration.campaign import kd_law_of
+
+            law = kd_law_of(calibration)    # a campaign's kD(p, v): local kD along the flank (k0 * factor)
             hist = simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2,
-                                 calibration.kd, (st.meshes_per_input_rev1, st.meshes_per_input_rev2),
-                                 scene.allowable_wear_mm, tol=tol)
+                                 law.k0 if law else calibration.kd, (st.meshes_per_input_rev1, st.meshes_per_input_rev2),
+                                 scene.allowable_wear_mm, tol=tol, kd_law=law.factor if law else None)
         stages.append(StageResult(st, hist))
     return life_from_stages(scene, calibration, stages, force, wear_method="fe" if wear == "fe" else "giwm")
 
@@ -228,13 +234,15 @@ def fe_positions(scene: GearScene, positions: int | None = None) -> int:
 
 
 def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: list, force: bool = False,
-                     wear_method: str = "giwm", extrapolation: str = "giwm") -> LifeResult:
+                     wear_method: str = "giwm", extrapolation: str = "giwm", window_stages: list | None = None) -> LifeResult:
     """The life, its band, the window check and the criterion from the stages' wear histories
-    (the direct simulation's, or the gear surrogate's: lifepredict.gears.surrogate_life)."""
+    (the direct simulation's, or the gear surrogate's: lifepredict.gears.surrogate_life).
+    ``window_stages``: the stage results whose operating points the window checks (default
+    ``stages``; a duty cycle's: every bin's, lifepredict.gears.duty)."""
     i_lim, limiting = _limiting(stages)
     warnings = [w for sr in stages for w in sr.history.warnings]
     win = calibration.window
-    pts = operating_points(stages)
+    pts = operating_points(window_stages or stages)
     inside = win.contains([p["pressure_mpa"] for p in pts], [p["velocity_mm_s"] for p in pts])
     for p, ok in zip(pts, inside):
         p["inside"] = bool(ok)
@@ -271,7 +279,7 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
     # (``exc.result``): the report writes it (life, limiting point, profiles, warnings) marked so.
     try:
         flags = win.check(lim_p, lim_v, allow_extrapolation=force, subject="limiting flank point",
-                          refusal="refusing a life figure; pass {param}", param="force")
+                          refusal=f"refusing a life figure; {PLAN_HINT}, or pass {{param}}", param="force")
     except OutOfWindowError as exc:
         # the REFUSED line goes onto the report page: it names the command line's switch (--force)
         exc.result = result(False, True, [f"REFUSED: {exc.shown_as('--force')}; the life figures below are "

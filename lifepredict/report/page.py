@@ -31,51 +31,16 @@ REPORT_KEYS = frozenset({"life_cycles", "life_hours", "life_days", "limiting", "
                          "assumptions", "files", "cycles_unit", "velocity_window_sensitivity", "surrogate",
                          "versions", "provenance"})
 
-#: theory §3.4: Si3N4 pin (RP = 0.794 mm) on Si3N4 disc, 400 mm/s, 500 m, 200/400/800 mN,
-#: kD = 13.5e-9 fitted on 200 mN, measured sum of linear wear +- 1 um.
-SI3N4_TESTS = {"radius_mm": 0.794, "loads_n": (0.2, 0.4, 0.8), "distance_mm": 500e3, "velocity_mm_s": 400.0,
-               "kd": 13.5e-9, "measurement_mm": 1e-3}
-#: Velocity window: only 400 mm/s was tested. We assume kD holds within a factor 2 of the
-#: tested speed (flash temperature rises ~sqrt(v) for these Peclet numbers, so a factor 2
-#: changes it by ~40 %); the report shows how the share of points inside depends on this.
-SI3N4_VELOCITY_FACTOR = 2.0
-
-
 def si3n4_calibration() -> WearCalibration:
-    """Si3N4 calibration of theory §3.4 with its pressure window from the GIWM of the tests.
+    """The shipped Si3N4 calibration rebuilt as ``lifepredict fit lifepredict/data/si3n4_campaign.toml``
+    does it (theory §3.4; the campaign, its reconstructed records and why: the TOML's comments and
+    benchmarks/build_si3n4_campaign.py)."""
+    from lifepredict.calibration.campaign import read_campaign, run_campaign
 
-    Pressure window: from the final GIWM mean pressure at 200 mN after 500 m (lowest
-    pressure the tests saw) up to the initial Hertz p_max at 800 mN (highest).
-    kD interval: the +- 1 um measurement on the 200 mN wear depth hw, through the GIWM
-    sensitivity (hw ~ sqrt(kD) once wear dominates: d kD/kD = 2 d hw/hw).
-    """
-    from lifepredict.physics.giwm import pin_wear
-    from lifepredict.physics.hertz import sphere_on_flat
-    from lifepredict.physics.materials import effective_modulus_mpa, get_material
-
-    t = SI3N4_TESTS
-    m = get_material("si3n4")
-    ec = effective_modulus_mpa(m, m)
-    p_hi = sphere_on_flat(max(t["loads_n"]), t["radius_mm"], ec).p_max_mpa
-    curve = pin_wear(min(t["loads_n"]), t["radius_mm"], ec, t["kd"], t["distance_mm"], step_mm=t["distance_mm"])
-    fin = curve.final()
-    p_lo = fin["mean_pressure_mpa"]
-    rel = 2.0 * t["measurement_mm"] / fin["wear_depth_mm"]
-    v = t["velocity_mm_s"]
-    window = OperatingWindow((p_lo, p_hi), (v / SI3N4_VELOCITY_FACTOR, v * SI3N4_VELOCITY_FACTOR))
-    return WearCalibration(
-        kd=t["kd"], kd_ci95=(t["kd"] * (1 - rel), t["kd"] * (1 + rel)), window=window, model="archard",
-        n_points=3, ci_method="+-1 um measurement on hw(200 mN, 500 m) via hw ~ sqrt(kD)", load_n=0.2,
-        source="theory §3.4 (Herz et al. 2004): Si3N4 pin-on-disc, 400 mm/s, 500 m, 200/400/800 mN",
-        warnings=["kD fitted on 200 mN; overestimates the 800 mN wear (theory §3.4): model-form scatter "
-                  "is larger than this interval", f"velocity window assumed: tested 400 mm/s x/ "
-                  f"{SI3N4_VELOCITY_FACTOR:g}"],
-        extra={"derivation": {"pressure_low": "GIWM mean pressure, 200 mN, 500 m", "pressure_low_mpa": p_lo,
-                              "pressure_high": "Hertz p_max, 800 mN, unworn", "pressure_high_mpa": p_hi,
-                              "wear_depth_200mN_500m_mm": fin["wear_depth_mm"]},
-               # the materials the kD holds for (lifepredict.calibration.materials); the
-               # atmosphere of the tests is not stated in theory §3.4
-               "pin_material": "si3n4", "disc_material": "si3n4", "environment": "unknown"})
+    path = Path(str(resources.files("lifepredict").joinpath("data/si3n4_campaign.toml")))
+    tests, opts = read_campaign(path)
+    return run_campaign(tests, velocity_tolerance=opts.get("velocity_tolerance", 2.0), source=opts.get("source", ""),
+                        notes=opts.get("notes", ()), campaign="lifepredict/data/si3n4_campaign.toml").calibration
 
 
 def shipped_calibration_path() -> Path:
@@ -139,9 +104,12 @@ def velocity_window_sensitivity(res: LifeResult, factors=(1.0, 1.5, 2.0, 4.0, 10
     v = np.array([q["velocity_mm_s"] for q in pts])
     lp = res.window.limiting_point
     out = {}
+    from lifepredict.calibration.window import tolerance_band
+
     for f in factors:
-        ww = OperatingWindow(w.pressure_mpa, (vc / f, vc * f))
-        out[f"{f:g}"] = {"velocity_mm_s": [vc / f, vc * f], "share_inside": float(np.mean(ww.contains(p, v))),
+        band = tolerance_band(vc, vc, f)   # the one widening rule of a velocity window
+        ww = OperatingWindow(w.pressure_mpa, band)
+        out[f"{f:g}"] = {"velocity_mm_s": list(band), "share_inside": float(np.mean(ww.contains(p, v))),
                          "limiting_point_inside": bool(np.all(ww.contains(lp.pressure_mpa, lp.velocity_mm_s)))}
     return {"centre_mm_s": vc, "by_factor": out}
 
@@ -236,7 +204,7 @@ def library_notes(caught) -> list[str]:
 
 def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_check: dict | None = None,
                  notes: list[str] = (), extra_files: list[str] = (), material_mismatch: bool = False,
-                 inputs: dict | None = None) -> dict:
+                 inputs: dict | None = None, extras: dict | None = None) -> dict:
     """report.json, report.html and the CSV tables of a computed life; ``notes`` go first in the warnings
     (after the REFUSED line of a refused life). ``extra_files``: files the caller wrote to ``out_dir``
     (report.json ``files``). ``material_mismatch``: the calibration was allowed on another material
@@ -253,7 +221,17 @@ def write_report(res: LifeResult, out_dir, method_contact: str = "hertz", fe_che
                                            [life_method(payload["method"])])
     files = _write_csvs(res, out)
     payload["files"] = files + list(extra_files) + ["report.html", "report.json"]
-    (out / "report.html").write_text(render_report(payload, report_figures(res)), encoding="utf-8")
+    from lifepredict.report.target_blocks import precision_figure, render_blocks
+
+    extras = extras or {}
+    payload.update(extras)      # duty / target / at_hours: only when there (target_blocks.OPTIONAL_REPORT_KEYS)
+    figures = report_figures(res) + ([precision_figure(extras["at_hours"])] if "at_hours" in extras else [])
+    html = render_report(payload, figures)
+    blocks = render_blocks(extras)
+    if blocks:
+        at = html.find("<h2>Gear set</h2>")
+        html = html[:at] + blocks + html[at:] if at >= 0 else html
+    (out / "report.html").write_text(html, encoding="utf-8")
     from lifepredict.files import to_jsonable
 
     (out / "report.json").write_text(json.dumps(to_jsonable(payload), indent=2, allow_nan=False), encoding="utf-8")
@@ -305,7 +283,8 @@ def fe_pitch_check(res: LifeResult) -> dict:
 
 def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = False, fe: bool = False,
                progress=None, notes: list[str] = (), surrogate: bool = True, positions: int | None = None,
-               reuse_from=None, material_mismatch: bool = False, calibration_path=None) -> dict:
+               reuse_from=None, material_mismatch: bool = False, calibration_path=None,
+               target_hours: float | None = None, at_hours: float | None = None) -> dict:
     """Scene file + calibration -> report files in ``out_dir``; returns the JSON payload.
 
     The life comes from the gear wear surrogate (FE-trained, ``method.extrapolation`` =
@@ -330,6 +309,9 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
         if fe or res.criterion.method == "fe":
             fe_check = fe_pitch_check(res)
             contact = "fe"
+        from lifepredict.report.target_blocks import report_extras
+
+        extras = report_extras(res, target_hours, at_hours, fe_precision=fe)
     notes += library_notes(caught)
     extra = []
     if refusal is not None and store is not None:
@@ -340,7 +322,7 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
         extra = [HISTORY_FILE]
     payload = write_report(res, out_dir, contact, fe_check, notes=notes, extra_files=extra,
                            material_mismatch=material_mismatch,
-                           inputs=report_inputs(scene_path, calibration, calibration_path))
+                           inputs=report_inputs(scene_path, calibration, calibration_path), extras=extras)
     if refusal is not None:
         refusal.payload = payload
         raise refusal
@@ -351,12 +333,17 @@ def _compute_life(scene_path, calibration, out_dir, force, fe, progress, notes, 
                   calibration_path):
     """(LifeResult, notes, history store or None, the refusal or None, why not the surrogate) of ``run_report``."""
     scene = load_gear_scene(scene_path)
-    fallback = why = None
+    fallback = None
     store = None    # (key, histories or None) of a direct simulation
     refusal = None
+    why = None
     try:
         res = None
-        if surrogate and not fe:
+        if scene.duty:      # a duty cycle: the fast model, every bin (lifepredict.gears.duty)
+            res, why = _duty_life(scene, calibration, force, surrogate, fe, positions, progress)
+            if why is not None:
+                notes.append(f"gear surrogate not used: {why}")
+        if res is None and surrogate and not fe:
             res, fallback = _surrogate_life(scene, calibration, force, progress)
             if fallback:
                 notes.append(f"gear surrogate not used: {fallback}; life from the {METHOD_WORDS['giwm']}")
@@ -366,8 +353,9 @@ def _compute_life(scene_path, calibration, out_dir, force, fe, progress, notes, 
             from lifepredict.schema import load_toml
 
             n_pos = fe_positions(scene, positions) if fe else None
+            law = {"kd_law": calibration.extra["kd_law"]} if calibration.extra.get("law") == "power" else {}
             key = history_key(load_toml(Path(scene_path), "gear file"), calibration.kd, "fe" if fe else "giwm",
-                              {"positions": n_pos, "tol": 0.05})
+                              {"positions": n_pos, "tol": 0.05, **law})
             stored = load_histories(Path(reuse_from) / HISTORY_FILE, key) if reuse_from is not None else None
             store = (key, stored)
             why = fallback or ("--fe: direct FE flank wear simulation" if fe else "direct simulation asked for")
@@ -379,16 +367,51 @@ def _compute_life(scene_path, calibration, out_dir, force, fe, progress, notes, 
         if res is None:     # refused before a life was computed
             write_refusal(out_dir, scene, calibration, str(exc), calibration_path)
             raise
-        if store is not None:
+        if why is not None:
             res = replace(res, surrogate={"used": False, "reason": why})
         refusal = exc
     return res, notes, store, refusal, why
 
 
+def _duty_life(scene, calibration, force, surrogate: bool, fe: bool = False, positions=None, progress=None):
+    """(LifeResult of a [[duty]] scene, why the surrogate was not used or None): every bin on the FE flank
+    wear with ``fe``, else on the gear surrogate when each lies inside its envelope, else on the fast model
+    (lifepredict.gears.duty)."""
+    from lifepredict.gears.duty import predict_duty_life
+    from lifepredict.gears.life import fe_positions
+    from lifepredict.gears.surrogate_life import OutsideEnvelope, shipped_model
+
+    fast = "duty cycle on the fast model (Winkler path), every bin, wear summed by time share"
+    if fe:
+        return predict_duty_life(scene, calibration, force, fe=True, positions=fe_positions(scene, positions),
+                                 progress=progress), "--fe: every duty bin on the FE flank wear"
+    if not surrogate:
+        why = f"direct simulation asked for; {fast}"
+    else:
+        try:
+            model = shipped_model()
+        except InputError as exc:
+            model, why = None, f"no gear surrogate model ({exc}); {fast}"
+        if model is not None:
+            try:
+                return predict_duty_life(scene, calibration, force, surrogate=model), None
+            except OutsideEnvelope as exc:
+                why = "a duty bin lies outside its envelope (" + "; ".join(exc.reasons) + f"); {fast}"
+    try:
+        res = predict_duty_life(scene, calibration, force)
+    except OutOfWindowError as exc:
+        exc.result = replace(exc.result, surrogate={"used": False, "reason": why})
+        raise
+    return replace(res, surrogate={"used": False, "reason": why}), why
+
+
 def _surrogate_life(scene, calibration, force, progress):
     """(LifeResult on the gear surrogate, None), or (None, why it cannot be used)."""
+    from lifepredict.calibration.campaign import kd_law_of
     from lifepredict.gears.surrogate_life import OutsideEnvelope, predict_life_surrogate, shipped_model
 
+    if kd_law_of(calibration) is not None:    # the direct simulation integrates the local kD(p, v)
+        return None, "the calibration carries a kD(p, v) law, which only the direct simulation integrates"
     try:
         model = shipped_model()
     except InputError as exc:
@@ -409,9 +432,9 @@ def run_demo_report(out_dir, describe=str) -> dict:
     try:
         return run_report(shipped_scene_path(), cal, out_dir)
     except OutOfWindowError as exc:
-        # Only 400 mm/s was tested: with the assumed x/2 velocity window the limiting point
-        # (lowest point of single tooth contact on the sun, ~140 mm/s) is outside, so the
-        # plain run refuses. The demo shows that verdict and then the forced, marked report;
-        # velocity_window_sensitivity in the JSON shows which window would include it.
+        # The shipped example runs where the Si3N4 tests were run (its scene's comments): this
+        # happens only for a calibration whose window misses its limiting point. The demo then
+        # shows that verdict and the forced, marked report; velocity_window_sensitivity in the
+        # JSON shows which window would include it.
         return run_report(shipped_scene_path(), cal, out_dir, force=True,
                           notes=[f"demo: the unforced run refused a life figure ({describe(exc)}); shown forced"])
