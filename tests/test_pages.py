@@ -51,7 +51,7 @@ def sha(path) -> str:
 
 @pytest.fixture(scope="module")
 def report_run(tmp_path_factory):
-    """report on the shipped scene (forced: the shipped window leaves its limiting point outside)."""
+    """report on the shipped scene (--force: a no-op where the limiting point is inside)."""
     out = tmp_path_factory.mktemp("report")
     import contextlib
     import io
@@ -113,7 +113,8 @@ def test_gear_page_has_gear_words_and_a_verdict_consistent_with_the_share(report
 
 
 def test_refusal_page_names_the_flag(tmp_path):
-    code = main(["--no-progress", "report", str(SCENE), "--calibration", str(CAL), "--out", str(tmp_path)])
+    slow = SCENE.with_name(SCENE.stem + "_10000rpm.toml")     # the documented refusal example (151 mm/s)
+    code = main(["--no-progress", "report", str(slow), "--calibration", str(CAL), "--out", str(tmp_path)])
     assert code == 2
     text, _ = _page(tmp_path / "report.html")
     assert "--force" in text and "force=True" not in text

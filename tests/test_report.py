@@ -137,7 +137,11 @@ def test_demo_page_reads_like_a_report(demo):
     for q in ("p10", "p50", "p90"):   # the life table's row, formatted to 4 significant digits
         assert f"{q.upper()} {fmt(lc[q]).replace('&#8239;', chr(0x202f))} {fmt(lh[q])} {fmt(ld[q])}" in text
     assert "one revolution of the input shaft (the sun)" in text and "days (8 h/day)" in text
-    assert "Inside the tested window" in text and "root side" in text
+    # the verdict agrees with the window share (issue 23): the demo's limiting point is inside, some flank
+    # points are not
+    share = payload["window"]["share_inside"]
+    assert ("Limiting point inside the tested window, but" if share < 1 else "Inside the tested window") in text
+    assert "root side" in text
     for word in ("Method used", "Calibration", "Mesh stages", "Warnings", "Assumptions", "velocity window"):
         assert word in text
     # the velocity-window sensitivity is a table with one row per factor
