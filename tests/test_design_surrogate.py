@@ -177,7 +177,9 @@ def test_recommended_life_is_reports_life_on_best_design(tmp_path, capsys, cal, 
     # --verify: one step up the fidelity chain (design.verify): the surrogate sweep against the direct
     # simulation of report --direct, an independent model (its difference is the models', not 0)
     v = p["verification"]
-    assert v["k"] == 2 and v["reference_model"] == "direct" and v["window_verdicts_agree"]
+    # the K best FEASIBLE designs: at most the feasible count (a torque axis is a requirement axis: only the
+    # designs at the required torque are feasible)
+    assert v["k"] == min(2, p["feasible"]) >= 1 and v["reference_model"] == "direct" and v["window_verdicts_agree"]
     assert all(r["reference"] == "direct" and r["independent"] for r in v["rows"])
     assert v["rows"][0]["index"] == b["index"]
     rep_d = _run(["report", str(out / "best_design.toml"), *CAL_FLAGS, "--direct", "--out", str(tmp_path / "rd")],
