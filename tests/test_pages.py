@@ -200,3 +200,18 @@ def test_fe_reference_uses_the_fe_wear_life_and_flags_the_issues_miss():
     r = verified_ranking([e], 2.0, "hours")
     assert r["misses"] == [0] and r["verified_best"] is None and e["misses_target"] is True
     assert "1.995 h < target 2 h" in miss_warnings({"rows": [e]}, Target(hours=2.0), "p10")[0]
+
+
+def test_compare_page_is_in_the_family(tmp_path):
+    """compare.html on the same skeleton: the run card with each design file's sha256 and the methods."""
+    from lifepredict.calibration.window import WearCalibration
+    from lifepredict.design.compare import run_compare
+    from lifepredict.report.html import CSS
+
+    payload = run_compare([SCENE], WearCalibration.load(CAL), tmp_path, target_hours=0.3)
+    html = (tmp_path / "compare.html").read_text(encoding="utf-8")
+    text, classes = _page(tmp_path / "compare.html")
+    assert CSS in html and ("header", "top") in classes
+    assert "The numbers on this page are those of compare.json next to it." in text
+    _provenance_checks(payload["provenance"], text, {"design 1": SCENE, "calibration": None})
+    assert payload["provenance"]["methods"] == [payload["designs"][0]["method"]["words"]]

@@ -17,7 +17,7 @@ from pathlib import Path
 from lifepredict.errors import InputError
 from lifepredict.versions import library_versions
 
-COMPARE_KEYS = ("designs", "calibration", "target_hours", "seconds", "files", "versions")
+COMPARE_KEYS = ("designs", "calibration", "target_hours", "seconds", "files", "versions", "provenance")
 MAX_COMPARE = 20
 
 
@@ -64,6 +64,16 @@ def compare_one(path, calibration, target_hours: float | None = None) -> dict:
     return row
 
 
+def _provenance(paths, calibration, rows) -> dict:
+    """compare.json ``provenance`` (``lifepredict.versions.run_provenance``): every design file's sha256,
+    the calibration's (its values), the methods in the page's words."""
+    from lifepredict.versions import run_provenance
+
+    inputs = {f"design {i}": p for i, p in enumerate(paths, 1)}
+    inputs["calibration"] = calibration.to_dict()
+    return run_provenance(inputs, list(dict.fromkeys(r["method"]["words"] for r in rows)))
+
+
 def run_compare(paths, calibration, out_dir, target_hours: float | None = None,
                 allow_material_mismatch: bool = False) -> dict:
     """compare.json and compare.html of the designs ``paths`` in ``out_dir``; returns the payload. Every
@@ -81,7 +91,8 @@ def run_compare(paths, calibration, out_dir, target_hours: float | None = None,
     payload = {"designs": rows, "target_hours": target_hours, "files": ["compare.html", "compare.json"],
                "calibration": {"kd": calibration.kd, "kd_ci95": list(calibration.kd_ci95),
                                "window": calibration.window.to_dict(), "source": calibration.source},
-               "versions": library_versions(), "seconds": None}
+               "versions": library_versions(), "seconds": None,
+               "provenance": _provenance(paths, calibration, rows)}
     out.mkdir(parents=True, exist_ok=True)
     from lifepredict.report.compare import render_compare
 

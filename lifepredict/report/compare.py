@@ -4,7 +4,7 @@ The payload is compare.json (``lifepredict.design.compare.run_compare``); this m
 """
 from __future__ import annotations
 
-from lifepredict.report.html import _page, _table, esc, fmt
+from lifepredict.report.html import _table, esc, fmt, page_shell
 
 
 def _cell(v, sig: int = 4) -> str:
@@ -37,10 +37,13 @@ def render_compare(payload: dict) -> str:
     rows = [[esc(name)] + [c[k] for c in cols] for k, name in enumerate(ROWS)]
     head = [""] + [esc(d["name"]) for d in payload["designs"]]
     cal = payload["calibration"]
-    body = ("<header><h1>Designs side by side</h1></header>"
-            "<div class='card'><h3>Comparison</h3>" + _table(head, rows) +
+    body = ("<div class='card'><h3>Comparison</h3>" + _table(head, rows) +
             "<p class='note'>Margin = life / target (&ge; 1 meets it). Wear, backlash increase (normal, along the "
             "line of action) and loaded transmission error at the target hours, P50, from the fast model's "
             "compliance. EXTRAPOLATED: the limiting point lies outside the calibration window (life forced). "
             f"Calibration kD = {fmt(cal['kd'])} mm^3/(N mm) ({esc(cal['source'])}).</p></div>")
-    return _page("Designs side by side", body)
+    fails = [d["name"] for d in payload["designs"] if (d["target"] or {}).get("pass") is False]
+    tag, cls = (f"{len(fails)} MISS THE TARGET", "bad") if fails else ("SIDE BY SIDE", "ok")
+    sub = f"{len(payload['designs'])} designs &middot; one column each"
+    return page_shell("Designs side by side", "Designs side by side", sub, tag, cls, body,
+                      payload.get("provenance"), "compare.json")
