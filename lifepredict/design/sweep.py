@@ -24,7 +24,7 @@ from lifepredict.errors import PARAM_SLOT, InputError
 from lifepredict.design.model import ROW_KEYS, Design, DesignRow, DirectLifeModel
 from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.design.requirements import feasible_order, recommend
-from lifepredict.design.runner import cap_jobs
+from lifepredict.design.runner import cap_jobs, check_dask_address
 from lifepredict.design.surrogate_model import SurrogateLifeModel
 from lifepredict.versions import library_versions
 from lifepredict.design.spec import (OPERATING_KEYS, VaryAxis, apply_design, check_seed, check_sweep_size, design_id,
@@ -102,9 +102,9 @@ def make_designs(base: dict, axes: list[VaryAxis], samples: int | None = None, s
 
 
 def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, progress: bool, fe: bool = False,
-               target: Target | None = None, quantile: str = "p10"):
+               target: Target | None = None, quantile: str = "p10", dask_address: str | None = None):
     if method == "direct":
-        return DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe)
+        return DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe, dask_address=dask_address)
     if method in ("scaled", "surrogate"):
         exact_if = None
         if target is not None and target.given:
@@ -114,8 +114,9 @@ def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, pro
                 return (lh if target.hours is not None else lc)[quantile] >= target.value
         if method == "surrogate":  # the scaled model is its fallback outside the envelope
             return SurrogateLifeModel(calibration, jobs, backend, cache_dir, progress, quantile,
-                                      exact_window_if=exact_if)
-        return ScaledLifeModel(calibration, jobs, backend, cache_dir, progress, exact_window_if=exact_if)
+                                      exact_window_if=exact_if, dask_address=dask_address)
+        return ScaledLifeModel(calibration, jobs, backend, cache_dir, progress, exact_window_if=exact_if,
+                               dask_address=dask_address)
     raise InputError(f"method must be 'surrogate', 'scaled' or 'direct', got {method!r}")
 
 
@@ -319,11 +320,12 @@ class DesignPlan:
     jobs: int
     cache: Path
     keep: tuple         # names in --out that survive the swap of the run set (the default cache)
+    dask_address: str | None = None   # a running Dask scheduler (--dask-scheduler): the sweep runs there
 
 
 def plan_design(gear_path, vary: list[str], out_dir, quantile: str = "p10", samples: int | None = None,
                 seed: int = 0, objective: str = "volume_mm3", verify_k: int = 3, jobs: int = 1,
-                backend: str = "local", cache_dir=None) -> DesignPlan:
+                backend: str = "local", cache_dir=None, dask_address: str | None = None) -> DesignPlan:
     """Every check of a design run, cheapest first, before any design is evaluated or any file
     written (``InputError`` naming the parameter / key / file)."""
     from lifepredict.files import check_output_dir, check_writable_dir
@@ -335,7 +337,9 @@ def plan_design(gear_path, vary: list[str], out_dir, quantile: str = "p10", samp
     if isinstance(verify_k, bool) or not isinstance(verify_k, int) or verify_k < 0:
         raise InputError(f"{PARAM_SLOT} must be an integer >= 0, got {verify_k!r}", param="verify_k")
     check_seed(seed)
-    if backend == "dask":
+    if dask_address is not None:
+        check_dask_address(dask_address)
+    if backend == "dask" or dask_address is not None:
         try:
             import dask.distributed  # noqa: F401
         except ImportError:
@@ -359,18 +363,20 @@ def plan_design(gear_path, vary: list[str], out_dir, quantile: str = "p10", samp
         raise InputError(f"--objective {objective}: no such numeric column (a numeric varied key, volume_mm3, "
                          "life_cycles_p10, ...)")
     keep = ("cache",) if cache_dir is None else ()
-    return DesignPlan(base, axes, n, cap_jobs(jobs), cache, keep)
+    return DesignPlan(base, axes, n, cap_jobs(jobs), cache, keep, dask_address)
+
 
 
 def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target | None = None,
                quantile: str = "p10", samples: int | None = None, seed: int = 0, objective: str = "volume_mm3",
                verify_k: int = 3, verify_fe: bool = False, jobs: int = 1, backend: str = "local",
                method: str = "surrogate", progress: bool = False, cache_dir=None, notes: list[str] = (),
-               material_mismatch: bool = False, calibration_path=None) -> dict:
+               material_mismatch: bool = False, calibration_path=None, dask_address: str | None = None) -> dict:
     """The whole ``lifepredict design`` run; returns the JSON payload (``DESIGN_KEYS``). ``notes`` go
     first in its warnings; ``material_mismatch``: the calibration was allowed on another material pair;
-    ``calibration_path``: the calibration's file (hashed in ``provenance``; else its values are).
-    Every library warning of the computation becomes a one-line note in the warnings.
+    ``calibration_path``: the calibration's file (hashed in ``provenance``; else its values are);
+    ``dask_address``: a running Dask scheduler the sweep's simulations go to (the few verification runs
+    stay local, on ``jobs``). Every library warning of the computation becomes a one-line note in the warnings.
 
     Checked first (``plan_design``), then run into a staging folder that becomes ``out_dir``'s
     run set on success (``lifepredict.files.staged_run``): a refused or failed run writes
@@ -387,9 +393,9 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
         raise InputError("a [[duty]] scene needs --method direct (the scaled and surrogate design models run one "
                          "operating point); report and compare take the duty on every model")
     plan = plan_design(gear_path, vary, out_dir, quantile, samples, seed, objective, verify_k, jobs, backend,
-                       cache_dir)
-    model = make_model(method, calibration, plan.jobs, backend, plan.cache, progress, target=target,
-                       quantile=quantile)
+                       cache_dir, dask_address)
+    model = make_model(method, calibration, plan.jobs, "dask" if dask_address else backend, plan.cache, progress,
+                       target=target, quantile=quantile, dask_address=dask_address)
     with staged_run(out_dir, DESIGN_FILES, "design.json", keep=plan.keep) as stage:
         inputs = {"base scene": gear_path, "calibration": calibration_path or calibration.to_dict()}
         return _run(plan, model, calibration, stage, target, quantile, samples, seed, objective, verify_k,
@@ -446,7 +452,8 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
                    "max_pressure_interp_error": _nanmax(df["pressure_interp_error"]),
                    "max_share_interp_error": _nanmax(df["share_interp_error"]),
                    "inside_envelope": stats.get("inside_envelope"), "outside_envelope": stats.get("outside_envelope"),
-                   "surrogate_geometries": stats.get("surrogate_geometries")},
+                   "surrogate_geometries": stats.get("surrogate_geometries"),
+                   "mesh_passes": stats.get("mesh_passes")},
         "quantile": quantile, "target": target.to_dict(), "objective": objective,
         "out_of_window": n_oow, "invalid_reasons": {str(k): int(v) for k, v in reasons.items()},
         "verification": ver, "sensitivity": sens, "torque_capacity": tcap,
