@@ -171,8 +171,10 @@ def test_invalid_designs_marked_with_reasons_undercut(tmp_path, cache, cal):
 
 
 def test_categorical_material_and_json_schema(tmp_path, cache, capsys):
+    # target 0.15 h: the revolutions of the former 0.3 h at 10 000 1/min, now that the shipped demo runs at
+    # 20 000 1/min (inside its calibrated window), so a face-0.3 stage still meets it
     code = main(["design", str(GEAR), "--vary", "material=si3n4,zro2,steel", "--vary", "scene.face_width_mm=0.3:0.3:1",
-                 "--vary", TQ, "--kd", str(KD), "--kd-ci", KD_CI, "--window", WINDOW, "--target-hours", "0.3",
+                 "--vary", TQ, "--kd", str(KD), "--kd-ci", KD_CI, "--window", WINDOW, "--target-hours", "0.15",
                  "--verify", "0", "--method", "scaled", "--cache", str(cache), "--out", str(tmp_path), "--json"])
     assert code == 0
     cap = capsys.readouterr()
