@@ -192,7 +192,9 @@ def guarded(handler):
                 print(f"lifepredict {args.command}: warning: {text}", file=sys.stderr, flush=True)
             seen.clear()
 
-        with warnings.catch_warnings(), np.errstate(all="warn"):
+        # overflow, division by zero and invalid operations are news; gradual underflow to zero (the GP
+        # kernel's exp of a far point) is not: numpy's own default, kept
+        with warnings.catch_warnings(), np.errstate(all="warn", under="ignore"):
             warnings.simplefilter("default")
             warnings.showwarning = one_line
             refused = False
@@ -325,11 +327,27 @@ def _orjson_ready(obj):
 
 
 def progress(message: str) -> None:
-    """Progress and log lines go to stderr so --json stdout stays clean.
+    """Progress lines go to stderr so --json stdout stays clean; off with the progress bars
+    (``--no-progress``, ``--json``: the one switch, ``lifepredict.progress.progress_enabled``).
+    Lines that are not progress (a file written, a warning) go through ``log_line``."""
+    from lifepredict.progress import progress_enabled
 
-    Through the ``lifepredict.cli`` logger once ``lifepredict.cli.main`` configured logging
-    (so ``--quiet`` silences them), else straight to stderr.
-    """
+    if progress_enabled():
+        log_line(message)
+
+
+def summary_warnings(warnings, page: str) -> list[str]:
+    """The console's warning lines of a run with a page: its own warnings, and the library warnings
+    it noted (``library warning: ...``) counted in one line pointing at the page and JSON (they are
+    notes there, never terminal text)."""
+    own = [f"warning: {w}" for w in warnings if not str(w).startswith("library warning: ")]
+    n = len(warnings) - len(own)
+    return own + ([f"note: {n} library warning{'s' if n > 1 else ''} recorded in {page} and its JSON"] if n else [])
+
+
+def log_line(message: str) -> None:
+    """A log line on stderr: through the ``lifepredict.cli`` logger once ``lifepredict.cli.main``
+    configured logging (so ``--quiet`` silences it), else straight to stderr."""
     from lifepredict.progress import get_logger, logging_configured
 
     if logging_configured():

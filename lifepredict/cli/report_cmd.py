@@ -12,7 +12,7 @@ simulation; ``--fe``: the direct FE flank wear simulation), and the report says 
 from __future__ import annotations
 
 from lifepredict.errors import InputError
-from lifepredict.cli.common import REPORT_FILES, add_json_flag, emit, guarded, progress
+from lifepredict.cli.common import REPORT_FILES, add_json_flag, emit, guarded, progress, summary_warnings
 
 
 def register(subparsers) -> None:
@@ -144,17 +144,20 @@ def handler(args) -> int:
     payload = staged_report(args.out, lambda stage: run_report(args.gear, cal, stage, force=args.force, fe=args.fe,
                                                                progress=None if args.json else progress,
                                                                surrogate=not args.direct, notes=material_notes,
-                                                               material_mismatch=mismatch))
+                                                               material_mismatch=mismatch,
+                                                               calibration_path=args.calibration))
     lc, lh = payload["life_cycles"], payload["life_hours"]
     lim = payload["limiting"]
-    text = (f"life (input revolutions) P10 {lc['p10']:.4g}  P50 {lc['p50']:.4g}  P90 {lc['p90']:.4g}\n"
+    from lifepredict.report.html import life_method
+
+    text = (f"method: {life_method(payload['method'])}\n"f"life (input revolutions) P10 {lc['p10']:.4g}  P50 {lc['p50']:.4g}  P90 {lc['p90']:.4g}\n"
             f"life (hours)             P10 {lh['p10']:.4g}  P50 {lh['p50']:.4g}  P90 {lh['p90']:.4g}\n"
             f"limiting: {lim['gear']} ({lim['flank']}) at radius {lim['flank_position_mm']:.4g} mm, "
             f"{lim['position']}\n"
             f"window: {100 * payload['window']['share_inside']:.1f} % of points inside, limiting point inside: "
             f"{payload['window']['limiting_point_inside']}\n"
             + _requirement_lines(payload)
-            + "".join(f"warning: {w}\n" for w in payload["warnings"])
+            + "".join(f"{w}\n" for w in summary_warnings(payload["warnings"], "report.html"))
             + f"report written to {args.out}/report.html")
     emit(args, payload, text)
     return 0

@@ -44,7 +44,7 @@ def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc:
     progress bar on stderr when ``progress`` and the one switch (``lifepredict.progress``) are on."""
     if not tasks:
         return []
-    from lifepredict.progress import progress_bar, progress_enabled
+    from lifepredict.progress import call_capturing_warnings, progress_bar, progress_enabled, reissue_warnings
 
     bar = progress_bar(len(tasks), desc=desc, enabled=progress and progress_enabled(), leave=False)
     try:
@@ -59,12 +59,16 @@ def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc:
         if backend == "dask" or dask_address:
             with dask_client(dask_address, n_jobs), joblib.parallel_config(backend="dask"):
                 out = []
-                for r in joblib.Parallel(return_as="generator")(joblib.delayed(fn)(*t) for t in tasks):
+                for r, recs in joblib.Parallel(return_as="generator")(
+                        joblib.delayed(call_capturing_warnings)(fn, *t) for t in tasks):
+                    reissue_warnings(recs)   # a worker's warnings go to the run's notes, not its stderr
                     out.append(r)
                     bar.update(1)
                 return out
         out = []
-        for r in joblib.Parallel(n_jobs=n_jobs, return_as="generator")(joblib.delayed(fn)(*t) for t in tasks):
+        for r, recs in joblib.Parallel(n_jobs=n_jobs, return_as="generator")(
+                joblib.delayed(call_capturing_warnings)(fn, *t) for t in tasks):
+            reissue_warnings(recs)   # a worker's warnings go to the run's notes, not its stderr
             out.append(r)
             bar.update(1)
         return out
