@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lifepredict.errors import require_array, require_positive
+from lifepredict.errors import InputError, require_array, require_positive
 
 #: Default Pi_s above which the FE Wear-Processor is recommended, calibrated on 3D frictional FE
 #: wear runs (benchmarks/calibrate_threshold.py; evidence: lifepredict/data/pi_threshold_calibration.csv;
