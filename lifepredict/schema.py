@@ -50,8 +50,9 @@ from lifepredict.errors import InputError, param_error, require_finite, require_
 
 __all__ = ["Key", "check_table", "check_value", "read_text", "load_toml", "load_json", "nearest",
            "HERTZ_MAX_RADIUS_RATIO", "KD_MAX_MM2_N", "FRICTION_MAX", "MODULUS_MAX_MPA", "MAX_FILE_BYTES",
-           "check_hertz_ratio", "check_contact_inputs", "check_wear_data", "CASE_RANGES", "MAX_CURVE_POINTS", "DUTY_BIN", "REQUIREMENTS", "check_duty", "MAX_DUTY_BINS", "FE_POSITIONS_DEFAULT", "FE_POSITIONS_MAX", "GEAR_SCENE", "GEAR", "MATERIAL_TABLE", "CALIBRATION", "WINDOW",
-           "SARKAR", "WEAR_SCENE", "CHECKPOINT_META"]
+           "check_hertz_ratio", "check_contact_inputs", "check_wear_data", "CASE_RANGES", "MAX_CURVE_POINTS",
+           "DUTY_BIN", "REQUIREMENTS", "check_duty", "MAX_DUTY_BINS", "FE_POSITIONS_DEFAULT", "FE_POSITIONS_MAX",
+           "GEAR_SCENE", "GEAR", "MATERIAL_TABLE", "CALIBRATION", "WINDOW", "SARKAR", "WEAR_SCENE", "CHECKPOINT_META"]
 
 HERTZ_MAX_RADIUS_RATIO = 0.2
 KD_MAX_MM2_N = 1e-3
@@ -339,11 +340,10 @@ MATERIAL_TABLE = {
 
 #: FE flank wear positions per base pitch (``[fe] positions`` / ``report --positions N``). Below 4 the
 #: load curve has fewer samples per pair-count zone than the resolution check (``load_roughness``,
-#: a second difference) needs. Each position is a full tooth-pair FE model held in memory for the
-#: whole run: measured 0.36 GB resident per position on the shipped planetary's planet-ring mesh
-#: (2 positions 0.78 GB, 6 positions 2.21 GB peak; the issue's Si3N4 20/50 pair: 12 -> 4.9 GB,
-#: 24 -> 9.3 GB, 0.37 GB per position). 48 positions (~17 GB) is the finest study of the issue
-#: (12, 24, 48) and the most a 24 GB machine holds; above it the run cannot fit, so it is refused.
+#: a second difference) needs. Each position keeps only its condensed contact operator (0.05-0.09 MB,
+#: fem/tooth_condensed.py; at most two full models at once while building), so memory no longer bounds
+#: the count; the build time does (~3 s CPU per position and mesh): 48 positions, 4x the default, is
+#: the finest study the convergence check asks for (N -> 2N -> 4N from 12) and the most accepted.
 FE_POSITIONS_DEFAULT = 12
 FE_POSITIONS_MAX = 48
 
@@ -407,7 +407,6 @@ MAX_DUTY_BINS = 64
 #: The time shares must sum to 1 within this: shares written with 6 significant digits (1/3 as
 #: 0.333333) sum to 1 within 3e-6 for the 64 bins at most; a larger gap is a missing or extra bin.
 DUTY_SHARE_TOL = 1e-5
-
 
 
 def check_duty(bins, where: str) -> list[dict]:

@@ -40,7 +40,7 @@ def register(subparsers) -> None:
     p.add_argument("--positions", type=int, metavar="N",
                    help="with --fe: FE mesh positions per base pitch (integer 4..48; default the scene's "
                         "[fe] positions, else 12); more positions resolve a worn contact that moves along the "
-                        "flank, at ~0.36 GB of memory each")
+                        "flank, at ~3 s of build time each (memory per position: < 0.1 MB)")
     p.add_argument("--target-hours", type=float, metavar="H",
                    help="required life [operating hours]: pass/fail at the scene's [requirements] quantile (default "
                         "P10) and the margins life/target at P10 and P50 (report.json target; default the scene's "
