@@ -362,8 +362,7 @@ REQUIREMENTS = {
 #: written and checked for (standard gearing is 14.5-25 deg). At 10 deg an unshifted gear needs
 #: z >= 2 / sin^2(alpha) = 67 teeth not to undercut (12-20 teeth: shift >= 0.7-0.8); at 35 deg an
 #: unshifted 12-tooth tip is pointed and a 20-tooth tip is 0.05 m thick (beyond: pointed), so the
-#: geometry's own checks refuse nearly every gear outside (was (0, 45) here, 10-35 in the geometry);
-#: the rest: positive, finite and below values no gear transmits.
+#: geometry's own checks refuse nearly every gear outside; the rest: positive, finite, below any gear's.
 GEAR_SCENE = {
     "scene": {
         "kind": Key("string", choices=("pair", "planetary"), required=True),
