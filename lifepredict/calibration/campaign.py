@@ -90,6 +90,16 @@ def kd_law_of(calibration) -> PowerLaw | None:
         raise InputError("calibration.kd_law needs k0, a, b, p0_mpa, v0_mm_s (numbers)") from None
 
 
+def require_constant_kd(calibration, path: str) -> None:
+    """THE rule for a kD(p, v) law: only the direct simulation integrates it (``gears.wear``); any
+    other life path (``path``: what the user asked for) refuses such a calibration in one line
+    instead of living it on the constant pooled kD without a word."""
+    if kd_law_of(calibration) is not None:
+        raise InputError(f"{path} integrates a constant kD, and this calibration carries a kD(p, v) law "
+                         "(law = \"power\"): use the direct simulation (report without --fe; design --method "
+                         "direct; a single operating point instead of [[duty]] bins), which integrates it")
+
+
 @dataclass
 class CampaignFit:
     """Result of :func:`fit_campaign`: the calibration plus the per-test fits."""

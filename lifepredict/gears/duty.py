@@ -237,9 +237,11 @@ def predict_duty_life(scene: GearScene, calibration, force: bool = False, surrog
     surrogate model, or True for the shipped one) every bin's wear rates corrected per stage by the
     surrogate (``surrogate_factors``; ``OutsideEnvelope`` when a bin lies outside it), or with ``fe``
     by the FE flank wear of each bin (``fe_factors``, ``positions`` per base pitch; minutes per bin)."""
+    from lifepredict.calibration.campaign import require_constant_kd
     from lifepredict.errors import OutOfWindowError
     from lifepredict.gears.life import life_from_stages
 
+    require_constant_kd(calibration, "the duty-cycle life ([[duty]] bins)")
     bins = duty_bins(scene)
     passes = duty_passes(scene, calibration.kd, bins)
     factors, record, how = None, None, {}

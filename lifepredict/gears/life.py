@@ -204,6 +204,9 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
             if progress:
                 progress(f"wear simulation: {st.name}: stored history reused")
         elif wear == "fe":
+            from lifepredict.calibration.campaign import require_constant_kd
+
+            require_constant_kd(calibration, "the FE flank wear (--fe)")
             if progress:
                 progress(f"wear simulation: {st.name}")
             from lifepredict.gears.fe_wear import simulate_fe_wear
