@@ -95,6 +95,9 @@ class FEFlankWearHistory(WearHistory):
     passes: list
     load_roughness: float
     n_positions: int
+    #: adaptive positions (``simulate_fe_wear(adaptive=True)``): the coarser runs this one refined, as
+    #: (positions, life revolutions, load roughness), coarsest first; empty when the first run was resolved
+    refinement: tuple = ()
 
     @property
     def resolved(self) -> bool:
@@ -102,8 +105,12 @@ class FEFlankWearHistory(WearHistory):
 
     def fe_resolution(self) -> dict:
         """The resolution in mesh positions (report.json ``stages[].fe_resolution``)."""
-        return {"positions": self.n_positions, "load_roughness": float(self.load_roughness),
-                "roughness_limit": ROUGHNESS_LIMIT, "resolved": self.resolved}
+        out = {"positions": self.n_positions, "load_roughness": float(self.load_roughness),
+               "roughness_limit": ROUGHNESS_LIMIT, "resolved": self.resolved}
+        if self.refinement:
+            out["refined_from"] = [{"positions": n, "life_revolutions": float(life), "load_roughness": float(r)}
+                                   for n, life, r in self.refinement]
+        return out
 
 
 def load_roughness(xi: np.ndarray, load: np.ndarray, geom) -> float:
@@ -164,7 +171,8 @@ class FEMeshWear:
     """
 
     def __init__(self, scene, stage, n_positions: int = FE_POSITIONS_DEFAULT, mesh_size: float = 0.15, zone: float = 4.0,
-                 friction: float = 0.0, n_nodes: int | None = None, band_smoothing: bool = False, progress=None):
+                 friction: float = 0.0, n_nodes: int | None = None, band_smoothing: bool = False,
+                 deposit: str = "contact", progress=None):
         from fem.tooth_contact import ToothContactModel
 
         self.scene, self.stage = scene, stage
@@ -173,6 +181,9 @@ class FEMeshWear:
         self.friction = friction
         self.mesh_size, self.zone = mesh_size, zone
         self.band_smoothing = band_smoothing
+        if deposit not in ("contact", "nominal"):
+            raise InputError(f"deposit must be 'contact' or 'nominal', got {deposit!r}")
+        self.deposit = deposit
         if n_nodes is None:
             # flank grid fine enough to resolve the contact band: spacing <= b/4 (b at the pitch point load)
             from lifepredict.physics.hertz import line_contact
@@ -217,7 +228,11 @@ class FEMeshWear:
                               np.array([rho2 / pair.rb2, rho2 / pair.rb2 + du]))
             s1 = np.sign((c1[:, 1] - c1[:, 0]) @ model.et)
             s2 = np.sign((c2[:, 1] - c2[:, 0]) @ model.et)
-            out.append((x + s1 * pair.rb1 / x * tv, rho2 + s2 * pair.rb2 / rho2 * tv))
+            # the flank point at tangent coordinate t: involute arc S = rho^2/(2 rb) moved by s t (the
+            # inverse of the contact-following deposit's t = s (S - S_contact), gears.fe_deposit)
+            out.append((np.sqrt(np.clip(x * x + 2.0 * pair.rb1 * s1 * tv, 0.0, None)),
+                        np.sqrt(np.clip(rho2 * rho2 + 2.0 * pair.rb2 * s2 * tv, 0.0, None))))
+            self.flank_signs = (float(s1), float(s2))
         return out
 
     def wear_per_load(self, xi):
@@ -250,7 +265,7 @@ class FEMeshWear:
         of F'/c' (~0.02 um on the micro planetary) moves the whole load -- which limits explicit jumps to
         that much wear; implicitly it relaxes within the jump and the jumps follow the slow profile change.
         """
-        samples = []
+        samples, bands = [], []
         for j in range(len(self.models)):
             zone, size = self.zone, self.mesh_size
             for attempt in range(4):
@@ -265,6 +280,7 @@ class FEMeshWear:
             for q in res.pairs:
                 centroid = float(np.sum(q.pressure_mpa * q.t_mm) / max(np.sum(q.pressure_mpa), 1e-300))
                 samples.append((q.xi_mm, q.load_n_mm, q.max_pressure_mpa, q.half_width_mm, centroid))
+                bands.append((q.xi_mm, q.t_mm, q.pressure_mpa, q.half_width_mm))
         samples.sort()
         s = np.array(samples)
         xi, load = s[:, 0], s[:, 1]
@@ -287,7 +303,13 @@ class FEMeshWear:
         r1s = xi
         r2s = g.rho2_mm(xi)
         vs = omega * xi - omega * g.speed_ratio * r2s
-        if self.band_smoothing:
+        if self.deposit == "contact":
+            from lifepredict.gears.fe_deposit import band_samples, contact_following_rates
+
+            bs = band_samples([x for x, *_ in bands], [t for _, t, _, _ in bands], [p for _, _, p, _ in bands],
+                              [b for *_, b in bands], signs=self.flank_signs)
+            rate1, rate2 = contact_following_rates(g, omega, self.grids, bs, load_at)
+        elif self.band_smoothing:
             b_at = lambda x: np.interp(x, xi, np.maximum(s[:, 3], 1e-12))   # noqa: E731  FE half width
             rate1 = _band_average(rate1, g1, b_at(x1))
             rate2 = _band_average(rate2, g2, b_at(x2))
@@ -305,12 +327,54 @@ class FEMeshWear:
         return float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(x)) * dt)
 
 
+#: the profile-controlled jump's tolerance per unit of the rate tolerance ``tol`` (``gears.fe_jump``): the
+#: local error 0.5 dN ||s - r|| against the worn profile <= 0.2 tol (0.01 at the default tol 0.05, the
+#: step tolerance of fem/stepping's wear processor); the first jump (profile = increment) then allows the
+#: same 10 % rate change as the rate-controlled jump of 0.05
+PROFILE_TOL_PER_TOL = 0.2
+
+
 def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 0.05, max_jumps: int = 200,
-                     progress=None, model: FEMeshWear | None = None, **options) -> FEFlankWearHistory:
+                     progress=None, model: FEMeshWear | None = None, controller: str = "profile",
+                     adaptive: bool = True, **options) -> FEFlankWearHistory:
+    """Cycle-jumping FE wear of one stage (``_simulate_fe_wear``) with adaptive positions: a history that
+    fails the resolution check (``load_roughness`` > ``ROUGHNESS_LIMIT``) is run again at twice the
+    positions (up to ``FE_POSITIONS_MAX``) until it passes; the finest run is returned, with the coarser
+    ones in ``refinement`` (report.json ``fe_resolution.refined_from``) and the life change in a warning.
+    ``adaptive=False`` or a given ``model``: one run."""
+    h = _simulate_fe_wear(scene, stage, kd, allowable_mm, tol, max_jumps, progress, model, controller, **options)
+    if model is not None or not adaptive:
+        return h
+    steps = []
+    while not h.resolved and 2 * h.n_positions <= FE_POSITIONS_MAX:
+        steps.append((h.n_positions, h.life_revolutions, h.load_roughness))
+        n = 2 * h.n_positions
+        if progress:
+            progress(f"FE wear {stage.name}: not resolved at {h.n_positions} positions, refining to {n}")
+        h = None     # release the coarser position models before the finer ones are built
+        h = _simulate_fe_wear(scene, stage, kd, allowable_mm, tol, max_jumps, progress, None, controller,
+                              **{**options, "n_positions": n})
+    if not steps:
+        return h
+    n0, life0, _ = steps[-1]
+    change = 100.0 * (h.life_revolutions / life0 - 1.0)
+    note = (f"FE wear {stage.name}: adaptive positions: refined {' -> '.join(str(n) for n, *_ in steps)} -> "
+            f"{h.n_positions} positions (life {change:+.1f} % against {n0}); "
+            + ("resolved" if h.resolved else "still not resolved at the maximum"))
+    return FEFlankWearHistory(h.kd, h.allowable_mm, h.grids, h.revolutions, h.h1, h.h2, h.life_revolutions, h.first,
+                              h.last, h.n_rejected, h.warnings + [note], fe=h.fe, passes=h.passes,
+                              load_roughness=h.load_roughness, n_positions=h.n_positions, refinement=tuple(steps))
+
+
+def _simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 0.05, max_jumps: int = 200,
+                      progress=None, model: FEMeshWear | None = None, controller: str = "profile",
+                      **options) -> FEFlankWearHistory:
     """Cycle-jumping FE wear of one stage until the deepest flank wear reaches ``allowable_mm``.
 
-    Same jump controller and history as ``lifepredict.gears.wear.simulate_wear`` (the Winkler path),
-    with the rates from ``FEMeshWear.mesh_pass``. ``options`` go to ``FEMeshWear``.
+    Same history as ``lifepredict.gears.wear.simulate_wear`` (the Winkler path), with the rates from
+    ``FEMeshWear.mesh_pass``; the jumps are controlled on the change of the worn profile
+    (``controller="profile"``, ``gears.fe_jump``) or, as before issue 21, on the change of the rates
+    (``"rates"``, ``gears.wear.jump_to_allowable``). ``options`` go to ``FEMeshWear``.
     """
     kd = require_positive("kD", kd, "mm^2/N")
     allowable_mm = require_positive("allowable wear", allowable_mm, "mm")
@@ -328,9 +392,17 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
         if progress:
             progress(f"FE wear {stage.name}: N = {n_rev:.4g} rev, max wear {1e3 * max(h1.max(), h2.max()):.4g} um")
 
-    revs, hh1, hh2, life, first, last, rejected, warnings = jump_to_allowable(
-        rates, fw.grids[0].s_mm.size, allowable_mm, tol, max_jumps, implicit=True, label="FE wear",
-        on_accept=accepted)
+    if controller == "profile":
+        from lifepredict.gears.fe_jump import jump_on_profile
+
+        revs, hh1, hh2, life, first, last, rejected, warnings = jump_on_profile(
+            rates, fw.grids, allowable_mm, PROFILE_TOL_PER_TOL * tol, max_jumps, label="FE wear", on_accept=accepted)
+    elif controller == "rates":
+        revs, hh1, hh2, life, first, last, rejected, warnings = jump_to_allowable(
+            rates, fw.grids[0].s_mm.size, allowable_mm, tol, max_jumps, implicit=True, label="FE wear",
+            on_accept=accepted)
+    else:
+        raise InputError(f"controller must be 'profile' or 'rates', got {controller!r}")
     # resolution in mesh positions: the roughest load curve of the accepted jumps (load_roughness)
     roughness = max([last.load_roughness] + [mp.load_roughness for _, mp in passes])
     n_positions = len(fw.positions)

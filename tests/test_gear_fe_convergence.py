@@ -1,0 +1,88 @@
+"""Local Archard on the FE contact (lifepredict/gears/fe_deposit.py) and the profile-controlled cycle jump
+(lifepredict/gears/fe_jump.py), issue 21 item 1, on the textbook steel spur pair (cheap: 4-6 positions).
+
+References: Archard's worn volume kD integral(F_n |v1 - v2| dt) by an independent fine quadrature of the
+FE pair loads; the wear of the pitch-point node under an elliptic Hertz band swept with a linearly
+varying slip (closed form below); the pointwise Flodin-Andersson rate kD P |vs| / v_i away from the
+pitch point and the path ends; the nominal-point deposit of before (same volume, same profile away
+from the pitch point and the path ends).
+"""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lifepredict.gears.fe_wear import FEMeshWear, simulate_fe_wear
+from lifepredict.gears.geometry import load_scene
+from lifepredict.physics.hertz import line_contact
+
+STEEL_PAIR = Path(__file__).parent / "data" / "spur_steel_m1_z20_40.toml"
+
+
+@pytest.fixture(scope="module")
+def fw():
+    scene = load_scene(STEEL_PAIR)
+    return FEMeshWear(scene, scene.stages[0], n_positions=6, zone=1.6, mesh_size=0.15)
+
+
+@pytest.fixture(scope="module")
+def passes(fw):
+    n = fw.grids[0].s_mm.size
+    out = {}
+    for dep in ("nominal", "contact"):
+        fw.deposit = dep
+        out[dep] = fw.mesh_pass(np.zeros(n), np.zeros(n))
+    fw.deposit = "contact"
+    return out
+
+
+def flank_volume(rate, grid):
+    return float(np.sum(0.5 * (rate[1:] + rate[:-1]) * np.diff(grid.s_mm)))
+
+
+def test_contact_following_volume_is_archard(fw, passes):
+    mp = passes["contact"]
+    ref = fw.volume_per_mesh(mp)      # integral(P |vs| dt) of the FE load curve, 200001-point trapezoid
+    # every traverse slice removes exactly P |vs| dt (normalised on the flank grid); what remains is the
+    # traverse quadrature (step <= b/8, cuts and pitch point inserted): measured 2e-5
+    for rate, grid in zip((mp.rate1, mp.rate2), fw.grids):
+        assert flank_volume(rate, grid) == pytest.approx(ref, rel=0.005)
+
+
+def test_pitch_point_wear_is_the_swept_band(fw, passes):
+    """The pitch node is worn only while the band's edges pass it, with the slip of a contact off the
+    pitch point: vs = vs' (xi - xi_p), the node at |t| = (rho/rb)|xi - xi_p| of the contact, dt_time =
+    dxi/(rb1 omega1), so h_p = |vs'|/(rb1 omega1) (rb/rho)^2 integral(p |t| dt) and for the elliptic band
+    integral(p |t| dt) = (2/3) p0 b^2 (p0, b: Hertz at the pitch point's FE load). Zero only as b -> 0."""
+    mp, g, st = passes["contact"], fw.geom, fw.stage
+    xp = g.xi_pitch_mm
+    load = float(mp.load_at(np.array([xp]))[0])
+    hz = line_contact(load, float(g.equivalent_radius_mm(xp)), st.ec_mpa)
+    slope = 1.0 + g.rb1_mm / g.rb2_mm          # dvs/dxi / omega1 of an external pair
+    band = (2.0 / 3.0) * hz.p_max_mpa * hz.b_mm ** 2
+    rho2 = float(g.rho2_mm(xp))
+    expect1 = slope / g.rb1_mm * (g.rb1_mm / xp) ** 2 * band
+    expect2 = slope / g.rb1_mm * (g.rb2_mm / rho2) ** 2 * band
+    h1 = np.interp(xp, fw.grids[0].rho_mm, mp.rate1)
+    h2 = np.interp(rho2, fw.grids[1].rho_mm, mp.rate2)
+    # the FE band is Hertz to a few % (mesh 0.15 b) and the slip is linear over +-b to O(b/rho): 10 %
+    assert h1 == pytest.approx(expect1, rel=0.10)
+    assert h2 == pytest.approx(expect2, rel=0.10)
+    # the pointwise limit (nominal deposit, b -> 0) is zero there
+    assert np.interp(xp, fw.grids[0].rho_mm, passes["nominal"].rate1) < 1e-3 * passes["nominal"].rate1.max()
+
+
+def test_contact_following_matches_pointwise_rate_away_from_pitch(fw, passes):
+    """Where |vs| and P are smooth over the band (inside the zones of double contact, away from the zone
+    cuts, the path ends and the pitch point) the swept band gives the pointwise kD P |vs| / v1 of the
+    nominal deposit (error O(b/rho) from the variation of |vs|/v1 across the band, b/rho ~ 0.02 here;
+    measured 0.5-1.3 %): 2 %."""
+    g = fw.geom
+    rho = fw.grids[0].rho_mm
+    pb = g.base_pitch_mm
+    # margins of 0.5 mm in rho (> 3 b along the flank, b <= 0.07 mm) from the cuts and ends
+    sel = (((rho > g.xi_start_mm + 0.6) & (rho < g.xi_end_mm - pb - 0.5))
+           | ((rho > g.xi_start_mm + pb + 0.5) & (rho < g.xi_end_mm - 0.5)))
+    assert np.count_nonzero(sel) > 20
+    np.testing.assert_allclose(passes["contact"].rate1[sel], passes["nominal"].rate1[sel], rtol=0.02)
