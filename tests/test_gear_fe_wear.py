@@ -38,11 +38,15 @@ def test_zero_wear_at_pitch_point(fw, unworn):
     g = fw.geom
     r1 = np.interp(g.xi_pitch_mm, fw.grids[0].rho_mm, unworn.rate1)
     r2 = np.interp(float(g.rho2_mm(g.xi_pitch_mm)), fw.grids[1].rho_mm, unworn.rate2)
-    # the rate is |vs| times smooth factors: between the two grid nodes around the pitch point it is
-    # at most (node spacing / half path) ~ 1e-2 of its maximum; measured ~1e-4
-    assert r1 < 1e-3 * unworn.rate1.max()
-    assert r2 < 1e-3 * unworn.rate2.max()
-    assert unworn.rate1.min() < 1e-3 * unworn.rate1.max()
+    # local Archard on the FE band (gears.fe_deposit): the pitch node is worn only while the band's edges
+    # pass it with the slip of a contact off the pitch point, O(b/path) of the maximum (closed form:
+    # tests/test_gear_fe_convergence.py::test_pitch_point_wear_is_the_swept_band; measured 2.6 % / 5.9 %
+    # here, b = 0.07 mm); the pointwise limit (b -> 0) is zero. It is the flank's minimum near the pitch.
+    assert r1 < 0.05 * unworn.rate1.max()
+    assert r2 < 0.10 * unworn.rate2.max()
+    rho = fw.grids[0].rho_mm
+    near = np.abs(rho - g.xi_pitch_mm) < 0.5
+    assert np.interp(g.xi_pitch_mm, rho, unworn.rate1) <= 1.05 * unworn.rate1[near].min()
 
 
 def test_worn_volume_is_archard(fw, unworn):
@@ -66,8 +70,9 @@ def test_vdi_2736_mean_flank_wear(fw, unworn):
         # one pinion revolution: T1 N1 = T2 N2 for both gears; k_W = 1
         wm_vdi = t1 * 2 * math.pi * hv / (b * z * l_fl)
         wm_fe = meshes * flank_volume(rate, grid) / l_fl
-        # VDI idealises the sharing (1/2 - 1/2 in the double zones); FE shares ~0.64/0.36 with ramps
-        assert wm_fe == pytest.approx(wm_vdi, rel=0.15)
+        # VDI idealises the sharing (1/2 - 1/2 in the double zones); FE shares ~0.64/0.36 with ramps:
+        # FE/VDI = 0.96 on both flanks (the swept-band deposit keeps the volume, so the mean, to 2e-5)
+        assert wm_fe == pytest.approx(wm_vdi, rel=0.10)
 
 
 def test_cycle_jumping_keeps_archard_volume(fw):
@@ -89,7 +94,8 @@ def test_cycle_jumping_keeps_archard_volume(fw):
     assert not any("not resolved in mesh positions" in w for w in h.warnings)
     # zero wear stays at the pitch point on the worn flanks
     g = fw.geom
-    assert np.interp(g.xi_pitch_mm, fw.grids[0].rho_mm, h.h1[-1]) < 0.01 * h.h1[-1].max()
+    # (the swept band's edge wear, O(b/path): see test_zero_wear_at_pitch_point; measured ~4 %)
+    assert np.interp(g.xi_pitch_mm, fw.grids[0].rho_mm, h.h1[-1]) < 0.08 * h.h1[-1].max()
 
 
 def test_load_roughness_closed_forms(fw):
