@@ -1,6 +1,7 @@
 """FE flank wear life against the number of FE mesh positions per base pitch (run time vs error).
 
     python benchmarks/bench_gear_fe_positions.py [--cases 4 8 18] [--scenes GEAR.toml ...] [--positions 12 24 48]
+        [--mesh-size 0.15] [--lean] [--allowable MM] [--winkler]
 
 The cases are design points of the gear surrogate's held-out FE design (the shipped card's
 ``provenance.holdout_parts``), each run as in the surrogate sweep (1 mm module, tol 0.05) with
@@ -8,7 +9,11 @@ The cases are design points of the gear surrogate's held-out FE design (the ship
 (their own module, material and kD of 1e-8 to their allowable wear). Prints per run the life in wear time tau (eq. 8.29),
 its change against the finest run, the worn load curve's roughness (``fe_wear.load_roughness``,
 the resolution check; > ROUGHNESS_LIMIT: not resolved) and the wall time. Measured on this box
-(docs/fe_wear.md, "Resolution in mesh positions").
+(docs/fe_wear.md, "Resolution in mesh positions"; docs/performance.md, "FE flank wear: positions").
+Each run at a fixed position count (adaptive positions off). ``--lean``: the position models drop
+what only the root stress needs (the factorised sectors; the wear needs the condensed compliance
+only), so 24-48 positions fit in memory before the bounded-memory models land. ``--winkler``:
+also the direct (Winkler) simulation's life and the FE/Winkler ratio.
 """
 from __future__ import annotations
 
@@ -22,9 +27,24 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", type=int, nargs="*", default=[4, 8, 18])
     ap.add_argument("--scenes", nargs="*", default=[])
     ap.add_argument("--positions", type=int, nargs="+", default=[12, 24, 48])
+    ap.add_argument("--mesh-size", type=float, default=0.15)
+    ap.add_argument("--lean", action="store_true")
+    ap.add_argument("--allowable", type=float, default=None, help="allowable wear [mm] of the --scenes runs")
+    ap.add_argument("--winkler", action="store_true")
     args = ap.parse_args(argv)
 
-    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT, simulate_fe_wear
+    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT, FEMeshWear, simulate_fe_wear
+    from lifepredict.gears.wear import simulate_wear
+
+    class LeanFEMeshWear(FEMeshWear):
+        def _build(self, xi, zone, mesh_size):
+            model = super()._build(xi, zone, mesh_size)
+            model.root_stress = lambda f, mu: {}
+            for body in model.bodies.values():
+                body.factor = body.k = body.sector = body.scalar = None
+            return model
+
+    cls = LeanFEMeshWear if args.lean else FEMeshWear
     from lifepredict.gears.surrogate_build import design_from_parts, shipped_card_path
     from lifepredict.gears.surrogate_doe import case_of
 
@@ -44,22 +64,31 @@ def main(argv=None) -> int:
     for path in args.scenes:
         sc = load_scene(path)
         for st in sc.stages:
-            runs.append((f"{Path(path).stem}:{st.name}", sc, st, 1e-8, sc.allowable_wear_mm, sc.module_mm))
+            runs.append((f"{Path(path).stem}:{st.name}", sc, st, 1e-8, args.allowable or sc.allowable_wear_mm,
+                         sc.module_mm))
     for label, scene, st, kd, allow, m in runs:
         rows = []
         for n in sorted(args.positions):
             t0 = time.perf_counter()
-            h = simulate_fe_wear(scene, st, kd, allow, tol=tol, n_positions=n)
+            fw = cls(scene, st, n_positions=n, mesh_size=args.mesh_size)
+            h = simulate_fe_wear(scene, st, kd, allow, tol=tol, model=fw)
             wall = time.perf_counter() - t0
             tau = kd * st.load_n_mm * st.meshes_per_input_rev1 * h.life_revolutions / m
-            rows.append((n, tau, h.load_roughness, wall))
+            rows.append((n, tau, h.load_roughness, wall, len(h.passes)))
+            del fw, h
         finest = rows[-1][1]
+        ratio = ""
+        if args.winkler:
+            w = simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2, kd,
+                              (st.meshes_per_input_rev1, st.meshes_per_input_rev2), allow, tol=tol)
+            ratio = f" Winkler tau {kd * st.load_n_mm * st.meshes_per_input_rev1 * w.life_revolutions / m:.5g}"
         g = st.geometry
-        for n, tau, rough, wall in rows:
+        for i, (n, tau, rough, wall, jumps) in enumerate(rows):
+            step = f" vs previous {100 * (tau / rows[i - 1][1] - 1):+.2f} %" if i else ""
             print(f"{label:>4} {'internal' if g.internal else 'external':>8} "
                   f"{f'{st.gear1.teeth}/{st.gear2.teeth}':>8} {g.contact_ratio:5.2f} {n:>9} {tau:10.5g} "
-                  f"{100 * (tau / finest - 1):11.2f} {rough:9.3f} {str(rough <= ROUGHNESS_LIMIT):>8} {wall:7.1f}",
-                  flush=True)
+                  f"{100 * (tau / finest - 1):11.2f} {rough:9.3f} {str(rough <= ROUGHNESS_LIMIT):>8} {wall:7.1f}"
+                  f" jumps {jumps}{step}{ratio if i == len(rows) - 1 else ''}", flush=True)
     return 0
 
 

@@ -183,3 +183,21 @@ def archard_volume_per_mesh(geom, omega1_rad_s: float, load_at, n: int = 200001)
     vs = np.abs(omega1_rad_s * (x - geom.speed_ratio * geom.rho2_mm(x)))
     f = load_at(x) * vs
     return float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(x)) / (geom.rb1_mm * omega1_rad_s))
+
+
+def centroid_point_rates(geom, omega1_rad_s: float, grids, bands: BandSamples, load_at,
+                         n_traverse: int = 2001) -> tuple[np.ndarray, np.ndarray]:
+    """The first contact-following deposit (kept for the comparison in docs/fe_wear.md): each traverse
+    interval's volume P |vs| dt spread over the arc its FE pressure CENTROID sweeps (a point deposit at
+    the moving contact centre, interpolated linearly between the samples), not the band."""
+    from lifepredict.gears.wear import _deposit
+
+    g1, g2 = grids
+    xq = np.linspace(geom.xi_start_mm, geom.xi_end_mm, n_traverse)
+    c = np.interp(xq, bands.xi_mm, bands.centre_mm)
+    rho2 = np.asarray(geom.rho2_mm(xq), dtype=float)
+    flux = np.clip(load_at(xq), 0.0, None) * np.abs(omega1_rad_s * (xq - geom.speed_ratio * rho2))
+    vol = 0.5 * (flux[:-1] + flux[1:]) * np.diff(xq) / (geom.rb1_mm * omega1_rad_s)
+    s1 = xq ** 2 / (2.0 * geom.rb1_mm) + bands.signs[0] * c
+    s2 = rho2 ** 2 / (2.0 * geom.rb2_mm) + bands.signs[1] * c
+    return _deposit(s1, vol, g1), _deposit(s2, vol, g2)

@@ -181,8 +181,8 @@ class FEMeshWear:
         self.friction = friction
         self.mesh_size, self.zone = mesh_size, zone
         self.band_smoothing = band_smoothing
-        if deposit not in ("contact", "nominal"):
-            raise InputError(f"deposit must be 'contact' or 'nominal', got {deposit!r}")
+        if deposit not in ("contact", "nominal", "centroid"):
+            raise InputError(f"deposit must be 'contact', 'nominal' or 'centroid', got {deposit!r}")
         self.deposit = deposit
         if n_nodes is None:
             # flank grid fine enough to resolve the contact band: spacing <= b/4 (b at the pitch point load)
@@ -303,12 +303,13 @@ class FEMeshWear:
         r1s = xi
         r2s = g.rho2_mm(xi)
         vs = omega * xi - omega * g.speed_ratio * r2s
-        if self.deposit == "contact":
-            from lifepredict.gears.fe_deposit import band_samples, contact_following_rates
+        if self.deposit in ("contact", "centroid"):
+            from lifepredict.gears.fe_deposit import band_samples, centroid_point_rates, contact_following_rates
 
             bs = band_samples([x for x, *_ in bands], [t for _, t, _, _ in bands], [p for _, _, p, _ in bands],
                               [b for *_, b in bands], signs=self.flank_signs)
-            rate1, rate2 = contact_following_rates(g, omega, self.grids, bs, load_at)
+            follow = contact_following_rates if self.deposit == "contact" else centroid_point_rates
+            rate1, rate2 = follow(g, omega, self.grids, bs, load_at)
         elif self.band_smoothing:
             b_at = lambda x: np.interp(x, xi, np.maximum(s[:, 3], 1e-12))   # noqa: E731  FE half width
             rate1 = _band_average(rate1, g1, b_at(x1))
