@@ -75,6 +75,8 @@ def main(argv=None) -> int:
             wall = time.perf_counter() - t0
             tau = kd * st.load_n_mm * st.meshes_per_input_rev1 * h.life_revolutions / m
             rows.append((n, tau, h.load_roughness, wall, len(h.passes)))
+            print(f"  {label}: {n} positions: tau {tau:.5g}, roughness {h.load_roughness:.3f}, {wall:.1f} s",
+                  flush=True)
             del fw, h
         finest = rows[-1][1]
         ratio = ""

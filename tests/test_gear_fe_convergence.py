@@ -86,3 +86,33 @@ def test_contact_following_matches_pointwise_rate_away_from_pitch(fw, passes):
            | ((rho > g.xi_start_mm + pb + 0.5) & (rho < g.xi_end_mm - 0.5)))
     assert np.count_nonzero(sel) > 20
     np.testing.assert_allclose(passes["contact"].rate1[sel], passes["nominal"].rate1[sel], rtol=0.02)
+
+
+def test_adaptive_positions_refine_until_resolved(monkeypatch):
+    """Adaptive positions (simulate_fe_wear): a history failing the resolution check is run again at twice
+    the positions until it passes (or the maximum); the finest is returned with the coarser runs in
+    fe_resolution()["refined_from"] and the life change in a warning. The FE runs are stood in for by
+    histories whose roughness halves with each doubling (the control loop only; physics above)."""
+    import lifepredict.gears.fe_wear as few
+
+    calls = []
+
+    def fake(scene, stage, kd, allowable_mm, tol, max_jumps, progress, model, controller, **options):
+        n = options.get("n_positions", 12)
+        calls.append(n)
+        grids = (None, None)
+        z = np.zeros((2, 3))
+        return few.FEFlankWearHistory(kd, allowable_mm, grids, np.array([0.0, 1.0]), z, z, 1000.0 * (1 + 12 / n),
+                                      None, None, 0, [], fe=None, passes=[], load_roughness=0.7 * 12 / n,
+                                      n_positions=n)
+
+    monkeypatch.setattr(few, "_simulate_fe_wear", fake)
+    h = few.simulate_fe_wear(None, type("S", (), {"name": "s"})(), 1e-8, 0.01, n_positions=12)
+    assert calls == [12, 24, 48]              # 0.7 -> 0.35 -> 0.175 (<= limit 0.2: resolved at 48)
+    res = h.fe_resolution()
+    assert res["positions"] == 48 and res["resolved"] is True
+    assert [r["positions"] for r in res["refined_from"]] == [12, 24]
+    assert any("adaptive positions: refined 12 -> 24 -> 48" in w for w in h.warnings)
+    calls.clear()
+    h = few.simulate_fe_wear(None, type("S", (), {"name": "s"})(), 1e-8, 0.01, n_positions=12, adaptive=False)
+    assert calls == [12] and not h.resolved and "refined_from" not in h.fe_resolution()
