@@ -361,7 +361,8 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
     change = 100.0 * (h.life_revolutions / life0 - 1.0)
     note = (f"FE wear {stage.name}: adaptive positions: refined {' -> '.join(str(n) for n, *_ in steps)} -> "
             f"{h.n_positions} positions (life {change:+.1f} % against {n0}); "
-            + ("resolved" if h.resolved else "still not resolved at the maximum"))
+            + ("resolved" if h.resolved else f"still not resolved at the maximum {FE_POSITIONS_MAX}; the start count "
+               "is --positions N (report) or [fe] positions = N (scene TOML)"))
     return FEFlankWearHistory(h.kd, h.allowable_mm, h.grids, h.revolutions, h.h1, h.h2, h.life_revolutions, h.first,
                               h.last, h.n_rejected, h.warnings + [note], fe=h.fe, passes=h.passes,
                               load_roughness=h.load_roughness, n_positions=h.n_positions, refinement=tuple(steps))
