@@ -20,8 +20,8 @@ def test_jumps_are_the_same_whatever_the_position_count():
     st = scene.stages[0]
     runs = {}
     for n in (4, 8):
-        m = FEMeshWear(scene, st, n_positions=n, zone=4.0, mesh_size=0.3)
-        h = simulate_fe_wear(scene, st, 1e-8, 0.001, model=m)
+        m = FEMeshWear(scene, st, n_positions=n, zone=4.0, mesh_size=0.3, deposit="contact")
+        h = simulate_fe_wear(scene, st, 1e-8, 0.001, model=m, controller="profile")
         runs[n] = (np.array([d for d, _ in h.passes]), h.life_revolutions)
         del m, h            # one set of position models at a time (memory)
     (dn_a, life_a), (dn_b, life_b) = runs[4], runs[8]

@@ -21,7 +21,7 @@ def fw():
     scene = load_scene(STEEL_PAIR)
     st = scene.stages[0]
     # 6 positions over one base pitch sample the path at 10 points; unworn contact: zone 1.6 b
-    return FEMeshWear(scene, st, n_positions=6, zone=1.6, mesh_size=0.15)
+    return FEMeshWear(scene, st, n_positions=6, zone=1.6, mesh_size=0.15, deposit="contact")
 
 
 @pytest.fixture(scope="module")

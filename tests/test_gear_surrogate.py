@@ -161,12 +161,14 @@ def test_a_held_out_fe_life_in_the_card_is_reproduced(shipped):
     # and its resolution check: a scored held-out run is a resolved FE run (fe_wear.load_roughness)
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
 
-    # The roughness is a second difference (weights 1, -2, 1) of pair loads over their mean: with
-    # the loads reproduced to the life's relative 1e-6 (another LAPACK build orders its sums
-    # otherwise), it is reproduced to 4e-6 absolute, not relative: a resolved run's second
-    # difference is a few % of the load (measured across builds: 8.8e-8 on 0.036).
-    assert float(rows["load_roughness"].iloc[0]) == pytest.approx(c["fe_load_roughness"], abs=4e-6)
+    # The roughness (a second difference of the worn pair loads) is no longer the card's number: the FE
+    # wear code changed under the card (issue 21; among the changes, the worn profile is placed at the
+    # exact flank point of a tangent coordinate, rho = sqrt(x^2 + 2 rb s t), where the card's runs used
+    # the first-order x + s rb t / x). The life, set by the rates, reproduces to 1e-6 above; the worn
+    # loads' second difference moved (0.0361 -> 0.0307 measured). What the card claims and the test
+    # keeps: the scored run was resolved then and is resolved with today's code. Rebuild: issue 22.
     assert c["fe_load_roughness"] <= ROUGHNESS_LIMIT
+    assert float(rows["load_roughness"].iloc[0]) <= ROUGHNESS_LIMIT
 
 
 def test_saved_model_predicts_as_loaded(shipped, tmp_path):

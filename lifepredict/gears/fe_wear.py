@@ -172,7 +172,7 @@ class FEMeshWear:
 
     def __init__(self, scene, stage, n_positions: int = FE_POSITIONS_DEFAULT, mesh_size: float = 0.15, zone: float = 4.0,
                  friction: float = 0.0, n_nodes: int | None = None, band_smoothing: bool = False,
-                 deposit: str = "contact", progress=None, condensed: bool = True, h_fillet_rel: float | None = None):
+                 deposit: str = "nominal", progress=None, condensed: bool = True, h_fillet_rel: float | None = None):
         from fem.tooth_contact import ToothContactModel
 
         self.scene, self.stage = scene, stage
@@ -346,7 +346,7 @@ PROFILE_TOL_PER_TOL = 0.2
 
 
 def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 0.05, max_jumps: int = 200,
-                     progress=None, model: FEMeshWear | None = None, controller: str = "profile",
+                     progress=None, model: FEMeshWear | None = None, controller: str = "rates",
                      adaptive: bool = True, **options) -> FEFlankWearHistory:
     """Cycle-jumping FE wear of one stage (``_simulate_fe_wear``) with adaptive positions: a history that
     fails the resolution check (``load_roughness`` > ``ROUGHNESS_LIMIT``) is run again at twice the
@@ -379,7 +379,7 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
 
 
 def _simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 0.05, max_jumps: int = 200,
-                      progress=None, model: FEMeshWear | None = None, controller: str = "profile",
+                      progress=None, model: FEMeshWear | None = None, controller: str = "rates",
                       **options) -> FEFlankWearHistory:
     """Cycle-jumping FE wear of one stage until the deepest flank wear reaches ``allowable_mm``.
 

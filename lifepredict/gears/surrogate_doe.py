@@ -271,6 +271,12 @@ def case_key(case: GearCase, method: str, tol: float) -> str:
                "kind": "gear-wear"}
     if method == "fe":
         payload["fe_rows"] = 2    # rows carry load_roughness (the FE resolution check)
+        # the FE flank wear code itself (deposit, jump controller, position models): a cached run made by
+        # other code is not reused (the package version "0.1.0" is never bumped)
+        from lifepredict.versions import source_digest
+
+        payload["code"] = source_digest("lifepredict/gears/fe_wear.py", "lifepredict/gears/fe_deposit.py",
+                                        "lifepredict/gears/fe_jump.py", "lifepredict/gears/fe_band.py", "fem")
     return hashlib.sha256(json.dumps(payload, sort_keys=True, default=repr).encode()).hexdigest()[:20]
 
 
