@@ -217,7 +217,7 @@ def run_cached(simulate, tasks: list, keys: list, cases_dir, *, n_jobs: int = 1,
         except ImportError:
             raise InputError("backend 'dask' needs the optional extra: pip install 'lifepredict[dask]'") from None
         if dask_address:
-            client = Client(dask_address)
+            client = connect_scheduler(dask_address)
         else:
             client = Client(LocalCluster(n_workers=max(1, int(n_jobs)), threads_per_worker=1,
                                          processes=True, dashboard_address=None))
@@ -235,6 +235,24 @@ def run_cached(simulate, tasks: list, keys: list, cases_dir, *, n_jobs: int = 1,
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+#: How long a client waits for an existing scheduler to answer: a scheduler on the cluster's network
+#: answers its handshake in milliseconds, a busy one within a second; 3 s is generous, and a wrong
+#: address ends in one line instead of distributed's default 30 s wait and a traceback.
+DASK_CONNECT_SECONDS = 3
+
+
+def connect_scheduler(address: str):
+    """THE connection to an existing Dask scheduler (``--dask-scheduler ADDRESS``, every command that
+    takes it): a ``dask.distributed.Client``, or one ``InputError`` naming the address."""
+    from dask.distributed import Client
+
+    try:
+        return Client(address, timeout=DASK_CONNECT_SECONDS)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError(f"--dask-scheduler {address}: no dask scheduler answers there within "
+                         f"{DASK_CONNECT_SECONDS} s ({type(exc).__name__}: {exc})", param="dask_scheduler") from None
 
 
 def _run_keyed(simulate, task, j):

@@ -40,7 +40,8 @@ def _run(capsys, argv):
 
 def test_build_reports_and_a_rerun_uses_the_cache(built, capsys):
     root, first, log = built
-    assert first["n_run"] == 8 and first["n_cached"] == 0 and "case 8/8 done" in log
+    # --json silences every progress line (issue 23: a clean terminal), so the stderr log holds none
+    assert first["n_run"] == 8 and first["n_cached"] == 0 and "case 8/8 done" not in log
     assert first["calibration_window"] == {"pressure_mpa": [1.0, 2000.0], "velocity_mm_s": [350.0, 450.0]}
     # the fitted kernel in scikit-learn's notation, as the saved model reads back
     from surrogate.persist import load_model

@@ -90,6 +90,19 @@ def kd_law_of(calibration) -> PowerLaw | None:
         raise InputError("calibration.kd_law needs k0, a, b, p0_mpa, v0_mm_s (numbers)") from None
 
 
+def _swept_pressure(fit: KdFit, kd_pool: float) -> tuple:
+    """A test's swept pressure range under its own kD fit and under the pooled kD the calibration
+    applies: a prediction of that very test with the calibration (pooled kD) wears it by a slightly
+    different amount and must land inside (the Si3N4 200 mN test: 1.7415 MPa at the pooled kD against
+    1.7416 MPa at its own), so the low edge is the lower of the two end pressures."""
+    lo, hi = fit.calibration.extra["swept"]["pressure_mpa"]
+    if fit.geometry.kind == "flat" or fit.distance_mm.size == 0:
+        return (lo, hi)
+    curve = model_curve(fit.geometry, fit.load_n, kd_pool, float(np.max(fit.distance_mm)), sarkar=fit.sarkar,
+                        n_steps=fit.n_steps, pressure=fit.pressure)
+    return (min(lo, float(np.asarray(curve.mean_pressure_mpa)[-1])), hi)
+
+
 def require_constant_kd(calibration, path: str) -> None:
     """THE rule for a kD(p, v) law: only the direct simulation integrates it (``gears.wear``); any
     other life path (``path``: what the user asked for) refuses such a calibration in one line
@@ -245,8 +258,7 @@ def fit_campaign(fits: list[KdFit], labels: list[str], *, velocity_tolerance: fl
                       "b": float(par.get("b", 0.0)), "p0_mpa": p0, "v0_mm_s": v0, "chi2_min": c_law}
         if p_value < alpha:
             law, law_params = "power", fitted_law
-    window = swept_window([SweptStates(lab, tuple(f.calibration.extra["swept"]["pressure_mpa"]),
-                                       tuple(f.calibration.extra["swept"]["velocity_mm_s"]))
+    window = swept_window([SweptStates(lab, _swept_pressure(f, kd_pool), tuple(f.calibration.extra["swept"]["velocity_mm_s"]))
                            for f, lab in zip(fits, labels)], velocity_tolerance)
     cal = _calibration(fits, labels, weights, kd_pool, (math.exp(lo), math.exp(hi)), birge, q, window, stat, df,
                        p_value, alpha, law, law_params, fitted_law, pressures, speeds, velocity_tolerance, source,

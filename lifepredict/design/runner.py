@@ -96,10 +96,9 @@ def dask_client(address: str | None, n_jobs: int = 1):
     except ImportError:
         raise InputError("the dask backend needs the dask extra: pip install 'lifepredict[dask]'") from None
     if address:
-        try:
-            client = Client(address, timeout=30)
-        except (OSError, TimeoutError) as exc:
-            raise InputError(f"--dask-scheduler {address}: no dask scheduler answers there ({exc})") from None
+        from surrogate.dataset import connect_scheduler
+
+        client = connect_scheduler(address)
         try:
             yield client
         finally:
