@@ -5,8 +5,8 @@ What is measured (wall clock, shared 2-core box, --jobs 2): ``run_design`` (what
 verification of the top 3 against report, designs.csv/.parquet, design.html, design.json) on a
 micro Si3N4 spur pair (m 0.1, z 20/40, the pair of tests/test_design_surrogate.py) varying
 
-    module 0.1..0.14 mm, face width 0.55..0.8 mm, input torque 0.3..0.45 N mm (allowable wear 8 um),
-    input speed 5 000..20 000 1/min, pinion teeth 18..30, gear teeth 40..52, material si3n4 / zro2
+    module 0.1..0.14 mm, face width 0.55..0.8 mm (input torque 0.3 N mm, allowable wear 8 um,
+    20 000 1/min), pinion teeth 18..30, gear teeth 40..52, material si3n4 / zro2
 
 (ranges inside the gear surrogate's envelope for all but ~0.1 % of the designs: load group
 1e-5..1.2e-4 and allowable wear over load group >= 1000 on the shipped model, a 12x span of the
@@ -17,6 +17,12 @@ table of designs, tooth geometries, unworn mesh passes computed, inside / outsid
 evaluation and whole-run seconds, and the page / files share.
 
     python benchmarks/bench_design_lhs.py [N_SAMPLES] [JOBS]
+
+Since issue 23 a load or speed is a requirement, not a design variable: ``--samples`` refuses them
+(a grid ``--vary`` of them is a capacity curve). They are therefore not sampled here; the scale-free
+path treats them as it treats the module (no mesh pass per torque or speed). The issue-22 table with
+torque and speed sampled as well (measured before that rule, same code path): 10 000 designs 50.7 s
+cold, 16.0 s warm.
 """
 from __future__ import annotations
 
@@ -32,9 +38,8 @@ PAIR = {"scene": {"kind": "pair", "module_mm": 0.1, "pressure_angle_deg": 20.0, 
                       "friction": 0.5, "friction_std": 0.05},
         "gears": {"pinion": {"teeth": 20, "profile_shift": 0.1, "material": "si3n4"},
                   "gear": {"teeth": 40, "profile_shift": 0.0, "material": "si3n4"}}}
-VARY = ["scene.module_mm=0.1:0.14", "scene.face_width_mm=0.55:0.8", "operation.input_torque_n_mm=0.3:0.45",
-        "operation.input_speed_rpm=5000:20000", "gears.pinion.teeth=18:30", "gears.gear.teeth=40:52",
-        "material=si3n4,zro2"]
+VARY = ["scene.module_mm=0.1:0.14", "scene.face_width_mm=0.55:0.8", "gears.pinion.teeth=18:30",
+        "gears.gear.teeth=40:52", "material=si3n4,zro2"]
 
 
 def main(samples: int = 10_000, jobs: int = 2) -> int:
