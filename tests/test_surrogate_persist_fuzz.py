@@ -54,7 +54,10 @@ def files(tmp_path_factory):
     gear.gp_ = _small_gp(gear.gp_.X_train.shape[1], seed=1)
     gear.provenance_ = {"versions": gear.provenance_.get("versions"), "note": "fuzz"}
     out = [("wear", save_model(wear, tmp / "wear.skops")), ("gear", save_estimator(gear, tmp / "gear.skops"))]
-    for _, p in out:   # fixed zip timestamps: the seeded mutants are then the same bytes on every run
+    # fixed zip timestamps; the member names (object ids, as skops writes them) still differ between
+    # runs, so a seeded flip lands on other fields in another run: the size fields, where CI found a
+    # 2**29-byte read, are covered exhaustively below, whatever the layout
+    for _, p in out:
         p.write_bytes(_pack(_members(p)))
     return out
 
