@@ -21,7 +21,8 @@ import math
 
 import numpy as np
 
-from lifepredict.errors import ConvergenceError, InputError
+from lifepredict.errors import ConvergenceError
+from lifepredict.gears.wear import jump_history, jump_start
 
 
 def _weights(s: np.ndarray) -> np.ndarray:
@@ -44,14 +45,7 @@ def jump_on_profile(rates, grids, allowable_mm: float, tol: float, max_jumps: in
     def norm(a, b):
         return math.sqrt(float(np.sum(w1 * a * a) + np.sum(w2 * b * b)))
 
-    n = g1.s_mm.size
-    h1, h2 = np.zeros(n), np.zeros(g2.s_mm.size)
-    r1, r2, first = rates(h1, h2, 0.0)
-    peak = max(r1.max(), r2.max())
-    if not peak > 0:
-        raise InputError("the mesh produces no wear (no sliding or no load)")
-    dn = 0.02 * allowable_mm / peak
-    dn_min = 1e-6 * allowable_mm / peak
+    h1, h2, r1, r2, first, peak, dn, dn_min = jump_start(rates, g1.s_mm.size, g2.s_mm.size, allowable_mm)
     revs, hist1, hist2 = [0.0], [h1.copy()], [h2.copy()]
     n_rev, rejected, warnings, last, rmax = 0.0, 0, [], first, peak
     for _ in range(max_jumps):
@@ -80,8 +74,4 @@ def jump_on_profile(rates, grids, allowable_mm: float, tol: float, max_jumps: in
     else:
         raise ConvergenceError(f"{label} did not reach {allowable_mm:g} mm within {max_jumps} cycle jumps",
                                [f"N = {r:.4g}" for r in revs[-5:]])
-    revs = np.array(revs)
-    hh1, hh2 = np.array(hist1), np.array(hist2)
-    hmax = np.maximum(hh1.max(axis=1), hh2.max(axis=1))
-    life = float(np.interp(allowable_mm, hmax, revs))
-    return revs, hh1, hh2, life, first, last, rejected, warnings
+    return (*jump_history(revs, hist1, hist2, allowable_mm), first, last, rejected, warnings)

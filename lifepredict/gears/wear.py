@@ -413,6 +413,27 @@ class WearHistory:
         return None
 
 
+def jump_start(rates, n1: int, n2: int, allowable_mm: float) -> tuple:
+    """The start of a cycle-jump controller (``jump_to_allowable``, ``gears.fe_jump.jump_on_profile``):
+    unworn profiles, their rates and pass, the peak rate, the first jump (2 % of the allowable at the
+    peak rate) and the floor of the jump (1e-6 of the allowable): (h1, h2, r1, r2, first, peak, dn, dn_min)."""
+    h1, h2 = np.zeros(n1), np.zeros(n2)
+    r1, r2, first = rates(h1, h2, 0.0)
+    peak = max(r1.max(), r2.max())
+    if not peak > 0:
+        raise InputError("the mesh produces no wear (no sliding or no load)")
+    return h1, h2, r1, r2, first, peak, 0.02 * allowable_mm / peak, 1e-6 * allowable_mm / peak
+
+
+def jump_history(revs, hist1, hist2, allowable_mm: float) -> tuple:
+    """(revolutions, h1 history, h2 history, life): the accepted jumps as arrays and the revolutions
+    at which the deepest wear reaches ``allowable_mm`` (linear between the jumps)."""
+    revs = np.array(revs)
+    hh1, hh2 = np.array(hist1), np.array(hist2)
+    hmax = np.maximum(hh1.max(axis=1), hh2.max(axis=1))
+    return revs, hh1, hh2, float(np.interp(allowable_mm, hmax, revs))
+
+
 def jump_to_allowable(rates, n_nodes: int, allowable_mm: float, tol: float, max_jumps: int, *,
                       implicit: bool = False, label: str = "wear", on_accept=None) -> tuple:
     """Error-controlled cycle jumping of both flanks until the deepest wear reaches ``allowable_mm``.
@@ -429,13 +450,7 @@ def jump_to_allowable(rates, n_nodes: int, allowable_mm: float, tol: float, max_
 
     Returns (revolutions, h1 history, h2 history, life, first pass, last pass, rejected, warnings).
     """
-    h1, h2 = np.zeros(n_nodes), np.zeros(n_nodes)
-    r1, r2, first = rates(h1, h2, 0.0)
-    peak = max(r1.max(), r2.max())
-    if not peak > 0:
-        raise InputError("the mesh produces no wear (no sliding or no load)")
-    dn = 0.02 * allowable_mm / peak
-    dn_min = 1e-6 * allowable_mm / peak
+    h1, h2, r1, r2, first, peak, dn, dn_min = jump_start(rates, n_nodes, n_nodes, allowable_mm)
     revs, hist1, hist2 = [0.0], [h1.copy()], [h2.copy()]
     n_rev, rejected, warnings, last, rmax = 0.0, 0, [], first, peak
     for _ in range(max_jumps):
@@ -469,11 +484,7 @@ def jump_to_allowable(rates, n_nodes: int, allowable_mm: float, tol: float, max_
     else:
         raise ConvergenceError(f"{label} did not reach {allowable_mm:g} mm within {max_jumps} cycle jumps",
                                [f"N = {r:.4g}" for r in revs[-5:]])
-    revs = np.array(revs)
-    hh1, hh2 = np.array(hist1), np.array(hist2)
-    hmax = np.maximum(hh1.max(axis=1), hh2.max(axis=1))
-    life = float(np.interp(allowable_mm, hmax, revs))
-    return revs, hh1, hh2, life, first, last, rejected, warnings
+    return (*jump_history(revs, hist1, hist2, allowable_mm), first, last, rejected, warnings)
 
 
 def simulate_wear(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa: float,
