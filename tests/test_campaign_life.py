@@ -77,12 +77,11 @@ def test_report_with_a_law_uses_the_direct_simulation_that_integrates_it(tmp_pat
 
 
 def test_paths_that_integrate_a_constant_kd_refuse_a_law(tmp_path):
-    """Only the direct simulation integrates kD(p, v); FE flank wear, a [[duty]] life and design's
+    """Only the direct simulation integrates kD(p, v); FE flank wear and design's
     scaled/surrogate models would live the law on the constant pooled kD without a word: each refuses
     it in one InputError naming the path (before any mesh pass: the guard comes first)."""
     from lifepredict.design.sweep import make_model
     from lifepredict.errors import InputError
-    from lifepredict.gears.duty import predict_duty_life
 
     wide = OperatingWindow((1e-3, 1e5), (1e-3, 1e6))
     law = WearCalibration(1e-8, (0.9e-8, 1.1e-8), wide, extra={
@@ -90,8 +89,6 @@ def test_paths_that_integrate_a_constant_kd_refuse_a_law(tmp_path):
     scene = load_gear_scene(SCENE)
     with pytest.raises(InputError, match=r"FE flank wear \(--fe\).*kD\(p, v\) law"):
         predict_life(scene, law, wear="fe")
-    with pytest.raises(InputError, match=r"duty-cycle life.*kD\(p, v\) law"):
-        predict_duty_life(scene, law)
     for method in ("scaled", "surrogate"):
         with pytest.raises(InputError, match=rf"design --method {method}.*kD\(p, v\) law"):
             make_model(method, law, 1, "local", tmp_path, False)

@@ -16,6 +16,12 @@ time. When every bin limits at the same flank point x*, the life is
     L = h_allow / sum_i share_i rdot_i(x*) = 1 / sum_i (share_i / L_i),   L_i = h_allow / rdot_i(x*)
 
 (Miner's rule for wear; tests/test_duty.py checks it against single-bin ``predict_life`` runs).
+
+A calibration's kD(p, v) law (``calibration.campaign.kd_law_of``) enters each bin's rates at that bin's
+band mean pressure and sliding speed along its path (``wear.mesh_pass``); those are the unworn kinematics
+too, so the rates stay linear in time and the sum above holds per flank point. A power law scales
+uniformly along the flank from bin to bin (p ~ sqrt(q), v ~ the input speed), so bins that limit at one
+point without the law still do with it (tests/test_duty_law.py).
 In general the flank point that limits the mix is the maximum of the summed profile.
 
 Reversing drive: a "reverse" bin turns the stage the other way under load, so every mesh loads
@@ -95,13 +101,16 @@ class BinPass:
     rate2_mm_h: np.ndarray
 
 
-def bin_pass(scene: GearScene, stage: MeshStage, b: DutyBin, kd: float, grids) -> BinPass:
-    """The fast model's unworn mesh pass of ``stage`` in bin ``b`` and its wear rates [mm/h]."""
+def bin_pass(scene: GearScene, stage: MeshStage, b: DutyBin, kd: float, grids, kd_law=None) -> BinPass:
+    """The fast model's unworn mesh pass of ``stage`` in bin ``b`` and its wear rates [mm/h]. ``kd_law``: a
+    calibration's kD(p, v)/k0 (``PowerLaw.factor``; ``kd`` is then k0), evaluated along the bin's own path
+    (its band pressure and sliding speed: the fast model's rates stay independent of the worn profile)."""
     st = bin_stage(scene, stage, b)
     zero = np.zeros(len(grids[0].s_mm))
     mp = mesh_pass(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2, zero, zero,
                    grids, N_POSITIONS, sharing="worn",
-                   meshes_per_rev=(st.meshes_per_input_rev1, st.meshes_per_input_rev2), pressure=True)
+                   meshes_per_rev=(st.meshes_per_input_rev1, st.meshes_per_input_rev2), pressure=True,
+                   kd_law=kd_law)
     rev_h = 60.0 * b.input_speed_rpm
     return BinPass(b, st, mp, kd * st.meshes_per_input_rev1 * mp.rate1 * rev_h,
                    kd * st.meshes_per_input_rev2 * mp.rate2 * rev_h)
@@ -145,14 +154,15 @@ class _Grids:
     bin_pass: BinPass
 
 
-def duty_passes(scene: GearScene, kd: float, bins=None) -> dict:
-    """{(stage name, bin index): _Grids} with every bin's unworn pass on every stage (one pass each)."""
+def duty_passes(scene: GearScene, kd: float, bins=None, kd_law=None) -> dict:
+    """{(stage name, bin index): _Grids} with every bin's unworn pass on every stage (one pass each);
+    ``kd_law``: as ``bin_pass``."""
     bins = bins or duty_bins(scene)
     out = {}
     for st in scene.stages:
         grids = flank_grids(st.geometry, N_NODES)
         for i, b in enumerate(bins):
-            out[(st.name, i)] = _Grids(grids, bin_pass(scene, st, b, kd, grids))
+            out[(st.name, i)] = _Grids(grids, bin_pass(scene, st, b, kd, grids, kd_law))
     return out
 
 
@@ -217,6 +227,15 @@ def _final_pass(bp: BinPass, h1: np.ndarray, h2: np.ndarray, grids) -> MeshPass:
                      pressure=True)
 
 
+def kd_and_law(calibration) -> tuple:
+    """(kD the rates are multiplied by, kD(p, v)/k0 or None): a calibration's constant kD, or its law's k0
+    and ``PowerLaw.factor`` (``calibration.campaign.kd_law_of``; as ``gears.life.predict_life``)."""
+    from lifepredict.calibration.campaign import kd_law_of
+
+    law = kd_law_of(calibration)
+    return (law.k0, law.factor) if law else (calibration.kd, None)
+
+
 def duty_scene(scene: GearScene) -> GearScene:
     """The scene as the life of its mix reports it: input speed = the mean speed (so input revolutions
     and operating hours convert as for one bin), the assumptions naming the duty cycle."""
@@ -237,13 +256,12 @@ def predict_duty_life(scene: GearScene, calibration, force: bool = False, surrog
     surrogate model, or True for the shipped one) every bin's wear rates corrected per stage by the
     surrogate (``surrogate_factors``; ``OutsideEnvelope`` when a bin lies outside it), or with ``fe``
     by the FE flank wear of each bin (``fe_factors``, ``positions`` per base pitch; minutes per bin)."""
-    from lifepredict.calibration.campaign import require_constant_kd
     from lifepredict.errors import OutOfWindowError
     from lifepredict.gears.life import life_from_stages
 
-    require_constant_kd(calibration, "the duty-cycle life ([[duty]] bins)")
     bins = duty_bins(scene)
-    passes = duty_passes(scene, calibration.kd, bins)
+    kd, law = kd_and_law(calibration)
+    passes = duty_passes(scene, kd, bins, law)
     factors, record, how = None, None, {}
     if fe:
         factors, record = fe_factors(scene, calibration, passes, positions, progress)
@@ -251,7 +269,7 @@ def predict_duty_life(scene: GearScene, calibration, force: bool = False, surrog
     elif surrogate:
         factors, record = surrogate_factors(scene, calibration, passes, None if surrogate is True else surrogate)
         how = {"wear_method": "fe", "extrapolation": "surrogate"}
-    stages, window, _ = duty_stage_results(scene, calibration.kd, scene.allowable_wear_mm, passes, factors)
+    stages, window, _ = duty_stage_results(scene, kd, scene.allowable_wear_mm, passes, factors)
     try:
         res = life_from_stages(duty_scene(scene), calibration, stages, force, window_stages=window, **how)
     except OutOfWindowError as exc:
@@ -265,7 +283,8 @@ def duty_summary(scene: GearScene, calibration) -> dict:
     """report.json ``duty``: the bins with each bin's own life (P50 at the calibration's kD, hours, on the
     fast model: the bin alone at share 1), the mean speed and the rule."""
     bins = duty_bins(scene)
-    passes = duty_passes(scene, calibration.kd, bins)
+    kd, law = kd_and_law(calibration)
+    passes = duty_passes(scene, kd, bins, law)
     rev = reverse_flank_names(scene)
     rows = []
     for i, b in enumerate(bins):
