@@ -65,33 +65,31 @@ def test_predict_life_uses_the_calibrations_law():
     assert b.life_revolutions["p50"] == pytest.approx(0.5 * a.life_revolutions["p50"], rel=1e-6)
 
 
-def test_report_with_a_law_uses_the_direct_simulation_that_integrates_it(tmp_path):
+def test_report_with_a_law_carries_it_on_the_gear_surrogate(tmp_path):
+    """The demo stage lies inside the gear surrogate's envelope: with a law the report stays on the
+    surrogate, which carries it (gears.surrogate_life: the fast model's law factor per flank, the band
+    widened; tests/test_design_kd_law.py checks the factors) and says so on the page."""
+    from lifepredict.gears.surrogate_life import LAW_FACTOR_ERROR
     from lifepredict.report.page import run_report
 
     wide = OperatingWindow((1e-3, 1e5), (1e-3, 1e6))
     cal = WearCalibration(1e-8, (0.9e-8, 1.1e-8), wide, extra={
         "law": "power", "kd_law": {"k0": 1e-8, "a": 0.0, "b": 0.5, "p0_mpa": 300.0, "v0_mm_s": 500.0}})
     p = run_report("lifepredict/data/planetary_si3n4.toml", cal, tmp_path / "r")
-    assert p["method"]["extrapolation"] == "giwm" and not p["surrogate"]["used"]
-    assert "kD(p, v) law" in p["surrogate"]["reason"]
+    assert p["method"]["extrapolation"] == "surrogate" and p["surrogate"]["used"]
+    assert p["surrogate"]["kd_law"]["factor_error"] == LAW_FACTOR_ERROR
+    assert "kD(p, v) law on the gear surrogate" in (tmp_path / "r" / "report.html").read_text()
 
 
-def test_paths_that_integrate_a_constant_kd_refuse_a_law(tmp_path):
-    """Only the direct simulation integrates kD(p, v); FE flank wear and design's
-    scaled/surrogate models would live the law on the constant pooled kD without a word: each refuses
-    it in one InputError naming the path (before any mesh pass: the guard comes first)."""
-    from lifepredict.design.sweep import make_model
+def test_require_constant_kd_refuses_a_law_in_one_line():
+    """The guard kept for any path that still integrates a constant kD only: one InputError naming the path
+    for a calibration with a law; a constant calibration passes."""
+    from lifepredict.calibration.campaign import require_constant_kd
     from lifepredict.errors import InputError
 
     wide = OperatingWindow((1e-3, 1e5), (1e-3, 1e6))
     law = WearCalibration(1e-8, (0.9e-8, 1.1e-8), wide, extra={
         "law": "power", "kd_law": {"k0": 1e-8, "a": 0.0, "b": 0.5, "p0_mpa": 300.0, "v0_mm_s": 500.0}})
-    scene = load_gear_scene(SCENE)
-    with pytest.raises(InputError, match=r"FE flank wear \(--fe\).*kD\(p, v\) law"):
-        predict_life(scene, law, wear="fe")
-    for method in ("scaled", "surrogate"):
-        with pytest.raises(InputError, match=rf"design --method {method}.*kD\(p, v\) law"):
-            make_model(method, law, 1, "local", tmp_path, False)
-    # the constant calibration passes the same guards (the direct design model is built)
-    const = WearCalibration(1e-8, (0.9e-8, 1.1e-8), wide)
-    assert make_model("scaled", const, 1, "local", tmp_path, False) is not None
+    with pytest.raises(InputError, match=r"some path integrates a constant kD.*kD\(p, v\) law"):
+        require_constant_kd(law, "some path")
+    require_constant_kd(WearCalibration(1e-8, (0.9e-8, 1.1e-8), wide), "some path")

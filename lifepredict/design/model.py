@@ -179,6 +179,7 @@ class ReferenceRun:
     kd: float
     i_lim: int
     limiting: LimitingFlankPoint
+    kd_law: dict | None = None      # the calibration's kD(p, v) law the run integrated (``kd_law``), None: constant
 
     @property
     def limiting_loaded(self) -> bool:
@@ -200,7 +201,12 @@ def _reference_from_result(res) -> ReferenceRun:
     i_lim = [s.name for s in stages].index(res.limiting.stage)
     return ReferenceRun(stages=tuple(stages), allowable_wear_mm=res.scene.allowable_wear_mm,
                         input_speed_rpm=res.scene.input_speed_rpm, kd=res.calibration.kd, i_lim=i_lim,
-                        limiting=res.limiting)
+                        limiting=res.limiting, kd_law=law_key(res.calibration.to_dict()))
+
+
+def law_key(cal_dict: dict) -> dict | None:
+    """A calibration's kD(p, v) law as it enters a cached result (``kd_law`` when ``law`` is "power")."""
+    return cal_dict.get("kd_law") if cal_dict.get("law") == "power" else None
 
 
 def evaluate_direct(design: Design, cal_dict: dict, want_base: bool = False, fe: bool = False):

@@ -23,6 +23,16 @@ by ``mesh_pass`` on the reference's final profile at every distinct u of a group
 there are at most ``n_nodes`` of them, else at ``n_nodes`` log-spaced u and
 interpolated (log-log, per flank point), with the interpolation error measured at the
 midpoints by further exact passes and stored per design (``pressure_interp_error``).
+
+A calibration's kD(p, v) = k0 (p/p0)^a (v/v0)^b law (``calibration.campaign``): the reference run
+integrates it (``gears.wear``, local kD at the band mean pressure q/(2b) and the sliding speed), and a
+power law is scale-free: a variant's band mean pressure is the reference's times
+f_p = sqrt(q Ec / (q_ref Ec_ref)) and its sliding speed times f_v = omega1 / omega1_ref at EVERY traverse
+sample, so its local kD is the reference's times f_p^a f_v^b all along the flank. The rate shape, the
+limiting point and the final profile stay the reference's, and a stage's life is divided by
+f_p^a f_v^b, exactly (``law_scale``). Only the limiting STAGE can move (f_p differs between stages when
+the gears' materials change differently); such a design is given the direct simulation instead
+(``method`` "direct", tests/test_design_kd_law.py).
 """
 from __future__ import annotations
 
@@ -34,8 +44,8 @@ from dataclasses import replace
 import numpy as np
 
 from lifepredict.physics.kd_band import kd_quantiles, life_quantiles
-from lifepredict.design.model import (REFERENCE_FORMAT, SCALING_KEYS, Design, DesignRow, ReferenceRun, _direct_path,
-                                      _validate, evaluate_direct, stage_volume_mm3)
+from lifepredict.design.model import (REFERENCE_FORMAT, SCALING_KEYS, Design, DesignRow, ReferenceRun, _cached_direct,
+                                      _direct_path, _validate, evaluate_direct, law_key, stage_volume_mm3)
 from lifepredict.design.runner import cache_load, cache_path, cache_save, parallel_map
 
 
@@ -133,7 +143,7 @@ def _cached_base(design: Design, cal_dict: dict, cache_dir, gkey: str):
     from lifepredict.design.spec import cache_key
 
     # what the base holds (lives, worn profiles, pressures) depends on kD, not on the window or the CI
-    key = cache_key("base", REFERENCE_FORMAT, gkey, float(cal_dict["kd"]))
+    key = cache_key("base", REFERENCE_FORMAT, gkey, float(cal_dict["kd"]), law_key(cal_dict))
     path = cache_path(cache_dir, f"base-{key}.pkl")
     hit = cache_load(path)
     if hit is not None:
@@ -150,7 +160,7 @@ def _cached_nodes(scene_dict, base, allow, us, n_nodes, cache_dir, window=None, 
 
     # keyed by the geometry group (p_final / Ec is a function of u = q / Ec there, whichever
     # member's scene carries the mesh passes)
-    key = cache_key("nodes", gkey or scene_dict, base.allowable_wear_mm, base.kd, allow,
+    key = cache_key("nodes", gkey or scene_dict, base.allowable_wear_mm, base.kd, base.kd_law, allow,
                        [list(map(float, np.unique(u))) for u in us], n_nodes,
                        None if window is None else window.to_dict())
     path = cache_path(cache_dir, f"nodes-{key}.pkl")
@@ -166,7 +176,8 @@ def _cached_final_pressures(scene_dict, base, allow, us, n_nodes, window, stages
     """``final_pressures`` of borderline designs, cached so an interrupted sweep resumes."""
     from lifepredict.design.spec import cache_key
 
-    key = cache_key("exact", gkey, base.allowable_wear_mm, base.kd, allow, [list(map(float, u)) for u in us], stages)
+    key = cache_key("exact", gkey, base.allowable_wear_mm, base.kd, base.kd_law, allow,
+                    [list(map(float, u)) for u in us], stages)
     path = cache_path(cache_dir, f"exact-{key}.pkl")
     hit = cache_load(path)
     if hit is not None:
@@ -174,6 +185,22 @@ def _cached_final_pressures(scene_dict, base, allow, us, n_nodes, window, stages
     out = final_pressures(scene_dict, base, allow, us, n_nodes, window, stages)
     cache_save(path, out)
     return out
+
+
+def law_scale(stage, ref_stage, law) -> float:
+    """f_p^a f_v^b: a power law's local kD of ``stage`` over its reference's at every flank point (module doc);
+    1 without a law (``law`` None)."""
+    if law is None:
+        return 1.0
+    f_p = math.sqrt(stage.load_n_mm * stage.ec_mpa / (ref_stage.load_n_mm * ref_stage.ec_mpa))
+    return f_p ** law.a * (stage.omega1_rad_s / ref_stage.omega1_rad_s) ** law.b
+
+
+def stage_lives(sc, base: ReferenceRun, law) -> list[float]:
+    """Every stage's life of a design [input rev] at the calibrated kD by exact scaling of the reference run."""
+    h = sc.allowable_wear_mm / base.allowable_wear_mm
+    return [b.life_revolutions * (b.load_n_mm / st.load_n_mm) * h / law_scale(st, b, law)
+            for st, b in zip(sc.stages, base.stages)]
 
 
 class ScaledLifeModel:
@@ -195,14 +222,14 @@ class ScaledLifeModel:
         self.progress = progress
         self.n_nodes = n_nodes
         self.stats_: dict = {}   # what the last predict measured (design.json stats)
+        from lifepredict.calibration.campaign import kd_law_of
+
+        self.law = kd_law_of(calibration)
 
     def _lives(self, sc, base: ReferenceRun, kq_cache: dict) -> tuple[dict, dict]:
         """Life quantiles (input revolutions, hours) of a design by exact scaling of its group's run."""
         cal = self.calibration
-        i_lim = base.i_lim
-        st_lim, b_lim = sc.stages[i_lim], base.stages[i_lim]
-        n_sim = (b_lim.life_revolutions * (b_lim.load_n_mm / st_lim.load_n_mm)
-                 * (sc.allowable_wear_mm / base.allowable_wear_mm))
+        n_sim = stage_lives(sc, base, self.law)[base.i_lim]
         qkey = (sc.friction, sc.friction_std)
         if qkey not in kq_cache:
             kq_cache[qkey] = kd_quantiles(cal.kd, cal.kd_ci95, sc.friction, sc.friction_std)
@@ -215,7 +242,7 @@ class ScaledLifeModel:
         t0 = time.perf_counter()
         cal = self.calibration
         cal_dict = cal.to_dict()
-        self.n_borderline_ = 0
+        self.n_borderline_ = self.n_direct_ = 0
         rows, scenes, groups = self._validated_groups(designs)
         keys = list(groups)
         bases = parallel_map(_cached_base, [(designs[groups[k][0]], cal_dict, self.cache_dir, k) for k in keys],
@@ -258,7 +285,9 @@ class ScaledLifeModel:
         for k, sub in enumerate(subgroups):
             self._group_rows(rows, designs, scenes, sub, exact_by_group.get(k), kq_cache)
         self.stats_ = {"seconds": time.perf_counter() - t0, "geometries": len(keys),
-                       "borderline_exact": self.n_borderline_, "borderline_unresolved": n_unresolved}
+                       "borderline_exact": self.n_borderline_, "borderline_unresolved": n_unresolved,
+                       **({"kd_law": {"method": "scaled exactly (a power law is scale-free)",
+                                      "direct_limiting_stage_moved": self.n_direct_}} if self.law else {})}
         return rows
 
     def _validated_groups(self, designs: list[Design]) -> tuple[list, list, dict[str, list[int]]]:
@@ -324,6 +353,11 @@ class ScaledLifeModel:
             u_ex, g_ex = u_ex[order], g_ex[order]
         for r, i in enumerate(idx):
             sc = scenes[i]
+            if self.law is not None and int(np.argmin(stage_lives(sc, base, self.law))) != i_lim:
+                # the law moved the limiting stage off the reference's: its limiting point is not scaled
+                rows[i] = _cached_direct(designs[i], self.calibration.to_dict(), self.cache_dir, False)[0]
+                self.n_direct_ += 1
+                continue
             row_method, row_err, row_share_err = method, err, share_err
             verdict = "exact" if err == 0.0 else (
                 "unresolved (borderline, misses the target)" if unresolved[r] else "interpolated")

@@ -151,8 +151,21 @@ class SurrogateLifeModel(_SurrogateSettings):
                        "geometries": stats["surrogate_geometries"] + fb_stats.get("geometries", 0),
                        "outside_envelope": len(outside),
                        "borderline_exact": fb_stats.get("borderline_exact", 0),
-                       "borderline_unresolved": fb_stats.get("borderline_unresolved", 0)}
+                       "borderline_unresolved": fb_stats.get("borderline_unresolved", 0),
+                       **_law_stats(self.calibration, fb_stats)}
         return rows
+
+
+def _law_stats(calibration, fb_stats: dict) -> dict:
+    """design.json ``method.kd_law`` of a calibration with a kD(p, v) law: how each path carries it."""
+    from lifepredict.calibration.campaign import kd_law_of
+    from lifepredict.gears.surrogate_life import LAW_FACTOR_ERROR, LAW_METHOD
+
+    if kd_law_of(calibration) is None:
+        return {}
+    return {"kd_law": {"method": LAW_METHOD, "factor_error": LAW_FACTOR_ERROR,
+                       "outside_envelope": "scaled exactly (a power law is scale-free)",
+                       "direct_limiting_stage_moved": fb_stats.get("kd_law", {}).get("direct_limiting_stage_moved", 0)}}
 
 
 def balanced_chunks(groups: list[list[int]], n: int) -> list[list[int]]:

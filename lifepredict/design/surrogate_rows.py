@@ -13,6 +13,14 @@ Per design and stage, what ``gears.surrogate_life.predict_life_surrogate`` compu
   profiles are the rate shape scaled), the traverse sample that loads it and the window check of
   the unworn operating points (the reference pass scaled: ``geometry_cache.scale_factors``).
 
+A calibration's kD(p, v) law: each flank's tau times the fast model's law factor c_f of the design
+(``gears.surrogate_life.law_factors``, the band widened by ``LAW_FACTOR_ERROR``), the life at the law's
+k0, and the limiting node the deepest of the law's rate shape. A power law is scale-free: the band mean
+pressure of a design's pass is the reference's times f_p = sqrt(fq fe / s) and its sliding speed times
+f_v (``geometry_cache.scale_factors``), so its local kD is the reference's times f_p^a f_v^b at every
+point: c_f = c_f,ref / (f_p^a f_v^b) and the law's rate shape is the reference's (one deposit per
+geometry; tests/test_design_kd_law.py against ``predict_life_surrogate`` on each design, 1e-9).
+
 The other flank's depth at the life is below the allowable (its tau there is larger and tau grows
 with H), so the limiting flank of ``life_from_stages`` is the surrogate's; the figures agree with
 ``predict_life_surrogate`` on each design to round-off (tests/test_design_scale_free.py, 1e-9).
@@ -69,9 +77,34 @@ def surrogate_rows(items, model, calibration, quantile: str = "p10") -> list[Des
     for r, key in enumerate(where):
         tau[key] = (mean[r], lo[r], hi[r])
     kq_cache: dict = {}
+    from lifepredict.calibration.campaign import kd_law_of
+
+    law = kd_law_of(calibration)
+    law_refs = {gkey: _law_reference(ref, law) for _, _, ref, gkey, _ in items} if law else {}
     return [_row(design_id, scene, ref, [(tau[(n, s, 1)], tau[(n, s, 2)]) for s in range(len(scene.stages))],
-                 calibration, quantile, kq_cache)
-            for n, (design_id, scene, ref, _, _) in enumerate(items)]
+                 calibration, quantile, kq_cache, law, law_refs.get(gkey))
+            for n, (design_id, scene, ref, gkey, _) in enumerate(items)]
+
+
+def _law_reference(ref, law) -> list[tuple]:
+    """Per stage of a ``ReferenceGeometry``: ((c1, c2) at the reference, (rate1, rate2) with the law)."""
+    from lifepredict.gears.surrogate_life import law_factors
+    from lifepredict.gears.wear import flank_grids
+
+    return [law_factors(st, mp, flank_grids(st.geometry, 481), law.factor) for st, mp in ref.stages]
+
+
+def _law_taus(scene, ref, taus, law, law_ref) -> tuple[list, list]:
+    """(taus times each design flank's c_f with the band widened, per stage the law's rates): module doc."""
+    from lifepredict.design.geometry_cache import scale_factors
+    from lifepredict.gears.surrogate_life import LAW_FACTOR_ERROR
+
+    out, w = [], 1.0 + LAW_FACTOR_ERROR
+    for st, (ref_st, _), (t1, t2), (cf, _) in zip(scene.stages, ref.stages, taus, law_ref):
+        f = scale_factors(ref_st, st, ref.module_mm, scene.module_mm)
+        k = 1.0 / (f["p"] ** law.a * f["v"] ** law.b)
+        out.append(tuple((t[0] * c * k, t[1] * c * k / w, t[2] * c * k * w) for t, c in zip((t1, t2), cf)))
+    return out, [r for _, r in law_ref]
 
 
 def _stage_lives(scene, taus, kd: float) -> list[tuple]:
@@ -97,19 +130,21 @@ def _node_rho_mm(geom, flank: int, node: int, n_nodes: int = 481) -> tuple[float
     return float(np.sqrt(2.0 * rb * s)), float(rb)
 
 
-def _limiting_point(scene, ref, i_lim: int, lim_flank: int) -> dict:
+def _limiting_point(scene, ref, i_lim: int, lim_flank: int, rates=None) -> dict:
     """The limiting flank point of ``gears.life._limiting`` on the design's grids: gear, flank, node
-    radius, side of the pitch point, and the traverse sample that loads it."""
+    radius, side of the pitch point, and the traverse sample that loads it. ``rates``: per stage the
+    profile shape's (rate1, rate2) if not the reference pass's (a kD(p, v) law's)."""
     from lifepredict.gears.life import flank_side
 
     st = scene.stages[i_lim]
     ref_st, ref_mp = ref.stages[i_lim]
     s = scene.module_mm / ref.module_mm
     geom = st.geometry
+    shape = (ref_mp.rate1, ref_mp.rate2) if rates is None else rates[i_lim]
     if lim_flank == 1:
-        rate, gear, flank, path = ref_mp.rate1, st.gear1.name, st.flank1, ref_mp.rho1_mm * s
+        rate, gear, flank, path = shape[0], st.gear1.name, st.flank1, ref_mp.rho1_mm * s
     else:
-        rate, gear, flank, path = ref_mp.rate2, st.gear2.name, st.flank2, ref_mp.rho2_mm * s
+        rate, gear, flank, path = shape[1], st.gear2.name, st.flank2, ref_mp.rho2_mm * s
     rho, rb = _node_rho_mm(geom, lim_flank, int(np.argmax(rate)))
     radius = float(np.hypot(rho, rb))
     pitch_r = float(np.hypot(geom.xi_pitch_mm if lim_flank == 1 else geom.rho2_mm(geom.xi_pitch_mm), rb))
@@ -141,9 +176,13 @@ def _window(scene, ref, calibration, i_lim: int, j: int) -> dict:
             "v": lim_v}
 
 
-def _row(design_id: str, scene, ref, taus, calibration, quantile: str, kq_cache: dict) -> DesignRow:
+def _row(design_id: str, scene, ref, taus, calibration, quantile: str, kq_cache: dict, law=None,
+         law_ref=None) -> DesignRow:
     cal = calibration
-    lives = _stage_lives(scene, taus, cal.kd)
+    rates = None
+    if law is not None:
+        taus, rates = _law_taus(scene, ref, taus, law, law_ref)
+    lives = _stage_lives(scene, taus, law.k0 if law is not None else cal.kd)
     i_lim = int(np.argmin([life for life, _, _ in lives]))
     n_sim, (band_lo, band_hi), lim_flank = lives[i_lim]
     qkey = (scene.friction, scene.friction_std)
@@ -151,7 +190,7 @@ def _row(design_id: str, scene, ref, taus, calibration, quantile: str, kq_cache:
         kq_cache[qkey] = kd_quantiles(cal.kd, cal.kd_ci95, scene.friction, scene.friction_std)
     kq = kq_cache[qkey]
     lc = life_quantiles(n_sim, cal.kd, kq)
-    pt = _limiting_point(scene, ref, i_lim, lim_flank)
+    pt = _limiting_point(scene, ref, i_lim, lim_flank, rates)
     w = _window(scene, ref, cal, i_lim, pt["j"])
     return DesignRow(
         design_id=design_id, valid=True, reason="",

@@ -108,7 +108,6 @@ def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, pro
         if fe:
             require_constant_kd(calibration, "design's FE verification (--verify-fe)")
         return DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe, dask_address=dask_address)
-    require_constant_kd(calibration, f"design --method {method} (scaled lives, the gear surrogate)")
     if method in ("scaled", "surrogate"):
         exact_if = None
         if target is not None and target.given:
@@ -457,7 +456,7 @@ def _run(plan: DesignPlan, model, calibration, out: Path, target: Target, quanti
                    "max_share_interp_error": _nanmax(df["share_interp_error"]),
                    "inside_envelope": stats.get("inside_envelope"), "outside_envelope": stats.get("outside_envelope"),
                    "surrogate_geometries": stats.get("surrogate_geometries"),
-                   "mesh_passes": stats.get("mesh_passes")},
+                   "mesh_passes": stats.get("mesh_passes"), **({"kd_law": stats["kd_law"]} if stats.get("kd_law") else {})},
         "quantile": quantile, "target": target.to_dict(), "objective": objective,
         "out_of_window": n_oow, "invalid_reasons": {str(k): int(v) for k, v in reasons.items()},
         "verification": ver, "sensitivity": sens, "torque_capacity": tcap,

@@ -12,6 +12,15 @@ simulation's business (the report says which points it checked).
 
 Outside the surrogate's envelope (any stage), ``OutsideEnvelope`` lists why and the caller
 runs the direct simulation instead.
+
+A calibration's kD(p, v) law (``calibration.campaign.kd_law_of``): the surrogate learned FE lives at a
+constant kD, so a law enters as the fast model's response to it, per flank (``law_factors``): the unworn
+pass's rates are deposited again with the local kD(p, v)/k0 (``wear.law_rates``; on the fast model they
+stay linear in time), and each flank's tau curve at k0 is multiplied by c_f = max r_f / max r_f,law, the
+fast model's ratio of the lives with the law and at the constant k0. The profiles take the law's rate
+shape. What this assumes: the FE correction the surrogate learned (FE life / fast life) does not change
+with the law. How far it does was measured with the FE flank wear integrating the law
+(``LAW_FACTOR_ERROR``); the model band is widened by it on both sides and the record says so.
 """
 from __future__ import annotations
 
@@ -26,6 +35,15 @@ from lifepredict.physics.kd_band import life_quantiles
 
 #: wear levels (fractions of the allowable) at which the surrogate curve is evaluated
 CURVE_LEVELS = np.linspace(0.02, 1.0, 50)
+
+#: relative error of the fast-model law factor c_f against the FE flank wear integrating the law (module
+#: doc): |(L_FE,law / L_FE,k0) / (L_fast,law / L_fast,k0) - 1|, measured (benchmarks/bench_kd_law.py)
+LAW_FACTOR_ERROR = 0.05
+
+#: the method's words (the surrogate record, design.json)
+LAW_METHOD = ("kD(p, v) law on the gear surrogate: each flank's FE-trained life at k0 times the fast "
+              "model's life ratio with the law / at k0 (unworn pass, local kD at the band mean pressure and "
+              "sliding speed); model band widened by the factor's measured error")
 
 
 class OutsideEnvelope(InputError):
@@ -52,6 +70,7 @@ class SurrogateHistory(WearHistory):
     revolutions_hi: np.ndarray
     life_band_revolutions: tuple
     limiting_flank: int
+    law_factors: tuple = (1.0, 1.0)     # c_f of a kD(p, v) law per flank (``law_factors``); 1: constant kD
 
     def revolution_band(self) -> tuple[np.ndarray, np.ndarray]:
         return self.revolutions_lo, self.revolutions_hi
@@ -98,11 +117,22 @@ def envelope_reasons(scene, model, groups: list[dict] | None = None) -> list[str
     return out
 
 
+def law_factors(stage, first, grids, kd_law) -> tuple[tuple, tuple]:
+    """((c1, c2), (rate1, rate2) with the law): the fast model's life ratio with kD(p, v)/k0 = ``kd_law`` /
+    at k0 on each flank (max r_f / max r_f,law of the unworn pass ``first``; module doc) and the law's
+    rates (the profile shape)."""
+    from lifepredict.gears.wear import law_rates
+
+    r = law_rates(stage.geometry, stage.omega1_rad_s, first, grids, kd_law)
+    return (float(first.rate1.max() / r[0].max()), float(first.rate2.max() / r[1].max())), r
+
+
 def surrogate_stage_history(scene, stage, kd: float, model, check_envelope: bool = True,
-                            first=None) -> SurrogateHistory:
+                            first=None, kd_law=None) -> SurrogateHistory:
     """One stage's SurrogateHistory (module doc); OutsideEnvelope if the stage is outside the envelope
     (``check_envelope=False``: the caller has checked every stage already). ``first``: the stage's
-    unworn mesh pass if the caller has it (e.g. design's scaled copy of its geometry's pass), else made here."""
+    unworn mesh pass if the caller has it (e.g. design's scaled copy of its geometry's pass), else made here.
+    ``kd_law``: a calibration's kD(p, v)/k0 (``PowerLaw.factor``; ``kd`` is then k0): ``law_factors``."""
     from lifepredict.gears.surrogate_doe import stage_groups
     from lifepredict.gears.wear import flank_grids, mesh_pass
 
@@ -121,12 +151,19 @@ def surrogate_stage_history(scene, stage, kd: float, model, check_envelope: bool
     from lifepredict.gears.surrogate_model import descriptors_from_pass
 
     descs = descriptors_from_pass(stage, first)     # r0 (eq. 8.32) and the rate profile of each flank
-    shapes = (first.rate1, first.rate2)
+    shapes, cf, widen = (first.rate1, first.rate2), (1.0, 1.0), 1.0
+    if kd_law is not None:
+        cf, shapes = law_factors(stage, first, grids, kd_law)
+        widen = 1.0 + LAW_FACTOR_ERROR
     m = scene.module_mm
     H_allow = scene.allowable_wear_mm / m
     to_rev = m / (kd * stage.load_n_mm * n1)           # eq. 8.29: N = tau m / (kD P' n1)
     H = CURVE_LEVELS * H_allow
-    curves = [model.predict_tau(groups, H, f, descs[f - 1]) for f in (1, 2)]
+    curves = []
+    for f in (1, 2):
+        mean, lo, hi = model.predict_tau(groups, H, f, descs[f - 1])
+        c = cf[f - 1]
+        curves.append((mean * c, lo * c / widen, hi * c * widen))
     lim = 1 if curves[0][0][-1] <= curves[1][0][-1] else 2
     mean, lo, hi = (c * to_rev for c in curves[lim - 1])
     # each flank's deepest wear at the limiting flank's cycles (tau monotone in H)
@@ -150,7 +187,8 @@ def surrogate_stage_history(scene, stage, kd: float, model, check_envelope: bool
     return SurrogateHistory(kd, scene.allowable_wear_mm, grids, rev, profiles[0], profiles[1], float(mean[-1]),
                             first, first, revolutions_lo=np.concatenate([[0.0], lo]),
                             revolutions_hi=np.concatenate([[0.0], hi]),
-                            life_band_revolutions=(float(lo[-1]), float(hi[-1])), limiting_flank=lim)
+                            life_band_revolutions=(float(lo[-1]), float(hi[-1])), limiting_flank=lim,
+                            law_factors=cf)
 
 
 def predict_life_surrogate(scene, calibration, model=None, force: bool = False, progress=None, first_passes=None):
@@ -165,7 +203,10 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
     """
     from lifepredict.gears.life import StageResult, life_from_stages
 
+    from lifepredict.calibration.campaign import kd_law_of
+
     model = shipped_model() if model is None else model
+    law = kd_law_of(calibration)
     reasons = envelope_reasons(scene, model)
     if reasons:
         raise OutsideEnvelope(reasons)
@@ -174,8 +215,9 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
         if progress:
             progress(f"gear surrogate: {st.name}")
         first = None if first_passes is None else first_passes[i]
-        stages.append(StageResult(st, surrogate_stage_history(scene, st, calibration.kd, model, check_envelope=False,
-                                                              first=first)))
+        stages.append(StageResult(st, surrogate_stage_history(scene, st, law.k0 if law else calibration.kd, model,
+                                                              check_envelope=False, first=first,
+                                                              kd_law=law.factor if law else None)))
     from lifepredict.errors import OutOfWindowError
 
     try:
@@ -186,6 +228,17 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
             exc.result = _with_surrogate(exc.result, stages, calibration, model)
         raise
     return _with_surrogate(res, stages, calibration, model)
+
+
+def _law_record(stages, calibration) -> dict:
+    """The ``kd_law`` entry of the surrogate record (a calibration with a law), else nothing."""
+    from lifepredict.calibration.campaign import kd_law_of
+
+    if kd_law_of(calibration) is None:
+        return {}
+    return {"kd_law": {"method": LAW_METHOD, "factor_error": LAW_FACTOR_ERROR,
+                       "factors": {sr.stage.name: {sr.stage.flank1: sr.history.law_factors[0],
+                                                   sr.stage.flank2: sr.history.law_factors[1]} for sr in stages}}}
 
 
 def _with_surrogate(res, stages, calibration, model):
@@ -210,6 +263,7 @@ def _with_surrogate(res, stages, calibration, model):
                                    "limiting_flank": sr.stage.flank1 if sr.history.limiting_flank == 1
                                    else sr.stage.flank2} for sr in stages},
         "holdout": prov.get("holdout"),
+        **_law_record(stages, calibration),
         "not_computed": "worn-profile mesh pass (worn pressures, the worn state of the window check); flank "
                         "profiles drawn with the shape of the unworn wear rates",
     }

@@ -323,6 +323,16 @@ def _traverse_wear_rates(geom: MeshGeometry, omega1_rad_s: float, xi: np.ndarray
     return rate1, rate2, vs
 
 
+def law_rates(geom: MeshGeometry, omega1_rad_s: float, mp: MeshPass, grids: tuple[FlankGrid, FlankGrid],
+              kd_law) -> tuple[np.ndarray, np.ndarray]:
+    """(rate1, rate2) of the mesh pass ``mp`` with the local kD(p, v)/k0 = ``kd_law`` along its path: the
+    deposit of ``mesh_pass(..., kd_law=kd_law)`` from what the pass stores (load, half widths, roll distances),
+    without a new traverse (a gear surrogate's or design's copy of a pass, ``gears.surrogate_life``)."""
+    r1, r2, _ = _traverse_wear_rates(geom, omega1_rad_s, mp.xi_mm, mp.load_n_mm, mp.rho1_mm, mp.rho2_mm, grids,
+                                     kd_law, mp.b_mm)
+    return r1, r2
+
+
 def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa: float,
               stiffness_n_mm2: float, h1: np.ndarray, h2: np.ndarray, grids: tuple[FlankGrid, FlankGrid],
               n_positions: int = 121, n_gap: int = 321, n_local: int = 64, sharing: str = "worn",

@@ -321,7 +321,16 @@ def _surrogate_card(sur: dict) -> str:
             + _table(["stage", "life at kD [cycles]", "band low", "band high", "limiting flank"], rows)
             + f"<p class='note'>Trained on {esc(sur['trained_on'])} (theory §8.11); band: "
               f"{fmt(sur['band_sigma'])} x {scale} GP standard deviations.{held} Not computed "
-              f"on this path: {esc(sur['not_computed'])}.</p></div>")
+              f"on this path: {esc(sur['not_computed'])}.</p>" + _law_note(sur.get("kd_law")) + "</div>")
+
+
+def _law_note(law) -> str:
+    """The gear surrogate's kD(p, v) law method, its factors and the band widening (a calibration with a law)."""
+    if not law:
+        return ""
+    f = "; ".join(f"{esc(fl)} {fmt(c, 3)}" for st in law["factors"].values() for fl, c in st.items())
+    return (f"<p class='note'>{esc(law['method'])} (x/ {fmt(1 + law['factor_error'], 3)}). Law factors "
+            f"(life with the law / at k0, fast model): {f}.</p>")
 
 
 def _stages(stages) -> str:

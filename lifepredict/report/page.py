@@ -407,11 +407,8 @@ def _duty_life(scene, calibration, force, surrogate: bool, fe: bool = False, pos
 
 def _surrogate_life(scene, calibration, force, progress):
     """(LifeResult on the gear surrogate, None), or (None, why it cannot be used)."""
-    from lifepredict.calibration.campaign import kd_law_of
     from lifepredict.gears.surrogate_life import OutsideEnvelope, predict_life_surrogate, shipped_model
 
-    if kd_law_of(calibration) is not None:    # the direct simulation integrates the local kD(p, v)
-        return None, "the calibration carries a kD(p, v) law, which only the direct simulation integrates"
     try:
         model = shipped_model()
     except InputError as exc:
