@@ -104,13 +104,14 @@ def _swept_pressure(fit: KdFit, kd_pool: float) -> tuple:
 
 
 def require_constant_kd(calibration, path: str) -> None:
-    """THE rule for a kD(p, v) law: only the direct simulation integrates it (``gears.wear``); any
-    other life path (``path``: what the user asked for) refuses such a calibration in one line
-    instead of living it on the constant pooled kD without a word."""
+    """THE rule for a kD(p, v) law on a life path that integrates a constant kD only (``path``: what the
+    user asked for): such a path refuses the calibration in one line instead of living the law on the
+    constant pooled kD without a word. The shipped paths all integrate the law (the direct simulation, the
+    [[duty]] bins, the FE flank wear, design's scaled and surrogate models, ``gears.surrogate_life``); this
+    stays for any new one until it does."""
     if kd_law_of(calibration) is not None:
         raise InputError(f"{path} integrates a constant kD, and this calibration carries a kD(p, v) law "
-                         "(law = \"power\"): use the direct simulation (report without --fe; design --method "
-                         "direct; a single operating point instead of [[duty]] bins), which integrates it")
+                         "(law = \"power\"): use a path that integrates it (report, design)")
 
 
 @dataclass

@@ -20,7 +20,6 @@ from pathlib import Path
 
 import numpy as np
 
-from lifepredict.calibration.campaign import require_constant_kd
 from lifepredict.errors import PARAM_SLOT, InputError
 from lifepredict.design.model import ROW_KEYS, Design, DesignRow, DirectLifeModel
 from lifepredict.design.scaled_model import ScaledLifeModel
@@ -105,8 +104,6 @@ def make_designs(base: dict, axes: list[VaryAxis], samples: int | None = None, s
 def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, progress: bool, fe: bool = False,
                target: Target | None = None, quantile: str = "p10", dask_address: str | None = None):
     if method == "direct":
-        if fe:
-            require_constant_kd(calibration, "design's FE verification (--verify-fe)")
         return DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe, dask_address=dask_address)
     if method in ("scaled", "surrogate"):
         exact_if = None

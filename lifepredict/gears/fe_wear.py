@@ -172,10 +172,14 @@ class FEMeshWear:
 
     def __init__(self, scene, stage, n_positions: int = FE_POSITIONS_DEFAULT, mesh_size: float = 0.15, zone: float = 4.0,
                  friction: float = 0.0, n_nodes: int | None = None, band_smoothing: bool = False,
-                 deposit: str = "nominal", progress=None, condensed: bool = True, h_fillet_rel: float | None = None):
+                 deposit: str = "nominal", progress=None, condensed: bool = True, h_fillet_rel: float | None = None,
+                 kd_law=None):
         from fem.tooth_contact import ToothContactModel
 
         self.scene, self.stage = scene, stage
+        # a calibration's kD(p, v)/k0 (``calibration.campaign.PowerLaw.factor``, vectorised; the rates are then
+        # per unit k0): evaluated per flank node at its contact's FE band mean pressure and sliding speed
+        self.kd_law = kd_law
         self.pair = tooth_pair(scene, stage)
         self.geom = stage.geometry
         self.friction = friction
@@ -253,6 +257,19 @@ class FEMeshWear:
         v2 = st.omega1_rad_s * g.speed_ratio * g.rho2_mm(xi)
         return np.abs(v1 - v2) * (st.meshes_per_input_rev1 / v1 + st.meshes_per_input_rev2 / v2)
 
+    def _vs(self, xi):
+        """|v1 - v2| at contact position xi [mm/s]."""
+        g, w = self.geom, self.stage.omega1_rad_s
+        return np.abs(w * xi - w * g.speed_ratio * g.rho2_mm(xi))
+
+    def _law(self, p_mpa, v_mm_s):
+        """kD(p, v)/k0 of ``kd_law`` (1 without a law; unloaded points, p or v zero, get 1: their rate is 0)."""
+        if self.kd_law is None:
+            return 1.0
+        p, v = np.asarray(p_mpa, float), np.asarray(v_mm_s, float)
+        ok = (p > 0) & (v > 0)
+        return np.where(ok, self.kd_law(np.where(ok, p, 1.0), np.where(ok, v, 1.0)), 1.0)
+
     def _solve(self, j, h1, h2, implicit):
         model = self.models[j]
         g1, g2 = self.grids
@@ -261,7 +278,8 @@ class FEMeshWear:
             off[model.pair_slices_v[ip]] = g1.at_rho(h1, r1) + g2.at_rho(h2, r2)
         comp = None
         if implicit:
-            comp = [implicit * float(self.wear_per_load(x)) for _, x, *_ in model.points]
+            comp = [implicit * float(self.wear_per_load(x)) * self._law(self.stage.load_n_mm / (2.0 * b), self._vs(x))
+                    for _, x, _, b, *_ in model.points]
         self.n_solves += 1
         return model.solve(self.stage.load_n_mm, friction=self.friction, gap_offset_mm=off,
                            pair_compliance_mm_per_n=comp)
@@ -324,6 +342,9 @@ class FEMeshWear:
             b_at = lambda x: np.interp(x, xi, np.maximum(s[:, 3], 1e-12))   # noqa: E731  FE half width
             rate1 = _band_average(rate1, g1, b_at(x1))
             rate2 = _band_average(rate2, g2, b_at(x2))
+        if self.kd_law is not None:     # the local kD(p, v)/k0 at each node's contact (FE band mean pressure)
+            rate1 = rate1 * self._law(load_at(x1) / (2.0 * np.interp(x1, xi, np.maximum(s[:, 3], 1e-12))), np.abs(vs1))
+            rate2 = rate2 * self._law(load_at(x2) / (2.0 * np.interp(x2, xi, np.maximum(s[:, 3], 1e-12))), np.abs(vs2))
         return FEMeshPass(rate1, rate2, xi, load, s[:, 2], s[:, 3], vs, s[:, 4], r1s, np.asarray(r2s),
                           load_at=load_at, load_roughness=load_roughness(xi, load, g))
 

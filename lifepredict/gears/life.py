@@ -204,15 +204,15 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
             if progress:
                 progress(f"wear simulation: {st.name}: stored history reused")
         elif wear == "fe":
-            from lifepredict.calibration.campaign import require_constant_kd
-
-            require_constant_kd(calibration, "the FE flank wear (--fe)")
             if progress:
                 progress(f"wear simulation: {st.name}")
+            from lifepredict.calibration.campaign import kd_law_of
             from lifepredict.gears.fe_wear import simulate_fe_wear
 
-            hist = simulate_fe_wear(scene, st, calibration.kd, scene.allowable_wear_mm, tol=tol, progress=progress,
-                                    n_positions=fe_positions(scene, positions))
+            law = kd_law_of(calibration)    # the local kD(p, v) per flank node (FE band mean pressure)
+            hist = simulate_fe_wear(scene, st, law.k0 if law else calibration.kd, scene.allowable_wear_mm, tol=tol,
+                                    progress=progress, n_positions=fe_positions(scene, positions),
+                                    **({"kd_law": law.factor} if law else {}))
         else:
             if progress:
                 progress(f"wear simulation: {st.name}")
