@@ -12,6 +12,14 @@ cases 1-15 s, 3D cases 0.3-2 s each, the GP fit on ~680 rows about a minute).
 
 (``lifepredict surrogate build`` makes single-block designs; the friction block is this script's.)
 
+The calibration window is metadata (the default window of a query, ``WearSurrogate.query``; not in the
+training data nor its hashes): after the shipped calibration is refitted it is rewritten, not rebuilt,
+
+    python benchmarks/build_default_surrogate.py --rewindow
+
+sets the model's ``calibration_window`` to lifepredict/data/si3n4_calibration.json's window, checks that
+the training hashes and the predictions are unchanged, and writes the model and its card.
+
 Files from before ``surrogate.gp`` (scikit-learn GP objects inside) are converted, not rebuilt:
 
     python benchmarks/build_default_surrogate.py --convert-legacy OLD.skops
@@ -39,7 +47,11 @@ def main():
     ap.add_argument("--work", default="default-surrogate-build")
     ap.add_argument("--low-fidelity", choices=("giwm", "none"), default=DEFAULT_BUILD["low_fidelity"] or "none")
     ap.add_argument("--convert-legacy", metavar="OLD", help="convert a pre-FittedGP model file instead of building")
+    ap.add_argument("--rewindow", action="store_true", help="record the shipped calibration's window, no rebuild")
     args = ap.parse_args()
+    if args.rewindow:
+        rewindow()
+        return
     if args.convert_legacy:
         convert(args.convert_legacy)
         return
@@ -64,6 +76,30 @@ def main():
         print(f"  low fidelity: {res.low_sweep.provenance['n_cases']} GIWM cases in {res.low_sweep.wall_s:.1f} s")
     print(f"  envelope {res.model.envelope_}")
     print(f"  training hash {res.model.training_hash_}")
+
+
+def rewindow():
+    import numpy as np
+
+    from surrogate.persist import load_model, save_model
+
+    model = load_model(DEFAULT_MODEL)
+    old, window = model.calibration_window, WearCalibration.load(DEFAULT_CALIBRATION).window.to_dict()
+    hashes = (model.training_hash_, model.source_table_hash_)
+    X = np.array([[0.2, 0.794, 161290.0, 13.5e-9, 0.0, s] for s in np.geomspace(1.0, 5e5, 50)])
+    before = model.predict_interval(X, allow_extrapolation=True)
+    model.calibration_window = window
+    save_model(model, DEFAULT_MODEL)
+    again = load_model(DEFAULT_MODEL)
+    if (again.training_hash_, again.source_table_hash_) != hashes or again.calibration_window != window:
+        raise SystemExit("rewindow changed the model's training hashes or did not store the window")
+    if not all(np.array_equal(a, b) for a, b in zip(before, again.predict_interval(X, allow_extrapolation=True))):
+        raise SystemExit("rewindow changed the model's predictions")
+    card = json.loads(DEFAULT_CARD.read_text(encoding="utf-8"))
+    card["calibration_window"] = window
+    card["size_bytes"] = DEFAULT_MODEL.stat().st_size
+    DEFAULT_CARD.write_text(json.dumps(card, indent=2) + "\n", encoding="utf-8")
+    print(f"calibration window {old} -> {window}; {DEFAULT_MODEL} and {DEFAULT_CARD} rewritten (hashes unchanged)")
 
 
 def convert(old):

@@ -33,6 +33,11 @@ from datapaths import TE67_DIR
 
 SI3N4_EC = 161_290.32258064515  # eq. 3.1, Si3N4 on Si3N4 (304 GPa, 0.24)
 SPC = 2 * math.pi * 3.0  # theory §6.2 wear track, 3 mm radius
+#: theory §3.4's calibration window (kD 13.5e-9 fitted at 200 mN: its GIWM worn mean pressure after 500 m ..
+#: the 800 mN Hertz peak, 400 mm/s x/ 2), to full precision: what the theory-§3.4 tests below query in. The
+#: shipped model records the shipped campaign calibration's window instead (issue 20), which no longer
+#: reaches 800 mN and starts at the pooled kD's end pressure
+SPEC_3_4_WINDOW = OperatingWindow((1.7406126816651637, 1855.477725573748), (200.0, 800.0))
 WIDE = OperatingWindow((1e-3, 1e5), (1.0, 1e4))  # model tests: the envelope, not the kD window, is under test
 TE67 = TE67_DIR
 
@@ -99,14 +104,11 @@ def test_shipped_model_is_fe_trained_small_and_carries_its_provenance(shipped):
     assert shipped.envelope_ == card["envelope"] and shipped.envelope_["friction"] == [0.0, 1.0]
     assert [p["n_cases"] for p in card["design_parts"]] == [32, 30]
     assert shipped.source_table_hash_ == shipped.provenance_["training_hash"] == card["table_hash"]
-    # built with the Si3N4 window of theory §3.4 as derived before the campaign rebuild of the
-    # shipped calibration (issue 20: same tests, same 400 mm/s x/ 2; 200 mN worn mean pressure at
-    # kD 13.5e-9 .. 800 mN Hertz peak), stored to full precision; the campaign fit moved the low
-    # edge by the refitted kD (hw ~ sqrt(kD): 0.06 %) and drops the 800 mN test
+    # it records the shipped calibration's window (the campaign fit of issue 20; written by
+    # benchmarks/build_default_surrogate.py --rewindow, metadata only: the training hashes above are the
+    # build's), to full precision
     cal = WearCalibration.load(DEFAULT_CALIBRATION)
-    assert shipped.calibration_window["velocity_mm_s"] == list(cal.window.velocity_mm_s)
-    assert shipped.calibration_window["pressure_mpa"] == [1.7406126816651637, 1855.477725573748]
-    assert shipped.calibration_window["pressure_mpa"][0] == pytest.approx(cal.window.pressure_mpa[0], rel=1e-3)
+    assert shipped.calibration_window == cal.window.to_dict()
     assert shipped.provenance_["code_version"]["git_commit"]
 
 
@@ -261,18 +263,18 @@ def test_spec_3_4_si3n4_200_400_800_mN(shipped):
     h = {}
     for f in (0.4, 0.8):
         res = shipped.query(load_n=f, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=kd, friction=0.0, cycles=cyc,
-                            sliding_per_cycle_mm=SPC, velocity_mm_s=400.0)
-        assert res.in_window  # inside the shipped Si3N4 window (answered with the asymptote note)
+                            sliding_per_cycle_mm=SPC, velocity_mm_s=400.0, window=SPEC_3_4_WINDOW)
+        assert res.in_window  # inside theory §3.4's Si3N4 window (answered with the asymptote note)
         h[f] = res.wear_depth_mm[-1]
         assert h[f] == pytest.approx(giwm[f].wear_depth_mm[-1], rel=0.01)
     longer = [c * (1 + 1e-4) for c in cyc]  # 50 m past the test: GIWM end pressure 5e-5 lower
     with pytest.raises(OutOfWindowError, match=r"contact pressure 1\.7405\d*\.\.[\d.]+ MPa is outside"):
         shipped.query(load_n=0.2, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=kd, friction=0.0, cycles=longer,
-                      sliding_per_cycle_mm=SPC, velocity_mm_s=400.0)
+                      sliding_per_cycle_mm=SPC, velocity_mm_s=400.0, window=SPEC_3_4_WINDOW)
     res = shipped.query(load_n=0.2, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=kd, friction=0.0, cycles=cyc,
-                        sliding_per_cycle_mm=SPC, velocity_mm_s=400.0)
+                        sliding_per_cycle_mm=SPC, velocity_mm_s=400.0, window=SPEC_3_4_WINDOW)
     assert res.in_window and not any(w.startswith("EXTRAPOLATED") for w in res.warnings)
-    window_low = shipped.calibration_window["pressure_mpa"][0]
+    window_low = SPEC_3_4_WINDOW.pressure_mpa[0]
     assert res.mean_pressure_mpa[-1] == pytest.approx(window_low, rel=1e-3)  # on the edge, not far out
     h[0.2] = res.wear_depth_mm[-1]
     assert h[0.2] == pytest.approx(giwm[0.2].wear_depth_mm[-1], rel=0.01)
@@ -383,9 +385,8 @@ def test_the_calibrating_test_is_inside_its_own_window(shipped):
     """
     from lifepredict.calibration.window import WINDOW_RTOL, OperatingWindow, WearCalibration
 
-    # the calibration the shipped model was built with (its window; kD 13.5e-9 of theory §3.4)
-    cal = WearCalibration(13.5e-9, (1.2344803031022028e-08, 1.4655196968977974e-08),
-                          OperatingWindow.from_dict(shipped.calibration_window))
+    # the calibration the shipped model was built with (theory §3.4's window and kD 13.5e-9)
+    cal = WearCalibration(13.5e-9, (1.2344803031022028e-08, 1.4655196968977974e-08), SPEC_3_4_WINDOW)
     s = 5e5
     p = shipped.window_pressures_mpa(0.2, 0.794, SI3N4_EC, cal.kd, 0.0, np.array([1e5, s]))
     # end: the stored derivation of the window edge (same GIWM state), to round-off
@@ -393,6 +394,12 @@ def test_the_calibrating_test_is_inside_its_own_window(shipped):
     assert p[0] == pytest.approx(sphere_on_flat(0.2, 0.794, SI3N4_EC).p_max_mpa, rel=1e-15)
     spc = 2 * math.pi * 3.0
     res = shipped.query(load_n=0.2, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=cal.kd, friction=0.0,
+                        cycles=[s / spc], sliding_per_cycle_mm=spc, velocity_mm_s=400.0, window=cal.window)
+    assert res.in_window
+    # and the shipped campaign calibration's 200 mN test at its pooled kD is inside the window the
+    # shipped model records by default (its low edge is that test's end pressure under the pooled kD)
+    shipped_cal = WearCalibration.load(DEFAULT_CALIBRATION)
+    res = shipped.query(load_n=0.2, radius_mm=0.794, ec_mpa=SI3N4_EC, kd=shipped_cal.kd, friction=0.0,
                         cycles=[s / spc], sliding_per_cycle_mm=spc, velocity_mm_s=400.0)
     assert res.in_window
     # The tolerance is what it says: an edge moved in by 2 x WINDOW_RTOL refuses the same test,
