@@ -1,12 +1,14 @@
 """A campaign's kD(p, v) law in the FE flank wear (issue 20): the nominal deposit's rate of each flank node
-times kD(p, v)/k0 at its contact, p the FE band mean pressure P/(2 b_FE), v the sliding speed.
+times kD(p, v)/k0 at its contact, p the band mean pressure P/(2 b) of the FE pair load P on its Hertz half
+width b (the fast model's definition), v the sliding speed.
 
 On the textbook steel pair with 6 positions (the FE fixture of test_gear_fe_wear.py):
 * a law with a = b = 0 is the constant kD: the rates equal the law-free pass to 1e-12 (a factor that is
   1.0 exactly; 1e-12 leaves room for nothing but a different summation);
 * a law with a, b != 0 against the hand integration of Archard's volume on one flank,
-  integral kD(p, v)/k0 P |v1 - v2| dt over the traverse with the FE pass's own load curve and half
-  widths, by a fine trapezoid in xi (200 001 points), independent of the flank grid the FE deposits on.
+  integral kD(p, v)/k0 P |v1 - v2| dt over the traverse with the FE pass's own load curve (b from
+  Johnson's line contact, b = sqrt(4 P R / (pi Ec)), written out here), by a fine trapezoid in xi
+  (200 001 points), independent of the flank grid the FE deposits on.
 """
 from __future__ import annotations
 
@@ -50,16 +52,16 @@ def test_law_volume_on_one_flank_against_the_hand_integration(fw, passes):
     mp, g, st = passes["law"], fw.geom, fw.stage
     x = np.linspace(g.xi_start_mm, g.xi_end_mm, 200001)
     load = mp.load_at(x)
-    b = np.interp(x, mp.xi_mm, np.maximum(mp.b_mm, 1e-12))         # FE half widths of the pass's samples
+    b = np.sqrt(4.0 * load * g.equivalent_radius_mm(x) / (np.pi * st.ec_mpa))     # Johnson eq. 4.45
     vs = np.abs(st.omega1_rad_s * (x - g.speed_ratio * g.rho2_mm(x)))
-    on = (load > 0) & (vs > 0)
+    on = (load > 0) & (vs > 0) & (b > 0)
     k = np.where(on, LAW.factor(np.where(on, load / (2 * b), 1.0), np.where(on, vs, 1.0)), 0.0)
     f = k * load * vs
     hand = float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(x))) / (g.rb1_mm * st.omega1_rad_s)
     got = flank_volume(mp.rate1, fw.grids[0])
     # 1e-3: the flank grid's trapezoid across the load steps where a pair enters or leaves is off by at most
     # a cell's share of the step (1/480 of the flank, the 481-node grid), and the piecewise-linear load curve
-    # resolves the steps to a fraction of a cell (measured: 1.5e-5 with the law, 1.9e-4 at constant kD
+    # resolves the steps to a fraction of a cell (measured: 7e-5 with the law, 1.9e-4 at constant kD
     # against volume_per_mesh)
     assert got == pytest.approx(hand, rel=1e-3)
     # and the law is not a constant factor: the node ratio law / constant spreads along the flank

@@ -178,7 +178,7 @@ class FEMeshWear:
 
         self.scene, self.stage = scene, stage
         # a calibration's kD(p, v)/k0 (``calibration.campaign.PowerLaw.factor``, vectorised; the rates are then
-        # per unit k0): evaluated per flank node at its contact's FE band mean pressure and sliding speed
+        # per unit k0): evaluated per flank node at its contact's FE pair load and sliding speed (``_law_at``)
         self.kd_law = kd_law
         self.pair = tooth_pair(scene, stage)
         self.geom = stage.geometry
@@ -270,6 +270,15 @@ class FEMeshWear:
         ok = (p > 0) & (v > 0)
         return np.where(ok, self.kd_law(np.where(ok, p, 1.0), np.where(ok, v, 1.0)), 1.0)
 
+    def _law_at(self, xi, load_n_mm, vs_mm_s):
+        """kD(p, v)/k0 at contact positions xi carrying the FE pair load ``load_n_mm``: p the band mean pressure
+        P/(2 b) on the Hertz half width of that load on the unworn flanks (the fast model's, ``gears.wear``; the
+        worn FE contact width is no use here: a worn pair's FE band can collapse to a node, b_FE = 0)."""
+        from lifepredict.gears.contact import hertz_line_arrays
+
+        b, _ = hertz_line_arrays(load_n_mm, self.geom.equivalent_radius_mm(xi), self.stage.ec_mpa)
+        return self._law(np.where(b > 0, load_n_mm / (2.0 * np.where(b > 0, b, 1.0)), 0.0), vs_mm_s)
+
     def _solve(self, j, h1, h2, implicit):
         model = self.models[j]
         g1, g2 = self.grids
@@ -342,9 +351,9 @@ class FEMeshWear:
             b_at = lambda x: np.interp(x, xi, np.maximum(s[:, 3], 1e-12))   # noqa: E731  FE half width
             rate1 = _band_average(rate1, g1, b_at(x1))
             rate2 = _band_average(rate2, g2, b_at(x2))
-        if self.kd_law is not None:     # the local kD(p, v)/k0 at each node's contact (FE band mean pressure)
-            rate1 = rate1 * self._law(load_at(x1) / (2.0 * np.interp(x1, xi, np.maximum(s[:, 3], 1e-12))), np.abs(vs1))
-            rate2 = rate2 * self._law(load_at(x2) / (2.0 * np.interp(x2, xi, np.maximum(s[:, 3], 1e-12))), np.abs(vs2))
+        if self.kd_law is not None:     # the local kD(p, v)/k0 at each node's contact (``_law_at``)
+            rate1 = rate1 * self._law_at(x1, load_at(x1), np.abs(vs1))
+            rate2 = rate2 * self._law_at(x2, load_at(x2), np.abs(vs2))
         return FEMeshPass(rate1, rate2, xi, load, s[:, 2], s[:, 3], vs, s[:, 4], r1s, np.asarray(r2s),
                           load_at=load_at, load_roughness=load_roughness(xi, load, g))
 
