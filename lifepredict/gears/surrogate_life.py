@@ -37,8 +37,12 @@ from lifepredict.physics.kd_band import life_quantiles
 CURVE_LEVELS = np.linspace(0.02, 1.0, 50)
 
 #: relative error of the fast-model law factor c_f against the FE flank wear integrating the law (module
-#: doc): |(L_FE,law / L_FE,k0) / (L_fast,law / L_fast,k0) - 1|, measured (benchmarks/bench_kd_law.py)
-LAW_FACTOR_ERROR = 0.05
+#: doc): |(L_FE,law / L_FE,k0) / (L_fast,law / L_fast,k0) - 1|, measured by benchmarks/bench_kd_law.py on
+#: micro Si3N4/ZrO2 pairs inside the envelope: kD ~ p^-0.4 v^0.5: -25 % to -37 % (the FE gives the
+#: shorter life: its load peaks at the path ends, where the sliding and so the law's kD are highest;
+#: those FE runs stay unresolved in mesh positions at 48, so the figure is itself uncertain);
+#: kD ~ p^0.5 v^-0.3: -4 % to +3 % (resolved at 12). The worst, rounded up, widens the band both ways
+LAW_FACTOR_ERROR = 0.40
 
 #: the method's words (the surrogate record, design.json)
 LAW_METHOD = ("kD(p, v) law on the gear surrogate: each flank's FE-trained life at k0 times the fast "
@@ -275,6 +279,9 @@ def _with_surrogate(res, stages, calibration, model):
             f"mesh positions on {by_mesh['unresolved']} of {by_mesh['runs']} sampled internal meshes (left out of "
             "the fit; the worn contact moves along the flank by more than the FE position spacing, and refined FE "
             "gave up to ~20 % shorter lives there, docs/fe_wear.md): this life is less certain than its band")
+    if surrogate.get("kd_law"):
+        warnings.append(f"{LAW_METHOD} (x/ {1 + LAW_FACTOR_ERROR:g}: the FE flank wear with a kD ~ p^-0.4 v^0.5 law "
+                        "gave up to 37 % shorter lives than this factor, benchmarks/bench_kd_law.py)")
     warnings.append(
         f"life from the gear surrogate (FE-trained, theory §8.11): model band of the limiting stage's life "
         f"{lo:.4g}..{hi:.4g} cycles at the calibrated kD; the window check uses the unworn operating points "
