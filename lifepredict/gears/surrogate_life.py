@@ -210,10 +210,10 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
     from lifepredict.calibration.campaign import kd_law_of
 
     model = shipped_model() if model is None else model
-    law = kd_law_of(calibration)
     reasons = envelope_reasons(scene, model)
     if reasons:
         raise OutsideEnvelope(reasons)
+    law = kd_law_of(calibration)
     stages = []
     for i, st in enumerate(scene.stages):
         if progress:
