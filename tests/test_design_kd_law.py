@@ -91,3 +91,25 @@ def test_surrogate_law_factor_is_the_direct_simulations_life_ratio(cals):
         assert lo / lo0 == pytest.approx(want / (1 + LAW_FACTOR_ERROR), rel=1e-9)
         assert hi / hi0 == pytest.approx(want * (1 + LAW_FACTOR_ERROR), rel=1e-9)
         assert "kD(p, v) law" in s_law.surrogate["kd_law"]["method"]
+
+
+def test_scaled_model_gives_the_direct_simulation_where_the_law_moves_the_limiting_stage(tmp_path):
+    """A planetary whose ring alone changes material: the planet-ring mesh's band pressure drops (f_p =
+    sqrt(Ec ratio) on that stage only) while the sun-planet's stays, so under a law with a < 0 the
+    planet-ring stage can become the limiting one, which the reference run's limiting point cannot scale
+    to: that design is evaluated by the direct simulation (its row equals DirectLifeModel's, 1e-9)."""
+    from lifepredict.design.sweep import read_base
+
+    base = read_base("lifepredict/data/planetary_si3n4.toml")
+    wide = calibration_from_options(None, KD, "1e-3:1e5,1e-3:1e6", KD_CI)
+    law = _law(wide, PowerLaw(k0=KD, a=-2.0, b=0.0, p0_mpa=300.0, v0_mm_s=300.0))
+    designs = _designs(base, [{}, {"gears.ring.material": {"e_mpa": 3000.0, "nu": 0.35}}])
+    m = ScaledLifeModel(law, cache_dir=tmp_path)
+    fast = m.predict(designs)
+    direct = DirectLifeModel(law).predict(designs)
+    assert fast[0].method.startswith("scaled") and fast[1].method == "direct"
+    assert m.stats_["kd_law"]["direct_limiting_stage_moved"] == 1
+    assert fast[1].limiting_stage != fast[0].limiting_stage     # the premise: the stage did move
+    for f, d in zip(fast, direct):
+        assert f.life_cycles_p50 == pytest.approx(d.life_cycles_p50, rel=1e-9)
+        assert f.limiting_stage == d.limiting_stage
