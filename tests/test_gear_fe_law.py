@@ -68,3 +68,21 @@ def test_law_volume_on_one_flank_against_the_hand_integration(fw, passes):
     c = passes["const"].rate1
     r = mp.rate1[c > 1e-3 * c.max()] / c[c > 1e-3 * c.max()]
     assert np.ptp(r) > 0.1
+
+
+def test_fe_life_with_a_zero_exponent_law_at_twice_the_kd_is_half(fw):
+    """Through the FE cycle jumps (simulate_fe_wear): a law kD = 2 kd (a = b = 0) halves the life. Eq. 8.26:
+    h(N; kD) = H(kD N), and the jumps see kD only as kD dN (the implicit load sharing's kD dN, the first jump
+    2 % of the allowable at the peak rate), so the jump sequence in kD N is the same and a factor 2 is exact
+    in binary: round-off only (1e-9)."""
+    from lifepredict.gears.fe_wear import simulate_fe_wear
+
+    scene, st, kd = fw.scene, fw.stage, 1e-6
+    fw.kd_law = None
+    const = simulate_fe_wear(scene, st, kd, 0.002, model=fw)
+    fw.kd_law = ZERO.factor
+    try:
+        law = simulate_fe_wear(scene, st, 2 * kd, 0.002, model=fw)
+    finally:
+        fw.kd_law = None
+    assert law.life_revolutions == pytest.approx(0.5 * const.life_revolutions, rel=1e-9)
