@@ -39,19 +39,22 @@ __all__ = ["atomic_write", "to_jsonable", "dumps_json", "staged_output", "output
            "check_output_file", "check_writable_dir", "staged_files", "owned_files", "staged_run"]
 
 
-def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
+def atomic_write(path: str | Path, write: Callable[[Path], None], durable: bool = True) -> Path:
     """Call ``write(tmp_path)`` then move ``tmp_path`` onto ``path`` atomically.
 
     ``write`` receives a temporary path in the target's folder (same file system, so the
     final rename is atomic). On any failure the temporary file is removed and the target is
-    untouched.
+    untouched. ``durable``: flush the file to disk before the rename (fsync); False for a cache
+    entry that a reader checks and recomputes when damaged (a crash may then leave it empty or
+    short, never half of another entry), where the fsync costs more than the entry (~4 ms each).
     """
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     try:
         write(tmp)
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
+        if durable:
+            with open(tmp, "rb+") as fh:
+                os.fsync(fh.fileno())
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)

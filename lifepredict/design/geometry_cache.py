@@ -26,10 +26,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from lifepredict.design.runner import cache_load, cache_path, cache_save
+from lifepredict.design.runner import cache_path, pickle_load, pickle_save
 
-#: in the cache key of a stored reference geometry (what ``ReferenceGeometry`` holds)
-GEOMETRY_FORMAT = "scale-free-pass-1"
+#: in the cache key of a stored reference geometry (what ``ReferenceGeometry`` holds, and how:
+#: "-2" a plain pickle, ``runner.pickle_save``; "-1" was joblib's, not read by ``pickle_load``)
+GEOMETRY_FORMAT = "scale-free-pass-2"
 
 
 def scale_free_key(scene_dict: dict) -> str:
@@ -79,19 +80,29 @@ def compute_reference(scene_dict: dict) -> ReferenceGeometry:
     return ReferenceGeometry(tuple((st, unworn_pass(st)) for st in scene.stages), float(scene.module_mm))
 
 
+def _reference_path(key: str, cache_dir):
+    from lifepredict.design.spec import cache_key
+
+    return cache_path(cache_dir, f"geometry-{cache_key(GEOMETRY_FORMAT, key)}.pkl")
+
+
+def geometry_stored(key: str, cache_dir) -> bool:
+    """The reference passes of the scale-free geometry ``key`` are in ``cache_dir`` (a pass not to make)."""
+    path = _reference_path(key, cache_dir)
+    return path is not None and path.exists()
+
+
 def reference_geometry(scene_dict: dict, cache_dir=None, key: str | None = None) -> tuple[ReferenceGeometry, int]:
     """(the reference passes of ``scene_dict``'s scale-free geometry, the mesh passes computed for them
     here): from ``cache_dir`` if stored there (0 passes), else computed (one pass per stage) and
     stored. ``key``: its ``scale_free_key`` if the caller has it."""
-    from lifepredict.design.spec import cache_key
-
     key = key or scale_free_key(scene_dict)
-    path = cache_path(cache_dir, f"geometry-{cache_key(GEOMETRY_FORMAT, key)}.pkl")
-    hit = cache_load(path)
+    path = _reference_path(key, cache_dir)
+    hit = pickle_load(path)
     if isinstance(hit, ReferenceGeometry):
         return hit, 0
     ref = compute_reference(scene_dict)
-    cache_save(path, ref)
+    pickle_save(path, ref)
     return ref, len(ref.stages)
 
 

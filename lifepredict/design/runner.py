@@ -37,6 +37,39 @@ def cache_save(path: Path | None, value) -> None:
     atomic_write(path, lambda tmp: joblib.dump(value, tmp))
 
 
+def pickle_load(path: Path | None):
+    """A cache entry written by ``pickle_save``; None if absent or damaged (then recomputed)."""
+    if path is None or not path.exists():
+        return None
+    import pickle
+
+    try:
+        with open(path, "rb") as fh:
+            return pickle.load(fh)
+    except Exception:  # noqa: BLE001 - a damaged cache entry is recomputed, never fatal
+        return None
+
+
+def pickle_save(path: Path | None, value) -> None:
+    """A small cache entry as a plain pickle (C pickler), renamed into place without an fsync
+    (``files.atomic_write(durable=False)``: a damaged entry is a miss of ``pickle_load``). For the
+    entries written once per tooth geometry of a sweep, where joblib's pickler and the fsync cost
+    ~6 ms an entry (more than the unworn mesh pass they store). Not readable by ``cache_load``: a
+    kind of entry uses one pair, under its own file names."""
+    if path is None:
+        return
+    import pickle
+
+    from lifepredict.files import atomic_write
+
+    def write(tmp: Path) -> None:
+        with open(tmp, "wb") as fh:
+            pickle.dump(value, fh, protocol=pickle.HIGHEST_PROTOCOL)
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, write, durable=False)
+
+
 def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc: str = "", progress: bool = False,
                  dask_address: str | None = None):
     """``[fn(*t) for t in tasks]`` with joblib (local processes) or Dask (``backend="dask"``: the running
@@ -74,6 +107,27 @@ def parallel_map(fn, tasks: list, n_jobs: int = 1, backend: str = "local", desc:
         return out
     finally:
         bar.close()
+
+
+#: Starting local worker processes for a design sweep (loky spawn, the imports, the gear surrogate
+#: model read in each worker) took ~3.4 s for two workers on this 2-core box, while the cold
+#: 1 000-design sweep of benchmarks/bench_design_lhs.py is ~3 s of work in one process: below this
+#: many seconds of work saved, the workers cost more than they save (``local_or_workers``).
+WORKER_START_S = 3.0
+
+
+def local_or_workers(serial_s: float, n_jobs: int, backend: str = "local",
+                     dask_address: str | None = None) -> tuple[int, str, str | None]:
+    """(n_jobs, backend, dask_address) to run about ``serial_s`` seconds of work (its estimate in
+    one process) with: one process when local worker processes would save less than they cost
+    to start (``serial_s (1 - 1/n_jobs) < WORKER_START_S``), else as asked. A Dask cluster (the
+    dask backend or an address) is used whatever the size: it was asked for by name. The rows are
+    the same either way (each task is the same function of its inputs)."""
+    if backend != "local" or dask_address or n_jobs <= 1:
+        return n_jobs, backend, dask_address
+    if serial_s * (1.0 - 1.0 / n_jobs) < WORKER_START_S:
+        return 1, "local", None
+    return n_jobs, backend, dask_address
 
 
 def check_dask_address(address: str) -> str:

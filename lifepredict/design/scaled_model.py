@@ -36,7 +36,12 @@ import numpy as np
 from lifepredict.physics.kd_band import kd_quantiles, life_quantiles
 from lifepredict.design.model import (REFERENCE_FORMAT, SCALING_KEYS, Design, DesignRow, ReferenceRun, _direct_path,
                                       _validate, evaluate_direct, stage_volume_mm3)
-from lifepredict.design.runner import cache_load, cache_path, cache_save, parallel_map
+from lifepredict.design.runner import cache_load, cache_path, cache_save, local_or_workers, parallel_map
+
+#: one process's seconds for a direct run of a stage (the fast model, ``gears.wear.simulate_wear``) and for a
+#: pass on a worn profile (the band pressure), measured on this box: the estimates that decide between
+#: this process and local workers (``runner.local_or_workers``)
+DIRECT_STAGE_S, WORN_PASS_S = 0.15, 0.15
 
 
 def geometry_key(scene_dict: dict) -> str:
@@ -80,7 +85,14 @@ def final_pressures(scene_dict: dict, base: ReferenceRun, allow_mm: float, u_by_
         grids = flank_grids(st.geometry, len(b.h1_final_mm))
         h1, h2 = b.h1_final_mm * scale_h, b.h2_final_mm * scale_h
 
+        # the reference run's own operating point: its final pass (the same profile, geometry, modulus,
+        # speed and load; u Ec may differ from its load by an ulp, the pressure so by ~1e-16) is not made twice
+        own = (scale_h == 1.0 and b.ec_mpa == st.ec_mpa and b.omega1_rad_s == st.omega1_rad_s
+               and len(b.p_final_mpa) == b.n_positions)
+
         def p_over_ec(u):
+            if own and u == b.load_n_mm / b.ec_mpa:
+                return b.p_final_mpa / st.ec_mpa
             mp = mesh_pass(st.geometry, st.omega1_rad_s, u * st.ec_mpa, st.ec_mpa, st.mesh_stiffness_n_mm2, h1, h2,
                            grids, b.n_positions, sharing="worn",
                            meshes_per_rev=(st.meshes_per_input_rev1, st.meshes_per_input_rev2))
@@ -218,9 +230,9 @@ class ScaledLifeModel:
         self.n_borderline_ = 0
         rows, scenes, groups = self._validated_groups(designs)
         keys = list(groups)
-        bases = parallel_map(_cached_base, [(designs[groups[k][0]], cal_dict, self.cache_dir, k) for k in keys],
-                             self.n_jobs, self.backend, "direct runs (one per geometry)", self.progress,
-                             self.dask_address)
+        n_stages = len(scenes[groups[keys[0]][0]].stages) if keys else 0
+        bases = self._map(_cached_base, [(designs[groups[k][0]], cal_dict, self.cache_dir, k) for k in keys],
+                          len(keys) * n_stages * DIRECT_STAGE_S, "direct runs (one per geometry)")
         # final-profile pressure nodes per (geometry, allowable wear)
         node_tasks, node_index = [], []
         for k, (brow, base) in zip(keys, bases):
@@ -237,8 +249,8 @@ class ScaledLifeModel:
                 node_tasks.append((designs[groups[k][0]].scene, base, allow, us, self.n_nodes, self.cache_dir,
                                    cal.window, k))
                 node_index.append((base, idx, k))
-        node_results = parallel_map(_cached_nodes, node_tasks, self.n_jobs, self.backend,
-                                    "worn-profile pressures", self.progress, self.dask_address)
+        n_passes = sum(min(len(np.unique(u)), 2 * self.n_nodes) for t in node_tasks for u in t[3])
+        node_results = self._map(_cached_nodes, node_tasks, n_passes * WORN_PASS_S, "worn-profile pressures")
         kq_cache: dict = {}
         # 1) interpolate the worn-profile pressures; find the borderline designs
         subgroups, exact_tasks, exact_index = [], [], []
@@ -249,8 +261,8 @@ class ScaledLifeModel:
             subgroups.append(sub)
             exact_tasks += tasks
             exact_index += [len(subgroups) - 1] * len(tasks)
-        exact = parallel_map(_cached_final_pressures, exact_tasks, self.n_jobs, self.backend,
-                             "borderline designs (exact worn-profile pressure)", self.progress, self.dask_address)
+        exact = self._map(_cached_final_pressures, exact_tasks, sum(t[4] for t in exact_tasks) * WORN_PASS_S,
+                          "borderline designs (exact worn-profile pressure)")
         exact_by_group: dict[int, list] = {}
         for k, res in zip(exact_index, exact):
             exact_by_group.setdefault(k, []).append(res[subgroups[k][0].i_lim])
@@ -260,6 +272,12 @@ class ScaledLifeModel:
         self.stats_ = {"seconds": time.perf_counter() - t0, "geometries": len(keys),
                        "borderline_exact": self.n_borderline_, "borderline_unresolved": n_unresolved}
         return rows
+
+    def _map(self, fn, tasks: list, serial_s: float, desc: str) -> list:
+        """``parallel_map`` of ``tasks`` on the model's workers, or in this process when they would cost
+        more than the ~``serial_s`` seconds of work save (``runner.local_or_workers``)."""
+        n_jobs, backend, address = local_or_workers(serial_s, self.n_jobs, self.backend, self.dask_address)
+        return parallel_map(fn, tasks, n_jobs, backend, desc, self.progress, address)
 
     def _validated_groups(self, designs: list[Design]) -> tuple[list, list, dict[str, list[int]]]:
         """(rows with the invalid designs' filled in, scenes of the valid ones, design indices per geometry)."""

@@ -33,14 +33,18 @@ from dataclasses import replace
 
 from lifepredict.errors import ConvergenceError, InputError
 from lifepredict.design.model import Design, DesignRow, _cached_direct, _row_from_result, _validate, invalid_row
-from lifepredict.design.geometry_cache import ReferenceGeometry, scale_free_key, scaled_pass
-from lifepredict.design.runner import parallel_map
+from lifepredict.design.geometry_cache import ReferenceGeometry, geometry_stored, scale_free_key, scaled_pass
+from lifepredict.design.runner import local_or_workers, parallel_map
 from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.physics.kd_band import life_quantiles
 
 
-#: fewer designs than this are evaluated in this process (no local worker processes), whatever ``n_jobs``
-SMALL_SWEEP = 64
+#: one process's seconds for a tooth geometry's unworn mesh pass (with its cache entry) and for a
+#: design's row (validation, envelope, GP share, life, window), measured on this box: the estimate
+#: that decides between this process and local workers (``runner.local_or_workers``)
+PASS_S, ROW_S = 0.015, 0.001
+#: ... for a design of what ``report`` runs (the surrogate's own pass, or a direct run outside)
+REPORT_S = 0.3
 
 
 def _load_model(model):
@@ -119,11 +123,12 @@ class SurrogateLifeModel(_SurrogateSettings):
             by_key.setdefault(k, []).append(i)
         # whole tooth geometries per chunk (each pass made once), the chunks balanced in designs: the
         # validation, the passes and the rows of a chunk run in one worker (joblib or Dask)
-        # a few designs (the sensitivities, the torque-capacity steps) stay in this process when the workers are
-        # local processes (they cost more than they save); a Dask cluster asked for is used whatever the size
-        local = self.backend == "local" and not self.dask_address
-        n_jobs, backend, address = ((1, "local", None) if local and len(designs) < SMALL_SWEEP
-                                    else (self.n_jobs, self.backend, self.dask_address))
+        # a sweep of a few seconds' work (the sensitivities, the torque-capacity steps, a cold 1 000-design
+        # sweep) stays in this process when the workers are local processes (they cost more than they
+        # save); a Dask cluster asked for is used whatever the size
+        new = sum(not geometry_stored(k, self.cache_dir) for k in by_key)
+        n_jobs, backend, address = local_or_workers(new * PASS_S + len(designs) * ROW_S, self.n_jobs, self.backend,
+                                                    self.dask_address)
         chunks = balanced_chunks(list(by_key.values()), max(8, n_jobs) if address else n_jobs)
         tasks = [([designs[i] for i in idx], [keys[i] for i in idx], self.calibration, self.quantile, self.model,
                   self.cache_dir) for idx in chunks]
@@ -241,6 +246,7 @@ class ReportLifeModel(_SurrogateSettings):
 
     def predict(self, designs: list[Design]) -> list[DesignRow]:
         cal = self.calibration.to_dict()
+        n_jobs, backend, address = local_or_workers(len(designs) * REPORT_S, self.n_jobs, self.backend,
+                                                    self.dask_address)
         return parallel_map(evaluate_report, [(d, cal, self.quantile, self.model, self.cache_dir) for d in designs],
-                            self.n_jobs, self.backend, "report path (surrogate / direct)", self.progress,
-                            self.dask_address)
+                            n_jobs, backend, "report path (surrogate / direct)", self.progress, address)

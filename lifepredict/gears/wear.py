@@ -63,6 +63,12 @@ class FlankGrid:
     def at_rho(self, values, rho_mm):
         return np.interp(np.asarray(rho_mm) ** 2 / (2.0 * self.rb_mm), self.s_mm, values)
 
+    def wear_at_rho(self, h, rho_mm):
+        """``at_rho`` of a wear profile ``h``; the scalar 0.0 for an unworn (all-zero) profile: the
+        interpolant of zeros is 0.0 at every point, and adding 0.0 changes no float, so the gap sums
+        that use it are the same numbers without the interpolation (the cost of an unworn pass)."""
+        return self.at_rho(h, rho_mm) if np.any(h) else 0.0
+
 
 def flank_grids(geom: MeshGeometry, n_nodes: int = 241) -> tuple[FlankGrid, FlankGrid]:
     r1 = (geom.xi_start_mm, geom.xi_end_mm)
@@ -248,7 +254,7 @@ def _worn_gap_minimum(geom: MeshGeometry, load_n_mm: float, ec_mpa: float, h1: n
     x = half[..., None] * t
     q1 = rho1[..., None] + d1[..., None] * x
     q2 = rho2[..., None] + d2[..., None] * x
-    gap = x**2 / (2.0 * r_eq[..., None]) + g1.at_rho(h1, q1) + g2.at_rho(h2, q2)
+    gap = x**2 / (2.0 * r_eq[..., None]) + g1.wear_at_rho(h1, q1) + g2.wear_at_rho(h2, q2)
     beyond = (q1 > geom.xi_end_mm) | (np.sign(d2)[..., None] * (q2 - rho2_tip) < 0) | (q1 <= 0) | (q2 <= 0)
     gap = np.where(beyond, np.inf, gap)
     i_min = np.argmin(gap, axis=-1)
@@ -279,7 +285,7 @@ def _winkler_worn_contact(geom: MeshGeometry, q: np.ndarray, b: np.ndarray, r0: 
         xl = x0[jj, None] + w[:, None] * np.linspace(-1.0, 1.0, n_local)
         ql1 = rho1[jj, None] + d1[jj, None] * xl
         ql2 = rho2[jj, None] + d2[jj, None] * xl
-        gl = xl**2 / (2.0 * r0[jj, None]) + g1.at_rho(h1, ql1) + g2.at_rho(h2, ql2)
+        gl = xl**2 / (2.0 * r0[jj, None]) + g1.wear_at_rho(h1, ql1) + g2.wear_at_rho(h2, ql2)
         bey = (ql1 > geom.xi_end_mm) | (np.sign(d2[jj])[:, None] * (ql2 - rho2_tip) < 0)
         gl = np.where(bey, np.inf, gl)
         gl = gl - np.min(gl, axis=1, keepdims=True)
@@ -343,16 +349,22 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
     rho1, rho2 = p, geom.rho2_mm(p)
     r_eq = geom.equivalent_radius_mm(p)
     d1, d2 = geom.flank_rate_mm_per_tangent(p)
-    e, x_star = _worn_gap_minimum(geom, load_n_mm, ec_mpa, h1, h2, grids, (rho1, rho2, r_eq, d1, d2), n_gap)
+    col = list(k).index(0)
+    pairs = (rho1, rho2, r_eq, d1, d2)
     if sharing == "elastic":
+        e, x_star = _worn_gap_minimum(geom, load_n_mm, ec_mpa, h1, h2, grids, pairs, n_gap)
         share, _ = load_sharing(np.where(on & np.isfinite(e), e, np.nan), load_n_mm, stiffness_n_mm2)
+        x0 = x_star[:, col]
     elif sharing == "worn":
         share = worn_load_sharing(geom, omega1_rad_s, pos, load_n_mm, meshes_per_rev)
+        # the worn sharing reads no clearance: the gap minimum of the reference pair alone (the same
+        # numbers as its column of all the pairs': the search is elementwise per pair and position)
+        x0 = _worn_gap_minimum(geom, load_n_mm, ec_mpa, h1, h2, grids, tuple(a[:, col:col + 1] for a in pairs),
+                               n_gap)[1][:, 0]
     else:
         raise InputError(f"sharing must be 'elastic' or 'worn', got {sharing!r}")
-    col = list(k).index(0)
     q = share[:, col]
-    r0, x0 = r_eq[:, col], x_star[:, col]
+    r0 = r_eq[:, col]
     b, p_hertz = hertz_line_arrays(q, r0, ec_mpa)
     ratio, xbar, clipped = _winkler_worn_contact(geom, q, b, r0, x0, (rho1[:, col], rho2[:, col], d1[:, col],
                                                                       d2[:, col]), h1, h2, grids, n_local)
@@ -511,10 +523,21 @@ def simulate_wear(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_
         if progress:
             progress(n_rev, max(h1.max(), h2.max()))
 
-    revs, hh1, hh2, life, first, last, rejected, warnings = jump_to_allowable(
-        rates, n_nodes, allowable_mm, tol, max_jumps, on_accept=report)
+    # The rates of a pass on the worn sharing read no profile (the load share, the roll distances,
+    # the Hertz half width of the kD law and the deposit are the unworn kinematics; ``mesh_pass``):
+    # every trial jump of the controller would recompute the unworn rates to the last bit (rate
+    # change 0, every jump accepted). So the jumps run on the unworn rates, without their passes,
+    # and the final pass (computed anyway, for the band pressure) checks the claim: should its
+    # rates differ (a profile-dependent rate), the history is redone with a pass per trial jump.
+    r1, r2, unworn = rates(np.zeros(n_nodes), np.zeros(n_nodes), 0.0)
+    history = jump_to_allowable(lambda a, b, dn: (r1, r2, unworn), n_nodes, allowable_mm, tol, max_jumps,
+                                on_accept=report)
+    last = rates(history[1][-1], history[2][-1], 0.0, pressure=True)[2]
+    if not (np.array_equal(last.rate1, unworn.rate1) and np.array_equal(last.rate2, unworn.rate2)):
+        history = jump_to_allowable(rates, n_nodes, allowable_mm, tol, max_jumps, on_accept=report)
+        last = rates(history[1][-1], history[2][-1], 0.0, pressure=True)[2]
+    revs, hh1, hh2, life, _, _, rejected, warnings = history
     # the band pressure (window check, report) on the unworn and the final profile only: the
     # same deterministic passes again, so every other field is unchanged
     first = rates(hh1[0], hh2[0], 0.0, pressure=True)[2]
-    last = rates(hh1[-1], hh2[-1], 0.0, pressure=True)[2]
     return WearHistory(kd, allowable_mm, grids, revs, hh1, hh2, life, first, last, rejected, warnings)
