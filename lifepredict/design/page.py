@@ -24,6 +24,15 @@ def _png(fig) -> str:
     return png_base64(fig, dpi=80)
 
 
+def _plain_log_labels(axis) -> None:
+    """Log-axis tick labels as plain numbers ("2", "30", "0.5"; matplotlib's default writes
+    2 x 10^0 in mathtext, whose parse was a third of a life map's drawing time), the same ticks."""
+    from matplotlib.ticker import LogFormatter
+
+    axis.set_major_formatter(LogFormatter())
+    axis.set_minor_formatter(LogFormatter(labelOnlyBase=False))
+
+
 def _reference_index(df, payload):
     if payload["best"] is not None:
         return payload["best"]["index"]
@@ -51,8 +60,6 @@ def _map_arrays(df, ka, kb, ref, axes, grid: bool, col: str, target_col: str | N
             inval[i, j] = not r["valid"]
             oow[i, j] = bool(r["valid"] and not r["in_window"])
         return np.array(xs, float), np.array(ys, float), life, tval, inval, oow
-    from scipy.interpolate import griddata
-
     x, y = df[ka].to_numpy(float), df[kb].to_numpy(float)
     xs, ys = np.linspace(x.min(), x.max(), 40), np.linspace(y.min(), y.max(), 40)
     gx, gy = np.meshgrid(xs, ys)
@@ -60,15 +67,25 @@ def _map_arrays(df, ka, kb, ref, axes, grid: bool, col: str, target_col: str | N
     sx, sy = (x.max() - x.min()) or 1.0, (y.max() - y.min()) or 1.0
     pts = np.column_stack([(x - x.min()) / sx, (y - y.min()) / sy])
     q = (np.column_stack([(gx.ravel() - x.min()) / sx, (gy.ravel() - y.min()) / sy]))
+    near = nearest_sample(pts, q)
 
     def nn(v):
-        return griddata(pts, np.asarray(v, float), q, method="nearest").reshape(gx.shape)
+        return np.asarray(v, float)[near].reshape(gx.shape)
 
     life = nn(df[col].fillna(np.nan))
     tval = nn(df[target_col]) if target_col else np.full(gx.shape, np.nan)
     inval = nn(~df["valid"]) > 0.5
     oow = nn(df["valid"] & ~df["in_window"]) > 0.5
     return xs, ys, life, tval, inval, oow
+
+
+def nearest_sample(points: np.ndarray, query: np.ndarray) -> np.ndarray:
+    """Index of the nearest of ``points`` to each ``query`` point (Euclidean): the k-d tree query of
+    ``scipy.interpolate.griddata(..., method="nearest")`` (``NearestNDInterpolator``), once for every
+    field of a map and without importing scipy.interpolate (~1 s here)."""
+    from scipy.spatial import cKDTree
+
+    return cKDTree(points).query(query)[1]
 
 
 def make_plots(df, axes, payload, target, quantile: str, grid: bool) -> dict[str, str]:
@@ -118,7 +135,7 @@ def _life_map(plt, df, a, b, ref, axes, grid: bool, col: str, tcol, target, quan
         lo, hi = np.nanmin(z), np.nanmax(z)
         m = ax.pcolormesh(xs, ys, np.ma.masked_invalid(z), shading="nearest", cmap="viridis",
                           norm=LogNorm(vmin=lo, vmax=hi if hi > lo else lo * 1.001))
-        fig.colorbar(m, ax=ax, label=f"life {quantile.upper()} [operating hours]")
+        _plain_log_labels(fig.colorbar(m, ax=ax, label=f"life {quantile.upper()} [operating hours]").ax.yaxis)
     if tcol and np.isfinite(tval).sum() >= 4 and len(xs) > 1 and len(ys) > 1:
         tv = np.where(np.isfinite(tval), tval, np.nanmin(tval))
         if tv.min() < target.value < tv.max():
@@ -163,6 +180,7 @@ def _life_along_key(plt, df, a, cats, col: str, tcol, target, quantile: str) -> 
     if tcol and target.hours is not None:
         ax.axhline(target.hours, color="k", lw=2, label=f"target {target.hours:g} h")
     ax.set_yscale("log")
+    _plain_log_labels(ax.yaxis)
     ax.set_xlabel(a.key)
     ax.set_ylabel(f"life {quantile.upper()} [operating hours]")
     ax.set_title("Life along the varied key (red rings: outside window)", fontsize=9)
@@ -188,6 +206,7 @@ def _feasible_set(plt, df, numeric, col: str, best, has_life: bool) -> str:
                    label="recommended", zorder=5)
     if kb == col and has_life:
         ax.set_yscale("log")
+        _plain_log_labels(ax.yaxis)
     ax.set_xlabel(ka)
     ax.set_ylabel(kb)
     ax.set_title("Feasible set (all designs)", fontsize=9)

@@ -205,6 +205,19 @@ def check_seed(seed) -> int:
     return seed
 
 
+def latin_hypercube(d: int, n: int, seed: int) -> np.ndarray:
+    """``n`` seeded Latin hypercube points in [0, 1)^d: exactly the numbers of
+    ``scipy.stats.qmc.LatinHypercube(d=d, seed=seed).random(n)`` (scipy 1.17's base algorithm,
+    scrambled, no optimisation: a uniform draw of (n, d), then one shuffled 1..n per dimension;
+    tests/test_design_speed.py compares them), without importing scipy.stats (~1.5 s here)."""
+    rng = np.random.default_rng(seed)
+    jitter = rng.uniform(size=(n, d))
+    perms = np.tile(np.arange(1, n + 1), (d, 1))
+    for i in range(d):
+        rng.shuffle(perms[i, :])
+    return (perms.T - jitter) / n
+
+
 def design_points(axes: list[VaryAxis], samples: int | None = None, seed: int = 0) -> list[dict]:
     """Full grid over the axes (first axis slowest), or ``samples`` seeded Latin hypercube points."""
     keys = [a.key for a in axes]
@@ -219,9 +232,7 @@ def design_points(axes: list[VaryAxis], samples: int | None = None, seed: int = 
         idx = np.stack([g.ravel() for g in grids], axis=1)
         return [{a.key: a.values[i] for a, i in zip(axes, row)} for row in idx]
     check_seed(seed)
-    from scipy.stats import qmc
-
-    u = qmc.LatinHypercube(d=len(axes), seed=seed).random(samples)
+    u = latin_hypercube(len(axes), samples, seed)
     out = []
     for row in u:
         point = {}
