@@ -139,6 +139,35 @@ def captured_warnings():
                     notes.append(line)
 
 
+def run_note(message, category, filename: str = "", lineno: int = 0) -> str:
+    """A warning as a run's note (page and JSON): lifepredict's own warning (a ``UserWarning`` raised in
+    the package, e.g. ``--jobs`` capped at the cores) by its message's first line, any other as
+    ``library warning: <warning_note>``."""
+    path = str(filename).replace("\\", "/")
+    if issubclass(category, UserWarning) and "/lifepredict/" in path and str(message).strip():
+        return str(message).splitlines()[0].strip()
+    return f"library warning: {warning_note(message, category, filename, lineno)}"
+
+
+@contextlib.contextmanager
+def captured_run_notes():
+    """Every warning inside the block as a run's note (``run_note``, each once), appended to the yielded
+    list when the block ends: for the checks before a run (``design``'s plan), whose warnings are the
+    page's and JSON's notes too, not only a line on the terminal."""
+    import warnings
+
+    notes: list[str] = []
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        try:
+            yield notes
+        finally:
+            for w in rec:
+                line = run_note(w.message, w.category, w.filename, w.lineno)
+                if line not in notes:
+                    notes.append(line)
+
+
 def call_capturing_warnings(fn, *args):
     """(fn(*args), [(message, category, filename, lineno), ...]) for a worker process: its warnings
     are returned to the parent (``reissue_warnings``) instead of printed on its stderr."""

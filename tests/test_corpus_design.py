@@ -10,6 +10,7 @@ Sweeps stay tiny (two designs) so that a case the checks let through would still
 """
 from __future__ import annotations
 
+import json
 import re
 import time
 from pathlib import Path
@@ -216,11 +217,14 @@ def test_jobs_beyond_the_cores_are_capped_with_one_warning(tmp_path):
     code, stderr, tb = run_in_process(["design", SCENE, *TINY, *SI_CAL, "--verify", "0", "--jobs", "100000", "--json",
                                        "--out", str(tmp_path / "out"), "--cache", str(tmp_path / "cache")])
     assert code == 0 and not tb, stderr + tb
-    lines = stderr.strip().splitlines()
-    assert lines == [f"lifepredict design: warning: jobs = 100000 is more than the {available_cores()} cores "
-                     f"available: running {available_cores()} workers"], stderr
+    # since issue 23 (pre-run warnings are notes of the page and JSON too): with --json the one line is in the
+    # JSON's warnings, with every other warning of the run, and stderr stays empty (tests/test_pre_run_warnings.py:
+    # without --json it is one line of the console summary)
+    assert not stderr.strip(), stderr
+    note = (f"jobs = 100000 is more than the {available_cores()} cores available: running {available_cores()} "
+            "workers")
     assert time.perf_counter() - t0 < 60
-    assert (tmp_path / "out" / "design.json").is_file()
+    assert note in json.loads((tmp_path / "out" / "design.json").read_text(encoding="utf-8"))["warnings"]
 
 
 def test_every_design_invalid_writes_a_page_that_says_so(tmp_path):

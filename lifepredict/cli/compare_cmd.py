@@ -7,7 +7,7 @@ Writes compare.html and compare.json to ``--out``. Calibration as for ``report``
 """
 from __future__ import annotations
 
-from lifepredict.cli.common import add_json_flag, emit, guarded
+from lifepredict.cli.common import add_json_flag, emit, guarded, summary_warnings
 
 
 def register(subparsers) -> None:
@@ -42,6 +42,9 @@ def handler(args) -> int:
                      + (f"; target {t['hours']:.4g} h {'PASS' if t['pass'] else 'FAIL'} (margin P10 "
                         f"{t['margin_p10']:.3g})" if t else "") + f"; volume {d['volume_mm3']:.4g} mm^3"
                      + "".join(f"\n  note: {n}" for n in d["notes"]))
+    # the run's warnings beyond the designs' material notes (printed above): one line each, library ones counted
+    design_notes = {f"{d['name']}: {n}" for d in payload["designs"] for n in d["notes"]}
+    lines += summary_warnings([w for w in payload["warnings"] if w not in design_notes], "compare.html")
     lines.append(f"written to {args.out}/compare.html")
     emit(args, payload, "\n".join(lines))
     return 0

@@ -17,7 +17,8 @@ from pathlib import Path
 from lifepredict.errors import InputError
 from lifepredict.versions import library_versions
 
-COMPARE_KEYS = ("designs", "calibration", "target_hours", "seconds", "files", "versions", "provenance")
+COMPARE_KEYS = ("designs", "calibration", "target_hours", "seconds", "files", "versions", "provenance",
+                "warnings")
 MAX_COMPARE = 20
 
 
@@ -85,10 +86,14 @@ def run_compare(paths, calibration, out_dir, target_hours: float | None = None,
         raise InputError(f"compare takes 1..{MAX_COMPARE} gear files, got {len(paths)}")
     out = check_output_dir(out_dir)
     t0 = time.perf_counter()
-    checks = [material_check(p, calibration, allow_material_mismatch) for p in paths]
-    rows = [dict(compare_one(p, calibration, target_hours), notes=n, material_mismatch=m)
-            for p, (n, m) in zip(paths, checks)]
+    from lifepredict.progress import captured_run_notes
+
+    with captured_run_notes() as caught:   # every warning of the run: a one-line note of the page and JSON
+        checks = [material_check(p, calibration, allow_material_mismatch) for p in paths]
+        rows = [dict(compare_one(p, calibration, target_hours), notes=n, material_mismatch=m)
+                for p, (n, m) in zip(paths, checks)]
     payload = {"designs": rows, "target_hours": target_hours, "files": ["compare.html", "compare.json"],
+               "warnings": [f"{r['name']}: {n}" for r in rows for n in r["notes"]] + caught,
                "calibration": {"kd": calibration.kd, "kd_ci95": list(calibration.kd_ci95),
                                "window": calibration.window.to_dict(), "source": calibration.source},
                "versions": library_versions(), "seconds": None,

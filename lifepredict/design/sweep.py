@@ -396,8 +396,12 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
     if first.get("duty") and method != "direct":
         raise InputError("a [[duty]] scene needs --method direct (the scaled and surrogate design models run one "
                          "operating point); report and compare take the duty on every model")
-    plan = plan_design(gear_path, vary, out_dir, quantile, samples, seed, objective, verify_k, jobs, backend,
-                       cache_dir, dask_address)
+    from lifepredict.progress import captured_run_notes
+
+    with captured_run_notes() as pre:   # the checks' warnings (--jobs capped): notes of the page and JSON too
+        plan = plan_design(gear_path, vary, out_dir, quantile, samples, seed, objective, verify_k, jobs, backend,
+                           cache_dir, dask_address)
+    notes = list(notes) + pre
     model = make_model(method, calibration, plan.jobs, "dask" if dask_address else backend, plan.cache, progress,
                        target=target, quantile=quantile, dask_address=dask_address)
     with staged_run(out_dir, DESIGN_FILES, "design.json", keep=plan.keep) as stage:

@@ -4,6 +4,7 @@ The payload is compare.json (``lifepredict.design.compare.run_compare``); this m
 """
 from __future__ import annotations
 
+from lifepredict.report.family import notes_list
 from lifepredict.report.html import _table, esc, fmt, page_shell
 
 
@@ -41,7 +42,8 @@ def render_compare(payload: dict) -> str:
             "<p class='note'>Margin = life / target (&ge; 1 meets it). Wear, backlash increase (normal, along the "
             "line of action) and loaded transmission error at the target hours, P50, from the fast model's "
             "compliance. EXTRAPOLATED: the limiting point lies outside the calibration window (life forced). "
-            f"Calibration kD = {fmt(cal['kd'])} mm^3/(N mm) ({esc(cal['source'])}).</p></div>")
+            f"Calibration kD = {fmt(cal['kd'])} mm^3/(N mm) ({esc(cal['source'])}).</p></div>"
+            + (notes_list(payload["warnings"]) if payload.get("warnings") else ""))
     fails = [d["name"] for d in payload["designs"] if (d["target"] or {}).get("pass") is False]
     tag, cls = (f"{len(fails)} MISS THE TARGET", "bad") if fails else ("SIDE BY SIDE", "ok")
     sub = f"{len(payload['designs'])} designs &middot; one column each"
