@@ -25,6 +25,27 @@ the line of action). From it:
   largest delta over the positions of one base pitch (the loaded lag of the output); the
   peak-to-peak over the positions is given beside it. Both grow with every flank point's wear,
   which only grows with the hours (wear rates >= 0): the curves against hours are monotone.
+* the output (carrier) backlash increase of a planetary stage (sun input, ring fixed, carrier output),
+  ``carrier_backlash``. Rigid sun, planet, ring and carrier; in the carrier frame, where every axis is
+  fixed, a rotation theta of a gear moves its involute flanks along the line of action by rb theta (rb
+  the base radius: exact for involutes, whatever the working pressure angle). The free play of the
+  external sun-planet mesh is an interval of length j_sp in rb_s th_s + rb_p phi, that of the internal
+  planet-ring mesh an interval of length j_pr in rb_p phi - rb_r th_r (phi: the planet's rotation on
+  the carrier, free). Sun held and ring fixed (the output's play), a carrier turn th_c is th_s = th_r =
+  -th_c in the carrier frame; eliminating phi (the difference of the two mesh variables is
+  (rb_s + rb_r) th_c) the carrier's free angle spans
+      dth_c = (j_sp + j_pr) / (rb_s + rb_r),
+  circumferentially a dth_c at the planet centres (a the centre distance). Carrier held, the sun's
+  play is (j_sp + j_pr) / rb_s = i dth_c, i = 1 + z_r / z_s the stage ratio: the input play is the
+  output play through the ratio, as it must be. Unshifted (working = reference pressure angle alpha,
+  a cos alpha = (rb_s + rb_r) / 2) the circumferential play is (j_sp + j_pr) / (2 cos alpha) =
+  (j_t,sp + j_t,pr) / 2 with j_t = j_n / cos alpha the transverse backlash of each mesh at its pitch
+  circle: the carrier moves half of each mesh's circumferential play (the planet centre lies midway).
+  j is each mesh's normal backlash increase (forward and reverse sides added); all N planets wear alike
+  (equal load sharing), so each planet gives the same play. The two meshes' increases are their
+  largest over one base pitch each: the sum is the largest combined play over any mesh phasing (an
+  upper bound where the two maxima do not coincide in phase). Tested against a linear programme of the
+  same rigid-body constraints and the ratio relation (tests/test_planetary_backlash.py).
 """
 from __future__ import annotations
 
@@ -153,6 +174,27 @@ def base_stage(name: str) -> str:
     return name[:-len(" (reverse)")] if name.endswith(" (reverse)") else name
 
 
+def carrier_backlash(scene, by_mesh_um: dict) -> dict | None:
+    """The output (carrier) backlash increase of a planetary stage from its meshes' normal backlash
+    increases ``by_mesh_um`` ({"sun-planet": j_sp, "planet-ring": j_pr} [um], module doc); None for a pair.
+    {"carrier_angle_arcmin", "carrier_circumferential_um" (at the planet centres), "radius_mm" (a),
+    "input_angle_arcmin" (the sun's play, carrier held), "from_meshes_um"}."""
+    if scene.kind != "planetary":
+        return None
+    sp = next(st for st in scene.stages if st.name == "sun-planet")
+    pr = next(st for st in scene.stages if st.name == "planet-ring")
+    j_mm = 1e-3 * (by_mesh_um["sun-planet"] + by_mesh_um["planet-ring"])
+    rb_sun, rb_ring = sp.geometry.rb1_mm, pr.geometry.rb2_mm
+    theta = j_mm / (rb_sun + rb_ring)
+    arcmin = 60.0 * 180.0 / np.pi
+    return {"carrier_angle_arcmin": theta * arcmin,
+            "carrier_circumferential_um": 1e3 * sp.geometry.center_distance_mm * theta,
+            "radius_mm": sp.geometry.center_distance_mm, "input_angle_arcmin": j_mm / rb_sun * arcmin,
+            "from_meshes_um": {"sun-planet": by_mesh_um["sun-planet"], "planet-ring": by_mesh_um["planet-ring"]},
+            "definition": "free angle of the carrier with the sun held and the ring fixed, rigid bodies: "
+                          "(j_sp + j_pr) / (rb_sun + rb_ring), j the meshes' normal backlash increases"}
+
+
 def state_at(res, hours: float, quantile: str = "p50", model: str = MODEL_FAST, fe_models: dict | None = None) -> dict:
     """The state at ``hours`` at a life quantile (report.json ``at_hours`` entry): per stage, the deepest
     wear, backlash increase (forward and reverse sides added per mesh) and transmission error."""
@@ -176,6 +218,7 @@ def state_at(res, hours: float, quantile: str = "p50", model: str = MODEL_FAST, 
     return {"hours": hours, "quantile": quantile, "model": model, "beyond_life": beyond, "stages": states,
             "max_wear_um": max(s.max_wear_um for s in states),
             "backlash_increase_um": max(backlash.values()), "backlash_increase_by_mesh_um": backlash,
+            "carrier_backlash": carrier_backlash(res.scene, backlash),
             "transmission_error_um": max(s.transmission_error_um for s in states)}
 
 
@@ -202,6 +245,7 @@ def at_hours_summary(res, hours: float, model: str = MODEL_FAST, n_curve: int = 
     for q, s in (("p50", p50), ("p10", p10)):
         out[q] = {"max_wear_um": s["max_wear_um"], "backlash_increase_um": s["backlash_increase_um"],
                   "backlash_increase_by_mesh_um": s["backlash_increase_by_mesh_um"],
+                  "carrier_backlash": s["carrier_backlash"],
                   "transmission_error_um": s["transmission_error_um"],
                   "stages": [st.to_dict(profiles=q == "p50") for st in s["stages"]]}
     return out

@@ -68,10 +68,18 @@ def _at_hours_card(a: dict) -> str:
              fmt(a[q]["transmission_error_um"])] for q in ("p50", "p10")]
     beyond = ("<p class='verdict bad'>beyond the life: the wear is extrapolated past the allowable depth</p>"
               if a["beyond_life"] else "")
+    carrier = ""
+    if a["p50"].get("carrier_backlash"):
+        c50, c10 = a["p50"]["carrier_backlash"], a["p10"]["carrier_backlash"]
+        carrier = (f"<p class='note'>Output (carrier) backlash increase, sun held, ring fixed: "
+                   f"{fmt(c50['carrier_angle_arcmin'])} arcmin = {fmt(c50['carrier_circumferential_um'])} um at the "
+                   f"planet centres (r = {fmt(c50['radius_mm'])} mm) at P50, {fmt(c10['carrier_angle_arcmin'])} arcmin "
+                   f"at P10; from both meshes' normal backlash increases, (j_sp + j_pr) / (rb_sun + rb_ring) "
+                   f"(docs/gears.md).</p>")
     return (f"<div class='card'><h3>State after {fmt(a['hours'])} h</h3>{beyond}"
             + _table(["", "max wear [um]", "backlash incr. [um]", "loaded TE [um]"], rows)
             + f"<p class='note'>Max wear: the deepest flank point; backlash increase (unloaded play) and loaded "
-              f"transmission error (TE) {esc(a['direction'])}; TE from the {esc(a['model'])}.</p></div>")
+              f"transmission error (TE) {esc(a['direction'])}; TE from the {esc(a['model'])}.</p>{carrier}</div>")
 
 
 def render_blocks(extras: dict) -> str:
