@@ -205,3 +205,29 @@ def test_local_or_workers_rule_and_the_rows_on_workers(cal, tmp_path, monkeypatc
         for f in fields(a):
             x, y = getattr(a, f.name), getattr(b, f.name)
             assert x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y)), f.name
+
+
+def _bisection_approach(gap, dx, target, n_iter=60):
+    """The Winkler approach as ``wear._winkler_approach`` found it before: 60 bisection steps."""
+    lo, hi = np.zeros_like(target), target / dx
+    for _ in range(n_iter):
+        mid = 0.5 * (lo + hi)
+        big = np.sum(np.clip(mid[:, None] - gap, 0.0, None), axis=1) * dx > target
+        hi, lo = np.where(big, mid, hi), np.where(big, lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def test_winkler_approach_exact_root_is_the_bisections():
+    """The exact root of the piecewise-linear foundation load against the bisection it replaced, on gaps
+    as the callers give them (minimum 0, inf beyond the flank): 1e-14 (bisection to 2^-60 of a bracket
+    ~20 d wide is ~2e-17 d; the exact formula's round-off ~1e-16); and the load it carries is the target."""
+    rng = np.random.default_rng(7)
+    for beyond in (False, True):
+        gap = rng.uniform(0.0, 1e-3, (40, 513)) ** 2
+        if beyond:
+            gap[:, :25] = np.inf
+        gap -= np.min(gap, axis=1, keepdims=True)
+        dx, target = rng.uniform(1e-4, 1e-3, 40), rng.uniform(1e-13, 1e-7, 40)
+        d = wear._winkler_approach(gap, dx, target)
+        np.testing.assert_allclose(d, _bisection_approach(gap, dx, target), rtol=1e-14, atol=0.0)
+        np.testing.assert_allclose(np.sum(np.clip(d[:, None] - gap, 0.0, None), axis=1) * dx, target, rtol=1e-12)

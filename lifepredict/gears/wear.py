@@ -157,17 +157,21 @@ def worn_load_sharing(geom: MeshGeometry, omega1_rad_s: float, pos: np.ndarray, 
     return load_n_mm * w / w.sum(axis=1, keepdims=True)
 
 
-def _winkler_approach(gap: np.ndarray, dx: np.ndarray, target: np.ndarray, n_iter: int = 60) -> np.ndarray:
-    """Approach d of a Winkler foundation on each row of ``gap`` with sum(max(0, d - gap)) dx = target."""
-    lo = np.zeros_like(target)
-    hi = target / dx  # the minimum node alone carries d*dx, so this d is enough
-    for _ in range(n_iter):  # bisection: the foundation load is monotone in d
-        mid = 0.5 * (lo + hi)
-        f = np.sum(np.clip(mid[:, None] - gap, 0.0, None), axis=1) * dx
-        big = f > target
-        hi = np.where(big, mid, hi)
-        lo = np.where(big, lo, mid)
-    return 0.5 * (lo + hi)
+def _winkler_approach(gap: np.ndarray, dx: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Approach d of a Winkler foundation on each row of ``gap`` with sum(max(0, d - gap)) dx = target.
+
+    The load f(d) = dx sum(max(0, d - g_i)) is piecewise linear and increasing in d, with knots at the
+    gaps: sorted, f(g_(m)) = dx (m g_(m) - sum_{i<=m} g_(i)); the root lies on the segment of the last
+    knot with f <= target, where d = (target / dx + sum_{i<=m} g_(i)) / m exactly (was 60 bisection
+    steps to 2^-60 of the bracket: the same d to round-off, ~1e-16). Gaps of inf (beyond the flank)
+    never carry load."""
+    g = np.sort(gap, axis=1)
+    c = np.cumsum(g, axis=1)
+    k = np.arange(1, g.shape[1] + 1)
+    with np.errstate(invalid="ignore"):          # inf - inf beyond the flank: nan, never <= target
+        f = dx[:, None] * (k * g - c)
+    m = np.maximum(np.sum(f <= target[:, None], axis=1), 1)
+    return (target / dx + c[np.arange(len(g)), m - 1]) / m
 
 
 def band_pressure(geom: MeshGeometry, ec_mpa: float, load_n_mm: np.ndarray, rho1_mm: np.ndarray, h1: np.ndarray,
