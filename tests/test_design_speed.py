@@ -231,3 +231,39 @@ def test_winkler_approach_exact_root_is_the_bisections():
         d = wear._winkler_approach(gap, dx, target)
         np.testing.assert_allclose(d, _bisection_approach(gap, dx, target), rtol=1e-14, atol=0.0)
         np.testing.assert_allclose(np.sum(np.clip(d[:, None] - gap, 0.0, None), axis=1) * dx, target, rtol=1e-12)
+
+
+def test_torque_capacity_steps_alternating_across_the_envelope_stop_unconverged():
+    """A fixed point T <- T life(T) / target that crosses the surrogate's envelope and back (two models, two
+    lives: here 1.1 x and 0.9 x the target either side of T0) never converges; it was iterated 12 times,
+    it now stops at the second crossing, marked, and a design that crosses once and converges is kept."""
+    from types import SimpleNamespace
+
+    from lifepredict.design.sweep import Target, solve_torque_capacity
+
+    target = Target(hours=2.0)
+    col = target.column("p10")
+    calls = []
+
+    class Model:
+        method = "surrogate"
+
+        def predict(self, trial):
+            calls.append(len(trial))
+            out = []
+            for d in trial:
+                t, k = d.point["operation.input_torque_n_mm"], d.point["scene.face_width_mm"]
+                if k == 0.5:          # alternates: 1.1 x target below T0 = 0.5 (surrogate), 0.9 x above (scaled)
+                    life, m = (1.1, "surrogate") if t < 0.5 else (0.9, "scaled")
+                else:                 # crosses once, then life ~ 1/T on the fallback: converges there
+                    life, m = (1.2 * 0.45 / t, "surrogate") if t < 0.5 else (0.52 / t, "scaled")
+                out.append(SimpleNamespace(method=m, valid=True, reason="", **{col: life * target.value}))
+            return out
+
+    designs = [Design({"scene.face_width_mm": w, "operation.input_torque_n_mm": 0.45}, {}, f"d{w}")
+               for w in (0.5, 0.6)]
+    tc = {"max_torque_n_mm": [0.46, 0.45], "from_index": [0, 1], "grid": False}
+    out = solve_torque_capacity(tc, Model(), read_base(GEAR), designs, target, "p10")
+    assert out["converged"] == [False, True]
+    assert "alternate across the envelope" in out["note"] and len(calls) < 12
+    assert out["max_torque_n_mm"][1] == pytest.approx(0.52, rel=1e-9)

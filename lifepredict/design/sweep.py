@@ -273,9 +273,10 @@ def solve_torque_capacity(tc: dict, model, base: dict, designs: list[Design], ta
     col = target.column(quantile)
     tm = list(tc["max_torque_n_mm"])
     done = [False] * len(tm)
+    stopped, flips = [False] * len(tm), [0] * len(tm)   # alternating across the envelope (below)
     methods = [None] * len(tm)
     for _ in range(max_iter):
-        todo = [k for k in range(len(tm)) if not done[k]]
+        todo = [k for k in range(len(tm)) if not (done[k] or stopped[k])]
         if not todo:
             break
         trial = []
@@ -284,13 +285,18 @@ def solve_torque_capacity(tc: dict, model, base: dict, designs: list[Design], ta
             scene = apply_design(base, p)
             trial.append(Design(p, scene, design_id(scene)))
         for k, r in zip(todo, model.predict(trial)):
+            flips[k] += methods[k] is not None and r.method != methods[k]
             methods[k], life = r.method, getattr(r, col)
             if not r.valid or not life:
                 done[k], methods[k] = True, f"invalid at T_max: {r.reason}"
                 continue
             ratio = life / target.value
             done[k] = abs(ratio - 1.0) <= rtol
-            if not done[k]:
+            if flips[k] >= 2 and not done[k]:
+                # the steps crossed the gear surrogate's envelope and back (two models, two lives): the fixed
+                # point alternates between them and never converges; stopped here, unconverged, this model's T
+                stopped[k] = True
+            elif not done[k]:
                 tm[k] = tm[k] * ratio
     n_out = sum(1 for x in methods if x != model.method)
     return {**tc, "max_torque_n_mm": tm, "converged": done, "method_at_max_torque": methods,
@@ -299,7 +305,9 @@ def solve_torque_capacity(tc: dict, model, base: dict, designs: list[Design], ta
                     "re-checked at T_max" + ("" if tc["grid"] else "; LHS: from the sample with the largest "
                                                                     "estimate at each value")
                     + (f"; at {n_out} values T_max lies outside the gear surrogate's envelope: there it is the "
-                       "fallback model's (method_at_max_torque)" if n_out else "")}
+                       "fallback model's (method_at_max_torque)" if n_out else "")
+                    + (f"; at {sum(stopped)} values the steps alternate across the envelope (the two models' "
+                       "lives differ there): stopped, not converged" if any(stopped) else "")}
 
 
 def verify(designs: list[Design], rows: list[DesignRow], df, best_idx, k: int, calibration, jobs: int, backend: str,
