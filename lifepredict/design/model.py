@@ -274,9 +274,14 @@ class DirectLifeModel:
         self.stats_: dict = {}   # what the last predict measured (design.json stats)
 
     def predict_full(self, designs: list[Design]) -> list[tuple]:
+        from lifepredict.design.runner import local_or_workers
+
         cal = self.calibration.to_dict()
+        # a few direct runs (the verification of the best 3: ~0.5 s each) stay in this process; FE: minutes each
+        n_jobs, backend, address = local_or_workers(len(designs) * (60.0 if self.fe else 0.5), self.n_jobs,
+                                                    self.backend, self.dask_address)
         return parallel_map(_cached_direct, [(d, cal, self.cache_dir, self.fe) for d in designs],
-                            self.n_jobs, self.backend, "direct simulation", self.progress, self.dask_address)
+                            n_jobs, backend, "direct simulation", self.progress, address)
 
     def predict(self, designs: list[Design]) -> list[DesignRow]:
         return [r[0] for r in self.predict_full(designs)]
