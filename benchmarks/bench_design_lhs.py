@@ -27,11 +27,31 @@ path treats them as it treats the module (no mesh pass per torque or speed). The
 torque and speed sampled as well (measured before that rule, same code path): 10 000 designs 50.7 s
 cold, 16.0 s warm.
 
-Measured (issue 23, branch des23, 1 000 designs, --jobs 2, seconds; "before" = ab7ac44, the
-code at the start of that work, run with this script; the box shared with 2-3 other helpers'
-FE runs, load average given; two runs each, interleaved before / after):
+Measured (issue 23, branch des23, 1 000 designs, --jobs 2; "before" = ab7ac44, the code at the
+start of that work, run with this script through PYTHONPATH):
 
-MEASURED_TABLE
+Wall seconds, CPU seconds in parentheses where measured (the CLI: the command and the workers it
+waited for; run_design: this process, so a lower bound where the old code ran on workers: those
+rows are left without it). 50 h: no design meets the target (no recommendation); 5 h: 249 of 1 000
+feasible, so a recommendation, its sensitivities, the torque capacity solved on the surrogate and
+the verification of the 3 best against the direct simulation. Cold: new result cache; warm: the
+same cache (no mesh pass). Runs interleaved before / after on this 2-core box shared with 2-3 other
+helpers' FE runs (load average 2-7 on 2 cores: wall up to 2x CPU).
+
+| code | run (UTC) | load avg | CLI 50 h cold | CLI 50 h warm | CLI 5 h cold | CLI 5 h warm | run_design 50 h cold | 50 h warm | 5 h cold | 5 h warm |
+|---|---|---|---|---|---|---|---|---|---|---|
+| before (ab7ac44) | 20:46 | 5.7-6.6 | 51.0 | 19.1 | 82.8 | 19.6 | 42.9 | 7.1 | 82.0 | 10.9 |
+| before | 20:53 | 5.9-7.0 | 32.9 | 15.7 | 110.7 | 19.7 | 33.7 | 3.7 | 56.9 | 7.8 |
+| before | 21:03 | 4.3-4.8 | 33.0 | 15.3 | 77.6 | 17.8 | 24.7 | 4.5 | 57.3 | 7.5 |
+| before | 21:09 | 3.1-3.2 | 20.5 (20.6) | 6.0 (6.9) | 37.8 (46.5) | 13.1 (12.6) | 24.7 | 4.0 | 26.8 | 5.4 |
+| before | 21:14 | 2.8-2.9 | 22.8 (22.4) | 7.7 (7.4) | 48.0 (47.5) | 10.9 (11.2) | 36.2 | 6.6 | 63.5 | 5.3 |
+| after (2f25cfd: no in-process rule for the verification's direct runs yet) | 20:51 | 5.9-6.6 | 11.0 | 7.8 | 23.6 | 14.5 | 10.2 | 6.0 | 15.2 | 7.5 |
+| after (8413ee0, final code) | 20:58 | 4.3-6.7 | 9.0 | 8.6 | 20.5 | 11.0 | 9.8 | 5.3 | 14.1 | 5.6 |
+| after (final) | 21:01 | 4.3-4.8 | 11.6 | 9.4 | 15.9 | 9.1 | 10.6 | 5.0 | 15.8 | 7.0 |
+| after (final) | 21:08 | 2.6-3.2 | **8.1** (6.0) | 6.8 (5.1) | **13.5** (9.8) | 7.4 (5.4) | 4.6 (4.6) | 2.7 (2.7) | 11.1 (11.0) | 6.7 (5.1) |
+| after (final) | 21:12 | 1.9-2.8 | **10.0** (6.4) | 6.9 (4.7) | 18.9 (12.0) | 11.2 (7.4) | 10.8 (7.6) | 4.2 (2.9) | 13.9 (8.9) | 5.8 (4.0) |
+
+(docs/performance.md, "design of 1 000 designs": what changed and where the time went.)
 """
 from __future__ import annotations
 
