@@ -1,19 +1,20 @@
 """FE flank wear life against the number of FE mesh positions per base pitch (run time vs error).
 
     python benchmarks/bench_gear_fe_positions.py [--cases 4 8 18] [--scenes GEAR.toml ...] [--positions 12 24 48]
-        [--mesh-size 0.15] [--lean] [--allowable MM] [--winkler]
+        [--mesh-size 0.15] [--allowable MM] [--winkler] [--deposit nominal|band|contact] [--controller rates|profile]
 
 The cases are design points of the gear surrogate's held-out FE design (the shipped card's
 ``provenance.holdout_parts``), each run as in the surrogate sweep (1 mm module, tol 0.05) with
 ``n_positions`` FE solves per mesh pass; ``--scenes``: also every stage of these scene files
 (their own module, material and kD of 1e-8 to their allowable wear). Prints per run the life in wear time tau (eq. 8.29),
 its change against the finest run, the worn load curve's roughness (``fe_wear.load_roughness``,
-the resolution check; > ROUGHNESS_LIMIT: not resolved) and the wall time. Measured on this box
-(docs/fe_wear.md, "Resolution in mesh positions"; docs/performance.md, "FE flank wear: positions").
-Each run at a fixed position count (adaptive positions off). ``--lean``: the position models drop
-what only the root stress needs (the factorised sectors; the wear needs the condensed compliance
-only), so 24-48 positions fit in memory before the bounded-memory models land. ``--winkler``:
-also the direct (Winkler) simulation's life and the FE/Winkler ratio.
+the resolution check; > ROUGHNESS_LIMIT: not resolved), the wall time and the peak resident memory of
+the process so far. Measured on this box (docs/fe_wear.md, "Resolution in mesh positions";
+docs/performance.md, "FE flank wear: positions"). Each run at a fixed position count (adaptive
+positions off), with the default deposit and jump control of ``FEMeshWear`` / ``simulate_fe_wear``
+unless ``--deposit`` / ``--controller`` are given. ``--lean`` is kept for old command lines: the
+position models are condensed (contact operator only) by default since issue 21 item 5.
+``--winkler``: also the direct (Winkler) simulation's life and the FE/Winkler ratio.
 """
 from __future__ import annotations
 
@@ -31,20 +32,17 @@ def main(argv=None) -> int:
     ap.add_argument("--lean", action="store_true")
     ap.add_argument("--allowable", type=float, default=None, help="allowable wear [mm] of the --scenes runs")
     ap.add_argument("--winkler", action="store_true")
+    ap.add_argument("--deposit", default=None, help="FEMeshWear deposit (default: FEMeshWear's)")
+    ap.add_argument("--controller", default=None, help="simulate_fe_wear controller (default: its own)")
     args = ap.parse_args(argv)
+    import resource
 
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT, FEMeshWear, simulate_fe_wear
     from lifepredict.gears.wear import simulate_wear
 
-    class LeanFEMeshWear(FEMeshWear):
-        def _build(self, xi, zone, mesh_size):
-            model = super()._build(xi, zone, mesh_size)
-            model.root_stress = lambda f, mu: {}
-            for body in model.bodies.values():
-                body.factor = body.k = body.sector = body.scalar = None
-            return model
-
-    cls = LeanFEMeshWear if args.lean else FEMeshWear
+    cls = FEMeshWear
+    fe_opts = {"deposit": args.deposit} if args.deposit else {}
+    sim_opts = {"controller": args.controller} if args.controller else {}
     from lifepredict.gears.surrogate_build import design_from_parts, shipped_card_path
     from lifepredict.gears.surrogate_doe import case_of
 
@@ -70,13 +68,14 @@ def main(argv=None) -> int:
         rows = []
         for n in sorted(args.positions):
             t0 = time.perf_counter()
-            fw = cls(scene, st, n_positions=n, mesh_size=args.mesh_size)
-            h = simulate_fe_wear(scene, st, kd, allow, tol=tol, model=fw)
+            fw = cls(scene, st, n_positions=n, mesh_size=args.mesh_size, **fe_opts)
+            h = simulate_fe_wear(scene, st, kd, allow, tol=tol, model=fw, **sim_opts)
             wall = time.perf_counter() - t0
             tau = kd * st.load_n_mm * st.meshes_per_input_rev1 * h.life_revolutions / m
+            rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6
             rows.append((n, tau, h.load_roughness, wall, len(h.passes)))
-            print(f"  {label}: {n} positions: tau {tau:.5g}, roughness {h.load_roughness:.3f}, {wall:.1f} s",
-                  flush=True)
+            print(f"  {label}: {n} positions: tau {tau:.5g}, roughness {h.load_roughness:.3f}, {wall:.1f} s, "
+                  f"peak RSS {rss:.2f} GB", flush=True)
             del fw, h
         finest = rows[-1][1]
         ratio = ""

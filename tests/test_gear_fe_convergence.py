@@ -30,7 +30,7 @@ def fw():
 def passes(fw):
     n = fw.grids[0].s_mm.size
     out = {}
-    for dep in ("nominal", "contact"):
+    for dep in ("nominal", "contact", "band"):
         fw.deposit = dep
         out[dep] = fw.mesh_pass(np.zeros(n), np.zeros(n))
     fw.deposit = "contact"
@@ -48,6 +48,23 @@ def test_contact_following_volume_is_archard(fw, passes):
     # traverse quadrature (step <= b/8, cuts and pitch point inserted): measured 2e-5
     for rate, grid in zip((mp.rate1, mp.rate2), fw.grids):
         assert flank_volume(rate, grid) == pytest.approx(ref, rel=0.005)
+
+
+def test_elliptic_band_keeps_the_volume_and_the_pointwise_rate(fw, passes):
+    """``deposit="band"``: the swept band is the elliptic profile of each FE sample's centroid and second
+    moment (gears.fe_deposit.band_samples(elliptic=True)). Same volume contract as the FE band (each slice
+    normalised: 0.5 %), and in the double-contact zones away from cuts, ends and pitch point the pointwise
+    rate kD P |vs| / v1 to O(b/rho) ~ 0.02 (2 %, as the FE band)."""
+    mp = passes["band"]
+    ref = fw.volume_per_mesh(mp)
+    for rate, grid in zip((mp.rate1, mp.rate2), fw.grids):
+        assert flank_volume(rate, grid) == pytest.approx(ref, rel=0.005)
+    g = fw.geom
+    rho = fw.grids[0].rho_mm
+    pb = g.base_pitch_mm
+    sel = (((rho > g.xi_start_mm + 0.6) & (rho < g.xi_end_mm - pb - 0.5))
+           | ((rho > g.xi_start_mm + pb + 0.5) & (rho < g.xi_end_mm - 0.5)))
+    np.testing.assert_allclose(mp.rate1[sel], passes["nominal"].rate1[sel], rtol=0.02)
 
 
 def test_pitch_point_wear_is_the_swept_band(fw, passes):

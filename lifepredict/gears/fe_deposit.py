@@ -50,23 +50,34 @@ class BandSamples:
     signs: tuple = (1.0, 1.0)
 
 
-def band_samples(xi, t_list, p_list, half_widths, signs=(1.0, 1.0), n_u: int = 257) -> BandSamples:
-    """Centre every sampled pair's FE pressure p(t) on its centroid and resample it on one common grid."""
+def band_samples(xi, t_list, p_list, half_widths, signs=(1.0, 1.0), n_u: int = 257,
+                 elliptic: bool = False) -> BandSamples:
+    """Centre every sampled pair's FE pressure p(t) on its centroid and resample it on one common grid.
+
+    ``elliptic``: the band of each sample is the elliptic (Hertz) profile of the same centroid and the
+    same second moment (half width b_e = 2 sqrt(var)) instead of the FE profile itself: the envelope
+    that moves with the contact, without the pressure features a worn flank fixes at its own points
+    (``deposit="band"`` of ``FEMeshWear``; docs/fe_wear.md)."""
     xi = np.asarray(xi, dtype=float)
     order = np.argsort(xi)
-    cents, spans = [], []
+    cents, spans, widths = [], [], []
     for t, p in zip(t_list, p_list):
         p = np.clip(np.asarray(p, dtype=float), 0.0, None)
+        t = np.asarray(t, dtype=float)
         tot = float(p.sum())
         c = float(np.sum(p * t) / tot) if tot > 0 else 0.0
         cents.append(c)
+        widths.append(2.0 * float(np.sqrt(np.sum(p * (t - c) ** 2) / tot)) if tot > 0 else 0.0)
         on = p > 0
-        spans.append(float(np.max(np.abs(np.asarray(t)[on] - c))) if np.any(on) else 0.0)
-    half = max(max(spans) * 1.05, 1e-9)
+        spans.append(float(np.max(np.abs(t[on] - c))) if np.any(on) else 0.0)
+    half = max(max(spans + (widths if elliptic else [])) * 1.05, 1e-9)
     u = np.linspace(-half, half, n_u)
     shape = np.zeros((len(t_list), n_u))
     for j, (t, p) in enumerate(zip(t_list, p_list)):
-        shape[j] = np.interp(u, np.asarray(t) - cents[j], np.clip(p, 0.0, None), left=0.0, right=0.0)
+        if elliptic:
+            shape[j] = np.sqrt(np.clip(1.0 - (u / max(widths[j], 1e-300)) ** 2, 0.0, None)) * float(np.max(p))
+        else:
+            shape[j] = np.interp(u, np.asarray(t) - cents[j], np.clip(p, 0.0, None), left=0.0, right=0.0)
     return BandSamples(xi[order], np.array(cents)[order], u, shape[order], np.asarray(half_widths)[order],
                        tuple(float(x) for x in signs))
 
@@ -158,8 +169,11 @@ def contact_following_rates(geom, omega1_rad_s: float, grids, bands: BandSamples
     g1, g2 = grids
     signs = bands.signs
     if step_mm is None:
-        b_min = float(np.min(bands.half_width_mm[bands.half_width_mm > 0])) if np.any(bands.half_width_mm > 0) \
-            else geom.path_length_mm / 400
+        # the narrowest band of a pair that carries load (a pair just touching at an entry has b -> 0, which
+        # would refine the traverse without bound): half widths below 1/10 of the median are not resolved
+        hw = bands.half_width_mm[bands.half_width_mm > 0]
+        hw = hw[hw >= 0.1 * np.median(hw)] if hw.size else hw
+        b_min = float(np.min(hw)) if hw.size else geom.path_length_mm / 400
         rate_max = max(geom.xi_end_mm / geom.rb1_mm,
                        float(np.max(geom.rho2_mm(np.array([geom.xi_start_mm, geom.xi_end_mm])))) / geom.rb2_mm)
         step_mm = min(b_min / 8.0 / rate_max, geom.path_length_mm / 200)

@@ -187,8 +187,8 @@ class FEMeshWear:
         from fem.tooth_condensed import WEAR_FILLET_REL
 
         self.h_fillet_rel = WEAR_FILLET_REL if h_fillet_rel is None else h_fillet_rel
-        if deposit not in ("contact", "nominal", "centroid"):
-            raise InputError(f"deposit must be 'contact', 'nominal' or 'centroid', got {deposit!r}")
+        if deposit not in ("contact", "band", "nominal", "centroid"):
+            raise InputError(f"deposit must be 'contact', 'band', 'nominal' or 'centroid', got {deposit!r}")
         self.deposit = deposit
         if n_nodes is None:
             # flank grid fine enough to resolve the contact band: spacing <= b/4 (b at the pitch point load)
@@ -313,12 +313,12 @@ class FEMeshWear:
         r1s = xi
         r2s = g.rho2_mm(xi)
         vs = omega * xi - omega * g.speed_ratio * r2s
-        if self.deposit in ("contact", "centroid"):
+        if self.deposit in ("contact", "band", "centroid"):
             from lifepredict.gears.fe_deposit import band_samples, centroid_point_rates, contact_following_rates
 
             bs = band_samples([x for x, *_ in bands], [t for _, t, _, _ in bands], [p for _, _, p, _ in bands],
-                              [b for *_, b in bands], signs=self.flank_signs)
-            follow = contact_following_rates if self.deposit == "contact" else centroid_point_rates
+                              [b for *_, b in bands], signs=self.flank_signs, elliptic=self.deposit == "band")
+            follow = centroid_point_rates if self.deposit == "centroid" else contact_following_rates
             rate1, rate2 = follow(g, omega, self.grids, bs, load_at)
         elif self.band_smoothing:
             b_at = lambda x: np.interp(x, xi, np.maximum(s[:, 3], 1e-12))   # noqa: E731  FE half width
