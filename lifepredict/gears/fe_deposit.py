@@ -72,10 +72,13 @@ def band_samples(xi, t_list, p_list, half_widths, signs=(1.0, 1.0), n_u: int = 2
         spans.append(float(np.max(np.abs(t[on] - c))) if np.any(on) else 0.0)
     half = max(max(spans + (widths if elliptic else [])) * 1.05, 1e-9)
     u = np.linspace(-half, half, n_u)
+    # a contact on one FE vertex has no second moment: its band is two steps of the common grid wide (the
+    # slice must still deposit its volume, which the sweep's normalisation needs a non-zero profile for)
+    floor = 2.0 * (u[1] - u[0])
     shape = np.zeros((len(t_list), n_u))
     for j, (t, p) in enumerate(zip(t_list, p_list)):
         if elliptic:
-            shape[j] = np.sqrt(np.clip(1.0 - (u / max(widths[j], 1e-300)) ** 2, 0.0, None)) * float(np.max(p))
+            shape[j] = np.sqrt(np.clip(1.0 - (u / max(widths[j], floor)) ** 2, 0.0, None)) * float(np.max(p))
         else:
             shape[j] = np.interp(u, np.asarray(t) - cents[j], np.clip(p, 0.0, None), left=0.0, right=0.0)
     return BandSamples(xi[order], np.array(cents)[order], u, shape[order], np.asarray(half_widths)[order],
