@@ -61,6 +61,12 @@ def test_design_on_two_workers_is_silent_with_no_progress(tmp_path):
     assert not BAR.search(r.stderr) and not python_warning_text(r.stderr), r.stderr
 
 
+def fresh_workers():
+    """Stop loky's reusable workers, so the next parallel call starts new ones."""
+    from joblib.externals.loky import get_reusable_executor
+    get_reusable_executor().shutdown(wait=True, kill_workers=True)
+
+
 def _divide_by_zero(x):
     return float(np.log(np.zeros(1))[0]) + x
 
@@ -78,8 +84,12 @@ def test_a_worker_warning_becomes_a_note_not_terminal_text(capfd):
             warnings.simplefilter("always")      # printed every time, whatever the worker printed before
             return _divide_by_zero(x)
 
+    # loky reuses its workers, and a worker writes to the stderr it was started with: one started in an
+    # earlier test writes into that test's capture, so both halves start fresh workers under this one's
+    fresh_workers()
     joblib.Parallel(n_jobs=2)(joblib.delayed(planted)(x) for x in (1.0, 2.0))
     assert python_warning_text(capfd.readouterr().err), "the planted worker warning did not reach stderr"
+    fresh_workers()
     with captured_warnings() as notes:
         out = parallel_map(planted, [(1.0,), (2.0,)], n_jobs=2)
     assert out == [-np.inf, -np.inf]
