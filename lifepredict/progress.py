@@ -122,9 +122,9 @@ def warning_note(message, category, filename: str = "", lineno: int = 0) -> str:
 
 
 @contextlib.contextmanager
-def captured_warnings():
-    """Every warning inside the block as a one-line note (``warning_note``, each once), appended to
-    the yielded list when the block ends (also when it raises)."""
+def _warnings_as_notes(note):
+    """Every warning inside the block as the one line ``note(message, category, filename, lineno)``
+    (each once), appended to the yielded list when the block ends (also when it raises)."""
     import warnings
 
     notes: list[str] = []
@@ -134,9 +134,15 @@ def captured_warnings():
             yield notes
         finally:
             for w in rec:
-                line = warning_note(w.message, w.category, w.filename, w.lineno)
+                line = note(w.message, w.category, w.filename, w.lineno)
                 if line not in notes:
                     notes.append(line)
+
+
+def captured_warnings():
+    """Every warning inside the block as a one-line note (``warning_note``, each once), appended to
+    the yielded list when the block ends (also when it raises)."""
+    return _warnings_as_notes(warning_note)
 
 
 def run_note(message, category, filename: str = "", lineno: int = 0) -> str:
@@ -149,23 +155,11 @@ def run_note(message, category, filename: str = "", lineno: int = 0) -> str:
     return f"library warning: {warning_note(message, category, filename, lineno)}"
 
 
-@contextlib.contextmanager
 def captured_run_notes():
     """Every warning inside the block as a run's note (``run_note``, each once), appended to the yielded
     list when the block ends: for the checks before a run (``design``'s plan), whose warnings are the
     page's and JSON's notes too, not only a line on the terminal."""
-    import warnings
-
-    notes: list[str] = []
-    with warnings.catch_warnings(record=True) as rec:
-        warnings.simplefilter("always")
-        try:
-            yield notes
-        finally:
-            for w in rec:
-                line = run_note(w.message, w.category, w.filename, w.lineno)
-                if line not in notes:
-                    notes.append(line)
+    return _warnings_as_notes(run_note)
 
 
 def call_capturing_warnings(fn, *args):
