@@ -43,6 +43,28 @@ def test_compare_json_has_every_column_per_design(compared, capsys):
     assert wb["volume_mm3"] / wa["volume_mm3"] == pytest.approx(1.4, rel=1e-12)
 
 
+def test_compare_gives_the_planetary_output_backlash_and_it_scales_with_the_face(compared, tmp_path):
+    """The carrier's backlash increase of each planetary design, checked by Archard's scaling: on the
+    1.4x wider face the wear at N cycles is the narrow face's at N / 1.4 (h = H(kD N P') where wear, not
+    elasticity, sets the load sharing), so design b at 0.8 h has design a's carrier backlash at 0.8 / 1.4 h.
+    Exact for the wear alone; the tooth deflection P'/c' (1/1.4 smaller on b) still enters the load
+    sharing in double contact (the backlash is a maximum over the base pitch, double contact included;
+    the life above sits in single contact and scales to 1e-9), so the scaling holds to the deflection's
+    share of the worn clearances. Measured 9e-7; 1e-4 leaves room for it and still catches a missing
+    mesh or a wrong radius (>= 10 %)."""
+    a, _, out, _ = compared
+    wb = json.loads((out / "compare.json").read_text(encoding="utf-8"))["designs"][1]
+    assert main(["compare", str(a), *CAL, "--target-hours", str(0.8 / 1.4), "--out", str(tmp_path / "a"),
+                 "--json"]) == 0
+    wa = json.loads((tmp_path / "a" / "compare.json").read_text(encoding="utf-8"))["designs"][0]
+    ca, cb = wa["at_target"]["carrier_backlash"], wb["at_target"]["carrier_backlash"]
+    assert cb["carrier_angle_arcmin"] > 0
+    assert cb["carrier_angle_arcmin"] == pytest.approx(ca["carrier_angle_arcmin"], rel=1e-4)
+    assert cb["carrier_circumferential_um"] == pytest.approx(ca["carrier_circumferential_um"], rel=1e-4)
+    page = (out / "compare.html").read_text(encoding="utf-8")
+    assert "output (carrier) backlash increase at target [arcmin]" in page and "um at the planets" in page
+
+
 def test_compare_page_passes_the_browser_check(compared, tmp_path):
     from tests.test_report_browser import render
 

@@ -61,7 +61,8 @@ def compare_one(path, calibration, target_hours: float | None = None) -> dict:
         s = precision.state_at(res, hours, "p50")
         row["at_target"] = {"hours": hours, "quantile": "p50", "model": s["model"], "beyond_life": s["beyond_life"],
                             "max_wear_um": s["max_wear_um"], "backlash_increase_um": s["backlash_increase_um"],
-                            "transmission_error_um": s["transmission_error_um"]}
+                            "transmission_error_um": s["transmission_error_um"],
+                            "carrier_backlash": s["carrier_backlash"]}
     return row
 
 

@@ -12,6 +12,14 @@ def _cell(v, sig: int = 4) -> str:
     return "&mdash;" if v is None else fmt(v, sig)
 
 
+def _carrier_cell(c: dict | None) -> str:
+    """A planetary's carrier backlash increase (``gears.precision.carrier_backlash``): the angle, and the
+    arc at the planet centres; a dash for a pair (no carrier)."""
+    if not c:
+        return "&mdash;"
+    return f"{fmt(c['carrier_angle_arcmin'], 3)} ({fmt(c['carrier_circumferential_um'], 3)} um at the planets)"
+
+
 def _column(d: dict) -> list:
     """One design's cells, in the order of ``ROWS``."""
     t, a, lim = d["target"] or {}, d["at_target"] or {}, d["limiting"]
@@ -23,13 +31,14 @@ def _column(d: dict) -> list:
             esc(f"{lim['flank']}, r = {lim['flank_position_mm']:.4g} mm"),
             f"{100 * d['window_share_inside']:.1f} %" + (" (EXTRAPOLATED)" if d["extrapolated"] else ""),
             esc(d["method"]["words"]), _cell(d["volume_mm3"]), _cell(a.get("max_wear_um")),
-            _cell(a.get("backlash_increase_um")), _cell(a.get("transmission_error_um")),
+            _cell(a.get("backlash_increase_um")), _carrier_cell(a.get("carrier_backlash")),
+            _cell(a.get("transmission_error_um")),
             "MATERIAL MISMATCH" if d.get("material_mismatch") else "&mdash;"]
 
 
 ROWS = ("life P10 / P50 / P90 [h]", "target", "margin P10", "margin P50", "limiting point", "window share inside",
         "method", "stage volume [mm^3]", "max wear at target [um]", "backlash increase at target [um]",
-        "loaded TE at target [um]", "calibration material")
+        "output (carrier) backlash increase at target [arcmin]", "loaded TE at target [um]", "calibration material")
 
 
 def render_compare(payload: dict) -> str:
