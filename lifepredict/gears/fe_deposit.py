@@ -119,14 +119,11 @@ def traverse_grid(geom, step_mm: float) -> tuple[np.ndarray, np.ndarray]:
     extra = [geom.xi_end_mm - pb, geom.xi_start_mm + pb, geom.xi_pitch_mm]
     x = np.linspace(geom.xi_start_mm, geom.xi_end_mm, n)
     x = np.unique(np.concatenate([x, [e for e in extra if geom.xi_start_mm < e < geom.xi_end_mm]]))
-    w = np.zeros_like(x)
-    d = np.diff(x)
-    w[:-1] += 0.5 * d
-    w[1:] += 0.5 * d
-    return x, w
+    return x, trapezoid_weights(x)
 
 
-def _grid_weights(s: np.ndarray) -> np.ndarray:
+def trapezoid_weights(s: np.ndarray) -> np.ndarray:
+    """Trapezoid-rule weights of the sorted points ``s``: sum(w f) = integral of the linear interpolant."""
     w = np.zeros_like(s)
     d = np.diff(s)
     w[:-1] += 0.5 * d
@@ -140,7 +137,7 @@ def _sweep(node_s: np.ndarray, centre_s: np.ndarray, sign: float, bands: BandSam
     nodes (t_n - c_q), normalised to remove ``flux[q]`` = P_q |vs_q| dt_q from the flank."""
     u = bands.u_mm
     du = u[1] - u[0]
-    wn = _grid_weights(node_s)
+    wn = trapezoid_weights(node_s)
     out = np.zeros(node_s.size)
     for q0 in range(0, flux.size, chunk):
         sl = slice(q0, q0 + chunk)

@@ -21,16 +21,8 @@ import math
 
 import numpy as np
 
-from lifepredict.errors import ConvergenceError
-from lifepredict.gears.wear import jump_history, jump_start
-
-
-def _weights(s: np.ndarray) -> np.ndarray:
-    w = np.zeros_like(s)
-    d = np.diff(s)
-    w[:-1] += 0.5 * d
-    w[1:] += 0.5 * d
-    return w
+from lifepredict.gears.fe_deposit import trapezoid_weights
+from lifepredict.gears.wear import JumpRecord, jump_start
 
 
 def jump_on_profile(rates, grids, allowable_mm: float, tol: float, max_jumps: int, *, label: str = "FE wear",
@@ -40,14 +32,14 @@ def jump_on_profile(rates, grids, allowable_mm: float, tol: float, max_jumps: in
     last pass, rejected, warnings). ``rates(h1, h2, dn) -> (rate1, rate2, pass)`` [mm/rev]; each jump
     raises the deepest wear by <= ``max_fraction`` of the allowable (>= 20 points on the wear curve)."""
     g1, g2 = grids
-    w1, w2 = _weights(g1.s_mm), _weights(g2.s_mm)
+    w1, w2 = trapezoid_weights(g1.s_mm), trapezoid_weights(g2.s_mm)
 
     def norm(a, b):
         return math.sqrt(float(np.sum(w1 * a * a) + np.sum(w2 * b * b)))
 
     h1, h2, r1, r2, first, peak, dn, dn_min = jump_start(rates, g1.s_mm.size, g2.s_mm.size, allowable_mm)
-    revs, hist1, hist2 = [0.0], [h1.copy()], [h2.copy()]
-    n_rev, rejected, warnings, last, rmax = 0.0, 0, [], first, peak
+    record = JumpRecord(h1, h2, allowable_mm, on_accept)
+    rejected, warnings, last, rmax = 0, [], first, peak
     for _ in range(max_jumps):
         dn = min(dn, max_fraction * allowable_mm / rmax)
         r1, r2, start = rates(h1, h2, dn)
@@ -62,16 +54,9 @@ def jump_on_profile(rates, grids, allowable_mm: float, tol: float, max_jumps: in
             warnings.append(f"{label} jump at its floor with profile error {err:.2g} > tol {tol:g}")
         h1, h2, last = t1, t2, mp
         rmax = max(s1.max(), s2.max(), r1.max(), r2.max())
-        n_rev += dn
-        revs.append(n_rev)
-        hist1.append(h1.copy())
-        hist2.append(h2.copy())
-        if on_accept is not None:
-            on_accept(dn, start, n_rev, h1, h2)
-        if max(h1.max(), h2.max()) >= allowable_mm:
+        if record.accept(dn, start, h1, h2):
             break
         dn *= 2.0 if err <= 0 else min(2.0, 0.9 * math.sqrt(tol / err))
     else:
-        raise ConvergenceError(f"{label} did not reach {allowable_mm:g} mm within {max_jumps} cycle jumps",
-                               [f"N = {r:.4g}" for r in revs[-5:]])
-    return (*jump_history(revs, hist1, hist2, allowable_mm), first, last, rejected, warnings)
+        raise record.not_reached(label, max_jumps)
+    return (*record.history(), first, last, rejected, warnings)

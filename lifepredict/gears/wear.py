@@ -451,13 +451,36 @@ def jump_start(rates, n1: int, n2: int, allowable_mm: float) -> tuple:
     return h1, h2, r1, r2, first, peak, 0.02 * allowable_mm / peak, 1e-6 * allowable_mm / peak
 
 
-def jump_history(revs, hist1, hist2, allowable_mm: float) -> tuple:
-    """(revolutions, h1 history, h2 history, life): the accepted jumps as arrays and the revolutions
-    at which the deepest wear reaches ``allowable_mm`` (linear between the jumps)."""
-    revs = np.array(revs)
-    hh1, hh2 = np.array(hist1), np.array(hist2)
-    hmax = np.maximum(hh1.max(axis=1), hh2.max(axis=1))
-    return revs, hh1, hh2, float(np.interp(allowable_mm, hmax, revs))
+class JumpRecord:
+    """The accepted jumps of a cycle-jump controller (``jump_to_allowable``, ``gears.fe_jump.
+    jump_on_profile``): revolutions and both flanks' profiles from the unworn start."""
+
+    def __init__(self, h1: np.ndarray, h2: np.ndarray, allowable_mm: float, on_accept=None):
+        self.revs, self.hist1, self.hist2 = [0.0], [h1.copy()], [h2.copy()]
+        self.n_rev, self.allowable_mm, self.on_accept = 0.0, allowable_mm, on_accept
+
+    def accept(self, dn: float, start, h1: np.ndarray, h2: np.ndarray) -> bool:
+        """Record an accepted jump of ``dn`` revolutions from ``start`` (the pass it began on), call
+        ``on_accept(dn, start, n_rev, h1, h2)``; True once the deepest wear reaches the allowable."""
+        self.n_rev += dn
+        self.revs.append(self.n_rev)
+        self.hist1.append(h1.copy())
+        self.hist2.append(h2.copy())
+        if self.on_accept is not None:
+            self.on_accept(dn, start, self.n_rev, h1, h2)
+        return max(h1.max(), h2.max()) >= self.allowable_mm
+
+    def not_reached(self, label: str, max_jumps: int) -> ConvergenceError:
+        return ConvergenceError(f"{label} did not reach {self.allowable_mm:g} mm within {max_jumps} cycle jumps",
+                                [f"N = {r:.4g}" for r in self.revs[-5:]])
+
+    def history(self) -> tuple:
+        """(revolutions, h1 history, h2 history, life): the accepted jumps as arrays and the revolutions
+        at which the deepest wear reaches the allowable (linear between the jumps)."""
+        revs = np.array(self.revs)
+        hh1, hh2 = np.array(self.hist1), np.array(self.hist2)
+        hmax = np.maximum(hh1.max(axis=1), hh2.max(axis=1))
+        return revs, hh1, hh2, float(np.interp(self.allowable_mm, hmax, revs))
 
 
 def jump_to_allowable(rates, n_nodes: int, allowable_mm: float, tol: float, max_jumps: int, *,
@@ -477,8 +500,8 @@ def jump_to_allowable(rates, n_nodes: int, allowable_mm: float, tol: float, max_
     Returns (revolutions, h1 history, h2 history, life, first pass, last pass, rejected, warnings).
     """
     h1, h2, r1, r2, first, peak, dn, dn_min = jump_start(rates, n_nodes, n_nodes, allowable_mm)
-    revs, hist1, hist2 = [0.0], [h1.copy()], [h2.copy()]
-    n_rev, rejected, warnings, last, rmax = 0.0, 0, [], first, peak
+    record = JumpRecord(h1, h2, allowable_mm, on_accept)
+    rejected, warnings, last, rmax = 0, [], first, peak
     for _ in range(max_jumps):
         dn = min(dn, 0.05 * allowable_mm / rmax)
         start = last
@@ -498,19 +521,12 @@ def jump_to_allowable(rates, n_nodes: int, allowable_mm: float, tol: float, max_
         if not implicit:
             r1, r2 = s1, s2
         rmax = max(s1.max(), s2.max())
-        n_rev += dn
-        revs.append(n_rev)
-        hist1.append(h1.copy())
-        hist2.append(h2.copy())
-        if on_accept is not None:
-            on_accept(dn, start, n_rev, h1, h2)
-        if max(h1.max(), h2.max()) >= allowable_mm:
+        if record.accept(dn, start, h1, h2):
             break
         dn *= min(2.0, 0.9 * tol / max(err, 1e-12)) if err > 0 else 2.0
     else:
-        raise ConvergenceError(f"{label} did not reach {allowable_mm:g} mm within {max_jumps} cycle jumps",
-                               [f"N = {r:.4g}" for r in revs[-5:]])
-    return (*jump_history(revs, hist1, hist2, allowable_mm), first, last, rejected, warnings)
+        raise record.not_reached(label, max_jumps)
+    return (*record.history(), first, last, rejected, warnings)
 
 
 def simulate_wear(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa: float,
