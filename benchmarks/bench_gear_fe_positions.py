@@ -2,6 +2,7 @@
 
     python benchmarks/bench_gear_fe_positions.py [--cases 4 8 18] [--scenes GEAR.toml ...] [--positions 12 24 48]
         [--mesh-size 0.15] [--allowable MM] [--winkler] [--deposit nominal|band|contact] [--controller rates|profile]
+        [--gap pair|profile]
 
 The cases are design points of the gear surrogate's held-out FE design (the shipped card's
 ``provenance.holdout_parts``), each run as in the surrogate sweep (1 mm module, tol 0.05) with
@@ -34,6 +35,7 @@ def main(argv=None) -> int:
     ap.add_argument("--winkler", action="store_true")
     ap.add_argument("--deposit", default=None, help="FEMeshWear deposit (default: FEMeshWear's)")
     ap.add_argument("--controller", default=None, help="simulate_fe_wear controller (default: its own)")
+    ap.add_argument("--gap", default=None, help="FEMeshWear gap offset, pair|profile (default: FEMeshWear's)")
     args = ap.parse_args(argv)
     import resource
 
@@ -42,6 +44,8 @@ def main(argv=None) -> int:
 
     cls = FEMeshWear
     fe_opts = {"deposit": args.deposit} if args.deposit else {}
+    if args.gap:
+        fe_opts["gap"] = args.gap
     sim_opts = {"controller": args.controller} if args.controller else {}
     from lifepredict.gears.surrogate_build import design_from_parts, shipped_card_path
     from lifepredict.gears.surrogate_doe import case_of

@@ -79,5 +79,6 @@ def test_fe_band_pressure_converges(runs):
     tol = slope * spacing / ps.max()
     assert 0.0 < tol < 0.15
     assert fe12.last.p_max_mpa.max() == pytest.approx(fe6.last.p_max_mpa.max(), rel=tol)
-    # the raw per-node FE maximum is no such quantity (it is 3-5 x the band pressure on this worn flank)
-    assert fe6.last.p_max_raw_mpa.max() > 2 * fe6.last.p_max_mpa.max()
+    # (the raw per-node FE maximum is not such a check: with the default pair gap offset the FE contact keeps
+    # the unworn curvature, so it is the FE pressure of the pair load on the unworn flanks, not the worn band's;
+    # with gap="profile" it was 3-5 x the band pressure on this flank, docs/fe_wear.md)

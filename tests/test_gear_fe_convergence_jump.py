@@ -20,7 +20,9 @@ def test_jumps_are_the_same_whatever_the_position_count():
     st = scene.stages[0]
     runs = {}
     for n in (4, 8):
-        m = FEMeshWear(scene, st, n_positions=n, zone=4.0, mesh_size=0.3, deposit="contact")
+        # the contact-following deposit on the worn gap (gap="profile"): the case whose moving contact made the
+        # rate-controlled jump stall (docs/fe_wear.md); the profile control must carry it alike at 4 and 8
+        m = FEMeshWear(scene, st, n_positions=n, zone=4.0, mesh_size=0.3, deposit="contact", gap="profile")
         h = simulate_fe_wear(scene, st, 1e-8, 0.001, model=m, controller="profile")
         runs[n] = (np.array([d for d, _ in h.passes]), h.life_revolutions)
         del m, h            # one set of position models at a time (memory)

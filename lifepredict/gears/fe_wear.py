@@ -5,9 +5,15 @@ Fast scale (one mesh): plane-strain tooth-pair FE (fem/tooth_contact.py) at ``n_
 positions xi_j of the reference pair spread over ONE base pitch; every engaged pair k of the
 model at xi_j is the reference pair at xi_j + k p_b (all teeth wear alike), so the models
 sample the whole path of contact. The condensed compliance of each position is built once;
-the worn flanks enter every later solve as a GAP OFFSET h1(rho1(t)) + h2(rho2(t)) at the
-contact candidates (t the tangent coordinate, rho_i(t) = rho_i + s_i (rb_i/rho_i) t the
-flank point there). Gap offset, not worn geometry: the allowable wear (micrometres) is
+the worn flanks enter every later solve as a GAP OFFSET of each pair: by default (``gap="pair"``)
+the worn depth of both flanks at the pair's nominal contact point, h1(rho1) + h2(rho2), uniform over
+its contact candidates -- the pair's worn clearance, where its wear is deposited. ``gap="profile"``
+(before issue 21's convergence study) offsets every candidate by h1(rho1(t)) + h2(rho2(t)) (t the
+tangent coordinate, rho_i(t) = rho_i + s_i (rb_i/rho_i) t the flank point there): the FE then carries
+the pair where its worn gap is smallest, R dh/ds off the nominal point, while the nominal deposit puts
+its wear at the nominal point; once that offset exceeds half the position spacing the pair loads of
+neighbouring positions alternate and the alternation grows with wear and with the position count
+(docs/fe_wear.md, "Why the FE must carry a pair where its wear goes"). Gap offset, not worn geometry: the allowable wear (micrometres) is
 1e-3..1e-2 of the tooth, so the structural compliance does not change, while the contact
 sees the full offset exactly; re-meshing the worn profile would only move nodes by the
 wear depth (the worn-vs-offset difference on the FE pin-on-disc was 0.2-0.7 %, docs/fe_wear.md)
@@ -173,7 +179,7 @@ class FEMeshWear:
     def __init__(self, scene, stage, n_positions: int = FE_POSITIONS_DEFAULT, mesh_size: float = 0.15, zone: float = 4.0,
                  friction: float = 0.0, n_nodes: int | None = None, band_smoothing: bool = False,
                  deposit: str = "nominal", progress=None, condensed: bool = True, h_fillet_rel: float | None = None,
-                 kd_law=None):
+                 kd_law=None, gap: str = "pair"):
         from fem.tooth_contact import ToothContactModel
 
         self.scene, self.stage = scene, stage
@@ -194,6 +200,11 @@ class FEMeshWear:
         if deposit not in ("contact", "band", "nominal", "centroid"):
             raise InputError(f"deposit must be 'contact', 'band', 'nominal' or 'centroid', got {deposit!r}")
         self.deposit = deposit
+        if gap not in ("pair", "profile"):
+            raise InputError(f"gap must be 'pair' or 'profile', got {gap!r}")
+        # "pair": each pair's worn clearance at its nominal contact point (where the deposit puts its wear);
+        # "profile": the worn profile point by point across the candidates (the contact follows the worn gap)
+        self.gap = gap
         if n_nodes is None:
             # flank grid fine enough to resolve the contact band: spacing <= b/4 (b at the pitch point load)
             from lifepredict.physics.hertz import line_contact
@@ -284,6 +295,9 @@ class FEMeshWear:
         g1, g2 = self.grids
         off = np.zeros(model.t_v.size)
         for ip, (r1, r2) in enumerate(model._flank_map):
+            if self.gap == "pair":    # the flank points at t = 0: rho1 = x, rho2 (``_flank_map``)
+                _, x, _, _, _, rho2 = model.points[ip]
+                r1, r2 = np.array([x]), np.array([rho2])
             off[model.pair_slices_v[ip]] = g1.at_rho(h1, r1) + g2.at_rho(h2, r2)
         comp = None
         if implicit:
