@@ -2,8 +2,8 @@
 textbook steel spur pair (tests/data/spur_steel_m1_z20_40.toml), the default deposit and jump control.
 
 Reference: the same FE history at twice the positions (a converged finer run). Measured (docs/performance.md,
-"FE flank wear: positions"): 12 -> 24 positions +0.29 % (to 10 um, kD 1e-8), resolved at both (roughness
-0.026 / 0.009). Own module so that no other position models are alive meanwhile (memory), slow (~40 s).
+"FE flank wear: positions"): 12 -> 24 positions -0.05 % (to 10 um, kD 1e-8), resolved at both (roughness
+0.011 / 0.003; with the worn-profile gap offset of before +0.29 %, 0.026 / 0.009). Own module so that no other position models are alive meanwhile (memory), slow (~40 s).
 """
 from pathlib import Path
 
@@ -28,5 +28,5 @@ def test_steel_pair_life_changes_at_most_one_percent_from_n_to_2n():
         del fw, h            # one set of position models at a time
     (life_n, ok_n), (life_2n, ok_2n) = runs.values()
     assert ok_n and ok_2n                      # the resolution check passes at both counts
-    # the issue's target: <= 1 % from N to 2N at the default N (measured +0.29 %)
+    # the issue's target: <= 1 % from N to 2N at the default N (measured -0.05 %)
     assert life_2n == pytest.approx(life_n, rel=0.01)

@@ -4,9 +4,9 @@
 Scene: tests/data/fe_convergence/spur_si3n4_z20_50_light.toml (allowable / deflection = 1125). Reference:
 ``gears.wear.simulate_wear``, the independent direct model (its load sharing is the quasi-steady wear
 sharing P_k ~ 1/A_k, its pressure the Winkler band pressure; the FE's are the FE contact's and the same
-band-pressure function on the FE loads, gears/fe_band.py). At the default 12 positions; measured: life
--0.002 %, and at 24 positions -2.8 % (a wave at the position spacing grows there: docs/fe_wear.md), so this
-is the default's agreement, not a converged-in-positions claim. Fast (~15 s).
+band-pressure function on the FE loads, gears/fe_band.py). At the default 12 positions; measured with the
+default pair gap offset: life -0.01 % (-0.02 % at 24, +0.00 % at 48 positions: converged; with the worn-profile
+gap offset of before, -2.8 % at 24 and -19 % at 48, docs/fe_wear.md). Fast (~15 s).
 """
 from pathlib import Path
 
