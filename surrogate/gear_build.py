@@ -70,6 +70,23 @@ def holdout_summary(hold: pd.DataFrame) -> dict:
             "max_abs_life_error": float(err.max()), "coverage": float(hold["covered"].mean())}
 
 
+def holdout_by_regime(hold: pd.DataFrame) -> list[dict]:
+    """``holdout_summary`` per regime of the held-out runs: mesh kind (external / internal), decade of the
+    allowable wear over the load group (10^k .. 10^(k+1)), one or two materials. Rows without the regime
+    columns (a card of before) give one regime "all"."""
+    if not {"internal", "wear_over_load", "two_materials"} <= set(hold.columns) or hold.empty:
+        return [{"regime": "all", **holdout_summary(hold)}] if len(hold) else []
+    decade = np.floor(np.log10(hold["wear_over_load"].to_numpy(float))).astype(int)
+    keys = pd.DataFrame({"mesh": np.where(hold["internal"].astype(bool), "internal", "external"),
+                         "decade": decade, "materials": np.where(hold["two_materials"].astype(bool), 2, 1)})
+    out = []
+    for (mesh, dec, mat), idx in keys.groupby(["mesh", "decade", "materials"], sort=True).groups.items():
+        out.append({"regime": f"{mesh}, wear/load 1e{dec}..1e{dec + 1}, {mat} material{'s' if mat == 2 else ''}",
+                    "mesh": str(mesh), "wear_over_load_decade": [10.0 ** dec, 10.0 ** (dec + 1)],
+                    "materials": int(mat), **holdout_summary(hold.loc[idx])})
+    return out
+
+
 def model_card(model: GearWearSurrogate, model_name: str, *, provenance: dict, winkler_runs: int,
                hold: pd.DataFrame, unresolved_hold: pd.DataFrame | None, named_cases: list, timing_s: dict) -> dict:
     """The model card written beside the model: what it was trained on (``provenance``: the build's,
@@ -78,7 +95,7 @@ def model_card(model: GearWearSurrogate, model_name: str, *, provenance: dict, w
             "design_space": model.design_space_, "band_sigma": model.band_sigma,
             "band_scale": model.band_scale_, "band_scale_by_mesh": dict(model.band_scale_by_mesh_),
             "provenance": provenance,
-            "holdout": {**holdout_summary(hold),
+            "holdout": {**holdout_summary(hold), "by_regime": holdout_by_regime(hold),
                         "limiting_flank_agrees": float((hold["fe_limiting_flank"]
                                                         == hold["surrogate_limiting_flank"]).mean()),
                         "cases": hold.to_dict(orient="records"),

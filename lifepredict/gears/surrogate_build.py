@@ -68,7 +68,11 @@ def versus_fe(model: GearWearSurrogate, scene, stage, fe_life_tau: float) -> dic
             "error": pred["mean"] / fe_life_tau - 1.0, "covered": bool(pred["lo"] <= fe_life_tau <= pred["hi"]),
             "surrogate_limiting_flank": pred["flank"],
             "winkler_life_tau": float(min(groups.wear_group / d["r0"] for d in descs)),
-            "outside": "; ".join(model.envelope_violations(groups))}
+            "outside": "; ".join(model.envelope_violations(groups)),
+            # the regime of the case (card ``holdout.by_regime``): mesh kind, allowable wear over the load group
+            # (allowable / (P'/Ec)), one or two materials
+            "internal": bool(groups.internal), "wear_over_load": float(groups.wear_group / groups.load_group),
+            "two_materials": bool(groups.e_ratio != 1.0 or groups.nu_ratio != 1.0)}
 
 
 def holdout_check(model: GearWearSurrogate, fe_table: pd.DataFrame) -> pd.DataFrame:
