@@ -31,7 +31,10 @@ KD = 1e-8      # mm^2/N; the life scales as 1/kD (h(N; kD) = H(kD N)), so the co
 def _life(scene, st, n, **opts):
     fw = FEMeshWear(scene, st, n_positions=n, **opts)
     h = simulate_fe_wear(scene, st, KD, scene.allowable_wear_mm, model=fw)
-    out = (h.life_revolutions, h.resolved, h.load_roughness)
+    # the largest offset of an FE pair's pressure centroid from its nominal contact point over the history,
+    # in position spacings along the line of action (p_b / n): the shift delta / Delta of docs/fe_wear.md
+    shift = max(float(abs(mp.shift_mm).max()) for _, mp in h.passes) / (st.geometry.base_pitch_mm / n)
+    out = (h.life_revolutions, h.resolved, h.load_roughness, shift)
     del fw, h            # one set of position models at a time
     return out
 
@@ -49,8 +52,8 @@ def test_life_changes_at_most_one_percent_from_n_to_2n(scene_path, stage):
     scene = load_scene(scene_path)
     st = scene.stages[stage]
     n = FE_POSITIONS_DEFAULT
-    life_n, ok_n, _ = _life(scene, st, n)
-    life_2n, ok_2n, _ = _life(scene, st, 2 * n)
+    life_n, ok_n, *_ = _life(scene, st, n)
+    life_2n, ok_2n, *_ = _life(scene, st, 2 * n)
     assert ok_n and ok_2n                      # the resolution check passes at both counts
     # the issue's target: <= 1 % from N to 2N at the default N (measured 0.00 %, +0.01 %, -0.62 %)
     assert life_2n == pytest.approx(life_n, rel=0.01)
@@ -63,7 +66,7 @@ def test_internal_mesh_agrees_with_the_direct_simulation_and_the_profile_gap_doe
     assert scene.allowable_wear_mm > 100 * st.load_n_mm / st.mesh_stiffness_n_mm2
     direct = simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2, KD,
                            (st.meshes_per_input_rev1, st.meshes_per_input_rev2), scene.allowable_wear_mm)
-    life_pair, ok_pair, _ = _life(scene, st, 2 * FE_POSITIONS_DEFAULT)
+    life_pair, ok_pair, _, shift_pair = _life(scene, st, 2 * FE_POSITIONS_DEFAULT)
     assert ok_pair
     # the issue's 3 % (measured -0.09 %): where wear, not elasticity, sets the sharing the converged FE
     # must give the direct simulation's life
@@ -71,6 +74,11 @@ def test_internal_mesh_agrees_with_the_direct_simulation_and_the_profile_gap_doe
     # the cure bites: the FE contact following the worn gap while the wear goes to the nominal point
     # alternates the pair loads (roughness 3.4 against the limit 0.2) and loses a fifth of the life
     # (measured -23 %); 10 % is far outside the converged runs' < 1 % and far inside the measured loss
-    life_prof, ok_prof, rough_prof = _life(scene, st, 2 * FE_POSITIONS_DEFAULT, gap="profile")
+    life_prof, ok_prof, rough_prof, shift_prof = _life(scene, st, 2 * FE_POSITIONS_DEFAULT, gap="profile")
     assert not ok_prof and rough_prof > 1.0
     assert life_prof < 0.9 * life_pair
+    # and for the reason docs/fe_wear.md gives: the load/deposit shift's odd-even gain 1 - 2 delta/Delta turns
+    # negative beyond half a spacing. Worn-profile gap: the FE contact moved 2.4 spacings off the deposit
+    # point (measured 29 um at 12.3 um spacing); pair gap: only the FE's elastic offset (0.05 spacings)
+    assert shift_prof > 0.5
+    assert shift_pair < 0.25
