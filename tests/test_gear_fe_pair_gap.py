@@ -15,6 +15,7 @@ Own module so that no other position models are alive meanwhile (memory); slow (
 """
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from lifepredict.gears.fe_wear import FEMeshWear, simulate_fe_wear
@@ -34,7 +35,7 @@ def _life(scene, st, n, **opts):
     # the largest offset of an FE pair's pressure centroid from its nominal contact point over the history,
     # in position spacings along the line of action (p_b / n): the shift delta / Delta of docs/fe_wear.md
     shift = max(float(abs(mp.shift_mm).max()) for _, mp in h.passes) / (st.geometry.base_pitch_mm / n)
-    out = (h.life_revolutions, h.resolved, h.load_roughness, shift)
+    out = (h.life_revolutions, h.resolved, h.load_roughness, shift, np.array([dn for dn, _ in h.passes]))
     del fw, h            # one set of position models at a time
     return out
 
@@ -52,11 +53,15 @@ def test_life_changes_at_most_one_percent_from_n_to_2n(scene_path, stage):
     scene = load_scene(scene_path)
     st = scene.stages[stage]
     n = FE_POSITIONS_DEFAULT
-    life_n, ok_n, *_ = _life(scene, st, n)
-    life_2n, ok_2n, *_ = _life(scene, st, 2 * n)
+    life_n, ok_n, _, _, dn_n = _life(scene, st, n)
+    life_2n, ok_2n, _, _, dn_2n = _life(scene, st, 2 * n)
     assert ok_n and ok_2n                      # the resolution check passes at both counts
     # the issue's target: <= 1 % from N to 2N at the default N (measured 0.00 %, +0.01 %, -0.62 %)
     assert life_2n == pytest.approx(life_n, rel=0.01)
+    # the jump sequence does not depend on the position count in number (measured 36 / 36, 42 / 41, 23 / 23;
+    # +-1: the last jump stops at the allowable). Their sizes do, with the rate-controlled jump, by up to
+    # 39 % on the planet-ring (18.7 % with controller="profile"; docs/fe_wear.md), and the life not
+    assert abs(dn_n.size - dn_2n.size) <= 1
 
 
 @pytest.mark.slow
