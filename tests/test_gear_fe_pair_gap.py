@@ -71,7 +71,7 @@ def test_internal_mesh_agrees_with_the_direct_simulation_and_the_profile_gap_doe
     assert scene.allowable_wear_mm > 100 * st.load_n_mm / st.mesh_stiffness_n_mm2
     direct = simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2, KD,
                            (st.meshes_per_input_rev1, st.meshes_per_input_rev2), scene.allowable_wear_mm)
-    life_pair, ok_pair, _, shift_pair = _life(scene, st, 2 * FE_POSITIONS_DEFAULT)
+    life_pair, ok_pair, _, shift_pair, _ = _life(scene, st, 2 * FE_POSITIONS_DEFAULT)
     assert ok_pair
     # the issue's 3 % (measured -0.09 %): where wear, not elasticity, sets the sharing the converged FE
     # must give the direct simulation's life
@@ -79,7 +79,7 @@ def test_internal_mesh_agrees_with_the_direct_simulation_and_the_profile_gap_doe
     # the cure bites: the FE contact following the worn gap while the wear goes to the nominal point
     # alternates the pair loads (roughness 3.4 against the limit 0.2) and loses a fifth of the life
     # (measured -23 %); 10 % is far outside the converged runs' < 1 % and far inside the measured loss
-    life_prof, ok_prof, rough_prof, shift_prof = _life(scene, st, 2 * FE_POSITIONS_DEFAULT, gap="profile")
+    life_prof, ok_prof, rough_prof, shift_prof, _ = _life(scene, st, 2 * FE_POSITIONS_DEFAULT, gap="profile")
     assert not ok_prof and rough_prof > 1.0
     assert life_prof < 0.9 * life_pair
     # and for the reason docs/fe_wear.md gives: the load/deposit shift's odd-even gain 1 - 2 delta/Delta turns
