@@ -294,6 +294,15 @@ class ToothContactModel:
             cpair.append(np.full(idx.size, ip))
             tt.append(t[idx])
             if idx.size < 5:
+                rho = rho1 if name == "pinion" else rho2
+                r_c = math.hypot(spec.base_radius_mm, rho)      # this flank's contact radius
+                if not lo_r * (1 - 1e-9) <= r_c <= hi_r * (1 + 1e-9):
+                    where = "below its form circle (on the root fillet)" if r_c < lo_r else "beyond its tip"
+                    raise InputError(
+                        f"the contact at roll {x:.4g} mm lies on the {name} at radius {r_c:.5g} mm, {where}: the "
+                        f"involute ends at {lo_r:.5g} .. {hi_r:.5g} mm, so the mate's tip meets the {name} off its "
+                        "involute (tip-fillet interference of the generated teeth); change the profile shifts or "
+                        "the tip radii -- a finer mesh does not help")
                 raise InputError("{param}: fewer than 5 flank nodes in a contact zone; reduce the mesh size",
                                  param="mesh_size", suggest=True, spelled="mesh size")
         cand = np.concatenate(cand)
