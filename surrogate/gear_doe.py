@@ -35,6 +35,21 @@ def min_shift(teeth) -> np.ndarray:
     return np.maximum(0.0, 1.0 - np.asarray(teeth, dtype=float) * math.sin(a) ** 2 / 2.0)
 
 
+def undercut_limit(teeth, pressure_angle_deg) -> np.ndarray:
+    """Undercut limit of the generating rack, x >= 1 - z sin^2(alpha)/2 (may be negative; arrays broadcast;
+    ``lifepredict.physics.gear_geometry.undercut_min_shift`` is the scalar the geometry checks use)."""
+    a = np.radians(np.asarray(pressure_angle_deg, dtype=float))
+    return 1.0 - np.asarray(teeth, dtype=float) * np.sin(a) ** 2 / 2.0
+
+
+#: the fields of a wide design space (``GearDesignSpace``; issue 22 item 1) and the value each takes in the
+#: narrow one (pressure angle fixed, one material, the SHIFT_SPAN rule, no wear-over-load range). At that
+#: value a field is left out of ``to_dict``: a narrow space (and every card and cached run of before) keeps
+#: its dictionary.
+WIDE_DEFAULTS = {"pressure_angle_deg": (PRESSURE_ANGLE_DEG, PRESSURE_ANGLE_DEG), "e_ratio": (1.0, 1.0),
+                 "two_materials": 0.0, "shift": (0.0, 0.0), "wear_over_load": (0.0, 0.0)}
+
+
 def group_values(groups):
     """A stage's groups by name: a mapping (a dict, a table row) as given, the groups of a real stage
     (``lifepredict.gears.surrogate_doe.StageGroups``, a frozen dataclass) by its ``to_dict``."""
@@ -60,9 +75,31 @@ class GearDesignSpace:
     #: lower bound of H_max / Pi_P (allowable wear over the load group, ~ wear over tooth deflection);
     #: 0 = none. With a bound, a point's load group is sampled up to min(hi, H_max / bound).
     min_wear_over_load: float = 0.0
+    #: the wide fields (WIDE_DEFAULTS: at these values the space is the narrow one). ``pressure_angle_deg``:
+    #: range of the pressure angle; ``two_materials``: share of points with two materials, their modulus
+    #: ratio E1/E2 sampled log-uniformly over ``e_ratio`` and each Poisson's ratio over ``nu``; ``shift``:
+    #: absolute range of both profile shifts, an external gear's from its undercut limit at the point's
+    #: pressure angle up (instead of SHIFT_SPAN above ``min_shift``); ``wear_over_load``: range of the
+    #: allowable wear over the load group (H_max / Pi_P), sampled log-uniformly (instead of the load group).
+    pressure_angle_deg: tuple = WIDE_DEFAULTS["pressure_angle_deg"]
+    e_ratio: tuple = WIDE_DEFAULTS["e_ratio"]
+    two_materials: float = WIDE_DEFAULTS["two_materials"]
+    shift: tuple = WIDE_DEFAULTS["shift"]
+    wear_over_load: tuple = WIDE_DEFAULTS["wear_over_load"]
+
+    @property
+    def wide(self) -> bool:
+        """Any wide field set (the GP then learns on the wide features, ``surrogate.gear_model.WIDE_FEATURES``)."""
+        return any(getattr(self, k) != v for k, v in WIDE_DEFAULTS.items())
 
     def to_dict(self) -> dict:
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()
+                if k not in WIDE_DEFAULTS or v != WIDE_DEFAULTS[k]}
+
+    @staticmethod
+    def all_keys() -> dict:
+        """Every field with its default (lists for ranges): what a saved ``design_space_`` may hold."""
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(GearDesignSpace()).items()}
 
     @classmethod
     def from_dict(cls, d: dict) -> "GearDesignSpace":
@@ -76,6 +113,8 @@ class GearDesignSpace:
         a ring: 0.1 .. 0.1 + SHIFT_SPAN), the ratio range of its mesh kind, and the fixed choices
         (pressure angle, same material on both gears)."""
         groups = group_values(groups)
+        if self.wide:
+            return wide_violations(self, groups, rtol)
         out = []
         if not math.isclose(float(groups["pressure_angle_deg"]), PRESSURE_ANGLE_DEG, rel_tol=1e-12):
             out.append(f"pressure angle {groups['pressure_angle_deg']:g} deg (trained at {PRESSURE_ANGLE_DEG:g} "
@@ -121,7 +160,10 @@ def wear_over_deflection_text(groups, ratio: float, bound: float) -> str:
 
 
 def latin_design(space: GearDesignSpace, n_cases: int, seed: int = 0) -> pd.DataFrame:
-    """``n_cases`` points of a seeded scrambled Latin hypercube over ``space`` (teeth rounded)."""
+    """``n_cases`` points of a seeded scrambled Latin hypercube over ``space`` (teeth rounded); a wide
+    space: ``latin_design_wide``."""
+    if space.wide:
+        return latin_design_wide(space, n_cases, seed)
     u = unit_hypercube(len(DESIGN_COLUMNS), n_cases, seed)
     n = len(u)
 
@@ -149,3 +191,87 @@ def latin_design(space: GearDesignSpace, n_cases: int, seed: int = 0) -> pd.Data
         "z1": z1, "z2": z2, "ratio": z2 / z1, "x1": x1, "x2": x2,
         "freq_ratio": logu(6, *space.freq_ratio), "nu": lin(7, *space.nu), "internal": internal,
     })
+
+
+# ----------------------------------------------------------------------------- the wide space
+#: columns of a wide design table (the narrow DESIGN_COLUMNS, z2 and the wide groups)
+WIDE_COLUMNS = ("load_group", "wear_group", "z1", "z2", "ratio", "x1", "x2", "freq_ratio", "nu", "internal",
+                "pressure_angle_deg", "e_ratio", "nu_ratio")
+#: LHS dimensions of the wide design
+_DIMS = 13
+
+def shift_range(space: GearDesignSpace, teeth, pressure_angle_deg, internal=False):
+    """(lo, hi) of a gear's profile shift in a wide space: external from the undercut limit at its pressure
+    angle (or the space's lower bound, whichever is higher) to the upper bound; a ring over the whole range
+    (no rack undercut; the geometry checks judge its tip)."""
+    lo = np.where(internal, space.shift[0], np.maximum(space.shift[0], undercut_limit(teeth, pressure_angle_deg)))
+    return lo, np.full(np.shape(lo), float(space.shift[1]))
+
+
+def latin_design_wide(space: GearDesignSpace, n_cases: int, seed: int = 0) -> pd.DataFrame:
+    """``n_cases`` points of a seeded scrambled Latin hypercube over a wide ``space`` (module doc). Teeth
+    rounded, z2 at least the lowest z1; the allowable wear over the load group is sampled log-uniformly
+    over the part of ``wear_over_load`` that keeps the load group in its range."""
+    u = unit_hypercube(_DIMS, n_cases, seed)
+    internal = u[:, 8] < space.internal
+    z1 = np.rint(uniform(u[:, 2], space.z1[0] - 0.499, space.z1[1] + 0.499)).astype(int)
+    ratio = np.where(internal, uniform(u[:, 3], *space.ratio_internal), uniform(u[:, 3], *space.ratio))
+    z2 = np.maximum(np.rint(ratio * z1).astype(int), int(space.z1[0]))
+    alpha = uniform(u[:, 9], *space.pressure_angle_deg)
+    lo1, hi1 = shift_range(space, z1, alpha)
+    lo2, hi2 = shift_range(space, z2, alpha, internal)
+    wear = log_uniform(u[:, 1], *space.wear_group)
+    r_lo = np.maximum(space.wear_over_load[0], wear / space.load_group[1])
+    r_hi = np.minimum(space.wear_over_load[1], wear / space.load_group[0])
+    if np.any(r_lo > r_hi):
+        raise InputError("design space: wear_over_load and load_group leave no load group for some wear_group")
+    wol = log_uniform(u[:, 0], r_lo, r_hi)
+    two = u[:, 10] < space.two_materials
+    nu1 = uniform(u[:, 7], *space.nu)
+    nu2 = np.where(two, uniform(u[:, 12], *space.nu), nu1)
+    return pd.DataFrame({
+        "load_group": wear / wol, "wear_group": wear, "z1": z1, "z2": z2, "ratio": z2 / z1,
+        "x1": lo1 + u[:, 4] * (hi1 - lo1), "x2": lo2 + u[:, 5] * (hi2 - lo2),
+        "freq_ratio": log_uniform(u[:, 6], *space.freq_ratio), "nu": nu1, "internal": internal,
+        "pressure_angle_deg": alpha, "e_ratio": np.where(two, log_uniform(u[:, 11], *space.e_ratio), 1.0),
+        "nu_ratio": nu1 / nu2})
+
+
+def wide_violations(space: GearDesignSpace, groups: dict, rtol: float = 1e-9) -> list[str]:
+    """Why a stage's groups lie outside a wide ``space`` (``GearDesignSpace.violations`` of a wide space):
+    each group's range, the second material's (E1/E2 and nu2 = nu1 / nu_ratio), the shifts over their
+    ranges at the stage's pressure angle (``shift_range``), the wear over the load group."""
+    out = []
+    internal = bool(groups["internal"])
+    if internal and space.internal <= 0 or not internal and space.internal >= 1:
+        out.append(f"{'internal' if internal else 'external'} meshes were not trained")
+    alpha = float(groups["pressure_angle_deg"])
+    e_ratio, nu_ratio = float(groups["e_ratio"]), float(groups["nu_ratio"])
+    two = abs(e_ratio - 1.0) > 1e-9 or abs(nu_ratio - 1.0) > 1e-9
+    if two and space.two_materials <= 0:
+        out.append("different materials on the two gears (trained on one material for both)")
+    ranges = {"load_group": space.load_group, "wear_group": space.wear_group, "z1": space.z1,
+              "ratio": space.ratio_internal if internal else space.ratio, "freq_ratio": space.freq_ratio,
+              "nu": space.nu, "pressure_angle_deg": space.pressure_angle_deg}
+    values = {k: float(groups[k]) for k in ranges}
+    if two:
+        ranges.update({"e_ratio": space.e_ratio, "nu2": space.nu})
+        values.update({"e_ratio": e_ratio, "nu2": float(groups["nu"]) / nu_ratio})
+    if int(groups["z2"]) < space.z1[0]:
+        out.append(f"z2 = {int(groups['z2'])} teeth is below the trained lowest {space.z1[0]:g}")
+    for name, z, ring in (("x1", groups["z1"], False), ("x2", groups["z2"], internal)):
+        lo, hi = shift_range(space, float(z), alpha, ring)
+        ranges[name], values[name] = (float(lo), float(hi)), float(groups[name])
+    for k, (lo, hi) in ranges.items():
+        v = values[k]
+        tol = rtol * max(abs(lo), abs(hi), 1.0)
+        if not lo - tol <= v <= hi + tol:
+            out.append(f"{k} = {v:.4g} is outside the trained range [{lo:.4g}, {hi:.4g}]")
+    ratio = float(groups["wear_group"]) / float(groups["load_group"])
+    lo, hi = space.wear_over_load
+    if ratio < lo * (1 - rtol):
+        out.append(f"allowable wear over load group (h/m)/(P'/(Ec m)) = {ratio:.4g} is below the trained "
+                   f"{lo:g}{wear_over_deflection_text(groups, ratio, lo)}")
+    elif ratio > hi * (1 + rtol):
+        out.append(f"allowable wear over load group (h/m)/(P'/(Ec m)) = {ratio:.4g} is above the trained {hi:g}")
+    return out

@@ -48,20 +48,33 @@ GROUPS = ("load_group", "z1", "ratio", "x1", "x2", "freq_ratio", "nu")
 #: features of the GPs, built by ``features``
 FEATURES = ("log10_load_group", "log10_wear", "z1", "log_ratio", "x1", "x2", "log_freq_ratio", "nu",
             "internal", "flank", "log10_wear_over_load_group", "contact_ratio", "edge_lo", "edge_hi", "peak_at")
+#: features of a model trained on a wide design space (``GearDesignSpace.wide``): FEATURES and the wide
+#: groups, log(E1/E2), nu1/nu2 and the pressure angle; a model without ``features_`` uses FEATURES
+WIDE_FEATURES = FEATURES + ("log_e_ratio", "nu_ratio", "pressure_angle_deg")
+#: the wide groups and their value on a narrow point (a table without the column: one material, 20 deg)
+WIDE_GROUPS = {"e_ratio": 1.0, "nu_ratio": 1.0, "pressure_angle_deg": 20.0}
 #: levels (fractions of a run's allowable wear) at which each training run's curve is sampled
 WEAR_LEVELS = (0.15, 0.3, 0.5, 0.7, 0.85, 1.0)
 
 
-def features(groups) -> np.ndarray:
-    """Feature matrix (rows x FEATURES) from a table (DataFrame or dict of arrays) of groups with
-    ``wear`` (H), ``flank`` (1/2) and the flank's DESCRIPTORS."""
+def features(groups, names=FEATURES) -> np.ndarray:
+    """Feature matrix (rows x ``names``: FEATURES or WIDE_FEATURES) from a table (DataFrame or dict of
+    arrays) of groups with ``wear`` (H), ``flank`` (1/2) and the flank's DESCRIPTORS; the wide groups
+    (WIDE_GROUPS) default to one material at 20 deg where the table has no column of them."""
     def col(k):
+        if k in WIDE_GROUPS and k not in groups:
+            return np.full(len(np.asarray(groups["wear"])), WIDE_GROUPS[k])
         return np.asarray(groups[k], dtype=float)
 
     lg, lw = np.log10(col("load_group")), np.log10(col("wear"))
-    return np.column_stack([lg, lw, col("z1"), np.log(col("ratio")), col("x1"), col("x2"), np.log(col("freq_ratio")),
-                            col("nu"), col("internal"), col("flank") - 1.0, lw - lg, col("contact_ratio"),
-                            col("edge_lo"), col("edge_hi"), col("peak_at")])
+    cols = [lg, lw, col("z1"), np.log(col("ratio")), col("x1"), col("x2"), np.log(col("freq_ratio")),
+            col("nu"), col("internal"), col("flank") - 1.0, lw - lg, col("contact_ratio"),
+            col("edge_lo"), col("edge_hi"), col("peak_at")]
+    if tuple(names) == WIDE_FEATURES:
+        cols += [np.log(col("e_ratio")), col("nu_ratio"), col("pressure_angle_deg")]
+    elif tuple(names) != FEATURES:
+        raise InputError(f"unknown gear surrogate feature set {list(names)}")
+    return np.column_stack(cols)
 
 
 #: share of the flank at either end whose rate the edge descriptors look at
@@ -123,6 +136,9 @@ def curve_points(table: pd.DataFrame, levels=WEAR_LEVELS) -> pd.DataFrame:
             rows.append({"design_key": design_key(first),
                          **{k: first[k] for k in ("case_id", "case_hash", "z1", "z2", "x1", "x2", "internal",
                                                  "load_group", "wear_group", "freq_ratio", "nu")},
+                         # a narrow case's rows have no column of a wide group (or NaN beside a wide case's)
+                         **{k: float(first[k]) if k in first.index and not pd.isna(first[k]) else v
+                            for k, v in WIDE_GROUPS.items()},
                          "ratio": float(first["z2"]) / float(first["z1"]), "flank": int(flank), "level": lv,
                          "wear": h, "tau": t})
     return pd.DataFrame(rows)
@@ -130,8 +146,12 @@ def curve_points(table: pd.DataFrame, levels=WEAR_LEVELS) -> pd.DataFrame:
 
 def design_key(row) -> str:
     """The design point of a run (the same for its Winkler and its FE run: both realise one design row)."""
-    return "|".join(repr(float(row[k])) for k in ("z1", "z2", "x1", "x2", "internal", "load_group", "wear_group",
-                                                 "freq_ratio", "nu"))
+    key = "|".join(repr(float(row[k])) for k in ("z1", "z2", "x1", "x2", "internal", "load_group", "wear_group",
+                                                "freq_ratio", "nu"))
+    # the wide groups only where they differ from a narrow point's (the keys of before stay)
+    wide = [repr(float(row[k])) for k, v in WIDE_GROUPS.items()
+            if k in row.keys() and not (pd.isna(row[k]) or float(row[k]) == v)]
+    return "|".join([key, *wide]) if wide else key
 
 
 #: fewest left-out runs of a mesh kind for its own band calibration (else the overall one)
@@ -143,6 +163,28 @@ def _life_rows(points: pd.DataFrame) -> np.ndarray:
     reached the allowable wear, i.e. has the level 1 point)."""
     lv = points["level"].to_numpy(float)
     return np.isclose(lv, max(WEAR_LEVELS))
+
+
+def _block_loo(gp, y, life_rows, internal, folds) -> list:
+    """Leave-one-run-out of a GP with its hyper-parameters FIXED (``cv_refit=False``), in closed form: with
+    P = (K + noise I)^-1 and a run's rows B, the left-out mean residual is y_B - m_-B = (P_BB)^-1 (P y)_B and
+    the left-out predictive covariance (P_BB)^-1 (Rasmussen & Williams 2006, eq. 5.12, by blocks). The
+    refitting folds (the default) re-estimate the kernel too and cost one GP fit per run; this costs one
+    inverse. Returns what ``left_out`` does per fold: |z|, model - FE (log tau), mesh kind, at life rows."""
+    from scipy.linalg import cho_solve
+
+    ys = gp.y_train    # the standardised y of the fit, in its order
+    P = cho_solve((gp.L, True), np.eye(len(ys)))
+    a = P @ ys
+    out = []
+    for fold in folds:
+        idx = np.flatnonzero(fold)
+        Pbb = P[np.ix_(idx, idx)]
+        r = np.linalg.solve(Pbb, a[idx]) * gp.target_scale          # y - m_-B (raw units)
+        sd = np.sqrt(np.maximum(np.diag(np.linalg.inv(Pbb)), 1e-300)) * gp.target_scale
+        pick = life_rows[idx]
+        out.append((np.abs(r[pick]) / sd[pick], -r[pick], internal[idx][pick]))
+    return out
 
 
 class GearWearSurrogate(EstimatorParams):
@@ -158,12 +200,15 @@ class GearWearSurrogate(EstimatorParams):
     #: the class's path in files saved before it moved into ``surrogate`` (the shipped model's);
     #: surrogate.persist.estimator_types allows it too (it resolves to this class, re-exported there)
     PERSIST_ALIASES = ("lifepredict.gears.surrogate_model.GearWearSurrogate",)
+    #: class default for models saved before the parameter existed (they refitted every fold)
+    cv_refit = True
 
-    def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0, n_jobs=1):
+    def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0, n_jobs=1, cv_refit=True):
         self.band_sigma = band_sigma
         self.n_restarts_optimizer = n_restarts_optimizer
         self.random_state = random_state
         self.n_jobs = n_jobs
+        self.cv_refit = cv_refit
 
     # ------------------------------------------------------------------ fitting
     def fit(self, fe_points: pd.DataFrame, design_space: dict, provenance: dict | None = None):
@@ -173,6 +218,8 @@ class GearWearSurrogate(EstimatorParams):
 
         if len(fe_points) == 0:
             raise InputError("no FE training points")
+        # a wide design space: the GP learns on the wide groups too (WIDE_FEATURES)
+        self.features_ = list(WIDE_FEATURES if GearDesignSpace.from_dict(design_space).wide else FEATURES)
         X, y = self._xy(fe_points)
         self.gp_ = fit_gp(X, y, n_restarts_optimizer=self.n_restarts_optimizer, random_state=self.random_state)
         # the envelope is the box the seeded design filled (GearDesignSpace.violations)
@@ -183,9 +230,13 @@ class GearWearSurrogate(EstimatorParams):
         self.provenance_ = dict(provenance or {})
         return self
 
-    @staticmethod
-    def _xy(points):
-        X = features(points)
+    @property
+    def feature_names(self) -> tuple:
+        """The GP's features: ``features_`` (set by ``fit``); FEATURES for a model saved before it."""
+        return tuple(getattr(self, "features_", FEATURES))
+
+    def _xy(self, points):
+        X = features(points, self.feature_names)
         y = np.log(points["tau"].to_numpy(float) * points["r0"].to_numpy(float) / points["wear"].to_numpy(float))
         return X, y
 
@@ -211,8 +262,11 @@ class GearWearSurrogate(EstimatorParams):
             m, s = gp.predict(X[pick])
             return np.abs(y[pick] - m) / np.maximum(s, 1e-12), m - y[pick], internal[pick]
 
-        # the folds are independent fits with a fixed seed: the same numbers in any order / process
-        found = Parallel(n_jobs=self.n_jobs)(delayed(left_out)(out) for out in folds)
+        if not self.cv_refit:
+            found = _block_loo(self.gp_, y, life_rows, internal, folds)
+        else:
+            # the folds are independent fits with a fixed seed: the same numbers in any order / process
+            found = Parallel(n_jobs=self.n_jobs)(delayed(left_out)(out) for out in folds)
         if not found:
             self.band_scale_by_mesh_ = {}
             return 1.0
@@ -246,7 +300,7 @@ class GearWearSurrogate(EstimatorParams):
         chk.real(self.band_sigma, "band_sigma", lo=0.0)
         for name in ("n_restarts_optimizer", "random_state", "n_jobs"):
             chk.integer(getattr(self, name, None), name, optional=True)
-        spaces = GearDesignSpace().to_dict()
+        spaces = GearDesignSpace.all_keys()
         space = chk.mapping(self.design_space_, "design_space_", spaces, subset=True)   # absent: from_dict's default
         for k in space:
             if isinstance(spaces[k], list):
@@ -269,7 +323,10 @@ class GearWearSurrogate(EstimatorParams):
             for v in chk.mapping(chk.mapping(unresolved, "provenance_['unresolved_runs']").get("by_mesh", {}),
                                  "provenance_['unresolved_runs']['by_mesh']").values():
                 chk.mapping(v, "provenance_['unresolved_runs']['by_mesh'][...]")
-        chk.gp_dimension(self.gp_, len(FEATURES), "gp_")
+        names = getattr(self, "features_", list(FEATURES))
+        if not isinstance(names, list) or tuple(names) not in (FEATURES, WIDE_FEATURES):
+            raise ValueError("features_ is neither the narrow nor the wide feature list")
+        chk.gp_dimension(self.gp_, len(names), "gp_")
 
     # ------------------------------------------------------------------ prediction
     def _check_fitted(self):
@@ -289,6 +346,7 @@ class GearWearSurrogate(EstimatorParams):
         groups = group_values(groups)
         H = np.atleast_1d(np.asarray(wear, dtype=float))
         t = {g: np.full(H.size, float(groups[g])) for g in GROUPS}
+        t.update({k: np.full(H.size, float(groups.get(k, v))) for k, v in WIDE_GROUPS.items()})
         t.update({k: np.full(H.size, float(desc[k])) for k in DESCRIPTORS})
         t["internal"] = np.full(H.size, float(bool(groups["internal"])))
         t["wear"] = H
@@ -302,7 +360,7 @@ class GearWearSurrogate(EstimatorParams):
         (which calls this), for many stages at once (``lifepredict.design``'s sweeps; ``chunk`` rows per
         GP call bound the kernel matrix's memory)."""
         self._check_fitted()
-        X = features(t)
+        X = features(t, self.feature_names)
         m, s = np.empty(len(X)), np.empty(len(X))
         for a in range(0, len(X), chunk):
             m[a:a + chunk], s[a:a + chunk] = self.gp_.predict(X[a:a + chunk])
@@ -324,7 +382,7 @@ class GearWearSurrogate(EstimatorParams):
         Lives span decades, so R^2 in tau is dominated by the longest; score log tau with
         ``r2_score(np.log(y), np.log(model.predict(X)))``."""
         self._check_fitted()
-        Z = features(X)
+        Z = features(X, self.feature_names)
         m, _ = self.gp_.predict(Z, return_std=False)
         wear = np.asarray(X["wear"], dtype=float)
         return np.exp(np.log(wear / np.asarray(X["r0"], dtype=float)) + m)

@@ -105,6 +105,16 @@ def _register_build_gear(verbs) -> None:
                         "running one of --dask-scheduler (pip install 'lifepredict[dask]')")
     b.add_argument("--dask-scheduler", metavar="ADDRESS", default=None,
                    help="address of a running dask.distributed scheduler, e.g. tcp://host:8786")
+    b.add_argument("--space", choices=("default", "wide"), default="default",
+                   help="design space: default (the shipped build's) or wide (pressure angle 14.5-25 deg, two "
+                        "materials, z1 10-80, shifts -0.5..0.8, allowable wear 10-1e4 load groups; opt-in, "
+                        "docs/gear_surrogate.md)")
+    b.add_argument("--adaptive", action="store_true",
+                   help="seeded adaptive design: a start block of --fe-cases, held-out runs drawn uniformly in the "
+                        "physical parameters (--holdout-cases per regime), then --batch runs where the band is "
+                        "widest until the held-out targets hold in every regime or --budget runs are spent")
+    b.add_argument("--budget", type=int, default=80, metavar="N", help="--adaptive: most FE training runs (80)")
+    b.add_argument("--batch", type=int, default=8, metavar="N", help="--adaptive: FE runs added per round (8)")
     add_json_flag(b)
     b.set_defaults(func=guarded(_build_gear))
 
@@ -130,6 +140,10 @@ def _build_gear_command(args) -> str:
         if getattr(args, flag) is not None:
             words += [f"--{flag.replace('_', '-')}", str(getattr(args, flag))]
     words += ["--no-extra"] if args.no_extra else []
+    if getattr(args, "space", "default") != "default":
+        words += ["--space", args.space]
+    if getattr(args, "adaptive", False):
+        words += ["--adaptive", "--budget", str(args.budget), "--batch", str(args.batch)]
     for n in args.named:
         words += ["--named", str(n)]
     words += ["--jobs", str(args.jobs), "--backend", args.backend]
@@ -169,6 +183,13 @@ def _build_gear(args) -> int:
     def on_case(i, n, key):
         progress(f"surrogate build-gear: run {i}/{n} done ({key})")
 
+    if args.space == "wide":
+        from surrogate.gear_doe_wide import WIDE_SPACE
+
+        build["space"] = WIDE_SPACE
+        build.setdefault("extra_parts", ())   # the shipped build's extra design is of the default space
+    if args.adaptive:
+        return _build_gear_adaptive(args, build, backend, on_case)
     with output_lock(args.work, "--work"):
         b, path = rebuild(args.work, args.model, n_jobs=args.jobs, backend=backend, dask_address=args.dask_scheduler,
                           on_case=on_case, named_scenes=tuple(args.named),
@@ -184,6 +205,46 @@ def _build_gear(args) -> int:
             f"  held-out: {ho['n']} runs, median |life error| {100 * ho['median_abs_life_error']:.2f} %, max "
             f"{100 * ho['max_abs_life_error']:.2f} %, band coverage {100 * ho['coverage']:.0f} %")
     emit(args, payload, text)
+    return 0
+
+
+def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
+    """``build-gear --adaptive``: ``lifepredict.gears.surrogate_adaptive.rebuild_adaptive``."""
+    from lifepredict.files import output_lock
+    from lifepredict.gears.surrogate_adaptive import rebuild_adaptive
+    from lifepredict.gears.surrogate_build import MICRO_GEAR_SPACE
+
+    for flag in ("budget", "batch"):
+        if not 1 <= getattr(args, flag) <= MAX_CASES:
+            raise InputError(f"--{flag} must be >= 1 and <= {MAX_CASES}, got {getattr(args, flag)}")
+    options = {"space": build.get("space", MICRO_GEAR_SPACE), "budget": args.budget, "batch": args.batch}
+    for key, opt in (("fe_cases", "start_cases"), ("holdout_cases", "holdout_per_regime")):
+        if key in build:
+            options[opt] = build[key]
+    for key, opt in (("fe_seed", "start_seed"), ("holdout_seed", "holdout_seed")):
+        if key in build:
+            options[opt] = build[key][0]
+
+    def on_round(info):
+        ho = info["holdout"]
+        progress(f"surrogate build-gear --adaptive: round {info['round']}, {info['training_runs']} training runs, "
+                 f"held-out median {100 * ho['median_abs_life_error']:.2f} % max {100 * ho['max_abs_life_error']:.2f} %"
+                 f" coverage {100 * ho['coverage']:.0f} % ({info['wall_s']:.0f} s)")
+
+    with output_lock(args.work, "--work"):
+        b, path = rebuild_adaptive(args.work, args.model, n_jobs=args.jobs, backend=backend,
+                                   dask_address=args.dask_scheduler, on_case=on_case, on_round=on_round,
+                                   command=_build_gear_command(args), **options)
+    ad, ho = b.card["adaptive"], b.card["holdout"]
+    payload = {"model": str(path), "card": str(path.with_suffix(".json")), "stop": ad["stop"],
+               "rounds": len(ad["rounds"]), "training_runs": ad["rounds"][-1]["training_runs"],
+               "holdout": {k: ho[k] for k in ("n", "median_abs_life_error", "max_abs_life_error", "coverage")},
+               "by_regime": ho["by_regime"], "wall_s": b.card["build"]["wall_s"]}
+    lines = [f"gear surrogate written to {path} (card {path.with_suffix('.json').name}): {ad['stop']} after "
+             f"{len(ad['rounds'])} rounds, {payload['training_runs']} training runs"]
+    lines += [f"  {r['regime']}: n {r['n']}, median {100 * r['median_abs_life_error']:.2f} %, max "
+              f"{100 * r['max_abs_life_error']:.2f} %, coverage {100 * r['coverage']:.0f} %" for r in ho["by_regime"]]
+    emit(args, payload, "\n".join(lines))
     return 0
 
 

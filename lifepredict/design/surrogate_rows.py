@@ -43,9 +43,9 @@ def stage_descriptors(ref) -> list[tuple[dict, dict]]:
 def _gp_table(items, descs_of) -> tuple[dict, list]:
     """The GP's rows (dict of arrays) of every (design, stage, flank) at the allowable wear, and per
     row its (item, stage, flank)."""
-    from lifepredict.gears.surrogate_model import DESCRIPTORS, GROUPS
+    from lifepredict.gears.surrogate_model import DESCRIPTORS, GROUPS, WIDE_GROUPS
 
-    cols = {k: [] for k in GROUPS + DESCRIPTORS + ("internal", "wear", "flank")}
+    cols = {k: [] for k in GROUPS + DESCRIPTORS + tuple(WIDE_GROUPS) + ("internal", "wear", "flank")}
     where = []
     for n, (_, scene, ref, gkey, groups) in enumerate(items):
         for s, g in enumerate(groups):
@@ -55,6 +55,8 @@ def _gp_table(items, descs_of) -> tuple[dict, list]:
                     cols[k].append(float(g[k]))
                 for k in DESCRIPTORS:
                     cols[k].append(float(d[k]))
+                for k, v in WIDE_GROUPS.items():   # read by a model of a wide design space only
+                    cols[k].append(float(g.get(k, v)))
                 cols["internal"].append(float(bool(g["internal"])))
                 cols["wear"].append(scene.allowable_wear_mm / scene.module_mm)
                 cols["flank"].append(float(f))

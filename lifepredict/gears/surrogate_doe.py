@@ -78,17 +78,33 @@ class GearCase:
     module_mm: float = 1.0
     e_mpa: float = REFERENCE_E_MPA
     kd: float = REFERENCE_KD
+    #: the wide groups (surrogate.gear_doe_wide): pressure angle, E1/E2 and nu1/nu2 (gear 1 has ``e_mpa``
+    #: and ``nu``); at their narrow values (WIDE_GROUPS) they are left out of ``to_dict``, so the content
+    #: hash of a narrow case (``case_key``: its cached FE run) is the one of before
+    pressure_angle_deg: float = PRESSURE_ANGLE_DEG
+    e_ratio: float = 1.0
+    nu_ratio: float = 1.0
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        from surrogate.gear_model import WIDE_GROUPS
+
+        return {k: v for k, v in asdict(self).items() if k not in WIDE_GROUPS or v != WIDE_GROUPS[k]}
+
+    def materials(self):
+        """(gear 1, gear 2) materials of the realised pair: moduli e_mpa sqrt(E1/E2) and e_mpa / sqrt(E1/E2)
+        (the geometric mean ``e_mpa`` keeps both inside the schema's modulus range for E1/E2 0.1..10; any
+        other split gives the same groups)."""
+        from lifepredict.physics.materials import Material
+
+        s = math.sqrt(self.e_ratio)
+        return Material("doe", self.e_mpa * s, self.nu), Material("doe2", self.e_mpa / s, self.nu / self.nu_ratio)
 
     @property
     def ec_mpa(self) -> float:
-        """eq. 3.1 with E1 = E2, nu1 = nu2 (physics.materials.effective_modulus_mpa, the one copy)."""
-        from lifepredict.physics.materials import Material, effective_modulus_mpa
+        """eq. 3.1 of the two materials (physics.materials.effective_modulus_mpa, the one copy)."""
+        from lifepredict.physics.materials import effective_modulus_mpa
 
-        material = Material("doe", self.e_mpa, self.nu)
-        return effective_modulus_mpa(material, material)
+        return effective_modulus_mpa(*self.materials())
 
     @property
     def load_n_mm(self) -> float:
@@ -99,13 +115,14 @@ class GearCase:
         return self.wear_group * self.module_mm
 
     def scene_dict(self) -> dict:
-        material = {"e_mpa": self.e_mpa, "nu": self.nu}
+        m1, m2 = self.materials()
+        material = {"e_mpa": m1.e_mpa, "nu": m1.nu}
         m = self.module_mm
-        rb1 = m * self.z1 * math.cos(math.radians(PRESSURE_ANGLE_DEG)) / 2.0
-        gear = {"teeth": int(self.z2), "profile_shift": float(self.x2), "material": material}
+        rb1 = m * self.z1 * math.cos(math.radians(self.pressure_angle_deg)) / 2.0
+        gear = {"teeth": int(self.z2), "profile_shift": float(self.x2), "material": {"e_mpa": m2.e_mpa, "nu": m2.nu}}
         if self.internal:
             gear["internal"] = True
-        return {"scene": {"kind": "pair", "module_mm": m, "pressure_angle_deg": PRESSURE_ANGLE_DEG,
+        return {"scene": {"kind": "pair", "module_mm": m, "pressure_angle_deg": self.pressure_angle_deg,
                           "face_width_mm": 1.0, "allowable_wear_mm": self.allowable_mm},
                 "operation": {"input_torque_n_mm": self.load_n_mm * rb1, "input_speed_rpm": 1000.0},
                 "gears": {"pinion": {"teeth": int(self.z1), "profile_shift": float(self.x1), "material": material},
@@ -122,8 +139,13 @@ class GearCase:
 
 
 def case_of(row) -> GearCase:
+    """The design point of a design-table row (or a run's row); the wide groups where the row has them."""
+    from surrogate.gear_model import WIDE_GROUPS
+
+    wide = {k: float(row[k]) for k in WIDE_GROUPS if k in row.keys() and not pd.isna(row[k])}
     return GearCase(int(row["z1"]), int(row["z2"]), float(row["x1"]), float(row["x2"]), bool(row["internal"]),
-                    float(row["load_group"]), float(row["wear_group"]), float(row["freq_ratio"]), float(row["nu"]))
+                    float(row["load_group"]), float(row["wear_group"]), float(row["freq_ratio"]), float(row["nu"]),
+                    **wide)
 
 
 @dataclass(frozen=True)
@@ -153,7 +175,9 @@ class StageGroups:
     def case(self) -> GearCase:
         """The design point (realised on the 1 mm reference pair)."""
         return GearCase(int(self.z1), int(self.z2), float(self.x1), float(self.x2), bool(self.internal),
-                        float(self.load_group), float(self.wear_group), float(self.freq_ratio), float(self.nu))
+                        float(self.load_group), float(self.wear_group), float(self.freq_ratio), float(self.nu),
+                        pressure_angle_deg=float(self.pressure_angle_deg), e_ratio=float(self.e_ratio),
+                        nu_ratio=float(self.nu_ratio))
 
 
 def stage_groups(scene, stage) -> StageGroups:
@@ -178,7 +202,8 @@ def design_row(case: GearCase) -> dict:
     """A design-table row of ``case`` (DESIGN_COLUMNS plus z2)."""
     return {"load_group": case.load_group, "wear_group": case.wear_group, "z1": case.z1, "z2": case.z2,
             "ratio": case.z2 / case.z1, "x1": case.x1, "x2": case.x2, "freq_ratio": case.freq_ratio, "nu": case.nu,
-            "internal": case.internal}
+            "internal": case.internal, "pressure_angle_deg": case.pressure_angle_deg, "e_ratio": case.e_ratio,
+            "nu_ratio": case.nu_ratio}
 
 
 def validity(case: GearCase) -> str | None:
@@ -190,6 +215,22 @@ def validity(case: GearCase) -> str | None:
     return None
 
 
+def fe_validity(case: GearCase) -> str | None:
+    """None if the FE flank wear can mesh both teeth of a valid ``case`` (``fem.gear_mesh.tooth_outline``: the
+    basic rack's root fillet must fit beside the neighbouring tooth, which a high pressure angle on a small
+    gear can break although the report's checks pass), else the reason. A wide design keeps only such points:
+    an FE run would refuse the others."""
+    from fem.gear_mesh import tooth_outline
+    from lifepredict.gears.fe import tooth_specs
+
+    try:
+        for spec in tooth_specs(*case.scene_and_stage()):
+            tooth_outline(spec)
+    except InputError as exc:
+        return f"FE tooth mesh: {exc}"
+    return None
+
+
 def valid_design(space: GearDesignSpace, n_cases: int, seed: int = 0, max_tries: int = 20):
     """(design, rejected): the first ``n_cases`` valid points of a seeded LHS (resampled with seed
     offsets until enough are valid); ``rejected`` lists the invalid points with their reasons."""
@@ -198,6 +239,9 @@ def valid_design(space: GearDesignSpace, n_cases: int, seed: int = 0, max_tries:
         d = latin_design(space, max(2 * n_cases, 8), seed + 1000 * t)
         for _, row in d.iterrows():
             why = validity(case_of(row))
+            if why is None and space.wide:   # a wide point's shifts and ratio are checked on the realised mesh
+                why = ("; ".join(space.violations(stage_groups(*case_of(row).scene_and_stage())))
+                       or fe_validity(case_of(row)))
             if why is None:
                 keep.append(row)
             else:

@@ -13,8 +13,8 @@ import numpy as np
 import pandas as pd
 
 from surrogate.gear_model import (DESCRIPTORS, EDGE_SHARE, FEATURES, GROUPS, MIN_RUNS_PER_KIND,  # noqa: F401
-                                  WEAR_LEVELS, GearWearSurrogate, _life_rows, curve_points, descriptors_from_pass,
-                                  design_key, features, finished_runs)
+                                  WEAR_LEVELS, WIDE_FEATURES, WIDE_GROUPS, GearWearSurrogate, _life_rows,
+                                  curve_points, descriptors_from_pass, design_key, features, finished_runs)
 
 
 def initial_descriptors(scene, stage) -> tuple[dict, dict]:

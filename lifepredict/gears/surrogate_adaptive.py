@@ -1,0 +1,148 @@
+"""Seeded adaptive design of experiments of the gear wear surrogate (issue 22 item 2): learn where it is hard.
+
+1. A space-filling start block: a seeded Latin hypercube of the design space (``valid_design``).
+2. Held-out designs drawn another way: uniform in the physical parameters (``surrogate_wide.
+   physical_holdout``), a quota per regime (mesh kind, decade of allowable wear over load group, one or
+   two materials). They are never trained on.
+3. Rounds: fit the multi-fidelity GP (log tau_FE = log(H / r0) + c_FE, ``GearWearSurrogate``) on the
+   resolved FE runs so far, score the held-out runs per regime (``holdout_by_regime``); stop when every
+   regime meets the targets (median |life error| <= 3 %, max <= 10 %, band coverage >= 90 %, with at
+   least ``min_regime_runs`` held-out runs) or the run budget is spent; else add the ``batch`` candidates of
+   a fresh seeded pool whose band at their life is widest (``surrogate.gear_adaptive.widest_batch``: greedy,
+   each pick conditioning the GP so a batch spreads) and run them.
+
+Everything is seeded and every FE run is cached by content hash (``run_sweep``): rerunning the same call
+replays the same rounds from the cache (the picks depend only on the runs), so an interrupted campaign
+resumes and can be continued with a larger budget. The held-out scores steer only the stopping, never the
+fit or the picks. The band is calibrated by leave-one-run-out with the GP's hyper-parameters fixed
+(``GearWearSurrogate(cv_refit=False)``, closed form): one refitting fold per run costs a GP fit each,
+too much for a fit per round.
+
+Layer: ``gears`` (surrogate_doe, surrogate_model, surrogate_build, surrogate_wide; surrogate.*).
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+#: the held-out targets of issue 22, per regime
+TARGETS = {"median_abs_life_error": 0.03, "max_abs_life_error": 0.10, "coverage": 0.90}
+
+
+def regimes_meet(by_regime: list[dict], n_regimes: int, min_runs: int, targets=TARGETS) -> bool:
+    """Every one of ``n_regimes`` regimes scored with >= ``min_runs`` held-out runs and inside the targets."""
+    ok = [r for r in by_regime if r["n"] >= min_runs and r["median_abs_life_error"] <= targets["median_abs_life_error"]
+          and r["max_abs_life_error"] <= targets["max_abs_life_error"] and r["coverage"] >= targets["coverage"]]
+    return len(ok) >= n_regimes
+
+
+def candidate_features(model, design: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """(Z, band scale) of each candidate design point at its life: the GP features of the flank the model
+    expects to reach the allowable wear first, and the band's calibration factor of its mesh kind."""
+    from lifepredict.gears.surrogate_doe import case_of, stage_groups
+    from lifepredict.gears.surrogate_model import DESCRIPTORS, GROUPS, WIDE_GROUPS, features, initial_descriptors
+
+    rows = []
+    for _, r in design.iterrows():
+        scene, st = case_of(r).scene_and_stage()
+        g, descs = stage_groups(scene, st).to_dict(), initial_descriptors(scene, st)
+        life = model.stage_life_tau(g, descs)
+        d = descs[life["flank"] - 1]
+        rows.append({**{k: g[k] for k in GROUPS}, **{k: g[k] for k in WIDE_GROUPS}, **{k: d[k] for k in DESCRIPTORS},
+                     "internal": float(g["internal"]), "wear": g["wear_group"], "flank": float(life["flank"])})
+    t = pd.DataFrame(rows)
+    by_mesh = getattr(model, "band_scale_by_mesh_", None) or {}
+    scale = np.where(t["internal"] > 0.5, by_mesh.get("internal", model.band_scale_),
+                     by_mesh.get("external", model.band_scale_))
+    return features(t, model.feature_names), scale
+
+
+def _fit(fe_ok, space, provenance, n_jobs):
+    from lifepredict.gears.surrogate_build import points_with_rates
+    from lifepredict.gears.surrogate_model import GearWearSurrogate
+
+    return GearWearSurrogate(n_jobs=n_jobs, cv_refit=False).fit(points_with_rates(fe_ok), space.to_dict(),
+                                                              provenance=provenance)
+
+
+def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 60, batch: int = 8,
+                   budget: int = 80, pool: int = 160, pool_seed: int = 61, holdout_per_regime: int = 10,
+                   holdout_seed: int = 62, min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
+                   backend: str = "loky", dask_address=None, on_case=None, on_round=None):
+    """The adaptive campaign (module doc) in ``work_dir``; a ``GearBuild`` whose card has ``adaptive``: the
+    rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
+    ``budget``: most FE training runs (start block included); ``on_round(dict)``: progress per round."""
+    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
+    from lifepredict.gears.surrogate_build import holdout_check, model_card, run_life
+    from lifepredict.gears.surrogate_doe import run_sweep, valid_design
+    from lifepredict.gears.surrogate_model import resolved_runs
+    from lifepredict.gears.surrogate_wide import physical_holdout
+    from surrogate.dataset import code_version
+    from surrogate.gear_adaptive import widest_batch
+    from surrogate.gear_build import GearBuild, holdout_by_regime, holdout_summary, unresolved_summary
+
+    work = Path(work_dir)
+    t0 = time.perf_counter()
+    kw = dict(tol=tol, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
+    train, _ = valid_design(space, min(start_cases, budget), start_seed)
+    ho_design, tally = physical_holdout(space, holdout_per_regime, holdout_seed)
+    n_regimes = len(tally["per_regime"])
+    # the start block and the held-out runs in one sweep (one pool of workers for both), then each from the cache
+    run_sweep(work / "fe", pd.concat([train, ho_design[train.columns.intersection(ho_design.columns)]],
+                                     ignore_index=True), "fe", **kw)
+    ho = run_sweep(work / "fe", ho_design, "fe", **kw)
+    ho_ok, ho_bad = resolved_runs(ho)
+    rounds, k = [], 0
+    while True:
+        fe = run_sweep(work / "fe", train, "fe", **kw)
+        fe_ok, fe_bad = resolved_runs(fe)
+        provenance = {"design_space": space.to_dict(), "code_version": code_version(), "adaptive_round": k,
+                      "unresolved_runs": unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": ho_ok},
+                                                            {"fe": fe_bad, "holdout": ho_bad})}
+        model = _fit(fe_ok, space, provenance, n_jobs)
+        hold = holdout_check(model, ho_ok)
+        regimes = holdout_by_regime(hold)
+        done = regimes_meet(regimes, n_regimes, min_regime_runs)
+        info = {"round": k, "training_runs": int(len(train)), "resolved_training_runs": int(run_life(fe_ok).shape[0]),
+                "holdout": holdout_summary(hold), "by_regime": regimes, "wall_s": time.perf_counter() - t0}
+        rounds.append(info)
+        if on_round:
+            on_round(info)
+        if done or len(train) >= budget:
+            stop = "targets met in every regime" if done else f"run budget {budget} spent"
+            break
+        cands, _ = valid_design(space, pool, pool_seed + 1000 * k)
+        Z, scale = candidate_features(model, cands)
+        pick = widest_batch(model.gp_, Z, min(batch, budget - len(train)), scale)
+        info["picked_band_halfwidth"] = [float(model.band_sigma * scale[i] * model.gp_.predict(Z[i:i + 1])[1][0])
+                                         for i in pick]
+        train = pd.concat([train, cands.iloc[pick]], ignore_index=True)
+        k += 1
+    model.provenance_["holdout"] = holdout_summary(hold)
+    card = model_card(model, "gear_surrogate_wide.skops", provenance=provenance, winkler_runs=0, hold=hold,
+                      unresolved_hold=holdout_check(model, ho_bad) if len(ho_bad) else None, named_cases=[],
+                      timing_s={"total": time.perf_counter() - t0})
+    card["adaptive"] = {"stop": stop, "rounds": rounds, "holdout_draws": tally, "targets": dict(TARGETS),
+                        "settings": {"start_cases": start_cases, "start_seed": start_seed, "batch": batch,
+                                     "budget": budget, "pool": pool, "pool_seed": pool_seed,
+                                     "holdout_per_regime": holdout_per_regime, "holdout_seed": holdout_seed,
+                                     "min_regime_runs": min_regime_runs, "tol": tol},
+                        "failed_runs": int((fe.get("failed", pd.Series("", index=fe.index)).fillna("") != "")
+                                           .groupby(fe["case_id"]).any().sum())}
+    return GearBuild(model, hold, card)
+
+
+def rebuild_adaptive(work_dir, model_path, *, command: str = "", **options):
+    """``adaptive_build`` saved to ``model_path`` with its card beside it (``save_build``), the card's
+    ``build`` recording the command and the wall time: ``lifepredict surrogate build-gear --adaptive``."""
+    from surrogate.gear_build import save_build
+
+    t0 = time.perf_counter()
+    b = adaptive_build(work_dir, **options)
+    b.card["build"] = {"command": command, "wall_s": time.perf_counter() - t0,
+                       "n_jobs": int(options.get("n_jobs", 1)), "dask_scheduler": options.get("dask_address"),
+                       "fe_runs": int(b.card["adaptive"]["rounds"][-1]["training_runs"] + b.card["holdout"]["n"])}
+    return b, save_build(b, model_path)
