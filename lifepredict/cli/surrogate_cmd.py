@@ -115,6 +115,8 @@ def _register_build_gear(verbs) -> None:
                         "widest until the held-out targets hold in every regime or --budget runs are spent")
     b.add_argument("--budget", type=int, default=80, metavar="N", help="--adaptive: most FE training runs (80)")
     b.add_argument("--batch", type=int, default=8, metavar="N", help="--adaptive: FE runs added per round (8)")
+    b.add_argument("--pool", type=int, default=160, metavar="N",
+                   help="--adaptive: seeded candidate points per round the batch is picked from (160)")
     add_json_flag(b)
     b.set_defaults(func=guarded(_build_gear))
 
@@ -143,7 +145,7 @@ def _build_gear_command(args) -> str:
     if getattr(args, "space", "default") != "default":
         words += ["--space", args.space]
     if getattr(args, "adaptive", False):
-        words += ["--adaptive", "--budget", str(args.budget), "--batch", str(args.batch)]
+        words += ["--adaptive", "--budget", str(args.budget), "--batch", str(args.batch), "--pool", str(args.pool)]
     for n in args.named:
         words += ["--named", str(n)]
     words += ["--jobs", str(args.jobs), "--backend", args.backend]
@@ -214,10 +216,11 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
     from lifepredict.gears.surrogate_adaptive import rebuild_adaptive
     from lifepredict.gears.surrogate_build import MICRO_GEAR_SPACE
 
-    for flag in ("budget", "batch"):
+    for flag in ("budget", "batch", "pool"):
         if not 1 <= getattr(args, flag) <= MAX_CASES:
             raise InputError(f"--{flag} must be >= 1 and <= {MAX_CASES}, got {getattr(args, flag)}")
-    options = {"space": build.get("space", MICRO_GEAR_SPACE), "budget": args.budget, "batch": args.batch}
+    options = {"space": build.get("space", MICRO_GEAR_SPACE), "budget": args.budget, "batch": args.batch,
+               "pool": args.pool}
     for key, opt in (("fe_cases", "start_cases"), ("holdout_cases", "holdout_per_regime")):
         if key in build:
             options[opt] = build[key]

@@ -162,3 +162,53 @@ def physical_holdout(space: GearDesignSpace, per_regime: int, seed: int, physica
     tally["per_regime"] = {f"{r[0]}, 1e{r[1]}, {r[2]}": len(v) for r, v in got.items()}
     rows = [x for v in got.values() for x in v]
     return pd.DataFrame(rows), tally
+
+
+def item1_lhs(space: GearDesignSpace, n: int, seed: int) -> pd.DataFrame:
+    """A seeded Latin hypercube over the ranges of issue 22 item 1 as a user states them, NOT the training
+    sampler's: z1 10-80, ratio 0.5-6 external / 1.5-8 internal, both profile shifts uniform over -0.5..0.8
+    (the geometry checks, not the sampler, remove the undercut ones), pressure angle 14.5-25 deg, E1/E2
+    0.1-10 log-uniform with each Poisson's ratio 0.2-0.4 (half the points one material), allowable wear
+    10-1e4 load groups; the wear group (which item 1 leaves open) and the mesh frequency ratio over the
+    space's ranges. Columns of a design table (``surrogate_doe.case_of``)."""
+    from surrogate.doe import log_uniform, uniform, unit_hypercube
+
+    u = unit_hypercube(13, n, seed)
+    internal = u[:, 8] < 0.5
+    z1 = np.rint(uniform(u[:, 2], 9.501, 80.499)).astype(int)
+    z2 = np.rint(z1 * np.where(internal, uniform(u[:, 3], 1.5, 8.0), uniform(u[:, 3], 0.5, 6.0))).astype(int)
+    two = u[:, 10] < 0.5
+    nu1 = uniform(u[:, 7], 0.2, 0.4)
+    wear = log_uniform(u[:, 1], *space.wear_group)
+    return pd.DataFrame({"load_group": wear / log_uniform(u[:, 0], 10.0, 1e4), "wear_group": wear, "z1": z1, "z2": z2,
+                         "x1": uniform(u[:, 4], -0.5, 0.8), "x2": uniform(u[:, 5], -0.5, 0.8),
+                         "freq_ratio": log_uniform(u[:, 6], *space.freq_ratio), "nu": nu1, "internal": internal,
+                         "pressure_angle_deg": uniform(u[:, 9], 14.5, 25.0),
+                         "e_ratio": np.where(two, log_uniform(u[:, 11], 0.1, 10.0), 1.0),
+                         "nu_ratio": nu1 / np.where(two, uniform(u[:, 12], 0.2, 0.4), nu1)})
+
+
+def envelope_coverage(space: GearDesignSpace, n: int = 2000, seed: int = 0) -> dict:
+    """Share of the valid designs (the report's geometry checks: ``surrogate_doe.validity``) of ``item1_lhs``
+    that lie inside ``space`` (``GearDesignSpace.violations``), the count of each reason outside, and how
+    many of the inside ones the FE cannot mesh (``fe_validity``: their life falls back)."""
+    from collections import Counter
+
+    from lifepredict.gears.surrogate_doe import case_of, fe_validity, stage_groups, validity
+
+    valid = inside = fe_refused = 0
+    reasons: Counter = Counter()
+    for _, row in item1_lhs(space, n, seed).iterrows():
+        case = case_of(row)
+        if validity(case) is not None:
+            continue
+        valid += 1
+        why = space.violations(stage_groups(*case.scene_and_stage()))
+        if why:
+            reasons.update({w.split(" =")[0].split(" is ")[0]: 1 for w in why})
+            continue
+        inside += 1
+        fe_refused += fe_validity(case) is not None
+    return {"n": int(n), "seed": int(seed), "valid": valid, "inside": inside,
+            "coverage": inside / valid if valid else float("nan"), "fe_refused_inside": int(fe_refused),
+            "outside_reasons": dict(reasons)}

@@ -1,0 +1,228 @@
+"""The wide design space of the gear surrogate, its held-out draws in physical parameters and the adaptive
+design of experiments (issue 22 items 1 and 2). No FE run here (one takes 10-140 s): where a build is
+needed, the FE run of each point is replaced by the real Winkler simulation of the same point, as
+tests/test_gear_surrogate_build_cli.py does; the Winkler path's life is exactly H / r0 (its rates do
+not change with wear, docs/gears.md), so a surrogate trained on it must give c_FE = 0 and reproduce the
+held-out lives to round-off: an independent closed form for the realisation of a physical draw as its
+1 mm reference point (same groups, same wear time) with two materials and any pressure angle.
+"""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import lifepredict.gears.surrogate_doe as doe
+from lifepredict.gears.surrogate_doe import case_of, fe_validity, stage_groups, valid_design, validity
+from lifepredict.gears.surrogate_wide import PhysicalSpace, envelope_coverage, physical_holdout
+from surrogate.gear_doe import WIDE_DEFAULTS, GearDesignSpace, latin_design, undercut_limit
+from surrogate.gear_doe_wide import WIDE_SPACE
+
+
+@pytest.fixture(scope="module")
+def wide_design():
+    return valid_design(WIDE_SPACE, 24, seed=3)[0]
+
+
+def test_the_wide_sampler_respects_its_ranges_and_the_geometry_checks(wide_design):
+    d = wide_design
+    s = WIDE_SPACE
+    assert len(d) == 24
+    assert d["z1"].between(*s.z1).all() and (d["z2"] >= s.z1[0]).all()
+    assert d["pressure_angle_deg"].between(*s.pressure_angle_deg).all()
+    ext = ~d["internal"].astype(bool)
+    assert d.loc[ext, "ratio"].between(*s.ratio).all() and d.loc[~ext, "ratio"].between(*s.ratio_internal).all()
+    # shifts: from the undercut limit at the point's own pressure angle (or -0.5) up to 0.8
+    for x, z, only_ext in (("x1", "z1", False), ("x2", "z2", True)):
+        lo = np.maximum(-0.5, undercut_limit(d[z], d["pressure_angle_deg"]))
+        rows = ext if only_ext else np.ones(len(d), bool)
+        assert (d.loc[rows, x] >= lo[rows] - 1e-12).all() and (d[x] <= 0.8 + 1e-12).all() and (d[x] >= -0.5).all()
+    two = (d["e_ratio"] != 1.0) | (d["nu_ratio"] != 1.0)
+    assert 0 < two.sum() < len(d)                                   # both one and two materials drawn
+    assert d.loc[two, "e_ratio"].between(*s.e_ratio).all()
+    assert d["nu"].between(*s.nu).all() and (d["nu"] / d["nu_ratio"]).between(*s.nu).all()
+    wol = d["wear_group"] / d["load_group"]
+    assert wol.between(*s.wear_over_load).all() and d["load_group"].between(*s.load_group).all()
+    for _, r in d.iterrows():
+        case = case_of(r)
+        assert validity(case) is None and fe_validity(case) is None
+        assert WIDE_SPACE.violations(stage_groups(*case.scene_and_stage())) == []
+
+
+def test_the_wide_lhs_fills_the_ranges_of_item_1():
+    """A Latin hypercube of 64 points puts one point in each 1/64 of every range: the extremes of the
+    pressure angle and of log(wear over load) come within 1/64 of the span of the bounds."""
+    d = latin_design(WIDE_SPACE, 64, seed=0)
+    a = d["pressure_angle_deg"]
+    assert a.min() < 14.5 + 10.5 / 64 and a.max() > 25.0 - 10.5 / 64
+    lw = np.log10(d["wear_group"] / d["load_group"])
+    assert lw.min() < 1 + 3 / 64 and lw.max() > 4 - 3 / 64
+
+
+def test_a_wide_realised_point_carries_its_pressure_angle_and_both_materials(wide_design):
+    r = wide_design[(wide_design["e_ratio"] != 1.0)].iloc[0]
+    case = case_of(r)
+    g = stage_groups(*case.scene_and_stage())
+    for k in ("pressure_angle_deg", "e_ratio", "nu_ratio", "load_group", "wear_group", "x1", "x2", "nu"):
+        assert math.isclose(getattr(g, k), float(r[k]), rel_tol=1e-12), k
+    assert math.isclose(g.freq_ratio, float(r["freq_ratio"]), rel_tol=1e-12)
+
+
+def test_the_narrow_space_and_its_cases_keep_their_dictionaries():
+    """The shipped build's space, design tables and FE cache keys are those of before: the wide fields are
+    left out of the dictionaries at their narrow values (WIDE_DEFAULTS)."""
+    from lifepredict.gears.surrogate_build import MICRO_GEAR_SPACE
+
+    d = MICRO_GEAR_SPACE.to_dict()
+    assert not MICRO_GEAR_SPACE.wide and not set(WIDE_DEFAULTS) & set(d)
+    assert GearDesignSpace.from_dict(d) == MICRO_GEAR_SPACE
+    case = case_of(valid_design(MICRO_GEAR_SPACE, 1, seed=20)[0].iloc[0])
+    assert set(case.to_dict()) == {"z1", "z2", "x1", "x2", "internal", "load_group", "wear_group", "freq_ratio",
+                                   "nu", "module_mm", "e_mpa", "kd"}
+    assert WIDE_SPACE.wide and GearDesignSpace.from_dict(WIDE_SPACE.to_dict()) == WIDE_SPACE
+
+
+def test_the_physical_sampler_gives_groups_inside_the_wide_space_per_regime():
+    ho, tally = physical_holdout(WIDE_SPACE, 1, seed=5)
+    assert len(tally["per_regime"]) == 12 and all(v == 1 for v in tally["per_regime"].values())
+    assert len(ho) == 12 and ho["regime"].nunique() == 12
+    p = PhysicalSpace()
+    assert ho["phys_module_mm"].between(*p.module_mm).all() and ho["phys_torque_n_mm"].between(*p.torque_n_mm).all()
+    assert ho["phys_pressure_angle_deg"].between(*p.pressure_angle_deg).all()
+    for _, r in ho.iterrows():
+        case = case_of(r)
+        g = stage_groups(*case.scene_and_stage())
+        assert WIDE_SPACE.violations(g) == [] and fe_validity(case) is None
+        # the realised point has the draw's groups: its allowable wear over its module, its pressure angle
+        assert math.isclose(g.wear_group, 1e-3 * r["phys_allowable_wear_um"] / r["phys_module_mm"], rel_tol=1e-12)
+        assert math.isclose(g.pressure_angle_deg, r["phys_pressure_angle_deg"], rel_tol=1e-12)
+        assert math.isclose(g.e_ratio, r["phys_e1_mpa"] / r["phys_e2_mpa"], rel_tol=1e-12)
+
+
+def test_envelope_coverage_of_a_seeded_lhs_over_item_1():
+    """Target: >= 95 % of the valid designs of a seeded LHS over item 1's ranges inside the envelope."""
+    cov = envelope_coverage(WIDE_SPACE, 150, seed=11)
+    assert cov["valid"] > 100
+    assert cov["coverage"] >= 0.95, cov
+
+
+def test_the_wide_envelope_computes_the_wear_over_load_it_refuses(wide_design):
+    g = stage_groups(*case_of(wide_design.iloc[0]).scene_and_stage()).to_dict()
+    g["load_group"] = g["wear_group"] / 5.0
+    why = WIDE_SPACE.violations(g)
+    assert any("= 5 is below the trained 10" in w for w in why), why
+
+
+# ----------------------------------------------------------------------------- the adaptive loop
+def _gp(seed=0, n=12):
+    from surrogate.gp import fit_gp
+
+    rng = np.random.default_rng(seed)
+    X = rng.uniform(0.0, 1.0, size=(n, 2))
+    y = np.sin(3.0 * X[:, 0]) + X[:, 1] + 0.1 * rng.normal(size=n)    # noise: a well-conditioned kernel
+    return fit_gp(X, y), rng
+
+
+def _posterior_var(gp, Xs_train, Zs):
+    """Predictive variance (standardised) at Zs given training points Xs_train, the GP's kernel: the
+    textbook formula k(z,z) + noise - k(z,X) (K + noise I)^-1 k(X,z), without the model's Cholesky."""
+    K = gp.cross_kernel(Xs_train, Xs_train) + (gp.noise_level + gp.jitter) * np.eye(len(Xs_train))
+    k = gp.cross_kernel(Zs, Xs_train)
+    return gp.constant_value + gp.noise_level - np.einsum("ij,ji->i", k, np.linalg.solve(K, k.T))
+
+
+def test_the_adaptive_loop_picks_the_widest_band_then_conditions_on_it():
+    """First pick: the candidate of the largest predicted standard deviation (the model's own predict).
+    Second pick: the largest variance once the first is a training point (textbook formula)."""
+    from surrogate.gear_adaptive import posterior_covariance, widest_batch
+
+    gp, rng = _gp()
+    Z = rng.uniform(-0.5, 1.5, size=(40, 2))
+    _, s = gp.predict(Z)
+    S = posterior_covariance(gp, Z)
+    np.testing.assert_allclose(np.sqrt(np.diag(S) + gp.noise_level) * gp.target_scale, s, rtol=1e-8)
+    pick = widest_batch(gp, Z, 2)
+    assert pick[0] == int(np.argmax(s))
+    Zs = (Z - gp.feature_mean) / gp.feature_scale
+    var2 = _posterior_var(gp, np.vstack([gp.X_train, Zs[pick[0]]]), Zs)
+    var2[pick[0]] = -np.inf
+    assert pick[1] == int(np.argmax(var2))
+    # a per-row band scale weights the choice: a candidate scaled 10x wins
+    w = np.ones(len(Z))
+    j = int(np.argsort(s)[len(s) // 2])
+    w[j] = 10.0
+    assert widest_batch(gp, Z, 1, w) == [j]
+
+
+def test_the_closed_form_leave_one_run_out_equals_the_explicit_one():
+    """``cv_refit=False``: left-out residuals and z-scores of blocks of rows against the explicit GP fitted
+    without the block (same kernel)."""
+    from surrogate.gear_model import _block_loo
+
+    gp, _ = _gp(n=30)
+    y = gp.y_train * gp.target_scale + gp.target_mean
+    folds = [np.arange(30) // 3 == k for k in range(10)]
+    life = np.zeros(30, bool)
+    life[::3] = True
+    out = _block_loo(gp, y, life, np.zeros(30, bool), folds)
+    K = gp.cross_kernel(gp.X_train, gp.X_train) + (gp.noise_level + gp.jitter) * np.eye(30)
+    for f, (z, r, _) in zip(folds, out):
+        o = ~f
+        kb = K[np.ix_(f, o)]
+        m = kb @ np.linalg.solve(K[np.ix_(o, o)], gp.y_train[o])
+        C = K[np.ix_(f, f)] - kb @ np.linalg.solve(K[np.ix_(o, o)], kb.T)
+        p = life[f]
+        np.testing.assert_allclose(r, (m - gp.y_train[f])[p] * gp.target_scale, rtol=1e-7, atol=1e-12)
+        np.testing.assert_allclose(z, np.abs(m - gp.y_train[f])[p] / np.sqrt(np.diag(C)[p]), rtol=1e-6)
+
+
+@pytest.fixture
+def fe_as_winkler(monkeypatch):
+    real = doe._run
+    monkeypatch.setattr(doe, "_run", lambda method, scene, st, case, tol: real("winkler", scene, st, case, tol))
+
+
+def test_build_gear_adaptive_on_the_wide_space(tmp_path, capsys, fe_as_winkler):
+    """The CLI's adaptive campaign end to end on Winkler runs: rounds until the budget, the card's
+    held-out table per regime (12 regimes of the wide space), a model of the wide features that loads
+    and gives the held-out lives to round-off (c_FE = 0 on Winkler runs, module doc)."""
+    from lifepredict.cli import main
+    from lifepredict.gears.surrogate_model import WIDE_FEATURES, GearWearSurrogate
+    from surrogate.persist import load_estimator
+
+    model = tmp_path / "m" / "wide.skops"
+    rc = main(["surrogate", "build-gear", "--work", str(tmp_path / "w"), "--model", str(model), "--space", "wide",
+               "--adaptive", "--fe-cases", "5", "--fe-seeds", "3", "--holdout-cases", "1", "--holdout-seeds", "4",
+               "--batch", "2", "--budget", "9", "--pool", "12", "--json"])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    card = json.loads(model.with_suffix(".json").read_text())
+    ad = card["adaptive"]
+    assert [r["training_runs"] for r in ad["rounds"]] == [5, 7, 9] and ad["stop"] == "run budget 9 spent"
+    assert len(card["holdout"]["by_regime"]) == 12 and out["holdout"]["n"] == 12
+    assert all(len(r["picked_band_halfwidth"]) == 2 for r in ad["rounds"][:-1])
+    assert card["holdout"]["max_abs_life_error"] < 1e-9
+    m = load_estimator(model, GearWearSurrogate)
+    assert m.feature_names == WIDE_FEATURES and GearDesignSpace.from_dict(m.design_space_) == WIDE_SPACE
+    assert "--adaptive" in card["build"]["command"]
+
+
+def test_a_model_of_before_loads_with_the_narrow_features():
+    """The shipped model (trained without the wide features) loads, reads FEATURES and answers a stage of
+    its space; a narrow stage's groups give no wide columns it would misread."""
+    from lifepredict.gears.surrogate_build import MICRO_GEAR_SPACE, shipped_model_path
+    from lifepredict.gears.surrogate_model import FEATURES, GearWearSurrogate, initial_descriptors
+    from surrogate.persist import load_estimator
+
+    m = load_estimator(shipped_model_path(), GearWearSurrogate)
+    assert m.feature_names == FEATURES and not hasattr(m, "features_")
+    assert m.gp_.X_train.shape[1] == len(FEATURES)
+    scene, st = case_of(valid_design(MICRO_GEAR_SPACE, 1, seed=27)[0].iloc[0]).scene_and_stage()
+    g = stage_groups(scene, st)
+    life = m.stage_life_tau(g, initial_descriptors(scene, st))
+    assert life["lo"] < life["mean"] < life["hi"] and np.isfinite(life["mean"])
+    assert m.envelope_violations(g) == []
+    assert isinstance(pd.DataFrame([g.to_dict()]), pd.DataFrame)
