@@ -11,8 +11,9 @@ from the fast model. Friction is not a dimension: the FE flank wear runs frictio
 narrow space does; the wide space is not trained for friction.
 
 The wide space's sampler and envelope (``latin_design_wide``, ``wide_violations``, ``shift_range``) are in
-``surrogate.gear_doe`` beside the narrow one's; this module names the space. The geometry checks of a point (``lifepredict.gears.surrogate_doe.validity``: the
-report's own) are above this layer and ``valid_design`` applies them and these ranges.
+``surrogate.gear_doe`` beside the narrow one's; this module names the space. The geometry checks of a
+point (``lifepredict.gears.surrogate_doe.validity``: the report's own) are above this layer and
+``valid_design`` applies them and these ranges.
 
 Layer: ``surrogate`` (imports surrogate.gear_doe).
 """

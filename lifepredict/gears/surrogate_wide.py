@@ -76,7 +76,8 @@ def draw_physical(space: PhysicalSpace, n: int, seed: int) -> pd.DataFrame:
     e2, nu2 = np.where(two, log(*space.e_mpa), e1), np.where(two, lin(*space.nu), nu1)
     return pd.DataFrame({
         "module_mm": log(*space.module_mm), "z1": z1, "z2": z2, "internal": internal, "pressure_angle_deg": alpha,
-        "x1": lo1 + rng.uniform(size=n) * (space.shift[1] - lo1), "x2": lo2 + rng.uniform(size=n) * (space.shift[1] - lo2),
+        "x1": lo1 + rng.uniform(size=n) * (space.shift[1] - lo1),
+        "x2": lo2 + rng.uniform(size=n) * (space.shift[1] - lo2),
         "face_width_mm": log(*space.face_width_mm), "torque_n_mm": log(*space.torque_n_mm),
         "speed_rpm": log(*space.speed_rpm), "e1_mpa": e1, "nu1": nu1, "e2_mpa": e2, "nu2": nu2,
         "allowable_wear_um": log(*space.allowable_wear_um),
