@@ -168,7 +168,7 @@ def _life_rows(points: pd.DataFrame) -> np.ndarray:
 def _block_loo(gp, y, life_rows, internal, folds) -> list:
     """Leave-one-run-out of a GP with its hyper-parameters FIXED (``cv_refit=False``), in closed form: with
     P = (K + noise I)^-1 and a run's rows B, the left-out mean residual is y_B - m_-B = (P_BB)^-1 (P y)_B and
-    the left-out predictive covariance (P_BB)^-1 (Rasmussen & Williams 2006, eq. 5.12, by blocks). The
+    the left-out predictive covariance (P_BB)^-1 (Rasmussen & Williams 2006, section 5.4.2, by blocks). The
     refitting folds (the default) re-estimate the kernel too and cost one GP fit per run; this costs one
     inverse. Returns what ``left_out`` does per fold: |z|, model - FE (log tau), mesh kind, at life rows."""
     from scipy.linalg import cho_solve
