@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -27,12 +28,8 @@ from lifepredict.design.sweep import calibration_from_options  # noqa: E402
 from lifepredict.gears.geometry import scene_from_dict  # noqa: E402
 from lifepredict.gears.life import predict_life  # noqa: E402
 
-PAIR = {"scene": {"kind": "pair", "module_mm": 0.1, "pressure_angle_deg": 20.0, "face_width_mm": 0.5,
-                  "allowable_wear_mm": 0.005},
-        "operation": {"input_torque_n_mm": 0.3, "input_speed_rpm": 20000.0, "hours_per_day": 8.0,
-                      "friction": 0.5, "friction_std": 0.05},
-        "gears": {"pinion": {"teeth": 20, "profile_shift": 0.1, "material": "si3n4"},
-                  "gear": {"teeth": 40, "profile_shift": 0.0, "material": "si3n4"}}}
+PAIR = tomllib.loads((Path(__file__).resolve().parents[1] / "tests" / "data" / "micro_si3n4_pair_20_40.toml")
+                     .read_text(encoding="utf-8"))
 DESIGNS = [{}, {"scene.module_mm": 0.13, "operation.input_torque_n_mm": 0.45, "scene.face_width_mm": 0.7},
            {"scene.module_mm": 0.12, "material": "zro2", "operation.input_speed_rpm": 7000.0},
            {"gears.pinion.teeth": 17, "gears.gear.teeth": 53}]

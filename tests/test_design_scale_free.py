@@ -16,6 +16,9 @@ Mesh passes are counted with a spy on ``gears.wear.mesh_pass`` (one job: in this
 """
 from __future__ import annotations
 
+import tomllib
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -31,12 +34,8 @@ from lifepredict.gears.surrogate_life import envelope_reasons, predict_life_surr
 RTOL = 1e-9
 KD, KD_CI, WINDOW = 1.35e-8, "1.2e-8:1.5e-8", "1:2000,100:1000"
 # a micro Si3N4 spur pair inside the surrogate's envelope (checked per design below, not assumed)
-PAIR = {"scene": {"kind": "pair", "module_mm": 0.1, "pressure_angle_deg": 20.0, "face_width_mm": 0.5,
-                  "allowable_wear_mm": 0.005},
-        "operation": {"input_torque_n_mm": 0.3, "input_speed_rpm": 20000.0, "hours_per_day": 8.0,
-                      "friction": 0.5, "friction_std": 0.05},
-        "gears": {"pinion": {"teeth": 20, "profile_shift": 0.1, "material": "si3n4"},
-                  "gear": {"teeth": 40, "profile_shift": 0.0, "material": "si3n4"}}}
+PAIR = tomllib.loads((Path(__file__).parent / "data" / "micro_si3n4_pair_20_40.toml")
+                      .read_text(encoding="utf-8"))
 #: module, modulus (material), load, width, speed and allowable wear: the same tooth geometry
 SAME_TEETH = [{}, {"scene.module_mm": 0.08, "operation.input_torque_n_mm": 0.22},
               {"scene.module_mm": 0.13, "operation.input_torque_n_mm": 0.45, "scene.face_width_mm": 0.7},

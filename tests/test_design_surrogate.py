@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import json
 import math
+import tomllib
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -34,12 +36,8 @@ LIFE_KEYS = tuple(f"life_{u}_{q}" for u in ("cycles", "hours") for q in ("p10", 
 
 # a micro Si3N4 spur pair inside the surrogate's envelope (load group P'/(Ec m) ~ 2e-5,
 # allowable wear over load group ~ 2500 > the trained 1000; checked in the test, not assumed)
-PAIR = {"scene": {"kind": "pair", "module_mm": 0.1, "pressure_angle_deg": 20.0, "face_width_mm": 0.5,
-                  "allowable_wear_mm": 0.005},
-        "operation": {"input_torque_n_mm": 0.15, "input_speed_rpm": 20000.0, "hours_per_day": 8.0,
-                      "friction": 0.5, "friction_std": 0.05},
-        "gears": {"pinion": {"teeth": 20, "profile_shift": 0.1, "material": "si3n4"},
-                  "gear": {"teeth": 40, "profile_shift": 0.0, "material": "si3n4"}}}
+PAIR = apply_design(tomllib.loads((Path(__file__).parent / "data" / "micro_si3n4_pair_20_40.toml")
+                                 .read_text(encoding="utf-8")), {"operation.input_torque_n_mm": 0.15})
 
 
 @pytest.fixture(scope="module")
