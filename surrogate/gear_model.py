@@ -195,6 +195,13 @@ class GearWearSurrogate(EstimatorParams):
     band_sigma : half width of the band in (calibrated) GP standard deviations.
     n_restarts_optimizer, random_state : of the GP hyper-parameter search (surrogate.gp.fit_gp).
     n_jobs : processes for the leave-one-run-out fits of the band calibration (joblib).
+    cv_refit : refit the GP in every leave-one-run-out fold (True) or use the closed form with the
+        hyper-parameters fixed (False; ``_block_loo``).
+    fe_noise : the FE life's own numerical scatter, a standard deviation of log tau (None: the white
+        noise is free down to 1e-12 of the target's variance, as before). The white-noise variance of the
+        GP is kept at or above it (``noise_floor``): a converged FE run moves by <= 0.62 % from N to 2N
+        mesh positions (docs/performance.md), so 0.005 says "do not fit the FE closer than that" and stops
+        the correction from interpolating that scatter into corrections of 10 % and more between runs.
     """
 
     #: the class's path in files saved before it moved into ``surrogate`` (the shipped model's);
@@ -203,12 +210,26 @@ class GearWearSurrogate(EstimatorParams):
     #: class default for models saved before the parameter existed (they refitted every fold)
     cv_refit = True
 
-    def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0, n_jobs=1, cv_refit=True):
+    #: class default for models saved before the parameter existed (a free white noise)
+    fe_noise = None
+
+    def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0, n_jobs=1, cv_refit=True,
+                 fe_noise=None):
         self.band_sigma = band_sigma
         self.n_restarts_optimizer = n_restarts_optimizer
         self.random_state = random_state
         self.n_jobs = n_jobs
         self.cv_refit = cv_refit
+        self.fe_noise = fe_noise
+
+    def noise_bounds(self, y) -> tuple[float, float]:
+        """Bounds of the GP's white-noise variance in units of the standardised target (``surrogate.gp.fit_gp``):
+        (1e-12, 1e-2) without ``fe_noise``; with it, from (fe_noise / std(y))^2 up to the whole variance."""
+        if self.fe_noise is None:
+            return (1e-12, 1e-2)
+        sd = float(np.std(y))
+        lo = min((float(self.fe_noise) / sd) ** 2, 0.5) if sd > 0 else 1e-12
+        return (lo, 1.0)
 
     # ------------------------------------------------------------------ fitting
     def fit(self, fe_points: pd.DataFrame, design_space: dict, provenance: dict | None = None):
@@ -221,7 +242,8 @@ class GearWearSurrogate(EstimatorParams):
         # a wide design space: the GP learns on the wide groups too (WIDE_FEATURES)
         self.features_ = list(WIDE_FEATURES if GearDesignSpace.from_dict(design_space).wide else FEATURES)
         X, y = self._xy(fe_points)
-        self.gp_ = fit_gp(X, y, n_restarts_optimizer=self.n_restarts_optimizer, random_state=self.random_state)
+        self.gp_ = fit_gp(X, y, n_restarts_optimizer=self.n_restarts_optimizer, random_state=self.random_state,
+                          noise_bounds=self.noise_bounds(y))
         # the envelope is the box the seeded design filled (GearDesignSpace.violations)
         self.design_space_ = GearDesignSpace.from_dict(design_space).to_dict()
         self.n_fe_runs_ = int(fe_points["design_key"].nunique())
@@ -258,7 +280,8 @@ class GearWearSurrogate(EstimatorParams):
 
         def left_out(out):
             pick = out & life_rows
-            gp = fit_gp(X[~out], y[~out], n_restarts_optimizer=0, random_state=self.random_state)
+            gp = fit_gp(X[~out], y[~out], n_restarts_optimizer=0, random_state=self.random_state,
+                        noise_bounds=self.noise_bounds(y[~out]))
             m, s = gp.predict(X[pick])
             return np.abs(y[pick] - m) / np.maximum(s, 1e-12), m - y[pick], internal[pick]
 
@@ -300,6 +323,8 @@ class GearWearSurrogate(EstimatorParams):
         chk.real(self.band_sigma, "band_sigma", lo=0.0)
         for name in ("n_restarts_optimizer", "random_state", "n_jobs"):
             chk.integer(getattr(self, name, None), name, optional=True)
+        if self.fe_noise is not None:
+            chk.real(self.fe_noise, "fe_noise", lo=0.0)
         spaces = GearDesignSpace.all_keys()
         space = chk.mapping(self.design_space_, "design_space_", spaces, subset=True)   # absent: from_dict's default
         for k in space:

@@ -253,7 +253,7 @@ def fit_gp(Z, target, *, n_restarts_optimizer: int = 1, random_state=0, length_s
     # (ARD), a small white term for the simulator's own discretisation noise.
     kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * Matern(length_scale=np.ones(Z.shape[1]),
                                                         length_scale_bounds=length_scale_bounds, nu=2.5)
-              + WhiteKernel(1e-6, noise_bounds))
+              + WhiteKernel(min(max(1e-6, noise_bounds[0]), noise_bounds[1]), noise_bounds))
     y_mean = float(np.mean(target))
     y_std = float(np.std(target))
     # a constant target: scale 1, as sklearn's _handle_zeros_in_scale does (tiny -> 1)

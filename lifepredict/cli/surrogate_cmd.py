@@ -117,6 +117,9 @@ def _register_build_gear(verbs) -> None:
     b.add_argument("--batch", type=int, default=8, metavar="N", help="--adaptive: FE runs added per round (8)")
     b.add_argument("--pool", type=int, default=160, metavar="N",
                    help="--adaptive: seeded candidate points per round the batch is picked from (160)")
+    b.add_argument("--fe-noise", type=float, default=None, metavar="SD",
+                   help="--adaptive: the FE life's own scatter (standard deviation of log life) the correction may not "
+                        "fit closer than (default 0.005: the converged FE's change from 12 to 24 positions)")
     add_json_flag(b)
     b.set_defaults(func=guarded(_build_gear))
 
@@ -146,6 +149,7 @@ def _build_gear_command(args) -> str:
         words += ["--space", args.space]
     if getattr(args, "adaptive", False):
         words += ["--adaptive", "--budget", str(args.budget), "--batch", str(args.batch), "--pool", str(args.pool)]
+        words += ["--fe-noise", str(args.fe_noise)] if args.fe_noise is not None else []
     for n in args.named:
         words += ["--named", str(n)]
     words += ["--jobs", str(args.jobs), "--backend", args.backend]
@@ -221,6 +225,10 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
             raise InputError(f"--{flag} must be >= 1 and <= {MAX_CASES}, got {getattr(args, flag)}")
     options = {"space": build.get("space", MICRO_GEAR_SPACE), "budget": args.budget, "batch": args.batch,
                "pool": args.pool}
+    if args.fe_noise is not None:
+        if not (math.isfinite(args.fe_noise) and 0.0 <= args.fe_noise < 1.0):
+            raise InputError(f"--fe-noise must be >= 0 and < 1 (a standard deviation of log life), got {args.fe_noise}")
+        options["fe_noise"] = args.fe_noise
     for key, opt in (("fe_cases", "start_cases"), ("holdout_cases", "holdout_per_regime")):
         if key in build:
             options[opt] = build[key]

@@ -60,17 +60,49 @@ def candidate_features(model, design: pd.DataFrame) -> tuple[np.ndarray, np.ndar
     return features(t, model.feature_names), scale
 
 
-def _fit(fe_ok, space, provenance, n_jobs):
+#: the FE life's own scatter the correction may not fit closer than (``GearWearSurrogate(fe_noise=...)``): the
+#: converged FE flank wear's life moves by <= 0.62 % from 12 to 24 mesh positions (docs/performance.md)
+FE_NOISE = 0.005
+
+
+def _fit(fe_ok, space, provenance, n_jobs, fe_noise):
     from lifepredict.gears.surrogate_build import points_with_rates
     from lifepredict.gears.surrogate_model import GearWearSurrogate
 
-    return GearWearSurrogate(n_jobs=n_jobs, cv_refit=False).fit(points_with_rates(fe_ok), space.to_dict(),
-                                                              provenance=provenance)
+    return GearWearSurrogate(n_jobs=n_jobs, cv_refit=False, fe_noise=fe_noise).fit(
+        points_with_rates(fe_ok), space.to_dict(), provenance=provenance)
+
+
+def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: int = 4):
+    """(FE table, design, tally) of the held-out draws with ``per_regime`` RESOLVED runs in every regime: a
+    draw whose FE run failed (e.g. the mate's tip on the root fillet: ``fem.tooth_contact``) or did not pass
+    the resolution check (``resolved_runs``: no reference, so it scores nothing) is replaced by
+    the next draw of its regime (``physical_holdout(extra=...)``), up to ``rounds`` times; the failed ones
+    stay in the table (the card counts them) and the tally records how many were replaced."""
+    from lifepredict.gears.surrogate_doe import run_sweep
+    from lifepredict.gears.surrogate_model import resolved_runs
+    from lifepredict.gears.surrogate_wide import physical_holdout
+
+    extra: dict = {}
+    for _ in range(rounds):
+        ho = run_sweep(work / "fe", ho_design, "fe", **kw)
+        done = set(resolved_runs(ho)[0]["case_id"].unique())
+        finished = pd.Series([i in done for i in range(len(ho_design))], index=ho_design.index)
+        short = {r: per_regime - int(n) for r, n in finished.groupby(ho_design["regime"]).sum().items()
+                 if n < per_regime}
+        if not short:
+            break
+        for r, n in short.items():
+            extra[r] = extra.get(r, 0) + n
+        ho_design, tally = physical_holdout(space, per_regime, seed, extra=extra)
+    tally["replaced_fe_failures"] = dict(extra)
+    return ho, ho_design, tally
 
 
 def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 60, batch: int = 8,
                    budget: int = 80, pool: int = 160, pool_seed: int = 61, holdout_per_regime: int = 10,
                    holdout_seed: int = 62, min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
+                   fe_noise: float | None = FE_NOISE,
                    backend: str = "loky", dask_address=None, on_case=None, on_round=None):
     """The adaptive campaign (module doc) in ``work_dir``; a ``GearBuild`` whose card has ``adaptive``: the
     rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
@@ -93,7 +125,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     # the start block and the held-out runs in one sweep (one pool of workers for both), then each from the cache
     run_sweep(work / "fe", pd.concat([train, ho_design[train.columns.intersection(ho_design.columns)]],
                                      ignore_index=True), "fe", **kw)
-    ho = run_sweep(work / "fe", ho_design, "fe", **kw)
+    ho, ho_design, tally = _holdout_runs(work, space, ho_design, tally, holdout_per_regime, holdout_seed, kw)
     ho_ok, ho_bad = resolved_runs(ho)
     rounds, k = [], 0
     while True:
@@ -102,7 +134,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
         provenance = {"design_space": space.to_dict(), "code_version": code_version(), "adaptive_round": k,
                       "unresolved_runs": unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": ho_ok},
                                                             {"fe": fe_bad, "holdout": ho_bad})}
-        model = _fit(fe_ok, space, provenance, n_jobs)
+        model = _fit(fe_ok, space, provenance, n_jobs, fe_noise)
         hold = holdout_check(model, ho_ok)
         regimes = holdout_by_regime(hold)
         done = regimes_meet(regimes, n_regimes, min_regime_runs)
@@ -129,7 +161,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                         "settings": {"start_cases": start_cases, "start_seed": start_seed, "batch": batch,
                                      "budget": budget, "pool": pool, "pool_seed": pool_seed,
                                      "holdout_per_regime": holdout_per_regime, "holdout_seed": holdout_seed,
-                                     "min_regime_runs": min_regime_runs, "tol": tol},
+                                     "min_regime_runs": min_regime_runs, "tol": tol, "fe_noise": fe_noise},
                         "failed_runs": int((fe.get("failed", pd.Series("", index=fe.index)).fillna("") != "")
                                            .groupby(fe["case_id"]).any().sum())}
     return GearBuild(model, hold, card)

@@ -125,21 +125,29 @@ def regime_of(groups) -> tuple:
     return ("internal" if groups.internal else "external", int(math.floor(math.log10(wol))), 2 if two else 1)
 
 
+def regime_label(r: tuple) -> str:
+    """The card's name of a regime ``(mesh, decade, materials)`` (``regime_of``)."""
+    return f"{r[0]}, wear/load 1e{r[1]}..1e{r[1] + 1}, {r[2]} material{'s' * (r[2] == 2)}"
+
+
 def physical_holdout(space: GearDesignSpace, per_regime: int, seed: int, physical: PhysicalSpace = PhysicalSpace(),
-                     max_draws: int = 200_000, chunk: int = 2000) -> tuple[pd.DataFrame, dict]:
+                     max_draws: int = 200_000, chunk: int = 2000, extra: dict | None = None) -> tuple[pd.DataFrame, dict]:
     """(design, tally): up to ``per_regime`` draws of every regime of ``space`` (module doc) as design rows
     (``surrogate_doe.design_row`` of the realised 1 mm point, with the draw's physical parameters and its
     regime), and the tally of the draws: how many were drawn, refused by the geometry checks, outside the
-    space, kept, left over (their regime full) and refused by the FE's tooth mesh (``fe_validity``)."""
+    space, kept, left over (their regime full) and refused by the FE's tooth mesh (``fe_validity``).
+    ``extra``: more draws in the regimes it names (``regime_label``: the draws whose FE run failed are
+    replaced by the next ones of the same sequence, so the first ``per_regime`` stay the same)."""
     from lifepredict.gears.surrogate_doe import design_row, fe_validity
 
     lo = int(math.floor(math.log10(space.wear_over_load[0])))
     hi = int(math.ceil(math.log10(space.wear_over_load[1]))) - 1
     regimes = [(mesh, dec, mat) for mesh in ("external", "internal") for dec in range(lo, hi + 1) for mat in (1, 2)]
     got = {r: [] for r in regimes}
+    quota = {r: per_regime + int((extra or {}).get(regime_label(r), 0)) for r in regimes}
     tally = {"drawn": 0, "invalid": 0, "outside": 0, "fe_refused": 0, "kept": 0, "regime_full": 0}
     k = 0
-    while tally["drawn"] < max_draws and any(len(v) < per_regime for v in got.values()):
+    while tally["drawn"] < max_draws and any(len(v) < quota[r] for r, v in got.items()):
         for _, row in draw_physical(physical, chunk, seed + 7919 * k).iterrows():
             tally["drawn"] += 1
             g, why = groups_of_draw(row)
@@ -150,14 +158,14 @@ def physical_holdout(space: GearDesignSpace, per_regime: int, seed: int, physica
                 tally["outside"] += 1
                 continue
             r = regime_of(g)
-            if r not in got or len(got[r]) >= per_regime:
+            if r not in got or len(got[r]) >= quota[r]:
                 tally["regime_full"] += 1
                 continue
             if fe_validity(g.case()) is not None:
                 tally["fe_refused"] += 1
                 continue
             got[r].append({**design_row(g.case()), **{f"phys_{c}": row[c] for c in row.index},
-                           "regime": f"{r[0]}, wear/load 1e{r[1]}..1e{r[1] + 1}, {r[2]} material{'s' * (r[2] == 2)}"})
+                           "regime": regime_label(r)})
             tally["kept"] += 1
         k += 1
     tally["per_regime"] = {f"{r[0]}, 1e{r[1]}, {r[2]}": len(v) for r, v in got.items()}
