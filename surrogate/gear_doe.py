@@ -47,7 +47,7 @@ def undercut_limit(teeth, pressure_angle_deg) -> np.ndarray:
 #: value a field is left out of ``to_dict``: a narrow space (and every card and cached run of before) keeps
 #: its dictionary.
 WIDE_DEFAULTS = {"pressure_angle_deg": (PRESSURE_ANGLE_DEG, PRESSURE_ANGLE_DEG), "e_ratio": (1.0, 1.0),
-                 "two_materials": 0.0, "shift": (0.0, 0.0), "wear_over_load": (0.0, 0.0)}
+                 "two_materials": 0.0, "shift": (0.0, 0.0), "wear_over_load": (0.0, 0.0), "contact_ratio_gap": 0.0}
 
 
 def group_values(groups):
@@ -86,6 +86,10 @@ class GearDesignSpace:
     two_materials: float = WIDE_DEFAULTS["two_materials"]
     shift: tuple = WIDE_DEFAULTS["shift"]
     wear_over_load: tuple = WIDE_DEFAULTS["wear_over_load"]
+    #: half width of the band of transverse contact ratios around an integer n >= 2 left out of the space
+    #: (``contact_ratio_violation``): there the number of tooth pairs in contact changes and the FE life
+    #: departs from the fast model's by up to ~20 % over a few hundredths of the contact ratio
+    contact_ratio_gap: float = WIDE_DEFAULTS["contact_ratio_gap"]
 
     @property
     def wide(self) -> bool:
@@ -237,6 +241,23 @@ def latin_design_wide(space: GearDesignSpace, n_cases: int, seed: int = 0) -> pd
         "nu_ratio": nu1 / nu2})
 
 
+def contact_ratio_violation(contact_ratio, gap: float) -> str:
+    """Why a transverse contact ratio lies in the band left out of a space (empty: it does not, or the stage
+    carries none): within ``gap`` of an integer n >= 2, where n + 1 pairs share the load for a moment of the
+    mesh cycle (above n) or n - 1 pairs carry it alone (below n). There the tooth deflection and the worn
+    tips decide how long the extra pair engages, which the fast model's unworn load sharing does not see:
+    the converged FE life departed from it by -16 % .. +21 % within 0.025 of 2, and by <= 5.8 % everywhere
+    else, on 119 held-out physical draws (docs/gear_surrogate.md)."""
+    if contact_ratio is None or not gap > 0:
+        return ""
+    eps = float(contact_ratio)
+    n = round(eps)
+    if n < 2 or abs(eps - n) >= gap:
+        return ""
+    return (f"contact ratio = {eps:.4g} is within {gap:g} of {n}, where the number of tooth pairs in contact changes "
+            f"and the FE life departs from the fast model by up to ~20 % (not trained; docs/gear_surrogate.md)")
+
+
 def wide_violations(space: GearDesignSpace, groups: dict, rtol: float = 1e-9) -> list[str]:
     """Why a stage's groups lie outside a wide ``space`` (``GearDesignSpace.violations`` of a wide space):
     each group's range, the second material's (E1/E2 and nu2 = nu1 / nu_ratio), the shifts over their
@@ -267,6 +288,9 @@ def wide_violations(space: GearDesignSpace, groups: dict, rtol: float = 1e-9) ->
         tol = rtol * max(abs(lo), abs(hi), 1.0)
         if not lo - tol <= v <= hi + tol:
             out.append(f"{k} = {v:.4g} is outside the trained range [{lo:.4g}, {hi:.4g}]")
+    cr = contact_ratio_violation(groups.get("contact_ratio"), space.contact_ratio_gap)
+    if cr:
+        out.append(cr)
     ratio = float(groups["wear_group"]) / float(groups["load_group"])
     lo, hi = space.wear_over_load
     if ratio < lo * (1 - rtol):

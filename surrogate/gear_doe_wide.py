@@ -7,7 +7,9 @@ limit 1 - z sin^2(alpha)/2 at the point's pressure angle up, z1 10-80, ratio 0.5
 smaller than its pinion: a planetary sun larger than its planets) and 1.5-8 internal, and the
 allowable wear over the load group H_max / Pi_P (~ wear over tooth deflection) sampled log-uniformly
 over 10..10^4: through the regime where wear is comparable with the deflection, where the FE departs
-from the fast model. Friction is not a dimension: the FE flank wear runs frictionless (mu = 0), as the
+from the fast model. Transverse contact ratios within ``contact_ratio_gap`` = 0.025 of 2 are left out
+(``surrogate.gear_doe.contact_ratio_violation``): there the FE life departed from the fast model's by
+-16 % .. +21 % on held-out physical draws, against <= 5.8 % everywhere else. Friction is not a dimension: the FE flank wear runs frictionless (mu = 0), as the
 narrow space does; the wide space is not trained for friction.
 
 The wide space's sampler and envelope (``latin_design_wide``, ``wide_violations``, ``shift_range``) are in
@@ -29,7 +31,7 @@ from surrogate.gear_doe import (WIDE_COLUMNS, GearDesignSpace, latin_design_wide
 WIDE_SPACE = GearDesignSpace(load_group=(1e-6, 2e-2), wear_group=(0.01, 0.2), z1=(10, 80), ratio=(0.5, 6.0),
                              ratio_internal=(1.5, 8.0), freq_ratio=(0.2, 5.0), nu=(0.2, 0.4), internal=0.5,
                              pressure_angle_deg=(14.5, 25.0), e_ratio=(0.1, 10.0), two_materials=0.5,
-                             shift=(-0.5, 0.8), wear_over_load=(10.0, 1e4))
+                             shift=(-0.5, 0.8), wear_over_load=(10.0, 1e4), contact_ratio_gap=0.025)
 #: the named spaces (``surrogate build-gear --space``)
 SPACES = {"wide": WIDE_SPACE}
 

@@ -103,10 +103,14 @@ def test_the_physical_sampler_gives_groups_inside_the_wide_space_per_regime():
 
 
 def test_envelope_coverage_of_a_seeded_lhs_over_item_1():
-    """Target: >= 95 % of the valid designs of a seeded LHS over item 1's ranges inside the envelope."""
-    cov = envelope_coverage(WIDE_SPACE, 150, seed=11)
-    assert cov["valid"] > 100
+    """Target: >= 95 % of the valid designs of a seeded LHS over item 1's ranges inside the envelope. The
+    envelope leaves out contact ratios within 0.025 of 2 (about 4 % of the designs): 1000 points, so that
+    the binomial standard deviation of a ~96 % share (0.7 %) resolves the 95 % target (150 points: 1.6 %).
+    Every refusal is the contact-ratio band, which names its ratio."""
+    cov = envelope_coverage(WIDE_SPACE, 1000, seed=11)
+    assert cov["valid"] > 800
     assert cov["coverage"] >= 0.95, cov
+    assert set(cov["outside_reasons"]) == {"contact ratio"}
 
 
 def test_the_wide_envelope_computes_the_wear_over_load_it_refuses(wide_design):
@@ -205,6 +209,15 @@ def test_build_gear_adaptive_on_the_wide_space(tmp_path, capsys, fe_as_winkler):
     assert len(card["holdout"]["by_regime"]) == 12 and out["holdout"]["n"] == 12
     assert all(len(r["picked_band_halfwidth"]) == 2 for r in ad["rounds"][:-1])
     assert card["holdout"]["max_abs_life_error"] < 1e-9
+    # the card names its held-out design: the draws rebuilt from its quota, seed and replacements are the
+    # scored cases (each case's allowable wear over load group, as realised, to round-off)
+    from lifepredict.gears.surrogate_adaptive import holdout_design
+
+    d = holdout_design(card)
+    for c in card["holdout"]["cases"]:
+        g = stage_groups(*case_of(d.iloc[c["case_id"]]).scene_and_stage())
+        assert math.isclose(g.wear_group / g.load_group, c["wear_over_load"], rel_tol=1e-12)
+    assert "replaced_fe_failures" in ad["holdout_draws"] and ad["settings"]["fe_noise"] == 0.005
     m = load_estimator(model, GearWearSurrogate)
     assert m.feature_names == WIDE_FEATURES and GearDesignSpace.from_dict(m.design_space_) == WIDE_SPACE
     assert "--adaptive" in card["build"]["command"]

@@ -224,7 +224,7 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
         if not 1 <= getattr(args, flag) <= MAX_CASES:
             raise InputError(f"--{flag} must be >= 1 and <= {MAX_CASES}, got {getattr(args, flag)}")
     options = {"space": build.get("space", MICRO_GEAR_SPACE), "budget": args.budget, "batch": args.batch,
-               "pool": args.pool}
+               "pool": args.pool, "named_scenes": tuple(args.named)}
     if args.fe_noise is not None:
         if not (math.isfinite(args.fe_noise) and 0.0 <= args.fe_noise < 1.0):
             raise InputError(f"--fe-noise must be >= 0 and < 1 (a standard deviation of log life), got {args.fe_noise}")

@@ -102,19 +102,20 @@ def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: i
 def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 60, batch: int = 8,
                    budget: int = 80, pool: int = 160, pool_seed: int = 61, holdout_per_regime: int = 10,
                    holdout_seed: int = 62, min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
-                   fe_noise: float | None = FE_NOISE,
+                   fe_noise: float | None = FE_NOISE, named_scenes=(), model_name: str = "gear_surrogate_wide.skops",
                    backend: str = "loky", dask_address=None, on_case=None, on_round=None):
     """The adaptive campaign (module doc) in ``work_dir``; a ``GearBuild`` whose card has ``adaptive``: the
     rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
     ``budget``: most FE training runs (start block included); ``on_round(dict)``: progress per round."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
-    from lifepredict.gears.surrogate_build import holdout_check, model_card, run_life
+    from lifepredict.gears.surrogate_build import holdout_check, model_card, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
     from lifepredict.gears.surrogate_model import resolved_runs
     from lifepredict.gears.surrogate_wide import physical_holdout
     from surrogate.dataset import code_version
     from surrogate.gear_adaptive import widest_batch
-    from surrogate.gear_build import GearBuild, holdout_by_regime, holdout_summary, unresolved_summary
+    from lifepredict.versions import library_versions
+    from surrogate.gear_build import GearBuild, failed_summary, holdout_by_regime, holdout_summary, unresolved_summary
 
     work = Path(work_dir)
     t0 = time.perf_counter()
@@ -131,7 +132,9 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     while True:
         fe = run_sweep(work / "fe", train, "fe", **kw)
         fe_ok, fe_bad = resolved_runs(fe)
-        provenance = {"design_space": space.to_dict(), "code_version": code_version(), "adaptive_round": k,
+        provenance = {"design_space": space.to_dict(), "code_version": code_version(), "versions": library_versions(),
+                      "adaptive_round": k, "fe_case_hashes": sorted(fe["case_hash"].unique()),
+                      "failed_runs": failed_summary({"fe": fe, "holdout": ho}),
                       "unresolved_runs": unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": ho_ok},
                                                             {"fe": fe_bad, "holdout": ho_bad})}
         model = _fit(fe_ok, space, provenance, n_jobs, fe_noise)
@@ -154,8 +157,9 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
         train = pd.concat([train, cands.iloc[pick]], ignore_index=True)
         k += 1
     model.provenance_["holdout"] = holdout_summary(hold)
-    card = model_card(model, "gear_surrogate_wide.skops", provenance=provenance, winkler_runs=0, hold=hold,
-                      unresolved_hold=holdout_check(model, ho_bad) if len(ho_bad) else None, named_cases=[],
+    card = model_card(model, model_name, provenance=provenance, winkler_runs=0, hold=hold,
+                      unresolved_hold=holdout_check(model, ho_bad) if len(ho_bad) else None,
+                      named_cases=named_check(model, work, named_scenes, **kw),
                       timing_s={"total": time.perf_counter() - t0})
     card["adaptive"] = {"stop": stop, "rounds": rounds, "holdout_draws": tally, "targets": dict(TARGETS),
                         "settings": {"start_cases": start_cases, "start_seed": start_seed, "batch": batch,
@@ -173,8 +177,23 @@ def rebuild_adaptive(work_dir, model_path, *, command: str = "", **options):
     from surrogate.gear_build import save_build
 
     t0 = time.perf_counter()
-    b = adaptive_build(work_dir, **options)
+    b = adaptive_build(work_dir, model_name=Path(model_path).name, **options)
     b.card["build"] = {"command": command, "wall_s": time.perf_counter() - t0,
                        "n_jobs": int(options.get("n_jobs", 1)), "dask_scheduler": options.get("dask_address"),
                        "fe_runs": int(b.card["adaptive"]["rounds"][-1]["training_runs"] + b.card["holdout"]["n"])}
     return b, save_build(b, model_path)
+
+
+def holdout_design(card: dict) -> pd.DataFrame:
+    """The design table whose rows the ``case_id`` of a card's held-out cases index: the physical draws of an
+    adaptive build (``physical_holdout`` with the card's quota, seed and replacements), the recorded seeded
+    blocks of the default build (``surrogate_build.design_from_parts``)."""
+    from lifepredict.gears.surrogate_build import design_from_parts
+    from lifepredict.gears.surrogate_wide import physical_holdout
+    from surrogate.gear_doe import GearDesignSpace
+
+    if "adaptive" not in card:
+        return design_from_parts(card["provenance"]["holdout_parts"])
+    s, draws = card["adaptive"]["settings"], card["adaptive"]["holdout_draws"]
+    return physical_holdout(GearDesignSpace.from_dict(card["design_space"]), int(s["holdout_per_regime"]),
+                            int(s["holdout_seed"]), extra=draws.get("replaced_fe_failures") or None)[0]

@@ -168,6 +168,8 @@ class StageGroups:
     nu_ratio: float
     pressure_angle_deg: float
     wear_group: float
+    #: transverse contact ratio of the stage's mesh (its geometry; the envelope's ``contact_ratio_gap``)
+    contact_ratio: float | None = None
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -190,7 +192,7 @@ def stage_groups(scene, stage) -> StageGroups:
         freq_ratio=stage.meshes_per_input_rev2 * g2.teeth / (stage.meshes_per_input_rev1 * g1.teeth),
         nu=g1.material.nu, internal=bool(g2.internal), e_ratio=g1.material.e_mpa / g2.material.e_mpa,
         nu_ratio=g1.material.nu / g2.material.nu, pressure_angle_deg=scene.pressure_angle_deg,
-        wear_group=scene.allowable_wear_mm / m)
+        wear_group=scene.allowable_wear_mm / m, contact_ratio=float(stage.geometry.contact_ratio))
 
 
 def case_from_stage(scene, stage) -> GearCase:
