@@ -64,10 +64,16 @@ def unresolved_summary(limit: float, resolved: dict, unresolved: dict) -> dict:
 
 
 def holdout_summary(hold: pd.DataFrame) -> dict:
-    """Held-out life error (median, max of |error|) and band coverage of a holdout table."""
+    """Held-out life error (median, max of |error|) and band coverage of a holdout table; with the fast
+    model's life beside the FE's (``winkler_life_tau``), the fast model's own error too (``fast_...``): what
+    the correction has to beat."""
     err = hold["error"].abs()
-    return {"n": int(len(hold)), "median_abs_life_error": float(err.median()),
-            "max_abs_life_error": float(err.max()), "coverage": float(hold["covered"].mean())}
+    out = {"n": int(len(hold)), "median_abs_life_error": float(err.median()),
+           "max_abs_life_error": float(err.max()), "coverage": float(hold["covered"].mean())}
+    if {"winkler_life_tau", "fe_life_tau"} <= set(hold.columns) and len(hold):
+        fast = (hold["winkler_life_tau"] / hold["fe_life_tau"] - 1.0).abs()
+        out.update(fast_median_abs_life_error=float(fast.median()), fast_max_abs_life_error=float(fast.max()))
+    return out
 
 
 def holdout_by_regime(hold: pd.DataFrame) -> list[dict]:

@@ -38,3 +38,20 @@ def test_a_card_without_regime_columns_gives_one_regime():
     t = _table().drop(columns=["internal", "wear_over_load", "two_materials"])
     (row,) = holdout_by_regime(t)
     assert row["regime"] == "all" and row["n"] == len(t)
+
+
+def test_the_fast_models_own_error_stands_beside_the_correction():
+    """With the fast model's life beside the FE's, each regime also reports the fast model's error, the
+    figure the FE correction has to beat (by hand: |tau_W / tau_FE - 1| of the regime's rows)."""
+    t = _table()
+    rng = np.random.default_rng(4)
+    t["fe_life_tau"] = rng.uniform(1.0, 2.0, len(t))
+    t["winkler_life_tau"] = t["fe_life_tau"] * (1.0 + rng.normal(0.0, 0.05, len(t)))
+    for r in holdout_by_regime(t):
+        lo, hi = r["wear_over_load_decade"]
+        sel = ((t["internal"] == (r["mesh"] == "internal")) & (t["wear_over_load"] >= lo)
+               & (t["wear_over_load"] < hi) & (t["two_materials"] == (r["materials"] == 2)))
+        fast = np.abs(t.loc[sel, "winkler_life_tau"].to_numpy() / t.loc[sel, "fe_life_tau"].to_numpy() - 1.0)
+        assert np.isclose(r["fast_median_abs_life_error"], np.median(fast), rtol=1e-12)
+        assert np.isclose(r["fast_max_abs_life_error"], fast.max(), rtol=1e-12)
+    assert "fast_median_abs_life_error" not in holdout_summary(_table())

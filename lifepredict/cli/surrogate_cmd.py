@@ -254,7 +254,10 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
     lines = [f"gear surrogate written to {path} (card {path.with_suffix('.json').name}): {ad['stop']} after "
              f"{len(ad['rounds'])} rounds, {payload['training_runs']} training runs"]
     lines += [f"  {r['regime']}: n {r['n']}, median {100 * r['median_abs_life_error']:.2f} %, max "
-              f"{100 * r['max_abs_life_error']:.2f} %, coverage {100 * r['coverage']:.0f} %" for r in ho["by_regime"]]
+              f"{100 * r['max_abs_life_error']:.2f} %, coverage {100 * r['coverage']:.0f} %"
+              + (f" (fast model alone: median {100 * r['fast_median_abs_life_error']:.2f} %, max "
+                 f"{100 * r['fast_max_abs_life_error']:.2f} %)" if "fast_max_abs_life_error" in r else "")
+              for r in ho["by_regime"]]
     emit(args, payload, "\n".join(lines))
     return 0
 
