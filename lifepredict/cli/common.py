@@ -133,7 +133,7 @@ PARAM_FLAGS = {
     "force": "--force", "allow_extrapolation": "--allow-extrapolation", "window": "--window",
     "kd_ci95": "--kd-ci", "kd_ci": "--kd-ci", "out_dir": "--out", "jobs": "--jobs", "verify_k": "--verify",
     "positions": "--positions", "velocity_tolerance": "--velocity-tolerance",
-    "target_hours": "--target-hours", "target_cycles": "--target-cycles",
+    "target_hours": "--target-hours", "target_cycles": "--target-cycles", "gear_model": "--gear-model",
     # fe contact's gear pair
     "stage": "--stage", "position_mm": ("--position-mm", "--roll-angle"),
 }

@@ -58,6 +58,9 @@ def register(subparsers) -> None:
                         "envelope a design falls back to scaled); scaled: one direct Winkler run per distinct "
                         "geometry, exact scaling for the rest (what 'report --direct' gives); direct: the Winkler "
                         "simulation on every design")
+    p.add_argument("--gear-model", metavar="MODEL.skops", default=None,
+                   help="--method surrogate on a gear surrogate of your own (what 'lifepredict surrogate build-gear' "
+                        "writes) instead of the shipped one")
     p.add_argument("--jobs", type=int, default=1, metavar="J", help="parallel workers (default 1; more than the cores available are capped at them, "
                                                            "with a warning)")
     p.add_argument("--backend", choices=("local", "dask"), default="local",
@@ -87,7 +90,7 @@ def handler(args) -> int:
                          args.quantile, args.samples, args.seed, args.objective, args.verify, args.verify_fe,
                          args.jobs, args.backend, args.method, progress=not args.json, cache_dir=args.cache,
                          notes=material_notes, material_mismatch=mismatch, calibration_path=args.calibration,
-                         dask_address=args.dask_scheduler)
+                         dask_address=args.dask_scheduler, gear_model=args.gear_model)
     b = payload["best"]
     keys = [v["key"] for v in payload["varied"]]
     q = payload["quantile"]

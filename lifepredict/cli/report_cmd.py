@@ -11,6 +11,8 @@ simulation; ``--fe``: the direct FE flank wear simulation), and the report says 
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 from lifepredict.errors import InputError
 from lifepredict.cli.common import REPORT_FILES, add_json_flag, emit, guarded, progress, summary_warnings
 
@@ -37,6 +39,9 @@ def register(subparsers) -> None:
     p.add_argument("--allow-material-mismatch", action="store_true",
                    help="use a calibration measured on other materials than the gears' (marked MATERIAL "
                         "MISMATCH in report.json and on the page)")
+    p.add_argument("--gear-model", type=Path, metavar="MODEL.skops", default=None,
+                   help="a gear surrogate of your own (what `lifepredict surrogate build-gear` writes) instead of "
+                        "the shipped one; a stage outside its envelope falls back as with the shipped one")
     p.add_argument("--positions", type=int, metavar="N",
                    help="with --fe: FE mesh positions per base pitch (integer 4..48; default the scene's "
                         "[fe] positions, else 12); more positions resolve a worn contact that moves along the "
@@ -134,10 +139,14 @@ def handler(args) -> int:
         require_positive("target hours", args.target_hours, "h", param="target_hours")
     if args.at_hours is not None:
         require_nonnegative("hours", args.at_hours, "h", param="at_hours")
-    run_report = partial(run_report, target_hours=args.target_hours, at_hours=args.at_hours)
+    run_report = partial(run_report, target_hours=args.target_hours, at_hours=args.at_hours,
+                         gear_model=args.gear_model)
     cal = calibration_from_args(args)
     if args.fe and args.direct:
         raise InputError("give --fe (direct FE flank wear) or --direct (direct Winkler path), not both")
+    if args.gear_model is not None and (args.fe or args.direct):
+        raise InputError("--gear-model names the gear surrogate to use; --fe and --direct use none: give one or the "
+                         "other")
     from lifepredict.report.materials import report_check
 
     material_notes, mismatch = report_check(args, cal)

@@ -102,7 +102,10 @@ def make_designs(base: dict, axes: list[VaryAxis], samples: int | None = None, s
 
 
 def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, progress: bool, fe: bool = False,
-               target: Target | None = None, quantile: str = "p10", dask_address: str | None = None):
+               target: Target | None = None, quantile: str = "p10", dask_address: str | None = None, gear_model=None):
+    """The design model of ``method``; ``gear_model``: a user's gear surrogate file for ``surrogate``."""
+    if gear_model is not None and method != "surrogate":
+        raise InputError(f"--gear-model names the gear surrogate of --method surrogate, not of --method {method}")
     if method == "direct":
         return DirectLifeModel(calibration, jobs, backend, cache_dir, progress, fe, dask_address=dask_address)
     if method in ("scaled", "surrogate"):
@@ -113,7 +116,10 @@ def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, pro
             def exact_if(lc, lh):
                 return (lh if target.hours is not None else lc)[quantile] >= target.value
         if method == "surrogate":  # the scaled model is its fallback outside the envelope
+            from lifepredict.gears.surrogate_life import load_gear_model
+
             return SurrogateLifeModel(calibration, jobs, backend, cache_dir, progress, quantile,
+                                      model=None if gear_model is None else load_gear_model(gear_model),
                                       exact_window_if=exact_if, dask_address=dask_address)
         return ScaledLifeModel(calibration, jobs, backend, cache_dir, progress, exact_window_if=exact_if,
                                dask_address=dask_address)
@@ -379,7 +385,8 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
                quantile: str = "p10", samples: int | None = None, seed: int = 0, objective: str = "volume_mm3",
                verify_k: int = 3, verify_fe: bool = False, jobs: int = 1, backend: str = "local",
                method: str = "surrogate", progress: bool = False, cache_dir=None, notes: list[str] = (),
-               material_mismatch: bool = False, calibration_path=None, dask_address: str | None = None) -> dict:
+               material_mismatch: bool = False, calibration_path=None, dask_address: str | None = None,
+               gear_model=None) -> dict:
     """The whole ``lifepredict design`` run; returns the JSON payload (``DESIGN_KEYS``). ``notes`` go
     first in its warnings; ``material_mismatch``: the calibration was allowed on another material pair;
     ``calibration_path``: the calibration's file (hashed in ``provenance``; else its values are);
@@ -407,9 +414,11 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
                            cache_dir, dask_address)
     notes = list(notes) + pre
     model = make_model(method, calibration, plan.jobs, "dask" if dask_address else backend, plan.cache, progress,
-                       target=target, quantile=quantile, dask_address=dask_address)
+                       target=target, quantile=quantile, dask_address=dask_address, gear_model=gear_model)
     with staged_run(out_dir, DESIGN_FILES, "design.json", keep=plan.keep) as stage:
         inputs = {"base scene": gear_path, "calibration": calibration_path or calibration.to_dict()}
+        if gear_model is not None:
+            inputs["gear surrogate"] = gear_model
         return _run(plan, model, calibration, stage, target, quantile, samples, seed, objective, verify_k,
                     verify_fe, backend, method, progress, t0, list(notes), material_mismatch, inputs)
 

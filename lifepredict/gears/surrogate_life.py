@@ -25,6 +25,7 @@ with the law. How far it does was measured with the FE flank wear integrating th
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
@@ -94,6 +95,27 @@ def shipped_model():
 
         _MODEL_CACHE[p] = load_estimator(p, GearWearSurrogate)
     return _MODEL_CACHE[p]
+
+
+def load_gear_model(path=None):
+    """The gear surrogate a report or a design sweep uses: the shipped one (``path`` None) or a user's file
+    (what ``lifepredict surrogate build-gear`` writes), loaded once per content (keyed by its sha256)."""
+    if path is None:
+        return shipped_model()
+    import hashlib
+
+    from surrogate.persist import load_estimator
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"gear surrogate model {p}: no such file (`lifepredict surrogate build-gear` writes one)",
+                         param="gear_model")
+    key = ("file", hashlib.sha256(p.read_bytes()).hexdigest())
+    if key not in _MODEL_CACHE:
+        from lifepredict.gears.surrogate_model import GearWearSurrogate
+
+        _MODEL_CACHE[key] = load_estimator(p, GearWearSurrogate)
+    return _MODEL_CACHE[key]
 
 
 def envelope_groups(scene) -> list[dict]:
@@ -195,8 +217,10 @@ def surrogate_stage_history(scene, stage, kd: float, model, check_envelope: bool
                             law_factors=cf)
 
 
-def predict_life_surrogate(scene, calibration, model=None, force: bool = False, progress=None, first_passes=None):
-    """The life of ``scene`` on the gear surrogate (``model``: default the shipped one).
+def predict_life_surrogate(scene, calibration, model=None, force: bool = False, progress=None, first_passes=None,
+                           model_path=None):
+    """The life of ``scene`` on the gear surrogate (``model``: default the shipped one; ``model_path``: the
+    file it came from, named in the record, default the shipped file).
 
     Same LifeResult as ``lifepredict.gears.life.predict_life`` (same kD band, window guard and
     criterion, through ``life_from_stages``), with ``wear_method`` "fe" (what the surrogate
@@ -229,9 +253,9 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
     except OutOfWindowError as exc:
         # refused: the computed life goes with the refusal, with what the surrogate said (REFUSED-marked)
         if getattr(exc, "result", None) is not None:
-            exc.result = _with_surrogate(exc.result, stages, calibration, model)
+            exc.result = _with_surrogate(exc.result, stages, calibration, model, model_path)
         raise
-    return _with_surrogate(res, stages, calibration, model)
+    return _with_surrogate(res, stages, calibration, model, model_path)
 
 
 def _law_record(stages, calibration) -> dict:
@@ -245,7 +269,7 @@ def _law_record(stages, calibration) -> dict:
                                                    sr.stage.flank2: sr.history.law_factors[1]} for sr in stages}}}
 
 
-def _with_surrogate(res, stages, calibration, model):
+def _with_surrogate(res, stages, calibration, model, model_path=None):
     """``res`` with the gear surrogate's record (``surrogate``) and warnings."""
     lim = next(sr for sr in stages if sr.stage.name == res.limiting.stage)
     lo, hi = lim.history.life_band_revolutions
@@ -253,7 +277,7 @@ def _with_surrogate(res, stages, calibration, model):
     # fitted attributes of models built before they were recorded (surrogate.persist loads those too)
     prov = getattr(model, "provenance_", {}) or {}
     surrogate = {
-        "used": True, "model": "lifepredict/data/gear_surrogate.skops",
+        "used": True, "model": "lifepredict/data/gear_surrogate.skops" if model_path is None else str(model_path),
         "trained_on": f"{model.n_fe_runs_} FE flank wear runs resolved in mesh positions (seeded Latin hypercube "
                       "in gear groups)",
         "band_sigma": model.band_sigma, "band_scale": model.band_scale_,

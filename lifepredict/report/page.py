@@ -284,12 +284,13 @@ def fe_pitch_check(res: LifeResult) -> dict:
 def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = False, fe: bool = False,
                progress=None, notes: list[str] = (), surrogate: bool = True, positions: int | None = None,
                reuse_from=None, material_mismatch: bool = False, calibration_path=None,
-               target_hours: float | None = None, at_hours: float | None = None) -> dict:
+               target_hours: float | None = None, at_hours: float | None = None, gear_model=None) -> dict:
     """Scene file + calibration -> report files in ``out_dir``; returns the JSON payload.
 
     The life comes from the gear wear surrogate (FE-trained, ``method.extrapolation`` =
     "surrogate") when every stage lies inside its envelope, else from the direct simulation
-    (the Winkler path), and the report says why. ``fe``: the direct FE flank wear simulation
+    (the Winkler path), and the report says why; ``gear_model``: a gear surrogate file of the user's (``surrogate
+    build-gear``) instead of the shipped one. ``fe``: the direct FE flank wear simulation
     (no surrogate); ``surrogate=False``: the direct Winkler simulation. ``positions``: FE mesh
     positions per base pitch (``report --positions N``; default the scene's ``[fe] positions``).
 
@@ -303,7 +304,7 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
     with captured_warnings() as caught:
         res, notes, store, refusal, why = _compute_life(scene_path, calibration, out_dir, force, fe, progress,
                                                         list(notes), surrogate, positions, reuse_from,
-                                                        calibration_path)
+                                                        calibration_path, gear_model)
         fe_check = None
         contact = "hertz"
         if fe or res.criterion.method == "fe":
@@ -330,7 +331,7 @@ def run_report(scene_path, calibration: WearCalibration, out_dir, force: bool = 
 
 
 def _compute_life(scene_path, calibration, out_dir, force, fe, progress, notes, surrogate, positions, reuse_from,
-                  calibration_path):
+                  calibration_path, gear_model=None):
     """(LifeResult, notes, history store or None, the refusal or None, why not the surrogate) of ``run_report``."""
     scene = load_gear_scene(scene_path)
     fallback = None
@@ -340,11 +341,11 @@ def _compute_life(scene_path, calibration, out_dir, force, fe, progress, notes, 
     try:
         res = None
         if scene.duty:      # a duty cycle: the fast model, every bin (lifepredict.gears.duty)
-            res, why = _duty_life(scene, calibration, force, surrogate, fe, positions, progress)
+            res, why = _duty_life(scene, calibration, force, surrogate, fe, positions, progress, gear_model)
             if why is not None:
                 notes.append(f"gear surrogate not used: {why}")
         if res is None and surrogate and not fe:
-            res, fallback = _surrogate_life(scene, calibration, force, progress)
+            res, fallback = _surrogate_life(scene, calibration, force, progress, gear_model)
             if fallback:
                 notes.append(f"gear surrogate not used: {fallback}; life from the {METHOD_WORDS['giwm']}")
         if res is None:
@@ -373,13 +374,14 @@ def _compute_life(scene_path, calibration, out_dir, force, fe, progress, notes, 
     return res, notes, store, refusal, why
 
 
-def _duty_life(scene, calibration, force, surrogate: bool, fe: bool = False, positions=None, progress=None):
+def _duty_life(scene, calibration, force, surrogate: bool, fe: bool = False, positions=None, progress=None,
+               gear_model=None):
     """(LifeResult of a [[duty]] scene, why the surrogate was not used or None): every bin on the FE flank
     wear with ``fe``, else on the gear surrogate when each lies inside its envelope, else on the fast model
     (lifepredict.gears.duty)."""
     from lifepredict.gears.duty import predict_duty_life
     from lifepredict.gears.life import fe_positions
-    from lifepredict.gears.surrogate_life import OutsideEnvelope, shipped_model
+    from lifepredict.gears.surrogate_life import OutsideEnvelope, load_gear_model
 
     fast = "duty cycle on the fast model (Winkler path), every bin, wear summed by time share"
     if fe:
@@ -389,8 +391,10 @@ def _duty_life(scene, calibration, force, surrogate: bool, fe: bool = False, pos
         why = f"direct simulation asked for; {fast}"
     else:
         try:
-            model = shipped_model()
+            model = load_gear_model(gear_model)
         except InputError as exc:
+            if gear_model is not None:
+                raise
             model, why = None, f"no gear surrogate model ({exc}); {fast}"
         if model is not None:
             try:
@@ -405,16 +409,20 @@ def _duty_life(scene, calibration, force, surrogate: bool, fe: bool = False, pos
     return replace(res, surrogate={"used": False, "reason": why}), why
 
 
-def _surrogate_life(scene, calibration, force, progress):
-    """(LifeResult on the gear surrogate, None), or (None, why it cannot be used)."""
-    from lifepredict.gears.surrogate_life import OutsideEnvelope, predict_life_surrogate, shipped_model
+def _surrogate_life(scene, calibration, force, progress, gear_model=None):
+    """(LifeResult on the gear surrogate, None), or (None, why it cannot be used). ``gear_model``: a user's
+    model file (a missing or broken one is an error, not a fallback), default the shipped model."""
+    from lifepredict.gears.surrogate_life import OutsideEnvelope, load_gear_model, predict_life_surrogate
 
     try:
-        model = shipped_model()
+        model = load_gear_model(gear_model)
     except InputError as exc:
+        if gear_model is not None:
+            raise
         return None, f"no gear surrogate model ({exc})"
     try:
-        return predict_life_surrogate(scene, calibration, model, force=force, progress=progress), None
+        return predict_life_surrogate(scene, calibration, model, force=force, progress=progress,
+                                      model_path=gear_model), None
     except OutsideEnvelope as exc:
         return None, "outside its envelope (" + "; ".join(exc.reasons) + ")"
 
