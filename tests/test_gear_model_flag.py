@@ -85,3 +85,6 @@ def test_a_missing_model_or_one_with_direct_is_refused(tmp_path, capsys):
     rc = main(["report", str(STEEL_PAIR), *CAL, "--gear-model", str(tmp_path / "none.skops"), "--direct", "--out",
                str(tmp_path / "r2")])
     assert rc == 2 and "--gear-model" in capsys.readouterr().err
+    rc = main(["design", str(STEEL_PAIR), "--vary", "scene.face_width_mm=8:12:2", *CAL[:4], "--gear-model",
+               str(tmp_path / "none.skops"), "--out", str(tmp_path / "d")])
+    assert rc == 2 and "no such file" in capsys.readouterr().err and not (tmp_path / "d" / "design.json").exists()

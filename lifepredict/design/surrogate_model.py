@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import replace
-
+from pathlib import Path
 
 from lifepredict.errors import ConvergenceError, InputError
 from lifepredict.design.model import Design, DesignRow, _cached_direct, _row_from_result, _validate, invalid_row
@@ -48,13 +48,14 @@ REPORT_S = 0.3
 
 
 def _load_model(model):
-    """(model, None), or (None, why the surrogate cannot be used) as ``report`` words it."""
-    if model is not None:
-        return model, None
-    from lifepredict.gears.surrogate_life import shipped_model
+    """(model, None), or (None, why the surrogate cannot be used) as ``report`` words it. ``model``: a fitted
+    model, a user's model file (``report --gear-model``: loaded, a missing one is an error) or None (shipped)."""
+    from lifepredict.gears.surrogate_life import load_gear_model
 
+    if model is not None:
+        return (load_gear_model(model) if isinstance(model, (str, Path)) else model), None
     try:
-        return shipped_model(), None
+        return load_gear_model(None), None
     except InputError as exc:
         return None, f"no gear surrogate model ({exc})"
 
@@ -114,6 +115,8 @@ class SurrogateLifeModel(_SurrogateSettings):
                  quantile: str = "p10", model=None, exact_window_if=None, dask_address: str | None = None):
         super().__init__(calibration, n_jobs, backend, cache_dir, progress, quantile, model, dask_address)
         self.exact_window_if = exact_window_if
+        if isinstance(model, (str, Path)):   # a user's model file: a missing one refused now, not in a worker
+            _load_model(model)
 
     def predict(self, designs: list[Design]) -> list[DesignRow]:
         t0 = time.perf_counter()

@@ -116,10 +116,7 @@ def make_model(method: str, calibration, jobs: int, backend: str, cache_dir, pro
             def exact_if(lc, lh):
                 return (lh if target.hours is not None else lc)[quantile] >= target.value
         if method == "surrogate":  # the scaled model is its fallback outside the envelope
-            from lifepredict.gears.surrogate_life import load_gear_model
-
-            return SurrogateLifeModel(calibration, jobs, backend, cache_dir, progress, quantile,
-                                      model=None if gear_model is None else load_gear_model(gear_model),
+            return SurrogateLifeModel(calibration, jobs, backend, cache_dir, progress, quantile, model=gear_model,
                                       exact_window_if=exact_if, dask_address=dask_address)
         return ScaledLifeModel(calibration, jobs, backend, cache_dir, progress, exact_window_if=exact_if,
                                dask_address=dask_address)
@@ -416,9 +413,8 @@ def run_design(gear_path, vary: list[str], calibration, out_dir, target: Target 
     model = make_model(method, calibration, plan.jobs, "dask" if dask_address else backend, plan.cache, progress,
                        target=target, quantile=quantile, dask_address=dask_address, gear_model=gear_model)
     with staged_run(out_dir, DESIGN_FILES, "design.json", keep=plan.keep) as stage:
-        inputs = {"base scene": gear_path, "calibration": calibration_path or calibration.to_dict()}
-        if gear_model is not None:
-            inputs["gear surrogate"] = gear_model
+        inputs = {"base scene": gear_path, "calibration": calibration_path or calibration.to_dict(),
+                  **({"gear surrogate": gear_model} if gear_model is not None else {})}
         return _run(plan, model, calibration, stage, target, quantile, samples, seed, objective, verify_k,
                     verify_fe, backend, method, progress, t0, list(notes), material_mismatch, inputs)
 
