@@ -7,7 +7,9 @@ commit): demo.json when the worn pressure of the window check became the band pr
 simulation the demo used before is report_direct.json, whose life fields equal the earlier demo's);
 demo.json and report_direct.json when report.json gained ``provenance`` (issue 23: version, date,
 input sha256, methods; not compared: it holds the date) and the Pi_s reasons became a gear's words
-(criterion.reasons; every number unchanged).
+(criterion.reasons; every number unchanged); demo.json and report_direct.json when a scene with
+``operation.friction`` got the note that the tooth-pair mechanics are frictionless (issue 22; one more
+warning, every number unchanged).
 
 Numbers must agree to 1e-9 relative (the algorithms did not change; the tolerance only
 absorbs BLAS summation order); strings, keys and list lengths exactly. Wall-clock timings and

@@ -271,6 +271,8 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
                     "the calibration window (wear there uses an untested kD)")
     if calibration.kd_ci95[0] == calibration.kd_ci95[1] and not scene.friction_std:
         tail.append("no kD interval given: P10 = P50 = P90")
+    if scene.friction:
+        tail.append(FRICTION_NOTE.format(mu=scene.friction))
     hours = {k: scene.hours_for_revolutions(v) for k, v in lives.items()}
 
     def result(forced: bool, refused_: bool, ws: list) -> LifeResult:
@@ -294,6 +296,13 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
                         "the life figures are extrapolations (forced)")
         warnings += flags
     return result(refused and force, False, warnings + tail)
+
+
+#: what friction does and does not do in a gear life (benchmarks/bench_gear_fe_friction.py, docs/gear_surrogate.md)
+FRICTION_NOTE = ("operation.friction = {mu:g} enters the life through the effective kD only (Sarkar factor); the "
+                 "tooth-pair mechanics of every wear path here are frictionless. With friction in the FE tooth "
+                 "pair, the converged FE flank wear life of the stages measured moved by -8.5 % to +10 % at "
+                 "mu = 0.3 and by up to -23 % at mu = 0.8 (docs/gear_surrogate.md)")
 
 
 def _criterion(sr: StageResult, limiting: LimitingFlankPoint, kd: float, life_revs: float,
