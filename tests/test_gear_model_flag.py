@@ -62,6 +62,7 @@ def test_report_and_design_run_on_the_users_model(tmp_path, capsys, wide_model):
     assert shipped["surrogate"]["used"] is False and "pressure angle 25 deg" in shipped["surrogate"]["reason"]
     mine = _report([str(scene), *CAL, "--gear-model", str(wide_model), "--out", str(tmp_path / "b")], capsys)
     assert mine["surrogate"]["used"] is True and mine["surrogate"]["model"] == str(wide_model)
+    assert "seeded adaptive design" in mine["surrogate"]["trained_on"]
     assert mine["method"]["extrapolation"] == "surrogate"
     direct = _report([str(scene), *CAL, "--direct", "--out", str(tmp_path / "c")], capsys)
     for q in ("p10", "p50", "p90"):

@@ -278,8 +278,9 @@ def _with_surrogate(res, stages, calibration, model, model_path=None):
     prov = getattr(model, "provenance_", {}) or {}
     surrogate = {
         "used": True, "model": "lifepredict/data/gear_surrogate.skops" if model_path is None else str(model_path),
-        "trained_on": f"{model.n_fe_runs_} FE flank wear runs resolved in mesh positions (seeded Latin hypercube "
-                      "in gear groups)",
+        "trained_on": f"{model.n_fe_runs_} FE flank wear runs resolved in mesh positions ("
+                      + ("seeded adaptive design: a Latin hypercube start block, then runs where the band was widest"
+                         if "adaptive_round" in prov else "seeded Latin hypercube in gear groups") + ")",
         "band_sigma": model.band_sigma, "band_scale": model.band_scale_,
         "band_scale_by_mesh": dict(getattr(model, "band_scale_by_mesh_", None) or {}),
         "life_band_cycles_at_kd": [lo, hi],
