@@ -50,14 +50,11 @@ REPORT_S = 0.3
 def _load_model(model):
     """(model, None), or (None, why the surrogate cannot be used) as ``report`` words it. ``model``: a fitted
     model, a user's model file (``report --gear-model``: loaded, a missing one is an error) or None (shipped)."""
-    from lifepredict.gears.surrogate_life import load_gear_model
+    from lifepredict.gears.surrogate_life import gear_model_or_reason
 
-    if model is not None:
-        return (load_gear_model(model) if isinstance(model, (str, Path)) else model), None
-    try:
-        return load_gear_model(None), None
-    except InputError as exc:
-        return None, f"no gear surrogate model ({exc})"
+    if model is not None and not isinstance(model, (str, Path)):
+        return model, None
+    return gear_model_or_reason(model)
 
 
 def band_columns(res, calibration, quantile: str) -> dict:

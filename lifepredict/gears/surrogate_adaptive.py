@@ -86,10 +86,10 @@ def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: i
     extra: dict = {}
     for _ in range(rounds):
         ho = run_sweep(work / "fe", ho_design, "fe", **kw)
-        done = set(resolved_runs(ho)[0]["case_id"].unique())
-        finished = pd.Series([i in done for i in range(len(ho_design))], index=ho_design.index)
-        short = {r: per_regime - int(n) for r, n in finished.groupby(ho_design["regime"]).sum().items()
-                 if n < per_regime}
+        # case_id is the row's position in ho_design (run_sweep)
+        resolved = pd.Series(np.arange(len(ho_design))).isin(resolved_runs(ho)[0]["case_id"]).to_numpy()
+        short = {r: per_regime - int(n) for r, n in pd.Series(resolved).groupby(ho_design["regime"].to_numpy()).sum()
+                 .items() if n < per_regime}
         if not short:
             break
         for r, n in short.items():

@@ -118,6 +118,17 @@ def load_gear_model(path=None):
     return _MODEL_CACHE[key]
 
 
+def gear_model_or_reason(path=None):
+    """(model, None), or (None, why there is no gear surrogate) for a report or a sweep to fall back on. A
+    user's model file (``path``) that is missing or broken is an error (InputError), not a fallback."""
+    try:
+        return load_gear_model(path), None
+    except InputError as exc:
+        if path is not None:
+            raise
+        return None, f"no gear surrogate model ({exc})"
+
+
 def envelope_groups(scene) -> list[dict]:
     """Per stage of ``scene``: its groups (``surrogate_doe.stage_groups``, as a flat dict) with the allowable
     wear and the tooth deflection P'/c' (``allowable_mm``, ``deflection_mm``), so that an envelope

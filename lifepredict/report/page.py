@@ -381,7 +381,7 @@ def _duty_life(scene, calibration, force, surrogate: bool, fe: bool = False, pos
     (lifepredict.gears.duty)."""
     from lifepredict.gears.duty import predict_duty_life
     from lifepredict.gears.life import fe_positions
-    from lifepredict.gears.surrogate_life import OutsideEnvelope, load_gear_model
+    from lifepredict.gears.surrogate_life import OutsideEnvelope, gear_model_or_reason
 
     fast = "duty cycle on the fast model (Winkler path), every bin, wear summed by time share"
     if fe:
@@ -390,12 +390,8 @@ def _duty_life(scene, calibration, force, surrogate: bool, fe: bool = False, pos
     if not surrogate:
         why = f"direct simulation asked for; {fast}"
     else:
-        try:
-            model = load_gear_model(gear_model)
-        except InputError as exc:
-            if gear_model is not None:
-                raise
-            model, why = None, f"no gear surrogate model ({exc}); {fast}"
+        model, none = gear_model_or_reason(gear_model)
+        why = none and f"{none}; {fast}"
         if model is not None:
             try:
                 return predict_duty_life(scene, calibration, force, surrogate=model), None
@@ -412,14 +408,11 @@ def _duty_life(scene, calibration, force, surrogate: bool, fe: bool = False, pos
 def _surrogate_life(scene, calibration, force, progress, gear_model=None):
     """(LifeResult on the gear surrogate, None), or (None, why it cannot be used). ``gear_model``: a user's
     model file (a missing or broken one is an error, not a fallback), default the shipped model."""
-    from lifepredict.gears.surrogate_life import OutsideEnvelope, load_gear_model, predict_life_surrogate
+    from lifepredict.gears.surrogate_life import OutsideEnvelope, gear_model_or_reason, predict_life_surrogate
 
-    try:
-        model = load_gear_model(gear_model)
-    except InputError as exc:
-        if gear_model is not None:
-            raise
-        return None, f"no gear surrogate model ({exc})"
+    model, none = gear_model_or_reason(gear_model)
+    if model is None:
+        return None, none
     try:
         return predict_life_surrogate(scene, calibration, model, force=force, progress=progress,
                                       model_path=gear_model), None
