@@ -8,13 +8,16 @@ N = tau m / (kD P' n1).
 
 How (eq. 8.32):
 
-    log tau_f(H) = log(H / r0_f) + c_FE(x)
+    log tau_f(H) = log(H / r0_f) + w c_FE(x)
 
 * ``r0_f`` = the largest unworn wear rate dH/dtau of the flank (one Winkler mesh pass on the
   unworn profile). The Winkler path's wear grows exactly linearly in cycles (its rates do not
   change with wear), so H / r0 IS the fast model's answer: the low fidelity, exact and cheap.
 * ``c_FE``: a GP (``surrogate.gp``) of log(tau_FE r0 / H) over the features x (groups, log H,
   the flank), trained on FE flank wear runs; 0 where FE and Winkler agree.
+* ``w``: the weight on the correction, 1, or with ``shrinkage="loo"`` the one in [0, 1] that predicts
+  the left-out runs' lives best (``loo_weight``). A correction that does not carry over to runs it
+  was not trained on is switched off, and the model is the fast one with a calibrated band.
 * The band: ``band_sigma`` GP standard deviations, widened by ``band_scale_by_mesh_`` (external /
   internal meshes; ``band_scale_`` overall) so that leave-one-FE-run-out cross validation covers
   90 % of the left-out runs of that mesh kind at their life.
@@ -170,7 +173,8 @@ def _block_loo(gp, y, life_rows, internal, folds) -> list:
     P = (K + noise I)^-1 and a run's rows B, the left-out mean residual is y_B - m_-B = (P_BB)^-1 (P y)_B and
     the left-out predictive covariance (P_BB)^-1 (Rasmussen & Williams 2006, section 5.4.2, by blocks). The
     refitting folds (the default) re-estimate the kernel too and cost one GP fit per run; this costs one
-    inverse. Returns what ``left_out`` does per fold: |z|, model - FE (log tau), mesh kind, at life rows."""
+    inverse. Returns what ``left_out`` does per fold, at its life rows: FE y, left-out mean and standard
+    deviation (log tau), mesh kind."""
     from scipy.linalg import cho_solve
 
     ys = gp.y_train    # the standardised y of the fit, in its order
@@ -183,8 +187,19 @@ def _block_loo(gp, y, life_rows, internal, folds) -> list:
         r = np.linalg.solve(Pbb, a[idx]) * gp.target_scale          # y - m_-B (raw units)
         sd = np.sqrt(np.maximum(np.diag(np.linalg.inv(Pbb)), 1e-300)) * gp.target_scale
         pick = life_rows[idx]
-        out.append((np.abs(r[pick]) / sd[pick], -r[pick], internal[idx][pick]))
+        out.append((y[idx][pick], y[idx][pick] - r[pick], sd[pick], internal[idx][pick]))
     return out
+
+
+def loo_weight(y, m_loo) -> float:
+    """The weight w in [0, 1] on the FE correction that minimises the leave-one-run-out squared life error
+    sum (w m_-B - y)^2 (least squares through the origin, clipped): 0 when the left-out corrections do not
+    predict the FE's departure from the fast model at all, 1 when they do it fully. The correction then
+    stays 0 unless the runs it was not trained on insist (Rasmussen & Williams 2006, section 5.4.2: the
+    leave-one-out predictive criterion in place of the marginal likelihood for what generalises)."""
+    y, m = np.asarray(y, dtype=float), np.asarray(m_loo, dtype=float)
+    mm = float(np.dot(m, m))
+    return float(np.clip(np.dot(m, y) / mm, 0.0, 1.0)) if mm > 0 else 0.0
 
 
 class GearWearSurrogate(EstimatorParams):
@@ -202,6 +217,9 @@ class GearWearSurrogate(EstimatorParams):
         GP is kept at or above it (``noise_floor``): a converged FE run moves by <= 0.62 % from N to 2N
         mesh positions (docs/performance.md), so 0.005 says "do not fit the FE closer than that" and stops
         the correction from interpolating that scatter into corrections of 10 % and more between runs.
+    shrinkage : None (the correction at its full GP mean, as before) or ``"loo"``: the GP mean times the
+        weight ``correction_weight_`` in [0, 1] that fits the leave-one-run-out lives best (``loo_weight``);
+        the band is calibrated on the same weighted left-out lives.
     """
 
     #: the class's path in files saved before it moved into ``surrogate`` (the shipped model's);
@@ -212,15 +230,19 @@ class GearWearSurrogate(EstimatorParams):
 
     #: class default for models saved before the parameter existed (a free white noise)
     fe_noise = None
+    #: class defaults for models saved before the shrinkage existed: the full correction
+    shrinkage = None
+    correction_weight_ = 1.0
 
     def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0, n_jobs=1, cv_refit=True,
-                 fe_noise=None):
+                 fe_noise=None, shrinkage=None):
         self.band_sigma = band_sigma
         self.n_restarts_optimizer = n_restarts_optimizer
         self.random_state = random_state
         self.n_jobs = n_jobs
         self.cv_refit = cv_refit
         self.fe_noise = fe_noise
+        self.shrinkage = shrinkage
 
     def noise_bounds(self, y) -> tuple[float, float]:
         """Bounds of the GP's white-noise variance in units of the standardised target (``surrogate.gp.fit_gp``):
@@ -239,6 +261,8 @@ class GearWearSurrogate(EstimatorParams):
 
         if len(fe_points) == 0:
             raise InputError("no FE training points")
+        if self.shrinkage not in (None, "loo"):
+            raise InputError(f"shrinkage must be None or 'loo', got {self.shrinkage!r}")
         # a wide design space: the GP learns on the wide groups too (WIDE_FEATURES)
         self.features_ = list(WIDE_FEATURES if GearDesignSpace.from_dict(design_space).wide else FEATURES)
         X, y = self._xy(fe_points)
@@ -283,7 +307,7 @@ class GearWearSurrogate(EstimatorParams):
             gp = fit_gp(X[~out], y[~out], n_restarts_optimizer=0, random_state=self.random_state,
                         noise_bounds=self.noise_bounds(y[~out]))
             m, s = gp.predict(X[pick])
-            return np.abs(y[pick] - m) / np.maximum(s, 1e-12), m - y[pick], internal[pick]
+            return y[pick], m, s, internal[pick]
 
         if not self.cv_refit:
             found = _block_loo(self.gp_, y, life_rows, internal, folds)
@@ -292,8 +316,13 @@ class GearWearSurrogate(EstimatorParams):
             found = Parallel(n_jobs=self.n_jobs)(delayed(left_out)(out) for out in folds)
         if not found:
             self.band_scale_by_mesh_ = {}
+            self.correction_weight_ = 0.0 if self.shrinkage == "loo" else 1.0   # no left-out run to insist
             return 1.0
-        z, res, kind = (np.concatenate(v) for v in zip(*found))
+        y_life, m_loo, s_loo, kind = (np.concatenate(v) for v in zip(*found))
+        # the weight on the correction (1 without shrinkage), then the band on the weighted left-out lives
+        self.correction_weight_ = loo_weight(y_life, m_loo) if self.shrinkage == "loo" else 1.0
+        res = self.correction_weight_ * m_loo - y_life
+        z = np.abs(res) / np.maximum(s_loo, 1e-12)
         self.cv_residuals_ = res
         self.cv_z_, self.cv_internal_ = z, kind
 
@@ -325,6 +354,11 @@ class GearWearSurrogate(EstimatorParams):
             chk.integer(getattr(self, name, None), name, optional=True)
         if self.fe_noise is not None:
             chk.real(self.fe_noise, "fe_noise", lo=0.0)
+        if self.shrinkage not in (None, "loo"):
+            raise ValueError(f"shrinkage is {self.shrinkage!r}, neither None nor 'loo'")
+        chk.real(self.correction_weight_, "correction_weight_", lo=0.0)
+        if self.correction_weight_ > 1.0:
+            raise ValueError(f"correction_weight_ = {self.correction_weight_} is above 1")
         spaces = GearDesignSpace.all_keys()
         space = chk.mapping(self.design_space_, "design_space_", spaces, subset=True)   # absent: from_dict's default
         for k in space:
@@ -394,6 +428,7 @@ class GearWearSurrogate(EstimatorParams):
         s = np.where(internal, by_mesh.get("internal", self.band_scale_), by_mesh.get("external", self.band_scale_)) * s
         base = np.log(np.asarray(t["wear"], dtype=float) / np.asarray(t["r0"], dtype=float))
         k = float(self.band_sigma)
+        m = float(self.correction_weight_) * m
         return np.exp(base + m), np.exp(base + m - k * s), np.exp(base + m + k * s)
 
     def predict(self, X) -> np.ndarray:
@@ -410,7 +445,7 @@ class GearWearSurrogate(EstimatorParams):
         Z = features(X, self.feature_names)
         m, _ = self.gp_.predict(Z, return_std=False)
         wear = np.asarray(X["wear"], dtype=float)
-        return np.exp(np.log(wear / np.asarray(X["r0"], dtype=float)) + m)
+        return np.exp(np.log(wear / np.asarray(X["r0"], dtype=float)) + float(self.correction_weight_) * m)
 
     def stage_life_tau(self, groups, descs: tuple[dict, dict], wear: float | None = None) -> dict:
         """Life of a stage in wear time: the flank that first reaches ``wear`` (default: the

@@ -147,7 +147,10 @@ def test_report_fe_runs_the_life_on_fe(tmp_path):
     saved = _json.loads((tmp_path / "out" / "report.json").read_text(encoding="utf-8"))
     assert saved["method"]["wear"] == "fe"
     res = saved["stages"][0]["fe_resolution"]     # the resolution check in mesh positions (fe_wear)
-    assert res["positions"] == 4 and res["resolved"] is True
+    # the run starts at 4; where its deepest wear lies beyond the outermost of 4 positions (fe_wear.end_limited)
+    # it is refined until two lives agree within END_TOL, and resolved either way
+    start = res.get("refined_from", [{"positions": res["positions"]}])[0]["positions"]
+    assert start == 4 and res["resolved"] is True
     assert 0.0 <= res["load_roughness"] <= res["roughness_limit"]
     html = (tmp_path / "out" / "report.html").read_text(encoding="utf-8")
     assert "FE resolution in mesh positions" in html and "resolved: roughness" in html

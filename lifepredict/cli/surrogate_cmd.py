@@ -120,6 +120,9 @@ def _register_build_gear(verbs) -> None:
     b.add_argument("--fe-noise", type=float, default=None, metavar="SD",
                    help="--adaptive: the FE life's own scatter (standard deviation of log life) the correction may not "
                         "fit closer than (default 0.005: the converged FE's change from 12 to 24 positions)")
+    b.add_argument("--shrinkage", choices=("loo", "none"), default="loo",
+                   help="--adaptive: weight the FE correction by what predicts the left-out runs best (loo, the "
+                        "default: 0 switches it off where it does not carry over) or apply it in full (none)")
     add_json_flag(b)
     b.set_defaults(func=guarded(_build_gear))
 
@@ -150,6 +153,7 @@ def _build_gear_command(args) -> str:
     if getattr(args, "adaptive", False):
         words += ["--adaptive", "--budget", str(args.budget), "--batch", str(args.batch), "--pool", str(args.pool)]
         words += ["--fe-noise", str(args.fe_noise)] if args.fe_noise is not None else []
+        words += ["--shrinkage", args.shrinkage]
     for n in args.named:
         words += ["--named", str(n)]
     words += ["--jobs", str(args.jobs), "--backend", args.backend]
@@ -224,7 +228,8 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
         if not 1 <= getattr(args, flag) <= MAX_CASES:
             raise InputError(f"--{flag} must be >= 1 and <= {MAX_CASES}, got {getattr(args, flag)}")
     options = {"space": build.get("space", MICRO_GEAR_SPACE), "budget": args.budget, "batch": args.batch,
-               "pool": args.pool, "named_scenes": tuple(args.named)}
+               "pool": args.pool, "named_scenes": tuple(args.named),
+               "shrinkage": None if args.shrinkage == "none" else args.shrinkage}
     if args.fe_noise is not None:
         if not (math.isfinite(args.fe_noise) and 0.0 <= args.fe_noise < 1.0):
             raise InputError(f"--fe-noise must be >= 0 and < 1 (a standard deviation of log life), got {args.fe_noise}")

@@ -104,19 +104,48 @@ class FEFlankWearHistory(WearHistory):
     #: adaptive positions (``simulate_fe_wear(adaptive=True)``): the coarser runs this one refined, as
     #: (positions, life revolutions, load roughness), coarsest first; empty when the first run was resolved
     refinement: tuple = ()
+    #: the path-end check of the adaptive positions (``end_limited``): None when the deepest wear at life lies
+    #: between the FE samples (or no check ran); True when it lies beyond them and the life changed by at most
+    #: ``END_TOL`` at twice the positions; False when it still changed more at ``FE_POSITIONS_MAX``
+    end_converged: bool | None = None
 
     @property
     def resolved(self) -> bool:
-        return bool(self.load_roughness <= ROUGHNESS_LIMIT)
+        return bool(self.load_roughness <= ROUGHNESS_LIMIT) and self.end_converged is not False
 
     def fe_resolution(self) -> dict:
         """The resolution in mesh positions (report.json ``stages[].fe_resolution``)."""
         out = {"positions": self.n_positions, "load_roughness": float(self.load_roughness),
                "roughness_limit": ROUGHNESS_LIMIT, "resolved": self.resolved}
+        if self.end_converged is not None:
+            out["deepest_wear_beyond_positions"] = True
+            out["end_converged"] = bool(self.end_converged)
+            out["end_tolerance"] = END_TOL
         if self.refinement:
             out["refined_from"] = [{"positions": n, "life_revolutions": float(life), "load_roughness": float(r)}
                                    for n, life, r in self.refinement]
         return out
+
+
+#: life change from N to 2N positions within which a run whose deepest wear lies beyond its outermost FE
+#: sample (``end_limited``) counts as converged: 4x the converged runs' largest change (0.5 %, docs/fe_wear.md)
+END_TOL = 0.02
+
+
+def end_limited(h: "FEFlankWearHistory") -> bool:
+    """Does the deepest wear of the limiting flank at life lie beyond the outermost FE sample of the pair on
+    that flank? The positions sit half a spacing inside the path ends, so the load that wears the last half
+    spacing of a flank is extrapolated from samples that do not see that end's own wear: where the deepest
+    wear grows there, the life moves with the position count (internal 12/79, E1/E2 = 7: +16 % from 12 to 24
+    positions, +13 % from 24 to 48, with a smooth load curve; docs/fe_wear.md, "Path ends")."""
+    mp = h.passes[-1][1] if h.passes else None
+    if mp is None:
+        return False
+    flank = 0 if h.h1[-1].max() >= h.h2[-1].max() else 1
+    grid, worn = h.grids[flank], (h.h1, h.h2)[flank][-1]
+    rho = grid.rho_mm[int(np.argmax(worn))]
+    sampled = np.asarray(mp.rho1_mm if flank == 0 else mp.rho2_mm, dtype=float)
+    return bool(rho < sampled.min() or rho > sampled.max())
 
 
 def load_roughness(xi: np.ndarray, load: np.ndarray, geom) -> float:
@@ -392,34 +421,65 @@ PROFILE_TOL_PER_TOL = 0.2
 def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 0.05, max_jumps: int = 200,
                      progress=None, model: FEMeshWear | None = None, controller: str = "rates",
                      adaptive: bool = True, **options) -> FEFlankWearHistory:
-    """Cycle-jumping FE wear of one stage (``_simulate_fe_wear``) with adaptive positions: a history that
-    fails the resolution check (``load_roughness`` > ``ROUGHNESS_LIMIT``) is run again at twice the
-    positions (up to ``FE_POSITIONS_MAX``) until it passes; the finest run is returned, with the coarser
-    ones in ``refinement`` (report.json ``fe_resolution.refined_from``) and the life change in a warning.
-    ``adaptive=False`` or a given ``model``: one run."""
-    h = _simulate_fe_wear(scene, stage, kd, allowable_mm, tol, max_jumps, progress, model, controller, **options)
+    """Cycle-jumping FE wear of one stage (``_simulate_fe_wear``) with adaptive positions.
+
+    * A history that fails the resolution check (``load_roughness`` > ``ROUGHNESS_LIMIT``) is run again at
+      twice the positions (up to ``FE_POSITIONS_MAX``) until it passes.
+    * A resolved history whose deepest wear lies beyond its outermost FE sample (``end_limited``) is run
+      again at twice the positions until two runs' lives agree within ``END_TOL`` (``end_converged``);
+      still apart at ``FE_POSITIONS_MAX``: not resolved.
+
+    The finest run is returned, with the coarser ones in ``refinement`` (report.json
+    ``fe_resolution.refined_from``) and the life change in a warning. ``adaptive=False`` or a given
+    ``model``: one run."""
+    def run(n=None):
+        opts = options if n is None else {**options, "n_positions": n}
+        return _simulate_fe_wear(scene, stage, kd, allowable_mm, tol, max_jumps, progress, None, controller, **opts)
+
     if model is not None or not adaptive:
-        return h
-    steps = []
+        return _simulate_fe_wear(scene, stage, kd, allowable_mm, tol, max_jumps, progress, model, controller,
+                                 **options)
+    h, steps = run(), []
     while not h.resolved and 2 * h.n_positions <= FE_POSITIONS_MAX:
         steps.append((h.n_positions, h.life_revolutions, h.load_roughness))
-        n = 2 * h.n_positions
         if progress:
-            progress(f"FE wear {stage.name}: not resolved at {h.n_positions} positions, refining to {n}")
-        h = None     # release the coarser position models before the finer ones are built
-        h = _simulate_fe_wear(scene, stage, kd, allowable_mm, tol, max_jumps, progress, None, controller,
-                              **{**options, "n_positions": n})
+            progress(f"FE wear {stage.name}: not resolved at {h.n_positions} positions, refining to "
+                     f"{2 * h.n_positions}")
+        n, h = 2 * h.n_positions, None     # release the coarser position models before the finer ones are built
+        h = run(n)
+    end = None
+    if h.resolved and end_limited(h):
+        h, end = _converge_end(h, steps, run, stage, progress)
     if not steps:
         return h
     n0, life0, _ = steps[-1]
     change = 100.0 * (h.life_revolutions / life0 - 1.0)
+    resolved = h.resolved and end is not False
     note = (f"FE wear {stage.name}: adaptive positions: refined {' -> '.join(str(n) for n, *_ in steps)} -> "
-            f"{h.n_positions} positions (life {change:+.1f} % against {n0}); "
-            + ("resolved" if h.resolved else f"still not resolved at the maximum {FE_POSITIONS_MAX}; the start count "
-               "is --positions N (report) or [fe] positions = N (scene TOML)"))
+            f"{h.n_positions} positions (life {change:+.1f} % against {n0}"
+            + ("; the deepest wear lies beyond the outermost FE position, at a path end" if end is not None else "")
+            + "); " + ("resolved" if resolved else f"still not resolved at the maximum {FE_POSITIONS_MAX}; the start "
+                       "count is --positions N (report) or [fe] positions = N (scene TOML)"))
     return FEFlankWearHistory(h.kd, h.allowable_mm, h.grids, h.revolutions, h.h1, h.h2, h.life_revolutions, h.first,
                               h.last, h.n_rejected, h.warnings + [note], fe=h.fe, passes=h.passes,
-                              load_roughness=h.load_roughness, n_positions=h.n_positions, refinement=tuple(steps))
+                              load_roughness=h.load_roughness, n_positions=h.n_positions, refinement=tuple(steps),
+                              end_converged=end)
+
+
+def _converge_end(h, steps, run, stage, progress):
+    """Double the positions of an end-limited history (``end_limited``) until two lives agree within
+    ``END_TOL``; (finest history, converged?). Appends the coarser runs to ``steps``."""
+    while 2 * h.n_positions <= FE_POSITIONS_MAX:
+        steps.append((h.n_positions, h.life_revolutions, h.load_roughness))
+        if progress:
+            progress(f"FE wear {stage.name}: deepest wear beyond the outermost of {h.n_positions} positions, "
+                     f"refining to {2 * h.n_positions}")
+        life0, n = h.life_revolutions, 2 * h.n_positions
+        h = None
+        h = run(n)
+        if abs(h.life_revolutions / life0 - 1.0) <= END_TOL and h.load_roughness <= ROUGHNESS_LIMIT:
+            return h, True
+    return h, False
 
 
 def _simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 0.05, max_jumps: int = 200,

@@ -65,11 +65,11 @@ def candidate_features(model, design: pd.DataFrame) -> tuple[np.ndarray, np.ndar
 FE_NOISE = 0.005
 
 
-def _fit(fe_ok, space, provenance, n_jobs, fe_noise):
+def _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage):
     from lifepredict.gears.surrogate_build import points_with_rates
     from lifepredict.gears.surrogate_model import GearWearSurrogate
 
-    return GearWearSurrogate(n_jobs=n_jobs, cv_refit=False, fe_noise=fe_noise).fit(
+    return GearWearSurrogate(n_jobs=n_jobs, cv_refit=False, fe_noise=fe_noise, shrinkage=shrinkage).fit(
         points_with_rates(fe_ok), space.to_dict(), provenance=provenance)
 
 
@@ -102,11 +102,12 @@ def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: i
 def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 60, batch: int = 8,
                    budget: int = 80, pool: int = 160, pool_seed: int = 61, holdout_per_regime: int = 10,
                    holdout_seed: int = 62, min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
-                   fe_noise: float | None = FE_NOISE, named_scenes=(), model_name: str = "gear_surrogate_wide.skops",
+                   fe_noise: float | None = FE_NOISE, shrinkage: str | None = "loo", named_scenes=(), model_name: str = "gear_surrogate_wide.skops",
                    backend: str = "loky", dask_address=None, on_case=None, on_round=None):
     """The adaptive campaign (module doc) in ``work_dir``; a ``GearBuild`` whose card has ``adaptive``: the
     rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
-    ``budget``: most FE training runs (start block included); ``on_round(dict)``: progress per round."""
+    ``budget``: most FE training runs (start block included); ``on_round(dict)``: progress per round;
+    ``shrinkage``: of the FE correction (``GearWearSurrogate(shrinkage=...)``; "loo" by default)."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
     from lifepredict.gears.surrogate_build import holdout_check, model_card, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
@@ -137,12 +138,13 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                       "failed_runs": failed_summary({"fe": fe, "holdout": ho}),
                       "unresolved_runs": unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": ho_ok},
                                                             {"fe": fe_bad, "holdout": ho_bad})}
-        model = _fit(fe_ok, space, provenance, n_jobs, fe_noise)
+        model = _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage)
         hold = holdout_check(model, ho_ok)
         regimes = holdout_by_regime(hold)
         done = regimes_meet(regimes, n_regimes, min_regime_runs)
         info = {"round": k, "training_runs": int(len(train)), "resolved_training_runs": int(run_life(fe_ok).shape[0]),
-                "holdout": holdout_summary(hold), "by_regime": regimes, "wall_s": time.perf_counter() - t0}
+                "holdout": holdout_summary(hold), "by_regime": regimes, "correction_weight": model.correction_weight_,
+                "wall_s": time.perf_counter() - t0}
         rounds.append(info)
         if on_round:
             on_round(info)
@@ -165,7 +167,8 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                         "settings": {"start_cases": start_cases, "start_seed": start_seed, "batch": batch,
                                      "budget": budget, "pool": pool, "pool_seed": pool_seed,
                                      "holdout_per_regime": holdout_per_regime, "holdout_seed": holdout_seed,
-                                     "min_regime_runs": min_regime_runs, "tol": tol, "fe_noise": fe_noise},
+                                     "min_regime_runs": min_regime_runs, "tol": tol, "fe_noise": fe_noise,
+                                     "shrinkage": shrinkage},
                         "failed_runs": int((fe.get("failed", pd.Series("", index=fe.index)).fillna("") != "")
                                            .groupby(fe["case_id"]).any().sum())}
     return GearBuild(model, hold, card)

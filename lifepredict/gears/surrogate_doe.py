@@ -271,6 +271,9 @@ def history_rows(case: GearCase, stage, hist) -> pd.DataFrame:
     out["life_tau"] = case.kd * stage.load_n_mm * n1 * hist.life_revolutions / m
     # FE resolution in mesh positions (fe_wear.load_roughness; NaN on the Winkler path)
     out["load_roughness"] = float(getattr(hist, "load_roughness", np.nan))
+    # the path-end check (fe_wear.end_limited): 1 converged, 0 not converged at the most positions, NaN not needed
+    end = getattr(hist, "end_converged", None)
+    out["end_converged"] = np.nan if end is None else float(end)
     return out
 
 
@@ -316,7 +319,7 @@ def case_key(case: GearCase, method: str, tol: float) -> str:
     payload = {"case": case.to_dict(), "method": method, "tol": tol, "lifepredict": __version__,
                "kind": "gear-wear"}
     if method == "fe":
-        payload["fe_rows"] = 2    # rows carry load_roughness (the FE resolution check)
+        payload["fe_rows"] = 3    # rows carry load_roughness and end_converged (the FE resolution checks)
         # the FE flank wear code itself (deposit, jump controller, position models): a cached run made by
         # other code is not reused (the package version "0.1.0" is never bumped)
         from lifepredict.versions import source_digest

@@ -35,13 +35,17 @@ def resolved_runs(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     mesh positions (``fe_wear.load_roughness`` above ``fe_wear.ROUGHNESS_LIMIT``) is no reference: its
     wear is deposited away from its FE contact, and its life may move with the number of positions
     (by < 2 % to ~10 % per doubling in docs/fe_wear.md; the check cannot tell which), so it is neither
-    trained on nor used to score the model. Runs without the column (Winkler) count as resolved."""
+    trained on nor used to score the model. Nor is a run whose deepest wear lies beyond its outermost FE
+    position and whose life still moved by more than ``fe_wear.END_TOL`` from 24 to 48 positions
+    (``end_converged`` 0). Runs without the columns (Winkler) count as resolved."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
 
     table = finished_runs(table)
     if "load_roughness" not in table.columns:
         return table, table.iloc[:0]
     bad = table["load_roughness"].to_numpy(float) > ROUGHNESS_LIMIT
+    if "end_converged" in table.columns:
+        bad |= table["end_converged"].to_numpy(float) == 0.0
     return table[~bad], table[bad]
 
 
