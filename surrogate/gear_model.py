@@ -291,7 +291,8 @@ class GearWearSurrogate(EstimatorParams):
         makes the ``band_sigma`` band cover 90 % of the left-out runs at their LIFE, i.e. at the
         deepest wear level of the run's limiting flank (what the band is used for; the early
         curve points are easier and would make it too narrow). >= 1: never narrowed. The
-        left-out life residuals are kept (``cv_residuals_``: log tau, model - FE)."""
+        left-out life residuals are kept (``cv_residuals_``: log tau, weighted model - FE; ``cv_correction_``: the
+        left-out correction m_-B there, unweighted)."""
         from joblib import Parallel, delayed
 
         from surrogate.gp import fit_gp
@@ -323,7 +324,7 @@ class GearWearSurrogate(EstimatorParams):
         self.correction_weight_ = loo_weight(y_life, m_loo) if self.shrinkage == "loo" else 1.0
         res = self.correction_weight_ * m_loo - y_life
         z = np.abs(res) / np.maximum(s_loo, 1e-12)
-        self.cv_residuals_ = res
+        self.cv_residuals_, self.cv_correction_ = res, m_loo
         self.cv_z_, self.cv_internal_ = z, kind
 
         def scale(zs):
@@ -373,7 +374,7 @@ class GearWearSurrogate(EstimatorParams):
             chk.real(v, f"band_scale_by_mesh_[{k!r}]", positive=True)
         chk.integer(self.n_fe_runs_, "n_fe_runs_")
         chk.integer(self.n_training_points_, "n_training_points_")
-        for name in ("cv_residuals_", "cv_z_", "cv_internal_"):
+        for name in ("cv_residuals_", "cv_correction_", "cv_z_", "cv_internal_"):
             if hasattr(self, name) and not isinstance(getattr(self, name), np.ndarray):
                 raise TypeError(f"{name} is a {type(getattr(self, name)).__name__}, not an array")
         chk.provenance(self)
