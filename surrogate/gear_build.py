@@ -27,7 +27,9 @@ def run_life(table: pd.DataFrame) -> pd.DataFrame:
         last = f[f["state"] == f["state"].max()]
         lim = int(last.loc[last["wear"].idxmax(), "flank"])
         rows.append({"case_id": cid, "life_tau": float(f["life_tau"].iloc[0]), "limiting_flank": lim,
-                     "load_roughness": float(f["load_roughness"].iloc[0]) if "load_roughness" in f else float("nan")})
+                     "load_roughness": float(f["load_roughness"].iloc[0]) if "load_roughness" in f else float("nan"),
+                     # the path-end check (lifepredict.gears.fe_wear.end_limited): 1, 0 or NaN (not needed)
+                     "end_converged": float(f["end_converged"].iloc[0]) if "end_converged" in f else float("nan")})
     return pd.DataFrame(rows)
 
 
@@ -46,21 +48,29 @@ def failed_summary(tables: dict) -> dict:
 
 
 def unresolved_summary(limit: float, resolved: dict, unresolved: dict) -> dict:
-    """The FE runs not resolved in mesh positions (load roughness above ``limit``) per sweep name,
-    and per mesh kind how many of the finished runs (all sweeps) were not resolved.
+    """The FE runs not resolved in mesh positions (load roughness above ``limit``, or the life still moving at
+    a path end: ``end_converged`` False) per sweep name, and per mesh kind how many of the finished runs (all
+    sweeps) were not resolved.
     ``resolved`` / ``unresolved``: sweep name -> rows (``lifepredict.gears.surrogate_model.resolved_runs``)."""
     finished = pd.concat([*resolved.values(), *unresolved.values()]).drop_duplicates("case_hash")
     bad = set().union(*(set(t["case_hash"]) for t in unresolved.values()))
     is_bad = finished["case_hash"].isin(bad)
     return {
         "roughness_limit": limit,
-        **{name: [{"case_hash": str(k), "load_roughness": float(r)} for k, r in
-                  t[["case_hash", "load_roughness"]].drop_duplicates().itertuples(index=False)]
+        **{name: [_unresolved_entry(r) for r in t.drop_duplicates("case_hash").itertuples(index=False)]
            for name, t in unresolved.items()},
         # per mesh kind: how many finished FE runs (training + held-out) were not resolved
         "by_mesh": {kind: {"runs": int((finished["internal"] == flag).sum()),
                            "unresolved": int((is_bad & (finished["internal"] == flag)).sum())}
                     for kind, flag in (("external", False), ("internal", True))}}
+
+
+def _unresolved_entry(row) -> dict:
+    out = {"case_hash": str(row.case_hash), "load_roughness": float(row.load_roughness)}
+    end = getattr(row, "end_converged", float("nan"))
+    if end == end:      # not NaN: the path-end check ran
+        out["end_converged"] = bool(end)
+    return out
 
 
 def holdout_summary(hold: pd.DataFrame) -> dict:

@@ -84,6 +84,7 @@ def holdout_check(model: GearWearSurrogate, fe_table: pd.DataFrame) -> pd.DataFr
         first = fe_table[fe_table["case_id"] == lr["case_id"]].iloc[0]
         rows.append({"case_id": int(lr["case_id"]), "fe_limiting_flank": int(lr["limiting_flank"]),
                      "fe_load_roughness": float(lr["load_roughness"]),
+                     "fe_end_converged": float(lr.get("end_converged", float("nan"))),
                      **versus_fe(model, *case_of(first).scene_and_stage(), float(lr["life_tau"]))})
     return pd.DataFrame(rows)
 
