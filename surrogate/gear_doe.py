@@ -149,18 +149,19 @@ class GearDesignSpace:
         return out
 
 
-def wear_over_deflection_text(groups, ratio: float, bound: float) -> str:
+def wear_over_deflection_text(groups, ratio: float, bound: float, side: str = "at least") -> str:
     """The allowable wear against the tooth deflection P'/c' of the stage, computed, for the envelope's
     message: ``groups`` may carry ``allowable_mm`` and ``deflection_mm`` (``lifepredict.gears.surrogate_life
     .envelope_reasons`` adds them from the stage's load and mesh stiffness); h/delta = (h/m)/(P'/(Ec m)) x
     c'/Ec, so the trained bound in load groups is ``bound`` x (h/delta) / ratio for this stage's stiffness.
-    Empty when they are not given (the message then names only the groups' ratio)."""
+    Empty when they are not given (the message then names only the groups' ratio). ``side``: "at least" for a
+    lower bound, "at most" for an upper one."""
     h, d = groups.get("allowable_mm"), groups.get("deflection_mm")
     if not (h and d and d > 0):
         return ""
     r = float(h) / float(d)
     return (f": the allowable wear {1e3 * float(h):.3g} um is {r:.3g} x the tooth deflection P'/c' = "
-            f"{1e3 * float(d):.3g} um (the trained runs: at least {bound * r / ratio:.3g} x)")
+            f"{1e3 * float(d):.3g} um (the trained runs: {side} {bound * r / ratio:.3g} x)")
 
 
 def latin_design(space: GearDesignSpace, n_cases: int, seed: int = 0) -> pd.DataFrame:
@@ -297,5 +298,6 @@ def wide_violations(space: GearDesignSpace, groups: dict, rtol: float = 1e-9) ->
         out.append(f"allowable wear over load group (h/m)/(P'/(Ec m)) = {ratio:.4g} is below the trained "
                    f"{lo:g}{wear_over_deflection_text(groups, ratio, lo)}")
     elif ratio > hi * (1 + rtol):
-        out.append(f"allowable wear over load group (h/m)/(P'/(Ec m)) = {ratio:.4g} is above the trained {hi:g}")
+        out.append(f"allowable wear over load group (h/m)/(P'/(Ec m)) = {ratio:.4g} is above the trained "
+                   f"{hi:g}{wear_over_deflection_text(groups, ratio, hi, 'at most')}")
     return out

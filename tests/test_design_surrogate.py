@@ -130,14 +130,14 @@ def test_pair_variants_equal_report_and_band_at_p90(cal, model):
 
 
 def test_outside_the_envelope_falls_back_to_the_scaled_model_and_says_why(cal, model, tmp_path):
-    """Brass (nu 0.35) and a large allowable wear lie outside the trained box: the scaled (Winkler)
-    model's row, marked, with the envelope's reasons; inside designs of the same sweep stay on the
-    surrogate."""
+    """A 28 deg pressure angle (trained 14.5-25) and an allowable wear of 0.22 m (trained up to 0.2 m) lie
+    outside the trained box: the scaled (Winkler) model's row, marked, with the envelope's reasons; inside
+    designs of the same sweep stay on the surrogate."""
     base = read_base(GEAR)
-    designs = _designs(base, [{"material": "brass"}, {"scene.allowable_wear_mm": 0.02}, {}])
+    designs = _designs(base, [{"scene.pressure_angle_deg": 28.0}, {"scene.allowable_wear_mm": 0.022}, {}])
     rows = SurrogateLifeModel(cal, model=model, cache_dir=tmp_path).predict(designs)
     scaled = ScaledLifeModel(cal, cache_dir=tmp_path).predict(designs[:2])
-    for row, ref, d, what in zip(rows, scaled, designs, ("nu = 0.35", "wear_group")):
+    for row, ref, d, what in zip(rows, scaled, designs, ("pressure_angle_deg = 28", "wear_group")):
         assert row.method.startswith("scaled") and what in row.surrogate_outside
         assert row.surrogate_outside == "; ".join(envelope_reasons(scene_from_dict(d.scene), model))
         for k in LIFE_KEYS + ("window_share", "limiting_p_final_mpa"):
@@ -210,10 +210,10 @@ def test_recommended_life_is_reports_life_on_best_design(tmp_path, capsys, cal, 
 
 
 def test_outside_design_is_verified_against_the_direct_simulation_like_report(tmp_path, capsys, cal):
-    """All designs outside the envelope (allowable wear 0.15 m): the scaled model's life, which is
+    """All designs outside the envelope (allowable wear 0.22 m): the scaled model's life, which is
     what report (falling back to the direct simulation) gives on best_design.toml."""
     out = tmp_path / "d"
-    p = _run(["design", str(GEAR), "--vary", "scene.allowable_wear_mm=0.015:0.015:1",
+    p = _run(["design", str(GEAR), "--vary", "scene.allowable_wear_mm=0.022:0.022:1",
               "--vary", "scene.face_width_mm=0.4:0.6:2", "--verify", "1", *CAL_FLAGS, "--out", str(out)], capsys)
     b = p["best"]
     assert b["method"] == "scaled" and "wear_group" in b["surrogate_outside"]

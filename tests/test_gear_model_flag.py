@@ -6,9 +6,9 @@ simulation, as tests/test_gear_surrogate_wide.py does). The Winkler path's life 
 rates do not change with wear), so that model's correction is 0 and its life must be the direct Winkler
 simulation's, which ``report --direct`` gives: 1e-6 relative (the direct run reaches the allowable wear
 by cycle jumps to the jump controller's tolerance on a linear history, i.e. to round-off; the margin is
-for the report's rounding of nothing but its float sums). A 25 deg pressure angle is outside the shipped
-model's envelope (20 deg only) and inside the wide one's (14.5-25 deg), so the same scene falls back
-without the flag and runs on the surrogate with it.
+for the report's rounding of nothing but its float sums). The scene, a 25 deg pair, is inside both the
+shipped model's envelope and this one's (the wide space, 14.5-25 deg): without the flag the report names
+the shipped file, with it the user's, and its life is the Winkler one.
 """
 from __future__ import annotations
 
@@ -58,8 +58,9 @@ def _report(argv, capsys):
 
 def test_report_and_design_run_on_the_users_model(tmp_path, capsys, wide_model):
     scene = _scene_at_25_deg(tmp_path)
+    # without the flag: the shipped (wide) model, whose envelope takes a 25 deg pair (14.5-25 deg)
     shipped = _report([str(scene), *CAL, "--out", str(tmp_path / "a")], capsys)
-    assert shipped["surrogate"]["used"] is False and "pressure angle 25 deg" in shipped["surrogate"]["reason"]
+    assert shipped["surrogate"]["used"] is True and shipped["surrogate"]["model"] == "lifepredict/data/gear_surrogate.skops"
     mine = _report([str(scene), *CAL, "--gear-model", str(wide_model), "--out", str(tmp_path / "b")], capsys)
     assert mine["surrogate"]["used"] is True and mine["surrogate"]["model"] == str(wide_model)
     assert "seeded adaptive design" in mine["surrogate"]["trained_on"]

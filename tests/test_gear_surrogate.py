@@ -99,33 +99,46 @@ def shipped():
 
 
 def _held_out_lives(shipped):
-    """(relative life errors, band covers the FE life) of the card's held-out FE runs, predicted here
-    by the loaded model (the FE lives are those of the runs: test_a_held_out_fe_life_... re-runs one)."""
-    from lifepredict.gears.surrogate_build import design_from_parts
+    """(relative life errors, band covers the FE life, regime) of the card's held-out FE runs, predicted here
+    by the loaded model (the FE lives are those of the runs: test_a_held_out_fe_life_... re-runs one). The
+    held-out designs are rebuilt from the card (``holdout_design``: the physical draws of the adaptive build,
+    its seed, quota and replacements)."""
+    from lifepredict.gears.surrogate_adaptive import holdout_design
     from lifepredict.gears.surrogate_model import initial_descriptors
 
     model, card = shipped
     cases = card["holdout"]["cases"]
-    d = design_from_parts(card["provenance"]["holdout_parts"])
-    errors, covered = [], []
+    d = holdout_design(card)
+    errors, covered, regimes = [], [], []
     for c in cases:
         scene, st = case_of(d.iloc[c["case_id"]]).scene_and_stage()
         pred = model.stage_life_tau(stage_groups(scene, st), initial_descriptors(scene, st))
         errors.append(pred["mean"] / c["fe_life_tau"] - 1.0)
         covered.append(pred["lo"] <= c["fe_life_tau"] <= pred["hi"])
-    return np.abs(errors), np.array(covered)
+        regimes.append(d.iloc[c["case_id"]]["regime"])
+    return np.abs(errors), np.array(covered), np.array(regimes)
 
 
 def test_shipped_model_vs_held_out_fe_runs(shipped):
-    """Held-out FE flank wear runs (seeds 27-30 of the micro-gear space, never in the fit), the issue's
-    targets: life within 5 % at the median and 10 % at most, the band covering the FE life in >= 90 %
-    of the runs. Scored are the FE runs that are a reference: resolved in mesh positions
-    (test_unresolved_fe_runs_are_neither_trained_on_nor_scored)."""
-    errors, covered = _held_out_lives(shipped)
-    assert len(covered) >= 15
-    assert np.median(errors) <= 0.05, errors
-    assert np.max(errors) <= 0.10, errors
-    assert np.mean(covered) >= 0.90, covered
+    """Issue 22's targets, literally, in every regime separately (mesh kind x decade of allowable wear over
+    load group x one or two materials: 12 regimes): >= 10 held-out converged FE runs the model never saw,
+    drawn uniformly in the physical parameters (not in the gear groups the training runs were drawn in);
+    life error median <= 3 %, max <= 10 %, the band covering the FE life in >= 90 %. Scored are the FE runs
+    that are a reference (test_unresolved_fe_runs_are_neither_trained_on_nor_scored). The lives are
+    predicted here by the loaded model, not read from the card."""
+    errors, covered, regimes = _held_out_lives(shipped)
+    _, card = shipped
+    assert len(set(regimes)) == 12 == len(card["holdout"]["by_regime"])
+    for r in sorted(set(regimes)):
+        e, c = errors[regimes == r], covered[regimes == r]
+        assert len(e) >= 10, r
+        assert np.median(e) <= 0.03, (r, e)
+        assert np.max(e) <= 0.10, (r, e)
+        assert np.mean(c) >= 0.90, (r, c)
+    # and the card says the same (its figures are these predictions, to round-off)
+    for row in card["holdout"]["by_regime"]:
+        e = errors[regimes == row["regime"]]
+        assert row["max_abs_life_error"] == pytest.approx(float(np.max(e)), rel=1e-9)
 
 
 def test_unresolved_fe_runs_are_neither_trained_on_nor_scored(shipped):
@@ -135,12 +148,19 @@ def test_unresolved_fe_runs_are_neither_trained_on_nor_scored(shipped):
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
 
     model, card = shipped
-    assert all(c["fe_load_roughness"] <= ROUGHNESS_LIMIT for c in card["holdout"]["cases"])
-    assert all(c["fe_load_roughness"] > ROUGHNESS_LIMIT for c in card["holdout"]["unresolved_cases"])
+
+    def unresolved(roughness, end_converged):
+        # above the roughness limit, or still moving with the positions at a path end (fe_wear.end_limited)
+        return roughness > ROUGHNESS_LIMIT or end_converged is False or end_converged == 0.0
+
+    assert all(not unresolved(c["fe_load_roughness"], c.get("fe_end_converged")) for c in card["holdout"]["cases"])
+    assert all(unresolved(c["fe_load_roughness"], c.get("fe_end_converged")) for c in card["holdout"]["unresolved_cases"])
     un = card["provenance"]["unresolved_runs"]
     assert un["roughness_limit"] == ROUGHNESS_LIMIT
     left_out = {r["case_hash"] for r in un["fe"]}
-    assert left_out and all(r["load_roughness"] > ROUGHNESS_LIMIT for r in un["fe"])
+    assert all(unresolved(r["load_roughness"], r.get("end_converged")) for r in un["fe"])
+    # the build met some: held-out draws left out and replaced (each with the model against it anyway)
+    assert card["holdout"]["unresolved_cases"] and un["holdout"]
     assert model.n_fe_runs_ == card["fe_runs"]
     # every FE case the build ran is either trained on, left out (unresolved) or failed
     failed = {r["case_hash"] for r in card["provenance"]["failed_runs"]["fe"]}
@@ -151,24 +171,18 @@ def test_unresolved_fe_runs_are_neither_trained_on_nor_scored(shipped):
 def test_a_held_out_fe_life_in_the_card_is_reproduced(shipped):
     """The card's held-out FE lives are FE results: one is re-run here (the fastest) and must match."""
     model, card = shipped
-    from lifepredict.gears.surrogate_build import design_from_parts
+    from lifepredict.gears.surrogate_adaptive import holdout_design
 
-    b = card["provenance"]["build"]
-    d = design_from_parts(card["provenance"]["holdout_parts"])
+    d = holdout_design(card)
     c = min(card["holdout"]["cases"], key=lambda c: d.iloc[c["case_id"]]["z1"] + d.iloc[c["case_id"]]["z2"])
-    rows = simulate(case_of(d.iloc[c["case_id"]]), "check", c["case_id"], method="fe", tol=b["tol"])
+    rows = simulate(case_of(d.iloc[c["case_id"]]), "check", c["case_id"], method="fe",
+                    tol=card["adaptive"]["settings"]["tol"])
     assert float(rows["life_tau"].iloc[0]) == pytest.approx(c["fe_life_tau"], rel=1e-6)
     # and its resolution check: a scored held-out run is a resolved FE run (fe_wear.load_roughness)
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
 
-    # The roughness (a second difference of the worn pair loads) is no longer the card's number: the FE
-    # wear code changed under the card (issue 21; among the changes, the worn profile is placed at the
-    # exact flank point of a tangent coordinate, rho = sqrt(x^2 + 2 rb s t), where the card's runs used
-    # the first-order x + s rb t / x). The life, set by the rates, reproduces to 1e-6 above; the worn
-    # loads' second difference moved (0.0361 -> 0.0307 measured). What the card claims and the test
-    # keeps: the scored run was resolved then and is resolved with today's code. Rebuild: issue 22.
     assert c["fe_load_roughness"] <= ROUGHNESS_LIMIT
-    assert float(rows["load_roughness"].iloc[0]) <= ROUGHNESS_LIMIT
+    assert float(rows["load_roughness"].iloc[0]) == pytest.approx(c["fe_load_roughness"], rel=1e-6)
 
 
 def test_saved_model_predicts_as_loaded(shipped, tmp_path):
@@ -189,17 +203,21 @@ def test_saved_model_predicts_as_loaded(shipped, tmp_path):
 
 
 def test_model_refuses_outside_its_envelope(shipped):
-    """The shipped planetary lies inside the micro-gear envelope; the steel pair (allowable wear 56 load
-    groups, comparable with its deflection) and a planetary with another pressure angle do not."""
+    """The shipped planetary and the steel pair (56 load groups: wear comparable with its deflection) lie
+    inside the wide envelope (docs/gear_surrogate.md); a pressure angle of 28 deg (trained 14.5-25), an
+    allowable wear above 10^4 load groups and a transverse contact ratio within 0.025 of 2 do not."""
     model, _ = shipped
     sc = load_scene(PLANETARY)
     for st in sc.stages:
         assert model.envelope_violations(stage_groups(sc, st)) == []
     pair = load_scene(STEEL_PAIR)
-    why = model.envelope_violations(stage_groups(pair, pair.stages[0]))
-    assert any("allowable wear over load group" in r for r in why)
+    assert model.envelope_violations(stage_groups(pair, pair.stages[0])) == []
     g = stage_groups(sc, sc.stages[0])
-    assert any("pressure angle" in r for r in model.envelope_violations(replace(g, pressure_angle_deg=25.0)))
+    assert any("pressure_angle_deg = 28 is outside the trained range [14.5, 25]" in r
+               for r in model.envelope_violations(replace(g, pressure_angle_deg=28.0)))
+    assert any("above the trained 10000" in r
+               for r in model.envelope_violations(replace(g, load_group=g.wear_group / 2e4)))
+    assert any("contact ratio" in r for r in model.envelope_violations(replace(g, contact_ratio=2.01)))
 
 
 # ----------------------------------------------------------------------------- report
@@ -236,20 +254,20 @@ def test_report_uses_the_surrogate_inside_its_envelope(tmp_path, shipped):
 
 
 def test_report_falls_back_to_the_direct_simulation_outside_and_says_why(tmp_path):
-    """A 25 deg pressure angle is outside the trained design: the direct (Winkler) simulation gives the
-    life, method.extrapolation is giwm, and the warning and the JSON name the reason."""
+    """A 28 deg pressure angle is outside the trained design (14.5-25 deg): the direct (Winkler) simulation
+    gives the life, method.extrapolation is giwm, and the warning and the JSON name the reason."""
     import tomllib
 
     from lifepredict.design.spec import to_toml
     from lifepredict.report.page import run_report
 
     d = tomllib.loads(STEEL_PAIR.read_text(encoding="utf-8"))
-    d["scene"]["pressure_angle_deg"] = 25.0
-    scene = tmp_path / "pair25.toml"
+    d["scene"]["pressure_angle_deg"] = 28.0
+    scene = tmp_path / "pair28.toml"
     scene.write_text(to_toml(d), encoding="utf-8")
     p = run_report(scene, _calibration(), tmp_path / "rep", force=True)
     assert p["method"]["extrapolation"] == "giwm" and p["surrogate"]["used"] is False
-    assert "pressure angle 25 deg" in p["surrogate"]["reason"]
+    assert "pressure_angle_deg = 28 is outside the trained range [14.5, 25]" in p["surrogate"]["reason"]
     assert any(w.startswith("gear surrogate not used: outside its envelope") for w in p["warnings"])
     direct = run_report(scene, _calibration(), tmp_path / "rep2", force=True, surrogate=False)
     assert p["life_cycles"] == direct["life_cycles"]
@@ -259,13 +277,13 @@ def test_an_internal_limiting_mesh_is_flagged_as_less_certain(shipped):
     """Most internal meshes' FE flank wear is not resolved in mesh positions (docs/fe_wear.md), so a
     surrogate life limited by an internal mesh says so; an external one does not."""
     from lifepredict.calibration.window import OperatingWindow, WearCalibration
-    from lifepredict.gears.surrogate_build import design_from_parts
+    from lifepredict.gears.surrogate_adaptive import holdout_design
     from lifepredict.gears.surrogate_life import predict_life_surrogate
 
     model, card = shipped
     cal = WearCalibration(kd=1e-8, kd_ci95=(1e-8, 1e-8), window=OperatingWindow((1.0, 1e5), (1e-3, 1e6)),
                           source="test")
-    d = design_from_parts(card["provenance"]["holdout_parts"])
+    d = holdout_design(card)
     by_kind = {}
     for c in card["holdout"]["cases"]:
         row = d.iloc[c["case_id"]]
@@ -287,11 +305,11 @@ def test_score_is_sklearns_r2_of_predict_on_a_points_table(shipped):
     import pandas as pd
     from sklearn.metrics import r2_score
 
-    from lifepredict.gears.surrogate_build import design_from_parts
+    from lifepredict.gears.surrogate_adaptive import holdout_design
     from lifepredict.gears.surrogate_model import DESCRIPTORS, initial_descriptors
 
     model, card = shipped
-    d = design_from_parts(card["provenance"]["holdout_parts"])
+    d = holdout_design(card)
     rows, y, single = [], [], []
     for c in card["holdout"]["cases"][:6]:
         scene, st = case_of(d.iloc[c["case_id"]]).scene_and_stage()

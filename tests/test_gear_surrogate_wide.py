@@ -173,7 +173,8 @@ def test_the_closed_form_leave_one_run_out_equals_the_explicit_one():
     life[::3] = True
     out = _block_loo(gp, y, life, np.zeros(30, bool), folds)
     K = gp.cross_kernel(gp.X_train, gp.X_train) + (gp.noise_level + gp.jitter) * np.eye(30)
-    for f, (z, r, _) in zip(folds, out):
+    for f, (y_left, m_left, sd, _) in zip(folds, out):
+        r, z = m_left - y_left, np.abs(m_left - y_left) / sd
         o = ~f
         kb = K[np.ix_(f, o)]
         m = kb @ np.linalg.solve(K[np.ix_(o, o)], gp.y_train[o])
@@ -224,14 +225,18 @@ def test_build_gear_adaptive_on_the_wide_space(tmp_path, capsys, fe_as_winkler):
 
 
 def test_a_model_of_before_loads_with_the_narrow_features():
-    """The shipped model (trained without the wide features) loads, reads FEATURES and answers a stage of
-    its space; a narrow stage's groups give no wide columns it would misread."""
-    from lifepredict.gears.surrogate_build import MICRO_GEAR_SPACE, shipped_model_path
+    """The model shipped until 2026-12-24 (trained without the wide features; tests/data/gear_surrogate_narrow.skops)
+    loads, reads FEATURES and answers a stage of its space with the full correction (it has no weight: 1); a
+    narrow stage's groups give no wide columns it would misread."""
+    from pathlib import Path
+
+    from lifepredict.gears.surrogate_build import MICRO_GEAR_SPACE
     from lifepredict.gears.surrogate_model import FEATURES, GearWearSurrogate, initial_descriptors
     from surrogate.persist import load_estimator
 
-    m = load_estimator(shipped_model_path(), GearWearSurrogate)
+    m = load_estimator(Path(__file__).parent / "data" / "gear_surrogate_narrow.skops", GearWearSurrogate)
     assert m.feature_names == FEATURES and not hasattr(m, "features_")
+    assert m.correction_weight_ == 1.0 and m.shrinkage is None
     assert m.gp_.X_train.shape[1] == len(FEATURES)
     scene, st = case_of(valid_design(MICRO_GEAR_SPACE, 1, seed=27)[0].iloc[0]).scene_and_stage()
     g = stage_groups(scene, st)

@@ -9,7 +9,9 @@ demo.json and report_direct.json when report.json gained ``provenance`` (issue 2
 input sha256, methods; not compared: it holds the date) and the Pi_s reasons became a gear's words
 (criterion.reasons; every number unchanged); demo.json and report_direct.json when a scene with
 ``operation.friction`` got the note that the tooth-pair mechanics are frictionless (issue 22; one more
-warning, every number unchanged).
+warning, every number unchanged); demo.json when the shipped gear surrogate became the wide model trained on
+the converged FE (issue 22: the demo's life -0.66 %, the model's band, trained_on, and what the life sets:
+the sliding distance of the criterion and the stages' wear at it).
 
 Numbers must agree to 1e-9 relative (the algorithms did not change; the tolerance only
 absorbs BLAS summation order); strings, keys and list lengths exactly. Wall-clock timings and

@@ -16,6 +16,7 @@ import json
 import time
 import tracemalloc
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -255,14 +256,14 @@ def _fuzz(files, kind, tmp_path, query):
 
 
 def test_the_shipped_gear_model_saved_under_the_old_class_path_loads_in_both_readers():
-    """lifepredict/data/gear_surrogate.skops names its class by the path before the move into
-    surrogate/ (lifepredict.gears.surrogate_model.GearWearSurrogate, GearWearSurrogate.PERSIST_ALIASES):
-    the light reader and skops' own reader both build the moved class from it."""
-    from lifepredict.gears.surrogate_build import shipped_model_path
+    """The gear surrogate shipped until 2026-12-24 (kept as tests/data/gear_surrogate_narrow.skops) names its
+    class by the path before the move into surrogate/ (lifepredict.gears.surrogate_model.GearWearSurrogate,
+    GearWearSurrogate.PERSIST_ALIASES): the light reader and skops' own reader both build the moved class
+    from it."""
     from surrogate.gear_model import GearWearSurrogate
     from surrogate.persist import _load_with_skops, estimator_types, load_estimator
 
-    p = shipped_model_path()
+    p = Path(__file__).parent / "data" / "gear_surrogate_narrow.skops"
     with zipfile.ZipFile(p) as zf:
         assert json.loads(zf.read("schema.json"))["__module__"] == "lifepredict.gears.surrogate_model"
     light = load_estimator(p, GearWearSurrogate)

@@ -313,8 +313,9 @@ def _with_surrogate(res, stages, calibration, model, model_path=None):
         warnings.append(
             f"{lim.stage.name} is an internal mesh: the FE flank wear this model learned from was not resolved in "
             f"mesh positions on {by_mesh['unresolved']} of {by_mesh['runs']} sampled internal meshes (left out of "
-            "the fit; the worn contact moves along the flank by more than the FE position spacing, and refined FE "
-            "gave up to ~20 % shorter lives there, docs/fe_wear.md): this life is less certain than its band")
+            "the fit: their FE life moved with the position count, by up to ~20 % per doubling, where the worn "
+            "contact moved along the flank by more than the position spacing or the deepest wear sat at a path "
+            "end, docs/fe_wear.md): this life is less certain than its band")
     if surrogate.get("kd_law"):
         warnings.append(f"{LAW_METHOD} (x/ {1 + LAW_FACTOR_ERROR:g}: the FE flank wear with a kD ~ p^-0.4 v^0.5 law "
                         "gave up to 37 % shorter lives than this factor, benchmarks/bench_kd_law.py)")
