@@ -183,8 +183,8 @@ def test_local_or_workers_rule_and_the_rows_on_workers(cal, tmp_path, monkeypatc
     assert runner.local_or_workers(2.5 * runner.WORKER_START_S, 2) == (2, "local", None)
     assert runner.local_or_workers(0.1, 2, "dask") == (2, "dask", None)           # asked for by name
     assert runner.local_or_workers(0.1, 2, "local", "tcp://h:1") == (2, "local", "tcp://h:1")
-    designs = _designs([{}, {"scene.face_width_mm": 0.6}, {"gears.planet.teeth": 17}, {"material": "brass"},
-                        {"scene.allowable_wear_mm": 0.02}])
+    designs = _designs([{}, {"scene.face_width_mm": 0.6}, {"gears.planet.teeth": 17}, {"scene.pressure_angle_deg": 28.0},
+                        {"scene.allowable_wear_mm": 0.022}])
     local = SurrogateLifeModel(cal, n_jobs=2, cache_dir=tmp_path / "a").predict(designs)
     monkeypatch.setattr(runner, "WORKER_START_S", 0.0)
     spawned = []

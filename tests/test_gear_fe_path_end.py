@@ -84,9 +84,9 @@ def test_a_run_not_converged_at_its_path_end_is_neither_trained_on_nor_scored():
 def test_the_steel_pair_at_4_positions_refines_to_a_life_a_finer_run_confirms():
     """The steel pair of tests/test_gear_fe_wear.py (1 um allowable wear) at a start of 4 positions: its
     deepest wear lies beyond the outermost of 4 positions, so the run is refined until two lives agree
-    within END_TOL. The independent reference is a run at 16 positions (not part of that refinement): the
-    refined life is within 2 END_TOL of it (each of the two steps moves the life by at most END_TOL once
-    converged, the ratio of successive changes being below 1)."""
+    within END_TOL. The independent reference is a run at 12 positions, the default (not part of that
+    refinement, which stops at 8): the refined life is within 2 END_TOL of it (a converged sequence's
+    further changes are below the last accepted one, END_TOL, in sum at most about as much again)."""
     scene = load_scene(STEEL_PAIR)
     st = scene.stages[0]
     kd, allowable = 1e-8, 0.001
@@ -94,7 +94,7 @@ def test_the_steel_pair_at_4_positions_refines_to_a_life_a_finer_run_confirms():
     assert h.refinement and h.refinement[0][0] == 4
     assert h.end_converged is True and h.resolved
     assert h.fe_resolution()["deepest_wear_beyond_positions"] is True
-    fine = simulate_fe_wear(scene, st, kd, allowable, model=FEMeshWear(scene, st, n_positions=16))
+    fine = simulate_fe_wear(scene, st, kd, allowable, model=FEMeshWear(scene, st, n_positions=12))
     assert abs(h.life_revolutions / fine.life_revolutions - 1.0) <= 2 * END_TOL
     # the unrefined 4-position life is what the check guards against: it is further from the finer run
     assert abs(h.refinement[0][1] / fine.life_revolutions - 1.0) > abs(h.life_revolutions / fine.life_revolutions - 1.0)

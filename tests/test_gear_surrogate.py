@@ -206,7 +206,11 @@ def test_model_refuses_outside_its_envelope(shipped):
     """The shipped planetary and the steel pair (56 load groups: wear comparable with its deflection) lie
     inside the wide envelope (docs/gear_surrogate.md); a pressure angle of 28 deg (trained 14.5-25), an
     allowable wear above 10^4 load groups and a transverse contact ratio within 0.025 of 2 do not."""
+    from surrogate.gear_doe_wide import WIDE_SPACE
+
     model, _ = shipped
+    # the envelope is the wide space itself (whose coverage tests/test_gear_surrogate_wide.py measures)
+    assert GearDesignSpace.from_dict(model.design_space_) == WIDE_SPACE
     sc = load_scene(PLANETARY)
     for st in sc.stages:
         assert model.envelope_violations(stage_groups(sc, st)) == []

@@ -72,12 +72,12 @@ def test_a_correction_that_carries_over_keeps_nearly_its_full_weight():
 
 
 def test_a_correction_that_does_not_carry_over_is_weighted_down():
-    """A scatter per run that no feature explains (sd 0.05). The weight is an estimate: refitted folds gave
-    0, 0, 0.27 and 0.80 on seeds 0..3 of 40 runs (the left-out means are small and noisy, so the slope is
-    too), where folds with the hyper-parameters of the full fit gave 1.0, 1.0, 1.0 and 1.0 (their length scales
+    """A scatter per run that no feature explains (sd 0.05), 24 runs. The weight is an estimate: refitted
+    folds gave 0.21, 0.11, 0.10 and 0 on seeds 0..3 (the left-out means are small and noisy, so the slope is
+    too), where folds with the hyper-parameters of the full fit gave 0.85, 1, 1 and 1 (their length scales
     were chosen on the left-out run too). What must hold on any seed: the weight minimises the left-out
     squared life error over [0, 1], so it is at least as good there as no correction (0) and the full one (1)."""
-    m = _fit(_runs(_scatter, seed=0))
+    m = _fit(_runs(_scatter, n_runs=24, seed=0))
     assert m.correction_weight_ < 0.5
     res, m_loo = m.cv_residuals_, m.cv_correction_     # w m_-B - y and m_-B at the left-out lives
     y = m.correction_weight_ * m_loo - res

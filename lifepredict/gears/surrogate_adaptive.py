@@ -68,8 +68,9 @@ FE_NOISE = 0.005
 def _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage):
     """The round's model. With ``shrinkage`` the leave-one-run-out folds refit the GP (``cv_refit``): with the
     hyper-parameters of the fit to every run, the left-out means inherit length scales chosen on the left-out
-    run too, and on runs whose departure is a scatter no feature explains they still predicted it (weight 1 on
-    four seeded synthetic sets where refitted folds gave 0, 0, 0.27, 0.80; tests/test_gear_surrogate_shrinkage.py).
+    run too, and on runs whose departure is a scatter no feature explains they still predicted it (weights 0.85,
+    1, 1, 1 on four seeded synthetic sets of 24 runs where refitted folds gave 0.21, 0.11, 0.10, 0;
+    tests/test_gear_surrogate_shrinkage.py).
     Without it, the closed form (``cv_refit=False``), as before."""
     from lifepredict.gears.surrogate_build import points_with_rates
     from lifepredict.gears.surrogate_model import GearWearSurrogate
