@@ -11,7 +11,8 @@ input sha256, methods; not compared: it holds the date) and the Pi_s reasons bec
 ``operation.friction`` got the note that the tooth-pair mechanics are frictionless (issue 22; one more
 warning, every number unchanged); demo.json when the shipped gear surrogate became the wide model trained on
 the converged FE (issue 22: the demo's life -0.66 %, the model's band, trained_on, and what the life sets:
-the sliding distance of the criterion and the stages' wear at it).
+the sliding distance of the criterion and the stages' wear at it), and again when ``surrogate.trained_on`` said
+how many adaptive rounds the build made (none: "the held-out targets held after it"; every number unchanged).
 
 Numbers must agree to 1e-9 relative (the algorithms did not change; the tolerance only
 absorbs BLAS summation order); strings, keys and list lengths exactly. Wall-clock timings and

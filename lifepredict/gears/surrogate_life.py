@@ -280,6 +280,14 @@ def _law_record(stages, calibration) -> dict:
                                                    sr.stage.flank2: sr.history.law_factors[1]} for sr in stages}}}
 
 
+def _adaptive_words(rounds: int) -> str:
+    """How an adaptive build's training runs were chosen (report.json ``surrogate.trained_on``)."""
+    if rounds == 0:
+        return "seeded adaptive design: a Latin hypercube start block; the held-out targets held after it"
+    return (f"seeded adaptive design: a Latin hypercube start block, then {rounds} round{'s' if rounds > 1 else ''} "
+            "of runs where the band was widest")
+
+
 def _with_surrogate(res, stages, calibration, model, model_path=None):
     """``res`` with the gear surrogate's record (``surrogate``) and warnings."""
     lim = next(sr for sr in stages if sr.stage.name == res.limiting.stage)
@@ -290,8 +298,8 @@ def _with_surrogate(res, stages, calibration, model, model_path=None):
     surrogate = {
         "used": True, "model": "lifepredict/data/gear_surrogate.skops" if model_path is None else str(model_path),
         "trained_on": f"{model.n_fe_runs_} FE flank wear runs resolved in mesh positions ("
-                      + ("seeded adaptive design: a Latin hypercube start block, then runs where the band was widest"
-                         if "adaptive_round" in prov else "seeded Latin hypercube in gear groups") + ")",
+                      + (_adaptive_words(int(prov["adaptive_round"])) if "adaptive_round" in prov
+                         else "seeded Latin hypercube in gear groups") + ")",
         "band_sigma": model.band_sigma, "band_scale": model.band_scale_,
         "band_scale_by_mesh": dict(getattr(model, "band_scale_by_mesh_", None) or {}),
         "life_band_cycles_at_kd": [lo, hi],
