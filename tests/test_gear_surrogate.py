@@ -125,7 +125,9 @@ def test_shipped_model_vs_held_out_fe_runs(shipped):
     drawn uniformly in the physical parameters (not in the gear groups the training runs were drawn in);
     life error median <= 3 %, max <= 10 %, the band covering the FE life in >= 90 %. Scored are the FE runs
     that are a reference (test_unresolved_fe_runs_are_neither_trained_on_nor_scored). The lives are
-    predicted here by the loaded model, not read from the card."""
+    predicted here by the loaded model, not read from the card. This is the build's own held-out draw, which
+    its stop rule read; an independent draw (benchmarks/bench_gear_surrogate_fresh.py, seed 63) meets the
+    targets in 9 of 12 regimes (docs/gear_surrogate.md)."""
     errors, covered, regimes = _held_out_lives(shipped)
     _, card = shipped
     assert len(set(regimes)) == 12 == len(card["holdout"]["by_regime"])
