@@ -17,7 +17,8 @@ How (eq. 8.32):
   the flank), trained on FE flank wear runs; 0 where FE and Winkler agree.
 * ``w``: the weight on the correction, 1, or with ``shrinkage="loo"`` the one in [0, 1] that predicts
   the left-out runs' lives best (``loo_weight``). A correction that does not carry over to runs it
-  was not trained on is switched off, and the model is the fast one with a calibrated band.
+  was not trained on is weighted down, to 0 (the fast model with a calibrated band) when the left-out
+  runs do not support it at all.
 * The band: ``band_sigma`` GP standard deviations, widened by ``band_scale_by_mesh_`` (external /
   internal meshes; ``band_scale_`` overall) so that leave-one-FE-run-out cross validation covers
   90 % of the left-out runs of that mesh kind at their life.
