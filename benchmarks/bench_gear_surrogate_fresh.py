@@ -19,7 +19,7 @@ from pathlib import Path
 
 
 def main(argv=None) -> int:
-    from lifepredict.gears.surrogate_adaptive import TARGETS, _holdout_runs
+    from lifepredict.gears.surrogate_adaptive import _holdout_runs, regime_meets
     from lifepredict.gears.surrogate_build import holdout_check
     from lifepredict.gears.surrogate_life import load_gear_model
     from lifepredict.gears.surrogate_model import resolved_runs
@@ -43,8 +43,7 @@ def main(argv=None) -> int:
         m = load_gear_model(path)
         hold = holdout_check(m, ok)
         s, regimes = holdout_summary(hold), holdout_by_regime(hold)
-        met = sum(r["n"] >= args.per_regime and all(
-            (r[k] >= v if k == "coverage" else r[k] <= v) for k, v in TARGETS.items()) for r in regimes)
+        met = sum(regime_meets(r, args.per_regime) for r in regimes)
         print(f"\n{path}: correction weight {getattr(m, 'correction_weight_', 1.0):.3f}; median "
               f"{100 * s['median_abs_life_error']:.2f} %, max {100 * s['max_abs_life_error']:.2f} %, coverage "
               f"{100 * s['coverage']:.1f} %; targets met in {met} of {len(regimes)} regimes")

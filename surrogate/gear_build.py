@@ -11,6 +11,7 @@ Layer: ``surrogate`` (lifepredict.files, surrogate.persist, surrogate.gear_model
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -67,8 +68,8 @@ def unresolved_summary(limit: float, resolved: dict, unresolved: dict) -> dict:
 
 def _unresolved_entry(row) -> dict:
     out = {"case_hash": str(row.case_hash), "load_roughness": float(row.load_roughness)}
-    end = getattr(row, "end_converged", float("nan"))
-    if end == end:      # not NaN: the path-end check ran
+    end = float(getattr(row, "end_converged", float("nan")))
+    if not math.isnan(end):      # the path-end check ran
         out["end_converged"] = bool(end)
     return out
 

@@ -137,7 +137,9 @@ def test_shipped_model_vs_held_out_fe_runs(shipped):
         assert np.median(e) <= 0.03, (r, e)
         assert np.max(e) <= 0.10, (r, e)
         assert np.mean(c) >= 0.90, (r, c)
-    # and the card says the same (its figures are these predictions, to round-off)
+    # and the card says the same: its figures are these predictions from the same stored GP arrays and the same
+    # deterministic unworn mesh pass, so a newer BLAS moves the life by summation order only (~1e-12 relative,
+    # test_score_is_sklearns_r2_...), and the error, at least 1 % in every regime's max, by < 1e-10 relative
     for row in card["holdout"]["by_regime"]:
         e = errors[regimes == row["regime"]]
         assert row["max_abs_life_error"] == pytest.approx(float(np.max(e)), rel=1e-9)

@@ -32,11 +32,15 @@ import pandas as pd
 TARGETS = {"median_abs_life_error": 0.03, "max_abs_life_error": 0.10, "coverage": 0.90}
 
 
+def regime_meets(r: dict, min_runs: int, targets=TARGETS) -> bool:
+    """One regime's row of ``holdout_by_regime``: scored with >= ``min_runs`` held-out runs and inside the targets."""
+    return (r["n"] >= min_runs and r["median_abs_life_error"] <= targets["median_abs_life_error"]
+            and r["max_abs_life_error"] <= targets["max_abs_life_error"] and r["coverage"] >= targets["coverage"])
+
+
 def regimes_meet(by_regime: list[dict], n_regimes: int, min_runs: int, targets=TARGETS) -> bool:
-    """Every one of ``n_regimes`` regimes scored with >= ``min_runs`` held-out runs and inside the targets."""
-    ok = [r for r in by_regime if r["n"] >= min_runs and r["median_abs_life_error"] <= targets["median_abs_life_error"]
-          and r["max_abs_life_error"] <= targets["max_abs_life_error"] and r["coverage"] >= targets["coverage"]]
-    return len(ok) >= n_regimes
+    """Every one of ``n_regimes`` regimes meets the targets (``regime_meets``)."""
+    return sum(regime_meets(r, min_runs, targets) for r in by_regime) >= n_regimes
 
 
 def candidate_features(model, design: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
@@ -108,7 +112,8 @@ def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: i
 def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 60, batch: int = 8,
                    budget: int = 80, pool: int = 160, pool_seed: int = 61, holdout_per_regime: int = 10,
                    holdout_seed: int = 62, min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
-                   fe_noise: float | None = FE_NOISE, shrinkage: str | None = "loo", named_scenes=(), model_name: str = "gear_surrogate_wide.skops",
+                   fe_noise: float | None = FE_NOISE, shrinkage: str | None = "loo", named_scenes=(),
+                   model_name: str = "gear_surrogate_wide.skops",
                    backend: str = "loky", dask_address=None, on_case=None, on_round=None):
     """The adaptive campaign (module doc) in ``work_dir``; a ``GearBuild`` whose card has ``adaptive``: the
     rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
