@@ -117,6 +117,12 @@ def _register_build_gear(verbs) -> None:
     b.add_argument("--batch", type=int, default=8, metavar="N", help="--adaptive: FE runs added per round (8)")
     b.add_argument("--pool", type=int, default=160, metavar="N",
                    help="--adaptive: seeded candidate points per round the batch is picked from (160)")
+    b.add_argument("--report-seed", type=int, default=None, metavar="S",
+                   help="--adaptive: seed of a second held-out draw (same quota) that only the final model is scored "
+                        "on and the card reports; the stop rule then reads only the --holdout-seeds draw")
+    b.add_argument("--band-target", type=float, default=None, metavar="F",
+                   help="--adaptive: stop only when also the widest calibrated band half-width (log life) over the "
+                        "round's candidates is at most F, e.g. 0.10 (the max-error target)")
     b.add_argument("--fe-noise", type=float, default=None, metavar="SD",
                    help="--adaptive: the FE life's own scatter (standard deviation of log life) the correction may not "
                         "fit closer than (default 0.005: the converged FE's change from 12 to 24 positions)")
@@ -152,6 +158,9 @@ def _build_gear_command(args) -> str:
         words += ["--space", args.space]
     if getattr(args, "adaptive", False):
         words += ["--adaptive", "--budget", str(args.budget), "--batch", str(args.batch), "--pool", str(args.pool)]
+        for flag in ("report_seed", "band_target"):
+            if getattr(args, flag, None) is not None:
+                words += ["--" + flag.replace("_", "-"), str(getattr(args, flag))]
         words += ["--fe-noise", str(args.fe_noise)] if args.fe_noise is not None else []
         words += ["--shrinkage", args.shrinkage]
     for n in args.named:
@@ -229,7 +238,10 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
             raise InputError(f"--{flag} must be >= 1 and <= {MAX_CASES}, got {getattr(args, flag)}")
     options = {"space": build.get("space", MICRO_GEAR_SPACE), "budget": args.budget, "batch": args.batch,
                "pool": args.pool, "named_scenes": tuple(args.named),
-               "shrinkage": None if args.shrinkage == "none" else args.shrinkage}
+               "shrinkage": None if args.shrinkage == "none" else args.shrinkage,
+               "report_seed": args.report_seed, "band_target": args.band_target}
+    if args.band_target is not None and not (math.isfinite(args.band_target) and args.band_target > 0):
+        raise InputError(f"--band-target must be > 0 (a band half-width in log life), got {args.band_target}")
     if args.fe_noise is not None:
         if not (math.isfinite(args.fe_noise) and 0.0 <= args.fe_noise < 1.0):
             raise InputError(f"--fe-noise must be >= 0 and < 1 (a standard deviation of log life), got {args.fe_noise}")

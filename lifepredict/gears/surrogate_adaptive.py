@@ -111,14 +111,20 @@ def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: i
 
 def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 60, batch: int = 8,
                    budget: int = 80, pool: int = 160, pool_seed: int = 61, holdout_per_regime: int = 10,
-                   holdout_seed: int = 62, min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
+                   holdout_seed: int = 62, report_seed: int | None = None, band_target: float | None = None,
+                   min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
                    fe_noise: float | None = FE_NOISE, shrinkage: str | None = "loo", named_scenes=(),
                    model_name: str = "gear_surrogate_wide.skops",
                    backend: str = "loky", dask_address=None, on_case=None, on_round=None):
     """The adaptive campaign (module doc) in ``work_dir``; a ``GearBuild`` whose card has ``adaptive``: the
     rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
     ``budget``: most FE training runs (start block included); ``on_round(dict)``: progress per round;
-    ``shrinkage``: of the FE correction (``GearWearSurrogate(shrinkage=...)``; "loo" by default)."""
+    ``shrinkage``: of the FE correction (``GearWearSurrogate(shrinkage=...)``; "loo" by default);
+    ``report_seed``: a second held-out draw (same sampler and quota, another seed) that is scored once, by the
+    final model, and is the card's ``holdout``: the stop rule reads only the ``holdout_seed`` draw (the card's
+    ``adaptive.stop_holdout``), so the reported score is not selected by the stopping;
+    ``band_target``: stop only when also the widest band half-width (log life, calibrated) over the round's
+    candidate pool is at most this: the model's own claim that no design it admits is off by more."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
     from lifepredict.gears.surrogate_build import holdout_check, model_card, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
@@ -140,6 +146,12 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                                      ignore_index=True), "fe", **kw)
     ho, ho_design, tally = _holdout_runs(work, space, ho_design, tally, holdout_per_regime, holdout_seed, kw)
     ho_ok, ho_bad = resolved_runs(ho)
+    rep = None
+    if report_seed is not None:
+        rep_design, rep_tally = physical_holdout(space, holdout_per_regime, report_seed)
+        rep, rep_design, rep_tally = _holdout_runs(work, space, rep_design, rep_tally, holdout_per_regime,
+                                                   report_seed, kw)
+    rep_ok, rep_bad = resolved_runs(rep) if rep is not None else (ho_ok, ho_bad)
     rounds, k = [], 0
     while True:
         fe = run_sweep(work / "fe", train, "fe", **kw)
@@ -147,8 +159,8 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
         provenance = {"design_space": space.to_dict(), "code_version": code_version(), "versions": library_versions(),
                       "adaptive_round": k, "fe_case_hashes": sorted(fe["case_hash"].unique()),
                       "failed_runs": failed_summary({"fe": fe, "holdout": ho}),
-                      "unresolved_runs": unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": ho_ok},
-                                                            {"fe": fe_bad, "holdout": ho_bad})}
+                      "unresolved_runs": unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": rep_ok},
+                                                            {"fe": fe_bad, "holdout": rep_bad})}
         model = _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage)
         hold = holdout_check(model, ho_ok)
         regimes = holdout_by_regime(hold)
@@ -159,30 +171,50 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
         rounds.append(info)
         if on_round:
             on_round(info)
-        if done or len(train) >= budget:
-            stop = "targets met in every regime" if done else f"run budget {budget} spent"
-            break
         cands, _ = valid_design(space, pool, pool_seed + 1000 * k)
         Z, scale = candidate_features(model, cands)
+        if band_target is not None:
+            info["widest_band_halfwidth"] = widest_band(model, Z, scale)
+            done = done and info["widest_band_halfwidth"] <= band_target
+        if done or len(train) >= budget:
+            stop = (("targets met in every regime" + (" and every band within the band target"
+                                                      if band_target is not None else "")) if done
+                    else f"run budget {budget} spent")
+            break
         pick = widest_batch(model.gp_, Z, min(batch, budget - len(train)), scale)
         info["picked_band_halfwidth"] = [float(model.band_sigma * scale[i] * model.gp_.predict(Z[i:i + 1])[1][0])
                                          for i in pick]
         train = pd.concat([train, cands.iloc[pick]], ignore_index=True)
         k += 1
+    stop_holdout = {"seed": holdout_seed, "holdout": holdout_summary(hold), "by_regime": regimes}
+    if rep is not None:
+        hold = holdout_check(model, rep_ok)
     model.provenance_["holdout"] = holdout_summary(hold)
     card = model_card(model, model_name, provenance=provenance, winkler_runs=0, hold=hold,
-                      unresolved_hold=holdout_check(model, ho_bad) if len(ho_bad) else None,
+                      unresolved_hold=holdout_check(model, rep_bad) if len(rep_bad) else None,
                       named_cases=named_check(model, work, named_scenes, **kw),
                       timing_s={"total": time.perf_counter() - t0})
     card["adaptive"] = {"stop": stop, "rounds": rounds, "holdout_draws": tally, "targets": dict(TARGETS),
+                        "stop_holdout": stop_holdout,
+                        "reported_holdout": {"seed": holdout_seed if rep is None else report_seed,
+                                             "read_by_stop_rule": rep is None,
+                                             "draws": tally if rep is None else rep_tally},
                         "settings": {"start_cases": start_cases, "start_seed": start_seed, "batch": batch,
                                      "budget": budget, "pool": pool, "pool_seed": pool_seed,
                                      "holdout_per_regime": holdout_per_regime, "holdout_seed": holdout_seed,
+                                     "report_seed": report_seed, "band_target": band_target,
                                      "min_regime_runs": min_regime_runs, "tol": tol, "fe_noise": fe_noise,
                                      "shrinkage": shrinkage},
                         "failed_runs": int((fe.get("failed", pd.Series("", index=fe.index)).fillna("") != "")
                                            .groupby(fe["case_id"]).any().sum())}
     return GearBuild(model, hold, card)
+
+
+def widest_band(model, Z, scale) -> float:
+    """The widest calibrated band half-width (log life) over candidate rows Z (``candidate_features``): the
+    band the model would give (``band_sigma`` x mesh-kind scale x GP standard deviation)."""
+    sd = model.gp_.predict(Z)[1]
+    return float(np.max(model.band_sigma * np.asarray(scale, dtype=float) * sd))
 
 
 def rebuild_adaptive(work_dir, model_path, *, command: str = "", **options):
@@ -194,7 +226,9 @@ def rebuild_adaptive(work_dir, model_path, *, command: str = "", **options):
     b = adaptive_build(work_dir, model_name=Path(model_path).name, **options)
     b.card["build"] = {"command": command, "wall_s": time.perf_counter() - t0,
                        "n_jobs": int(options.get("n_jobs", 1)), "dask_scheduler": options.get("dask_address"),
-                       "fe_runs": int(b.card["adaptive"]["rounds"][-1]["training_runs"] + b.card["holdout"]["n"])}
+                       "fe_runs": int(b.card["adaptive"]["rounds"][-1]["training_runs"] + b.card["holdout"]["n"]
+                                      + (b.card["adaptive"]["stop_holdout"]["holdout"]["n"]
+                                         if not b.card["adaptive"]["reported_holdout"]["read_by_stop_rule"] else 0))}
     return b, save_build(b, model_path)
 
 
@@ -208,6 +242,10 @@ def holdout_design(card: dict) -> pd.DataFrame:
 
     if "adaptive" not in card:
         return design_from_parts(card["provenance"]["holdout_parts"])
-    s, draws = card["adaptive"]["settings"], card["adaptive"]["holdout_draws"]
+    ad = card["adaptive"]
+    s, draws = ad["settings"], ad["holdout_draws"]
+    seed = int(s["holdout_seed"])
+    if "reported_holdout" in ad:  # the card's holdout: the stop rule's draw, or the one it never read
+        seed, draws = int(ad["reported_holdout"]["seed"]), ad["reported_holdout"]["draws"]
     return physical_holdout(GearDesignSpace.from_dict(card["design_space"]), int(s["holdout_per_regime"]),
-                            int(s["holdout_seed"]), extra=draws.get("replaced_fe_failures") or None)[0]
+                            seed, extra=draws.get("replaced_fe_failures") or None)[0]
