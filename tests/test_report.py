@@ -5,6 +5,7 @@ import json
 import re
 import shutil
 from html.parser import HTMLParser
+from xml.etree import ElementTree
 
 import pytest
 
@@ -112,9 +113,14 @@ def test_demo_report_files_html_and_images(demo):
     p.close()
     assert "html" in p.tags and "table" in p.tags
     assert len(p.imgs) == 5  # wear vs cycles, profiles, path of contact, p-v map, Pi map
-    for src in p.imgs:
-        assert src.startswith("data:image/png;base64,")
-        assert base64.b64decode(src.split(",", 1)[1])[:8] == b"\x89PNG\r\n\x1a\n"
+    texts = []
+    for src in p.imgs:  # inline SVG documents of real size whose text stays text (the browser sets it)
+        assert src.startswith("data:image/svg+xml;base64,")
+        root = ElementTree.fromstring(base64.b64decode(src.split(",", 1)[1]))
+        assert root.tag == "{http://www.w3.org/2000/svg}svg"
+        assert float(root.get("width").removesuffix("pt")) > 100 and float(root.get("height").removesuffix("pt")) > 100
+        texts.append(" ".join(t.text or "" for t in root.iter("{http://www.w3.org/2000/svg}text")))
+    assert "deepest flank wear" in texts[0] and "radius on gear" in texts[1] and "Pi_s" in texts[4]
     # the demo's stage runs where the Si3N4 tests ran (docs/calibration.md): a calibrated life, unmarked
     assert "EXTRAPOLATED" not in (out / "report.html").read_text(encoding="utf-8")
 

@@ -122,7 +122,7 @@ def test_every_image_loads_and_nothing_is_fetched(pages, name, n_images):
     assert probe["images"] == n_images        # the five report figures; a refusal has none
     assert probe["broken"] == 0
     if n_images:
-        assert probe["min_width"] > 100       # decoded PNGs of real size, not 1-pixel placeholders
+        assert probe["min_width"] > 100       # decoded images of real size, not 1-pixel placeholders
     assert probe["fetched"] == 0              # self-contained: no stylesheet, font or image from outside
 
 
@@ -136,11 +136,12 @@ def test_no_script_or_console_error(pages, name):
 
 
 def test_the_probe_sees_a_broken_image_a_fetch_and_a_script_error(pages, tmp_path):
-    """The checks bite: one figure's PNG corrupted, one image from outside, one failing handler."""
+    """The checks bite: one figure's SVG corrupted, one image from outside, one failing handler."""
     text = pages["demo"][2].read_text(encoding="utf-8")
-    png = re.search(r"data:image/png;base64,[A-Za-z0-9+/=]+", text).group(0)  # a whole, valid PNG
-    text = text.replace("base64,iVBOR", "base64,AAAAiVBOR", 1)
-    text = text.replace("<main>", f"<main><img src='{png}' onload='no_such_function()'>"
+    svg = re.search(r"data:image/svg\+xml;base64,[A-Za-z0-9+/=]+", text).group(0)  # a whole, valid SVG
+    assert text.count("base64,PD94bWwg") == 5  # each figure an XML document: "<?xml "
+    text = text.replace("base64,PD94bWwg", "base64,AAAAPD94bWwg", 1)
+    text = text.replace("<main>", f"<main><img src='{svg}' onload='no_such_function()'>"
                                   "<img src='https://example.invalid/logo.png'>", 1)
     planted = tmp_path / "planted.html"
     planted.write_text(text, encoding="utf-8")

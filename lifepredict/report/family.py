@@ -201,9 +201,9 @@ def notes_list(lines, title: str = "Warnings") -> str:
     return _warnings(lines).replace("<h2>Warnings</h2>", f"<h2>{esc(title)}</h2>", 1)
 
 
-def figure_html(number: int, key: str, title: str, png_base64: str, caption: str) -> str:
-    """One numbered figure with its caption (the PNG inline)."""
-    return (f"<figure id='{esc(key)}'><img alt='{esc(title)}' src='data:image/png;base64,{png_base64}'>"
+def figure_html(number: int, key: str, title: str, image_base64: str, caption: str, mime: str = "image/png") -> str:
+    """One numbered figure with its caption (the image inline, of media type ``mime``)."""
+    return (f"<figure id='{esc(key)}'><img alt='{esc(title)}' src='data:{mime};base64,{image_base64}'>"
             f"<figcaption><b>Figure {number}. {esc(title)}.</b> {esc(caption)}</figcaption></figure>")
 
 

@@ -1,4 +1,4 @@
-"""report.html: the lifetime report as one self-contained page (inline CSS, base64 PNGs, no scripts).
+"""report.html: the lifetime report as one self-contained page (inline CSS, base64 SVG figures, no scripts).
 
 ``render_report`` turns the report.json payload (``page.build_payload``) and the figures
 (``plots.report_figures``) into the page; ``render_refusal`` the page of a refused run. Both
@@ -273,7 +273,7 @@ def _figures(figures) -> list[str]:
     """The figures section: each figure with its number, title and caption."""
     parts = ["<h2>Figures</h2>"]
     for i, f in enumerate(figures, 1):
-        parts.append(figure_html(i, f.key, f.title, f.png_base64, f.caption))
+        parts.append(figure_html(i, f.key, f.title, f.image_base64, f.caption, f.mime))
     return parts
 
 

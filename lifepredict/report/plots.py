@@ -51,8 +51,10 @@ class ReportFigure:
 
     key: str
     title: str
-    png_base64: str
+    image_base64: str
     caption: str
+    #: the image's media type: the report's figures are SVG (``svg_base64``), the design page's PNG
+    mime: str = "image/svg+xml"
 
 
 def png_base64(fig, dpi: int = 110) -> str:
@@ -62,6 +64,34 @@ def png_base64(fig, dpi: int = 110) -> str:
     buf = io.BytesIO()
     try:
         fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    finally:
+        plt.close(fig)
+    return base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def fixed_margins(fig, left_in: float, right_in: float, bottom_in: float, top_in: float,
+                  gap_in: float = 0.0) -> None:
+    """Place the figure's axes grid at fixed margins in inches (``gap_in`` between columns): a layout
+    that costs no drawing pass (a tight bounding box or a constrained layout draws the figure once more
+    to measure its text, which was half of a report's figure time, benchmarks/bench_report_surrogate.py)."""
+    w, h = fig.get_size_inches()
+    ncols = max(ax.get_subplotspec().get_gridspec().ncols for ax in fig.axes if ax.get_subplotspec())
+    axis_w = (w - left_in - right_in - (ncols - 1) * gap_in) / ncols
+    fig.subplots_adjust(left=left_in / w, right=1 - right_in / w, bottom=bottom_in / h, top=1 - top_in / h,
+                        wspace=gap_in / axis_w if ncols > 1 else None)
+
+
+def svg_base64(fig) -> str:
+    """The figure as a base64 SVG for a self-contained page (the figure is closed): text stays text (the
+    browser sets it, no glyph outlines), no date and a fixed id salt, so the same figure gives the same
+    bytes. The figure keeps its own layout (``fixed_margins``), no tight bounding box."""
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    try:
+        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "lifepredict"}):
+            fig.savefig(buf, format="svg", metadata={"Date": None})
     finally:
         plt.close(fig)
     return base64.b64encode(buf.getvalue()).decode("ascii")
@@ -107,7 +137,8 @@ def _single_axes_figure(fig, ax, xlabel: str, ylabel: str, axes_title: str, key:
     ax.set_ylabel(ylabel)
     ax.set_title(axes_title)
     ax.legend(fontsize=7)
-    return ReportFigure(key, title, png_base64(fig), caption)
+    fixed_margins(fig, 0.8, 0.2, 0.6, 0.35)
+    return ReportFigure(key, title, svg_base64(fig), caption)
 
 
 def _report_figures(res, plt) -> list[ReportFigure]:
@@ -157,8 +188,7 @@ def _figure_wear_profiles(res, plt, mark: str, forced_note: str) -> ReportFigure
     internal_note = (f" (on the internal {', '.join(internal)} the other way round: its teeth point inwards)"
                      if internal else "")
     flanks = [(sr, f) for sr in res.stages for f in (1, 2)]     # stage by stage: both flanks of a mesh
-    fig, axes = plt.subplots(1, len(flanks), figsize=(3.0 * len(flanks), 3.4), squeeze=False,
-                             layout="constrained")
+    fig, axes = plt.subplots(1, len(flanks), figsize=(3.0 * len(flanks), 3.4), squeeze=False)
     for ax, (sr, f) in zip(axes[0], flanks):
         h = sr.history
         grid = h.grids[f - 1]
@@ -175,8 +205,9 @@ def _figure_wear_profiles(res, plt, mark: str, forced_note: str) -> ReportFigure
     axes[0][0].set_ylabel("wear depth [µm]")
     axes[0][0].legend(fontsize=6)
     fig.suptitle("Wear profile along each flank" + mark)
+    fixed_margins(fig, 0.7, 0.15, 0.55, 0.8, gap_in=0.45)
     return ReportFigure(
-        "wear_profiles", "Wear profile along each flank", png_base64(fig),
+        "wear_profiles", "Wear profile along each flank", svg_base64(fig),
         "Wear depth over the active flank of every gear, one panel per flank and the two flanks of a mesh "
         "side by side, drawn at five cycle counts from new (N = 0) to the end of life. Left of the dotted "
         "pitch radius is the root side, right the tip side" + internal_note + "; wear vanishes near the "
@@ -203,8 +234,9 @@ def _figure_path_of_contact(res, plt, mark: str, forced_note: str) -> ReportFigu
     a2.set_ylabel("sliding velocity v1 - v2 [mm/s]")
     a2.legend(fontsize=7)
     fig.suptitle("Along the path of contact")
+    fixed_margins(fig, 0.75, 0.15, 0.6, 0.4, gap_in=0.9)
     return ReportFigure(
-        "path_of_contact", "Pressure and sliding along the path of contact", png_base64(fig),
+        "path_of_contact", "Pressure and sliding along the path of contact", svg_base64(fig),
         "Left: peak Hertz pressure as a tooth pair travels along the line of action, on new flanks (solid) "
         "and on the worn flanks at the end of life (dotted); steps are where one or two tooth pairs share "
         "the load. The worn curve is the pressure over one contact band width (theory §8.8.1): the worn "

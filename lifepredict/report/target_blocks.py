@@ -100,7 +100,7 @@ def precision_figure(at_hours: dict):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from lifepredict.report.plots import ReportFigure, png_base64
+    from lifepredict.report.plots import ReportFigure, fixed_margins, svg_base64
 
     c = at_hours["curves"]
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.6, 3.4))
@@ -119,7 +119,8 @@ def precision_figure(at_hours: dict):
     bx.set_ylabel("wear depth [um]")
     bx.set_title(f"Flank wear profiles after {at_hours['hours']:g} h (P50)")
     bx.legend(fontsize=6)
-    return ReportFigure("precision_vs_hours", "Wear, backlash and transmission error against hours", png_base64(fig),
+    fixed_margins(fig, 0.7, 0.15, 0.6, 0.35, gap_in=0.8)
+    return ReportFigure("precision_vs_hours", "Wear, backlash and transmission error against hours", svg_base64(fig),
                         "Left: deepest flank wear, backlash increase (normal, along the line of action) and loaded "
                         f"transmission error of the worn flanks from 0 to {at_hours['hours']:g} h at the P50 kD. "
                         "Right: the wear profile of every loaded flank at that time along its active profile (radius "
