@@ -244,3 +244,45 @@ def test_a_model_of_before_loads_with_the_narrow_features():
     assert life["lo"] < life["mean"] < life["hi"] and np.isfinite(life["mean"])
     assert m.envelope_violations(g) == []
     assert isinstance(pd.DataFrame([g.to_dict()]), pd.DataFrame)
+
+
+def test_adaptive_build_reports_a_draw_its_stop_rule_never_read(tmp_path, capsys, fe_as_winkler):
+    """``--report-seed``: the stop rule reads the --holdout-seeds draw (``adaptive.stop_holdout``) and the card's
+    ``holdout`` is the other draw, scored once by the final model; ``holdout_design`` rebuilds that one. On
+    Winkler runs the model is exact (c_FE = 0), so the targets hold on 1 run per regime at the start block and
+    only the band target decides: one far below any band keeps adding runs to the budget, one above every
+    band stops where the targets alone stop."""
+    from lifepredict.cli import main
+    from lifepredict.gears.surrogate_adaptive import adaptive_build, holdout_design
+
+    model = tmp_path / "m" / "wide.skops"
+    rc = main(["surrogate", "build-gear", "--work", str(tmp_path / "w"), "--model", str(model), "--space", "wide",
+               "--adaptive", "--fe-cases", "5", "--fe-seeds", "3", "--holdout-cases", "1", "--holdout-seeds", "4",
+               "--report-seed", "5", "--band-target", "0.5", "--batch", "2", "--budget", "7", "--pool", "12",
+               "--json"])
+    assert rc == 0
+    capsys.readouterr()
+    card = json.loads(model.with_suffix(".json").read_text())
+    ad = card["adaptive"]
+    assert ad["stop_holdout"]["seed"] == 4 and ad["reported_holdout"]["seed"] == 5
+    assert ad["reported_holdout"]["read_by_stop_rule"] is False and ad["settings"]["report_seed"] == 5
+    assert len(ad["stop_holdout"]["by_regime"]) == 12 and card["holdout"]["n"] == 12
+    assert card["build"]["fe_runs"] == ad["rounds"][-1]["training_runs"] + 12 + 12
+    assert all(r["widest_band_halfwidth"] > 0 for r in ad["rounds"])
+    assert "--report-seed 5" in card["build"]["command"] and "--band-target 0.5" in card["build"]["command"]
+    d = holdout_design(card)
+    scored = {c["case_id"]: c["wear_over_load"] for c in card["holdout"]["cases"]}
+    for cid, wl in scored.items():
+        g = stage_groups(*case_of(d.iloc[cid]).scene_and_stage())
+        assert math.isclose(g.wear_group / g.load_group, wl, rel_tol=1e-12)
+    stop_draw = physical_holdout(WIDE_SPACE, 1, 4)[0]
+    assert not np.allclose(np.sort(d["phys_torque_n_mm"].to_numpy()), np.sort(stop_draw["phys_torque_n_mm"].to_numpy()))
+
+    kw = dict(space=WIDE_SPACE, start_cases=5, start_seed=3, batch=2, budget=7, pool=12, holdout_per_regime=1,
+              holdout_seed=4, min_regime_runs=1)
+    alone = adaptive_build(tmp_path / "w", **kw).card["adaptive"]
+    assert alone["stop"] == "targets met in every regime" and len(alone["rounds"]) == 1
+    strict = adaptive_build(tmp_path / "w", band_target=1e-9, **kw).card["adaptive"]
+    assert strict["stop"] == "run budget 7 spent" and [r["training_runs"] for r in strict["rounds"]] == [5, 7]
+    loose = adaptive_build(tmp_path / "w", band_target=1e3, **kw).card["adaptive"]
+    assert loose["stop"].startswith("targets met in every regime and every band") and len(loose["rounds"]) == 1
