@@ -126,11 +126,12 @@ def test_report_killed_mid_run_leaves_the_old_set(old_report, tmp_path):
     deadline = time.monotonic() + 60
     while not any(p.name.startswith(".lp-stage-") for p in tmp_path.iterdir()) and time.monotonic() < deadline:
         time.sleep(0.02)
-    time.sleep(1.0)   # well into the computation (the staging folder exists from the start)
+    time.sleep(0.3)   # into the computation (the staging folder exists from the start; a report takes ~1-2 s)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     if proc.returncode == -signal.SIGKILL:
-        assert _snapshot(out) == before              # not one new file beside the old ones
+        # not one new file beside the old ones, unless the kill came after the swap: then the whole new set
+        assert _snapshot(out) == before or _consistent(out) == pytest.approx(2 * p50_old, rel=1e-3)
     # killed or (on a fast box) finished: the folder is one run's set, never a mix
     p50 = _consistent(out)
     assert p50 in (pytest.approx(p50_old), pytest.approx(2 * p50_old, rel=1e-3))

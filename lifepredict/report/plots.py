@@ -14,6 +14,7 @@ import numpy as np
 
 from lifepredict.errors import InputError
 from lifepredict.physics.kd_band import life_quantiles
+from lifepredict.report.svgplot import COLORS, Panel, figure_svg
 
 
 def plot_giwm_curves(labelled_curves, path, title: str | None = None) -> None:
@@ -118,61 +119,42 @@ def _pitch_radius_mm(stage, flank: int) -> float:
 
 
 def report_figures(res) -> list[ReportFigure]:
-    """The five figures of the lifetime report of a ``LifeResult`` (gears.life.predict_life)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    with plt.rc_context({"font.size": 9, "axes.grid": True, "grid.alpha": 0.3, "axes.spines.top": False,
-                         "axes.spines.right": False}):
-        return _report_figures(res, plt)
-
-
-def _single_axes_figure(fig, ax, xlabel: str, ylabel: str, axes_title: str, key: str, title: str,
-                        caption: str) -> ReportFigure:
-    """A one-axes report figure finished: axis labels, axes title, legend, then the figure as a
-    ``ReportFigure`` (its PNG; the figure is closed)."""
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.set_title(axes_title)
-    ax.legend(fontsize=7)
-    fixed_margins(fig, 0.8, 0.2, 0.6, 0.35)
-    return ReportFigure(key, title, svg_base64(fig), caption)
-
-
-def _report_figures(res, plt) -> list[ReportFigure]:
+    """The five figures of the lifetime report of a ``LifeResult`` (gears.life.predict_life), as SVG
+    (``lifepredict.report.svgplot``: no matplotlib on the report's path, module doc there)."""
     mark = " (EXTRAPOLATED)" if res.forced else ""
     forced_note = (" The limiting point lies outside the calibration window: every curve is an "
                    "extrapolation of the calibrated kD." if res.forced else "")
-    return [figure(res, plt, mark, forced_note) for figure in
+    return [figure(res, mark, forced_note) for figure in
             (_figure_wear_vs_cycles, _figure_wear_profiles, _figure_path_of_contact, _figure_pv_window,
              _figure_pi_map)]
 
 
-def _figure_wear_vs_cycles(res, plt, mark: str, forced_note: str) -> ReportFigure:
+def _svg_figure(key: str, title: str, svg: str, caption: str) -> ReportFigure:
+    return ReportFigure(key, title, base64.b64encode(svg.encode("utf-8")).decode("ascii"), caption)
+
+
+def _figure_wear_vs_cycles(res, mark: str, forced_note: str) -> ReportFigure:
     """Report figure: wear depth vs cycles with band and limit."""
     sc, kd = res.scene, res.calibration.kd
     unit = "sun" if sc.kind == "planetary" else "pinion"
-    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    ax = Panel(f"cycles [revolutions of the input shaft ({unit})]", "deepest flank wear [µm]",
+               "Wear depth vs cycles" + mark, legend="lower right")
     for sr in res.stages:
         h = sr.history
         n = h.revolutions
-        line, = ax.plot(n, h.max_wear_mm * 1e3, label=f"{sr.stage.name}: calibrated kD")
+        color = ax.line(n, h.max_wear_mm * 1e3, label=f"{sr.stage.name}: calibrated kD")
         # Wear scales with kD n (the life's own scaling, physics.kd_band.life_quantiles): with kD_q
         # the same depth is reached after n kD / kD_q cycles, so the band spans those counts at each depth.
         band = life_quantiles(n, kd, res.kd_quantiles)
-        ax.fill_betweenx(h.max_wear_mm * 1e3, band["p10"], band["p90"],
-                         alpha=0.25, color=line.get_color(), lw=0, label=f"{sr.stage.name}: P10-P90 of kD")
+        ax.band(band["p10"], band["p90"], h.max_wear_mm * 1e3, color, label=f"{sr.stage.name}: P10-P90 of kD")
         surrogate_band = h.revolution_band()
         if surrogate_band is not None:   # the gear surrogate's own band
-            ax.plot(surrogate_band[0], h.max_wear_mm * 1e3, ls="--", lw=0.8, color=line.get_color(),
+            ax.line(surrogate_band[0], h.max_wear_mm * 1e3, ls="--", lw=0.8, color=color,
                     label=f"{sr.stage.name}: surrogate band")
-            ax.plot(surrogate_band[1], h.max_wear_mm * 1e3, ls="--", lw=0.8, color=line.get_color())
-    ax.axhline(sc.allowable_wear_mm * 1e3, color="k", ls="--", lw=1, label="allowable wear")
-    return _single_axes_figure(
-        fig, ax, f"cycles [revolutions of the input shaft ({unit})]", "deepest flank wear [µm]",
-        "Wear depth vs cycles" + mark, "wear_vs_cycles", "Wear depth against cycles",
+            ax.line(surrogate_band[1], h.max_wear_mm * 1e3, ls="--", lw=0.8, color=color)
+    ax.hline(sc.allowable_wear_mm * 1e3, color="#000", ls="--", lw=1, label="allowable wear")
+    return _svg_figure(
+        "wear_vs_cycles", "Wear depth against cycles", figure_svg([ax], 6.4, 3.8),
         f"Deepest wear on any flank of each mesh stage against input revolutions. Solid line: the calibrated "
         f"kD; shaded band: the same wear reached sooner or later with the P90 and P10 of kD. The life "
         f"is where a curve first reaches the dashed allowable wear ({sc.allowable_wear_mm * 1e3:.3g} µm); "
@@ -181,33 +163,33 @@ def _figure_wear_vs_cycles(res, plt, mark: str, forced_note: str) -> ReportFigur
            if res.extrapolation == "surrogate" else "") + forced_note)
 
 
-def _figure_wear_profiles(res, plt, mark: str, forced_note: str) -> ReportFigure:
+def _figure_wear_profiles(res, mark: str, forced_note: str) -> ReportFigure:
     """Report figure: wear profiles along each flank."""
     lim = res.limiting
     internal = [sr.stage.gear2.name for sr in res.stages if sr.stage.geometry.internal]
     internal_note = (f" (on the internal {', '.join(internal)} the other way round: its teeth point inwards)"
                      if internal else "")
     flanks = [(sr, f) for sr in res.stages for f in (1, 2)]     # stage by stage: both flanks of a mesh
-    fig, axes = plt.subplots(1, len(flanks), figsize=(3.0 * len(flanks), 3.4), squeeze=False)
-    for ax, (sr, f) in zip(axes[0], flanks):
+    panels = []
+    for i, (sr, f) in enumerate(flanks):
         h = sr.history
         grid = h.grids[f - 1]
         hh = h.h1 if f == 1 else h.h2
         name = sr.stage.flank1 if f == 1 else sr.stage.flank2
+        ax = Panel("radius on gear [mm]", "wear depth [µm]" if i == 0 else "", f"{name}\n({sr.stage.name} mesh)",
+                   legend="upper right" if i == 0 else None)
         for idx in np.unique(np.linspace(0, len(hh) - 1, 5).astype(int)):
-            ax.plot(grid.radius_mm, hh[idx] * 1e3, label=f"N = {h.revolutions[idx]:.3g}")
-        ax.axvline(_pitch_radius_mm(sr.stage, f), color="gray", ls=":", lw=1)
+            ax.line(grid.radius_mm, hh[idx] * 1e3, label=f"N = {h.revolutions[idx]:.3g}")
+        ax.vline(_pitch_radius_mm(sr.stage, f), color="#808080", ls=":", lw=1)
         if sr.stage.name == lim.stage and name == lim.flank:
             k = int(np.argmax(hh[-1]))
-            ax.plot([grid.radius_mm[k]], [hh[-1, k] * 1e3], "k*", ms=10, label="limiting point")
-        ax.set_title(f"{name}\n({sr.stage.name} mesh)", fontsize=8)
-        ax.set_xlabel("radius on gear [mm]")
-    axes[0][0].set_ylabel("wear depth [µm]")
-    axes[0][0].legend(fontsize=6)
-    fig.suptitle("Wear profile along each flank" + mark)
-    fixed_margins(fig, 0.7, 0.15, 0.55, 0.8, gap_in=0.45)
-    return ReportFigure(
-        "wear_profiles", "Wear profile along each flank", svg_base64(fig),
+            ax.points([grid.radius_mm[k]], [hh[-1, k] * 1e3], color="#000", size=8, marker="*",
+                      label="limiting point")
+        panels.append(ax)
+    svg = figure_svg(panels, 3.0 * len(flanks), 3.4, "Wear profile along each flank" + mark, left_in=0.7,
+                     right_in=0.15, bottom_in=0.55, top_in=0.8, gap_in=0.45)
+    return _svg_figure(
+        "wear_profiles", "Wear profile along each flank", svg,
         "Wear depth over the active flank of every gear, one panel per flank and the two flanks of a mesh "
         "side by side, drawn at five cycle counts from new (N = 0) to the end of life. Left of the dotted "
         "pitch radius is the root side, right the tip side" + internal_note + "; wear vanishes near the "
@@ -217,26 +199,21 @@ def _figure_wear_profiles(res, plt, mark: str, forced_note: str) -> ReportFigure
            "shape is not part of the surrogate." if res.extrapolation == "surrogate" else "") + forced_note)
 
 
-def _figure_path_of_contact(res, plt, mark: str, forced_note: str) -> ReportFigure:
+def _figure_path_of_contact(res, mark: str, forced_note: str) -> ReportFigure:
     """Report figure: pressure and sliding velocity along the path of contact."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.4))
+    a1 = Panel("position on the line of action from T1 [mm]", "peak contact pressure p_max [MPa]")
+    a2 = Panel("position on the line of action from T1 [mm]", "sliding velocity v1 - v2 [mm/s]")
+    a2.hline(0.0, color="#000", ls="-", lw=0.5)
     for sr in res.stages:
         h = sr.history
-        line, = a1.plot(h.first.xi_mm, h.first.p_max_mpa, label=f"{sr.stage.name}, new")
+        color = a1.line(h.first.xi_mm, h.first.p_max_mpa, label=f"{sr.stage.name}, new")
         if h.worn_pass:
-            a1.plot(h.last.xi_mm, h.last.p_max_mpa, ls=":", color=line.get_color(), label=f"{sr.stage.name}, worn")
-        a2.plot(h.first.xi_mm, h.first.sliding_mm_s, label=sr.stage.name)
-    a1.set_xlabel("position on the line of action from T1 [mm]")
-    a1.set_ylabel("peak contact pressure p_max [MPa]")
-    a1.legend(fontsize=7)
-    a2.axhline(0, color="k", lw=0.5)
-    a2.set_xlabel("position on the line of action from T1 [mm]")
-    a2.set_ylabel("sliding velocity v1 - v2 [mm/s]")
-    a2.legend(fontsize=7)
-    fig.suptitle("Along the path of contact")
-    fixed_margins(fig, 0.75, 0.15, 0.6, 0.4, gap_in=0.9)
-    return ReportFigure(
-        "path_of_contact", "Pressure and sliding along the path of contact", svg_base64(fig),
+            a1.line(h.last.xi_mm, h.last.p_max_mpa, ls=":", color=color, label=f"{sr.stage.name}, worn")
+        a2.line(h.first.xi_mm, h.first.sliding_mm_s, label=sr.stage.name, color=color)
+    svg = figure_svg([a1, a2], 9.0, 3.4, "Along the path of contact", left_in=0.8, right_in=0.15, bottom_in=0.6,
+                     top_in=0.4, gap_in=0.95)
+    return _svg_figure(
+        "path_of_contact", "Pressure and sliding along the path of contact", svg,
         "Left: peak Hertz pressure as a tooth pair travels along the line of action, on new flanks (solid) "
         "and on the worn flanks at the end of life (dotted); steps are where one or two tooth pairs share "
         "the load. The worn curve is the pressure over one contact band width (theory §8.8.1): the worn "
@@ -248,27 +225,23 @@ def _figure_path_of_contact(res, plt, mark: str, forced_note: str) -> ReportFigu
            "drawn." if res.extrapolation == "surrogate" else ""))
 
 
-def _figure_pv_window(res, plt, mark: str, forced_note: str) -> ReportFigure:
+def _figure_pv_window(res, mark: str, forced_note: str) -> ReportFigure:
     """Report figure: p-v window map."""
-    fig, ax = plt.subplots(figsize=(6.0, 3.8))
+    ax = Panel("sliding velocity [mm/s]", "contact pressure p_max [MPa]", "p-v window map" + mark, xlog=True,
+               ylog=True)
     w = res.calibration.window
-    ax.add_patch(plt.Rectangle((w.velocity_mm_s[0], w.pressure_mpa[0]), w.velocity_mm_s[1] - w.velocity_mm_s[0],
-                               w.pressure_mpa[1] - w.pressure_mpa[0], fill=False, ec="g", lw=2,
-                               label="calibration window"))
+    ax.rect(*w.velocity_mm_s, *w.pressure_mpa, color="#2a9d3a", lw=2, label="calibration window")
     pts = res.window.points
     v = np.array([p["velocity_mm_s"] for p in pts])
     p = np.array([p["pressure_mpa"] for p in pts])
     ins = np.array([q["inside"] for q in pts], dtype=bool)
-    ax.scatter(np.maximum(v[ins], 1e-3), p[ins], s=5, c="tab:blue", label="inside")
-    ax.scatter(np.maximum(v[~ins], 1e-3), p[~ins], s=5, c="tab:red", label="outside")
+    ax.points(np.maximum(v[ins], 1e-3), p[ins], size=1.6, color=COLORS[0], label="inside")
+    ax.points(np.maximum(v[~ins], 1e-3), p[~ins], size=1.6, color=COLORS[3], label="outside")
     lp = res.window.limiting_point
-    ax.scatter(np.maximum(lp.velocity_mm_s, 1e-3), lp.pressure_mpa, s=90, marker="*", c="k",
-               label="limiting point", zorder=5)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    return _single_axes_figure(
-        fig, ax, "sliding velocity [mm/s]", "contact pressure p_max [MPa]", "p-v window map" + mark,
-        "pv_window", "Operating points against the calibration window",
+    ax.points(np.maximum(lp.velocity_mm_s, 1e-3), lp.pressure_mpa, size=7, marker="*", color="#000",
+              label="limiting point")
+    return _svg_figure(
+        "pv_window", "Operating points against the calibration window", figure_svg([ax], 6.0, 3.8),
         "Every flank operating point (sliding velocity, peak pressure; new and worn) against the "
         "pressure-velocity window in which kD was measured (green box). Blue points are inside, red "
         "outside; the stars are the limiting point (its pressure when new and worn). The life figure is "
@@ -276,23 +249,20 @@ def _figure_pv_window(res, plt, mark: str, forced_note: str) -> ReportFigure:
         "at 0.001 mm/s.")
 
 
-def _figure_pi_map(res, plt, mark: str, forced_note: str) -> ReportFigure:
+def _figure_pi_map(res, mark: str, forced_note: str) -> ReportFigure:
     """Report figure: Pi_e / Pi_s map."""
     from lifepredict.physics.criterion import REFERENCE_POINTS
 
-    fig, ax = plt.subplots(figsize=(6.0, 3.8))
+    ax = Panel("Pi_s = sqrt(FN / (Ec² RP kD s))  (system parameter, eq. 3.15b)", "Pi_e = he / sqrt(hw RP)",
+               "When is FE needed (Pi_e / Pi_s)", xlog=True, ylog=True)
     s = np.logspace(-5, 0, 50)
-    ax.plot(s, math.sqrt(math.pi) / 2 * s, "k-", lw=1, label="Pi_e = sqrt(pi)/2 Pi_s (eq. 3.15b)")
-    ax.axvline(res.criterion.threshold, color="gray", ls="--", label="GIWM/FE threshold")
-    for label, ps, _verdict in REFERENCE_POINTS:
-        ax.scatter([ps], [math.sqrt(math.pi) / 2 * ps], marker="o", label=label)
-    ax.scatter([res.criterion.pi_s], [res.criterion.pi_e], marker="*", s=150, c="r", label="this gear",
-               zorder=5)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    return _single_axes_figure(
-        fig, ax, "Pi_s = sqrt(FN / (Ec² RP kD s))  (system parameter, eq. 3.15b)", "Pi_e = he / sqrt(hw RP)",
-        "When is FE needed (Pi_e / Pi_s)", "pi_map", "Is the global wear model enough? (Pi_s criterion)",
+    ax.line(s, math.sqrt(math.pi) / 2 * s, color="#000", lw=1, label="Pi_e = sqrt(pi)/2 Pi_s (eq. 3.15b)")
+    ax.vline(res.criterion.threshold, color="#808080", ls="--", label="GIWM/FE threshold")
+    for i, (label, ps, _verdict) in enumerate(REFERENCE_POINTS):
+        ax.points([ps], [math.sqrt(math.pi) / 2 * ps], size=4, color=COLORS[i % len(COLORS)], label=label)
+    ax.points([res.criterion.pi_s], [res.criterion.pi_e], marker="*", size=9, color="#d62728", label="this gear")
+    return _svg_figure(
+        "pi_map", "Is the global wear model enough? (Pi_s criterion)", figure_svg([ax], 6.0, 3.8),
         f"The dimensionless criterion of theory §4 for the limiting contact (red star) against the "
         f"reference points of the dissertation. Left of the dashed threshold (Pi_s = "
         f"{res.criterion.threshold:.3g}) elastic deformation is small against the wear depth and the "
