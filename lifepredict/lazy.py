@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from importlib import import_module
 
-__all__ = ["lazy_exports"]
+__all__ = ["lazy_exports", "LazyModule"]
 
 
 def lazy_exports(package: str, submodules, exports: dict, namespace: dict):
@@ -32,3 +32,19 @@ def lazy_exports(package: str, submodules, exports: dict, namespace: dict):
         return sorted(set(namespace) | set(names))
 
     return names, __getattr__, __dir__
+
+
+class LazyModule:
+    """A module imported on first attribute access: ``pd = LazyModule("pandas")`` at the top of a module
+    whose functions use pandas but whose import must stay cheap. The report on the gear surrogate loads
+    the model's modules, which build and score their tables with pandas; the prediction it makes uses none,
+    and importing pandas was 0.3-0.6 s of a report's 2 s (benchmarks/bench_report_surrogate.py)."""
+
+    def __init__(self, name: str):
+        self._name = name
+
+    def __getattr__(self, attr):
+        return getattr(import_module(self._name), attr)
+
+    def __repr__(self):
+        return f"<lazy module {self._name!r}>"

@@ -16,9 +16,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
+from lifepredict.lazy import LazyModule
 from surrogate.gear_model import GearWearSurrogate, finished_runs
+
+pd = LazyModule("pandas")  # imported on first use: a prediction from a loaded model needs none
 
 
 def run_life(table: pd.DataFrame) -> pd.DataFrame:

@@ -17,10 +17,12 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-import pandas as pd
 
+from lifepredict.lazy import LazyModule
 from lifepredict.errors import InputError
 from surrogate.doe import log_uniform, uniform, unit_hypercube
+
+pd = LazyModule("pandas")  # imported on first use: a prediction from a loaded model needs none
 
 PRESSURE_ANGLE_DEG = 20.0
 #: columns of a design table, in LHS dimension order

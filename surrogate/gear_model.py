@@ -41,11 +41,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pandas as pd
 
+from lifepredict.lazy import LazyModule
 from lifepredict.errors import InputError
 from surrogate.gear_doe import GearDesignSpace, group_values
 from surrogate.gp import EstimatorParams
+
+pd = LazyModule("pandas")  # imported on first use: a prediction from a loaded model needs none
 
 #: the continuous groups of a stage that the envelope checks (surrogate_doe.stage_groups)
 GROUPS = ("load_group", "z1", "ratio", "x1", "x2", "freq_ratio", "nu")

@@ -17,14 +17,15 @@ import time
 from importlib import resources
 from pathlib import Path
 
-import pandas as pd
-
+from lifepredict.lazy import LazyModule
 from lifepredict.versions import library_versions
 from lifepredict.gears.surrogate_doe import GearDesignSpace, run_sweep, valid_design
 from lifepredict.gears.surrogate_model import GearWearSurrogate, add_descriptors, curve_points, resolved_runs
 # the plumbing that needs no gear scenes lives in the surrogate layer; re-exported here, its old home
 from surrogate.gear_build import (GearBuild, failed_summary, holdout_summary, model_card,  # noqa: F401
                                   run_life, save_build, unresolved_summary, winkler_linearity)
+
+pd = LazyModule("pandas")  # imported on first use: a prediction from a loaded model needs none
 
 #: what the shipped model is built with. The design space is the micro-gear regime: allowable wear at
 #: least 1000 load groups (h/m >= 1000 P'/(Ec m), i.e. wear far above the tooth deflection), where FE and

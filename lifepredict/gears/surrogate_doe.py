@@ -46,14 +46,16 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
+from lifepredict.lazy import LazyModule
 from lifepredict import __version__
 from lifepredict.errors import InputError
 # the design space and its Latin hypercube are numbers only: they live in the surrogate layer
 # (surrogate.gear_doe) and are re-exported here, their old home
 from surrogate.gear_doe import (DESIGN_COLUMNS, PRESSURE_ANGLE_DEG, SHIFT_SPAN, GearDesignSpace,  # noqa: F401
                                 latin_design, min_shift)
+
+pd = LazyModule("pandas")  # imported on first use: a prediction from a loaded model needs none
 
 #: the modulus the design points are realised with (any other gives the same groups)
 REFERENCE_E_MPA = 200_000.0

@@ -10,11 +10,13 @@ descriptors of a design table, which FE runs are resolved in mesh positions.
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 
+from lifepredict.lazy import LazyModule
 from surrogate.gear_model import (DESCRIPTORS, EDGE_SHARE, FEATURES, GROUPS, MIN_RUNS_PER_KIND,  # noqa: F401
                                   WEAR_LEVELS, WIDE_FEATURES, WIDE_GROUPS, GearWearSurrogate, _life_rows,
                                   curve_points, descriptors_from_pass, design_key, features, finished_runs)
+
+pd = LazyModule("pandas")  # imported on first use: a prediction from a loaded model needs none
 
 
 def initial_descriptors(scene, stage) -> tuple[dict, dict]:
