@@ -261,10 +261,11 @@ def test_adaptive_build_reports_a_draw_its_stop_rule_never_read(tmp_path, capsys
                "--report-seed", "5", "--band-target", "0.5", "--batch", "2", "--budget", "7", "--pool", "12",
                "--json"])
     assert rc == 0
-    capsys.readouterr()
+    out = json.loads(capsys.readouterr().out)
     card = json.loads(model.with_suffix(".json").read_text())
     ad = card["adaptive"]
     assert ad["stop_holdout"]["seed"] == 4 and ad["reported_holdout"]["seed"] == 5
+    assert out["stop_holdout"]["n"] == 12 == len(ad["stop_holdout"]["cases"])
     assert ad["reported_holdout"]["read_by_stop_rule"] is False and ad["settings"]["report_seed"] == 5
     assert len(ad["stop_holdout"]["by_regime"]) == 12 and card["holdout"]["n"] == 12
     assert card["build"]["fe_runs"] == ad["rounds"][-1]["training_runs"] + 12 + 12
@@ -275,7 +276,11 @@ def test_adaptive_build_reports_a_draw_its_stop_rule_never_read(tmp_path, capsys
     for cid, wl in scored.items():
         g = stage_groups(*case_of(d.iloc[cid]).scene_and_stage())
         assert math.isclose(g.wear_group / g.load_group, wl, rel_tol=1e-12)
-    stop_draw = physical_holdout(WIDE_SPACE, 1, 4)[0]
+    stop_draw = holdout_design(card, "stop")
+    assert stop_draw.equals(physical_holdout(WIDE_SPACE, 1, 4)[0])
+    for c in ad["stop_holdout"]["cases"]:   # the stop rule's cases index that draw
+        g = stage_groups(*case_of(stop_draw.iloc[c["case_id"]]).scene_and_stage())
+        assert math.isclose(g.wear_group / g.load_group, c["wear_over_load"], rel_tol=1e-12)
     assert not np.allclose(np.sort(d["phys_torque_n_mm"].to_numpy()), np.sort(stop_draw["phys_torque_n_mm"].to_numpy()))
 
     kw = dict(space=WIDE_SPACE, start_cases=5, start_seed=3, batch=2, budget=7, pool=12, holdout_per_regime=1,

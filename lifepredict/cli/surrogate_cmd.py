@@ -275,6 +275,14 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
               + (f" (fast model alone: median {100 * r['fast_median_abs_life_error']:.2f} %, max "
                  f"{100 * r['fast_max_abs_life_error']:.2f} %)" if "fast_max_abs_life_error" in r else "")
               for r in ho["by_regime"]]
+    if not ad["reported_holdout"]["read_by_stop_rule"]:
+        st = ad["stop_holdout"]
+        payload["stop_holdout"] = {k: st["holdout"][k] for k in ("n", "median_abs_life_error", "max_abs_life_error",
+                                                                 "coverage")}
+        lines.insert(1, f"  (held-out draw seed {ad['reported_holdout']['seed']}, which the stop rule never read; "
+                        f"on its draw, seed {st['seed']}: median {100 * st['holdout']['median_abs_life_error']:.2f} %, "
+                        f"max {100 * st['holdout']['max_abs_life_error']:.2f} %, coverage "
+                        f"{100 * st['holdout']['coverage']:.0f} %)")
     emit(args, payload, "\n".join(lines))
     return 0
 

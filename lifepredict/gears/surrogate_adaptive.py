@@ -186,7 +186,8 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                                          for i in pick]
         train = pd.concat([train, cands.iloc[pick]], ignore_index=True)
         k += 1
-    stop_holdout = {"seed": holdout_seed, "holdout": holdout_summary(hold), "by_regime": regimes}
+    stop_holdout = {"seed": holdout_seed, "holdout": holdout_summary(hold), "by_regime": regimes,
+                    "cases": hold.to_dict(orient="records")}
     if rep is not None:
         hold = holdout_check(model, rep_ok)
     model.provenance_["holdout"] = holdout_summary(hold)
@@ -232,10 +233,12 @@ def rebuild_adaptive(work_dir, model_path, *, command: str = "", **options):
     return b, save_build(b, model_path)
 
 
-def holdout_design(card: dict) -> pd.DataFrame:
+def holdout_design(card: dict, which: str = "reported") -> pd.DataFrame:
     """The design table whose rows the ``case_id`` of a card's held-out cases index: the physical draws of an
     adaptive build (``physical_holdout`` with the card's quota, seed and replacements), the recorded seeded
-    blocks of the default build (``surrogate_build.design_from_parts``)."""
+    blocks of the default build (``surrogate_build.design_from_parts``). ``which``: "reported", the card's
+    ``holdout``; "stop", the draw the stop rule read (``adaptive.stop_holdout``; the same one when the build
+    had no ``report_seed``)."""
     from lifepredict.gears.surrogate_build import design_from_parts
     from lifepredict.gears.surrogate_wide import physical_holdout
     from surrogate.gear_doe import GearDesignSpace
@@ -245,7 +248,9 @@ def holdout_design(card: dict) -> pd.DataFrame:
     ad = card["adaptive"]
     s, draws = ad["settings"], ad["holdout_draws"]
     seed = int(s["holdout_seed"])
-    if "reported_holdout" in ad:  # the card's holdout: the stop rule's draw, or the one it never read
+    if which not in ("reported", "stop"):
+        raise ValueError(f"which must be 'reported' or 'stop', got {which!r}")
+    if which == "reported" and "reported_holdout" in ad:  # the stop rule's draw, or the one it never read
         seed, draws = int(ad["reported_holdout"]["seed"]), ad["reported_holdout"]["draws"]
     return physical_holdout(GearDesignSpace.from_dict(card["design_space"]), int(s["holdout_per_regime"]),
                             seed, extra=draws.get("replaced_fe_failures") or None)[0]
