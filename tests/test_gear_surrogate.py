@@ -98,17 +98,18 @@ def shipped():
     return shipped_model(), json.loads(shipped_card_path().read_text(encoding="utf-8"))
 
 
-def _held_out_lives(shipped):
-    """(relative life errors, band covers the FE life, regime) of the card's held-out FE runs, predicted here
-    by the loaded model (the FE lives are those of the runs: test_a_held_out_fe_life_... re-runs one). The
-    held-out designs are rebuilt from the card (``holdout_design``: the physical draws of the adaptive build,
-    its seed, quota and replacements)."""
+def _held_out_lives(shipped, which: str = "reported"):
+    """(relative life errors, band covers the FE life, regime) of a held-out draw of the card, predicted here by
+    the loaded model (the FE lives are those of the runs: test_a_held_out_fe_life_... re-runs one). ``which``:
+    "stop", the draw the adaptive build's stop rule read (``adaptive.stop_holdout``); "reported", the card's
+    ``holdout``, a second draw (another seed) that only the final model was scored on. The held-out designs
+    are rebuilt from the card (``holdout_design``: the physical draws, their seed, quota and replacements)."""
     from lifepredict.gears.surrogate_adaptive import holdout_design
     from lifepredict.gears.surrogate_model import initial_descriptors
 
     model, card = shipped
-    cases = card["holdout"]["cases"]
-    d = holdout_design(card)
+    cases = card["holdout"]["cases"] if which == "reported" else card["adaptive"]["stop_holdout"]["cases"]
+    d = holdout_design(card, which)
     errors, covered, regimes = [], [], []
     for c in cases:
         scene, st = case_of(d.iloc[c["case_id"]]).scene_and_stage()
@@ -119,30 +120,55 @@ def _held_out_lives(shipped):
     return np.abs(errors), np.array(covered), np.array(regimes)
 
 
+def _assert_card_figures(by_regime, errors, regimes):
+    # the card says the same: its figures are these predictions from the same stored GP arrays and the same
+    # deterministic unworn mesh pass, so a newer BLAS moves the life by summation order only (~1e-12 relative,
+    # test_score_is_sklearns_r2_...), and the error, at least 1 % in every regime's max, by < 1e-10 relative
+    for row in by_regime:
+        e = errors[regimes == row["regime"]]
+        assert row["max_abs_life_error"] == pytest.approx(float(np.max(e)), rel=1e-9)
+        assert row["median_abs_life_error"] == pytest.approx(float(np.median(e)), rel=1e-9, abs=1e-12)
+
+
 def test_shipped_model_vs_held_out_fe_runs(shipped):
     """Issue 22's targets, literally, in every regime separately (mesh kind x decade of allowable wear over
     load group x one or two materials: 12 regimes): >= 10 held-out converged FE runs the model never saw,
     drawn uniformly in the physical parameters (not in the gear groups the training runs were drawn in);
     life error median <= 3 %, max <= 10 %, the band covering the FE life in >= 90 %. Scored are the FE runs
     that are a reference (test_unresolved_fe_runs_are_neither_trained_on_nor_scored). The lives are
-    predicted here by the loaded model, not read from the card. This is the build's own held-out draw, which
-    its stop rule read; an independent draw (benchmarks/bench_gear_surrogate_fresh.py, seed 63) meets the
-    targets in 9 of 12 regimes (docs/gear_surrogate.md)."""
-    errors, covered, regimes = _held_out_lives(shipped)
+    predicted here by the loaded model, not read from the card. This is the draw the build's stop rule read
+    (seed 62); the card's reported draw, which no rule read, is the next test."""
+    errors, covered, regimes = _held_out_lives(shipped, "stop")
     _, card = shipped
-    assert len(set(regimes)) == 12 == len(card["holdout"]["by_regime"])
+    assert len(set(regimes)) == 12 == len(card["adaptive"]["stop_holdout"]["by_regime"])
     for r in sorted(set(regimes)):
         e, c = errors[regimes == r], covered[regimes == r]
         assert len(e) >= 10, r
         assert np.median(e) <= 0.03, (r, e)
         assert np.max(e) <= 0.10, (r, e)
         assert np.mean(c) >= 0.90, (r, c)
-    # and the card says the same: its figures are these predictions from the same stored GP arrays and the same
-    # deterministic unworn mesh pass, so a newer BLAS moves the life by summation order only (~1e-12 relative,
-    # test_score_is_sklearns_r2_...), and the error, at least 1 % in every regime's max, by < 1e-10 relative
-    for row in card["holdout"]["by_regime"]:
-        e = errors[regimes == row["regime"]]
-        assert row["max_abs_life_error"] == pytest.approx(float(np.max(e)), rel=1e-9)
+    _assert_card_figures(card["adaptive"]["stop_holdout"]["by_regime"], errors, regimes)
+
+
+def test_the_card_reports_a_draw_no_rule_read(shipped):
+    """The card's ``holdout``: a second physical draw (another seed, the same quota of 10 resolved runs per
+    regime) that neither the fit, the picks nor the stop rule read; scored once by the final model. Its
+    figures are what the loaded model gives (to 1e-9), whatever they are: docs/gear_surrogate.md states them
+    (the targets held in 11 of 12 regimes; the miss is a single design where the fast model is 15 % long and
+    the correction does not reach it). The two draws share no design."""
+    errors, covered, regimes = _held_out_lives(shipped, "reported")
+    _, card = shipped
+    ad = card["adaptive"]
+    assert ad["reported_holdout"]["read_by_stop_rule"] is False
+    assert ad["reported_holdout"]["seed"] != ad["stop_holdout"]["seed"]
+    assert len(set(regimes)) == 12 and all((regimes == r).sum() >= 10 for r in set(regimes))
+    _assert_card_figures(card["holdout"]["by_regime"], errors, regimes)
+    assert card["holdout"]["coverage"] == pytest.approx(float(np.mean(covered)), abs=1e-12)
+    from lifepredict.gears.surrogate_adaptive import holdout_design
+
+    a, b = holdout_design(card, "reported"), holdout_design(card, "stop")
+    keys = ["phys_module_mm", "phys_z1", "phys_z2", "phys_torque_n_mm"]
+    assert not set(map(tuple, a[keys].to_numpy())) & set(map(tuple, b[keys].to_numpy()))
 
 
 def test_unresolved_fe_runs_are_neither_trained_on_nor_scored(shipped):

@@ -12,7 +12,9 @@ input sha256, methods; not compared: it holds the date) and the Pi_s reasons bec
 warning, every number unchanged); demo.json when the shipped gear surrogate became the wide model trained on
 the converged FE (issue 22: the demo's life -0.66 %, the model's band, trained_on, and what the life sets:
 the sliding distance of the criterion and the stages' wear at it), and again when ``surrogate.trained_on`` said
-how many adaptive rounds the build made (none: "the held-out targets held after it"; every number unchanged).
+how many adaptive rounds the build made (none: "the held-out targets held after it"; every number unchanged);
+demo.json when the shipped model became the 80-run adaptive build scored on a draw no rule read (issue 22:
+the demo's life +0.88 %, and what it sets as before).
 
 Numbers must agree to 1e-9 relative (the algorithms did not change; the tolerance only
 absorbs BLAS summation order); strings, keys and list lengths exactly. Wall-clock timings and
