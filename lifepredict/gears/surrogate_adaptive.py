@@ -126,10 +126,9 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     ``band_target``: stop only when also the widest band half-width (log life, calibrated) over the round's
     candidate pool is at most this: the model's own claim that no design it admits is off by more."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
-    from lifepredict.gears.surrogate_build import holdout_check, model_card, named_check, run_life
+    from lifepredict.gears.surrogate_build import holdout_check, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
     from lifepredict.gears.surrogate_model import resolved_runs
-    from lifepredict.gears.surrogate_wide import physical_holdout
     from surrogate.dataset import code_version
     from surrogate.gear_adaptive import widest_batch
     from lifepredict.versions import library_versions
@@ -139,18 +138,9 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     t0 = time.perf_counter()
     kw = dict(tol=tol, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
     train, _ = valid_design(space, min(start_cases, budget), start_seed)
-    ho_design, tally = physical_holdout(space, holdout_per_regime, holdout_seed)
+    (ho, tally), (rep, rep_tally) = _draws(work, space, train, holdout_per_regime, holdout_seed, report_seed, kw)
     n_regimes = len(tally["per_regime"])
-    # the start block and the held-out runs in one sweep (one pool of workers for both), then each from the cache
-    run_sweep(work / "fe", pd.concat([train, ho_design[train.columns.intersection(ho_design.columns)]],
-                                     ignore_index=True), "fe", **kw)
-    ho, ho_design, tally = _holdout_runs(work, space, ho_design, tally, holdout_per_regime, holdout_seed, kw)
     ho_ok, ho_bad = resolved_runs(ho)
-    rep = None
-    if report_seed is not None:
-        rep_design, rep_tally = physical_holdout(space, holdout_per_regime, report_seed)
-        rep, rep_design, rep_tally = _holdout_runs(work, space, rep_design, rep_tally, holdout_per_regime,
-                                                   report_seed, kw)
     rep_ok, rep_bad = resolved_runs(rep) if rep is not None else (ho_ok, ho_bad)
     rounds, k = [], 0
     while True:
@@ -177,9 +167,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
             info["widest_band_halfwidth"] = widest_band(model, Z, scale)
             done = done and info["widest_band_halfwidth"] <= band_target
         if done or len(train) >= budget:
-            stop = (("targets met in every regime" + (" and every band within the band target"
-                                                      if band_target is not None else "")) if done
-                    else f"run budget {budget} spent")
+            stop = _stop_reason(done, band_target, budget)
             break
         pick = widest_batch(model.gp_, Z, min(batch, budget - len(train)), scale)
         info["picked_band_halfwidth"] = [float(model.band_sigma * scale[i] * model.gp_.predict(Z[i:i + 1])[1][0])
@@ -188,27 +176,62 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
         k += 1
     stop_holdout = {"seed": holdout_seed, "holdout": holdout_summary(hold), "by_regime": regimes,
                     "cases": hold.to_dict(orient="records")}
-    if rep is not None:
-        hold = holdout_check(model, rep_ok)
-    model.provenance_["holdout"] = holdout_summary(hold)
-    card = model_card(model, model_name, provenance=provenance, winkler_runs=0, hold=hold,
-                      unresolved_hold=holdout_check(model, rep_bad) if len(rep_bad) else None,
-                      named_cases=named_check(model, work, named_scenes, **kw),
-                      timing_s={"total": time.perf_counter() - t0})
+    hold, card = _scored_card(model, model_name, provenance, hold if rep is None else None, rep_ok, rep_bad,
+                              named_check(model, work, named_scenes, **kw), t0)
+    settings = {"start_cases": start_cases, "start_seed": start_seed, "batch": batch, "budget": budget, "pool": pool,
+                "pool_seed": pool_seed, "holdout_per_regime": holdout_per_regime, "holdout_seed": holdout_seed,
+                "report_seed": report_seed, "band_target": band_target, "min_regime_runs": min_regime_runs,
+                "tol": tol, "fe_noise": fe_noise, "shrinkage": shrinkage}
     card["adaptive"] = {"stop": stop, "rounds": rounds, "holdout_draws": tally, "targets": dict(TARGETS),
                         "stop_holdout": stop_holdout,
                         "reported_holdout": {"seed": holdout_seed if rep is None else report_seed,
                                              "read_by_stop_rule": rep is None,
                                              "draws": tally if rep is None else rep_tally},
-                        "settings": {"start_cases": start_cases, "start_seed": start_seed, "batch": batch,
-                                     "budget": budget, "pool": pool, "pool_seed": pool_seed,
-                                     "holdout_per_regime": holdout_per_regime, "holdout_seed": holdout_seed,
-                                     "report_seed": report_seed, "band_target": band_target,
-                                     "min_regime_runs": min_regime_runs, "tol": tol, "fe_noise": fe_noise,
-                                     "shrinkage": shrinkage},
-                        "failed_runs": int((fe.get("failed", pd.Series("", index=fe.index)).fillna("") != "")
-                                           .groupby(fe["case_id"]).any().sum())}
+                        "settings": settings, "failed_runs": _failed_count(fe)}
     return GearBuild(model, hold, card)
+
+
+def _stop_reason(done: bool, band_target, budget: int) -> str:
+    if not done:
+        return f"run budget {budget} spent"
+    return "targets met in every regime" + (" and every band within the band target" if band_target is not None else "")
+
+
+def _scored_card(model, model_name, provenance, hold, ok, bad, named_cases, t0):
+    """(held-out table, card) of the final model: ``hold`` as scored, or None to score the resolved runs ``ok``
+    of the reported draw now (once); ``bad``: its unresolved runs, with the model against them anyway."""
+    from lifepredict.gears.surrogate_build import holdout_check, model_card
+    from surrogate.gear_build import holdout_summary
+
+    if hold is None:
+        hold = holdout_check(model, ok)
+    model.provenance_["holdout"] = holdout_summary(hold)
+    return hold, model_card(model, model_name, provenance=provenance, winkler_runs=0, hold=hold,
+                            unresolved_hold=holdout_check(model, bad) if len(bad) else None,
+                            named_cases=named_cases, timing_s={"total": time.perf_counter() - t0})
+
+
+def _draws(work, space, train, per_regime, holdout_seed, report_seed, kw):
+    """((FE table, tally) of the stop rule's held-out draw, (the same, or (None, None), of the reported draw of
+    ``report_seed``)): the start block and the stop draw run in one sweep (one pool of workers for both), then
+    each from the cache with its failed and unresolved draws replaced (``_holdout_runs``)."""
+    from lifepredict.gears.surrogate_doe import run_sweep
+    from lifepredict.gears.surrogate_wide import physical_holdout
+
+    ho_design, tally = physical_holdout(space, per_regime, holdout_seed)
+    run_sweep(work / "fe", pd.concat([train, ho_design[train.columns.intersection(ho_design.columns)]],
+                                     ignore_index=True), "fe", **kw)
+    ho, _, tally = _holdout_runs(work, space, ho_design, tally, per_regime, holdout_seed, kw)
+    if report_seed is None:
+        return (ho, tally), (None, None)
+    rep_design, rep_tally = physical_holdout(space, per_regime, report_seed)
+    rep, _, rep_tally = _holdout_runs(work, space, rep_design, rep_tally, per_regime, report_seed, kw)
+    return (ho, tally), (rep, rep_tally)
+
+
+def _failed_count(fe: pd.DataFrame) -> int:
+    """How many training runs failed (``simulate`` marks their rows ``failed``)."""
+    return int((fe.get("failed", pd.Series("", index=fe.index)).fillna("") != "").groupby(fe["case_id"]).any().sum())
 
 
 def widest_band(model, Z, scale) -> float:
