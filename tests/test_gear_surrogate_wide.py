@@ -283,6 +283,12 @@ def test_adaptive_build_reports_a_draw_its_stop_rule_never_read(tmp_path, capsys
         assert math.isclose(g.wear_group / g.load_group, c["wear_over_load"], rel_tol=1e-12)
     assert not np.allclose(np.sort(d["phys_torque_n_mm"].to_numpy()), np.sort(stop_draw["phys_torque_n_mm"].to_numpy()))
 
+    for bad in (["--report-seed", "4"], ["--band-target", "0"], ["--band-target", "nan"]):  # refused, nothing run
+        assert main(["surrogate", "build-gear", "--work", str(tmp_path / "w2"), "--model", str(tmp_path / "x.skops"),
+                     "--space", "wide", "--adaptive", "--holdout-seeds", "4", *bad]) == 2
+    assert "--report-seed 4 is the stop rule's held-out seed" in capsys.readouterr().err
+    assert not (tmp_path / "w2").exists() and not (tmp_path / "x.skops").exists()
+
     kw = dict(space=WIDE_SPACE, start_cases=5, start_seed=3, batch=2, budget=7, pool=12, holdout_per_regime=1,
               holdout_seed=4, min_regime_runs=1)
     alone = adaptive_build(tmp_path / "w", **kw).card["adaptive"]

@@ -252,6 +252,9 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
     for key, opt in (("fe_seed", "start_seed"), ("holdout_seed", "holdout_seed")):
         if key in build:
             options[opt] = build[key][0]
+    if args.report_seed is not None and args.report_seed == options.get("holdout_seed", 62):
+        raise InputError(f"--report-seed {args.report_seed} is the stop rule's held-out seed (--holdout-seeds): "
+                         "the reported draw must be another one")
 
     def on_round(info):
         ho = info["holdout"]

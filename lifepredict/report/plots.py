@@ -1,7 +1,9 @@
-"""Figures shared by the report and the commands (matplotlib, Agg backend).
+"""Figures shared by the report and the commands.
 
-``plot_giwm_curves`` writes the GIWM pin-wear PNG of ``lifepredict giwm``/``demo``;
-``report_figures`` draws the lifetime report's figures, each with its caption.
+``plot_giwm_curves`` writes the GIWM pin-wear PNG of ``lifepredict giwm``/``demo`` (matplotlib, Agg);
+``report_figures`` draws the lifetime report's five figures as SVG, each with its caption
+(``lifepredict.report.svgplot``, no matplotlib); ``png_base64`` / ``svg_base64`` / ``fixed_margins`` serve
+the pages that still draw with matplotlib (design page, the precision figure).
 """
 from __future__ import annotations
 
@@ -47,8 +49,8 @@ def plot_giwm_curves(labelled_curves, path, title: str | None = None) -> None:
 # ------------------------------------------------------------------ lifetime report figures
 @dataclass(frozen=True)
 class ReportFigure:
-    """One figure of the lifetime report: a key (stable name), a title, the PNG as base64 and
-    a caption that says what is shown and how to read it (plain text, escaped by the page)."""
+    """One figure of the lifetime report: a key (stable name), a title, the image as base64 (of media type
+    ``mime``) and a caption that says what is shown and how to read it (plain text, escaped by the page)."""
 
     key: str
     title: str
