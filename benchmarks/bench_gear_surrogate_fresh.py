@@ -10,7 +10,8 @@ the fast model's own max; then the unresolved draws with each model's error agai
     python benchmarks/bench_gear_surrogate_fresh.py --work WORK --seed 63 MODEL.skops [MODEL.skops ...]
 
 Measured 2026-12-24 (seed 63, 123 FE runs, about 1.5 h on 2 cores shared with other jobs): docs/gear_surrogate.md,
-"The shipped model", last table.
+"The start-block build", last table; seed 63 is since the shipped build's reported draw (``--report-seed``).
+Seed 64 with ``--per-regime 5`` (61 FE runs, 28 min on 2 cores shared with CI): the same doc, "The shipped model".
 """
 from __future__ import annotations
 
