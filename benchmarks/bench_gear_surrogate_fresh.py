@@ -11,7 +11,8 @@ the fast model's own max; then the unresolved draws with each model's error agai
 
 Measured 2026-12-24 (seed 63, 123 FE runs, about 1.5 h on 2 cores shared with other jobs): docs/gear_surrogate.md,
 "The start-block build", last table; seed 63 is since the shipped build's reported draw (``--report-seed``).
-Seed 64 with ``--per-regime 5`` (61 FE runs, 28 min on 2 cores shared with CI): the same doc, "The shipped model".
+Seed 64 (drawn after the shipped build, 10 per regime, about 40 min of FE on 2 cores): the same doc, "The shipped
+model".
 """
 from __future__ import annotations
 
