@@ -30,10 +30,11 @@ def _loaded(argv, tmp_path):
 
 def test_a_surrogate_report_loads_neither_matplotlib_nor_pandas(tmp_path):
     out = _loaded(["report", str(DATA / "planetary_si3n4.toml"), "--calibration",
-                   str(DATA / "si3n4_calibration.json"), "--force", "--out", str(tmp_path / "r")], tmp_path)
+                   str(DATA / "si3n4_calibration.json"), "--force", "--at-hours", "0.2", "--out", str(tmp_path / "r")],
+                  tmp_path)   # with the state at hours: its precision figure is SVG too
     assert out["rc"] == 0 and out["loaded"] == []
     payload = json.loads((tmp_path / "r" / "report.json").read_text())
-    assert payload["method"]["extrapolation"] == "surrogate"   # the path this is about
+    assert payload["method"]["extrapolation"] == "surrogate" and "at_hours" in payload   # the path this is about
 
 
 def test_the_probe_sees_a_page_that_draws_with_matplotlib(tmp_path):

@@ -2,8 +2,8 @@
 
 ``plot_giwm_curves`` writes the GIWM pin-wear PNG of ``lifepredict giwm``/``demo`` (matplotlib, Agg);
 ``report_figures`` draws the lifetime report's five figures as SVG, each with its caption
-(``lifepredict.report.svgplot``, no matplotlib); ``png_base64`` / ``svg_base64`` / ``fixed_margins`` serve
-the pages that still draw with matplotlib (design page, the precision figure).
+(``lifepredict.report.svgplot``, no matplotlib); ``png_base64`` serves the design page, which still draws
+with matplotlib.
 """
 from __future__ import annotations
 
@@ -56,7 +56,7 @@ class ReportFigure:
     title: str
     image_base64: str
     caption: str
-    #: the image's media type: the report's figures are SVG (``svg_base64``), the design page's PNG
+    #: the image's media type: the report's figures are SVG (``svg_figure``), the design page's PNG
     mime: str = "image/svg+xml"
 
 
@@ -67,34 +67,6 @@ def png_base64(fig, dpi: int = 110) -> str:
     buf = io.BytesIO()
     try:
         fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
-    finally:
-        plt.close(fig)
-    return base64.b64encode(buf.getvalue()).decode("ascii")
-
-
-def fixed_margins(fig, left_in: float, right_in: float, bottom_in: float, top_in: float,
-                  gap_in: float = 0.0) -> None:
-    """Place the figure's axes grid at fixed margins in inches (``gap_in`` between columns): a layout
-    that costs no drawing pass (a tight bounding box or a constrained layout draws the figure once more
-    to measure its text, which was half of a report's figure time, benchmarks/bench_report_surrogate.py)."""
-    w, h = fig.get_size_inches()
-    ncols = max(ax.get_subplotspec().get_gridspec().ncols for ax in fig.axes if ax.get_subplotspec())
-    axis_w = (w - left_in - right_in - (ncols - 1) * gap_in) / ncols
-    fig.subplots_adjust(left=left_in / w, right=1 - right_in / w, bottom=bottom_in / h, top=1 - top_in / h,
-                        wspace=gap_in / axis_w if ncols > 1 else None)
-
-
-def svg_base64(fig) -> str:
-    """The figure as a base64 SVG for a self-contained page (the figure is closed): text stays text (the
-    browser sets it, no glyph outlines), no date and a fixed id salt, so the same figure gives the same
-    bytes. The figure keeps its own layout (``fixed_margins``), no tight bounding box."""
-    import matplotlib
-    import matplotlib.pyplot as plt
-
-    buf = io.BytesIO()
-    try:
-        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "lifepredict"}):
-            fig.savefig(buf, format="svg", metadata={"Date": None})
     finally:
         plt.close(fig)
     return base64.b64encode(buf.getvalue()).decode("ascii")
@@ -131,7 +103,8 @@ def report_figures(res) -> list[ReportFigure]:
              _figure_pi_map)]
 
 
-def _svg_figure(key: str, title: str, svg: str, caption: str) -> ReportFigure:
+def svg_figure(key: str, title: str, svg: str, caption: str) -> ReportFigure:
+    """A report figure of an SVG document (``svgplot.figure_svg``), inline as base64."""
     return ReportFigure(key, title, base64.b64encode(svg.encode("utf-8")).decode("ascii"), caption)
 
 
@@ -155,7 +128,7 @@ def _figure_wear_vs_cycles(res, mark: str, forced_note: str) -> ReportFigure:
                     label=f"{sr.stage.name}: surrogate band")
             ax.line(surrogate_band[1], h.max_wear_mm * 1e3, ls="--", lw=0.8, color=color)
     ax.hline(sc.allowable_wear_mm * 1e3, color="#000", ls="--", lw=1, label="allowable wear")
-    return _svg_figure(
+    return svg_figure(
         "wear_vs_cycles", "Wear depth against cycles", figure_svg([ax], 6.4, 3.8),
         f"Deepest wear on any flank of each mesh stage against input revolutions. Solid line: the calibrated "
         f"kD; shaded band: the same wear reached sooner or later with the P90 and P10 of kD. The life "
@@ -190,7 +163,7 @@ def _figure_wear_profiles(res, mark: str, forced_note: str) -> ReportFigure:
         panels.append(ax)
     svg = figure_svg(panels, 3.0 * len(flanks), 3.4, "Wear profile along each flank" + mark, left_in=0.7,
                      right_in=0.15, bottom_in=0.55, top_in=0.8, gap_in=0.45)
-    return _svg_figure(
+    return svg_figure(
         "wear_profiles", "Wear profile along each flank", svg,
         "Wear depth over the active flank of every gear, one panel per flank and the two flanks of a mesh "
         "side by side, drawn at five cycle counts from new (N = 0) to the end of life. Left of the dotted "
@@ -214,7 +187,7 @@ def _figure_path_of_contact(res, mark: str, forced_note: str) -> ReportFigure:
         a2.line(h.first.xi_mm, h.first.sliding_mm_s, label=sr.stage.name, color=color)
     svg = figure_svg([a1, a2], 9.0, 3.4, "Along the path of contact", left_in=0.8, right_in=0.15, bottom_in=0.6,
                      top_in=0.4, gap_in=0.95)
-    return _svg_figure(
+    return svg_figure(
         "path_of_contact", "Pressure and sliding along the path of contact", svg,
         "Left: peak Hertz pressure as a tooth pair travels along the line of action, on new flanks (solid) "
         "and on the worn flanks at the end of life (dotted); steps are where one or two tooth pairs share "
@@ -242,7 +215,7 @@ def _figure_pv_window(res, mark: str, forced_note: str) -> ReportFigure:
     lp = res.window.limiting_point
     ax.points(np.maximum(lp.velocity_mm_s, 1e-3), lp.pressure_mpa, size=7, marker="*", color="#000",
               label="limiting point")
-    return _svg_figure(
+    return svg_figure(
         "pv_window", "Operating points against the calibration window", figure_svg([ax], 6.0, 3.8),
         "Every flank operating point (sliding velocity, peak pressure; new and worn) against the "
         "pressure-velocity window in which kD was measured (green box). Blue points are inside, red "
@@ -263,7 +236,7 @@ def _figure_pi_map(res, mark: str, forced_note: str) -> ReportFigure:
     for i, (label, ps, _verdict) in enumerate(REFERENCE_POINTS):
         ax.points([ps], [math.sqrt(math.pi) / 2 * ps], size=4, color=COLORS[i % len(COLORS)], label=label)
     ax.points([res.criterion.pi_s], [res.criterion.pi_e], marker="*", size=9, color="#d62728", label="this gear")
-    return _svg_figure(
+    return svg_figure(
         "pi_map", "Is the global wear model enough? (Pi_s criterion)", figure_svg([ax], 6.0, 3.8),
         f"The dimensionless criterion of theory §4 for the limiting contact (red star) against the "
         f"reference points of the dissertation. Left of the dashed threshold (Pi_s = "

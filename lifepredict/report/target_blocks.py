@@ -93,34 +93,26 @@ def render_blocks(extras: dict) -> str:
 
 
 def precision_figure(at_hours: dict):
-    """Max wear, backlash increase and transmission error against hours (a ``ReportFigure``)."""
-    import matplotlib
+    """Max wear, backlash increase and transmission error against hours (a ``ReportFigure``, SVG)."""
     import numpy as np
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from lifepredict.report.plots import ReportFigure, fixed_margins, svg_base64
+    from lifepredict.report.plots import svg_figure
+    from lifepredict.report.svgplot import Panel, figure_svg
 
     c = at_hours["curves"]
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.6, 3.4))
+    ax = Panel("operating hours", "um", "Wear and precision against hours (P50)")
     for key, label in (("max_wear_um", "max flank wear"), ("backlash_increase_um", "backlash increase"),
                        ("transmission_error_um", f"loaded TE ({at_hours['model']})")):
-        ax.plot(c["hours"], c[key], marker="o", ms=3, label=label)
-    ax.set_xlabel("operating hours")
-    ax.set_ylabel("um")
-    ax.set_title("Wear and precision against hours (P50)")
-    ax.legend(fontsize=7)
+        color = ax.line(c["hours"], c[key], label=label)
+        ax.points(c["hours"], c[key], color=color, size=2.5)
+    bx = Panel("position on the active flank (0: smallest radius, 1: largest)", "wear depth [um]",
+               f"Flank wear profiles after {at_hours['hours']:g} h (P50)", legend="upper right")
     for st in at_hours["p50"]["stages"]:
         for prof in st["profiles"]:
             r = np.asarray(prof["radius_mm"])
-            bx.plot((r - r[0]) / (r[-1] - r[0]), prof["wear_um"], label=f"{prof['flank']} ({st['stage']})")
-    bx.set_xlabel("position on the active flank (0: smallest radius, 1: largest)")
-    bx.set_ylabel("wear depth [um]")
-    bx.set_title(f"Flank wear profiles after {at_hours['hours']:g} h (P50)")
-    bx.legend(fontsize=6)
-    fixed_margins(fig, 0.7, 0.15, 0.6, 0.35, gap_in=0.8)
-    return ReportFigure("precision_vs_hours", "Wear, backlash and transmission error against hours", svg_base64(fig),
+            bx.line((r - r[0]) / (r[-1] - r[0]), prof["wear_um"], label=f"{prof['flank']} ({st['stage']})")
+    svg = figure_svg([ax, bx], 9.6, 3.4, left_in=0.7, right_in=0.15, bottom_in=0.6, top_in=0.35, gap_in=0.8)
+    return svg_figure("precision_vs_hours", "Wear, backlash and transmission error against hours", svg,
                         "Left: deepest flank wear, backlash increase (normal, along the line of action) and loaded "
                         f"transmission error of the worn flanks from 0 to {at_hours['hours']:g} h at the P50 kD. "
                         "Right: the wear profile of every loaded flank at that time along its active profile (radius "
