@@ -139,7 +139,6 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     kw = dict(tol=tol, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
     train, _ = valid_design(space, min(start_cases, budget), start_seed)
     (ho, tally), (rep, rep_tally) = _draws(work, space, train, holdout_per_regime, holdout_seed, report_seed, kw)
-    n_regimes = len(tally["per_regime"])
     ho_ok, ho_bad = resolved_runs(ho)
     rep_ok, rep_bad = resolved_runs(rep) if rep is not None else (ho_ok, ho_bad)
     rounds, k = [], 0
@@ -154,7 +153,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
         model = _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage)
         hold = holdout_check(model, ho_ok)
         regimes = holdout_by_regime(hold)
-        done = regimes_meet(regimes, n_regimes, min_regime_runs)
+        done = regimes_meet(regimes, len(tally["per_regime"]), min_regime_runs)
         info = {"round": k, "training_runs": int(len(train)), "resolved_training_runs": int(run_life(fe_ok).shape[0]),
                 "holdout": holdout_summary(hold), "by_regime": regimes, "correction_weight": model.correction_weight_,
                 "wall_s": time.perf_counter() - t0}
@@ -163,21 +162,22 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
             on_round(info)
         cands, _ = valid_design(space, pool, pool_seed + 1000 * k)
         Z, scale = candidate_features(model, cands)
+        halfwidth = band_halfwidths(model, Z, scale)
         if band_target is not None:
-            info["widest_band_halfwidth"] = widest_band(model, Z, scale)
+            info["widest_band_halfwidth"] = float(halfwidth.max())
             done = done and info["widest_band_halfwidth"] <= band_target
         if done or len(train) >= budget:
             stop = _stop_reason(done, band_target, budget)
             break
         pick = widest_batch(model.gp_, Z, min(batch, budget - len(train)), scale)
-        info["picked_band_halfwidth"] = [float(model.band_sigma * scale[i] * model.gp_.predict(Z[i:i + 1])[1][0])
-                                         for i in pick]
+        info["picked_band_halfwidth"] = [float(halfwidth[i]) for i in pick]
         train = pd.concat([train, cands.iloc[pick]], ignore_index=True)
         k += 1
     stop_holdout = {"seed": holdout_seed, "holdout": holdout_summary(hold), "by_regime": regimes,
                     "cases": hold.to_dict(orient="records")}
-    hold, card = _scored_card(model, model_name, provenance, hold if rep is None else None, rep_ok, rep_bad,
-                              named_check(model, work, named_scenes, **kw), t0)
+    if rep is not None:  # the reported draw, scored once, by the final model
+        hold = holdout_check(model, rep_ok)
+    card = _scored_card(model, model_name, provenance, hold, rep_bad, named_check(model, work, named_scenes, **kw), t0)
     settings = {"start_cases": start_cases, "start_seed": start_seed, "batch": batch, "budget": budget, "pool": pool,
                 "pool_seed": pool_seed, "holdout_per_regime": holdout_per_regime, "holdout_seed": holdout_seed,
                 "report_seed": report_seed, "band_target": band_target, "min_regime_runs": min_regime_runs,
@@ -197,18 +197,16 @@ def _stop_reason(done: bool, band_target, budget: int) -> str:
     return "targets met in every regime" + (" and every band within the band target" if band_target is not None else "")
 
 
-def _scored_card(model, model_name, provenance, hold, ok, bad, named_cases, t0):
-    """(held-out table, card) of the final model: ``hold`` as scored, or None to score the resolved runs ``ok``
-    of the reported draw now (once); ``bad``: its unresolved runs, with the model against them anyway."""
+def _scored_card(model, model_name, provenance, hold, bad, named_cases, t0):
+    """The card of the final model scored on the reported draw: ``hold``, its resolved runs as scored; ``bad``,
+    its unresolved runs, with the model against them anyway."""
     from lifepredict.gears.surrogate_build import holdout_check, model_card
     from surrogate.gear_build import holdout_summary
 
-    if hold is None:
-        hold = holdout_check(model, ok)
     model.provenance_["holdout"] = holdout_summary(hold)
-    return hold, model_card(model, model_name, provenance=provenance, winkler_runs=0, hold=hold,
-                            unresolved_hold=holdout_check(model, bad) if len(bad) else None,
-                            named_cases=named_cases, timing_s={"total": time.perf_counter() - t0})
+    return model_card(model, model_name, provenance=provenance, winkler_runs=0, hold=hold,
+                      unresolved_hold=holdout_check(model, bad) if len(bad) else None,
+                      named_cases=named_cases, timing_s={"total": time.perf_counter() - t0})
 
 
 def _draws(work, space, train, per_regime, holdout_seed, report_seed, kw):
@@ -234,11 +232,11 @@ def _failed_count(fe: pd.DataFrame) -> int:
     return int((fe.get("failed", pd.Series("", index=fe.index)).fillna("") != "").groupby(fe["case_id"]).any().sum())
 
 
-def widest_band(model, Z, scale) -> float:
-    """The widest calibrated band half-width (log life) over candidate rows Z (``candidate_features``): the
-    band the model would give (``band_sigma`` x mesh-kind scale x GP standard deviation)."""
-    sd = model.gp_.predict(Z)[1]
-    return float(np.max(model.band_sigma * np.asarray(scale, dtype=float) * sd))
+def band_halfwidths(model, Z, scale) -> np.ndarray:
+    """The calibrated band half-width (log life) of each candidate row of Z (``candidate_features``): the band
+    the model would give there (``band_sigma`` x mesh-kind scale x GP standard deviation); one GP call per
+    round serves the band target (its max) and the record of the picks."""
+    return model.band_sigma * np.asarray(scale, dtype=float) * model.gp_.predict(Z)[1]
 
 
 def rebuild_adaptive(work_dir, model_path, *, command: str = "", **options):
