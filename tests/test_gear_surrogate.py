@@ -122,8 +122,10 @@ def _held_out_lives(shipped, which: str = "reported"):
 
 def _assert_card_figures(by_regime, errors, regimes):
     # the card says the same: its figures are these predictions from the same stored GP arrays and the same
-    # deterministic unworn mesh pass, so a newer BLAS moves the life by summation order only (~1e-12 relative,
-    # test_score_is_sklearns_r2_...), and the error, at least 1 % in every regime's max, by < 1e-10 relative
+    # deterministic unworn mesh pass, so a newer BLAS moves each life by summation order only (~1e-12 relative,
+    # test_score_is_sklearns_r2_...), hence each |error| by ~1e-12 absolute. Every regime's max is >= 1 % and
+    # its median >= 0.3 % on both shipped draws, so rel 1e-9 allows >= 3e-12 absolute: above that shift, and
+    # far below any change of the model (the smallest error digit printed in the docs is 1e-4)
     for row in by_regime:
         e = errors[regimes == row["regime"]]
         assert row["max_abs_life_error"] == pytest.approx(float(np.max(e)), rel=1e-9)
