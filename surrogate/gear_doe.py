@@ -92,6 +92,12 @@ class GearDesignSpace:
     #: (``contact_ratio_violation``): there the number of tooth pairs in contact changes and the FE life
     #: departs from the fast model's by up to ~20 % over a few hundredths of the contact ratio
     contact_ratio_gap: float = WIDE_DEFAULTS["contact_ratio_gap"]
+    #: the tooth friction coefficients the envelope admits. Not sampled by the training design: the FE
+    #: correction is learned on frictionless runs and friction enters the life through the fast model's
+    #: torque balance (``lifepredict.gears.contact.friction_torque_factor``), the same in the FE; a build
+    #: admits friction up to what a held-out draw of FE runs WITH friction scored (``build-gear
+    #: --friction-max``, the card's ``friction_holdout``). (0, 0): frictionless scenes only.
+    friction: tuple = (0.0, 0.0)
 
     @property
     def wide(self) -> bool:
@@ -117,11 +123,11 @@ class GearDesignSpace:
         The box the Latin hypercube filled: each group's range, the profile shifts relative to
         their sampled ranges (external: ``SHIFT_SPAN`` above the undercut limit ``min_shift``;
         a ring: 0.1 .. 0.1 + SHIFT_SPAN), the ratio range of its mesh kind, and the fixed choices
-        (pressure angle, same material on both gears)."""
+        (pressure angle, same material on both gears); the tooth friction (``friction_violation``)."""
         groups = group_values(groups)
+        out = friction_violation(self, groups)
         if self.wide:
-            return wide_violations(self, groups, rtol)
-        out = []
+            return wide_violations(self, groups, rtol) + out
         if not math.isclose(float(groups["pressure_angle_deg"]), PRESSURE_ANGLE_DEG, rel_tol=1e-12):
             out.append(f"pressure angle {groups['pressure_angle_deg']:g} deg (trained at {PRESSURE_ANGLE_DEG:g} "
                        "deg only)")
@@ -149,6 +155,18 @@ class GearDesignSpace:
                        ", a regime where the FE life departed from the fast model's by up to 60 % in the first "
                        "design over it (docs/gear_surrogate.md, theory §8.11)")
         return out
+
+
+def friction_violation(space: GearDesignSpace, groups: dict) -> list[str]:
+    """Why the stage's tooth friction (``friction``, 0 if the groups have none) lies outside ``space.friction``."""
+    mu = float(groups.get("friction", 0.0) or 0.0)
+    lo, hi = space.friction
+    if lo <= mu <= hi:
+        return []
+    if hi == 0.0:
+        return [f"friction = {mu:g}: this model admits frictionless scenes only (no held-out FE runs with friction "
+                "scored it)"]
+    return [f"friction = {mu:g} is outside [{lo:g}, {hi:g}], the range its held-out FE runs with friction covered"]
 
 
 def wear_over_deflection_text(groups, ratio: float, bound: float, side: str = "at least") -> str:

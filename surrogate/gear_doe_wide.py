@@ -9,8 +9,11 @@ allowable wear over the load group H_max / Pi_P (~ wear over tooth deflection) s
 over 10..10^4: through the regime where wear is comparable with the deflection, where the FE departs
 from the fast model. Transverse contact ratios within ``contact_ratio_gap`` = 0.025 of 2 are left out
 (``surrogate.gear_doe.contact_ratio_violation``): there the FE life departed from the fast model's by
--16 % .. +21 % on held-out physical draws, against <= 5.8 % everywhere else. Friction is not a dimension: the FE flank wear runs frictionless (mu = 0), as the
-narrow space does; the wide space is not trained for friction.
+-16 % .. +21 % on held-out physical draws, against <= 5.8 % everywhere else. Friction: the training runs
+are frictionless; the tooth friction enters the life through the torque balance of the pairs' normal
+loads, in the fast model as in the FE (``lifepredict.gears.contact.friction_torque_factor``), so the
+learned FE correction carries over, and a build admits friction up to what a held-out draw of FE runs
+with friction scored (``GearDesignSpace.friction``; ``build-gear --friction-max 0.8 --friction-seed S``).
 
 The wide space's sampler and envelope (``latin_design_wide``, ``wide_violations``, ``shift_range``) are in
 ``surrogate.gear_doe`` beside the narrow one's; this module names the space. The geometry checks of a

@@ -123,6 +123,12 @@ def _register_build_gear(verbs) -> None:
     b.add_argument("--band-target", type=float, default=None, metavar="F",
                    help="--adaptive: stop only when also the widest calibrated band half-width (log life) over the "
                         "round's candidates is at most F, e.g. 0.10 (the max-error target)")
+    b.add_argument("--friction-max", type=float, default=0.0, metavar="MU",
+                   help="--adaptive: admit tooth friction 0..MU (default 0: frictionless scenes only). The training "
+                        "runs stay frictionless (friction enters through the fast model's torque balance); a held-out "
+                        "draw with friction uniform over 0..MU (--friction-seed) scores it: the card's friction_holdout")
+    b.add_argument("--friction-seed", type=int, default=None, metavar="S",
+                   help="--adaptive: seed of the held-out draw with friction (needed with --friction-max)")
     b.add_argument("--fe-noise", type=float, default=None, metavar="SD",
                    help="--adaptive: the FE life's own scatter (standard deviation of log life) the correction may not "
                         "fit closer than (default 0.005: the converged FE's change from 12 to 24 positions)")
@@ -158,9 +164,10 @@ def _build_gear_command(args) -> str:
         words += ["--space", args.space]
     if getattr(args, "adaptive", False):
         words += ["--adaptive", "--budget", str(args.budget), "--batch", str(args.batch), "--pool", str(args.pool)]
-        for flag in ("report_seed", "band_target"):
+        for flag in ("report_seed", "band_target", "friction_seed"):
             if getattr(args, flag, None) is not None:
                 words += ["--" + flag.replace("_", "-"), str(getattr(args, flag))]
+        words += ["--friction-max", str(args.friction_max)] if args.friction_max else []
         words += ["--fe-noise", str(args.fe_noise)] if args.fe_noise is not None else []
         words += ["--shrinkage", args.shrinkage]
     for n in args.named:
@@ -227,6 +234,29 @@ def _build_gear(args) -> int:
     return 0
 
 
+def _friction_options(args, options: dict) -> dict:
+    """``--friction-max`` / ``--friction-seed``: the space admitting friction 0..MU and its held-out draw's seed."""
+    from dataclasses import replace
+
+    from lifepredict.schema import FRICTION_MAX
+
+    mu = args.friction_max
+    if not (math.isfinite(mu) and 0.0 <= mu <= FRICTION_MAX):
+        raise InputError(f"--friction-max must be >= 0 and <= {FRICTION_MAX:g}, got {mu}")
+    if mu == 0.0:
+        if args.friction_seed is not None:
+            raise InputError("--friction-seed needs --friction-max > 0 (the friction range its draw covers)")
+        return {}
+    seed = args.friction_seed
+    if seed is None:
+        raise InputError(f"--friction-max {mu:g} needs --friction-seed S: a held-out draw with friction scores the "
+                         "friction the model admits")
+    if not 0 <= seed <= MAX_SEED or seed in (options.get("holdout_seed", 62), args.report_seed):
+        raise InputError(f"--friction-seed {seed} must be in 0..{MAX_SEED} and differ from the other held-out draws' "
+                         "seeds (--holdout-seeds, --report-seed)")
+    return {"space": replace(options["space"], friction=(0.0, float(mu))), "friction_seed": int(seed)}
+
+
 def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
     """``build-gear --adaptive``: ``lifepredict.gears.surrogate_adaptive.rebuild_adaptive``."""
     from lifepredict.files import output_lock
@@ -255,6 +285,7 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
     if args.report_seed is not None and args.report_seed == options.get("holdout_seed", 62):
         raise InputError(f"--report-seed {args.report_seed} is the stop rule's held-out seed (--holdout-seeds): "
                          "the reported draw must be another one")
+    options.update(_friction_options(args, options))
 
     def on_round(info):
         ho = info["holdout"]
@@ -286,6 +317,13 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
                         f"on its draw, seed {st['seed']}: median {100 * st['holdout']['median_abs_life_error']:.2f} %, "
                         f"max {100 * st['holdout']['max_abs_life_error']:.2f} %, coverage "
                         f"{100 * st['holdout']['coverage']:.0f} %)")
+    fr = b.card.get("friction_holdout")
+    if fr:
+        payload["friction_holdout"] = {k: fr["holdout"][k] for k in ("n", "median_abs_life_error",
+                                                                     "max_abs_life_error", "coverage")}
+        lines.append(f"  held-out draw with friction {fr['friction'][0]:g}..{fr['friction'][1]:g} (seed {fr['seed']}): "
+                     f"median {100 * fr['holdout']['median_abs_life_error']:.2f} %, max "
+                     f"{100 * fr['holdout']['max_abs_life_error']:.2f} %, coverage {100 * fr['holdout']['coverage']:.0f} %")
     emit(args, payload, "\n".join(lines))
     return 0
 

@@ -70,7 +70,7 @@ def unworn_pass(stage):
     zero = np.zeros(481)
     return mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, zero, zero,
                      grids, 241, sharing="worn", meshes_per_rev=(stage.meshes_per_input_rev1,
-                                                                 stage.meshes_per_input_rev2))
+                                                                 stage.meshes_per_input_rev2), friction=stage.friction)
 
 
 def compute_reference(scene_dict: dict) -> ReferenceGeometry:

@@ -73,10 +73,12 @@ ROW_KEYS = tuple(f.name for f in fields(DesignRow))
 REFERENCE_FORMAT = "reference-run-2"
 
 #: keys whose variation the wear model scales exactly (see the module docstring); the
-#: materials (gears.*.material) are scaling keys too
+#: materials (gears.*.material) are scaling keys too. Not the friction coefficient: it sets the pairs'
+#: normal loads through the torque balance (``gears.contact.friction_torque_factor``), so the rate
+#: shape; its scatter ``friction_std`` enters only the kD band
 SCALING_KEYS = ("scene.face_width_mm", "scene.allowable_wear_mm", "scene.mesh_stiffness_n_mm_um",
                 "operation.input_torque_n_mm", "operation.input_speed_rpm", "operation.hours_per_day",
-                "operation.friction", "operation.friction_std")
+                "operation.friction_std")
 
 
 @dataclass(frozen=True)

@@ -105,7 +105,7 @@ def final_pressures(scene_dict: dict, base: ReferenceRun, allow_mm: float, u_by_
                 return b.p_final_mpa / st.ec_mpa
             mp = mesh_pass(st.geometry, st.omega1_rad_s, u * st.ec_mpa, st.ec_mpa, st.mesh_stiffness_n_mm2, h1, h2,
                            grids, b.n_positions, sharing="worn",
-                           meshes_per_rev=(st.meshes_per_input_rev1, st.meshes_per_input_rev2))
+                           meshes_per_rev=(st.meshes_per_input_rev1, st.meshes_per_input_rev2), friction=st.friction)
             return mp.p_max_mpa / st.ec_mpa
 
         if len(us) <= n_nodes:

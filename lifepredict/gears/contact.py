@@ -118,28 +118,61 @@ class MeshGeometry:
         return d1, (d2 if self.internal else -d2)
 
 
-def load_sharing(gap_mm: np.ndarray, total_load_n_mm, stiffness_n_mm2: float) -> tuple[np.ndarray, np.ndarray]:
+def friction_torque_factor(geom: MeshGeometry, xi_mm, friction: float) -> np.ndarray:
+    """1 + mu s u1 of pairs at roll distances ``xi_mm`` (NaN: not engaged, factor 1): what a pair's normal
+    load P_k counts for in the torque balance of the driving pinion, sum_k P_k (1 + mu s_k u1_k) = T1/rb1 = P'.
+
+    The Coulomb friction mu P_k on the pinion flank acts along the flank tangent (normal to the line of
+    action) through the contact, whose distance from the pinion axis is the roll distance rho1 = xi; it
+    opposes the sliding v1 - v2 = omega1 rb1 (u1 - u2), u1 = rho1/rb1, u2 = rho2/rb2, s = sign(u1 - u2)
+    (0 at the pitch point). Where the pinion's flank outruns the mate's (s = +1: its recess) friction
+    takes part of the input torque and the normal load drops; where the mate's outruns it (s = -1) the
+    normal load rises. The same balance closes the FE tooth pair's contact problem (fem/tooth_contact.py),
+    whose pair loads tests/test_gear_friction_load.py checks this against."""
+    mu = float(friction)
+    if not (math.isfinite(mu) and mu >= 0.0):
+        raise InputError(f"friction must be a finite number >= 0, got {friction}")
+    xi = np.asarray(xi_mm, dtype=float)
+    on = ~np.isnan(xi)
+    p = np.where(on, xi, geom.xi_pitch_mm)
+    u1, u2 = p / geom.rb1_mm, geom.rho2_mm(p) / geom.rb2_mm
+    f = np.where(on, 1.0 + mu * np.sign(u1 - u2) * u1, 1.0)
+    if np.any(f <= 0.0):
+        raise InputError(f"friction {mu:g} locks the mesh: on its approach the friction moment mu rho1 exceeds the "
+                         f"normal force's rb1 (largest roll {float(np.nanmax(u1)):.3g}); no torque is transmitted")
+    return f
+
+
+def load_sharing(gap_mm: np.ndarray, total_load_n_mm, stiffness_n_mm2: float,
+                 factor: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Share a load per face width between simultaneous tooth pairs.
 
     Each pair k is a linear spring of mesh stiffness c' [N/mm per mm of face width]
     that starts to carry load once the common approach delta exceeds its initial
     separation gap_k (worn-profile clearance, NaN = pair not in contact):
-    P_k = c' max(0, delta - gap_k), sum_k P_k = P'. Solved in closed form by
+    P_k = c' max(0, delta - gap_k), sum_k f_k P_k = P' with f_k the pair's factor in the torque
+    balance (``friction_torque_factor``; 1 without friction). Solved in closed form by
     "water filling" over the sorted gaps; vectorised over rows.
     Returns (P_k [N/mm], delta [mm]) with P_k = 0 where gap is NaN.
     """
     g = np.atleast_2d(np.asarray(gap_mm, dtype=float))
     load = np.broadcast_to(np.asarray(total_load_n_mm, dtype=float), g.shape[:1])
     c = require_positive("mesh stiffness", stiffness_n_mm2, "N/mm^2")
-    gs = np.sort(np.where(np.isnan(g), np.inf, g), axis=1)
+    fk = np.ones_like(g) if factor is None else np.broadcast_to(np.asarray(factor, dtype=float), g.shape)
+    order = np.argsort(np.where(np.isnan(g), np.inf, g), axis=1, kind="stable")
+    gs = np.take_along_axis(np.where(np.isnan(g), np.inf, g), order, axis=1)
+    fs = np.take_along_axis(fk, order, axis=1)
     n_active = np.sum(np.isfinite(gs), axis=1)
     if np.any(n_active == 0):
         raise InputError("load sharing: a mesh position has no tooth pair in contact (contact ratio < 1?)")
-    csum = np.cumsum(np.where(np.isfinite(gs), gs, 0.0), axis=1)
-    m = np.arange(1, g.shape[1] + 1)
-    delta_m = (load[:, None] / c + csum) / m
+    fin = np.isfinite(gs)
+    csum = np.cumsum(np.where(fin, fs * gs, 0.0), axis=1)
+    m = np.cumsum(np.where(fin, fs, 0.0), axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        delta_m = (load[:, None] / c + csum) / m
     nxt = np.concatenate([gs[:, 1:], np.full((g.shape[0], 1), np.inf)], axis=1)
-    ok = (m[None, :] <= n_active[:, None]) & (delta_m > gs) & (delta_m <= nxt)
+    j = np.arange(1, g.shape[1] + 1)
+    ok = (j[None, :] <= n_active[:, None]) & (delta_m > gs) & (delta_m <= nxt)
     # exactly one m satisfies the water-filling condition per row; take the first valid one
     first = np.argmax(ok, axis=1)
     delta = delta_m[np.arange(g.shape[0]), first]
@@ -192,11 +225,12 @@ def pairs_at(geom: MeshGeometry, xi_mm) -> tuple[np.ndarray, np.ndarray]:
 
 
 def path_of_contact(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa: float,
-                    n_points: int = 201, mesh_stiffness_n_mm2: float = 2.0e4) -> ContactPath:
+                    n_points: int = 201, mesh_stiffness_n_mm2: float = 2.0e4, friction: float = 0.0) -> ContactPath:
     """Unworn profiles: radii, load sharing, Hertz pressure, velocities and sliding per mesh.
 
     ``load_n_mm`` is the total normal load of the mesh per face width (along the line
-    of action); identical unworn pairs share it equally in the multiple contact zones.
+    of action, = input torque / rb1); identical unworn pairs share it equally in the multiple
+    contact zones, the torque balance with the tooth friction ``friction`` (``friction_torque_factor``).
     """
     require_positive("angular speed of gear 1", omega1_rad_s, "rad/s")
     require_positive("normal load per face width", load_n_mm, "N/mm")
@@ -205,7 +239,8 @@ def path_of_contact(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, e
         raise InputError(f"contact ratio {geom.contact_ratio:.3f} <= 1: the mesh does not transmit motion continuously")
     xi = np.linspace(geom.xi_start_mm, geom.xi_end_mm, int(n_points))
     pos, k = pairs_at(geom, xi)
-    share, _ = load_sharing(np.where(np.isnan(pos), np.nan, 0.0), load_n_mm, mesh_stiffness_n_mm2)
+    share, _ = load_sharing(np.where(np.isnan(pos), np.nan, 0.0), load_n_mm, mesh_stiffness_n_mm2,
+                            friction_torque_factor(geom, pos, friction) if friction else None)
     q = share[:, list(k).index(0)]
     rho1 = xi
     rho2 = geom.rho2_mm(xi)

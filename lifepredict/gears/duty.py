@@ -110,7 +110,7 @@ def bin_pass(scene: GearScene, stage: MeshStage, b: DutyBin, kd: float, grids, k
     mp = mesh_pass(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2, zero, zero,
                    grids, N_POSITIONS, sharing="worn",
                    meshes_per_rev=(st.meshes_per_input_rev1, st.meshes_per_input_rev2), pressure=True,
-                   kd_law=kd_law)
+                   kd_law=kd_law, friction=st.friction)
     rev_h = 60.0 * b.input_speed_rpm
     return BinPass(b, st, mp, kd * st.meshes_per_input_rev1 * mp.rate1 * rev_h,
                    kd * st.meshes_per_input_rev2 * mp.rate2 * rev_h)
@@ -224,7 +224,7 @@ def _final_pass(bp: BinPass, h1: np.ndarray, h2: np.ndarray, grids) -> MeshPass:
     st = bp.stage
     return mesh_pass(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2, h1, h2, grids,
                      N_POSITIONS, sharing="worn", meshes_per_rev=(st.meshes_per_input_rev1, st.meshes_per_input_rev2),
-                     pressure=True)
+                     pressure=True, friction=st.friction)
 
 
 def kd_and_law(calibration) -> tuple:

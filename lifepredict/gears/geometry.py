@@ -63,7 +63,9 @@ class MeshStage:
     ``load_n_mm``: normal load of the mesh per face width [N/mm]; ``omega1_rad_s``: gear 1
     angular speed in the frame with fixed axes; ``meshes_per_input_rev1``/``2``: how many
     times one tooth flank of gear 1 / gear 2 goes through this mesh per input revolution;
-    ``multiplicity``: identical meshes in the stage (N planets).
+    ``multiplicity``: identical meshes in the stage (N planets); ``friction``: the tooth pair's Coulomb
+    friction coefficient (``operation.friction``, 0 if the scene gives none), in the torque balance that
+    sets the pairs' normal loads (``contact.friction_torque_factor``) of the fast model and the FE.
     """
 
     name: str
@@ -79,6 +81,7 @@ class MeshStage:
     flank2: str
     mesh_stiffness_n_mm2: float
     multiplicity: int = 1
+    friction: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -330,7 +333,8 @@ def _pair_stages(d: dict, gears: dict, t: _SceneTerms):
     geom = build_mesh(g1, g2, t.m, t.alpha, t.b)
     ec = effective_modulus_mpa(g1.material, g2.material)
     stage = MeshStage("pinion-gear", g1, g2, geom, ec, t.torque / geom.rb1_mm / t.b, t.omega_in,
-                      1.0, g1.teeth / g2.teeth, "pinion", "gear", mesh_stiffness_for(ec, t.stiff_override))
+                      1.0, g1.teeth / g2.teeth, "pinion", "gear", mesh_stiffness_for(ec, t.stiff_override),
+                      friction=float(t.mu or 0.0))
     _check_contact_scale(stage, "operation.input_torque_n_mm / scene.face_width_mm")
     return {"pinion": g1, "gear": g2}, (stage,), None, ("input torque on the pinion",)
 
@@ -375,9 +379,10 @@ def _planetary_stages(d: dict, gears: dict, t: _SceneTerms):
     planet_meshes = (1.0 - carrier_fraction) * zs / zp  # one sun mesh and one ring mesh per relative rev
     ring_meshes = n * carrier_fraction                # N planets pass a ring tooth per carrier rev
     st_sp = MeshStage("sun-planet", sun, planet, g_sp, ec_sp, fn / b, omega_sun_rel, sun_meshes, planet_meshes,
-                      "sun", "planet (sun side)", mesh_stiffness_for(ec_sp, t.stiff_override), n)
+                      "sun", "planet (sun side)", mesh_stiffness_for(ec_sp, t.stiff_override), n, float(t.mu or 0.0))
     st_pr = MeshStage("planet-ring", planet, ring, g_pr, ec_pr, fn / b, omega_planet_rel, planet_meshes,
-                      ring_meshes, "planet (ring side)", "ring", mesh_stiffness_for(ec_pr, t.stiff_override), n)
+                      ring_meshes, "planet (ring side)", "ring", mesh_stiffness_for(ec_pr, t.stiff_override), n,
+                      float(t.mu or 0.0))
     for st in (st_sp, st_pr):
         _check_contact_scale(st, "operation.input_torque_n_mm / scene.face_width_mm")
     notes = ("ring fixed, input torque and speed on the sun, carrier output",

@@ -212,7 +212,7 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
             law = kd_law_of(calibration)    # the local kD(p, v) per flank node (FE band mean pressure)
             hist = simulate_fe_wear(scene, st, law.k0 if law else calibration.kd, scene.allowable_wear_mm, tol=tol,
                                     progress=progress, n_positions=fe_positions(scene, positions),
-                                    **({"kd_law": law.factor} if law else {}))
+                                    friction=st.friction, **({"kd_law": law.factor} if law else {}))
         else:
             if progress:
                 progress(f"wear simulation: {st.name}")
@@ -221,7 +221,8 @@ def predict_life(scene: GearScene, calibration: WearCalibration, force: bool = F
             law = kd_law_of(calibration)    # a campaign's kD(p, v): local kD along the flank (k0 * factor)
             hist = simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2,
                                  law.k0 if law else calibration.kd, (st.meshes_per_input_rev1, st.meshes_per_input_rev2),
-                                 scene.allowable_wear_mm, tol=tol, kd_law=law.factor if law else None)
+                                 scene.allowable_wear_mm, tol=tol, kd_law=law.factor if law else None,
+                                 friction=st.friction)
         stages.append(StageResult(st, hist))
     return life_from_stages(scene, calibration, stages, force, wear_method="fe" if wear == "fe" else "giwm")
 

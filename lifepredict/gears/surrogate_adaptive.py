@@ -28,6 +28,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from lifepredict.versions import library_versions
+from surrogate.dataset import code_version
+from surrogate.gear_adaptive import widest_batch
+
 #: the held-out targets of issue 22, per regime
 TARGETS = {"median_abs_life_error": 0.03, "max_abs_life_error": 0.10, "coverage": 0.90}
 
@@ -83,16 +87,18 @@ def _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage):
                              shrinkage=shrinkage).fit(points_with_rates(fe_ok), space.to_dict(), provenance=provenance)
 
 
-def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: int = 4):
+def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: int = 4, physical=None):
     """(FE table, design, tally) of the held-out draws with ``per_regime`` RESOLVED runs in every regime: a
     draw whose FE run failed (e.g. the mate's tip on the root fillet: ``fem.tooth_contact``) or did not pass
     the resolution check (``resolved_runs``: no reference, so it scores nothing) is replaced by
     the next draw of its regime (``physical_holdout(extra=...)``), up to ``rounds`` times; the failed ones
-    stay in the table (the card counts them) and the tally records how many were replaced."""
+    stay in the table (the card counts them) and the tally records how many were replaced. ``physical``: the
+    draw's ``PhysicalSpace`` (None: the default, frictionless)."""
     from lifepredict.gears.surrogate_doe import run_sweep
     from lifepredict.gears.surrogate_model import resolved_runs
-    from lifepredict.gears.surrogate_wide import physical_holdout
+    from lifepredict.gears.surrogate_wide import PhysicalSpace, physical_holdout
 
+    physical = PhysicalSpace() if physical is None else physical
     extra: dict = {}
     for _ in range(rounds):
         ho = run_sweep(work / "fe", ho_design, "fe", **kw)
@@ -104,7 +110,7 @@ def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: i
             break
         for r, n in short.items():
             extra[r] = extra.get(r, 0) + n
-        ho_design, tally = physical_holdout(space, per_regime, seed, extra=extra)
+        ho_design, tally = physical_holdout(space, per_regime, seed, physical, extra=extra)
     tally["replaced_fe_failures"] = dict(extra)
     return ho, ho_design, tally
 
@@ -112,7 +118,7 @@ def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: i
 def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 60, batch: int = 8,
                    budget: int = 80, pool: int = 160, pool_seed: int = 61, holdout_per_regime: int = 10,
                    holdout_seed: int = 62, report_seed: int | None = None, band_target: float | None = None,
-                   min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
+                   friction_seed: int | None = None, min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
                    fe_noise: float | None = FE_NOISE, shrinkage: str | None = "loo", named_scenes=(),
                    model_name: str = "gear_surrogate_wide.skops",
                    backend: str = "loky", dask_address=None, on_case=None, on_round=None):
@@ -120,23 +126,22 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
     ``budget``: most FE training runs (start block included); ``on_round(dict)``: progress per round;
     ``shrinkage``: of the FE correction (``GearWearSurrogate(shrinkage=...)``; "loo" by default);
-    ``report_seed``: a second held-out draw (same sampler and quota, another seed) that is scored once, by the
-    final model, and is the card's ``holdout``: the stop rule reads only the ``holdout_seed`` draw (the card's
-    ``adaptive.stop_holdout``), so the reported score is not selected by the stopping;
+    ``report_seed``: a second held-out draw (same sampler, quota) scored once, by the final model: the card's
+    ``holdout``. The stop rule reads only the ``holdout_seed`` draw (``adaptive.stop_holdout``);
     ``band_target``: stop only when also the widest band half-width (log life, calibrated) over the round's
-    candidate pool is at most this: the model's own claim that no design it admits is off by more."""
+    candidate pool is at most this: the model's own claim that no design it admits is off by more;
+    ``friction_seed``: with a ``space`` admitting friction (``space.friction``), the seed of a held-out draw with
+    friction uniform over it (same sampler, quota), scored once by the final model: the card's ``friction_holdout``."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
     from lifepredict.gears.surrogate_build import holdout_check, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
     from lifepredict.gears.surrogate_model import resolved_runs
-    from surrogate.dataset import code_version
-    from surrogate.gear_adaptive import widest_batch
-    from lifepredict.versions import library_versions
     from surrogate.gear_build import GearBuild, failed_summary, holdout_by_regime, holdout_summary, unresolved_summary
 
     work = Path(work_dir)
     t0 = time.perf_counter()
     kw = dict(tol=tol, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
+    _check_friction(space, friction_seed)
     train, _ = valid_design(space, min(start_cases, budget), start_seed)
     (ho, tally), (rep, rep_tally) = _draws(work, space, train, holdout_per_regime, holdout_seed, report_seed, kw)
     ho_ok, ho_bad = resolved_runs(ho)
@@ -178,17 +183,27 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     if rep is not None:  # the reported draw, scored once, by the final model
         hold = holdout_check(model, rep_ok)
     card = _scored_card(model, model_name, provenance, hold, rep_bad, named_check(model, work, named_scenes, **kw), t0)
+    if space.friction[1] > 0:
+        card["friction_holdout"] = _friction_holdout(model, work, space, holdout_per_regime, friction_seed, kw)
     settings = {"start_cases": start_cases, "start_seed": start_seed, "batch": batch, "budget": budget, "pool": pool,
                 "pool_seed": pool_seed, "holdout_per_regime": holdout_per_regime, "holdout_seed": holdout_seed,
-                "report_seed": report_seed, "band_target": band_target, "min_regime_runs": min_regime_runs,
-                "tol": tol, "fe_noise": fe_noise, "shrinkage": shrinkage}
+                "report_seed": report_seed, "band_target": band_target, "friction_seed": friction_seed,
+                "min_regime_runs": min_regime_runs, "tol": tol, "fe_noise": fe_noise, "shrinkage": shrinkage}
+    reported = {"seed": holdout_seed if rep is None else report_seed, "read_by_stop_rule": rep is None,
+                "draws": tally if rep is None else rep_tally}
     card["adaptive"] = {"stop": stop, "rounds": rounds, "holdout_draws": tally, "targets": dict(TARGETS),
-                        "stop_holdout": stop_holdout,
-                        "reported_holdout": {"seed": holdout_seed if rep is None else report_seed,
-                                             "read_by_stop_rule": rep is None,
-                                             "draws": tally if rep is None else rep_tally},
-                        "settings": settings, "failed_runs": _failed_count(fe)}
+                        "stop_holdout": stop_holdout, "reported_holdout": reported, "settings": settings,
+                        "failed_runs": _failed_count(fe)}
     return GearBuild(model, hold, card)
+
+
+def _check_friction(space, friction_seed) -> None:
+    """A space admitting friction (``space.friction``) is scored by a held-out draw with friction: its seed is needed."""
+    if space.friction[1] > 0 and friction_seed is None:
+        from lifepredict.errors import InputError
+
+        raise InputError(f"a design space that admits friction up to {space.friction[1]:g} needs a held-out draw with "
+                         "friction to score it (friction_seed)")
 
 
 def _stop_reason(done: bool, band_target, budget: int) -> str:
@@ -227,6 +242,25 @@ def _draws(work, space, train, per_regime, holdout_seed, report_seed, kw):
     return (ho, tally), (rep, rep_tally)
 
 
+def _friction_holdout(model, work, space, per_regime, seed, kw) -> dict:
+    """The held-out draw with friction (``adaptive_build(friction_seed=...)``), scored by the final model: its seed,
+    friction range, summary, per-regime table, cases (``case_id`` indexes ``holdout_design(card, "friction")``)
+    and the draw's tally; its unresolved runs are counted, not scored."""
+    from lifepredict.gears.surrogate_build import holdout_check
+    from lifepredict.gears.surrogate_model import resolved_runs
+    from lifepredict.gears.surrogate_wide import PhysicalSpace, physical_holdout
+    from surrogate.gear_build import holdout_by_regime, holdout_summary
+
+    physical = PhysicalSpace(friction=tuple(space.friction))
+    design, tally = physical_holdout(space, per_regime, seed, physical)
+    runs, _, tally = _holdout_runs(work, space, design, tally, per_regime, seed, kw, physical=physical)
+    ok, bad = resolved_runs(runs)
+    hold = holdout_check(model, ok)
+    return {"seed": int(seed), "friction": [float(v) for v in space.friction], "holdout": holdout_summary(hold),
+            "by_regime": holdout_by_regime(hold), "unresolved_runs": int(bad["case_id"].nunique()) if len(bad) else 0,
+            "draws": tally, "cases": hold.to_dict(orient="records")}
+
+
 def _failed_count(fe: pd.DataFrame) -> int:
     """How many training runs failed (``simulate`` marks their rows ``failed``)."""
     return int((fe.get("failed", pd.Series("", index=fe.index)).fillna("") != "").groupby(fe["case_id"]).any().sum())
@@ -250,7 +284,8 @@ def rebuild_adaptive(work_dir, model_path, *, command: str = "", **options):
                        "n_jobs": int(options.get("n_jobs", 1)), "dask_scheduler": options.get("dask_address"),
                        "fe_runs": int(b.card["adaptive"]["rounds"][-1]["training_runs"] + b.card["holdout"]["n"]
                                       + (b.card["adaptive"]["stop_holdout"]["holdout"]["n"]
-                                         if not b.card["adaptive"]["reported_holdout"]["read_by_stop_rule"] else 0))}
+                                         if not b.card["adaptive"]["reported_holdout"]["read_by_stop_rule"] else 0)
+                                      + b.card.get("friction_holdout", {}).get("holdout", {}).get("n", 0))}
     return b, save_build(b, model_path)
 
 
@@ -259,18 +294,24 @@ def holdout_design(card: dict, which: str = "reported") -> pd.DataFrame:
     adaptive build (``physical_holdout`` with the card's quota, seed and replacements), the recorded seeded
     blocks of the default build (``surrogate_build.design_from_parts``). ``which``: "reported", the card's
     ``holdout``; "stop", the draw the stop rule read (``adaptive.stop_holdout``; the same one when the build
-    had no ``report_seed``)."""
+    had no ``report_seed``); "friction", the held-out draw with friction (the card's ``friction_holdout``)."""
     from lifepredict.gears.surrogate_build import design_from_parts
-    from lifepredict.gears.surrogate_wide import physical_holdout
+    from lifepredict.gears.surrogate_wide import PhysicalSpace, physical_holdout
     from surrogate.gear_doe import GearDesignSpace
 
+    if which == "friction":
+        fr = card["friction_holdout"]
+        return physical_holdout(GearDesignSpace.from_dict(card["design_space"]),
+                                int(card["adaptive"]["settings"]["holdout_per_regime"]), int(fr["seed"]),
+                                PhysicalSpace(friction=tuple(fr["friction"])),
+                                extra=fr["draws"].get("replaced_fe_failures") or None)[0]
     if "adaptive" not in card:
         return design_from_parts(card["provenance"]["holdout_parts"])
     ad = card["adaptive"]
     s, draws = ad["settings"], ad["holdout_draws"]
     seed = int(s["holdout_seed"])
     if which not in ("reported", "stop"):
-        raise ValueError(f"which must be 'reported' or 'stop', got {which!r}")
+        raise ValueError(f"which must be 'reported', 'stop' or 'friction', got {which!r}")
     if which == "reported" and "reported_holdout" in ad:  # the stop rule's draw, or the one it never read
         seed, draws = int(ad["reported_holdout"]["seed"]), ad["reported_holdout"]["draws"]
     return physical_holdout(GearDesignSpace.from_dict(card["design_space"]), int(s["holdout_per_regime"]),

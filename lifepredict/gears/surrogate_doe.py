@@ -86,11 +86,15 @@ class GearCase:
     pressure_angle_deg: float = PRESSURE_ANGLE_DEG
     e_ratio: float = 1.0
     nu_ratio: float = 1.0
+    #: Coulomb friction coefficient of the tooth pair (the FE's and the fast model's torque balance,
+    #: ``gears.wear.friction_torque_factor``); at 0 it is left out of ``to_dict`` like the wide groups
+    friction: float = 0.0
 
     def to_dict(self) -> dict:
         from surrogate.gear_model import WIDE_GROUPS
 
-        return {k: v for k, v in asdict(self).items() if k not in WIDE_GROUPS or v != WIDE_GROUPS[k]}
+        return {k: v for k, v in asdict(self).items()
+                if not (k in WIDE_GROUPS and v == WIDE_GROUPS[k] or k == "friction" and v == 0.0)}
 
     def materials(self):
         """(gear 1, gear 2) materials of the realised pair: moduli e_mpa sqrt(E1/E2) and e_mpa / sqrt(E1/E2)
@@ -124,9 +128,12 @@ class GearCase:
         gear = {"teeth": int(self.z2), "profile_shift": float(self.x2), "material": {"e_mpa": m2.e_mpa, "nu": m2.nu}}
         if self.internal:
             gear["internal"] = True
+        operation = {"input_torque_n_mm": self.load_n_mm * rb1, "input_speed_rpm": 1000.0}
+        if self.friction:
+            operation["friction"] = float(self.friction)
         return {"scene": {"kind": "pair", "module_mm": m, "pressure_angle_deg": self.pressure_angle_deg,
                           "face_width_mm": 1.0, "allowable_wear_mm": self.allowable_mm},
-                "operation": {"input_torque_n_mm": self.load_n_mm * rb1, "input_speed_rpm": 1000.0},
+                "operation": operation,
                 "gears": {"pinion": {"teeth": int(self.z1), "profile_shift": float(self.x1), "material": material},
                           "gear": gear}}
 
@@ -144,7 +151,7 @@ def case_of(row) -> GearCase:
     """The design point of a design-table row (or a run's row); the wide groups where the row has them."""
     from surrogate.gear_model import WIDE_GROUPS
 
-    wide = {k: float(row[k]) for k in WIDE_GROUPS if k in row.keys() and not pd.isna(row[k])}
+    wide = {k: float(row[k]) for k in (*WIDE_GROUPS, "friction") if k in row.keys() and not pd.isna(row[k])}
     return GearCase(int(row["z1"]), int(row["z2"]), float(row["x1"]), float(row["x2"]), bool(row["internal"]),
                     float(row["load_group"]), float(row["wear_group"]), float(row["freq_ratio"]), float(row["nu"]),
                     **wide)
@@ -172,6 +179,8 @@ class StageGroups:
     wear_group: float
     #: transverse contact ratio of the stage's mesh (its geometry; the envelope's ``contact_ratio_gap``)
     contact_ratio: float | None = None
+    #: the scene's Coulomb friction coefficient (``operation.friction``; 0 if it gives none)
+    friction: float = 0.0
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -181,7 +190,7 @@ class StageGroups:
         return GearCase(int(self.z1), int(self.z2), float(self.x1), float(self.x2), bool(self.internal),
                         float(self.load_group), float(self.wear_group), float(self.freq_ratio), float(self.nu),
                         pressure_angle_deg=float(self.pressure_angle_deg), e_ratio=float(self.e_ratio),
-                        nu_ratio=float(self.nu_ratio))
+                        nu_ratio=float(self.nu_ratio), friction=float(self.friction))
 
 
 def stage_groups(scene, stage) -> StageGroups:
@@ -194,7 +203,8 @@ def stage_groups(scene, stage) -> StageGroups:
         freq_ratio=stage.meshes_per_input_rev2 * g2.teeth / (stage.meshes_per_input_rev1 * g1.teeth),
         nu=g1.material.nu, internal=bool(g2.internal), e_ratio=g1.material.e_mpa / g2.material.e_mpa,
         nu_ratio=g1.material.nu / g2.material.nu, pressure_angle_deg=scene.pressure_angle_deg,
-        wear_group=scene.allowable_wear_mm / m, contact_ratio=float(stage.geometry.contact_ratio))
+        wear_group=scene.allowable_wear_mm / m, contact_ratio=float(stage.geometry.contact_ratio),
+        friction=float(scene.friction or 0.0))
 
 
 def case_from_stage(scene, stage) -> GearCase:
@@ -207,7 +217,7 @@ def design_row(case: GearCase) -> dict:
     return {"load_group": case.load_group, "wear_group": case.wear_group, "z1": case.z1, "z2": case.z2,
             "ratio": case.z2 / case.z1, "x1": case.x1, "x2": case.x2, "freq_ratio": case.freq_ratio, "nu": case.nu,
             "internal": case.internal, "pressure_angle_deg": case.pressure_angle_deg, "e_ratio": case.e_ratio,
-            "nu_ratio": case.nu_ratio}
+            "nu_ratio": case.nu_ratio, **({"friction": case.friction} if case.friction else {})}
 
 
 def validity(case: GearCase) -> str | None:
@@ -308,13 +318,13 @@ def _run(method, scene, st, case, tol):
     if method == "fe":
         from lifepredict.gears.fe_wear import simulate_fe_wear
 
-        return simulate_fe_wear(scene, st, case.kd, case.allowable_mm, tol=tol)
+        return simulate_fe_wear(scene, st, case.kd, case.allowable_mm, tol=tol, friction=case.friction)
     else:
         from lifepredict.gears.wear import simulate_wear
 
         return simulate_wear(st.geometry, st.omega1_rad_s, st.load_n_mm, st.ec_mpa, st.mesh_stiffness_n_mm2,
                              case.kd, (st.meshes_per_input_rev1, st.meshes_per_input_rev2), case.allowable_mm,
-                             tol=tol)
+                             tol=tol, friction=st.friction)
 
 
 def case_key(case: GearCase, method: str, tol: float) -> str:

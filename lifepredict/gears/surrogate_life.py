@@ -184,7 +184,7 @@ def surrogate_stage_history(scene, stage, kd: float, model, check_envelope: bool
     n1, n2 = stage.meshes_per_input_rev1, stage.meshes_per_input_rev2
     if first is None:
         first = mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, zero,
-                          zero, grids, 241, sharing="worn", meshes_per_rev=(n1, n2))
+                          zero, grids, 241, sharing="worn", meshes_per_rev=(n1, n2), friction=stage.friction)
     from lifepredict.gears.surrogate_model import descriptors_from_pass
 
     descs = descriptors_from_pass(stage, first)     # r0 (eq. 8.32) and the rate profile of each flank

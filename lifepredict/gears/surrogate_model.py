@@ -28,7 +28,7 @@ def initial_descriptors(scene, stage) -> tuple[dict, dict]:
     z = np.zeros(481)
     mp = mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, z, z, grids,
                    241, sharing="worn", meshes_per_rev=(stage.meshes_per_input_rev1, stage.meshes_per_input_rev2),
-                   pressure=False)
+                   pressure=False, friction=stage.friction)
     return descriptors_from_pass(stage, mp)
 
 

@@ -47,6 +47,9 @@ class PhysicalSpace:
     allowable_wear_um: tuple = (0.5, 200.0)
     internal: float = 0.5
     planets: tuple = (1, 5)
+    #: Coulomb friction coefficient of the tooth pair, uniform; drawn from a stream of its own
+    #: (``draw_physical``), so a frictionless space's draws of a seed are those of before
+    friction: tuple = (0.0, 0.0)
 
     def to_dict(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
@@ -81,7 +84,8 @@ def draw_physical(space: PhysicalSpace, n: int, seed: int) -> pd.DataFrame:
         "face_width_mm": log(*space.face_width_mm), "torque_n_mm": log(*space.torque_n_mm),
         "speed_rpm": log(*space.speed_rpm), "e1_mpa": e1, "nu1": nu1, "e2_mpa": e2, "nu2": nu2,
         "allowable_wear_um": log(*space.allowable_wear_um),
-        "planets": rng.integers(space.planets[0], space.planets[1] + 1, n)})
+        "planets": rng.integers(space.planets[0], space.planets[1] + 1, n),
+        "friction": np.random.default_rng([seed, 1]).uniform(*space.friction, n) if space.friction[1] > 0 else 0.0})
 
 
 def scene_of_draw(row) -> dict:
@@ -94,7 +98,8 @@ def scene_of_draw(row) -> dict:
                       "pressure_angle_deg": float(row["pressure_angle_deg"]),
                       "face_width_mm": float(row["face_width_mm"]),
                       "allowable_wear_mm": 1e-3 * float(row["allowable_wear_um"])},
-            "operation": {"input_torque_n_mm": float(row["torque_n_mm"]), "input_speed_rpm": float(row["speed_rpm"])},
+            "operation": {"input_torque_n_mm": float(row["torque_n_mm"]), "input_speed_rpm": float(row["speed_rpm"]),
+                          **({"friction": float(row["friction"])} if float(row.get("friction", 0.0)) else {})},
             "gears": {"pinion": {"teeth": int(row["z1"]), "profile_shift": float(row["x1"]),
                                  "material": {"e_mpa": float(row["e1_mpa"]), "nu": float(row["nu1"])}},
                       "gear": gear}}

@@ -41,7 +41,7 @@ from typing import ClassVar
 import numpy as np
 
 from lifepredict.errors import ConvergenceError, InputError, require_positive
-from lifepredict.gears.contact import MeshGeometry, hertz_line_arrays, load_sharing, pairs_at
+from lifepredict.gears.contact import MeshGeometry, friction_torque_factor, hertz_line_arrays, load_sharing, pairs_at
 
 
 @dataclass
@@ -133,7 +133,7 @@ def _deposit(centres_s: np.ndarray, volume: np.ndarray, grid: FlankGrid) -> np.n
 
 
 def worn_load_sharing(geom: MeshGeometry, omega1_rad_s: float, pos: np.ndarray, load_n_mm: float,
-                      meshes_per_rev: tuple[float, float]) -> np.ndarray:
+                      meshes_per_rev: tuple[float, float], friction: float = 0.0) -> np.ndarray:
     """Quasi-steady load sharing between simultaneous pairs on worn teeth.
 
     Elastic sharing (stiffness c' and clearances) is a stiff fast mode: a clearance
@@ -143,8 +143,10 @@ def worn_load_sharing(geom: MeshGeometry, omega1_rad_s: float, pos: np.ndarray, 
     tooth deflection the sharing is the one that keeps it so:
       d e_k / dN = kD P_k A_k equal for all engaged pairs k,
       A_k = |vs_k| (n1 / v1_k + n2 / v2_k)    (wear of both flanks per load, per revolution)
-    so P_k = P' (1/A_k) / sum(1/A_i); a pair through the pitch point (A = 0) takes the
-    whole load. Eliminating the fast mode this way is what lets the cycle jumps be large.
+    so P_k = P' (1/A_k) / sum(f_i/A_i) with f_i the pair's factor in the torque balance of the
+    input torque with the tooth friction (``contact.friction_torque_factor``; 1 without friction);
+    a pair through the pitch point (A = 0) takes the whole load. Eliminating the fast mode this way
+    is what lets the cycle jumps be large.
     """
     n1, n2 = meshes_per_rev
     on = ~np.isnan(pos)
@@ -154,7 +156,8 @@ def worn_load_sharing(geom: MeshGeometry, omega1_rad_s: float, pos: np.ndarray, 
     a = np.abs(v1 - v2) * (n1 / v1 + n2 / v2)
     a_ref = np.max(np.where(on, a, 0.0))
     w = np.where(on, 1.0 / (a + 1e-9 * a_ref), 0.0)
-    return load_n_mm * w / w.sum(axis=1, keepdims=True)
+    fw = w * friction_torque_factor(geom, pos, friction) if friction else w
+    return load_n_mm * w / fw.sum(axis=1, keepdims=True)
 
 
 def _winkler_approach(gap: np.ndarray, dx: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -346,7 +349,8 @@ def law_rates(geom: MeshGeometry, omega1_rad_s: float, mp: MeshPass, grids: tupl
 def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa: float,
               stiffness_n_mm2: float, h1: np.ndarray, h2: np.ndarray, grids: tuple[FlankGrid, FlankGrid],
               n_positions: int = 121, n_gap: int = 321, n_local: int = 64, sharing: str = "worn",
-              meshes_per_rev: tuple[float, float] = (1.0, 1.0), pressure: bool = True, kd_law=None) -> MeshPass:
+              meshes_per_rev: tuple[float, float] = (1.0, 1.0), pressure: bool = True, kd_law=None,
+              friction: float = 0.0) -> MeshPass:
     """One traverse of the path of contact on the worn profiles h1, h2 [mm].
 
     ``sharing``: "elastic" shares the load by mesh stiffness and worn clearance (the
@@ -354,7 +358,8 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
     ``worn_load_sharing`` that holds once wear exceeds the tooth deflection.
     ``pressure``: compute the band pressure ``p_max_mpa`` (``band_pressure``); False leaves it
     NaN (the cycle jumps need only the rates; ``simulate_wear`` computes it on the first and
-    last profile).
+    last profile). ``friction``: the tooth pair's Coulomb friction in the torque balance that sets the
+    pairs' normal loads (``contact.friction_torque_factor``); ``load_n_mm`` is the input torque / rb1.
     """
     xi = np.linspace(geom.xi_start_mm, geom.xi_end_mm, n_positions)
     pos, k = pairs_at(geom, xi)
@@ -367,10 +372,11 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
     pairs = (rho1, rho2, r_eq, d1, d2)
     if sharing == "elastic":
         e, x_star = _worn_gap_minimum(geom, load_n_mm, ec_mpa, h1, h2, grids, pairs, n_gap)
-        share, _ = load_sharing(np.where(on & np.isfinite(e), e, np.nan), load_n_mm, stiffness_n_mm2)
+        share, _ = load_sharing(np.where(on & np.isfinite(e), e, np.nan), load_n_mm, stiffness_n_mm2,
+                                friction_torque_factor(geom, pos, friction) if friction else None)
         x0 = x_star[:, col]
     elif sharing == "worn":
-        share = worn_load_sharing(geom, omega1_rad_s, pos, load_n_mm, meshes_per_rev)
+        share = worn_load_sharing(geom, omega1_rad_s, pos, load_n_mm, meshes_per_rev, friction)
         # the worn sharing reads no clearance: the gap minimum of the reference pair alone (the same
         # numbers as its column of all the pairs': the search is elementwise per pair and position)
         x0 = _worn_gap_minimum(geom, load_n_mm, ec_mpa, h1, h2, grids, tuple(a[:, col:col + 1] for a in pairs),
@@ -532,11 +538,12 @@ def jump_to_allowable(rates, n_nodes: int, allowable_mm: float, tol: float, max_
 def simulate_wear(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa: float,
                   stiffness_n_mm2: float, kd: float, meshes_per_rev: tuple[float, float], allowable_mm: float,
                   tol: float = 0.05, n_nodes: int = 481, n_positions: int = 241,
-                  max_jumps: int = 400, progress=None, kd_law=None) -> WearHistory:
+                  max_jumps: int = 400, progress=None, kd_law=None, friction: float = 0.0) -> WearHistory:
     """Cycle-jumping wear simulation until the deepest flank wear reaches ``allowable_mm``.
 
     ``meshes_per_rev``: meshes per input revolution seen by one flank of gear 1 / gear 2.
     ``kd_law``: the local kD(p, v) = kd * kd_law(p, v) (``kd`` is then the law's k0); None: constant.
+    ``friction``: the tooth pair's Coulomb friction in the pairs' torque balance (``mesh_pass``).
     """
     kd = require_positive("kD", kd, "mm^2/N")
     allowable_mm = require_positive("allowable wear", allowable_mm, "mm")
@@ -546,7 +553,8 @@ def simulate_wear(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_
 
     def rates(a, b, dn, pressure=False):
         mp = mesh_pass(geom, omega1_rad_s, load_n_mm, ec_mpa, stiffness_n_mm2, a, b, grids, n_positions,
-                       sharing="worn", meshes_per_rev=meshes_per_rev, pressure=pressure, kd_law=kd_law)
+                       sharing="worn", meshes_per_rev=meshes_per_rev, pressure=pressure, kd_law=kd_law,
+                       friction=friction)
         return kd * n1 * mp.rate1, kd * n2 * mp.rate2, mp
 
     def report(dn, start, n_rev, h1, h2):
