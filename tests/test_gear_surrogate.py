@@ -102,13 +102,15 @@ def _held_out_lives(shipped, which: str = "reported"):
     """(relative life errors, band covers the FE life, regime) of a held-out draw of the card, predicted here by
     the loaded model (the FE lives are those of the runs: test_a_held_out_fe_life_... re-runs one). ``which``:
     "stop", the draw the adaptive build's stop rule read (``adaptive.stop_holdout``); "reported", the card's
-    ``holdout``, a second draw (another seed) that only the final model was scored on. The held-out designs
+    ``holdout``, a second draw (another seed) that only the final model was scored on; "friction", the draw
+    with the tooth friction uniform over the envelope's range (``friction_holdout``). The held-out designs
     are rebuilt from the card (``holdout_design``: the physical draws, their seed, quota and replacements)."""
     from lifepredict.gears.surrogate_adaptive import holdout_design
     from lifepredict.gears.surrogate_model import initial_descriptors
 
     model, card = shipped
-    cases = card["holdout"]["cases"] if which == "reported" else card["adaptive"]["stop_holdout"]["cases"]
+    cases = {"reported": lambda: card["holdout"]["cases"], "stop": lambda: card["adaptive"]["stop_holdout"]["cases"],
+             "friction": lambda: card["friction_holdout"]["cases"]}[which]()
     d = holdout_design(card, which)
     errors, covered, regimes = [], [], []
     for c in cases:
@@ -171,6 +173,36 @@ def test_the_card_reports_a_draw_no_rule_read(shipped):
     a, b = holdout_design(card, "reported"), holdout_design(card, "stop")
     keys = ["phys_module_mm", "phys_z1", "phys_z2", "phys_torque_n_mm"]
     assert not set(map(tuple, a[keys].to_numpy())) & set(map(tuple, b[keys].to_numpy()))
+
+
+def test_held_out_fe_runs_with_friction(shipped):
+    """The envelope admits tooth friction 0..0.8 (``design_space.friction``) although every training run is
+    frictionless: friction enters the life through the pairs' torque balance, in the fast model (the GP's base)
+    as in the FE. The card's ``friction_holdout`` scores that: a physical draw (its own seed, 10 resolved runs per
+    regime) with mu uniform over the range, FE runs WITH friction, which no fit, pick or stop rule read. Its
+    figures are what the loaded model gives (1e-9, as above); over the whole draw the issue's targets for the
+    median and the coverage hold, and the median in every regime. The max per regime is stated in
+    docs/gear_surrogate.md as it is: the frictionless draws' hard regime (10-100 load groups) misses there too."""
+    model, card = shipped
+    fr = card["friction_holdout"]
+    assert card["design_space"]["friction"] == fr["friction"] == [0.0, 0.8]
+    errors, covered, regimes = _held_out_lives(shipped, "friction")
+    from lifepredict.gears.surrogate_adaptive import holdout_design
+
+    d = holdout_design(card, "friction")
+    mu = d["friction"].to_numpy()[[c["case_id"] for c in fr["cases"]]]
+    # the draw spans the range (uniform: 120 draws leave no gap wider than ~0.1 at this seed)
+    assert mu.min() < 0.05 and mu.max() > 0.75 and np.max(np.diff(np.sort(mu))) < 0.1
+    assert len(set(regimes)) == 12 and all((regimes == r).sum() >= 10 for r in set(regimes))
+    _assert_card_figures(fr["by_regime"], errors, regimes)
+    assert np.median(errors) <= 0.03 and np.mean(covered) >= 0.90
+    for r in sorted(set(regimes)):
+        assert np.median(errors[regimes == r]) <= 0.03, r
+    # each run is its own FE case, not the frictionless twin's (the friction is in the FE cache key)
+    from lifepredict.gears.surrogate_doe import case_key
+
+    c = case_of(d.iloc[fr["cases"][0]["case_id"]])
+    assert c.friction > 0 and case_key(c, "fe", 0.05) != case_key(replace(c, friction=0.0), "fe", 0.05)
 
 
 def test_unresolved_fe_runs_are_neither_trained_on_nor_scored(shipped):

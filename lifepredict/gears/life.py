@@ -299,11 +299,11 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
     return result(refused and force, False, warnings + tail)
 
 
-#: what friction does and does not do in a gear life (benchmarks/bench_gear_fe_friction.py, docs/gear_surrogate.md)
-FRICTION_NOTE = ("operation.friction = {mu:g} enters the life through the effective kD only (Sarkar factor); the "
-                 "tooth-pair mechanics of every wear path here are frictionless. With friction in the FE tooth "
-                 "pair, the converged FE flank wear life of the stages measured moved by -8.5 % to +10 % at "
-                 "mu = 0.3 and by up to -23 % at mu = 0.8 (docs/gear_surrogate.md)")
+#: what friction does and does not do in a gear life (theory §8.4.1, docs/gear_surrogate.md "Friction")
+FRICTION_NOTE = ("operation.friction = {mu:g} enters the life twice: in the tooth pairs' normal loads (the input "
+                 "torque balances them with the friction moments, theory §8.4.1: less load where the pinion's flank "
+                 "outruns the mate's, more where it lags) and in the effective kD (Sarkar factor); friction_std only "
+                 "in the kD band. The friction's change of the tooth deflection is the FE's alone (report --fe)")
 
 
 def _criterion(sr: StageResult, limiting: LimitingFlankPoint, kd: float, life_revs: float,
