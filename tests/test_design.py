@@ -40,7 +40,7 @@ FW = "scene.face_width_mm=0.3:0.7:3"
 # a torque axis is a requirement axis (issue 23): the base file's 0.5 N*mm is on this grid, so the
 # recommendation (at the required torque) is one of the 9 designs
 TQ = "operation.input_torque_n_mm=0.4:0.6:3"
-TARGET_H = 0.5
+TARGET_H = 0.4
 
 
 @pytest.fixture(scope="module")
@@ -353,13 +353,16 @@ def test_borderline_window_verdicts_are_computed_exactly(cache, cal, sweep):
     direct = DirectLifeModel(cal).predict([designs[k]])[0]
     assert r.limiting_p_final_mpa == pytest.approx(direct.limiting_p_final_mpa, rel=1e-12)
     assert r.limiting_p_final_mpa == pytest.approx(p_exact[k], rel=1e-12)
-    # the verdict is the exact pressure's (within round-off of the bound, the interpolated one
-    # could say either); the other designs are outside the band and keep interpolated verdicts
-    assert r.in_window == (r.limiting_p_final_mpa <= bound)
+    # the verdict is the exact pressure's under the window's own guard (edges with WINDOW_RTOL slack;
+    # within round-off of the bound the interpolated one could say either); the other designs are
+    # outside the band and keep interpolated verdicts
+    from lifepredict.calibration.window import WINDOW_RTOL
+
+    assert r.in_window == (r.limiting_p_final_mpa <= bound * (1 + WINDOW_RTOL))
     for i, (ri, pe) in enumerate(zip(rows, p_exact)):
         if i != k:
             assert not bound / (1 + err) <= ri.limiting_p_final_mpa <= bound * (1 + err)
-            assert ri.in_window == (pe <= bound) and ri.window_verdict == "interpolated"
+            assert ri.in_window == (pe <= bound * (1 + WINDOW_RTOL)) and ri.window_verdict == "interpolated"
     # borderline designs the caller does not need exactly (e.g. missing the target) are flagged
     lazy, rows2, _ = model(bound, exact_window_if=lambda lc, lh: False)
     assert lazy.stats_["borderline_exact"] == 0 and lazy.stats_["borderline_unresolved"] == 1

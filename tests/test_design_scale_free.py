@@ -204,3 +204,26 @@ def test_design_command_on_a_running_dask_cluster(tmp_path, capsys):
     payload = json.loads(capsys.readouterr().out)
     assert payload["designs"] == 4 and payload["method"]["surrogate_geometries"] == 2
     assert payload["method"]["mesh_passes"] == 2
+
+
+def test_a_friction_coefficient_is_a_geometry_of_its_own():
+    """The friction coefficient sets the pairs' loads through the torque balance (theory §8.4.1), so the unworn
+    pass of another friction is another pass: not the same scale-free group. Its scatter (friction_std) enters
+    only the kD band, which the group's pass does not hold."""
+    from lifepredict.gears.contact import friction_torque_factor
+
+    a = apply_design(PAIR, {})
+    assert scale_free_key(apply_design(PAIR, {"operation.friction_std": 0.1})) == scale_free_key(a)
+    other = apply_design(PAIR, {"operation.friction": 0.3})
+    assert scale_free_key(other) != scale_free_key(a)
+    for d, mu in ((a, 0.5), (other, 0.3)):
+        (st, mp), = compute_reference(d).stages
+        g = st.geometry
+        assert st.friction == mu
+        # where one pair carries the mesh (between the other pairs' ends), its load is P' / (1 + mu s u1),
+        # to round-off (a division and a sum over one pair)
+        single = (mp.xi_mm > g.xi_end_mm - g.base_pitch_mm + 1e-9) & (mp.xi_mm < g.xi_start_mm + g.base_pitch_mm - 1e-9)
+        assert single.sum() >= 5
+        f = friction_torque_factor(g, mp.xi_mm[single], mu)
+        assert np.allclose(mp.load_n_mm[single] * f, st.load_n_mm, rtol=1e-12)
+        assert np.ptp(f) > 0.05     # the factor changes along the zone: friction moves the loads

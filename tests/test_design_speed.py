@@ -155,7 +155,7 @@ def test_the_scaled_fallback_reuses_its_reference_runs_final_pass(cal, tmp_path)
     mp = wear.mesh_pass(st.geometry, st.omega1_rad_s, (st.load_n_mm / st.ec_mpa) * st.ec_mpa, st.ec_mpa,
                         st.mesh_stiffness_n_mm2, b.h1_final_mm, b.h2_final_mm,
                         wear.flank_grids(st.geometry, len(b.h1_final_mm)), b.n_positions, sharing="worn",
-                        meshes_per_rev=(st.meshes_per_input_rev1, st.meshes_per_input_rev2))
+                        meshes_per_rev=(st.meshes_per_input_rev1, st.meshes_per_input_rev2), friction=st.friction)
     assert row.limiting_p_final_mpa == pytest.approx(mp.p_max_mpa[base.limiting.traverse_index], rel=1e-12)
     assert row.window_verdict == "exact" and row.pressure_interp_error == 0.0
 

@@ -159,7 +159,7 @@ def test_recommended_life_is_reports_life_on_best_design(tmp_path, capsys, cal, 
     out = tmp_path / "d"
     # P'/b up to 1.5 x the shipped example's: inside the envelope (asserted below)
     p = _run(["design", str(GEAR), "--vary", "scene.face_width_mm=0.4:0.7:3",
-              "--vary", "operation.input_torque_n_mm=0.4:0.6:3", "--target-hours", "0.5", "--verify", "2",
+              "--vary", "operation.input_torque_n_mm=0.4:0.6:3", "--target-hours", "0.4", "--verify", "2",
               *CAL_FLAGS, "--out", str(out)], capsys)
     assert p["method"]["model"] == "surrogate" and p["method"]["inside_envelope"] == 9
     b = p["best"]
@@ -200,7 +200,7 @@ def test_recommended_life_is_reports_life_on_best_design(tmp_path, capsys, cal, 
     assert tc["key"] == "scene.face_width_mm" and all(tc["converged"])
     for x, t in zip(tc["values"], tc["max_torque_n_mm"]):
         s = scene_from_dict(apply_design(base, {"scene.face_width_mm": x, "operation.input_torque_n_mm": t}))
-        assert predict_life_surrogate(s, cal, model, force=True).life_hours["p10"] == pytest.approx(0.5, rel=1e-8)
+        assert predict_life_surrogate(s, cal, model, force=True).life_hours["p10"] == pytest.approx(0.4, rel=1e-8)
     df = pd.read_csv(out / "designs.csv")
     assert {"life_cycles_band_lo", "life_cycles_band_hi", "surrogate_outside"} <= set(df.columns)
     assert (df["life_cycles_band_lo"] < df["life_cycles_p10"]).all()

@@ -75,7 +75,12 @@ def test_stage_groups_of_the_shipped_planetary():
     assert pr.freq_ratio == pytest.approx(3.0, rel=1e-12)
     st = sc.stages[0]
     assert sp.load_group == pytest.approx(st.load_n_mm / (st.ec_mpa * sc.module_mm), rel=1e-15)
-    assert SPACE.violations(sp) == [] and SPACE.violations(pr) == []
+    # its friction 0.5 is all a frictionless space refuses it for; a space admitting friction takes it
+    assert sp.friction == pr.friction == 0.5
+    assert SPACE.violations(sp) == SPACE.violations(pr) == [
+        "friction = 0.5: this model admits frictionless scenes only (no held-out FE runs with friction scored it)"]
+    admits = replace(SPACE, friction=(0.0, 0.8))
+    assert admits.violations(sp) == [] and admits.violations(pr) == []
     pair = load_scene(STEEL_PAIR)
     assert SPACE.violations(stage_groups(pair, pair.stages[0])) == []
 
@@ -87,7 +92,8 @@ def test_envelope_names_what_is_outside():
     assert any(r.startswith("load_group") for r in SPACE.violations(replace(g, load_group=1e-2)))
     assert any("Young's moduli" in r for r in SPACE.violations(replace(g, e_ratio=1.5)))
     assert any(r.startswith("x1") for r in SPACE.violations(replace(g, x1=0.8)))
-
+    assert replace(SPACE, friction=(0.0, 0.8)).violations(replace(g, friction=0.9)) == [
+        "friction = 0.9 is outside [0, 0.8], the range its held-out FE runs with friction covered"]
 
 # ----------------------------------------------------------------------------- shipped model
 @pytest.fixture(scope="module")
@@ -269,12 +275,14 @@ def test_saved_model_predicts_as_loaded(shipped, tmp_path):
 def test_model_refuses_outside_its_envelope(shipped):
     """The shipped planetary and the steel pair (56 load groups: wear comparable with its deflection) lie
     inside the wide envelope (docs/gear_surrogate.md); a pressure angle of 28 deg (trained 14.5-25), an
-    allowable wear above 10^4 load groups and a transverse contact ratio within 0.025 of 2 do not."""
+    allowable wear above 10^4 load groups, a transverse contact ratio within 0.025 of 2 and friction above 0.8
+    do not."""
     from surrogate.gear_doe_wide import WIDE_SPACE
 
     model, _ = shipped
-    # the envelope is the wide space itself (whose coverage tests/test_gear_surrogate_wide.py measures)
-    assert GearDesignSpace.from_dict(model.design_space_) == WIDE_SPACE
+    # the envelope is the wide space itself (whose coverage tests/test_gear_surrogate_wide.py measures) with
+    # friction up to 0.8 (scored by the card's friction_holdout: test_held_out_fe_runs_with_friction)
+    assert GearDesignSpace.from_dict(model.design_space_) == replace(WIDE_SPACE, friction=(0.0, 0.8))
     sc = load_scene(PLANETARY)
     for st in sc.stages:
         assert model.envelope_violations(stage_groups(sc, st)) == []
@@ -286,6 +294,8 @@ def test_model_refuses_outside_its_envelope(shipped):
     assert any("above the trained 10000" in r
                for r in model.envelope_violations(replace(g, load_group=g.wear_group / 2e4)))
     assert any("contact ratio" in r for r in model.envelope_violations(replace(g, contact_ratio=2.01)))
+    assert any(r.startswith("friction = 0.85 is outside [0, 0.8]")
+               for r in model.envelope_violations(replace(g, friction=0.85)))
 
 
 # ----------------------------------------------------------------------------- report

@@ -14,7 +14,10 @@ the converged FE (issue 22: the demo's life -0.66 %, the model's band, trained_o
 the sliding distance of the criterion and the stages' wear at it), and again when ``surrogate.trained_on`` said
 how many adaptive rounds the build made (none: "the held-out targets held after it"; every number unchanged);
 demo.json when the shipped model became the 80-run adaptive build scored on a draw no rule read (issue 22:
-the demo's life +0.88 %, and what it sets as before).
+the demo's life +0.88 %, and what it sets as before); demo.json and report_direct.json when the tooth friction
+(the scene's 0.5) entered the pairs' normal loads through the torque balance (issue 22, theory §8.4.1: the
+demo's life -14.2 %, as the FE's at mu 0.5; the friction note's words; the unworn p_max, the criterion and the
+stages' wear with it).
 
 Numbers must agree to 1e-9 relative (the algorithms did not change; the tolerance only
 absorbs BLAS summation order); strings, keys and list lengths exactly. Wall-clock timings and

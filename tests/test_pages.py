@@ -67,7 +67,7 @@ def report_run(tmp_path_factory):
 def design_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("design")
     cal = calibration_from_options(None, KD, WINDOW)
-    payload = run_design(SCENE, [FW], cal, out, Target(hours=0.5), verify_k=2, method="scaled")
+    payload = run_design(SCENE, [FW], cal, out, Target(hours=0.4), verify_k=2, method="scaled")
     return out, payload
 
 

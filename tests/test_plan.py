@@ -44,9 +44,15 @@ def test_plan_lists_the_outside_points_and_targets_the_limiting_ones(plan):
             sphere_on_flat(t["load_n"], t["pin_radius_mm"], EC).p_max_mpa, rel=1e-9)
         # ... the speed band x/ the calibration's tolerance (2)
         assert t["velocity_band_mm_s"] == pytest.approx([t["velocity_mm_s"] / 2, t["velocity_mm_s"] * 2])
-    # fewest: all four limiting states (sun and planet, unworn and worn) fit one band x/ 2 here
-    v = [t["velocity_mm_s"] for t in plan["targets"]]
-    assert max(v) / min(v) < 4 and len(plan["tests"]) == 1
+    # fewest: one test per band x/ 2 (a speed ratio of 4) that the limiting states' speeds need. Counted
+    # here by the greedy cover of the sorted speeds, optimal on a line: with the tooth friction in the
+    # pairs' loads (theory §8.4.1) the planet-ring's limiting point slides at ~29 mm/s, the sun's at ~151
+    v = sorted(t["velocity_mm_s"] for t in plan["targets"])
+    bands, lo = 1, v[0]
+    for x in v[1:]:
+        if x > 4 * lo * (1 + 1e-12):
+            bands, lo = bands + 1, x
+    assert len(plan["tests"]) == bands
     # every stage's limiting point is a target (the planet-ring's too: it limits once the sun is fixed)
     assert {t["stage"] for t in plan["targets"]} == {"sun-planet", "planet-ring"}
 

@@ -101,7 +101,7 @@ def design_page(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("browser-design")
     cal = calibration_from_options(None, 1.35e-8, "1:3000,10:2000")
     payload = run_design(shipped_scene_path(), ["scene.face_width_mm=0.4:0.7:3", "operation.input_torque_n_mm=0.3:0.6:2"],
-                         cal, tmp / "d", Target(hours=0.5), verify_k=1, method="scaled")
+                         cal, tmp / "d", Target(hours=0.4), verify_k=1, method="scaled")
     html = tmp / "d" / "design.html"
     return (*render(html, tmp), html), payload
 

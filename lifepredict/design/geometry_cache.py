@@ -1,9 +1,9 @@
 """The scale-free tooth geometry of a design and the one unworn mesh pass it needs, cached.
 
 What a mesh pass depends on. The unworn Winkler pass (``gears.wear.mesh_pass``, worn load
-sharing: the sharing uses only the kinematics) of a stage is fixed by the tooth geometry in
-units of the module: tooth numbers, profile shifts, pressure angle, internal / external,
-planets (the meshes per input revolution). Every length in it is proportional to the module
+sharing: the sharing uses only the kinematics and the torque balance) of a stage is fixed by the
+tooth geometry in units of the module: tooth numbers, profile shifts, pressure angle, internal /
+external, planets (the meshes per input revolution), and by the friction coefficient (dimensionless). Every length in it is proportional to the module
 m (positions along the path, roll distances, the Hertz radius), its wear rates per mesh are
 proportional to the load per face width q and contain neither the module nor the speed nor
 the elastic constants (|vs| dt over an arc ~ m / m), its Hertz pressures go as
@@ -35,7 +35,7 @@ GEOMETRY_FORMAT = "scale-free-pass-2"
 
 def scale_free_key(scene_dict: dict) -> str:
     """Digest of what a mesh pass cannot scale: the scene without ``scene.module_mm``, the materials
-    and the ``SCALING_KEYS`` (face width, loads, speed, allowable wear, stiffness, friction)."""
+    and the ``SCALING_KEYS`` (face width, loads, speed, allowable wear, stiffness, friction scatter)."""
     from lifepredict.design.model import SCALING_KEYS
     from lifepredict.design.spec import design_id
 

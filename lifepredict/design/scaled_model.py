@@ -10,8 +10,9 @@ with the same limiting flank point. The wear history's final profile is the
 reference's scaled by h_allow / h_allow,ref (the cycle-jump sequence is the same in
 units of h_allow / rate). Unworn Hertz pressures scale as sqrt(q Ec) and sliding
 speeds as the input speed, exactly. One direct simulation per distinct geometry
-(module, pressure angle, teeth, profile shifts, planets) therefore serves every
-variant of torque, face width, allowable wear, speed, friction and material.
+(module, pressure angle, teeth, profile shifts, planets, friction coefficient: it sets the pairs'
+loads through the torque balance) therefore serves every variant of torque, face width, allowable
+wear, speed, friction scatter and material.
 
 Not exact: the worn-profile (final) pressure, which decides part of the window
 check. The band pressure on the worn gap (``wear.band_pressure``, theory §8.8.1) makes
