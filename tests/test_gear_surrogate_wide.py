@@ -224,6 +224,53 @@ def test_build_gear_adaptive_on_the_wide_space(tmp_path, capsys, fe_as_winkler):
     assert "--adaptive" in card["build"]["command"]
 
 
+def test_adaptive_build_scores_a_held_out_draw_with_friction(tmp_path, capsys, fe_as_winkler):
+    """``--friction-max 0.8 --friction-seed S``: the envelope admits friction 0..0.8, and a third draw with mu
+    uniform over it, each run WITH its friction, is scored once: the card's ``friction_holdout``. On Winkler
+    runs (the fast model with the torque balance, theory §8.4.1) the model is exact, c_FE = 0: its base carries
+    the friction, so the errors are round-off (< 1e-9, as the frictionless draw's), while the frictionless
+    fast model is off on those runs by the friction's own effect. Bad friction flags are refused."""
+    from lifepredict.cli import main
+    from lifepredict.gears.surrogate_adaptive import holdout_design
+
+    model = tmp_path / "m" / "wide.skops"
+    rc = main(["surrogate", "build-gear", "--work", str(tmp_path / "w"), "--model", str(model), "--space", "wide",
+               "--adaptive", "--fe-cases", "5", "--fe-seeds", "3", "--holdout-cases", "1", "--holdout-seeds", "4",
+               "--friction-max", "0.8", "--friction-seed", "6", "--batch", "2", "--budget", "5", "--pool", "12",
+               "--json"])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    card = json.loads(model.with_suffix(".json").read_text())
+    fr = card["friction_holdout"]
+    assert fr["seed"] == 6 and fr["friction"] == [0.0, 0.8] == card["design_space"]["friction"]
+    assert out["friction_holdout"]["n"] == fr["holdout"]["n"] == 12 and len(fr["by_regime"]) == 12
+    assert fr["holdout"]["max_abs_life_error"] < 1e-9
+    assert card["build"]["fe_runs"] == card["adaptive"]["rounds"][-1]["training_runs"] + 12 + 12
+    assert "--friction-max 0.8" in card["build"]["command"] and "--friction-seed 6" in card["build"]["command"]
+    d = holdout_design(card, "friction")
+    mu = d["friction"].to_numpy()[[c["case_id"] for c in fr["cases"]]]
+    assert np.all((mu > 0) & (mu < 0.8))
+    # the friction mattered on these runs: the frictionless fast model misses them
+    from dataclasses import replace
+
+    from lifepredict.gears.surrogate_model import initial_descriptors
+
+    dry = []
+    for c in fr["cases"]:
+        case = replace(case_of(d.iloc[c["case_id"]]), friction=0.0)
+        g, descs = stage_groups(*case.scene_and_stage()), initial_descriptors(*case.scene_and_stage())
+        dry.append(min(g.wear_group / x["r0"] for x in descs) / c["fe_life_tau"] - 1.0)
+    assert np.max(np.abs(dry)) > 0.02
+    for bad, said in ((["--friction-max", "0.5"], "needs --friction-seed"),
+                      (["--friction-seed", "6"], "needs --friction-max"),
+                      (["--friction-max", "0.5", "--friction-seed", "4"], "differ from the other held-out"),
+                      (["--friction-max", "-0.1", "--friction-seed", "6"], "--friction-max must be")):
+        assert main(["surrogate", "build-gear", "--work", str(tmp_path / "w2"), "--model", str(tmp_path / "x.skops"),
+                     "--space", "wide", "--adaptive", "--holdout-seeds", "4", *bad]) == 2
+        assert said in capsys.readouterr().err
+    assert not (tmp_path / "w2").exists()
+
+
 def test_a_model_of_before_loads_with_the_narrow_features():
     """The model shipped until 2026-12-24 (trained without the wide features; tests/data/gear_surrogate_narrow.skops)
     loads, reads FEATURES and answers a stage of its space with the full correction (it has no weight: 1); a
