@@ -224,6 +224,19 @@ def test_build_gear_adaptive_on_the_wide_space(tmp_path, capsys, fe_as_winkler):
     assert "--adaptive" in card["build"]["command"]
 
 
+def _small_adaptive_build(tmp_path, capsys, *flags):
+    """(JSON output, card) of ``build-gear --adaptive`` on the wide space with a 5-run start block, 1 held-out run
+    per regime (seed 4), batches of 2 from pools of 12, and ``flags``."""
+    from lifepredict.cli import main
+
+    model = tmp_path / "m" / "wide.skops"
+    rc = main(["surrogate", "build-gear", "--work", str(tmp_path / "w"), "--model", str(model), "--space", "wide",
+               "--adaptive", "--fe-cases", "5", "--fe-seeds", "3", "--holdout-cases", "1", "--holdout-seeds", "4",
+               "--batch", "2", "--pool", "12", *flags, "--json"])
+    assert rc == 0
+    return json.loads(capsys.readouterr().out), json.loads(model.with_suffix(".json").read_text())
+
+
 def test_adaptive_build_scores_a_held_out_draw_with_friction(tmp_path, capsys, fe_as_winkler):
     """``--friction-max 0.8 --friction-seed S``: the envelope admits friction 0..0.8, and a third draw with mu
     uniform over it, each run WITH its friction, is scored once: the card's ``friction_holdout``. On Winkler
@@ -233,14 +246,7 @@ def test_adaptive_build_scores_a_held_out_draw_with_friction(tmp_path, capsys, f
     from lifepredict.cli import main
     from lifepredict.gears.surrogate_adaptive import holdout_design
 
-    model = tmp_path / "m" / "wide.skops"
-    rc = main(["surrogate", "build-gear", "--work", str(tmp_path / "w"), "--model", str(model), "--space", "wide",
-               "--adaptive", "--fe-cases", "5", "--fe-seeds", "3", "--holdout-cases", "1", "--holdout-seeds", "4",
-               "--friction-max", "0.8", "--friction-seed", "6", "--batch", "2", "--budget", "5", "--pool", "12",
-               "--json"])
-    assert rc == 0
-    out = json.loads(capsys.readouterr().out)
-    card = json.loads(model.with_suffix(".json").read_text())
+    out, card = _small_adaptive_build(tmp_path, capsys, "--friction-max", "0.8", "--friction-seed", "6", "--budget", "5")
     fr = card["friction_holdout"]
     assert fr["seed"] == 6 and fr["friction"] == [0.0, 0.8] == card["design_space"]["friction"]
     assert out["friction_holdout"]["n"] == fr["holdout"]["n"] == 12 and len(fr["by_regime"]) == 12
@@ -302,14 +308,7 @@ def test_adaptive_build_reports_a_draw_its_stop_rule_never_read(tmp_path, capsys
     from lifepredict.cli import main
     from lifepredict.gears.surrogate_adaptive import adaptive_build, holdout_design
 
-    model = tmp_path / "m" / "wide.skops"
-    rc = main(["surrogate", "build-gear", "--work", str(tmp_path / "w"), "--model", str(model), "--space", "wide",
-               "--adaptive", "--fe-cases", "5", "--fe-seeds", "3", "--holdout-cases", "1", "--holdout-seeds", "4",
-               "--report-seed", "5", "--band-target", "0.5", "--batch", "2", "--budget", "7", "--pool", "12",
-               "--json"])
-    assert rc == 0
-    out = json.loads(capsys.readouterr().out)
-    card = json.loads(model.with_suffix(".json").read_text())
+    out, card = _small_adaptive_build(tmp_path, capsys, "--report-seed", "5", "--band-target", "0.5", "--budget", "7")
     ad = card["adaptive"]
     assert ad["stop_holdout"]["seed"] == 4 and ad["reported_holdout"]["seed"] == 5
     assert out["stop_holdout"]["n"] == 12 == len(ad["stop_holdout"]["cases"])
