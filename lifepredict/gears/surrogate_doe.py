@@ -87,7 +87,7 @@ class GearCase:
     e_ratio: float = 1.0
     nu_ratio: float = 1.0
     #: Coulomb friction coefficient of the tooth pair (the FE's and the fast model's torque balance,
-    #: ``gears.wear.friction_torque_factor``); at 0 it is left out of ``to_dict`` like the wide groups
+    #: ``gears.contact.friction_torque_factor``); at 0 it is left out of ``to_dict`` like the wide groups
     friction: float = 0.0
 
     def to_dict(self) -> dict:
