@@ -240,7 +240,7 @@ def path_of_contact(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, e
     xi = np.linspace(geom.xi_start_mm, geom.xi_end_mm, int(n_points))
     pos, k = pairs_at(geom, xi)
     share, _ = load_sharing(np.where(np.isnan(pos), np.nan, 0.0), load_n_mm, mesh_stiffness_n_mm2,
-                            friction_torque_factor(geom, pos, friction) if friction else None)
+                            friction_torque_factor(geom, pos, friction))
     q = share[:, list(k).index(0)]
     rho1 = xi
     rho2 = geom.rho2_mm(xi)

@@ -91,10 +91,8 @@ class GearCase:
     friction: float = 0.0
 
     def to_dict(self) -> dict:
-        from surrogate.gear_model import WIDE_GROUPS
-
-        return {k: v for k, v in asdict(self).items()
-                if not (k in WIDE_GROUPS and v == WIDE_GROUPS[k] or k == "friction" and v == 0.0)}
+        at = _left_out_at()
+        return {k: v for k, v in asdict(self).items() if k not in at or v != at[k]}
 
     def materials(self):
         """(gear 1, gear 2) materials of the realised pair: moduli e_mpa sqrt(E1/E2) and e_mpa / sqrt(E1/E2)
@@ -147,11 +145,17 @@ class GearCase:
         return scene, st
 
 
-def case_of(row) -> GearCase:
-    """The design point of a design-table row (or a run's row); the wide groups where the row has them."""
+def _left_out_at() -> dict:
+    """The optional fields of a GearCase and the value at which ``to_dict`` leaves each out (a narrow,
+    frictionless point): the wide groups (``surrogate.gear_model.WIDE_GROUPS``) and the friction."""
     from surrogate.gear_model import WIDE_GROUPS
 
-    wide = {k: float(row[k]) for k in (*WIDE_GROUPS, "friction") if k in row.keys() and not pd.isna(row[k])}
+    return {**WIDE_GROUPS, "friction": 0.0}
+
+
+def case_of(row) -> GearCase:
+    """The design point of a design-table row (or a run's row); the wide groups where the row has them."""
+    wide = {k: float(row[k]) for k in _left_out_at() if k in row.keys() and not pd.isna(row[k])}
     return GearCase(int(row["z1"]), int(row["z2"]), float(row["x1"]), float(row["x2"]), bool(row["internal"]),
                     float(row["load_group"]), float(row["wear_group"]), float(row["freq_ratio"]), float(row["nu"]),
                     **wide)

@@ -156,8 +156,7 @@ def worn_load_sharing(geom: MeshGeometry, omega1_rad_s: float, pos: np.ndarray, 
     a = np.abs(v1 - v2) * (n1 / v1 + n2 / v2)
     a_ref = np.max(np.where(on, a, 0.0))
     w = np.where(on, 1.0 / (a + 1e-9 * a_ref), 0.0)
-    fw = w * friction_torque_factor(geom, pos, friction) if friction else w
-    return load_n_mm * w / fw.sum(axis=1, keepdims=True)
+    return load_n_mm * w / (w * friction_torque_factor(geom, pos, friction)).sum(axis=1, keepdims=True)
 
 
 def _winkler_approach(gap: np.ndarray, dx: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -373,7 +372,7 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
     if sharing == "elastic":
         e, x_star = _worn_gap_minimum(geom, load_n_mm, ec_mpa, h1, h2, grids, pairs, n_gap)
         share, _ = load_sharing(np.where(on & np.isfinite(e), e, np.nan), load_n_mm, stiffness_n_mm2,
-                                friction_torque_factor(geom, pos, friction) if friction else None)
+                                friction_torque_factor(geom, pos, friction))
         x0 = x_star[:, col]
     elif sharing == "worn":
         share = worn_load_sharing(geom, omega1_rad_s, pos, load_n_mm, meshes_per_rev, friction)
