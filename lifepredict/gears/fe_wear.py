@@ -43,6 +43,7 @@ import numpy as np
 from lifepredict.errors import InputError, require_positive
 from lifepredict.gears.fe import tooth_pair
 from lifepredict.gears.wear import MeshPass, WearHistory, flank_grids, jump_to_allowable
+from lifepredict.physics import gear_geometry as gg
 from lifepredict.schema import FE_POSITIONS_DEFAULT, FE_POSITIONS_MAX
 
 
@@ -245,8 +246,9 @@ class FEMeshWear:
         self.grids = flank_grids(self.geom, n_nodes)
         g = self.geom
         pb = g.base_pitch_mm
-        # positions over one base pitch, offset so no pair sits exactly on a path end (tip edge)
-        self.positions = g.xi_start_mm + (np.arange(n_positions) + 0.5) / n_positions * pb
+        # positions over one base pitch, offset so no pair sits exactly on a path end (tip edge); every zone of
+        # constant pair count holds at least one (a zone without an FE sample took its neighbours' load)
+        self.positions = gg.mesh_positions_mm(g.xi_start_mm, g.xi_end_mm, pb, n_positions)
         self._cls = ToothContactModel
         t0 = time.perf_counter()
         from fem.tooth_condensed import build_positions

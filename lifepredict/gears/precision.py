@@ -55,6 +55,7 @@ import numpy as np
 
 from lifepredict.errors import InputError, require_nonnegative
 from lifepredict.gears.contact import load_sharing, pairs_at
+from lifepredict.physics import gear_geometry as gg
 
 MODEL_FAST = "fast model compliance"
 MODEL_FE = "tooth FE"
@@ -105,8 +106,9 @@ def profiles_at(history, revolutions: float) -> tuple[np.ndarray, np.ndarray, bo
 
 
 def positions(geom, n: int) -> np.ndarray:
-    """``n`` mesh positions over one base pitch, half a spacing after the start of the path."""
-    return geom.xi_start_mm + (np.arange(n) + 0.5) / n * geom.base_pitch_mm
+    """``n`` mesh positions over one base pitch (``physics.gear_geometry.mesh_positions_mm``: every zone of
+    constant pair count holds one, the single-contact zone where the transmission error peaks too)."""
+    return gg.mesh_positions_mm(geom.xi_start_mm, geom.xi_end_mm, geom.base_pitch_mm, n)
 
 
 def clearances(stage, grids, h1: np.ndarray, h2: np.ndarray, xi: np.ndarray) -> np.ndarray:

@@ -341,7 +341,8 @@ def case_key(case: GearCase, method: str, tol: float) -> str:
         from lifepredict.versions import source_digest
 
         payload["code"] = source_digest("lifepredict/gears/fe_wear.py", "lifepredict/gears/fe_deposit.py",
-                                        "lifepredict/gears/fe_jump.py", "lifepredict/gears/fe_band.py", "fem")
+                                        "lifepredict/gears/fe_jump.py", "lifepredict/gears/fe_band.py", "fem",
+                                        "lifepredict/physics/gear_geometry.py")
     return hashlib.sha256(json.dumps(payload, sort_keys=True, default=repr).encode()).hexdigest()[:20]
 
 

@@ -122,6 +122,33 @@ def contact_end_xi_mm(ra1_mm: float, rb1_mm: float) -> float:
     return math.sqrt(max(ra1_mm**2 - rb1_mm**2, 0.0))
 
 
+#: narrowest zone of constant pair count that ``mesh_positions_mm`` gives a position of its own, per base pitch
+#: (1e-6 p_b: far below any contact band, far above the 1e-12 path length the pair engagement allows)
+ZONE_MIN_PITCH = 1e-6
+
+
+def mesh_positions_mm(xi_start_mm: float, xi_end_mm: float, base_pitch_mm: float, n: int) -> np.ndarray:
+    """``n`` mesh positions over one base pitch, at xi_A + (j + 1/2) p_b / n, with every zone of constant pair
+    count sampled.
+
+    Over one base pitch from xi_A the reference pair sees ceil(eps) pairs on [0, f p_b) and floor(eps) on
+    [f p_b, p_b) (eps the contact ratio, f its fraction): every zone of the path between two changes of the pair
+    count (xi_A + k p_b, xi_E - k p_b) is one of these two shifted by whole pitches, and holds the positions of
+    its copy. A copy narrower than the spacing
+    can hold none: its zone would then have no FE sample and take the load of its neighbours, whose pair count
+    differs (a single-contact zone of 0.04 p_b at eps = 1.96 read at half its load). The position nearest to
+    such a copy moves to its middle. A copy narrower than ``ZONE_MIN_PITCH`` p_b is the round-off of a whole
+    contact ratio, not a zone: a position there would sit on a path end (a tooth tip edge)."""
+    u = (np.arange(n) + 0.5) / n
+    eps = (xi_end_mm - xi_start_mm) / base_pitch_mm
+    f = eps - math.floor(eps)
+    if ZONE_MIN_PITCH <= f <= 1.0 - ZONE_MIN_PITCH:
+        for lo, hi in ((0.0, f), (f, 1.0)):
+            if not np.any((u >= lo) & (u < hi)):
+                u[int(np.argmin(np.maximum(lo - u, u - hi)))] = 0.5 * (lo + hi)
+    return xi_start_mm + u * base_pitch_mm
+
+
 def mating_radius_mm(xi_mm, line_length_mm: float, internal: bool = False):
     """rho2 at line-of-action position xi: T1T2 - xi (external), xi + T1T2 (ring, concave)."""
     return xi_mm + line_length_mm if internal else line_length_mm - xi_mm
