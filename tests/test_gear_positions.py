@@ -65,6 +65,16 @@ def test_a_zone_narrower_than_the_spacing_gets_the_nearest_position_at_its_middl
     assert u[0] == pytest.approx(0.01, abs=1e-12) and math.isclose(u[1], 1.5 / 12, abs_tol=1e-12)
 
 
+def _blind_internal_pair():
+    """Held-out draw 104 of the friction draw (seed 65), frictionless: internal z 65/145, eps = 1.959."""
+    from lifepredict.gears.surrogate_doe import GearCase
+
+    return GearCase(z1=65, z2=145, x1=-0.3656223066889621, x2=0.5351477151584074, internal=True,
+                    load_group=0.00016511275462804254, wear_group=0.052752359782193455, freq_ratio=4.0,
+                    nu=0.3304540431819178, module_mm=1.0, e_mpa=200000.0, kd=1e-08,
+                    pressure_angle_deg=18.22072172942469, e_ratio=1.4249331337000761, nu_ratio=1.0489098777549322)
+
+
 def test_fe_single_contact_zone_narrower_than_the_spacing_carries_the_whole_load():
     """Statics, not a fitted value: in the single-contact zone the one pair in contact carries the whole
     normal load P' (frictionless). The blind held-out design, internal z 65/145, eps = 1.96: its zone is
@@ -72,13 +82,8 @@ def test_fe_single_contact_zone_narrower_than_the_spacing_carries_the_whole_load
     there. The tolerance, 1e-6 P', is the FE contact solve's own load balance (it closes sum P_k = P' to
     round-off)."""
     from lifepredict.gears.fe_wear import FEMeshWear
-    from lifepredict.gears.surrogate_doe import GearCase
 
-    case = GearCase(z1=65, z2=145, x1=-0.3656223066889621, x2=0.5351477151584074, internal=True,
-                    load_group=0.00016511275462804254, wear_group=0.052752359782193455, freq_ratio=4.0,
-                    nu=0.3304540431819178, module_mm=1.0, e_mpa=200000.0, kd=1e-08,
-                    pressure_angle_deg=18.22072172942469, e_ratio=1.4249331337000761, nu_ratio=1.0489098777549322)
-    scene, stage = case.scene_and_stage()
+    scene, stage = _blind_internal_pair().scene_and_stage()
     g = stage.geometry
     pb, s0 = g.base_pitch_mm, g.xi_start_mm
     eps = (g.xi_end_mm - s0) / pb
@@ -89,3 +94,22 @@ def test_fe_single_contact_zone_narrower_than_the_spacing_carries_the_whole_load
     x = s0 + np.linspace(f + 0.1 * (1 - f), 1 - 0.1 * (1 - f), 5) * pb
     assert np.all(_pairs_engaged(x, s0, g.xi_end_mm, pb) == 1)
     np.testing.assert_allclose(mp.load_at(x), stage.load_n_mm, rtol=1e-6)
+
+
+@pytest.mark.slow
+def test_fe_life_of_that_design_converges_from_12_to_24_positions():
+    """The converged finer run as the reference: 12 -> 24 positions within 1 % (the FE flank wear's
+    convergence target, N -> 2N at the default N). Measured: 866188 and 866209 revolutions (+0.002 %),
+    867140 at 48. With the evenly spaced 12 positions the life was 1.2807e6 revolutions, +48 %, and the load
+    roughness check passed it (0.041). Both runs without the adaptive refinement: one count each (~70 s)."""
+    from lifepredict.gears.fe_wear import simulate_fe_wear
+
+    case = _blind_internal_pair()
+    scene, stage = case.scene_and_stage()
+    lives = []
+    for n in (12, 24):
+        h = simulate_fe_wear(scene, stage, case.kd, case.allowable_mm, adaptive=False, n_positions=n)
+        assert h.resolved
+        lives.append(h.life_revolutions)
+        del h
+    assert lives[0] == pytest.approx(lives[1], rel=0.01)
