@@ -80,6 +80,20 @@ def tooth_specs(scene, stage) -> tuple:
     return tuple(out)
 
 
+def tooth_mesh_refusal(scene, stage) -> str | None:
+    """None if ``fem.gear_mesh`` can mesh both teeth of ``stage``, else why not. The basic rack's root fillet
+    must fit beside the neighbouring tooth, which a high pressure angle on a small gear can break although
+    the scene's geometry checks pass."""
+    from fem.gear_mesh import tooth_outline
+
+    try:
+        for spec in tooth_specs(scene, stage):
+            tooth_outline(spec)
+    except InputError as exc:
+        return str(exc)
+    return None
+
+
 def tooth_pair(scene, stage):
     """fem.tooth_contact.ToothPair of one mesh stage of a gear scene."""
     from fem.tooth_contact import ToothPair

@@ -238,15 +238,10 @@ def fe_validity(case: GearCase) -> str | None:
     basic rack's root fillet must fit beside the neighbouring tooth, which a high pressure angle on a small
     gear can break although the report's checks pass), else the reason. A wide design keeps only such points:
     an FE run would refuse the others."""
-    from fem.gear_mesh import tooth_outline
-    from lifepredict.gears.fe import tooth_specs
+    from lifepredict.gears.fe import tooth_mesh_refusal
 
-    try:
-        for spec in tooth_specs(*case.scene_and_stage()):
-            tooth_outline(spec)
-    except InputError as exc:
-        return f"FE tooth mesh: {exc}"
-    return None
+    why = tooth_mesh_refusal(*case.scene_and_stage())
+    return None if why is None else f"FE tooth mesh: {why}"
 
 
 def valid_design(space: GearDesignSpace, n_cases: int, seed: int = 0, max_tries: int = 20):
@@ -342,7 +337,7 @@ def case_key(case: GearCase, method: str, tol: float) -> str:
 
         payload["code"] = source_digest("lifepredict/gears/fe_wear.py", "lifepredict/gears/fe_deposit.py",
                                         "lifepredict/gears/fe_jump.py", "lifepredict/gears/fe_band.py", "fem",
-                                        "lifepredict/physics/gear_geometry.py")
+                                        "lifepredict/gears/fe.py", "lifepredict/physics/gear_geometry.py")
     return hashlib.sha256(json.dumps(payload, sort_keys=True, default=repr).encode()).hexdigest()[:20]
 
 

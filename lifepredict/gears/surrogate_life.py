@@ -324,6 +324,14 @@ def _with_surrogate(res, stages, calibration, model, model_path=None):
             "the fit: their FE life moved with the position count, by up to ~20 % per doubling, where the worn "
             "contact moved along the flank by more than the position spacing or the deepest wear sat at a path "
             "end, docs/fe_wear.md): this life is less certain than its band")
+    from lifepredict.gears.fe import tooth_mesh_refusal
+
+    for sr in stages:
+        why = tooth_mesh_refusal(res.scene, sr.stage)
+        if why:
+            warnings.append(f"{sr.stage.name}: the FE flank wear cannot mesh these teeth ({why}): no FE run trained "
+                            "or checked the surrogate on this tooth form, so its life here is the fast model's with "
+                            "a correction learned on other teeth")
     if surrogate.get("kd_law"):
         warnings.append(f"{LAW_METHOD} (x/ {1 + LAW_FACTOR_ERROR:g}: the FE flank wear with a kD ~ p^-0.4 v^0.5 law "
                         "gave up to 37 % shorter lives than this factor, benchmarks/bench_kd_law.py)")

@@ -205,7 +205,7 @@ def item1_lhs(space: GearDesignSpace, n: int, seed: int) -> pd.DataFrame:
 def envelope_coverage(space: GearDesignSpace, n: int = 2000, seed: int = 0) -> dict:
     """Share of the valid designs (the report's geometry checks: ``surrogate_doe.validity``) of ``item1_lhs``
     that lie inside ``space`` (``GearDesignSpace.violations``), the count of each reason outside, and how
-    many of the inside ones the FE cannot mesh (``fe_validity``: their life falls back)."""
+    many of the inside ones the FE cannot mesh (``fe_validity``: the surrogate answers there with a warning)."""
     from collections import Counter
 
     from lifepredict.gears.surrogate_doe import case_of, fe_validity, stage_groups, validity
