@@ -1,11 +1,13 @@
 """FE flank wear life against the number of FE mesh positions per base pitch (run time vs error).
 
-    python benchmarks/bench_gear_fe_positions.py [--cases 4 8 18] [--scenes GEAR.toml ...] [--positions 12 24 48]
-        [--mesh-size 0.15] [--allowable MM] [--winkler] [--deposit nominal|band|contact] [--controller rates|profile]
-        [--gap pair|profile]
+    python benchmarks/bench_gear_fe_positions.py [--cases 4 8 18] [--draw reported|stop|friction] [--frictionless]
+        [--scenes GEAR.toml ...] [--positions 12 24 48] [--mesh-size 0.15] [--allowable MM] [--winkler]
+        [--deposit nominal|band|contact] [--controller rates|profile] [--gap pair|profile]
 
-The cases are design points of the gear surrogate's held-out FE design (the shipped card's
-``provenance.holdout_parts``), each run as in the surrogate sweep (1 mm module, tol 0.05) with
+The cases are design points of one of the shipped gear surrogate's held-out draws (``--draw``: the card's
+``holdout``, the stop rule's ``adaptive.stop_holdout`` or the ``friction_holdout``; a case is its
+``case_id``, ``surrogate_adaptive.holdout_design``; ``--frictionless``: at mu = 0), each run as in the
+surrogate sweep (1 mm module, tol 0.05) with
 ``n_positions`` FE solves per mesh pass; ``--scenes``: also every stage of these scene files
 (their own module, material and kD of 1e-8 to their allowable wear). Prints per run the life in wear time tau (eq. 8.29),
 its change against the finest run, the worn load curve's roughness (``fe_wear.load_roughness``,
@@ -27,6 +29,8 @@ import time
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--cases", type=int, nargs="*", default=[4, 8, 18])
+    ap.add_argument("--draw", choices=["reported", "stop", "friction"], default="reported")
+    ap.add_argument("--frictionless", action="store_true", help="run the draw's designs at mu = 0")
     ap.add_argument("--scenes", nargs="*", default=[])
     ap.add_argument("--positions", type=int, nargs="+", default=[12, 24, 48])
     ap.add_argument("--mesh-size", type=float, default=0.15)
@@ -47,17 +51,22 @@ def main(argv=None) -> int:
     if args.gap:
         fe_opts["gap"] = args.gap
     sim_opts = {"controller": args.controller} if args.controller else {}
-    from lifepredict.gears.surrogate_build import design_from_parts, shipped_card_path
+    from dataclasses import replace
+
+    from lifepredict.gears.surrogate_adaptive import holdout_design
+    from lifepredict.gears.surrogate_build import shipped_card_path
     from lifepredict.gears.surrogate_doe import case_of
 
     card = json.loads(shipped_card_path().read_text(encoding="utf-8"))
-    design = design_from_parts(card["provenance"]["holdout_parts"])
-    tol = card["provenance"]["build"]["tol"]
+    design = holdout_design(card, args.draw)
+    tol = card["adaptive"]["settings"]["tol"] if "adaptive" in card else card["provenance"]["build"]["tol"]
     print(f"{'case':>4} {'mesh':>8} {'z1/z2':>8} {'eps':>5} {'positions':>9} {'life tau':>10} {'vs finest %':>11} "
           f"{'roughness':>9} {'resolved':>8} {'wall s':>7}")
     runs = []
     for cid in args.cases:
         case = case_of(design.iloc[cid])
+        if args.frictionless:
+            case = replace(case, friction=0.0)
         runs.append((str(cid), *case.scene_and_stage(), case.kd, case.allowable_mm, case.module_mm))
     from pathlib import Path
 
@@ -72,7 +81,7 @@ def main(argv=None) -> int:
         rows = []
         for n in sorted(args.positions):
             t0 = time.perf_counter()
-            fw = cls(scene, st, n_positions=n, mesh_size=args.mesh_size, **fe_opts)
+            fw = cls(scene, st, n_positions=n, mesh_size=args.mesh_size, friction=st.friction, **fe_opts)
             h = simulate_fe_wear(scene, st, kd, allow, tol=tol, model=fw, **sim_opts)
             wall = time.perf_counter() - t0
             tau = kd * st.load_n_mm * st.meshes_per_input_rev1 * h.life_revolutions / m
