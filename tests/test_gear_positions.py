@@ -4,9 +4,9 @@ A pair's load steps where a neighbour enters or leaves the path. Over one base p
 sees ceil(eps) pairs on [0, f p_b) and floor(eps) pairs on [f p_b, p_b), with f the fraction of the
 contact ratio eps. A zone without an FE sample took its neighbours' load. On a blind held-out design,
 internal z 65/145 with eps = 1.96, the single-contact zone is 0.04 p_b wide. It was read at 0.6 of the
-load it carries, and the FE life came out +48 % long: -32 % against the fast model. With a position in
-that zone, the lives at 12, 24 and 48 positions agree within 0.1 % (docs/fe_wear.md, "Zones narrower
-than the position spacing").
+load it carries, and the FE life came out 46 % long (frictionless; -32 % against the surrogate at its
+friction). With a position in that zone, the lives at 12, 24 and 48 positions agree to 5 digits
+(docs/fe_wear.md, "Zones narrower than the position spacing").
 """
 import math
 
@@ -34,15 +34,20 @@ def test_every_zone_of_constant_pair_count_holds_a_position(eps, n, start, pb):
     # the traverse of one pair: every position shifted by whole pitches, kept inside the path
     traverse = np.sort(np.concatenate([xi + k * pb for k in range(3)]))
     traverse = traverse[traverse <= end]
-    # the zones of the path, found on a fine grid by counting pairs (not from the layout's own rule)
+    # the zones of the path, found on a fine grid by counting pairs (not from the layout's own rule); a zone's
+    # true edges lie within one grid step outside its first and last grid point, so a sample of the zone is a
+    # traverse point within that step with the zone's own pair count (the next zone of the same count is a
+    # whole zone of the other count away)
     grid = np.linspace(start, end, 20001)[1:-1]
+    step = grid[1] - grid[0]
     count = _pairs_engaged(grid, start, end, pb)
+    at = _pairs_engaged(traverse, start, end, pb)
     edges = np.flatnonzero(np.diff(count)) + 1
     for zone in np.split(np.arange(grid.size), edges):
-        lo, hi = grid[zone[0]], grid[zone[-1]]
-        if hi - lo < 1e-3 * pb:     # a zone the grid itself cannot tell (width < 2 grid steps)
+        lo, hi, c = grid[zone[0]] - step, grid[zone[-1]] + step, count[zone[0]]
+        if hi - lo < 1e-3 * pb:     # a zone the grid itself cannot tell (a few grid steps wide)
             continue
-        assert np.any((traverse >= lo) & (traverse <= hi)), (lo, hi, count[zone[0]])
+        assert np.any((traverse >= lo) & (traverse <= hi) & (at == c)), (lo, hi, c)
 
 
 @pytest.mark.parametrize("eps", [1.3, 1.5, 1.9, 2.2, 2.5])
@@ -99,9 +104,10 @@ def test_fe_single_contact_zone_narrower_than_the_spacing_carries_the_whole_load
 @pytest.mark.slow
 def test_fe_life_of_that_design_converges_from_12_to_24_positions():
     """The converged finer run as the reference: 12 -> 24 positions within 1 % (the FE flank wear's
-    convergence target, N -> 2N at the default N). Measured: 866188 and 866209 revolutions (+0.002 %),
-    867140 at 48. With the evenly spaced 12 positions the life was 1.2807e6 revolutions, +48 %, and the load
-    roughness check passed it (0.041). Both runs without the adaptive refinement: one count each (~70 s)."""
+    convergence target, N -> 2N at the default N). Measured (benchmarks/bench_gear_fe_positions.py --draw
+    friction --frictionless --cases 104): tau 0.18622 at 12, 24 and 48 positions. With the evenly spaced 12
+    positions it was 0.27108, +46 %, and the load roughness check passed it (0.039). Both runs without the
+    adaptive refinement: one count each (~45 s)."""
     from lifepredict.gears.fe_wear import simulate_fe_wear
 
     case = _blind_internal_pair()
