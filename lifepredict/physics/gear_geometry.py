@@ -134,10 +134,9 @@ def mesh_positions_mm(xi_start_mm: float, xi_end_mm: float, base_pitch_mm: float
     Over one base pitch from xi_A the reference pair sees ceil(eps) pairs on [0, f p_b) and floor(eps) on
     [f p_b, p_b) (eps the contact ratio, f its fraction): every zone of the path between two changes of the pair
     count (xi_A + k p_b, xi_E - k p_b) is one of these two shifted by whole pitches, and holds the positions of
-    its copy. A copy narrower than the spacing
-    can hold none: its zone would then have no FE sample and take the load of its neighbours, whose pair count
-    differs (a single-contact zone of 0.04 p_b at eps = 1.96 read at half its load). The position nearest to
-    such a copy moves to its middle. A copy narrower than ``ZONE_MIN_PITCH`` p_b is the round-off of a whole
+    its copy. A copy narrower than the spacing can hold none: its zone would then have no FE sample and take
+    the load of its neighbours, whose pair count differs (a single-contact zone of 0.04 p_b at eps = 1.96 read
+    at 0.6 of its load). The position nearest to such a copy moves to its middle. A copy narrower than ``ZONE_MIN_PITCH`` p_b is the round-off of a whole
     contact ratio, not a zone: a position there would sit on a path end (a tooth tip edge)."""
     u = (np.arange(n) + 0.5) / n
     eps = (xi_end_mm - xi_start_mm) / base_pitch_mm
