@@ -57,20 +57,20 @@ def test_the_end_refinement_stops_when_two_lives_agree_and_fails_at_the_maximum(
     # lives by positions: 12 -> 24 moves 10 %, 24 -> 48 moves 1 %: converged at 48
     lives = {24: 1.10, 48: 1.111}
     steps = []
-    h, ok = _converge_end(_fake(12, 1.0), steps, lambda n: _fake(n, lives[n]), SimpleNamespace(name="s"), None)
+    h, ok = _converge_end(_fake(12, 1.0), steps, lambda n: _fake(n, lives[n]), SimpleNamespace(name="s"), None, "why")
     assert ok is True and h.n_positions == 48 and [s[0] for s in steps] == [12, 24]
     # 12 -> 24 within the tolerance: one doubling
     steps = []
     h, ok = _converge_end(_fake(12, 1.0), steps, lambda n: _fake(n, 1.0 + 0.5 * END_TOL),
-                          SimpleNamespace(name="s"), None)
+                          SimpleNamespace(name="s"), None, "why")
     assert ok is True and h.n_positions == 24 and len(steps) == 1
     # the case of the docstring: +16 % and +13 %: not converged at the maximum 48
     lives = {24: 1.16, 48: 1.16 * 1.13}
-    h, ok = _converge_end(_fake(12, 1.0), [], lambda n: _fake(n, lives[n]), SimpleNamespace(name="s"), None)
+    h, ok = _converge_end(_fake(12, 1.0), [], lambda n: _fake(n, lives[n]), SimpleNamespace(name="s"), None, "why")
     assert ok is False and h.n_positions == 48
     # two lives that agree but a finer load curve that alternates is no convergence
     h, ok = _converge_end(_fake(24, 1.0), [], lambda n: _fake(n, 1.0, roughness=0.5), SimpleNamespace(name="s"),
-                          None)
+                          None, "why")
     assert ok is False
 
 

@@ -49,15 +49,14 @@ from lifepredict.schema import FE_POSITIONS_DEFAULT, FE_POSITIONS_MAX
 
 def _load_curve(xi: np.ndarray, load: np.ndarray, geom):
     """P(xi) of the traversing pair from the FE samples: monotone cubic (PCHIP, C1) inside each zone of
-    constant pair count, split where a pair enters or leaves (xi_A + p_b, xi_E - p_b: the load really
-    steps there). Piecewise-linear interpolation was tried first: its slope breaks sit exactly at the
-    sample positions, so every FE solve then met a kink of the worn profile right at its contact point
-    (a Hertz approach is ~nm, the kink's slope change far larger), which made the worn pressure jump by
-    factors 2-5 from one position to the next."""
+    constant pair count, split where a pair enters or leaves (xi_A + k p_b, xi_E - k p_b,
+    ``gear_geometry.pair_count_cuts_mm``: the load really steps there). Piecewise-linear interpolation was
+    tried first: its slope breaks sit exactly at the sample positions, so every FE solve then met a kink of
+    the worn profile right at its contact point (a Hertz approach is ~nm, the kink's slope change far
+    larger), which made the worn pressure jump by factors 2-5 from one position to the next."""
     from scipy.interpolate import PchipInterpolator
 
-    pb = geom.base_pitch_mm
-    cuts = np.sort(np.array([geom.xi_start_mm, geom.xi_end_mm - pb, geom.xi_start_mm + pb, geom.xi_end_mm]))
+    cuts = gg.pair_count_cuts_mm(geom.xi_start_mm, geom.xi_end_mm, geom.base_pitch_mm)
     pieces = []
     for a, b in zip(cuts[:-1], cuts[1:]):
         sel = (xi > a) & (xi < b)
@@ -105,10 +104,13 @@ class FEFlankWearHistory(WearHistory):
     #: adaptive positions (``simulate_fe_wear(adaptive=True)``): the coarser runs this one refined, as
     #: (positions, life revolutions, load roughness), coarsest first; empty when the first run was resolved
     refinement: tuple = ()
-    #: the path-end check of the adaptive positions (``end_limited``): None when the deepest wear at life lies
-    #: between the FE samples (or no check ran); True when it lies beyond them and the life changed by at most
-    #: ``END_TOL`` at twice the positions; False when it still changed more at ``FE_POSITIONS_MAX``
+    #: the doubling check of the adaptive positions (``doubling_reason``: the deepest wear beyond the FE
+    #: samples at a path end, or a contact ratio above 2): None when no reason applied (or no check ran); True
+    #: when the life changed by at most ``END_TOL`` at twice the positions; False when it still changed more at
+    #: ``FE_POSITIONS_MAX``
     end_converged: bool | None = None
+    #: why the doubling check ran (``doubling_reason``); "" when it did not
+    doubling_reason: str = ""
 
     @property
     def resolved(self) -> bool:
@@ -119,7 +121,9 @@ class FEFlankWearHistory(WearHistory):
         out = {"positions": self.n_positions, "load_roughness": float(self.load_roughness),
                "roughness_limit": ROUGHNESS_LIMIT, "resolved": self.resolved}
         if self.end_converged is not None:
-            out["deepest_wear_beyond_positions"] = True
+            if PATH_END_REASON in self.doubling_reason:
+                out["deepest_wear_beyond_positions"] = True
+            out["doubling_reason"] = self.doubling_reason
             out["end_converged"] = bool(self.end_converged)
             out["end_tolerance"] = END_TOL
         if self.refinement:
@@ -128,9 +132,30 @@ class FEFlankWearHistory(WearHistory):
         return out
 
 
-#: life change from N to 2N positions within which a run whose deepest wear lies beyond its outermost FE
-#: sample (``end_limited``) counts as converged: 4x the converged runs' largest change (0.5 %, docs/fe_wear.md)
+#: life change from N to 2N positions within which a run the doubling check applies to (``doubling_reason``)
+#: counts as converged: 4x the converged runs' largest change (0.5 %, docs/fe_wear.md)
 END_TOL = 0.02
+PATH_END_REASON = "the deepest wear lies beyond the outermost FE position, at a path end"
+
+
+def doubling_reason(h: "FEFlankWearHistory") -> str:
+    """Why a history that passes the roughness check must still show its life unchanged at twice the positions
+    ("" when nothing says so):
+
+    * its deepest wear lies beyond its outermost FE sample (``end_limited``);
+    * the pair count changes more than twice along the path (contact ratio above 2). The load then steps at
+      xi_A + 2 p_b and xi_E - 2 p_b too, and a zone of three pairs is as narrow as the fraction of the contact
+      ratio: with 12 positions it holds one sample, and the zone of two pairs beside it is extrapolated over
+      most of a spacing next to the path end, where the worn load varies most (internal 39/288 at contact ratio
+      2.047, friction 0.31: tau 0.535 at 12 positions, 0.883 at 24 and 48; docs/fe_wear.md, "Contact ratios
+      above 2"). The roughness check does not see it (0.096)."""
+    why = [PATH_END_REASON] if end_limited(h) else []
+    g = h.fe.geom
+    cuts = gg.pair_count_cuts_mm(g.xi_start_mm, g.xi_end_mm, g.base_pitch_mm)
+    if cuts.size > 4:
+        why.append(f"the pair count changes {cuts.size - 2} times along the path (contact ratio "
+                   f"{(g.xi_end_mm - g.xi_start_mm) / g.base_pitch_mm:.3f} > 2)")
+    return "; ".join(why)
 
 
 def end_limited(h: "FEFlankWearHistory") -> bool:
@@ -162,8 +187,7 @@ def load_roughness(xi: np.ndarray, load: np.ndarray, geom) -> float:
     mesh 4: -9.5 % from 12 to 24 positions, -4.5 % from 24 to 48). Finer positions do not cure it:
     the shift stays, the spacing shrinks (external mesh 18: roughness 0.010 at 12, 0.23 at 24
     positions, life -1.8 %)."""
-    pb = geom.base_pitch_mm
-    cuts = np.sort(np.array([geom.xi_start_mm, geom.xi_end_mm - pb, geom.xi_start_mm + pb, geom.xi_end_mm]))
+    cuts = gg.pair_count_cuts_mm(geom.xi_start_mm, geom.xi_end_mm, geom.base_pitch_mm)
     out = 0.0
     for a, b in zip(cuts[:-1], cuts[1:]):
         p = np.asarray(load, dtype=float)[(xi > a) & (xi < b)]
@@ -427,9 +451,9 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
 
     * A history that fails the resolution check (``load_roughness`` > ``ROUGHNESS_LIMIT``) is run again at
       twice the positions (up to ``FE_POSITIONS_MAX``) until it passes.
-    * A resolved history whose deepest wear lies beyond its outermost FE sample (``end_limited``) is run
-      again at twice the positions until two runs' lives agree within ``END_TOL`` (``end_converged``);
-      still apart at ``FE_POSITIONS_MAX``: not resolved.
+    * A resolved history whose deepest wear lies beyond its outermost FE sample, or on a path of contact
+      ratio above 2 (``doubling_reason``), is run again at twice the positions until two runs' lives agree
+      within ``END_TOL`` (``end_converged``); still apart at ``FE_POSITIONS_MAX``: not resolved.
 
     The finest run is returned, with the coarser ones in ``refinement`` (report.json
     ``fe_resolution.refined_from``) and the life change in a warning. ``adaptive=False`` or a given
@@ -449,9 +473,9 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
                      f"{2 * h.n_positions}")
         n, h = 2 * h.n_positions, None     # release the coarser position models before the finer ones are built
         h = run(n)
-    end = None
-    if h.resolved and end_limited(h):
-        h, end = _converge_end(h, steps, run, stage, progress)
+    end, why = None, (doubling_reason(h) if h.resolved else "")
+    if why:
+        h, end = _converge_end(h, steps, run, stage, progress, why)
     if not steps:
         return h
     n0, life0, _ = steps[-1]
@@ -459,23 +483,22 @@ def simulate_fe_wear(scene, stage, kd: float, allowable_mm: float, tol: float = 
     resolved = h.resolved and end is not False
     note = (f"FE wear {stage.name}: adaptive positions: refined {' -> '.join(str(n) for n, *_ in steps)} -> "
             f"{h.n_positions} positions (life {change:+.1f} % against {n0}"
-            + ("; the deepest wear lies beyond the outermost FE position, at a path end" if end is not None else "")
+            + (f"; {why}" if end is not None else "")
             + "); " + ("resolved" if resolved else f"still not resolved at the maximum {FE_POSITIONS_MAX}; the start "
                        "count is --positions N (report) or [fe] positions = N (scene TOML)"))
     return FEFlankWearHistory(h.kd, h.allowable_mm, h.grids, h.revolutions, h.h1, h.h2, h.life_revolutions, h.first,
                               h.last, h.n_rejected, h.warnings + [note], fe=h.fe, passes=h.passes,
                               load_roughness=h.load_roughness, n_positions=h.n_positions, refinement=tuple(steps),
-                              end_converged=end)
+                              end_converged=end, doubling_reason=why)
 
 
-def _converge_end(h, steps, run, stage, progress):
-    """Double the positions of an end-limited history (``end_limited``) until two lives agree within
+def _converge_end(h, steps, run, stage, progress, why):
+    """Double the positions of a history with a ``doubling_reason`` (``why``) until two lives agree within
     ``END_TOL``; (finest history, converged?). Appends the coarser runs to ``steps``."""
     while 2 * h.n_positions <= FE_POSITIONS_MAX:
         steps.append((h.n_positions, h.life_revolutions, h.load_roughness))
         if progress:
-            progress(f"FE wear {stage.name}: deepest wear beyond the outermost of {h.n_positions} positions, "
-                     f"refining to {2 * h.n_positions}")
+            progress(f"FE wear {stage.name}: {why}: refining {h.n_positions} to {2 * h.n_positions} positions")
         life0, n = h.life_revolutions, 2 * h.n_positions
         h = None
         h = run(n)

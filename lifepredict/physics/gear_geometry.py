@@ -127,13 +127,27 @@ def contact_end_xi_mm(ra1_mm: float, rb1_mm: float) -> float:
 ZONE_MIN_PITCH = 1e-6
 
 
+def pair_count_cuts_mm(xi_start_mm: float, xi_end_mm: float, base_pitch_mm: float) -> np.ndarray:
+    """Traverse positions of one pair where the number of engaged pairs changes, with the path ends, sorted.
+
+    While the pair's contact is at xi, the pair k pitches ahead is at xi + k p_b and the one behind at
+    xi - k p_b: a neighbour enters at xi_A + k p_b and leaves at xi_E - k p_b, for every k >= 1 inside the path
+    (k = 1 only below a contact ratio of 2; 1 and 2 up to 3). Between two cuts the count is constant. A cut
+    within ``ZONE_MIN_PITCH`` p_b of a path end is the round-off of a whole contact ratio, not a zone."""
+    pb = base_pitch_mm
+    k = np.arange(1, int(math.floor((xi_end_mm - xi_start_mm) / pb)) + 1)
+    inner = np.concatenate([xi_start_mm + k * pb, xi_end_mm - k * pb])
+    keep = (inner > xi_start_mm + ZONE_MIN_PITCH * pb) & (inner < xi_end_mm - ZONE_MIN_PITCH * pb)
+    return np.unique(np.concatenate([[xi_start_mm, xi_end_mm], inner[keep]]))
+
+
 def mesh_positions_mm(xi_start_mm: float, xi_end_mm: float, base_pitch_mm: float, n: int) -> np.ndarray:
     """``n`` mesh positions over one base pitch, at xi_A + (j + 1/2) p_b / n, with every zone of constant pair
     count sampled.
 
     Over one base pitch from xi_A the reference pair sees ceil(eps) pairs on [0, f p_b) and floor(eps) on
     [f p_b, p_b) (eps the contact ratio, f its fraction): every zone of the path between two changes of the pair
-    count (xi_A + k p_b, xi_E - k p_b) is one of these two shifted by whole pitches, and holds the positions of
+    count (``pair_count_cuts_mm``) is one of these two shifted by whole pitches, and holds the positions of
     its copy. A copy narrower than the spacing can hold none: its zone would then have no FE sample and take
     the load of its neighbours, whose pair count differs (a single-contact zone of 0.04 p_b at eps = 1.96 read
     at 0.6 of its load). The position nearest to such a copy moves to its middle. A copy narrower than ``ZONE_MIN_PITCH`` p_b is the round-off of a whole
