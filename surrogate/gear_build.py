@@ -52,7 +52,7 @@ def failed_summary(tables: dict) -> dict:
 
 def unresolved_summary(limit: float, resolved: dict, unresolved: dict) -> dict:
     """The FE runs not resolved in mesh positions (load roughness above ``limit``, or the life still moving at
-    a path end: ``end_converged`` False) per sweep name, and per mesh kind how many of the finished runs (all
+    a path end or above a contact ratio of 2: ``end_converged`` False) per sweep name, and per mesh kind how many of the finished runs (all
     sweeps) were not resolved.
     ``resolved`` / ``unresolved``: sweep name -> rows (``lifepredict.gears.surrogate_model.resolved_runs``)."""
     finished = pd.concat([*resolved.values(), *unresolved.values()]).drop_duplicates("case_hash")

@@ -282,7 +282,8 @@ def history_rows(case: GearCase, stage, hist) -> pd.DataFrame:
     out["life_tau"] = case.kd * stage.load_n_mm * n1 * hist.life_revolutions / m
     # FE resolution in mesh positions (fe_wear.load_roughness; NaN on the Winkler path)
     out["load_roughness"] = float(getattr(hist, "load_roughness", np.nan))
-    # the path-end check (fe_wear.end_limited): 1 converged, 0 not converged at the most positions, NaN not needed
+    # the doubling check (fe_wear.doubling_reason: a path end, a contact ratio above 2): 1 converged, 0 not
+    # converged at the most positions, NaN not needed
     end = getattr(hist, "end_converged", None)
     out["end_converged"] = np.nan if end is None else float(end)
     return out

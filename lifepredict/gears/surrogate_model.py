@@ -37,8 +37,9 @@ def resolved_runs(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     mesh positions (``fe_wear.load_roughness`` above ``fe_wear.ROUGHNESS_LIMIT``) is no reference: its
     wear is deposited away from its FE contact, and its life may move with the number of positions
     (by < 2 % to ~10 % per doubling in docs/fe_wear.md; the check cannot tell which), so it is neither
-    trained on nor used to score the model. Nor is a run whose deepest wear lies beyond its outermost FE
-    position and whose life still moved by more than ``fe_wear.END_TOL`` from 24 to 48 positions
+    trained on nor used to score the model. Nor is a run that had to show its life unchanged at twice the
+    positions (``fe_wear.doubling_reason``: its deepest wear beyond its outermost FE position, or a contact
+    ratio above 2) and whose life still moved by more than ``fe_wear.END_TOL`` from 24 to 48 positions
     (``end_converged`` 0). Runs without the columns (Winkler) count as resolved."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
 
