@@ -9,6 +9,7 @@ from the pitch point and the path ends).
 """
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -113,6 +114,8 @@ def test_adaptive_positions_refine_until_resolved(monkeypatch):
     import lifepredict.gears.fe_wear as few
 
     calls = []
+    # the path the doubling check reads (fe_wear.doubling_reason): contact ratio 1.5, so only roughness refines
+    fe = SimpleNamespace(geom=SimpleNamespace(xi_start_mm=0.0, xi_end_mm=1.5, base_pitch_mm=1.0))
 
     def fake(scene, stage, kd, allowable_mm, tol, max_jumps, progress, model, controller, **options):
         n = options.get("n_positions", 12)
@@ -120,7 +123,7 @@ def test_adaptive_positions_refine_until_resolved(monkeypatch):
         grids = (None, None)
         z = np.zeros((2, 3))
         return few.FEFlankWearHistory(kd, allowable_mm, grids, np.array([0.0, 1.0]), z, z, 1000.0 * (1 + 12 / n),
-                                      None, None, 0, [], fe=None, passes=[], load_roughness=0.7 * 12 / n,
+                                      None, None, 0, [], fe=fe, passes=[], load_roughness=0.7 * 12 / n,
                                       n_positions=n)
 
     monkeypatch.setattr(few, "_simulate_fe_wear", fake)
