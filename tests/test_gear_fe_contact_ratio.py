@@ -54,6 +54,9 @@ def test_the_cuts_lie_where_the_pair_count_changes_and_only_there(start, pb, eps
 def test_at_or_below_2_the_cuts_are_the_two_the_fe_used_before_as_the_same_floats(start, pb, eps):
     end = start + eps * pb
     before = np.sort(np.array([start, end - pb, start + pb, end]))
+    # exact, on any install: both sides are the same IEEE-754 additions (k * pb with k = 1 is pb exactly) and a
+    # sort; no library routine with build-dependent rounding. Exactness is the claim: the FE cache reuses the
+    # runs at or below 2 because their cuts are these very floats.
     assert np.array_equal(gg.pair_count_cuts_mm(start, end, pb), before)
 
 
