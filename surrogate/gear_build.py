@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from lifepredict.lazy import LazyModule
+from surrogate.gear_doe import regime_label
 from surrogate.gear_model import GearWearSurrogate, finished_runs
 
 pd = LazyModule("pandas")  # imported on first use: a prediction from a loaded model needs none
@@ -100,7 +101,7 @@ def holdout_by_regime(hold: pd.DataFrame) -> list[dict]:
                          "decade": decade, "materials": np.where(hold["two_materials"].astype(bool), 2, 1)})
     out = []
     for (mesh, dec, mat), idx in keys.groupby(["mesh", "decade", "materials"], sort=True).groups.items():
-        out.append({"regime": f"{mesh}, wear/load 1e{dec}..1e{dec + 1}, {mat} material{'s' if mat == 2 else ''}",
+        out.append({"regime": regime_label((str(mesh), int(dec), int(mat))),
                     "mesh": str(mesh), "wear_over_load_decade": [10.0 ** dec, 10.0 ** (dec + 1)],
                     "materials": int(mat), **holdout_summary(hold.loc[idx])})
     return out

@@ -58,6 +58,28 @@ def group_values(groups):
     return groups.to_dict() if hasattr(groups, "to_dict") else groups
 
 
+def two_materials(groups) -> bool:
+    """A stage of two materials: gear 2's modulus or Poisson ratio over gear 1's differs from 1 by more than
+    round-off (1e-9; a draw of one material gives exactly 1)."""
+    g = group_values(groups)
+    return bool(abs(float(g["e_ratio"]) - 1.0) > 1e-9 or abs(float(g["nu_ratio"]) - 1.0) > 1e-9)
+
+
+def regime_of(groups) -> tuple:
+    """(mesh, decade k of the allowable wear over the load group, materials): the regime of a stage in which a
+    gear surrogate's card scores its held-out runs (issue 22: 10^k .. 10^(k+1) load groups, one or two
+    materials, external or internal)."""
+    g = group_values(groups)
+    wol = float(g["wear_group"]) / float(g["load_group"])
+    return ("internal" if g["internal"] else "external", int(math.floor(math.log10(wol))),
+            2 if two_materials(g) else 1)
+
+
+def regime_label(r: tuple) -> str:
+    """The card's name of a regime ``(mesh, decade, materials)`` (``regime_of``)."""
+    return f"{r[0]}, wear/load 1e{r[1]}..1e{r[1] + 1}, {r[2]} material{'s' * (r[2] == 2)}"
+
+
 @dataclass(frozen=True)
 class GearDesignSpace:
     """Ranges of the dimensionless gear groups (module doc). ``load_group`` and ``wear_group``

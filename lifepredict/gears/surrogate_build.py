@@ -21,6 +21,7 @@ from lifepredict.lazy import LazyModule
 from lifepredict.versions import library_versions
 from lifepredict.gears.surrogate_doe import GearDesignSpace, run_sweep, valid_design
 from lifepredict.gears.surrogate_model import GearWearSurrogate, add_descriptors, curve_points, resolved_runs
+from surrogate.gear_doe import two_materials
 # the plumbing that needs no gear scenes lives in the surrogate layer; re-exported here, its old home
 from surrogate.gear_build import (GearBuild, failed_summary, holdout_summary, model_card,  # noqa: F401
                                   run_life, save_build, unresolved_summary, winkler_linearity)
@@ -73,7 +74,7 @@ def versus_fe(model: GearWearSurrogate, scene, stage, fe_life_tau: float) -> dic
             # the regime of the case (card ``holdout.by_regime``): mesh kind, allowable wear over the load group
             # (allowable / (P'/Ec)), one or two materials
             "internal": bool(groups.internal), "wear_over_load": float(groups.wear_group / groups.load_group),
-            "two_materials": bool(groups.e_ratio != 1.0 or groups.nu_ratio != 1.0)}
+            "two_materials": two_materials(groups)}
 
 
 def holdout_check(model: GearWearSurrogate, fe_table: pd.DataFrame) -> pd.DataFrame:

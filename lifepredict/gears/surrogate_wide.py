@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from lifepredict.errors import InputError
-from surrogate.gear_doe import GearDesignSpace
+from surrogate.gear_doe import GearDesignSpace, regime_label, regime_of  # noqa: F401 (re-exported)
 
 
 @dataclass(frozen=True)
@@ -120,19 +120,6 @@ def groups_of_draw(row):
     q = n if bool(row["internal"]) else 1.0 / n
     st = replace(st, meshes_per_input_rev2=q * st.meshes_per_input_rev1 * st.gear1.teeth / st.gear2.teeth)
     return stage_groups(scene, st), None
-
-
-def regime_of(groups) -> tuple:
-    """(mesh, decade of the allowable wear over the load group, materials): the card's regime of a stage
-    (``surrogate.gear_build.holdout_by_regime``)."""
-    wol = float(groups.wear_group) / float(groups.load_group)
-    two = abs(groups.e_ratio - 1.0) > 1e-9 or abs(groups.nu_ratio - 1.0) > 1e-9
-    return ("internal" if groups.internal else "external", int(math.floor(math.log10(wol))), 2 if two else 1)
-
-
-def regime_label(r: tuple) -> str:
-    """The card's name of a regime ``(mesh, decade, materials)`` (``regime_of``)."""
-    return f"{r[0]}, wear/load 1e{r[1]}..1e{r[1] + 1}, {r[2]} material{'s' * (r[2] == 2)}"
 
 
 def physical_holdout(space: GearDesignSpace, per_regime: int, seed: int, physical: PhysicalSpace = PhysicalSpace(),
