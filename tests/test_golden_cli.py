@@ -18,7 +18,9 @@ the demo's life +0.88 %, and what it sets as before); demo.json and report_direc
 (the scene's 0.5) entered the pairs' normal loads through the torque balance (issue 22, theory §8.4.1: the
 demo's life -14.2 %, as the FE's at mu 0.5; the friction note's words; the unworn p_max, the criterion and the
 stages' wear with it); demo.json when the shipped model was rebuilt on FE runs whose positions sample every zone
-of constant pair count (issue 22: the demo's life -0.59 %, the model's band, and what the life sets as before).
+of constant pair count (issue 22: the demo's life -0.59 %, the model's band, and what the life sets as before);
+demo.json when each surrogate stage got its model card's held-out figures in its regime (``held_out``, issue 22;
+every number unchanged, the demo's regimes meet every target so no warning is added).
 
 Numbers must agree to 1e-9 relative (the algorithms did not change; the tolerance only
 absorbs BLAS summation order); strings, keys and list lengths exactly. Wall-clock timings and

@@ -118,6 +118,18 @@ def load_gear_model(path=None):
     return _MODEL_CACHE[key]
 
 
+def model_card_of(model, model_path=None) -> dict | None:
+    """The card of ``model`` (``gears.surrogate_card``): the one beside its file ``model_path``, the shipped card
+    for the shipped model, else None (a model object with no file: nothing says how it scored)."""
+    from lifepredict.gears.surrogate_card import card_path_of, read_card
+
+    if model_path is not None:
+        return read_card(card_path_of(model_path))
+    from lifepredict.gears.surrogate_build import shipped_card_path, shipped_model_path
+
+    return read_card(shipped_card_path()) if model is _MODEL_CACHE.get(shipped_model_path()) else None
+
+
 def gear_model_or_reason(path=None):
     """(model, None), or (None, why there is no gear surrogate) for a report or a sweep to fall back on. A
     user's model file (``path``) that is missing or broken is an error (InputError), not a fallback."""
@@ -290,8 +302,13 @@ def _adaptive_words(rounds: int) -> str:
 
 def _with_surrogate(res, stages, calibration, model, model_path=None):
     """``res`` with the gear surrogate's record (``surrogate``) and warnings."""
+    from lifepredict.gears.surrogate_card import held_out_warning, stage_held_out
+    from lifepredict.gears.surrogate_doe import stage_groups
+
     lim = next(sr for sr in stages if sr.stage.name == res.limiting.stage)
     lo, hi = lim.history.life_band_revolutions
+    card = model_card_of(model, model_path)
+    held = {sr.stage.name: stage_held_out(card, stage_groups(res.scene, sr.stage)) for sr in stages}
     kq = res.kd_quantiles
     # fitted attributes of models built before they were recorded (surrogate.persist loads those too)
     prov = getattr(model, "provenance_", {}) or {}
@@ -309,7 +326,9 @@ def _with_surrogate(res, stages, calibration, model, model_path=None):
         "stages": {sr.stage.name: {"life_cycles_at_kd": sr.history.life_revolutions,
                                    "band_cycles_at_kd": list(sr.history.life_band_revolutions),
                                    "limiting_flank": sr.stage.flank1 if sr.history.limiting_flank == 1
-                                   else sr.stage.flank2} for sr in stages},
+                                   else sr.stage.flank2,
+                                   # the card's held-out figures in the stage's regime (gears.surrogate_card)
+                                   "held_out": held[sr.stage.name]} for sr in stages},
         "holdout": prov.get("holdout"),
         **_law_record(stages, calibration),
         "not_computed": "worn-profile mesh pass (worn pressures, the worn state of the window check); flank "
@@ -324,6 +343,7 @@ def _with_surrogate(res, stages, calibration, model, model_path=None):
             "the fit: their FE life moved with the position count, by up to ~20 % per doubling, where the worn "
             "contact moved along the flank by more than the position spacing or the deepest wear sat at a path "
             "end, docs/fe_wear.md): this life is less certain than its band")
+    warnings += [w for w in (held_out_warning(name, rec) for name, rec in held.items()) if w]
     from lifepredict.gears.fe import tooth_mesh_refusal
 
     for sr in stages:

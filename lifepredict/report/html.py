@@ -321,7 +321,35 @@ def _surrogate_card(sur: dict) -> str:
             + _table(["stage", "life at kD [cycles]", "band low", "band high", "limiting flank"], rows)
             + f"<p class='note'>Trained on {esc(sur['trained_on'])} (theory §8.11); band: "
               f"{fmt(sur['band_sigma'])} x {scale} GP standard deviations.{held} Not computed "
-              f"on this path: {esc(sur['not_computed'])}.</p>" + _law_note(sur.get("kd_law")) + "</div>")
+              f"on this path: {esc(sur['not_computed'])}.</p>" + _held_out_table(sur["stages"])
+            + _law_note(sur.get("kd_law")) + "</div>")
+
+
+#: the page's name of each held-out draw of a model card (``gears.surrogate_card``)
+HELD_OUT_DRAWS = {"stop": "read by the stop rule", "reported": "read by no rule",
+                  "friction": "with friction, read by no rule", "held-out": "held-out"}
+
+
+def _held_out_table(stages: dict) -> str:
+    """Per stage, the model card's held-out figures in the stage's regime, draw by draw
+    (``gears.surrogate_card.stage_held_out``), with the targets each draw missed."""
+    rows = []
+    for name, st in stages.items():
+        rec = st.get("held_out") or {}
+        for d in rec.get("draws", []):
+            seed = f" (seed {d['seed']})" if d.get("seed") is not None else ""
+            rows.append([esc(name), esc(rec["regime"]), esc(HELD_OUT_DRAWS.get(d["draw"], d["draw"]) + seed),
+                         str(d["n_runs"]),
+                         pct(d["median_abs_life_error"]), pct(d["max_abs_life_error"]), pct(d["coverage"]),
+                         esc("; ".join(d["misses"])) if d["misses"] else "met"])
+    if not rows:
+        return ""
+    t = next(st["held_out"]["targets"] for st in stages.values() if (st.get("held_out") or {}).get("draws"))
+    return ("<p class='note'>Held-out converged FE runs the model never saw, in the regime of each stage "
+            f"(targets: median &le; {pct(t['median_abs_life_error'])}, max &le; {pct(t['max_abs_life_error'])}, "
+            f"band coverage &ge; {pct(t['coverage'])}):</p>"
+            + _table(["stage", "regime", "draw", "runs", "median error", "max error", "band covers", "targets"],
+                     rows))
 
 
 def _law_note(law) -> str:
