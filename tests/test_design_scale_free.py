@@ -94,6 +94,10 @@ def _assert_rows_equal_report(rows, designs, cal, model):
         assert row.limiting_velocity_mm_s == pytest.approx(w.limiting_point.velocity_mm_s[0], rel=RTOL)
         lo = res.surrogate["life_band_cycles"]["p10_lo"]
         assert row.life_cycles_band_lo == pytest.approx(lo, rel=RTOL)
+        # the limiting stage's regime and the card's draws that missed a target there, as report records them
+        held = res.surrogate["stages"][lim.stage]["held_out"]
+        assert held["card"] and row.surrogate_regime == held["regime"]
+        assert row.surrogate_regime_misses == sum(bool(d["misses"]) for d in held["draws"])
 
 
 def test_scaled_pass_is_the_fresh_pass_at_another_module():

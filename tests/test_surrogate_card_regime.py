@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from lifepredict.calibration.window import OperatingWindow, WearCalibration
-from lifepredict.gears.geometry import load_scene
+from lifepredict.gears.geometry import load_scene, scene_from_dict
 from lifepredict.gears.surrogate_adaptive import holdout_design
 from lifepredict.gears.surrogate_build import shipped_card_path, shipped_model_path
 from lifepredict.gears.surrogate_card import held_out_warning, regime_scores, stage_held_out
@@ -142,3 +142,30 @@ def test_a_model_file_without_its_card_says_there_is_none(tmp_path):
     shutil.copy(shipped_card_path(), model_file.with_suffix(".json"))    # the card beside it: the figures again
     res = predict_life_surrogate(worst, CAL, model=load_gear_model(model_file), force=True, model_path=model_file)
     assert res.surrogate["stages"][worst.stages[0].name]["held_out"]["card"] is True
+
+
+def test_a_design_sweep_row_carries_its_regime_and_the_cards_misses_there():
+    """``design`` on the shipped model: the blind draws' worst design and the shipped planetary, each row with
+    its limiting stage's regime and the count of the card's draws that missed a target there, as report's
+    record of the same design gives them (the sweep's batched path against ``predict_life_surrogate``)."""
+    from lifepredict.design.model import Design
+    from lifepredict.design.spec import content_hash
+    from lifepredict.design.surrogate_model import SurrogateLifeModel
+    from lifepredict.design.sweep import read_base
+
+    worst_case = max(DRAWS[1:], key=lambda d: max(abs(c["error"]) for c in d[1]))
+    case = max(worst_case[1], key=lambda c: abs(c["error"]))
+    worst = case_of(holdout_design(CARD, worst_case[2]).iloc[case["case_id"]]).scene_dict()
+    bases = [worst, read_base(PLANETARY)]
+    rows = SurrogateLifeModel(CAL).predict([Design({}, s, content_hash(s)) for s in bases])
+    expected = []
+    for row, base in zip(rows, bases):
+        scene = scene_from_dict(base)
+        res = predict_life_surrogate(scene, CAL, force=True)
+        held = res.surrogate["stages"][res.limiting.stage]["held_out"]
+        assert row.method == "surrogate" and row.surrogate_regime == held["regime"]
+        expected.append(sum(misses(recomputed(cases, held["regime"]), CARD["adaptive"]["targets"])
+                            for _, cases, _ in DRAWS))
+        assert row.surrogate_regime_misses == expected[-1]
+    assert expected[0] >= 1 or all(not misses(recomputed(c, case_regime(x)), CARD["adaptive"]["targets"])
+                                   for _, c, _ in DRAWS for x in c)

@@ -30,8 +30,8 @@ if TYPE_CHECKING:
 class DesignRow:
     """One design's result, what every ``LifeModel`` returns (built complete by the model; amended with
     ``dataclasses.replace``). The field names are the columns of designs.csv / designs.parquet and of
-    design.json (a contract); ``to_dict`` is the row as those columns. ``life_cycles_band_lo/hi`` and
-    ``surrogate_outside`` are the gear surrogate's (None from the other models)."""
+    design.json (a contract); ``to_dict`` is the row as those columns. ``life_cycles_band_lo/hi``,
+    ``surrogate_outside`` and ``surrogate_regime(_misses)`` are the gear surrogate's (None from the other models)."""
 
     design_id: str
     valid: bool
@@ -60,6 +60,10 @@ class DesignRow:
     life_cycles_band_lo: float | None = None
     life_cycles_band_hi: float | None = None
     surrogate_outside: str | None = None
+    #: the limiting stage's regime in the gear surrogate's card (``surrogate.gear_doe.regime_label``) and how
+    #: many of the card's held-out draws missed a target there (``gears.surrogate_card``; None: no card)
+    surrogate_regime: str | None = None
+    surrogate_regime_misses: int | None = None
 
     def to_dict(self) -> dict:
         """The row as its columns (``ROW_KEYS``, in order)."""

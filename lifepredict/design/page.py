@@ -320,6 +320,10 @@ def _recommended(payload: dict, keys: list[str]) -> str:
     if band.get("lo") is not None:
         rows.insert(-2, [f"gear surrogate band of life {best['quantile'].upper()} [rev]",
                          f"{_fmt(band['lo'])} .. {_fmt(band['hi'])}"])
+    if best.get("surrogate_regime_misses"):
+        rows.insert(-2, ["gear surrogate's held-out score in its regime",
+                         f"{best['surrogate_regime']}: {best['surrogate_regime_misses']} of the card's draws missed a "
+                         "target there (check it with report --fe)"])
     if best.get("surrogate_outside"):
         rows.insert(-2, ["outside the gear surrogate's envelope", best["surrogate_outside"]])
     from lifepredict.report.html import kv_table

@@ -59,12 +59,47 @@ def _load_model(model):
 
 def band_columns(res, calibration, quantile: str) -> dict:
     """The model band of a surrogate life at ``quantile`` (report's ``surrogate.life_band_cycles_at_kd``
-    turned to that quantile's kD), and an empty ``surrogate_outside``: the ``DesignRow`` fields the gear
+    turned to that quantile's kD), an empty ``surrogate_outside`` and the limiting stage's regime with the
+    card's misses there (report's ``surrogate.stages[NAME].held_out``): the ``DesignRow`` fields the gear
     surrogate adds to its rows (``dataclasses.replace``)."""
     lo, hi = res.surrogate["life_band_cycles_at_kd"]
+    held = res.surrogate["stages"][res.limiting.stage]["held_out"]
     return {"life_cycles_band_lo": life_quantiles(lo, calibration.kd, res.kd_quantiles)[quantile],
             "life_cycles_band_hi": life_quantiles(hi, calibration.kd, res.kd_quantiles)[quantile],
-            "surrogate_outside": ""}
+            "surrogate_outside": "", "surrogate_regime": held["regime"],
+            "surrogate_regime_misses": sum(bool(d["misses"]) for d in held["draws"]) if held["card"] else None}
+
+
+def regime_warnings(df) -> list[str]:
+    """design.json ``warnings``: the designs (rows of ``df``) whose limiting stage lies in a regime where a
+    held-out draw of the gear surrogate's card missed a target (``surrogate_regime_misses`` > 0)."""
+    if "surrogate_regime_misses" not in df.columns:
+        return []
+    missed = df[df["surrogate_regime_misses"].fillna(0).astype(float) > 0]
+    if not len(missed):
+        return []
+    regimes = ", ".join(sorted(missed["surrogate_regime"].astype(str).unique()))
+    return [f"{len(missed)} designs lie in a regime where a held-out draw of the gear surrogate's card missed a "
+            f"target ({regimes}): their lives can lie outside their band by more than it says; `report --fe` on "
+            "such a design runs the FE (surrogate_regime, surrogate_regime_misses in designs.csv)"]
+
+
+def regime_misses(model) -> dict | None:
+    """{regime label: how many of the card's held-out draws missed a target there} of the sweep's model
+    (``gears.surrogate_card``; ``model`` as ``_load_model`` takes it); None when it has no card."""
+    from lifepredict.gears.surrogate_card import regime_scores
+    from lifepredict.gears.surrogate_life import model_card_of
+
+    loaded, _ = _load_model(model)
+    if loaded is None:
+        return None
+    card = model_card_of(loaded, model if isinstance(model, (str, Path)) else None)
+    if card is None:
+        return None
+    labels = {r["regime"] for draw in (card.get("holdout"), card.get("friction_holdout"),
+                                       (card.get("adaptive") or {}).get("stop_holdout")) if draw
+              for r in draw.get("by_regime") or []}
+    return {label: sum(bool(s.misses) for s in regime_scores(card, label)) for label in labels}
 
 
 def surrogate_row(design_id: str, scene, ref: ReferenceGeometry, model, calibration, quantile: str = "p10") -> DesignRow:
@@ -144,6 +179,10 @@ class SurrogateLifeModel(_SurrogateSettings):
             outside.update({idx[j]: why for j, why in chunk_outside.items()})
             for k in stats:
                 stats[k] += chunk_stats[k]
+        misses = regime_misses(self.model)
+        rows = [r if r is None or r.surrogate_regime is None else
+                replace(r, surrogate_regime_misses=None if misses is None else misses.get(r.surrogate_regime, 0))
+                for r in rows]
         fb_stats = {}
         if outside:
             idx = list(outside)

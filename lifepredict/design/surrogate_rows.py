@@ -31,6 +31,7 @@ import numpy as np
 
 from lifepredict.design.model import DesignRow, stage_volume_mm3
 from lifepredict.physics.kd_band import kd_quantiles, life_quantiles
+from surrogate.gear_doe import regime_label, regime_of
 
 
 def stage_descriptors(ref) -> list[tuple[dict, dict]]:
@@ -84,8 +85,8 @@ def surrogate_rows(items, model, calibration, quantile: str = "p10") -> list[Des
     law = kd_law_of(calibration)
     law_refs = {gkey: _law_reference(ref, law) for _, _, ref, gkey, _ in items} if law else {}
     return [_row(design_id, scene, ref, [(tau[(n, s, 1)], tau[(n, s, 2)]) for s in range(len(scene.stages))],
-                 calibration, quantile, kq_cache, law, law_refs.get(gkey))
-            for n, (design_id, scene, ref, gkey, _) in enumerate(items)]
+                 calibration, quantile, kq_cache, law, law_refs.get(gkey), sg)
+            for n, (design_id, scene, ref, gkey, sg) in enumerate(items)]
 
 
 def _law_reference(ref, law) -> list[tuple]:
@@ -179,7 +180,7 @@ def _window(scene, ref, calibration, i_lim: int, j: int) -> dict:
 
 
 def _row(design_id: str, scene, ref, taus, calibration, quantile: str, kq_cache: dict, law=None,
-         law_ref=None) -> DesignRow:
+         law_ref=None, groups=None) -> DesignRow:
     cal = calibration
     rates = None
     if law is not None:
@@ -204,4 +205,6 @@ def _row(design_id: str, scene, ref, taus, calibration, quantile: str, kq_cache:
         limiting_p_final_mpa=w["p"][-1] if w["p"] else None, limiting_velocity_mm_s=w["v"][0] if w["v"] else None,
         volume_mm3=stage_volume_mm3(scene), method="surrogate", pressure_interp_error=0.0, share_interp_error=0.0,
         window_verdict="exact", life_cycles_band_lo=float(life_quantiles(band_lo, cal.kd, kq)[quantile]),
-        life_cycles_band_hi=float(life_quantiles(band_hi, cal.kd, kq)[quantile]), surrogate_outside="")
+        life_cycles_band_hi=float(life_quantiles(band_hi, cal.kd, kq)[quantile]), surrogate_outside="",
+        # the card's misses there are filled in by the caller, which holds the card (design.surrogate_model)
+        surrogate_regime=None if groups is None else regime_label(regime_of(groups[i_lim])))

@@ -25,7 +25,7 @@ from lifepredict.design.model import ROW_KEYS, Design, DesignRow, DirectLifeMode
 from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.design.requirements import feasible_order, recommend
 from lifepredict.design.runner import cap_jobs, check_dask_address
-from lifepredict.design.surrogate_model import SurrogateLifeModel
+from lifepredict.design.surrogate_model import SurrogateLifeModel, regime_warnings
 from lifepredict.versions import library_versions
 from lifepredict.design.spec import (OPERATING_KEYS, VaryAxis, apply_design, check_seed, check_sweep_size, design_id,
                                      design_points, parse_vary, requirement_axis, to_toml)
@@ -518,7 +518,7 @@ def _best_summary(designs, rows, best_idx: int, quantile: str) -> dict:
                          "position": r.limiting_position, "radius_mm": r.limiting_radius_mm},
             "method": r.method, "toml": "best_design.toml",
             "life_cycles_band": {"lo": r.life_cycles_band_lo, "hi": r.life_cycles_band_hi},
-            "surrogate_outside": r.surrogate_outside}
+            **{k: getattr(r, k) for k in ("surrogate_outside", "surrogate_regime", "surrogate_regime_misses")}}
 
 
 def _run_warnings(df, n_oow: int, stats: dict, axes, method: str) -> list[str]:
@@ -536,6 +536,7 @@ def _run_warnings(df, n_oow: int, stats: dict, axes, method: str) -> list[str]:
         warnings.append(f"{n_out} valid designs lie outside the gear surrogate's envelope: their lives come from the "
                         "scaled Winkler model, as report falls back to the direct simulation (method and "
                         "surrogate_outside in designs.csv)")
+    warnings += regime_warnings(df)
     if any(a.kind == "category" for a in axes):
         also = "; on the gear surrogate also the life, through Poisson's ratio" if method == "surrogate" else ""
         warnings.append(f"material changes the elastic constants (pressure, window{also}) only: every design uses "
