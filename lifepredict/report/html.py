@@ -326,8 +326,7 @@ def _surrogate_card(sur: dict) -> str:
 
 
 #: the page's name of each held-out draw of a model card (``gears.surrogate_card``)
-HELD_OUT_DRAWS = {"stop": "read by the stop rule", "reported": "read by no rule",
-                  "friction": "with friction, read by no rule", "held-out": "held-out"}
+HELD_OUT_DRAWS = {"stop": "stop rule's", "reported": "blind", "friction": "blind, friction", "held-out": "held-out"}
 
 
 def _held_out_table(stages: dict) -> str:
@@ -338,18 +337,17 @@ def _held_out_table(stages: dict) -> str:
         rec = st.get("held_out") or {}
         for d in rec.get("draws", []):
             seed = f" (seed {d['seed']})" if d.get("seed") is not None else ""
+            missed = ", ".join(m.split(" ")[0].replace("band", "coverage") for m in d["misses"])
             rows.append([esc(name), esc(rec["regime"]), esc(HELD_OUT_DRAWS.get(d["draw"], d["draw"]) + seed),
-                         str(d["n_runs"]),
-                         pct(d["median_abs_life_error"]), pct(d["max_abs_life_error"]), pct(d["coverage"]),
-                         esc("; ".join(d["misses"])) if d["misses"] else "met"])
+                         str(d["n_runs"]), pct(d["median_abs_life_error"]), pct(d["max_abs_life_error"]),
+                         pct(d["coverage"]), f"<b>{esc(missed)}</b>" if missed else "none"])
     if not rows:
         return ""
     t = next(st["held_out"]["targets"] for st in stages.values() if (st.get("held_out") or {}).get("draws"))
     return ("<p class='note'>Held-out converged FE runs the model never saw, in the regime of each stage "
             f"(targets: median &le; {pct(t['median_abs_life_error'])}, max &le; {pct(t['max_abs_life_error'])}, "
-            f"band coverage &ge; {pct(t['coverage'])}):</p>"
-            + _table(["stage", "regime", "draw", "runs", "median error", "max error", "band covers", "targets"],
-                     rows))
+            f"band coverage &ge; {pct(t['coverage'])}; blind: a draw no rule of the build read):</p>"
+            + _table(["stage", "regime", "draw", "runs", "median", "max", "covered", "missed"], rows))
 
 
 def _law_note(law) -> str:
