@@ -78,6 +78,10 @@ def test_load_sharing_matches_a_root_solve():
 
 
 def _planetary(**changes):
+    return scene_from_dict(_planetary_dict(**changes))
+
+
+def _planetary_dict(**changes):
     d = {"scene": {"kind": "planetary", "module_mm": 0.1, "pressure_angle_deg": 20.0, "face_width_mm": 0.5,
                    "allowable_wear_mm": 0.005},
          "operation": {"input_torque_n_mm": 0.5, "input_speed_rpm": 10000.0},
@@ -91,7 +95,7 @@ def _planetary(**changes):
         for k in keys:
             t = t[k]
         t[last] = value
-    return scene_from_dict(d)
+    return d
 
 
 def test_planetary_mesh_counts_and_loads():
@@ -121,6 +125,22 @@ def test_planetary_mesh_counts_and_loads():
 def test_invalid_scenes_name_the_parameter(changes, word):
     with pytest.raises(InputError, match=word):
         _planetary(**changes)
+
+
+def test_a_misnamed_gear_section_is_named_in_the_refusal():
+    """A pair scene with [gears.wheel] for [gears.gear] (and a planetary with [gears.annulus] for the ring):
+    the refusal says which sections it needs and which it got."""
+    pair = {"scene": {"kind": "pair", "module_mm": 0.1, "pressure_angle_deg": 20.0, "face_width_mm": 0.5,
+                      "allowable_wear_mm": 0.005},
+            "operation": {"input_torque_n_mm": 0.5, "input_speed_rpm": 10000.0},
+            "gears": {"pinion": {"teeth": 20, "material": "steel"}, "wheel": {"teeth": 40, "material": "steel"}}}
+    with pytest.raises(InputError, match=r"needs exactly \[gears.pinion\] and \[gears.gear\], got "
+                                         r"\[gears.pinion\], \[gears.wheel\]"):
+        scene_from_dict(pair)
+    d = _planetary_dict()
+    d["gears"]["annulus"] = d["gears"].pop("ring")
+    with pytest.raises(InputError, match=r"got \[gears.sun\], \[gears.planet\], \[gears.annulus\]"):
+        scene_from_dict(d)
 
 
 def test_contact_ratio_below_one_is_refused():

@@ -321,10 +321,15 @@ def _scene_terms(scene: dict, op: dict) -> _SceneTerms:
     return _SceneTerms(kind, m, alpha, b, h_allow, torque, rpm, hpd, mu, mu_std, stiff_override, omega_in)
 
 
+def _sections(gears: dict) -> str:
+    """The [gears.NAME] sections a scene gave, for a message that names what it got."""
+    return ", ".join(f"[gears.{k}]" for k in gears) or "no [gears.*] section"
+
+
 def _pair_stages(d: dict, gears: dict, t: _SceneTerms):
     """(gears, stages, planets, assumptions) of a pinion-gear pair (external or internal gear)."""
     if set(gears) != {"pinion", "gear"}:
-        raise InputError("a pair scene needs exactly [gears.pinion] and [gears.gear]")
+        raise InputError(f"a pair scene needs exactly [gears.pinion] and [gears.gear], got {_sections(gears)}")
     internal = bool(gears["gear"].get("internal", False)) if isinstance(gears["gear"], dict) else False
     gd = dict(gears["gear"])
     gd.pop("internal", None)
@@ -343,7 +348,8 @@ def _planetary_stages(d: dict, gears: dict, t: _SceneTerms):
     """(gears, stages, planets, assumptions) of a planetary stage: ring fixed, sun input, carrier
     output; the assembly checks (centre distances, (z_sun + z_ring)/N, neighbouring planets) first."""
     if set(gears) != {"sun", "planet", "ring"}:
-        raise InputError("a planetary scene needs exactly [gears.sun], [gears.planet] and [gears.ring]")
+        raise InputError("a planetary scene needs exactly [gears.sun], [gears.planet] and [gears.ring], got "
+                         f"{_sections(gears)}")
     plan = _section(d, "planetary")
     n = plan.get("planets")
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
