@@ -8,6 +8,10 @@ interleaved so that the box's load hits both alike; the shipped Si3N4 calibratio
 with --allow-material-mismatch: a timing, not a life to use). Prints
 min / median / max per scene and variant and the life each gave. Issue 22 target: the surrogate report
 <= 2 s for any design inside the model's envelope (issue 11's was 3 s).
+
+Run it with Python's bytecode cache on, as an install has it: where PYTHONDONTWRITEBYTECODE is set (some
+sandboxes do), every fresh process compiles the ~70 modules it imports again, +0.4 s a report here
+(`env -u PYTHONDONTWRITEBYTECODE python benchmarks/bench_report_surrogate.py`).
 """
 from __future__ import annotations
 
