@@ -1,4 +1,4 @@
-"""``lifepredict surrogate build|build-gear|predict``: train the wear surrogates, query one in milliseconds.
+"""``lifepredict surrogate build|build-gear|export-runs|predict``: train the wear surrogates, query one in milliseconds.
 
 build    runs the DOE sweep through a simulator (FE wear processor by default; GIWM twin
          with --simulator giwm), cached and resumable, optionally a GIWM low-fidelity sweep
@@ -8,6 +8,8 @@ build-gear  rebuilds the gear wear surrogate (the model behind ``report`` and ``
          per run in --work (resumable: a rerun runs only what is missing), in parallel locally
          (--jobs) or on a running Dask cluster (--dask-scheduler), fit, held-out check, model and
          card (its time and FE run counts) to --model.
+export-runs  a build's finished runs as one zip (``build-gear --runs-from`` resumes from it elsewhere;
+         lifepredict/cli/runs_cmd.py).
 predict  wear depth vs cycles for one operating point with its band; refuses points
          outside the training envelope or the kD calibration's pressure/velocity window
          unless --allow-extrapolation (then flagged in every output).
@@ -19,6 +21,7 @@ import math
 from lifepredict.errors import InputError
 from lifepredict.cli.common import (LineErrorParser, add_json_flag, add_material_args, check_flags, emit, guarded,
                                     log_line, material_from_args, progress)
+from lifepredict.cli.runs_cmd import add_runs_from, import_into_work, register_verbs
 
 #: DOE cases of one build: 10 000 FE cases are days of CPU; the GP fit is O(n^3) in the rows.
 MAX_CASES = 10_000
@@ -83,8 +86,8 @@ def _register_build_gear(verbs) -> None:
                                      "runs are cached in --work by content hash: a rerun runs only what is "
                                      "missing, an interrupted build resumes. docs/gear_surrogate.md.")
     b.add_argument("--work", default="gear-surrogate-work", metavar="DIR",
-                   help="FE/Winkler run cache (default ./gear-surrogate-work); benchmarks/out/gear_surrogate holds "
-                        "the shipped model's runs")
+                   help="FE/Winkler run cache (default ./gear-surrogate-work); `surrogate export-runs` packs it "
+                        "into one zip that --runs-from reads on another machine")
     b.add_argument("--model", default="gear-surrogate/gear_surrogate.skops", metavar="PATH",
                    help="model file to write, its card beside it (.json); lifepredict/data/gear_surrogate.skops "
                         "replaces the shipped one (default gear-surrogate/gear_surrogate.skops)")
@@ -135,8 +138,10 @@ def _register_build_gear(verbs) -> None:
     b.add_argument("--shrinkage", choices=("loo", "none"), default="loo",
                    help="--adaptive: weight the FE correction by what predicts the left-out runs best (loo, the "
                         "default: 0 switches it off where it does not carry over) or apply it in full (none)")
+    add_runs_from(b)
     add_json_flag(b)
     b.set_defaults(func=guarded(_build_gear))
+    register_verbs(verbs)
 
 
 def _seeds(text, flag: str):
@@ -217,6 +222,7 @@ def _build_gear(args) -> int:
     if args.adaptive:
         return _build_gear_adaptive(args, build, backend, on_case)
     with output_lock(args.work, "--work"):
+        import_into_work(args)
         b, path = rebuild(args.work, args.model, n_jobs=args.jobs, backend=backend, dask_address=args.dask_scheduler,
                           on_case=on_case, named_scenes=tuple(args.named),
                           command=_build_gear_command(args), **build)
@@ -294,6 +300,7 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
                  f" coverage {100 * ho['coverage']:.0f} % ({info['wall_s']:.0f} s)")
 
     with output_lock(args.work, "--work"):
+        import_into_work(args)
         b, path = rebuild_adaptive(args.work, args.model, n_jobs=args.jobs, backend=backend,
                                    dask_address=args.dask_scheduler, on_case=on_case, on_round=on_round,
                                    command=_build_gear_command(args), **options)

@@ -1,0 +1,109 @@
+"""Finished runs carried between machines (``surrogate.run_archive``, ``surrogate export-runs``,
+``build-gear --runs-from``): an imported run is the very file the sweep wrote (bytes compared), a run the
+work directory has is kept, a build resumed from an archive runs nothing the archive holds, and an
+archive with a name outside SWEEP/cases/KEY.parquet is refused before anything is written."""
+from __future__ import annotations
+
+import json
+import zipfile
+
+import pandas as pd
+import pytest
+
+from lifepredict.cli import main
+from lifepredict.errors import InputError
+from surrogate.run_archive import export_runs, import_runs, run_files
+
+
+def _work(root, runs: dict):
+    """A work directory of parquet runs {relative name: frame}."""
+    for name, frame in runs.items():
+        p = root / name
+        p.parent.mkdir(parents=True, exist_ok=True)
+        frame.to_parquet(p, index=False)
+    return root
+
+
+RUNS = {"fe/cases/" + "ab" * 10 + ".parquet": pd.DataFrame({"tau": [0.0, 0.1, 0.2], "wear": [0.0, 0.01, 0.02]}),
+        "fe/cases/" + "cd" * 10 + ".parquet": pd.DataFrame({"state": [-1], "failed": ["InputError: x"]}),
+        "winkler/cases/" + "ef" * 10 + ".parquet": pd.DataFrame({"tau": [0.0, 1.0], "wear": [0.0, 0.05]})}
+
+
+def test_an_imported_run_is_the_file_the_sweep_wrote(tmp_path):
+    src = _work(tmp_path / "a", RUNS)
+    (src / "fe" / "model.json").write_text("{}")         # not a run: not exported
+    assert export_runs(src, tmp_path / "runs.zip") == 3
+    dst = tmp_path / "b"
+    assert import_runs(tmp_path / "runs.zip", dst) == (3, 0)
+    assert [p.relative_to(dst).as_posix() for p in run_files(dst)] == sorted(RUNS)
+    for name in RUNS:
+        assert (dst / name).read_bytes() == (src / name).read_bytes()
+    assert import_runs(tmp_path / "runs.zip", dst) == (0, 3)   # a second import writes nothing
+
+
+def test_a_run_the_work_directory_has_is_kept(tmp_path):
+    src = _work(tmp_path / "a", RUNS)
+    export_runs(src, tmp_path / "runs.zip")
+    name = next(iter(RUNS))
+    mine = pd.DataFrame({"tau": [9.0]})
+    dst = _work(tmp_path / "b", {name: mine})
+    before = (dst / name).read_bytes()
+    assert import_runs(tmp_path / "runs.zip", dst) == (2, 1)
+    assert (dst / name).read_bytes() == before
+
+
+@pytest.mark.parametrize("member", ["../outside.parquet", "fe/cases/../../x.parquet", "fe/cases/NOTHEX.parquet",
+                                    "/abs/cases/" + "ab" * 10 + ".parquet", "fe/model.json"])
+def test_an_archive_with_a_foreign_name_is_refused_whole(tmp_path, member):
+    bad = tmp_path / "bad.zip"
+    with zipfile.ZipFile(bad, "w") as z:
+        z.writestr("fe/cases/" + "ab" * 10 + ".parquet", b"x")
+        z.writestr(member, b"y")
+    with pytest.raises(InputError, match="refused, nothing written"):
+        import_runs(bad, tmp_path / "w")
+    assert not (tmp_path / "w").exists() and not (tmp_path / "outside.parquet").exists()
+
+
+def test_not_an_archive_is_one_line(tmp_path):
+    (tmp_path / "x.zip").write_text("not a zip")
+    with pytest.raises(InputError, match="not a zip file"):
+        import_runs(tmp_path / "x.zip", tmp_path / "w")
+    with pytest.raises(InputError, match="no such file"):
+        import_runs(tmp_path / "missing.zip", tmp_path / "w")
+    with pytest.raises(InputError, match="no finished runs"):
+        export_runs(tmp_path / "empty", tmp_path / "e.zip")
+
+
+def test_a_sweep_resumed_from_an_archive_runs_nothing_it_holds(tmp_path, monkeypatch):
+    """Three Winkler runs of the gear surrogate's sweep (``surrogate_doe.run_sweep``, the runner build-gear
+    uses for FE and Winkler alike), exported; the same sweep in an empty work directory after the import runs
+    no simulation (counted) and returns the same table."""
+    import lifepredict.gears.surrogate_doe as doe
+    from lifepredict.gears.surrogate_build import MICRO_GEAR_SPACE
+
+    design, _ = doe.valid_design(MICRO_GEAR_SPACE, 3, seed=5)
+    first = doe.run_sweep(tmp_path / "w1" / "winkler", design, "winkler")
+    assert export_runs(tmp_path / "w1", tmp_path / "r.zip") == 3
+    assert import_runs(tmp_path / "r.zip", tmp_path / "w2") == (3, 0)
+    calls = {"n": 0}
+    real = doe.simulate
+
+    def counted(*a, **k):
+        calls["n"] += 1
+        return real(*a, **k)
+
+    monkeypatch.setattr(doe, "simulate", counted)
+    again = doe.run_sweep(tmp_path / "w2" / "winkler", design, "winkler")
+    assert calls["n"] == 0
+    pd.testing.assert_frame_equal(again, first)
+
+
+def test_export_runs_command(tmp_path, capsys):
+    """``surrogate export-runs`` writes the archive ``build-gear --runs-from`` reads, and says how many runs."""
+    _work(tmp_path / "w", RUNS)
+    assert main(["surrogate", "export-runs", "--work", str(tmp_path / "w"), "--out", str(tmp_path / "r.zip"),
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == {"archive": str(tmp_path / "r.zip"), "runs": 3}
+    with zipfile.ZipFile(tmp_path / "r.zip") as z:
+        assert sorted(z.namelist()) == sorted(RUNS)
+    assert main(["surrogate", "export-runs", "--work", str(tmp_path / "none"), "--out", str(tmp_path / "e.zip")]) == 2
