@@ -139,9 +139,11 @@ def test_a_model_file_without_its_card_says_there_is_none(tmp_path):
     rec = res.surrogate["stages"][worst.stages[0].name]["held_out"]
     assert rec["card"] is False and rec["draws"] == []
     assert not any("in its regime" in w for w in res.warnings)
+    assert sum(w.startswith(f"no model card beside {model_file}") for w in res.warnings) == 1
     shutil.copy(shipped_card_path(), model_file.with_suffix(".json"))    # the card beside it: the figures again
     res = predict_life_surrogate(worst, CAL, model=load_gear_model(model_file), force=True, model_path=model_file)
     assert res.surrogate["stages"][worst.stages[0].name]["held_out"]["card"] is True
+    assert not any(w.startswith("no model card") for w in res.warnings)
 
 
 def test_a_design_sweep_row_carries_its_regime_and_the_cards_misses_there():

@@ -344,6 +344,9 @@ def _with_surrogate(res, stages, calibration, model, model_path=None):
             "contact moved along the flank by more than the position spacing or the deepest wear sat at a path "
             "end, docs/fe_wear.md): this life is less certain than its band")
     warnings += [w for w in (held_out_warning(name, rec) for name, rec in held.items()) if w]
+    if card is None and model_path is not None:
+        warnings.append(f"no model card beside {model_path} ({Path(model_path).with_suffix('.json').name}, written by "
+                        "`surrogate build-gear`): how this model scored on held-out FE runs is unknown")
     from lifepredict.gears.fe import tooth_mesh_refusal
 
     for sr in stages:
