@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 import lifepredict.gears.wear as wear
+from spies import count_calls
 from lifepredict.design.geometry_cache import compute_reference, scale_free_key, scaled_pass
 from lifepredict.design.model import Design
 from lifepredict.design.spec import apply_design, content_hash
@@ -64,15 +65,7 @@ def _designs(base, points):
 @pytest.fixture
 def passes(monkeypatch):
     """Counts calls of gears.wear.mesh_pass (every caller imports it from the module at call time)."""
-    count = {"n": 0}
-    real = wear.mesh_pass
-
-    def spy(*a, **k):
-        count["n"] += 1
-        return real(*a, **k)
-
-    monkeypatch.setattr(wear, "mesh_pass", spy)
-    return count
+    return count_calls(monkeypatch, wear, "mesh_pass")
 
 
 def _assert_rows_equal_report(rows, designs, cal, model):

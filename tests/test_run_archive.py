@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 
 from lifepredict.cli import main
+from spies import count_calls
 from lifepredict.errors import InputError
 from surrogate.run_archive import export_runs, import_runs, run_files
 
@@ -85,14 +86,7 @@ def test_a_sweep_resumed_from_an_archive_runs_nothing_it_holds(tmp_path, monkeyp
     first = doe.run_sweep(tmp_path / "w1" / "winkler", design, "winkler")
     assert export_runs(tmp_path / "w1", tmp_path / "r.zip") == 3
     assert import_runs(tmp_path / "r.zip", tmp_path / "w2") == (3, 0)
-    calls = {"n": 0}
-    real = doe.simulate
-
-    def counted(*a, **k):
-        calls["n"] += 1
-        return real(*a, **k)
-
-    monkeypatch.setattr(doe, "simulate", counted)
+    calls = count_calls(monkeypatch, doe, "simulate")
     again = doe.run_sweep(tmp_path / "w2" / "winkler", design, "winkler")
     assert calls["n"] == 0
     pd.testing.assert_frame_equal(again, first)
