@@ -86,20 +86,14 @@ def regime_warnings(df) -> list[str]:
 
 def regime_misses(model) -> dict | None:
     """{regime label: how many of the card's held-out draws missed a target there} of the sweep's model
-    (``gears.surrogate_card``; ``model`` as ``_load_model`` takes it); None when it has no card."""
-    from lifepredict.gears.surrogate_card import regime_scores
+    (``model`` as ``_load_model`` takes it: None the shipped one, a file, a fitted model;
+    ``gears.surrogate_card.misses_by_regime``); None when it has no card."""
+    from lifepredict.gears.surrogate_card import misses_by_regime
     from lifepredict.gears.surrogate_life import model_card_of
 
-    loaded, _ = _load_model(model)
-    if loaded is None:
-        return None
-    card = model_card_of(loaded, model if isinstance(model, (str, Path)) else None)
-    if card is None:
-        return None
-    labels = {r["regime"] for draw in (card.get("holdout"), card.get("friction_holdout"),
-                                       (card.get("adaptive") or {}).get("stop_holdout")) if draw
-              for r in draw.get("by_regime") or []}
-    return {label: sum(bool(s.misses) for s in regime_scores(card, label)) for label in labels}
+    path = model if isinstance(model, (str, Path)) else None
+    card = model_card_of(None if path is not None else model, path)
+    return None if card is None else misses_by_regime(card)
 
 
 def surrogate_row(design_id: str, scene, ref: ReferenceGeometry, model, calibration, quantile: str = "p10") -> DesignRow:

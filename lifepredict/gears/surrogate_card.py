@@ -107,6 +107,12 @@ def regime_scores(card: dict, label: str) -> tuple[RegimeScore, ...]:
     return tuple(out)
 
 
+def misses_by_regime(card: dict) -> dict:
+    """{regime label: how many of the card's draws missed a target there}, over every regime a draw scored."""
+    labels = {row["regime"] for _, _, rows in _draws(card) for row in rows if "regime" in row}
+    return {label: sum(bool(s.misses) for s in regime_scores(card, label)) for label in labels}
+
+
 def stage_held_out(card: dict | None, groups) -> dict:
     """The held-out record of a stage (its ``surrogate_doe.stage_groups``) on the model of ``card``:
     its regime, the card's figures there per draw, the targets. ``card`` None: the record says there was none."""

@@ -118,16 +118,18 @@ def load_gear_model(path=None):
     return _MODEL_CACHE[key]
 
 
-def model_card_of(model, model_path=None) -> dict | None:
-    """The card of ``model`` (``gears.surrogate_card``): the one beside its file ``model_path``, the shipped card
-    for the shipped model, else None (a model object with no file: nothing says how it scored)."""
+def model_card_of(model=None, model_path=None) -> dict | None:
+    """The card of a gear surrogate (``gears.surrogate_card``): the one beside its file ``model_path``; the
+    shipped card for the shipped model (``model`` None or the loaded shipped one; nothing is loaded to tell);
+    else None (a model object with no file: nothing says how it scored)."""
     from lifepredict.gears.surrogate_card import card_path_of, read_card
 
     if model_path is not None:
         return read_card(card_path_of(model_path))
     from lifepredict.gears.surrogate_build import shipped_card_path, shipped_model_path
 
-    return read_card(shipped_card_path()) if model is _MODEL_CACHE.get(shipped_model_path()) else None
+    shipped = model is None or model is _MODEL_CACHE.get(shipped_model_path())
+    return read_card(shipped_card_path()) if shipped else None
 
 
 def gear_model_or_reason(path=None):
