@@ -171,3 +171,18 @@ def test_a_design_sweep_row_carries_its_regime_and_the_cards_misses_there():
         assert row.surrogate_regime_misses == expected[-1]
     assert expected[0] >= 1 or all(not misses(recomputed(c, case_regime(x)), CARD["adaptive"]["targets"])
                                    for _, c, _ in DRAWS for x in c)
+
+
+def test_a_card_is_parsed_once_per_content(tmp_path):
+    """``read_card`` keys its parse by the card's bytes: the same file gives the same parse, a changed file its
+    new content at once, a file that is not JSON none."""
+    from lifepredict.gears.surrogate_card import read_card
+
+    p = tmp_path / "m.json"
+    p.write_text(json.dumps({"holdout": {"by_regime": []}, "n": 1}))
+    first = read_card(p)
+    assert first["n"] == 1 and read_card(p) is first
+    p.write_text(json.dumps({"holdout": {"by_regime": []}, "n": 2}))
+    assert read_card(p)["n"] == 2
+    p.write_text("not json")
+    assert read_card(p) is None and read_card(tmp_path / "missing.json") is None

@@ -17,6 +17,7 @@ recomputed, so the record says what the build measured, for whichever card the m
 """
 from __future__ import annotations
 
+import hashlib
 import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -47,13 +48,26 @@ def card_path_of(model_path) -> Path:
     return Path(model_path).with_suffix(".json")
 
 
+#: parsed cards by the sha256 of their bytes (a card is read on every surrogate life: parsing its 0.3 MB
+#: was 15 ms of a 55 ms life on the shipped planetary; the bytes are read and hashed every time, ~1 ms)
+_CARDS: dict = {}
+
+
 def read_card(path) -> dict | None:
-    """The card at ``path``; None when there is none (a model file copied without it) or it is not a card."""
+    """The card at ``path`` (parsed once per content; read-only: shared by every caller); None when there is
+    none (a model file copied without it) or it is not a card."""
     try:
-        card = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        raw = Path(path).read_bytes()
+    except OSError:
         return None
-    return card if isinstance(card, dict) else None
+    key = hashlib.sha256(raw).hexdigest()
+    if key not in _CARDS:
+        try:
+            card = json.loads(raw.decode("utf-8"))
+        except ValueError:
+            return None
+        _CARDS[key] = card if isinstance(card, dict) else None
+    return _CARDS[key]
 
 
 def _draws(card: dict) -> list[tuple[str, int | None, list]]:
