@@ -64,8 +64,10 @@ def test_a_stage_regime_is_the_regime_its_held_out_case_was_scored_in():
 
 
 def test_the_figures_are_those_of_the_cards_cases():
-    """Median and max of |error| and the coverage per regime equal the card's cases recomputed (1e-12: the same
-    floats through numpy's and pandas' median)."""
+    """Median and max of |error| and the coverage per regime equal the card's cases recomputed. Both sides read
+    the same stored floats (the card's JSON, not a computation of any library here): the max is one of them,
+    the median of 10 the mean of the two middle ones, the coverage k / n, the same IEEE operations whichever
+    numpy or pandas does them; 1e-12 only leaves room for a median taken another way (a different summation)."""
     seen = 0
     for draw, cases, _ in DRAWS:
         for label in sorted({case_regime(c) for c in cases}):

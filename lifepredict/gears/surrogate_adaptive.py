@@ -31,15 +31,13 @@ import pandas as pd
 from lifepredict.versions import library_versions
 from surrogate.dataset import code_version
 from surrogate.gear_adaptive import widest_batch
-
-#: the held-out targets of issue 22, per regime
-TARGETS = {"median_abs_life_error": 0.03, "max_abs_life_error": 0.10, "coverage": 0.90}
+# the held-out targets of issue 22 live with the card that reports them (re-exported here, their old home)
+from lifepredict.gears.surrogate_card import TARGETS, missed_targets  # noqa: F401
 
 
 def regime_meets(r: dict, min_runs: int, targets=TARGETS) -> bool:
     """One regime's row of ``holdout_by_regime``: scored with >= ``min_runs`` held-out runs and inside the targets."""
-    return (r["n"] >= min_runs and r["median_abs_life_error"] <= targets["median_abs_life_error"]
-            and r["max_abs_life_error"] <= targets["max_abs_life_error"] and r["coverage"] >= targets["coverage"])
+    return r["n"] >= min_runs and not missed_targets(r, targets)
 
 
 def regimes_meet(by_regime: list[dict], n_regimes: int, min_runs: int, targets=TARGETS) -> bool:

@@ -24,6 +24,9 @@ from pathlib import Path
 
 from surrogate.gear_doe import regime_label, regime_of
 
+#: the held-out targets of issue 22, per regime (what a build aims at and writes into its card)
+TARGETS = {"median_abs_life_error": 0.03, "max_abs_life_error": 0.10, "coverage": 0.90}
+
 #: how the warning names each draw of a card
 DRAW_WORDS = {"stop": "the draw its stop rule read", "reported": "a draw no rule read",
               "friction": "a draw with tooth friction", "held-out": "the held-out draw"}
@@ -90,20 +93,19 @@ def _draws(card: dict) -> list[tuple[str, int | None, list]]:
 def targets_of(card: dict) -> dict:
     """The held-out targets the card's build aimed at (``adaptive.targets``), else issue 22's."""
     targets = (card.get("adaptive") or {}).get("targets")
-    if targets:
-        return dict(targets)
-    from lifepredict.gears.surrogate_adaptive import TARGETS
-
-    return dict(TARGETS)
+    return dict(targets) if targets else dict(TARGETS)
 
 
-def _misses(row: dict, targets: dict) -> tuple[str, ...]:
+def missed_targets(row: dict, targets: dict) -> tuple[str, ...]:
+    """The targets a regime's row of ``holdout_by_regime`` misses, each in words ("max 21.2 % > 10 %"); empty
+    when it meets them all (the stop rule's test too, ``surrogate_adaptive.regime_meets``). A figure that is
+    not a number misses its target."""
     out = []
-    if row["median_abs_life_error"] > targets["median_abs_life_error"]:
+    if not row["median_abs_life_error"] <= targets["median_abs_life_error"]:
         out.append(f"median {100 * row['median_abs_life_error']:.1f} % > {100 * targets['median_abs_life_error']:g} %")
-    if row["max_abs_life_error"] > targets["max_abs_life_error"]:
+    if not row["max_abs_life_error"] <= targets["max_abs_life_error"]:
         out.append(f"max {100 * row['max_abs_life_error']:.1f} % > {100 * targets['max_abs_life_error']:g} %")
-    if row["coverage"] < targets["coverage"]:
+    if not row["coverage"] >= targets["coverage"]:
         out.append(f"band coverage {100 * row['coverage']:.0f} % < {100 * targets['coverage']:g} %")
     return tuple(out)
 
@@ -117,7 +119,7 @@ def regime_scores(card: dict, label: str) -> tuple[RegimeScore, ...]:
             if row.get("regime") == label:
                 out.append(RegimeScore(draw, None if seed is None else int(seed), int(row["n"]),
                                        float(row["median_abs_life_error"]), float(row["max_abs_life_error"]),
-                                       float(row["coverage"]), _misses(row, targets)))
+                                       float(row["coverage"]), missed_targets(row, targets)))
     return tuple(out)
 
 

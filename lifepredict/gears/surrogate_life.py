@@ -259,7 +259,8 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
     from lifepredict.calibration.campaign import kd_law_of
 
     model = shipped_model() if model is None else model
-    reasons = envelope_reasons(scene, model)
+    groups = envelope_groups(scene)     # the envelope's and the held-out record's (``_with_surrogate``)
+    reasons = envelope_reasons(scene, model, groups)
     if reasons:
         raise OutsideEnvelope(reasons)
     law = kd_law_of(calibration)
@@ -278,9 +279,9 @@ def predict_life_surrogate(scene, calibration, model=None, force: bool = False, 
     except OutOfWindowError as exc:
         # refused: the computed life goes with the refusal, with what the surrogate said (REFUSED-marked)
         if getattr(exc, "result", None) is not None:
-            exc.result = _with_surrogate(exc.result, stages, calibration, model, model_path)
+            exc.result = _with_surrogate(exc.result, stages, calibration, model, model_path, groups)
         raise
-    return _with_surrogate(res, stages, calibration, model, model_path)
+    return _with_surrogate(res, stages, calibration, model, model_path, groups)
 
 
 def _law_record(stages, calibration) -> dict:
@@ -302,15 +303,15 @@ def _adaptive_words(rounds: int) -> str:
             "of runs where the band was widest")
 
 
-def _with_surrogate(res, stages, calibration, model, model_path=None):
-    """``res`` with the gear surrogate's record (``surrogate``) and warnings."""
+def _with_surrogate(res, stages, calibration, model, model_path, groups):
+    """``res`` with the gear surrogate's record (``surrogate``) and warnings (``groups``: the scene's
+    ``envelope_groups``, one per stage)."""
     from lifepredict.gears.surrogate_card import held_out_warning, stage_held_out
-    from lifepredict.gears.surrogate_doe import stage_groups
 
     lim = next(sr for sr in stages if sr.stage.name == res.limiting.stage)
     lo, hi = lim.history.life_band_revolutions
     card = model_card_of(model, model_path)
-    held = {sr.stage.name: stage_held_out(card, stage_groups(res.scene, sr.stage)) for sr in stages}
+    held = {sr.stage.name: stage_held_out(card, g) for sr, g in zip(stages, groups)}
     kq = res.kd_quantiles
     # fitted attributes of models built before they were recorded (surrogate.persist loads those too)
     prov = getattr(model, "provenance_", {}) or {}
