@@ -13,7 +13,8 @@ import pytest
 from lifepredict.cli import main
 from spies import count_calls
 from lifepredict.errors import InputError
-from surrogate.run_archive import export_runs, import_runs, run_files
+from lifepredict.versions import library_versions
+from surrogate.run_archive import MANIFEST, export_runs, import_runs, manifest_mismatch, read_manifest, run_files
 
 
 def _work(root, runs: dict):
@@ -97,7 +98,62 @@ def test_export_runs_command(tmp_path, capsys):
     _work(tmp_path / "w", RUNS)
     assert main(["surrogate", "export-runs", "--work", str(tmp_path / "w"), "--out", str(tmp_path / "r.zip"),
                  "--json"]) == 0
-    assert json.loads(capsys.readouterr().out) == {"archive": str(tmp_path / "r.zip"), "runs": 3}
+    from lifepredict.gears.surrogate_doe import fe_code_digest
+
+    assert json.loads(capsys.readouterr().out) == {"archive": str(tmp_path / "r.zip"), "runs": 3,
+                                                   "fe_code_digest": fe_code_digest()}
     with zipfile.ZipFile(tmp_path / "r.zip") as z:
-        assert sorted(z.namelist()) == sorted(RUNS)
+        assert sorted(z.namelist()) == sorted([*RUNS, MANIFEST])
+    manifest = read_manifest(tmp_path / "r.zip")
+    assert manifest["fe_code_digest"] == fe_code_digest() and manifest["runs"] == 3
+    assert manifest["versions"] == library_versions()
     assert main(["surrogate", "export-runs", "--work", str(tmp_path / "none"), "--out", str(tmp_path / "e.zip")]) == 2
+
+
+def test_the_manifest_travels_and_is_not_a_run(tmp_path):
+    src = _work(tmp_path / "a", RUNS)
+    export_runs(src, tmp_path / "runs.zip", manifest={"fe_code_digest": "d1", "versions": {"numpy": "2.4.6"}})
+    assert read_manifest(tmp_path / "runs.zip") == {"fe_code_digest": "d1", "versions": {"numpy": "2.4.6"}, "runs": 3}
+    assert import_runs(tmp_path / "runs.zip", tmp_path / "b") == (3, 0)      # the manifest is not written as a run
+    assert not (tmp_path / "b" / MANIFEST).exists()
+    export_runs(src, tmp_path / "bare.zip")
+    assert read_manifest(tmp_path / "bare.zip") is None
+
+
+def test_a_manifest_of_other_code_names_what_to_install():
+    """A run's key holds the FE code digest, and that digest holds the library versions
+    (``surrogate_doe.case_key``): an archive made with another numpy is not reused, and the line says which
+    numpy would reuse it; with the same versions it is the FE code that differs."""
+    here = {"fe_code_digest": "aaa", "versions": {"python": "3.11.7", "numpy": "2.5.0", "scipy": "1.17.1"}}
+    assert manifest_mismatch(None, here) is None
+    assert manifest_mismatch({**here}, here) is None
+    other = {"fe_code_digest": "bbb", "versions": {"python": "3.11.7", "numpy": "2.4.6", "scipy": "1.17.1"},
+             "provenance": {"git_commit": "0123456789abcdef"}}
+    line = manifest_mismatch(other, here)
+    assert "numpy 2.4.6 (here 2.5.0)" in line and "install numpy==2.4.6" in line and "scipy" not in line
+    assert "commit 0123456789ab" in line
+    same_libs = {**other, "versions": here["versions"]}
+    assert "made by other FE code" in manifest_mismatch(same_libs, here)
+    other_python = {**other, "versions": {**here["versions"], "python": "3.12.1"}}
+    assert "python 3.12.1 (here 3.11.7)" in manifest_mismatch(other_python, here)
+    assert "install" not in manifest_mismatch(other_python, here)      # a Python is not a pip pin
+
+
+def test_build_gear_runs_from_an_archive_of_other_code_warns(tmp_path, capsys):
+    """``build-gear --runs-from`` (``runs_cmd.import_into_work``, called before the build) with an archive whose
+    manifest names another FE code digest says its FE runs will not be reused; with this install's own
+    manifest it says nothing more than the count."""
+    from types import SimpleNamespace
+
+    from lifepredict.cli.runs_cmd import import_into_work
+    from lifepredict.gears.surrogate_doe import run_manifest
+
+    src = _work(tmp_path / "a", RUNS)
+    export_runs(src, tmp_path / "old.zip", manifest={"fe_code_digest": "not-this-code", "versions": {}})
+    import_into_work(SimpleNamespace(runs_from=str(tmp_path / "old.zip"), work=str(tmp_path / "w1")))
+    err = capsys.readouterr().err
+    assert "3 runs written from" in err and "warning: the archive's FE runs will not be reused here" in err
+    export_runs(src, tmp_path / "mine.zip", manifest=run_manifest())
+    import_into_work(SimpleNamespace(runs_from=str(tmp_path / "mine.zip"), work=str(tmp_path / "w2")))
+    err = capsys.readouterr().err
+    assert "3 runs written from" in err and "warning" not in err

@@ -2,9 +2,12 @@
 machines as one zip (``surrogate.run_archive``).
 
 export-runs  writes every finished run of a build's --work directory (FE and Winkler, one parquet each,
-             keyed by the content digest of its inputs and of the FE code) into one zip;
+             keyed by the content digest of its inputs and of the FE code) into one zip, with a
+             MANIFEST.json of the FE code digest and the library versions that made them;
 --runs-from  (build-gear) writes the runs of such a zip that --work lacks before the build starts, so the
-             build runs only the rest: a rebuild on a new machine resumes where the archive ends.
+             build runs only the rest: a rebuild on a new machine resumes where the archive ends. When the
+             archive's FE runs were made by other FE code or libraries it says so, naming the versions to
+             install for them to be reused.
 """
 from __future__ import annotations
 
@@ -31,15 +34,22 @@ def import_into_work(args) -> None:
     """``build-gear --runs-from``: the archive's runs that --work lacks, written before the build."""
     if getattr(args, "runs_from", None) is None:
         return
-    from surrogate.run_archive import import_runs
+    from lifepredict.gears.surrogate_doe import run_manifest
+    from surrogate.run_archive import import_runs, manifest_mismatch, read_manifest
 
     written, present = import_runs(args.runs_from, args.work)
     progress(f"surrogate build-gear: {written} runs written from {args.runs_from} ({present} already in {args.work})")
+    why = manifest_mismatch(read_manifest(args.runs_from), run_manifest())
+    if why:
+        progress(f"surrogate build-gear: warning: {why}")
 
 
 def _export(args) -> int:
+    from lifepredict.gears.surrogate_doe import run_manifest
     from surrogate.run_archive import export_runs
 
-    n = export_runs(args.work, args.out)
-    emit(args, {"archive": str(args.out), "runs": n}, f"{n} finished runs of {args.work} written to {args.out}")
+    manifest = run_manifest()
+    n = export_runs(args.work, args.out, manifest=manifest)
+    emit(args, {"archive": str(args.out), "runs": n, "fe_code_digest": manifest["fe_code_digest"]},
+         f"{n} finished runs of {args.work} written to {args.out} (FE code {manifest['fe_code_digest']})")
     return 0

@@ -332,14 +332,30 @@ def case_key(case: GearCase, method: str, tol: float) -> str:
                "kind": "gear-wear"}
     if method == "fe":
         payload["fe_rows"] = 3    # rows carry load_roughness and end_converged (the FE resolution checks)
-        # the FE flank wear code itself (deposit, jump controller, position models): a cached run made by
-        # other code is not reused (the package version "0.1.0" is never bumped)
-        from lifepredict.versions import source_digest
-
-        payload["code"] = source_digest("lifepredict/gears/fe_wear.py", "lifepredict/gears/fe_deposit.py",
-                                        "lifepredict/gears/fe_jump.py", "lifepredict/gears/fe_band.py", "fem",
-                                        "lifepredict/gears/fe.py", "lifepredict/physics/gear_geometry.py")
+        payload["code"] = fe_code_digest()
     return hashlib.sha256(json.dumps(payload, sort_keys=True, default=repr).encode()).hexdigest()[:20]
+
+
+#: the FE flank wear code (deposit, jump controller, position models, the FE package, the tooth geometry): a
+#: cached FE run made by other code is not reused (the package version "0.1.0" is never bumped)
+FE_CODE = ("lifepredict/gears/fe_wear.py", "lifepredict/gears/fe_deposit.py", "lifepredict/gears/fe_jump.py",
+           "lifepredict/gears/fe_band.py", "fem", "lifepredict/gears/fe.py", "lifepredict/physics/gear_geometry.py")
+
+
+def fe_code_digest() -> str:
+    """The digest an FE run's key holds (``case_key``): the ``FE_CODE`` sources and the library versions."""
+    from lifepredict.versions import source_digest
+
+    return source_digest(*FE_CODE)
+
+
+def run_manifest() -> dict:
+    """What a run archive (``surrogate.run_archive``) records of the code that made its runs: the FE code digest
+    of their keys, the library versions in it and the build's provenance (lifepredict version, git commit)."""
+    from lifepredict.versions import library_versions
+    from surrogate.dataset import build_provenance
+
+    return {"fe_code_digest": fe_code_digest(), "versions": library_versions(), "provenance": build_provenance()}
 
 
 def run_sweep(out_dir, design: pd.DataFrame, method: str, *, tol: float = 0.05, n_jobs: int = 1,
