@@ -152,8 +152,28 @@ def test_build_gear_runs_from_an_archive_of_other_code_warns(tmp_path, capsys):
     export_runs(src, tmp_path / "old.zip", manifest={"fe_code_digest": "not-this-code", "versions": {}})
     import_into_work(SimpleNamespace(runs_from=str(tmp_path / "old.zip"), work=str(tmp_path / "w1")))
     err = capsys.readouterr().err
-    assert "3 runs written from" in err and "warning: the archive's FE runs will not be reused here" in err
+    assert "3 runs written from" in err and "old.zip: the archive's FE runs will not be reused here" in err
     export_runs(src, tmp_path / "mine.zip", manifest=run_manifest())
-    import_into_work(SimpleNamespace(runs_from=str(tmp_path / "mine.zip"), work=str(tmp_path / "w2")))
+    import_into_work(SimpleNamespace(runs_from=[str(tmp_path / "mine.zip")], work=str(tmp_path / "w2")))
     err = capsys.readouterr().err
     assert "3 runs written from" in err and "warning" not in err
+
+
+def test_runs_from_several_archives(tmp_path, capsys):
+    """``--runs-from`` repeated: a build spread over sessions carries one archive per session, each with that
+    session's new runs; every archive's runs that --work lacks are written."""
+    names = sorted(RUNS)
+    _work(tmp_path / "s1", {n: RUNS[n] for n in names[:2]})
+    _work(tmp_path / "s2", {n: RUNS[n] for n in names[1:]})     # one run in both
+    export_runs(tmp_path / "s1", tmp_path / "p1.zip")
+    export_runs(tmp_path / "s2", tmp_path / "p2.zip")
+    from lifepredict.cli import build_parser
+    from lifepredict.cli.runs_cmd import import_into_work
+
+    args = build_parser().parse_args(["surrogate", "build-gear", "--work", str(tmp_path / "w"), "--model", "m.skops",
+                                      "--runs-from", str(tmp_path / "p1.zip"), "--runs-from", str(tmp_path / "p2.zip")])
+    assert args.runs_from == [str(tmp_path / "p1.zip"), str(tmp_path / "p2.zip")]
+    import_into_work(args)
+    err = capsys.readouterr().err
+    assert "2 runs written from" in err and "1 runs written from" in err and "(1 already in" in err
+    assert [p.relative_to(tmp_path / "w").as_posix() for p in run_files(tmp_path / "w")] == names

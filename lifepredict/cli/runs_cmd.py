@@ -25,9 +25,9 @@ def register_verbs(verbs) -> None:
 
 
 def add_runs_from(parser) -> None:
-    parser.add_argument("--runs-from", default=None, metavar="ZIP",
+    parser.add_argument("--runs-from", default=None, metavar="ZIP", action="append",
                         help="first write the finished runs of this archive (lifepredict surrogate export-runs) that "
-                             "--work lacks; the build then runs only the rest")
+                             "--work lacks; the build then runs only the rest (repeat it for several archives)")
 
 
 def import_into_work(args) -> None:
@@ -37,11 +37,13 @@ def import_into_work(args) -> None:
     from lifepredict.gears.surrogate_doe import run_manifest
     from surrogate.run_archive import import_runs, manifest_mismatch, read_manifest
 
-    written, present = import_runs(args.runs_from, args.work)
-    progress(f"surrogate build-gear: {written} runs written from {args.runs_from} ({present} already in {args.work})")
-    why = manifest_mismatch(read_manifest(args.runs_from), run_manifest())
-    if why:
-        progress(f"surrogate build-gear: warning: {why}")
+    archives = [args.runs_from] if isinstance(args.runs_from, str) else args.runs_from
+    for archive in archives:
+        written, present = import_runs(archive, args.work)
+        progress(f"surrogate build-gear: {written} runs written from {archive} ({present} already in {args.work})")
+        why = manifest_mismatch(read_manifest(archive), run_manifest())
+        if why:
+            progress(f"surrogate build-gear: warning: {archive}: {why}")
 
 
 def _export(args) -> int:
