@@ -1,5 +1,6 @@
 """Where to run the next FE runs of an adaptive gear surrogate design (issue 22 item 2): the candidates
-whose band is widest, a batch at a time.
+whose band is widest, a batch at a time (``widest_batch``), or, for part of a batch, the candidates beside
+the training runs the model left out worst (``hardest_batch``).
 
 The band of a candidate is ``band_sigma`` x its (calibrated) GP standard deviation at its life; the
 widest is the one the model knows least. A batch is picked greedily: the widest candidate, then the
@@ -12,6 +13,13 @@ diag S + noise, as ``gp.predict``'s) and i the pick,
     S <- S - S[:, i] S[i, :] / (S[i, i] + noise)
 
 and a batch of k spreads over the candidates instead of k copies of one neighbourhood.
+
+The band is the model's own doubt; where the FE departs from the fast model in a way no feature has
+learned yet, the band can be narrow and the left-out error large (a contact ratio near 2, the deepest wear
+at a path end: docs/gear_surrogate.md). ``hardest_batch`` takes the training runs by their leave-one-run-out
+life error, largest first, and picks for each the candidate the GP correlates with it most (its kernel
+k(z, x), the GP's own measure of "beside"), so that the next FE runs sample the zones where the model is
+wrong, not only where it knows it does not know.
 
 Layer: ``surrogate`` (numpy, scipy; the GP is ``surrogate.gp.FittedGP``).
 """
@@ -45,4 +53,28 @@ def widest_batch(gp, Z, k: int, scale=None) -> list[int]:
         i = int(np.argmax(w**2 * var))
         picked.append(i)
         S = S - np.outer(S[:, i], S[i, :]) / (S[i, i] + gp.noise_level)
+    return picked
+
+
+def hardest_batch(gp, Z, hard_X, hard_error, k: int, exclude=()) -> list[int]:
+    """Indices of ``k`` candidate rows of Z (raw features) beside the training rows ``hard_X`` (raw features, the
+    left-out runs at their life: ``GearWearSurrogate.cv_features_``), taken by ``hard_error`` (|left-out life
+    error|) largest first: for each, the candidate not yet picked nor in ``exclude`` of the largest kernel
+    correlation with it (module doc); round after round when ``k`` exceeds the hard rows. Ties: the first."""
+    Zs = (np.asarray(Z, dtype=float) - gp.feature_mean) / gp.feature_scale
+    Hs = (np.asarray(hard_X, dtype=float) - gp.feature_mean) / gp.feature_scale
+    order = np.argsort(-np.abs(np.asarray(hard_error, dtype=float)), kind="stable")
+    if order.size == 0:
+        return []
+    K = gp.cross_kernel(Hs[order], Zs)           # row i: the i-th hardest run against every candidate
+    free = np.ones(len(Zs), dtype=bool)
+    free[list(exclude)] = False
+    picked: list[int] = []
+    i = 0
+    while len(picked) < int(k) and free.any():
+        row = np.where(free, K[i % len(order)], -np.inf)
+        j = int(np.argmax(row))
+        picked.append(j)
+        free[j] = False
+        i += 1
     return picked

@@ -295,7 +295,7 @@ class GearWearSurrogate(EstimatorParams):
         deepest wear level of the run's limiting flank (what the band is used for; the early
         curve points are easier and would make it too narrow). >= 1: never narrowed. The
         left-out life residuals are kept (``cv_residuals_``: log tau, weighted model - FE; ``cv_correction_``: the
-        left-out correction m_-B there, unweighted)."""
+        left-out correction m_-B there, unweighted; ``cv_features_``: the GP features of those rows, raw)."""
         from joblib import Parallel, delayed
 
         from surrogate.gp import fit_gp
@@ -329,6 +329,8 @@ class GearWearSurrogate(EstimatorParams):
         z = np.abs(res) / np.maximum(s_loo, 1e-12)
         self.cv_residuals_, self.cv_correction_ = res, m_loo
         self.cv_z_, self.cv_internal_ = z, kind
+        # each fold's life rows in row order: the rows ``left_out`` and ``_block_loo`` return, in their order
+        self.cv_features_ = np.concatenate([X[out & life_rows] for out in folds])
 
         def scale(zs):
             # finite-sample (split-conformal) rank: the ceil((n + 1) 0.9)-th smallest of n exchangeable
@@ -377,7 +379,7 @@ class GearWearSurrogate(EstimatorParams):
             chk.real(v, f"band_scale_by_mesh_[{k!r}]", positive=True)
         chk.integer(self.n_fe_runs_, "n_fe_runs_")
         chk.integer(self.n_training_points_, "n_training_points_")
-        for name in ("cv_residuals_", "cv_correction_", "cv_z_", "cv_internal_"):
+        for name in ("cv_residuals_", "cv_correction_", "cv_z_", "cv_internal_", "cv_features_"):
             if hasattr(self, name) and not isinstance(getattr(self, name), np.ndarray):
                 raise TypeError(f"{name} is a {type(getattr(self, name)).__name__}, not an array")
         chk.provenance(self)

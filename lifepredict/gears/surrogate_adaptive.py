@@ -9,7 +9,8 @@
    regime meets the targets (median |life error| <= 3 %, max <= 10 %, band coverage >= 90 %, with at
    least ``min_regime_runs`` held-out runs) or the run budget is spent; else add the ``batch`` candidates of
    a fresh seeded pool whose band at their life is widest (``surrogate.gear_adaptive.widest_batch``: greedy,
-   each pick conditioning the GP so a batch spreads) and run them.
+   each pick conditioning the GP so a batch spreads) and run them; with ``pick="mixed"`` half of them are
+   instead the candidates beside the training runs left out worst (``hardest_batch``, ``round_picks``).
 
 Everything is seeded and every FE run is cached by content hash (``run_sweep``): rerunning the same call
 replays the same rounds from the cache (the picks depend only on the runs), so an interrupted campaign
@@ -22,6 +23,7 @@ Layer: ``gears`` (surrogate_doe, surrogate_model, surrogate_build, surrogate_wid
 """
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -118,7 +120,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                    holdout_seed: int = 62, report_seed: int | None = None, band_target: float | None = None,
                    friction_seed: int | None = None, min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
                    fe_noise: float | None = FE_NOISE, shrinkage: str | None = "loo", named_scenes=(),
-                   model_name: str = "gear_surrogate_wide.skops",
+                   model_name: str = "gear_surrogate_wide.skops", pick: str = "band",
                    backend: str = "loky", dask_address=None, on_case=None, on_round=None):
     """The adaptive campaign (module doc) in ``work_dir``; a ``GearBuild`` whose card has ``adaptive``: the
     rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
@@ -129,7 +131,9 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     ``band_target``: stop only when also the widest band half-width (log life, calibrated) over the round's
     candidate pool is at most this: the model's own claim that no design it admits is off by more;
     ``friction_seed``: with a ``space`` admitting friction (``space.friction``), the seed of a held-out draw with
-    friction uniform over it (same sampler, quota), scored once by the final model: the card's ``friction_holdout``."""
+    friction uniform over it (same sampler, quota), scored once by the final model: the card's ``friction_holdout``;
+    ``pick``: how a round picks its batch (``round_picks``): "band", every pick by the widest band; "mixed", half
+    by the widest band and half beside the training runs left out worst."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
     from lifepredict.gears.surrogate_build import holdout_check, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
@@ -140,6 +144,10 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     t0 = time.perf_counter()
     kw = dict(tol=tol, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
     _check_friction(space, friction_seed)
+    if pick not in PICK_RULES:
+        from lifepredict.errors import InputError
+
+        raise InputError(f"pick must be one of {', '.join(PICK_RULES)}, got {pick!r}")
     train, _ = valid_design(space, min(start_cases, budget), start_seed)
     (ho, tally), (rep, rep_tally) = _draws(work, space, train, holdout_per_regime, holdout_seed, report_seed, kw)
     ho_ok, ho_bad = resolved_runs(ho)
@@ -172,9 +180,9 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
         if done or len(train) >= budget:
             stop = _stop_reason(done, band_target, budget)
             break
-        pick = widest_batch(model.gp_, Z, min(batch, budget - len(train)), scale)
-        info["picked_band_halfwidth"] = [float(halfwidth[i]) for i in pick]
-        train = pd.concat([train, cands.iloc[pick]], ignore_index=True)
+        picked, info["picked_by"] = round_picks(model, Z, scale, min(batch, budget - len(train)), pick)
+        info["picked_band_halfwidth"] = [float(halfwidth[i]) for i in picked]
+        train = pd.concat([train, cands.iloc[picked]], ignore_index=True)
         k += 1
     stop_holdout = {"seed": holdout_seed, "holdout": holdout_summary(hold), "by_regime": regimes,
                     "cases": hold.to_dict(orient="records")}
@@ -186,13 +194,32 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     settings = {"start_cases": start_cases, "start_seed": start_seed, "batch": batch, "budget": budget, "pool": pool,
                 "pool_seed": pool_seed, "holdout_per_regime": holdout_per_regime, "holdout_seed": holdout_seed,
                 "report_seed": report_seed, "band_target": band_target, "friction_seed": friction_seed,
-                "min_regime_runs": min_regime_runs, "tol": tol, "fe_noise": fe_noise, "shrinkage": shrinkage}
+                "min_regime_runs": min_regime_runs, "tol": tol, "fe_noise": fe_noise, "shrinkage": shrinkage,
+                "pick": pick}
     reported = {"seed": holdout_seed if rep is None else report_seed, "read_by_stop_rule": rep is None,
                 "draws": tally if rep is None else rep_tally}
     card["adaptive"] = {"stop": stop, "rounds": rounds, "holdout_draws": tally, "targets": dict(TARGETS),
                         "stop_holdout": stop_holdout, "reported_holdout": reported, "settings": settings,
                         "failed_runs": _failed_count(fe)}
     return GearBuild(model, hold, card)
+
+
+#: how a round of the adaptive campaign picks its batch (``round_picks``)
+PICK_RULES = ("band", "mixed")
+
+
+def round_picks(model, Z, scale, k: int, rule: str = "band") -> tuple[list[int], list[str]]:
+    """(candidate rows, what picked each: "band" or "loo") of a round's batch of ``k`` from the candidates' features
+    Z: "band", all by the widest calibrated band (``widest_batch``); "mixed", ceil(k/2) so and the rest beside the
+    training runs of the largest left-out life error (``hardest_batch`` on the model's ``cv_features_`` /
+    ``cv_residuals_``), never a candidate twice; a model without left-out runs picks all by the band."""
+    from surrogate.gear_adaptive import hardest_batch
+
+    hard_X, hard_err = getattr(model, "cv_features_", None), getattr(model, "cv_residuals_", None)
+    n_band = k if rule == "band" or hard_X is None or len(hard_X) == 0 else math.ceil(k / 2)
+    picked = widest_batch(model.gp_, Z, n_band, scale)
+    near = hardest_batch(model.gp_, Z, hard_X, hard_err, k - n_band, exclude=picked) if n_band < k else []
+    return picked + near, ["band"] * len(picked) + ["loo"] * len(near)
 
 
 def _check_friction(space, friction_seed) -> None:
