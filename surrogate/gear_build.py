@@ -107,6 +107,19 @@ def holdout_by_regime(hold: pd.DataFrame) -> list[dict]:
     return out
 
 
+def holdout_path_end(hold: pd.DataFrame) -> dict:
+    """``holdout_summary`` of the held-out runs in the path-end zone (``surrogate.gear_doe.in_path_end_zone``, by
+    each case's ``path_end_rate_ratio`` and ``wear_over_load``), with the zone's bounds; ``n`` 0 and no figures
+    when none is, or the cases do not carry the ratio (a card of before)."""
+    from surrogate.gear_doe import PATH_END_RATE_RATIO, PATH_END_WEAR_OVER_LOAD, in_path_end_zone
+
+    out = {"rate_ratio_at_least": PATH_END_RATE_RATIO, "wear_over_load_below": PATH_END_WEAR_OVER_LOAD, "n": 0}
+    if hold.empty or not {"path_end_rate_ratio", "wear_over_load"} <= set(hold.columns):
+        return out
+    zone = [in_path_end_zone(r, w) for r, w in zip(hold["path_end_rate_ratio"], hold["wear_over_load"])]
+    return {**out, **holdout_summary(hold[np.asarray(zone, dtype=bool)])} if any(zone) else out
+
+
 def model_card(model: GearWearSurrogate, model_name: str, *, provenance: dict, winkler_runs: int,
                hold: pd.DataFrame, unresolved_hold: pd.DataFrame | None, named_cases: list, timing_s: dict) -> dict:
     """The model card written beside the model: what it was trained on (``provenance``: the build's,
@@ -117,6 +130,7 @@ def model_card(model: GearWearSurrogate, model_name: str, *, provenance: dict, w
             "correction_weight": float(model.correction_weight_),
             "provenance": provenance,
             "holdout": {**holdout_summary(hold), "by_regime": holdout_by_regime(hold),
+                        "path_end": holdout_path_end(hold),
                         "limiting_flank_agrees": float((hold["fe_limiting_flank"]
                                                         == hold["surrogate_limiting_flank"]).mean()),
                         "cases": hold.to_dict(orient="records"),

@@ -75,6 +75,29 @@ def regime_of(groups) -> tuple:
             2 if two_materials(g) else 1)
 
 
+#: the path-end zone (``in_path_end_zone``): a path end of the limiting flank wears, unworn, at >= this share of
+#: the deepest point's rate ...
+PATH_END_RATE_RATIO = 0.95
+#: ... and the allowable wear is below this many load groups (a few tooth deflections)
+PATH_END_WEAR_OVER_LOAD = 100.0
+
+
+def path_end_rate_ratio(desc: dict) -> float:
+    """The largest unworn wear rate on a path end's share of a flank over the deepest point's: the larger of
+    the flank descriptors ``edge_lo`` / ``edge_hi`` (``surrogate.gear_model.descriptors_from_pass``); 1 when the
+    deepest unworn wear sits at a path end."""
+    return float(max(desc["edge_lo"], desc["edge_hi"]))
+
+
+def in_path_end_zone(rate_ratio: float, wear_over_load: float) -> bool:
+    """Where the blind held-out draws of the fifth build missed most (docs/gear_surrogate.md, "Path ends"): a
+    path end wearing at >= ``PATH_END_RATE_RATIO`` of the deepest point's unworn rate with an allowable wear
+    under ``PATH_END_WEAR_OVER_LOAD`` load groups. There the tooth deflection loads the path end harder than the
+    fast model's quasi-steady sharing does, and the FE's deepest wear moves to it before the wear has
+    reshaped the flank."""
+    return bool(rate_ratio >= PATH_END_RATE_RATIO and wear_over_load < PATH_END_WEAR_OVER_LOAD)
+
+
 def regime_label(r: tuple) -> str:
     """The card's name of a regime ``(mesh, decade, materials)`` (``regime_of``)."""
     return f"{r[0]}, wear/load 1e{r[1]}..1e{r[1] + 1}, {r[2]} material{'s' * (r[2] == 2)}"

@@ -138,7 +138,8 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     from lifepredict.gears.surrogate_build import holdout_check, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
     from lifepredict.gears.surrogate_model import resolved_runs
-    from surrogate.gear_build import GearBuild, failed_summary, holdout_by_regime, holdout_summary, unresolved_summary
+    from surrogate.gear_build import (GearBuild, failed_summary, holdout_by_regime, holdout_path_end, holdout_summary,
+                                      unresolved_summary)
 
     work = Path(work_dir)
     t0 = time.perf_counter()
@@ -185,7 +186,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
         train = pd.concat([train, cands.iloc[picked]], ignore_index=True)
         k += 1
     stop_holdout = {"seed": holdout_seed, "holdout": holdout_summary(hold), "by_regime": regimes,
-                    "cases": hold.to_dict(orient="records")}
+                    "path_end": holdout_path_end(hold), "cases": hold.to_dict(orient="records")}
     if rep is not None:  # the reported draw, scored once, by the final model
         hold = holdout_check(model, rep_ok)
     card = _scored_card(model, model_name, provenance, hold, rep_bad, named_check(model, work, named_scenes, **kw), t0)
@@ -274,7 +275,7 @@ def _friction_holdout(model, work, space, per_regime, seed, kw) -> dict:
     from lifepredict.gears.surrogate_build import holdout_check
     from lifepredict.gears.surrogate_model import resolved_runs
     from lifepredict.gears.surrogate_wide import PhysicalSpace, physical_holdout
-    from surrogate.gear_build import holdout_by_regime, holdout_summary
+    from surrogate.gear_build import holdout_by_regime, holdout_path_end, holdout_summary
 
     physical = PhysicalSpace(friction=tuple(space.friction))
     design, tally = physical_holdout(space, per_regime, seed, physical)
@@ -282,7 +283,8 @@ def _friction_holdout(model, work, space, per_regime, seed, kw) -> dict:
     ok, bad = resolved_runs(runs)
     hold = holdout_check(model, ok)
     return {"seed": int(seed), "friction": [float(v) for v in space.friction], "holdout": holdout_summary(hold),
-            "by_regime": holdout_by_regime(hold), "unresolved_runs": int(bad["case_id"].nunique()) if len(bad) else 0,
+            "by_regime": holdout_by_regime(hold), "path_end": holdout_path_end(hold),
+            "unresolved_runs": int(bad["case_id"].nunique()) if len(bad) else 0,
             "draws": tally, "cases": hold.to_dict(orient="records")}
 
 

@@ -21,7 +21,7 @@ from lifepredict.lazy import LazyModule
 from lifepredict.versions import library_versions
 from lifepredict.gears.surrogate_doe import GearDesignSpace, run_sweep, valid_design
 from lifepredict.gears.surrogate_model import GearWearSurrogate, add_descriptors, curve_points, resolved_runs
-from surrogate.gear_doe import two_materials
+from surrogate.gear_doe import path_end_rate_ratio, two_materials
 # the plumbing that needs no gear scenes lives in the surrogate layer; re-exported here, its old home
 from surrogate.gear_build import (GearBuild, failed_summary, holdout_summary, model_card,  # noqa: F401
                                   run_life, save_build, unresolved_summary, winkler_linearity)
@@ -74,7 +74,9 @@ def versus_fe(model: GearWearSurrogate, scene, stage, fe_life_tau: float) -> dic
             # the regime of the case (card ``holdout.by_regime``): mesh kind, allowable wear over the load group
             # (allowable / (P'/Ec)), one or two materials
             "internal": bool(groups.internal), "wear_over_load": float(groups.wear_group / groups.load_group),
-            "two_materials": two_materials(groups)}
+            "two_materials": two_materials(groups),
+            # the limiting flank's path-end rate (card ``holdout.path_end``, surrogate.gear_doe.in_path_end_zone)
+            "path_end_rate_ratio": path_end_rate_ratio(descs[pred["flank"] - 1])}
 
 
 def holdout_check(model: GearWearSurrogate, fe_table: pd.DataFrame) -> pd.DataFrame:

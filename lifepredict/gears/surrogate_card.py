@@ -22,7 +22,8 @@ import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from surrogate.gear_doe import regime_label, regime_of
+from surrogate.gear_doe import (PATH_END_RATE_RATIO, PATH_END_WEAR_OVER_LOAD, group_values, in_path_end_zone,
+                                path_end_rate_ratio, regime_label, regime_of)
 
 #: the held-out targets of issue 22, per regime (what a build aims at and writes into its card)
 TARGETS = {"median_abs_life_error": 0.03, "max_abs_life_error": 0.10, "coverage": 0.90}
@@ -73,20 +74,23 @@ def read_card(path) -> dict | None:
     return _CARDS[key]
 
 
-def _draws(card: dict) -> list[tuple[str, int | None, list]]:
-    """(draw, seed, by_regime rows) of every held-out draw of ``card`` (a card of before the adaptive builds
-    has its one draw as ``holdout``, with no seed)."""
+def _draws(card: dict) -> list[tuple[str, int | None, list, dict]]:
+    """(draw, seed, by_regime rows, path-end zone summary or {}) of every held-out draw of ``card`` (a card of
+    before the adaptive builds has its one draw as ``holdout``, with no seed)."""
     ad = card.get("adaptive") or {}
     out = []
     if ad.get("stop_holdout"):
-        out.append(("stop", ad["stop_holdout"].get("seed"), ad["stop_holdout"].get("by_regime") or []))
+        st = ad["stop_holdout"]
+        out.append(("stop", st.get("seed"), st.get("by_regime") or [], st.get("path_end") or {}))
     rep = ad.get("reported_holdout") or {}
     # an adaptive card whose stop rule read its ``holdout`` has it as the stop draw already
     if card.get("holdout") and not (ad and rep.get("read_by_stop_rule", True)):
-        out.append(("reported" if ad else "held-out", rep.get("seed"), card["holdout"].get("by_regime") or []))
+        ho = card["holdout"]
+        out.append(("reported" if ad else "held-out", rep.get("seed"), ho.get("by_regime") or [],
+                    ho.get("path_end") or {}))
     if card.get("friction_holdout"):
         fr = card["friction_holdout"]
-        out.append(("friction", fr.get("seed"), fr.get("by_regime") or []))
+        out.append(("friction", fr.get("seed"), fr.get("by_regime") or [], fr.get("path_end") or {}))
     return out
 
 
@@ -114,7 +118,7 @@ def regime_scores(card: dict, label: str) -> tuple[RegimeScore, ...]:
     """Every draw's figures in the regime named ``label`` (``surrogate.gear_doe.regime_label``)."""
     targets = targets_of(card)
     out = []
-    for draw, seed, rows in _draws(card):
+    for draw, seed, rows, _ in _draws(card):
         for row in rows:
             if row.get("regime") == label:
                 out.append(RegimeScore(draw, None if seed is None else int(seed), int(row["n"]),
@@ -125,18 +129,61 @@ def regime_scores(card: dict, label: str) -> tuple[RegimeScore, ...]:
 
 def misses_by_regime(card: dict) -> dict:
     """{regime label: how many of the card's draws missed a target there}, over every regime a draw scored."""
-    labels = {row["regime"] for _, _, rows in _draws(card) for row in rows if "regime" in row}
+    labels = {row["regime"] for _, _, rows, _ in _draws(card) for row in rows if "regime" in row}
     return {label: sum(bool(s.misses) for s in regime_scores(card, label)) for label in labels}
 
 
-def stage_held_out(card: dict | None, groups) -> dict:
+def path_end_scores(card: dict) -> tuple[RegimeScore, ...]:
+    """Every draw's figures in the path-end zone (``surrogate.gear_doe.in_path_end_zone``; the card's
+    ``path_end`` of each draw, ``surrogate.gear_build.holdout_path_end``), draws with runs there only."""
+    targets = targets_of(card)
+    return tuple(RegimeScore(draw, None if seed is None else int(seed), int(z["n"]), float(z["median_abs_life_error"]),
+                             float(z["max_abs_life_error"]), float(z["coverage"]), missed_targets(z, targets))
+                 for draw, seed, _, z in _draws(card) if z.get("n"))
+
+
+def stage_path_end(card: dict | None, groups, desc: dict) -> dict:
+    """The path-end record of a stage: its limiting flank's ``path_end_rate_ratio`` (``desc``: the flank's unworn
+    descriptors), its allowable wear over load group, whether that is the zone, and there the card's figures per
+    draw (``path_end_scores``; none when the card has no runs in the zone)."""
+    g = group_values(groups)
+    ratio, wol = path_end_rate_ratio(desc), float(g["wear_group"]) / float(g["load_group"])
+    zone = in_path_end_zone(ratio, wol)
+    return {"rate_ratio": ratio, "wear_over_load": wol, "in_zone": zone,
+            "zone": {"rate_ratio_at_least": PATH_END_RATE_RATIO, "wear_over_load_below": PATH_END_WEAR_OVER_LOAD},
+            "draws": [asdict(s) for s in path_end_scores(card)] if zone and card is not None else []}
+
+
+def stage_held_out(card: dict | None, groups, desc: dict | None = None) -> dict:
     """The held-out record of a stage (its ``surrogate_doe.stage_groups``) on the model of ``card``:
-    its regime, the card's figures there per draw, the targets. ``card`` None: the record says there was none."""
+    its regime, the card's figures there per draw, the targets; with ``desc`` (the limiting flank's unworn
+    descriptors) its ``path_end`` record too (``stage_path_end``). ``card`` None: the record says there was none."""
     label = regime_label(regime_of(groups))
-    if card is None:
-        return {"regime": label, "card": False, "draws": [], "targets": {}}
-    return {"regime": label, "card": True, "draws": [asdict(s) for s in regime_scores(card, label)],
-            "targets": targets_of(card)}
+    out = {"regime": label, "card": card is not None,
+           "draws": [] if card is None else [asdict(s) for s in regime_scores(card, label)],
+           "targets": {} if card is None else targets_of(card)}
+    if desc is not None:
+        out["path_end"] = stage_path_end(card, groups, desc)
+    return out
+
+
+def path_end_warning(stage_name: str, record: dict) -> str | None:
+    """A warning for a stage in the path-end zone (``stage_held_out``'s ``path_end``) where a draw of the card
+    missed a target among its held-out runs in that zone, with the draw's figures; None outside the zone or
+    when every draw met them there."""
+    pe = record.get("path_end") or {}
+    missed = [d for d in pe.get("draws", []) if d["misses"]]
+    if not pe.get("in_zone") or not missed:
+        return None
+    said = "; ".join(f"{DRAW_WORDS.get(d['draw'], d['draw'])}" + (f" (seed {d['seed']})" if d["seed"] is not None
+                                                                   else "")
+                     + f", {d['n_runs']} runs: max {100 * d['max_abs_life_error']:.1f} %, band coverage "
+                       f"{100 * d['coverage']:.0f} %" for d in missed)
+    return (f"{stage_name}: a path end of its limiting flank wears, unworn, at {100 * pe['rate_ratio']:.0f} % of the "
+            f"deepest point's rate, and the allowable wear is {pe['wear_over_load']:.3g} load groups (the zone: >= "
+            f"{100 * pe['zone']['rate_ratio_at_least']:g} % and under {pe['zone']['wear_over_load_below']:g}). There "
+            "the tooth deflection loads the path end harder than the fast model's load sharing, and on held-out FE "
+            f"runs in this zone the surrogate missed its targets: {said}. `report --fe` runs the FE flank wear itself")
 
 
 def held_out_warning(stage_name: str, record: dict) -> str | None:

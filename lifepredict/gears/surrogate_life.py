@@ -306,12 +306,15 @@ def _adaptive_words(rounds: int) -> str:
 def _with_surrogate(res, stages, calibration, model, model_path, groups):
     """``res`` with the gear surrogate's record (``surrogate``) and warnings (``groups``: the scene's
     ``envelope_groups``, one per stage)."""
-    from lifepredict.gears.surrogate_card import held_out_warning, stage_held_out
+    from lifepredict.gears.surrogate_card import held_out_warning, path_end_warning, stage_held_out
+    from lifepredict.gears.surrogate_model import descriptors_from_pass
 
     lim = next(sr for sr in stages if sr.stage.name == res.limiting.stage)
     lo, hi = lim.history.life_band_revolutions
     card = model_card_of(model, model_path)
-    held = {sr.stage.name: stage_held_out(card, g) for sr, g in zip(stages, groups)}
+    # the limiting flank's unworn descriptors (its path-end rate), from the pass the life was predicted on
+    held = {sr.stage.name: stage_held_out(card, g, descriptors_from_pass(sr.stage, sr.history.first)
+                                          [sr.history.limiting_flank - 1]) for sr, g in zip(stages, groups)}
     kq = res.kd_quantiles
     # fitted attributes of models built before they were recorded (surrogate.persist loads those too)
     prov = getattr(model, "provenance_", {}) or {}
@@ -346,7 +349,8 @@ def _with_surrogate(res, stages, calibration, model, model_path, groups):
             "the fit: their FE life moved with the position count, by up to ~20 % per doubling, where the worn "
             "contact moved along the flank by more than the position spacing or the deepest wear sat at a path "
             "end, docs/fe_wear.md): this life is less certain than its band")
-    warnings += [w for w in (held_out_warning(name, rec) for name, rec in held.items()) if w]
+    warnings += [w for name, rec in held.items() for w in (held_out_warning(name, rec), path_end_warning(name, rec))
+                 if w]
     if card is None and model_path is not None:
         warnings.append(f"no model card beside {model_path} ({Path(model_path).with_suffix('.json').name}, written by "
                         "`surrogate build-gear`): how this model scored on held-out FE runs is unknown")
