@@ -91,6 +91,11 @@ def _assert_rows_equal_report(rows, designs, cal, model):
         held = res.surrogate["stages"][lim.stage]["held_out"]
         assert held["card"] and row.surrogate_regime == held["regime"]
         assert row.surrogate_regime_misses == sum(bool(d["misses"]) for d in held["draws"])
+        # and its path-end record (gears.surrogate_card.stage_path_end): the ratio from the scaled reference pass
+        pe = held["path_end"]
+        assert row.surrogate_path_end_ratio == pytest.approx(pe["rate_ratio"], rel=RTOL)
+        assert row.surrogate_wear_over_load == pytest.approx(pe["wear_over_load"], rel=RTOL)
+        assert row.surrogate_path_end_misses == (sum(bool(d["misses"]) for d in pe["draws"]) if pe["in_zone"] else None)
 
 
 def test_scaled_pass_is_the_fresh_pass_at_another_module():

@@ -134,3 +134,26 @@ def test_the_zone_warns_only_on_a_missed_target():
         assert not rec["path_end"]["in_zone"] and path_end_warning("s", rec) is None
     assert "path_end" not in stage_held_out(card, groups)     # no descriptors given: no record
     assert math.isclose(stage_held_out(card, groups, at_end)["path_end"]["wear_over_load"], 20.0, rel_tol=1e-12)
+
+
+def test_a_design_sweep_row_carries_the_zone():
+    """``design`` on the shipped model (the batched sweep path): the blind draws' worst design is in the zone, its
+    row counts the card's draws that missed there (2: the two blind draws), and the run warns; the shipped
+    planetary's row is outside (None)."""
+    from lifepredict.design.model import Design
+    from lifepredict.design.spec import content_hash
+    from lifepredict.design.surrogate_model import SurrogateLifeModel, regime_warnings
+    from lifepredict.design.sweep import read_base
+
+    scene, worst = _worst_blind_scene()
+    draw, d, which = max(DRAWS[1:], key=lambda x: max(abs(c["error"]) for c in x[1]["cases"]))
+    bases = [case_of(holdout_design(CARD, which).iloc[worst["case_id"]]).scene_dict(), read_base(PLANETARY)]
+    rows = SurrogateLifeModel(CAL).predict([Design({}, b, content_hash(b)) for b in bases])
+    assert rows[0].surrogate_path_end_ratio == pytest.approx(worst["path_end_rate_ratio"], rel=1e-9)
+    assert rows[0].surrogate_wear_over_load == pytest.approx(worst["wear_over_load"], rel=1e-9)
+    assert rows[0].surrogate_path_end_misses == 2
+    assert rows[1].surrogate_path_end_misses is None and rows[1].surrogate_wear_over_load >= 100
+    import pandas as pd
+
+    said = regime_warnings(pd.DataFrame([r.to_dict() for r in rows]))
+    assert any(w.startswith("1 designs lie in the path-end zone") for w in said)

@@ -64,6 +64,12 @@ class DesignRow:
     #: many of the card's held-out draws missed a target there (``gears.surrogate_card``; None: no card)
     surrogate_regime: str | None = None
     surrogate_regime_misses: int | None = None
+    #: the limiting flank's unworn path-end rate over its deepest point's (``surrogate.gear_doe.path_end_rate_ratio``),
+    #: the limiting stage's allowable wear over load group, and, in the path-end zone (``in_path_end_zone``), how
+    #: many of the card's draws missed a target among its held-out runs there (None outside the zone or no card)
+    surrogate_path_end_ratio: float | None = None
+    surrogate_wear_over_load: float | None = None
+    surrogate_path_end_misses: int | None = None
 
     def to_dict(self) -> dict:
         """The row as its columns (``ROW_KEYS``, in order)."""

@@ -324,6 +324,10 @@ def _recommended(payload: dict, keys: list[str]) -> str:
         rows.insert(-2, ["gear surrogate's held-out score in its regime",
                          f"{best['surrogate_regime']}: {best['surrogate_regime_misses']} of the card's draws missed a "
                          "target there (check it with report --fe)"])
+    if best.get("surrogate_path_end_misses"):
+        rows.insert(-2, ["gear surrogate's held-out score at a path end",
+                         f"{best['surrogate_path_end_misses']} of the card's draws missed a target in the path-end "
+                         "zone this design lies in (check it with report --fe)"])
     if best.get("surrogate_outside"):
         rows.insert(-2, ["outside the gear surrogate's envelope", best["surrogate_outside"]])
     from lifepredict.report.html import kv_table

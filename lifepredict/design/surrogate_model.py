@@ -37,6 +37,7 @@ from lifepredict.design.geometry_cache import ReferenceGeometry, geometry_stored
 from lifepredict.design.runner import local_or_workers, parallel_map
 from lifepredict.design.scaled_model import ScaledLifeModel
 from lifepredict.physics.kd_band import life_quantiles
+from surrogate.gear_doe import PATH_END_RATE_RATIO, PATH_END_WEAR_OVER_LOAD, in_path_end_zone
 
 
 #: one process's seconds for a tooth geometry's unworn mesh pass (with its cache entry) and for a
@@ -64,35 +65,64 @@ def band_columns(res, calibration, quantile: str) -> dict:
     surrogate adds to its rows (``dataclasses.replace``)."""
     lo, hi = res.surrogate["life_band_cycles_at_kd"]
     held = res.surrogate["stages"][res.limiting.stage]["held_out"]
+    pe = held["path_end"]
     return {"life_cycles_band_lo": life_quantiles(lo, calibration.kd, res.kd_quantiles)[quantile],
             "life_cycles_band_hi": life_quantiles(hi, calibration.kd, res.kd_quantiles)[quantile],
             "surrogate_outside": "", "surrogate_regime": held["regime"],
-            "surrogate_regime_misses": sum(bool(d["misses"]) for d in held["draws"]) if held["card"] else None}
+            "surrogate_regime_misses": sum(bool(d["misses"]) for d in held["draws"]) if held["card"] else None,
+            "surrogate_path_end_ratio": pe["rate_ratio"], "surrogate_wear_over_load": pe["wear_over_load"],
+            "surrogate_path_end_misses": sum(bool(d["misses"]) for d in pe["draws"]) if pe["in_zone"] and held["card"]
+            else None}
 
 
 def regime_warnings(df) -> list[str]:
-    """design.json ``warnings``: the designs (rows of ``df``) whose limiting stage lies in a regime where a
-    held-out draw of the gear surrogate's card missed a target (``surrogate_regime_misses`` > 0)."""
-    if "surrogate_regime_misses" not in df.columns:
-        return []
-    missed = df[df["surrogate_regime_misses"].fillna(0).astype(float) > 0]
-    if not len(missed):
-        return []
-    regimes = ", ".join(sorted(missed["surrogate_regime"].astype(str).unique()))
-    return [f"{len(missed)} designs lie in a regime where a held-out draw of the gear surrogate's card missed a "
-            f"target ({regimes}): their lives can lie outside their band by more than it says; `report --fe` on "
-            "such a design runs the FE (surrogate_regime, surrogate_regime_misses in designs.csv)"]
+    """design.json ``warnings``: the designs (rows of ``df``) whose limiting stage lies in a regime, or in the
+    path-end zone, where a held-out draw of the gear surrogate's card missed a target
+    (``surrogate_regime_misses`` / ``surrogate_path_end_misses`` > 0)."""
+    out = []
+    if "surrogate_regime_misses" in df.columns:
+        missed = df[df["surrogate_regime_misses"].fillna(0).astype(float) > 0]
+        if len(missed):
+            regimes = ", ".join(sorted(missed["surrogate_regime"].astype(str).unique()))
+            out.append(f"{len(missed)} designs lie in a regime where a held-out draw of the gear surrogate's card "
+                       f"missed a target ({regimes}): their lives can lie outside their band by more than it says; "
+                       "`report --fe` on such a design runs the FE (surrogate_regime, surrogate_regime_misses in "
+                       "designs.csv)")
+    if "surrogate_path_end_misses" in df.columns:
+        n = int((df["surrogate_path_end_misses"].fillna(0).astype(float) > 0).sum())
+        if n:
+            out.append(f"{n} designs lie in the path-end zone (a path end of the limiting flank wearing, unworn, at "
+                       f">= {100 * PATH_END_RATE_RATIO:g} % of the deepest point's rate, under "
+                       f"{PATH_END_WEAR_OVER_LOAD:g} load groups) where a held-out draw of the gear "
+                       "surrogate's card missed a target: `report` on one says by how much (surrogate_path_end_ratio, "
+                       "surrogate_path_end_misses in designs.csv)")
+    return out
+
+
+def _card(model) -> dict | None:
+    """The card of the sweep's model (``model`` as ``_load_model`` takes it: None the shipped one, a file, a
+    fitted model; ``gears.surrogate_life.model_card_of``); None when it has none."""
+    from lifepredict.gears.surrogate_life import model_card_of
+
+    path = model if isinstance(model, (str, Path)) else None
+    return model_card_of(None if path is not None else model, path)
+
+
+def path_end_misses(model) -> int | None:
+    """How many of the card's held-out draws of the sweep's model missed a target in the path-end zone
+    (``gears.surrogate_card.path_end_scores``); None when it has no card."""
+    from lifepredict.gears.surrogate_card import path_end_scores
+
+    card = _card(model)
+    return None if card is None else sum(bool(s.misses) for s in path_end_scores(card))
 
 
 def regime_misses(model) -> dict | None:
     """{regime label: how many of the card's held-out draws missed a target there} of the sweep's model
-    (``model`` as ``_load_model`` takes it: None the shipped one, a file, a fitted model;
-    ``gears.surrogate_card.misses_by_regime``); None when it has no card."""
+    (``gears.surrogate_card.misses_by_regime``); None when it has no card."""
     from lifepredict.gears.surrogate_card import misses_by_regime
-    from lifepredict.gears.surrogate_life import model_card_of
 
-    path = model if isinstance(model, (str, Path)) else None
-    card = model_card_of(None if path is not None else model, path)
+    card = _card(model)
     return None if card is None else misses_by_regime(card)
 
 
@@ -173,9 +203,11 @@ class SurrogateLifeModel(_SurrogateSettings):
             outside.update({idx[j]: why for j, why in chunk_outside.items()})
             for k in stats:
                 stats[k] += chunk_stats[k]
-        misses = regime_misses(self.model)
+        misses, pe_misses = regime_misses(self.model), path_end_misses(self.model)
         rows = [r if r is None or r.surrogate_regime is None else
-                replace(r, surrogate_regime_misses=None if misses is None else misses.get(r.surrogate_regime, 0))
+                replace(r, surrogate_regime_misses=None if misses is None else misses.get(r.surrogate_regime, 0),
+                        surrogate_path_end_misses=pe_misses if r.surrogate_path_end_ratio is not None
+                        and in_path_end_zone(r.surrogate_path_end_ratio, r.surrogate_wear_over_load) else None)
                 for r in rows]
         fb_stats = {}
         if outside:

@@ -31,7 +31,7 @@ import numpy as np
 
 from lifepredict.design.model import DesignRow, stage_volume_mm3
 from lifepredict.physics.kd_band import kd_quantiles, life_quantiles
-from surrogate.gear_doe import regime_label, regime_of
+from surrogate.gear_doe import group_values, path_end_rate_ratio, regime_label, regime_of
 
 
 def stage_descriptors(ref) -> list[tuple[dict, dict]]:
@@ -85,7 +85,7 @@ def surrogate_rows(items, model, calibration, quantile: str = "p10") -> list[Des
     law = kd_law_of(calibration)
     law_refs = {gkey: _law_reference(ref, law) for _, _, ref, gkey, _ in items} if law else {}
     return [_row(design_id, scene, ref, [(tau[(n, s, 1)], tau[(n, s, 2)]) for s in range(len(scene.stages))],
-                 calibration, quantile, kq_cache, law, law_refs.get(gkey), sg)
+                 calibration, quantile, kq_cache, law, law_refs.get(gkey), sg, descs_of[gkey])
             for n, (design_id, scene, ref, gkey, sg) in enumerate(items)]
 
 
@@ -180,7 +180,7 @@ def _window(scene, ref, calibration, i_lim: int, j: int) -> dict:
 
 
 def _row(design_id: str, scene, ref, taus, calibration, quantile: str, kq_cache: dict, law=None,
-         law_ref=None, groups=None) -> DesignRow:
+         law_ref=None, groups=None, descs=None) -> DesignRow:
     cal = calibration
     rates = None
     if law is not None:
@@ -207,4 +207,7 @@ def _row(design_id: str, scene, ref, taus, calibration, quantile: str, kq_cache:
         window_verdict="exact", life_cycles_band_lo=float(life_quantiles(band_lo, cal.kd, kq)[quantile]),
         life_cycles_band_hi=float(life_quantiles(band_hi, cal.kd, kq)[quantile]), surrogate_outside="",
         # the card's misses there are filled in by the caller, which holds the card (design.surrogate_model)
-        surrogate_regime=None if groups is None else regime_label(regime_of(groups[i_lim])))
+        surrogate_regime=None if groups is None else regime_label(regime_of(groups[i_lim])),
+        surrogate_path_end_ratio=None if descs is None else path_end_rate_ratio(descs[i_lim][lim_flank - 1]),
+        surrogate_wear_over_load=None if groups is None else float(group_values(groups[i_lim])["wear_group"]
+                                                                   / group_values(groups[i_lim])["load_group"]))

@@ -518,7 +518,8 @@ def _best_summary(designs, rows, best_idx: int, quantile: str) -> dict:
                          "position": r.limiting_position, "radius_mm": r.limiting_radius_mm},
             "method": r.method, "toml": "best_design.toml",
             "life_cycles_band": {"lo": r.life_cycles_band_lo, "hi": r.life_cycles_band_hi},
-            **{k: getattr(r, k) for k in ("surrogate_outside", "surrogate_regime", "surrogate_regime_misses")}}
+            **{k: getattr(r, k) for k in ("surrogate_outside", "surrogate_regime", "surrogate_regime_misses",
+                                           "surrogate_path_end_misses")}}
 
 
 def _run_warnings(df, n_oow: int, stats: dict, axes, method: str) -> list[str]:
