@@ -107,6 +107,11 @@ def test_a_life_in_the_zone_warns_with_the_zones_figures():
     fr = CARD["friction_holdout"]["path_end"]
     assert f"max {100 * fr['max_abs_life_error']:.1f} %" in w and "(seed 65)" in w and "(seed 62)" not in w
     assert f"{pe['wear_over_load']:.3g} load groups" in w
+    # the page's held-out table has the zone's rows beside the regime's, one per draw
+    from lifepredict.report.html import _held_out_table
+
+    page = _held_out_table(res.surrogate["stages"])
+    assert page.count("path-end zone (path end at 100 % of the deepest rate") == 3 and "&amp;" not in page
 
     plan = load_scene(PLANETARY)
     res = predict_life_surrogate(plan, CAL, force=True)

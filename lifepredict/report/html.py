@@ -331,19 +331,24 @@ HELD_OUT_DRAWS = {"stop": "stop rule's", "reported": "blind", "friction": "blind
 
 def _held_out_table(stages: dict) -> str:
     """Per stage, the model card's held-out figures in the stage's regime, draw by draw
-    (``gears.surrogate_card.stage_held_out``), with the targets each draw missed."""
+    (``gears.surrogate_card.stage_held_out``), and in the path-end zone when the stage lies in it, with the
+    targets each draw missed."""
     rows = []
     for name, st in stages.items():
         rec = st.get("held_out") or {}
-        for d in rec.get("draws", []):
-            seed = f" (seed {d['seed']})" if d.get("seed") is not None else ""
-            missed = ", ".join(m.split(" ")[0].replace("band", "coverage") for m in d["misses"])
-            rows.append([esc(name), esc(rec["regime"]), esc(HELD_OUT_DRAWS.get(d["draw"], d["draw"]) + seed),
-                         str(d["n_runs"]), pct(d["median_abs_life_error"]), pct(d["max_abs_life_error"]),
-                         pct(d["coverage"]), f"<b>{esc(missed)}</b>" if missed else "none"])
+        pe = rec.get("path_end") or {}
+        zone = (f"path-end zone (path end at {100 * pe['rate_ratio']:.0f} % of the deepest rate, "
+                f"{pe['wear_over_load']:.3g} load groups)") if pe.get("in_zone") else ""
+        for where, draws in ((rec.get("regime", ""), rec.get("draws", [])), (zone, pe.get("draws", []))):
+            for d in draws:
+                seed = f" (seed {d['seed']})" if d.get("seed") is not None else ""
+                missed = ", ".join(m.split(" ")[0].replace("band", "coverage") for m in d["misses"])
+                rows.append([esc(name), esc(where), esc(HELD_OUT_DRAWS.get(d["draw"], d["draw"]) + seed),
+                             str(d["n_runs"]), pct(d["median_abs_life_error"]), pct(d["max_abs_life_error"]),
+                             pct(d["coverage"]), f"<b>{esc(missed)}</b>" if missed else "none"])
     if not rows:
         return ""
-    t = next(st["held_out"]["targets"] for st in stages.values() if (st.get("held_out") or {}).get("draws"))
+    t = next(st["held_out"]["targets"] for st in stages.values() if (st.get("held_out") or {}).get("targets"))
     return ("<p class='note'>Held-out converged FE runs the model never saw, in the regime of each stage "
             f"(targets: median &le; {pct(t['median_abs_life_error'])}, max &le; {pct(t['max_abs_life_error'])}, "
             f"band coverage &ge; {pct(t['coverage'])}; blind: a draw no rule of the build read):</p>"
