@@ -127,6 +127,7 @@ def model_card(model: GearWearSurrogate, model_name: str, *, provenance: dict, w
     return {"model_file": model_name, "fe_runs": model.n_fe_runs_, "winkler_runs": int(winkler_runs),
             "design_space": model.design_space_, "band_sigma": model.band_sigma,
             "band_scale": model.band_scale_, "band_scale_by_mesh": dict(model.band_scale_by_mesh_),
+            "band_scale_by_zone": dict(getattr(model, "band_scale_by_zone_", None) or {}),
             "correction_weight": float(model.correction_weight_),
             "provenance": provenance,
             "holdout": {**holdout_summary(hold), "by_regime": holdout_by_regime(hold),

@@ -89,13 +89,15 @@ def path_end_rate_ratio(desc: dict) -> float:
     return float(max(desc["edge_lo"], desc["edge_hi"]))
 
 
-def in_path_end_zone(rate_ratio: float, wear_over_load: float) -> bool:
+def in_path_end_zone(rate_ratio, wear_over_load):
     """Where the blind held-out draws of the fifth build missed most (docs/gear_surrogate.md, "Path ends"): a
     path end wearing at >= ``PATH_END_RATE_RATIO`` of the deepest point's unworn rate with an allowable wear
     under ``PATH_END_WEAR_OVER_LOAD`` load groups. There the tooth deflection loads the path end harder than the
     fast model's quasi-steady sharing does, and the FE's deepest wear moves to it before the wear has
-    reshaped the flank."""
-    return bool(rate_ratio >= PATH_END_RATE_RATIO and wear_over_load < PATH_END_WEAR_OVER_LOAD)
+    reshaped the flank. A bool for numbers, a bool array for arrays (row by row)."""
+    out = ((np.asarray(rate_ratio, dtype=float) >= PATH_END_RATE_RATIO)
+           & (np.asarray(wear_over_load, dtype=float) < PATH_END_WEAR_OVER_LOAD))
+    return bool(out) if out.ndim == 0 else out
 
 
 def regime_label(r: tuple) -> str:

@@ -21,7 +21,9 @@ How (eq. 8.32):
   runs do not support it at all.
 * The band: ``band_sigma`` GP standard deviations, widened by ``band_scale_by_mesh_`` (external /
   internal meshes; ``band_scale_`` overall) so that leave-one-FE-run-out cross validation covers
-  90 % of the left-out runs of that mesh kind at their life.
+  90 % of the left-out runs of that mesh kind at their life; in the path-end zone
+  (``surrogate.gear_doe.in_path_end_zone``) by the zone's own factor where it is wider
+  (``band_scale_by_zone_``, from >= 10 left-out runs in the zone; ``row_band_scale``).
 
 Envelope. The box the seeded design filled (``surrogate.gear_doe.GearDesignSpace.violations``):
 every group inside its sampled range, 20 deg pressure angle, one material for both gears.
@@ -162,6 +164,17 @@ def design_key(row) -> str:
 
 #: fewest left-out runs of a mesh kind for its own band calibration (else the overall one)
 MIN_RUNS_PER_KIND = 10
+
+
+def path_end_rows(X, names) -> np.ndarray:
+    """Per row of a feature matrix X (columns ``names``) whether it lies in the path-end zone
+    (``surrogate.gear_doe.in_path_end_zone``): its flank's larger edge descriptor and its wear over load group
+    (the row's own wear: at a run's life, the allowable)."""
+    from surrogate.gear_doe import in_path_end_zone
+
+    X, names = np.asarray(X, dtype=float), list(names)
+    edge = np.maximum(X[:, names.index("edge_lo")], X[:, names.index("edge_hi")])
+    return np.atleast_1d(in_path_end_zone(edge, 10.0 ** X[:, names.index("log10_wear_over_load_group")]))
 
 
 def _life_rows(points: pd.DataFrame) -> np.ndarray:
@@ -319,7 +332,7 @@ class GearWearSurrogate(EstimatorParams):
             # the folds are independent fits with a fixed seed: the same numbers in any order / process
             found = Parallel(n_jobs=self.n_jobs)(delayed(left_out)(out) for out in folds)
         if not found:
-            self.band_scale_by_mesh_ = {}
+            self.band_scale_by_mesh_, self.band_scale_by_zone_ = {}, {}
             self.correction_weight_ = 0.0 if self.shrinkage == "loo" else 1.0   # no left-out run to insist
             return 1.0
         y_life, m_loo, s_loo, kind = (np.concatenate(v) for v in zip(*found))
@@ -346,6 +359,11 @@ class GearWearSurrogate(EstimatorParams):
         self.band_scale_by_mesh_ = {name: (scale(z[kind == flag]) if np.count_nonzero(kind == flag) >= MIN_RUNS_PER_KIND
                                            else overall)
                                     for name, flag in (("external", False), ("internal", True))}
+        # and of the path-end zone, where the blind held-out draws missed most (docs/gear_surrogate.md, "Path
+        # ends"): used there where it is wider than the mesh kind's (``row_band_scale``)
+        zone = path_end_rows(self.cv_features_, self.feature_names)
+        self.band_scale_by_zone_ = ({"path_end": scale(z[zone])} if np.count_nonzero(zone) >= MIN_RUNS_PER_KIND
+                                    else {})
         return overall
 
     def _validate_loaded(self) -> None:
@@ -377,6 +395,10 @@ class GearWearSurrogate(EstimatorParams):
                               ("external", "internal"), subset=True)
         for k, v in by_mesh.items():
             chk.real(v, f"band_scale_by_mesh_[{k!r}]", positive=True)
+        by_zone = chk.mapping(getattr(self, "band_scale_by_zone_", None) or {}, "band_scale_by_zone_", ("path_end",),
+                              subset=True)
+        for k, v in by_zone.items():
+            chk.real(v, f"band_scale_by_zone_[{k!r}]", positive=True)
         chk.integer(self.n_fe_runs_, "n_fe_runs_")
         chk.integer(self.n_training_points_, "n_training_points_")
         for name in ("cv_residuals_", "cv_correction_", "cv_z_", "cv_internal_", "cv_features_"):
@@ -429,13 +451,22 @@ class GearWearSurrogate(EstimatorParams):
         m, s = np.empty(len(X)), np.empty(len(X))
         for a in range(0, len(X), chunk):
             m[a:a + chunk], s[a:a + chunk] = self.gp_.predict(X[a:a + chunk])
-        by_mesh = getattr(self, "band_scale_by_mesh_", None) or {}
-        internal = np.asarray(t["internal"], dtype=float) > 0.5
-        s = np.where(internal, by_mesh.get("internal", self.band_scale_), by_mesh.get("external", self.band_scale_)) * s
+        s = self.row_band_scale(X, np.asarray(t["internal"], dtype=float) > 0.5) * s
         base = np.log(np.asarray(t["wear"], dtype=float) / np.asarray(t["r0"], dtype=float))
         k = float(self.band_sigma)
         m = float(self.correction_weight_) * m
         return np.exp(base + m), np.exp(base + m - k * s), np.exp(base + m + k * s)
+
+    def row_band_scale(self, X, internal) -> np.ndarray:
+        """Per row of the feature matrix X the band's calibration factor on the GP's standard deviation: its mesh
+        kind's (``band_scale_by_mesh_``, else ``band_scale_``), and in the path-end zone (``path_end_rows``) the
+        zone's where that is wider (``band_scale_by_zone_``; models fitted before it have none)."""
+        by_mesh = getattr(self, "band_scale_by_mesh_", None) or {}
+        s = np.where(internal, by_mesh.get("internal", self.band_scale_), by_mesh.get("external", self.band_scale_))
+        zone_scale = (getattr(self, "band_scale_by_zone_", None) or {}).get("path_end")
+        if zone_scale is not None:
+            s = np.where(path_end_rows(X, self.feature_names), np.maximum(s, zone_scale), s)
+        return np.asarray(s, dtype=float)
 
     def predict(self, X) -> np.ndarray:
         """Mean wear time tau per row of a table X (DataFrame or dict of arrays) of what ``fit`` is

@@ -49,7 +49,7 @@ def regimes_meet(by_regime: list[dict], n_regimes: int, min_runs: int, targets=T
 
 def candidate_features(model, design: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
     """(Z, band scale) of each candidate design point at its life: the GP features of the flank the model
-    expects to reach the allowable wear first, and the band's calibration factor of its mesh kind."""
+    expects to reach the allowable wear first, and the band's calibration factor there (``row_band_scale``)."""
     from lifepredict.gears.surrogate_doe import case_of, stage_groups
     from lifepredict.gears.surrogate_model import DESCRIPTORS, GROUPS, WIDE_GROUPS, features, initial_descriptors
 
@@ -62,10 +62,8 @@ def candidate_features(model, design: pd.DataFrame) -> tuple[np.ndarray, np.ndar
         rows.append({**{k: g[k] for k in GROUPS}, **{k: g[k] for k in WIDE_GROUPS}, **{k: d[k] for k in DESCRIPTORS},
                      "internal": float(g["internal"]), "wear": g["wear_group"], "flank": float(life["flank"])})
     t = pd.DataFrame(rows)
-    by_mesh = getattr(model, "band_scale_by_mesh_", None) or {}
-    scale = np.where(t["internal"] > 0.5, by_mesh.get("internal", model.band_scale_),
-                     by_mesh.get("external", model.band_scale_))
-    return features(t, model.feature_names), scale
+    Z = features(t, model.feature_names)
+    return Z, model.row_band_scale(Z, t["internal"].to_numpy(float) > 0.5)
 
 
 #: the FE life's own scatter the correction may not fit closer than (``GearWearSurrogate(fe_noise=...)``): the
