@@ -167,6 +167,15 @@ def stage_held_out(card: dict | None, groups, desc: dict | None = None) -> dict:
     return out
 
 
+def _draws_said(draws: list) -> str:
+    """The figures of the draws (``RegimeScore`` as dicts) in the words of a warning, with the targets each missed."""
+    return "; ".join(f"{DRAW_WORDS.get(d['draw'], d['draw'])}" + (f" (seed {d['seed']})" if d["seed"] is not None
+                                                                   else "")
+                     + f", {d['n_runs']} runs: median {100 * d['median_abs_life_error']:.1f} %, max "
+                       f"{100 * d['max_abs_life_error']:.1f} %, band coverage {100 * d['coverage']:.0f} % ("
+                     + ", ".join(d["misses"]) + ")" for d in draws)
+
+
 def path_end_warning(stage_name: str, record: dict) -> str | None:
     """A warning for a stage in the path-end zone (``stage_held_out``'s ``path_end``) where a draw of the card
     missed a target among its held-out runs in that zone, with the draw's figures; None outside the zone or
@@ -175,10 +184,7 @@ def path_end_warning(stage_name: str, record: dict) -> str | None:
     missed = [d for d in pe.get("draws", []) if d["misses"]]
     if not pe.get("in_zone") or not missed:
         return None
-    said = "; ".join(f"{DRAW_WORDS.get(d['draw'], d['draw'])}" + (f" (seed {d['seed']})" if d["seed"] is not None
-                                                                   else "")
-                     + f", {d['n_runs']} runs: max {100 * d['max_abs_life_error']:.1f} %, band coverage "
-                       f"{100 * d['coverage']:.0f} %" for d in missed)
+    said = _draws_said(missed)
     return (f"{stage_name}: a path end of its limiting flank wears, unworn, at {100 * pe['rate_ratio']:.0f} % of the "
             f"deepest point's rate, and the allowable wear is {pe['wear_over_load']:.3g} load groups (the zone: >= "
             f"{100 * pe['zone']['rate_ratio_at_least']:g} % and under {pe['zone']['wear_over_load_below']:g}). There "
@@ -193,11 +199,7 @@ def held_out_warning(stage_name: str, record: dict) -> str | None:
     if not missed:
         return None
     t = record["targets"]
-    said = "; ".join(f"{DRAW_WORDS.get(d['draw'], d['draw'])}" + (f" (seed {d['seed']})" if d["seed"] is not None
-                                                                   else "")
-                     + f", {d['n_runs']} runs: median {100 * d['median_abs_life_error']:.1f} %, max "
-                       f"{100 * d['max_abs_life_error']:.1f} %, band coverage {100 * d['coverage']:.0f} % ("
-                     + ", ".join(d["misses"]) + ")" for d in missed)
+    said = _draws_said(missed)
     return (f"{stage_name}: in its regime ({record['regime']}) the surrogate missed its held-out targets (median "
             f"<= {100 * t['median_abs_life_error']:g} %, max <= {100 * t['max_abs_life_error']:g} %, band coverage "
             f">= {100 * t['coverage']:g} %) on {len(missed)} of {len(record['draws'])} draws of converged FE runs "
