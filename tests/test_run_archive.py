@@ -118,6 +118,11 @@ def test_the_manifest_travels_and_is_not_a_run(tmp_path):
     assert not (tmp_path / "b" / MANIFEST).exists()
     export_runs(src, tmp_path / "bare.zip")
     assert read_manifest(tmp_path / "bare.zip") is None
+    broken = tmp_path / "broken.zip"
+    with zipfile.ZipFile(broken, "w") as z:
+        z.writestr(MANIFEST, b"{not json")
+    with pytest.raises(InputError, match="MANIFEST.json is not JSON"):
+        read_manifest(broken)
 
 
 def test_a_manifest_of_other_code_names_what_to_install():

@@ -39,9 +39,10 @@ def import_into_work(args) -> None:
 
     archives = [args.runs_from] if isinstance(args.runs_from, str) else args.runs_from
     for archive in archives:
+        recorded = read_manifest(archive)       # a broken manifest is refused before anything is written
         written, present = import_runs(archive, args.work)
         progress(f"surrogate build-gear: {written} runs written from {archive} ({present} already in {args.work})")
-        why = manifest_mismatch(read_manifest(archive), run_manifest())
+        why = manifest_mismatch(recorded, run_manifest())
         if why:
             progress(f"surrogate build-gear: warning: {archive}: {why}")
 
