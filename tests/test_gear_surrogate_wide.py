@@ -237,6 +237,7 @@ def _small_adaptive_build(tmp_path, capsys, *flags):
     return json.loads(capsys.readouterr().out), json.loads(model.with_suffix(".json").read_text())
 
 
+@pytest.mark.slow
 def test_adaptive_build_scores_a_held_out_draw_with_friction(tmp_path, capsys, fe_as_winkler):
     """``--friction-max 0.8 --friction-seed S``: the envelope admits friction 0..0.8, and a third draw with mu
     uniform over it, each run WITH its friction, is scored once: the card's ``friction_holdout``. On Winkler
@@ -299,6 +300,7 @@ def test_a_model_of_before_loads_with_the_narrow_features():
     assert isinstance(pd.DataFrame([g.to_dict()]), pd.DataFrame)
 
 
+@pytest.mark.slow
 def test_adaptive_build_reports_a_draw_its_stop_rule_never_read(tmp_path, capsys, fe_as_winkler):
     """``--report-seed``: the stop rule reads the --holdout-seeds draw (``adaptive.stop_holdout``) and the card's
     ``holdout`` is the other draw, scored once by the final model; ``holdout_design`` rebuilds that one. On

@@ -178,6 +178,7 @@ def _mutants(kind, p, rng):
         yield "drop", _pack([m for j, m in enumerate(members) if j != a])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["wear", "gear"])
 def test_every_mutant_ends_in_input_error_or_the_model_skops_builds(files, kind, tmp_path):
     _fuzz(files, kind, tmp_path, query=False)
