@@ -130,23 +130,16 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     candidate pool is at most this: the model's own claim that no design it admits is off by more;
     ``friction_seed``: with a ``space`` admitting friction (``space.friction``), the seed of a held-out draw with
     friction uniform over it (same sampler, quota), scored once by the final model: the card's ``friction_holdout``;
-    ``pick``: how a round picks its batch (``round_picks``): "band", every pick by the widest band; "mixed", half
-    by the widest band and half beside the training runs left out worst."""
+    ``pick``: how a round picks its batch (``round_picks``: "band" or "mixed")."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
     from lifepredict.gears.surrogate_build import holdout_check, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
     from lifepredict.gears.surrogate_model import resolved_runs
-    from surrogate.gear_build import (GearBuild, failed_summary, holdout_by_regime, holdout_path_end, holdout_summary,
-                                      unresolved_summary)
+    from surrogate.gear_build import GearBuild, failed_summary, holdout_by_regime, holdout_summary, unresolved_summary
 
-    work = Path(work_dir)
-    t0 = time.perf_counter()
+    work, t0 = Path(work_dir), time.perf_counter()
     kw = dict(tol=tol, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
-    _check_friction(space, friction_seed)
-    if pick not in PICK_RULES:
-        from lifepredict.errors import InputError
-
-        raise InputError(f"pick must be one of {', '.join(PICK_RULES)}, got {pick!r}")
+    _check_options(space, friction_seed, pick)
     train, _ = valid_design(space, min(start_cases, budget), start_seed)
     (ho, tally), (rep, rep_tally) = _draws(work, space, train, holdout_per_regime, holdout_seed, report_seed, kw)
     ho_ok, ho_bad = resolved_runs(ho)
@@ -183,8 +176,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
         info["picked_band_halfwidth"] = [float(halfwidth[i]) for i in picked]
         train = pd.concat([train, cands.iloc[picked]], ignore_index=True)
         k += 1
-    stop_holdout = {"seed": holdout_seed, "holdout": holdout_summary(hold), "by_regime": regimes,
-                    "path_end": holdout_path_end(hold), "cases": hold.to_dict(orient="records")}
+    stop_holdout = _draw_record(holdout_seed, hold, regimes)
     if rep is not None:  # the reported draw, scored once, by the final model
         hold = holdout_check(model, rep_ok)
     card = _scored_card(model, model_name, provenance, hold, rep_bad, named_check(model, work, named_scenes, **kw), t0)
@@ -201,6 +193,14 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                         "stop_holdout": stop_holdout, "reported_holdout": reported, "settings": settings,
                         "failed_runs": _failed_count(fe)}
     return GearBuild(model, hold, card)
+
+
+def _draw_record(seed, hold, regimes) -> dict:
+    """The card's record of the stop rule's held-out draw (``adaptive.stop_holdout``) scored by the final round."""
+    from surrogate.gear_build import holdout_path_end, holdout_summary
+
+    return {"seed": seed, "holdout": holdout_summary(hold), "by_regime": regimes, "path_end": holdout_path_end(hold),
+            "cases": hold.to_dict(orient="records")}
 
 
 #: how a round of the adaptive campaign picks its batch (``round_picks``)
@@ -221,11 +221,14 @@ def round_picks(model, Z, scale, k: int, rule: str = "band") -> tuple[list[int],
     return picked + near, ["band"] * len(picked) + ["loo"] * len(near)
 
 
-def _check_friction(space, friction_seed) -> None:
-    """A space admitting friction (``space.friction``) is scored by a held-out draw with friction: its seed is needed."""
-    if space.friction[1] > 0 and friction_seed is None:
-        from lifepredict.errors import InputError
+def _check_options(space, friction_seed, pick) -> None:
+    """A space admitting friction (``space.friction``) is scored by a held-out draw with friction: its seed is
+    needed; ``pick`` is one of ``PICK_RULES``."""
+    from lifepredict.errors import InputError
 
+    if pick not in PICK_RULES:
+        raise InputError(f"pick must be one of {', '.join(PICK_RULES)}, got {pick!r}")
+    if space.friction[1] > 0 and friction_seed is None:
         raise InputError(f"a design space that admits friction up to {space.friction[1]:g} needs a held-out draw with "
                          "friction to score it (friction_seed)")
 
