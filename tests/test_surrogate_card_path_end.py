@@ -162,3 +162,15 @@ def test_a_design_sweep_row_carries_the_zone():
 
     said = regime_warnings(pd.DataFrame([r.to_dict() for r in rows]))
     assert any(w.startswith("1 designs lie in the path-end zone") for w in said)
+
+
+def test_the_page_names_the_zones_band():
+    """The page's "Gear surrogate" card gives the zone's band factor when the model has one, and nothing of it
+    when it has none (the shipped model)."""
+    from lifepredict.report.html import _surrogate_card
+
+    sur = {"used": True, "stages": {}, "trained_on": "runs", "band_sigma": 2.0, "band_scale": 1.0,
+           "band_scale_by_mesh": {"external": 1.0, "internal": 1.2}, "band_scale_by_zone": {"path_end": 1.8},
+           "not_computed": "the worn pass"}
+    assert "at least 1.8 in the path-end zone" in _surrogate_card(sur)
+    assert "path-end zone" not in _surrogate_card({**sur, "band_scale_by_zone": {}})

@@ -317,6 +317,8 @@ def _surrogate_card(sur: dict) -> str:
     by_mesh = sur.get("band_scale_by_mesh") or {}
     scale = (" / ".join(f"{fmt(v, 3)} ({esc(k)})" for k, v in by_mesh.items()) if by_mesh
              else fmt(sur["band_scale"], 3))
+    zone = (sur.get("band_scale_by_zone") or {}).get("path_end")
+    scale += f", at least {fmt(zone, 3)} in the path-end zone" if zone is not None else ""
     return ("<div class='card'><h3>Gear surrogate</h3>"
             + _table(["stage", "life at kD [cycles]", "band low", "band high", "limiting flank"], rows)
             + f"<p class='note'>Trained on {esc(sur['trained_on'])} (theory §8.11); band: "
