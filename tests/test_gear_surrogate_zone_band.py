@@ -56,6 +56,9 @@ def test_the_zone_gets_its_own_wider_band_where_its_runs_scatter_more(tmp_path):
     m = _fit(_runs(n_zone=14))
     zone = _zone_of_rows(m.cv_features_)
     assert zone.sum() == 14                       # one life row per run; the zone's runs are the first 14
+    # exact comparisons below on any install: both sides are the same stored floats (the model's cv_z_, its
+    # band_sigma) through the same one division, or np.where / np.maximum picks of them; the zone flags are far
+    # from the bounds (edge 1.0 or 0.5, 30 or >= 1000 load groups) and "internal" is a stored 0.0 / 1.0
     z = np.sort(m.cv_z_[zone])
     k = math.ceil((z.size + 1) * 0.9)
     assert m.band_scale_by_zone_["path_end"] == pytest.approx(max(1.0, z[k - 1] / m.band_sigma), rel=1e-12)
