@@ -237,19 +237,6 @@ def fe_positions(scene: GearScene, positions: int | None = None) -> int:
     return int(scene.fe_positions or FE_POSITIONS_DEFAULT)
 
 
-def contact_ratio_note(stage) -> str | None:
-    """For a life from the gear surrogate: the shipped model learned above a contact ratio of 2 from FE runs made
-    before the FE cut the load curve at every change of the pair count (docs/fe_wear.md, "Contact ratios above
-    2"); None at or below 2. The FE flank wear itself (``--fe``) no longer has that limit."""
-    eps = stage.geometry.contact_ratio
-    if eps <= 2.0:
-        return None
-    return (f"{stage.name}: contact ratio {eps:.3f} > 2: the gear surrogate behind this life learned from FE runs "
-            "that split the pair load curve only where the second pair enters and leaves, and smoothed the third "
-            "pair's load steps; on an internal 39/288 mesh at contact ratio 2.05 such a run was 8.5 % longer than the "
-            "converged FE life, which --fe computes (docs/fe_wear.md)")
-
-
 def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: list, force: bool = False,
                      wear_method: str = "giwm", extrapolation: str = "giwm", window_stages: list | None = None) -> LifeResult:
     """The life, its band, the window check and the criterion from the stages' wear histories
@@ -271,8 +258,6 @@ def life_from_stages(scene: GearScene, calibration: WearCalibration, stages: lis
     window = WindowCheck(share_inside=float(np.mean(inside)), limiting_point_inside=lim_inside,
                          pressure_mpa=list(win.pressure_mpa), velocity_mm_s=list(win.velocity_mm_s),
                          limiting_point=LimitingOperatingPoint(lim_p, lim_v), points=pts, violations=violations)
-    if extrapolation == "surrogate":
-        warnings += [w for w in (contact_ratio_note(sr.stage) for sr in stages) if w]
     if any(sr.history.last.window_clipped for sr in stages):
         warnings.append("worn-profile pressure: the contact reached the edge of its local window at some "
                         "positions (edge contact); p_max there is an upper estimate")
