@@ -24,18 +24,9 @@ from lifepredict.gears.surrogate_doe import case_of
 from lifepredict.gears.surrogate_life import load_gear_model
 from surrogate.gear_build import holdout_by_regime, holdout_path_end, holdout_summary
 
+from card_path_end import draws   # the card's held-out draws (a sibling script: benchmarks/ is on sys.path)
+
 COLUMNS = ("n", "median_abs_life_error", "max_abs_life_error", "coverage")
-
-
-def draws(card: dict):
-    """(name, the card's dict of the draw, which for holdout_design) of each held-out draw of the card."""
-    ad = card.get("adaptive") or {}
-    if ad.get("stop_holdout"):
-        yield "stop", ad["stop_holdout"], "stop"
-    if card.get("holdout") and not (ad.get("reported_holdout") or {}).get("read_by_stop_rule", True):
-        yield "reported", card["holdout"], "reported"
-    if card.get("friction_holdout"):
-        yield "friction", card["friction_holdout"], "friction"
 
 
 def old_on_new(old_model, card: dict, which: str, cases: list[dict]) -> pd.DataFrame:
