@@ -74,12 +74,13 @@ import sys
 
 __all__ = ["progress_bar", "set_progress_enabled", "progress_enabled", "get_logger",
            "configure_logging", "logging_configured", "blas_threads", "resolve_blas_threads", "BLAS_THREADS_ENV",
+           "BLAS_LOAD_TIME_VARS",
            "captured_warnings", "warning_note", "call_capturing_warnings", "reissue_warnings"]
 
 #: Environment variable with the default number of BLAS threads (0 = no limit).
 BLAS_THREADS_ENV = "LIFEPREDICT_BLAS_THREADS"
 #: Thread-count variables read by OpenBLAS, OpenMP runtimes and MKL when they load.
-_LOAD_TIME_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+BLAS_LOAD_TIME_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 _ROOT = "lifepredict"
 _progress_on = True
@@ -274,7 +275,7 @@ def blas_threads(n=None, *, whole_process: bool = False):
     if limit is None:
         yield None
         return
-    saved = {k: os.environ.get(k) for k in _LOAD_TIME_VARS} if whole_process else {}
+    saved = {k: os.environ.get(k) for k in BLAS_LOAD_TIME_VARS} if whole_process else {}
     for k in saved:  # for pools that load inside the block
         os.environ[k] = str(limit)
     try:

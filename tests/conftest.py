@@ -16,8 +16,10 @@ from __future__ import annotations
 
 import os
 
+from lifepredict.progress import BLAS_LOAD_TIME_VARS    # the variables the CLI's --threads sets (no numpy import)
+
 if os.environ.get("PYTEST_XDIST_WORKER"):
-    for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    for _var in BLAS_LOAD_TIME_VARS:
         os.environ.setdefault(_var, "1")
 
 
