@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from lifepredict.lazy import LazyModule
-from surrogate.gear_doe import regime_label
+from surrogate.gear_doe import regime_label, wear_decade
 from surrogate.gear_model import GearWearSurrogate, finished_runs
 
 pd = LazyModule("pandas")  # imported on first use: a prediction from a loaded model needs none
@@ -96,7 +96,7 @@ def holdout_by_regime(hold: pd.DataFrame) -> list[dict]:
     columns (a card of before) give one regime "all"."""
     if not {"internal", "wear_over_load", "two_materials"} <= set(hold.columns) or hold.empty:
         return [{"regime": "all", **holdout_summary(hold)}] if len(hold) else []
-    decade = np.floor(np.log10(hold["wear_over_load"].to_numpy(float))).astype(int)
+    decade = wear_decade(hold["wear_over_load"].to_numpy(float))
     keys = pd.DataFrame({"mesh": np.where(hold["internal"].astype(bool), "internal", "external"),
                          "decade": decade, "materials": np.where(hold["two_materials"].astype(bool), 2, 1)})
     out = []
@@ -128,6 +128,7 @@ def model_card(model: GearWearSurrogate, model_name: str, *, provenance: dict, w
             "design_space": model.design_space_, "band_sigma": model.band_sigma,
             "band_scale": model.band_scale_, "band_scale_by_mesh": dict(model.band_scale_by_mesh_),
             "band_scale_by_zone": dict(getattr(model, "band_scale_by_zone_", None) or {}),
+            "band_scale_by_regime": dict(getattr(model, "band_scale_by_regime_", None) or {}),
             "correction_weight": float(model.correction_weight_),
             "provenance": provenance,
             "holdout": {**holdout_summary(hold), "by_regime": holdout_by_regime(hold),

@@ -65,13 +65,20 @@ def two_materials(groups) -> bool:
     return bool(abs(float(g["e_ratio"]) - 1.0) > 1e-9 or abs(float(g["nu_ratio"]) - 1.0) > 1e-9)
 
 
+def wear_decade(wear_over_load):
+    """The decade k (10^k .. 10^(k+1)) of the allowable wear over the load group: a regime's second key
+    (``regime_of``); an int for a number, an int array for an array."""
+    k = np.floor(np.log10(np.asarray(wear_over_load, dtype=float))).astype(int)
+    return int(k) if k.ndim == 0 else k
+
+
 def regime_of(groups) -> tuple:
     """(mesh, decade k of the allowable wear over the load group, materials): the regime of a stage in which a
     gear surrogate's card scores its held-out runs (issue 22: 10^k .. 10^(k+1) load groups, one or two
     materials, external or internal)."""
     g = group_values(groups)
     wol = float(g["wear_group"]) / float(g["load_group"])
-    return ("internal" if g["internal"] else "external", int(math.floor(math.log10(wol))),
+    return ("internal" if g["internal"] else "external", wear_decade(wol),
             2 if two_materials(g) else 1)
 
 

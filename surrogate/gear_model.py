@@ -177,6 +177,47 @@ def path_end_rows(X, names) -> np.ndarray:
     return np.atleast_1d(in_path_end_zone(edge, 10.0 ** X[:, names.index("log10_wear_over_load_group")]))
 
 
+def row_decades(X, names) -> np.ndarray:
+    """Per row of a feature matrix X (columns ``names``) the decade of its wear over load group
+    (``surrogate.gear_doe.wear_decade``; at a run's life, the allowable's: the regime's)."""
+    from surrogate.gear_doe import wear_decade
+
+    X, names = np.atleast_2d(np.asarray(X, dtype=float)), list(names)
+    return np.atleast_1d(wear_decade(10.0 ** X[:, names.index("log10_wear_over_load_group")]))
+
+
+def regime_key(internal: bool, decade: int) -> str:
+    """The key of a regime's band factor in ``band_scale_by_regime_``: "external, wear/load 1e1..1e2" (the card's
+    regime, ``surrogate.gear_doe.regime_label``, over both material kinds)."""
+    return f"{'internal' if internal else 'external'}, wear/load 1e{int(decade)}..1e{int(decade) + 1}"
+
+
+def band_factor(z, band_sigma: float) -> float:
+    """The factor (>= 1: never narrowed) on the GP's standard deviation that makes the ``band_sigma`` band cover
+    90 % of new runs, from left-out runs' z = |residual| / sd. Finite-sample (split-conformal) rank: the
+    ceil((n + 1) 0.9)-th smallest of n exchangeable scores covers a new one with probability >= 0.9; the plain
+    0.9 quantile covers ~0.9 n/(n+1) and less (held-out 87 % with it on the first build of this design)."""
+    zs = np.sort(np.asarray(z, dtype=float))
+    k = min(zs.size, math.ceil((zs.size + 1) * 0.9))
+    return max(1.0, float(zs[k - 1]) / float(band_sigma))
+
+
+def regime_band_scales(z, internal, decade, band_sigma: float) -> dict:
+    """Band factors per regime (mesh kind x decade) from the left-out runs' z = |residual| / sd at their life:
+    ``band_factor`` of the regime's own z where it has >= MIN_RUNS_PER_KIND left-out runs, else of its decade's
+    (both mesh kinds) where that has; a regime with neither has no entry (the mesh kind's factor holds there)."""
+    z, internal, decade = np.asarray(z, float), np.asarray(internal, bool), np.asarray(decade, int)
+    out = {}
+    for d in np.unique(decade):
+        in_dec = decade == d
+        for flag in (False, True):
+            cell = in_dec & (internal == flag)
+            pick = cell if np.count_nonzero(cell) >= MIN_RUNS_PER_KIND else in_dec
+            if np.count_nonzero(pick) >= MIN_RUNS_PER_KIND:
+                out[regime_key(flag, d)] = band_factor(z[pick], band_sigma)
+    return out
+
+
 def _life_rows(points: pd.DataFrame) -> np.ndarray:
     """Rows at a run's life: the deepest wear level of the run's limiting flank (the flank that
     reached the allowable wear, i.e. has the level 1 point)."""
@@ -332,7 +373,7 @@ class GearWearSurrogate(EstimatorParams):
             # the folds are independent fits with a fixed seed: the same numbers in any order / process
             found = Parallel(n_jobs=self.n_jobs)(delayed(left_out)(out) for out in folds)
         if not found:
-            self.band_scale_by_mesh_, self.band_scale_by_zone_ = {}, {}
+            self.band_scale_by_mesh_, self.band_scale_by_zone_, self.band_scale_by_regime_ = {}, {}, {}
             self.correction_weight_ = 0.0 if self.shrinkage == "loo" else 1.0   # no left-out run to insist
             return 1.0
         y_life, m_loo, s_loo, kind = (np.concatenate(v) for v in zip(*found))
@@ -346,12 +387,7 @@ class GearWearSurrogate(EstimatorParams):
         self.cv_features_ = np.concatenate([X[out & life_rows] for out in folds])
 
         def scale(zs):
-            # finite-sample (split-conformal) rank: the ceil((n + 1) 0.9)-th smallest of n exchangeable
-            # scores covers a new one with probability >= 0.9; the plain 0.9 quantile covers ~0.9 n/(n+1)
-            # and less (held-out 87 % with it on the first build of this design)
-            zs = np.sort(zs)
-            k = min(zs.size, math.ceil((zs.size + 1) * 0.9))
-            return max(1.0, float(zs[k - 1]) / float(self.band_sigma))
+            return band_factor(zs, self.band_sigma)
 
         # the same calibration per mesh kind where there are enough left-out runs of it: the FE's
         # departure from the fast model differs between external and internal meshes (docs/gear_surrogate.md)
@@ -364,6 +400,11 @@ class GearWearSurrogate(EstimatorParams):
         zone = path_end_rows(self.cv_features_, self.feature_names)
         self.band_scale_by_zone_ = ({"path_end": scale(z[zone])} if np.count_nonzero(zone) >= MIN_RUNS_PER_KIND
                                     else {})
+        # and of each regime the card scores (mesh kind x decade of wear over load group), where the left-out
+        # runs of the regime or of its decade are enough: the FE departs from the fast model most at 10-100
+        # load groups, and one factor over all decades is set by the two easy ones (docs/gear_surrogate.md)
+        self.band_scale_by_regime_ = regime_band_scales(z, kind, row_decades(self.cv_features_, self.feature_names),
+                                                        self.band_sigma)
         return overall
 
     def _validate_loaded(self) -> None:
@@ -399,6 +440,8 @@ class GearWearSurrogate(EstimatorParams):
                               subset=True)
         for k, v in by_zone.items():
             chk.real(v, f"band_scale_by_zone_[{k!r}]", positive=True)
+        for k, v in chk.mapping(getattr(self, "band_scale_by_regime_", None) or {}, "band_scale_by_regime_").items():
+            chk.real(v, f"band_scale_by_regime_[{k!r}]", positive=True)
         chk.integer(self.n_fe_runs_, "n_fe_runs_")
         chk.integer(self.n_training_points_, "n_training_points_")
         for name in ("cv_residuals_", "cv_correction_", "cv_z_", "cv_internal_", "cv_features_"):
@@ -460,12 +503,17 @@ class GearWearSurrogate(EstimatorParams):
     def row_band_scale(self, X, internal) -> np.ndarray:
         """Per row of the feature matrix X the band's calibration factor on the GP's standard deviation: its mesh
         kind's (``band_scale_by_mesh_``, else ``band_scale_``), and in the path-end zone (``path_end_rows``) the
-        zone's where that is wider (``band_scale_by_zone_``; models fitted before it have none)."""
+        zone's where that is wider (``band_scale_by_zone_``; models fitted before it have none), and the row's
+        regime's where that is wider (``band_scale_by_regime_``, by the row's own wear over load group)."""
         by_mesh = getattr(self, "band_scale_by_mesh_", None) or {}
         s = np.where(internal, by_mesh.get("internal", self.band_scale_), by_mesh.get("external", self.band_scale_))
         zone_scale = (getattr(self, "band_scale_by_zone_", None) or {}).get("path_end")
         if zone_scale is not None:
             s = np.where(path_end_rows(X, self.feature_names), np.maximum(s, zone_scale), s)
+        by_regime = getattr(self, "band_scale_by_regime_", None) or {}
+        if by_regime:
+            keys = [regime_key(i, d) for i, d in zip(np.atleast_1d(internal), row_decades(X, self.feature_names))]
+            s = np.maximum(s, [by_regime.get(k, 0.0) for k in keys])
         return np.asarray(s, dtype=float)
 
     def predict(self, X) -> np.ndarray:

@@ -326,6 +326,7 @@ def _with_surrogate(res, stages, calibration, model, model_path, groups):
         "band_sigma": model.band_sigma, "band_scale": model.band_scale_,
         "band_scale_by_mesh": dict(getattr(model, "band_scale_by_mesh_", None) or {}),
         "band_scale_by_zone": dict(getattr(model, "band_scale_by_zone_", None) or {}),
+        "band_scale_by_regime": dict(getattr(model, "band_scale_by_regime_", None) or {}),
         "life_band_cycles_at_kd": [lo, hi],
         # the band ends scale with kD as the life does: the lower end at the P10 life, the upper at the P90
         "life_band_cycles": {"p10_lo": life_quantiles(lo, calibration.kd, kq)["p10"],

@@ -319,6 +319,10 @@ def _surrogate_card(sur: dict) -> str:
              else fmt(sur["band_scale"], 3))
     zone = (sur.get("band_scale_by_zone") or {}).get("path_end")
     scale += f", at least {fmt(zone, 3)} in the path-end zone" if zone is not None else ""
+    by_regime = sur.get("band_scale_by_regime") or {}
+    wider = {k: v for k, v in by_regime.items() if v > 1.0}
+    scale += (", at least " + ", ".join(f"{fmt(v, 3)} ({esc(k)})" for k, v in wider.items())
+              if wider else "")
     return ("<div class='card'><h3>Gear surrogate</h3>"
             + _table(["stage", "life at kD [cycles]", "band low", "band high", "limiting flank"], rows)
             + f"<p class='note'>Trained on {esc(sur['trained_on'])} (theory §8.11); band: "
