@@ -23,7 +23,9 @@ How (eq. 8.32):
   internal meshes; ``band_scale_`` overall) so that leave-one-FE-run-out cross validation covers
   90 % of the left-out runs of that mesh kind at their life; in the path-end zone
   (``surrogate.gear_doe.in_path_end_zone``) by the zone's own factor where it is wider
-  (``band_scale_by_zone_``, from >= 10 left-out runs in the zone; ``row_band_scale``).
+  (``band_scale_by_zone_``, from >= 10 left-out runs in the zone), and in each regime of the card (mesh kind x
+  decade of wear over load group) by the regime's factor where it is wider (``band_scale_by_regime_``, from
+  >= 10 left-out runs of the regime, else of its decade; ``regime_band_scales``, ``row_band_scale``).
 
 Envelope. The box the seeded design filled (``surrogate.gear_doe.GearDesignSpace.violations``):
 every group inside its sampled range, 20 deg pressure angle, one material for both gears.

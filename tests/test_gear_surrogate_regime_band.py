@@ -105,3 +105,19 @@ def test_the_regime_key_names_the_cards_regime():
     assert dec == wear_decade(37.0) == 1
     assert regime_key(True, dec) == "internal, wear/load 1e1..1e2"
     np.testing.assert_array_equal(wear_decade(np.array([10.0, 99.9, 100.0, 9999.0])), [1, 1, 2, 3])
+
+
+def test_the_page_names_the_regimes_wider_than_one():
+    """The page's "Gear surrogate" card names each regime's band factor that widens the band (above 1), and none
+    when no regime does (a model of before, or every factor 1)."""
+    from lifepredict.report.html import _surrogate_card
+
+    sur = {"used": True, "stages": {}, "trained_on": "runs", "band_sigma": 2.0, "band_scale": 1.0,
+           "band_scale_by_mesh": {"external": 1.0, "internal": 1.2}, "band_scale_by_zone": {},
+           "band_scale_by_regime": {regime_key(False, 1): 1.94, regime_key(True, 3): 1.0},
+           "not_computed": "the worn pass"}
+    page = _surrogate_card(sur)
+    assert "at least 1.94 (external, wear/load 1e1..1e2)" in page
+    assert "1e3..1e4" not in page
+    assert "wear/load" not in _surrogate_card({**sur, "band_scale_by_regime": {regime_key(True, 3): 1.0}})
+    assert "wear/load" not in _surrogate_card({k: v for k, v in sur.items() if k != "band_scale_by_regime"})
