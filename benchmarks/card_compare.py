@@ -59,6 +59,19 @@ def compare(card: dict, old_model) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def regimes_meeting(table: pd.DataFrame, targets: dict) -> pd.DataFrame:
+    """Per draw, how many regimes (not "all", not the zone) meet every target, for the new and the old model."""
+    reg = table[~table["cases"].isin(["all", "path-end zone"])]
+
+    def meets(t, label):
+        return ((t[f"{label}_median_abs_life_error"] <= targets["median_abs_life_error"])
+                & (t[f"{label}_max_abs_life_error"] <= targets["max_abs_life_error"])
+                & (t[f"{label}_coverage"] >= targets["coverage"]))
+
+    return pd.DataFrame([{"draw": d, "regimes": len(t), "new_meeting": int(meets(t, "new").sum()),
+                          "old_meeting": int(meets(t, "old").sum())} for d, t in reg.groupby("draw", sort=False)])
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("card", help="the new build's card (JSON)")
@@ -70,6 +83,8 @@ def main(argv=None) -> int:
     print(f"targets: {targets}")
     with pd.option_context("display.width", 220, "display.max_rows", 200, "display.float_format", "{:.4f}".format):
         print(table.to_string(index=False))
+        if targets:
+            print(regimes_meeting(table, targets).to_string(index=False))
     return 0
 
 
