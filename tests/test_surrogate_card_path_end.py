@@ -81,21 +81,23 @@ def test_the_zone_figures_are_those_of_its_cases():
         assert s.coverage == pytest.approx(cov, rel=1e-12)
         missed = err.max() > t["max_abs_life_error"] or np.median(err) > t["median_abs_life_error"] or cov < t["coverage"]
         assert bool(s.misses) == missed
-    # the shipped card: both blind draws miss in the zone, the stop rule's draw does not
-    assert [s.draw for s in scores.values() if s.misses] == ["reported", "friction"]
+    # the shipped card: the stop rule's draw misses in the zone (one design, 18 % short), the blind draws do not
+    assert [s.draw for s in scores.values() if s.misses] == ["stop"]
 
 
-def _worst_blind_scene():
-    draw, d, which = max(DRAWS[1:], key=lambda x: max(abs(c["error"]) for c in x[1]["cases"]))
-    worst = max(d["cases"], key=lambda c: abs(c["error"]))
-    return case_of(holdout_design(CARD, which).iloc[worst["case_id"]]).scene_and_stage()[0], worst
+def _worst_zone_case():
+    """(scene, case, design row) of the design in the zone with the largest life error over every draw."""
+    which, worst = max(((w, c) for _, d, w in DRAWS for c in d["cases"] if in_zone(c)), key=lambda x: abs(x[1]["error"]))
+    row = holdout_design(CARD, which).iloc[worst["case_id"]]
+    return case_of(row).scene_and_stage()[0], worst, row
 
 
 def test_a_life_in_the_zone_warns_with_the_zones_figures():
-    """The blind draws' worst design (its deepest unworn wear at a path end, 16 load groups) is in the zone: its
-    record gives its ratio and the card's zone figures per draw, and it warns with the draws that missed; the
-    shipped planetary (1e3..1e4 load groups) is outside, with no figures and no such warning."""
-    scene, worst = _worst_blind_scene()
+    """The worst design in the zone over the card's draws (its deepest unworn wear at a path end, 10 load groups)
+    has a record that gives its ratio and the card's zone figures per draw, and it warns with the draws that missed
+    there and no other; the shipped planetary (1e3..1e4 load groups) is outside, with no figures and no such
+    warning."""
+    scene, worst, _ = _worst_zone_case()
     assert in_zone(worst)
     res = predict_life_surrogate(scene, CAL, force=True)
     (st,) = scene.stages
@@ -104,8 +106,12 @@ def test_a_life_in_the_zone_warns_with_the_zones_figures():
     assert pe["wear_over_load"] == pytest.approx(worst["wear_over_load"], rel=1e-12)
     assert [(d["draw"], d["n_runs"]) for d in pe["draws"]] == [(x, y["path_end"]["n"]) for x, y, _ in DRAWS]
     (w,) = [w for w in res.warnings if "a path end of its limiting flank" in w]
-    fr = CARD["friction_holdout"]["path_end"]
-    assert f"max {100 * fr['max_abs_life_error']:.1f} %" in w and "(seed 65)" in w and "(seed 62)" not in w
+    scores = path_end_scores(CARD)
+    assert any(sc.misses for sc in scores)
+    for sc in scores:
+        assert (f"(seed {sc.seed})" in w) == bool(sc.misses), sc.draw
+        if sc.misses:
+            assert f"max {100 * sc.max_abs_life_error:.1f} %" in w
     assert f"{pe['wear_over_load']:.3g} load groups" in w
     # the page's held-out table has the zone's rows beside the regime's, one per draw
     from lifepredict.report.html import _held_out_table
@@ -142,21 +148,20 @@ def test_the_zone_warns_only_on_a_missed_target():
 
 
 def test_a_design_sweep_row_carries_the_zone():
-    """``design`` on the shipped model (the batched sweep path): the blind draws' worst design is in the zone, its
-    row counts the card's draws that missed there (2: the two blind draws), and the run warns; the shipped
+    """``design`` on the shipped model (the batched sweep path): the worst design in the zone (as above) has a row
+    that counts the card's draws that missed there (1: the stop rule's), and the run warns; the shipped
     planetary's row is outside (None)."""
     from lifepredict.design.model import Design
     from lifepredict.design.spec import content_hash
     from lifepredict.design.surrogate_model import SurrogateLifeModel, regime_warnings
     from lifepredict.design.sweep import read_base
 
-    scene, worst = _worst_blind_scene()
-    draw, d, which = max(DRAWS[1:], key=lambda x: max(abs(c["error"]) for c in x[1]["cases"]))
-    bases = [case_of(holdout_design(CARD, which).iloc[worst["case_id"]]).scene_dict(), read_base(PLANETARY)]
+    _, worst, row = _worst_zone_case()
+    bases = [case_of(row).scene_dict(), read_base(PLANETARY)]
     rows = SurrogateLifeModel(CAL).predict([Design({}, b, content_hash(b)) for b in bases])
     assert rows[0].surrogate_path_end_ratio == pytest.approx(worst["path_end_rate_ratio"], rel=1e-9)
     assert rows[0].surrogate_wear_over_load == pytest.approx(worst["wear_over_load"], rel=1e-9)
-    assert rows[0].surrogate_path_end_misses == 2
+    assert rows[0].surrogate_path_end_misses == sum(bool(sc.misses) for sc in path_end_scores(CARD)) == 1
     assert rows[1].surrogate_path_end_misses is None and rows[1].surrogate_wear_over_load >= 100
     import pandas as pd
 
