@@ -18,7 +18,9 @@ import pytest
 
 from lifepredict.gears.surrogate_model import GearWearSurrogate
 from surrogate.gear_doe import GearDesignSpace, regime_of, wear_decade
-from surrogate.gear_model import FEATURES, WEAR_LEVELS, regime_band_scales, regime_key
+from surrogate.gear_model import FEATURES, regime_band_scales, regime_key
+
+from gear_synthetic_runs import run_points
 
 
 def _rank(z, band_sigma):
@@ -32,17 +34,9 @@ def _runs(n_low, n_high=20, seed=1):
     rows = []
     for k in range(n_low + n_high):
         low = k < n_low
-        g = {"z1": float(rng.integers(14, 40)), "ratio": float(rng.uniform(1.0, 4.0)), "x1": float(rng.uniform(0, .5)),
-             "x2": float(rng.uniform(0, .5)), "load_group": float(10 ** rng.uniform(-6, -4)), "freq_ratio": 1.0,
-             "nu": 0.3, "internal": False}
-        c = rng.normal(0.0, 0.15 if low else 0.01)
-        r0 = 0.5
-        hmax = (10 ** rng.uniform(1.3, 1.9) if low else 10 ** rng.uniform(3.05, 3.95)) * g["load_group"]
-        for lv in WEAR_LEVELS:
-            h = lv * hmax
-            rows.append({**g, "z2": g["z1"] * g["ratio"], "wear_group": hmax, "design_key": f"run{k:03d}",
-                         "case_id": k, "flank": 1, "level": lv, "wear": h, "tau": h / r0 * np.exp(c), "r0": r0,
-                         "edge_lo": 0.5, "edge_hi": 0.4, "peak_at": 0.3, "contact_ratio": 1.6})
+        rows += run_points(k, rng, lambda g, r: r.normal(0.0, 0.15 if low else 0.01),
+                           lambda r: 10 ** r.uniform(1.3, 1.9) if low else 10 ** r.uniform(3.05, 3.95),
+                           edge_lo=0.5, edge_hi=0.4, peak_at=0.3)
     return pd.DataFrame(rows)
 
 

@@ -18,7 +18,9 @@ import pytest
 
 from lifepredict.gears.surrogate_model import GearWearSurrogate
 from surrogate.gear_doe import GearDesignSpace
-from surrogate.gear_model import WEAR_LEVELS, loo_weight
+from surrogate.gear_model import loo_weight
+
+from gear_synthetic_runs import run_points
 
 
 def test_loo_weight_is_the_clipped_least_squares_slope_through_the_origin():
@@ -35,19 +37,8 @@ def _runs(correction, n_runs=40, seed=0):
     """Curve points of ``n_runs`` synthetic runs over the narrow design space: FE tau = (H / r0) exp(c), with
     c = ``correction(x1, rng)`` the same at every wear level of a run (a run-level departure)."""
     rng = np.random.default_rng(seed)
-    rows = []
-    for k in range(n_runs):
-        g = {"z1": float(rng.integers(14, 40)), "ratio": float(rng.uniform(1.0, 4.0)), "x1": float(rng.uniform(0, .5)),
-             "x2": float(rng.uniform(0, .5)), "load_group": float(10 ** rng.uniform(-6, -4)), "freq_ratio": 1.0,
-             "nu": 0.3, "internal": False}
-        c = correction(g["x1"], rng)
-        r0, hmax = 0.5, 1e3 * g["load_group"] * 10 ** rng.uniform(0, 1)
-        for lv in WEAR_LEVELS:
-            h = lv * hmax
-            rows.append({**g, "z2": g["z1"] * g["ratio"], "wear_group": hmax, "design_key": f"run{k}",
-                         "case_id": k, "flank": 1, "level": lv, "wear": h, "tau": h / r0 * np.exp(c), "r0": r0,
-                         "edge_lo": 0.5, "edge_hi": 0.5, "peak_at": 0.1, "contact_ratio": 1.6})
-    return pd.DataFrame(rows)
+    return pd.DataFrame([p for k in range(n_runs)
+                         for p in run_points(k, rng, lambda g, r: correction(g["x1"], r), lambda r: 1e3 * 10 ** r.uniform(0, 1))])
 
 
 def _fit(points, refit=True, shrinkage="loo"):

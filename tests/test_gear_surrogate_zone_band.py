@@ -16,7 +16,9 @@ import pytest
 
 from lifepredict.gears.surrogate_model import GearWearSurrogate
 from surrogate.gear_doe import GearDesignSpace
-from surrogate.gear_model import FEATURES, WEAR_LEVELS
+from surrogate.gear_model import FEATURES
+
+from gear_synthetic_runs import run_points
 
 
 def _runs(n_zone, n_other=20, seed=0):
@@ -24,17 +26,9 @@ def _runs(n_zone, n_other=20, seed=0):
     rows = []
     for k in range(n_zone + n_other):
         zone = k < n_zone
-        g = {"z1": float(rng.integers(14, 40)), "ratio": float(rng.uniform(1.0, 4.0)), "x1": float(rng.uniform(0, .5)),
-             "x2": float(rng.uniform(0, .5)), "load_group": float(10 ** rng.uniform(-6, -4)), "freq_ratio": 1.0,
-             "nu": 0.3, "internal": False}
-        c = rng.normal(0.0, 0.15 if zone else 0.01)
-        r0, hmax = 0.5, (30.0 if zone else 1e3 * 10 ** rng.uniform(0, 1)) * g["load_group"]
-        for lv in WEAR_LEVELS:
-            h = lv * hmax
-            rows.append({**g, "z2": g["z1"] * g["ratio"], "wear_group": hmax, "design_key": f"run{k:03d}",
-                         "case_id": k, "flank": 1, "level": lv, "wear": h, "tau": h / r0 * np.exp(c), "r0": r0,
-                         "edge_lo": 1.0 if zone else 0.5, "edge_hi": 0.4, "peak_at": 0.0 if zone else 0.3,
-                         "contact_ratio": 1.6})
+        rows += run_points(k, rng, lambda g, r: r.normal(0.0, 0.15 if zone else 0.01),
+                           lambda r: 30.0 if zone else 1e3 * 10 ** r.uniform(0, 1),
+                           edge_lo=1.0 if zone else 0.5, edge_hi=0.4, peak_at=0.0 if zone else 0.3)
     return pd.DataFrame(rows)
 
 
