@@ -23,3 +23,23 @@ def run_points(k: int, rng, departure, wear_over_load, *, edge_lo=0.5, edge_hi=0
              "flank": 1, "level": lv, "wear": lv * hmax, "tau": lv * hmax / r0 * np.exp(c), "r0": r0,
              "edge_lo": edge_lo, "edge_hi": edge_hi, "peak_at": peak_at, "contact_ratio": contact_ratio}
             for lv in WEAR_LEVELS]
+
+
+def two_kinds(n_first: int, n_second: int, seed: int, first: dict, second: dict):
+    """The curve points (a DataFrame) of ``n_first`` runs of one kind then ``n_second`` of another, from one seeded
+    rng: each kind a dict of ``run_points``' ``departure``, ``wear_over_load`` and descriptors."""
+    import pandas as pd
+
+    rng = np.random.default_rng(seed)
+    return pd.DataFrame([p for k in range(n_first + n_second)
+                         for p in run_points(k, rng, **(first if k < n_first else second))])
+
+
+def fit_closed_form(points):
+    """A gear surrogate fitted to synthetic points over the narrow space: the shrinkage and noise floor of the
+    adaptive build, the left-out folds in closed form (``cv_refit=False``: the hyper-parameters fixed)."""
+    from lifepredict.gears.surrogate_model import GearWearSurrogate
+    from surrogate.gear_doe import GearDesignSpace
+
+    return GearWearSurrogate(cv_refit=False, fe_noise=0.005, shrinkage="loo", n_jobs=1).fit(
+        points, GearDesignSpace().to_dict())

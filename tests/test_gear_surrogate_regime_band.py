@@ -13,14 +13,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from lifepredict.gears.surrogate_model import GearWearSurrogate
-from surrogate.gear_doe import GearDesignSpace, regime_of, wear_decade
+from surrogate.gear_doe import regime_of, wear_decade
 from surrogate.gear_model import FEATURES, regime_band_scales, regime_key
 
-from gear_synthetic_runs import run_points
+from gear_synthetic_runs import fit_closed_form, two_kinds
 
 
 def _rank(z, band_sigma):
@@ -30,25 +29,17 @@ def _rank(z, band_sigma):
 
 
 def _runs(n_low, n_high=20, seed=1):
-    rng = np.random.default_rng(seed)
-    rows = []
-    for k in range(n_low + n_high):
-        low = k < n_low
-        rows += run_points(k, rng, lambda g, r: r.normal(0.0, 0.15 if low else 0.01),
-                           lambda r: 10 ** r.uniform(1.3, 1.9) if low else 10 ** r.uniform(3.05, 3.95),
-                           edge_lo=0.5, edge_hi=0.4, peak_at=0.3)
-    return pd.DataFrame(rows)
-
-
-def _fit(points):
-    return GearWearSurrogate(cv_refit=False, fe_noise=0.005, shrinkage="loo", n_jobs=1).fit(
-        points, GearDesignSpace().to_dict())
+    low = dict(departure=lambda g, r: r.normal(0.0, 0.15), wear_over_load=lambda r: 10 ** r.uniform(1.3, 1.9),
+               edge_lo=0.5, edge_hi=0.4, peak_at=0.3)
+    high = dict(departure=lambda g, r: r.normal(0.0, 0.01), wear_over_load=lambda r: 10 ** r.uniform(3.05, 3.95),
+                edge_lo=0.5, edge_hi=0.4, peak_at=0.3)
+    return two_kinds(n_low, n_high, seed, low, high)
 
 
 def test_a_decade_whose_runs_scatter_more_gets_its_own_wider_band(tmp_path):
     from surrogate.persist import load_estimator, save_estimator
 
-    m = _fit(_runs(n_low=14))
+    m = fit_closed_form(_runs(n_low=14))
     decade = np.floor(m.cv_features_[:, FEATURES.index("log10_wear_over_load_group")]).astype(int)
     low = decade == 1
     assert low.sum() == 14 and set(decade[~low]) == {3}       # one life row per run; the first 14 are at 1e1..1e2
@@ -72,7 +63,7 @@ def test_a_decade_whose_runs_scatter_more_gets_its_own_wider_band(tmp_path):
 
 def test_a_model_fitted_before_the_regime_band_predicts_as_before():
     """A model without the attribute (a file of before) has each row at its mesh kind's factor."""
-    m = _fit(_runs(n_low=14))
+    m = fit_closed_form(_runs(n_low=14))
     del m.band_scale_by_regime_
     s = m.row_band_scale(m.cv_features_, m.cv_internal_)
     np.testing.assert_array_equal(s, np.full(s.size, m.band_scale_by_mesh_["external"]))

@@ -11,30 +11,20 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from lifepredict.gears.surrogate_model import GearWearSurrogate
-from surrogate.gear_doe import GearDesignSpace
 from surrogate.gear_model import FEATURES
 
-from gear_synthetic_runs import run_points
+from gear_synthetic_runs import fit_closed_form, two_kinds
 
 
 def _runs(n_zone, n_other=20, seed=0):
-    rng = np.random.default_rng(seed)
-    rows = []
-    for k in range(n_zone + n_other):
-        zone = k < n_zone
-        rows += run_points(k, rng, lambda g, r: r.normal(0.0, 0.15 if zone else 0.01),
-                           lambda r: 30.0 if zone else 1e3 * 10 ** r.uniform(0, 1),
-                           edge_lo=1.0 if zone else 0.5, edge_hi=0.4, peak_at=0.0 if zone else 0.3)
-    return pd.DataFrame(rows)
-
-
-def _fit(points):
-    return GearWearSurrogate(cv_refit=False, fe_noise=0.005, shrinkage="loo", n_jobs=1).fit(
-        points, GearDesignSpace().to_dict())
+    zone = dict(departure=lambda g, r: r.normal(0.0, 0.15), wear_over_load=lambda r: 30.0, edge_lo=1.0, edge_hi=0.4,
+                peak_at=0.0)
+    other = dict(departure=lambda g, r: r.normal(0.0, 0.01), wear_over_load=lambda r: 1e3 * 10 ** r.uniform(0, 1),
+                 edge_lo=0.5, edge_hi=0.4, peak_at=0.3)
+    return two_kinds(n_zone, n_other, seed, zone, other)
 
 
 def _zone_of_rows(X):
@@ -47,7 +37,7 @@ def _zone_of_rows(X):
 def test_the_zone_gets_its_own_wider_band_where_its_runs_scatter_more(tmp_path):
     from surrogate.persist import load_estimator, save_estimator
 
-    m = _fit(_runs(n_zone=14))
+    m = fit_closed_form(_runs(n_zone=14))
     zone = _zone_of_rows(m.cv_features_)
     assert zone.sum() == 14                       # one life row per run; the zone's runs are the first 14
     # exact comparisons below on any install: both sides are the same stored floats (the model's cv_z_, its
@@ -74,7 +64,7 @@ def test_too_few_runs_in_the_zone_keep_the_mesh_kinds_band(tmp_path):
     without the attribute (fitted before it) loads and predicts the same way."""
     from surrogate.persist import load_estimator, save_estimator
 
-    m = _fit(_runs(n_zone=6))
+    m = fit_closed_form(_runs(n_zone=6))
     assert m.band_scale_by_zone_ == {}
     s = m.row_band_scale(m.cv_features_, m.cv_internal_)
     np.testing.assert_array_equal(s, np.full(s.size, m.band_scale_by_mesh_["external"]))
