@@ -191,7 +191,7 @@ def test_held_out_fe_runs_with_friction(shipped):
     regime) with mu uniform over the range, FE runs WITH friction, which no fit, pick or stop rule read. Its
     figures are what the loaded model gives (1e-9, as above); over the whole draw the issue's targets for the
     median and the coverage hold, and the median in every regime. The max per regime is stated in
-    docs/gear_surrogate.md as it is: the frictionless draws' hard regime (10-100 load groups) misses there too."""
+    docs/gear_surrogate.md as it is: one regime at 10-100 load groups, the hard decade, misses it."""
     model, card = shipped
     fr = card["friction_holdout"]
     assert card["design_space"]["friction"] == fr["friction"] == [0.0, 0.8]
