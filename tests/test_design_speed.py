@@ -267,3 +267,37 @@ def test_torque_capacity_steps_alternating_across_the_envelope_stop_unconverged(
     assert out["converged"] == [False, True]
     assert "alternate across the envelope" in out["note"] and len(calls) < 12
     assert out["max_torque_n_mm"][1] == pytest.approx(0.52, rel=1e-9)
+
+
+def test_torque_capacity_solve_takes_secant_steps_to_the_closed_form_root():
+    """On a life ~ T^-a (a = 1.3: the load group in the surrogate's correction bends the 1/T law), the solve
+    reaches the closed-form T_max = (c / target)^(1/a) to 1e-9 in fewer model calls than the fixed point
+    T <- T life / target alone, which shrinks the error by |1 - a| = 0.3 a step (~17 steps to 1e-9)."""
+    from types import SimpleNamespace
+
+    from lifepredict.design.sweep import Target, solve_torque_capacity
+    from lifepredict.design.torque import torque_step
+
+    target = Target(hours=2.0)
+    col, a, c = target.column("p10"), 1.3, 0.8
+    calls = []
+
+    class Model:
+        method = "surrogate"
+
+        def predict(self, trial):
+            calls.append(len(trial))
+            return [SimpleNamespace(method="surrogate", valid=True, reason="",
+                                    **{col: target.value * c * d.point["operation.input_torque_n_mm"] ** -a})
+                    for d in trial]
+
+    designs = [Design({"scene.face_width_mm": 0.5, "operation.input_torque_n_mm": 0.45}, {}, "d")]
+    out = solve_torque_capacity({"max_torque_n_mm": [0.45], "from_index": [0], "grid": False}, Model(),
+                                read_base(GEAR), designs, target, "p10")
+    assert out["converged"] == [True]
+    assert out["max_torque_n_mm"][0] == pytest.approx(c ** (1.0 / a), rel=1e-8)
+    assert len(calls) <= 8
+    # the step itself: the secant root where the slope is near -1, the fixed point where it is not or unknown
+    assert torque_step((0.0, 0.3), None) == pytest.approx(0.3, rel=1e-15)
+    assert torque_step((0.1, 0.3), (0.0, 0.43)) == pytest.approx(0.1 - 0.3 / -1.3, rel=1e-12)
+    assert torque_step((0.1, 0.3), (0.0, 0.8)) == pytest.approx(0.4, rel=1e-15)        # slope -5: fixed point
