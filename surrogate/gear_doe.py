@@ -107,9 +107,15 @@ def in_path_end_zone(rate_ratio, wear_over_load):
     return bool(out) if out.ndim == 0 else out
 
 
+def regime_key(internal: bool, decade: int) -> str:
+    """A regime's name over both material kinds: "external, wear/load 1e1..1e2" (10-100 load groups); the key of its
+    band factor in ``GearWearSurrogate.band_scale_by_regime_`` and the start of its ``regime_label``."""
+    return f"{'internal' if internal else 'external'}, wear/load 1e{int(decade)}..1e{int(decade) + 1}"
+
+
 def regime_label(r: tuple) -> str:
     """The card's name of a regime ``(mesh, decade, materials)`` (``regime_of``)."""
-    return f"{r[0]}, wear/load 1e{r[1]}..1e{r[1] + 1}, {r[2]} material{'s' * (r[2] == 2)}"
+    return f"{regime_key(r[0] == 'internal', r[1])}, {r[2]} material{'s' * (r[2] == 2)}"
 
 
 @dataclass(frozen=True)

@@ -48,7 +48,7 @@ import numpy as np
 
 from lifepredict.lazy import LazyModule
 from lifepredict.errors import InputError
-from surrogate.gear_doe import GearDesignSpace, group_values
+from surrogate.gear_doe import GearDesignSpace, group_values, regime_key, wear_decade
 from surrogate.gp import EstimatorParams
 
 pd = LazyModule("pandas")  # imported on first use: a prediction from a loaded model needs none
@@ -182,16 +182,8 @@ def path_end_rows(X, names) -> np.ndarray:
 def row_decades(X, names) -> np.ndarray:
     """Per row of a feature matrix X (columns ``names``) the decade of its wear over load group
     (``surrogate.gear_doe.wear_decade``; at a run's life, the allowable's: the regime's)."""
-    from surrogate.gear_doe import wear_decade
-
     X, names = np.atleast_2d(np.asarray(X, dtype=float)), list(names)
     return np.atleast_1d(wear_decade(10.0 ** X[:, names.index("log10_wear_over_load_group")]))
-
-
-def regime_key(internal: bool, decade: int) -> str:
-    """The key of a regime's band factor in ``band_scale_by_regime_``: "external, wear/load 1e1..1e2" (the card's
-    regime, ``surrogate.gear_doe.regime_label``, over both material kinds)."""
-    return f"{'internal' if internal else 'external'}, wear/load 1e{int(decade)}..1e{int(decade) + 1}"
 
 
 def band_factor(z, band_sigma: float) -> float:
@@ -388,19 +380,16 @@ class GearWearSurrogate(EstimatorParams):
         # each fold's life rows in row order: the rows ``left_out`` and ``_block_loo`` return, in their order
         self.cv_features_ = np.concatenate([X[out & life_rows] for out in folds])
 
-        def scale(zs):
-            return band_factor(zs, self.band_sigma)
-
         # the same calibration per mesh kind where there are enough left-out runs of it: the FE's
         # departure from the fast model differs between external and internal meshes (docs/gear_surrogate.md)
-        overall = scale(z)
-        self.band_scale_by_mesh_ = {name: (scale(z[kind == flag]) if np.count_nonzero(kind == flag) >= MIN_RUNS_PER_KIND
+        overall = band_factor(z, self.band_sigma)
+        self.band_scale_by_mesh_ = {name: (band_factor(z[kind == flag], self.band_sigma) if np.count_nonzero(kind == flag) >= MIN_RUNS_PER_KIND
                                            else overall)
                                     for name, flag in (("external", False), ("internal", True))}
         # and of the path-end zone, where the blind held-out draws missed most (docs/gear_surrogate.md, "Path
         # ends"): used there where it is wider than the mesh kind's (``row_band_scale``)
         zone = path_end_rows(self.cv_features_, self.feature_names)
-        self.band_scale_by_zone_ = ({"path_end": scale(z[zone])} if np.count_nonzero(zone) >= MIN_RUNS_PER_KIND
+        self.band_scale_by_zone_ = ({"path_end": band_factor(z[zone], self.band_sigma)} if np.count_nonzero(zone) >= MIN_RUNS_PER_KIND
                                     else {})
         # and of each regime the card scores (mesh kind x decade of wear over load group), where the left-out
         # runs of the regime or of its decade are enough: the FE departs from the fast model most at 10-100
@@ -513,9 +502,12 @@ class GearWearSurrogate(EstimatorParams):
         if zone_scale is not None:
             s = np.where(path_end_rows(X, self.feature_names), np.maximum(s, zone_scale), s)
         by_regime = getattr(self, "band_scale_by_regime_", None) or {}
-        if by_regime:
-            keys = [regime_key(i, d) for i, d in zip(np.atleast_1d(internal), row_decades(X, self.feature_names))]
-            s = np.maximum(s, [by_regime.get(k, 0.0) for k in keys])
+        decade = row_decades(X, self.feature_names) if by_regime else np.zeros(0, int)
+        if decade.size:   # a table (mesh kind x decade) looked up by index, not a key per row: the predictions' path
+            lo = int(decade.min())
+            table = np.array([[by_regime.get(regime_key(flag, d), 0.0) for d in range(lo, int(decade.max()) + 1)]
+                              for flag in (False, True)])
+            s = np.maximum(s, table[np.asarray(internal, bool).astype(int), decade - lo])
         return np.asarray(s, dtype=float)
 
     def predict(self, X) -> np.ndarray:

@@ -295,9 +295,12 @@ def test_torque_capacity_solve_takes_secant_steps_to_the_closed_form_root():
     out = solve_torque_capacity({"max_torque_n_mm": [0.45], "from_index": [0], "grid": False}, Model(),
                                 read_base(GEAR), designs, target, "p10")
     assert out["converged"] == [True]
+    # converged means life / target within 1e-9; life ~ T^-1.3 turns that into <= 1e-9 / 1.3 in T; rel 1e-8 leaves
+    # room for the float rounding of T^-a (pure Python floats, ~1e-16: no library in the loop)
     assert out["max_torque_n_mm"][0] == pytest.approx(c ** (1.0 / a), rel=1e-8)
     assert len(calls) <= 8
-    # the step itself: the secant root where the slope is near -1, the fixed point where it is not or unknown
+    # the step itself: the secant root where the slope is near -1, the fixed point where it is not or unknown;
+    # IEEE double arithmetic of a few operations on Python floats (no library), so a few ulps at most
     assert torque_step((0.0, 0.3), None) == pytest.approx(0.3, rel=1e-15)
     assert torque_step((0.1, 0.3), (0.0, 0.43)) == pytest.approx(0.1 - 0.3 / -1.3, rel=1e-12)
     assert torque_step((0.1, 0.3), (0.0, 0.8)) == pytest.approx(0.4, rel=1e-15)        # slope -5: fixed point
