@@ -19,9 +19,10 @@ How (eq. 8.32):
   the left-out runs' lives best (``loo_weight``). A correction that does not carry over to runs it
   was not trained on is weighted down, to 0 (the fast model with a calibrated band) when the left-out
   runs do not support it at all.
-* The band: ``band_sigma`` GP standard deviations, widened by ``band_scale_by_mesh_`` (external /
+* The band: ``band_sigma`` GP standard deviations, times ``band_scale_by_mesh_`` (external /
   internal meshes; ``band_scale_`` overall) so that leave-one-FE-run-out cross validation covers
-  90 % of the left-out runs of that mesh kind at their life; in the path-end zone
+  90 % of the left-out runs of that mesh kind at their life (>= 1, or with ``band_narrow`` below 1 where
+  the GP's sd is pessimistic); in the path-end zone
   (``surrogate.gear_doe.in_path_end_zone``) by the zone's own factor where it is wider
   (``band_scale_by_zone_``, from >= 10 left-out runs in the zone), and in each regime of the card (mesh kind x
   decade of wear over load group) by the regime's factor where it is wider (``band_scale_by_regime_``, from
@@ -186,17 +187,23 @@ def row_decades(X, names) -> np.ndarray:
     return np.atleast_1d(wear_decade(10.0 ** X[:, names.index("log10_wear_over_load_group")]))
 
 
-def band_factor(z, band_sigma: float) -> float:
-    """The factor (>= 1: never narrowed) on the GP's standard deviation that makes the ``band_sigma`` band cover
-    90 % of new runs, from left-out runs' z = |residual| / sd. Finite-sample (split-conformal) rank: the
-    ceil((n + 1) 0.9)-th smallest of n exchangeable scores covers a new one with probability >= 0.9; the plain
-    0.9 quantile covers ~0.9 n/(n+1) and less (held-out 87 % with it on the first build of this design)."""
+#: the smallest band factor of a model that may narrow (``band_narrow``): the persisted factors must be > 0
+NARROW_FLOOR = 1e-6
+
+
+def band_factor(z, band_sigma: float, narrow: bool = False) -> float:
+    """The factor on the GP's standard deviation that makes the ``band_sigma`` band cover 90 % of new runs, from
+    left-out runs' z = |residual| / sd. Finite-sample (split-conformal) rank: the ceil((n + 1) 0.9)-th smallest
+    of n exchangeable scores covers a new one with probability >= 0.9; the plain 0.9 quantile covers
+    ~0.9 n/(n+1) and less (held-out 87 % with it on the first build of this design). ``narrow`` False: >= 1
+    (never narrowed, the GP's own sd is a floor); True: the rank itself (below 1 where the GP's sd is
+    pessimistic), at least ``NARROW_FLOOR``."""
     zs = np.sort(np.asarray(z, dtype=float))
     k = min(zs.size, math.ceil((zs.size + 1) * 0.9))
-    return max(1.0, float(zs[k - 1]) / float(band_sigma))
+    return max(NARROW_FLOOR if narrow else 1.0, float(zs[k - 1]) / float(band_sigma))
 
 
-def regime_band_scales(z, internal, decade, band_sigma: float) -> dict:
+def regime_band_scales(z, internal, decade, band_sigma: float, narrow: bool = False) -> dict:
     """Band factors per regime (mesh kind x decade) from the left-out runs' z = |residual| / sd at their life:
     ``band_factor`` of the regime's own z where it has >= MIN_RUNS_PER_KIND left-out runs, else of its decade's
     (both mesh kinds) where that has; a regime with neither has no entry (the mesh kind's factor holds there)."""
@@ -208,7 +215,7 @@ def regime_band_scales(z, internal, decade, band_sigma: float) -> dict:
             cell = in_dec & (internal == flag)
             pick = cell if np.count_nonzero(cell) >= MIN_RUNS_PER_KIND else in_dec
             if np.count_nonzero(pick) >= MIN_RUNS_PER_KIND:
-                out[regime_key(flag, d)] = band_factor(z[pick], band_sigma)
+                out[regime_key(flag, d)] = band_factor(z[pick], band_sigma, narrow)
     return out
 
 
@@ -271,6 +278,10 @@ class GearWearSurrogate(EstimatorParams):
     shrinkage : None (the correction at its full GP mean, as before) or ``"loo"``: the GP mean times the
         weight ``correction_weight_`` in [0, 1] that fits the leave-one-run-out lives best (``loo_weight``);
         the band is calibrated on the same weighted left-out lives.
+    band_narrow : False (the band factors are >= 1: the GP's own sd is a floor, as before) or True: the factors
+        are the conformal rank itself, below 1 where the GP's sd is pessimistic (``band_factor``). The mesh
+        kind's factor is then the narrowest band that still covers 90 % of its left-out runs; the zone's and the
+        regime's still only widen it (``row_band_scale``).
     """
 
     #: the class's path in files saved before it moved into ``surrogate`` (the shipped model's);
@@ -284,9 +295,11 @@ class GearWearSurrogate(EstimatorParams):
     #: class defaults for models saved before the shrinkage existed: the full correction
     shrinkage = None
     correction_weight_ = 1.0
+    #: class default for models saved before the parameter existed (factors >= 1)
+    band_narrow = False
 
     def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0, n_jobs=1, cv_refit=True,
-                 fe_noise=None, shrinkage=None):
+                 fe_noise=None, shrinkage=None, band_narrow=False):
         self.band_sigma = band_sigma
         self.n_restarts_optimizer = n_restarts_optimizer
         self.random_state = random_state
@@ -294,6 +307,7 @@ class GearWearSurrogate(EstimatorParams):
         self.cv_refit = cv_refit
         self.fe_noise = fe_noise
         self.shrinkage = shrinkage
+        self.band_narrow = band_narrow
 
     def noise_bounds(self, y) -> tuple[float, float]:
         """Bounds of the GP's white-noise variance in units of the standardised target (``surrogate.gp.fit_gp``):
@@ -341,7 +355,7 @@ class GearWearSurrogate(EstimatorParams):
         """Leave-one-FE-run-out cross validation: the factor on the GP's standard deviation that
         makes the ``band_sigma`` band cover 90 % of the left-out runs at their LIFE, i.e. at the
         deepest wear level of the run's limiting flank (what the band is used for; the early
-        curve points are easier and would make it too narrow). >= 1: never narrowed. The
+        curve points are easier and would make it too narrow). >= 1 (never narrowed) unless ``band_narrow``. The
         left-out life residuals are kept (``cv_residuals_``: log tau, weighted model - FE; ``cv_correction_``: the
         left-out correction m_-B there, unweighted; ``cv_features_``: the GP features of those rows, raw)."""
         from joblib import Parallel, delayed
@@ -382,20 +396,21 @@ class GearWearSurrogate(EstimatorParams):
 
         # the same calibration per mesh kind where there are enough left-out runs of it: the FE's
         # departure from the fast model differs between external and internal meshes (docs/gear_surrogate.md)
-        overall = band_factor(z, self.band_sigma)
-        self.band_scale_by_mesh_ = {name: (band_factor(z[kind == flag], self.band_sigma) if np.count_nonzero(kind == flag) >= MIN_RUNS_PER_KIND
+        narrow = bool(self.band_narrow)
+        overall = band_factor(z, self.band_sigma, narrow)
+        self.band_scale_by_mesh_ = {name: (band_factor(z[kind == flag], self.band_sigma, narrow) if np.count_nonzero(kind == flag) >= MIN_RUNS_PER_KIND
                                            else overall)
                                     for name, flag in (("external", False), ("internal", True))}
         # and of the path-end zone, where the blind held-out draws missed most (docs/gear_surrogate.md, "Path
         # ends"): used there where it is wider than the mesh kind's (``row_band_scale``)
         zone = path_end_rows(self.cv_features_, self.feature_names)
-        self.band_scale_by_zone_ = ({"path_end": band_factor(z[zone], self.band_sigma)} if np.count_nonzero(zone) >= MIN_RUNS_PER_KIND
+        self.band_scale_by_zone_ = ({"path_end": band_factor(z[zone], self.band_sigma, narrow)} if np.count_nonzero(zone) >= MIN_RUNS_PER_KIND
                                     else {})
         # and of each regime the card scores (mesh kind x decade of wear over load group), where the left-out
         # runs of the regime or of its decade are enough: the FE departs from the fast model most at 10-100
         # load groups, and one factor over all decades is set by the two easy ones (docs/gear_surrogate.md)
         self.band_scale_by_regime_ = regime_band_scales(z, kind, row_decades(self.cv_features_, self.feature_names),
-                                                        self.band_sigma)
+                                                        self.band_sigma, narrow)
         return overall
 
     def _validate_loaded(self) -> None:
@@ -412,6 +427,8 @@ class GearWearSurrogate(EstimatorParams):
             chk.real(self.fe_noise, "fe_noise", lo=0.0)
         if self.shrinkage not in (None, "loo"):
             raise ValueError(f"shrinkage is {self.shrinkage!r}, neither None nor 'loo'")
+        if not isinstance(self.band_narrow, (bool, np.bool_)):
+            raise ValueError(f"band_narrow is {self.band_narrow!r}, not True or False")
         chk.real(self.correction_weight_, "correction_weight_", lo=0.0)
         if self.correction_weight_ > 1.0:
             raise ValueError(f"correction_weight_ = {self.correction_weight_} is above 1")

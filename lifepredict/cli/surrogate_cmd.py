@@ -141,6 +141,10 @@ def _register_build_gear(verbs) -> None:
     b.add_argument("--pick", choices=("band", "mixed"), default="band",
                    help="--adaptive: pick each round's batch by the widest band (band, the default) or half so and half "
                         "beside the training runs of the largest leave-one-run-out error (mixed)")
+    b.add_argument("--band-narrow", action="store_true",
+                   help="--adaptive: let the band's calibration factor fall below 1 where the GP's standard deviation "
+                        "is pessimistic (the narrowest band that covers 90 %% of the left-out runs); default: never "
+                        "narrower than the GP's own")
     add_runs_from(b)
     add_json_flag(b)
     b.set_defaults(func=guarded(_build_gear))
@@ -178,6 +182,7 @@ def _build_gear_command(args) -> str:
         words += ["--friction-max", str(args.friction_max)] if args.friction_max else []
         words += ["--fe-noise", str(args.fe_noise)] if args.fe_noise is not None else []
         words += ["--shrinkage", args.shrinkage] + (["--pick", args.pick] if args.pick != "band" else [])
+        words += ["--band-narrow"] if args.band_narrow else []
     for n in args.named:
         words += ["--named", str(n)]
     words += ["--jobs", str(args.jobs), "--backend", args.backend]
@@ -278,7 +283,8 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
     options = {"space": build.get("space", MICRO_GEAR_SPACE), "budget": args.budget, "batch": args.batch,
                "pool": args.pool, "named_scenes": tuple(args.named),
                "shrinkage": None if args.shrinkage == "none" else args.shrinkage,
-               "report_seed": args.report_seed, "band_target": args.band_target, "pick": args.pick}
+               "report_seed": args.report_seed, "band_target": args.band_target, "pick": args.pick,
+               "band_narrow": bool(args.band_narrow)}
     if args.band_target is not None and not (math.isfinite(args.band_target) and args.band_target > 0):
         raise InputError(f"--band-target must be > 0 (a band half-width in log life), got {args.band_target}")
     if args.fe_noise is not None:

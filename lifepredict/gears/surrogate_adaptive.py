@@ -71,18 +71,18 @@ def candidate_features(model, design: pd.DataFrame) -> tuple[np.ndarray, np.ndar
 FE_NOISE = 0.005
 
 
-def _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage):
+def _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow=False):
     """The round's model. With ``shrinkage`` the leave-one-run-out folds refit the GP (``cv_refit``): with the
     hyper-parameters of the fit to every run, the left-out means inherit length scales chosen on the left-out
     run too, and on runs whose departure is a scatter no feature explains they still predicted it (weights 0.85,
     1, 1, 1 on four seeded synthetic sets of 24 runs where refitted folds gave 0.21, 0.11, 0.10, 0;
     tests/test_gear_surrogate_shrinkage.py).
-    Without it, the closed form (``cv_refit=False``), as before."""
+    Without it, the closed form (``cv_refit=False``), as before. ``band_narrow``: ``GearWearSurrogate``'s."""
     from lifepredict.gears.surrogate_build import points_with_rates
     from lifepredict.gears.surrogate_model import GearWearSurrogate
 
     return GearWearSurrogate(n_jobs=n_jobs, cv_refit=shrinkage is not None, fe_noise=fe_noise,
-                             shrinkage=shrinkage).fit(points_with_rates(fe_ok), space.to_dict(), provenance=provenance)
+                             shrinkage=shrinkage, band_narrow=band_narrow).fit(points_with_rates(fe_ok), space.to_dict(), provenance=provenance)
 
 
 def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: int = 4, physical=None):
@@ -118,7 +118,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                    holdout_seed: int = 62, report_seed: int | None = None, band_target: float | None = None,
                    friction_seed: int | None = None, min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
                    fe_noise: float | None = FE_NOISE, shrinkage: str | None = "loo", named_scenes=(),
-                   model_name: str = "gear_surrogate_wide.skops", pick: str = "band",
+                   model_name: str = "gear_surrogate_wide.skops", pick: str = "band", band_narrow: bool = False,
                    backend: str = "loky", dask_address=None, on_case=None, on_round=None):
     """The adaptive campaign (module doc) in ``work_dir``; a ``GearBuild`` whose card has ``adaptive``: the
     rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
@@ -130,7 +130,8 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     candidate pool is at most this: the model's own claim that no design it admits is off by more;
     ``friction_seed``: with a ``space`` admitting friction (``space.friction``), the seed of a held-out draw with
     friction uniform over it (same sampler, quota), scored once by the final model: the card's ``friction_holdout``;
-    ``pick``: how a round picks its batch (``round_picks``: "band" or "mixed")."""
+    ``pick``: how a round picks its batch (``round_picks``: "band" or "mixed");
+    ``band_narrow``: let the band's calibration factors fall below 1 (``GearWearSurrogate(band_narrow=...)``)."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
     from lifepredict.gears.surrogate_build import holdout_check, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
@@ -153,7 +154,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                       "failed_runs": failed_summary({"fe": fe, "holdout": ho}),
                       "unresolved_runs": unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": rep_ok},
                                                             {"fe": fe_bad, "holdout": rep_bad})}
-        model = _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage)
+        model = _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow)
         hold = holdout_check(model, ho_ok)
         regimes = holdout_by_regime(hold)
         done = regimes_meet(regimes, len(tally["per_regime"]), min_regime_runs)
@@ -186,7 +187,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                 "pool_seed": pool_seed, "holdout_per_regime": holdout_per_regime, "holdout_seed": holdout_seed,
                 "report_seed": report_seed, "band_target": band_target, "friction_seed": friction_seed,
                 "min_regime_runs": min_regime_runs, "tol": tol, "fe_noise": fe_noise, "shrinkage": shrinkage,
-                "pick": pick}
+                "pick": pick, "band_narrow": bool(band_narrow)}
     reported = {"seed": holdout_seed if rep is None else report_seed, "read_by_stop_rule": rep is None,
                 "draws": tally if rep is None else rep_tally}
     card["adaptive"] = {"stop": stop, "rounds": rounds, "holdout_draws": tally, "targets": dict(TARGETS),
