@@ -35,11 +35,12 @@ def two_kinds(n_first: int, n_second: int, seed: int, first: dict, second: dict)
                          for p in run_points(k, rng, **(first if k < n_first else second))])
 
 
-def fit_closed_form(points):
+def fit_closed_form(points, **params):
     """A gear surrogate fitted to synthetic points over the narrow space: the shrinkage and noise floor of the
-    adaptive build, the left-out folds in closed form (``cv_refit=False``: the hyper-parameters fixed)."""
+    adaptive build, the left-out folds in closed form (``cv_refit=False``: the hyper-parameters fixed);
+    ``params``: further ``GearWearSurrogate`` parameters (e.g. ``band_narrow``)."""
     from lifepredict.gears.surrogate_model import GearWearSurrogate
     from surrogate.gear_doe import GearDesignSpace
 
-    return GearWearSurrogate(cv_refit=False, fe_noise=0.005, shrinkage="loo", n_jobs=1).fit(
+    return GearWearSurrogate(cv_refit=False, fe_noise=0.005, shrinkage="loo", n_jobs=1, **params).fit(
         points, GearDesignSpace().to_dict())

@@ -77,18 +77,20 @@ def fe_as_winkler(monkeypatch):
 
 
 def test_build_gear_pick_mixed(tmp_path, capsys, fe_as_winkler):
-    """``build-gear --adaptive --pick mixed`` on Winkler runs (as tests/test_gear_surrogate_wide.py): each round
-    picks one of its two by the band and one beside a left-out run; the card and the command record the rule;
+    """``build-gear --adaptive --pick mixed --band-narrow`` on Winkler runs (as tests/test_gear_surrogate_wide.py):
+    each round picks one of its two by the band and one beside a left-out run; the card and the command record the
+    rule and the narrowing;
     the left-out rows' features are those of the left-out lives, in their order (the mesh-kind feature column
     equals the left-out mesh kinds row for row)."""
     from lifepredict.cli import main
     from lifepredict.gears.surrogate_model import GearWearSurrogate, WIDE_FEATURES
+    from surrogate.gear_model import band_factor
     from surrogate.persist import load_estimator
 
     model = tmp_path / "m" / "wide.skops"
     rc = main(["surrogate", "build-gear", "--work", str(tmp_path / "w"), "--model", str(model), "--space", "wide",
                "--adaptive", "--fe-cases", "5", "--fe-seeds", "3", "--holdout-cases", "1", "--holdout-seeds", "4",
-               "--batch", "2", "--budget", "9", "--pool", "12", "--pick", "mixed", "--json"])
+               "--batch", "2", "--budget", "9", "--pool", "12", "--pick", "mixed", "--band-narrow", "--json"])
     assert rc == 0
     capsys.readouterr()
     card = json.loads(model.with_suffix(".json").read_text())
@@ -101,6 +103,9 @@ def test_build_gear_pick_mixed(tmp_path, capsys, fe_as_winkler):
     col = WIDE_FEATURES.index("internal")
     np.testing.assert_array_equal(m.cv_features_[:, col] > 0.5, m.cv_internal_)
     assert math.isfinite(float(np.abs(m.cv_residuals_).max()))
+    # --band-narrow reached the fit: the factor is the left-out runs' conformal rank, unclipped (band_factor)
+    assert m.band_narrow is True and ad["settings"]["band_narrow"] is True and "--band-narrow" in card["build"]["command"]
+    assert m.band_scale_ == band_factor(m.cv_z_, m.band_sigma, narrow=True)
     with pytest.raises(SystemExit) as bad:       # argparse refuses an unknown rule before anything runs
         main(["surrogate", "build-gear", "--work", str(tmp_path / "w2"), "--model", str(tmp_path / "x.skops"),
               "--space", "wide", "--adaptive", "--pick", "worst"])
