@@ -398,14 +398,14 @@ class GearWearSurrogate(EstimatorParams):
         # departure from the fast model differs between external and internal meshes (docs/gear_surrogate.md)
         narrow = bool(self.band_narrow)
         overall = band_factor(z, self.band_sigma, narrow)
-        self.band_scale_by_mesh_ = {name: (band_factor(z[kind == flag], self.band_sigma, narrow) if np.count_nonzero(kind == flag) >= MIN_RUNS_PER_KIND
-                                           else overall)
+        self.band_scale_by_mesh_ = {name: (band_factor(z[kind == flag], self.band_sigma, narrow)
+                                           if np.count_nonzero(kind == flag) >= MIN_RUNS_PER_KIND else overall)
                                     for name, flag in (("external", False), ("internal", True))}
         # and of the path-end zone, where the blind held-out draws missed most (docs/gear_surrogate.md, "Path
         # ends"): used there where it is wider than the mesh kind's (``row_band_scale``)
         zone = path_end_rows(self.cv_features_, self.feature_names)
-        self.band_scale_by_zone_ = ({"path_end": band_factor(z[zone], self.band_sigma, narrow)} if np.count_nonzero(zone) >= MIN_RUNS_PER_KIND
-                                    else {})
+        self.band_scale_by_zone_ = ({"path_end": band_factor(z[zone], self.band_sigma, narrow)}
+                                    if np.count_nonzero(zone) >= MIN_RUNS_PER_KIND else {})
         # and of each regime the card scores (mesh kind x decade of wear over load group), where the left-out
         # runs of the regime or of its decade are enough: the FE departs from the fast model most at 10-100
         # load groups, and one factor over all decades is set by the two easy ones (docs/gear_surrogate.md)

@@ -104,7 +104,8 @@ def test_build_gear_pick_mixed(tmp_path, capsys, fe_as_winkler):
     np.testing.assert_array_equal(m.cv_features_[:, col] > 0.5, m.cv_internal_)
     assert math.isfinite(float(np.abs(m.cv_residuals_).max()))
     # --band-narrow reached the fit: the factor is the left-out runs' conformal rank, unclipped (band_factor)
-    assert m.band_narrow is True and ad["settings"]["band_narrow"] is True and "--band-narrow" in card["build"]["command"]
+    assert m.band_narrow is True and ad["settings"]["band_narrow"] is True
+    assert "--band-narrow" in card["build"]["command"]
     assert m.band_scale_ == band_factor(m.cv_z_, m.band_sigma, narrow=True)
     with pytest.raises(SystemExit) as bad:       # argparse refuses an unknown rule before anything runs
         main(["surrogate", "build-gear", "--work", str(tmp_path / "w2"), "--model", str(tmp_path / "x.skops"),

@@ -82,7 +82,8 @@ def _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow=Fals
     from lifepredict.gears.surrogate_model import GearWearSurrogate
 
     return GearWearSurrogate(n_jobs=n_jobs, cv_refit=shrinkage is not None, fe_noise=fe_noise,
-                             shrinkage=shrinkage, band_narrow=band_narrow).fit(points_with_rates(fe_ok), space.to_dict(), provenance=provenance)
+                             shrinkage=shrinkage, band_narrow=band_narrow).fit(points_with_rates(fe_ok), space.to_dict(),
+                                                                               provenance=provenance)
 
 
 def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: int = 4, physical=None):
