@@ -90,7 +90,7 @@ def test_build_gear_pick_mixed(tmp_path, capsys, fe_as_winkler):
     model = tmp_path / "m" / "wide.skops"
     rc = main(["surrogate", "build-gear", "--work", str(tmp_path / "w"), "--model", str(model), "--space", "wide",
                "--adaptive", "--fe-cases", "5", "--fe-seeds", "3", "--holdout-cases", "1", "--holdout-seeds", "4",
-               "--batch", "2", "--budget", "9", "--pool", "12", "--pick", "mixed", "--band-narrow", "--json"])
+               "--batch", "2", "--budget", "9", "--pool", "12", "--pick", "mixed", "--band-narrow", "--keep-rounds", str(tmp_path / "rounds"), "--json"])
     assert rc == 0
     capsys.readouterr()
     card = json.loads(model.with_suffix(".json").read_text())
@@ -107,6 +107,13 @@ def test_build_gear_pick_mixed(tmp_path, capsys, fe_as_winkler):
     assert m.band_narrow is True and ad["settings"]["band_narrow"] is True
     assert "--band-narrow" in card["build"]["command"]
     assert m.band_scale_ == band_factor(m.cv_z_, m.band_sigma, narrow=True)
+    # --keep-rounds: every round's model, as fitted; the last round's is the build's model (same fit, same floats)
+    kept = sorted(p.name for p in (tmp_path / "rounds").iterdir())
+    assert kept == ["round-0.skops", "round-1.skops", "round-2.skops"]
+    last = load_estimator(tmp_path / "rounds" / "round-2.skops", GearWearSurrogate)
+    assert last.n_fe_runs_ == m.n_fe_runs_ and last.band_scale_ == m.band_scale_
+    np.testing.assert_array_equal(last.cv_z_, m.cv_z_)
+    assert load_estimator(tmp_path / "rounds" / "round-0.skops", GearWearSurrogate).n_fe_runs_ < m.n_fe_runs_
     with pytest.raises(SystemExit) as bad:       # argparse refuses an unknown rule before anything runs
         main(["surrogate", "build-gear", "--work", str(tmp_path / "w2"), "--model", str(tmp_path / "x.skops"),
               "--space", "wide", "--adaptive", "--pick", "worst"])

@@ -145,6 +145,8 @@ def _register_build_gear(verbs) -> None:
                    help="--adaptive: let the band's calibration factor fall below 1 where the GP's standard deviation "
                         "is pessimistic (the narrowest band that covers 90 %% of the left-out runs); default: never "
                         "narrower than the GP's own")
+    b.add_argument("--keep-rounds", default=None, metavar="DIR",
+                   help="--adaptive: save every round's model in DIR (round-K.skops) as it is fitted")
     add_runs_from(b)
     add_json_flag(b)
     b.set_defaults(func=guarded(_build_gear))
@@ -284,7 +286,7 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
                "pool": args.pool, "named_scenes": tuple(args.named),
                "shrinkage": None if args.shrinkage == "none" else args.shrinkage,
                "report_seed": args.report_seed, "band_target": args.band_target, "pick": args.pick,
-               "band_narrow": bool(args.band_narrow)}
+               "band_narrow": bool(args.band_narrow), "keep_rounds": args.keep_rounds}
     if args.band_target is not None and not (math.isfinite(args.band_target) and args.band_target > 0):
         raise InputError(f"--band-target must be > 0 (a band half-width in log life), got {args.band_target}")
     if args.fe_noise is not None:

@@ -120,6 +120,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                    friction_seed: int | None = None, min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
                    fe_noise: float | None = FE_NOISE, shrinkage: str | None = "loo", named_scenes=(),
                    model_name: str = "gear_surrogate_wide.skops", pick: str = "band", band_narrow: bool = False,
+                   keep_rounds=None,
                    backend: str = "loky", dask_address=None, on_case=None, on_round=None):
     """The adaptive campaign (module doc) in ``work_dir``; a ``GearBuild`` whose card has ``adaptive``: the
     rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
@@ -132,7 +133,9 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     ``friction_seed``: with a ``space`` admitting friction (``space.friction``), the seed of a held-out draw with
     friction uniform over it (same sampler, quota), scored once by the final model: the card's ``friction_holdout``;
     ``pick``: how a round picks its batch (``round_picks``: "band" or "mixed");
-    ``band_narrow``: let the band's calibration factors fall below 1 (``GearWearSurrogate(band_narrow=...)``)."""
+    ``band_narrow``: let the band's calibration factors fall below 1 (``GearWearSurrogate(band_narrow=...)``);
+    ``keep_rounds``: a folder to save every round's model in (``round-K.skops``), as it is fitted: the model of a
+    smaller budget is the round's of a larger one (same runs, same fit), so one build scores both."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
     from lifepredict.gears.surrogate_build import holdout_check, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
@@ -156,6 +159,11 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                       "unresolved_runs": unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": rep_ok},
                                                             {"fe": fe_bad, "holdout": rep_bad})}
         model = _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow)
+        if keep_rounds is not None:
+            from surrogate.persist import save_estimator
+
+            Path(keep_rounds).mkdir(parents=True, exist_ok=True)
+            save_estimator(model, Path(keep_rounds) / f"round-{k}.skops")
         hold = holdout_check(model, ho_ok)
         regimes = holdout_by_regime(hold)
         done = regimes_meet(regimes, len(tally["per_regime"]), min_regime_runs)
