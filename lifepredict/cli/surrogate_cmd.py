@@ -142,9 +142,8 @@ def _register_build_gear(verbs) -> None:
                    help="--adaptive: pick each round's batch by the widest band (band, the default) or half so and half "
                         "beside the training runs of the largest leave-one-run-out error (mixed)")
     b.add_argument("--band-narrow", action="store_true",
-                   help="--adaptive: let the band's calibration factor fall below 1 where the GP's standard deviation "
-                        "is pessimistic (the narrowest band that covers 90 %% of the left-out runs); default: never "
-                        "narrower than the GP's own")
+                   help="--adaptive: the band's calibration factor may fall below 1 where the GP's sd is pessimistic "
+                        "(the narrowest band covering 90 %% of the left-out runs); default: never below the GP's own")
     b.add_argument("--keep-rounds", default=None, metavar="DIR",
                    help="--adaptive: save every round's model in DIR (round-K.skops) as it is fitted")
     add_runs_from(b)
