@@ -93,8 +93,9 @@ def test_the_regime_key_names_the_cards_regime():
 
 
 def test_the_page_names_the_regimes_wider_than_one():
-    """The page's "Gear surrogate" card names each regime's band factor that widens the band (above 1), and none
-    when no regime does (a model of before, or every factor 1)."""
+    """The page's "Gear surrogate" card names each regime's band factor that widens the band (above the narrowest
+    mesh kind's: 1 on a model that never narrows), and none when no regime does (a model of before, or every
+    factor 1)."""
     from lifepredict.report.html import _surrogate_card
 
     sur = {"used": True, "stages": {}, "trained_on": "runs", "band_sigma": 2.0, "band_scale": 1.0,
@@ -106,3 +107,9 @@ def test_the_page_names_the_regimes_wider_than_one():
     assert "1e3..1e4" not in page
     assert "wear/load" not in _surrogate_card({**sur, "band_scale_by_regime": {regime_key(True, 3): 1.0}})
     assert "wear/load" not in _surrogate_card({k: v for k, v in sur.items() if k != "band_scale_by_regime"})
+    # a model whose band may narrow (band_narrow): a regime's factor below 1 that still widens its mesh kind's is
+    # named, one below every mesh kind's is not
+    narrow = {**sur, "band_scale": 0.48, "band_scale_by_mesh": {"external": 0.47, "internal": 0.71},
+              "band_scale_by_regime": {regime_key(False, 1): 0.516, regime_key(True, 2): 0.032}}
+    page = _surrogate_card(narrow)
+    assert "at least 0.516 (external, wear/load 1e1..1e2)" in page and "1e2..1e3" not in page

@@ -320,7 +320,10 @@ def _surrogate_card(sur: dict) -> str:
     zone = (sur.get("band_scale_by_zone") or {}).get("path_end")
     scale += f", at least {fmt(zone, 3)} in the path-end zone" if zone is not None else ""
     by_regime = sur.get("band_scale_by_regime") or {}
-    wider = {k: v for k, v in by_regime.items() if v > 1.0}
+    # the regimes whose factor can widen the band: above the narrowest mesh kind's (1 on a model that never
+    # narrows, band_narrow); "at least" holds for each named one whichever mesh kind it is of
+    floor = min(by_mesh.values()) if by_mesh else float(sur["band_scale"])
+    wider = {k: v for k, v in by_regime.items() if v > floor}
     scale += (", at least " + ", ".join(f"{fmt(v, 3)} ({esc(k)})" for k, v in wider.items())
               if wider else "")
     return ("<div class='card'><h3>Gear surrogate</h3>"
