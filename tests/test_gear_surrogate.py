@@ -163,6 +163,24 @@ def test_shipped_model_vs_held_out_fe_runs(shipped):
     assert card["holdout"]["coverage"] == pytest.approx(float(np.mean(covered)), abs=1e-12)
 
 
+def test_the_shipped_band_is_the_narrowest_that_covers_its_left_out_runs(shipped):
+    """The shipped model was built with ``--band-narrow``: its factors are the conformal rank of its own stored
+    left-out z-scores, unclipped (``band_factor``), and below 1 for both mesh kinds (the GP's sd is pessimistic
+    there: docs/gear_surrogate.md, "A band that may narrow"). Exact: the same stored floats through the same one
+    division. The held-out coverage this keeps, per regime and draw, is what the tests above and below assert."""
+    from surrogate.gear_model import band_factor
+
+    model, card = shipped
+    assert model.band_narrow is True and card["adaptive"]["settings"]["band_narrow"] is True
+    assert "--band-narrow" in card["build"]["command"]
+    kind = np.asarray(model.cv_internal_, bool)
+    assert model.band_scale_ == band_factor(model.cv_z_, model.band_sigma, narrow=True) < 1.0
+    for name, flag in (("external", False), ("internal", True)):
+        want = band_factor(model.cv_z_[kind == flag], model.band_sigma, narrow=True)
+        assert model.band_scale_by_mesh_[name] == want < 1.0
+        assert card["band_scale_by_mesh"][name] == pytest.approx(want, rel=1e-12)
+
+
 def test_the_card_reports_a_draw_no_rule_read(shipped):
     """The card's ``holdout`` (the test above) is a second physical draw (another seed, the same quota of 10
     resolved runs per regime) beside the one the stop rule read (``adaptive.stop_holdout``, seed 62); the two share
