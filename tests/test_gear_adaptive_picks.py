@@ -124,4 +124,7 @@ def test_build_gear_pick_mixed(tmp_path, capsys, fe_as_winkler):
 
     with pytest.raises(InputError, match="pick must be one of band, mixed"):
         adaptive_build(tmp_path / "w3", WIDE_SPACE, pick="worst")
+    (tmp_path / "a-file").write_text("")
+    with pytest.raises(InputError, match="a-file exists and is not a folder"):     # before any FE run
+        adaptive_build(tmp_path / "w3", WIDE_SPACE, keep_rounds=tmp_path / "a-file")
     assert not (tmp_path / "w2").exists() and not (tmp_path / "w3").exists()

@@ -144,7 +144,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
 
     work, t0 = Path(work_dir), time.perf_counter()
     kw = dict(tol=tol, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
-    _check_options(space, friction_seed, pick)
+    _check_options(space, friction_seed, pick, keep_rounds)
     train, _ = valid_design(space, min(start_cases, budget), start_seed)
     (ho, tally), (rep, rep_tally) = _draws(work, space, train, holdout_per_regime, holdout_seed, report_seed, kw)
     ho_ok, ho_bad = resolved_runs(ho)
@@ -231,11 +231,14 @@ def round_picks(model, Z, scale, k: int, rule: str = "band") -> tuple[list[int],
     return picked + near, ["band"] * len(picked) + ["loo"] * len(near)
 
 
-def _check_options(space, friction_seed, pick) -> None:
+def _check_options(space, friction_seed, pick, keep_rounds=None) -> None:
     """A space admitting friction (``space.friction``) is scored by a held-out draw with friction: its seed is
-    needed; ``pick`` is one of ``PICK_RULES``."""
+    needed; ``pick`` is one of ``PICK_RULES``; ``keep_rounds`` is a folder or nothing yet (checked before any
+    work, not after the first round's fit)."""
     from lifepredict.errors import InputError
 
+    if keep_rounds is not None and Path(keep_rounds).exists() and not Path(keep_rounds).is_dir():
+        raise InputError(f"keep_rounds: {keep_rounds} exists and is not a folder")
     if pick not in PICK_RULES:
         raise InputError(f"pick must be one of {', '.join(PICK_RULES)}, got {pick!r}")
     if space.friction[1] > 0 and friction_seed is None:
