@@ -81,9 +81,20 @@ def _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow=Fals
     from lifepredict.gears.surrogate_build import points_with_rates
     from lifepredict.gears.surrogate_model import GearWearSurrogate
 
-    return GearWearSurrogate(n_jobs=n_jobs, cv_refit=shrinkage is not None, fe_noise=fe_noise,
-                             shrinkage=shrinkage, band_narrow=band_narrow).fit(points_with_rates(fe_ok), space.to_dict(),
-                                                                               provenance=provenance)
+    model = GearWearSurrogate(n_jobs=n_jobs, cv_refit=shrinkage is not None, fe_noise=fe_noise, shrinkage=shrinkage,
+                              band_narrow=band_narrow)
+    return model.fit(points_with_rates(fe_ok), space.to_dict(), provenance=provenance)
+
+
+def _kept(model, keep_rounds, k: int):
+    """``model``, saved first as ``keep_rounds/round-K.skops`` when ``keep_rounds`` is a folder (not None): the model
+    of a smaller budget is the round's of a larger one (same runs, same fit), so one build scores both."""
+    if keep_rounds is not None:
+        from surrogate.persist import save_estimator
+
+        Path(keep_rounds).mkdir(parents=True, exist_ok=True)
+        save_estimator(model, Path(keep_rounds) / f"round-{k}.skops")
+    return model
 
 
 def _holdout_runs(work, space, ho_design, tally, per_regime, seed, kw, rounds: int = 4, physical=None):
@@ -120,8 +131,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                    friction_seed: int | None = None, min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
                    fe_noise: float | None = FE_NOISE, shrinkage: str | None = "loo", named_scenes=(),
                    model_name: str = "gear_surrogate_wide.skops", pick: str = "band", band_narrow: bool = False,
-                   keep_rounds=None,
-                   backend: str = "loky", dask_address=None, on_case=None, on_round=None):
+                   keep_rounds=None, backend: str = "loky", dask_address=None, on_case=None, on_round=None):
     """The adaptive campaign (module doc) in ``work_dir``; a ``GearBuild`` whose card has ``adaptive``: the
     rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
     ``budget``: most FE training runs (start block included); ``on_round(dict)``: progress per round;
@@ -132,10 +142,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     candidate pool is at most this: the model's own claim that no design it admits is off by more;
     ``friction_seed``: with a ``space`` admitting friction (``space.friction``), the seed of a held-out draw with
     friction uniform over it (same sampler, quota), scored once by the final model: the card's ``friction_holdout``;
-    ``pick``: how a round picks its batch (``round_picks``: "band" or "mixed");
-    ``band_narrow``: let the band's calibration factors fall below 1 (``GearWearSurrogate(band_narrow=...)``);
-    ``keep_rounds``: a folder to save every round's model in (``round-K.skops``), as it is fitted: the model of a
-    smaller budget is the round's of a larger one (same runs, same fit), so one build scores both."""
+    ``pick``: its rule (``round_picks``); ``band_narrow``: ``GearWearSurrogate``'s; ``keep_rounds``: ``_kept``."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
     from lifepredict.gears.surrogate_build import holdout_check, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
@@ -158,12 +165,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                       "failed_runs": failed_summary({"fe": fe, "holdout": ho}),
                       "unresolved_runs": unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": rep_ok},
                                                             {"fe": fe_bad, "holdout": rep_bad})}
-        model = _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow)
-        if keep_rounds is not None:
-            from surrogate.persist import save_estimator
-
-            Path(keep_rounds).mkdir(parents=True, exist_ok=True)
-            save_estimator(model, Path(keep_rounds) / f"round-{k}.skops")
+        model = _kept(_fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow), keep_rounds, k)
         hold = holdout_check(model, ho_ok)
         regimes = holdout_by_regime(hold)
         done = regimes_meet(regimes, len(tally["per_regime"]), min_regime_runs)
