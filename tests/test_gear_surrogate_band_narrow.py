@@ -59,7 +59,9 @@ def test_a_narrow_model_has_the_narrowest_band_that_covers_its_left_out_runs(tmp
     k = narrow.band_sigma * f
     assert np.mean(narrow.cv_z_ <= k * (1 + 1e-12)) >= 0.9
     assert np.mean(narrow.cv_z_ < k * (1 - 1e-12)) < math.ceil((narrow.cv_z_.size + 1) * 0.9) / narrow.cv_z_.size
-    # the same GP (the factor enters no fit): the band's log half-width is the factor times the other's
+    # the same GP (the factor enters no fit): both fits run the same code on the same points and seed in this
+    # process, so they agree to rounding; rtol 1e-10 leaves room for a threaded BLAS's summation order (~1e-13
+    # relative on these O(1) standardised targets) and is far below any change the factor could make (x0.5)
     np.testing.assert_allclose(narrow.gp_.predict(narrow.cv_features_)[1], wide.gp_.predict(narrow.cv_features_)[1],
                                rtol=1e-10)
     rows = pts[pts["level"] == pts["level"].max()]
