@@ -3,6 +3,8 @@
 and of the band's calibration per zone and per regime."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from surrogate.gear_model import WEAR_LEVELS
@@ -44,3 +46,11 @@ def fit_closed_form(points, **params):
 
     return GearWearSurrogate(cv_refit=False, fe_noise=0.005, shrinkage="loo", n_jobs=1, **params).fit(
         points, GearDesignSpace().to_dict())
+
+
+def conformal_rank(z, band_sigma: float, floor: float | None = 1.0) -> float:
+    """The tests' reference for ``surrogate.gear_model.band_factor``, written out: the ceil((n + 1) 0.9)-th
+    smallest z over band_sigma, at least ``floor`` (1: a band that never narrows; None: unclipped)."""
+    z = np.sort(np.asarray(z, dtype=float))
+    r = float(z[math.ceil((z.size + 1) * 0.9) - 1] / band_sigma)
+    return r if floor is None else max(floor, r)

@@ -17,13 +17,7 @@ import pytest
 from lifepredict.gears.surrogate_model import GearWearSurrogate
 from surrogate.gear_model import NARROW_FLOOR, band_factor, features
 
-from gear_synthetic_runs import fit_closed_form, two_kinds
-
-
-def _rank(z, band_sigma):
-    """The conformal factor written out, unclipped: the ceil((n + 1) 0.9)-th smallest z over band_sigma."""
-    z = np.sort(np.asarray(z, dtype=float))
-    return z[math.ceil((z.size + 1) * 0.9) - 1] / band_sigma
+from gear_synthetic_runs import conformal_rank, fit_closed_form, two_kinds
 
 
 def _runs(seed=1):
@@ -35,7 +29,7 @@ def _runs(seed=1):
 def test_band_factor_narrows_only_when_asked():
     z = np.linspace(0.05, 1.0, 19)            # 20 scores would put the rank at the max; 19: the 18th smallest
     assert band_factor(z, 2.0) == 1.0                                   # the GP's own sd is the floor
-    assert band_factor(z, 2.0, narrow=True) == pytest.approx(_rank(z, 2.0), rel=1e-12)
+    assert band_factor(z, 2.0, narrow=True) == pytest.approx(conformal_rank(z, 2.0, floor=None), rel=1e-12)
     assert band_factor(z, 2.0, narrow=True) < 1.0
     assert band_factor(np.zeros(12), 2.0, narrow=True) == NARROW_FLOOR    # a positive factor, even on exact runs
     wide = 5.0 * z                                                      # where the GP is optimistic, both widen alike
@@ -50,7 +44,7 @@ def test_a_narrow_model_has_the_narrowest_band_that_covers_its_left_out_runs(tmp
     wide = fit_closed_form(pts)
     # the premise: the GP is pessimistic here (the factor >= 1 model is clipped at 1)
     assert wide.band_scale_ == 1.0 and wide.band_scale_by_mesh_ == {"external": 1.0, "internal": 1.0}
-    f = _rank(narrow.cv_z_, narrow.band_sigma)
+    f = conformal_rank(narrow.cv_z_, narrow.band_sigma, floor=None)
     assert f < 0.6                     # sd 0.002 against the floor 0.005: the GP's sd about 2x the left-out error
     # exact: the same stored floats through the same one division (as tests/test_gear_surrogate_regime_band.py)
     assert narrow.band_scale_ == pytest.approx(f, rel=1e-12)

@@ -10,8 +10,6 @@ zone (edge rates 0.5). The reference is the conformal rank written out here on t
 with each row's decade taken from its features by the decade's definition (floor of log10)."""
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -19,13 +17,7 @@ from lifepredict.gears.surrogate_model import GearWearSurrogate
 from surrogate.gear_doe import regime_of, wear_decade
 from surrogate.gear_model import FEATURES, regime_band_scales, regime_key
 
-from gear_synthetic_runs import fit_closed_form, two_kinds
-
-
-def _rank(z, band_sigma):
-    """The conformal factor written out: the ceil((n + 1) 0.9)-th smallest z over band_sigma, at least 1."""
-    z = np.sort(np.asarray(z, dtype=float))
-    return max(1.0, z[math.ceil((z.size + 1) * 0.9) - 1] / band_sigma)
+from gear_synthetic_runs import conformal_rank, fit_closed_form, two_kinds
 
 
 def _runs(n_low, n_high=20, seed=1):
@@ -47,7 +39,7 @@ def test_a_decade_whose_runs_scatter_more_gets_its_own_wider_band(tmp_path):
     # exact comparisons: both sides are the same stored floats (cv_z_, band_sigma) through the same one division,
     # or np.maximum / np.where picks of them (as tests/test_gear_surrogate_zone_band.py)
     # no internal run: an internal regime takes its decade's factor, here the external runs'
-    want = {regime_key(i, d): _rank(m.cv_z_[sel], m.band_sigma) for d, sel in ((1, low), (3, ~low)) for i in (False, True)}
+    want = {regime_key(i, d): conformal_rank(m.cv_z_[sel], m.band_sigma) for d, sel in ((1, low), (3, ~low)) for i in (False, True)}
     assert m.band_scale_by_regime_ == pytest.approx(want, rel=1e-12)
     mesh = m.band_scale_by_mesh_["external"]
     assert m.band_scale_by_regime_[regime_key(False, 1)] > mesh          # the data insist: 15x the scatter
@@ -77,8 +69,8 @@ def test_a_regime_with_few_runs_takes_its_decades_factor_and_a_thin_decade_none(
     internal = np.r_[np.zeros(12, bool), np.ones(4, bool), np.zeros(6, bool)]
     decade = np.r_[np.ones(16, int), np.full(6, 2)]
     got = regime_band_scales(z, internal, decade, 2.0)
-    assert got == pytest.approx({regime_key(False, 1): _rank(z_ext, 2.0),
-                                 regime_key(True, 1): _rank(np.r_[z_ext, z_int], 2.0)}, rel=1e-12)
+    assert got == pytest.approx({regime_key(False, 1): conformal_rank(z_ext, 2.0),
+                                 regime_key(True, 1): conformal_rank(np.r_[z_ext, z_int], 2.0)}, rel=1e-12)
     assert got[regime_key(True, 1)] > got[regime_key(False, 1)]
 
 

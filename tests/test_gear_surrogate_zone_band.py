@@ -8,15 +8,13 @@ life, the others by sd 0.01. The reference is the conformal rank written out her
 left-out z-scores, with the zone taken from the left-out rows' features by the zone's definition."""
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
 from lifepredict.gears.surrogate_model import GearWearSurrogate
 from surrogate.gear_model import FEATURES
 
-from gear_synthetic_runs import fit_closed_form, two_kinds
+from gear_synthetic_runs import conformal_rank, fit_closed_form, two_kinds
 
 
 def _runs(n_zone, n_other=20, seed=0):
@@ -43,9 +41,7 @@ def test_the_zone_gets_its_own_wider_band_where_its_runs_scatter_more(tmp_path):
     # exact comparisons below on any install: both sides are the same stored floats (the model's cv_z_, its
     # band_sigma) through the same one division, or np.where / np.maximum picks of them; the zone flags are far
     # from the bounds (edge 1.0 or 0.5, 30 or >= 1000 load groups) and "internal" is a stored 0.0 / 1.0
-    z = np.sort(m.cv_z_[zone])
-    k = math.ceil((z.size + 1) * 0.9)
-    assert m.band_scale_by_zone_["path_end"] == pytest.approx(max(1.0, z[k - 1] / m.band_sigma), rel=1e-12)
+    assert m.band_scale_by_zone_["path_end"] == pytest.approx(conformal_rank(m.cv_z_[zone], m.band_sigma), rel=1e-12)
     mesh = m.band_scale_by_mesh_["external"]
     assert m.band_scale_by_zone_["path_end"] > mesh            # the data insist: the zone scatters 15x more
     # row by row: the zone's scale in the zone, the mesh kind's elsewhere
