@@ -285,7 +285,7 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
                "pool": args.pool, "named_scenes": tuple(args.named),
                "shrinkage": None if args.shrinkage == "none" else args.shrinkage,
                "report_seed": args.report_seed, "band_target": args.band_target, "pick": args.pick,
-               "band_narrow": bool(args.band_narrow), "keep_rounds": args.keep_rounds}
+               "band_narrow": args.band_narrow, "keep_rounds": args.keep_rounds}
     if args.band_target is not None and not (math.isfinite(args.band_target) and args.band_target > 0):
         raise InputError(f"--band-target must be > 0 (a band half-width in log life), got {args.band_target}")
     if args.fe_noise is not None:
