@@ -9,6 +9,7 @@ build      sweep(s) -> fit -> save; the shipped default model (data/default_surr
 loaded     checks of a loaded model's attributes (each estimator's ``_validate_loaded``)
 gear_doe   the gear wear surrogate's design space in gear groups and its Latin hypercube (§8.11)
 gear_model GearWearSurrogate: features, flank descriptors, curve points, fit, band, prediction
+gear_transient the transient low fidelity's terms (elastic sharing before the wear outgrows the deflection)
 gear_build the gear build's plumbing without gear scenes: run lives, summaries, model card, save
            (realising designs as gear scenes and running them: lifepredict.gears.surrogate_*)
 
@@ -18,7 +19,7 @@ Layer: imports ``lifepredict`` physics and calibration and ``fem``, never the ap
 from lifepredict.lazy import lazy_exports
 
 _SUBMODULES = ('doe', 'simulators', 'dataset', 'model', 'persist', 'build', 'loaded', 'gear_doe',
-               'gear_model', 'gear_build')
+               'gear_model', 'gear_transient', 'gear_build')
 
 #: public name -> the submodule that defines it (re-exported lazily)
 _EXPORTS = {

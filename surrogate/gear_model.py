@@ -39,7 +39,7 @@ FE runs are resolved) is in ``lifepredict.gears.surrogate_model``, which re-expo
 name of this module. Files saved before the move name the class
 ``lifepredict.gears.surrogate_model.GearWearSurrogate`` (``PERSIST_ALIASES``; still loaded).
 
-Layer: ``surrogate`` (lifepredict.errors, surrogate.gp, surrogate.gear_doe).
+Layer: ``surrogate`` (lifepredict.errors, surrogate.gp, surrogate.gear_doe, surrogate.gear_transient).
 """
 from __future__ import annotations
 
@@ -50,6 +50,7 @@ import numpy as np
 from lifepredict.lazy import LazyModule
 from lifepredict.errors import InputError
 from surrogate.gear_doe import GearDesignSpace, group_values, regime_key, wear_decade
+from surrogate.gear_transient import transient_coef, transient_terms
 from surrogate.gp import EstimatorParams
 
 pd = LazyModule("pandas")  # imported on first use: a prediction from a loaded model needs none
@@ -92,30 +93,36 @@ def features(groups, names=FEATURES) -> np.ndarray:
 EDGE_SHARE = 0.1
 
 
-def descriptors_from_pass(stage, mp) -> tuple[dict, dict]:
+def descriptors_from_pass(stage, mp, shared) -> tuple[dict, dict]:
     """Per flank, from an unworn MeshPass (per-mesh rates for kD = 1; per input revolution n_f kD rate_f,
-    so dH_f/dtau = (n_f rate_f / m) / (P' n1 / m)):
+    so dH_f/dtau = (n_f rate_f / m) / (P' n1 / m)) and the same flanks' rates under the elastic sharing of
+    unworn teeth (``shared``: (rate1, rate2) of ``lifepredict.gears.wear.equal_share_rates``):
 
     * ``r0``: the largest rate dH/dtau (eq. 8.32);
     * ``edge_lo`` / ``edge_hi``: the largest rate on the first / last ``EDGE_SHARE`` of the flank over r0
       (how close the ends of the active profile come to the deepest point: where the FE's deepest wear
       moves to when the tooth deflection loads a path end harder than the quasi-steady sharing does);
     * ``peak_at``: where r0 sits along the flank (0 start, 1 end of the active profile);
-    * ``contact_ratio`` of the mesh.
+    * ``contact_ratio`` of the mesh;
+    * ``elastic_at_peak``: the elastic sharing's rate at the deepest point over r0, and ``elastic_peak``: its
+      largest rate over r0 (how much harder the tooth deflection loads the deepest point, and the flank, than the
+      quasi-steady sharing does while the wear is still comparable with the deflection: the transient of
+      ``transient_terms``).
     """
     n1, n2 = stage.meshes_per_input_rev1, stage.meshes_per_input_rev2
     out = []
-    for rate in (mp.rate1, mp.rate2 * n2 / n1):
+    for rate, elastic in ((mp.rate1, shared[0]), (mp.rate2 * n2 / n1, shared[1] * n2 / n1)):
         r = np.asarray(rate, dtype=float) / stage.load_n_mm
-        r0 = float(r.max())
+        e = np.asarray(elastic, dtype=float) / stage.load_n_mm
+        r0, i = float(r.max()), int(np.argmax(r))
         k = max(1, int(round(EDGE_SHARE * r.size)))
         out.append({"r0": r0, "edge_lo": float(r[:k].max() / r0), "edge_hi": float(r[-k:].max() / r0),
-                    "peak_at": float(np.argmax(r) / (r.size - 1)),
-                    "contact_ratio": float(stage.geometry.contact_ratio)})
+                    "peak_at": float(i / (r.size - 1)), "contact_ratio": float(stage.geometry.contact_ratio),
+                    "elastic_at_peak": float(e[i] / r0), "elastic_peak": float(e.max() / r0)})
     return out[0], out[1]
 
 
-DESCRIPTORS = ("r0", "edge_lo", "edge_hi", "peak_at", "contact_ratio")
+DESCRIPTORS = ("r0", "edge_lo", "edge_hi", "peak_at", "contact_ratio", "elastic_at_peak", "elastic_peak")
 
 
 def finished_runs(table: pd.DataFrame) -> pd.DataFrame:
@@ -282,6 +289,10 @@ class GearWearSurrogate(EstimatorParams):
         are the conformal rank itself, below 1 where the GP's sd is pessimistic (``band_factor``). The mesh
         kind's factor is then the narrowest band that still covers 90 % of its left-out runs; the zone's and the
         regime's still only widen it (``row_band_scale``).
+    transient : False (the low fidelity is the Winkler path H / r0, as before) or True: H / r0 shortened by the
+        transient of the elastic sharing, log tau_LF = log(H / r0) - T b (``transient_terms``), b fitted by least
+        squares on the training rows (``transient_coef_``, refitted in every refitting leave-one-run-out fold); the
+        GP then learns what is left.
     """
 
     #: the class's path in files saved before it moved into ``surrogate`` (the shipped model's);
@@ -297,9 +308,11 @@ class GearWearSurrogate(EstimatorParams):
     correction_weight_ = 1.0
     #: class default for models saved before the parameter existed (factors >= 1)
     band_narrow = False
+    #: class default for models saved before the parameter existed (the Winkler path alone)
+    transient = False
 
     def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0, n_jobs=1, cv_refit=True,
-                 fe_noise=None, shrinkage=None, band_narrow=False):
+                 fe_noise=None, shrinkage=None, band_narrow=False, transient=False):
         self.band_sigma = band_sigma
         self.n_restarts_optimizer = n_restarts_optimizer
         self.random_state = random_state
@@ -308,6 +321,7 @@ class GearWearSurrogate(EstimatorParams):
         self.fe_noise = fe_noise
         self.shrinkage = shrinkage
         self.band_narrow = band_narrow
+        self.transient = transient
 
     def noise_bounds(self, y) -> tuple[float, float]:
         """Bounds of the GP's white-noise variance in units of the standardised target (``surrogate.gp.fit_gp``):
@@ -331,13 +345,17 @@ class GearWearSurrogate(EstimatorParams):
         # a wide design space: the GP learns on the wide groups too (WIDE_FEATURES)
         self.features_ = list(WIDE_FEATURES if GearDesignSpace.from_dict(design_space).wide else FEATURES)
         X, y = self._xy(fe_points)
-        self.gp_ = fit_gp(X, y, n_restarts_optimizer=self.n_restarts_optimizer, random_state=self.random_state,
-                          noise_bounds=self.noise_bounds(y))
+        T = transient_terms(fe_points) if self.transient else None
+        if T is not None:
+            self.transient_coef_ = transient_coef(T, y)
+        y_gp = y if T is None else y + T @ self.transient_coef_
+        self.gp_ = fit_gp(X, y_gp, n_restarts_optimizer=self.n_restarts_optimizer, random_state=self.random_state,
+                          noise_bounds=self.noise_bounds(y_gp))
         # the envelope is the box the seeded design filled (GearDesignSpace.violations)
         self.design_space_ = GearDesignSpace.from_dict(design_space).to_dict()
         self.n_fe_runs_ = int(fe_points["design_key"].nunique())
         self.n_training_points_ = int(len(fe_points))
-        self.band_scale_ = self._cv_band_scale(fe_points, X, y)
+        self.band_scale_ = self._cv_band_scale(fe_points, X, y, T)
         self.provenance_ = dict(provenance or {})
         return self
 
@@ -351,13 +369,15 @@ class GearWearSurrogate(EstimatorParams):
         y = np.log(points["tau"].to_numpy(float) * points["r0"].to_numpy(float) / points["wear"].to_numpy(float))
         return X, y
 
-    def _cv_band_scale(self, points, X, y):
+    def _cv_band_scale(self, points, X, y, T=None):
         """Leave-one-FE-run-out cross validation: the factor on the GP's standard deviation that
         makes the ``band_sigma`` band cover 90 % of the left-out runs at their LIFE, i.e. at the
         deepest wear level of the run's limiting flank (what the band is used for; the early
         curve points are easier and would make it too narrow). >= 1 (never narrowed) unless ``band_narrow``. The
         left-out life residuals are kept (``cv_residuals_``: log tau, weighted model - FE; ``cv_correction_``: the
-        left-out correction m_-B there, unweighted; ``cv_features_``: the GP features of those rows, raw)."""
+        left-out correction m_-B there, unweighted; ``cv_features_``: the GP features of those rows, raw). ``T``: the
+        transient terms of the rows (``transient``; None: none), whose coefficients each refitting fold refits on its
+        own runs (the closed form keeps the full fit's, as it keeps its kernel)."""
         from joblib import Parallel, delayed
 
         from surrogate.gp import fit_gp
@@ -370,13 +390,15 @@ class GearWearSurrogate(EstimatorParams):
 
         def left_out(out):
             pick = out & life_rows
-            gp = fit_gp(X[~out], y[~out], n_restarts_optimizer=0, random_state=self.random_state,
-                        noise_bounds=self.noise_bounds(y[~out]))
+            yf = y if T is None else y + T @ transient_coef(T[~out], y[~out])
+            gp = fit_gp(X[~out], yf[~out], n_restarts_optimizer=0, random_state=self.random_state,
+                        noise_bounds=self.noise_bounds(yf[~out]))
             m, s = gp.predict(X[pick])
-            return y[pick], m, s, internal[pick]
+            return yf[pick], m, s, internal[pick]
 
         if not self.cv_refit:
-            found = _block_loo(self.gp_, y, life_rows, internal, folds)
+            y_gp = y if T is None else y + T @ self.transient_coef_
+            found = _block_loo(self.gp_, y_gp, life_rows, internal, folds)
         else:
             # the folds are independent fits with a fixed seed: the same numbers in any order / process
             found = Parallel(n_jobs=self.n_jobs)(delayed(left_out)(out) for out in folds)
@@ -427,8 +449,13 @@ class GearWearSurrogate(EstimatorParams):
             chk.real(self.fe_noise, "fe_noise", lo=0.0)
         if self.shrinkage not in (None, "loo"):
             raise ValueError(f"shrinkage is {self.shrinkage!r}, neither None nor 'loo'")
-        if not isinstance(self.band_narrow, (bool, np.bool_)):
-            raise ValueError(f"band_narrow is {self.band_narrow!r}, not True or False")
+        for name in ("band_narrow", "transient"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ValueError(f"{name} is {getattr(self, name)!r}, not True or False")
+        if self.transient:
+            coef = getattr(self, "transient_coef_", None)
+            if not (isinstance(coef, np.ndarray) and coef.shape == (2,) and np.all(np.isfinite(coef))):
+                raise ValueError(f"transient_coef_ is {coef!r}, not two finite numbers")
         chk.real(self.correction_weight_, "correction_weight_", lo=0.0)
         if self.correction_weight_ > 1.0:
             raise ValueError(f"correction_weight_ = {self.correction_weight_} is above 1")
@@ -503,7 +530,7 @@ class GearWearSurrogate(EstimatorParams):
         for a in range(0, len(X), chunk):
             m[a:a + chunk], s[a:a + chunk] = self.gp_.predict(X[a:a + chunk])
         s = self.row_band_scale(X, np.asarray(t["internal"], dtype=float) > 0.5) * s
-        base = np.log(np.asarray(t["wear"], dtype=float) / np.asarray(t["r0"], dtype=float))
+        base = self.low_fidelity(t)
         k = float(self.band_sigma)
         m = float(self.correction_weight_) * m
         return np.exp(base + m), np.exp(base + m - k * s), np.exp(base + m + k * s)
@@ -540,8 +567,15 @@ class GearWearSurrogate(EstimatorParams):
         self._check_fitted()
         Z = features(X, self.feature_names)
         m, _ = self.gp_.predict(Z, return_std=False)
-        wear = np.asarray(X["wear"], dtype=float)
-        return np.exp(np.log(wear / np.asarray(X["r0"], dtype=float)) + float(self.correction_weight_) * m)
+        return np.exp(self.low_fidelity(X) + float(self.correction_weight_) * m)
+
+    def low_fidelity(self, t) -> np.ndarray:
+        """log tau of the low fidelity per row of a table ``t`` (``predict_tau_rows``'s): log(H / r0), the Winkler
+        path (eq. 8.32), minus the transient T b where the model has one (``transient``)."""
+        base = np.log(np.asarray(t["wear"], dtype=float) / np.asarray(t["r0"], dtype=float))
+        if self.transient:
+            base = base - transient_terms(t) @ np.asarray(self.transient_coef_, dtype=float)
+        return base
 
     def stage_life_tau(self, groups, descs: tuple[dict, dict], wear: float | None = None) -> dict:
         """Life of a stage in wear time: the flank that first reaches ``wear`` (default: the

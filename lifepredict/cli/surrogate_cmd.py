@@ -21,6 +21,7 @@ import math
 from lifepredict.errors import InputError
 from lifepredict.cli.common import (LineErrorParser, add_json_flag, add_material_args, check_flags, emit, guarded,
                                     log_line, material_from_args, progress)
+from lifepredict.cli.gear_adaptive_flags import add_adaptive_flags
 from lifepredict.cli.runs_cmd import add_runs_from, import_into_work, register_verbs
 
 #: DOE cases of one build: 10 000 FE cases are days of CPU; the GP fit is O(n^3) in the rows.
@@ -112,40 +113,7 @@ def _register_build_gear(verbs) -> None:
                    help="design space: default (the shipped build's) or wide (pressure angle 14.5-25 deg, two "
                         "materials, z1 10-80, shifts -0.5..0.8, allowable wear 10-1e4 load groups; opt-in, "
                         "docs/gear_surrogate.md)")
-    b.add_argument("--adaptive", action="store_true",
-                   help="seeded adaptive design: a start block of --fe-cases, held-out runs drawn uniformly in the "
-                        "physical parameters (--holdout-cases per regime), then --batch runs where the band is "
-                        "widest until the held-out targets hold in every regime or --budget runs are spent")
-    b.add_argument("--budget", type=int, default=80, metavar="N", help="--adaptive: most FE training runs (80)")
-    b.add_argument("--batch", type=int, default=8, metavar="N", help="--adaptive: FE runs added per round (8)")
-    b.add_argument("--pool", type=int, default=160, metavar="N",
-                   help="--adaptive: seeded candidate points per round the batch is picked from (160)")
-    b.add_argument("--report-seed", type=int, default=None, metavar="S",
-                   help="--adaptive: seed of a second held-out draw (same quota) that only the final model is scored "
-                        "on and the card reports; the stop rule then reads only the --holdout-seeds draw")
-    b.add_argument("--band-target", type=float, default=None, metavar="F",
-                   help="--adaptive: stop only when also the widest calibrated band half-width (log life) over the "
-                        "round's candidates is at most F, e.g. 0.10 (the max-error target)")
-    b.add_argument("--friction-max", type=float, default=0.0, metavar="MU",
-                   help="--adaptive: admit tooth friction 0..MU (default 0: frictionless scenes only). The training "
-                        "runs stay frictionless (friction enters through the fast model's torque balance); a held-out "
-                        "draw with friction uniform over 0..MU (--friction-seed) scores it: the card's friction_holdout")
-    b.add_argument("--friction-seed", type=int, default=None, metavar="S",
-                   help="--adaptive: seed of the held-out draw with friction (needed with --friction-max)")
-    b.add_argument("--fe-noise", type=float, default=None, metavar="SD",
-                   help="--adaptive: the FE life's own scatter (standard deviation of log life) the correction may not "
-                        "fit closer than (default 0.005: the converged FE's change from 12 to 24 positions)")
-    b.add_argument("--shrinkage", choices=("loo", "none"), default="loo",
-                   help="--adaptive: weight the FE correction by what predicts the left-out runs best (loo, the "
-                        "default: 0 switches it off where it does not carry over) or apply it in full (none)")
-    b.add_argument("--pick", choices=("band", "mixed"), default="band",
-                   help="--adaptive: pick each round's batch by the widest band (band, the default) or half so and half "
-                        "beside the training runs of the largest leave-one-run-out error (mixed)")
-    b.add_argument("--band-narrow", action="store_true",
-                   help="--adaptive: the band's calibration factor may fall below 1 where the GP's sd is pessimistic "
-                        "(the narrowest band covering 90 %% of the left-out runs); default: never below the GP's own")
-    b.add_argument("--keep-rounds", default=None, metavar="DIR",
-                   help="--adaptive: save every round's model in DIR (round-K.skops) as it is fitted")
+    add_adaptive_flags(b)
     add_runs_from(b)
     add_json_flag(b)
     b.set_defaults(func=guarded(_build_gear))
@@ -183,7 +151,7 @@ def _build_gear_command(args) -> str:
         words += ["--friction-max", str(args.friction_max)] if args.friction_max else []
         words += ["--fe-noise", str(args.fe_noise)] if args.fe_noise is not None else []
         words += ["--shrinkage", args.shrinkage] + (["--pick", args.pick] if args.pick != "band" else [])
-        words += ["--band-narrow"] if args.band_narrow else []
+        words += [f"--{f.replace('_', '-')}" for f in ("band_narrow", "transient") if getattr(args, f)]
     for n in args.named:
         words += ["--named", str(n)]
     words += ["--jobs", str(args.jobs), "--backend", args.backend]
@@ -285,7 +253,7 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
                "pool": args.pool, "named_scenes": tuple(args.named),
                "shrinkage": None if args.shrinkage == "none" else args.shrinkage,
                "report_seed": args.report_seed, "band_target": args.band_target, "pick": args.pick,
-               "band_narrow": args.band_narrow, "keep_rounds": args.keep_rounds}
+               "band_narrow": args.band_narrow, "transient": args.transient, "keep_rounds": args.keep_rounds}
     if args.band_target is not None and not (math.isfinite(args.band_target) and args.band_target > 0):
         raise InputError(f"--band-target must be > 0 (a band half-width in log life), got {args.band_target}")
     if args.fe_noise is not None:

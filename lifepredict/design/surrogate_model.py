@@ -9,7 +9,7 @@ limiting stage / gear / flank / position and window verdict (tests/test_design_s
 
 Why one mesh pass per tooth geometry serves every variant. The surrogate's inputs per stage are
 the groups (``surrogate_doe.stage_groups``: load group, wear group, nu, ...; computed per design)
-and the descriptors of the unworn Winkler mesh pass (``descriptors_from_pass``: rates over the
+and the descriptors of the unworn Winkler mesh pass (``flank_descriptors``: rates over the
 load, scale-free). That pass is fixed by the tooth geometry in units of the module; every length
 in it scales with the module, its rates with the load per face width, its Hertz pressures as
 sqrt(q Ec / m) and its sliding speeds as omega m, and kD does not enter it

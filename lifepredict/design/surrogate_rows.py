@@ -4,7 +4,7 @@ Per design and stage, what ``gears.surrogate_life.predict_life_surrogate`` compu
 ``gears.life.life_from_stages`` reads, without building a wear history per design:
 
 * the stage's groups (``surrogate_doe.stage_groups``) and its geometry's flank descriptors
-  (``descriptors_from_pass`` of the reference pass: rates over the load, scale-free);
+  (``flank_descriptors`` of the reference pass: rates over the load, scale-free);
 * tau of both flanks at the allowable wear H = h/m (the last level of the surrogate's curve,
   ``CURVE_LEVELS[-1]`` = 1), all designs in one GP call (``GearWearSurrogate.predict_tau_rows``);
   the limiting flank is the one with the smaller tau (``surrogate_stage_history``), the stage's
@@ -36,9 +36,9 @@ from surrogate.gear_doe import group_values, path_end_rate_ratio, regime_label, 
 
 def stage_descriptors(ref) -> list[tuple[dict, dict]]:
     """Per stage of a ``ReferenceGeometry``: the two flanks' descriptors of its unworn pass."""
-    from lifepredict.gears.surrogate_model import descriptors_from_pass
+    from lifepredict.gears.surrogate_model import flank_descriptors
 
-    return [descriptors_from_pass(st, mp) for st, mp in ref.stages]
+    return [flank_descriptors(st, mp) for st, mp in ref.stages]
 
 
 def _gp_table(items, descs_of) -> tuple[dict, list]:

@@ -71,18 +71,19 @@ def candidate_features(model, design: pd.DataFrame) -> tuple[np.ndarray, np.ndar
 FE_NOISE = 0.005
 
 
-def _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow=False):
+def _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow=False, transient=False):
     """The round's model. With ``shrinkage`` the leave-one-run-out folds refit the GP (``cv_refit``): with the
     hyper-parameters of the fit to every run, the left-out means inherit length scales chosen on the left-out
     run too, and on runs whose departure is a scatter no feature explains they still predicted it (weights 0.85,
     1, 1, 1 on four seeded synthetic sets of 24 runs where refitted folds gave 0.21, 0.11, 0.10, 0;
     tests/test_gear_surrogate_shrinkage.py).
-    Without it, the closed form (``cv_refit=False``), as before. ``band_narrow``: ``GearWearSurrogate``'s."""
+    Without it, the closed form (``cv_refit=False``), as before. ``band_narrow``, ``transient``:
+    ``GearWearSurrogate``'s."""
     from lifepredict.gears.surrogate_build import points_with_rates
     from lifepredict.gears.surrogate_model import GearWearSurrogate
 
     model = GearWearSurrogate(n_jobs=n_jobs, cv_refit=shrinkage is not None, fe_noise=fe_noise, shrinkage=shrinkage,
-                              band_narrow=band_narrow)
+                              band_narrow=band_narrow, transient=transient)
     return model.fit(points_with_rates(fe_ok), space.to_dict(), provenance=provenance)
 
 
@@ -131,7 +132,8 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                    friction_seed: int | None = None, min_regime_runs: int = 10, tol: float = 0.05, n_jobs: int = 1,
                    fe_noise: float | None = FE_NOISE, shrinkage: str | None = "loo", named_scenes=(),
                    model_name: str = "gear_surrogate_wide.skops", pick: str = "band", band_narrow: bool = False,
-                   keep_rounds=None, backend: str = "loky", dask_address=None, on_case=None, on_round=None):
+                   keep_rounds=None, transient: bool = False, backend: str = "loky", dask_address=None, on_case=None,
+                   on_round=None):
     """The adaptive campaign (module doc) in ``work_dir``; a ``GearBuild`` whose card has ``adaptive``: the
     rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
     ``budget``: most FE training runs (start block included); ``on_round(dict)``: progress per round;
@@ -142,7 +144,8 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     candidate pool is at most this: the model's own claim that no design it admits is off by more;
     ``friction_seed``: with a ``space`` admitting friction (``space.friction``), the seed of a held-out draw with
     friction uniform over it (same sampler, quota), scored once by the final model: the card's ``friction_holdout``;
-    ``pick``: its rule (``round_picks``); ``band_narrow``: ``GearWearSurrogate``'s; ``keep_rounds``: ``_kept``."""
+    ``pick``: its rule (``round_picks``); ``band_narrow``, ``transient``: ``GearWearSurrogate``'s; ``keep_rounds``:
+    ``_kept``."""
     from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
     from lifepredict.gears.surrogate_build import holdout_check, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
@@ -165,7 +168,8 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                       "failed_runs": failed_summary({"fe": fe, "holdout": ho}),
                       "unresolved_runs": unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": rep_ok},
                                                             {"fe": fe_bad, "holdout": rep_bad})}
-        model = _kept(_fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow), keep_rounds, k)
+        model = _kept(_fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow, transient),
+                      keep_rounds, k)
         hold = holdout_check(model, ho_ok)
         regimes = holdout_by_regime(hold)
         done = regimes_meet(regimes, len(tally["per_regime"]), min_regime_runs)
@@ -198,7 +202,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                 "pool_seed": pool_seed, "holdout_per_regime": holdout_per_regime, "holdout_seed": holdout_seed,
                 "report_seed": report_seed, "band_target": band_target, "friction_seed": friction_seed,
                 "min_regime_runs": min_regime_runs, "tol": tol, "fe_noise": fe_noise, "shrinkage": shrinkage,
-                "pick": pick, "band_narrow": bool(band_narrow)}
+                "pick": pick, "band_narrow": bool(band_narrow), "transient": bool(transient)}
     reported = {"seed": holdout_seed if rep is None else report_seed, "read_by_stop_rule": rep is None,
                 "draws": tally if rep is None else rep_tally}
     card["adaptive"] = {"stop": stop, "rounds": rounds, "holdout_draws": tally, "targets": dict(TARGETS),

@@ -199,9 +199,9 @@ def surrogate_stage_history(scene, stage, kd: float, model, check_envelope: bool
     if first is None:
         first = mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, zero,
                           zero, grids, 241, sharing="worn", meshes_per_rev=(n1, n2), friction=stage.friction)
-    from lifepredict.gears.surrogate_model import descriptors_from_pass
+    from lifepredict.gears.surrogate_model import flank_descriptors
 
-    descs = descriptors_from_pass(stage, first)     # r0 (eq. 8.32) and the rate profile of each flank
+    descs = flank_descriptors(stage, first)     # r0 (eq. 8.32) and the rate profile of each flank
     shapes, cf, widen = (first.rate1, first.rate2), (1.0, 1.0), 1.0
     if kd_law is not None:
         cf, shapes = law_factors(stage, first, grids, kd_law)
@@ -307,13 +307,13 @@ def _with_surrogate(res, stages, calibration, model, model_path, groups):
     """``res`` with the gear surrogate's record (``surrogate``) and warnings (``groups``: the scene's
     ``envelope_groups``, one per stage)."""
     from lifepredict.gears.surrogate_card import held_out_warning, path_end_warning, stage_held_out
-    from lifepredict.gears.surrogate_model import descriptors_from_pass
+    from lifepredict.gears.surrogate_model import flank_descriptors
 
     lim = next(sr for sr in stages if sr.stage.name == res.limiting.stage)
     lo, hi = lim.history.life_band_revolutions
     card = model_card_of(model, model_path)
     # the limiting flank's unworn descriptors (its path-end rate), from the pass the life was predicted on
-    held = {sr.stage.name: stage_held_out(card, g, descriptors_from_pass(sr.stage, sr.history.first)
+    held = {sr.stage.name: stage_held_out(card, g, flank_descriptors(sr.stage, sr.history.first)
                                           [sr.history.limiting_flank - 1]) for sr, g in zip(stages, groups)}
     kq = res.kd_quantiles
     # fitted attributes of models built before they were recorded (surrogate.persist loads those too)

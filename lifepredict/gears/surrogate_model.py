@@ -20,7 +20,7 @@ pd = LazyModule("pandas")  # imported on first use: a prediction from a loaded m
 
 
 def initial_descriptors(scene, stage) -> tuple[dict, dict]:
-    """Per flank: r0 and the rate-profile descriptors of the unworn Winkler mesh pass (``descriptors_from_pass``)."""
+    """Per flank: r0 and the rate-profile descriptors of the unworn Winkler mesh pass (``flank_descriptors``)."""
     from lifepredict.gears.wear import flank_grids, mesh_pass
 
     g = stage.geometry
@@ -29,7 +29,18 @@ def initial_descriptors(scene, stage) -> tuple[dict, dict]:
     mp = mesh_pass(g, stage.omega1_rad_s, stage.load_n_mm, stage.ec_mpa, stage.mesh_stiffness_n_mm2, z, z, grids,
                    241, sharing="worn", meshes_per_rev=(stage.meshes_per_input_rev1, stage.meshes_per_input_rev2),
                    pressure=False, friction=stage.friction)
-    return descriptors_from_pass(stage, mp)
+    return flank_descriptors(stage, mp)
+
+
+def flank_descriptors(stage, mp) -> tuple[dict, dict]:
+    """``descriptors_from_pass`` of a stage's unworn pass ``mp`` (its flank grids and traverse), with the same
+    flanks' rates under the elastic sharing of unworn teeth (``wear.equal_share_rates``, one deposit)."""
+    from lifepredict.gears.wear import equal_share_rates, flank_grids
+
+    g = stage.geometry
+    shared = equal_share_rates(g, stage.omega1_rad_s, stage.load_n_mm, flank_grids(g, mp.rate1.size), mp.xi_mm.size,
+                               stage.friction)
+    return descriptors_from_pass(stage, mp, shared)
 
 
 def resolved_runs(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:

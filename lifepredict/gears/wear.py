@@ -401,6 +401,24 @@ def mesh_pass(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, ec_mpa:
     return MeshPass(rate1, rate2, xi, q, p_max, b, vs, xbar, r1, r2, clipped, p_raw)
 
 
+def equal_share_rates(geom: MeshGeometry, omega1_rad_s: float, load_n_mm: float, grids: tuple[FlankGrid, FlankGrid],
+                      n_positions: int = 241, friction: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Wear per mesh (kD = 1) on both unworn flank grids when the engaged pairs share the load by their mesh
+    stiffness alone: the elastic sharing (``contact.load_sharing``) at zero clearance, i.e. before any wear (the
+    load split equally, weighted by the pairs' torque-balance factors; the stiffness cancels). The same rates as
+    ``mesh_pass(..., sharing="elastic")`` on unworn flanks (tests/test_gears_equal_share.py), without its worn-gap
+    search: the rates the tooth deflection imposes until the wear has outgrown it (theory §8.11, the transient)."""
+    xi = np.linspace(geom.xi_start_mm, geom.xi_end_mm, n_positions)
+    pos, k = pairs_at(geom, xi)
+    on = ~np.isnan(pos)
+    p = np.where(on, pos, geom.xi_pitch_mm)
+    share, _ = load_sharing(np.where(on, 0.0, np.nan), load_n_mm, 1.0, friction_torque_factor(geom, pos, friction))
+    col = list(k).index(0)
+    r1, r2 = p[:, col], geom.rho2_mm(p)[:, col]
+    rate1, rate2, _ = _traverse_wear_rates(geom, omega1_rad_s, xi, share[:, col], r1, r2, grids)
+    return rate1, rate2
+
+
 @dataclass(frozen=True)
 class WearHistory:
     """Wear of the two flanks of one mesh against input revolutions (kD as simulated).

@@ -1,0 +1,34 @@
+"""The transient low fidelity of the gear surrogate (``GearWearSurrogate(transient=True)``, theory §8.11).
+
+The fast model's quasi-steady load sharing holds once the wear has outgrown the tooth deflection. Before, the
+deflection shares the load between the engaged pairs (the elastic sharing of unworn teeth,
+``lifepredict.gears.wear.equal_share_rates``), and the flank's deepest point wears faster than the fast model
+says. These are the terms of that transient, and their least-squares coefficients.
+
+Layer: ``surrogate`` (numpy only).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def transient_terms(t) -> np.ndarray:
+    """Rows x 2: log(elastic_at_peak) and log(elastic_peak) (``descriptors_from_pass``) times load group / H, of a
+    table ``t`` (dict of arrays or DataFrame) with those columns, ``load_group`` and ``wear`` (H).
+
+    Why (theory §8.11). The quasi-steady sharing of the fast model holds once the wear has outgrown the tooth
+    deflection; before, the deflection shares the load (the elastic sharing) and the deepest point wears faster,
+    by the factor e = ``elastic_at_peak``, for a wear of the order of the deflection, c x load group (in H). Its
+    life is then shorter than H / r0 by log(tau_fast / tau) ~ (c load group / H) log e (to first order in
+    c load group / H): a term linear in these columns, whose coefficients the fit learns (``transient_coef_``).
+    On the ninth build's held-out FE runs at 10-100 load groups, the first term correlates with the fast model's
+    log life error by 0.85 (docs/gear_surrogate.md, "A transient low fidelity")."""
+    lg = np.asarray(t["load_group"], dtype=float) / np.asarray(t["wear"], dtype=float)
+    return np.column_stack([np.log(np.asarray(t[k], dtype=float)) * lg for k in ("elastic_at_peak", "elastic_peak")])
+
+
+def transient_coef(T, y) -> np.ndarray:
+    """The coefficients b of the transient low fidelity log tau = log(H / r0) - T b: least squares of the FE's
+    log(tau r0 / H) = y on -T (``transient_terms``), over every training row (a linear mean of the GP)."""
+    coef, *_ = np.linalg.lstsq(np.asarray(T, dtype=float), -np.asarray(y, dtype=float), rcond=None)
+    return coef
