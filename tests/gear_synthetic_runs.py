@@ -11,11 +11,11 @@ from surrogate.gear_model import WEAR_LEVELS
 
 
 def run_points(k: int, rng, departure, wear_over_load, *, edge_lo=0.5, edge_hi=0.5, peak_at=0.1,
-               contact_ratio=1.6) -> list[dict]:
+               contact_ratio=1.6, elastic_at_peak=1.0, elastic_peak=1.0) -> list[dict]:
     """The curve points (one per WEAR_LEVELS) of synthetic run ``k`` over the narrow micro-gear space: its groups
     drawn from ``rng``, then its departure c = ``departure(groups, rng)``, then its allowable wear
     ``wear_over_load(rng)`` load groups; FE tau = (H / r0) exp(c) with r0 = 0.5, the same c at every level (a
-    run-level departure); the flank descriptors as given."""
+    run-level departure); the flank descriptors as given (the elastic ones 1: no transient)."""
     g = {"z1": float(rng.integers(14, 40)), "ratio": float(rng.uniform(1.0, 4.0)), "x1": float(rng.uniform(0, .5)),
          "x2": float(rng.uniform(0, .5)), "load_group": float(10 ** rng.uniform(-6, -4)), "freq_ratio": 1.0,
          "nu": 0.3, "internal": False}
@@ -23,7 +23,8 @@ def run_points(k: int, rng, departure, wear_over_load, *, edge_lo=0.5, edge_hi=0
     r0, hmax = 0.5, wear_over_load(rng) * g["load_group"]
     return [{**g, "z2": g["z1"] * g["ratio"], "wear_group": hmax, "design_key": f"run{k:03d}", "case_id": k,
              "flank": 1, "level": lv, "wear": lv * hmax, "tau": lv * hmax / r0 * np.exp(c), "r0": r0,
-             "edge_lo": edge_lo, "edge_hi": edge_hi, "peak_at": peak_at, "contact_ratio": contact_ratio}
+             "edge_lo": edge_lo, "edge_hi": edge_hi, "peak_at": peak_at, "contact_ratio": contact_ratio,
+             "elastic_at_peak": elastic_at_peak, "elastic_peak": elastic_peak}
             for lv in WEAR_LEVELS]
 
 

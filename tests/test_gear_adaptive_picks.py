@@ -90,7 +90,8 @@ def test_build_gear_pick_mixed(tmp_path, capsys, fe_as_winkler):
     model = tmp_path / "m" / "wide.skops"
     rc = main(["surrogate", "build-gear", "--work", str(tmp_path / "w"), "--model", str(model), "--space", "wide",
                "--adaptive", "--fe-cases", "5", "--fe-seeds", "3", "--holdout-cases", "1", "--holdout-seeds", "4",
-               "--batch", "2", "--budget", "9", "--pool", "12", "--pick", "mixed", "--band-narrow", "--keep-rounds", str(tmp_path / "rounds"), "--json"])
+               "--batch", "2", "--budget", "9", "--pool", "12", "--pick", "mixed", "--band-narrow", "--transient", "--keep-rounds", str(tmp_path / "rounds"),
+               "--json"])
     assert rc == 0
     capsys.readouterr()
     card = json.loads(model.with_suffix(".json").read_text())
@@ -107,6 +108,11 @@ def test_build_gear_pick_mixed(tmp_path, capsys, fe_as_winkler):
     assert m.band_narrow is True and ad["settings"]["band_narrow"] is True
     assert "--band-narrow" in card["build"]["command"]
     assert m.band_scale_ == band_factor(m.cv_z_, m.band_sigma, narrow=True)
+    # --transient reached the fit. Its runs are the Winkler path itself (fe_as_winkler), whose life is H / r0
+    # exactly (linear in cycles, so the curve points' interpolation is exact too): the least-squares transient is 0
+    # to round-off (measured ~6e-15; 1e-9 is far below any transient the FE shows, coefficients of order 1)
+    assert m.transient is True and ad["settings"]["transient"] is True and "--transient" in card["build"]["command"]
+    assert m.transient_coef_.shape == (2,) and np.all(np.abs(m.transient_coef_) <= 1e-9)
     # --keep-rounds: every round's model, as fitted; the last round's is the build's model (same fit, same floats)
     kept = sorted(p.name for p in (tmp_path / "rounds").iterdir())
     assert kept == ["round-0.skops", "round-1.skops", "round-2.skops"]

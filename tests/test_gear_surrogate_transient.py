@@ -1,0 +1,112 @@
+"""The transient low fidelity (``GearWearSurrogate(transient=True)``, ``build-gear --adaptive --transient``): the
+fast model's life H / r0 shortened by log(tau_fast / tau) = T b, T = ``surrogate.gear_transient.transient_terms``
+(log of the elastic sharing's rate over the quasi-steady one, at the deepest point and at its largest, times load
+group / H), b fitted by least squares on the training rows; the GP learns what is left.
+
+Shown on synthetic runs whose FE life IS that closed form with known coefficients, plus a run-level scatter of sd
+0.002 in log life (the elastic descriptors drawn per run, as the FE runs' spread: 1-4 at the deepest point, up to
+3x more at the largest): the fit must find the coefficients to within their standard error, and the left-out lives
+and a new run's life to the scatter. The plain model on the same runs is the contrast: the elastic descriptors are
+not GP features, so it cannot learn the transient and misses by its size. The physics of the two sharings is in
+tests/test_gears_equal_share.py."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from lifepredict.gears.surrogate_model import GearWearSurrogate
+from surrogate.gear_transient import transient_coef, transient_terms
+
+from gear_synthetic_runs import fit_closed_form, run_points
+
+#: the order of the coefficients a fit to the shipped build's FE runs finds (1.3-1.8 and 0.4-0.9)
+B_TRUE = np.array([1.8, 0.4])
+#: the run-level scatter of the synthetic FE lives (log tau), below the GP's noise floor fe_noise = 0.005
+SD = 0.002
+
+
+def _runs(seed: int, n: int = 24, with_transient: bool = True) -> pd.DataFrame:
+    rng = np.random.default_rng(seed)
+    rows = []
+    for k in range(n):
+        e_at = float(rng.uniform(1.0, 4.0))
+        e_pk = e_at * float(rng.uniform(1.0, 3.0))
+        rows += run_points(k, rng, departure=lambda g, r: r.normal(0.0, SD),
+                           wear_over_load=lambda r: 10 ** r.uniform(1.0, 2.5), elastic_at_peak=e_at, elastic_peak=e_pk)
+    t = pd.DataFrame(rows)
+    if with_transient:
+        t["tau"] = t["tau"] * np.exp(-transient_terms(t) @ B_TRUE)
+    return t
+
+
+def test_transient_terms_are_the_written_out_formula():
+    t = {"load_group": np.array([1e-5, 2e-5]), "wear": np.array([1e-4, 1e-3]),
+         "elastic_at_peak": np.array([2.0, 1.0]), "elastic_peak": np.array([3.0, 5.0])}
+    # the same float operations as the formula: log(e) * (load group / H)
+    np.testing.assert_allclose(transient_terms(t), [[np.log(2.0) * 0.1, np.log(3.0) * 0.1],
+                                                    [0.0, np.log(5.0) * 0.02]], rtol=1e-14)
+    # no transient (both sharings alike, e = 1): no term, whatever the wear
+    assert not np.any(transient_terms({**t, "elastic_at_peak": np.ones(2), "elastic_peak": np.ones(2)}))
+
+
+def test_the_fit_finds_the_coefficients_and_the_lives_of_left_out_and_new_runs():
+    pts = _runs(seed=3)
+    m = fit_closed_form(pts, transient=True)
+    T = transient_terms(pts)
+    # the coefficients to within 5 standard errors. The scatter is per run (one eps on all 6 levels of a run), so the
+    # rows' errors are not independent: the rows' standard error sd sqrt(diag((T'T)^-1)) is inflated by sqrt(6),
+    # the most that 6 identical errors per run can inflate it
+    se = SD * np.sqrt(np.diag(np.linalg.inv(T.T @ T))) * np.sqrt(6)
+    assert np.all(np.abs(m.transient_coef_ - B_TRUE) <= 5 * se), (m.transient_coef_, se)
+    np.testing.assert_allclose(m.transient_coef_, transient_coef(T, np.log(pts["tau"] * pts["r0"] / pts["wear"])),
+                               rtol=1e-12)   # the one least-squares formula, on the same floats
+    # the left-out lives (weighted model - FE, log tau) to the scatter: rms <= 2 SD. What is left for the GP is the
+    # run scatter (sd SD) and the coefficients' error (T b_err <= 5 se |T| ~ 1e-4 here); the rms of 24 draws of
+    # N(0, SD^2) exceeds 1.5 SD with probability ~ 4e-4 (chi-square, 24 dof), so 2 SD is no tuning
+    assert np.sqrt(np.mean(m.cv_residuals_ ** 2)) <= 2 * SD
+    # a new run (another seed) at every level: the closed form without its scatter, to 0.01 = 5 SD (the scatter
+    # averaged into the fit is ~ SD / sqrt(24); the transient itself is up to ~1.9 in log life here)
+    new = _runs(seed=4, n=6)
+    truth = np.log(new["wear"] / new["r0"]) - transient_terms(new) @ B_TRUE
+    got = np.log(m.predict(new))
+    assert np.max(np.abs(got - truth)) <= 0.01
+    # the contrast: without the transient the same runs' left-out lives miss by the transient's size
+    plain = fit_closed_form(pts)
+    assert np.sqrt(np.mean(plain.cv_residuals_ ** 2)) > 10 * np.sqrt(np.mean(m.cv_residuals_ ** 2))
+    assert np.max(np.abs(np.log(plain.predict(new)) - truth)) > 0.1
+
+
+def test_without_a_transient_in_the_runs_the_coefficients_vanish():
+    # runs whose FE life is the fast model's (with its scatter): the fit adds no transient, to its standard error
+    pts = _runs(seed=5, with_transient=False)
+    m = fit_closed_form(pts, transient=True)
+    T = transient_terms(pts)
+    se = SD * np.sqrt(np.diag(np.linalg.inv(T.T @ T))) * np.sqrt(6)
+    assert np.all(np.abs(m.transient_coef_) <= 5 * se)
+
+
+def test_a_transient_model_survives_save_and_load_and_bad_files_are_refused(tmp_path):
+    from surrogate.persist import load_estimator, save_estimator
+
+    m = fit_closed_form(_runs(seed=6), transient=True)
+    back = load_estimator(save_estimator(m, tmp_path / "t.skops"), GearWearSurrogate)
+    assert back.transient is True
+    np.testing.assert_array_equal(back.transient_coef_, m.transient_coef_)
+    new = _runs(seed=7, n=3)
+    np.testing.assert_array_equal(back.predict(new), m.predict(new))
+    m.transient = "yes"
+    with pytest.raises(ValueError, match="transient is 'yes'"):
+        load_estimator(save_estimator(m, tmp_path / "bad.skops"), GearWearSurrogate)
+    m.transient, m.transient_coef_ = True, np.array([1.0, np.nan])
+    with pytest.raises(ValueError, match="transient_coef_"):
+        load_estimator(save_estimator(m, tmp_path / "bad2.skops"), GearWearSurrogate)
+
+
+def test_a_model_of_before_has_no_transient():
+    m = fit_closed_form(_runs(seed=8, n=12, with_transient=False))
+    del m.transient                          # a file saved before the parameter: the class default
+    assert m.transient is False and m.get_params()["transient"] is False
+    rows = _runs(seed=9, n=2, with_transient=False)
+    # its low fidelity is the Winkler path H / r0 alone, to the last bit (no term is subtracted)
+    np.testing.assert_array_equal(m.low_fidelity(rows), np.log(rows["wear"].to_numpy(float) / rows["r0"].to_numpy(float)))
