@@ -110,3 +110,14 @@ def test_a_model_of_before_has_no_transient():
     rows = _runs(seed=9, n=2, with_transient=False)
     # its low fidelity is the Winkler path H / r0 alone, to the last bit (no term is subtracted)
     np.testing.assert_array_equal(m.low_fidelity(rows), np.log(rows["wear"].to_numpy(float) / rows["r0"].to_numpy(float)))
+
+
+def test_report_names_the_low_fidelity_with_its_coefficients():
+    from lifepredict.gears.surrogate_life import low_fidelity_record
+
+    m = fit_closed_form(_runs(seed=10, n=12), transient=True)
+    rec = low_fidelity_record(m)
+    assert rec["transient"] is True and rec["transient_coef"] == [float(v) for v in m.transient_coef_]
+    assert "eq. 8.32a" in rec["words"] and f"{m.transient_coef_[0]:.3g}" in rec["words"]
+    plain = fit_closed_form(_runs(seed=10, n=12))
+    assert low_fidelity_record(plain) == {"transient": False, "words": "the fast model (Winkler path, H / r0)"}

@@ -303,6 +303,18 @@ def _adaptive_words(rounds: int) -> str:
             "of runs where the band was widest")
 
 
+def low_fidelity_record(model) -> dict:
+    """The model's low fidelity (report.json ``surrogate.low_fidelity``): the fast model's H / r0 alone, or shortened
+    by the transient of the elastic sharing with its fitted coefficients (``GearWearSurrogate(transient=True)``,
+    theory §8.11 eq. 8.32a); a model saved before the option has none."""
+    if not getattr(model, "transient", False):
+        return {"transient": False, "words": "the fast model (Winkler path, H / r0)"}
+    b1, b2 = (float(v) for v in model.transient_coef_)
+    return {"transient": True, "transient_coef": [b1, b2],
+            "words": "the fast model shortened by the transient of the elastic sharing while the wear is comparable "
+                     f"with the tooth deflection (eq. 8.32a, b = {b1:.3g}, {b2:.3g})"}
+
+
 def _with_surrogate(res, stages, calibration, model, model_path, groups):
     """``res`` with the gear surrogate's record (``surrogate``) and warnings (``groups``: the scene's
     ``envelope_groups``, one per stage)."""
@@ -323,6 +335,7 @@ def _with_surrogate(res, stages, calibration, model, model_path, groups):
         "trained_on": f"{model.n_fe_runs_} FE flank wear runs resolved in mesh positions ("
                       + (_adaptive_words(int(prov["adaptive_round"])) if "adaptive_round" in prov
                          else "seeded Latin hypercube in gear groups") + ")",
+        "low_fidelity": low_fidelity_record(model),
         "band_sigma": model.band_sigma, "band_scale": model.band_scale_,
         "band_scale_by_mesh": dict(getattr(model, "band_scale_by_mesh_", None) or {}),
         "band_scale_by_zone": dict(getattr(model, "band_scale_by_zone_", None) or {}),

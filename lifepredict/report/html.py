@@ -328,7 +328,8 @@ def _surrogate_card(sur: dict) -> str:
               if wider else "")
     return ("<div class='card'><h3>Gear surrogate</h3>"
             + _table(["stage", "life at kD [cycles]", "band low", "band high", "limiting flank"], rows)
-            + f"<p class='note'>Trained on {esc(sur['trained_on'])} (theory §8.11); band: "
+            + f"<p class='note'>Trained on {esc(sur['trained_on'])} (theory §8.11); low fidelity: "
+              f"{esc((sur.get('low_fidelity') or {}).get('words', 'the fast model (Winkler path, H / r0)'))}; band: "
               f"{fmt(sur['band_sigma'])} x {scale} GP standard deviations.{held} Not computed "
               f"on this path: {esc(sur['not_computed'])}.</p>" + _held_out_table(sur["stages"])
             + _law_note(sur.get("kd_law")) + "</div>")
