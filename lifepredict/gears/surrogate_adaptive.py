@@ -146,11 +146,10 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     friction uniform over it (same sampler, quota), scored once by the final model: the card's ``friction_holdout``;
     ``pick``: its rule (``round_picks``); ``band_narrow``, ``transient``: ``GearWearSurrogate``'s; ``keep_rounds``:
     ``_kept``."""
-    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
     from lifepredict.gears.surrogate_build import holdout_check, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
     from lifepredict.gears.surrogate_model import resolved_runs
-    from surrogate.gear_build import GearBuild, failed_summary, holdout_by_regime, holdout_summary, unresolved_summary
+    from surrogate.gear_build import GearBuild, holdout_by_regime, holdout_summary
 
     work, t0 = Path(work_dir), time.perf_counter()
     kw = dict(tol=tol, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
@@ -163,11 +162,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     while True:
         fe = run_sweep(work / "fe", train, "fe", **kw)
         fe_ok, fe_bad = resolved_runs(fe)
-        provenance = {"design_space": space.to_dict(), "code_version": code_version(), "versions": library_versions(),
-                      "adaptive_round": k, "fe_case_hashes": sorted(fe["case_hash"].unique()),
-                      "failed_runs": failed_summary({"fe": fe, "holdout": ho}),
-                      "unresolved_runs": unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": rep_ok},
-                                                            {"fe": fe_bad, "holdout": rep_bad})}
+        provenance = _round_provenance(space, k, fe, ho, (fe_ok, fe_bad), (rep_ok, rep_bad))
         model = _kept(_fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow, transient),
                       keep_rounds, k)
         hold = holdout_check(model, ho_ok)
@@ -209,6 +204,20 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                         "stop_holdout": stop_holdout, "reported_holdout": reported, "settings": settings,
                         "failed_runs": _failed_count(fe)}
     return GearBuild(model, hold, card)
+
+
+def _round_provenance(space, k: int, fe, ho, fe_split, rep_split) -> dict:
+    """The provenance a round's model is fitted with (``fit``'s): the space, the code, the round, its FE runs, the
+    failed ones (training and held-out) and the unresolved ones (``fe_split``, ``rep_split``: resolved_runs's)."""
+    from lifepredict.gears.fe_wear import ROUGHNESS_LIMIT
+    from surrogate.gear_build import failed_summary, unresolved_summary
+
+    (fe_ok, fe_bad), (rep_ok, rep_bad) = fe_split, rep_split
+    return {"design_space": space.to_dict(), "code_version": code_version(), "versions": library_versions(),
+            "adaptive_round": k, "fe_case_hashes": sorted(fe["case_hash"].unique()),
+            "failed_runs": failed_summary({"fe": fe, "holdout": ho}),
+            "unresolved_runs": unresolved_summary(ROUGHNESS_LIMIT, {"fe": fe_ok, "holdout": rep_ok},
+                                                  {"fe": fe_bad, "holdout": rep_bad})}
 
 
 def _draw_record(seed, hold, regimes) -> dict:
