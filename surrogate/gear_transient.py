@@ -5,7 +5,7 @@ deflection shares the load between the engaged pairs (the elastic sharing of unw
 ``lifepredict.gears.wear.equal_share_rates``), and the flank's deepest point wears faster than the fast model
 says. These are the terms of that transient, and their least-squares coefficients.
 
-Layer: ``surrogate`` (numpy only).
+Layer: ``surrogate`` (numpy, lifepredict.errors).
 """
 from __future__ import annotations
 
@@ -23,8 +23,14 @@ def transient_terms(t) -> np.ndarray:
     c load group / H): a term linear in these columns, whose coefficients the fit learns (``transient_coef_``).
     On the ninth build's held-out FE runs at 10-100 load groups, the first term correlates with the fast model's
     log life error by 0.85 (docs/gear_surrogate.md, "A transient low fidelity")."""
+    from lifepredict.errors import InputError
+
     lg = np.asarray(t["load_group"], dtype=float) / np.asarray(t["wear"], dtype=float)
-    return np.column_stack([np.log(np.asarray(t[k], dtype=float)) * lg for k in ("elastic_at_peak", "elastic_peak")])
+    e = [np.asarray(t[k], dtype=float) for k in ("elastic_at_peak", "elastic_peak")]
+    if not all(np.all(np.isfinite(v) & (v > 0)) for v in e):
+        # both sharings load every engaged pair, so a rate ratio is > 0; anything else is a damaged table
+        raise InputError("the transient low fidelity needs elastic_at_peak and elastic_peak > 0 (rate ratios)")
+    return np.column_stack([np.log(v) * lg for v in e])
 
 
 def transient_coef(T, y) -> np.ndarray:

@@ -48,6 +48,11 @@ def test_transient_terms_are_the_written_out_formula():
                                                     [0.0, np.log(5.0) * 0.02]], rtol=1e-14)
     # no transient (both sharings alike, e = 1): no term, whatever the wear
     assert not np.any(transient_terms({**t, "elastic_at_peak": np.ones(2), "elastic_peak": np.ones(2)}))
+    from lifepredict.errors import InputError
+
+    for bad in (0.0, -1.0, np.nan):    # a rate ratio is > 0: a table with anything else is refused, not logged
+        with pytest.raises(InputError, match="elastic_at_peak and elastic_peak > 0"):
+            transient_terms({**t, "elastic_peak": np.array([3.0, bad])})
 
 
 def test_the_fit_finds_the_coefficients_and_the_lives_of_left_out_and_new_runs():
