@@ -123,6 +123,8 @@ def descriptors_from_pass(stage, mp, shared) -> tuple[dict, dict]:
 
 
 DESCRIPTORS = ("r0", "edge_lo", "edge_hi", "peak_at", "contact_ratio", "elastic_at_peak", "elastic_peak")
+#: the descriptors only a model with the transient low fidelity reads (``GearWearSurrogate(transient=True)``)
+TRANSIENT_DESCRIPTORS = ("elastic_at_peak", "elastic_peak")
 
 
 def finished_runs(table: pd.DataFrame) -> pd.DataFrame:
@@ -512,7 +514,12 @@ class GearWearSurrogate(EstimatorParams):
         H = np.atleast_1d(np.asarray(wear, dtype=float))
         t = {g: np.full(H.size, float(groups[g])) for g in GROUPS}
         t.update({k: np.full(H.size, float(groups.get(k, v))) for k, v in WIDE_GROUPS.items()})
-        t.update({k: np.full(H.size, float(desc[k])) for k in DESCRIPTORS})
+        names = [k for k in DESCRIPTORS if self.transient or k not in TRANSIENT_DESCRIPTORS]
+        missing = [k for k in names if k not in desc]
+        if missing:
+            raise InputError(f"the flank descriptors lack {', '.join(missing)} "
+                             "(lifepredict.gears.surrogate_model.flank_descriptors gives them all)")
+        t.update({k: np.full(H.size, float(desc[k])) for k in names})
         t["internal"] = np.full(H.size, float(bool(groups["internal"])))
         t["wear"] = H
         t["flank"] = np.full(H.size, float(flank))

@@ -126,3 +126,20 @@ def test_report_names_the_low_fidelity_with_its_coefficients():
     assert "eq. 8.32a" in rec["words"] and f"{m.transient_coef_[0]:.3g}" in rec["words"]
     plain = fit_closed_form(_runs(seed=10, n=12))
     assert low_fidelity_record(plain) == {"transient": False, "words": "the fast model (Winkler path, H / r0)"}
+
+
+def test_a_transient_model_asks_for_the_elastic_descriptors_a_plain_one_does_not():
+    from lifepredict.errors import InputError
+
+    groups = {"load_group": 1e-5, "z1": 20.0, "ratio": 2.0, "x1": 0.1, "x2": 0.1, "freq_ratio": 1.0, "nu": 0.3,
+              "internal": False, "wear_group": 1e-3}
+    old = {"r0": 0.5, "edge_lo": 0.5, "edge_hi": 0.5, "peak_at": 0.1, "contact_ratio": 1.6}   # a caller of before
+    plain = fit_closed_form(_runs(seed=11, n=12, with_transient=False))
+    assert np.isfinite(plain.predict_tau(groups, [1e-3], 1, old)[0]).all()
+    m = fit_closed_form(_runs(seed=11, n=12), transient=True)
+    with pytest.raises(InputError, match="lack elastic_at_peak, elastic_peak"):
+        m.predict_tau(groups, [1e-3], 1, old)
+    full = {**old, "elastic_at_peak": 2.0, "elastic_peak": 3.0}
+    # with them: the closed form's life (the fit's b, within the tolerance of the fit test above)
+    truth = np.log(1e-3 / 0.5) - (1e-5 / 1e-3) * (B_TRUE[0] * np.log(2.0) + B_TRUE[1] * np.log(3.0))
+    assert abs(np.log(m.predict_tau(groups, [1e-3], 1, full)[0][0]) - truth) <= 0.01

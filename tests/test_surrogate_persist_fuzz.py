@@ -87,7 +87,8 @@ def _query(kind, model):
     else:
         groups = {"load_group": 1e-3, "z1": 20.0, "ratio": 2.0, "x1": 0.0, "x2": 0.0, "freq_ratio": 1.0, "nu": 0.3,
                   "internal": False, "wear_group": 0.01}
-        desc = {"r0": 1.0, "edge_lo": 0.5, "edge_hi": 0.5, "peak_at": 0.5, "contact_ratio": 1.5}
+        desc = {"r0": 1.0, "edge_lo": 0.5, "edge_hi": 0.5, "peak_at": 0.5, "contact_ratio": 1.5,
+                "elastic_at_peak": 1.2, "elastic_peak": 1.5}
         r = model.stage_life_tau(groups, (desc, desc))
         out = [r["mean"], r["lo"], r["hi"], r["other_flank_mean"]]
     flat = np.concatenate([np.ravel(np.asarray(x, dtype=float)) for x in out])
