@@ -50,7 +50,7 @@ def fit_closed_form(points, **params):
 
 
 def conformal_rank(z, band_sigma: float, floor: float | None = 1.0) -> float:
-    """The tests' reference for ``surrogate.gear_model.band_factor``, written out: the ceil((n + 1) 0.9)-th
+    """The tests' reference for ``surrogate.gear_loo.band_factor``, written out: the ceil((n + 1) 0.9)-th
     smallest z over band_sigma, at least ``floor`` (1: a band that never narrows; None: unclipped)."""
     z = np.sort(np.asarray(z, dtype=float))
     r = float(z[math.ceil((z.size + 1) * 0.9) - 1] / band_sigma)

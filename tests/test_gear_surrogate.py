@@ -168,7 +168,7 @@ def test_the_shipped_band_is_the_narrowest_that_covers_its_left_out_runs(shipped
     left-out z-scores, unclipped (``band_factor``), and below 1 for both mesh kinds (the GP's sd is pessimistic
     there: docs/gear_surrogate.md, "A band that may narrow"). Exact: the same stored floats through the same one
     division. The held-out coverage this keeps, per regime and draw, is what the tests above and below assert."""
-    from surrogate.gear_model import band_factor
+    from surrogate.gear_loo import band_factor
 
     model, card = shipped
     assert model.band_narrow is True and card["adaptive"]["settings"]["band_narrow"] is True

@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from lifepredict.gears.surrogate_model import GearWearSurrogate
-from surrogate.gear_model import NARROW_FLOOR, band_factor, features
+from surrogate.gear_loo import NARROW_FLOOR, band_factor
+from surrogate.gear_model import features
 
 from gear_synthetic_runs import conformal_rank, fit_closed_form, two_kinds
 

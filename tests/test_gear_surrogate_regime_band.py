@@ -1,5 +1,5 @@
 """The band of the gear surrogate per regime of its card (``GearWearSurrogate.band_scale_by_regime_``,
-``surrogate.gear_model.regime_band_scales``, ``row_band_scale``): mesh kind x decade of the allowable wear over
+``surrogate.gear_loo.regime_band_scales``, ``row_band_scale``): mesh kind x decade of the allowable wear over
 the load group, calibrated by leave-one-run-out on the training runs of the regime (or of its decade, both mesh
 kinds, where the regime alone has fewer than 10), with the same finite-sample conformal rank as the mesh kinds',
 and used there where it is wider than the mesh kind's.
@@ -15,7 +15,8 @@ import pytest
 
 from lifepredict.gears.surrogate_model import GearWearSurrogate
 from surrogate.gear_doe import regime_of, wear_decade
-from surrogate.gear_model import FEATURES, regime_band_scales, regime_key
+from surrogate.gear_loo import regime_band_scales
+from surrogate.gear_model import FEATURES, regime_key
 
 from gear_synthetic_runs import conformal_rank, fit_closed_form, two_kinds
 

@@ -18,7 +18,7 @@ import pytest
 
 from lifepredict.gears.surrogate_model import GearWearSurrogate
 from surrogate.gear_doe import GearDesignSpace
-from surrogate.gear_model import loo_weight
+from surrogate.gear_loo import loo_weight
 
 from gear_synthetic_runs import run_points
 
