@@ -50,7 +50,7 @@ from lifepredict.lazy import LazyModule
 from lifepredict.errors import InputError
 from surrogate.gear_doe import GearDesignSpace, group_values, regime_key, wear_decade
 from surrogate.gear_loo import MIN_RUNS_PER_KIND, block_loo, band_factor, loo_weight, regime_band_scales
-from surrogate.gear_transient import transient_coef, transient_terms
+from surrogate.gear_transient import TRANSIENT_FITS, transient_coef, transient_terms
 from surrogate.gp import EstimatorParams
 
 pd = LazyModule("pandas")  # imported on first use: a prediction from a loaded model needs none
@@ -225,6 +225,8 @@ class GearWearSurrogate(EstimatorParams):
         transient of the elastic sharing, log tau_LF = log(H / r0) - T b (``transient_terms``), b fitted by least
         squares on the training rows (``transient_coef_``, refitted in every refitting leave-one-run-out fold); the
         GP then learns what is left.
+    transient_fit : how b is fitted (``surrogate.gear_transient.transient_coef``): "lstsq" (least squares, as
+        before) or "huber" (Huber's loss: rows far beyond any transient weigh linearly).
     """
 
     #: the class's path in files saved before it moved into ``surrogate`` (the shipped model's);
@@ -242,9 +244,10 @@ class GearWearSurrogate(EstimatorParams):
     band_narrow = False
     #: class default for models saved before the parameter existed (the Winkler path alone)
     transient = False
+    transient_fit = "lstsq"
 
     def __init__(self, band_sigma=2.0, n_restarts_optimizer=1, random_state=0, n_jobs=1, cv_refit=True,
-                 fe_noise=None, shrinkage=None, band_narrow=False, transient=False):
+                 fe_noise=None, shrinkage=None, band_narrow=False, transient=False, transient_fit="lstsq"):
         self.band_sigma = band_sigma
         self.n_restarts_optimizer = n_restarts_optimizer
         self.random_state = random_state
@@ -254,6 +257,7 @@ class GearWearSurrogate(EstimatorParams):
         self.shrinkage = shrinkage
         self.band_narrow = band_narrow
         self.transient = transient
+        self.transient_fit = transient_fit
 
     def noise_bounds(self, y) -> tuple[float, float]:
         """Bounds of the GP's white-noise variance in units of the standardised target (``surrogate.gp.fit_gp``):
@@ -274,12 +278,14 @@ class GearWearSurrogate(EstimatorParams):
             raise InputError("no FE training points")
         if self.shrinkage not in (None, "loo"):
             raise InputError(f"shrinkage must be None or 'loo', got {self.shrinkage!r}")
+        if self.transient_fit not in TRANSIENT_FITS:
+            raise InputError(f"transient_fit must be one of {TRANSIENT_FITS}, got {self.transient_fit!r}")
         # a wide design space: the GP learns on the wide groups too (WIDE_FEATURES)
         self.features_ = list(WIDE_FEATURES if GearDesignSpace.from_dict(design_space).wide else FEATURES)
         X, y = self._xy(fe_points)
         T = transient_terms(fe_points) if self.transient else None
         if T is not None:
-            self.transient_coef_ = transient_coef(T, y)
+            self.transient_coef_ = transient_coef(T, y, self.transient_fit)
         y_gp = y if T is None else y + T @ self.transient_coef_
         self.gp_ = fit_gp(X, y_gp, n_restarts_optimizer=self.n_restarts_optimizer, random_state=self.random_state,
                           noise_bounds=self.noise_bounds(y_gp))
@@ -322,7 +328,7 @@ class GearWearSurrogate(EstimatorParams):
 
         def left_out(out):
             pick = out & life_rows
-            yf = y if T is None else y + T @ transient_coef(T[~out], y[~out])
+            yf = y if T is None else y + T @ transient_coef(T[~out], y[~out], self.transient_fit)
             gp = fit_gp(X[~out], yf[~out], n_restarts_optimizer=0, random_state=self.random_state,
                         noise_bounds=self.noise_bounds(yf[~out]))
             m, s = gp.predict(X[pick])
@@ -388,6 +394,8 @@ class GearWearSurrogate(EstimatorParams):
             coef = getattr(self, "transient_coef_", None)
             if not (isinstance(coef, np.ndarray) and coef.shape == (2,) and np.all(np.isfinite(coef))):
                 raise ValueError(f"transient_coef_ is {coef!r}, not two finite numbers")
+        if self.transient_fit not in TRANSIENT_FITS:
+            raise ValueError(f"transient_fit is {self.transient_fit!r}, not one of {TRANSIENT_FITS}")
         chk.real(self.correction_weight_, "correction_weight_", lo=0.0)
         if self.correction_weight_ > 1.0:
             raise ValueError(f"correction_weight_ = {self.correction_weight_} is above 1")

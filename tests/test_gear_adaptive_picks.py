@@ -90,8 +90,8 @@ def test_build_gear_pick_mixed(tmp_path, capsys, fe_as_winkler):
     model = tmp_path / "m" / "wide.skops"
     rc = main(["surrogate", "build-gear", "--work", str(tmp_path / "w"), "--model", str(model), "--space", "wide",
                "--adaptive", "--fe-cases", "5", "--fe-seeds", "3", "--holdout-cases", "1", "--holdout-seeds", "4",
-               "--batch", "2", "--budget", "9", "--pool", "12", "--pick", "mixed", "--band-narrow", "--transient", "--keep-rounds", str(tmp_path / "rounds"),
-               "--json"])
+               "--batch", "2", "--budget", "9", "--pool", "12", "--pick", "mixed", "--band-narrow", "--transient", "--transient-fit", "huber",
+               "--keep-rounds", str(tmp_path / "rounds"), "--json"])
     assert rc == 0
     capsys.readouterr()
     card = json.loads(model.with_suffix(".json").read_text())
@@ -108,10 +108,13 @@ def test_build_gear_pick_mixed(tmp_path, capsys, fe_as_winkler):
     assert m.band_narrow is True and ad["settings"]["band_narrow"] is True
     assert "--band-narrow" in card["build"]["command"]
     assert m.band_scale_ == band_factor(m.cv_z_, m.band_sigma, narrow=True)
-    # --transient reached the fit. Its runs are the Winkler path itself (fe_as_winkler), whose life is H / r0
-    # exactly (linear in cycles, so the curve points' interpolation is exact too): the least-squares transient is 0
-    # to round-off (measured ~6e-15; 1e-9 is far below any transient the FE shows, coefficients of order 1)
+    # --transient --transient-fit huber reached the fit. Its runs are the Winkler path itself (fe_as_winkler), whose
+    # life is H / r0 exactly (linear in cycles, so the curve points' interpolation is exact too): the transient is 0
+    # to round-off (least squares measured ~6e-15, Huber's ~2e-15; 1e-9 is far below any transient the FE shows,
+    # coefficients of order 1)
     assert m.transient is True and ad["settings"]["transient"] is True and "--transient" in card["build"]["command"]
+    assert m.transient_fit == "huber" and ad["settings"]["transient_fit"] == "huber"
+    assert "--transient-fit huber" in card["build"]["command"]
     assert m.transient_coef_.shape == (2,) and np.all(np.abs(m.transient_coef_) <= 1e-9)
     # --keep-rounds: every round's model, as fitted; the last round's is the build's model (same fit, same floats)
     kept = sorted(p.name for p in (tmp_path / "rounds").iterdir())
@@ -133,4 +136,9 @@ def test_build_gear_pick_mixed(tmp_path, capsys, fe_as_winkler):
     (tmp_path / "a-file").write_text("")
     with pytest.raises(InputError, match="a-file exists and is not a folder"):     # before any FE run
         adaptive_build(tmp_path / "w3", WIDE_SPACE, keep_rounds=tmp_path / "a-file")
-    assert not (tmp_path / "w2").exists() and not (tmp_path / "w3").exists()
+    with pytest.raises(InputError, match="transient_fit must be one of lstsq, huber"):
+        adaptive_build(tmp_path / "w3", WIDE_SPACE, transient=True, transient_fit="l1")
+    rc = main(["surrogate", "build-gear", "--work", str(tmp_path / "w4"), "--model", str(tmp_path / "y.skops"),
+               "--space", "wide", "--adaptive", "--transient-fit", "huber"])    # a fit of a transient not asked for
+    assert rc != 0 and "--transient-fit fits the transient's coefficients: it needs --transient" in capsys.readouterr().err
+    assert not any((tmp_path / w).exists() for w in ("w2", "w3", "w4"))

@@ -143,3 +143,53 @@ def test_a_transient_model_asks_for_the_elastic_descriptors_a_plain_one_does_not
     # with them: the closed form's life (the fit's b, within the tolerance of the fit test above)
     truth = np.log(1e-3 / 0.5) - (1e-5 / 1e-3) * (B_TRUE[0] * np.log(2.0) + B_TRUE[1] * np.log(3.0))
     assert abs(np.log(m.predict_tau(groups, [1e-3], 1, full)[0][0]) - truth) <= 0.01
+
+
+def _with_a_slow_flank(pts: pd.DataFrame) -> pd.DataFrame:
+    """``pts`` plus the rows of run 0's other flank, whose FE life is 11x shorter than its H / r0 (exp(-2.4)), as on
+    the tenth build's FE run whose slow flank the FE wore up to 18x faster: a departure of the worn mesh, not of
+    the sharing's transient."""
+    slow = pts[pts["case_id"] == 0].copy()
+    slow["flank"], slow["tau"] = 2, slow["tau"] * np.exp(-2.4)
+    return pd.concat([pts, slow], ignore_index=True)
+
+
+def test_the_huber_fit_finds_the_coefficients_where_rows_no_transient_explains_pull_least_squares_away():
+    from surrogate.gear_transient import TRANSIENT_FITS
+
+    pts = _runs(seed=3)
+    T, y = transient_terms(pts), np.log(pts["tau"] * pts["r0"] / pts["wear"])
+    se = SD * np.sqrt(np.diag(np.linalg.inv(T.T @ T))) * np.sqrt(6)     # as in the fit test above
+    # clean runs: Huber's loss is 95 % as efficient as least squares on Gaussian scatter, so within the same 5 se
+    # (measured <= 2.5 se over seeds 3-14, least squares <= 2.6)
+    assert np.all(np.abs(transient_coef(T, y, "huber") - B_TRUE) <= 5 * se)
+    bad = _with_a_slow_flank(pts)
+    Tb, yb = transient_terms(bad), np.log(bad["tau"] * bad["r0"] / bad["wear"])
+    # 6 rows of 150 pull least squares beyond 5 se (measured 9-360 se over seeds 3-14) ...
+    assert np.any(np.abs(transient_coef(Tb, yb) - B_TRUE) > 5 * se)
+    # ... and Huber's loss stays within them (measured <= 2.5 se over the same seeds)
+    assert np.all(np.abs(transient_coef(Tb, yb, "huber") - B_TRUE) <= 5 * se)
+    m = fit_closed_form(bad, transient=True, transient_fit="huber")
+    np.testing.assert_allclose(m.transient_coef_, transient_coef(Tb, yb, "huber"), rtol=1e-12)   # the same fit
+    new = _runs(seed=4, n=6)    # a new run's life, as in the fit test (0.01 = 5 SD)
+    truth = np.log(new["wear"] / new["r0"]) - transient_terms(new) @ B_TRUE
+    assert np.max(np.abs(np.log(m.predict(new)) - truth)) <= 0.01
+    assert TRANSIENT_FITS == ("lstsq", "huber")
+    from lifepredict.errors import InputError
+
+    with pytest.raises(InputError, match="transient_fit must be one of"):
+        fit_closed_form(pts, transient=True, transient_fit="l1")
+
+
+def test_the_fit_method_survives_save_and_load_and_a_model_of_before_used_least_squares(tmp_path):
+    from surrogate.persist import load_estimator, save_estimator
+
+    m = fit_closed_form(_runs(seed=6, n=12), transient=True, transient_fit="huber")
+    back = load_estimator(save_estimator(m, tmp_path / "h.skops"), GearWearSurrogate)
+    assert back.transient_fit == "huber"
+    np.testing.assert_array_equal(back.transient_coef_, m.transient_coef_)
+    m.transient_fit = "l1"
+    with pytest.raises(ValueError, match="transient_fit is 'l1'"):
+        load_estimator(save_estimator(m, tmp_path / "bad.skops"), GearWearSurrogate)
+    del m.transient_fit       # a file saved before the parameter (the tenth build's): the class default
+    assert m.transient_fit == "lstsq" and m.get_params()["transient_fit"] == "lstsq"

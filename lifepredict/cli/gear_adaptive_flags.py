@@ -41,5 +41,8 @@ def add_adaptive_flags(parser) -> None:
     add("--transient", action="store_true",
         help="--adaptive: the low fidelity is the fast model shortened by the transient of the elastic "
              "sharing (while the wear is comparable with the tooth deflection); default: the fast model")
+    add("--transient-fit", choices=("lstsq", "huber"), default="lstsq",
+        help="--adaptive --transient: fit the transient's coefficients by least squares (lstsq, the default) "
+             "or by Huber's loss (huber: rows the transient cannot explain weigh less)")
     add("--keep-rounds", default=None, metavar="DIR",
         help="--adaptive: save every round's model in DIR (round-K.skops) as it is fitted")

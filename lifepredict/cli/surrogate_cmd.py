@@ -152,6 +152,7 @@ def _build_gear_command(args) -> str:
         words += ["--fe-noise", str(args.fe_noise)] if args.fe_noise is not None else []
         words += ["--shrinkage", args.shrinkage] + (["--pick", args.pick] if args.pick != "band" else [])
         words += [f"--{f.replace('_', '-')}" for f in ("band_narrow", "transient") if getattr(args, f)]
+        words += ["--transient-fit", args.transient_fit] if args.transient_fit != "lstsq" else []
     for n in args.named:
         words += ["--named", str(n)]
     words += ["--jobs", str(args.jobs), "--backend", args.backend]
@@ -253,7 +254,10 @@ def _build_gear_adaptive(args, build: dict, backend: str, on_case) -> int:
                "pool": args.pool, "named_scenes": tuple(args.named),
                "shrinkage": None if args.shrinkage == "none" else args.shrinkage,
                "report_seed": args.report_seed, "band_target": args.band_target, "pick": args.pick,
-               "band_narrow": args.band_narrow, "transient": args.transient, "keep_rounds": args.keep_rounds}
+               "band_narrow": args.band_narrow, "transient": args.transient, "keep_rounds": args.keep_rounds,
+               "transient_fit": args.transient_fit}
+    if args.transient_fit != "lstsq" and not args.transient:
+        raise InputError("--transient-fit fits the transient's coefficients: it needs --transient")
     if args.band_target is not None and not (math.isfinite(args.band_target) and args.band_target > 0):
         raise InputError(f"--band-target must be > 0 (a band half-width in log life), got {args.band_target}")
     if args.fe_noise is not None:

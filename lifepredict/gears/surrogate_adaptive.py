@@ -71,19 +71,21 @@ def candidate_features(model, design: pd.DataFrame) -> tuple[np.ndarray, np.ndar
 FE_NOISE = 0.005
 
 
-def _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow=False, transient=False):
+def _fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow=False, transient=False,
+         transient_fit="lstsq"):
     """The round's model. With ``shrinkage`` the leave-one-run-out folds refit the GP (``cv_refit``): with the
     hyper-parameters of the fit to every run, the left-out means inherit length scales chosen on the left-out
     run too, and on runs whose departure is a scatter no feature explains they still predicted it (weights 0.85,
     1, 1, 1 on four seeded synthetic sets of 24 runs where refitted folds gave 0.21, 0.11, 0.10, 0;
     tests/test_gear_surrogate_shrinkage.py).
-    Without it, the closed form (``cv_refit=False``), as before. ``band_narrow``, ``transient``:
+    Without it, the closed form (``cv_refit=False``), as before. ``band_narrow``, ``transient``, ``transient_fit``:
     ``GearWearSurrogate``'s."""
     from lifepredict.gears.surrogate_build import points_with_rates
     from lifepredict.gears.surrogate_model import GearWearSurrogate
 
     model = GearWearSurrogate(n_jobs=n_jobs, cv_refit=shrinkage is not None, fe_noise=fe_noise, shrinkage=shrinkage,
-                              band_narrow=band_narrow, transient=transient)
+                              band_narrow=band_narrow, transient=transient,
+                              transient_fit=transient_fit)
     return model.fit(points_with_rates(fe_ok), space.to_dict(), provenance=provenance)
 
 
@@ -133,7 +135,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                    fe_noise: float | None = FE_NOISE, shrinkage: str | None = "loo", named_scenes=(),
                    model_name: str = "gear_surrogate_wide.skops", pick: str = "band", band_narrow: bool = False,
                    keep_rounds=None, transient: bool = False, backend: str = "loky", dask_address=None, on_case=None,
-                   on_round=None):
+                   on_round=None, transient_fit: str = "lstsq"):
     """The adaptive campaign (module doc) in ``work_dir``; a ``GearBuild`` whose card has ``adaptive``: the
     rounds (training runs, held-out per regime, the picks), the held-out draw's tally and the stop reason.
     ``budget``: most FE training runs (start block included); ``on_round(dict)``: progress per round;
@@ -144,8 +146,8 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
     candidate pool is at most this: the model's own claim that no design it admits is off by more;
     ``friction_seed``: with a ``space`` admitting friction (``space.friction``), the seed of a held-out draw with
     friction uniform over it (same sampler, quota), scored once by the final model: the card's ``friction_holdout``;
-    ``pick``: its rule (``round_picks``); ``band_narrow``, ``transient``: ``GearWearSurrogate``'s; ``keep_rounds``:
-    ``_kept``."""
+    ``pick``: its rule (``round_picks``); ``band_narrow``, ``transient``, ``transient_fit``: ``GearWearSurrogate``'s;
+    ``keep_rounds``: ``_kept``."""
     from lifepredict.gears.surrogate_build import holdout_check, named_check, run_life
     from lifepredict.gears.surrogate_doe import run_sweep, valid_design
     from lifepredict.gears.surrogate_model import resolved_runs
@@ -153,7 +155,7 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
 
     work, t0 = Path(work_dir), time.perf_counter()
     kw = dict(tol=tol, n_jobs=n_jobs, backend=backend, dask_address=dask_address, on_case=on_case)
-    _check_options(space, friction_seed, pick, keep_rounds)
+    _check_options(space, friction_seed, pick, keep_rounds, transient_fit)
     train, _ = valid_design(space, min(start_cases, budget), start_seed)
     (ho, tally), (rep, rep_tally) = _draws(work, space, train, holdout_per_regime, holdout_seed, report_seed, kw)
     ho_ok, ho_bad = resolved_runs(ho)
@@ -163,8 +165,8 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
         fe = run_sweep(work / "fe", train, "fe", **kw)
         fe_ok, fe_bad = resolved_runs(fe)
         provenance = _round_provenance(space, k, fe, ho, (fe_ok, fe_bad), (rep_ok, rep_bad))
-        model = _kept(_fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow, transient),
-                      keep_rounds, k)
+        model = _kept(_fit(fe_ok, space, provenance, n_jobs, fe_noise, shrinkage, band_narrow, transient,
+                           transient_fit), keep_rounds, k)
         hold = holdout_check(model, ho_ok)
         regimes = holdout_by_regime(hold)
         done = regimes_meet(regimes, len(tally["per_regime"]), min_regime_runs)
@@ -197,7 +199,8 @@ def adaptive_build(work_dir, space, *, start_cases: int = 24, start_seed: int = 
                 "pool_seed": pool_seed, "holdout_per_regime": holdout_per_regime, "holdout_seed": holdout_seed,
                 "report_seed": report_seed, "band_target": band_target, "friction_seed": friction_seed,
                 "min_regime_runs": min_regime_runs, "tol": tol, "fe_noise": fe_noise, "shrinkage": shrinkage,
-                "pick": pick, "band_narrow": bool(band_narrow), "transient": bool(transient)}
+                "pick": pick, "band_narrow": bool(band_narrow), "transient": bool(transient),
+                "transient_fit": transient_fit}
     reported = {"seed": holdout_seed if rep is None else report_seed, "read_by_stop_rule": rep is None,
                 "draws": tally if rep is None else rep_tally}
     card["adaptive"] = {"stop": stop, "rounds": rounds, "holdout_draws": tally, "targets": dict(TARGETS),
@@ -246,11 +249,15 @@ def round_picks(model, Z, scale, k: int, rule: str = "band") -> tuple[list[int],
     return picked + near, ["band"] * len(picked) + ["loo"] * len(near)
 
 
-def _check_options(space, friction_seed, pick, keep_rounds=None) -> None:
+def _check_options(space, friction_seed, pick, keep_rounds=None, transient_fit: str = "lstsq") -> None:
     """A space admitting friction (``space.friction``) is scored by a held-out draw with friction: its seed is
-    needed; ``pick`` is one of ``PICK_RULES``; ``keep_rounds`` is a folder or nothing yet (checked before any
-    work, not after the first round's fit)."""
+    needed; ``pick`` is one of ``PICK_RULES``; ``keep_rounds`` is a folder or nothing yet; ``transient_fit`` one of
+    ``TRANSIENT_FITS`` (checked before any work, not after the first round's fit)."""
     from lifepredict.errors import InputError
+    from surrogate.gear_transient import TRANSIENT_FITS
+
+    if transient_fit not in TRANSIENT_FITS:
+        raise InputError(f"transient_fit must be one of {', '.join(TRANSIENT_FITS)}, got {transient_fit!r}")
 
     if keep_rounds is not None and Path(keep_rounds).exists() and not Path(keep_rounds).is_dir():
         raise InputError(f"keep_rounds: {keep_rounds} exists and is not a folder")
