@@ -1,7 +1,8 @@
 """The transient low fidelity (``GearWearSurrogate(transient=True)``, ``build-gear --adaptive --transient``): the
 fast model's life H / r0 shortened by log(tau_fast / tau) = T b, T = ``surrogate.gear_transient.transient_terms``
 (log of the elastic sharing's rate over the quasi-steady one, at the deepest point and at its largest, times load
-group / H), b fitted by least squares on the training rows; the GP learns what is left.
+group / H), b fitted by least squares (or Huber's loss, ``transient_fit="huber"``) on the training rows; the GP
+learns what is left.
 
 Shown on synthetic runs whose FE life IS that closed form with known coefficients, plus a run-level scatter of sd
 0.002 in log life (the elastic descriptors drawn per run, as the FE runs' spread: 1-4 at the deepest point, up to
@@ -124,6 +125,9 @@ def test_report_names_the_low_fidelity_with_its_coefficients():
     rec = low_fidelity_record(m)
     assert rec["transient"] is True and rec["transient_coef"] == [float(v) for v in m.transient_coef_]
     assert "eq. 8.32a" in rec["words"] and f"{m.transient_coef_[0]:.3g}" in rec["words"]
+    assert rec["transient_fit"] == "lstsq" and "by least squares" in rec["words"]
+    hub = low_fidelity_record(fit_closed_form(_runs(seed=10, n=12), transient=True, transient_fit="huber"))
+    assert hub["transient_fit"] == "huber" and "by Huber's loss" in hub["words"]
     plain = fit_closed_form(_runs(seed=10, n=12))
     assert low_fidelity_record(plain) == {"transient": False, "words": "the fast model (Winkler path, H / r0)"}
 

@@ -306,13 +306,15 @@ def _adaptive_words(rounds: int) -> str:
 def low_fidelity_record(model) -> dict:
     """The model's low fidelity (report.json ``surrogate.low_fidelity``): the fast model's H / r0 alone, or shortened
     by the transient of the elastic sharing with its fitted coefficients (``GearWearSurrogate(transient=True)``,
-    theory §8.11 eq. 8.32a); a model saved before the option has none."""
+    theory §8.11 eq. 8.32a) and how they were fitted (``transient_fit``); a model saved before the option has none."""
     if not getattr(model, "transient", False):
         return {"transient": False, "words": "the fast model (Winkler path, H / r0)"}
     b1, b2 = (float(v) for v in model.transient_coef_)
-    return {"transient": True, "transient_coef": [b1, b2],
+    fit = getattr(model, "transient_fit", "lstsq")     # a model of before: least squares
+    how = "least squares" if fit == "lstsq" else "Huber's loss"
+    return {"transient": True, "transient_coef": [b1, b2], "transient_fit": fit,
             "words": "the fast model shortened by the transient of the elastic sharing while the wear is comparable "
-                     f"with the tooth deflection (eq. 8.32a, b = {b1:.3g}, {b2:.3g})"}
+                     f"with the tooth deflection (eq. 8.32a, b = {b1:.3g}, {b2:.3g} by {how})"}
 
 
 def _with_surrogate(res, stages, calibration, model, model_path, groups):
