@@ -300,7 +300,7 @@ def _adaptive_words(rounds: int) -> str:
     if rounds == 0:
         return "seeded adaptive design: a Latin hypercube start block; the held-out targets held after it"
     return (f"seeded adaptive design: a Latin hypercube start block, then {rounds} round{'s' if rounds > 1 else ''} "
-            "of runs where the band was widest")
+            "of runs the model picked (where its band was widest, or beside its largest left-out errors)")
 
 
 def low_fidelity_record(model) -> dict:
