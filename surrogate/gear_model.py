@@ -208,7 +208,7 @@ class GearWearSurrogate(EstimatorParams):
     n_restarts_optimizer, random_state : of the GP hyper-parameter search (surrogate.gp.fit_gp).
     n_jobs : processes for the leave-one-run-out fits of the band calibration (joblib).
     cv_refit : refit the GP in every leave-one-run-out fold (True) or use the closed form with the
-        hyper-parameters fixed (False; ``_block_loo``).
+        hyper-parameters fixed (False; ``gear_loo.block_loo``).
     fe_noise : the FE life's own numerical scatter, a standard deviation of log tau (None: the white
         noise is free down to 1e-12 of the target's variance, as before). The white-noise variance of the
         GP is kept at or above it (``noise_floor``): a converged FE run moves by <= 0.62 % from N to 2N
@@ -351,7 +351,7 @@ class GearWearSurrogate(EstimatorParams):
         z = np.abs(res) / np.maximum(s_loo, 1e-12)
         self.cv_residuals_, self.cv_correction_ = res, m_loo
         self.cv_z_, self.cv_internal_ = z, kind
-        # each fold's life rows in row order: the rows ``left_out`` and ``_block_loo`` return, in their order
+        # each fold's life rows in row order: the rows ``left_out`` and ``gear_loo.block_loo`` return, in their order
         self.cv_features_ = np.concatenate([X[out & life_rows] for out in folds])
 
         # the same calibration per mesh kind where there are enough left-out runs of it: the FE's

@@ -84,7 +84,7 @@ def test_build_gear_pick_mixed(tmp_path, capsys, fe_as_winkler):
     equals the left-out mesh kinds row for row)."""
     from lifepredict.cli import main
     from lifepredict.gears.surrogate_model import GearWearSurrogate, WIDE_FEATURES
-    from surrogate.gear_model import band_factor
+    from surrogate.gear_loo import band_factor
     from surrogate.persist import load_estimator
 
     model = tmp_path / "m" / "wide.skops"

@@ -164,14 +164,14 @@ def test_the_adaptive_loop_picks_the_widest_band_then_conditions_on_it():
 def test_the_closed_form_leave_one_run_out_equals_the_explicit_one():
     """``cv_refit=False``: left-out residuals and z-scores of blocks of rows against the explicit GP fitted
     without the block (same kernel)."""
-    from surrogate.gear_model import _block_loo
+    from surrogate.gear_loo import block_loo
 
     gp, _ = _gp(n=30)
     y = gp.y_train * gp.target_scale + gp.target_mean
     folds = [np.arange(30) // 3 == k for k in range(10)]
     life = np.zeros(30, bool)
     life[::3] = True
-    out = _block_loo(gp, y, life, np.zeros(30, bool), folds)
+    out = block_loo(gp, y, life, np.zeros(30, bool), folds)
     K = gp.cross_kernel(gp.X_train, gp.X_train) + (gp.noise_level + gp.jitter) * np.eye(30)
     for f, (y_left, m_left, sd, _) in zip(folds, out):
         r, z = m_left - y_left, np.abs(m_left - y_left) / sd

@@ -81,8 +81,26 @@ def test_the_zone_figures_are_those_of_its_cases():
         assert s.coverage == pytest.approx(cov, rel=1e-12)
         missed = err.max() > t["max_abs_life_error"] or np.median(err) > t["median_abs_life_error"] or cov < t["coverage"]
         assert bool(s.misses) == missed
-    # the shipped card: the stop rule's draw misses in the zone (one design, 18 % short), the blind draws do not
-    assert [s.draw for s in scores.values() if s.misses] == ["stop"]
+    # the shipped (eleventh) card: no draw misses in the zone (the tenth's stop rule's draw did, one design 10.5 %
+    # short); the warning of a miss is shown on a card given one (_card_with_a_miss, below)
+    assert not any(s.misses for s in scores.values())
+
+
+def _card_with_a_miss(tmp_path) -> Path:
+    """The shipped model's file beside a copy of its card whose stop rule's draw misses the max target in the zone
+    (its zone max 18 %, as the ninth card's was): a user's model with such a card (the card is read beside the
+    file, ``gears.surrogate_life.model_card_of``)."""
+    import copy
+    import shutil
+
+    from lifepredict.gears.surrogate_build import shipped_model_path
+
+    card = copy.deepcopy(CARD)
+    card["adaptive"]["stop_holdout"]["path_end"]["max_abs_life_error"] = 0.18
+    path = tmp_path / "with_a_miss.skops"
+    shutil.copyfile(shipped_model_path(), path)
+    path.with_suffix(".json").write_text(json.dumps(card), encoding="utf-8")
+    return path
 
 
 def _worst_zone_case():
@@ -92,22 +110,29 @@ def _worst_zone_case():
     return case_of(row).scene_and_stage()[0], worst, row
 
 
-def test_a_life_in_the_zone_warns_with_the_zones_figures():
+def test_a_life_in_the_zone_warns_with_the_zones_figures(tmp_path):
     """The worst design in the zone over the card's draws (its deepest unworn wear at a path end, 10 load groups)
-    has a record that gives its ratio and the card's zone figures per draw, and it warns with the draws that missed
-    there and no other; the shipped planetary (1e3..1e4 load groups) is outside, with no figures and no such
-    warning."""
+    has a record that gives its ratio and the card's zone figures per draw; on the shipped card (no miss there) it
+    does not warn, on a card whose stop rule's draw missed there it warns with that draw and no other; the shipped
+    planetary (1e3..1e4 load groups) is outside, with no figures and no such warning."""
+    from lifepredict.gears.surrogate_life import load_gear_model
+
     scene, worst, _ = _worst_zone_case()
     assert in_zone(worst)
-    res = predict_life_surrogate(scene, CAL, force=True)
+    shipped = predict_life_surrogate(scene, CAL, force=True)
+    assert not any("a path end of its limiting flank" in w for w in shipped.warnings)
+    path = _card_with_a_miss(tmp_path)
+    res = predict_life_surrogate(scene, CAL, load_gear_model(path), force=True, model_path=path)
+    assert res.life_revolutions == shipped.life_revolutions     # the same model: only the card differs
+    card = json.loads(path.with_suffix(".json").read_text(encoding="utf-8"))
     (st,) = scene.stages
     pe = res.surrogate["stages"][st.name]["held_out"]["path_end"]
     assert pe["in_zone"] and pe["rate_ratio"] == pytest.approx(worst["path_end_rate_ratio"], rel=1e-12)
     assert pe["wear_over_load"] == pytest.approx(worst["wear_over_load"], rel=1e-12)
     assert [(d["draw"], d["n_runs"]) for d in pe["draws"]] == [(x, y["path_end"]["n"]) for x, y, _ in DRAWS]
     (w,) = [w for w in res.warnings if "a path end of its limiting flank" in w]
-    scores = path_end_scores(CARD)
-    assert any(sc.misses for sc in scores)
+    scores = path_end_scores(card)
+    assert [sc.draw for sc in scores if sc.misses] == ["stop"]
     for sc in scores:
         assert (f"(seed {sc.seed})" in w) == bool(sc.misses), sc.draw
         if sc.misses:
@@ -147,10 +172,11 @@ def test_the_zone_warns_only_on_a_missed_target():
     assert math.isclose(stage_held_out(card, groups, at_end)["path_end"]["wear_over_load"], 20.0, rel_tol=1e-12)
 
 
-def test_a_design_sweep_row_carries_the_zone():
-    """``design`` on the shipped model (the batched sweep path): the worst design in the zone (as above) has a row
-    that counts the card's draws that missed there (1: the stop rule's), and the run warns; the shipped
-    planetary's row is outside (None)."""
+def test_a_design_sweep_row_carries_the_zone(tmp_path):
+    """``design`` (the batched sweep path) on the shipped model with a card whose stop rule's draw missed in the
+    zone: the worst design in the zone (as above) has a row that counts the card's draws that missed there (1),
+    and the run warns; on the shipped card it counts 0 and does not; the shipped planetary's row is outside
+    (None)."""
     from lifepredict.design.model import Design
     from lifepredict.design.spec import content_hash
     from lifepredict.design.surrogate_model import SurrogateLifeModel, regime_warnings
@@ -158,10 +184,14 @@ def test_a_design_sweep_row_carries_the_zone():
 
     _, worst, row = _worst_zone_case()
     bases = [case_of(row).scene_dict(), read_base(PLANETARY)]
-    rows = SurrogateLifeModel(CAL).predict([Design({}, b, content_hash(b)) for b in bases])
+    designs = [Design({}, b, content_hash(b)) for b in bases]
+    assert SurrogateLifeModel(CAL).predict(designs)[0].surrogate_path_end_misses == 0
+    path = _card_with_a_miss(tmp_path)
+    card = json.loads(path.with_suffix(".json").read_text(encoding="utf-8"))
+    rows = SurrogateLifeModel(CAL, model=path).predict(designs)
     assert rows[0].surrogate_path_end_ratio == pytest.approx(worst["path_end_rate_ratio"], rel=1e-9)
     assert rows[0].surrogate_wear_over_load == pytest.approx(worst["wear_over_load"], rel=1e-9)
-    assert rows[0].surrogate_path_end_misses == sum(bool(sc.misses) for sc in path_end_scores(CARD)) == 1
+    assert rows[0].surrogate_path_end_misses == sum(bool(sc.misses) for sc in path_end_scores(card)) == 1
     assert rows[1].surrogate_path_end_misses is None and rows[1].surrogate_wear_over_load >= 100
     import pandas as pd
 
