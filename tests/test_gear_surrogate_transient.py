@@ -191,7 +191,7 @@ def test_the_fit_method_survives_save_and_load_and_a_model_of_before_used_least_
     m = fit_closed_form(_runs(seed=6, n=12), transient=True, transient_fit="huber")
     back = load_estimator(save_estimator(m, tmp_path / "h.skops"), GearWearSurrogate)
     assert back.transient_fit == "huber"
-    np.testing.assert_array_equal(back.transient_coef_, m.transient_coef_)
+    np.testing.assert_array_equal(back.transient_coef_, m.transient_coef_)   # a save/load round trip of float64s: bytes, no arithmetic
     m.transient_fit = "l1"
     with pytest.raises(ValueError, match="transient_fit is 'l1'"):
         load_estimator(save_estimator(m, tmp_path / "bad.skops"), GearWearSurrogate)
