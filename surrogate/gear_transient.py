@@ -3,7 +3,7 @@
 The fast model's quasi-steady load sharing holds once the wear has outgrown the tooth deflection. Before, the
 deflection shares the load between the engaged pairs (the elastic sharing of unworn teeth,
 ``lifepredict.gears.wear.equal_share_rates``), and the flank's deepest point wears faster than the fast model
-says. These are the terms of that transient, and their least-squares coefficients.
+says. These are the terms of that transient, and their coefficients (least squares or Huber's loss).
 
 Layer: ``surrogate`` (numpy, scikit-learn, lifepredict.errors).
 """
